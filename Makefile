@@ -1,0 +1,62 @@
+# orientkit — the two commands of README.md: `make demo` and `make test`.
+# Each installs what is missing (Debian packages via apt-get, pinned Python packages into
+# .venv), configures and builds with CMake, then runs.
+
+PYTHON ?= python3
+VENV   := .venv
+VPY    := $(VENV)/bin/python
+BUILD  := build
+JOBS   ?= 2
+
+# Debian packages the build and the tests need.
+APT_PACKAGES := g++ make cmake libeigen3-dev libgtest-dev clang-format
+
+.PHONY: all deps venv configure build test test-cpp test-python lint demo clean
+
+all: build
+
+deps:
+	@missing=""; for p in $(APT_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	fi
+
+$(VENV)/.installed: requirements.txt
+	$(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install -q --upgrade pip
+	$(VPY) -m pip install -q -r requirements.txt
+	touch $@
+
+venv: $(VENV)/.installed
+
+$(BUILD)/CMakeCache.txt: | deps venv
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release \
+	  -DPython_EXECUTABLE=$(abspath $(VPY)) \
+	  -Dpybind11_DIR="$$($(VPY) -m pybind11 --cmakedir)"
+
+configure: deps venv $(BUILD)/CMakeCache.txt
+
+build: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+test-cpp: build
+	cd $(BUILD) && ctest --output-on-failure
+
+test-python: build
+	PYTHONPATH=$(BUILD)/python $(VPY) -m pytest tests/python
+
+lint: venv deps
+	$(VPY) -m ruff check .
+	$(VPY) -m ruff format --check .
+	clang-format --dry-run -Werror $$(git ls-files 'native/*.hpp' 'native/*.cpp' 'tests/*.cpp')
+
+test: lint test-cpp test-python
+
+demo: build
+	PYTHONPATH=$(BUILD)/python $(VPY) tools/demo.py
+
+clean:
+	rm -rf $(BUILD)

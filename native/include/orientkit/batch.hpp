@@ -1,0 +1,78 @@
+// orientkit — batch entry points over contiguous double arrays.
+//
+// Every function reads n elements laid out back to back (a quaternion is 4 doubles
+// [w, x, y, z], a vector 3, a matrix 9 in row-major order, a scalar 1) and writes n results.
+// Inputs are validated element by element as the loop runs; the first bad element throws
+// InputError naming the argument, what is wrong and the element's index, and whatever was written
+// to the output by then must be discarded by the caller. No element ever produces NaN.
+#pragma once
+
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+
+#include "orientkit/angles.hpp"
+
+namespace orientkit {
+
+/// Bad input: `argument` names the parameter, `index` the first offending element.
+class InputError : public std::invalid_argument {
+ public:
+  InputError(std::string argument, std::size_t index, const std::string& problem)
+      : std::invalid_argument(problem), argument_(std::move(argument)), index_(index) {}
+  const std::string& argument() const { return argument_; }
+  std::size_t index() const { return index_; }
+
+ private:
+  std::string argument_;
+  std::size_t index_;
+};
+
+enum class InterpolationMethod { slerp, squad, nlerp };
+enum class OrthoMethod { nearest, cross };
+
+namespace batch {
+
+void quat_multiply(const double* a, const double* b, double* out, std::size_t n);
+void quat_inverse(const double* q, double* out, std::size_t n);
+void quat_normalize(const double* q, double* out, std::size_t n);
+void quat_rotate(const double* q, const double* v, double* out, std::size_t n);
+void quat_from_matrix(const double* m, double* out, std::size_t n);
+void matrix_from_quat(const double* q, double* out, std::size_t n);
+void quat_from_angles(const double* angles, AxisOrder order, AngleKind kind, double* out,
+                      std::size_t n);
+void angles_from_quat(const double* q, AxisOrder order, AngleKind kind, double* out,
+                      std::size_t n);
+void quat_from_axis_angle(const double* axis, const double* angle, double* out, std::size_t n);
+void axis_angle_from_quat(const double* q, double* axis, double* angle, std::size_t n);
+void quat_from_expmap(const double* v, double* out, std::size_t n);
+void expmap_from_quat(const double* q, double* out, std::size_t n);
+void slerp(const double* q0, const double* q1, const double* t, bool shortest, double* out,
+           std::size_t n);
+void nlerp(const double* q0, const double* q1, const double* t, double* out, std::size_t n);
+
+/// Flips signs along the sequence q[0..n) so that consecutive quaternions have a dot >= 0.
+void quat_make_continuous(const double* q, double* out, std::size_t n);
+
+/// Piecewise interpolation through n_keys keys at strictly increasing times; samples outside
+/// the key range hold the first/last key. Keys need not be unit or sign-continuous.
+void interpolate(const double* key_times, const double* key_quats, std::size_t n_keys,
+                 const double* sample_times, std::size_t n_samples, InterpolationMethod method,
+                 double* out);
+
+/// Piecewise linear interpolation of `width` components per key (angles, exponential maps,
+/// matrices: the textbook's direct interpolation schemes); constant outside the key range.
+void interpolate_linear(const double* key_times, const double* key_values, std::size_t n_keys,
+                        std::size_t width, const double* sample_times, std::size_t n_samples,
+                        double* out);
+
+/// Piecewise axis–angle interpolation of textbook Fig. 2.22.
+void interpolate_axis_angle(const double* key_times, const double* key_axes,
+                            const double* key_angles, std::size_t n_keys,
+                            const double* sample_times, std::size_t n_samples, double* axis_out,
+                            double* angle_out);
+
+void orthonormalize(const double* m, OrthoMethod method, double* out, std::size_t n);
+
+}  // namespace batch
+}  // namespace orientkit

@@ -1,0 +1,155 @@
+// orientkit — interpolation of orientations: slerp, nlerp, squad, and the textbook's comparison
+// schemes (axis–angle interpolation of Fig. 2.22; direct interpolation of angles, exponential
+// maps or matrices is plain linear interpolation of their components).
+//
+// Quaternions are [w, x, y, z]. Slerp takes the shortest path unless asked not to
+// (q1 -> -q1 when q0·q1 < 0). Piecewise interpolation holds the first/last key outside the key
+// range (Blender's constant extrapolation).
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+
+#include "orientkit/quaternion.hpp"
+
+namespace orientkit {
+
+/// Per-segment slerp constants: the angle between the two unit keys and 1/sin of it, computed
+/// once per key pair so that sampling costs two sines and no division.
+template <class S>
+struct SlerpSegment {
+  Quat<S> q0, q1;  // unit, q1 already on q0's side when the shortest path is taken
+  S theta = S(0);
+  S inv_sin = S(0);
+  bool linear = true;  // angle too small for the trigonometric form
+
+  SlerpSegment() = default;
+  SlerpSegment(const Quat<S>& a, const Quat<S>& b, bool shortest = true)
+      : q0(quat_normalize(a)), q1(quat_normalize(b)) {
+    S d = q0.dot(q1);
+    if (shortest && d < S(0)) {
+      q1 = -q1;
+      d = -d;
+    }
+    // The angle from atan2 of the chord lengths is accurate at both ends of [0, π], where acos(d)
+    // loses half the digits.
+    theta = S(2) * std::atan2((q1 - q0).norm(), (q1 + q0).norm());
+    const S s = std::sin(theta);
+    linear = s < S(64) * std::numeric_limits<S>::epsilon();
+    if (!linear) inv_sin = S(1) / s;
+  }
+
+  Quat<S> operator()(S t) const {
+    if (linear) {
+      // Identical keys (θ ≈ 0): any blend is exact. Antipodal keys with shortest=false (θ ≈ π)
+      // have no unique great circle; nlerp through them would pass through zero, so the
+      // result is rotated about an axis perpendicular to q0 in the (q0, q1) plane instead.
+      if (theta < S(1)) return quat_normalize<S>((S(1) - t) * q0 + t * q1);
+      const Quat<S> perp(-q0[1], q0[0], -q0[3], q0[2]);  // unit, orthogonal to q0
+      return std::cos(t * theta) * q0 + std::sin(t * theta) * perp;
+    }
+    return (std::sin((S(1) - t) * theta) * inv_sin) * q0 + (std::sin(t * theta) * inv_sin) * q1;
+  }
+};
+
+/// Spherical linear interpolation (Shoemake 1985). Precondition: q0, q1 != 0.
+template <class S>
+Quat<S> slerp(const Quat<S>& q0, const Quat<S>& q1, S t, bool shortest = true) {
+  return SlerpSegment<S>(q0, q1, shortest)(t);
+}
+
+/// Normalized linear interpolation along the shorter arc. Precondition: q0, q1 != 0, and
+/// q0 and q1 not antipodal after the sign choice (impossible: the sign choice makes q0·q1 >= 0).
+template <class S>
+Quat<S> nlerp(const Quat<S>& a, const Quat<S>& b, S t) {
+  const Quat<S> q0 = quat_normalize(a);
+  Quat<S> q1 = quat_normalize(b);
+  if (q0.dot(q1) < S(0)) q1 = -q1;
+  return quat_normalize<S>((S(1) - t) * q0 + t * q1);
+}
+
+/// Flips signs along a sequence of unit quaternions so that consecutive ones have q_i·q_{i+1} >= 0.
+template <class S>
+void make_continuous(Quat<S>* q, std::size_t n) {
+  for (std::size_t i = 1; i < n; ++i) {
+    if (q[i - 1].dot(q[i]) < S(0)) q[i] = -q[i];
+  }
+}
+
+/// Squad control points for unit, sign-continuous keys q[0..n) at strictly increasing times t.
+/// Shoemake's inner quadrangle points a_i (leaving key i) and b_i (arriving at key i) are built
+/// from one tangent T_i per key (a pure quaternion, per unit time, in key i's local frame):
+///   a_i = q_i exp((h_i T_i - L_i) / 2),   b_i = q_i exp((L_{i-1} - h_{i-1} T_i) / 2),
+/// with L_i = log(q_i^-1 q_{i+1}) and h_i = t_{i+1} - t_i. Then the derivative of squad on both
+/// sides of key i is q_i T_i, so the curve is C¹ at interior keys for any key spacing.
+/// T_i is the derivative of the parabola through the three log points (Bessel's tangent),
+///   T_i = (h_i L_{i-1} / h_{i-1} + h_{i-1} L_i / h_i) / (h_{i-1} + h_i),
+/// which is Shoemake's -(log(q_i^-1 q_{i+1}) + log(q_i^-1 q_{i-1}))/4 rule for uniform spacing.
+/// The end keys use T = L / h, so a_0 = q_0 and b_{n-1} = q_{n-1}.
+template <class S>
+void squad_controls(const double* t, const Quat<S>* q, std::size_t n, Quat<S>* a, Quat<S>* b) {
+  if (n == 0) return;
+  if (n == 1) {
+    a[0] = b[0] = q[0];
+    return;
+  }
+  auto log_rel = [&](std::size_t i) {  // L_i
+    return quat_log<S>(quat_multiply(quat_conjugate(q[i]), q[i + 1]));
+  };
+  Vec3<S> l_prev = log_rel(0);
+  a[0] = q[0];
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    const Vec3<S> l_next = log_rel(i);
+    const S h0 = static_cast<S>(t[i] - t[i - 1]), h1 = static_cast<S>(t[i + 1] - t[i]);
+    const Vec3<S> tangent = (h1 / h0 * l_prev + h0 / h1 * l_next) / (h0 + h1);
+    a[i] = quat_multiply(q[i], quat_exp<S>((h1 * tangent - l_next) / S(2)));
+    b[i] = quat_multiply(q[i], quat_exp<S>((l_prev - h0 * tangent) / S(2)));
+    l_prev = l_next;
+  }
+  b[n - 1] = q[n - 1];
+}
+
+/// One squad segment: slerp(slerp(p, q, t), slerp(a, b, t), 2t(1-t)), inner slerps along the
+/// great circle as given (no sign flip), as Shoemake defines it.
+template <class S>
+Quat<S> squad(const Quat<S>& p, const Quat<S>& a, const Quat<S>& b, const Quat<S>& q, S t) {
+  const Quat<S> pq = slerp(p, q, t, false);
+  const Quat<S> ab = slerp(a, b, t, false);
+  return slerp(pq, ab, S(2) * t * (S(1) - t), false);
+}
+
+/// Axis–angle interpolation of textbook Fig. 2.22: the axis is turned from axis0 toward axis1
+/// about axis0 × axis1 by the fraction t of the angle between them, and the angle is linearly
+/// interpolated. Axes must be non-zero; they are normalized first.
+template <class S>
+void axis_angle_lerp(const Vec3<S>& axis0, S angle0, const Vec3<S>& axis1, S angle1, S t,
+                     Vec3<S>& axis, S& angle) {
+  const Vec3<S> a0 = axis0.normalized(), a1 = axis1.normalized();
+  const Vec3<S> c = a0.cross(a1);
+  const S between = std::atan2(c.norm(), a0.dot(a1));
+  if (c.norm() <= S(64) * std::numeric_limits<S>::epsilon()) {
+    // Parallel axes keep axis0; antiparallel axes have no unique turning plane, so they turn
+    // about any axis perpendicular to axis0.
+    if (between < S(1)) {
+      axis = a0;
+    } else {
+      const Vec3<S> helper = std::abs(a0[0]) < S(0.9) ? Vec3<S>::UnitX() : Vec3<S>::UnitY();
+      const Vec3<S> perp = a0.cross(helper).normalized();
+      axis = quat_rotate(quat_from_axis_angle(perp, t * between), a0);
+    }
+  } else {
+    axis = quat_rotate(quat_from_axis_angle(c, t * between), a0);
+  }
+  angle = (S(1) - t) * angle0 + t * angle1;
+}
+
+/// Index of the segment [times[i], times[i+1]] holding x, for times[0] < x < times[n-1].
+/// `hint` is the previous answer; sorted sample streams advance it in O(1).
+inline std::size_t find_segment(const double* times, std::size_t n, double x, std::size_t hint) {
+  if (hint + 1 < n && times[hint] <= x && x <= times[hint + 1]) return hint;
+  if (hint + 2 < n && times[hint + 1] <= x && x <= times[hint + 2]) return hint + 1;
+  const double* it = std::upper_bound(times, times + n, x);
+  return static_cast<std::size_t>(it - times) - 1;
+}
+
+}  // namespace orientkit

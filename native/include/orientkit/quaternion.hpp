@@ -1,0 +1,194 @@
+// orientkit — quaternion algebra and conversions between quaternions, matrices, axis–angle and
+// the exponential map.
+//
+// Conventions (the whole project uses these):
+//   * A quaternion is stored w-first, [w, x, y, z] (the textbook's [s, v], Blender's order), as an
+//     Eigen::Matrix<S, 4, 1>. It is NOT Eigen::Quaternion, whose storage is x, y, z, w.
+//   * q and -q are the same rotation, and so is any non-zero multiple of q.
+//   * Column vectors are premultiplied: v' = R v, and the product q2 q1 applies q1 first
+//     (textbook Eq. 2.32).
+//   * Angles are radians.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+
+namespace orientkit {
+
+template <class S>
+using Quat = Eigen::Matrix<S, 4, 1>;  // [w, x, y, z]
+template <class S>
+using Vec3 = Eigen::Matrix<S, 3, 1>;
+template <class S>
+using Mat3 = Eigen::Matrix<S, 3, 3>;
+
+template <class S>
+constexpr S kPi = S(3.141592653589793238462643383279502884L);
+
+template <class S>
+Quat<S> quat_identity() {
+  return Quat<S>(S(1), S(0), S(0), S(0));
+}
+
+template <class S>
+Vec3<S> quat_vec(const Quat<S>& q) {
+  return Vec3<S>(q[1], q[2], q[3]);
+}
+
+template <class S>
+Quat<S> make_quat(S w, const Vec3<S>& v) {
+  return Quat<S>(w, v[0], v[1], v[2]);
+}
+
+/// Hamilton product a b (textbook Eq. 2.24): [s1 s2 - v1.v2, s1 v2 + s2 v1 + v1 x v2].
+/// As a rotation, a b applies b first, then a.
+template <class S>
+Quat<S> quat_multiply(const Quat<S>& a, const Quat<S>& b) {
+  const Vec3<S> va = quat_vec(a), vb = quat_vec(b);
+  return make_quat<S>(a[0] * b[0] - va.dot(vb), a[0] * vb + b[0] * va + va.cross(vb));
+}
+
+template <class S>
+Quat<S> quat_conjugate(const Quat<S>& q) {
+  return Quat<S>(q[0], -q[1], -q[2], -q[3]);
+}
+
+/// Inverse of a non-unit quaternion (textbook Eq. 2.27): [s, -v] / |q|^2. Precondition: q != 0.
+template <class S>
+Quat<S> quat_inverse(const Quat<S>& q) {
+  return quat_conjugate(q) / q.squaredNorm();
+}
+
+/// q / |q| (textbook Eq. 2.28). Precondition: q != 0.
+template <class S>
+Quat<S> quat_normalize(const Quat<S>& q) {
+  return q / q.norm();
+}
+
+/// Rotates v by q v q^-1 (textbook Eq. 2.31); the magnitude of q divides out.
+/// Precondition: q != 0.
+template <class S>
+Vec3<S> quat_rotate(const Quat<S>& q, const Vec3<S>& v) {
+  // Expanded form of q v q^-1 for a unit quaternion, applied to q/|q|.
+  const Quat<S> u = quat_normalize(q);
+  const Vec3<S> uv = quat_vec(u);
+  const Vec3<S> t = S(2) * uv.cross(v);
+  return v + u[0] * t + uv.cross(t);
+}
+
+/// Rotation matrix of q (normalized first). Precondition: q != 0.
+template <class S>
+Mat3<S> matrix_from_quat(const Quat<S>& q) {
+  const Quat<S> u = quat_normalize(q);
+  const S w = u[0], x = u[1], y = u[2], z = u[3];
+  Mat3<S> m;
+  m << S(1) - S(2) * (y * y + z * z), S(2) * (x * y - w * z), S(2) * (x * z + w * y),
+      S(2) * (x * y + w * z), S(1) - S(2) * (x * x + z * z), S(2) * (y * z - w * x),
+      S(2) * (x * z - w * y), S(2) * (y * z + w * x), S(1) - S(2) * (x * x + y * y);
+  return m;
+}
+
+/// Unit quaternion of a rotation matrix by Shepperd's method (J. Guidance and Control 1(3),
+/// 1978): of the four quantities 4w², 4x², 4y², 4z² computed from the diagonal, the largest is
+/// used as the pivot, so the square root never takes a small or cancelling argument — robust
+/// near 180°, where the trace-based formula fails. Returns w >= 0.
+template <class S>
+Quat<S> quat_from_matrix(const Mat3<S>& m) {
+  const S tr = m.trace();
+  Quat<S> q;
+  if (tr >= m(0, 0) && tr >= m(1, 1) && tr >= m(2, 2)) {
+    const S r = std::sqrt(S(1) + tr);
+    const S s = S(0.5) / r;
+    q << S(0.5) * r, (m(2, 1) - m(1, 2)) * s, (m(0, 2) - m(2, 0)) * s, (m(1, 0) - m(0, 1)) * s;
+  } else if (m(0, 0) >= m(1, 1) && m(0, 0) >= m(2, 2)) {
+    const S r = std::sqrt(S(1) + m(0, 0) - m(1, 1) - m(2, 2));
+    const S s = S(0.5) / r;
+    q << (m(2, 1) - m(1, 2)) * s, S(0.5) * r, (m(0, 1) + m(1, 0)) * s, (m(0, 2) + m(2, 0)) * s;
+  } else if (m(1, 1) >= m(2, 2)) {
+    const S r = std::sqrt(S(1) - m(0, 0) + m(1, 1) - m(2, 2));
+    const S s = S(0.5) / r;
+    q << (m(0, 2) - m(2, 0)) * s, (m(0, 1) + m(1, 0)) * s, S(0.5) * r, (m(1, 2) + m(2, 1)) * s;
+  } else {
+    const S r = std::sqrt(S(1) - m(0, 0) - m(1, 1) + m(2, 2));
+    const S s = S(0.5) / r;
+    q << (m(1, 0) - m(0, 1)) * s, (m(0, 2) + m(2, 0)) * s, (m(1, 2) + m(2, 1)) * s, S(0.5) * r;
+  }
+  q.normalize();
+  if (q[0] < S(0)) q = -q;
+  return q;
+}
+
+/// Unit quaternion of a rotation by `angle` about `axis` (textbook Eq. 2.29):
+/// [cos(θ/2), sin(θ/2) axis/|axis|]. Precondition: axis != 0.
+template <class S>
+Quat<S> quat_from_axis_angle(const Vec3<S>& axis, S angle) {
+  const S h = angle / S(2);
+  return make_quat<S>(std::cos(h), std::sin(h) * axis.normalized());
+}
+
+/// Axis and angle of q: unit axis, angle in [0, π]; the identity gives axis (1, 0, 0).
+/// Precondition: q != 0.
+template <class S>
+void axis_angle_from_quat(const Quat<S>& q, Vec3<S>& axis, S& angle) {
+  Quat<S> u = quat_normalize(q);
+  if (u[0] < S(0)) u = -u;
+  const Vec3<S> v = quat_vec(u);
+  const S s = v.norm();
+  if (s == S(0)) {
+    axis = Vec3<S>::UnitX();
+    angle = S(0);
+    return;
+  }
+  axis = v / s;
+  angle = S(2) * std::atan2(s, u[0]);
+}
+
+/// Exponential map (Grassia, J. Graphics Tools 3(3), 1998): the rotation by |v| about v/|v|.
+/// sin(θ/2)/θ uses its Taylor series near θ = 0, so tiny and zero vectors are exact.
+template <class S>
+Quat<S> quat_from_expmap(const Vec3<S>& v) {
+  const S theta2 = v.squaredNorm();
+  const S theta = std::sqrt(theta2);
+  S half_sinc;  // sin(θ/2) / θ
+  if (theta < S(0.01)) {
+    // Grassia's series 1/2 - θ²/48 + θ⁴/3840; the next term, θ⁶/645120, is below double
+    // rounding for θ < 0.01.
+    half_sinc = S(0.5) - theta2 / S(48) + theta2 * theta2 / S(3840);
+  } else {
+    half_sinc = std::sin(theta / S(2)) / theta;
+  }
+  return make_quat<S>(std::cos(theta / S(2)), half_sinc * v);
+}
+
+/// Exponential map of q, |v| <= π (Grassia's reparameterization: q is taken with w >= 0, so the
+/// shorter of the two equivalent rotation vectors is returned). Precondition: q != 0.
+template <class S>
+Vec3<S> expmap_from_quat(const Quat<S>& q) {
+  Quat<S> u = quat_normalize(q);
+  if (u[0] < S(0)) u = -u;
+  const Vec3<S> v = quat_vec(u);
+  const S s = v.norm();
+  if (s == S(0)) return Vec3<S>::Zero();
+  // 2 atan2(s, w) / s is well conditioned for small s (no cancellation).
+  return (S(2) * std::atan2(s, u[0]) / s) * v;
+}
+
+/// Quaternion logarithm of a unit quaternion: the pure vector θ/2 · axis with |.| <= π/2 when
+/// w >= 0 (and up to π otherwise). Used by squad.
+template <class S>
+Vec3<S> quat_log(const Quat<S>& u) {
+  const Vec3<S> v = quat_vec(u);
+  const S s = v.norm();
+  if (s == S(0)) return Vec3<S>::Zero();
+  return (std::atan2(s, u[0]) / s) * v;
+}
+
+/// Quaternion exponential of a pure vector: [cos|v|, sin|v| v/|v|].
+template <class S>
+Quat<S> quat_exp(const Vec3<S>& v) {
+  return quat_from_expmap<S>(S(2) * v);
+}
+
+}  // namespace orientkit

@@ -1,0 +1,476 @@
+// orientkit_native — the numpy batch API of orientkit (the one pybind11 binding file).
+//
+// Each function takes array-likes (float64, or anything numpy casts to it, e.g. float32),
+// broadcasts their leading dimensions as numpy does, releases the GIL for the batch loop and
+// returns new float64 arrays. Bad input raises ValueError naming the function, the argument,
+// the problem and the first offending index.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "orientkit/batch.hpp"
+
+namespace py = pybind11;
+namespace ok = orientkit;
+
+namespace {
+
+using Shape = std::vector<py::ssize_t>;
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+std::string shape_str(const Shape& s) {
+  std::ostringstream os;
+  os << "(";
+  for (size_t i = 0; i < s.size(); ++i) os << (i ? ", " : "") << s[i];
+  if (s.size() == 1) os << ",";
+  os << ")";
+  return os.str();
+}
+
+[[noreturn]] void fail(const char* fn, const std::string& msg) {
+  throw py::value_error(std::string(fn) + ": " + msg);
+}
+
+/// One argument: a C-contiguous float64 array whose trailing dimensions are `tail`.
+struct Arg {
+  const char* name;
+  Shape tail;
+  Array arr;
+  Shape lead;
+
+  const double* data() const { return arr.data(); }
+};
+
+Arg take(const char* fn, const char* name, py::handle obj, Shape tail) {
+  Array arr;
+  try {
+    arr = Array::ensure(obj);
+  } catch (const py::error_already_set&) {
+    arr = Array();
+  }
+  if (!arr) {
+    PyErr_Clear();
+    fail(fn, std::string(name) + " must be an array of numbers");
+  }
+  Shape shape(arr.shape(), arr.shape() + arr.ndim());
+  bool ok_tail = shape.size() >= tail.size();
+  for (size_t k = 0; ok_tail && k < tail.size(); ++k) {
+    ok_tail = shape[shape.size() - tail.size() + k] == tail[k];
+  }
+  if (!ok_tail) {
+    Shape want{};
+    std::string w = "(...";
+    for (auto d : tail) w += ", " + std::to_string(d);
+    w += ")";
+    fail(fn, std::string(name) + " must have shape " + w + ", got " + shape_str(shape));
+  }
+  Shape lead(shape.begin(), shape.end() - static_cast<std::ptrdiff_t>(tail.size()));
+  return Arg{name, std::move(tail), std::move(arr), std::move(lead)};
+}
+
+/// Broadcasts the leading shapes of `args` as numpy does and materializes each argument at the
+/// common shape (contiguous), so the batch loops index all of them alike.
+Shape broadcast(const char* fn, std::vector<Arg*> args) {
+  Shape out;
+  for (const Arg* a : args) {
+    if (a->lead.size() > out.size()) out.insert(out.begin(), a->lead.size() - out.size(), 1);
+  }
+  for (const Arg* a : args) {
+    const size_t off = out.size() - a->lead.size();
+    for (size_t k = 0; k < a->lead.size(); ++k) {
+      const py::ssize_t d = a->lead[k];
+      py::ssize_t& o = out[off + k];
+      if (d == o || d == 1) continue;
+      if (o == 1) {
+        o = d;
+        continue;
+      }
+      std::string names;
+      for (const Arg* b : args) {
+        names += (names.empty() ? "" : ", ") + std::string(b->name) + " " + shape_str(b->lead);
+      }
+      fail(fn, "shapes do not broadcast: leading dimensions " + names);
+    }
+  }
+  py::module_ np = py::module_::import("numpy");
+  for (Arg* a : args) {
+    if (a->lead == out) continue;
+    Shape full = out;
+    full.insert(full.end(), a->tail.begin(), a->tail.end());
+    a->arr = Array::ensure(np.attr("ascontiguousarray")(np.attr("broadcast_to")(a->arr, full)));
+    a->lead = out;
+  }
+  return out;
+}
+
+size_t count(const Shape& lead) {
+  size_t n = 1;
+  for (auto d : lead) n *= static_cast<size_t>(d);
+  return n;
+}
+
+Array make(const Shape& lead, const Shape& tail) {
+  Shape s = lead;
+  s.insert(s.end(), tail.begin(), tail.end());
+  return Array(s);
+}
+
+std::string index_str(size_t flat, const Shape& lead) {
+  if (lead.size() <= 1) return std::to_string(flat);
+  std::vector<size_t> idx(lead.size());
+  for (size_t k = lead.size(); k-- > 0;) {
+    idx[k] = flat % static_cast<size_t>(lead[k]);
+    flat /= static_cast<size_t>(lead[k]);
+  }
+  std::string s = "(";
+  for (size_t k = 0; k < idx.size(); ++k) s += (k ? ", " : "") + std::to_string(idx[k]);
+  return s + ")";
+}
+
+/// Runs the batch loop without the GIL and turns InputError into ValueError.
+template <class F>
+void run(const char* fn, const Shape& lead, F&& body) {
+  try {
+    py::gil_scoped_release release;
+    body();
+  } catch (const ok::InputError& e) {
+    fail(fn, std::string(e.what()) + " in " + e.argument() + " at index " +
+                 index_str(e.index(), lead));
+  }
+}
+
+ok::AxisOrder order_arg(const char* fn, const std::string& s) {
+  auto o = ok::parse_axis_order(s);
+  if (!o) {
+    fail(fn, "invalid order '" + s +
+                 "' (one of xyz xzy yxz yzx zxy zyx xyx xzx yxy yzy zxz zyz, lower case)");
+  }
+  return *o;
+}
+
+ok::AngleKind kind_arg(const char* fn, const std::string& s) {
+  auto k = ok::parse_angle_kind(s);
+  if (!k) fail(fn, "invalid kind '" + s + "' (one of 'fixed', 'euler')");
+  return *k;
+}
+
+// --- unary and binary element-wise functions -------------------------------------------
+
+using Unary = void (*)(const double*, double*, size_t);
+
+Array unary(const char* fn, const char* name, py::handle x, Shape in_tail, Shape out_tail,
+            Unary f) {
+  Arg a = take(fn, name, x, std::move(in_tail));
+  Array out = make(a.lead, out_tail);
+  const size_t n = count(a.lead);
+  double* o = out.mutable_data();
+  run(fn, a.lead, [&] { f(a.data(), o, n); });
+  return out;
+}
+
+Array binary(const char* fn, const char* na, py::handle a, Shape ta, const char* nb,
+             py::handle b, Shape tb, Shape out_tail,
+             void (*f)(const double*, const double*, double*, size_t)) {
+  Arg x = take(fn, na, a, std::move(ta));
+  Arg y = take(fn, nb, b, std::move(tb));
+  const Shape lead = broadcast(fn, {&x, &y});
+  Array out = make(lead, out_tail);
+  const size_t n = count(lead);
+  double* o = out.mutable_data();
+  run(fn, lead, [&] { f(x.data(), y.data(), o, n); });
+  return out;
+}
+
+Array interpolate_quats(const char* fn, Arg& keys, Arg& times, Arg& samples,
+                        ok::InterpolationMethod method) {
+  const size_t k = count(times.lead);
+  Array out = make(samples.lead, {4});
+  const size_t s = count(samples.lead);
+  double* o = out.mutable_data();
+  run(fn, times.lead, [&] { ok::batch::interpolate(times.data(), keys.data(), k, samples.data(), s, method, o); });
+  return out;
+}
+
+void check_keys(const char* fn, const Arg& times, const Arg& values) {
+  if (times.lead.size() != 1) {
+    fail(fn, "key_times must have shape (K,), got " + shape_str(times.lead));
+  }
+  if (values.lead.size() != 1 || values.lead[0] != times.lead[0]) {
+    fail(fn, std::string(values.name) + " must have " + std::to_string(times.lead[0]) +
+                 " keys to match key_times, got leading shape " + shape_str(values.lead));
+  }
+  if (times.lead[0] == 0) fail(fn, "at least one key is required");
+}
+
+void check_samples(const char* fn, const Arg& samples) {
+  if (samples.lead.size() != 1) {
+    fail(fn, "sample_times must have shape (S,), got " + shape_str(samples.lead));
+  }
+}
+
+}  // namespace
+
+PYBIND11_MODULE(orientkit_native, m) {
+  m.doc() =
+      "orientkit's native core: batch orientation mathematics on numpy arrays.\n\n"
+      "Quaternions are [w, x, y, z]; angles are radians; column vectors, v' = R v; "
+      "quat_multiply(b, a) applies a first. Leading dimensions broadcast; bad input raises "
+      "ValueError naming the argument and the first offending index.";
+  m.attr("__version__") = ORIENTKIT_VERSION;
+
+  m.def(
+      "quat_multiply",
+      [](py::handle a, py::handle b) {
+        return binary("quat_multiply", "a", a, {4}, "b", b, {4}, {4}, ok::batch::quat_multiply);
+      },
+      py::arg("a"), py::arg("b"),
+      "Hamilton product a b of (..., 4) quaternions (textbook Eq. 2.24); b is applied first.");
+  m.def(
+      "quat_inverse",
+      [](py::handle q) {
+        return unary("quat_inverse", "q", q, {4}, {4}, ok::batch::quat_inverse);
+      },
+      py::arg("q"), "Inverse [w, -x, -y, -z] / |q|^2 of (..., 4) quaternions (Eq. 2.27).");
+  m.def(
+      "quat_normalize",
+      [](py::handle q) {
+        return unary("quat_normalize", "q", q, {4}, {4}, ok::batch::quat_normalize);
+      },
+      py::arg("q"), "q / |q| of (..., 4) quaternions (Eq. 2.28).");
+  m.def(
+      "quat_rotate",
+      [](py::handle q, py::handle v) {
+        return binary("quat_rotate", "q", q, {4}, "v", v, {3}, {3}, ok::batch::quat_rotate);
+      },
+      py::arg("q"), py::arg("v"), "Rotates (..., 3) vectors by q v q^-1 (Eq. 2.31).");
+  m.def(
+      "quat_from_matrix",
+      [](py::handle mat) {
+        return unary("quat_from_matrix", "m", mat, {3, 3}, {4}, ok::batch::quat_from_matrix);
+      },
+      py::arg("m"),
+      "Unit quaternions (w >= 0) of (..., 3, 3) rotation matrices, by Shepperd's method.");
+  m.def(
+      "matrix_from_quat",
+      [](py::handle q) {
+        return unary("matrix_from_quat", "q", q, {4}, {3, 3}, ok::batch::matrix_from_quat);
+      },
+      py::arg("q"), "(..., 3, 3) rotation matrices of (..., 4) quaternions.");
+  m.def(
+      "quat_from_angles",
+      [](py::handle angles, const std::string& order, const std::string& kind) {
+        const char* fn = "quat_from_angles";
+        const ok::AxisOrder o = order_arg(fn, order);
+        const ok::AngleKind k = kind_arg(fn, kind);
+        Arg a = take(fn, "angles", angles, {3});
+        Array out = make(a.lead, {4});
+        const size_t n = count(a.lead);
+        double* p = out.mutable_data();
+        run(fn, a.lead, [&] { ok::batch::quat_from_angles(a.data(), o, k, p, n); });
+        return out;
+      },
+      py::arg("angles"), py::arg("order") = "xyz", py::arg("kind") = "fixed",
+      "Quaternions of (..., 3) angles. kind='fixed': R = R_o3(a3) R_o2(a2) R_o1(a1); "
+      "kind='euler': R = R_o1(a1) R_o2(a2) R_o3(a3).");
+  m.def(
+      "angles_from_quat",
+      [](py::handle q, const std::string& order, const std::string& kind) {
+        const char* fn = "angles_from_quat";
+        const ok::AxisOrder o = order_arg(fn, order);
+        const ok::AngleKind k = kind_arg(fn, kind);
+        Arg a = take(fn, "q", q, {4});
+        Array out = make(a.lead, {3});
+        const size_t n = count(a.lead);
+        double* p = out.mutable_data();
+        run(fn, a.lead, [&] { ok::batch::angles_from_quat(a.data(), o, k, p, n); });
+        return out;
+      },
+      py::arg("q"), py::arg("order") = "xyz", py::arg("kind") = "fixed",
+      "(..., 3) angles of quaternions: Tait-Bryan middle angle in [-pi/2, pi/2], proper-Euler "
+      "middle angle in [0, pi], outer angles in (-pi, pi]; third angle 0 at gimbal lock.");
+  m.def(
+      "quat_from_axis_angle",
+      [](py::handle axis, py::handle angle) {
+        return binary("quat_from_axis_angle", "axis", axis, {3}, "angle", angle, {}, {4},
+                      ok::batch::quat_from_axis_angle);
+      },
+      py::arg("axis"), py::arg("angle"),
+      "Quaternions of rotations by angle (...) about axis (..., 3) (Eq. 2.29).");
+  m.def(
+      "axis_angle_from_quat",
+      [](py::handle q) {
+        const char* fn = "axis_angle_from_quat";
+        Arg a = take(fn, "q", q, {4});
+        Array axis = make(a.lead, {3});
+        Array angle = make(a.lead, {});
+        const size_t n = count(a.lead);
+        double* pa = axis.mutable_data();
+        double* pt = angle.mutable_data();
+        run(fn, a.lead, [&] { ok::batch::axis_angle_from_quat(a.data(), pa, pt, n); });
+        return py::make_tuple(axis, angle);
+      },
+      py::arg("q"),
+      "(unit axis (..., 3), angle (...) in [0, pi]); the identity gives axis (1, 0, 0).");
+  m.def(
+      "quat_from_expmap",
+      [](py::handle v) {
+        return unary("quat_from_expmap", "v", v, {3}, {4}, ok::batch::quat_from_expmap);
+      },
+      py::arg("v"), "Quaternions of (..., 3) exponential-map rotation vectors (Grassia 1998).");
+  m.def(
+      "expmap_from_quat",
+      [](py::handle q) {
+        return unary("expmap_from_quat", "q", q, {4}, {3}, ok::batch::expmap_from_quat);
+      },
+      py::arg("q"), "(..., 3) rotation vectors with |v| <= pi.");
+  m.def(
+      "slerp",
+      [](py::handle q0, py::handle q1, py::handle t, bool shortest) {
+        const char* fn = "slerp";
+        Arg a = take(fn, "q0", q0, {4});
+        Arg b = take(fn, "q1", q1, {4});
+        Arg c = take(fn, "t", t, {});
+        const Shape lead = broadcast(fn, {&a, &b, &c});
+        Array out = make(lead, {4});
+        const size_t n = count(lead);
+        double* p = out.mutable_data();
+        run(fn, lead, [&] { ok::batch::slerp(a.data(), b.data(), c.data(), shortest, p, n); });
+        return out;
+      },
+      py::arg("q0"), py::arg("q1"), py::arg("t"), py::arg("shortest") = true,
+      "Spherical linear interpolation; shortest=True flips q1 when q0.q1 < 0.");
+  m.def(
+      "nlerp",
+      [](py::handle q0, py::handle q1, py::handle t) {
+        const char* fn = "nlerp";
+        Arg a = take(fn, "q0", q0, {4});
+        Arg b = take(fn, "q1", q1, {4});
+        Arg c = take(fn, "t", t, {});
+        const Shape lead = broadcast(fn, {&a, &b, &c});
+        Array out = make(lead, {4});
+        const size_t n = count(lead);
+        double* p = out.mutable_data();
+        run(fn, lead, [&] { ok::batch::nlerp(a.data(), b.data(), c.data(), p, n); });
+        return out;
+      },
+      py::arg("q0"), py::arg("q1"), py::arg("t"),
+      "Normalized linear interpolation along the shorter arc.");
+  m.def(
+      "quat_make_continuous",
+      [](py::handle q) {
+        const char* fn = "quat_make_continuous";
+        Arg a = take(fn, "q", q, {4});
+        if (a.lead.size() != 1) fail(fn, "q must have shape (N, 4), got " + shape_str(a.lead));
+        Array out = make(a.lead, {4});
+        const size_t n = count(a.lead);
+        double* p = out.mutable_data();
+        run(fn, a.lead, [&] { ok::batch::quat_make_continuous(a.data(), p, n); });
+        return out;
+      },
+      py::arg("q"), "Flips signs along an (N, 4) sequence so consecutive dots are >= 0.");
+  m.def(
+      "interpolate",
+      [](py::handle key_times, py::handle key_quats, py::handle sample_times,
+         const std::string& method) {
+        const char* fn = "interpolate";
+        ok::InterpolationMethod meth;
+        if (method == "slerp") {
+          meth = ok::InterpolationMethod::slerp;
+        } else if (method == "squad") {
+          meth = ok::InterpolationMethod::squad;
+        } else if (method == "nlerp") {
+          meth = ok::InterpolationMethod::nlerp;
+        } else {
+          fail(fn, "invalid method '" + method + "' (one of 'slerp', 'squad', 'nlerp')");
+        }
+        Arg times = take(fn, "key_times", key_times, {});
+        Arg keys = take(fn, "key_quats", key_quats, {4});
+        Arg samples = take(fn, "sample_times", sample_times, {});
+        check_keys(fn, times, keys);
+        check_samples(fn, samples);
+        return interpolate_quats(fn, keys, times, samples, meth);
+      },
+      py::arg("key_times"), py::arg("key_quats"), py::arg("sample_times"),
+      py::arg("method") = "slerp",
+      "Piecewise interpolation (K,), (K, 4), (S,) -> (S, 4): 'slerp', 'squad' (C1, passes "
+      "through the keys) or 'nlerp'; samples outside the keys hold the first/last key.");
+  m.def(
+      "interpolate_linear",
+      [](py::handle key_times, py::handle key_values, py::handle sample_times) {
+        const char* fn = "interpolate_linear";
+        Arg times = take(fn, "key_times", key_times, {});
+        Arg samples = take(fn, "sample_times", sample_times, {});
+        Array values = Array::ensure(key_values);
+        if (!values || values.ndim() < 1) {
+          PyErr_Clear();
+          fail(fn, "key_values must be an array of shape (K, ...)");
+        }
+        Shape vshape(values.shape(), values.shape() + values.ndim());
+        Shape tail(vshape.begin() + 1, vshape.end());
+        Arg vals{"key_values", tail, values, Shape{vshape[0]}};
+        check_keys(fn, times, vals);
+        check_samples(fn, samples);
+        Array out = make(samples.lead, tail);
+        const size_t k = count(times.lead), s = count(samples.lead), w = count(tail);
+        double* p = out.mutable_data();
+        run(fn, times.lead, [&] {
+          ok::batch::interpolate_linear(times.data(), vals.data(), k, w, samples.data(), s, p);
+        });
+        return out;
+      },
+      py::arg("key_times"), py::arg("key_values"), py::arg("sample_times"),
+      "Piecewise linear interpolation of (K, ...) values: the textbook's direct interpolation "
+      "of angles, exponential maps or matrices.");
+  m.def(
+      "interpolate_axis_angle",
+      [](py::handle key_times, py::handle key_axes, py::handle key_angles,
+         py::handle sample_times) {
+        const char* fn = "interpolate_axis_angle";
+        Arg times = take(fn, "key_times", key_times, {});
+        Arg axes = take(fn, "key_axes", key_axes, {3});
+        Arg angles = take(fn, "key_angles", key_angles, {});
+        Arg samples = take(fn, "sample_times", sample_times, {});
+        check_keys(fn, times, axes);
+        check_keys(fn, times, angles);
+        check_samples(fn, samples);
+        Array axis = make(samples.lead, {3});
+        Array angle = make(samples.lead, {});
+        const size_t k = count(times.lead), s = count(samples.lead);
+        double* pa = axis.mutable_data();
+        double* pt = angle.mutable_data();
+        run(fn, times.lead, [&] {
+          ok::batch::interpolate_axis_angle(times.data(), axes.data(), angles.data(), k,
+                                            samples.data(), s, pa, pt);
+        });
+        return py::make_tuple(axis, angle);
+      },
+      py::arg("key_times"), py::arg("key_axes"), py::arg("key_angles"), py::arg("sample_times"),
+      "Axis-angle interpolation of textbook Fig. 2.22 -> (axes (S, 3), angles (S,)).");
+  m.def(
+      "orthonormalize",
+      [](py::handle mat, const std::string& method) {
+        const char* fn = "orthonormalize";
+        ok::OrthoMethod meth;
+        if (method == "nearest") {
+          meth = ok::OrthoMethod::nearest;
+        } else if (method == "cross") {
+          meth = ok::OrthoMethod::cross;
+        } else {
+          fail(fn, "invalid method '" + method + "' (one of 'nearest', 'cross')");
+        }
+        Arg a = take(fn, "m", mat, {3, 3});
+        Array out = make(a.lead, {3, 3});
+        const size_t n = count(a.lead);
+        double* p = out.mutable_data();
+        run(fn, a.lead, [&] { ok::batch::orthonormalize(a.data(), meth, p, n); });
+        return out;
+      },
+      py::arg("m"), py::arg("method") = "nearest",
+      "Repairs (..., 3, 3) matrices: 'cross' is textbook Fig. 2.14 on the columns (column 0 "
+      "keeps its direction); 'nearest' is the closest rotation in the Frobenius norm.");
+}

@@ -1,0 +1,106 @@
+"""Type stubs for orientkit_native, the batch API of orientkit's native core.
+
+Conventions: quaternions are [w, x, y, z]; q and -q (and any non-zero multiple) are the same
+rotation. Angles are radians. Column vectors, premultiplied (v' = R v); quat_multiply(b, a)
+applies a first. Matrix columns are the local axes; matrices are (..., 3, 3) in numpy's
+row/column indexing, m[..., i, j] = row i, column j.
+
+Every function accepts any array-like of float64 or float32 (converted to float64) and returns
+float64 arrays. Leading dimensions broadcast as in numpy. Bad input raises ValueError naming the
+function, the argument, what is wrong and the first offending index; nothing is returned then.
+
+Axis orders: "xyz" "xzy" "yxz" "yzx" "zxy" "zyx" "xyx" "xzx" "yxy" "yzy" "zxz" "zyz".
+kind="fixed": R = R_o3(a3) R_o2(a2) R_o1(a1); kind="euler": R = R_o1(a1) R_o2(a2) R_o3(a3);
+angles[..., i] belongs to order[i]. Blender's rotation_mode 'XYZ' is order="xyz", kind="fixed".
+Output ranges: Tait–Bryan middle angle in [-pi/2, pi/2], proper-Euler middle angle in [0, pi],
+first and third in (-pi, pi]; at gimbal lock the third angle is 0. Exponential maps |v| <= pi.
+Axis–angle: unit axis, angle in [0, pi]; the identity gives axis (1, 0, 0).
+"""
+
+from typing import Literal
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = npt.ArrayLike
+Array = npt.NDArray[np.float64]
+Order = Literal[
+    "xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz"
+]
+Kind = Literal["fixed", "euler"]
+
+__version__: str
+
+def quat_multiply(a: ArrayLike, b: ArrayLike) -> Array:
+    """Hamilton product a b of (..., 4) arrays; as rotations, b is applied first."""
+
+def quat_inverse(q: ArrayLike) -> Array:
+    """[w, -x, -y, -z] / |q|^2 of (..., 4); zero quaternions raise."""
+
+def quat_normalize(q: ArrayLike) -> Array:
+    """q / |q| of (..., 4); zero quaternions raise."""
+
+def quat_rotate(q: ArrayLike, v: ArrayLike) -> Array:
+    """q v q^-1: (..., 4) with (..., 3) -> (..., 3)."""
+
+def quat_from_matrix(m: ArrayLike) -> Array:
+    """(..., 3, 3) rotation matrices -> (..., 4) unit quaternions with w >= 0 (Shepperd)."""
+
+def matrix_from_quat(q: ArrayLike) -> Array:
+    """(..., 4) -> (..., 3, 3); q is normalized first."""
+
+def quat_from_angles(angles: ArrayLike, order: Order = "xyz", kind: Kind = "fixed") -> Array:
+    """(..., 3) angles -> (..., 4) unit quaternions."""
+
+def angles_from_quat(q: ArrayLike, order: Order = "xyz", kind: Kind = "fixed") -> Array:
+    """(..., 4) -> (..., 3) angles in the stated ranges."""
+
+def quat_from_axis_angle(axis: ArrayLike, angle: ArrayLike) -> Array:
+    """(..., 3) axes (normalized here; zero raises) and (...) angles -> (..., 4)."""
+
+def axis_angle_from_quat(q: ArrayLike) -> tuple[Array, Array]:
+    """(..., 4) -> ((..., 3) unit axes, (...) angles in [0, pi])."""
+
+def quat_from_expmap(v: ArrayLike) -> Array:
+    """(..., 3) rotation vectors (any length) -> (..., 4)."""
+
+def expmap_from_quat(q: ArrayLike) -> Array:
+    """(..., 4) -> (..., 3) rotation vectors with |v| <= pi."""
+
+def slerp(q0: ArrayLike, q1: ArrayLike, t: ArrayLike, shortest: bool = True) -> Array:
+    """Spherical linear interpolation, (..., 4), (..., 4), (...) -> (..., 4) unit."""
+
+def nlerp(q0: ArrayLike, q1: ArrayLike, t: ArrayLike) -> Array:
+    """Normalized linear interpolation on the shorter arc -> (..., 4) unit."""
+
+def quat_make_continuous(q: ArrayLike) -> Array:
+    """(N, 4) sequence with signs flipped so that consecutive quaternions have dot >= 0."""
+
+def interpolate(
+    key_times: ArrayLike,
+    key_quats: ArrayLike,
+    sample_times: ArrayLike,
+    method: Literal["slerp", "squad", "nlerp"] = "slerp",
+) -> Array:
+    """Piecewise interpolation: (K,), (K, 4), (S,) -> (S, 4) unit, sign-continuous.
+
+    Key times strictly increase; samples outside the keys hold the first/last key. squad passes
+    through every key and is C1 at interior keys for any key spacing.
+    """
+
+def interpolate_linear(
+    key_times: ArrayLike, key_values: ArrayLike, sample_times: ArrayLike
+) -> Array:
+    """Piecewise linear interpolation of (K, ...) values -> (S, ...): the textbook's direct
+    interpolation of fixed/Euler angles, exponential maps or matrices (Fig. 2.15)."""
+
+def interpolate_axis_angle(
+    key_times: ArrayLike, key_axes: ArrayLike, key_angles: ArrayLike, sample_times: ArrayLike
+) -> tuple[Array, Array]:
+    """Axis–angle interpolation of textbook Fig. 2.22: (K,), (K, 3), (K,), (S,) ->
+    ((S, 3) unit axes, (S,) angles). The axis turns toward the next one about their cross
+    product; the angle is linearly interpolated."""
+
+def orthonormalize(m: ArrayLike, method: Literal["nearest", "cross"] = "nearest") -> Array:
+    """(..., 3, 3) -> (..., 3, 3) rotations. cross: textbook Fig. 2.14 on the columns (column 0
+    keeps its direction); nearest: closest rotation in the Frobenius norm (det must be > 0)."""
