@@ -139,8 +139,8 @@ void run(const char* fn, const Shape& lead, F&& body) {
     py::gil_scoped_release release;
     body();
   } catch (const ok::InputError& e) {
-    fail(fn, std::string(e.what()) + " in " + e.argument() + " at index " +
-                 index_str(e.index(), lead));
+    fail(fn,
+         std::string(e.what()) + " in " + e.argument() + " at index " + index_str(e.index(), lead));
   }
 }
 
@@ -173,9 +173,8 @@ Array unary(const char* fn, const char* name, py::handle x, Shape in_tail, Shape
   return out;
 }
 
-Array binary(const char* fn, const char* na, py::handle a, Shape ta, const char* nb,
-             py::handle b, Shape tb, Shape out_tail,
-             void (*f)(const double*, const double*, double*, size_t)) {
+Array binary(const char* fn, const char* na, py::handle a, Shape ta, const char* nb, py::handle b,
+             Shape tb, Shape out_tail, void (*f)(const double*, const double*, double*, size_t)) {
   Arg x = take(fn, na, a, std::move(ta));
   Arg y = take(fn, nb, b, std::move(tb));
   const Shape lead = broadcast(fn, {&x, &y});
@@ -192,7 +191,8 @@ Array interpolate_quats(const char* fn, Arg& keys, Arg& times, Arg& samples,
   Array out = make(samples.lead, {4});
   const size_t s = count(samples.lead);
   double* o = out.mutable_data();
-  run(fn, times.lead, [&] { ok::batch::interpolate(times.data(), keys.data(), k, samples.data(), s, method, o); });
+  run(fn, times.lead,
+      [&] { ok::batch::interpolate(times.data(), keys.data(), k, samples.data(), s, method, o); });
   return out;
 }
 
@@ -232,9 +232,7 @@ PYBIND11_MODULE(orientkit_native, m) {
       "Hamilton product a b of (..., 4) quaternions (textbook Eq. 2.24); b is applied first.");
   m.def(
       "quat_inverse",
-      [](py::handle q) {
-        return unary("quat_inverse", "q", q, {4}, {4}, ok::batch::quat_inverse);
-      },
+      [](py::handle q) { return unary("quat_inverse", "q", q, {4}, {4}, ok::batch::quat_inverse); },
       py::arg("q"), "Inverse [w, -x, -y, -z] / |q|^2 of (..., 4) quaternions (Eq. 2.27).");
   m.def(
       "quat_normalize",

@@ -233,7 +233,8 @@ void interpolate(const double* key_times, const double* key_quats, std::size_t n
       for_each_sample(
           key_times, n_keys, sample_times, n_samples,
           [&](std::size_t s, std::size_t k, double u) {
-            OutQ(out + 4 * s) = orientkit::quat_normalize<double>((1.0 - u) * keys[k] + u * keys[k + 1]);
+            OutQ(out + 4 * s) =
+                orientkit::quat_normalize<double>((1.0 - u) * keys[k] + u * keys[k + 1]);
           },
           hold);
       break;
@@ -243,8 +244,8 @@ void interpolate(const double* key_times, const double* key_quats, std::size_t n
       for_each_sample(
           key_times, n_keys, sample_times, n_samples,
           [&](std::size_t s, std::size_t k, double u) {
-            OutQ(out + 4 * s) =
-                orientkit::quat_normalize<double>(squad<double>(keys[k], a[k], b[k + 1], keys[k + 1], u));
+            OutQ(out + 4 * s) = orientkit::quat_normalize<double>(
+                squad<double>(keys[k], a[k], b[k + 1], keys[k + 1], u));
           },
           hold);
       break;
@@ -269,8 +270,8 @@ void interpolate_linear(const double* key_times, const double* key_values, std::
   for_each_sample(
       key_times, n_keys, sample_times, n_samples,
       [&](std::size_t s, std::size_t k, double u) {
-        OutRow(out + width * s, w) = (1.0 - u) * Row(key_values + width * k, w) +
-                                     u * Row(key_values + width * (k + 1), w);
+        OutRow(out + width * s, w) =
+            (1.0 - u) * Row(key_values + width * k, w) + u * Row(key_values + width * (k + 1), w);
       },
       [&](std::size_t s, std::size_t k) {
         OutRow(out + width * s, w) = Row(key_values + width * k, w);

@@ -41,8 +41,7 @@ void quat_from_matrix(const double* m, double* out, std::size_t n);
 void matrix_from_quat(const double* q, double* out, std::size_t n);
 void quat_from_angles(const double* angles, AxisOrder order, AngleKind kind, double* out,
                       std::size_t n);
-void angles_from_quat(const double* q, AxisOrder order, AngleKind kind, double* out,
-                      std::size_t n);
+void angles_from_quat(const double* q, AxisOrder order, AngleKind kind, double* out, std::size_t n);
 void quat_from_axis_angle(const double* axis, const double* angle, double* out, std::size_t n);
 void axis_angle_from_quat(const double* q, double* axis, double* angle, std::size_t n);
 void quat_from_expmap(const double* v, double* out, std::size_t n);

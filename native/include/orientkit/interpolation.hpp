@@ -85,7 +85,9 @@ void make_continuous(Quat<S>* q, std::size_t n) {
 /// T_i is the derivative of the parabola through the three log points (Bessel's tangent),
 ///   T_i = (h_i L_{i-1} / h_{i-1} + h_{i-1} L_i / h_i) / (h_{i-1} + h_i),
 /// which is Shoemake's -(log(q_i^-1 q_{i+1}) + log(q_i^-1 q_{i-1}))/4 rule for uniform spacing.
-/// The end keys use T = L / h, so a_0 = q_0 and b_{n-1} = q_{n-1}.
+/// The end keys use T = L / h, so a_0 = q_0 and b_{n-1} = q_{n-1}. Shoemake's exp/log need the
+/// offsets (h_i T_i - L_i)/2 and (L_{i-1} - h_{i-1} T_i)/2 to stay below π/2 in norm; where very
+/// uneven spacing of large turns would break that, T_i is shortened (see below).
 template <class S>
 void squad_controls(const double* t, const Quat<S>* q, std::size_t n, Quat<S>* a, Quat<S>* b) {
   if (n == 0) return;
@@ -101,7 +103,24 @@ void squad_controls(const double* t, const Quat<S>* q, std::size_t n, Quat<S>* a
   for (std::size_t i = 1; i + 1 < n; ++i) {
     const Vec3<S> l_next = log_rel(i);
     const S h0 = static_cast<S>(t[i] - t[i - 1]), h1 = static_cast<S>(t[i + 1] - t[i]);
-    const Vec3<S> tangent = (h1 / h0 * l_prev + h0 / h1 * l_next) / (h0 + h1);
+    Vec3<S> tangent = (h1 / h0 * l_prev + h0 / h1 * l_next) / (h0 + h1);
+    // With large turns between unevenly spaced keys the offsets of a_i and b_i from q_i can
+    // exceed a quarter turn, where slerp toward them leaves q_i's hemisphere and the derivative
+    // above no longer holds. The tangent is then shortened (both sides alike, so C¹ is kept)
+    // until both offsets are within π/2. λ = 0 always qualifies: |L| <= π/2.
+    auto fits = [&](S lambda) {
+      const S lim = kPi<S> / S(2);
+      return ((h1 * lambda * tangent - l_next) / S(2)).norm() <= lim &&
+             ((l_prev - h0 * lambda * tangent) / S(2)).norm() <= lim;
+    };
+    if (!fits(S(1))) {
+      S lo = S(0), hi = S(1);
+      for (int it = 0; it < 40; ++it) {
+        const S mid = (lo + hi) / S(2);
+        (fits(mid) ? lo : hi) = mid;
+      }
+      tangent *= lo;
+    }
     a[i] = quat_multiply(q[i], quat_exp<S>((h1 * tangent - l_next) / S(2)));
     b[i] = quat_multiply(q[i], quat_exp<S>((l_prev - h0 * tangent) / S(2)));
     l_prev = l_next;
