@@ -13,6 +13,7 @@
 #include <tuple>
 #include <vector>
 
+#include "orientkit/bake.hpp"
 #include "orientkit/batch.hpp"
 
 namespace py = pybind11;
@@ -211,6 +212,26 @@ void check_samples(const char* fn, const Arg& samples) {
   if (samples.lead.size() != 1) {
     fail(fn, "sample_times must have shape (S,), got " + shape_str(samples.lead));
   }
+}
+
+ok::Representation representation_arg(const char* fn, const std::string& s) {
+  if (s == "quaternion") return ok::Representation::quaternion;
+  if (s == "axis_angle") return ok::Representation::axis_angle;
+  if (s == "fixed") return ok::Representation::fixed;
+  if (s == "euler") return ok::Representation::euler;
+  fail(fn, "invalid representation '" + s + "' (one of 'quaternion', 'axis_angle', 'fixed', " +
+               "'euler')");
+}
+
+ok::BakeMethod bake_method_arg(const char* fn, const std::string& s) {
+  if (s == "slerp") return ok::BakeMethod::slerp;
+  if (s == "squad") return ok::BakeMethod::squad;
+  if (s == "nlerp") return ok::BakeMethod::nlerp;
+  if (s == "euler") return ok::BakeMethod::euler;
+  if (s == "axis_angle") return ok::BakeMethod::axis_angle;
+  if (s == "expmap") return ok::BakeMethod::expmap;
+  fail(fn, "invalid method '" + s +
+               "' (one of 'slerp', 'squad', 'nlerp', 'euler', 'axis_angle', 'expmap')");
 }
 
 }  // namespace
@@ -471,4 +492,78 @@ PYBIND11_MODULE(orientkit_native, m) {
       py::arg("m"), py::arg("method") = "nearest",
       "Repairs (..., 3, 3) matrices: 'cross' is textbook Fig. 2.14 on the columns (column 0 "
       "keeps its direction); 'nearest' is the closest rotation in the Frobenius norm.");
+
+  m.def(
+      "bake_rotation",
+      [](py::handle key_times, py::handle key_values, const std::string& representation,
+         const std::string& order, const std::string& method, double step, py::object start,
+         py::object end, py::object stepped, bool keep_spins) {
+        const char* fn = "bake_rotation";
+        ok::BakeOptions opt;
+        opt.representation = representation_arg(fn, representation);
+        opt.order = order_arg(fn, order);
+        opt.method = bake_method_arg(fn, method);
+        opt.step = step;
+        opt.keep_spins = keep_spins;
+        const py::ssize_t width = static_cast<py::ssize_t>(ok::channel_count(opt.representation));
+        Arg times = take(fn, "key_times", key_times, {});
+        Arg values = take(fn, "key_values", key_values, {width});
+        check_keys(fn, times, values);
+        const size_t k = count(times.lead);
+        opt.start = start.is_none() ? times.data()[0] : start.cast<double>();
+        opt.end = end.is_none() ? times.data()[k - 1] : end.cast<double>();
+        std::vector<uint8_t> flags;
+        if (!stepped.is_none()) {
+          auto arr = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(stepped);
+          if (!arr || arr.ndim() != 1 || static_cast<size_t>(arr.shape(0)) + 1 != k) {
+            PyErr_Clear();
+            fail(fn, "stepped must be a boolean array of shape (K - 1,) = (" +
+                         std::to_string(k - 1) + ",)");
+          }
+          flags.assign(arr.data(), arr.data() + arr.shape(0));
+        }
+        ok::BakeResult res;
+        run(fn, times.lead, [&] {
+          res = ok::bake_rotation(times.data(), values.data(), k,
+                                  flags.empty() ? nullptr : flags.data(), opt);
+        });
+        const auto s = static_cast<py::ssize_t>(res.times.size());
+        Array t_out(Shape{s});
+        Array v_out(Shape{s, width});
+        py::array_t<bool> c_out(Shape{s});
+        std::copy(res.times.begin(), res.times.end(), t_out.mutable_data());
+        std::copy(res.values.begin(), res.values.end(), v_out.mutable_data());
+        std::copy(res.constant.begin(), res.constant.end(), c_out.mutable_data());
+        return py::make_tuple(t_out, v_out, c_out);
+      },
+      py::arg("key_times"), py::arg("key_values"), py::arg("representation") = "quaternion",
+      py::arg("order") = "xyz", py::arg("method") = "slerp", py::arg("step") = 1.0,
+      py::arg("start") = py::none(), py::arg("end") = py::none(), py::arg("stepped") = py::none(),
+      py::arg("keep_spins") = true,
+      "Bakes keys (K,), (K, C) in a representation ('quaternion' [w,x,y,z], 'axis_angle' "
+      "[angle,x,y,z], 'fixed' or 'euler' angles in `order`) into samples every `step` over "
+      "[start, end] plus every key: returns (times (S,), values (S, C), constant (S,) bool). "
+      "Values are continuous; stepped segments (K-1 flags) hold their first key, marked "
+      "constant; keep_spins keeps keyed turns of more than half a turn.");
+  m.def(
+      "convert_rotation",
+      [](py::handle values, const std::string& source, const std::string& target,
+         const std::string& source_order, const std::string& target_order) {
+        const char* fn = "convert_rotation";
+        const ok::Representation from = representation_arg(fn, source);
+        const ok::Representation to = representation_arg(fn, target);
+        const ok::AxisOrder fo = order_arg(fn, source_order), to_o = order_arg(fn, target_order);
+        Arg v = take(fn, "values", values, {static_cast<py::ssize_t>(ok::channel_count(from))});
+        if (v.lead.size() != 1) fail(fn, "values must be a (N, C) sequence");
+        const size_t n = count(v.lead);
+        std::vector<double> out;
+        run(fn, v.lead, [&] { out = ok::convert_rotation(v.data(), n, from, fo, to, to_o); });
+        Array res = make(v.lead, {static_cast<py::ssize_t>(ok::channel_count(to))});
+        std::copy(out.begin(), out.end(), res.mutable_data());
+        return res;
+      },
+      py::arg("values"), py::arg("source"), py::arg("target"), py::arg("source_order") = "xyz",
+      py::arg("target_order") = "xyz",
+      "Converts an (N, C) sequence between representations ('quaternion', 'axis_angle', "
+      "'fixed', 'euler'), same orientations, values continuous along the sequence.");
 }

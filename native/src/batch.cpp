@@ -4,11 +4,13 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "checks.hpp"
 #include "orientkit/interpolation.hpp"
 #include "orientkit/orthonormalize.hpp"
 
 namespace orientkit::batch {
 namespace {
+using namespace orientkit::detail;
 
 using Q = Quat<double>;
 using V = Vec3<double>;
@@ -19,49 +21,6 @@ using MapM = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>;
 using OutQ = Eigen::Map<Q>;
 using OutV = Eigen::Map<V>;
 using OutM = Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>;
-
-bool all_finite(const double* p, std::size_t width) {
-  for (std::size_t k = 0; k < width; ++k) {
-    if (!std::isfinite(p[k])) return false;
-  }
-  return true;
-}
-
-void require_finite(const char* argument, const double* p, std::size_t width, std::size_t i) {
-  if (!all_finite(p + i * width, width)) throw InputError(argument, i, "non-finite value");
-}
-
-/// A finite, non-zero quaternion argument, normalized. The squared norm may underflow for
-/// denormal inputs, so the test is on the largest component.
-Q checked_unit_quat(const char* argument, const double* q, std::size_t i) {
-  require_finite(argument, q, 4, i);
-  const MapQ m(q + 4 * i);
-  const double scale = m.cwiseAbs().maxCoeff();
-  if (scale == 0.0) throw InputError(argument, i, "zero quaternion");
-  return orientkit::quat_normalize<double>(m / scale);
-}
-
-/// A non-zero quaternion for functions that need its magnitude (inverse).
-Q checked_quat(const char* argument, const double* q, std::size_t i) {
-  require_finite(argument, q, 4, i);
-  const MapQ m(q + 4 * i);
-  if (m.cwiseAbs().maxCoeff() == 0.0) throw InputError(argument, i, "zero quaternion");
-  return m;
-}
-
-void check_key_times(const double* times, std::size_t n) {
-  if (n == 0) throw InputError("key_times", 0, "at least one key is required");
-  for (std::size_t i = 0; i < n; ++i) {
-    require_finite("key_times", times, 1, i);
-    if (i > 0 && !(times[i] > times[i - 1])) {
-      throw InputError("key_times", i, "key times must be strictly increasing");
-    }
-  }
-}
-
-void check_samples(const double* samples, std::size_t n) {
-  for (std::size_t i = 0; i < n; ++i) require_finite("sample_times", samples, 1, i);
-}
 
 /// Calls sample(segment, u) for each sample time inside the key range and hold(key) outside.
 template <class Sample, class Hold>

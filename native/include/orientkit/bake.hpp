@@ -1,0 +1,64 @@
+// orientkit — baking interpolated orientations into rotation channel values.
+//
+// A bake takes keys of one owner in one rotation representation, interpolates orientations
+// between them with the chosen method, samples every `step` from `start` to `end` (plus every key
+// time) and returns the samples in the same representation, with continuous values:
+//   quaternion  [w, x, y, z]; signs continuous, the first sample on the first key's side
+//   axis_angle  [angle, x, y, z] (unit axis); the axis never flips, the angle is unwrapped;
+//               a zero axis is the identity rotation
+//   fixed/euler three angles in `order` (see angles.hpp); each sample takes, of the equivalent
+//               angle triples, the one nearest the previous sample, so nothing jumps by 2π
+// At key times the keyed values themselves are returned (a keyed 720° stays 720°).
+//
+// Stepped segments (blocking keys) hold their first key up to the next key; the bake marks that
+// key `constant` and writes no samples inside the segment.
+//
+// Spins (keep_spins): when angle or axis–angle keys describe more than a half turn between two
+// keys, the segment turns about the slerp axis by the keyed amount instead of the shortest way.
+// The keyed amount is the rotation vector w = Σ_j Δa_j n_j of the channel changes, each about its
+// own axis n_j in the body frame at the first key (exact when a single channel changes, e.g. Z
+// keyed 0° then 720°); the segment rotates by the angle φ ≡ θ (mod 2π) about the slerp axis n
+// (θ = shortest angle) that brings φ n closest to w. Such segments move at constant angular speed
+// whatever the method.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "orientkit/batch.hpp"
+
+namespace orientkit {
+
+enum class Representation { quaternion, axis_angle, fixed, euler };
+
+enum class BakeMethod { slerp, squad, nlerp, euler, axis_angle, expmap };
+
+struct BakeOptions {
+  Representation representation = Representation::quaternion;
+  AxisOrder order{{0, 1, 2}};
+  BakeMethod method = BakeMethod::slerp;
+  double step = 1.0;
+  double start = 0.0, end = 0.0;
+  bool keep_spins = true;
+};
+
+struct BakeResult {
+  std::vector<double> times;      // S sample times, increasing
+  std::vector<double> values;     // S × channels
+  std::vector<uint8_t> constant;  // S: 1 where the sample starts a stepped segment
+};
+
+/// Number of values per sample of a representation: 4, 4, 3, 3.
+std::size_t channel_count(Representation r);
+
+/// Bakes `n_keys` keys (times strictly increasing, values n_keys × channel_count). `stepped`
+/// (n_keys - 1 flags, or null) marks segments that hold their first key. Throws InputError.
+BakeResult bake_rotation(const double* key_times, const double* key_values, std::size_t n_keys,
+                         const uint8_t* stepped, const BakeOptions& options);
+
+/// Converts n samples from one representation to another, same orientations, values continuous
+/// along the sequence (the first sample with no reference). Throws InputError.
+std::vector<double> convert_rotation(const double* values, std::size_t n, Representation from,
+                                     AxisOrder from_order, Representation to, AxisOrder to_order);
+
+}  // namespace orientkit

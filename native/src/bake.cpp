@@ -1,0 +1,378 @@
+// orientkit — baking and converting rotation channel values (see bake.hpp for the rules).
+#include "orientkit/bake.hpp"
+
+#include <algorithm>
+
+#include "checks.hpp"
+#include "orientkit/interpolation.hpp"
+
+namespace orientkit {
+namespace {
+
+using namespace orientkit::detail;
+using Q = Quat<double>;
+using V = Vec3<double>;
+constexpr double kTwoPi = 2.0 * kPi<double>;
+
+AngleKind kind_of(Representation r) {
+  return r == Representation::euler ? AngleKind::euler : AngleKind::fixed;
+}
+
+bool is_angles(Representation r) {
+  return r == Representation::fixed || r == Representation::euler;
+}
+
+/// Unit quaternion of the i-th value row of a representation.
+Q quat_of(const double* v, Representation r, AxisOrder o, const char* argument, std::size_t i) {
+  switch (r) {
+    case Representation::quaternion:
+      return checked_unit_quat(argument, v, i);
+    case Representation::axis_angle: {
+      require_finite(argument, v, 4, i);
+      const double* p = v + 4 * i;
+      const V axis(p[1], p[2], p[3]);
+      const double scale = axis.cwiseAbs().maxCoeff();
+      if (scale == 0.0) return quat_identity<double>();
+      return quat_from_axis_angle<double>(axis / scale, p[0]);
+    }
+    case Representation::fixed:
+    case Representation::euler:
+      require_finite(argument, v, 3, i);
+      return quat_from_angles<double>(Eigen::Map<const V>(v + 3 * i), o, kind_of(r));
+  }
+  return quat_identity<double>();
+}
+
+double nearest_turn(double a, double ref) { return a + kTwoPi * std::round((ref - a) / kTwoPi); }
+
+/// Of the angle triples equal to `a` (the other branch of the middle angle, and whole turns of
+/// every angle), the one nearest `ref`.
+V nearest_angles(const V& a, const V& ref, AxisOrder o) {
+  const bool proper = o.axis[0] == o.axis[2];
+  const V dual(a[0] + kPi<double>, proper ? -a[1] : kPi<double> - a[1], a[2] + kPi<double>);
+  V best = a;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (const V& c : {a, dual}) {
+    V s;
+    for (int k = 0; k < 3; ++k) s[k] = nearest_turn(c[k], ref[k]);
+    const double d = (s - ref).squaredNorm();
+    if (d < best_d) {
+      best_d = d;
+      best = s;
+    }
+  }
+  return best;
+}
+
+/// Writes q in representation r. With a reference (the previous sample's values) the result is
+/// the equivalent value nearest it; without, the canonical one.
+void write_values(const Q& q, Representation r, AxisOrder o, const double* ref, double* out) {
+  switch (r) {
+    case Representation::quaternion: {
+      Q u = q;
+      if (ref != nullptr && u.dot(Eigen::Map<const Q>(ref)) < 0.0) u = -u;
+      std::copy(u.data(), u.data() + 4, out);
+      return;
+    }
+    case Representation::axis_angle: {
+      V axis;
+      double angle;
+      axis_angle_from_quat<double>(q, axis, angle);
+      if (ref != nullptr) {
+        const V ref_axis(ref[1], ref[2], ref[3]);
+        if (angle == 0.0 && ref_axis.squaredNorm() > 0.0) {
+          axis = ref_axis.normalized();  // identity: keep the axis where it was
+        } else if (axis.dot(ref_axis) < 0.0) {
+          axis = -axis;
+          angle = -angle;
+        }
+        angle = nearest_turn(angle, ref[0]);
+      }
+      out[0] = angle;
+      out[1] = axis[0];
+      out[2] = axis[1];
+      out[3] = axis[2];
+      return;
+    }
+    case Representation::fixed:
+    case Representation::euler: {
+      V a = angles_from_quat<double>(q, o, kind_of(r));
+      if (ref != nullptr) a = nearest_angles(a, Eigen::Map<const V>(ref), o);
+      std::copy(a.data(), a.data() + 3, out);
+      return;
+    }
+  }
+}
+
+/// Body-frame rotation vector of the keyed channel changes between two angle keys:
+/// Σ_j Δa_j n_j, n_j the axis of channel j expressed in the body frame at key a0.
+V keyed_rotation_vector(const V& a0, const V& a1, AxisOrder o, AngleKind kind) {
+  Q factors[3];
+  for (int j = 0; j < 3; ++j) factors[j] = quat_about_axis<double>(o.axis[j], a0[j]);
+  V w = V::Zero();
+  for (int j = 0; j < 3; ++j) {
+    // The rotations applied after channel j's (in the body frame) turn its axis.
+    Q after = quat_identity<double>();
+    if (kind == AngleKind::fixed) {
+      // R = A3 A2 A1: channel j's axis in the body frame is (A_{j-1} ... A_1)^T e_j.
+      for (int k = j - 1; k >= 0; --k) after = quat_multiply(after, factors[k]);
+    } else {
+      // R = A1 A2 A3: channel j's axis in the body frame is (A_{j+1} ... A_3)^T e_j.
+      for (int k = j + 1; k < 3; ++k) after = quat_multiply(after, factors[k]);
+    }
+    V e = V::Zero();
+    e[o.axis[j]] = 1.0;
+    w += (a1[j] - a0[j]) * quat_rotate<double>(quat_conjugate(after), e);
+  }
+  return w;
+}
+
+/// Body-frame rotation vector keyed between two axis–angle keys: exact for a shared axis.
+V keyed_rotation_vector(const double* k0, const double* k1, const Q& q0) {
+  V n0(k0[1], k0[2], k0[3]), n1(k1[1], k1[2], k1[3]);
+  if (n0.squaredNorm() > 0.0) n0.normalize();
+  if (n1.squaredNorm() > 0.0) n1.normalize();
+  return quat_rotate<double>(quat_conjugate(q0), k1[0] * n1 - k0[0] * n0);
+}
+
+/// The spin of a segment: rotation vector (body frame at q0) of the turn to take, or none.
+bool spin_rotation_vector(const Q& q0, const Q& q1, const V& keyed, V& rotvec) {
+  if (keyed.norm() <= kPi<double>) return false;
+  const Q rel = quat_multiply(quat_conjugate(q0), q1);
+  V axis;
+  double theta;
+  axis_angle_from_quat<double>(rel, axis, theta);
+  if (theta < 1e-9) axis = keyed.normalized();
+  const double phi = theta + kTwoPi * std::round((axis.dot(keyed) - theta) / kTwoPi);
+  rotvec = phi * axis;
+  return true;
+}
+
+/// Axis–angle rows [angle, x, y, z] that start a sequence at the identity have an arbitrary
+/// axis; they take the axis of the first turned row, so that linear interpolation of the
+/// channels does not blend two axes as the turn begins.
+void leading_identity_axes(double* rows, std::size_t n) {
+  std::size_t first = 0;
+  while (first < n && rows[4 * first] == 0.0) ++first;
+  if (first == 0 || first == n) return;
+  for (std::size_t i = 0; i < first; ++i)
+    std::copy(rows + 4 * first + 1, rows + 4 * first + 4, rows + 4 * i + 1);
+}
+
+}  // namespace
+
+std::size_t channel_count(Representation r) { return is_angles(r) ? 3 : 4; }
+
+BakeResult bake_rotation(const double* key_times, const double* key_values, std::size_t n_keys,
+                         const uint8_t* stepped, const BakeOptions& opt) {
+  check_key_times(key_times, n_keys);
+  if (!(opt.step > 0.0) || !std::isfinite(opt.step)) {
+    throw InputError("step", 0, "step must be a positive finite number");
+  }
+  if (!std::isfinite(opt.start) || !std::isfinite(opt.end) || !(opt.end >= opt.start)) {
+    throw InputError("end", 0, "the range needs finite start <= end");
+  }
+  const Representation rep = opt.representation;
+  const std::size_t width = channel_count(rep);
+  const AxisOrder o = opt.order;
+
+  // Key orientations, sign-continuous.
+  std::vector<Q> keys(n_keys);
+  for (std::size_t k = 0; k < n_keys; ++k) keys[k] = quat_of(key_values, rep, o, "key_values", k);
+  make_continuous(keys.data(), n_keys);
+
+  const std::size_t n_seg = n_keys - 1;
+  std::vector<uint8_t> hold(n_seg, 0);
+  if (stepped != nullptr) std::copy(stepped, stepped + n_seg, hold.begin());
+
+  // Per-segment path data.
+  std::vector<SlerpSegment<double>> slerps(n_seg);
+  std::vector<uint8_t> spins(n_seg, 0);
+  std::vector<V> spin_vec(n_seg);
+  for (std::size_t k = 0; k < n_seg; ++k) {
+    slerps[k] = SlerpSegment<double>(keys[k], keys[k + 1], true);
+    if (!opt.keep_spins || rep == Representation::quaternion) continue;
+    V keyed;
+    if (is_angles(rep)) {
+      keyed = keyed_rotation_vector(Eigen::Map<const V>(key_values + 3 * k),
+                                    Eigen::Map<const V>(key_values + 3 * (k + 1)), o, kind_of(rep));
+    } else {
+      keyed = keyed_rotation_vector(key_values + 4 * k, key_values + 4 * (k + 1), keys[k]);
+    }
+    spins[k] = spin_rotation_vector(keys[k], keys[k + 1], keyed, spin_vec[k]);
+  }
+  std::vector<Q> sa, sb;
+  if (opt.method == BakeMethod::squad) {
+    sa.resize(n_keys);
+    sb.resize(n_keys);
+    squad_controls<double>(key_times, keys.data(), n_keys, sa.data(), sb.data());
+  }
+  // Keys in the comparison schemes' own parameters, each continuous with the previous key.
+  std::vector<V> key_angles, key_axes, key_expmaps;
+  std::vector<double> key_aa_angles;
+  const bool own_angles = is_angles(rep);
+  const AxisOrder xyz{{0, 1, 2}};
+  if (opt.method == BakeMethod::euler) {
+    key_angles.resize(n_keys);
+    for (std::size_t k = 0; k < n_keys; ++k) {
+      if (own_angles) {
+        key_angles[k] = Eigen::Map<const V>(key_values + 3 * k);
+      } else {
+        V a = angles_from_quat<double>(keys[k], xyz, AngleKind::fixed);
+        key_angles[k] = k == 0 ? a : nearest_angles(a, key_angles[k - 1], xyz);
+      }
+    }
+  } else if (opt.method == BakeMethod::axis_angle) {
+    key_axes.resize(n_keys);
+    key_aa_angles.resize(n_keys);
+    double row[4] = {0.0, 1.0, 0.0, 0.0};
+    for (std::size_t k = 0; k < n_keys; ++k) {
+      write_values(keys[k], Representation::axis_angle, o, k == 0 ? nullptr : row, row);
+      if (rep == Representation::axis_angle) {
+        std::copy(key_values + 4 * k, key_values + 4 * k + 4, row);
+        if (V(row[1], row[2], row[3]).squaredNorm() == 0.0) row[1] = 1.0;  // identity
+      }
+      key_aa_angles[k] = row[0];
+      key_axes[k] = V(row[1], row[2], row[3]).normalized();
+    }
+  } else if (opt.method == BakeMethod::expmap) {
+    key_expmaps.resize(n_keys);
+    for (std::size_t k = 0; k < n_keys; ++k) {
+      V v = expmap_from_quat<double>(keys[k]);
+      if (k > 0 && v.norm() > 0.0) {
+        // Grassia: of the equivalent vectors v (1 + 2πm/|v|), the one nearest the previous key.
+        const double len = v.norm();
+        const V dir = v / len;
+        const double along = dir.dot(key_expmaps[k - 1]);
+        v = nearest_turn(len, along) * dir;
+      }
+      key_expmaps[k] = v;
+    }
+  }
+
+  auto orientation = [&](std::size_t k, double u) -> Q {
+    if (spins[k] && (opt.method == BakeMethod::slerp || opt.method == BakeMethod::squad ||
+                     opt.method == BakeMethod::nlerp)) {
+      return quat_multiply(keys[k], quat_from_expmap<double>(u * spin_vec[k]));
+    }
+    switch (opt.method) {
+      case BakeMethod::slerp:
+        return slerps[k](u);
+      case BakeMethod::nlerp:
+        return orientkit::quat_normalize<double>((1.0 - u) * keys[k] + u * keys[k + 1]);
+      case BakeMethod::squad:
+        return orientkit::quat_normalize<double>(
+            squad<double>(keys[k], sa[k], sb[k + 1], keys[k + 1], u));
+      case BakeMethod::euler: {
+        const V a = (1.0 - u) * key_angles[k] + u * key_angles[k + 1];
+        return own_angles ? quat_from_angles<double>(a, o, kind_of(rep))
+                          : quat_from_angles<double>(a, xyz, AngleKind::fixed);
+      }
+      case BakeMethod::axis_angle: {
+        V axis;
+        double angle;
+        axis_angle_lerp<double>(key_axes[k], key_aa_angles[k], key_axes[k + 1],
+                                key_aa_angles[k + 1], u, axis, angle);
+        return quat_from_axis_angle<double>(axis, angle);
+      }
+      case BakeMethod::expmap:
+        return quat_from_expmap<double>((1.0 - u) * key_expmaps[k] + u * key_expmaps[k + 1]);
+    }
+    return keys[k];
+  };
+
+  // Sample times: the step grid over [start, end], the end itself, and every key in the range;
+  // none strictly inside a stepped segment.
+  std::vector<double> times;
+  const double span = opt.end - opt.start;
+  const auto n_grid = static_cast<std::size_t>(std::floor(span / opt.step + 1e-9)) + 1;
+  times.reserve(n_grid + n_keys + 1);
+  for (std::size_t i = 0; i < n_grid; ++i)
+    times.push_back(opt.start + static_cast<double>(i) * opt.step);
+  times.push_back(opt.end);
+  for (std::size_t k = 0; k < n_keys; ++k) {
+    if (key_times[k] >= opt.start && key_times[k] <= opt.end) times.push_back(key_times[k]);
+  }
+  std::sort(times.begin(), times.end());
+  std::vector<double> kept;
+  kept.reserve(times.size());
+  for (double t : times) {
+    if (!kept.empty() && t - kept.back() < 1e-6 * opt.step) {
+      // A key time wins over a grid time it nearly coincides with.
+      if (std::binary_search(key_times, key_times + n_keys, t)) kept.back() = t;
+      continue;
+    }
+    kept.push_back(t);
+  }
+
+  BakeResult res;
+  res.times.reserve(kept.size());
+  res.values.reserve(kept.size() * width);
+  res.constant.reserve(kept.size());
+  std::size_t seg = 0;
+  double first_ref[4];
+  std::copy(key_values, key_values + width, first_ref);
+  if (rep == Representation::quaternion) {
+    // The first sample takes the first key's sign as keyed.
+    const Q first = Eigen::Map<const Q>(key_values).dot(keys[0]) < 0.0 ? Q(-keys[0]) : keys[0];
+    std::copy(first.data(), first.data() + 4, first_ref);
+  }
+  for (double t : kept) {
+    // Segment and parameter; times outside the keys hold the end keys.
+    Q q;
+    bool constant = false;
+    std::size_t key_at = n_keys;  // index of a key exactly at t, if any
+    if (t <= key_times[0]) {
+      q = keys[0];
+      if (t == key_times[0]) key_at = 0;
+      constant = n_seg > 0 && t == key_times[0] && hold[0];
+    } else if (t >= key_times[n_keys - 1]) {
+      q = keys[n_keys - 1];
+      if (t == key_times[n_keys - 1]) key_at = n_keys - 1;
+    } else {
+      seg = find_segment(key_times, n_keys, t, seg);
+      if (t == key_times[seg + 1]) ++seg;  // an interior key starts the next segment
+      if (t == key_times[seg]) key_at = seg;
+      if (hold[seg]) {
+        if (t > key_times[seg]) continue;  // inside a stepped segment: no sample
+        constant = true;
+        q = keys[seg];
+      } else {
+        const double u = (t - key_times[seg]) / (key_times[seg + 1] - key_times[seg]);
+        q = key_at == seg ? keys[seg] : orientation(seg, u);
+        constant = false;
+      }
+    }
+    const double* ref = res.values.empty() ? first_ref : &res.values[res.values.size() - width];
+    double row[4];
+    write_values(q, rep, o, ref, row);
+    if (key_at < n_keys && rep != Representation::quaternion) {
+      // Keep the keyed values where they are the same orientation within less than a half turn
+      // of the continuous path (at gimbal lock the path can only guess them).
+      const double* keyed = key_values + width * key_at;
+      bool near = true;
+      for (std::size_t c = 0; c < width; ++c)
+        near = near && std::abs(keyed[c] - row[c]) < kPi<double>;
+      if (near) std::copy(keyed, keyed + width, row);
+    }
+    res.times.push_back(t);
+    res.values.insert(res.values.end(), row, row + width);
+    res.constant.push_back(constant ? 1 : 0);
+  }
+  if (rep == Representation::axis_angle) leading_identity_axes(res.values.data(), res.times.size());
+  return res;
+}
+
+std::vector<double> convert_rotation(const double* values, std::size_t n, Representation from,
+                                     AxisOrder from_order, Representation to, AxisOrder to_order) {
+  const std::size_t width = channel_count(to);
+  std::vector<double> out(n * width);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Q q = quat_of(values, from, from_order, "values", i);
+    write_values(q, to, to_order, i == 0 ? nullptr : &out[(i - 1) * width], &out[i * width]);
+  }
+  if (to == Representation::axis_angle) leading_identity_axes(out.data(), n);
+  return out;
+}
+
+}  // namespace orientkit
