@@ -344,6 +344,20 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
       }
     }
     const double* ref = res.values.empty() ? first_ref : &res.values[res.values.size() - width];
+    double spin_ref[4];
+    if (key_at == n_keys && t > key_times[0] && t < key_times[n_keys - 1] && spins[seg] &&
+        !hold[seg]) {
+      // Inside a keyed spin the samples may be half a turn or more apart, so the previous
+      // sample cannot tell which turn comes next; the keyed values, interpolated, can.
+      const double u = (t - key_times[seg]) / (key_times[seg + 1] - key_times[seg]);
+      for (std::size_t c = 0; c < width; ++c) {
+        spin_ref[c] =
+            (1.0 - u) * key_values[width * seg + c] + u * key_values[width * (seg + 1) + c];
+      }
+      ref = spin_ref;
+    } else if (key_at < n_keys && key_at > 0 && spins[key_at - 1]) {
+      ref = key_values + width * key_at;  // the end of a keyed spin: the keyed turns
+    }
     double row[4];
     write_values(q, rep, o, ref, row);
     if (key_at < n_keys && rep != Representation::quaternion) {

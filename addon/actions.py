@@ -1,0 +1,338 @@
+"""The four orientkit jobs on explicit owners (Objects or PoseBones), shared by the operators and
+the command line.
+
+Every job is atomic: it reads and computes everything first (native module), and only then
+writes. A ValueError raised while planning leaves the scene untouched. Owners that cannot be
+edited are skipped with a reason, never an exception.
+"""
+
+from dataclasses import dataclass, field
+
+import bpy
+import numpy as np
+
+from . import fcurves
+
+EULER_MODES = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
+ROTATION_MODES = ("QUATERNION", "AXIS_ANGLE", *EULER_MODES)
+BAKE_METHODS = ("SLERP", "SQUAD", "NLERP", "EULER", "AXIS_ANGLE", "EXPMAP")
+
+
+@dataclass
+class Summary:
+    """What a job did: owners changed, keys written, owners skipped with their reasons, and
+    job-specific numbers (e.g. the orthonormality error before and after)."""
+
+    job: str
+    done: list = field(default_factory=list)
+    keys_written: int = 0
+    skipped: list = field(default_factory=list)
+    measures: dict = field(default_factory=dict)
+
+    def message(self):
+        text = f"{self.job}: {len(self.done)} owner(s), {self.keys_written} keys written"
+        for name, value in self.measures.items():
+            text += f", {name} {value:.3g}"
+        if self.skipped:
+            text += f"; skipped {len(self.skipped)}: " + "; ".join(self.skipped)
+        return text
+
+    def as_dict(self):
+        return {
+            "job": self.job,
+            "owners": self.done,
+            "keys_written": self.keys_written,
+            "skipped": self.skipped,
+            **self.measures,
+        }
+
+
+def owner_label(owner):
+    if isinstance(owner, bpy.types.PoseBone):
+        return f"{owner.id_data.name}: {owner.name}"
+    return owner.name
+
+
+def representation(mode):
+    """The native representation and axis order of a Blender rotation_mode, and the columns
+    that take Blender's by-axis Euler storage (x, y, z) to the order's sequence."""
+    if mode == "QUATERNION":
+        return "quaternion", "xyz", None
+    if mode == "AXIS_ANGLE":
+        return "axis_angle", "xyz", None
+    order = mode.lower()
+    return "fixed", order, ["xyz".index(axis) for axis in order]
+
+
+def to_native(mode, values):
+    """Blender channel values (n, C) of `mode` to the native representation's layout."""
+    columns = representation(mode)[2]
+    return values if columns is None else values[:, columns]
+
+
+def from_native(mode, values):
+    """The inverse of `to_native`."""
+    columns = representation(mode)[2]
+    if columns is None:
+        return values
+    out = np.empty_like(values)
+    out[:, columns] = values
+    return out
+
+
+@dataclass
+class _Plan:
+    """One owner's computed keys, ready to write."""
+
+    owner: object
+    channels: fcurves.RotationChannels
+    frames: list  # per channel: (n,) frames
+    values: list  # per channel: (n,) values
+    interpolation: list  # per channel: (n,) identifiers or ints
+
+
+def _readable(owner, summary):
+    """The owner's rotation channels and F-curves, or None (and a skip reason) when the owner
+    cannot be read or written."""
+    channels = fcurves.rotation_channels(owner)
+    reason = fcurves.skip_reason(channels)
+    if reason is not None:
+        summary.skipped.append(reason)
+        return None
+    curves = fcurves.find_fcurves(channels)
+    if all(curve is None for curve in curves):
+        summary.skipped.append(f"{owner_label(owner)}: no {channels.prop} keys")
+        return None
+    return channels, curves
+
+
+def _stepped_segments(curves, frames):
+    """Segments (between consecutive union key frames) that every channel keyed at their first
+    frame holds with CONSTANT interpolation."""
+    keyed = np.zeros(len(frames), dtype=int)
+    constant = np.zeros(len(frames), dtype=int)
+    code = fcurves.INTERPOLATION["CONSTANT"]
+    for curve in curves:
+        if curve is None:
+            continue
+        keys = fcurves.read_keys(curve)
+        at = np.searchsorted(frames, keys.frames)
+        keyed[at] += 1
+        constant[at] += keys.interpolation == code
+    return ((keyed > 0) & (keyed == constant))[:-1]
+
+
+def _keep_outside(curve, start, end, frames, values, modes):
+    """Merges one channel's baked keys with its original keys outside [start, end]."""
+    if curve is None:
+        return frames, values, modes
+    keys = fcurves.read_keys(curve)
+    outside = (keys.frames < start) | (keys.frames > end)
+    if not outside.any():
+        return frames, values, modes
+    order = np.argsort(np.concatenate([keys.frames[outside], frames]), kind="stable")
+    merged_frames = np.concatenate([keys.frames[outside], frames])[order]
+    merged_values = np.concatenate([keys.values[outside], values])[order]
+    merged_modes = np.concatenate([keys.interpolation[outside], modes])[order]
+    return merged_frames, merged_values, merged_modes
+
+
+def plan_bake(ok, owners, method="SLERP", step=1, frame_start=None, frame_end=None,
+              keep_spins=True, timing="UNIFORM", summary=None):
+    """Compute the baked keys of every owner; returns (plans, summary). Raises ValueError on
+    invalid options or keys, before anything is written."""
+    summary = summary or Summary("bake_rotation")
+    if method not in BAKE_METHODS:
+        raise ValueError(f"unknown method {method!r} (one of {', '.join(BAKE_METHODS)})")
+    if step < 1:
+        raise ValueError(f"step must be at least 1 frame, got {step}")
+    if timing != "UNIFORM":
+        raise ValueError(f"timing {timing!r} is not available (UNIFORM is)")
+    plans = []
+    linear, constant_code = fcurves.INTERPOLATION["LINEAR"], fcurves.INTERPOLATION["CONSTANT"]
+    for owner in owners:
+        found = _readable(owner, summary)
+        if found is None:
+            continue
+        channels, curves = found
+        frames = fcurves.key_frames(curves)
+        keyed = fcurves.evaluate_channels(channels, frames)
+        start = frames[0] if frame_start is None else float(frame_start)
+        end = frames[-1] if frame_end is None else float(frame_end)
+        if end < start:
+            raise ValueError(f"{owner_label(owner)}: frame_end {end} is before frame_start {start}")
+        rep, order, _ = representation(channels.mode)
+        try:
+            times, values, constant = ok.bake_rotation(
+                frames, to_native(channels.mode, keyed), representation=rep, order=order,
+                method=method.lower(), step=float(step), start=start, end=end,
+                stepped=_stepped_segments(curves, frames), keep_spins=keep_spins,
+            )
+        except ValueError as ex:
+            raise ValueError(f"{owner_label(owner)}: {ex}") from None
+        values = from_native(channels.mode, values)
+        modes = np.where(constant, constant_code, linear)
+        per_frames, per_values, per_modes = [], [], []
+        for i, curve in enumerate(curves):
+            f, v, m = _keep_outside(curve, start, end, times, values[:, i], modes)
+            per_frames.append(f)
+            per_values.append(v)
+            per_modes.append(m)
+        plans.append(_Plan(owner, channels, per_frames, per_values, per_modes))
+    return plans, summary
+
+
+def write_plans(plans, summary, keep_original, progress=None):
+    """Write planned keys. keep_original: each owner's ID gets one new action (a copy of the
+    old one, which keeps a fake user) before its first write."""
+    copied = set()
+    for n, plan in enumerate(plans):
+        id_ = plan.channels.id
+        if keep_original and id_.name_full not in copied:
+            fcurves.new_action(id_, copy=True)
+            copied.add(id_.name_full)
+        curves = fcurves.ensure_fcurves(plan.channels)
+        for curve, f, v, m in zip(curves, plan.frames, plan.values, plan.interpolation,
+                                  strict=True):
+            fcurves.write_keys(curve, f, v, m)
+            summary.keys_written += len(f)
+        summary.done.append(owner_label(plan.owner))
+        if progress is not None:
+            progress(n + 1)
+    return summary
+
+
+def plan_clean_quaternions(ok, owners, summary=None):
+    """Normalized, sign-continuous quaternion keys at every keyed frame of each quaternion
+    owner, keeping each frame's interpolation."""
+    summary = summary or Summary("clean_quaternions")
+    plans = []
+    for owner in owners:
+        if owner.rotation_mode != "QUATERNION":
+            summary.skipped.append(f"{owner_label(owner)}: rotation mode is {owner.rotation_mode}")
+            continue
+        found = _readable(owner, summary)
+        if found is None:
+            continue
+        channels, curves = found
+        frames = fcurves.key_frames(curves)
+        values = fcurves.evaluate_channels(channels, frames)
+        try:
+            clean = ok.quat_make_continuous(ok.quat_normalize(values))
+        except ValueError as ex:
+            raise ValueError(f"{owner_label(owner)}: {ex}") from None
+        modes = _union_interpolation(curves, frames)
+        plans.append(_Plan(owner, channels, [frames] * 4, list(clean.T), [modes] * 4))
+    return plans, summary
+
+
+def _union_interpolation(curves, frames):
+    """Per union key frame, the interpolation of the first channel keyed there."""
+    modes = np.full(len(frames), -1, dtype=np.int32)
+    for curve in curves:
+        if curve is None:
+            continue
+        keys = fcurves.read_keys(curve)
+        at = np.searchsorted(frames, keys.frames)
+        unset = modes[at] < 0
+        modes[at[unset]] = keys.interpolation[unset]
+    return modes
+
+
+def plan_convert_rotation_mode(ok, owners, mode, summary=None):
+    """Each owner's keyed rotation resampled at every frame of its keyed range (and every key
+    frame) in `mode`, same orientation at those frames, continuous values. Owners without keys
+    only change mode (Blender converts the current value)."""
+    summary = summary or Summary("convert_rotation_mode")
+    if mode not in ROTATION_MODES:
+        raise ValueError(f"unknown rotation mode {mode!r} (one of {', '.join(ROTATION_MODES)})")
+    plans = []
+    for owner in owners:
+        channels = fcurves.rotation_channels(owner)
+        curves = fcurves.find_fcurves(channels)
+        if all(curve is None for curve in curves):
+            plans.append(_Plan(owner, channels, [], [], []))
+            continue
+        reason = fcurves.skip_reason(channels)
+        if reason is not None:
+            summary.skipped.append(reason)
+            continue
+        keyed = fcurves.key_frames(curves)
+        frames = np.union1d(np.arange(np.ceil(keyed[0]), np.floor(keyed[-1]) + 1), keyed)
+        values = fcurves.evaluate_channels(channels, frames)
+        src, src_order, _ = representation(channels.mode)
+        dst, dst_order, _ = representation(mode)
+        try:
+            out = ok.convert_rotation(to_native(channels.mode, values), src, dst, src_order,
+                                      dst_order)
+        except ValueError as ex:
+            raise ValueError(f"{owner_label(owner)}: {ex}") from None
+        target = fcurves.rotation_channels(owner, mode)
+        out = from_native(mode, out)
+        n = target.count
+        plans.append(_Plan(owner, target, [frames] * n, list(out.T), ["LINEAR"] * n))
+    return plans, summary
+
+
+def write_conversions(plans, mode, summary):
+    """Switch each owner to `mode`, replacing its old rotation F-curves by the planned ones."""
+    for plan in plans:
+        old = fcurves.rotation_channels(plan.owner)
+        if plan.frames:
+            if old.prop != plan.channels.prop:
+                fcurves.remove_fcurves(old)
+            curves = fcurves.ensure_fcurves(plan.channels)
+            for curve, f, v in zip(curves, plan.frames, plan.values, strict=True):
+                fcurves.write_keys(curve, f, v, "LINEAR")
+                summary.keys_written += len(f)
+        plan.owner.rotation_mode = mode
+        summary.done.append(owner_label(plan.owner))
+    return summary
+
+
+def orthonormalize_owners(ok, owners, method="NEAREST", keep_scale=True, summary=None):
+    """Repair the 3×3 part of each owner's matrix_basis; the worst orthonormality error
+    (max |MᵀM − I| of the column-normalized matrix) before and after goes into the summary."""
+    summary = summary or Summary("orthonormalize")
+    if method not in ("NEAREST", "CROSS"):
+        raise ValueError(f"unknown method {method!r} (NEAREST or CROSS)")
+    if not owners:
+        return [], summary
+    editable = []
+    for owner in owners:
+        id_ = owner.id_data
+        if fcurves.is_linked_or_override(id_):
+            summary.skipped.append(f"{owner_label(owner)}: linked or library-override data")
+        else:
+            editable.append(owner)
+    if not editable:
+        return [], summary
+    basis = np.array([np.array(owner.matrix_basis) for owner in editable], dtype=np.float64)
+    linear = basis[:, :3, :3]
+    scale = np.linalg.norm(linear, axis=1)  # column lengths
+    if (scale == 0).any():
+        bad = editable[int(np.nonzero((scale == 0).any(axis=1))[0][0])]
+        raise ValueError(f"{owner_label(bad)}: its matrix has a zero column")
+    unit = linear / scale[:, None, :]
+    try:
+        repaired = ok.orthonormalize(unit, method.lower())
+    except ValueError as ex:
+        raise ValueError(f"orthonormalize: {ex} (owners: {[owner_label(o) for o in editable]})")
+    eye = np.eye(3)
+    summary.measures["error_before"] = float(
+        np.abs(np.swapaxes(unit, 1, 2) @ unit - eye).max())
+    summary.measures["error_after"] = float(
+        np.abs(np.swapaxes(repaired, 1, 2) @ repaired - eye).max())
+    if keep_scale:
+        repaired = repaired * scale[:, None, :]
+    basis[:, :3, :3] = repaired
+    return list(zip(editable, basis, strict=True)), summary
+
+
+def write_matrices(pairs, summary):
+    from mathutils import Matrix
+
+    for owner, matrix in pairs:
+        owner.matrix_basis = Matrix(matrix.tolist())
+        summary.done.append(owner_label(owner))
+    return summary
