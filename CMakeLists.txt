@@ -30,6 +30,7 @@ if(ORIENTKIT_BUILD_PYTHON)
   target_compile_options(orientkit_native PRIVATE -Wall -Wextra -Werror)
   set_target_properties(orientkit_native PROPERTIES LIBRARY_OUTPUT_DIRECTORY
                                                     "${CMAKE_BINARY_DIR}/python")
+  include(tools/package.cmake)
 endif()
 
 if(ORIENTKIT_BUILD_TESTS)

@@ -15,6 +15,8 @@ APT_PACKAGES := g++ make cmake libeigen3-dev libgtest-dev clang-format
 
 all: build
 
+include tools/blender.mk
+
 deps:
 	@missing=""; for p in $(APT_PACKAGES); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
@@ -53,7 +55,7 @@ lint: venv deps
 	$(VPY) -m ruff format --check .
 	clang-format --dry-run -Werror $$(git ls-files 'native/*.hpp' 'native/*.cpp' 'tests/*.cpp')
 
-test: lint test-cpp test-python
+test: lint test-cpp test-python test-blender
 
 demo: build
 	PYTHONPATH=$(BUILD)/python $(VPY) tools/demo.py

@@ -137,8 +137,17 @@ def _keep_outside(curve, start, end, frames, values, modes):
     return merged_frames, merged_values, merged_modes
 
 
-def plan_bake(ok, owners, method="SLERP", step=1, frame_start=None, frame_end=None,
-              keep_spins=True, timing="UNIFORM", summary=None):
+def plan_bake(
+    ok,
+    owners,
+    method="SLERP",
+    step=1,
+    frame_start=None,
+    frame_end=None,
+    keep_spins=True,
+    timing="UNIFORM",
+    summary=None,
+):
     """Compute the baked keys of every owner; returns (plans, summary). Raises ValueError on
     invalid options or keys, before anything is written."""
     summary = summary or Summary("bake_rotation")
@@ -164,9 +173,16 @@ def plan_bake(ok, owners, method="SLERP", step=1, frame_start=None, frame_end=No
         rep, order, _ = representation(channels.mode)
         try:
             times, values, constant = ok.bake_rotation(
-                frames, to_native(channels.mode, keyed), representation=rep, order=order,
-                method=method.lower(), step=float(step), start=start, end=end,
-                stepped=_stepped_segments(curves, frames), keep_spins=keep_spins,
+                frames,
+                to_native(channels.mode, keyed),
+                representation=rep,
+                order=order,
+                method=method.lower(),
+                step=float(step),
+                start=start,
+                end=end,
+                stepped=_stepped_segments(curves, frames),
+                keep_spins=keep_spins,
             )
         except ValueError as ex:
             raise ValueError(f"{owner_label(owner)}: {ex}") from None
@@ -192,8 +208,9 @@ def write_plans(plans, summary, keep_original, progress=None):
             fcurves.new_action(id_, copy=True)
             copied.add(id_.name_full)
         curves = fcurves.ensure_fcurves(plan.channels)
-        for curve, f, v, m in zip(curves, plan.frames, plan.values, plan.interpolation,
-                                  strict=True):
+        for curve, f, v, m in zip(
+            curves, plan.frames, plan.values, plan.interpolation, strict=True
+        ):
             fcurves.write_keys(curve, f, v, m)
             summary.keys_written += len(f)
         summary.done.append(owner_label(plan.owner))
@@ -263,8 +280,9 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None):
         src, src_order, _ = representation(channels.mode)
         dst, dst_order, _ = representation(mode)
         try:
-            out = ok.convert_rotation(to_native(channels.mode, values), src, dst, src_order,
-                                      dst_order)
+            out = ok.convert_rotation(
+                to_native(channels.mode, values), src, dst, src_order, dst_order
+            )
         except ValueError as ex:
             raise ValueError(f"{owner_label(owner)}: {ex}") from None
         target = fcurves.rotation_channels(owner, mode)
@@ -317,12 +335,13 @@ def orthonormalize_owners(ok, owners, method="NEAREST", keep_scale=True, summary
     try:
         repaired = ok.orthonormalize(unit, method.lower())
     except ValueError as ex:
-        raise ValueError(f"orthonormalize: {ex} (owners: {[owner_label(o) for o in editable]})")
+        names = [owner_label(o) for o in editable]
+        raise ValueError(f"orthonormalize: {ex} (owners: {names})") from None
     eye = np.eye(3)
-    summary.measures["error_before"] = float(
-        np.abs(np.swapaxes(unit, 1, 2) @ unit - eye).max())
+    summary.measures["error_before"] = float(np.abs(np.swapaxes(unit, 1, 2) @ unit - eye).max())
     summary.measures["error_after"] = float(
-        np.abs(np.swapaxes(repaired, 1, 2) @ repaired - eye).max())
+        np.abs(np.swapaxes(repaired, 1, 2) @ repaired - eye).max()
+    )
     if keep_scale:
         repaired = repaired * scale[:, None, :]
     basis[:, :3, :3] = repaired

@@ -27,13 +27,19 @@ def build_parser():
     parser.add_argument("job", choices=JOBS)
     parser.add_argument("files", nargs="+", help=".blend files")
     parser.add_argument("--objects", help="comma-separated object names (default: all)")
-    parser.add_argument("--method", help="bake: SLERP (default), SQUAD, NLERP, EULER, "
-                        "AXIS_ANGLE, EXPMAP; orthonormalize: NEAREST (default), CROSS")
+    parser.add_argument(
+        "--method",
+        help="bake: SLERP (default), SQUAD, NLERP, EULER, "
+        "AXIS_ANGLE, EXPMAP; orthonormalize: NEAREST (default), CROSS",
+    )
     parser.add_argument("--step", type=int, default=1, help="bake: frames between samples")
     parser.add_argument("--frame-start", type=int)
     parser.add_argument("--frame-end", type=int)
-    parser.add_argument("--no-keep-original", action="store_true",
-                        help="bake: replace the rotation keys in place instead of a new action")
+    parser.add_argument(
+        "--no-keep-original",
+        action="store_true",
+        help="bake: replace the rotation keys in place instead of a new action",
+    )
     parser.add_argument("--no-keep-spins", action="store_true")
     parser.add_argument("--mode", default="QUATERNION", help="convert: target rotation mode")
     out = parser.add_mutually_exclusive_group()
@@ -45,8 +51,11 @@ def build_parser():
 
 def _package():
     """The add-on package (orientkit, or bl_ext.<repo>.orientkit)."""
-    return importlib.import_module(__package__) if __package__ else importlib.import_module(
-        "orientkit")
+    return (
+        importlib.import_module(__package__)
+        if __package__
+        else importlib.import_module("orientkit")
+    )
 
 
 def _owners(bpy, names):
@@ -81,11 +90,18 @@ def _run_job(ok, actions, args, owners):
     """Plan (may raise ValueError, nothing written), then write; returns the Summary."""
     if args.job == "bake":
         plans, summary = actions.plan_bake(
-            ok, owners, (args.method or "SLERP").upper(), args.step, args.frame_start,
-            args.frame_end, not args.no_keep_spins)
+            ok,
+            owners,
+            (args.method or "SLERP").upper(),
+            args.step,
+            args.frame_start,
+            args.frame_end,
+            not args.no_keep_spins,
+        )
         return actions.write_plans(plans, summary, not args.no_keep_original)
     if args.job == "orthonormalize":
-        pairs, summary = actions.orthonormalize_owners(ok, owners, (args.method or "NEAREST").upper())
+        method = (args.method or "NEAREST").upper()
+        pairs, summary = actions.orthonormalize_owners(ok, owners, method)
         return actions.write_matrices(pairs, summary)
     if args.job == "convert":
         plans, summary = actions.plan_convert_rotation_mode(ok, owners, args.mode.upper())
@@ -158,6 +174,6 @@ if __name__ == "__main__":
     # Blender 3.x: `blender -b --python .../orientkit/cli.py -- JOB FILES...`. The add-on folder's
     # parent goes on sys.path so that the package (and its relative imports) load as installed.
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
     __package__ = os.path.basename(os.path.dirname(os.path.abspath(__file__)))
     sys.exit(main(argv))

@@ -85,8 +85,9 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
         end = self.frame_end if props.is_property_set("frame_end") else None
 
         def plan(ok, owners):
-            return actions.plan_bake(ok, owners, self.method, self.step, start, end,
-                                     self.keep_spins, self.timing)
+            return actions.plan_bake(
+                ok, owners, self.method, self.step, start, end, self.keep_spins, self.timing
+            )
 
         def write(plans, summary, progress):
             actions.write_plans(plans, summary, self.keep_original, progress)

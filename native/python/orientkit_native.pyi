@@ -24,9 +24,7 @@ import numpy.typing as npt
 
 ArrayLike = npt.ArrayLike
 Array = npt.NDArray[np.float64]
-Order = Literal[
-    "xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz"
-]
+Order = Literal["xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz"]
 Kind = Literal["fixed", "euler"]
 
 __version__: str

@@ -202,9 +202,9 @@ TYPED_TEST(QuaternionAlgebra, ConcatenationOrder) {
   // about z sends y to z and then z stays: R_z R_x y = z; R_x R_z y = R_x(-x) = -x.
   const Quat<S> px = oktest::eq229<S>(Vec3<S>::UnitX(), kPi<S> / 2);
   const Quat<S> qz = oktest::eq229<S>(Vec3<S>::UnitZ(), kPi<S> / 2);
-  EXPECT_TRUE(near(quat_rotate(quat_multiply(qz, px), Vec3<S>::UnitY()), Vec3<S>::UnitZ(),
+  EXPECT_TRUE(near(quat_rotate<S>(quat_multiply(qz, px), Vec3<S>::UnitY()), Vec3<S>::UnitZ(),
                    ulps<S>(8)));
-  EXPECT_TRUE(near(quat_rotate(quat_multiply(px, qz), Vec3<S>::UnitY()), Vec3<S>(-1, 0, 0),
+  EXPECT_TRUE(near(quat_rotate<S>(quat_multiply(px, qz), Vec3<S>::UnitY()), Vec3<S>(-1, 0, 0),
                    ulps<S>(8)));
 }
 

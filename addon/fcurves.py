@@ -1,0 +1,404 @@
+"""F-curve I/O: find, read and write the rotation keys of objects and pose bones.
+
+No mathematics here (the native module does that): this module only moves key values between
+Blender's F-curves and numpy arrays, in bulk (`foreach_get`/`foreach_set`, never per-key
+`keyframe_insert`).
+
+Where the F-curves live is chosen by feature, never by version number:
+
+- slotted actions (Blender 4.4+, detected as `AnimData.action_slot` plus
+  `ActionKeyframeStrip.channelbag`): the F-curves of an ID are in the channelbag of the slot
+  assigned to it (`anim_data.action_slot`), `action.layers[i].strips[j].channelbag(slot)`.
+  5.0 has no `action.fcurves` at all; 4.4-4.5 still have it as a proxy for the first slot, which
+  this module never uses.
+- otherwise (Blender 3.x-4.3): `action.fcurves`.
+
+An *owner* is an Object or a PoseBone. Its animation lives on its ID (`owner.id_data`: the object
+itself, or the armature object of a pose bone), under the data path of its rotation property for
+its current `rotation_mode`:
+
+    QUATERNION   rotation_quaternion   4 channels [w, x, y, z]
+    AXIS_ANGLE   rotation_axis_angle   4 channels [angle, x, y, z]
+    XYZ ... ZYX  rotation_euler        3 channels [x, y, z] (by axis, whatever the order)
+
+Pose bones use `pose.bones["<name>"].<property>` on the armature object's action.
+
+Keys are written with Blender's default handles (AUTO_CLAMPED, what `keyframe_points.add` gives
+and `fcurve.update()` recalculates): handle types are not set through `foreach_set` because
+Blender 3.4 silently ignores `foreach_set("handle_left_type", ...)` (and `foreach_get` returns
+garbage), while `interpolation` works in both.
+"""
+
+from dataclasses import dataclass
+
+import bpy
+import numpy as np
+
+
+def _has_slotted_actions():
+    # The whole slotted-action API used here, not just `Action.slots`: Blender 4.2-4.3 had an
+    # experimental layered-action API with other names (`strip.channels(slot_handle)`).
+    strip = getattr(bpy.types, "ActionKeyframeStrip", None)
+    return (
+        strip is not None
+        and "channelbag" in strip.bl_rna.functions
+        and "action_slot" in bpy.types.AnimData.bl_rna.properties
+    )
+
+
+SLOTTED_ACTIONS = _has_slotted_actions()
+
+# Keyframe.interpolation identifiers -> the integers foreach_get/foreach_set use, read from RNA
+# (CONSTANT 0, LINEAR 1, BEZIER 2 in both 3.4 and 5.0).
+INTERPOLATION = {
+    item.identifier: item.value
+    for item in bpy.types.Keyframe.bl_rna.properties["interpolation"].enum_items
+}
+
+# Blender's own channel groups for keyed transforms.
+OBJECT_GROUP = "Object Transforms"
+
+_EULER_MODES = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
+
+
+def rotation_property(mode):
+    """Return `(property name, channel count)` of a Blender `rotation_mode`.
+
+    'QUATERNION' -> ('rotation_quaternion', 4), 'AXIS_ANGLE' -> ('rotation_axis_angle', 4),
+    the six Euler orders -> ('rotation_euler', 3). Anything else raises ValueError.
+    """
+    if mode == "QUATERNION":
+        return "rotation_quaternion", 4
+    if mode == "AXIS_ANGLE":
+        return "rotation_axis_angle", 4
+    if mode in _EULER_MODES:
+        return "rotation_euler", 3
+    raise ValueError(f"unknown rotation_mode {mode!r}")
+
+
+@dataclass(frozen=True)
+class RotationChannels:
+    """Where an owner's rotation is animated.
+
+    owner: the Object or PoseBone. id: the ID holding the animation data (`owner.id_data`).
+    mode: the rotation mode these channels belong to. prop: its property name. data_path: the
+    F-curve data path on `id`. count: the number of channels (array indices 0..count-1).
+    group: the channel group Blender files these F-curves under.
+    """
+
+    owner: object
+    id: object
+    mode: str
+    prop: str
+    data_path: str
+    count: int
+    group: str
+
+
+def rotation_channels(owner, mode=None):
+    """Return the RotationChannels of an Object or PoseBone for `mode`.
+
+    mode: a `rotation_mode` identifier; None means the owner's current `rotation_mode`.
+    """
+    mode = owner.rotation_mode if mode is None else mode
+    prop, count = rotation_property(mode)
+    if isinstance(owner, bpy.types.PoseBone):
+        name = bpy.utils.escape_identifier(owner.name)
+        data_path = f'pose.bones["{name}"].{prop}'
+        group = owner.name
+    else:
+        data_path = prop
+        group = OBJECT_GROUP
+    return RotationChannels(owner, owner.id_data, mode, prop, data_path, count, group)
+
+
+def assigned_action(id_):
+    """The action assigned to an ID, or None."""
+    anim_data = id_.animation_data
+    return anim_data.action if anim_data is not None else None
+
+
+def _channelbag(action, slot, create):
+    """The channelbag of `slot` in `action` (first layer/strip holding one); create it on the
+    first layer's first keyframe strip if `create`, else None when there is none."""
+    # bpy_extras.anim_utils has this as action_get_channelbag_for_slot (4.4+) and
+    # action_ensure_channelbag_for_slot, but the latter only from 5.0 on.
+    for layer in action.layers:
+        for strip in layer.strips:
+            if strip.type == "KEYFRAME" and (bag := strip.channelbag(slot)) is not None:
+                return bag
+    if not create:
+        return None
+    layer = action.layers[0] if len(action.layers) else action.layers.new("Layer")
+    strip = layer.strips[0] if len(layer.strips) else layer.strips.new(type="KEYFRAME")
+    return strip.channelbag(slot, ensure=True)
+
+
+def fcurve_collection(id_, create=False):
+    """The F-curve collection animating `id_`, or None.
+
+    Slotted actions: `channelbag.fcurves` of the slot assigned to `id_`; otherwise
+    `action.fcurves`. With `create=True` a missing action (see `new_action`), slot or channelbag
+    is created and assigned, so the result is never None.
+    """
+    action = assigned_action(id_)
+    if action is None:
+        if not create:
+            return None
+        action = new_action(id_)
+    if not SLOTTED_ACTIONS:
+        return action.fcurves
+    anim_data = id_.animation_data
+    slot = anim_data.action_slot
+    if slot is None:
+        if not create:
+            return None
+        slot = action.slots.new(id_type=id_.id_type, name=id_.name)
+        anim_data.action_slot = slot
+    bag = _channelbag(action, slot, create)
+    return bag.fcurves if bag is not None else None
+
+
+def find_fcurves(channels):
+    """The owner's rotation F-curves: a list of `channels.count` FCurve-or-None, by array index."""
+    collection = fcurve_collection(channels.id)
+    if collection is None:
+        return [None] * channels.count
+    return [collection.find(channels.data_path, index=i) for i in range(channels.count)]
+
+
+def ensure_fcurves(channels):
+    """Like `find_fcurves`, creating missing F-curves (and action, slot, channelbag) in Blender's
+    channel group for the owner; returns `channels.count` FCurves."""
+    collection = fcurve_collection(channels.id, create=True)
+    group_keyword = "group_name" if SLOTTED_ACTIONS else "action_group"
+    fcurves = []
+    for i in range(channels.count):
+        fcurve = collection.find(channels.data_path, index=i)
+        if fcurve is None:
+            fcurve = collection.new(channels.data_path, index=i, **{group_keyword: channels.group})
+        fcurves.append(fcurve)
+    return fcurves
+
+
+def remove_fcurves(channels):
+    """Remove the owner's F-curves for `channels` (e.g. after a rotation-mode conversion);
+    return how many were removed."""
+    collection = fcurve_collection(channels.id)
+    removed = 0
+    for fcurve in find_fcurves(channels):
+        if fcurve is not None:
+            collection.remove(fcurve)
+            removed += 1
+    return removed
+
+
+@dataclass(frozen=True)
+class Keys:
+    """All keys of one F-curve, in key order (increasing frames after `fcurve.update()`).
+
+    frames, values: float64 arrays (n,), exactly the stored float32 numbers. interpolation: int
+    array (n,) of `INTERPOLATION` values; key i's interpolation applies from key i to key i+1.
+    """
+
+    frames: np.ndarray
+    values: np.ndarray
+    interpolation: np.ndarray
+
+
+def read_keys(fcurve):
+    """Read every key of `fcurve` in one `foreach_get` per attribute; returns Keys."""
+    points = fcurve.keyframe_points
+    n = len(points)
+    co = np.empty(2 * n, dtype=np.float64)
+    points.foreach_get("co", co)
+    interpolation = np.empty(n, dtype=np.int32)
+    points.foreach_get("interpolation", interpolation)
+    co = co.reshape(n, 2)
+    return Keys(co[:, 0].copy(), co[:, 1].copy(), interpolation)
+
+
+def key_frames(fcurves):
+    """Sorted union (float64 array) of the frames keyed on the given F-curves (None skipped)."""
+    frames = [read_keys(fcurve).frames for fcurve in fcurves if fcurve is not None]
+    return np.unique(np.concatenate(frames)) if frames else np.empty(0)
+
+
+def write_keys(fcurve, frames, values, interpolation="LINEAR"):
+    """Replace every key of `fcurve` with keys at `frames` holding `values`.
+
+    frames, values: array-likes of shape (n,), n >= 1; frames strictly increasing and finite,
+    values finite. Both are stored as float32 (Blender's key storage). interpolation: one
+    `Keyframe.interpolation` identifier for all keys ('LINEAR', 'CONSTANT', 'BEZIER', ...), or a
+    sequence of n identifiers or `INTERPOLATION` integers, one per key.
+
+    One `keyframe_points.add(n)`, one `foreach_set("co", ...)` and one
+    `foreach_set("interpolation", ...)`, then `fcurve.update()` (which recalculates the default
+    AUTO_CLAMPED handles). Raises ValueError, leaving the F-curve untouched, on bad input; the
+    caller checks `fcurve.lock` (see `skip_reason`).
+    """
+    label = f"{fcurve.data_path}[{fcurve.array_index}]"
+    _write_buffers(fcurve, *_key_buffers(frames, values, interpolation, label))
+
+
+def write_channels(channels, frames, values, interpolation="LINEAR"):
+    """Write all rotation channels of an owner: `values` is (n, channels.count), one column per
+    array index; frames and interpolation as in `write_keys`. Missing F-curves are created.
+    Everything is validated before the first write (ValueError). Returns the F-curves."""
+    values = np.asarray(values, dtype=np.float64)
+    if values.ndim != 2 or values.shape[1] != channels.count:
+        raise ValueError(
+            f"{channels.data_path}: values must have shape (n, {channels.count}), "
+            f"got {values.shape}"
+        )
+    buffers = [
+        _key_buffers(frames, column, interpolation, f"{channels.data_path}[{i}]")
+        for i, column in enumerate(values.T)
+    ]
+    fcurves = ensure_fcurves(channels)
+    for fcurve, (co, modes) in zip(fcurves, buffers, strict=True):
+        _write_buffers(fcurve, co, modes)
+    return fcurves
+
+
+def _key_buffers(frames, values, interpolation, label):
+    """Validate keys; return the float32 (n*2,) "co" and int32 (n,) "interpolation" buffers."""
+    frames = np.asarray(frames, dtype=np.float64)
+    values = np.asarray(values, dtype=np.float64)
+    n = len(frames) if frames.ndim == 1 else 0
+    if n == 0 or values.shape != frames.shape:
+        raise ValueError(
+            f"{label}: frames and values must have the same shape (n,) with n >= 1, "
+            f"got {frames.shape} and {values.shape}"
+        )
+    if not (np.isfinite(frames).all() and np.isfinite(values).all()):
+        raise ValueError(f"{label}: frames and values must be finite")
+    if not (np.diff(frames) > 0).all():
+        raise ValueError(f"{label}: frames must strictly increase")
+    if isinstance(interpolation, str):
+        interpolation = [interpolation] * n
+    if len(interpolation) != n:
+        raise ValueError(f"{label}: interpolation needs {n} entries, got {len(interpolation)}")
+    valid = set(INTERPOLATION.values())
+    modes = []
+    for mode in interpolation:
+        value = INTERPOLATION.get(mode) if isinstance(mode, str) else int(mode)
+        if value not in valid:
+            raise ValueError(f"{label}: unknown interpolation {mode!r}")
+        modes.append(value)
+    co = np.empty((n, 2), dtype=np.float32)
+    co[:, 0] = frames
+    co[:, 1] = values
+    return co.ravel(), np.asarray(modes, dtype=np.int32)
+
+
+def _write_buffers(fcurve, co, modes):
+    points = fcurve.keyframe_points
+    points.clear()
+    points.add(len(modes))
+    points.foreach_set("co", co)
+    points.foreach_set("interpolation", modes)
+    fcurve.update()
+
+
+def evaluate_channels(channels, frames):
+    """What Blender's F-curves give for the owner's rotation at `frames`: (S, count) float64.
+
+    A channel without an F-curve holds the owner's current property value. Drivers, NLA and
+    constraints are not applied (this reads the action only).
+    """
+    frames = np.asarray(frames, dtype=np.float64).ravel()
+    current = np.asarray(getattr(channels.owner, channels.prop), dtype=np.float64)
+    result = np.empty((len(frames), channels.count))
+    for i, fcurve in enumerate(find_fcurves(channels)):
+        if fcurve is None:
+            result[:, i] = current[i]
+        else:
+            result[:, i] = [fcurve.evaluate(frame) for frame in frames]
+    return result
+
+
+def new_action(id_, name=None, copy=False):
+    """Assign a new action to `id_` and return it; the previous action (if any) gets
+    `use_fake_user = True` so it survives without users.
+
+    copy=False: an empty action; with slotted actions it gets its own slot for `id_` (named after
+    it), a layer, a keyframe strip and the slot's channelbag, and the slot is assigned.
+    copy=True: a copy of the previous action (same F-curves; with slotted actions the copy of the
+    previously assigned slot is assigned), so channels the caller does not rewrite keep their
+    animation. name: the new action's name (default: "<previous or ID name>_orientkit").
+    """
+    anim_data = id_.animation_data or id_.animation_data_create()
+    old = anim_data.action
+    base = old.name if old is not None else f"{id_.name}Action"
+    if copy and old is not None:
+        action = old.copy()
+        action.name = name or f"{base}_orientkit"
+        action.use_fake_user = False
+    else:
+        action = bpy.data.actions.new(name or f"{base}_orientkit")
+    if old is not None:
+        old.use_fake_user = True
+
+    if not SLOTTED_ACTIONS:
+        anim_data.action = action
+        return action
+    old_slot = anim_data.action_slot
+    if copy and old is not None and old_slot is not None:
+        slot = action.slots.get(old_slot.identifier)
+    else:
+        slot = action.slots.new(id_type=id_.id_type, name=id_.name)
+        _channelbag(action, slot, create=True)
+    anim_data.action = action
+    anim_data.action_slot = slot
+    return action
+
+
+def locked_fcurves(fcurves):
+    """The F-curves (None skipped) that are locked, directly or through their channel group."""
+    return [
+        f for f in fcurves if f is not None and (f.lock or (f.group is not None and f.group.lock))
+    ]
+
+
+def driven_indices(channels):
+    """Array indices of the owner's rotation channels that have a driver."""
+    anim_data = channels.id.animation_data
+    if anim_data is None:
+        return []
+    return [
+        i
+        for i in range(channels.count)
+        if anim_data.drivers.find(channels.data_path, index=i) is not None
+    ]
+
+
+def is_linked_or_override(datablock):
+    """True if an ID (object, action, ...) comes from a library or is a library override."""
+    return datablock.library is not None or datablock.override_library is not None
+
+
+def skip_reason(channels):
+    """Why the owner's rotation keys must not be written, as a short sentence for the report,
+    or None if they can be. Checks linked/override data (the ID and its action), NLA tweak
+    mode, drivers on the rotation channels and locked F-curves."""
+    owner = _owner_label(channels)
+    if is_linked_or_override(channels.id):
+        return f"{owner}: linked or library-override data cannot be edited"
+    action = assigned_action(channels.id)
+    if action is not None and is_linked_or_override(action):
+        return f"{owner}: its action '{action.name}' is linked or a library override"
+    anim_data = channels.id.animation_data
+    if anim_data is not None and anim_data.use_tweak_mode:
+        return f"{owner}: the NLA is in tweak mode"
+    if driven := driven_indices(channels):
+        return f"{owner}: {channels.prop} {driven} is driven by drivers"
+    if locked := locked_fcurves(find_fcurves(channels)):
+        return f"{owner}: {channels.prop} {[f.array_index for f in locked]} is locked"
+    return None
+
+
+def _owner_label(channels):
+    if isinstance(channels.owner, bpy.types.PoseBone):
+        return f"{channels.id.name}: {channels.owner.name}"
+    return channels.id.name

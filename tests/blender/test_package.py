@@ -1,0 +1,137 @@
+"""The two zips in build/dist: their layout, and the extension zip passing Blender's own
+`extension validate` where this Blender has the extension system (4.2+)."""
+
+import ast
+import contextlib
+import importlib.util
+import io
+import tempfile
+import tomllib
+import unittest
+import zipfile
+from pathlib import Path
+
+import orientkit_suite as suite
+
+MANIFEST = tomllib.loads((suite.ROOT / "blender_manifest.toml").read_text())
+STEM = f"{MANIFEST['id']}-{MANIFEST['version']}"
+EXTENSION_ZIP = f"{STEM}.zip"
+LEGACY_ZIP = f"{STEM}-legacy.zip"
+
+
+def zip_names(path):
+    with zipfile.ZipFile(path) as archive:
+        return sorted(archive.namelist())
+
+
+def bl_info(source):
+    for node in ast.parse(source).body:
+        if isinstance(node, ast.Assign) and node.targets[0].id == "bl_info":
+            return ast.literal_eval(node.value)
+    raise AssertionError("no bl_info")
+
+
+class TestZips(unittest.TestCase):
+    def setUp(self):
+        self.extension = suite.INSTALLED.dist_dir / EXTENSION_ZIP
+        self.legacy = suite.INSTALLED.dist_dir / LEGACY_ZIP
+
+    def test_extension_layout(self):
+        names = zip_names(self.extension)
+        self.assertIn("blender_manifest.toml", names)
+        self.assertIn("__init__.py", names)
+        self.assertIn("fcurves.py", names)
+        self.assertIn("native.py", names)
+        native = [n for n in names if n.startswith("orientkit_native")]
+        self.assertEqual(len(native), 1)
+        self.assertRegex(native[0], r"^orientkit_native\.cpython-311-x86_64-linux-gnu\.so$")
+        self.assertFalse([n for n in names if "__pycache__" in n or n.endswith(".pyc")])
+        with zipfile.ZipFile(self.extension) as archive:
+            manifest = tomllib.loads(archive.read("blender_manifest.toml").decode())
+        self.assertEqual(manifest, MANIFEST)
+
+    def test_legacy_has_the_same_files_in_a_folder(self):
+        extension = set(zip_names(self.extension)) - {"blender_manifest.toml"}
+        self.assertEqual(zip_names(self.legacy), sorted(f"orientkit/{n}" for n in extension))
+        with zipfile.ZipFile(self.legacy) as archive:
+            info = bl_info(archive.read("orientkit/__init__.py").decode())
+        self.assertEqual(info["name"], "orientkit")
+        self.assertEqual(info["category"], "Animation")
+        self.assertEqual(info["blender"], (3, 4, 0))
+        self.assertEqual(".".join(map(str, info["version"])), MANIFEST["version"])
+
+    def test_manifest_contract(self):
+        self.assertEqual(MANIFEST["schema_version"], "1.0.0")
+        self.assertEqual(MANIFEST["id"], "orientkit")
+        self.assertEqual(MANIFEST["type"], "add-on")
+        self.assertEqual(MANIFEST["blender_version_min"], "4.2.0")
+        self.assertEqual(MANIFEST["license"], ["SPDX:GPL-3.0-or-later"])
+        self.assertEqual(MANIFEST["platforms"], ["linux-x64"])
+
+
+class TestInstalledAddon(unittest.TestCase):
+    def test_disable_and_enable_again(self):
+        # unregister() undoes register() exactly: a second enable registers cleanly.
+        import addon_utils
+        import bpy
+
+        package = suite.INSTALLED.package
+        addon_utils.disable(package, default_set=True, handle_error=_raise)
+        self.assertNotIn(package, bpy.context.preferences.addons)
+        addon_utils.enable(package, default_set=True, handle_error=_raise)
+        self.assertIn(package, bpy.context.preferences.addons)
+        self.assertTrue(addon_utils.check(package)[1])
+
+
+def _raise(ex):
+    raise ex
+
+
+def blender_extension_cli():
+    """Blender's `blender --command extension` handler, where this Blender has one."""
+    if importlib.util.find_spec("bl_pkg") is None:
+        return None
+    from bl_pkg import bl_extension_cli
+
+    return bl_extension_cli.cli_extension_handler
+
+
+def run_extension_cli(handler, args):
+    """Run `blender --command extension <args>` in-process; return (exit code, its output)."""
+    output = io.StringIO()
+    with contextlib.redirect_stdout(output), contextlib.redirect_stderr(output):
+        code = handler(args)
+    return code, output.getvalue()
+
+
+if blender_extension_cli() is not None:
+
+    class TestBlenderValidation(unittest.TestCase):
+        """What `blender --command extension validate <zip>` checks, run from Python (the same
+        handler `bpy.utils.register_cli_command("extension", ...)` registers in bl_pkg)."""
+
+        def test_extension_zip_validates(self):
+            zip_path = suite.INSTALLED.dist_dir / EXTENSION_ZIP
+            code, output = run_extension_cli(blender_extension_cli(), ["validate", str(zip_path)])
+            self.assertEqual(code, 0, output)
+            self.assertIn("Success", output)
+
+        def test_validation_rejects_a_broken_manifest(self):
+            # The check is live: the same zip with an invalid id and no tagline fails.
+            source = suite.INSTALLED.dist_dir / EXTENSION_ZIP
+            with tempfile.TemporaryDirectory() as tmp:
+                broken = Path(tmp) / "broken.zip"
+                with zipfile.ZipFile(source) as src, zipfile.ZipFile(broken, "w") as dst:
+                    for name in src.namelist():
+                        data = src.read(name)
+                        if name == "blender_manifest.toml":
+                            text = data.decode().replace('id = "orientkit"', 'id = "orient kit"')
+                            data = text.replace("tagline =", "# tagline =").encode()
+                        dst.writestr(name, data)
+                code, output = run_extension_cli(blender_extension_cli(), ["validate", str(broken)])
+            self.assertNotEqual(code, 0, output)
+            self.assertIn("id", output)
+
+
+if __name__ == "__main__":
+    unittest.main()

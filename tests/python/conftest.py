@@ -1,0 +1,27 @@
+"""pytest configuration for the orientkit_native Python API tests.
+
+Run from the repository root after building the module:
+    PYTHONPATH=build/python python3 -m pytest tests/python -q
+"""
+
+import importlib.util
+
+import pytest
+from hypothesis import HealthCheck, settings
+
+# Moderate example counts and no deadlines: no test in this suite depends on timing.
+settings.register_profile(
+    "orientkit",
+    max_examples=200,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+)
+settings.load_profile("orientkit")
+
+
+def pytest_configure(config):
+    if importlib.util.find_spec("orientkit_native") is None:
+        raise pytest.UsageError(
+            "orientkit_native is not importable: build it first and run with "
+            "PYTHONPATH=build/python"
+        )

@@ -1,0 +1,249 @@
+"""orthonormalize(): textbook Fig. 2.14 on the columns ("cross") and the closest rotation in the
+Frobenius norm ("nearest"), against a numpy transcription of the figure and the SVD polar factor.
+"""
+
+import numpy as np
+import orientkit_native as ok
+import pytest
+from orientkit_oracle import EPS, normalize, orth_error, random_quats, rot
+from scipy.spatial.transform import Rotation
+
+N = 1000
+TOL = 1e-12
+METHODS = ("nearest", "cross")
+
+
+def rng(seed):
+    return np.random.default_rng(seed)
+
+
+def cross_ref(m):
+    """Fig. 2.14 on the columns: x = c0/|c0|, z = normalize(x cross c1), y = z cross x."""
+    c0, c1 = m[..., :, 0], m[..., :, 1]
+    x = normalize(c0)
+    z = normalize(np.cross(x, c1))
+    y = np.cross(z, x)
+    return np.stack([x, y, z], axis=-1)
+
+
+def polar_ref(m):
+    """Orthogonal polar factor U V^T of M = U S V^T."""
+    u, _, vt = np.linalg.svd(m)
+    return u @ vt
+
+
+def random_rotations(seed, n):
+    return rot(random_quats(rng(seed), n)).as_matrix()
+
+
+def column_sine(m):
+    """sin of the angle between columns 0 and 1."""
+    c0, c1 = m[..., :, 0], m[..., :, 1]
+    return np.linalg.norm(np.cross(c0, c1), axis=-1) / (
+        np.linalg.norm(c0, axis=-1) * np.linalg.norm(c1, axis=-1)
+    )
+
+
+def assert_rotations(r, tol=TOL):
+    assert orth_error(r) < tol
+    np.testing.assert_allclose(np.linalg.det(r), 1.0, rtol=0, atol=tol)
+
+
+# ---------------------------------------------------------------------------------------------
+# cross (Fig. 2.14)
+
+
+def test_cross_is_fig_2_14_on_columns():
+    m = rng(1).standard_normal((N, 3, 3)) * 10.0 ** rng(2).uniform(-3, 3, (N, 1, 1))
+    m = m[column_sine(m) > 1e-2]  # the construction loses digits like eps / sine
+    out = ok.orthonormalize(m, "cross")
+    assert out.shape == m.shape and out.dtype == np.float64
+    np.testing.assert_allclose(out, cross_ref(m), rtol=0, atol=TOL)
+    assert_rotations(out)
+
+
+def test_cross_keeps_column_0_direction_exactly():
+    m = rng(3).standard_normal((N, 3, 3))
+    m = m[column_sine(m) > 1e-2]
+    out = ok.orthonormalize(m, "cross")
+    c0 = m[:, :, 0]
+    # Column 0 is c0 / |c0| to rounding (a few eps), no rotation away from it.
+    np.testing.assert_allclose(out[:, :, 0], normalize(c0), rtol=0, atol=4 * EPS)
+    np.testing.assert_allclose(np.cross(out[:, :, 0], normalize(c0)), 0.0, rtol=0, atol=4 * EPS)
+    # Column 1 stays in the plane of c0 and c1, on c1's side; column 2 is along c0 x c1.
+    c1 = m[:, :, 1]
+    assert np.all(np.sum(out[:, :, 1] * c1, axis=-1) > 0)
+    np.testing.assert_allclose(np.sum(out[:, :, 1] * np.cross(c0, c1), axis=-1), 0, atol=1e-12)
+    np.testing.assert_allclose(out[:, :, 2], normalize(np.cross(c0, c1)), rtol=0, atol=TOL)
+
+
+def test_cross_ignores_column_2():
+    m = rng(4).standard_normal((100, 3, 3))
+    other = m.copy()
+    other[:, :, 2] = rng(5).standard_normal((100, 3)) * 1e3
+    other[:10, :, 2] = 0.0  # even a zero third column
+    np.testing.assert_array_equal(ok.orthonormalize(m, "cross"), ok.orthonormalize(other, "cross"))
+
+
+def test_cross_nearly_parallel_columns():
+    # 1e-6 rad between c0 and c1 is still well defined, but x cross c1 cancels: its direction
+    # (and so z . x, the orthonormality of Fig. 2.14's result) is accurate to about
+    # eps / 1e-6 ~ 2e-10, hence the bound 1e-9.
+    x = np.array([1.0, 2.0, 3.0])
+    perp = normalize(np.cross(x, [0.0, 0.0, 1.0]))
+    m = np.stack([x, x + 1e-6 * np.linalg.norm(x) * perp, [0.0, 0.0, 0.0]], axis=-1)
+    out = ok.orthonormalize(m, "cross")
+    assert_rotations(out, tol=1e-9)
+    np.testing.assert_allclose(out, cross_ref(m), rtol=0, atol=1e-9)
+
+
+# ---------------------------------------------------------------------------------------------
+# nearest (polar decomposition)
+
+
+def test_nearest_is_the_svd_polar_factor():
+    r = rng(6)
+    m = np.concatenate(
+        [
+            np.eye(3) + 0.3 * r.standard_normal((N, 3, 3)),
+            r.standard_normal((N, 3, 3)) * 10.0 ** r.uniform(-3, 3, (N, 1, 1)),
+        ]
+    )
+    keep = (np.linalg.det(m) > 0) & (np.linalg.cond(m) < 1e3)
+    m = m[keep]
+    out = ok.orthonormalize(m, "nearest")
+    assert out.shape == m.shape and out.dtype == np.float64
+    # Sensitivity of the polar factor is about 1 / sigma_min: the bound 1e-12 holds for
+    # condition numbers below 1e3 with a wide margin (eps * 1e3 ~ 2e-13).
+    np.testing.assert_allclose(out, polar_ref(m), rtol=0, atol=TOL)
+    assert_rotations(out)
+
+
+def test_nearest_of_rotation_times_spd_is_the_rotation():
+    # Polar decomposition in closed form: M = R S with S symmetric positive definite has
+    # orthogonal factor R (independent of the SVD oracle).
+    r = rng(7)
+    rots = random_rotations(8, N)
+    a = r.standard_normal((N, 3, 3))
+    spd = a @ np.swapaxes(a, -1, -2) + 0.5 * np.eye(3)
+    m = rots @ spd
+    keep = np.linalg.cond(spd) < 1e3
+    out = ok.orthonormalize(m[keep], "nearest")
+    np.testing.assert_allclose(out, rots[keep], rtol=0, atol=TOL)
+
+
+def test_nearest_is_frobenius_closest():
+    m = np.eye(3) + 0.5 * rng(9).standard_normal((200, 3, 3))
+    m = m[np.linalg.det(m) > 0]
+    out = ok.orthonormalize(m, "nearest")
+    best = np.linalg.norm(m - out, axis=(-2, -1))
+    for r in random_rotations(10, 50):
+        assert np.all(best <= np.linalg.norm(m - r, axis=(-2, -1)) + 1e-12)
+
+
+def test_nearest_of_diagonal_matrices():
+    np.testing.assert_allclose(ok.orthonormalize(np.diag([1.0, 2.0, 3.0])), np.eye(3), atol=TOL)
+    half_turn = np.diag([-1.0, -1.0, 1.0])
+    np.testing.assert_allclose(ok.orthonormalize(half_turn * 7.0), half_turn, atol=TOL)
+    # Shear: [[1, s], [0, 1]] has the polar factor of a plane rotation by -atan(s / 2).
+    s = 0.8
+    m = np.array([[1.0, s, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    phi = np.arctan(s / 2)
+    expected = np.array(
+        [[np.cos(phi), np.sin(phi), 0.0], [-np.sin(phi), np.cos(phi), 0.0], [0.0, 0.0, 1.0]]
+    )
+    np.testing.assert_allclose(ok.orthonormalize(m), expected, rtol=0, atol=TOL)
+
+
+def test_default_method_is_nearest():
+    m = np.eye(3) + 0.2 * rng(11).standard_normal((50, 3, 3))
+    np.testing.assert_array_equal(ok.orthonormalize(m), ok.orthonormalize(m, "nearest"))
+
+
+# ---------------------------------------------------------------------------------------------
+# Both methods
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_idempotent_on_rotations(method):
+    r = random_rotations(12, N)
+    once = ok.orthonormalize(r, method)
+    np.testing.assert_allclose(once, r, rtol=0, atol=TOL)
+    np.testing.assert_allclose(ok.orthonormalize(once, method), once, rtol=0, atol=TOL)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_scale_invariant(method):
+    m = np.eye(3) + 0.3 * rng(13).standard_normal((200, 3, 3))
+    m = m[np.linalg.det(m) > 0.1]
+    scale = 10.0 ** rng(14).uniform(-3, 3, (len(m), 1, 1))
+    np.testing.assert_allclose(
+        ok.orthonormalize(m * scale, method), ok.orthonormalize(m, method), rtol=0, atol=TOL
+    )
+
+
+def drift_float32(seed, n_mats=64, steps=20000):
+    """n_mats rotations, each the float32 product of `steps` identical small float32 turns
+    (n_mats * steps > 10^6 incremental float32 rotations), and the exact float64 rotation."""
+    r = rng(seed)
+    axes = normalize(r.standard_normal((n_mats, 3)))
+    angles = r.uniform(0.001, 0.01, n_mats)
+    step = rot_about(axes, angles).astype(np.float32)
+    m = np.broadcast_to(np.eye(3, dtype=np.float32), (n_mats, 3, 3)).copy()
+    for _ in range(steps):
+        m = step @ m
+    return m, rot_about(axes, angles * steps)
+
+
+def rot_about(axes, angles):
+    return Rotation.from_rotvec(axes * angles[:, None]).as_matrix()
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_repairs_float32_drift(method):
+    drifted, exact = drift_float32(15)
+    assert drifted.dtype == np.float32
+    assert orth_error(drifted.astype(np.float64)) > 1e-6  # the drift is real
+    out = ok.orthonormalize(drifted, method)
+    assert out.dtype == np.float64
+    assert_rotations(out)
+    # The repair stays close to the intended rotation: for nearest, optimality gives
+    # |out - drifted| <= |exact - drifted|, so |out - exact| <= 2 |drifted - exact|.
+    err_in = np.linalg.norm(drifted - exact, axis=(-2, -1))
+    err_out = np.linalg.norm(out - exact, axis=(-2, -1))
+    if method == "nearest":
+        assert np.all(err_out <= 2 * err_in + 1e-12)
+        np.testing.assert_allclose(out, polar_ref(drifted.astype(np.float64)), atol=TOL)
+    else:
+        np.testing.assert_allclose(out, cross_ref(drifted.astype(np.float64)), atol=TOL)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_repairs_random_perturbation(method):
+    rots = random_rotations(16, N)
+    noise = 1e-3 * rng(17).standard_normal((N, 3, 3))
+    out = ok.orthonormalize(rots + noise, method)
+    assert_rotations(out)
+    err_in = np.linalg.norm(noise, axis=(-2, -1))
+    err_out = np.linalg.norm(out - rots, axis=(-2, -1))
+    if method == "nearest":
+        assert np.all(err_out <= 2 * err_in + 1e-12)
+    else:
+        # Column 0 keeps its direction, so the error is at most a few times the noise.
+        assert np.all(err_out <= 10 * err_in)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_batches_and_broadcasting(method):
+    m = np.eye(3) + 0.3 * rng(18).standard_normal((2, 5, 3, 3))
+    m[np.linalg.det(m) < 0] *= -1  # det(-M) = -det(M) for 3x3
+    out = ok.orthonormalize(m, method)
+    assert out.shape == (2, 5, 3, 3)
+    flat = ok.orthonormalize(m.reshape(-1, 3, 3), method)
+    np.testing.assert_array_equal(out.reshape(-1, 3, 3), flat)
+    for i in range(2):
+        for j in range(5):
+            np.testing.assert_array_equal(ok.orthonormalize(m[i, j], method), out[i, j])
+    assert ok.orthonormalize(m[0, 0], method).shape == (3, 3)
+    ref = polar_ref(m) if method == "nearest" else cross_ref(m)
+    np.testing.assert_allclose(out, ref, rtol=0, atol=TOL)
