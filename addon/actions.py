@@ -155,8 +155,8 @@ def plan_bake(
         raise ValueError(f"unknown method {method!r} (one of {', '.join(BAKE_METHODS)})")
     if step < 1:
         raise ValueError(f"step must be at least 1 frame, got {step}")
-    if timing != "UNIFORM":
-        raise ValueError(f"timing {timing!r} is not available (UNIFORM is)")
+    if timing not in ("UNIFORM", "KEYS"):
+        raise ValueError(f"unknown timing {timing!r} (UNIFORM or KEYS)")
     plans = []
     linear, constant_code = fcurves.INTERPOLATION["LINEAR"], fcurves.INTERPOLATION["CONSTANT"]
     for owner in owners:
@@ -171,7 +171,13 @@ def plan_bake(
         if end < start:
             raise ValueError(f"{owner_label(owner)}: frame_end {end} is before frame_start {start}")
         rep, order, _ = representation(channels.mode)
+        stepped = _stepped_segments(curves, frames)
         try:
+            curve_values = None
+            if timing == "KEYS":
+                # The original curves where the bake samples them: their easing sets the pace.
+                at = ok.bake_sample_times(frames, float(step), start, end, stepped)
+                curve_values = to_native(channels.mode, fcurves.evaluate_channels(channels, at))
             times, values, constant = ok.bake_rotation(
                 frames,
                 to_native(channels.mode, keyed),
@@ -181,8 +187,9 @@ def plan_bake(
                 step=float(step),
                 start=start,
                 end=end,
-                stepped=_stepped_segments(curves, frames),
+                stepped=stepped,
                 keep_spins=keep_spins,
+                curve_values=curve_values,
             )
         except ValueError as ex:
             raise ValueError(f"{owner_label(owner)}: {ex}") from None

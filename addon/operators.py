@@ -75,7 +75,14 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
     )
     timing: EnumProperty(
         name="Timing",
-        items=(("UNIFORM", "Uniform", "Constant angular speed within each segment"),),
+        items=(
+            ("UNIFORM", "Uniform", "Constant angular speed within each segment"),
+            (
+                "KEYS",
+                "Keys",
+                "Slerp path, paced by the easing of the original curves between the keys",
+            ),
+        ),
         default="UNIFORM",
     )
 

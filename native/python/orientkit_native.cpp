@@ -8,6 +8,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <optional>
 #include <sstream>
 #include <string>
 #include <tuple>
@@ -232,6 +233,19 @@ ok::BakeMethod bake_method_arg(const char* fn, const std::string& s) {
   if (s == "expmap") return ok::BakeMethod::expmap;
   fail(fn, "invalid method '" + s +
                "' (one of 'slerp', 'squad', 'nlerp', 'euler', 'axis_angle', 'expmap')");
+}
+
+std::vector<uint8_t> stepped_flags(const char* fn, py::handle stepped, size_t k) {
+  std::vector<uint8_t> flags;
+  if (stepped.is_none()) return flags;
+  auto arr = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(stepped);
+  if (!arr || arr.ndim() != 1 || static_cast<size_t>(arr.shape(0)) + 1 != k) {
+    PyErr_Clear();
+    fail(fn,
+         "stepped must be a boolean array of shape (K - 1,) = (" + std::to_string(k - 1) + ",)");
+  }
+  flags.assign(arr.data(), arr.data() + arr.shape(0));
+  return flags;
 }
 
 }  // namespace
@@ -497,7 +511,7 @@ PYBIND11_MODULE(orientkit_native, m) {
       "bake_rotation",
       [](py::handle key_times, py::handle key_values, const std::string& representation,
          const std::string& order, const std::string& method, double step, py::object start,
-         py::object end, py::object stepped, bool keep_spins) {
+         py::object end, py::object stepped, bool keep_spins, py::object curve_values) {
         const char* fn = "bake_rotation";
         ok::BakeOptions opt;
         opt.representation = representation_arg(fn, representation);
@@ -512,20 +526,24 @@ PYBIND11_MODULE(orientkit_native, m) {
         const size_t k = count(times.lead);
         opt.start = start.is_none() ? times.data()[0] : start.cast<double>();
         opt.end = end.is_none() ? times.data()[k - 1] : end.cast<double>();
-        std::vector<uint8_t> flags;
-        if (!stepped.is_none()) {
-          auto arr = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(stepped);
-          if (!arr || arr.ndim() != 1 || static_cast<size_t>(arr.shape(0)) + 1 != k) {
-            PyErr_Clear();
-            fail(fn, "stepped must be a boolean array of shape (K - 1,) = (" +
-                         std::to_string(k - 1) + ",)");
+        const std::vector<uint8_t> flags = stepped_flags(fn, stepped, k);
+        const uint8_t* flag_ptr = flags.empty() ? nullptr : flags.data();
+        std::optional<Arg> curves;
+        if (!curve_values.is_none()) {
+          std::vector<double> sample_times;
+          run(fn, times.lead,
+              [&] { sample_times = ok::bake_sample_times(times.data(), k, flag_ptr, opt); });
+          curves = take(fn, "curve_values", curve_values, {width});
+          if (curves->lead != Shape{static_cast<py::ssize_t>(sample_times.size())}) {
+            fail(fn, "curve_values must hold the curves at the " +
+                         std::to_string(sample_times.size()) +
+                         " bake_sample_times, got leading shape " + shape_str(curves->lead));
           }
-          flags.assign(arr.data(), arr.data() + arr.shape(0));
         }
         ok::BakeResult res;
         run(fn, times.lead, [&] {
-          res = ok::bake_rotation(times.data(), values.data(), k,
-                                  flags.empty() ? nullptr : flags.data(), opt);
+          res = ok::bake_rotation(times.data(), values.data(), k, flag_ptr, opt,
+                                  curves ? curves->data() : nullptr);
         });
         const auto s = static_cast<py::ssize_t>(res.times.size());
         Array t_out(Shape{s});
@@ -539,12 +557,39 @@ PYBIND11_MODULE(orientkit_native, m) {
       py::arg("key_times"), py::arg("key_values"), py::arg("representation") = "quaternion",
       py::arg("order") = "xyz", py::arg("method") = "slerp", py::arg("step") = 1.0,
       py::arg("start") = py::none(), py::arg("end") = py::none(), py::arg("stepped") = py::none(),
-      py::arg("keep_spins") = true,
+      py::arg("keep_spins") = true, py::arg("curve_values") = py::none(),
       "Bakes keys (K,), (K, C) in a representation ('quaternion' [w,x,y,z], 'axis_angle' "
       "[angle,x,y,z], 'fixed' or 'euler' angles in `order`) into samples every `step` over "
       "[start, end] plus every key: returns (times (S,), values (S, C), constant (S,) bool). "
       "Values are continuous; stepped segments (K-1 flags) hold their first key, marked "
-      "constant; keep_spins keeps keyed turns of more than half a turn.");
+      "constant; keep_spins keeps keyed turns of more than half a turn. curve_values (S, C), the "
+      "original curves at bake_sample_times, makes each segment's progress follow their easing "
+      "(timing 'keys').");
+  m.def(
+      "bake_sample_times",
+      [](py::handle key_times, double step, py::object start, py::object end, py::object stepped) {
+        const char* fn = "bake_sample_times";
+        Arg times = take(fn, "key_times", key_times, {});
+        if (times.lead.size() != 1 || times.lead[0] == 0) {
+          fail(fn, "key_times must have shape (K,) with K >= 1, got " + shape_str(times.lead));
+        }
+        const size_t k = count(times.lead);
+        ok::BakeOptions opt;
+        opt.step = step;
+        opt.start = start.is_none() ? times.data()[0] : start.cast<double>();
+        opt.end = end.is_none() ? times.data()[k - 1] : end.cast<double>();
+        const std::vector<uint8_t> flags = stepped_flags(fn, stepped, k);
+        std::vector<double> out;
+        run(fn, times.lead, [&] {
+          out = ok::bake_sample_times(times.data(), k, flags.empty() ? nullptr : flags.data(), opt);
+        });
+        Array res(Shape{static_cast<py::ssize_t>(out.size())});
+        std::copy(out.begin(), out.end(), res.mutable_data());
+        return res;
+      },
+      py::arg("key_times"), py::arg("step") = 1.0, py::arg("start") = py::none(),
+      py::arg("end") = py::none(), py::arg("stepped") = py::none(),
+      "The sample times bake_rotation uses for these keys and options.");
   m.def(
       "convert_rotation",
       [](py::handle values, const std::string& source, const std::string& target,

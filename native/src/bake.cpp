@@ -159,19 +159,75 @@ void leading_identity_axes(double* rows, std::size_t n) {
     std::copy(rows + 4 * first + 1, rows + 4 * first + 4, rows + 4 * i + 1);
 }
 
-}  // namespace
+/// Timing 'keys': how far the original channel curves have gone from key k0 toward key k1, as
+/// the change of every channel toward its next key value weighted by the size of that change:
+/// p = Σ sign(Δc) (f_c - k0_c) / Σ |Δc|. It is u when the curves are linear, and follows their
+/// easing (and overshoot) otherwise; a segment with no change keeps u.
+double keyed_progress(const double* k0, const double* k1, const double* curve, std::size_t width,
+                      double u) {
+  double num = 0.0, den = 0.0;
+  for (std::size_t c = 0; c < width; ++c) {
+    const double delta = k1[c] - k0[c];
+    num += (delta < 0.0 ? -1.0 : 1.0) * (curve[c] - k0[c]) * (delta != 0.0 ? 1.0 : 0.0);
+    den += std::abs(delta);
+  }
+  return den > 0.0 ? num / den : u;
+}
 
-std::size_t channel_count(Representation r) { return is_angles(r) ? 3 : 4; }
-
-BakeResult bake_rotation(const double* key_times, const double* key_values, std::size_t n_keys,
-                         const uint8_t* stepped, const BakeOptions& opt) {
-  check_key_times(key_times, n_keys);
+void check_range(const BakeOptions& opt) {
   if (!(opt.step > 0.0) || !std::isfinite(opt.step)) {
     throw InputError("step", 0, "step must be a positive finite number");
   }
   if (!std::isfinite(opt.start) || !std::isfinite(opt.end) || !(opt.end >= opt.start)) {
     throw InputError("end", 0, "the range needs finite start <= end");
   }
+}
+
+}  // namespace
+
+std::size_t channel_count(Representation r) { return is_angles(r) ? 3 : 4; }
+
+std::vector<double> bake_sample_times(const double* key_times, std::size_t n_keys,
+                                      const uint8_t* stepped, const BakeOptions& opt) {
+  check_key_times(key_times, n_keys);
+  check_range(opt);
+  // The step grid over [start, end], the end itself, and every key in the range; none strictly
+  // inside a stepped segment.
+  std::vector<double> times;
+  const double span = opt.end - opt.start;
+  const auto n_grid = static_cast<std::size_t>(std::floor(span / opt.step + 1e-9)) + 1;
+  times.reserve(n_grid + n_keys + 1);
+  for (std::size_t i = 0; i < n_grid; ++i) {
+    times.push_back(opt.start + static_cast<double>(i) * opt.step);
+  }
+  times.push_back(opt.end);
+  for (std::size_t k = 0; k < n_keys; ++k) {
+    if (key_times[k] >= opt.start && key_times[k] <= opt.end) times.push_back(key_times[k]);
+  }
+  std::sort(times.begin(), times.end());
+  std::vector<double> kept;
+  kept.reserve(times.size());
+  std::size_t seg = 0;
+  for (double t : times) {
+    if (!kept.empty() && t - kept.back() < 1e-6 * opt.step) {
+      // A key time wins over a grid time it nearly coincides with.
+      if (std::binary_search(key_times, key_times + n_keys, t)) kept.back() = t;
+      continue;
+    }
+    if (stepped != nullptr && t > key_times[0] && t < key_times[n_keys - 1]) {
+      seg = find_segment(key_times, n_keys, t, seg);
+      if (stepped[seg] && t > key_times[seg] && t < key_times[seg + 1]) continue;
+    }
+    kept.push_back(t);
+  }
+  return kept;
+}
+
+BakeResult bake_rotation(const double* key_times, const double* key_values, std::size_t n_keys,
+                         const uint8_t* stepped, const BakeOptions& opt,
+                         const double* curve_values) {
+  check_key_times(key_times, n_keys);
+  check_range(opt);
   const Representation rep = opt.representation;
   const std::size_t width = channel_count(rep);
   const AxisOrder o = opt.order;
@@ -281,29 +337,7 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
     return keys[k];
   };
 
-  // Sample times: the step grid over [start, end], the end itself, and every key in the range;
-  // none strictly inside a stepped segment.
-  std::vector<double> times;
-  const double span = opt.end - opt.start;
-  const auto n_grid = static_cast<std::size_t>(std::floor(span / opt.step + 1e-9)) + 1;
-  times.reserve(n_grid + n_keys + 1);
-  for (std::size_t i = 0; i < n_grid; ++i)
-    times.push_back(opt.start + static_cast<double>(i) * opt.step);
-  times.push_back(opt.end);
-  for (std::size_t k = 0; k < n_keys; ++k) {
-    if (key_times[k] >= opt.start && key_times[k] <= opt.end) times.push_back(key_times[k]);
-  }
-  std::sort(times.begin(), times.end());
-  std::vector<double> kept;
-  kept.reserve(times.size());
-  for (double t : times) {
-    if (!kept.empty() && t - kept.back() < 1e-6 * opt.step) {
-      // A key time wins over a grid time it nearly coincides with.
-      if (std::binary_search(key_times, key_times + n_keys, t)) kept.back() = t;
-      continue;
-    }
-    kept.push_back(t);
-  }
+  const std::vector<double> kept = bake_sample_times(key_times, n_keys, stepped, opt);
 
   BakeResult res;
   res.times.reserve(kept.size());
@@ -317,7 +351,8 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
     const Q first = Eigen::Map<const Q>(key_values).dot(keys[0]) < 0.0 ? Q(-keys[0]) : keys[0];
     std::copy(first.data(), first.data() + 4, first_ref);
   }
-  for (double t : kept) {
+  for (std::size_t si = 0; si < kept.size(); ++si) {
+    const double t = kept[si];
     // Segment and parameter; times outside the keys hold the end keys.
     Q q;
     bool constant = false;
@@ -338,7 +373,11 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
         constant = true;
         q = keys[seg];
       } else {
-        const double u = (t - key_times[seg]) / (key_times[seg + 1] - key_times[seg]);
+        double u = (t - key_times[seg]) / (key_times[seg + 1] - key_times[seg]);
+        if (curve_values != nullptr && key_at != seg) {
+          u = keyed_progress(key_values + width * seg, key_values + width * (seg + 1),
+                             curve_values + width * si, width, u);
+        }
         q = key_at == seg ? keys[seg] : orientation(seg, u);
         constant = false;
       }

@@ -51,10 +51,19 @@ struct BakeResult {
 /// Number of values per sample of a representation: 4, 4, 3, 3.
 std::size_t channel_count(Representation r);
 
+/// The sample times of a bake: the step grid over [start, end], the end, and every key time in
+/// the range, without the times strictly inside stepped segments. Throws InputError.
+std::vector<double> bake_sample_times(const double* key_times, std::size_t n_keys,
+                                      const uint8_t* stepped, const BakeOptions& options);
+
 /// Bakes `n_keys` keys (times strictly increasing, values n_keys × channel_count). `stepped`
-/// (n_keys - 1 flags, or null) marks segments that hold their first key. Throws InputError.
+/// (n_keys - 1 flags, or null) marks segments that hold their first key. `curve_values`, if not
+/// null, are the original channel curves at the bake_sample_times (S × channel_count, same
+/// layout as the keys): timing 'keys', where each segment's progress follows them (see
+/// keyed_progress in bake.cpp). Throws InputError.
 BakeResult bake_rotation(const double* key_times, const double* key_values, std::size_t n_keys,
-                         const uint8_t* stepped, const BakeOptions& options);
+                         const uint8_t* stepped, const BakeOptions& options,
+                         const double* curve_values = nullptr);
 
 /// Converts n samples from one representation to another, same orientations, values continuous
 /// along the sequence (the first sample with no reference). Throws InputError.
