@@ -226,9 +226,9 @@ def write_plans(plans, summary, keep_original, progress=None):
     return summary
 
 
-def plan_clean_quaternions(ok, owners, summary=None):
-    """Normalized, sign-continuous quaternion keys at every keyed frame of each quaternion
-    owner, keeping each frame's interpolation."""
+def plan_clean_quaternions(ok, owners, summary=None, continuous=True):
+    """Normalized (and with `continuous`, sign-continuous) quaternion keys at every keyed frame
+    of each quaternion owner, keeping each frame's interpolation."""
     summary = summary or Summary("clean_quaternions")
     plans = []
     for owner in owners:
@@ -242,7 +242,9 @@ def plan_clean_quaternions(ok, owners, summary=None):
         frames = fcurves.key_frames(curves)
         values = fcurves.evaluate_channels(channels, frames)
         try:
-            clean = ok.quat_make_continuous(ok.quat_normalize(values))
+            clean = ok.quat_normalize(values)
+            if continuous:
+                clean = ok.quat_make_continuous(clean)
         except ValueError as ex:
             raise ValueError(f"{owner_label(owner)}: {ex}") from None
         modes = _union_interpolation(curves, frames)

@@ -120,13 +120,28 @@ class ORIENTKIT_OT_orthonormalize(_Job, bpy.types.Operator):
     keep_scale: BoolProperty(
         name="Keep Scale", description="Keep column lengths as the scale", default=True
     )
+    animated: BoolProperty(
+        name="Animated",
+        description="Also repair every keyed frame of the rotation channels (quaternion keys "
+        "are normalized; Euler and axis-angle keys are always rotations)",
+        default=False,
+    )
 
     def execute(self, context):
         def plan(ok, owners):
-            return actions.orthonormalize_owners(ok, owners, self.method, self.keep_scale)
+            pairs, summary = actions.orthonormalize_owners(ok, owners, self.method, self.keep_scale)
+            keys = []
+            if self.animated:
+                quaternion_owners = [o for o in owners if o.rotation_mode == "QUATERNION"]
+                keys, _ = actions.plan_clean_quaternions(
+                    ok, quaternion_owners, actions.Summary("keys"), continuous=False
+                )
+            return (pairs, keys), summary
 
-        def write(pairs, summary, progress):
+        def write(planned, summary, progress):
+            pairs, keys = planned
             actions.write_matrices(pairs, summary)
+            actions.write_plans(keys, summary, keep_original=False)
 
         return self.run(context, plan, write)
 
