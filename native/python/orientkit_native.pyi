@@ -83,7 +83,8 @@ def interpolate(
     """Piecewise interpolation: (K,), (K, 4), (S,) -> (S, 4) unit, sign-continuous.
 
     Key times strictly increase; samples outside the keys hold the first/last key. squad passes
-    through every key and is C1 at interior keys for any key spacing.
+    through every key and is C1 at interior keys for any key spacing. Signs are made continuous
+    along the output in sample order (so unsorted samples may come back as -q).
     """
 
 def interpolate_linear(
@@ -102,3 +103,46 @@ def interpolate_axis_angle(
 def orthonormalize(m: ArrayLike, method: Literal["nearest", "cross"] = "nearest") -> Array:
     """(..., 3, 3) -> (..., 3, 3) rotations. cross: textbook Fig. 2.14 on the columns (column 0
     keeps its direction); nearest: closest rotation in the Frobenius norm (det must be > 0)."""
+
+Representation = Literal["quaternion", "axis_angle", "fixed", "euler"]
+
+def bake_sample_times(
+    key_times: ArrayLike,
+    step: float = 1.0,
+    start: float | None = None,
+    end: float | None = None,
+    stepped: ArrayLike | None = None,
+) -> Array:
+    """The sample times bake_rotation uses: the step grid over [start, end] (default: the key
+    range), the end, every key in the range, none strictly inside a stepped segment."""
+
+def bake_rotation(
+    key_times: ArrayLike,
+    key_values: ArrayLike,
+    representation: Representation = "quaternion",
+    order: Order = "xyz",
+    method: Literal["slerp", "squad", "nlerp", "euler", "axis_angle", "expmap"] = "slerp",
+    step: float = 1.0,
+    start: float | None = None,
+    end: float | None = None,
+    stepped: ArrayLike | None = None,
+    keep_spins: bool = True,
+    curve_values: ArrayLike | None = None,
+) -> tuple[Array, Array, npt.NDArray[np.bool_]]:
+    """Bakes keys (K,), (K, C) into (times (S,), values (S, C), constant (S,)).
+
+    Values: 'quaternion' [w, x, y, z], 'axis_angle' [angle, x, y, z], 'fixed'/'euler' angles in
+    `order`; continuous from sample to sample, keyed values kept at key times. stepped (K-1,)
+    segments hold their first key (marked constant). keep_spins keeps keyed turns of more than
+    half a turn. curve_values (S, C): the original curves at bake_sample_times; each segment's
+    progress then follows their easing.
+    """
+
+def convert_rotation(
+    values: ArrayLike,
+    source: Representation,
+    target: Representation,
+    source_order: Order = "xyz",
+    target_order: Order = "xyz",
+) -> Array:
+    """(N, C) values from one representation to another, continuous along the sequence."""

@@ -5,6 +5,7 @@ Run from the repository root after building the module:
 """
 
 import importlib.util
+import warnings
 
 import pytest
 from hypothesis import HealthCheck, settings
@@ -17,6 +18,17 @@ settings.register_profile(
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
 )
 settings.load_profile("orientkit")
+
+# On a failure hypothesis writes a patch with the failing example using libcst, whose import
+# emits a DeprecationWarning in some environments (mypy_extensions.TypedDict). Under the
+# project's filterwarnings = error that would turn a reported failure into a pytest
+# INTERNALERROR that stops the run; import it once here with that warning silenced.
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore", DeprecationWarning)
+    try:
+        import hypothesis.extra._patching  # noqa: F401
+    except ImportError:  # libcst not installed: hypothesis then writes no patches
+        pass
 
 
 def pytest_configure(config):

@@ -231,8 +231,17 @@ def test_angles_round_trip_hypothesis(order, kind, a):
     assert quat_dist(ok.quat_from_angles(b, order, kind), q) < TOL
 
 
-TB_MIDDLES = [0.0, 1e-8, -1e-8, 0.5, -1.2, np.pi / 2 - 1e-3, np.pi / 2 - 1e-6, -(np.pi / 2 - 1e-6)]
-PE_MIDDLES = [1e-8, 1e-6, 0.5, np.pi / 2, 2.5, np.pi - 1e-6, np.pi - 1e-8]
+# Middle angles from far to within rounding of gimbal lock (below 1e-6 only the middle angle and
+# the rotation are checked: the outer angles are then ill-conditioned).
+TB_MIDDLES = [
+    *[0.0, 1e-8, -1e-8, 0.5, -1.2],
+    *[np.pi / 2 - d for d in (1e-3, 1e-6, 1e-9, 1e-12, 1e-14)],
+    *[-(np.pi / 2 - d) for d in (1e-6, 1e-12)],
+]
+PE_MIDDLES = [
+    *[1e-14, 1e-12, 1e-8, 1e-6, 0.5, np.pi / 2, 2.5],
+    *[np.pi - d for d in (1e-6, 1e-8, 1e-12, 1e-14)],
+]
 OUTERS = [
     (0.0, 0.0),
     (1e-8, -1e-8),
@@ -764,3 +773,33 @@ def test_no_nan_out_on_extreme_but_valid_input():
     np.testing.assert_allclose(ok.quat_normalize(q), expected, rtol=0, atol=TOL)
     np.testing.assert_allclose(ok.matrix_from_quat(q), rot(expected).as_matrix(), atol=TOL)
     assert np.all(np.isfinite(ok.angles_from_quat(q, "xzx", "euler")))
+    np.testing.assert_allclose(ok.expmap_from_quat(q), rot(expected).as_rotvec(), atol=TOL)
+    axis, angle = ok.axis_angle_from_quat(q)
+    np.testing.assert_allclose(axis * angle[:, None], rot(expected).as_rotvec(), atol=TOL)
+    v = np.array([1.0, 2.0, 3.0])
+    np.testing.assert_allclose(ok.quat_rotate(q, v), rot(expected).apply(v), atol=TOL * 3)
+
+
+@pytest.mark.parametrize("s", [1e-150, 5.6e-159, 1e-160, 1.8e-162])
+def test_axis_angle_of_tiny_rotation_has_unit_axis(s):
+    # A rotation by 2s about z. For s below ~1e-154 the squared length of the vector part is
+    # subnormal, so |v| must not be taken as sqrt(v . v) (found by hypothesis: the axis came
+    # out with length 1 + 1.5e-8 for s = 5.6e-159).
+    q = np.array([1.0, 0.0, 0.0, s])
+    axis, angle = ok.axis_angle_from_quat(q)
+    np.testing.assert_allclose(axis, [0.0, 0.0, 1.0], rtol=0, atol=4 * EPS)
+    np.testing.assert_allclose(angle, 2 * s, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(ok.expmap_from_quat(q), [0.0, 0.0, 2 * s], rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize("length", [1e3, 1e100, 1e154, 1e155, 1e200, 1e300])
+def test_quat_from_expmap_long_vectors(length):
+    # Any length is a valid rotation vector ("(..., 3) rotation vectors (any length)") and no
+    # finite input gives NaN. Along x, |v| is exact, so the closed form is exact too.
+    q = ok.quat_from_expmap([length, 0.0, 0.0])
+    assert np.all(np.isfinite(q))
+    expected = np.array([np.cos(length / 2), np.sin(length / 2), 0.0, 0.0])
+    assert quat_dist(q, expected) < TOL
+    q = ok.quat_from_expmap(np.array([0.36, -0.48, 0.8]) * length)
+    assert np.all(np.isfinite(q))
+    assert_unit(q)

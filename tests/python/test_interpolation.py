@@ -99,8 +99,13 @@ def test_slerp_end_points_and_constant_speed():
 def test_slerp_hypothesis(q0, q1, t):
     out = ok.slerp(q0, q1, t)
     assert_unit(out)
-    expected = wxyz(Slerp([0.0, 1.0], rot(np.stack([q0, q1])))([t]))
-    assert quat_dist(out, expected) < TOL
+    if abs(np.dot(q0, q1)) > 1e-9:
+        expected = wxyz(Slerp([0.0, 1.0], rot(np.stack([q0, q1])))([t]))
+        assert quat_dist(out, expected) < TOL
+    else:
+        # Keys a half turn apart (q0 . q1 = 0): both directions are equally short.
+        options = [slerp_ref(q0, q1, t), slerp_ref(q0, -q1, t)]
+        assert min(quat_dist(out, o) for o in options) < TOL
     # Constant angular speed: the angle travelled is t times the angle between the keys.
     assert abs(angle_between(q0, out) - t * angle_between(q0, q1)) < TOL
 
@@ -135,8 +140,8 @@ def test_slerp_identical_and_antipodal_keys():
     q = random_quats(rng(4), 20)
     t = np.linspace(0, 1, 20)
     for q1 in (q, -q, 3 * q, -0.5 * q):
-        out = ok.slerp(q, q1, t)
-        np.testing.assert_allclose(out, q, rtol=0, atol=TOL)  # shortest: stays put
+        np.testing.assert_allclose(ok.slerp(q, q1, t), q, rtol=0, atol=TOL)  # stays put
+        np.testing.assert_allclose(ok.nlerp(q, q1, t), q, rtol=0, atol=TOL)
     # shortest=False from q to -q: a full turn, no unique great circle; the result stays
     # finite and unit, with q . out = cos(t pi) on any great circle through q and -q.
     out = ok.slerp(q, -q, t, shortest=False)
@@ -284,6 +289,25 @@ def test_interpolate_slerp_matches_scipy_slerp():
     assert np.max(quat_dist(out, expected)) < TOL
 
 
+@pytest.mark.parametrize("method", METHODS)
+def test_interpolate_many_keys_random_samples(method):
+    # 60 keys, samples in random order and exactly on interior keys: each sample is found in
+    # its own segment, whatever the previous sample was.
+    times, keys = smooth_keys(23, k=60, max_step=1.0)
+    r = rng(24)
+    s = np.concatenate([r.uniform(times[0] - 1, times[-1] + 1, 500), times[::3]])
+    r.shuffle(s)
+    out = ok.interpolate(times, keys, s, method)
+    one_by_one = np.array([ok.interpolate(times, keys, [x], method)[0] for x in s])
+    # The same rotations; the sign of each output may differ, as the output sequence is made
+    # sign-continuous in sample order.
+    assert np.max(quat_dist(out, one_by_one)) < 1e-15
+    if method == "slerp":
+        inside = (s >= times[0]) & (s <= times[-1])
+        expected = wxyz(Slerp(times, rot(keys))(s[inside]))
+        assert np.max(quat_dist(out[inside], expected)) < TOL
+
+
 def test_interpolate_slerp_constant_speed_per_segment():
     times, keys = smooth_keys(14)
     unit = normalize(keys)
@@ -321,9 +345,11 @@ def test_interpolate_unsorted_samples(method):
     s = np.linspace(times[0] - 1, times[-1] + 1, 301)
     perm = rng(18).permutation(len(s))
     sorted_out = ok.interpolate(times, keys, s, method)
-    np.testing.assert_allclose(
-        ok.interpolate(times, keys, s[perm], method), sorted_out[perm], rtol=0, atol=1e-15
-    )
+    shuffled = ok.interpolate(times, keys, s[perm], method)
+    # Same rotations per sample, whatever the order; the (S, 4) output is sign-continuous as a
+    # sequence, so signs follow the sample order.
+    assert np.max(quat_dist(shuffled, sorted_out[perm])) < 1e-15
+    assert np.all(np.sum(shuffled[1:] * shuffled[:-1], axis=-1) >= 0)
 
 
 def body_rotvec(q_ref, q):

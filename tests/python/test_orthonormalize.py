@@ -182,6 +182,19 @@ def test_scale_invariant(method):
     )
 
 
+@pytest.mark.parametrize("scale", [1e-200, 1e-160, 1e160, 1e200])
+@pytest.mark.parametrize("method", METHODS)
+def test_extreme_scales(method, scale):
+    # Both methods are scale invariant, and a scaled rotation is a valid input at any finite,
+    # non-zero scale; |c| must not be computed as sqrt(c . c), which under/overflows here.
+    m = np.eye(3) + 0.3 * rng(19).standard_normal((8, 3, 3))
+    m[np.linalg.det(m) < 0] *= -1
+    ref = polar_ref(m) if method == "nearest" else cross_ref(m)
+    out = ok.orthonormalize(m * scale, method)
+    np.testing.assert_allclose(out, ref, rtol=0, atol=TOL)
+    assert_rotations(out)
+
+
 def drift_float32(seed, n_mats=64, steps=20000):
     """n_mats rotations, each the float32 product of `steps` identical small float32 turns
     (n_mats * steps > 10^6 incremental float32 rotations), and the exact float64 rotation."""

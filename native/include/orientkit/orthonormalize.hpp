@@ -15,7 +15,11 @@ enum class OrthoStatus { ok, zero_column, parallel_columns, non_positive_determi
 
 template <class S>
 OrthoStatus orthonormalize_cross(const Mat3<S>& m, Mat3<S>& out) {
-  const Vec3<S> c0 = m.col(0), c1 = m.col(1);
+  // Dividing by the largest entry of the two columns used keeps their norms from under- or
+  // overflowing (column 2 plays no part in Fig. 2.14, not even in the rounding).
+  const S scale = m.template leftCols<2>().cwiseAbs().maxCoeff();
+  if (!(scale > S(0))) return OrthoStatus::zero_column;
+  const Vec3<S> c0 = m.col(0) / scale, c1 = m.col(1) / scale;
   const S n0 = c0.norm(), n1 = c1.norm();
   if (!(n0 > S(0)) || !(n1 > S(0))) return OrthoStatus::zero_column;
   const Vec3<S> x = c0 / n0;

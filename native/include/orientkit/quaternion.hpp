@@ -135,7 +135,7 @@ void axis_angle_from_quat(const Quat<S>& q, Vec3<S>& axis, S& angle) {
   Quat<S> u = quat_normalize(q);
   if (u[0] < S(0)) u = -u;
   const Vec3<S> v = quat_vec(u);
-  const S s = v.norm();
+  const S s = v.stableNorm();  // no under/overflow for tiny or huge v
   if (s == S(0)) {
     axis = Vec3<S>::UnitX();
     angle = S(0);
@@ -149,12 +149,12 @@ void axis_angle_from_quat(const Quat<S>& q, Vec3<S>& axis, S& angle) {
 /// sin(θ/2)/θ uses its Taylor series near θ = 0, so tiny and zero vectors are exact.
 template <class S>
 Quat<S> quat_from_expmap(const Vec3<S>& v) {
-  const S theta2 = v.squaredNorm();
-  const S theta = std::sqrt(theta2);
-  S half_sinc;  // sin(θ/2) / θ
+  const S theta = v.stableNorm();  // |v|² would overflow for |v| > 1e154
+  S half_sinc;                     // sin(θ/2) / θ
   if (theta < S(0.01)) {
     // Grassia's series 1/2 - θ²/48 + θ⁴/3840; the next term, θ⁶/645120, is below double
     // rounding for θ < 0.01.
+    const S theta2 = theta * theta;
     half_sinc = S(0.5) - theta2 / S(48) + theta2 * theta2 / S(3840);
   } else {
     half_sinc = std::sin(theta / S(2)) / theta;
@@ -169,7 +169,7 @@ Vec3<S> expmap_from_quat(const Quat<S>& q) {
   Quat<S> u = quat_normalize(q);
   if (u[0] < S(0)) u = -u;
   const Vec3<S> v = quat_vec(u);
-  const S s = v.norm();
+  const S s = v.stableNorm();  // no under/overflow for tiny or huge v
   if (s == S(0)) return Vec3<S>::Zero();
   // 2 atan2(s, w) / s is well conditioned for small s (no cancellation).
   return (S(2) * std::atan2(s, u[0]) / s) * v;
@@ -180,7 +180,7 @@ Vec3<S> expmap_from_quat(const Quat<S>& q) {
 template <class S>
 Vec3<S> quat_log(const Quat<S>& u) {
   const Vec3<S> v = quat_vec(u);
-  const S s = v.norm();
+  const S s = v.stableNorm();  // no under/overflow for tiny or huge v
   if (s == S(0)) return Vec3<S>::Zero();
   return (std::atan2(s, u[0]) / s) * v;
 }
