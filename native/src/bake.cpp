@@ -47,26 +47,30 @@ double nearest_turn(double a, double ref) { return a + kTwoPi * std::round((ref 
 
 /// Of the angle triples equal to `a` (the other branch of the middle angle, and whole turns of
 /// every angle), the one nearest `ref`.
-V nearest_angles(const V& a, const V& ref, AxisOrder o) {
+V nearest_angles(const V& a, const V& ref, AxisOrder o, const double* tie_ref = nullptr) {
   const bool proper = o.axis[0] == o.axis[2];
   const V dual(a[0] + kPi<double>, proper ? -a[1] : kPi<double> - a[1], a[2] + kPi<double>);
-  V best = a;
-  double best_d = std::numeric_limits<double>::infinity();
+  V cand[2];
+  double dist[2];
+  int i = 0;
   for (const V& c : {a, dual}) {
-    V s;
-    for (int k = 0; k < 3; ++k) s[k] = nearest_turn(c[k], ref[k]);
-    const double d = (s - ref).squaredNorm();
-    if (d < best_d) {
-      best_d = d;
-      best = s;
-    }
+    for (int k = 0; k < 3; ++k) cand[i][k] = nearest_turn(c[k], ref[k]);
+    dist[i] = (cand[i] - ref).norm();
+    ++i;
   }
-  return best;
+  // Next to gimbal lock both branches can be (nearly) as close to the reference; rounding
+  // alone would then choose. `tie_ref` (where the path is heading) decides instead.
+  if (tie_ref != nullptr && std::abs(dist[0] - dist[1]) < 1e-3) {
+    const Eigen::Map<const V> t(tie_ref);
+    return (cand[0] - t).norm() <= (cand[1] - t).norm() ? cand[0] : cand[1];
+  }
+  return dist[0] <= dist[1] ? cand[0] : cand[1];
 }
 
 /// Writes q in representation r. With a reference (the previous sample's values) the result is
 /// the equivalent value nearest it; without, the canonical one.
-void write_values(const Q& q, Representation r, AxisOrder o, const double* ref, double* out) {
+void write_values(const Q& q, Representation r, AxisOrder o, const double* ref, double* out,
+                  const double* tie_ref = nullptr) {
   switch (r) {
     case Representation::quaternion: {
       Q u = q;
@@ -97,7 +101,7 @@ void write_values(const Q& q, Representation r, AxisOrder o, const double* ref, 
     case Representation::fixed:
     case Representation::euler: {
       V a = angles_from_quat<double>(q, o, kind_of(r));
-      if (ref != nullptr) a = nearest_angles(a, Eigen::Map<const V>(ref), o);
+      if (ref != nullptr) a = nearest_angles(a, Eigen::Map<const V>(ref), o, tie_ref);
       std::copy(a.data(), a.data() + 3, out);
       return;
     }
@@ -398,7 +402,10 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
       ref = key_values + width * key_at;  // the end of a keyed spin: the keyed turns
     }
     double row[4];
-    write_values(q, rep, o, ref, row);
+    // Ties between Euler branches go to the keyed values the path is heading for.
+    std::size_t heading = key_at < n_keys ? key_at : std::min(seg + 1, n_keys - 1);
+    if (t <= key_times[0]) heading = 0;
+    write_values(q, rep, o, ref, row, key_values + width * heading);
     if (key_at < n_keys && rep != Representation::quaternion) {
       // Keep the keyed values where they are the same orientation within less than a half turn
       // of the continuous path (at gimbal lock the path can only guess them).

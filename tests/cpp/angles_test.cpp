@@ -120,10 +120,10 @@ TYPED_TEST(Angles, EulerEqualsReversedFixed) {
   for (const char* s : kOrders) {
     SCOPED_TRACE(s);
     const std::string rev = {s[2], s[1], s[0]};
-    EXPECT_TRUE(near(quat_from_angles(a, order_of(s), AngleKind::euler),
-                     quat_from_angles(Vec3<S>(a[2], a[1], a[0]), order_of(rev.c_str()),
-                                      AngleKind::fixed),
-                     ulps<S>(4)));
+    EXPECT_TRUE(
+        near(quat_from_angles(a, order_of(s), AngleKind::euler),
+             quat_from_angles(Vec3<S>(a[2], a[1], a[0]), order_of(rev.c_str()), AngleKind::fixed),
+             ulps<S>(4)));
   }
 }
 
@@ -194,8 +194,7 @@ TYPED_TEST(Angles, GimbalLockZeroesTheThirdAngle) {
       for (S mid : locks) {
         for (const auto& [a1, a3] : outers) {
           const Vec3<S> a(a1, mid, a3);
-          SCOPED_TRACE(::testing::Message()
-                       << s << " " << kind_name(kind) << " " << a.transpose());
+          SCOPED_TRACE(::testing::Message() << s << " " << kind_name(kind) << " " << a.transpose());
           const Quat<S> q = quat_from_angles(a, o, kind);
           const Vec3<S> r = angles_from_quat(q, o, kind);
           EXPECT_TRUE(in_ranges(r, o));
@@ -221,8 +220,7 @@ TYPED_TEST(Angles, NearGimbalLockReproducesRotation) {
         for (S off : {S(1e-9), S(1e-7), S(1e-6), S(1e-4)}) {
           const S toward_inside = (mid > S(0)) ? -off : off;
           const Vec3<S> a(S(0.8), mid + toward_inside, S(-2.1));
-          SCOPED_TRACE(::testing::Message()
-                       << s << " " << kind_name(kind) << " " << a.transpose());
+          SCOPED_TRACE(::testing::Message() << s << " " << kind_name(kind) << " " << a.transpose());
           const Quat<S> q = quat_from_angles(a, o, kind);
           const Vec3<S> r = angles_from_quat(q, o, kind);
           EXPECT_TRUE(in_ranges(r, o));

@@ -36,8 +36,7 @@ const double kInf = std::numeric_limits<double>::infinity();
     f();
   } catch (const InputError& e) {
     const std::string what = e.what();
-    if (e.argument() != argument || e.index() != index ||
-        what.find(problem) == std::string::npos) {
+    if (e.argument() != argument || e.index() != index || what.find(problem) == std::string::npos) {
       return ::testing::AssertionFailure()
              << "InputError(argument=\"" << e.argument() << "\", index=" << e.index() << ", \""
              << what << "\"), expected (\"" << argument << "\", " << index << ", \"" << problem
@@ -55,8 +54,8 @@ std::vector<double> quat_array(std::size_t n, std::size_t offset = 0) {
   const auto fx = oktest::rotation_fixtures();
   std::vector<double> out;
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector4d q = (0.5 + 0.25 * static_cast<double>(i % 11)) *
-                              fx[(i + offset) % fx.size()].q;
+    const Eigen::Vector4d q =
+        (0.5 + 0.25 * static_cast<double>(i % 11)) * fx[(i + offset) % fx.size()].q;
     out.insert(out.end(), q.data(), q.data() + 4);
   }
   return out;
@@ -175,8 +174,8 @@ TEST(Batch, SlerpNlerpContinuousMatchTemplates) {
   for (bool shortest : {true, false}) {
     batch::slerp(q0.data(), q1.data(), t.data(), shortest, out.data(), kN);
     for (std::size_t i = 0; i < kN; ++i) {
-      EXPECT_TRUE(near(quat_at(out, i), slerp(quat_at(q0, i), quat_at(q1, i), t[i], shortest),
-                       1e-14));
+      EXPECT_TRUE(
+          near(quat_at(out, i), slerp(quat_at(q0, i), quat_at(q1, i), t[i], shortest), 1e-14));
     }
   }
   batch::nlerp(q0.data(), q1.data(), t.data(), out.data(), kN);
@@ -304,8 +303,8 @@ std::vector<BadCase> bad_cases() {
                }});
   c.push_back({"axis_angle_from_quat zero", "q", "zero", [=](std::size_t k) {
                  std::vector<double> axis(3 * n), angle(n);
-                 batch::axis_angle_from_quat(with(q(), 4, k, 0.0).data(), axis.data(),
-                                             angle.data(), n);
+                 batch::axis_angle_from_quat(with(q(), 4, k, 0.0).data(), axis.data(), angle.data(),
+                                             n);
                }});
   c.push_back({"from_expmap nan", "v", "finite", [=](std::size_t k) {
                  std::vector<double> out(4 * n);
@@ -317,8 +316,8 @@ std::vector<BadCase> bad_cases() {
                }});
   c.push_back({"slerp zero q0", "q0", "zero", [=](std::size_t k) {
                  std::vector<double> out(4 * n);
-                 batch::slerp(with(q(), 4, k, 0.0).data(), q().data(), s().data(), true,
-                              out.data(), n);
+                 batch::slerp(with(q(), 4, k, 0.0).data(), q().data(), s().data(), true, out.data(),
+                              n);
                }});
   c.push_back({"slerp zero q1", "q1", "zero", [=](std::size_t k) {
                  std::vector<double> out(4 * n);
@@ -365,8 +364,7 @@ std::vector<BadCase> bad_cases() {
   c.push_back({"orthonormalize nan", "m", "finite", [=](std::size_t k) {
                  std::vector<double> m(9 * n, 0.0), out(9 * n);
                  for (std::size_t i = 0; i < n; ++i) m[9 * i] = m[9 * i + 4] = m[9 * i + 8] = 1;
-                 batch::orthonormalize(nan_at(m, 9, k).data(), OrthoMethod::nearest, out.data(),
-                                       n);
+                 batch::orthonormalize(nan_at(m, 9, k).data(), OrthoMethod::nearest, out.data(), n);
                }});
   c.push_back({"orthonormalize reflection", "m", "determinant", [=](std::size_t k) {
                  std::vector<double> m(9 * n, 0.0), out(9 * n);
@@ -412,8 +410,8 @@ TEST(BatchValidation, FirstBadElementIsReported) {
   for (std::size_t k : {std::size_t{3}, std::size_t{6}}) {
     for (int j = 0; j < 4; ++j) q[4 * k + static_cast<std::size_t>(j)] = 0.0;
   }
-  EXPECT_TRUE(throws_input_error([&] { batch::quat_normalize(q.data(), out.data(), 8); }, "q", 3,
-                                 "zero"));
+  EXPECT_TRUE(
+      throws_input_error([&] { batch::quat_normalize(q.data(), out.data(), 8); }, "q", 3, "zero"));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -424,8 +422,8 @@ struct Track {
   std::vector<double> quats;  // non-unit, signs not continuous
   std::vector<Q> unit;        // normalized, sign-continuous
   Track() {
-    const double data[][4] = {{0.3, 1, 0, 0}, {1.2, 0, 1, 0}, {2.0, 1, 1, 1},
-                              {2.8, -1, 0, 2}, {0.1, 0, 0, 1}};
+    const double data[][4] = {
+        {0.3, 1, 0, 0}, {1.2, 0, 1, 0}, {2.0, 1, 1, 1}, {2.8, -1, 0, 2}, {0.1, 0, 0, 1}};
     for (std::size_t k = 0; k < times.size(); ++k) {
       const Q u = oktest::eq229<double>(V(data[k][1], data[k][2], data[k][3]), data[k][0]);
       unit.push_back(u);
@@ -555,15 +553,14 @@ TEST(BatchInterpolate, NonIncreasingKeyTimesThrow) {
     std::vector<double> times;
     std::size_t index;
   };
-  for (const Case& c : {Case{{0, 1, 1, 2, 3}, 2}, Case{{0, 1, 0.5, 2, 3}, 2},
-                        Case{{5, 1, 2, 3, 4}, 1}, Case{{0, 1, 2, 3, 3}, 4},
-                        Case{{0, 1, 2, 3, -kInf}, 4}}) {
+  for (const Case& c :
+       {Case{{0, 1, 1, 2, 3}, 2}, Case{{0, 1, 0.5, 2, 3}, 2}, Case{{5, 1, 2, 3, 4}, 1},
+        Case{{0, 1, 2, 3, 3}, 4}, Case{{0, 1, 2, 3, -kInf}, 4}}) {
     for (InterpolationMethod m : kMethods) {
-      SCOPED_TRACE(::testing::Message() << "index " << c.index << " method " << static_cast<int>(m));
+      SCOPED_TRACE(::testing::Message()
+                   << "index " << c.index << " method " << static_cast<int>(m));
       EXPECT_TRUE(throws_input_error(
-          [&] {
-            batch::interpolate(c.times.data(), tr.quats.data(), 5, samples, 2, m, out);
-          },
+          [&] { batch::interpolate(c.times.data(), tr.quats.data(), 5, samples, 2, m, out); },
           "key_times", c.index, c.times[c.index] == -kInf ? "finite" : "increasing"));
     }
   }
@@ -596,12 +593,11 @@ TEST(BatchInterpolate, LinearAndAxisAngle) {
   double axis_out[18], angle_out[6];
   batch::interpolate_axis_angle(t, axes, angles, 3, samples, 6, axis_out, angle_out);
   const double r = std::sqrt(0.5);
-  const V expect_axis[6] = {V(1, 0, 0), V(1, 0, 0), V(r, r, 0), V(0, 1, 0), V(0, 1, 0),
-                            V(0, 1, 0)};
+  const V expect_axis[6] = {V(1, 0, 0), V(1, 0, 0), V(r, r, 0), V(0, 1, 0), V(0, 1, 0), V(0, 1, 0)};
   const double expect_angle[6] = {1.0, 1.0, 1.5, 2.0, 2.0, 2.0};
   for (int s = 0; s < 6; ++s) {
-    EXPECT_TRUE(near(V(axis_out[3 * s], axis_out[3 * s + 1], axis_out[3 * s + 2]),
-                     expect_axis[s], 1e-15))
+    EXPECT_TRUE(
+        near(V(axis_out[3 * s], axis_out[3 * s + 1], axis_out[3 * s + 2]), expect_axis[s], 1e-15))
         << s;
     EXPECT_NEAR(angle_out[s], expect_angle[s], 1e-15) << s;
   }

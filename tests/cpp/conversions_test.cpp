@@ -1,7 +1,6 @@
 // Conversions between quaternions, rotation matrices, axis–angle and the exponential map, in
 // float and double, over the hard fixtures of test_support.hpp.
 #include "orientkit/quaternion.hpp"
-
 #include "test_support.hpp"
 
 namespace {
@@ -43,9 +42,9 @@ TYPED_TEST(Conversions, MatrixRoundTrip) {
 TYPED_TEST(Conversions, MatrixExactHalfTurns) {
   using S = TypeParam;
   EXPECT_EQ(quat_from_matrix<S>(Mat3<S>::Identity()), Quat<S>(1, 0, 0, 0));
-  for (const Vec3<S>& axis : {Vec3<S>(1, 0, 0), Vec3<S>(0, 1, 0), Vec3<S>(0, 0, 1),
-                              Vec3<S>(1, 1, 0), Vec3<S>(1, -1, 0), Vec3<S>(0, 1, 1),
-                              Vec3<S>(-1, 0, 1), Vec3<S>(1, 1, 1), Vec3<S>(1, -1, 1)}) {
+  for (const Vec3<S>& axis :
+       {Vec3<S>(1, 0, 0), Vec3<S>(0, 1, 0), Vec3<S>(0, 0, 1), Vec3<S>(1, 1, 0), Vec3<S>(1, -1, 0),
+        Vec3<S>(0, 1, 1), Vec3<S>(-1, 0, 1), Vec3<S>(1, 1, 1), Vec3<S>(1, -1, 1)}) {
     SCOPED_TRACE(::testing::Message() << "axis " << axis.transpose());
     const Vec3<S> n = axis.normalized();
     // 2 a a^T / |a|^2 - I: entries exactly 0 and ±1 for |a|^2 = 1, 2; ±1/3, ±2/3 for |a|^2 = 3.
@@ -86,8 +85,8 @@ TYPED_TEST(Conversions, AxisAngleClosedForms) {
   using S = TypeParam;
   // Eq. 2.29 with a non-unit axis: the axis is normalized.
   const S r = std::sqrt(S(0.5));
-  EXPECT_TRUE(near(quat_from_axis_angle<S>(Vec3<S>(0, 0, 2), kPi<S> / 2), Quat<S>(r, 0, 0, r),
-                   ulps<S>(2)));
+  EXPECT_TRUE(
+      near(quat_from_axis_angle<S>(Vec3<S>(0, 0, 2), kPi<S> / 2), Quat<S>(r, 0, 0, r), ulps<S>(2)));
   EXPECT_TRUE(near(quat_from_axis_angle<S>(Vec3<S>(0, -3, 0), kPi<S>),
                    Quat<S>(std::cos(kPi<S> / 2), 0, -1, 0), ulps<S>(2)));
   Vec3<S> axis;
@@ -149,9 +148,9 @@ TYPED_TEST(Conversions, ExpmapTinyVectorsAreExact) {
     const Quat<S> q = quat_from_expmap(v);
     EXPECT_NEAR(q[0], S(1), ulps<S>(1));
     // Relative accuracy in the vector part: q ≈ [1, v/2].
-    EXPECT_TRUE(near(quat_vec(q), Vec3<S>(v / S(2)), v.norm() * ulps<S>(2)));
-    // Back again; at 1e-30 float's |v|^2 underflows, where any result within 1e-30 is fine.
-    EXPECT_TRUE(near(expmap_from_quat(q), v, std::max(v.norm() * ulps<S>(4), S(2e-30))));
+    EXPECT_TRUE(near(quat_vec(q), Vec3<S>(v / S(2)), v.stableNorm() * ulps<S>(2)));
+    // Back again, with relative accuracy (even where float's |v|^2 would underflow).
+    EXPECT_TRUE(near(expmap_from_quat(q), v, v.stableNorm() * ulps<S>(4)));
   }
 }
 
@@ -160,8 +159,8 @@ TYPED_TEST(Conversions, ExpmapTinyVectorsAreExact) {
 TYPED_TEST(Conversions, ExpmapMatchesAxisAngleAcrossSeriesSwitch) {
   using S = TypeParam;
   const Vec3<S> n = Vec3<S>(S(0.3), S(-0.5), S(0.8)).normalized();
-  for (S theta : {S(1e-5), S(0.005), S(0.0099999), S(0.01), S(0.0100001), S(0.02), S(1),
-                  S(2.5), kPi<S> - S(1e-6), kPi<S>}) {
+  for (S theta : {S(1e-5), S(0.005), S(0.0099999), S(0.01), S(0.0100001), S(0.02), S(1), S(2.5),
+                  kPi<S> - S(1e-6), kPi<S>}) {
     SCOPED_TRACE(theta);
     EXPECT_TRUE(near(quat_from_expmap<S>(theta * n), oktest::eq229<S>(n, theta), ulps<S>(4)));
   }
@@ -196,9 +195,10 @@ TYPED_TEST(Conversions, ExpmapLongerThanPiIsSameRotation) {
     S length;
     S wrapped;  // equivalent signed length in [-π, π]
   };
-  for (const Case& c : {Case{kPi<S> + S(0.5), S(0.5) - kPi<S>}, Case{two_pi - S(0.1), S(-0.1)},
-                        Case{two_pi, S(0)}, Case{two_pi + S(0.3), S(0.3)},
-                        Case{S(2) * two_pi + S(0.3), S(0.3)}, Case{S(3) * kPi<S> - S(1), kPi<S> - S(1)}}) {
+  for (const Case& c :
+       {Case{kPi<S> + S(0.5), S(0.5) - kPi<S>}, Case{two_pi - S(0.1), S(-0.1)}, Case{two_pi, S(0)},
+        Case{two_pi + S(0.3), S(0.3)}, Case{S(2) * two_pi + S(0.3), S(0.3)},
+        Case{S(3) * kPi<S> - S(1), kPi<S> - S(1)}}) {
     SCOPED_TRACE(c.length);
     const Quat<S> q = quat_from_expmap<S>(c.length * n);
     EXPECT_NEAR(q.norm(), S(1), ulps<S>(4));
@@ -227,6 +227,35 @@ TYPED_TEST(Conversions, LogExpInverse) {
     const Vec3<S> l = quat_log(u);
     EXPECT_LE(l.norm(), kPi<S> / 2 * (S(1) + ulps<S>(4)));
     EXPECT_TRUE(near(quat_exp(l), u, ulps<S>(8)));
+  }
+}
+
+// Magnitudes where a plain |v|^2 under- or overflows (float: 1e-30, 1e30; double: 1e-170,
+// 1e170): tiny rotation vectors and axis-angle vector parts keep full relative accuracy; huge
+// expmap vectors still give a finite unit quaternion.
+TYPED_TEST(Conversions, ExtremeMagnitudes) {
+  using S = TypeParam;
+  const bool is_float = sizeof(S) == sizeof(float);
+  const S tiny = is_float ? S(1e-30) : S(1e-170), huge = is_float ? S(1e30) : S(1e170);
+  const Vec3<S> n = Vec3<S>(2, -1, 2) / S(3);
+  const Vec3<S> v = tiny * n;
+  const Quat<S> q = quat_from_expmap(v);
+  EXPECT_EQ(q[0], S(1));
+  EXPECT_TRUE(near(quat_vec(q), Vec3<S>(v / S(2)), tiny * ulps<S>(2)));
+  EXPECT_TRUE(near(expmap_from_quat(q), v, tiny * ulps<S>(4)));
+  Vec3<S> axis;
+  S angle;
+  axis_angle_from_quat(q, axis, angle);
+  EXPECT_TRUE(near(axis, n, ulps<S>(4)));
+  EXPECT_NEAR(angle, tiny, tiny * ulps<S>(4));
+  EXPECT_TRUE(near(quat_log(q), Vec3<S>(v / S(2)), tiny * ulps<S>(4)));
+  const Quat<S> big = quat_from_expmap<S>(huge * n);
+  ASSERT_TRUE(big.allFinite());
+  EXPECT_NEAR(big.norm(), S(1), ulps<S>(4));
+  // Its rotation axis is still ±n (whatever angle sin/cos of a huge argument give).
+  const Vec3<S> bv = quat_vec(big);
+  if (bv.norm() > ulps<S>(64)) {
+    EXPECT_LE(bv.normalized().cross(n).norm(), ulps<S>(64));
   }
 }
 

@@ -90,8 +90,8 @@ TYPED_TEST(Interpolation, SlerpShortestPathAndLongWay) {
                      ulps<S>(16)));
   }
   // The two halfway points are +1 rad and -(π - 1) rad about z: π rad apart.
-  EXPECT_NEAR(rotation_angle_between(slerp(q0, q1, S(0.5)), slerp(q0, q1, S(0.5), false)),
-              kPi<S>, ulps<S>(64));
+  EXPECT_NEAR(rotation_angle_between(slerp(q0, q1, S(0.5)), slerp(q0, q1, S(0.5), false)), kPi<S>,
+              ulps<S>(64));
 }
 
 TYPED_TEST(Interpolation, SlerpIdenticalKeys) {
@@ -247,8 +247,7 @@ TYPED_TEST(Interpolation, SquadPassesThroughKeys) {
   for (size_t i = 0; i + 1 < n; ++i) {
     SCOPED_TRACE(i);
     EXPECT_TRUE(near(squad(k.q[i], k.a[i], k.b[i + 1], k.q[i + 1], S(0)), k.q[i], ulps<S>(8)));
-    EXPECT_TRUE(
-        near(squad(k.q[i], k.a[i], k.b[i + 1], k.q[i + 1], S(1)), k.q[i + 1], ulps<S>(8)));
+    EXPECT_TRUE(near(squad(k.q[i], k.a[i], k.b[i + 1], k.q[i + 1], S(1)), k.q[i + 1], ulps<S>(8)));
     EXPECT_NEAR(k.a[i].norm(), S(1), ulps<S>(8));
     EXPECT_NEAR(k.b[i + 1].norm(), S(1), ulps<S>(8));
     // The S-precision evaluation agrees with the double one inside the segment.
@@ -256,8 +255,8 @@ TYPED_TEST(Interpolation, SquadPassesThroughKeys) {
       const Quat<S> qs = squad(k.q[i], k.a[i], k.b[i + 1], k.q[i + 1], static_cast<S>(u));
       EXPECT_NEAR(qs.norm(), S(1), ulps<S>(8));
       const double x = k.t[i] + u * (k.t[i + 1] - k.t[i]);
-      EXPECT_TRUE(same_rotation(qs, k.at(x, static_cast<int>(i)).template cast<S>().eval(),
-                                ulps<S>(64)));
+      EXPECT_TRUE(
+          same_rotation(qs, k.at(x, static_cast<int>(i)).template cast<S>().eval(), ulps<S>(64)));
     }
   }
 }
@@ -382,7 +381,7 @@ TYPED_TEST(Interpolation, SquadReproducesConstantSpeedTurn) {
   for (double ti : t) q.push_back(oktest::eq229<S>(axis, static_cast<S>(omega * ti)));
   squad_controls(t.data(), q.data(), q.size(), a.data(), b.data());
   for (size_t i = 0; i + 1 < t.size(); ++i) {
-    EXPECT_TRUE(near(a[i], q[i], ulps<S>(16)));  // a_i leaves key i (a_{n-1} is unused)
+    EXPECT_TRUE(near(a[i], q[i], ulps<S>(16)));          // a_i leaves key i (a_{n-1} is unused)
     EXPECT_TRUE(near(b[i + 1], q[i + 1], ulps<S>(16)));  // b_i arrives at key i (b_0 unused)
   }
   for (size_t i = 0; i + 1 < t.size(); ++i) {
@@ -450,8 +449,7 @@ TYPED_TEST(Interpolation, AxisAngleLerpClosedForms) {
     axis_angle_lerp<S>(a0, S(0.2), a1, S(-0.4), t, axis, angle);
     EXPECT_NEAR(axis.norm(), S(1), ulps<S>(4));
     EXPECT_NEAR(std::atan2(a0.cross(axis).norm(), a0.dot(axis)), t * between, ulps<S>(32));
-    EXPECT_NEAR(std::atan2(axis.cross(a1).norm(), axis.dot(a1)), (S(1) - t) * between,
-                ulps<S>(32));
+    EXPECT_NEAR(std::atan2(axis.cross(a1).norm(), axis.dot(a1)), (S(1) - t) * between, ulps<S>(32));
     // ... staying in the plane of a0 and a1.
     EXPECT_NEAR(axis.dot(a0.cross(a1).normalized()), S(0), ulps<S>(16));
   }

@@ -30,7 +30,8 @@ std::vector<std::pair<std::string, Eigen::Matrix3d>> distorted_matrices() {
   out.emplace_back("diag_scale", m);
   m << 3, -1, 2, 1, 4, -1, 0.5, 2, 6;
   out.emplace_back("general", m);
-  const Eigen::Matrix3d r = Eigen::AngleAxisd(2.5, Eigen::Vector3d(1, -2, 0.5).normalized()).matrix();
+  const Eigen::Matrix3d r =
+      Eigen::AngleAxisd(2.5, Eigen::Vector3d(1, -2, 0.5).normalized()).matrix();
   Eigen::Matrix3d shear;
   shear << 1, 0.4, 0, 0, 1, -0.3, 0.2, 0, 1;
   out.emplace_back("rotated_shear", r * shear);
@@ -127,14 +128,9 @@ TYPED_TEST(Orthonormalize, CrossReportsZeroAndParallelColumns) {
   EXPECT_TRUE(near(out, Mat3<S>::Identity(), ulps<S>(2)));
 }
 
-// Known header bug (reported, not fixed here): orthonormalize_cross takes |c0|, |c1| and
-// |x × c1| with Eigen's plain norm(), whose squares underflow or overflow when the columns are
-// far from unit length (float: below ~1e-19 or above ~1e19; double: ~1e-154, ~1e154). Tiny
-// columns then give a result that is not orthonormal, huge ones a false parallel_columns (the
-// batch orthonormalize(method=cross) passes matrices through unscaled). orthonormalize_nearest
-// scales first and is not affected. Enable once the columns are scaled (e.g. by their largest
-// component) before the norms are taken.
-TYPED_TEST(Orthonormalize, DISABLED_CrossHandlesExtremeColumnScales) {
+// Columns far from unit length (float: 1e-20, 1e20; double: 1e-160, 1e160), where a plain
+// |c|^2 under- or overflows: still the same rotation, not a false parallel_columns.
+TYPED_TEST(Orthonormalize, CrossHandlesExtremeColumnScales) {
   using S = TypeParam;
   const S tiny = sizeof(S) == sizeof(float) ? S(1e-20) : S(1e-160);
   const S huge = sizeof(S) == sizeof(float) ? S(1e20) : S(1e160);

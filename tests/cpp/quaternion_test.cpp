@@ -150,9 +150,8 @@ TYPED_TEST(QuaternionAlgebra, MatrixFromQuatMatchesEigen) {
   const Vec3<S> axis(S(0.2), S(-0.9), S(0.4));
   for (S angle : {S(0), S(1e-8), S(0.5), S(2), S(3), kPi<S>}) {
     SCOPED_TRACE(angle);
-    EXPECT_TRUE(
-        near(matrix_from_quat(oktest::eq229(axis, angle)), oktest::eigen_matrix(axis, angle),
-             ulps<S>(16)));
+    EXPECT_TRUE(near(matrix_from_quat(oktest::eq229(axis, angle)),
+                     oktest::eigen_matrix(axis, angle), ulps<S>(16)));
   }
   // 90° about z maps x to y (right-handed, column vectors).
   const Quat<S> qz = oktest::eq229<S>(Vec3<S>::UnitZ(), kPi<S> / 2);
@@ -172,8 +171,7 @@ TYPED_TEST(QuaternionAlgebra, RotateEqualsMatrixTimesVector) {
       const S tol = ulps<S>(16) * (S(1) + v.norm());
       const Vec3<S> r = quat_rotate(q, v);
       EXPECT_TRUE(near(r, Vec3<S>(m * v), tol));
-      const Quat<S> sandwich =
-          quat_multiply(quat_multiply(q, make_quat<S>(0, v)), quat_inverse(q));
+      const Quat<S> sandwich = quat_multiply(quat_multiply(q, make_quat<S>(0, v)), quat_inverse(q));
       EXPECT_NEAR(sandwich[0], S(0), tol);
       EXPECT_TRUE(near(r, quat_vec(sandwich), tol));
       EXPECT_TRUE(near(quat_rotate<S>(S(12.5) * q, v), r, tol));
@@ -202,10 +200,10 @@ TYPED_TEST(QuaternionAlgebra, ConcatenationOrder) {
   // about z sends y to z and then z stays: R_z R_x y = z; R_x R_z y = R_x(-x) = -x.
   const Quat<S> px = oktest::eq229<S>(Vec3<S>::UnitX(), kPi<S> / 2);
   const Quat<S> qz = oktest::eq229<S>(Vec3<S>::UnitZ(), kPi<S> / 2);
-  EXPECT_TRUE(near(quat_rotate<S>(quat_multiply(qz, px), Vec3<S>::UnitY()), Vec3<S>::UnitZ(),
-                   ulps<S>(8)));
-  EXPECT_TRUE(near(quat_rotate<S>(quat_multiply(px, qz), Vec3<S>::UnitY()), Vec3<S>(-1, 0, 0),
-                   ulps<S>(8)));
+  EXPECT_TRUE(
+      near(quat_rotate<S>(quat_multiply(qz, px), Vec3<S>::UnitY()), Vec3<S>::UnitZ(), ulps<S>(8)));
+  EXPECT_TRUE(
+      near(quat_rotate<S>(quat_multiply(px, qz), Vec3<S>::UnitY()), Vec3<S>(-1, 0, 0), ulps<S>(8)));
 }
 
 // Eq. 2.30: q and -q give bit-identical matrices (every entry is a product of two components).

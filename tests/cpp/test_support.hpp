@@ -70,8 +70,9 @@ template <class A, class B, class T>
   const auto err = (a - b).cwiseAbs().maxCoeff();
   if (err <= tol) return ::testing::AssertionSuccess();
   Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", "; ", "", "", "[", "]");
-  return ::testing::AssertionFailure() << "max abs difference " << err << " > " << tol << "\n  a = "
-                                       << a.format(fmt) << "\n  b = " << b.format(fmt);
+  return ::testing::AssertionFailure()
+         << "max abs difference " << err << " > " << tol << "\n  a = " << a.format(fmt)
+         << "\n  b = " << b.format(fmt);
 }
 
 /// gtest predicate: a and b are the same rotation (a = ±b) within tol.
@@ -80,9 +81,9 @@ template <class S>
   const S err = std::min((a - b).norm(), (a + b).norm());
   if (err <= tol) return ::testing::AssertionSuccess();
   Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", "; ", "", "", "[", "]");
-  return ::testing::AssertionFailure() << "min(|a - b|, |a + b|) = " << err << " > " << tol
-                                       << "\n  a = " << a.transpose().format(fmt)
-                                       << "\n  b = " << b.transpose().format(fmt);
+  return ::testing::AssertionFailure()
+         << "min(|a - b|, |a + b|) = " << err << " > " << tol
+         << "\n  a = " << a.transpose().format(fmt) << "\n  b = " << b.transpose().format(fmt);
 }
 
 template <class S>
@@ -188,7 +189,7 @@ inline std::vector<RotFixture> rotation_fixtures() {
   f.push_back({"near_half_z", fixture_aa(V::UnitZ(), pi - 1e-6)});
   f.push_back({"near_half_111", fixture_aa(V(1, 1, 1), pi - 1e-6)});
   f.push_back({"near_half_1m23", fixture_aa(V(1, -2, 3), pi - 1e-6)});
-  f.push_back({"past_half_110", fixture_aa(V(1, 1, 0), pi + 1e-6)});  // w < 0
+  f.push_back({"past_half_110", fixture_aa(V(1, 1, 0), pi + 1e-6)});           // w < 0
   f.push_back({"negw_generic", fixture_aa(V(0.3, -0.5, 0.8), 2 * pi - 0.7)});  // w < 0
   f.push_back({"generic_123", fixture_aa(V(1, 2, 3), 0.3)});
   f.push_back({"generic_m3105", fixture_aa(V(-3, 1, 0.5), 2.0)});

@@ -1,0 +1,1311 @@
+"""orientkit's operators in a real Blender, called as a script calls them (bpy.ops.orientkit.*):
+every number is checked frame by frame against orientkit_native or a closed form, evaluated by
+Blender (F-curve evaluation and the scene at a frame).
+
+Oracles: key orientations come from what Blender evaluates at the key frames (float32 key
+values), turned into quaternions here in float64 numpy (Blender's conventions written out:
+rotation_mode 'XYZ' is R = Rz Ry Rx, Euler values stored by axis); the expected in-betweens come
+from the native batch API (`interpolate`, `interpolate_linear`, `interpolate_axis_angle`,
+`quat_from_expmap`), or from closed forms.
+
+Reports: in background mode Blender prints an operator's reports to stdout ("Warning: ...");
+`captured_reports` reads them from the process's file descriptors. ERROR reports also make
+bpy.ops raise RuntimeError.
+
+Undo headless: in background mode the undo system starts disabled; one `bpy.ops.ed.undo_push()`
+initializes it, `ed.undo` needs at least two steps, and an operator called from a script pushes
+its own undo step only when called with `undo=True` (positional: 'EXEC_DEFAULT', True), as a UI
+call does. `wm.read_homefile` clears the undo stack again.
+"""
+
+import contextlib
+import ctypes
+import os
+import sys
+import tempfile
+import unittest
+from pathlib import Path
+from types import SimpleNamespace
+
+import bpy
+import mathutils
+import numpy as np
+import orientkit_suite as suite
+
+EULER_MODES = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
+PROPS = {"QUATERNION": "rotation_quaternion", "AXIS_ANGLE": "rotation_axis_angle"}
+PROPS.update({mode: "rotation_euler" for mode in EULER_MODES})
+TOL = 1e-5  # radians, or quaternion components: float32 storage plus float64 mathematics
+STEP_LIMIT = 0.5  # radians: "continuous" channel values never change more per frame here
+
+_LIBC = ctypes.CDLL(None)
+
+
+# --- float64 rotation mathematics written out here (independent of the code under test) ---
+
+
+def qmul(a, b):
+    """Hamilton product of (..., 4) [w, x, y, z] arrays (b applied first)."""
+    aw, ax, ay, az = np.moveaxis(np.asarray(a, dtype=np.float64), -1, 0)
+    bw, bx, by, bz = np.moveaxis(np.asarray(b, dtype=np.float64), -1, 0)
+    return np.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        axis=-1,
+    )
+
+
+def qconj(q):
+    return np.asarray(q, dtype=np.float64) * [1.0, -1.0, -1.0, -1.0]
+
+
+def qunit(q):
+    q = np.asarray(q, dtype=np.float64)
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def axis_quat(axis, angle):
+    """Rotations by `angle` (...) about the axis 'X', 'Y' or 'Z'."""
+    angle = np.asarray(angle, dtype=np.float64)
+    q = np.zeros((*angle.shape, 4))
+    q[..., 0] = np.cos(angle / 2)
+    q[..., 1 + "XYZ".index(axis)] = np.sin(angle / 2)
+    return q
+
+
+def euler_quat(mode, values):
+    """Blender Euler values (..., 3), stored by axis, of rotation_mode `mode`: the first letter's
+    rotation is applied first (about the fixed axes)."""
+    values = np.asarray(values, dtype=np.float64)
+    q = np.zeros((*values.shape[:-1], 4))
+    q[..., 0] = 1.0
+    for axis in mode:
+        q = qmul(axis_quat(axis, values[..., "XYZ".index(axis)]), q)
+    return q
+
+
+def axis_angle_quat(values):
+    """Blender axis-angle values (..., 4) [angle, x, y, z] (axis of any length) -> quaternions."""
+    values = np.asarray(values, dtype=np.float64)
+    axis = values[..., 1:] / np.linalg.norm(values[..., 1:], axis=-1, keepdims=True)
+    half = values[..., :1] / 2
+    return np.concatenate([np.cos(half), np.sin(half) * axis], axis=-1)
+
+
+def blender_quats(mode, values):
+    """Quaternions (..., 4) of Blender channel values of `mode`."""
+    if mode == "QUATERNION":
+        return qunit(values)
+    if mode == "AXIS_ANGLE":
+        return axis_angle_quat(values)
+    return euler_quat(mode, values)
+
+
+def quat_angle(a, b):
+    """Rotation angle (...) between the orientations a and b (either sign, any length)."""
+    rel = qmul(qconj(qunit(a)), qunit(b))
+    return 2.0 * np.arctan2(np.linalg.norm(rel[..., 1:], axis=-1), np.abs(rel[..., 0]))
+
+
+def polar(m):
+    """The closest rotation to a 3x3 matrix (Frobenius norm), by SVD."""
+    u, _, vt = np.linalg.svd(m)
+    return u @ vt
+
+
+def cross_orthonormalize(m):
+    """Textbook Fig. 2.14 on the columns: x = c0/|c0|, z = x × c1 normalized, y = z × x."""
+    x = m[:, 0] / np.linalg.norm(m[:, 0])
+    z = np.cross(x, m[:, 1])
+    z /= np.linalg.norm(z)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def random_quats(rng, n, step):
+    """n unit quaternions, a random walk of turns up to `step` radians (sign-continuous)."""
+    q = [qunit(rng.normal(size=4))]
+    for _ in range(n - 1):
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        angle = rng.uniform(0.3, 1.0) * step
+        q.append(qmul(q[-1], np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])))
+    return np.array(q)
+
+
+# --- Blender data, read and written with Blender's own API ---
+
+
+def pose_bone_select(bone, state):
+    """Select a pose bone: PoseBone.select on Blender 5.0+, Bone.select before."""
+    if "select" in bpy.types.PoseBone.bl_rna.properties:
+        bone.select = state
+    else:
+        bone.bone.select = state
+
+
+def key_rotation(owner, frames, values, interpolation=None):
+    """Key the owner's rotation property with keyframe_insert, one key per frame (what an
+    animator does); `interpolation`: one Keyframe.interpolation per key, or None (Blender's
+    default, BEZIER)."""
+    prop = PROPS[owner.rotation_mode]
+    # Objects' transform keys go into Blender's "Object Transforms" group, as the UI files them
+    # (bones get a group named after the bone by themselves).
+    group = {"group": "Object Transforms"} if isinstance(owner, bpy.types.Object) else {}
+    for frame, value in zip(frames, values, strict=True):
+        setattr(owner, prop, [float(v) for v in value])
+        owner.keyframe_insert(prop, frame=float(frame), **group)
+    if interpolation is not None:
+        index = {float(frame): mode for frame, mode in zip(frames, interpolation, strict=True)}
+        for fcurve in rotation_fcurves(owner):
+            for point in fcurve.keyframe_points:
+                point.interpolation = index[point.co[0]]
+
+
+def rotation_fcurves(owner):
+    """The owner's F-curves of its current rotation property (found by the add-on's I/O layer,
+    which test_fcurves.py tests)."""
+    fc = suite.addon_module("fcurves")
+    return [f for f in fc.find_fcurves(fc.rotation_channels(owner)) if f is not None]
+
+
+def fcurve_keys(fcurve):
+    """(frames, values, interpolation identifiers) of every key."""
+    points = fcurve.keyframe_points
+    frames = np.array([p.co[0] for p in points])
+    values = np.array([p.co[1] for p in points])
+    return frames, values, [p.interpolation for p in points]
+
+
+def action_fcurves(action):
+    """Every F-curve of an action, of every slot (Blender 4.4+) or action.fcurves (before)."""
+    if "layers" in action.bl_rna.properties and "slots" in action.bl_rna.properties:
+        return [
+            fcurve
+            for layer in action.layers
+            for strip in layer.strips
+            for bag in strip.channelbags
+            for fcurve in bag.fcurves
+        ]
+    return list(action.fcurves)
+
+
+def action_snapshot(action):
+    """Everything a bake could change in an action, as comparable plain data."""
+    curves = []
+    for fcurve in action_fcurves(action):
+        frames, values, modes = fcurve_keys(fcurve)
+        curves.append(
+            (
+                fcurve.data_path,
+                fcurve.array_index,
+                fcurve.lock,
+                tuple(frames),
+                tuple(values),
+                tuple(modes),
+            )
+        )
+    return {"fake_user": action.use_fake_user, "curves": sorted(curves)}
+
+
+def owner_snapshot(owner):
+    """An owner's rotation mode, rotation values and matrix, its ID's action and that action's
+    F-curves of the owner's rotation. The scene is evaluated at its frame first, so animated
+    values are what the keys give there."""
+    scene = bpy.context.scene
+    scene.frame_set(scene.frame_current)
+    action = owner.id_data.animation_data.action if owner.id_data.animation_data else None
+    return {
+        "mode": owner.rotation_mode,
+        "values": {prop: tuple(getattr(owner, prop)) for prop in set(PROPS.values())},
+        "matrix": tuple(tuple(row) for row in owner.matrix_basis),
+        "action": action.name_full if action is not None else None,
+        "keys": [fcurve_keys(f)[:2] for f in rotation_fcurves(owner)],
+    }
+
+
+def scene_snapshot():
+    """Every action and every object (and pose bone) of the file."""
+    objects = {}
+    for obj in bpy.data.objects:
+        objects[obj.name_full] = owner_snapshot(obj)
+        if obj.pose is not None:
+            for bone in obj.pose.bones:
+                objects[f"{obj.name_full}/{bone.name}"] = owner_snapshot(bone)
+    return {
+        "actions": {a.name_full: action_snapshot(a) for a in bpy.data.actions},
+        "objects": repr(objects),
+    }
+
+
+def scene_quats(owner, frames):
+    """The owner's orientation (quaternions) with the scene at each integer frame: Blender's
+    own animation evaluation through the depsgraph. The scene returns to its frame."""
+    scene = bpy.context.scene
+    current = scene.frame_current
+    out = []
+    for frame in frames:
+        scene.frame_set(int(frame))
+        out.append(tuple(owner.matrix_basis.to_3x3().normalized().to_quaternion()))
+    scene.frame_set(current)
+    return np.array(out)
+
+
+@contextlib.contextmanager
+def captured_reports():
+    """Collects the reports Blender prints (fd 1 and 2, background mode) as (level, message)."""
+    reports = []
+    sys.stdout.flush()
+    sys.stderr.flush()
+    _LIBC.fflush(None)
+    saved = os.dup(1), os.dup(2)
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 1)
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield reports
+        finally:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            _LIBC.fflush(None)
+            for fd, copy in zip((1, 2), saved, strict=True):
+                os.dup2(copy, fd)
+                os.close(copy)
+            tmp.seek(0)
+            for line in tmp.read().decode(errors="replace").splitlines():
+                for level in ("Info", "Warning", "Error"):
+                    if line.startswith(f"{level}: "):
+                        reports.append((level.upper(), line[len(level) + 2 :]))
+
+
+class OperatorTestCase(unittest.TestCase):
+    def setUp(self):
+        suite.fresh_file()
+        self.fc = suite.addon_module("fcurves")
+        self.ok = suite.addon_module("native").load()[0]
+        self.assertIsNotNone(self.ok)
+
+    # -- running operators --
+
+    def run_op(self, operator, *args, **props):
+        """(result, reports) of an operator call."""
+        with captured_reports() as reports:
+            result = operator(*args, **props)
+        return result, reports
+
+    def bake(self, **props):
+        return self.run_op(bpy.ops.orientkit.bake_rotation, **props)
+
+    def assert_report(self, reports, level, *fragments):
+        messages = [message for found, message in reports if found == level]
+        self.assertTrue(
+            any(all(f in message for f in fragments) for message in messages),
+            f"no {level} report with {fragments} in {reports}",
+        )
+
+    def assert_no_report(self, reports, level):
+        self.assertEqual([r for r in reports if r[0] == level], [])
+
+    # -- owners --
+
+    def keyed_object(self, name, mode, frames, values, interpolation=None, select=True):
+        obj = suite.new_object(name, mode)
+        key_rotation(obj, frames, values, interpolation)
+        obj.select_set(select)
+        return obj
+
+    def pose_mode(self, rig, selected):
+        bpy.context.view_layer.objects.active = rig
+        rig.select_set(True)
+        bpy.ops.object.mode_set(mode="POSE")
+        for bone in rig.pose.bones:
+            pose_bone_select(bone, bone.name in selected)
+        self.assertEqual(bpy.context.mode, "POSE")
+        self.assertEqual(sorted(b.name for b in bpy.context.selected_pose_bones), sorted(selected))
+
+    def evaluated(self, owner, frames):
+        """Blender's F-curve evaluation of the owner's rotation channels at `frames`."""
+        return self.fc.evaluate_channels(self.fc.rotation_channels(owner), frames)
+
+    def baked_frames(self, owner):
+        """The key frames of each rotation F-curve of the owner; all channels must agree."""
+        frames = [fcurve_keys(f)[0] for f in rotation_fcurves(owner)]
+        self.assertEqual(len(frames), self.fc.rotation_channels(owner).count)
+        for other in frames[1:]:
+            np.testing.assert_array_equal(other, frames[0])
+        return frames[0]
+
+    def assert_orientations(self, actual, expected, tol=TOL):
+        angles = quat_angle(actual, expected)
+        self.assertLess(float(angles.max()), tol, f"orientation off by {angles.max()} rad")
+
+    def assert_continuous(self, values, limit=STEP_LIMIT):
+        jumps = np.abs(np.diff(values, axis=0)).max()
+        self.assertLess(float(jumps), limit, f"values jump by {jumps} between frames")
+
+
+class TestBakeQuaternion(OperatorTestCase):
+    def test_hemisphere_crossing_takes_the_short_way_at_constant_speed(self):
+        q0 = qunit([0.8, 0.2, -0.4, 0.3])
+        turn = np.radians(100.0)
+        axis = np.array([1.0, 2.0, -2.0]) / 3.0
+        # q1 is a 100° turn from q0, keyed in the opposite hemisphere (q0 · q1 < 0).
+        q1 = -qmul(q0, np.concatenate([[np.cos(turn / 2)], np.sin(turn / 2) * axis]))
+        self.assertLess(float(np.dot(q0, q1)), -0.5)
+        obj = self.keyed_object("Hemi", "QUATERNION", [1, 21], [q0, q1])
+        frames = np.arange(1.0, 22.0)
+        keyed = self.evaluated(obj, [1.0, 21.0])
+        # Blender's own per-channel curves swing the long way round: far from slerp halfway.
+        slerp = self.ok.interpolate([1.0, 21.0], keyed, frames)
+        self.assertGreater(float(quat_angle(self.evaluated(obj, [11.0]), slerp[10])), 0.5)
+
+        result, reports = self.bake()
+        self.assertEqual(result, {"FINISHED"})
+        self.assert_report(reports, "INFO", "1 owner(s), 84 keys written")
+        self.assert_no_report(reports, "WARNING")
+        np.testing.assert_array_equal(self.baked_frames(obj), frames)
+        for fcurve in rotation_fcurves(obj):
+            self.assertEqual(set(fcurve_keys(fcurve)[2]), {"LINEAR"})
+        baked = self.evaluated(obj, frames)
+        np.testing.assert_allclose(baked, slerp, rtol=0, atol=TOL)
+        # The short way (100°, not 260°) at constant angular speed: 5° every frame.
+        steps = quat_angle(baked[:-1], baked[1:])
+        np.testing.assert_allclose(steps, np.radians(5.0), rtol=0, atol=TOL)
+        self.assertAlmostEqual(float(steps.sum()), turn, delta=20 * TOL)
+        # Unit, sign-continuous, the first key as keyed, the last key's orientation.
+        np.testing.assert_allclose(np.linalg.norm(baked, axis=1), 1.0, atol=1e-6)
+        self.assertTrue((np.sum(baked[:-1] * baked[1:], axis=1) > 0).all())
+        np.testing.assert_allclose(baked[0], q0, atol=1e-6)
+        np.testing.assert_allclose(baked[-1], -q1, atol=1e-6)
+        # The scene at each frame shows the same orientations.
+        self.assert_orientations(scene_quats(obj, frames), slerp)
+
+    def test_several_keys_and_owners(self):
+        rng = np.random.default_rng(1)
+        key_frames = np.array([1.0, 4.0, 12.0, 13.0, 25.0])
+        objects = []
+        for n in range(3):
+            quats = random_quats(rng, len(key_frames), 2.5)
+            quats[1::2] *= -1.0  # alternate hemispheres as keyed
+            objects.append(self.keyed_object(f"Q{n}", "QUATERNION", key_frames, quats))
+        keyed = [self.evaluated(obj, key_frames) for obj in objects]
+        result, reports = self.bake()
+        self.assertEqual(result, {"FINISHED"})
+        self.assert_report(reports, "INFO", "3 owner(s), 300 keys written")
+        frames = np.arange(1.0, 26.0)
+        for obj, keys in zip(objects, keyed, strict=True):
+            np.testing.assert_array_equal(self.baked_frames(obj), frames)
+            expected = self.ok.interpolate(key_frames, keys, frames)
+            np.testing.assert_allclose(self.evaluated(obj, frames), expected, rtol=0, atol=TOL)
+
+    def test_pose_bones_selected_only(self):
+        rig = suite.new_armature("Rig", ["a", "b", "c", "d"])
+        modes = {"a": "QUATERNION", "b": "ZXY", "c": "AXIS_ANGLE", "d": "XYZ"}
+        key_frames = np.array([1.0, 8.0, 15.0])
+        rng = np.random.default_rng(2)
+        values = {
+            "a": random_quats(rng, 3, 1.5),
+            "b": np.array([[0.1, -0.4, 0.3], [0.9, 0.2, -0.5], [0.4, 0.8, 0.6]]),
+            "c": np.array([[0.4, 1.0, 0.0, 0.0], [1.2, 0.6, 0.8, 0.0], [2.0, 0.0, 0.6, 0.8]]),
+            "d": np.array([[0.0, 0.0, 0.0], [1.0, 0.5, 0.0], [0.0, 0.0, 2.0]]),
+        }
+        for bone in rig.pose.bones:
+            bone.rotation_mode = modes[bone.name]
+            key_rotation(bone, key_frames, values[bone.name])
+        original = rig.animation_data.action
+        untouched = {name: owner_snapshot(rig.pose.bones[name]) for name in ("c", "d")}
+        keyed = {bone.name: self.evaluated(bone, key_frames) for bone in rig.pose.bones}
+        self.pose_mode(rig, ["a", "b"])
+
+        result, reports = self.bake()
+        self.assertEqual(result, {"FINISHED"})
+        self.assert_report(reports, "INFO", "2 owner(s), 105 keys written")
+        frames = np.arange(1.0, 16.0)
+        for name in ("a", "b"):
+            bone = rig.pose.bones[name]
+            np.testing.assert_array_equal(self.baked_frames(bone), frames)
+            expected = self.ok.interpolate(
+                key_frames, blender_quats(modes[name], keyed[name]), frames
+            )
+            baked = self.evaluated(bone, frames)
+            if name == "a":
+                np.testing.assert_allclose(baked, expected, rtol=0, atol=TOL)
+            self.assert_orientations(blender_quats(modes[name], baked), expected)
+            self.assert_orientations(scene_quats(bone, frames), expected)
+        # The baked keys went into a new action of the armature; the unselected bones' keys are
+        # those an animator keyed, in the new action and in the kept original.
+        self.assertNotEqual(rig.animation_data.action, original)
+        self.assertTrue(original.use_fake_user)
+        for name, snapshot in untouched.items():
+            now = owner_snapshot(rig.pose.bones[name])
+            self.assertEqual(now.pop("action"), rig.animation_data.action.name_full)
+            self.assertEqual(snapshot.pop("action"), original.name_full)
+            self.assertEqual(repr(now), repr(snapshot))
+        self.assertEqual(len(bpy.data.actions), 2)
+
+
+class TestBakeEuler(OperatorTestCase):
+    def test_textbook_example_halfway_is_90_67_5_90(self):
+        # Seed §2.2.1: fixed angles (0, 90, 0) -> (90, 45, 90) degrees is a 45° turn about the
+        # global x axis. The true halfway is (90, 67.5, 90), not the seed's (90, 22.5, 90): see
+        # the erratum in DESIGN.md.
+        start, end = np.radians([0.0, 90.0, 0.0]), np.radians([90.0, 45.0, 90.0])
+        obj = self.keyed_object("Aircraft", "XYZ", [1, 21], [start, end])
+        result, _ = self.bake()
+        self.assertEqual(result, {"FINISHED"})
+        frames = np.arange(1.0, 22.0)
+        np.testing.assert_array_equal(self.baked_frames(obj), frames)
+        baked = self.evaluated(obj, frames)
+        # Closed form: a turn about global x by 45° t applied after Ry(90°).
+        t = (frames - 1.0) / 20.0
+        closed = qmul(axis_quat("X", np.radians(45.0) * t), axis_quat("Y", np.pi / 2))
+        self.assertLess(float(quat_angle(closed[-1], euler_quat("XYZ", end))), 1e-12)
+        self.assert_orientations(euler_quat("XYZ", baked), closed)
+        self.assert_orientations(scene_quats(obj, frames), closed)
+        np.testing.assert_allclose(np.degrees(baked[10]), [90.0, 67.5, 90.0], rtol=0, atol=1e-4)
+        # The keys keep the values the animator keyed.
+        np.testing.assert_allclose(baked[0], start, rtol=0, atol=1e-6)
+        np.testing.assert_allclose(baked[-1], end, rtol=0, atol=1e-6)
+
+    def test_textbook_example_direct_angle_interpolation(self):
+        # method='EULER' is the direct interpolation the seed describes: halfway (45, 67.5, 45),
+        # an orientation off the 45° x turn.
+        start, end = np.radians([0.0, 90.0, 0.0]), np.radians([90.0, 45.0, 90.0])
+        obj = self.keyed_object("Aircraft", "XYZ", [1, 21], [start, end])
+        result, _ = self.bake(method="EULER")
+        self.assertEqual(result, {"FINISHED"})
+        frames = np.arange(1.0, 22.0)
+        baked = self.evaluated(obj, frames)
+        t = ((frames - 1.0) / 20.0)[:, None]
+        np.testing.assert_allclose(baked, (1 - t) * start + t * end, rtol=0, atol=TOL)
+        np.testing.assert_allclose(np.degrees(baked[10]), [45.0, 67.5, 45.0], rtol=0, atol=1e-4)
+        true_halfway = qmul(axis_quat("X", np.radians(22.5)), axis_quat("Y", np.pi / 2))
+        self.assertGreater(float(quat_angle(euler_quat("XYZ", baked[10]), true_halfway)), 0.1)
+
+    def test_every_order_random_keys(self):
+        key_frames = np.array([1.0, 7.0, 16.0, 24.0])
+        frames = np.arange(1.0, 25.0)
+        for n, mode in enumerate(EULER_MODES):
+            with self.subTest(mode=mode):
+                suite.fresh_file()
+                rng = np.random.default_rng(10 + n)
+                values = rng.uniform(-1.0, 1.0, 3) + np.cumsum(
+                    rng.uniform(-0.7, 0.7, (4, 3)), axis=0
+                )
+                middle = "XYZ".index(mode[1])
+                values[:, middle] = np.clip(values[:, middle], -1.0, 1.0)  # away from lock
+                obj = self.keyed_object("Euler", mode, key_frames, values)
+                keyed = self.evaluated(obj, key_frames)
+                result, _ = self.bake()
+                self.assertEqual(result, {"FINISHED"})
+                np.testing.assert_array_equal(self.baked_frames(obj), frames)
+                baked = self.evaluated(obj, frames)
+                expected = self.ok.interpolate(key_frames, euler_quat(mode, keyed), frames)
+                self.assert_orientations(euler_quat(mode, baked), expected)
+                self.assert_orientations(scene_quats(obj, frames), expected)
+                self.assert_continuous(baked)
+                np.testing.assert_allclose(baked[key_frames.astype(int) - 1], keyed, atol=1e-6)
+
+    def test_every_order_any_keys_without_spins(self):
+        # keep_spins=False: whatever the keyed angles, the shortest slerp between key
+        # orientations, with no whole-turn jumps in the values.
+        key_frames = np.array([1.0, 6.0, 14.0])
+        frames = np.arange(1.0, 15.0)
+        for n, mode in enumerate(EULER_MODES):
+            with self.subTest(mode=mode):
+                suite.fresh_file()
+                values = np.random.default_rng(20 + n).uniform(-np.pi, np.pi, (3, 3))
+                obj = self.keyed_object("Euler", mode, key_frames, values)
+                keyed = self.evaluated(obj, key_frames)
+                result, _ = self.bake(keep_spins=False)
+                self.assertEqual(result, {"FINISHED"})
+                baked = self.evaluated(obj, frames)
+                expected = self.ok.interpolate(key_frames, euler_quat(mode, keyed), frames)
+                self.assert_orientations(euler_quat(mode, baked), expected)
+                self.assertLess(float(np.abs(np.diff(baked, axis=0)).max()), np.pi)
+
+
+class TestBakeAxisAngle(OperatorTestCase):
+    def test_axis_angle_keys(self):
+        key_frames = np.array([1.0, 11.0, 25.0])
+        axes = np.array([[1.0, 0.2, 0.1], [0.3, 1.0, 0.2], [0.1, 0.4, 1.0]])
+        axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+        values = np.column_stack([[0.5, 1.8, 2.6], axes])
+        obj = self.keyed_object("AxisAngle", "AXIS_ANGLE", key_frames, values)
+        keyed = self.evaluated(obj, key_frames)
+        result, _ = self.bake()
+        self.assertEqual(result, {"FINISHED"})
+        frames = np.arange(1.0, 26.0)
+        np.testing.assert_array_equal(self.baked_frames(obj), frames)
+        baked = self.evaluated(obj, frames)
+        expected = self.ok.interpolate(key_frames, axis_angle_quat(keyed), frames)
+        self.assert_orientations(axis_angle_quat(baked), expected)
+        self.assert_orientations(scene_quats(obj, frames), expected)
+        np.testing.assert_allclose(np.linalg.norm(baked[:, 1:], axis=1), 1.0, atol=1e-6)
+        self.assert_continuous(baked)
+        np.testing.assert_allclose(baked[key_frames.astype(int) - 1], keyed, atol=1e-6)
+
+
+class TestBakeOptions(OperatorTestCase):
+    def quaternion_object(self, key_frames, seed, interpolation=None, step=1.5):
+        quats = random_quats(np.random.default_rng(seed), len(key_frames), step)
+        obj = self.keyed_object("Q", "QUATERNION", key_frames, quats, interpolation)
+        return obj, self.evaluated(obj, key_frames)
+
+    def test_constant_segments_stay_stepped(self):
+        key_frames = np.array([1.0, 7.0, 13.0, 19.0])
+        obj, keyed = self.quaternion_object(
+            key_frames, 30, ["LINEAR", "CONSTANT", "BEZIER", "LINEAR"]
+        )
+        # What Blender shows before the bake: key 7 held until frame 13.
+        np.testing.assert_array_equal(self.evaluated(obj, [12.5])[0], keyed[1])
+        result, _ = self.bake()
+        self.assertEqual(result, {"FINISHED"})
+        frames = self.baked_frames(obj)
+        expected_frames = np.concatenate([np.arange(1.0, 8.0), np.arange(13.0, 20.0)])
+        np.testing.assert_array_equal(frames, expected_frames)
+        for fcurve in rotation_fcurves(obj):
+            modes = dict(zip(fcurve_keys(fcurve)[0], fcurve_keys(fcurve)[2], strict=True))
+            self.assertEqual(modes.pop(7.0), "CONSTANT")
+            self.assertEqual(set(modes.values()), {"LINEAR"})
+        # Every frame, and in between: slerp outside the stepped segment, key 7 held inside.
+        samples = np.arange(1.0, 19.01, 0.25)
+        baked = self.evaluated(obj, samples)
+        held = (samples >= 7.0) & (samples < 13.0)
+        at_7 = baked[samples == 7.0][0]
+        self.assertLess(float(quat_angle(at_7, keyed[1])), 1e-6)
+        np.testing.assert_array_equal(baked[held], np.tile(at_7, (held.sum(), 1)))
+        whole = np.isin(samples, frames)
+        expected = self.ok.interpolate(key_frames, keyed, samples)
+        self.assert_orientations(baked[whole & ~held], expected[whole & ~held])
+        self.assert_orientations(baked[samples == 13.0], keyed[2:3])
+
+    def test_step_samples_every_step_and_every_key(self):
+        key_frames = np.array([1.0, 8.0, 20.0])
+        obj, keyed = self.quaternion_object(key_frames, 31)
+        result, _ = self.bake(step=3)
+        self.assertEqual(result, {"FINISHED"})
+        frames = self.baked_frames(obj)
+        np.testing.assert_array_equal(frames, [1, 4, 7, 8, 10, 13, 16, 19, 20])
+        expected = self.ok.interpolate(key_frames, keyed, frames)
+        np.testing.assert_allclose(self.evaluated(obj, frames), expected, rtol=0, atol=TOL)
+
+    def test_step_with_a_frame_range(self):
+        key_frames = np.array([1.0, 8.0, 20.0])
+        obj, keyed = self.quaternion_object(key_frames, 32)
+        result, _ = self.bake(step=4, frame_start=2, frame_end=17)
+        self.assertEqual(result, {"FINISHED"})
+        frames = self.baked_frames(obj)
+        # The step grid from 2, the range's end, the key inside; the keys outside as keyed.
+        np.testing.assert_array_equal(frames, [1, 2, 6, 8, 10, 14, 17, 20])
+        inside = (frames >= 2) & (frames <= 17)
+        expected = self.ok.interpolate(key_frames, keyed, frames[inside])
+        baked = self.evaluated(obj, frames)
+        self.assert_orientations(baked[inside], expected)
+        np.testing.assert_array_equal(baked[[0, -1]], keyed[[0, 2]].astype(np.float32))
+
+    def test_frame_range(self):
+        key_frames = np.array([1.0, 11.0, 21.0, 31.0])
+        obj, keyed = self.quaternion_object(key_frames, 33)
+        before = {f.array_index: fcurve_keys(f) for f in rotation_fcurves(obj)}
+        result, reports = self.bake(frame_start=6, frame_end=16)
+        self.assertEqual(result, {"FINISHED"})
+        self.assert_report(reports, "INFO", "1 owner(s), 56 keys written")
+        frames = self.baked_frames(obj)
+        np.testing.assert_array_equal(frames, [1, *range(6, 17), 21, 31])
+        inside = np.arange(6.0, 17.0)
+        expected = self.ok.interpolate(key_frames, keyed, inside)
+        self.assert_orientations(self.evaluated(obj, inside), expected)
+        # Keys outside the range: the original keys, values and interpolation.
+        for fcurve in rotation_fcurves(obj):
+            frames_now, values_now, modes_now = fcurve_keys(fcurve)
+            old_frames, old_values, old_modes = before[fcurve.array_index]
+            for frame in (1.0, 21.0, 31.0):
+                now, old = list(frames_now).index(frame), list(old_frames).index(frame)
+                self.assertEqual(values_now[now], old_values[old])
+                self.assertEqual(modes_now[now], old_modes[old])
+
+    def test_keep_original(self):
+        key_frames = np.array([1.0, 9.0, 17.0])
+        obj, keyed = self.quaternion_object(key_frames, 34)
+        obj.location = (1.0, 2.0, 3.0)
+        obj.keyframe_insert("location", frame=5.0)
+        original = obj.animation_data.action
+        name = original.name
+        before = action_snapshot(original)
+        self.assertFalse(before["fake_user"])
+        result, _ = self.bake()  # keep_original=True is the default
+        self.assertEqual(result, {"FINISHED"})
+        new = obj.animation_data.action
+        self.assertNotEqual(new, original)
+        self.assertEqual(len(bpy.data.actions), 2)
+        self.assertIs(bpy.data.actions.get(name), original)
+        self.assertTrue(original.use_fake_user)
+        after = action_snapshot(original)
+        self.assertEqual(after["curves"], before["curves"])
+        if self.fc.SLOTTED_ACTIONS:
+            self.assertIn(obj.animation_data.action_slot, list(new.slots))
+        # The new action holds the baked rotation and the other channels as keyed.
+        frames = np.arange(1.0, 18.0)
+        np.testing.assert_array_equal(self.baked_frames(obj), frames)
+        expected = self.ok.interpolate(key_frames, keyed, frames)
+        np.testing.assert_allclose(self.evaluated(obj, frames), expected, rtol=0, atol=TOL)
+        location = [c for c in action_snapshot(new)["curves"] if c[0] == "location"]
+        self.assertEqual(location, [c for c in before["curves"] if c[0] == "location"])
+        self.assert_orientations(scene_quats(obj, frames), expected)
+
+    def test_replace_in_place(self):
+        key_frames = np.array([1.0, 9.0, 17.0])
+        obj, keyed = self.quaternion_object(key_frames, 35)
+        obj.location = (1.0, 2.0, 3.0)
+        obj.keyframe_insert("location", frame=5.0)
+        original = obj.animation_data.action
+        before = action_snapshot(original)
+        result, _ = self.bake(keep_original=False)
+        self.assertEqual(result, {"FINISHED"})
+        self.assertEqual(obj.animation_data.action, original)
+        self.assertEqual(len(bpy.data.actions), 1)
+        self.assertFalse(original.use_fake_user)
+        frames = np.arange(1.0, 18.0)
+        np.testing.assert_array_equal(self.baked_frames(obj), frames)
+        expected = self.ok.interpolate(key_frames, keyed, frames)
+        np.testing.assert_allclose(self.evaluated(obj, frames), expected, rtol=0, atol=TOL)
+        after = action_snapshot(original)
+        self.assertEqual(len(after["curves"]), len(before["curves"]))
+        location = [c for c in after["curves"] if c[0] == "location"]
+        self.assertEqual(location, [c for c in before["curves"] if c[0] == "location"])
+
+    def test_keep_spins_euler(self):
+        obj = self.keyed_object("Spin", "XYZ", [1, 21], [[0, 0, 0], [0, 0, 4 * np.pi]])
+        result, _ = self.bake()
+        self.assertEqual(result, {"FINISHED"})
+        frames = np.arange(1.0, 22.0)
+        baked = self.evaluated(obj, frames)
+        # Two whole turns at 36° a frame: 360° at the middle frame.
+        np.testing.assert_allclose(baked[:, 2], np.radians(36.0) * (frames - 1), atol=TOL)
+        np.testing.assert_allclose(baked[:, :2], 0.0, atol=TOL)
+        self.assertAlmostEqual(float(baked[10, 2]), 2 * np.pi, delta=TOL)
+        closed = axis_quat("Z", np.radians(36.0) * (frames - 1))
+        self.assert_orientations(scene_quats(obj, frames), closed)
+
+    def test_keep_spins_axis_angle(self):
+        keys = [[0.0, 0.0, 0.0, 1.0], [4 * np.pi, 0.0, 0.0, 1.0]]
+        obj = self.keyed_object("Spin", "AXIS_ANGLE", [1, 21], keys)
+        result, _ = self.bake()
+        self.assertEqual(result, {"FINISHED"})
+        frames = np.arange(1.0, 22.0)
+        baked = self.evaluated(obj, frames)
+        np.testing.assert_allclose(baked[:, 0], np.radians(36.0) * (frames - 1), atol=TOL)
+        np.testing.assert_allclose(baked[:, 1:], np.tile([0.0, 0.0, 1.0], (21, 1)), atol=1e-6)
+
+    def test_no_spins(self):
+        obj = self.keyed_object("Spin", "XYZ", [1, 21], [[0, 0, 0], [0, 0, 4 * np.pi]])
+        result, _ = self.bake(keep_spins=False)
+        self.assertEqual(result, {"FINISHED"})
+        # 0° and 720° are the same orientation: the shortest path does not move.
+        samples = np.arange(1.0, 21.01, 0.5)
+        baked = self.evaluated(obj, samples)
+        self.assert_orientations(euler_quat("XYZ", baked), np.tile([1.0, 0, 0, 0], (41, 1)))
+        np.testing.assert_allclose(baked, 0.0, atol=TOL)
+
+
+class TestBakeMethods(OperatorTestCase):
+    KEY_FRAMES = np.array([1.0, 5.0, 14.0, 20.0, 30.0])
+    FRAMES = np.arange(1.0, 31.0)
+
+    def quaternion_keys(self, seed):
+        obj = self.keyed_object(
+            "Q", "QUATERNION", self.KEY_FRAMES, random_quats(np.random.default_rng(seed), 5, 1.6)
+        )
+        return obj, self.evaluated(obj, self.KEY_FRAMES)
+
+    def test_squad_and_nlerp(self):
+        for n, method in enumerate(("SQUAD", "NLERP")):
+            with self.subTest(method=method):
+                suite.fresh_file()
+                obj, keyed = self.quaternion_keys(40 + n)
+                result, _ = self.bake(method=method)
+                self.assertEqual(result, {"FINISHED"})
+                np.testing.assert_array_equal(self.baked_frames(obj), self.FRAMES)
+                expected = self.ok.interpolate(
+                    self.KEY_FRAMES, keyed, self.FRAMES, method=method.lower()
+                )
+                baked = self.evaluated(obj, self.FRAMES)
+                np.testing.assert_allclose(baked, expected, rtol=0, atol=TOL)
+                slerp = self.ok.interpolate(self.KEY_FRAMES, keyed, self.FRAMES)
+                self.assertGreater(float(quat_angle(baked, slerp).max()), 1e-3)
+
+    def test_euler(self):
+        for mode in ("XYZ", "ZXY"):
+            with self.subTest(mode=mode):
+                suite.fresh_file()
+                values = np.array(
+                    [
+                        [0.1, 0.2, 0.3],
+                        [1.2, -0.4, 0.9],
+                        [0.5, 0.6, -0.8],
+                        [-0.3, 0.1, 0.4],
+                        [0.8, 1.0, 1.5],
+                    ]
+                )
+                obj = self.keyed_object("E", mode, self.KEY_FRAMES, values)
+                keyed = self.evaluated(obj, self.KEY_FRAMES)
+                result, _ = self.bake(method="EULER")
+                self.assertEqual(result, {"FINISHED"})
+                expected = self.ok.interpolate_linear(self.KEY_FRAMES, keyed, self.FRAMES)
+                baked = self.evaluated(obj, self.FRAMES)
+                np.testing.assert_allclose(baked, expected, rtol=0, atol=TOL)
+                self.assert_orientations(scene_quats(obj, self.FRAMES), euler_quat(mode, expected))
+
+    def test_axis_angle(self):
+        axes = np.array(
+            [[1.0, 0.0, 0.0], [0.6, 0.8, 0.0], [0.0, 0.6, 0.8], [0.0, 0.0, 1.0], [0.8, 0.0, 0.6]]
+        )
+        values = np.column_stack([[0.4, 1.1, 2.0, 1.5, 0.9], axes])
+        obj = self.keyed_object("AA", "AXIS_ANGLE", self.KEY_FRAMES, values)
+        keyed = self.evaluated(obj, self.KEY_FRAMES)
+        result, _ = self.bake(method="AXIS_ANGLE")
+        self.assertEqual(result, {"FINISHED"})
+        axis, angle = self.ok.interpolate_axis_angle(
+            self.KEY_FRAMES, keyed[:, 1:], keyed[:, 0], self.FRAMES
+        )
+        expected = self.ok.quat_from_axis_angle(axis, angle)
+        baked = self.evaluated(obj, self.FRAMES)
+        self.assert_orientations(axis_angle_quat(baked), expected)
+        slerp = self.ok.interpolate(self.KEY_FRAMES, axis_angle_quat(keyed), self.FRAMES)
+        self.assertGreater(float(quat_angle(expected, slerp).max()), 1e-3)
+
+    def test_expmap(self):
+        obj, keyed = self.quaternion_keys(42)
+        result, _ = self.bake(method="EXPMAP")
+        self.assertEqual(result, {"FINISHED"})
+        # Grassia's rule for the keys: of the rotation vectors equal to key k's, v (1 + 2πm/|v|),
+        # the one nearest key k - 1's.
+        vectors = self.ok.expmap_from_quat(keyed)
+        for k in range(1, len(vectors)):
+            length = np.linalg.norm(vectors[k])
+            along = np.dot(vectors[k] / length, vectors[k - 1])
+            turns = np.round((along - length) / (2 * np.pi))
+            vectors[k] *= (length + 2 * np.pi * turns) / length
+        expected = self.ok.quat_from_expmap(
+            self.ok.interpolate_linear(self.KEY_FRAMES, vectors, self.FRAMES)
+        )
+        baked = self.evaluated(obj, self.FRAMES)
+        self.assert_orientations(baked, expected)
+        slerp = self.ok.interpolate(self.KEY_FRAMES, keyed, self.FRAMES)
+        self.assertGreater(float(quat_angle(expected, slerp).max()), 1e-3)
+
+
+class TestSkips(OperatorTestCase):
+    KEY_FRAMES = [1.0, 6.0, 11.0]
+    VALUES = [[0.0, 0.0, 0.0], [0.5, 0.2, -0.3], [1.0, -0.4, 0.6]]
+
+    def good_object(self, select=True, mode="XYZ"):
+        if mode == "QUATERNION":
+            values = euler_quat("XYZ", self.VALUES)
+        else:
+            values = self.VALUES
+        return self.keyed_object("Good", mode, self.KEY_FRAMES, values, select=select)
+
+    def check_skip(self, skipped, *fragments, operator=None, good_mode="XYZ", **props):
+        """Bake only `skipped` (CANCELLED), then it and a good object (FINISHED): a warning
+        each time, and nothing about `skipped` changes."""
+        operator = operator or bpy.ops.orientkit.bake_rotation
+        good = self.good_object(select=False, mode=good_mode)
+        actions_before = {a.name_full: action_snapshot(a) for a in bpy.data.actions}
+        before = owner_snapshot(skipped)
+        result, reports = self.run_op(operator, **props)
+        self.assertEqual(result, {"CANCELLED"})
+        self.assert_report(reports, "WARNING", *fragments)
+        self.assertEqual(repr(owner_snapshot(skipped)), repr(before))
+        self.assertEqual(
+            {a.name_full: action_snapshot(a) for a in bpy.data.actions}, actions_before
+        )
+
+        good.select_set(True)
+        result, reports = self.run_op(operator, **props)
+        self.assertEqual(result, {"FINISHED"})
+        self.assert_report(reports, "WARNING", "1 owner(s)", "skipped 1", *fragments)
+        self.assertEqual(repr(owner_snapshot(skipped)), repr(before))
+        return good
+
+    def test_nothing_selected(self):
+        self.good_object(select=False)
+        before = scene_snapshot()
+        result, reports = self.bake()
+        self.assertEqual(result, {"CANCELLED"})
+        self.assert_report(reports, "WARNING", "nothing selected")
+        self.assertEqual(scene_snapshot(), before)
+
+    def test_no_rotation_keys(self):
+        bare = suite.new_object("Bare", "XYZ")
+        bare.rotation_euler = (0.1, 0.2, 0.3)
+        bare.keyframe_insert("location", frame=1.0)
+        bare.select_set(True)
+        good = self.check_skip(bare, "Bare", "no rotation_euler keys")
+        frames = np.arange(1.0, 12.0)
+        np.testing.assert_array_equal(self.baked_frames(good), frames)
+        keyed = euler_quat("XYZ", np.float32(self.VALUES))
+        expected = self.ok.interpolate(self.KEY_FRAMES, keyed, frames)
+        self.assert_orientations(euler_quat("XYZ", self.evaluated(good, frames)), expected)
+
+    def test_driven_rotation(self):
+        driven = self.keyed_object("Driven", "XYZ", self.KEY_FRAMES, self.VALUES)
+        driven.driver_add("rotation_euler", 1)
+        self.check_skip(driven, "Driven", "driven")
+
+    def test_locked_fcurve(self):
+        locked = self.keyed_object("Locked", "XYZ", self.KEY_FRAMES, self.VALUES)
+        rotation_fcurves(locked)[2].lock = True
+        self.check_skip(locked, "Locked", "locked")
+
+    def test_locked_channel_group(self):
+        locked = self.keyed_object(
+            "Grouped",
+            "QUATERNION",
+            self.KEY_FRAMES,
+            [[1, 0, 0, 0], [0.9, 0.3, 0, 0.1], [0.7, 0.1, 0.6, 0]],
+        )
+        rotation_fcurves(locked)[0].group.lock = True
+        self.check_skip(locked, "Grouped", "locked")
+
+    def test_locked_pose_bone(self):
+        rig = suite.new_armature("Rig", ["free", "stuck"])
+        for bone in rig.pose.bones:
+            bone.rotation_mode = "XYZ"
+            key_rotation(bone, self.KEY_FRAMES, self.VALUES)
+        stuck = rig.pose.bones["stuck"]
+        rotation_fcurves(stuck)[0].lock = True
+        self.pose_mode(rig, ["free", "stuck"])
+        before = owner_snapshot(stuck)
+        result, reports = self.bake(keep_original=False)
+        self.assertEqual(result, {"FINISHED"})
+        self.assert_report(reports, "WARNING", "Rig: stuck", "locked")
+        self.assertEqual(repr(owner_snapshot(stuck)), repr(before))
+        np.testing.assert_array_equal(
+            self.baked_frames(rig.pose.bones["free"]), np.arange(1.0, 12.0)
+        )
+
+    def test_linked_and_override_data(self):
+        self.keyed_object("Lib", "XYZ", self.KEY_FRAMES, self.VALUES)
+        with tempfile.TemporaryDirectory() as tmp:
+            library = str(Path(tmp) / "library.blend")
+            bpy.ops.wm.save_as_mainfile(filepath=library)
+            suite.fresh_file()
+            with bpy.data.libraries.load(library, link=True) as (_, target):
+                target.objects = ["Lib"]
+            linked = target.objects[0]
+            bpy.context.scene.collection.objects.link(linked)
+            self.assertIsNotNone(linked.library)
+            linked.select_set(True)
+            self.check_skip(linked, "Lib", "linked")
+
+            suite.fresh_file()
+            with bpy.data.libraries.load(library, link=True) as (_, target):
+                target.objects = ["Lib"]
+            bpy.context.scene.collection.objects.link(target.objects[0])
+            override = target.objects[0].override_create(remap_local_usages=True)
+            self.assertIsNotNone(override.override_library)
+            override.select_set(True)
+            self.check_skip(override, "Lib", "override")
+
+            # A local object animated by a linked action.
+            suite.fresh_file()
+            with bpy.data.libraries.load(library, link=True) as (source, target):
+                target.actions = list(source.actions)
+            self.assertEqual(len(target.actions), 1)
+            local = suite.new_object("Local", "XYZ")
+            local.animation_data_create().action = target.actions[0]
+            if self.fc.SLOTTED_ACTIONS:
+                local.animation_data.action_slot = target.actions[0].slots[0]
+            self.assertEqual(len(rotation_fcurves(local)), 3)
+            local.select_set(True)
+            self.check_skip(local, "Local", "linked")
+            suite.fresh_file()
+
+    def test_clean_and_convert_skip_locked_and_driven(self):
+        locked = self.keyed_object(
+            "Locked",
+            "QUATERNION",
+            self.KEY_FRAMES,
+            [[1, 0, 0, 0], [-1.8, 0.6, 0, 0.2], [1.4, 0.2, 1.2, 0]],
+        )
+        rotation_fcurves(locked)[1].lock = True
+        self.check_skip(
+            locked,
+            "Locked",
+            "locked",
+            operator=bpy.ops.orientkit.clean_quaternions,
+            good_mode="QUATERNION",
+        )
+        suite.fresh_file()
+        driven = self.keyed_object("Driven", "XYZ", self.KEY_FRAMES, self.VALUES)
+        driven.driver_add("rotation_euler", 0)
+        self.check_skip(
+            driven,
+            "Driven",
+            "driven",
+            operator=bpy.ops.orientkit.convert_rotation_mode,
+            mode="QUATERNION",
+        )
+
+
+class TestInvalidInput(OperatorTestCase):
+    def two_objects(self):
+        self.keyed_object("A", "XYZ", [1, 10], [[0, 0, 0], [1, 0.5, 0]])
+        self.keyed_object("B", "QUATERNION", [1, 10], [[1, 0, 0, 0], [0.5, 0.5, 0.5, 0.5]])
+
+    def test_frame_end_before_frame_start(self):
+        self.two_objects()
+        before = scene_snapshot()
+        with self.assertRaisesRegex(RuntimeError, "frame_end .* before frame_start"):
+            self.bake(frame_start=8, frame_end=3)
+        self.assertEqual(scene_snapshot(), before)
+        self.assertEqual(len(bpy.data.actions), 2)
+
+    def test_zero_quaternion_key_changes_no_owner(self):
+        self.two_objects()
+        self.keyed_object(
+            "Zero", "QUATERNION", [1, 5, 10], [[1, 0, 0, 0], [0, 0, 0, 0], [0, 1, 0, 0]]
+        )
+        before = scene_snapshot()
+        with self.assertRaisesRegex(RuntimeError, "zero quaternion.*nothing was changed"):
+            self.bake()
+        self.assertEqual(scene_snapshot(), before)
+        with self.assertRaisesRegex(RuntimeError, "zero quaternion.*nothing was changed"):
+            self.run_op(bpy.ops.orientkit.clean_quaternions)
+        self.assertEqual(scene_snapshot(), before)
+
+    def test_zero_scale_column_in_orthonormalize(self):
+        good = suite.new_object("Good", "QUATERNION")
+        good.rotation_quaternion = (2.0, 0.4, 0.0, 0.2)  # non-unit: a repair would change it
+        flat = suite.new_object("Flat", "XYZ")
+        flat.scale = (0.0, 1.0, 1.0)
+        for obj in (good, flat):
+            obj.select_set(True)
+        before = scene_snapshot()
+        with self.assertRaisesRegex(RuntimeError, "zero column"):
+            self.run_op(bpy.ops.orientkit.orthonormalize)
+        self.assertEqual(scene_snapshot(), before)
+
+
+class TestUndo(OperatorTestCase):
+    def undo_round_trip(self, operator, **props):
+        """Bake-like call as the UI makes it (with undo), then undo and redo: returns the
+        snapshots before and after."""
+        before = scene_snapshot()
+        with captured_reports():
+            result = operator("EXEC_DEFAULT", True, **props)
+        self.assertEqual(result, {"FINISHED"})
+        after = scene_snapshot()
+        self.assertNotEqual(after, before)
+        self.assertEqual(bpy.ops.ed.undo(), {"FINISHED"})
+        self.assertEqual(scene_snapshot(), before)
+        self.assertEqual(bpy.ops.ed.redo(), {"FINISHED"})
+        self.assertEqual(scene_snapshot(), after)
+        return before, after
+
+    def keyed_scene(self, mode="QUATERNION", scale=1.0):
+        # In background mode the undo system starts disabled: the first push initializes it.
+        self.assertFalse(bpy.ops.ed.undo.poll())
+        bpy.ops.ed.undo_push(message="orientkit test: start")
+        rng = np.random.default_rng(50)
+        if mode == "QUATERNION":
+            values = random_quats(rng, 3, 2.0) * [[scale], [-scale], [scale]]
+        else:
+            values = rng.uniform(-1, 1, (3, 3))
+        obj = self.keyed_object("U", mode, [1, 6, 12], values)
+        bpy.ops.ed.undo_push(message="orientkit test: keyed")
+        self.assertTrue(bpy.ops.ed.undo.poll())
+        return obj
+
+    def test_undo_bake_keep_original(self):
+        self.keyed_scene()
+        before, after = self.undo_round_trip(bpy.ops.orientkit.bake_rotation)
+        self.assertEqual(len(before["actions"]), 1)
+        self.assertEqual(len(after["actions"]), 2)
+        # After undo and redo the baked keys are there again.
+        obj = bpy.data.objects["U"]
+        np.testing.assert_array_equal(self.baked_frames(obj), np.arange(1.0, 13.0))
+
+    def test_undo_bake_in_place(self):
+        self.keyed_scene()
+        self.undo_round_trip(bpy.ops.orientkit.bake_rotation, keep_original=False)
+        bpy.ops.ed.undo()
+        obj = bpy.data.objects["U"]
+        np.testing.assert_array_equal(self.baked_frames(obj), [1.0, 6.0, 12.0])
+        self.assertEqual(len(bpy.data.actions), 1)
+
+    def test_undo_convert(self):
+        self.keyed_scene("XYZ")
+        self.undo_round_trip(bpy.ops.orientkit.convert_rotation_mode, mode="AXIS_ANGLE")
+        self.assertEqual(bpy.data.objects["U"].rotation_mode, "AXIS_ANGLE")
+        bpy.ops.ed.undo()
+        obj = bpy.data.objects["U"]
+        self.assertEqual(obj.rotation_mode, "XYZ")
+        np.testing.assert_array_equal(self.baked_frames(obj), [1.0, 6.0, 12.0])
+
+    def test_undo_clean(self):
+        keyed = self.evaluated(self.keyed_scene(scale=2.0), [1.0, 6.0, 12.0])
+        self.undo_round_trip(bpy.ops.orientkit.clean_quaternions)
+        bpy.ops.ed.undo()
+        restored = self.evaluated(bpy.data.objects["U"], [1.0, 6.0, 12.0])
+        np.testing.assert_array_equal(restored, keyed)
+        np.testing.assert_allclose(np.linalg.norm(restored, axis=1), 2.0, atol=1e-6)
+
+    def test_undo_orthonormalize(self):
+        self.assertFalse(bpy.ops.ed.undo.poll())
+        bpy.ops.ed.undo_push(message="orientkit test: start")
+        obj = suite.new_object("U", "QUATERNION")
+        obj.rotation_quaternion = (2.0, 0.4, 0.0, 0.2)
+        obj.select_set(True)
+        bpy.ops.ed.undo_push(message="orientkit test: posed")
+        self.undo_round_trip(bpy.ops.orientkit.orthonormalize)
+        self.assertAlmostEqual(
+            np.linalg.norm(bpy.data.objects["U"].rotation_quaternion), 1.0, delta=1e-6
+        )
+        bpy.ops.ed.undo()
+        np.testing.assert_allclose(
+            np.array(bpy.data.objects["U"].rotation_quaternion), [2.0, 0.4, 0.0, 0.2], atol=1e-6
+        )
+
+    def test_a_script_call_without_undo_pushes_no_step(self):
+        # Without undo=True the call pushes no step of its own: undo goes back past it, to the
+        # previous pushed step (here: before the object existed).
+        self.keyed_scene()
+        with captured_reports():
+            self.assertEqual(bpy.ops.orientkit.bake_rotation(), {"FINISHED"})
+        self.assertEqual(len(bpy.data.actions), 2)
+        bpy.ops.ed.undo()
+        self.assertEqual(len(bpy.data.objects), 0)
+        self.assertEqual(len(bpy.data.actions), 0)
+
+
+class TestOrthonormalize(OperatorTestCase):
+    DRIFTED = np.array(
+        [
+            [1.0, 0.1, 0.05, 2.0],
+            [0.02, 1.1, -0.1, -1.0],
+            [-0.03, 0.08, 0.9, 0.5],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+    def assert_repaired(self, before, after, method, tol=1e-6):
+        """after (4x4) is before's repair: orthonormal columns times before's column lengths,
+        NEAREST the SVD polar factor, CROSS column 0's direction kept; translation kept. tol:
+        1e-6 for float64 matrices, TOL where Blender stored the result as float32 rotation
+        values (axis-angle loses most: its angle comes from an acos)."""
+        scale = np.linalg.norm(before[:3, :3], axis=0)
+        unit = after[:3, :3] / scale
+        np.testing.assert_allclose(unit.T @ unit, np.eye(3), atol=tol)
+        self.assertGreater(np.linalg.det(unit), 0.0)
+        np.testing.assert_allclose(np.linalg.norm(after[:3, :3], axis=0), scale, atol=tol)
+        expected = polar if method == "NEAREST" else cross_orthonormalize
+        np.testing.assert_allclose(unit, expected(before[:3, :3] / scale), atol=tol)
+        if method == "CROSS":
+            direction = before[:3, 0] / scale[0]
+            np.testing.assert_allclose(unit[:, 0], direction, atol=tol)
+        np.testing.assert_allclose(after[:3, 3], before[:3, 3], atol=tol)
+        np.testing.assert_array_equal(after[3], [0, 0, 0, 1])
+
+    def test_operator_on_objects(self):
+        # Blender decomposes an assigned matrix_basis into location/rotation/scale, so an object
+        # holds what Blender kept of the drifted matrix; the operator repairs that.
+        for method in ("NEAREST", "CROSS"):
+            for mode in ("QUATERNION", "XYZ", "AXIS_ANGLE"):
+                with self.subTest(method=method, mode=mode):
+                    suite.fresh_file()
+                    obj = suite.new_object("Drifted", mode)
+                    obj.matrix_basis = mathutils.Matrix(self.DRIFTED.tolist())
+                    obj.select_set(True)
+                    before = np.array(obj.matrix_basis)
+                    result, reports = self.run_op(bpy.ops.orientkit.orthonormalize, method=method)
+                    self.assertEqual(result, {"FINISHED"})
+                    self.assert_report(reports, "INFO", "1 owner(s)", "error_before", "error_after")
+                    self.assert_repaired(before, np.array(obj.matrix_basis), method, TOL)
+                    self.assertEqual(obj.rotation_mode, mode)
+
+    def test_job_on_a_drifted_matrix(self):
+        # The operator's job with a matrix Blender cannot hold (sheared, drifted): a stand-in
+        # owner with a writable matrix_basis, the real object as its ID.
+        actions = suite.addon_module("actions")
+        real = suite.new_object("Holder", "QUATERNION")
+        rng = np.random.default_rng(60)
+        for method in ("NEAREST", "CROSS"):
+            for keep_scale in (True, False):
+                with self.subTest(method=method, keep_scale=keep_scale):
+                    matrices = []
+                    for _ in range(4):
+                        m = np.eye(4)
+                        m[:3, :3] = polar(rng.normal(size=(3, 3))) * rng.uniform(0.5, 2.0, 3)
+                        m[:3, :3] += rng.normal(scale=0.05, size=(3, 3))
+                        if np.linalg.det(m[:3, :3]) < 0:
+                            m[:3, 0] *= -1
+                        m[:3, 3] = rng.normal(size=3)
+                        matrices.append(m)
+                    owners = [
+                        SimpleNamespace(
+                            name=f"S{i}", id_data=real, matrix_basis=mathutils.Matrix(m.tolist())
+                        )
+                        for i, m in enumerate(matrices)
+                    ]
+                    pairs, summary = actions.orthonormalize_owners(
+                        self.ok, owners, method, keep_scale
+                    )
+                    actions.write_matrices(pairs, summary)
+                    self.assertEqual(summary.done, ["S0", "S1", "S2", "S3"])
+                    self.assertGreater(summary.measures["error_before"], 1e-3)
+                    self.assertLess(summary.measures["error_after"], 1e-12)
+                    for owner, before in zip(owners, matrices, strict=True):
+                        after = np.array(owner.matrix_basis)
+                        if keep_scale:
+                            self.assert_repaired(before, after, method)
+                        else:
+                            unit = before.copy()
+                            unit[:3, :3] /= np.linalg.norm(before[:3, :3], axis=0)
+                            self.assert_repaired(unit, after, method)
+
+    def test_keep_scale_false(self):
+        obj = suite.new_object("Scaled", "XYZ")
+        obj.rotation_euler = (0.3, -0.2, 1.1)
+        obj.scale = (1.5, 0.5, 2.0)
+        obj.select_set(True)
+        rotation = euler_quat("XYZ", np.array(obj.rotation_euler))
+        result, _ = self.run_op(bpy.ops.orientkit.orthonormalize, keep_scale=False)
+        self.assertEqual(result, {"FINISHED"})
+        np.testing.assert_allclose(np.array(obj.scale), 1.0, atol=1e-6)
+        self.assert_orientations(euler_quat("XYZ", np.array(obj.rotation_euler)), rotation)
+
+    def test_pose_bones_and_non_unit_quaternions(self):
+        rig = suite.new_armature("Rig", ["fix", "keep"])
+        q = np.array([2.0, 0.6, -0.4, 1.0])  # not unit: the matrix is q's rotation
+        for bone in rig.pose.bones:
+            bone.rotation_mode = "QUATERNION"
+            bone.rotation_quaternion = q
+            bone.scale = (1.0, 2.0, 0.5)
+        self.pose_mode(rig, ["fix"])
+        keep = owner_snapshot(rig.pose.bones["keep"])
+        fix = rig.pose.bones["fix"]
+        before = np.array(fix.matrix_basis)
+        for method in ("CROSS", "NEAREST"):
+            result, _ = self.run_op(bpy.ops.orientkit.orthonormalize, method=method)
+            self.assertEqual(result, {"FINISHED"})
+            self.assert_repaired(before, np.array(fix.matrix_basis), method, TOL)
+            self.assertAlmostEqual(float(np.linalg.norm(fix.rotation_quaternion)), 1.0, delta=1e-6)
+            self.assert_orientations(np.array(fix.rotation_quaternion), q)
+            np.testing.assert_allclose(np.array(fix.scale), [1.0, 2.0, 0.5], atol=1e-6)
+            self.assertEqual(repr(owner_snapshot(rig.pose.bones["keep"])), repr(keep))
+
+    def test_linked_object_is_skipped(self):
+        lib = suite.new_object("Lib", "QUATERNION")
+        lib.rotation_quaternion = (2.0, 0.4, 0.0, 0.2)
+        with tempfile.TemporaryDirectory() as tmp:
+            library = str(Path(tmp) / "library.blend")
+            bpy.ops.wm.save_as_mainfile(filepath=library)
+            suite.fresh_file()
+            with bpy.data.libraries.load(library, link=True) as (_, target):
+                target.objects = ["Lib"]
+            linked = target.objects[0]
+            bpy.context.scene.collection.objects.link(linked)
+            linked.select_set(True)
+            before = owner_snapshot(linked)
+            result, reports = self.run_op(bpy.ops.orientkit.orthonormalize)
+            self.assertEqual(result, {"CANCELLED"})
+            self.assert_report(reports, "WARNING", "Lib", "linked")
+            self.assertEqual(repr(owner_snapshot(linked)), repr(before))
+            suite.fresh_file()
+
+
+class TestCleanQuaternions(OperatorTestCase):
+    def test_unit_and_sign_continuous_at_the_same_frames(self):
+        key_frames = np.array([1.0, 4.0, 9.0, 15.0, 22.0])
+        path = random_quats(np.random.default_rng(70), 5, 1.2)
+        scale = np.array([0.5, -2.5, 1.7, -0.3, -3.0])  # lengths and hemispheres as keyed
+        interpolation = ["LINEAR", "BEZIER", "CONSTANT", "LINEAR", "BEZIER"]
+        obj = self.keyed_object(
+            "Messy", "QUATERNION", key_frames, path * scale[:, None], interpolation
+        )
+        rig = suite.new_armature("Rig", ["bone"])
+        bone = rig.pose.bones["bone"]
+        bone.rotation_mode = "QUATERNION"
+        key_rotation(bone, key_frames, path[::-1] * scale[:, None])
+        rig.select_set(True)
+        keyed = {o: self.evaluated(o, key_frames) for o in (obj, bone)}
+        actions = {o: o.id_data.animation_data.action for o in (obj, bone)}
+        result, reports = self.run_op(bpy.ops.orientkit.clean_quaternions)
+        # The armature object itself has no quaternion rotation: skipped with a reason.
+        self.assertEqual(result, {"FINISHED"})
+        self.assert_report(reports, "WARNING", "1 owner(s)", "Rig: rotation mode is XYZ")
+        self.pose_mode(rig, ["bone"])
+        result, _ = self.run_op(bpy.ops.orientkit.clean_quaternions)
+        self.assertEqual(result, {"FINISHED"})
+        for owner in (obj, bone):
+            self.assertEqual(owner.id_data.animation_data.action, actions[owner])
+            np.testing.assert_array_equal(self.baked_frames(owner), key_frames)
+            clean = self.evaluated(owner, key_frames)
+            np.testing.assert_allclose(np.linalg.norm(clean, axis=1), 1.0, atol=1e-6)
+            self.assertTrue((np.sum(clean[:-1] * clean[1:], axis=1) > 0).all())
+            self.assert_orientations(clean, keyed[owner])
+            np.testing.assert_allclose(clean[0], qunit(keyed[owner][0]), atol=1e-6)
+        for fcurve in rotation_fcurves(obj):
+            self.assertEqual(fcurve_keys(fcurve)[2], interpolation)
+        self.assertEqual(len(bpy.data.actions), 2)
+
+
+class TestConvertRotationMode(OperatorTestCase):
+    CHAIN = ("QUATERNION", "AXIS_ANGLE", "ZXY")
+
+    def test_round_trip_keeps_the_motion(self):
+        key_frames = np.array([1.0, 12.0, 30.0])
+        values = np.array([[0.4, 0.3, 0.0], [1.0, -0.5, 2.5], [0.2, 0.6, 5.5]])
+        obj = self.keyed_object("Converted", "XYZ", key_frames, values)
+        rig = suite.new_armature("Rig", ["bone"])
+        bone = rig.pose.bones["bone"]
+        bone.rotation_mode = "XYZ"
+        key_rotation(bone, key_frames, values[:, ::-1])
+        frames = np.arange(1.0, 31.0)
+        original = {o: euler_quat("XYZ", self.evaluated(o, frames)) for o in (obj, bone)}
+        self.assertGreater(float(quat_angle(original[obj][:-1], original[obj][1:]).max()), 0.1)
+
+        for mode in self.CHAIN:
+            with self.subTest(mode=mode, owner="object"):
+                self.convert_and_check(obj, mode, frames, original[obj])
+        self.pose_mode(rig, ["bone"])
+        for mode in self.CHAIN:
+            with self.subTest(mode=mode, owner="pose bone"):
+                self.convert_and_check(bone, mode, frames, original[bone])
+
+    def convert_and_check(self, owner, mode, frames, original):
+        old = self.fc.rotation_channels(owner)
+        result, _ = self.run_op(bpy.ops.orientkit.convert_rotation_mode, mode=mode)
+        self.assertEqual(result, {"FINISHED"})
+        self.assertEqual(owner.rotation_mode, mode)
+        if old.prop != PROPS[mode]:
+            self.assertEqual(self.fc.find_fcurves(old), [None] * old.count)
+        np.testing.assert_array_equal(self.baked_frames(owner), frames)
+        values = self.evaluated(owner, frames)
+        self.assert_orientations(blender_quats(mode, values), original)
+        self.assert_orientations(scene_quats(owner, frames), original)
+        self.assert_continuous(values)
+
+    def test_unkeyed_owner_only_changes_mode(self):
+        obj = suite.new_object("Still", "XYZ")
+        obj.rotation_euler = (0.3, -0.7, 2.0)
+        obj.select_set(True)
+        rotation = euler_quat("XYZ", np.array(obj.rotation_euler))
+        for mode in self.CHAIN:
+            result, _ = self.run_op(bpy.ops.orientkit.convert_rotation_mode, mode=mode)
+            self.assertEqual(result, {"FINISHED"})
+            self.assertEqual(obj.rotation_mode, mode)
+            self.assert_orientations(
+                blender_quats(mode, np.array(getattr(obj, PROPS[mode]))), rotation
+            )
+        self.assertIsNone(obj.animation_data)
+
+
+if __name__ == "__main__":
+    unittest.main()
