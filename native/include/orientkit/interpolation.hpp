@@ -99,7 +99,7 @@ void squad_controls(const double* t, const Quat<S>* q, std::size_t n, Quat<S>* a
     return quat_log<S>(quat_multiply(quat_conjugate(q[i]), q[i + 1]));
   };
   Vec3<S> l_prev = log_rel(0);
-  a[0] = q[0];
+  a[0] = b[0] = q[0];  // b[0] and a[n-1] are never used; set so no output is uninitialized
   for (std::size_t i = 1; i + 1 < n; ++i) {
     const Vec3<S> l_next = log_rel(i);
     const S h0 = static_cast<S>(t[i] - t[i - 1]), h1 = static_cast<S>(t[i + 1] - t[i]);
@@ -125,7 +125,7 @@ void squad_controls(const double* t, const Quat<S>* q, std::size_t n, Quat<S>* a
     b[i] = quat_multiply(q[i], quat_exp<S>((l_prev - h0 * tangent) / S(2)));
     l_prev = l_next;
   }
-  b[n - 1] = q[n - 1];
+  a[n - 1] = b[n - 1] = q[n - 1];
 }
 
 /// One squad segment: slerp(slerp(p, q, t), slerp(a, b, t), 2t(1-t)), inner slerps along the
