@@ -57,8 +57,15 @@ lint: venv deps
 
 test: lint test-cpp test-python test-blender
 
-demo: build
+# The textbook table, then the demo scene baked in Blender 5.0 (the bpy module) from the legacy
+# zip as unpacked by a user, and the picture of its paths.
+demo: package $(BPY_VENV)/.installed
 	PYTHONPATH=$(BUILD)/python $(VPY) tools/demo.py
+	rm -rf $(BUILD)/demo/addon $(BLENDER_USER)/demo
+	$(VPY) -m zipfile -e $(DIST)/orientkit-$(ADDON_VERSION)-legacy.zip $(BUILD)/demo/addon
+	$(call blender_user_env,demo) $(BPY_PY) tools/demo_scene.py \
+	  --addon-dir $(BUILD)/demo/addon --out-dir $(BUILD)/demo
+	$(VPY) tools/demo_plot.py --paths $(BUILD)/demo/paths.json --out $(BUILD)/demo/orientkit_demo.png
 
 clean:
 	rm -rf $(BUILD)
