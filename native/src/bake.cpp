@@ -187,6 +187,32 @@ void check_range(const BakeOptions& opt) {
   }
 }
 
+/// At gimbal lock only one combination of the outer angles is fixed: (a1 + δ, a2, a3 + σδ) is the
+/// same orientation for every δ (σ = ±1 by order and branch). Linear curves through a locked
+/// sample that keeps arbitrary outer angles swing them by up to 180° within one frame, so a
+/// locked sample takes the member of its family nearest the next sample (the last one: the
+/// previous sample). The orientation moves by at most 1e-6 rad, below float32 key storage for a
+/// locked key.
+void continue_through_gimbal_lock(double* rows, std::size_t n, AxisOrder o, AngleKind kind) {
+  const bool proper = o.axis[0] == o.axis[2];
+  for (std::size_t i = 0; i < n && n > 1; ++i) {
+    V a = Eigen::Map<const V>(rows + 3 * i);
+    const double off_lock = proper ? std::abs(std::sin(a[1])) : std::abs(std::cos(a[1]));
+    // Keys stored as float32 sit up to ~1e-7 rad off the exact lock; so does the move below.
+    if (off_lock > 1e-6) continue;
+    const Eigen::Map<const V> next(rows + 3 * (i + 1 < n ? i + 1 : i - 1));
+    const Q q = quat_from_angles<double>(a, o, kind);
+    auto turn = [&](const V& b) {
+      return std::abs(quat_multiply(quat_conjugate(q), quat_from_angles<double>(b, o, kind))[0]);
+    };
+    const double sigma = turn(a + V(0.1, 0.0, 0.1)) > turn(a + V(0.1, 0.0, -0.1)) ? 1.0 : -1.0;
+    const double delta = ((next[0] - a[0]) + sigma * (next[2] - a[2])) / 2.0;
+    const V moved(a[0] + delta, a[1], a[2] + sigma * delta);
+    if (turn(moved) < 1.0 - 1.25e-13) continue;  // |w| = cos(θ/2): accept θ <= 1e-6 rad
+    std::copy(moved.data(), moved.data() + 3, rows + 3 * i);
+  }
+}
+
 }  // namespace
 
 std::size_t channel_count(Representation r) { return is_angles(r) ? 3 : 4; }
@@ -271,6 +297,7 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
   std::vector<V> key_angles, key_axes, key_expmaps;
   std::vector<double> key_aa_angles;
   const bool own_angles = is_angles(rep);
+  const bool direct_angles = own_angles && opt.method == BakeMethod::euler;
   const AxisOrder xyz{{0, 1, 2}};
   if (opt.method == BakeMethod::euler) {
     key_angles.resize(n_keys);
@@ -406,6 +433,13 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
     std::size_t heading = key_at < n_keys ? key_at : std::min(seg + 1, n_keys - 1);
     if (t <= key_times[0]) heading = 0;
     write_values(q, rep, o, ref, row, key_values + width * heading);
+    if (direct_angles && key_at == n_keys && !constant && t > key_times[0] &&
+        t < key_times[n_keys - 1]) {
+      // Direct interpolation of the owner's own angles: the interpolated values are the result.
+      const double u = (t - key_times[seg]) / (key_times[seg + 1] - key_times[seg]);
+      const V a = (1.0 - u) * key_angles[seg] + u * key_angles[seg + 1];
+      std::copy(a.data(), a.data() + 3, row);
+    }
     if (key_at < n_keys && rep != Representation::quaternion) {
       // Keep the keyed values where they are the same orientation within less than a half turn
       // of the continuous path (at gimbal lock the path can only guess them).
@@ -420,6 +454,9 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
     res.constant.push_back(constant ? 1 : 0);
   }
   if (rep == Representation::axis_angle) leading_identity_axes(res.values.data(), res.times.size());
+  if (is_angles(rep) && !direct_angles) {
+    continue_through_gimbal_lock(res.values.data(), res.times.size(), o, kind_of(rep));
+  }
   return res;
 }
 

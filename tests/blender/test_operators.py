@@ -466,9 +466,16 @@ class TestBakeEuler(OperatorTestCase):
         self.assert_orientations(euler_quat("XYZ", baked), closed)
         self.assert_orientations(scene_quats(obj, frames), closed)
         np.testing.assert_allclose(np.degrees(baked[10]), [90.0, 67.5, 90.0], rtol=0, atol=1e-4)
-        # The keys keep the values the animator keyed.
-        np.testing.assert_allclose(baked[0], start, rtol=0, atol=1e-6)
+        # The last key keeps the values the animator keyed. The first key is at gimbal lock
+        # (Y = 90°), where only X - Z is fixed: it takes the equivalent (90, 90, 90), the member
+        # of its family continuous with the next frame, so the curves do not swing X and Z by 90°
+        # within the first frame.
         np.testing.assert_allclose(baked[-1], end, rtol=0, atol=1e-6)
+        self.assertLess(
+            float(quat_angle(euler_quat("XYZ", baked[0]), euler_quat("XYZ", start))), 1e-6
+        )
+        np.testing.assert_allclose(np.degrees(baked[0]), [90.0, 90.0, 90.0], rtol=0, atol=1e-4)
+        self.assertLess(float(np.abs(np.degrees(baked[1] - baked[0])).max()), 5.0)
 
     def test_textbook_example_direct_angle_interpolation(self):
         # method='EULER' is the direct interpolation the seed describes: halfway (45, 67.5, 45),
