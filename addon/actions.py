@@ -103,6 +103,18 @@ def _readable(owner, summary):
     if all(curve is None for curve in curves):
         summary.skipped.append(f"{owner_label(owner)}: no {channels.prop} keys")
         return None
+    # Blender evaluates keys through their modifiers. Cycles only repeats the keyed range, which
+    # the bake rewrites, so it stays; any other modifier (Noise, Generator, ...) would be baked
+    # into the keys and then applied again.
+    modifiers = sorted(
+        {m.type for curve in curves if curve is not None for m in curve.modifiers} - {"CYCLES"}
+    )
+    if modifiers:
+        summary.skipped.append(
+            f"{owner_label(owner)}: {channels.prop} has F-curve modifiers ({', '.join(modifiers)}) "
+            "that a bake would apply twice; apply or remove them first"
+        )
+        return None
     return channels, curves
 
 

@@ -110,7 +110,7 @@ def _run_job(ok, actions, args, owners):
     return actions.write_plans(plans, summary, keep_original=False)
 
 
-def process_file(bpy, ok, actions, args, path):
+def process_file(bpy, ok, actions, transaction, args, path):
     """One input: open, run the job, save atomically. Returns its JSON record."""
     path = os.path.abspath(path)
     record = {"file": path, "ok": False}
@@ -123,9 +123,15 @@ def process_file(bpy, ok, actions, args, path):
         return record
     try:
         names = args.objects.split(",") if args.objects else None
-        summary = _run_job(ok, actions, args, _owners(bpy, names))
+        owners = _owners(bpy, names)
+        in_place = not (args.job == "bake" and not args.no_keep_original)
+        with transaction.Transaction(owners, in_place):
+            summary = _run_job(ok, actions, args, owners)
     except (LookupError, ValueError) as ex:
         record["error"] = str(ex)
+        return record
+    except Exception as ex:  # noqa: BLE001 - rolled back; the file is not saved
+        record["error"] = f"writing failed ({ex}); the file was not saved"
         return record
     record["summary"] = summary.as_dict()
     folder = os.path.dirname(target)
@@ -160,11 +166,12 @@ def main(argv):
     package = _package()
     native = importlib.import_module(package.__name__ + ".native")
     actions = importlib.import_module(package.__name__ + ".actions")
+    transaction = importlib.import_module(package.__name__ + ".transaction")
     ok, error = native.load()
     if ok is None:
         print(error, file=sys.stderr)
         return 1
-    records = [process_file(bpy, ok, actions, args, path) for path in args.files]
+    records = [process_file(bpy, ok, actions, transaction, args, path) for path in args.files]
     failed = sum(not record["ok"] for record in records)
     print(json.dumps({"job": args.job, "files": records, "failed": failed}, indent=2))
     return 1 if failed else 0

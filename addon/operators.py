@@ -5,6 +5,7 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, IntProperty
 
 from . import actions, native
+from .transaction import Transaction
 
 METHOD_ITEMS = (
     ("SLERP", "Slerp", "Constant-speed shortest arc between keys"),
@@ -25,7 +26,9 @@ def selected_owners(context):
 
 
 class _Job:
-    """Shared execute(): load the native module, plan, write, report."""
+    """Shared execute(): load the native module, plan, write (all or nothing), report."""
+
+    in_place = True  # the job edits the assigned actions (see transaction.Transaction)
 
     def run(self, context, plan, write):
         ok, error = native.load()
@@ -42,9 +45,13 @@ class _Job:
             self.report({"ERROR"}, f"orientkit: {ex}; nothing was changed")
             return {"CANCELLED"}
         wm = context.window_manager
-        wm.progress_begin(0, max(len(planned), 1))
+        wm.progress_begin(0, max(len(owners), 1))
         try:
-            write(planned, summary, wm.progress_update)
+            with Transaction(owners, in_place=self.in_place):
+                write(planned, summary, wm.progress_update)
+        except Exception as ex:  # noqa: BLE001 - any failure is reported, the scene restored
+            self.report({"ERROR"}, f"orientkit: writing failed ({ex}); nothing was changed")
+            return {"CANCELLED"}
         finally:
             wm.progress_end()
         level = {"WARNING"} if summary.skipped else {"INFO"}
@@ -87,6 +94,7 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
     )
 
     def execute(self, context):
+        self.in_place = not self.keep_original
         props = self.properties
         start = self.frame_start if props.is_property_set("frame_start") else None
         end = self.frame_end if props.is_property_set("frame_end") else None

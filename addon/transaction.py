@@ -1,0 +1,121 @@
+"""All-or-nothing writes. A job plans first (nothing written), then writes inside a
+`Transaction`: if anything raises while writing, every ID it could have touched gets back its
+action, slot and fake-user flag, actions the job created are removed, actions it edited in place
+are replaced by the untouched copies taken before the first write, and every owner gets back its
+rotation mode, rotation values, location and scale. The exception then propagates.
+"""
+
+import bpy
+
+from . import fcurves
+
+_ROTATION_PROPS = ("rotation_quaternion", "rotation_axis_angle", "rotation_euler")
+
+
+class Transaction:
+    """`with Transaction(owners, in_place=True): write...`
+
+    in_place: the job edits the assigned actions themselves (so copies are taken to restore
+    them); without it, the job only assigns new actions, and restoring the assignment is enough.
+    """
+
+    def __init__(self, owners, in_place):
+        self.owners = list(owners)
+        self.in_place = in_place
+        self._ids = []
+        self._backups = {}
+        self._actions_before = set()
+
+    def __enter__(self):
+        seen = set()
+        for owner in self.owners:
+            id_ = owner.id_data
+            if id_.name_full in seen:
+                continue
+            seen.add(id_.name_full)
+            anim_data = id_.animation_data
+            action = anim_data.action if anim_data is not None else None
+            slot = getattr(anim_data, "action_slot", None) if anim_data is not None else None
+            self._ids.append(
+                (
+                    id_,
+                    action.name_full if action is not None else None,
+                    slot.identifier if slot is not None else None,
+                    action.use_fake_user if action is not None else False,
+                )
+            )
+            if self.in_place and action is not None and action.name_full not in self._backups:
+                backup = action.copy()
+                backup.use_fake_user = False
+                self._backups[action.name_full] = (action, backup)
+        self._actions_before = {action.name_full for action in bpy.data.actions}
+        self._owner_state = [(owner, _owner_state(owner)) for owner in self.owners]
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        backups = [backup for _, backup in self._backups.values()]
+        if exc_type is None:
+            for backup in backups:
+                bpy.data.actions.remove(backup)
+            return False
+        self._rollback()
+        return False
+
+    def _rollback(self):
+        # Actions are looked up by name: the edited ones are removed and their copies renamed.
+        for action, backup in self._backups.values():
+            _replace_action(action, backup)
+            original_name = action.name
+            bpy.data.actions.remove(action)
+            backup.name = original_name
+        for id_, action_name, slot_identifier, fake_user in self._ids:
+            action = bpy.data.actions.get(action_name) if action_name is not None else None
+            anim_data = id_.animation_data
+            if action is None:
+                if anim_data is not None:
+                    anim_data.action = None
+                continue
+            anim_data = anim_data or id_.animation_data_create()
+            anim_data.action = action
+            if fcurves.SLOTTED_ACTIONS and slot_identifier is not None:
+                anim_data.action_slot = action.slots.get(slot_identifier)
+            action.use_fake_user = fake_user
+        # What the job created (backups were taken before the snapshot, under other names).
+        for action in list(bpy.data.actions):
+            if action.name_full not in self._actions_before:
+                bpy.data.actions.remove(action)
+        for owner, state in self._owner_state:
+            _restore_owner(owner, state)
+
+
+def _replace_action(old, new):
+    """Point every object (its active action and NLA strips) that uses `old` at `new`."""
+    for obj in bpy.data.objects:
+        anim_data = obj.animation_data
+        if anim_data is None:
+            continue
+        if anim_data.action == old:
+            identifier = None
+            if fcurves.SLOTTED_ACTIONS and anim_data.action_slot is not None:
+                identifier = anim_data.action_slot.identifier
+            anim_data.action = new
+            if identifier is not None:
+                anim_data.action_slot = new.slots.get(identifier)
+        for track in anim_data.nla_tracks:
+            for strip in track.strips:
+                if strip.action == old:
+                    strip.action = new
+
+
+def _owner_state(owner):
+    state = {"rotation_mode": owner.rotation_mode}
+    for prop in (*_ROTATION_PROPS, "location", "scale"):
+        state[prop] = tuple(getattr(owner, prop))
+    return state
+
+
+def _restore_owner(owner, state):
+    # Setting rotation_mode converts the current value, so the values are set after it.
+    owner.rotation_mode = state["rotation_mode"]
+    for prop in (*_ROTATION_PROPS, "location", "scale"):
+        setattr(owner, prop, state[prop])
