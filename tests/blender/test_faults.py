@@ -1,0 +1,189 @@
+"""Fault scenarios in a real Blender: modifiers, shared actions, NLA, odd key timing, a single key,
+a very long range and a failure injected while writing. Each checks what the user sees (the
+report) and that nothing keyed is lost (the scene compared before and after)."""
+
+import tracemalloc
+import unittest
+
+import bpy
+import numpy as np
+import test_operators as base
+
+Z_KEYS = np.radians([[0.0, 0.0, 0.0], [0.0, 0.0, 120.0]])
+
+
+class TestModifiers(base.OperatorTestCase):
+    def test_noise_modifier_is_skipped(self):
+        obj = self.keyed_object("Noisy", "XYZ", [1, 11], Z_KEYS)
+        base.rotation_fcurves(obj)[2].modifiers.new("NOISE")
+        before = base.scene_snapshot()
+        result, reports = self.bake()
+        self.assertEqual(result, {"CANCELLED"})
+        self.assert_report(reports, "WARNING", "Noisy", "NOISE", "twice")
+        self.assertEqual(base.scene_snapshot(), before)
+
+    def test_cycles_modifier_is_kept_and_repeats_the_baked_keys(self):
+        obj = self.keyed_object("Cyclic", "XYZ", [1, 11], Z_KEYS)
+        for fcurve in base.rotation_fcurves(obj):
+            fcurve.modifiers.new("CYCLES")
+        result, _ = self.bake()
+        self.assertEqual(result, {"FINISHED"})
+        curves = base.rotation_fcurves(obj)
+        self.assertEqual([[m.type for m in f.modifiers] for f in curves], [["CYCLES"]] * 3)
+        inside = self.evaluated(obj, np.arange(2.0, 11.0))
+        # Cycles repeats the keyed range [1, 11] with period 10 frames (the cycle's own ends,
+        # frames 11 + 10 k, give the last key).
+        later = self.evaluated(obj, np.arange(22.0, 31.0))
+        np.testing.assert_allclose(later, inside, rtol=0, atol=base.TOL)
+        np.testing.assert_allclose(np.degrees(inside[4, 2]), 60.0, rtol=0, atol=1e-4)
+
+
+class TestSharedData(base.OperatorTestCase):
+    def test_shared_action_keeps_the_other_users_motion(self):
+        a = self.keyed_object("A", "XYZ", [1, 11], Z_KEYS)
+        b = base.suite.new_object("B", "XYZ")
+        b.animation_data_create()
+        b.animation_data.action = a.animation_data.action
+        slots = getattr(a.animation_data, "action_slot", None)
+        if slots is not None:
+            b.animation_data.action_slot = a.animation_data.action_slot
+        b.select_set(False)
+        before_b = self.evaluated(b, np.arange(1.0, 12.0))
+        original = a.animation_data.action
+        result, _ = self.bake(method="SLERP", keep_original=True)
+        self.assertEqual(result, {"FINISHED"})
+        self.assertNotEqual(a.animation_data.action, original)
+        self.assertEqual(b.animation_data.action, original)
+        np.testing.assert_array_equal(self.evaluated(b, np.arange(1.0, 12.0)), before_b)
+
+    def test_nla_strips_under_the_active_action_are_untouched(self):
+        obj = self.keyed_object("Layered", "XYZ", [1, 11], Z_KEYS)
+        pushed = obj.animation_data.action
+        track = obj.animation_data.nla_tracks.new()
+        track.strips.new("base", 1, pushed)
+        obj.animation_data.action = None
+        base.key_rotation(obj, [1, 21], np.radians([[0.0, 0.0, 0.0], [0.0, 80.0, 0.0]]))
+        strip_before = base.action_snapshot(pushed)
+        result, _ = self.bake(keep_original=False)
+        self.assertEqual(result, {"FINISHED"})
+        self.assertEqual(base.action_snapshot(pushed), strip_before)
+        self.assertEqual(track.strips[0].action, pushed)
+        np.testing.assert_array_equal(self.baked_frames(obj), np.arange(1.0, 22.0))
+
+
+class TestKeyTiming(base.OperatorTestCase):
+    def test_sub_frame_keys(self):
+        frames = [1.0, 2.5, 7.25]
+        values = np.radians([[0.0, 0.0, 0.0], [0.0, 0.0, 30.0], [0.0, 0.0, 90.0]])
+        obj = self.keyed_object("Sub", "XYZ", frames, values)
+        result, _ = self.bake()
+        self.assertEqual(result, {"FINISHED"})
+        np.testing.assert_array_equal(
+            self.baked_frames(obj), [1.0, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 7.0, 7.25]
+        )
+        np.testing.assert_allclose(self.evaluated(obj, frames), values, rtol=0, atol=base.TOL)
+        # Inside the second segment, Z turns at a constant rate: 60° over 4.75 frames.
+        z = self.evaluated(obj, [3.0, 5.0])[:, 2]
+        np.testing.assert_allclose(
+            np.degrees(z), 30.0 + 60.0 * (np.array([0.5, 2.5]) / 4.75), rtol=0, atol=1e-4
+        )
+
+    def test_channels_keyed_on_different_frames(self):
+        obj = base.suite.new_object("Mixed", "XYZ")
+        obj.rotation_euler = (0.0, 0.0, 0.0)
+        obj.keyframe_insert("rotation_euler", index=0, frame=1)
+        obj.keyframe_insert("rotation_euler", index=2, frame=1)
+        obj.rotation_euler = (0.5, 0.0, 1.0)
+        obj.keyframe_insert("rotation_euler", index=0, frame=5)
+        obj.keyframe_insert("rotation_euler", index=2, frame=9)
+        obj.select_set(True)
+        expected_keys = self.evaluated(obj, [1.0, 5.0, 9.0])
+        result, _ = self.bake()
+        self.assertEqual(result, {"FINISHED"})
+        # Every channel gets the union of the key frames, and the orientation there is what
+        # Blender evaluated before the bake.
+        np.testing.assert_array_equal(self.baked_frames(obj), np.arange(1.0, 10.0))
+        self.assert_orientations(
+            base.euler_quat("XYZ", self.evaluated(obj, [1.0, 5.0, 9.0])),
+            base.euler_quat("XYZ", expected_keys),
+        )
+
+    def test_single_key(self):
+        value = np.radians([[10.0, 20.0, 30.0]])
+        obj = self.keyed_object("Single", "XYZ", [4], value)
+        result, _ = self.bake()
+        self.assertEqual(result, {"FINISHED"})
+        np.testing.assert_array_equal(self.baked_frames(obj), [4.0])
+        np.testing.assert_allclose(
+            self.evaluated(obj, [1.0, 4.0, 9.0]), np.repeat(value, 3, 0), rtol=0, atol=base.TOL
+        )
+
+    def test_hundred_thousand_frames(self):
+        last = 100_001
+        obj = self.keyed_object(
+            "Long", "QUATERNION", [1, last], [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
+        )
+        tracemalloc.start()
+        result, _ = self.bake()
+        _, peak = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        self.assertEqual(result, {"FINISHED"})
+        frames = self.baked_frames(obj)
+        self.assertEqual(len(frames), last)
+        # Python-side memory of the bake stays within a few copies of the keys it writes
+        # (4 channels x 100 001 keys x 2 float32 = 3.2 MB per copy).
+        self.assertLess(peak, 12 * 4 * last * 8)
+        probe = np.array([1.0, 25_001.0, 50_001.0, last])
+        t = (probe - 1.0) / (last - 1.0)
+        expected = np.stack([np.cos(t * np.pi / 2), 0 * t, 0 * t, np.sin(t * np.pi / 2)], axis=1)
+        np.testing.assert_allclose(self.evaluated(obj, probe), expected, rtol=0, atol=base.TOL)
+
+
+class TestFailureWhileWriting(base.OperatorTestCase):
+    """An exception injected into the F-curve writes after some curves were written: the
+    operator reports an ERROR and the scene is exactly as before."""
+
+    def inject(self, after):
+        fc = base.suite.addon_module("fcurves")
+        real = fc.write_keys
+        calls = {"n": 0}
+
+        def failing(*args, **kwargs):
+            calls["n"] += 1
+            if calls["n"] > after:
+                raise RuntimeError("injected failure")
+            return real(*args, **kwargs)
+
+        fc.write_keys = failing
+        self.addCleanup(setattr, fc, "write_keys", real)
+
+    def two_owners(self, mode="XYZ"):
+        values = Z_KEYS if mode == "XYZ" else [[1.0, 0, 0, 0], [0.0, 0.0, 0.0, 2.0]]
+        self.keyed_object("First", mode, [1, 11], values)
+        self.keyed_object("Second", mode, [1, 11], values)
+
+    def check(self, operator, owner_mode="XYZ", **props):
+        self.two_owners(owner_mode)
+        before = base.scene_snapshot()
+        self.inject(after=4)
+        with self.assertRaises(RuntimeError):
+            with base.captured_reports() as reports:
+                operator(**props)
+        self.assert_report(reports, "ERROR", "injected failure", "nothing was changed")
+        self.assertEqual(base.scene_snapshot(), before)
+
+    def test_bake_in_place(self):
+        self.check(bpy.ops.orientkit.bake_rotation, keep_original=False)
+
+    def test_bake_into_new_actions(self):
+        self.check(bpy.ops.orientkit.bake_rotation, keep_original=True)
+
+    def test_convert(self):
+        self.check(bpy.ops.orientkit.convert_rotation_mode, mode="QUATERNION")
+
+    def test_clean_quaternions(self):
+        self.check(bpy.ops.orientkit.clean_quaternions, owner_mode="QUATERNION")
+
+
+if __name__ == "__main__":
+    unittest.main()
