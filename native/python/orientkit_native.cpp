@@ -16,6 +16,7 @@
 
 #include "orientkit/bake.hpp"
 #include "orientkit/batch.hpp"
+#include "orientkit/fit.hpp"
 
 namespace py = pybind11;
 namespace ok = orientkit;
@@ -243,6 +244,19 @@ std::vector<uint8_t> stepped_flags(const char* fn, py::handle stepped, size_t k)
     PyErr_Clear();
     fail(fn,
          "stepped must be a boolean array of shape (K - 1,) = (" + std::to_string(k - 1) + ",)");
+  }
+  flags.assign(arr.data(), arr.data() + arr.shape(0));
+  return flags;
+}
+
+/// Optional (m,) boolean flags; empty when None.
+std::vector<uint8_t> flags_arg(const char* fn, const char* name, py::handle obj, size_t m) {
+  std::vector<uint8_t> flags;
+  if (obj.is_none()) return flags;
+  auto arr = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(obj);
+  if (!arr || arr.ndim() != 1 || static_cast<size_t>(arr.shape(0)) != m) {
+    PyErr_Clear();
+    fail(fn, std::string(name) + " must be a boolean array of shape (" + std::to_string(m) + ",)");
   }
   flags.assign(arr.data(), arr.data() + arr.shape(0));
   return flags;
@@ -611,4 +625,48 @@ PYBIND11_MODULE(orientkit_native, m) {
       py::arg("target_order") = "xyz",
       "Converts an (N, C) sequence between representations ('quaternion', 'axis_angle', "
       "'fixed', 'euler'), same orientations, values continuous along the sequence.");
+  m.def(
+      "fit_keys",
+      [](py::handle times, py::handle values, const std::string& representation,
+         const std::string& order, double tolerance, py::handle required, py::handle constant,
+         py::handle candidate) {
+        const char* fn = "fit_keys";
+        ok::FitOptions opt;
+        opt.representation = representation_arg(fn, representation);
+        opt.order = order_arg(fn, order);
+        opt.tolerance = tolerance;
+        const auto width = static_cast<py::ssize_t>(ok::channel_count(opt.representation));
+        Arg t = take(fn, "times", times, {});
+        Arg v = take(fn, "values", values, {width});
+        check_keys(fn, t, v);
+        const size_t n = count(t.lead);
+        const auto req = flags_arg(fn, "required", required, n);
+        const auto con = flags_arg(fn, "constant", constant, n);
+        const auto cand = flags_arg(fn, "candidate", candidate, n);
+        ok::FitResult res;
+        run(fn, t.lead, [&] {
+          res = ok::fit_keys(t.data(), v.data(), n, req.empty() ? nullptr : req.data(),
+                             con.empty() ? nullptr : con.data(),
+                             cand.empty() ? nullptr : cand.data(), opt);
+        });
+        const auto k = static_cast<py::ssize_t>(res.times.size());
+        Array t_out(Shape{k}), v_out(Shape{k, width}), hl(Shape{k, width, 2}),
+            hr(Shape{k, width, 2});
+        py::array_t<bool> c_out(Shape{k});
+        std::copy(res.times.begin(), res.times.end(), t_out.mutable_data());
+        std::copy(res.values.begin(), res.values.end(), v_out.mutable_data());
+        std::copy(res.handle_left.begin(), res.handle_left.end(), hl.mutable_data());
+        std::copy(res.handle_right.begin(), res.handle_right.end(), hr.mutable_data());
+        std::copy(res.constant.begin(), res.constant.end(), c_out.mutable_data());
+        return py::make_tuple(t_out, v_out, c_out, hl, hr, res.max_error);
+      },
+      py::arg("times"), py::arg("values"), py::arg("representation") = "quaternion",
+      py::arg("order") = "xyz", py::arg("tolerance") = 1e-4, py::arg("required") = py::none(),
+      py::arg("constant") = py::none(), py::arg("candidate") = py::none(),
+      "The fewest Bezier keys reproducing a densely sampled orientation curve (M,), (M, C) "
+      "within `tolerance` radians at every sample: returns (times (N,), values (N, C), "
+      "constant (N,), handle_left (N, C, 2), handle_right (N, C, 2), max_error). Handles are "
+      "(time, value) at a third of each segment, so each channel is the cubic Hermite curve "
+      "Blender evaluates for BEZIER keys with FREE handles. required/constant/candidate: (M,) "
+      "flags (default: first and last / none / integer times).");
 }

@@ -22,27 +22,6 @@ bool is_angles(Representation r) {
   return r == Representation::fixed || r == Representation::euler;
 }
 
-/// Unit quaternion of the i-th value row of a representation.
-Q quat_of(const double* v, Representation r, AxisOrder o, const char* argument, std::size_t i) {
-  switch (r) {
-    case Representation::quaternion:
-      return checked_unit_quat(argument, v, i);
-    case Representation::axis_angle: {
-      require_finite(argument, v, 4, i);
-      const double* p = v + 4 * i;
-      const V axis(p[1], p[2], p[3]);
-      const double scale = axis.cwiseAbs().maxCoeff();
-      if (scale == 0.0) return quat_identity<double>();
-      return quat_from_axis_angle<double>(axis / scale, p[0]);
-    }
-    case Representation::fixed:
-    case Representation::euler:
-      require_finite(argument, v, 3, i);
-      return quat_from_angles<double>(Eigen::Map<const V>(v + 3 * i), o, kind_of(r));
-  }
-  return quat_identity<double>();
-}
-
 double nearest_turn(double a, double ref) { return a + kTwoPi * std::round((ref - a) / kTwoPi); }
 
 /// Of the angle triples equal to `a` (the other branch of the middle angle, and whole turns of
@@ -215,6 +194,28 @@ void continue_through_gimbal_lock(double* rows, std::size_t n, AxisOrder o, Angl
 
 }  // namespace
 
+/// Unit quaternion of the i-th value row of a representation.
+Quat<double> quat_of_values(const double* v, Representation r, AxisOrder o, const char* argument,
+                            std::size_t i) {
+  switch (r) {
+    case Representation::quaternion:
+      return checked_unit_quat(argument, v, i);
+    case Representation::axis_angle: {
+      require_finite(argument, v, 4, i);
+      const double* p = v + 4 * i;
+      const V axis(p[1], p[2], p[3]);
+      const double scale = axis.cwiseAbs().maxCoeff();
+      if (scale == 0.0) return quat_identity<double>();
+      return quat_from_axis_angle<double>(axis / scale, p[0]);
+    }
+    case Representation::fixed:
+    case Representation::euler:
+      require_finite(argument, v, 3, i);
+      return quat_from_angles<double>(Eigen::Map<const V>(v + 3 * i), o, kind_of(r));
+  }
+  return quat_identity<double>();
+}
+
 std::size_t channel_count(Representation r) { return is_angles(r) ? 3 : 4; }
 
 std::vector<double> bake_sample_times(const double* key_times, std::size_t n_keys,
@@ -264,7 +265,8 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
 
   // Key orientations, sign-continuous.
   std::vector<Q> keys(n_keys);
-  for (std::size_t k = 0; k < n_keys; ++k) keys[k] = quat_of(key_values, rep, o, "key_values", k);
+  for (std::size_t k = 0; k < n_keys; ++k)
+    keys[k] = quat_of_values(key_values, rep, o, "key_values", k);
   make_continuous(keys.data(), n_keys);
 
   const std::size_t n_seg = n_keys - 1;
@@ -415,18 +417,28 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
     }
     const double* ref = res.values.empty() ? first_ref : &res.values[res.values.size() - width];
     double spin_ref[4];
+    // Which keyed spin segment t is in (or ends), if any.
+    std::size_t spin_seg = n_keys;
     if (key_at == n_keys && t > key_times[0] && t < key_times[n_keys - 1] && spins[seg] &&
         !hold[seg]) {
+      spin_seg = seg;
+    } else if (key_at < n_keys && key_at > 0 && spins[key_at - 1]) {
+      spin_seg = key_at - 1;
+    }
+    if (spin_seg < n_keys && !res.values.empty()) {
       // Inside a keyed spin the samples may be half a turn or more apart, so the previous
-      // sample cannot tell which turn comes next; the keyed values, interpolated, can.
-      const double u = (t - key_times[seg]) / (key_times[seg + 1] - key_times[seg]);
+      // sample alone cannot tell which turn comes next. The reference is the previous sample
+      // moved on by what the keyed values, interpolated, do in between: the keyed turns for a
+      // single-channel spin, plain continuity in small steps for any other.
+      const double t0 = key_times[spin_seg], len = key_times[spin_seg + 1] - t0;
+      const double u = std::min(1.0, (t - t0) / len);
+      const double u_prev = std::clamp((res.times.back() - t0) / len, 0.0, 1.0);
       for (std::size_t c = 0; c < width; ++c) {
-        spin_ref[c] =
-            (1.0 - u) * key_values[width * seg + c] + u * key_values[width * (seg + 1) + c];
+        const double change =
+            key_values[width * (spin_seg + 1) + c] - key_values[width * spin_seg + c];
+        spin_ref[c] = ref[c] + (u - u_prev) * change;
       }
       ref = spin_ref;
-    } else if (key_at < n_keys && key_at > 0 && spins[key_at - 1]) {
-      ref = key_values + width * key_at;  // the end of a keyed spin: the keyed turns
     }
     double row[4];
     // Ties between Euler branches go to the keyed values the path is heading for.
@@ -465,7 +477,7 @@ std::vector<double> convert_rotation(const double* values, std::size_t n, Repres
   const std::size_t width = channel_count(to);
   std::vector<double> out(n * width);
   for (std::size_t i = 0; i < n; ++i) {
-    const Q q = quat_of(values, from, from_order, "values", i);
+    const Q q = quat_of_values(values, from, from_order, "values", i);
     write_values(q, to, to_order, i == 0 ? nullptr : &out[(i - 1) * width], &out[i * width]);
   }
   if (to == Representation::axis_angle) leading_identity_axes(out.data(), n);

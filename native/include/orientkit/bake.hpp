@@ -51,6 +51,11 @@ struct BakeResult {
 /// Number of values per sample of a representation: 4, 4, 3, 3.
 std::size_t channel_count(Representation r);
 
+/// Unit quaternion of row i of `values` in representation r (a zero axis–angle axis is the
+/// identity). Throws InputError naming `argument` and i for non-finite or zero quaternions.
+Quat<double> quat_of_values(const double* values, Representation r, AxisOrder o,
+                            const char* argument, std::size_t i);
+
 /// The sample times of a bake: the step grid over [start, end], the end, and every key time in
 /// the range, without the times strictly inside stepped segments. Throws InputError.
 std::vector<double> bake_sample_times(const double* key_times, std::size_t n_keys,

@@ -1,0 +1,207 @@
+// orientkit — fitting the fewest Bezier keys to an orientation curve (see fit.hpp).
+#include "orientkit/fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "checks.hpp"
+
+namespace orientkit {
+namespace {
+
+using Q = Quat<double>;
+
+/// Rotation angle between two unit quaternions, accurate near 0: the quaternions are φ apart on
+/// the 4D sphere (the nearer sign), the rotation angle is 2φ, and φ/2 = atan2(chord, co-chord).
+double angle_between(const Q& a, const Q& b) {
+  const Q bb = a.dot(b) < 0.0 ? Q(-b) : b;
+  return 4.0 * std::atan2((a - bb).norm(), (a + bb).norm());
+}
+
+struct Fitter {
+  const double* t;
+  const double* v;
+  std::size_t m, width;
+  Representation rep;
+  AxisOrder order;
+  double tol;
+  std::vector<Q> quats;  // the input orientation at every check time
+
+  const double* row(std::size_t i) const { return v + width * i; }
+
+  /// Slope of channel c at check index i, from the samples in [lo, hi] only.
+  double slope(std::size_t i, std::size_t c, std::size_t lo, std::size_t hi) const {
+    auto val = [&](std::size_t k) { return row(k)[c]; };
+    if (i > lo && i < hi) {  // central, non-uniform spacing (second order)
+      const double h0 = t[i] - t[i - 1], h1 = t[i + 1] - t[i];
+      return (h0 * h0 * (val(i + 1) - val(i)) + h1 * h1 * (val(i) - val(i - 1))) /
+             (h0 * h1 * (h0 + h1));
+    }
+    if (i == lo && hi >= lo + 2) {  // one-sided forward, second order
+      const double h0 = t[i + 1] - t[i], h1 = t[i + 2] - t[i + 1];
+      const double d0 = (val(i + 1) - val(i)) / h0, d1 = (val(i + 2) - val(i + 1)) / h1;
+      return d0 - (d1 - d0) * h0 / (h0 + h1);
+    }
+    if (i == hi && hi >= lo + 2) {  // one-sided backward, second order
+      const double h1 = t[i] - t[i - 1], h0 = t[i - 1] - t[i - 2];
+      const double d1 = (val(i) - val(i - 1)) / h1, d0 = (val(i - 1) - val(i - 2)) / h0;
+      return d1 + (d1 - d0) * h1 / (h0 + h1);
+    }
+    if (hi > lo) return (val(hi) - val(lo)) / (t[hi] - t[lo]);
+    return 0.0;
+  }
+
+  /// Largest angle between the Hermite segment (a -> b with the given end slopes) and the
+  /// input at the check times strictly inside; stops early above `limit`.
+  double segment_error(std::size_t a, std::size_t b, const double* sa, const double* sb,
+                       double limit) const {
+    const double len = t[b] - t[a];
+    double worst = 0.0;
+    double y[4];
+    for (std::size_t k = a + 1; k < b; ++k) {
+      const double u = (t[k] - t[a]) / len, u2 = u * u, u3 = u2 * u;
+      const double h00 = 2 * u3 - 3 * u2 + 1, h10 = u3 - 2 * u2 + u, h01 = -2 * u3 + 3 * u2,
+                   h11 = u3 - u2;
+      for (std::size_t c = 0; c < width; ++c) {
+        y[c] = h00 * row(a)[c] + h10 * len * sa[c] + h01 * row(b)[c] + h11 * len * sb[c];
+      }
+      double err;
+      try {
+        err = angle_between(quat_of_values(y, rep, order, "model", 0), quats[k]);
+      } catch (const InputError&) {
+        err = kPi<double>;  // a zero quaternion in between: certainly not a fit
+      }
+      worst = std::max(worst, err);
+      if (worst > limit) break;
+    }
+    return worst;
+  }
+};
+
+}  // namespace
+
+FitResult fit_keys(const double* times, const double* values, std::size_t m,
+                   const uint8_t* required, const uint8_t* constant, const uint8_t* candidate,
+                   const FitOptions& opt) {
+  detail::check_key_times(times, m);
+  if (!(opt.tolerance > 0.0) || !std::isfinite(opt.tolerance)) {
+    throw InputError("tolerance", 0, "tolerance must be a positive finite angle");
+  }
+  const std::size_t width = channel_count(opt.representation);
+  Fitter f{times, values, m, width, opt.representation, opt.order, opt.tolerance, {}};
+  f.quats.resize(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    f.quats[i] = quat_of_values(values, opt.representation, opt.order, "values", i);
+  }
+  auto is_required = [&](std::size_t i) {
+    return i == 0 || i + 1 == m || (required != nullptr && required[i]) ||
+           (constant != nullptr && constant[i]);
+  };
+  auto is_candidate = [&](std::size_t i) {
+    if (is_required(i)) return true;
+    if (candidate != nullptr) return candidate[i] != 0;
+    return std::abs(times[i] - std::round(times[i])) < 1e-9;
+  };
+
+  // Keys as check indices, with their left and right slopes.
+  std::vector<std::size_t> keys;
+  std::vector<double> left, right;  // per key × width
+  std::vector<uint8_t> key_constant;
+  auto add_key = [&](std::size_t i) {
+    keys.push_back(i);
+    left.insert(left.end(), width, 0.0);
+    right.insert(right.end(), width, 0.0);
+    key_constant.push_back(constant != nullptr && constant[i] ? 1 : 0);
+  };
+  double max_error = 0.0;
+  std::vector<double> sa(width), sb(width);
+
+  add_key(0);
+  std::size_t seg_lo = 0;
+  while (seg_lo + 1 < m) {
+    std::size_t seg_hi = seg_lo + 1;
+    while (!is_required(seg_hi)) ++seg_hi;
+    if (constant != nullptr && constant[seg_lo]) {
+      add_key(seg_hi);  // stepped: hold to the next required key
+      seg_lo = seg_hi;
+      continue;
+    }
+    // Candidates within (seg_lo, seg_hi].
+    std::vector<std::size_t> cands;
+    for (std::size_t i = seg_lo + 1; i <= seg_hi; ++i) {
+      if (is_candidate(i)) cands.push_back(i);
+    }
+    std::size_t cur = seg_lo;
+    for (std::size_t c = 0; c < width; ++c)
+      right[right.size() - width + c] = f.slope(cur, c, seg_lo, seg_hi);
+    while (cur < seg_hi) {
+      const double* s_cur = &right[right.size() - width];
+      auto slopes_at = [&](std::size_t end, double* out) {
+        for (std::size_t c = 0; c < width; ++c) out[c] = f.slope(end, c, seg_lo, seg_hi);
+      };
+      auto fits = [&](std::size_t end) {
+        slopes_at(end, sb.data());
+        return f.segment_error(cur, end, s_cur, sb.data(), opt.tolerance) <= opt.tolerance;
+      };
+      // First candidate after cur; if even it fails, fall back to check times.
+      std::size_t lo_idx = static_cast<std::size_t>(
+          std::upper_bound(cands.begin(), cands.end(), cur) - cands.begin());
+      std::size_t next;
+      if (!fits(cands[lo_idx])) {
+        next = cur + 1;
+        while (next < cands[lo_idx] && fits(next + 1)) ++next;
+      } else {
+        std::size_t lo = lo_idx, hi = cands.size() - 1;  // cands[lo] fits
+        while (lo < hi) {
+          const std::size_t mid = (lo + hi + 1) / 2;
+          if (fits(cands[mid])) {
+            lo = mid;
+          } else {
+            hi = mid - 1;
+          }
+        }
+        next = cands[lo];
+      }
+      slopes_at(next, sb.data());
+      max_error = std::max(max_error, f.segment_error(cur, next, s_cur, sb.data(), kPi<double>));
+      add_key(next);
+      std::copy(sb.begin(), sb.end(), left.end() - static_cast<std::ptrdiff_t>(width));
+      if (next < seg_hi) {
+        std::copy(sb.begin(), sb.end(), right.end() - static_cast<std::ptrdiff_t>(width));
+      }
+      cur = next;
+    }
+    seg_lo = seg_hi;
+  }
+
+  FitResult res;
+  const std::size_t n = keys.size();
+  res.times.resize(n);
+  res.values.resize(n * width);
+  res.handle_left.resize(n * width * 2);
+  res.handle_right.resize(n * width * 2);
+  res.constant = key_constant;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = keys[k];
+    res.times[k] = times[i];
+    const double len_l =
+        k > 0 ? times[i] - times[keys[k - 1]] : times[keys[std::min(k + 1, n - 1)]] - times[i];
+    const double len_r = k + 1 < n ? times[keys[k + 1]] - times[i] : len_l;
+    for (std::size_t c = 0; c < width; ++c) {
+      const double y = values[width * i + c];
+      res.values[width * k + c] = y;
+      // A key at an end has no segment on that side: its handle mirrors the other one.
+      const double ml = k > 0 ? left[width * k + c] : right[width * k + c];
+      const double mr = k + 1 < n ? right[width * k + c] : ml;
+      const double hl = (len_l > 0.0 ? len_l : 1.0) / 3.0, hr = (len_r > 0.0 ? len_r : 1.0) / 3.0;
+      res.handle_left[2 * (width * k + c)] = times[i] - hl;
+      res.handle_left[2 * (width * k + c) + 1] = y - ml * hl;
+      res.handle_right[2 * (width * k + c)] = times[i] + hr;
+      res.handle_right[2 * (width * k + c) + 1] = y + mr * hr;
+    }
+  }
+  res.max_error = max_error;
+  return res;
+}
+
+}  // namespace orientkit
