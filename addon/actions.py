@@ -89,6 +89,7 @@ class _Plan:
     frames: list  # per channel: (n,) frames
     values: list  # per channel: (n,) values
     interpolation: list  # per channel: (n,) identifiers or ints
+    handles: list = None  # per channel: (left (n, 2), right (n, 2)) or None (automatic)
 
 
 def _readable(owner, summary):
@@ -134,19 +135,48 @@ def _stepped_segments(curves, frames):
     return ((keyed > 0) & (keyed == constant))[:-1]
 
 
-def _keep_outside(curve, start, end, frames, values, modes):
-    """Merges one channel's baked keys with its original keys outside [start, end]."""
+def _keep_outside(curve, start, end, frames, values, modes, handles=None):
+    """Merges one channel's baked keys with its original keys outside [start, end] (with their
+    handles where the baked keys have explicit ones)."""
     if curve is None:
-        return frames, values, modes
+        return frames, values, modes, handles
     keys = fcurves.read_keys(curve)
     outside = (keys.frames < start) | (keys.frames > end)
     if not outside.any():
-        return frames, values, modes
+        return frames, values, modes, handles
     order = np.argsort(np.concatenate([keys.frames[outside], frames]), kind="stable")
     merged_frames = np.concatenate([keys.frames[outside], frames])[order]
     merged_values = np.concatenate([keys.values[outside], values])[order]
     merged_modes = np.concatenate([keys.interpolation[outside], modes])[order]
-    return merged_frames, merged_values, merged_modes
+    if handles is not None:
+        left, right = fcurves.read_handles(curve)
+        handles = (
+            np.concatenate([left[outside], handles[0]])[order],
+            np.concatenate([right[outside], handles[1]])[order],
+        )
+    return merged_frames, merged_values, merged_modes, handles
+
+
+SUBFRAMES = 4  # check times per frame of a bake with a tolerance
+
+
+def _fit(ok, times, values, constant, required, rep, order, tolerance_deg, label):
+    """The fewest BEZIER keys within `tolerance_deg` of the densely sampled curve: (times,
+    values, interpolation codes, handle_left, handle_right, max error in degrees)."""
+    try:
+        kt, kv, kc, left, right, error = ok.fit_keys(
+            times,
+            values,
+            rep,
+            order,
+            np.radians(tolerance_deg),
+            required=required,
+            constant=constant,
+        )
+    except ValueError as ex:
+        raise ValueError(f"{label}: {ex}") from None
+    codes = np.where(kc, fcurves.INTERPOLATION["CONSTANT"], fcurves.INTERPOLATION["BEZIER"])
+    return kt, kv, codes, left, right, float(np.degrees(error))
 
 
 def plan_bake(
@@ -159,13 +189,23 @@ def plan_bake(
     keep_spins=True,
     timing="UNIFORM",
     summary=None,
+    tolerance=0.0,
 ):
     """Compute the baked keys of every owner; returns (plans, summary). Raises ValueError on
-    invalid options or keys, before anything is written."""
+    invalid options or keys, before anything is written.
+
+    tolerance (degrees): 0 writes LINEAR keys every `step` frames plus every key; > 0 writes the
+    fewest BEZIER keys (original keys kept) whose curves, as Blender evaluates them, stay within
+    the tolerance of the exact motion at every frame and SUBFRAMES - 1 sub-frames between."""
     summary = summary or Summary("bake_rotation")
+    if not tolerance >= 0.0:
+        raise ValueError(f"tolerance must be 0 or a positive angle in degrees, got {tolerance}")
+    if tolerance > 0.0:
+        step = 1.0 / SUBFRAMES
+        summary.measures.setdefault("max_error_deg", 0.0)
     if method not in BAKE_METHODS:
         raise ValueError(f"unknown method {method!r} (one of {', '.join(BAKE_METHODS)})")
-    if step < 1:
+    if tolerance == 0.0 and step < 1:
         raise ValueError(f"step must be at least 1 frame, got {step}")
     if timing not in ("UNIFORM", "KEYS"):
         raise ValueError(f"unknown timing {timing!r} (UNIFORM or KEYS)")
@@ -205,15 +245,26 @@ def plan_bake(
             )
         except ValueError as ex:
             raise ValueError(f"{owner_label(owner)}: {ex}") from None
+        left = right = None
+        if tolerance > 0.0:
+            required = np.isin(times, frames) | (times == start) | (times == end)
+            times, values, modes, left, right, error = _fit(
+                ok, times, values, constant, required, rep, order, tolerance, owner_label(owner)
+            )
+            summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
+            left, right = from_native(channels.mode, left), from_native(channels.mode, right)
+        else:
+            modes = np.where(constant, constant_code, linear)
         values = from_native(channels.mode, values)
-        modes = np.where(constant, constant_code, linear)
-        per_frames, per_values, per_modes = [], [], []
+        plan = _Plan(owner, channels, [], [], [], [])
         for i, curve in enumerate(curves):
-            f, v, m = _keep_outside(curve, start, end, times, values[:, i], modes)
-            per_frames.append(f)
-            per_values.append(v)
-            per_modes.append(m)
-        plans.append(_Plan(owner, channels, per_frames, per_values, per_modes))
+            handles = None if left is None else (left[:, i], right[:, i])
+            f, v, m, h = _keep_outside(curve, start, end, times, values[:, i], modes, handles)
+            plan.frames.append(f)
+            plan.values.append(v)
+            plan.interpolation.append(m)
+            plan.handles.append(h)
+        plans.append(plan)
     return plans, summary
 
 
@@ -227,10 +278,11 @@ def write_plans(plans, summary, keep_original, progress=None):
             fcurves.new_action(id_, copy=True)
             copied.add(id_.name_full)
         curves = fcurves.ensure_fcurves(plan.channels)
-        for curve, f, v, m in zip(
-            curves, plan.frames, plan.values, plan.interpolation, strict=True
+        handles = plan.handles or [None] * len(curves)
+        for curve, f, v, m, h in zip(
+            curves, plan.frames, plan.values, plan.interpolation, handles, strict=True
         ):
-            fcurves.write_keys(curve, f, v, m)
+            fcurves.write_keys(curve, f, v, m, h)
             summary.keys_written += len(f)
         summary.done.append(owner_label(plan.owner))
         if progress is not None:
@@ -277,13 +329,20 @@ def _union_interpolation(curves, frames):
     return modes
 
 
-def plan_convert_rotation_mode(ok, owners, mode, summary=None):
-    """Each owner's keyed rotation resampled at every frame of its keyed range (and every key
-    frame) in `mode`, same orientation at those frames, continuous values. Owners without keys
-    only change mode (Blender converts the current value)."""
+def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
+    """Each owner's keyed rotation resampled in `mode`, same orientation, continuous values.
+
+    tolerance 0: LINEAR keys at every frame of the keyed range and every key frame. tolerance
+    > 0 (degrees): the fewest BEZIER keys (original key frames kept) within the tolerance of the
+    original motion at every frame and sub-frame. Segments the original keys hold (CONSTANT)
+    stay stepped. Owners without keys only change mode (Blender converts the current value)."""
     summary = summary or Summary("convert_rotation_mode")
     if mode not in ROTATION_MODES:
         raise ValueError(f"unknown rotation mode {mode!r} (one of {', '.join(ROTATION_MODES)})")
+    if not tolerance >= 0.0:
+        raise ValueError(f"tolerance must be 0 or a positive angle in degrees, got {tolerance}")
+    if tolerance > 0.0:
+        summary.measures.setdefault("max_error_deg", 0.0)
     plans = []
     for owner in owners:
         channels = fcurves.rotation_channels(owner)
@@ -296,7 +355,15 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None):
             summary.skipped.append(reason)
             continue
         keyed = fcurves.key_frames(curves)
-        frames = np.union1d(np.arange(np.ceil(keyed[0]), np.floor(keyed[-1]) + 1), keyed)
+        stepped = _stepped_segments(curves, keyed)
+        spacing = 1.0 / SUBFRAMES if tolerance > 0.0 else 1.0
+        grid = np.arange(np.ceil(keyed[0]), np.floor(keyed[-1]) + spacing / 2, spacing)
+        frames = np.union1d(grid, keyed)
+        # A sample inside (or starting) a held segment holds: CONSTANT.
+        segment = np.clip(np.searchsorted(keyed, frames, side="right") - 1, 0, len(keyed) - 1)
+        held = np.zeros(len(frames), dtype=bool)
+        if len(stepped):
+            held = (segment < len(stepped)) & stepped[np.minimum(segment, len(stepped) - 1)]
         values = fcurves.evaluate_channels(channels, frames)
         src, src_order, _ = representation(channels.mode)
         dst, dst_order, _ = representation(mode)
@@ -307,9 +374,29 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None):
         except ValueError as ex:
             raise ValueError(f"{owner_label(owner)}: {ex}") from None
         target = fcurves.rotation_channels(owner, mode)
-        out = from_native(mode, out)
         n = target.count
-        plans.append(_Plan(owner, target, [frames] * n, list(out.T), ["LINEAR"] * n))
+        if tolerance > 0.0:
+            on_key = np.isin(frames, keyed)
+            frames, out, modes, left, right, error = _fit(
+                ok,
+                frames,
+                out,
+                held & on_key,
+                on_key,
+                dst,
+                dst_order,
+                tolerance,
+                owner_label(owner),
+            )
+            summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
+            left, right = from_native(mode, left), from_native(mode, right)
+            handles = [(left[:, i], right[:, i]) for i in range(n)]
+        else:
+            codes = fcurves.INTERPOLATION
+            modes = np.where(held, codes["CONSTANT"], codes["LINEAR"])
+            handles = None
+        out = from_native(mode, out)
+        plans.append(_Plan(owner, target, [frames] * n, list(out.T), [modes] * n, handles))
     return plans, summary
 
 
@@ -321,8 +408,11 @@ def write_conversions(plans, mode, summary):
             if old.prop != plan.channels.prop:
                 fcurves.remove_fcurves(old)
             curves = fcurves.ensure_fcurves(plan.channels)
-            for curve, f, v in zip(curves, plan.frames, plan.values, strict=True):
-                fcurves.write_keys(curve, f, v, "LINEAR")
+            handles = plan.handles or [None] * len(curves)
+            for curve, f, v, m, h in zip(
+                curves, plan.frames, plan.values, plan.interpolation, handles, strict=True
+            ):
+                fcurves.write_keys(curve, f, v, m, h)
                 summary.keys_written += len(f)
         plan.owner.rotation_mode = mode
         summary.done.append(owner_label(plan.owner))

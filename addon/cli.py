@@ -41,6 +41,13 @@ def build_parser():
         help="bake: replace the rotation keys in place instead of a new action",
     )
     parser.add_argument("--no-keep-spins", action="store_true")
+    parser.add_argument(
+        "--tolerance",
+        type=float,
+        default=0.0,
+        help="bake/convert: largest error in degrees; the fewest BEZIER keys "
+        "within it (0: dense LINEAR keys)",
+    )
     parser.add_argument("--mode", default="QUATERNION", help="convert: target rotation mode")
     out = parser.add_mutually_exclusive_group()
     out.add_argument("--output", help="output .blend (one input file only)")
@@ -97,6 +104,7 @@ def _run_job(ok, actions, args, owners):
             args.frame_start,
             args.frame_end,
             not args.no_keep_spins,
+            tolerance=args.tolerance,
         )
         return actions.write_plans(plans, summary, not args.no_keep_original)
     if args.job == "orthonormalize":
@@ -104,7 +112,9 @@ def _run_job(ok, actions, args, owners):
         pairs, summary = actions.orthonormalize_owners(ok, owners, method)
         return actions.write_matrices(pairs, summary)
     if args.job == "convert":
-        plans, summary = actions.plan_convert_rotation_mode(ok, owners, args.mode.upper())
+        plans, summary = actions.plan_convert_rotation_mode(
+            ok, owners, args.mode.upper(), tolerance=args.tolerance
+        )
         return actions.write_conversions(plans, args.mode.upper(), summary)
     plans, summary = actions.plan_clean_quaternions(ok, owners)
     return actions.write_plans(plans, summary, keep_original=False)

@@ -218,14 +218,29 @@ def read_keys(fcurve):
     return Keys(co[:, 0].copy(), co[:, 1].copy(), interpolation)
 
 
+def read_handles(fcurve):
+    """(left, right) handle positions of every key, (n, 2) float64 arrays of (frame, value)."""
+    points = fcurve.keyframe_points
+    n = len(points)
+    left = np.empty(2 * n, dtype=np.float64)
+    right = np.empty(2 * n, dtype=np.float64)
+    points.foreach_get("handle_left", left)
+    points.foreach_get("handle_right", right)
+    return left.reshape(n, 2), right.reshape(n, 2)
+
+
 def key_frames(fcurves):
     """Sorted union (float64 array) of the frames keyed on the given F-curves (None skipped)."""
     frames = [read_keys(fcurve).frames for fcurve in fcurves if fcurve is not None]
     return np.unique(np.concatenate(frames)) if frames else np.empty(0)
 
 
-def write_keys(fcurve, frames, values, interpolation="LINEAR"):
+def write_keys(fcurve, frames, values, interpolation="LINEAR", handles=None):
     """Replace every key of `fcurve` with keys at `frames` holding `values`.
+
+    handles: None (Blender's default AUTO_CLAMPED handles, recalculated), or a pair
+    (left, right) of (n, 2) arrays of (frame, value): the handles are then written as given with
+    FREE handle types, so Blender never recalculates them.
 
     frames, values: array-likes of shape (n,), n >= 1; frames strictly increasing and finite,
     values finite. Both are stored as float32 (Blender's key storage). interpolation: one
@@ -238,7 +253,18 @@ def write_keys(fcurve, frames, values, interpolation="LINEAR"):
     caller checks `fcurve.lock` (see `skip_reason`).
     """
     label = f"{fcurve.data_path}[{fcurve.array_index}]"
-    _write_buffers(fcurve, *_key_buffers(frames, values, interpolation, label))
+    co, modes = _key_buffers(frames, values, interpolation, label)
+    if handles is None:
+        _write_buffers(fcurve, co, modes)
+        return
+    left, right = (np.asarray(h, dtype=np.float32).reshape(-1, 2) for h in handles)
+    if (
+        len(left) != len(modes)
+        or len(right) != len(modes)
+        or not (np.isfinite(left).all() and np.isfinite(right).all())
+    ):
+        raise ValueError(f"{label}: handles must be two finite ({len(modes)}, 2) arrays")
+    _write_buffers(fcurve, co, modes, left.ravel(), right.ravel())
 
 
 def write_channels(channels, frames, values, interpolation="LINEAR"):
@@ -292,13 +318,32 @@ def _key_buffers(frames, values, interpolation, label):
     return co.ravel(), np.asarray(modes, dtype=np.int32)
 
 
-def _write_buffers(fcurve, co, modes):
+def _write_buffers(fcurve, co, modes, left=None, right=None):
     points = fcurve.keyframe_points
     points.clear()
     points.add(len(modes))
     points.foreach_set("co", co)
     points.foreach_set("interpolation", modes)
+    if left is not None:
+        _set_free_handles(points)
+        points.foreach_set("handle_left", left)
+        points.foreach_set("handle_right", right)
     fcurve.update()
+
+
+_HANDLE_FREE = bpy.types.Keyframe.bl_rna.properties["handle_left_type"].enum_items["FREE"].value
+
+
+def _set_free_handles(points):
+    """FREE handle types on every key: one foreach_set each where Blender honours it (5.0);
+    Blender 3.4 silently ignores foreach_set on handle types, so there it is set key by key."""
+    free = np.full(len(points), _HANDLE_FREE, dtype=np.int32)
+    points.foreach_set("handle_left_type", free)
+    points.foreach_set("handle_right_type", free)
+    if len(points) and points[0].handle_left_type != "FREE":
+        for point in points:
+            point.handle_left_type = "FREE"
+            point.handle_right_type = "FREE"
 
 
 def evaluate_channels(channels, frames):

@@ -2,7 +2,7 @@
 `actions` and report what it did. Errors are reports, never tracebacks."""
 
 import bpy
-from bpy.props import BoolProperty, EnumProperty, IntProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 from . import actions, native
 from .transaction import Transaction
@@ -80,6 +80,16 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
         description="Keep keyed turns of more than half a turn instead of the shortest path",
         default=True,
     )
+    tolerance: FloatProperty(
+        name="Tolerance",
+        description="Largest angle (degrees) between the written curves, as Blender plays them, "
+        "and the exact motion at every frame and sub-frame: the fewest BEZIER keys that stay "
+        "within it. 0 writes a LINEAR key every step",
+        default=0.0,
+        min=0.0,
+        soft_max=1.0,
+        precision=3,
+    )
     timing: EnumProperty(
         name="Timing",
         items=(
@@ -101,7 +111,15 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
 
         def plan(ok, owners):
             return actions.plan_bake(
-                ok, owners, self.method, self.step, start, end, self.keep_spins, self.timing
+                ok,
+                owners,
+                self.method,
+                self.step,
+                start,
+                end,
+                self.keep_spins,
+                self.timing,
+                tolerance=self.tolerance,
             )
 
         def write(plans, summary, progress):
@@ -176,10 +194,21 @@ class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     mode: EnumProperty(name="Mode", items=MODE_ITEMS, default="QUATERNION")
+    tolerance: FloatProperty(
+        name="Tolerance",
+        description="0: a LINEAR key every frame; > 0: the fewest BEZIER keys within this many "
+        "degrees of the original motion at every frame and sub-frame",
+        default=0.0,
+        min=0.0,
+        soft_max=1.0,
+        precision=3,
+    )
 
     def execute(self, context):
         def plan(ok, owners):
-            return actions.plan_convert_rotation_mode(ok, owners, self.mode)
+            return actions.plan_convert_rotation_mode(
+                ok, owners, self.mode, tolerance=self.tolerance
+            )
 
         def write(plans, summary, progress):
             actions.write_conversions(plans, self.mode, summary)
