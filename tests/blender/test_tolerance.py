@@ -1,0 +1,121 @@
+"""Adaptive bakes (tolerance > 0) in a real Blender: for every rotation mode and method, the
+written curves, evaluated by Blender at every frame and 3 sub-frames between, stay within the
+tolerance of the exact motion (orientkit_native's dense bake of the same keys); original keys are
+kept; the key count stays at or below the count recorded when the test was written."""
+
+import unittest
+
+import bpy
+import numpy as np
+import test_operators as base
+
+TOLERANCE_DEG = 0.01
+MODES = ("QUATERNION", "AXIS_ANGLE", *base.EULER_MODES)
+METHODS = ("SLERP", "SQUAD", "NLERP", "EULER", "AXIS_ANGLE", "EXPMAP")
+KEY_FRAMES = np.array([1.0, 13.0, 31.0, 61.0])
+
+
+def keys_for(mode, seed):
+    """Key values in Blender's layout for `mode`: turns of up to ~150° between keys."""
+    rng = np.random.default_rng(seed)
+    if mode == "QUATERNION":
+        q = rng.normal(size=(4, 4))
+        q /= np.linalg.norm(q, axis=1, keepdims=True)
+        return q
+    if mode == "AXIS_ANGLE":
+        axes = rng.normal(size=(4, 3))
+        axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+        return np.column_stack([rng.uniform(-2.5, 2.5, 4), axes])
+    return rng.uniform(-2.5, 2.5, size=(4, 3))
+
+
+class TestTolerance(base.OperatorTestCase):
+    # Keys per channel over the 48 bakes below: 1454 when the test was written (both Blenders),
+    # plus 5%, so a regression in the key choice shows up here. Dense bakes write 48 x 61 = 2928.
+    # These keys turn up to ~150° between keys and pass near gimbal lock, so some segments need a
+    # key every frame or more often; slow motion needs far fewer (next test).
+    KEY_LIMIT = 1527
+
+    def exact(self, owner, mode, method, key_values, times):
+        """The exact orientation (quaternions) at `times`: the native dense bake."""
+        actions = base.suite.addon_module("actions")
+        rep, order, _ = actions.representation(mode)
+        t, values, _ = self.ok.bake_rotation(
+            KEY_FRAMES,
+            actions.to_native(mode, key_values),
+            rep,
+            order,
+            method.lower(),
+            step=0.25,
+        )
+        np.testing.assert_array_equal(t, times)
+        return self.ok.convert_rotation(values, rep, "quaternion", order)
+
+    def played(self, owner, mode, times):
+        """What Blender plays at `times`, as quaternions."""
+        actions = base.suite.addon_module("actions")
+        rep, order, _ = actions.representation(mode)
+        values = actions.to_native(mode, self.evaluated(owner, times))
+        return self.ok.convert_rotation(values, rep, "quaternion", order)
+
+    def test_every_mode_and_method(self):
+        times = np.arange(KEY_FRAMES[0], KEY_FRAMES[-1] + 0.125, 0.25)
+        worst = 0.0
+        total_keys = 0
+        for n, mode in enumerate(MODES):
+            for method in METHODS:
+                with self.subTest(mode=mode, method=method):
+                    base.suite.fresh_file()
+                    values = keys_for(mode, seed=n)
+                    obj = self.keyed_object("Owner", mode, KEY_FRAMES, values)
+                    evaluated_keys = self.evaluated(obj, KEY_FRAMES)
+                    result, reports = self.bake(method=method, tolerance=TOLERANCE_DEG)
+                    self.assertEqual(result, {"FINISHED"})
+                    self.assert_report(reports, "INFO", "max_error_deg")
+                    frames = self.baked_frames(obj)
+                    self.assertTrue(np.isin(KEY_FRAMES, frames).all(), frames)
+                    for fcurve in base.rotation_fcurves(obj):
+                        self.assertEqual(
+                            {p.handle_left_type for p in fcurve.keyframe_points}, {"FREE"}
+                        )
+                    error = base.quat_angle(
+                        self.played(obj, mode, times),
+                        self.exact(obj, mode, method, evaluated_keys, times),
+                    )
+                    worst = max(worst, float(np.degrees(error.max())))
+                    self.assertLessEqual(float(np.degrees(error.max())), TOLERANCE_DEG)
+                    total_keys += len(frames)
+        self.assertLessEqual(worst, TOLERANCE_DEG)
+        self.assertLessEqual(total_keys, self.KEY_LIMIT)
+
+    def test_fewer_keys_than_dense_on_slow_motion(self):
+        # Keys every 10 frames, as a rig is often blocked: the slerp bake needs few extra keys.
+        frames = np.arange(1.0, 102.0, 10.0)
+        rng = np.random.default_rng(7)
+        q = np.cumsum(rng.normal(scale=0.15, size=(len(frames), 4)), axis=0) + [1, 0, 0, 0]
+        q /= np.linalg.norm(q, axis=1, keepdims=True)
+        obj = self.keyed_object("Slow", "QUATERNION", frames, q)
+        result, _ = self.bake(tolerance=TOLERANCE_DEG)
+        self.assertEqual(result, {"FINISHED"})
+        baked = self.baked_frames(obj)
+        self.assertLessEqual(len(baked) * 5, 101)  # at least 5x fewer than the dense bake
+
+    def test_convert_with_tolerance(self):
+        values = keys_for("XYZ", seed=3)
+        obj = self.keyed_object("Converted", "XYZ", KEY_FRAMES, values)
+        times = np.arange(KEY_FRAMES[0], KEY_FRAMES[-1] + 0.125, 0.25)
+        before = base.euler_quat("XYZ", self.evaluated(obj, times))
+        result, reports = self.run_op(
+            bpy.ops.orientkit.convert_rotation_mode, mode="QUATERNION", tolerance=TOLERANCE_DEG
+        )
+        self.assertEqual(result, {"FINISHED"})
+        self.assertEqual(obj.rotation_mode, "QUATERNION")
+        after = base.qunit(self.evaluated(obj, times))
+        self.assertLessEqual(float(np.degrees(base.quat_angle(after, before).max())), TOLERANCE_DEG)
+        frames = self.baked_frames(obj)
+        self.assertTrue(np.isin(KEY_FRAMES, frames).all())
+        self.assertLess(len(frames), 61)
+
+
+if __name__ == "__main__":
+    unittest.main()
