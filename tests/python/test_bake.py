@@ -1,0 +1,210 @@
+"""bake_sample_times, bake_rotation, convert_rotation and fit_keys against closed forms, scipy and
+the piecewise interpolation they build on."""
+
+import numpy as np
+import orientkit_native as ok
+import pytest
+from scipy.spatial.transform import Rotation
+
+ORDERS = "xyz xzy yxz yzx zxy zyx xyx xzx yxy yzy zxz zyz".split()
+
+
+def rotation_angle(a, b):
+    """Rotation angle between (..., 4) quaternions [w, x, y, z], either sign: 4 atan2 of the
+    chord lengths, accurate near 0 (arccos of the dot product is not)."""
+    a, b = ok.quat_normalize(a), ok.quat_normalize(b)
+    b = b * np.sign(np.sum(a * b, axis=-1, keepdims=True) + 0.0)
+    b[np.sum(a * b, axis=-1) == 0] *= 1
+    return 4 * np.arctan2(np.linalg.norm(a - b, axis=-1), np.linalg.norm(a + b, axis=-1))
+
+
+def as_quats(values, representation, order="xyz"):
+    return ok.convert_rotation(values, representation, "quaternion", order)
+
+
+def test_sample_times_grid_keys_and_stepped_segments():
+    times = ok.bake_sample_times([0.0, 2.5, 10.0], step=3.0)
+    np.testing.assert_array_equal(times, [0.0, 2.5, 3.0, 6.0, 9.0, 10.0])
+    held = ok.bake_sample_times([0.0, 2.5, 10.0], step=1.0, stepped=[False, True])
+    np.testing.assert_array_equal(held, [0.0, 1.0, 2.0, 2.5, 10.0])
+    ranged = ok.bake_sample_times([0.0, 10.0], step=4.0, start=-2.0, end=7.0)
+    np.testing.assert_array_equal(ranged, [-2.0, 0.0, 2.0, 6.0, 7.0])
+
+
+def test_quaternion_slerp_bake_equals_interpolate():
+    rng = np.random.default_rng(1)
+    keys = rng.normal(size=(5, 4))
+    frames = np.array([1.0, 4.0, 9.0, 10.0, 30.0])
+    times, values, constant = ok.bake_rotation(frames, keys, "quaternion", step=1.0)
+    np.testing.assert_array_equal(times, np.arange(1.0, 31.0))
+    assert not constant.any()
+    expected = ok.interpolate(frames, keys, times)
+    assert rotation_angle(values, expected).max() < 1e-12
+    # Sign-continuous, starting on the first key's side as keyed.
+    assert (np.sum(values[1:] * values[:-1], axis=1) > 0).all()
+    assert values[0] @ keys[0] > 0
+
+
+def test_euler_spin_keeps_keyed_turns():
+    keys = np.radians([[0.0, 0.0, 0.0], [0.0, 0.0, 720.0]])
+    _, spun, _ = ok.bake_rotation([0.0, 10.0], keys, "fixed", "xyz")
+    np.testing.assert_allclose(np.degrees(spun[:, 2]), np.arange(0.0, 721.0, 72.0), atol=1e-9)
+    _, still, _ = ok.bake_rotation([0.0, 10.0], keys, "fixed", "xyz", keep_spins=False)
+    np.testing.assert_allclose(still[:, 2], 0.0, atol=1e-12)
+    # Even 180° per sample is unambiguous inside a keyed spin.
+    _, coarse, _ = ok.bake_rotation([0.0, 20.0], keys, "fixed", "xyz", step=5.0)
+    np.testing.assert_allclose(np.degrees(coarse[:, 2]), [0, 180, 360, 540, 720], atol=1e-9)
+
+
+def test_axis_angle_spin_and_continuity():
+    keys = np.array([[0.0, 0.0, 0.0, 1.0], [np.radians(400.0), 0.0, 0.0, 1.0]])
+    _, values, _ = ok.bake_rotation([0.0, 4.0], keys, "axis_angle")
+    np.testing.assert_allclose(np.degrees(values[:, 0]), [0, 100, 200, 300, 400], atol=1e-9)
+    np.testing.assert_allclose(values[:, 1:], [[0, 0, 1]] * 5, atol=1e-12)
+
+
+@pytest.mark.parametrize("order", ORDERS)
+def test_euler_bake_is_slerp_and_continuous(order):
+    rng = np.random.default_rng(ORDERS.index(order))
+    keys = rng.uniform(-2.5, 2.5, size=(4, 3))
+    frames = np.array([0.0, 7.0, 19.0, 30.0])
+    # Keys this far apart turn more than half a turn: keep_spins would keep those turns.
+    times, values, _ = ok.bake_rotation(frames, keys, "fixed", order, step=0.5, keep_spins=False)
+    key_quats = ok.quat_from_angles(keys, order)
+    assert (
+        rotation_angle(
+            as_quats(values, "fixed", order), ok.interpolate(frames, key_quats, times)
+        ).max()
+        < 1e-9
+    )
+    # Compatible from sample to sample: no angle jumps by half a turn or more (near gimbal lock
+    # the outer angles do swing fast, but never by a whole turn).
+    assert np.abs(np.diff(values, axis=0)).max() < np.pi
+    # The last key keeps its keyed values where they are within half a turn of the path.
+    last = values[-1]
+    assert rotation_angle(as_quats(last[None], "fixed", order), key_quats[-1:])[0] < 1e-12
+
+
+def test_textbook_example_bake():
+    keys = np.radians([[0.0, 90.0, 0.0], [90.0, 45.0, 90.0]])
+    _, values, _ = ok.bake_rotation([1.0, 21.0], keys, "fixed", "xyz")
+    np.testing.assert_allclose(np.degrees(values[10]), [90.0, 67.5, 90.0], atol=1e-9)
+    # The gimbal-locked first key takes its equivalent continuous with the path.
+    np.testing.assert_allclose(np.degrees(values[0]), [90.0, 90.0, 90.0], atol=1e-9)
+    assert rotation_angle(as_quats(values[:1], "fixed"), ok.quat_from_angles(keys[:1]))[0] < 1e-12
+    _, direct, _ = ok.bake_rotation([1.0, 21.0], keys, "fixed", "xyz", method="euler")
+    np.testing.assert_allclose(np.degrees(direct[10]), [45.0, 67.5, 45.0], atol=1e-9)
+
+
+def test_stepped_segment_holds():
+    keys = np.radians([[0.0, 0.0, 0.0], [0.0, 0.0, 90.0], [0.0, 0.0, 180.0]])
+    times, values, constant = ok.bake_rotation(
+        [0.0, 4.0, 8.0], keys, "fixed", "xyz", step=2.0, stepped=[True, False]
+    )
+    np.testing.assert_array_equal(times, [0.0, 4.0, 6.0, 8.0])
+    np.testing.assert_array_equal(constant, [True, False, False, False])
+    np.testing.assert_allclose(np.degrees(values[:, 2]), [0.0, 90.0, 135.0, 180.0], atol=1e-9)
+
+
+def test_keys_timing_follows_the_curves():
+    keys = np.radians([[0.0, 0.0, 0.0], [0.0, 0.0, 90.0]])
+    times = ok.bake_sample_times([0.0, 10.0])
+    u = times / 10.0
+    eased = u * u * (3 - 2 * u)
+    curves = np.zeros((len(times), 3))
+    curves[:, 2] = eased * keys[1, 2]
+    _, values, _ = ok.bake_rotation([0.0, 10.0], keys, "fixed", "xyz", curve_values=curves)
+    np.testing.assert_allclose(values[:, 2], curves[:, 2], atol=1e-12)
+
+
+@pytest.mark.parametrize("target", ["quaternion", "axis_angle", "fixed", "euler"])
+def test_convert_rotation_against_scipy(target):
+    rng = np.random.default_rng(5)
+    # A smooth path: 200 small steps.
+    steps = Rotation.from_rotvec(rng.normal(scale=0.05, size=(200, 3)))
+    path = [Rotation.identity()]
+    for step in steps:
+        path.append(step * path[-1])
+    quats = np.array([r.as_quat(scalar_first=True) for r in path])
+    out = ok.convert_rotation(quats, "quaternion", target, "xyz", "zxy")
+    back = ok.convert_rotation(out, target, "quaternion", "zxy", "xyz")
+    assert rotation_angle(back, quats).max() < 1e-12
+    if target == "quaternion":
+        assert (np.sum(out[1:] * out[:-1], axis=1) > 0).all()
+    else:
+        # No angle jumps by half a turn or more between neighbouring samples.
+        angles = out[:, :1] if target == "axis_angle" else out
+        assert np.abs(np.diff(angles, axis=0)).max() < np.pi
+
+
+def hermite(times, key_t, key_v, left, right):
+    """Blender's BEZIER curve with handles at thirds: each channel's cubic Bezier."""
+    i = np.clip(np.searchsorted(key_t, times, side="right") - 1, 0, len(key_t) - 2)
+    u = ((times - key_t[i]) / (key_t[i + 1] - key_t[i]))[:, None]
+    p0, p1, p2, p3 = key_v[i], right[i, :, 1], left[i + 1, :, 1], key_v[i + 1]
+    return (1 - u) ** 3 * p0 + 3 * (1 - u) ** 2 * u * p1 + 3 * (1 - u) * u**2 * p2 + u**3 * p3
+
+
+@pytest.mark.parametrize("representation", ["quaternion", "axis_angle", "fixed", "euler"])
+def test_fit_keys_within_tolerance(representation):
+    rng = np.random.default_rng(9)
+    frames = np.array([1.0, 11.0, 31.0, 61.0])
+    quats = rng.normal(size=(4, 4))
+    keys = ok.convert_rotation(quats, "quaternion", representation, "xyz", "yzx")
+    times, values, constant = ok.bake_rotation(frames, keys, representation, "yzx", step=0.25)
+    tol = np.radians(0.01)
+    kt, kv, kc, left, right, error = ok.fit_keys(
+        times, values, representation, "yzx", tol, required=np.isin(times, frames)
+    )
+    assert np.isin(frames, kt).all()
+    assert not kc.any()
+    assert len(kt) < len(np.arange(1.0, 62.0))
+    # Handles sit at a third of each segment in time.
+    width = values.shape[1]
+    thirds = np.diff(kt)[:, None] / 3 * np.ones(width)
+    np.testing.assert_allclose(right[:-1, :, 0], kt[:-1, None] + thirds, atol=1e-12)
+    np.testing.assert_allclose(left[1:, :, 0], kt[1:, None] - thirds, atol=1e-12)
+    model = hermite(times, kt, kv, left, right)
+    played = as_quats(model, representation, "yzx")
+    exact = as_quats(values, representation, "yzx")
+    measured = rotation_angle(played, exact).max()
+    assert measured <= tol * (1 + 1e-9)
+    assert error == pytest.approx(measured, rel=1e-6, abs=1e-12)
+
+
+def test_fit_keys_keeps_stepped_segments():
+    times = np.array([0.0, 1.0, 2.0, 3.0, 4.0])
+    values = ok.quat_from_axis_angle([0, 0, 1], [0.0, 0.0, 0.0, 1.0, 1.2])
+    constant = np.array([True, False, False, False, False])
+    required = np.array([True, False, False, True, True])
+    kt, _, kc, _, _, _ = ok.fit_keys(
+        times, values, "quaternion", tolerance=1e-6, required=required, constant=constant
+    )
+    np.testing.assert_array_equal(kt[:2], [0.0, 3.0])
+    assert kc[0] and not kc[1:].any()
+
+
+@pytest.mark.parametrize(
+    ("call", "match"),
+    [
+        (lambda: ok.bake_rotation([0, 1], [[1, 0, 0, 0]] * 2, "matrix"), "representation"),
+        (lambda: ok.bake_rotation([0, 1], [[1, 0, 0, 0]] * 2, method="cubic"), "method"),
+        (lambda: ok.bake_rotation([0, 1], [[1, 0, 0, 0]] * 2, step=0.0), "step"),
+        (lambda: ok.bake_rotation([0, 1], [[1, 0, 0, 0]] * 2, start=2, end=1), "start <= end"),
+        (lambda: ok.bake_rotation([0, 1], [[1, 0, 0, 0]] * 2, stepped=[1, 0]), "stepped"),
+        (lambda: ok.bake_rotation([0, 1], [[0, 0, 0, 0]] * 2), "zero quaternion .* index 0"),
+        (lambda: ok.bake_rotation([0, 0], [[1, 0, 0, 0]] * 2), "increasing .* index 1"),
+        (lambda: ok.bake_rotation([0, 1], [[1, 0, 0]] * 2, "quaternion"), r"\(\.\.\., 4\)"),
+        (
+            lambda: ok.bake_rotation([0, 1], [[1, 0, 0, 0]] * 2, curve_values=np.zeros((3, 4))),
+            "curve_values",
+        ),
+        (lambda: ok.convert_rotation([[np.nan, 0, 0]], "fixed", "quaternion"), "non-finite"),
+        (lambda: ok.fit_keys([0, 1], [[1, 0, 0, 0]] * 2, tolerance=0.0), "tolerance"),
+        (lambda: ok.fit_keys([0, 1], [[1, 0, 0, 0]] * 2, required=[True]), "required"),
+        (lambda: ok.bake_sample_times([], step=1.0), "K >= 1"),
+    ],
+)
+def test_bad_input(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
