@@ -29,6 +29,11 @@ class Summary:
     skipped: list = field(default_factory=list)
     measures: dict = field(default_factory=dict)
 
+    def mark_done(self, label):
+        """Count an owner as changed (once, however many parts of it a job writes)."""
+        if label not in self.done:
+            self.done.append(label)
+
     def message(self):
         text = f"{self.job}: {len(self.done)} owner(s), {self.keys_written} keys written"
         for name, value in self.measures.items():
@@ -284,7 +289,7 @@ def write_plans(plans, summary, keep_original, progress=None):
         ):
             fcurves.write_keys(curve, f, v, m, h)
             summary.keys_written += len(f)
-        summary.done.append(owner_label(plan.owner))
+        summary.mark_done(owner_label(plan.owner))
         if progress is not None:
             progress(n + 1)
     return summary
@@ -415,7 +420,7 @@ def write_conversions(plans, mode, summary):
                 fcurves.write_keys(curve, f, v, m, h)
                 summary.keys_written += len(f)
         plan.owner.rotation_mode = mode
-        summary.done.append(owner_label(plan.owner))
+        summary.mark_done(owner_label(plan.owner))
     return summary
 
 
@@ -439,6 +444,9 @@ def orthonormalize_owners(ok, owners, method="NEAREST", keep_scale=True, summary
     basis = np.array([np.array(owner.matrix_basis) for owner in editable], dtype=np.float64)
     linear = basis[:, :3, :3]
     scale = np.linalg.norm(linear, axis=1)  # column lengths
+    # A mirrored owner (negative determinant) keeps its mirror in the scale, as Blender's own
+    # decomposition does (all three scale factors negative): the rotation part is then proper.
+    scale = scale * np.where(np.linalg.det(linear) < 0, -1.0, 1.0)[:, None]
     if (scale == 0).any():
         bad = editable[int(np.nonzero((scale == 0).any(axis=1))[0][0])]
         raise ValueError(f"{owner_label(bad)}: its matrix has a zero column")
@@ -455,6 +463,8 @@ def orthonormalize_owners(ok, owners, method="NEAREST", keep_scale=True, summary
     )
     if keep_scale:
         repaired = repaired * scale[:, None, :]
+    else:
+        repaired = repaired * np.sign(scale[:, :1])[:, None, :]  # unit scale, mirror kept
     basis[:, :3, :3] = repaired
     return list(zip(editable, basis, strict=True)), summary
 
@@ -464,5 +474,5 @@ def write_matrices(pairs, summary):
 
     for owner, matrix in pairs:
         owner.matrix_basis = Matrix(matrix.tolist())
-        summary.done.append(owner_label(owner))
+        summary.mark_done(owner_label(owner))
     return summary

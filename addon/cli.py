@@ -3,21 +3,28 @@
 Blender 4.2+ (the add-on enabled):
     blender -b -c orientkit bake scene.blend shots/*.blend --method SQUAD --output-dir baked/
 Blender 3.x (this file run as a script from the installed add-on folder):
-    blender -b --python <scripts>/addons/orientkit/cli.py -- bake scene.blend --in-place
+    blender -b --python-exit-code 1 --python <scripts>/addons/orientkit/cli.py -- bake ...
 
 Jobs: bake, orthonormalize, convert, clean. Owners are the named objects (--objects), or every
 object, and the pose bones of the armatures among them. Each input is written to --output (one
-input only), into --output-dir, in place with --in-place, or by default beside the input as
-<name>.orientkit.blend; an input is never overwritten unless --in-place is given. Saving goes
-through a temporary file renamed over the target, so a failed save leaves no half-written file.
-A JSON summary goes to standard output; the exit status is 1 if any file failed.
+input only), into --output-dir (created if missing), in place with --in-place, or by default
+beside the input as <name>.orientkit.blend. An input is never overwritten unless --in-place is
+given, and no two inputs write one output: such inputs fail before any file is touched.
+
+Each file is processed by a Blender process of its own (the same Blender, run again on this
+script), so a file that crashes Blender's reader fails alone and the batch goes on
+(--no-isolate processes them all in this process, faster). Saving goes through a temporary file
+renamed over the target, so a failed save leaves no half-written file. A JSON summary goes to
+standard output (and to --json FILE); the exit status is 1 if any file failed, 2 for bad options.
 """
 
 import argparse
 import importlib
 import json
 import os
+import subprocess
 import sys
+import tempfile
 
 JOBS = ("bake", "orthonormalize", "convert", "clean")
 
@@ -53,6 +60,12 @@ def build_parser():
     out.add_argument("--output", help="output .blend (one input file only)")
     out.add_argument("--output-dir", help="folder for the output files")
     out.add_argument("--in-place", action="store_true", help="overwrite each input file")
+    parser.add_argument("--json", help="also write the JSON summary to this file")
+    parser.add_argument(
+        "--no-isolate",
+        action="store_true",
+        help="process every file in this Blender process instead of one process per file",
+    )
     return parser
 
 
@@ -93,6 +106,23 @@ def _output_path(args, path):
     return os.path.join(folder, f"{stem}.orientkit.blend")
 
 
+def plan_outputs(args):
+    """(input, output, error) per input file, all absolute. An output that is another input (or
+    the input itself, without --in-place) or that two inputs share is an error for those inputs:
+    found before any file is opened, so nothing is overwritten by surprise."""
+    inputs = [os.path.realpath(path) for path in args.files]
+    targets = [os.path.realpath(_output_path(args, path)) for path in inputs]
+    plan = []
+    for path, target in zip(inputs, targets, strict=True):
+        error = None
+        if not args.in_place and target in inputs:
+            error = f"the output {target} is an input file (use --in-place to overwrite inputs)"
+        elif targets.count(target) > 1 or inputs.count(path) > 1:
+            error = f"several inputs would write the same output {target}"
+        plan.append((path, target, error))
+    return plan
+
+
 def _run_job(ok, actions, args, owners):
     """Plan (may raise ValueError, nothing written), then write; returns the Summary."""
     if args.job == "bake":
@@ -120,12 +150,9 @@ def _run_job(ok, actions, args, owners):
     return actions.write_plans(plans, summary, keep_original=False)
 
 
-def process_file(bpy, ok, actions, transaction, args, path):
-    """One input: open, run the job, save atomically. Returns its JSON record."""
-    path = os.path.abspath(path)
-    record = {"file": path, "ok": False}
-    target = _output_path(args, path)
-    record["output"] = target
+def process_file(bpy, ok, actions, transaction, args, path, target):
+    """One input: open, run the job, save atomically to `target`. Returns its JSON record."""
+    record = {"file": path, "ok": False, "output": target}
     try:
         bpy.ops.wm.open_mainfile(filepath=path, load_ui=False)
     except RuntimeError as ex:
@@ -145,6 +172,10 @@ def process_file(bpy, ok, actions, transaction, args, path):
         return record
     record["summary"] = summary.as_dict()
     folder = os.path.dirname(target)
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except OSError:
+        pass
     if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
         record["error"] = f"cannot write to {folder}"
         return record
@@ -161,10 +192,86 @@ def process_file(bpy, ok, actions, transaction, args, path):
     return record
 
 
+def _worker_command(spec_path):
+    """The command that runs this script on one file in a new process of this Blender."""
+    script = os.path.abspath(__file__)
+    import bpy
+
+    if bpy.app.binary_path:
+        return [
+            bpy.app.binary_path,
+            "-b",
+            "--factory-startup",
+            "--python-exit-code",
+            "1",
+            "--python",
+            script,
+            "--",
+            "--worker",
+            spec_path,
+        ]
+    return [sys.executable, script, "--worker", spec_path]  # Blender as a Python module
+
+
+def _isolated(args, path, target):
+    """Process one file in a child process; a crash there becomes this file's error."""
+    with tempfile.TemporaryDirectory(prefix="orientkit-cli-") as folder:
+        spec = os.path.join(folder, "spec.json")
+        record_path = os.path.join(folder, "record.json")
+        with open(spec, "w", encoding="utf-8") as out:
+            json.dump(
+                {"args": vars(args), "file": path, "output": target, "record": record_path}, out
+            )
+        done = subprocess.run(
+            _worker_command(spec),
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            check=False,
+        )
+        if os.path.exists(record_path):
+            with open(record_path, encoding="utf-8") as src:
+                return json.load(src)
+    tail = done.stderr.decode(errors="replace").strip().splitlines()[-3:]
+    return {
+        "file": path,
+        "ok": False,
+        "output": target,
+        "error": f"Blender stopped while processing the file (exit status {done.returncode})"
+        + (f": {' / '.join(tail)}" if tail else ""),
+    }
+
+
+def _load(package):
+    native = importlib.import_module(package + ".native")
+    actions = importlib.import_module(package + ".actions")
+    transaction = importlib.import_module(package + ".transaction")
+    ok, error = native.load()
+    return ok, error, actions, transaction
+
+
+def _worker(spec_path):
+    """Child side of `_isolated`: one file, its record written to the spec's record path."""
+    import bpy
+
+    with open(spec_path, encoding="utf-8") as src:
+        spec = json.load(src)
+    args = argparse.Namespace(**spec["args"])
+    ok, error, actions, transaction = _load(_package().__name__)
+    if ok is None:
+        record = {"file": spec["file"], "ok": False, "output": spec["output"], "error": error}
+    else:
+        record = process_file(bpy, ok, actions, transaction, args, spec["file"], spec["output"])
+    with open(spec["record"], "w", encoding="utf-8") as out:
+        json.dump(record, out)
+    return 0 if record["ok"] else 1
+
+
 def main(argv):
     """Entry point (argv without the program name); returns the exit status."""
     import bpy
 
+    if len(argv) == 2 and argv[0] == "--worker":
+        return _worker(argv[1])
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -173,17 +280,26 @@ def main(argv):
     if args.output and len(args.files) != 1:
         print("orientkit: --output takes exactly one input file", file=sys.stderr)
         return 2
-    package = _package()
-    native = importlib.import_module(package.__name__ + ".native")
-    actions = importlib.import_module(package.__name__ + ".actions")
-    transaction = importlib.import_module(package.__name__ + ".transaction")
-    ok, error = native.load()
+    ok, error, actions, transaction = _load(_package().__name__)
     if ok is None:
         print(error, file=sys.stderr)
         return 1
-    records = [process_file(bpy, ok, actions, transaction, args, path) for path in args.files]
+    records = []
+    for path, target, problem in plan_outputs(args):
+        if problem is not None:
+            records.append({"file": path, "ok": False, "output": target, "error": problem})
+        elif args.no_isolate:
+            records.append(process_file(bpy, ok, actions, transaction, args, path, target))
+        else:
+            records.append(_isolated(args, path, target))
+        state = "ok" if records[-1]["ok"] else "FAILED: " + records[-1]["error"]
+        print(f"orientkit: {path}: {state}", file=sys.stderr)
     failed = sum(not record["ok"] for record in records)
-    print(json.dumps({"job": args.job, "files": records, "failed": failed}, indent=2))
+    summary = json.dumps({"job": args.job, "files": records, "failed": failed}, indent=2)
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as out:
+            out.write(summary + "\n")
+    print(summary)
     return 1 if failed else 0
 
 
@@ -191,6 +307,8 @@ if __name__ == "__main__":
     # Blender 3.x: `blender -b --python .../orientkit/cli.py -- JOB FILES...`. The add-on folder's
     # parent goes on sys.path so that the package (and its relative imports) load as installed.
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
+    # Inside Blender the script's arguments follow "--"; as a plain Python script (Blender as a
+    # module) they follow the script's name.
+    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else sys.argv[1:]
     __package__ = os.path.basename(os.path.dirname(os.path.abspath(__file__)))
     sys.exit(main(argv))
