@@ -71,6 +71,27 @@ class TestSharedData(base.OperatorTestCase):
         np.testing.assert_array_equal(self.baked_frames(obj), np.arange(1.0, 22.0))
 
 
+class TestNlaTweakMode(base.OperatorTestCase):
+    def test_tweak_mode_is_skipped(self):
+        obj = self.keyed_object("Tweaked", "XYZ", [1, 11], Z_KEYS)
+        anim_data = obj.animation_data
+        action = anim_data.action
+        track = anim_data.nla_tracks.new()
+        strip = track.strips.new("keys", 1, action)
+        anim_data.action = None
+        anim_data.nla_tracks.active = track
+        track.select = strip.select = True
+        anim_data.use_tweak_mode = True  # edit the strip's action, as Tab in the NLA does
+        self.assertTrue(anim_data.use_tweak_mode)
+        self.assertEqual(anim_data.action, action)
+        before = base.scene_snapshot()
+        result, reports = self.bake()
+        self.assertEqual(result, {"CANCELLED"})
+        self.assert_report(reports, "WARNING", "Tweaked", "tweak mode")
+        self.assertEqual(base.scene_snapshot(), before)
+        anim_data.use_tweak_mode = False
+
+
 class TestKeyTiming(base.OperatorTestCase):
     def test_sub_frame_keys(self):
         frames = [1.0, 2.5, 7.25]
@@ -106,6 +127,23 @@ class TestKeyTiming(base.OperatorTestCase):
         self.assert_orientations(
             base.euler_quat("XYZ", self.evaluated(obj, [1.0, 5.0, 9.0])),
             base.euler_quat("XYZ", expected_keys),
+        )
+
+    def test_duplicate_key_frames(self):
+        obj = self.keyed_object("Twice", "XYZ", [1, 11], Z_KEYS)
+        # A second key on frame 11 of the Z channel (imported data can hold such pairs).
+        points = base.rotation_fcurves(obj)[2].keyframe_points
+        points.add(1)
+        points[-1].co = (11.0, np.radians(120.0))
+        self.assertEqual(len(points), 3)
+        played = self.evaluated(obj, np.arange(1.0, 12.0))
+        result, _ = self.bake(keep_original=False)
+        self.assertEqual(result, {"FINISHED"})
+        # One key per frame now, and the orientation at the keyed frames is what Blender played.
+        np.testing.assert_array_equal(self.baked_frames(obj), np.arange(1.0, 12.0))
+        self.assert_orientations(
+            base.euler_quat("XYZ", self.evaluated(obj, [1.0, 11.0])),
+            base.euler_quat("XYZ", played[[0, 10]]),
         )
 
     def test_single_key(self):
