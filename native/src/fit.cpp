@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "checks.hpp"
 
@@ -10,13 +11,6 @@ namespace orientkit {
 namespace {
 
 using Q = Quat<double>;
-
-/// Rotation angle between two unit quaternions, accurate near 0: the quaternions are φ apart on
-/// the 4D sphere (the nearer sign), the rotation angle is 2φ, and φ/2 = atan2(chord, co-chord).
-double angle_between(const Q& a, const Q& b) {
-  const Q bb = a.dot(b) < 0.0 ? Q(-b) : b;
-  return 4.0 * std::atan2((a - bb).norm(), (a + bb).norm());
-}
 
 struct Fitter {
   const double* t;
@@ -53,9 +47,39 @@ struct Fitter {
 
   /// Largest angle between the Hermite segment (a -> b with the given end slopes) and the
   /// input at the check times strictly inside; stops early above `limit`.
+  /// Unit quaternion of model channel values (Blender's reading of them), or zero when they
+  /// hold no rotation (a zero quaternion).
+  Q model_quat(const double* y) const {
+    switch (rep) {
+      case Representation::quaternion: {
+        const Q q(y[0], y[1], y[2], y[3]);
+        const double n2 = q.squaredNorm();
+        return n2 > 0.0 ? Q(q / std::sqrt(n2)) : Q(Q::Zero());
+      }
+      case Representation::axis_angle: {
+        const Vec3<double> axis(y[1], y[2], y[3]);
+        const double n2 = axis.squaredNorm();
+        if (!(n2 > 0.0)) return quat_identity<double>();
+        return quat_from_axis_angle<double>(axis / std::sqrt(n2), y[0]);
+      }
+      case Representation::fixed:
+      case Representation::euler:
+        return quat_from_angles<double>(
+            Vec3<double>(y[0], y[1], y[2]), order,
+            rep == Representation::euler ? AngleKind::euler : AngleKind::fixed);
+    }
+    return Q::Zero();
+  }
+
+  /// Largest rotation angle between the Hermite segment (a -> b with the given end slopes) and
+  /// the input at the check times strictly inside; stops early above `limit`. The comparison
+  /// runs on r = |p - q|² / |p + q|² = tan²(θ/4) (θ the rotation angle, p and q unit and on one
+  /// side), which grows with θ and needs no trigonometry per check time.
   double segment_error(std::size_t a, std::size_t b, const double* sa, const double* sb,
                        double limit) const {
     const double len = t[b] - t[a];
+    const double r_limit = limit >= kPi<double> ? std::numeric_limits<double>::infinity()
+                                                : std::pow(std::tan(limit / 4.0), 2);
     double worst = 0.0;
     double y[4];
     for (std::size_t k = a + 1; k < b; ++k) {
@@ -65,16 +89,17 @@ struct Fitter {
       for (std::size_t c = 0; c < width; ++c) {
         y[c] = h00 * row(a)[c] + h10 * len * sa[c] + h01 * row(b)[c] + h11 * len * sb[c];
       }
-      double err;
-      try {
-        err = angle_between(quat_of_values(y, rep, order, "model", 0), quats[k]);
-      } catch (const InputError&) {
-        err = kPi<double>;  // a zero quaternion in between: certainly not a fit
-      }
-      worst = std::max(worst, err);
-      if (worst > limit) break;
+      const Q p = model_quat(y);
+      const Q& q = quats[k];
+      const double dot = p.dot(q);
+      const double d2 = (p - (dot < 0.0 ? -1.0 : 1.0) * q).squaredNorm();
+      const double s2 = (p + (dot < 0.0 ? -1.0 : 1.0) * q).squaredNorm();
+      // A zero model quaternion (no rotation at all) gives d2 = s2 = 1: r = 1, a 180° error.
+      const double r = s2 > 0.0 ? d2 / s2 : std::numeric_limits<double>::infinity();
+      worst = std::max(worst, r);
+      if (worst > r_limit) break;
     }
-    return worst;
+    return 4.0 * std::atan(std::sqrt(worst));
   }
 };
 
@@ -139,15 +164,22 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
       auto slopes_at = [&](std::size_t end, double* out) {
         for (std::size_t c = 0; c < width; ++c) out[c] = f.slope(end, c, seg_lo, seg_hi);
       };
+      // Every segment that fits was measured in full (segment_error stops early only above
+      // the tolerance), so its error is kept rather than measured again.
+      std::vector<std::pair<std::size_t, double>> measured;  // (end, error) of fitting ends
       auto fits = [&](std::size_t end) {
         slopes_at(end, sb.data());
-        return f.segment_error(cur, end, s_cur, sb.data(), opt.tolerance) <= opt.tolerance;
+        const double e = f.segment_error(cur, end, s_cur, sb.data(), opt.tolerance);
+        if (e <= opt.tolerance) measured.emplace_back(end, e);
+        return e <= opt.tolerance;
       };
       // First candidate after cur; if even it fails, fall back to check times.
       std::size_t lo_idx = static_cast<std::size_t>(
           std::upper_bound(cands.begin(), cands.end(), cur) - cands.begin());
       std::size_t next;
-      if (!fits(cands[lo_idx])) {
+      if (fits(cands.back())) {
+        next = cands.back();  // the common case for smooth motion: one key per segment
+      } else if (!fits(cands[lo_idx])) {
         next = cur + 1;
         while (next < cands[lo_idx] && fits(next + 1)) ++next;
       } else {
@@ -163,7 +195,10 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
         next = cands[lo];
       }
       slopes_at(next, sb.data());
-      max_error = std::max(max_error, f.segment_error(cur, next, s_cur, sb.data(), kPi<double>));
+      // A single check step, taken without a fit test, has no check time inside: error 0.
+      for (const auto& [end, e] : measured) {
+        if (end == next) max_error = std::max(max_error, e);
+      }
       add_key(next);
       std::copy(sb.begin(), sb.end(), left.end() - static_cast<std::ptrdiff_t>(width));
       if (next < seg_hi) {
