@@ -38,6 +38,7 @@ from test_operators import (
     OperatorTestCase,
     action_snapshot,
     blender_quats,
+    captured_reports,
     fcurve_keys,
     key_rotation,
     quat_angle,
@@ -781,3 +782,60 @@ class TestRegistration(CliTestCase):
             self.assertLess(bpy.app.version[:2], (4, 2))
         # The script entry point ships in the installed add-on either way.
         self.assertTrue((Path(package.__file__).parent / "cli.py").is_file())
+
+
+class TestIsolation(CliTestCase):
+    """Each file runs in a Blender process of its own, so one that brings Blender down (a corrupt
+    file its reader cannot survive) fails alone and the batch goes on."""
+
+    def test_files_with_overwritten_bytes_never_stop_the_batch(self):
+        good = self.tmp / "good.blend"
+        owners = self.single(good)
+        data = good.read_bytes()
+        files = []
+        # Runs of random bytes inside a valid file; some of these crash Blender 3.4's reader.
+        for seed in range(6, 12):
+            rng = np.random.default_rng(seed)
+            start = 12 + int(rng.integers(len(data) - 5000))
+            damaged = bytearray(data)
+            damaged[start : start + 400] = rng.bytes(400)
+            path = self.tmp / f"bad{seed:02d}.blend"
+            path.write_bytes(bytes(damaged))
+            files.append(path)
+        run = self.cli("bake", *files, good, status=1)
+        records = run.summary["files"]
+        self.assertEqual([r["file"] for r in records], list(map(str, [*files, good])))
+        self.assertTrue(records[-1]["ok"], records[-1])
+        for record in records[:-1]:
+            # Each damaged file either failed with a reason or was read and baked.
+            self.assertTrue(record["ok"] or record["error"], record)
+        self.assertEqual(run.summary["failed"], sum(not r["ok"] for r in records))
+        self.assert_baked(good.with_name("good.orientkit.blend"), owners.values())
+
+    def test_a_worker_that_dies_is_reported_and_the_next_file_runs(self):
+        # In this process: the first worker is replaced by one that aborts, as a crash would.
+        cli = suite.addon_module("cli")
+        first, second = self.tmp / "a.blend", self.tmp / "b.blend"
+        self.single(first)
+        owners = self.single(second, name="Second")
+        real = cli._worker_command
+        calls = []
+
+        def dying_first(spec):
+            calls.append(spec)
+            if len(calls) == 1:
+                return [sys.executable, "-c", "import os; os.abort()"]
+            return real(spec)
+
+        cli._worker_command = dying_first
+        self.addCleanup(setattr, cli, "_worker_command", real)
+        summary_path = self.tmp / "summary.json"
+        with captured_reports():
+            status = cli.main(["bake", str(first), str(second), "--json", str(summary_path)])
+        self.assertEqual(status, 1)
+        summary = json.loads(summary_path.read_text())
+        self.assertFalse(summary["files"][0]["ok"])
+        self.assertIn("Blender stopped while processing the file", summary["files"][0]["error"])
+        self.assertTrue(summary["files"][1]["ok"], summary["files"][1])
+        self.assertFalse(first.with_name("a.orientkit.blend").exists())
+        self.assert_baked(second.with_name("b.orientkit.blend"), owners.values())
