@@ -16,6 +16,7 @@ APT_PACKAGES := g++ make cmake libeigen3-dev libgtest-dev clang-format
 all: build
 
 include tools/blender.mk
+include bench/bench.mk
 
 deps:
 	@missing=""; for p in $(APT_PACKAGES); do \
@@ -53,7 +54,7 @@ test-python: build
 lint: venv deps
 	$(VPY) -m ruff check .
 	$(VPY) -m ruff format --check .
-	clang-format --dry-run -Werror $$(git ls-files 'native/*.hpp' 'native/*.cpp' 'tests/*.cpp')
+	clang-format --dry-run -Werror $$(git ls-files 'native/*.hpp' 'native/*.cpp' 'tests/*.cpp' 'tests/*.hpp' 'bench/*.cpp' 'bench/*.hpp')
 
 test: lint test-cpp test-python test-blender
 

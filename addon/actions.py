@@ -95,6 +95,7 @@ class _Plan:
     values: list  # per channel: (n,) values
     interpolation: list  # per channel: (n,) identifiers or ints
     handles: list = None  # per channel: (left (n, 2), right (n, 2)) or None (automatic)
+    buffers: list = None  # per channel: fcurves.key_buffers (then frames... are unused)
 
 
 def _readable(owner, summary):
@@ -124,28 +125,50 @@ def _readable(owner, summary):
     return channels, curves
 
 
-def _stepped_segments(curves, frames):
+def _read_all(curves):
+    """read_keys of every F-curve (None stays None): one read per F-curve for the whole plan."""
+    return [None if curve is None else fcurves.read_keys(curve) for curve in curves]
+
+
+def _keyed_values(channels, curves, all_keys, frames):
+    """evaluate_channels at the union key frames, without evaluating the F-curves of channels
+    keyed at every one of them: there Blender gives the keys' own values (CONSTANT, LINEAR and
+    BEZIER keys, in 3.4 and 5.0). Channels with modifiers are evaluated."""
+    direct = [
+        keys is not None and not len(curve.modifiers) and np.array_equal(keys.frames, frames)
+        for curve, keys in zip(curves, all_keys, strict=True)
+    ]
+    if not all(direct):
+        values = fcurves.evaluate_channels(channels, frames)
+    else:
+        values = np.empty((len(frames), channels.count))
+    for i, keys in enumerate(all_keys):
+        if direct[i]:
+            values[:, i] = keys.values
+    return values
+
+
+def _stepped_segments(curves, frames, all_keys=None):
     """Segments (between consecutive union key frames) that every channel keyed at their first
-    frame holds with CONSTANT interpolation."""
+    frame holds with CONSTANT interpolation. all_keys: the curves' `_read_all`, if read."""
     keyed = np.zeros(len(frames), dtype=int)
     constant = np.zeros(len(frames), dtype=int)
     code = fcurves.INTERPOLATION["CONSTANT"]
-    for curve in curves:
-        if curve is None:
+    for keys in all_keys or _read_all(curves):
+        if keys is None:
             continue
-        keys = fcurves.read_keys(curve)
         at = np.searchsorted(frames, keys.frames)
         keyed[at] += 1
         constant[at] += keys.interpolation == code
     return ((keyed > 0) & (keyed == constant))[:-1]
 
 
-def _keep_outside(curve, start, end, frames, values, modes, handles=None):
+def _keep_outside(curve, start, end, frames, values, modes, handles=None, keys=None):
     """Merges one channel's baked keys with its original keys outside [start, end] (with their
-    handles where the baked keys have explicit ones)."""
+    handles where the baked keys have explicit ones). keys: the curve's read_keys, if read."""
     if curve is None:
         return frames, values, modes, handles
-    keys = fcurves.read_keys(curve)
+    keys = keys or fcurves.read_keys(curve)
     outside = (keys.frames < start) | (keys.frames > end)
     if not outside.any():
         return frames, values, modes, handles
@@ -221,14 +244,15 @@ def plan_bake(
         if found is None:
             continue
         channels, curves = found
-        frames = fcurves.key_frames(curves)
-        keyed = fcurves.evaluate_channels(channels, frames)
+        all_keys = _read_all(curves)
+        frames = np.unique(np.concatenate([k.frames for k in all_keys if k is not None]))
+        keyed = _keyed_values(channels, curves, all_keys, frames)
         start = frames[0] if frame_start is None else float(frame_start)
         end = frames[-1] if frame_end is None else float(frame_end)
         if end < start:
             raise ValueError(f"{owner_label(owner)}: frame_end {end} is before frame_start {start}")
         rep, order, _ = representation(channels.mode)
-        stepped = _stepped_segments(curves, frames)
+        stepped = _stepped_segments(curves, frames, all_keys)
         try:
             curve_values = None
             if timing == "KEYS":
@@ -259,16 +283,36 @@ def plan_bake(
             summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
             left, right = from_native(channels.mode, left), from_native(channels.mode, right)
         else:
-            modes = np.where(constant, constant_code, linear)
+            modes = np.full(len(times), linear, dtype=np.int32)  # one buffer for every channel
+            modes[constant] = constant_code
         values = from_native(channels.mode, values)
         plan = _Plan(owner, channels, [], [], [], [])
-        for i, curve in enumerate(curves):
-            handles = None if left is None else (left[:, i], right[:, i])
-            f, v, m, h = _keep_outside(curve, start, end, times, values[:, i], modes, handles)
-            plan.frames.append(f)
-            plan.values.append(v)
-            plan.interpolation.append(m)
-            plan.handles.append(h)
+        handles = [None if left is None else (left[:, i], right[:, i]) for i in range(len(curves))]
+        if start <= frames[0] and frames[-1] <= end:  # no key outside the range (the default)
+            merged = [(times, values[:, i], modes, h) for i, h in enumerate(handles)]
+        else:
+            merged = [
+                _keep_outside(curve, start, end, times, values[:, i], modes, h, keys)
+                for i, (curve, keys, h) in enumerate(zip(curves, all_keys, handles, strict=True))
+            ]
+        label = f"{owner_label(owner)}: {channels.data_path}"
+        if left is not None:
+            for f, v, m, h in merged:
+                plan.frames.append(f)
+                plan.values.append(v)
+                plan.interpolation.append(m)
+                plan.handles.append(h)
+        elif all(f is times for f, _, _, _ in merged):
+            # A dense bake keeps only the foreach_set buffers (checked now, before anything is
+            # written; float32 like Blender's keys), not the float64 samples. With no original
+            # keys outside the range (the usual case) every channel has the baked frames, and one
+            # call makes the buffers of all of them.
+            plan.buffers = fcurves.channel_buffers(times, values, modes, label)
+        else:
+            plan.buffers = [
+                fcurves.key_buffers(f, v, m, f"{label}[{i}]")
+                for i, (f, v, m, _) in enumerate(merged)
+            ]
         plans.append(plan)
     return plans, summary
 
@@ -283,12 +327,17 @@ def write_plans(plans, summary, keep_original, progress=None):
             fcurves.new_action(id_, copy=True)
             copied.add(id_.name_full)
         curves = fcurves.ensure_fcurves(plan.channels)
-        handles = plan.handles or [None] * len(curves)
-        for curve, f, v, m, h in zip(
-            curves, plan.frames, plan.values, plan.interpolation, handles, strict=True
-        ):
-            fcurves.write_keys(curve, f, v, m, h)
-            summary.keys_written += len(f)
+        if plan.buffers is not None:
+            for curve, buffers in zip(curves, plan.buffers, strict=True):
+                fcurves.write_keys(curve, buffers=buffers)
+                summary.keys_written += len(buffers[1])
+        else:
+            handles = plan.handles or [None] * len(curves)
+            for curve, f, v, m, h in zip(
+                curves, plan.frames, plan.values, plan.interpolation, handles, strict=True
+            ):
+                fcurves.write_keys(curve, f, v, m, h)
+                summary.keys_written += len(f)
         summary.mark_done(owner_label(plan.owner))
         if progress is not None:
             progress(n + 1)

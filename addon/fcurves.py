@@ -55,6 +55,11 @@ INTERPOLATION = {
     for item in bpy.types.Keyframe.bl_rna.properties["interpolation"].enum_items
 }
 
+# Which integers are interpolation codes (a lookup table for checking code arrays).
+_VALID_CODE = np.zeros(max(INTERPOLATION.values()) + 1, dtype=bool)
+_VALID_CODE[list(INTERPOLATION.values())] = True
+_ALL_VALID = bool(_VALID_CODE.all())
+
 # Blender's own channel groups for keyed transforms.
 OBJECT_GROUP = "Object Transforms"
 
@@ -235,8 +240,14 @@ def key_frames(fcurves):
     return np.unique(np.concatenate(frames)) if frames else np.empty(0)
 
 
-def write_keys(fcurve, frames, values, interpolation="LINEAR", handles=None):
+def write_keys(
+    fcurve, frames=None, values=None, interpolation="LINEAR", handles=None, buffers=None
+):
     """Replace every key of `fcurve` with keys at `frames` holding `values`.
+
+    buffers: instead of frames, values and interpolation, a (co, interpolation) pair made and
+    checked beforehand by `key_buffers` or `channel_buffers` (a dense bake makes them while it
+    plans, so that writing is Blender's work only).
 
     handles: None (Blender's default AUTO_CLAMPED handles, recalculated), or a pair
     (left, right) of (n, 2) arrays of (frame, value): the handles are then written as given with
@@ -252,6 +263,9 @@ def write_keys(fcurve, frames, values, interpolation="LINEAR", handles=None):
     AUTO_CLAMPED handles). Raises ValueError, leaving the F-curve untouched, on bad input; the
     caller checks `fcurve.lock` (see `skip_reason`).
     """
+    if buffers is not None:
+        _write_buffers(fcurve, *buffers)
+        return
     label = f"{fcurve.data_path}[{fcurve.array_index}]"
     co, modes = _key_buffers(frames, values, interpolation, label)
     if handles is None:
@@ -287,6 +301,36 @@ def write_channels(channels, frames, values, interpolation="LINEAR"):
     return fcurves
 
 
+def key_buffers(frames, values, interpolation="LINEAR", label="keys"):
+    """The checked foreach_set buffers of keys, for `write_keys(fcurve, buffers=...)`: float32
+    (n*2,) "co" and int32 (n,) "interpolation". Arguments and errors as in `write_keys` (no
+    handles); `label` names the keys in error messages."""
+    return _key_buffers(frames, values, interpolation, label)
+
+
+def channel_buffers(frames, values, interpolation="LINEAR", label="keys"):
+    """`key_buffers` of every channel of an owner at once, for keys at the same frames:
+    values (n, C) -> C pairs (co, interpolation), frames and interpolation checked once. The C
+    "co" buffers are rows of one float32 (C, n*2) block; the interpolation buffer is shared."""
+    frames = np.asarray(frames, dtype=np.float64)
+    values = np.asarray(values, dtype=np.float64)
+    n = len(frames) if frames.ndim == 1 else 0
+    if n == 0 or values.ndim != 2 or len(values) != n:
+        raise ValueError(
+            f"{label}: frames (n,) and values (n, C) with n >= 1 needed, "
+            f"got {frames.shape} and {values.shape}"
+        )
+    if not (np.isfinite(frames).all() and np.isfinite(values).all()):
+        raise ValueError(f"{label}: frames and values must be finite")
+    if not (np.diff(frames) > 0).all():
+        raise ValueError(f"{label}: frames must strictly increase")
+    modes = _interpolation_codes(interpolation, n, label)
+    co = np.empty((values.shape[1], n, 2), dtype=np.float32)
+    co[:, :, 0] = frames
+    co[:, :, 1] = values.T
+    return [(row.ravel(), modes) for row in co]
+
+
 def _key_buffers(frames, values, interpolation, label):
     """Validate keys; return the float32 (n*2,) "co" and int32 (n,) "interpolation" buffers."""
     frames = np.asarray(frames, dtype=np.float64)
@@ -301,10 +345,31 @@ def _key_buffers(frames, values, interpolation, label):
         raise ValueError(f"{label}: frames and values must be finite")
     if not (np.diff(frames) > 0).all():
         raise ValueError(f"{label}: frames must strictly increase")
+    co = np.empty((n, 2), dtype=np.float32)
+    co[:, 0] = frames
+    co[:, 1] = values
+    return co.ravel(), _interpolation_codes(interpolation, n, label)
+
+
+def _interpolation_codes(interpolation, n, label):
+    """The int32 (n,) "interpolation" buffer of one identifier, or of n identifiers or integers
+    (an integer array is checked in one pass, without a Python loop over the keys)."""
     if isinstance(interpolation, str):
-        interpolation = [interpolation] * n
+        if interpolation not in INTERPOLATION:
+            raise ValueError(f"{label}: unknown interpolation {interpolation!r}")
+        return np.full(n, INTERPOLATION[interpolation], dtype=np.int32)
     if len(interpolation) != n:
         raise ValueError(f"{label}: interpolation needs {n} entries, got {len(interpolation)}")
+    codes = np.asarray(interpolation)
+    if codes.dtype.kind in "iu":
+        # The codes are 0..12 in 3.4 and 5.0: a range check is enough there.
+        ok = codes.min() >= 0 and codes.max() < len(_VALID_CODE)
+        ok = ok and (_ALL_VALID or _VALID_CODE[codes].all())
+        if not ok:
+            inside = (codes >= 0) & (codes < len(_VALID_CODE))
+            bad = np.flatnonzero(~inside | ~_VALID_CODE[np.where(inside, codes, 0)])[0]
+            raise ValueError(f"{label}: unknown interpolation {interpolation[bad]!r}")
+        return codes.astype(np.int32, copy=False)
     valid = set(INTERPOLATION.values())
     modes = []
     for mode in interpolation:
@@ -312,10 +377,7 @@ def _key_buffers(frames, values, interpolation, label):
         if value not in valid:
             raise ValueError(f"{label}: unknown interpolation {mode!r}")
         modes.append(value)
-    co = np.empty((n, 2), dtype=np.float32)
-    co[:, 0] = frames
-    co[:, 1] = values
-    return co.ravel(), np.asarray(modes, dtype=np.int32)
+    return np.asarray(modes, dtype=np.int32)
 
 
 def _write_buffers(fcurve, co, modes, left=None, right=None):

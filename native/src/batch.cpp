@@ -2,6 +2,9 @@
 #include "orientkit/batch.hpp"
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "checks.hpp"
@@ -39,6 +42,168 @@ void for_each_sample(const double* key_times, std::size_t n_keys, const double* 
       const double u = (x - key_times[seg]) / (key_times[seg + 1] - key_times[seg]);
       sample(s, seg, u);
     }
+  }
+}
+
+// Slerp sampling runs lane by lane on 4-wide vectors (GCC/Clang vector extensions). The x86-64
+// Linux build compiles these loops twice, for x86-64-v3 (AVX2 and FMA, with a * b + c contracted
+// to FMA by GCC) and for the baseline (SSE2), and picks one when the module loads. Either way
+// every sample goes through the same instructions, wherever it sits in the batch, so a sample's
+// value does not depend on the other samples.
+using V4 = double __attribute__((vector_size(32)));
+using V4u = double __attribute__((vector_size(32), aligned(8), may_alias));  // unaligned access
+#if defined(__x86_64__) && defined(__linux__) && defined(__GNUC__) && !defined(__clang__)
+#define ORIENTKIT_CLONES \
+  __attribute__((target_clones("arch=x86-64-v3", "default"), optimize("fp-contract=fast")))
+#elif defined(__x86_64__) && defined(__linux__) && defined(__clang__)
+#define ORIENTKIT_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define ORIENTKIT_CLONES
+#endif
+
+using U4 = std::uint64_t __attribute__((vector_size(32)));
+using U4u = std::uint64_t __attribute__((vector_size(32), aligned(8), may_alias));
+
+/// check_samples, with a branch-free scan of the exponent bits first (the common case: all
+/// finite); check_samples itself finds the first bad index.
+ORIENTKIT_CLONES
+void check_sample_times(const double* x, std::size_t n) {
+  constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;  // all ones: inf or NaN
+  U4 bad = U4{};
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const U4 bits = *reinterpret_cast<const U4u*>(x + i);
+    bad |= (bits & kExponent) == kExponent;
+  }
+  bool any = (bad[0] | bad[1] | bad[2] | bad[3]) != 0;
+  for (; i < n; ++i) any = any || !std::isfinite(x[i]);
+  if (any) check_samples(x, n);
+}
+
+/// Slerp samples of one segment, from x[0] (strictly between the keys t0 < t1) as far as the
+/// samples stay strictly between them, at most `n`: writes `sign` times each sample to out and
+/// returns how many it wrote (>= 1).
+ORIENTKIT_CLONES
+std::size_t slerp_run(const SlerpSampler<double>& g, double t0, double t1, const double* x,
+                      std::size_t n, double sign, double* out) {
+  V4 mid, tangent;
+  for (int c = 0; c < 4; ++c) {
+    mid[c] = sign * g.mid[c];
+    tangent[c] = sign * g.tangent[c];
+  }
+  const double inv_h = 1.0 / (t1 - t0);
+  auto put = [&](double c, double s, double* dst) {
+    *reinterpret_cast<V4u*>(dst) = c * mid + (s * tangent + mid);
+  };
+  // Eight samples (two vectors: independent polynomial chains to overlap) per step.
+  std::size_t i = 0;
+  while (i < n) {
+    V4 x0, x1;
+    std::size_t lanes = 8;
+    if (i + 8 <= n) {
+      x0 = *reinterpret_cast<const V4u*>(x + i);
+      x1 = *reinterpret_cast<const V4u*>(x + i + 4);
+    } else {
+      lanes = n - i;
+      double pad[8];
+      for (std::size_t j = 0; j < 8; ++j) pad[j] = x[i + (j < lanes ? j : 0)];
+      std::memcpy(&x0, pad, sizeof x0);
+      std::memcpy(&x1, pad + 4, sizeof x1);
+    }
+    const auto in0 = (x0 > t0) & (x0 < t1), in1 = (x1 > t0) & (x1 < t1);
+    const auto both = in0 & in1;
+    if (lanes < 8 || (both[0] & both[1] & both[2] & both[3]) == 0) {
+      // The run ends in this step: keep the samples up to the first one outside, and make the
+      // lanes after it repeat the first sample (inside) so that no lane leaves the segment.
+      std::size_t inside = 0;
+      while (inside < lanes && (inside < 4 ? in0[inside] : in1[inside - 4]) != 0) ++inside;
+      lanes = inside;
+      double pad[8];
+      for (std::size_t j = 0; j < 8; ++j) pad[j] = x[i + (j < lanes ? j : 0)];
+      std::memcpy(&x0, pad, sizeof x0);
+      std::memcpy(&x1, pad + 4, sizeof x1);
+    }
+    V4 c0, s0, c1, s1;
+    g.cos_minus_one_and_sin_at((x0 - t0) * inv_h, c0, s0);
+    g.cos_minus_one_and_sin_at((x1 - t0) * inv_h, c1, s1);
+    double* o = out + 4 * i;
+    if (lanes == 8) {
+      put(c0[0], s0[0], o);
+      put(c0[1], s0[1], o + 4);
+      put(c0[2], s0[2], o + 8);
+      put(c0[3], s0[3], o + 12);
+      put(c1[0], s1[0], o + 16);
+      put(c1[1], s1[1], o + 20);
+      put(c1[2], s1[2], o + 24);
+      put(c1[3], s1[3], o + 28);
+      i += 8;
+      continue;
+    }
+    for (std::size_t j = 0; j < lanes; ++j) {
+      put(j < 4 ? c0[j] : c1[j - 4], j < 4 ? s0[j] : s1[j - 4], o + 4 * j);
+    }
+    return i + lanes;
+  }
+  return i;
+}
+
+/// Piecewise slerp of sign-continuous unit keys at the sample times, the output made
+/// sign-continuous in sample order (each sample is flipped when its dot with the previous output
+/// is negative). Consecutive samples strictly inside one segment form a run: slerp_run computes
+/// them, and the run takes the sign of its first sample, as every two points of a segment's arc
+/// have a positive dot (θ <= π/2; segments within 1e-12 of π/2 have runs of one sample). Samples
+/// on or outside the keys, segments too short for the trigonometric form and key pairs a denormal
+/// apart go one by one.
+void sample_slerp(const double* key_times, const std::vector<Q>& keys, const double* samples,
+                  std::size_t n_samples, double* out) {
+  const std::size_t n_keys = keys.size(), n_seg = n_keys - 1;
+  std::vector<SlerpSegment<double>> segs(n_seg);
+  std::vector<SlerpSampler<double>> samplers(n_seg);
+  std::vector<std::uint8_t> long_runs(n_seg);
+  for (std::size_t k = 0; k < n_seg; ++k) {
+    segs[k] = {keys[k], keys[k + 1], true};
+    if (segs[k].linear) continue;
+    samplers[k] = SlerpSampler<double>(segs[k]);
+    long_runs[k] = keys[k].dot(keys[k + 1]) > 1e-12;
+  }
+  const double first = key_times[0], last = key_times[n_keys - 1];
+  std::size_t seg = 0;
+  Q prev = Q::Zero();
+  auto put = [&](std::size_t s, Q q) {
+    if (prev.dot(q) < 0.0) q = -q;
+    OutQ(out + 4 * s) = q;
+    prev = q;
+  };
+  for (std::size_t s = 0; s < n_samples;) {
+    const double x = samples[s];
+    if (x <= first) {
+      put(s++, keys[0]);
+      continue;
+    }
+    if (x >= last) {
+      put(s++, keys[n_keys - 1]);
+      continue;
+    }
+    seg = find_segment(key_times, n_keys, x, seg);
+    const double t0 = key_times[seg], t1 = key_times[seg + 1];
+    if (x == t0 || x == t1) {
+      put(s++, keys[x == t0 ? seg : seg + 1]);
+      continue;
+    }
+    if (segs[seg].linear || !std::isfinite(1.0 / (t1 - t0))) {
+      // Also keys so close (a denormal apart) that slerp_run's 1 / (t1 - t0) overflows.
+      put(s, segs[seg]((x - t0) / (t1 - t0)));
+      ++s;
+      continue;
+    }
+    const std::size_t avail = long_runs[seg] ? n_samples - s : 1;
+    double head[4];
+    slerp_run(samplers[seg], t0, t1, samples + s, 1, 1.0, head);
+    const double sign = prev.dot(Eigen::Map<const Q>(head)) < 0.0 ? -1.0 : 1.0;
+    const std::size_t end =
+        s + slerp_run(samplers[seg], t0, t1, samples + s, avail, sign, out + 4 * s);
+    prev = Eigen::Map<const Q>(out + 4 * (end - 1));
+    s = end;
   }
 }
 
@@ -171,7 +336,7 @@ void interpolate(const double* key_times, const double* key_quats, std::size_t n
                  const double* sample_times, std::size_t n_samples, InterpolationMethod method,
                  double* out) {
   check_key_times(key_times, n_keys);
-  check_samples(sample_times, n_samples);
+  check_sample_times(sample_times, n_samples);
   std::vector<Q> keys(n_keys);
   for (std::size_t k = 0; k < n_keys; ++k) keys[k] = checked_unit_quat("key_quats", key_quats, k);
   // Consecutive keys on the same side: every segment then takes the shortest path and the
@@ -180,14 +345,9 @@ void interpolate(const double* key_times, const double* key_quats, std::size_t n
   auto hold = [&](std::size_t s, std::size_t k) { OutQ(out + 4 * s) = keys[k]; };
 
   switch (method) {
-    case InterpolationMethod::slerp: {
-      std::vector<SlerpSegment<double>> segs(n_keys > 0 ? n_keys - 1 : 0);
-      for (std::size_t k = 0; k + 1 < n_keys; ++k) segs[k] = {keys[k], keys[k + 1], true};
-      for_each_sample(
-          key_times, n_keys, sample_times, n_samples,
-          [&](std::size_t s, std::size_t k, double u) { OutQ(out + 4 * s) = segs[k](u); }, hold);
-      break;
-    }
+    case InterpolationMethod::slerp:
+      sample_slerp(key_times, keys, sample_times, n_samples, out);
+      return;  // sample_slerp makes the output sign-continuous itself
     case InterpolationMethod::nlerp:
       for_each_sample(
           key_times, n_keys, sample_times, n_samples,
@@ -200,11 +360,16 @@ void interpolate(const double* key_times, const double* key_quats, std::size_t n
     case InterpolationMethod::squad: {
       std::vector<Q> a(n_keys), b(n_keys);
       squad_controls<double>(key_times, keys.data(), n_keys, a.data(), b.data());
+      // The two inner slerps of every segment, made once.
+      std::vector<SlerpSegment<double>> pq(n_keys - 1), ab(n_keys - 1);
+      for (std::size_t k = 0; k + 1 < n_keys; ++k) {
+        pq[k] = SlerpSegment<double>(keys[k], keys[k + 1], false);
+        ab[k] = SlerpSegment<double>(a[k], b[k + 1], false);
+      }
       for_each_sample(
           key_times, n_keys, sample_times, n_samples,
           [&](std::size_t s, std::size_t k, double u) {
-            OutQ(out + 4 * s) = orientkit::quat_normalize<double>(
-                squad<double>(keys[k], a[k], b[k + 1], keys[k + 1], u));
+            OutQ(out + 4 * s) = orientkit::quat_normalize<double>(squad<double>(pq[k], ab[k], u));
           },
           hold);
       break;

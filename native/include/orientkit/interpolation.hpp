@@ -14,14 +14,15 @@
 
 namespace orientkit {
 
-/// Per-segment slerp constants: the angle between the two unit keys and 1/sin of it, computed
-/// once per key pair so that sampling costs two sines and no division.
+/// Per-segment slerp constants: the angle θ between the two unit keys and the unit quaternion
+/// `perp` orthogonal to q0 in their plane, computed once per key pair, so that a sample is
+/// q(t) = cos(tθ) q0 + sin(tθ) perp: one sine and cosine pair and no division.
 template <class S>
 struct SlerpSegment {
-  Quat<S> q0, q1;  // unit, q1 already on q0's side when the shortest path is taken
+  Quat<S> q0, q1;                  // unit, q1 already on q0's side when the shortest path is taken
+  Quat<S> perp = Quat<S>::Zero();  // unit, q0·perp = 0, q1 = cos θ q0 + sin θ perp
   S theta = S(0);
-  S inv_sin = S(0);
-  bool linear = true;  // angle too small for the trigonometric form
+  bool linear = true;  // angle too small (or too close to π) for the trigonometric form
 
   SlerpSegment() = default;
   SlerpSegment(const Quat<S>& a, const Quat<S>& b, bool shortest = true)
@@ -34,21 +35,87 @@ struct SlerpSegment {
     // The angle from atan2 of the chord lengths is accurate at both ends of [0, π], where acos(d)
     // loses half the digits.
     theta = S(2) * std::atan2((q1 - q0).norm(), (q1 + q0).norm());
-    const S s = std::sin(theta);
-    linear = s < S(64) * std::numeric_limits<S>::epsilon();
-    if (!linear) inv_sin = S(1) / s;
+    // q1 - (q0·q1) q0 has length sin θ.
+    const Quat<S> w = q1 - d * q0;
+    const S sin_theta = w.norm();
+    linear = sin_theta < S(64) * std::numeric_limits<S>::epsilon();
+    if (!linear) perp = w / sin_theta;
   }
 
   Quat<S> operator()(S t) const {
+    if (t == S(0)) return q0;
+    if (t == S(1)) return q1;
     if (linear) {
       // Identical keys (θ ≈ 0): any blend is exact. Antipodal keys with shortest=false (θ ≈ π)
       // have no unique great circle; nlerp through them would pass through zero, so the
       // result is rotated about an axis perpendicular to q0 in the (q0, q1) plane instead.
       if (theta < S(1)) return quat_normalize<S>((S(1) - t) * q0 + t * q1);
-      const Quat<S> perp(-q0[1], q0[0], -q0[3], q0[2]);  // unit, orthogonal to q0
-      return std::cos(t * theta) * q0 + std::sin(t * theta) * perp;
+      const Quat<S> other(-q0[1], q0[0], -q0[3], q0[2]);  // unit, orthogonal to q0
+      return std::cos(t * theta) * q0 + std::sin(t * theta) * other;
     }
-    return (std::sin((S(1) - t) * theta) * inv_sin) * q0 + (std::sin(t * theta) * inv_sin) * q1;
+    const S angle = t * theta;
+    return std::cos(angle) * q0 + std::sin(angle) * perp;
+  }
+};
+
+/// cos δ - 1 and sin δ by their Taylor polynomials to δ¹⁸ and δ¹⁷, for |δ| <= π/4, where the
+/// first terms left out are below 1e-19: as accurate as the library's cos and sin (about one
+/// rounding), with no branch and no table. V is S or a GCC/Clang vector of S (every lane takes
+/// the same operations).
+template <class S, class V>
+EIGEN_ALWAYS_INLINE void cos_minus_one_and_sin(const V& d, V& cos_minus_one, V& sin) {
+  const V d2 = d * d;
+  cos_minus_one =
+      d2 * (S(-1) / S(2) +
+            d2 * (S(1) / S(24) +
+                  d2 * (S(-1) / S(720) +
+                        d2 * (S(1) / S(40320) +
+                              d2 * (S(-1) / S(3628800) +
+                                    d2 * (S(1) / S(479001600) +
+                                          d2 * (S(-1) / S(87178291200.0) +
+                                                d2 * (S(1) / S(20922789888000.0) +
+                                                      d2 * (S(-1) / S(6402373705728000.0))))))))));
+  sin = d + d * d2 *
+                (S(-1) / S(6) +
+                 d2 * (S(1) / S(120) +
+                       d2 * (S(-1) / S(5040) +
+                             d2 * (S(1) / S(362880) +
+                                   d2 * (S(-1) / S(39916800) +
+                                         d2 * (S(1) / S(6227020800.0) +
+                                               d2 * (S(-1) / S(1307674368000.0) +
+                                                     d2 * (S(1) / S(355687428096000.0)))))))));
+}
+
+/// Slerp samples of one shortest-path segment (θ <= π/2) without a sine or cosine per sample.
+/// About the middle of the segment the arc q(u) = cos(uθ) q0 + sin(uθ) perp is
+///   q(u) = mid + (cos δ - 1) mid + sin δ tangent,   δ = (u - 1/2) θ, |δ| <= π/4,
+/// with mid = q(1/2) and tangent = -sin(θ/2) q0 + cos(θ/2) perp, its unit tangent there; the
+/// sine and cosine of δ come from cos_minus_one_and_sin. Precondition: !seg.linear. (A longer
+/// arc, θ up to π, leaves |δ| <= π/2, where the polynomials are still within 1e-13.)
+template <class S>
+struct SlerpSampler {
+  Quat<S> mid = Quat<S>::Zero(), tangent = Quat<S>::Zero();
+  S theta = S(0);
+
+  SlerpSampler() = default;
+  explicit SlerpSampler(const SlerpSegment<S>& seg) : theta(seg.theta) {
+    const S c = std::cos(theta / S(2)), s = std::sin(theta / S(2));
+    mid = c * seg.q0 + s * seg.perp;
+    tangent = c * seg.perp - s * seg.q0;
+  }
+
+  /// cos δ - 1 and sin δ at parameter u (V: S or a vector of S; u - 1/2 is exact for u >= 1/4).
+  template <class V>
+  EIGEN_ALWAYS_INLINE void cos_minus_one_and_sin_at(const V& u, V& cos_minus_one, V& sin) const {
+    const V d = (u - S(0.5)) * theta;
+    cos_minus_one_and_sin<S>(d, cos_minus_one, sin);
+  }
+
+  /// The slerp at u in [0, 1].
+  Quat<S> operator()(S u) const {
+    S cm1, sn;
+    cos_minus_one_and_sin_at(u, cm1, sn);
+    return mid + (cm1 * mid + sn * tangent);
   }
 };
 
@@ -128,13 +195,18 @@ void squad_controls(const double* t, const Quat<S>* q, std::size_t n, Quat<S>* a
   a[n - 1] = b[n - 1] = q[n - 1];
 }
 
+/// One squad segment from the segments of its two inner slerps, SlerpSegment(p, q, false) and
+/// SlerpSegment(a, b, false), made once per key pair (see below).
+template <class S>
+Quat<S> squad(const SlerpSegment<S>& pq, const SlerpSegment<S>& ab, S t) {
+  return slerp(pq(t), ab(t), S(2) * t * (S(1) - t), false);
+}
+
 /// One squad segment: slerp(slerp(p, q, t), slerp(a, b, t), 2t(1-t)), inner slerps along the
 /// great circle as given (no sign flip), as Shoemake defines it.
 template <class S>
 Quat<S> squad(const Quat<S>& p, const Quat<S>& a, const Quat<S>& b, const Quat<S>& q, S t) {
-  const Quat<S> pq = slerp(p, q, t, false);
-  const Quat<S> ab = slerp(a, b, t, false);
-  return slerp(pq, ab, S(2) * t * (S(1) - t), false);
+  return squad(SlerpSegment<S>(p, q, false), SlerpSegment<S>(a, b, false), t);
 }
 
 /// Axis–angle interpolation of textbook Fig. 2.22: the axis is turned from axis0 toward axis1

@@ -1,0 +1,63 @@
+# orientkit's benchmarks: `make bench` (not part of `make test`). Included from the root Makefile
+# after tools/blender.mk; uses the root's VPY, BUILD, JOBS, DIST and its targets build and
+# package, and tools/blender.mk's BLENDER, BPY_PY, BLENDER_USER, blender_user_env and
+# $(BPY_VENV)/.installed.
+#
+#   bench-deps     Debian's libbenchmark-dev (Google Benchmark), installed like the root `deps`
+#   bench-cpp      bench/cpp: orientkit against Eigen, built by bench/CMakeLists.txt in its own
+#                  build directory, build/bench-cmake (-DORIENTKIT_BUILD_BENCH=ON, no Python
+#                  module, no tests; Release -O2 like build/) -> build/bench/cpp.json
+#   bench-python   bench/python: orientkit_native against scipy and numpy -> python.json
+#   bench-blender  bench/blender: the bake against scripts, in Debian's Blender 3.4 binary
+#                  (legacy zip) and in the bpy 5.0 module (extension zip), each from an empty
+#                  user directory under build/blender-user/ -> blender.json, bpy.json
+#   bench          all of them, then build/bench/results.json, docs/performance.md and
+#                  docs/performance.png (bench/report.py)
+#
+# Every comparison is a ratio of two measurements made in the same run (the machines are shared
+# and noisy); nothing here is a pass/fail test.
+
+BENCH_BUILD := $(BUILD)/bench-cmake
+BENCH_OUT   := $(BUILD)/bench
+BENCH_APT   := libbenchmark-dev
+
+.PHONY: bench bench-deps bench-cpp bench-python bench-blender
+
+bench-deps: deps
+	@missing=""; for p in $(BENCH_APT); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	fi
+
+$(BENCH_BUILD)/CMakeCache.txt: | bench-deps
+	cmake -S . -B $(BENCH_BUILD) -DCMAKE_BUILD_TYPE=Release -DORIENTKIT_BUILD_BENCH=ON \
+	  -DORIENTKIT_BUILD_PYTHON=OFF -DORIENTKIT_BUILD_TESTS=OFF
+
+# Google Benchmark: 5 repetitions of each row in random order (rows of one comparison alternate
+# instead of running back to back); the report takes the medians.
+bench-cpp: $(BENCH_BUILD)/CMakeCache.txt
+	cmake --build $(BENCH_BUILD) -j $(JOBS) --target orientkit_bench
+	mkdir -p $(BENCH_OUT)
+	$(BENCH_BUILD)/orientkit_bench --benchmark_repetitions=5 --benchmark_min_time=0.2 \
+	  --benchmark_enable_random_interleaving=true \
+	  --benchmark_out=$(BENCH_OUT)/cpp.json --benchmark_out_format=json
+
+bench-python: build
+	mkdir -p $(BENCH_OUT)
+	PYTHONPATH=$(BUILD)/python $(VPY) bench/python/bench_native.py --out $(BENCH_OUT)/python.json
+
+bench-blender: package blender-deps $(BPY_VENV)/.installed
+	mkdir -p $(BENCH_OUT)
+	rm -rf $(BLENDER_USER)/bench-blender
+	$(call blender_user_env,bench-blender) $(BLENDER) -b --factory-startup --python-exit-code 1 \
+	  --python bench/blender/bake_bench.py -- --dist $(DIST) --out $(BENCH_OUT)/blender.json
+	rm -rf $(BLENDER_USER)/bench-bpy
+	$(call blender_user_env,bench-bpy) $(BPY_PY) bench/blender/bake_bench.py --dist $(DIST) \
+	  --out $(BENCH_OUT)/bpy.json
+
+bench: bench-cpp bench-python bench-blender venv
+	$(VPY) bench/report.py --dir $(BENCH_OUT) --results $(BENCH_OUT)/results.json \
+	  --markdown docs/performance.md --plot docs/performance.png

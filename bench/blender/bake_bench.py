@@ -1,0 +1,399 @@
+"""orientkit's Blender bake benchmark: the add-on's bake against the scripts users would write,
+in the same Blender process, on the same keys.
+
+    blender -b --factory-startup --python-exit-code 1 --python bench/blender/bake_bench.py -- \\
+        --dist build/dist --out build/bench/blender-3.4.json
+    .venv-bpy/bin/python bench/blender/bake_bench.py --dist build/dist --out build/bench/bpy.json
+
+`make bench` runs both (Debian's Blender 3.4 binary and the bpy 5.0 module), each installing the
+add-on from its zip in build/dist like a user does (tests/blender/run.py's helpers, in an isolated
+user directory under build/blender-user/).
+
+Scenes (quaternion rotation keys, random turns of up to 1.5 rad between keys):
+  objects   50 empties, keys every 50 frames over frames 0-1000: 1001 baked frames each
+  armature  a 60-bone armature, keys every 100 frames over frames 0-10000: 10001 frames each
+Each run bakes every owner at every frame with LINEAR keys, so all of them write the same keys:
+  bake             bpy.ops.orientkit.bake_rotation(method='SLERP', step=1), the operator as a user
+                   runs it (defaults: keep_original, the bake goes into a copy of the action)
+  keyframe_insert  per frame and owner: mathutils Quaternion.slerp between the surrounding keys,
+                   set rotation_quaternion, keyframe_insert (run on the first owners only, as it
+                   is slow; reported per owner-frame)
+  mathutils        per frame: mathutils slerp into a list, then per F-curve one
+                   keyframe_points.add and foreach_set of "co" and "interpolation", update()
+  floor            the same writes of values computed beforehand (untimed): Blender's own cost
+Times are the median of --repeat runs, each on a freshly built scene (building is not timed), as
+seconds per owner-frame. Memory is measured in separate runs (tracemalloc slows Python code):
+  python_peak   tracemalloc peak above the start: Python objects and numpy buffers the run
+                allocates (Blender's own key storage is C memory, not traced)
+  rss_peak      peak resident set above the start (/proc/self/status VmHWM after resetting it
+                through /proc/self/clear_refs): everything, Blender's key storage and undo included
+  maxrss_delta  the growth of getrusage(RUSAGE_SELF).ru_maxrss (the process's peak so far; 0 when
+                the run stays below an earlier peak)
+  key_bytes     keys written × 8 bytes (a float32 frame and value, the buffer foreach_set takes)
+The frame-count sweep bakes the 50 objects over several frame counts (bake, mathutils, floor) for
+the plot of time against frames.
+"""
+
+import argparse
+import gc
+import json
+import re
+import resource
+import statistics
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent.parent
+sys.path.insert(0, str(ROOT / "tests" / "blender"))
+
+import bpy  # noqa: E402
+import numpy as np  # noqa: E402
+import orientkit_suite  # noqa: E402
+import run as suite_run  # noqa: E402  (tests/blender/run.py: install helpers)
+from mathutils import Quaternion  # noqa: E402
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(prog="bench/blender/bake_bench.py")
+    parser.add_argument("--dist", type=lambda p: Path(p).resolve(), default=ROOT / "build/dist")
+    parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--quick", action="store_true", help="small scenes (a smoke test)")
+    parser.add_argument("--scene", choices=("objects", "armature"), help="only this scene")
+    parser.add_argument("--no-sweep", action="store_true", help="skip the frame-count sweep")
+    return parser.parse_args(argv)
+
+
+# --- scenes -----------------------------------------------------------------------------------
+
+
+def random_walk(rng, n):
+    """n unit quaternions [w, x, y, z], each turned 0.2 to 1.5 rad from the previous one."""
+    q = [Quaternion(rng.standard_normal(4)).normalized()]
+    for _ in range(n - 1):
+        axis = rng.standard_normal(3)
+        turn = Quaternion(axis / np.linalg.norm(axis), rng.uniform(0.2, 1.5))
+        q.append((q[-1] @ turn).normalized())
+    return np.array([tuple(k) for k in q])
+
+
+class Scene:
+    """Owners (objects or pose bones) with quaternion keys; `frames` are the baked frames."""
+
+    def __init__(self, kind, owners_count, frames, key_step, seed=1):
+        self.kind = kind
+        orientkit_suite.fresh_file()
+        fc = orientkit_suite.addon_module("fcurves")
+        rng = np.random.default_rng(seed)
+        self.key_frames = np.arange(0.0, frames + 0.5, key_step)
+        self.frames = np.arange(0.0, frames + 0.5)
+        if kind == "objects":
+            self.owners = []
+            for i in range(owners_count):
+                obj = bpy.data.objects.new(f"Bench{i:03d}", None)
+                bpy.context.scene.collection.objects.link(obj)
+                obj.rotation_mode = "QUATERNION"
+                self.owners.append(obj)
+            bpy.context.view_layer.objects.active = self.owners[0]
+            for obj in self.owners:
+                obj.select_set(True)
+        else:
+            names = [f"Bone{i:03d}" for i in range(owners_count)]
+            rig = orientkit_suite.new_armature("BenchRig", names)
+            self.owners = [rig.pose.bones[name] for name in names]
+            for bone in self.owners:
+                bone.rotation_mode = "QUATERNION"
+        self.key_quats = [random_walk(rng, len(self.key_frames)) for _ in self.owners]
+        for owner, quats in zip(self.owners, self.key_quats, strict=True):
+            fc.write_channels(fc.rotation_channels(owner), self.key_frames, quats, "BEZIER")
+        if kind == "armature":
+            rig = self.owners[0].id_data
+            rig.select_set(True)
+            bpy.context.view_layer.objects.active = rig
+            bpy.ops.object.mode_set(mode="POSE")
+            for bone in self.owners:
+                if "select" in bpy.types.PoseBone.bl_rna.properties:
+                    bone.select = True
+                else:
+                    bone.bone.select = True
+        # Evaluated before the timing starts, so that no contestant pays for building the scene.
+        bpy.context.view_layer.update()
+
+    @property
+    def owner_frames(self):
+        return len(self.owners) * len(self.frames)
+
+    @property
+    def key_bytes(self):
+        return 8 * 4 * self.owner_frames
+
+
+# --- the contestants --------------------------------------------------------------------------
+
+
+def _segments(key_frames, frames):
+    """(segment index, parameter) of every frame."""
+    seg = np.clip(np.searchsorted(key_frames, frames, side="right") - 1, 0, len(key_frames) - 2)
+    u = (frames - key_frames[seg]) / (key_frames[seg + 1] - key_frames[seg])
+    return seg.tolist(), u.tolist()
+
+
+def _buffers(frames, values):
+    """Per channel, the float32 "co" buffer [frame, value, ...] of LINEAR keys, and the int32
+    "interpolation" buffer they share."""
+    fc = orientkit_suite.addon_module("fcurves")
+    n = len(frames)
+    modes = np.full(n, fc.INTERPOLATION["LINEAR"], dtype=np.int32)
+    out = []
+    for i in range(values.shape[1]):
+        co = np.empty((n, 2), dtype=np.float32)
+        co[:, 0] = frames
+        co[:, 1] = values[:, i]
+        out.append((co.ravel(), modes))
+    return out
+
+
+def _write(owner, buffers):
+    """One owner's rotation F-curves replaced by the keys of `buffers`: per F-curve one
+    keyframe_points.add, one foreach_set of "co" and of "interpolation", update()."""
+    fc = orientkit_suite.addon_module("fcurves")
+    for fcurve, (co, modes) in zip(
+        fc.ensure_fcurves(fc.rotation_channels(owner)), buffers, strict=True
+    ):
+        points = fcurve.keyframe_points
+        points.clear()
+        points.add(len(modes))
+        points.foreach_set("co", co)
+        points.foreach_set("interpolation", modes)
+        fcurve.update()
+
+
+def _evaluate():
+    """The depsgraph update every operator call ends with (bpy.ops runs it after FINISHED): the
+    scripts get it too, so that every contestant leaves the scene evaluated with its new keys."""
+    bpy.context.view_layer.update()
+
+
+def run_bake(scene):
+    result = bpy.ops.orientkit.bake_rotation(method="SLERP", step=1)
+    if result != {"FINISHED"}:
+        raise RuntimeError(f"bake_rotation returned {result}")
+
+
+def run_bake_jobs(scene):
+    """The same bake through the add-on's job functions, as its command line runs them: no
+    operator, no undo step, no depsgraph update."""
+    actions = orientkit_suite.addon_module("actions")
+    ok = orientkit_suite.addon_module("native").load()[0]
+    plans, summary = actions.plan_bake(ok, scene.owners, "SLERP", 1)
+    actions.write_plans(plans, summary, keep_original=True)
+    _evaluate()
+
+
+def run_keyframe_insert(scene, owners, frames):
+    frames = scene.frames[:frames]
+    seg, u = _segments(scene.key_frames, frames)
+    frames = frames.tolist()
+    for owner, keys in zip(scene.owners[:owners], scene.key_quats, strict=False):
+        q = [Quaternion(k) for k in keys]
+        for f, s, t in zip(frames, seg, u, strict=True):
+            owner.rotation_quaternion = q[s].slerp(q[s + 1], t)
+            owner.keyframe_insert("rotation_quaternion", frame=f)
+    _evaluate()
+
+
+def run_mathutils(scene):
+    seg, u = _segments(scene.key_frames, scene.frames)
+    for owner, keys in zip(scene.owners, scene.key_quats, strict=True):
+        q = [Quaternion(k) for k in keys]
+        values = [q[s].slerp(q[s + 1], t) for s, t in zip(seg, u, strict=True)]
+        _write(owner, _buffers(scene.frames, np.array(values)))
+    _evaluate()
+
+
+def floor_buffers(scene):
+    """The floor's keys, computed before the timing starts: foreach_set buffers of the slerp."""
+    ok = orientkit_suite.addon_module("native").load()[0]
+    return [
+        _buffers(scene.frames, ok.interpolate(scene.key_frames, k, scene.frames))
+        for k in scene.key_quats
+    ]
+
+
+def run_floor(scene, buffers):
+    for owner, b in zip(scene.owners, buffers, strict=True):
+        _write(owner, b)
+    _evaluate()
+
+
+# --- measuring --------------------------------------------------------------------------------
+
+
+def _status_kb(key):
+    with open("/proc/self/status") as f:
+        return int(re.search(rf"^{key}:\s+(\d+)", f.read(), re.M).group(1))
+
+
+def _reset_hwm():
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")
+        return True
+    except OSError:
+        return False
+
+
+def timed(make_scene, body):
+    """Seconds of body(scene) on a freshly built scene."""
+    scene = make_scene()
+    gc.collect()
+    start = time.perf_counter()
+    body(scene)
+    return time.perf_counter() - start
+
+
+def memory(make_scene, body):
+    """Peak memory of body(scene) on a freshly built scene (see the module docstring)."""
+    scene = make_scene()
+    gc.collect()
+    rss0 = _status_kb("VmRSS")
+    hwm_ok = _reset_hwm()
+    maxrss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    tracemalloc.start()
+    body(scene)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    maxrss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    hwm = _status_kb("VmHWM")
+    return {
+        "python_peak": peak,
+        "rss_peak": (hwm - rss0) * 1024 if hwm_ok else None,
+        "maxrss_delta": (maxrss1 - maxrss0) * 1024,
+    }
+
+
+def rounds(make_scene, contestants, repeat):
+    """Median seconds of every contestant over `repeat` rounds; each round runs every contestant
+    once, in turn, so that a change in the machine's load hits all of them alike."""
+    runs = {name: [] for name in contestants}
+    for _ in range(repeat):
+        for name, body in contestants.items():
+            runs[name].append(timed(make_scene, body))
+    return {name: (statistics.median(r), r) for name, r in runs.items()}
+
+
+def bench_scene(kind, owners, frames, key_step, repeat, insert_owners, insert_frames):
+    def make():
+        return Scene(kind, owners, frames, key_step)
+
+    buffers = floor_buffers(make())
+    contestants = {
+        "bake": run_bake,
+        "bake_jobs": run_bake_jobs,
+        "mathutils": run_mathutils,
+        "floor": lambda s: run_floor(s, buffers),
+    }
+    owner_frames = owners * (frames + 1)
+    rows = {}
+    for name, (seconds, runs) in rounds(make, contestants, repeat).items():
+        rows[name] = {"seconds": seconds, "runs": runs, "owner_frames": owner_frames}
+    insert_frames = min(insert_frames, frames + 1)
+
+    def insert(s):
+        run_keyframe_insert(s, insert_owners, insert_frames)
+
+    contestants["keyframe_insert"] = insert
+    seconds = timed(make, insert)
+    rows["keyframe_insert"] = {
+        "seconds": seconds,
+        "runs": [seconds],
+        "owner_frames": insert_owners * insert_frames,
+        "note": f"the first {insert_owners} of the {owners} owners, the first {insert_frames} "
+        "frames, one run",
+    }
+    for name, row in rows.items():
+        row["per_owner_frame"] = row["seconds"] / row["owner_frames"]
+        row["key_bytes"] = 8 * 4 * row["owner_frames"]
+        row.update(memory(make, contestants[name]))
+    bake = rows["bake"]["per_owner_frame"]
+    for row in rows.values():
+        row["ratio_to_bake"] = row["per_owner_frame"] / bake
+    return {
+        "owners": owners,
+        "frames": frames + 1,
+        "key_step": key_step,
+        "keys_written": 4 * owner_frames,
+        "rows": rows,
+    }
+
+
+def sweep(frame_counts, repeat, owners=50, key_step=50):
+    """Total seconds of bake, mathutils and floor over the 50 objects for each frame count."""
+    out = []
+    for frames in frame_counts:
+
+        def make(frames=frames):
+            return Scene("objects", owners, frames, key_step)
+
+        buffers = floor_buffers(make())
+        contestants = {
+            "bake": run_bake,
+            "mathutils": run_mathutils,
+            "floor": lambda s, b=buffers: run_floor(s, b),
+        }
+        row = {"frames": frames + 1, "owners": owners}
+        for name, (seconds, _) in rounds(make, contestants, repeat).items():
+            row[name] = seconds
+        out.append(row)
+        print(f"sweep {frames + 1} frames: " + json.dumps(row), flush=True)
+    return out
+
+
+def main(argv):
+    args = parse_args(suite_run.script_args(argv))
+    suite_run.check_isolated()
+    extension_zip, legacy_zip = suite_run.zip_names(args.dist)
+    zip_path = extension_zip if suite_run.has_extensions() else legacy_zip
+    orientkit_suite.INSTALLED = suite_run.install(zip_path, args.dist)
+    version = bpy.app.version_string
+    print(f"orientkit bake benchmark: Blender {version}, {zip_path.name}", flush=True)
+    if args.quick:
+        scenes = {
+            "objects": bench_scene("objects", 5, 100, 50, 1, 2, 50),
+            "armature": bench_scene("armature", 6, 200, 100, 1, 2, 50),
+        }
+        frame_sweep = sweep([50, 100], 1, owners=5)
+    else:
+        sizes = {"objects": (50, 1000, 50, 5, 1000), "armature": (60, 10000, 100, 6, 1000)}
+        scenes = {
+            name: bench_scene(name, *size[:3], args.repeat, *size[3:])
+            for name, size in sizes.items()
+            if args.scene in (None, name)
+        }
+        frame_sweep = [] if args.no_sweep else sweep([250, 500, 1000, 2000, 4000], args.repeat)
+    for name, scene in scenes.items():
+        for peer, row in scene["rows"].items():
+            print(
+                f"{name:9s} {peer:16s} {row['per_owner_frame'] * 1e6:10.3f} us/owner-frame "
+                f"x{row['ratio_to_bake']:8.2f}  python peak {row['python_peak'] / 1e6:8.2f} MB",
+                flush=True,
+            )
+    result = {
+        "blender": bpy.app.version_string,
+        "binary": bool(bpy.app.binary_path),
+        "python": sys.version.split()[0],
+        "install": orientkit_suite.INSTALLED.method,
+        "scenes": scenes,
+        "sweep": frame_sweep,
+    }
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(result, indent=1))
+    print(f"wrote {args.out}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

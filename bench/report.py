@@ -1,0 +1,500 @@
+"""Collects the benchmark outputs of `make bench` into build/bench/results.json, and writes
+docs/performance.md (the targets of issue 4, measured, and every row) and docs/performance.png
+(bake time against frame count).
+
+    .venv/bin/python bench/report.py --dir build/bench --results build/bench/results.json \\
+        --markdown docs/performance.md --plot docs/performance.png
+
+Inputs in --dir: cpp.json (Google Benchmark), python.json (bench/python/bench_native.py),
+blender.json and bpy.json (bench/blender/bake_bench.py); a missing one is reported as missing.
+"""
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import re
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+CPP_ROWS = {
+    "slerp_uniform": "slerp sampling, 1000 key pairs × 1000 uniformly spaced samples",
+    "slerp_random": "slerp sampling, 1000 key pairs, 10⁶ random sorted sample times",
+    "squad_uniform": "squad sampling, 1000 key pairs × 1000 samples (Eigen: Shoemake's formula "
+    "from three Eigen slerps, orientkit's control points)",
+    "slerp_call": "single slerp calls, a new key pair and t every call",
+    "quat_from_matrix": "matrix → quaternion (Eigen: Quaterniond(Matrix3d))",
+    "matrix_from_quat": "quaternion → matrix (Eigen: toRotationMatrix)",
+    "quat_from_angles": "fixed x-y-z angles → quaternion (Eigen: three AngleAxisd)",
+    "angles_from_quat": "quaternion → fixed x-y-z angles (Eigen: eulerAngles(2, 1, 0))",
+    "nearest_drifted": "`nearest`, drifted rotations (N(0, 1e-3) on every entry) vs JacobiSVD "
+    "polar",
+    "nearest_sheared": "`nearest`, sheared rotations R (I + N(0, 0.1)) vs JacobiSVD polar",
+    "cross_drifted": "`cross` (Fig. 2.14), drifted rotations vs JacobiSVD polar",
+}
+MATRIX_ERROR = ("nearest_drifted", "nearest_sheared", "cross_drifted")
+
+PY_ROWS = {
+    "slerp_uniform": "`interpolate(..., 'slerp')`, 10⁶ samples at every frame vs scipy `Slerp`",
+    "slerp_random": "`interpolate(..., 'slerp')`, 10⁶ random sorted times vs scipy `Slerp`",
+    "squad_uniform": "`interpolate(..., 'squad')` vs scipy `RotationSpline` (other spline)",
+    "from_euler": "`quat_from_angles` vs `Rotation.from_euler('xyz')`",
+    "as_euler": "`angles_from_quat` vs `Rotation.as_euler('xyz')`",
+    "from_matrix": "`quat_from_matrix` vs `Rotation.from_matrix`",
+    "nearest": "`orthonormalize(m, 'nearest')`, drifted matrices vs `numpy.linalg.svd` polar",
+    "cross": "`orthonormalize(m, 'cross')` vs `numpy.linalg.svd` polar (other method)",
+}
+
+BLENDER_ROWS = {
+    "bake": "orientkit bake (`bpy.ops.orientkit.bake_rotation`, as a user runs it)",
+    "bake_jobs": "orientkit bake through its job functions (no operator: no undo step)",
+    "mathutils": "script: mathutils slerp per frame, one `foreach_set` per F-curve",
+    "floor": "floor: precomputed values, one `foreach_set` per F-curve",
+    "keyframe_insert": "script: mathutils slerp and `keyframe_insert` per frame",
+}
+
+
+def load(path):
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def machine():
+    cpu = "unknown"
+    with open("/proc/cpuinfo") as f:
+        for line in f:
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    with open("/proc/meminfo") as f:
+        mem_kb = int(re.search(r"MemTotal:\s+(\d+)", f.read()).group(1))
+    return {
+        "nproc": len(os.sched_getaffinity(0)),
+        "cpu": cpu,
+        "memory_gib": round(mem_kb / 2**20, 1),
+        "kernel": platform.release(),
+        "python": platform.python_version(),
+        "load_average": os.getloadavg(),
+        "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
+    }
+
+
+def cpp_rows(data):
+    """Per comparison: orientkit and Eigen ns/op (median CPU time over the repetitions), their
+    ratio and max errors."""
+    if data is None:
+        return None
+    unit = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
+    runs = [b for b in data["benchmarks"] if b.get("aggregate_name") == "median"]
+    if not runs:
+        runs = [b for b in data["benchmarks"] if b.get("run_type", "iteration") == "iteration"]
+    found = {}
+    for b in runs:
+        group, impl = b["run_name"].split("/")[0].removeprefix("BM_").rsplit("_", 1)
+        scale = unit[b["time_unit"]] * 1e9 / b["items"]
+        found.setdefault(group, {})[impl] = {
+            "cpu_ns": b["cpu_time"] * scale,
+            "real_ns": b["real_time"] * scale,
+            "max_error": b["max_error"],
+        }
+    rows = []
+    for group, text in CPP_ROWS.items():
+        pair = found.get(group, {})
+        if "orientkit" not in pair or "eigen" not in pair:
+            continue
+        rows.append(
+            {
+                "name": group,
+                "what": text,
+                "orientkit_ns": pair["orientkit"]["cpu_ns"],
+                "eigen_ns": pair["eigen"]["cpu_ns"],
+                "ratio": pair["eigen"]["cpu_ns"] / pair["orientkit"]["cpu_ns"],
+                "real_ratio": pair["eigen"]["real_ns"] / pair["orientkit"]["real_ns"],
+                "orientkit_error": pair["orientkit"]["max_error"],
+                "eigen_error": pair["eigen"]["max_error"],
+                "error_unit": "abs" if group in MATRIX_ERROR else "rad",
+            }
+        )
+    return {"rows": rows, "context": data.get("context", {})}
+
+
+def blender_runs(directory):
+    runs = []
+    for name in ("blender.json", "bpy.json"):
+        data = load(directory / name)
+        if data is not None:
+            data["file"] = name
+            runs.append(data)
+    return runs
+
+
+# --- targets ----------------------------------------------------------------------------------
+
+
+def _find(rows, name):
+    return next((r for r in rows or [] if r["name"] == name), None)
+
+
+def _label(run):
+    return f"{run['blender']} ({'binary' if run['binary'] else 'bpy module'})"
+
+
+def targets(cpp, py, blender):
+    out = []
+
+    def add(measure, target, measured, met, why=""):
+        out.append(
+            {"measure": measure, "target": target, "measured": measured, "met": met, "why": why}
+        )
+
+    rows = cpp["rows"] if cpp else []
+    for name, measure, limit in (
+        ("slerp_uniform", "C++ slerp sampling vs Eigen `slerp` per sample", 1e-12),
+        ("nearest_drifted", "C++ `nearest` vs Eigen `JacobiSVD` polar", 1e-12),
+    ):
+        r = _find(rows, name)
+        target = f"≥ 10× faster, max error ≤ {limit:g}"
+        if r is None:
+            add(measure, target, "not measured", None, "bench-cpp did not run")
+            continue
+        unit = "rad" if r["error_unit"] == "rad" else "(max entry difference)"
+        met = r["ratio"] >= 10 and r["orientkit_error"] <= limit
+        why = "" if met else "ratio below 10 on this run" if r["ratio"] < 10 else "error"
+        add(
+            measure,
+            target,
+            f"{r['ratio']:.1f}× ({r['orientkit_ns']:.1f} vs {r['eigen_ns']:.1f} ns), "
+            f"max error {r['orientkit_error']:.1e} {unit}",
+            met,
+            why,
+        )
+    prow = py["rows"] if py else []
+    for name, measure, want in (
+        ("slerp_uniform", "Python `interpolate(..., 'slerp')`, 10⁶ frames, vs scipy `Slerp`", 30),
+        ("slerp_random", "the same with 10⁶ random sorted sample times", 5),
+        ("nearest", "Python `orthonormalize(..., 'nearest')` vs numpy SVD polar", 10),
+    ):
+        r = _find(prow, name)
+        if r is None:
+            add(measure, f"≥ {want}× faster", "not measured", None, "bench-python did not run")
+            continue
+        add(
+            measure,
+            f"≥ {want}× faster",
+            f"{r['ratio']:.0f}× ({r['orientkit'] * 1e9:.1f} vs {r['peer'] * 1e9:.0f} ns per item)",
+            r["ratio"] >= want,
+        )
+
+    def per_scene(fn):
+        """(measured text, all met, the cases missed) of fn over every Blender run and scene."""
+        parts, missed = [], []
+        for run in blender:
+            for scene_name, scene in run["scenes"].items():
+                text, ok = fn(scene["rows"], scene)
+                case = f"{_label(run)} {scene_name}"
+                parts.append(f"{case}: {text}")
+                if not ok:
+                    missed.append(case)
+        return "; ".join(parts), (not missed if parts else None), missed
+
+    def vs_floor(rows, scene):
+        x = rows["bake"]["per_owner_frame"] / rows["floor"]["per_owner_frame"]
+        return f"{x:.2f}×", x <= 1.25
+
+    text, met, missed = per_scene(vs_floor)
+    why = _why_floor(blender, missed) if missed else ""
+    add(
+        "Blender dense bake vs the precomputed `foreach_set` floor",
+        "≤ 1.25× the floor",
+        text,
+        met,
+        why,
+    )
+
+    def vs_mathutils(rows, scene):
+        x = rows["mathutils"]["per_owner_frame"] / rows["bake"]["per_owner_frame"]
+        return f"{x:.2f}×", x >= 1.6
+
+    text, met, missed = per_scene(vs_mathutils)
+    why = ""
+    if missed:
+        why = (
+            f"missed in {', '.join(missed)}: there the script's mathutils loop is cheap "
+            "enough that the bake's fixed cost per owner (see the row above) takes it below "
+            "1.6×; it is met where the bake runs near the floor"
+        )
+    add("Blender dense bake vs mathutils + foreach_set script", "≥ 1.6× faster", text, met, why)
+
+    def vs_insert(rows, scene):
+        x = rows["keyframe_insert"]["per_owner_frame"] / rows["bake"]["per_owner_frame"]
+        floor = rows["keyframe_insert"]["per_owner_frame"] / rows["floor"]["per_owner_frame"]
+        return f"{x:.0f}× (floor {floor:.0f}×)", x >= 200
+
+    text, met, missed = per_scene(vs_insert)
+    why = ""
+    if missed:
+        insert, floors = [], []
+        for run in blender:
+            for scene_name, scene in run["scenes"].items():
+                rows = scene["rows"]
+                insert.append(rows["keyframe_insert"]["per_owner_frame"] * 1e6)
+                if f"{_label(run)} {scene_name}" in missed:
+                    floors.append(
+                        rows["keyframe_insert"]["per_owner_frame"]
+                        / rows["floor"]["per_owner_frame"]
+                    )
+        why = (
+            f"missed in {', '.join(missed)}: keyframe_insert costs {min(insert):.0f}-"
+            f"{max(insert):.0f} µs per owner-frame on this machine, not the issue's 465 µs; "
+            f"there even writing precomputed values (the floor) is only {min(floors):.0f}-"
+            f"{max(floors):.0f}× faster than keyframe_insert, and the bake adds its cost per "
+            "owner (see the floor row) to the floor's"
+        )
+    add("Blender dense bake vs keyframe_insert script", "≥ 200× faster", text, met, why)
+
+    def memory(rows, scene):
+        b = rows["bake"]
+        x = b["python_peak"] / b["key_bytes"]
+        text = f"{x:.2f}× ({b['python_peak'] / 1e6:.1f} MB for {b['key_bytes'] / 1e6:.1f} MB)"
+        return text, x <= 2
+
+    text, met, _ = per_scene(memory)
+    add(
+        "peak memory of a bake (Python allocations, tracemalloc) vs the keys it writes "
+        "(8 bytes a key: float32 frame and value)",
+        "≤ 2×",
+        text,
+        met,
+    )
+    return out
+
+
+def _why_floor(blender, missed):
+    parts = []
+    for run in blender:
+        for name, scene in run["scenes"].items():
+            rows = scene["rows"]
+            extra = rows["bake"]["per_owner_frame"] - rows["floor"]["per_owner_frame"]
+            parts.append(f"{_label(run)} {name} {extra * scene['frames'] * 1e6:.0f} µs")
+    return (
+        f"missed in {', '.join(missed)}: besides Blender's writes (the floor), the bake pays a "
+        "cost per owner: reading its keys and checking it through RNA, the native bake of "
+        "its samples, the copy of its action (keep_original), and once per call the "
+        "operator's undo step. Per owner: "
+        + "; ".join(parts)
+        + ". Spread over 10 001 frames (the armature) that stays within 1.25× of the floor, "
+        "over 1001 frames (the objects) it does not"
+    )
+
+
+# --- output -----------------------------------------------------------------------------------
+
+
+def _mark(met):
+    return {True: "met", False: "**missed**", None: "not measured"}[met]
+
+
+def markdown(results):
+    m = results["machine"]
+    lines = [
+        "# Performance",
+        "",
+        "Generated by `make bench` (bench/report.py; every number is also in "
+        "build/bench/results.json). Each comparison is a ratio of two measurements made in the "
+        "same run, orientkit and its peer on the same data in the same process, because the "
+        "machines are shared and noisy: absolute times move from run to run, ratios much less.",
+        "",
+        f"Machine: {m['nproc']} CPUs ({m['cpu']}), {m['memory_gib']} GiB memory, Linux "
+        f"{m['kernel']}; load average {m['load_average'][0]:.2f} when the report was written "
+        "(other jobs share the machine). Date: " + m["date"] + ".",
+        "",
+        "## Targets (issue 4)",
+        "",
+        "| measure | measured | target | | why |",
+        "|---|---|---|---|---|",
+    ]
+    for t in results["targets"]:
+        lines.append(
+            f"| {t['measure']} | {t['measured']} | {t['target']} | {_mark(t['met'])} | {t['why']} |"
+        )
+    lines += [
+        "",
+        "How the fast rows get there: slerp sampling computes no sine or cosine per sample; "
+        "about the middle of each key pair's arc a sample is mid + (cos δ − 1) mid + sin δ "
+        "tangent, with Taylor polynomials of δ (|δ| ≤ π/4) evaluated four samples at a time "
+        "(native/include/orientkit/interpolation.hpp, native/src/batch.cpp). `nearest` takes "
+        "the Newton–Schulz iteration X ← X − X(XᵀX − I)/2 (products only, two or three steps) "
+        "when the matrix is close to a rotation, the scaled Newton iteration otherwise "
+        "(orthonormalize.hpp). The bake makes each owner's float32 foreach_set buffers while "
+        "it plans, reading its keys once, and writes each F-curve with one foreach_set of "
+        '"co" and one of "interpolation" (addon/actions.py, addon/fcurves.py).',
+    ]
+    cpp = results.get("cpp")
+    lines += ["", "## C++: orientkit against Eigen", ""]
+    if cpp:
+        lines += [
+            "Google Benchmark (bench/cpp), both rows of a comparison in the same binary on the "
+            "same data; times are the median CPU time per element over 5 repetitions run in "
+            "random order (CPU time: less disturbed than wall time by other jobs on the machine; "
+            "the wall-time ratio is in results.json). Errors are against long-double references "
+            "of the same inputs: rotation angle in rad, or the max entry difference (abs) for "
+            "matrices; `cross` is measured against its own long-double construction. Built as "
+            "shipped (-O2, x86-64 baseline; the slerp sampling loop is also built for "
+            "x86-64-v3 and chosen at load time).",
+            "",
+            "| comparison | orientkit ns | Eigen ns | ratio | orientkit max error | Eigen max "
+            "error |",
+            "|---|---|---|---|---|---|",
+        ]
+        for r in cpp["rows"]:
+            lines.append(
+                f"| {r['what']} | {r['orientkit_ns']:.1f} | {r['eigen_ns']:.1f} | "
+                f"{r['ratio']:.1f}× | {r['orientkit_error']:.1e} {r['error_unit']} | "
+                f"{r['eigen_error']:.1e} {r['error_unit']} |"
+            )
+    else:
+        lines.append("not measured (build/bench/cpp.json is missing)")
+    py = results.get("python")
+    lines += ["", "## Python: orientkit_native against scipy and numpy", ""]
+    if py:
+        lines += [
+            f"bench/python in .venv (numpy {py['numpy']}, scipy {py['scipy']}), median of "
+            "interleaved runs, per element, including array conversions on both sides. "
+            "`max diff`: largest difference between the two results (rotation angle in rad; "
+            "max entry difference for `nearest`).",
+            "",
+            "| comparison | orientkit ns | peer ns | ratio | max diff |",
+            "|---|---|---|---|---|",
+        ]
+        for r in py["rows"]:
+            diff = "—" if r["max_diff"] is None else f"{r['max_diff']:.1e}"
+            lines.append(
+                f"| {PY_ROWS.get(r['name'], r['name'])} | {r['orientkit'] * 1e9:.1f} | "
+                f"{r['peer'] * 1e9:.1f} | {r['ratio']:.1f}× | {diff} |"
+            )
+    else:
+        lines.append("not measured (build/bench/python.json is missing)")
+    lines += ["", "## Blender: the bake against the scripts users write", ""]
+    if results["blender"]:
+        lines += [
+            "bench/blender, in Debian's Blender binary and in the bpy module, the add-on "
+            "installed from its zip. Quaternion keys (random turns of 0.2 to 1.5 rad), every "
+            "contestant writes LINEAR keys at every frame of every owner and leaves the scene "
+            "evaluated (the scripts end with the depsgraph update the operator call does). "
+            "Times: median of interleaved rounds, each on a freshly built scene; keyframe_insert "
+            "runs once on a few owners. Memory, in separate runs: Python peak = tracemalloc peak "
+            "(Python objects and numpy buffers; Blender's own key storage is C memory, not "
+            "traced); RSS peak = growth of the resident set's high-water mark (reset through "
+            "/proc/self/clear_refs), all of Blender included; maxrss = growth of "
+            "getrusage(RUSAGE_SELF).ru_maxrss (0 when the process had been bigger before). The "
+            "two RSS figures are only indicative: memory freed by the previous scene is reused "
+            "without growing the resident set.",
+            "",
+        ]
+        for run in results["blender"]:
+            for name, scene in run["scenes"].items():
+                lines += [
+                    f"### Blender {_label(run)}: {name}, {scene['owners']} owners × "
+                    f"{scene['frames']} frames, {scene['keys_written']} keys",
+                    "",
+                    "| contestant | µs per owner-frame | × bake | Python peak MB | RSS peak MB | "
+                    "maxrss MB |",
+                    "|---|---|---|---|---|---|",
+                ]
+                for key, r in scene["rows"].items():
+                    rss = "—" if r["rss_peak"] is None else f"{r['rss_peak'] / 1e6:.1f}"
+                    note = f" ({r['note']})" if r.get("note") else ""
+                    lines.append(
+                        f"| {BLENDER_ROWS.get(key, key)}{note} | {r['per_owner_frame'] * 1e6:.3f} "
+                        f"| {r['ratio_to_bake']:.2f} | {r['python_peak'] / 1e6:.2f} | {rss} | "
+                        f"{r['maxrss_delta'] / 1e6:.1f} |"
+                    )
+                lines.append("")
+        lines += [
+            "## Cost against frame count",
+            "",
+            "![bake time against frame count](performance.png)",
+            "",
+            "50 objects, keys every 50 frames; total seconds of each contestant (median of "
+            "interleaved rounds). Every curve is a straight line through the origin plus a "
+            "fixed cost: the cost per frame does not grow with the frame count.",
+            "",
+            "| Blender | frames | bake s | mathutils s | floor s |",
+            "|---|---|---|---|---|",
+        ]
+        for run in results["blender"]:
+            for row in run.get("sweep", []):
+                lines.append(
+                    f"| {_label(run)} | {row['frames']} | {row['bake']:.3f} | "
+                    f"{row['mathutils']:.3f} | {row['floor']:.3f} |"
+                )
+    else:
+        lines.append("not measured (build/bench/blender.json and bpy.json are missing)")
+    return "\n".join(lines) + "\n"
+
+
+def plot(results, path):
+    fig, (ax_total, ax_per) = plt.subplots(1, 2, figsize=(11, 4.2))
+    colors = {"bake": "tab:blue", "mathutils": "tab:orange", "floor": "tab:green"}
+    styles = ["-", "--"]
+    for run, style in zip(results["blender"], styles, strict=False):
+        sweep = run.get("sweep", [])
+        if not sweep:
+            continue
+        frames = [row["frames"] for row in sweep]
+        owners = sweep[0]["owners"]
+        for name, color in colors.items():
+            seconds = [row[name] for row in sweep]
+            label = f"{name}, Blender {run['blender']}"
+            ax_total.plot(frames, seconds, style, color=color, marker="o", label=label)
+            per = [s / (f * owners) * 1e6 for s, f in zip(seconds, frames, strict=True)]
+            ax_per.plot(frames, per, style, color=color, marker="o", label=label)
+    ax_total.set_xlabel("frames baked (50 objects)")
+    ax_total.set_ylabel("seconds")
+    ax_total.set_title("total time grows linearly with the frame count")
+    ax_total.set_xlim(left=0)
+    ax_total.set_ylim(bottom=0)
+    ax_per.set_xlabel("frames baked (50 objects)")
+    ax_per.set_ylabel("µs per object-frame")
+    ax_per.set_title("cost per object-frame")
+    ax_per.set_xscale("log")
+    ticks = sorted({row["frames"] for run in results["blender"] for row in run.get("sweep", [])})
+    ax_per.set_xticks(ticks, [str(t) for t in ticks])
+    ax_per.minorticks_off()
+    ax_per.set_ylim(bottom=0)
+    ax_total.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main():
+    parser = argparse.ArgumentParser(prog="bench/report.py")
+    parser.add_argument("--dir", type=Path, default=Path("build/bench"))
+    parser.add_argument("--results", type=Path, required=True)
+    parser.add_argument("--markdown", type=Path, required=True)
+    parser.add_argument("--plot", type=Path, required=True)
+    args = parser.parse_args()
+    cpp = cpp_rows(load(args.dir / "cpp.json"))
+    py = load(args.dir / "python.json")
+    blender = blender_runs(args.dir)
+    results = {
+        "machine": machine(),
+        "cpp": cpp,
+        "python": py,
+        "blender": blender,
+    }
+    results["targets"] = targets(cpp, py, blender)
+    args.results.write_text(json.dumps(results, indent=1))
+    args.markdown.write_text(markdown(results))
+    plot(results, args.plot)
+    for t in results["targets"]:
+        print(f"{_mark(t['met']):14s} {t['measure']}: {t['measured']}")
+    print(f"wrote {args.results}, {args.markdown}, {args.plot}")
+
+
+if __name__ == "__main__":
+    main()
