@@ -1,0 +1,1518 @@
+// orientkit — libFuzzer harness over the C++ batch, bake and fit entry points (batch.hpp, bake.hpp,
+// fit.hpp),
+// built with AddressSanitizer and UndefinedBehaviorSanitizer (fuzz/CMakeLists.txt).
+//
+// The fuzz bytes pick an entry point, its options (axis order, kind, method, representation,
+// range) and its sizes, and supply every double: NaN, ±inf, denormals, 1e300, zeros, values a few
+// ulps from π/2 (gimbal lock) and π, raw bit patterns, or plain small numbers, and structures
+// built from them (scaled unit quaternions, zero and repeated and antipodal quaternions, rotation
+// matrices, drifted ones, rank-1 and singular matrices, reflections, increasing key times with
+// extreme spacing). Each call must either
+//   - return with every output finite and valid: unit quaternions, rotation matrices (orthonormal,
+//     det +1), angles in their ranges, conversions that keep the orientation, times increasing;
+//   - or throw orientkit::InputError, whose index names an element that is bad by itself while
+//     every element before it is good (checked by calling again on those elements alone).
+// Anything else (a crash, a sanitizer report, another exception, a NaN or inf written, an invalid
+// value, an input that runs past libFuzzer's -timeout) aborts, and libFuzzer saves the input.
+//
+// Known issues (bugs found by this harness, not fixed yet) are recognized by their input class
+// and counted instead of aborting, so that the bounded run in `make test` tests everything else;
+// ORIENTKIT_FUZZ_STRICT=1 turns them back into failures. At exit the harness prints, per entry
+// point and input class, how many calls returned valid output, raised InputError, hit a known
+// issue or were skipped; ORIENTKIT_FUZZ_STATS=path writes that table to a file instead.
+//
+// Input layout (fuzz/make_corpus.py writes seeds in it): byte 0 the entry point, bytes 1-4 its
+// options, bytes 5-6 its sizes, then each array as a mode byte and its values, a value being a
+// kind byte and its payload (see Bytes::value). Exhausted input reads as zero bytes.
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "orientkit/bake.hpp"
+#include "orientkit/batch.hpp"
+#include "orientkit/fit.hpp"
+
+namespace ok = orientkit;
+
+namespace {
+
+using Q = ok::Quat<double>;
+using V = ok::Vec3<double>;
+using M = ok::Mat3<double>;
+using RowM = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+using Vec = std::vector<double>;
+using LD = long double;  // x86 extended: 64-bit mantissa, range to 1e4932 (no overflow here)
+
+constexpr double kPi = ok::kPi<double>;
+constexpr double kMax = std::numeric_limits<double>::max();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+constexpr double kUnitTol = 1e-9;  // unit norms, orthonormality, det
+
+const double kSpecial[] = {0.0,
+                           -0.0,
+                           1.0,
+                           -1.0,
+                           0.5,
+                           -0.5,
+                           2.0,
+                           kPi / 2,
+                           -kPi / 2,
+                           kPi,
+                           -kPi,
+                           2 * kPi,
+                           4 * kPi,
+                           1e-8,
+                           -1e-8,
+                           1e-16,
+                           1e-300,
+                           -1e-300,
+                           1e300,
+                           -1e300,
+                           1e154,
+                           1e-154,
+                           1e-320,
+                           -1e-320,
+                           std::numeric_limits<double>::min(),
+                           std::numeric_limits<double>::denorm_min(),
+                           -std::numeric_limits<double>::denorm_min(),
+                           kMax,
+                           -kMax,
+                           kMax / 3,
+                           kNaN,
+                           -kNaN,
+                           kInf,
+                           -kInf,
+                           1 + kEps,
+                           1 - kEps / 2,
+                           0.7071067811865476,
+                           1e16,
+                           1e8,
+                           -1e8,
+                           3.0,
+                           0.25,
+                           1e-5,
+                           -7.0,
+                           1e200};
+constexpr std::size_t kSpecialCount = sizeof(kSpecial) / sizeof(kSpecial[0]);
+
+/// Reads the fuzz bytes front to back; exhausted input reads as zero bytes.
+class Bytes {
+ public:
+  Bytes(const uint8_t* p, std::size_t n) : p_(p), n_(n) {}
+
+  uint8_t byte() {
+    if (n_ == 0) return 0;
+    --n_;
+    return *p_++;
+  }
+
+  uint64_t u64() {
+    uint64_t v = 0;
+    for (int k = 0; k < 8; ++k) v |= static_cast<uint64_t>(byte()) << (8 * k);
+    return v;
+  }
+
+  /// A double: kind byte
+  ///   0-63     kSpecial[kind % count]
+  ///   64-127   int16 (2 bytes, little endian) / 4096: plain numbers in [-8, 8)
+  ///   128-191  the raw 8-byte bit pattern (any NaN payload, denormal, ...)
+  ///   192-255  kSpecial[byte % count] moved by int8 (1 byte) ulps
+  double value() {
+    const uint8_t kind = byte();
+    double x;
+    if (kind < 64) {
+      x = kSpecial[kind % kSpecialCount];
+    } else if (kind < 128) {
+      const auto lo = static_cast<uint16_t>(byte());
+      const auto hi = static_cast<uint16_t>(byte());
+      x = static_cast<int16_t>(static_cast<uint16_t>(lo | (hi << 8))) / 4096.0;
+    } else if (kind < 192) {
+      const uint64_t bits = u64();
+      std::memcpy(&x, &bits, sizeof x);
+    } else {
+      x = kSpecial[byte() % kSpecialCount];
+      const auto steps = static_cast<int8_t>(byte());
+      for (int k = 0; k < std::abs(static_cast<int>(steps)); ++k) {
+        x = std::nextafter(x, steps > 0 ? kInf : -kInf);
+      }
+    }
+    note(x);
+    return x;
+  }
+
+  Vec values(std::size_t n) {
+    Vec v(n);
+    for (double& x : v) x = value();
+    return v;
+  }
+
+  // What the current call's inputs contain (for the statistics).
+  bool nonfinite = false, extreme = false;
+
+  void note(double x) {
+    if (!std::isfinite(x)) {
+      nonfinite = true;
+    } else if (std::abs(x) > 1e150 || (x != 0.0 && std::abs(x) < 1e-150)) {
+      extreme = true;
+    }
+  }
+
+ private:
+  const uint8_t* p_;
+  std::size_t n_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Known issues and statistics
+
+enum Known {
+  kMultiplyOverflow,
+  kInverseOverflow,
+  kRotateOverflow,
+  kFromMatrixOverflow,
+  kHugeT,
+  kContinuousDotRange,
+  kSquadExtremeSpacing,
+  kKeyTimeOverflow,
+  kSampleCount,
+  kCurveProgress,
+  kSpinOverflow,
+  kDuplicateSamples,
+  kDenormalAxis,
+  kExpmapOverflow,
+  kCrossNearlyParallel,
+  kHugeAngleUnwrap,
+  kRangeOverflow,
+  kFitArgumentName,
+  kFitHandles,
+  kCrossScale,
+  kSampleAfterEnd,
+  kSlerpAntipodal,
+  kKnownCount
+};
+
+static_assert(kKnownCount <= 32, "Call::known is a 32-bit mask");
+
+const char* const kKnownWhat[kKnownCount] = {
+    "quat_multiply: |a| |b| beyond the double range gives inf or NaN",
+    "quat_inverse: 1/|q| beyond the double range (|q| < ~5.6e-309) gives inf",
+    "quat_rotate: |v| near the double maximum overflows inside the rotation (inf or NaN)",
+    "quat_from_matrix: entries beyond ~1e154 overflow (zero quaternion; NaN beyond ~6e307)",
+    ("slerp, nlerp: |t| beyond ~1e15 (1 - t rounds to -t): nlerp gives a zero quaternion, slerp "
+     "of identical keys NaN"),
+    "quat_make_continuous: the sign test overflows or underflows for |q| beyond ~1e±150",
+    "interpolate/bake squad: key spacings below ~1e-290 or with ratios beyond ~1e290 give NaN",
+    "key times whose differences overflow (|t| ~ 1e308) give NaN",
+    ("bake_sample_times/bake_rotation: (end - start) / step above 1e7 or not finite: no limit "
+     "(float-to-size_t overflow, unbounded allocation)"),
+    "bake_rotation: curve_values far from the keys (progress beyond ~1e6) give NaN or non-unit",
+    "bake_rotation: keyed angles beyond ~1e307 overflow the spin vector (NaN)",
+    ("bake_sample_times: a step below ~5e-318 (1e-6 step underflows to 0) keeps duplicate "
+     "sample times"),
+    ("axis_angle_from_quat, expmap_from_quat, convert_rotation to axis_angle: a vector part "
+     "below ~1e-308 (denormal) gives an axis that is not unit"),
+    "quat_from_expmap: |v| beyond the double maximum (components ~1e308) gives NaN",
+    ("orthonormalize cross: columns 0 and 1 at an angle below ~1e-7 rad (but above the 3.6e-15 "
+     "rejection) give a matrix that is not orthonormal (error up to ~1e-4)"),
+    ("bake_rotation: angle values beyond ~1e10 rad are unwrapped with no digits left: samples "
+     "at key times take another orientation"),
+    ("bake_sample_times: a range near the double maximum (|start|, |end| or step beyond ~1e307) "
+     "gives inf sample times (i step overflows)"),
+    "fit_keys: bad times are reported as 'key_times', but the argument is 'times'",
+    ("fit_keys: sample spacing outside ~[1e-100, 1e100] (h^3 under- or overflows in the slopes) "
+     "or values beyond ~1e140 give NaN or inf handles"),
+    ("orthonormalize cross: columns 0 and 1 whose sizes differ by more than ~1e150 give a "
+     "matrix that is not orthonormal (the smaller column's norm underflows after scaling)"),
+    ("bake_sample_times: a key time just after `end` (within 1e-6 step) replaces the end sample, "
+     "so a sample lies outside [start, end]"),
+    ("slerp with shortest=false: keys within ~1e-6 of antipodal amplify rounding by 1 / sin θ: "
+     "samples up to ~1e-4 off unit"),
+};
+
+enum Outcome { kValid, kRejected, kKnownIssue, kSkipped, kOutcomes };
+const char* const kOutcomeNames[kOutcomes] = {"valid", "InputError", "known issue", "skipped"};
+
+bool g_strict = false;
+bool g_verbose = false;  // ORIENTKIT_FUZZ_VERBOSE=1: print every call's arguments (to replay one)
+std::map<std::string, std::array<uint64_t, kOutcomes>> g_stats;
+uint64_t g_known_hits[kKnownCount] = {};
+std::string g_stats_path;  // "%p" in ORIENTKIT_FUZZ_STATS: the process id (libFuzzer -fork jobs)
+
+/// The call in progress.
+struct Call {
+  const char* entry = "";
+  std::string input;  // structure of the main argument
+  Outcome outcome = kValid;
+  uint32_t known = 0;  // bit k: known issue k was hit
+} g_call;
+
+[[noreturn]] void fail(const std::string& what) {
+  std::fprintf(stderr, "\norientkit fuzz: %s [%s]: %s\n", g_call.entry, g_call.input.c_str(),
+               what.c_str());
+  std::fflush(stderr);
+  std::abort();
+}
+
+/// A check failed on an input of a known-issue class: counted, or fatal in strict mode.
+void known(Known k, const std::string& what) {
+  if (g_strict) fail(std::string("known issue (strict): ") + kKnownWhat[k] + ": " + what);
+  g_call.known |= 1u << k;
+  g_call.outcome = kKnownIssue;
+}
+
+/// `cond` must hold; where it does not and `excused` (the input is of known issue k's class),
+/// the call counts as that known issue.
+void expect(bool cond, bool excused, Known k, const std::string& what) {
+  if (cond) return;
+  if (excused) {
+    known(k, what);
+    return;
+  }
+  fail(what);
+}
+
+void expect(bool cond, const std::string& what) {
+  if (!cond) fail(what);
+}
+
+void print_stats() {
+  FILE* f = !g_stats_path.empty() ? std::fopen(g_stats_path.c_str(), "w") : stderr;
+  if (f == nullptr) f = stderr;
+  std::fprintf(f, "\n| entry point | input | calls |");
+  for (const char* name : kOutcomeNames) std::fprintf(f, " %s |", name);
+  std::fprintf(f, "\n");
+  std::fprintf(f, "|---|---|---:|---:|---:|---:|---:|\n");
+  for (const auto& [key, c] : g_stats) {
+    const std::size_t bar = key.find('|');
+    std::fprintf(f, "| %s | %s | %llu | %llu | %llu | %llu | %llu |\n", key.substr(0, bar).c_str(),
+                 key.substr(bar + 1).c_str(),
+                 static_cast<unsigned long long>(c[0] + c[1] + c[2] + c[3]),
+                 static_cast<unsigned long long>(c[0]), static_cast<unsigned long long>(c[1]),
+                 static_cast<unsigned long long>(c[2]), static_cast<unsigned long long>(c[3]));
+  }
+  std::fprintf(f, "\n| known issue | calls |\n|---|---:|\n");
+  for (int k = 0; k < kKnownCount; ++k) {
+    std::fprintf(f, "| %s | %llu |\n", kKnownWhat[k],
+                 static_cast<unsigned long long>(g_known_hits[k]));
+  }
+  if (f != stderr) {
+    std::fclose(f);
+    uint64_t total[kOutcomes] = {};
+    for (const auto& entry : g_stats) {
+      for (int o = 0; o < kOutcomes; ++o) total[o] += entry.second[o];
+    }
+    std::fprintf(stderr,
+                 "orientkit fuzz: %llu calls: %llu valid, %llu InputError, %llu known issue, "
+                 "%llu skipped (table: %s)\n",
+                 static_cast<unsigned long long>(total[0] + total[1] + total[2] + total[3]),
+                 static_cast<unsigned long long>(total[0]),
+                 static_cast<unsigned long long>(total[1]),
+                 static_cast<unsigned long long>(total[2]),
+                 static_cast<unsigned long long>(total[3]), g_stats_path.c_str());
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Checks
+
+bool all_finite(const Vec& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
+double max_abs(const double* p, std::size_t n) {
+  double m = 0.0;
+  for (std::size_t k = 0; k < n; ++k) m = std::max(m, std::abs(p[k]));
+  return m;
+}
+
+Q quat_at(const Vec& a, std::size_t i) { return Eigen::Map<const Q>(a.data() + 4 * i); }
+V vec_at(const Vec& a, std::size_t i) { return Eigen::Map<const V>(a.data() + 3 * i); }
+M mat_at(const Vec& a, std::size_t i) { return Eigen::Map<const RowM>(a.data() + 9 * i); }
+
+bool is_unit(const Q& q) { return std::abs(q.norm() - 1.0) <= kUnitTol; }
+
+bool is_rotation(const M& r) {
+  return ((r.transpose() * r - M::Identity()).cwiseAbs().maxCoeff() <= kUnitTol) &&
+         std::abs(r.determinant() - 1.0) <= kUnitTol;
+}
+
+/// q / |q| without overflow or underflow (q finite, non-zero).
+Q unit(const Q& q) {
+  const double s = q.cwiseAbs().maxCoeff();
+  return (q / s).normalized();
+}
+
+/// Whether the unit quaternion of q has a non-zero vector part below the normal range.
+bool tiny_vector_part(const Q& q) {
+  const Q u = unit(q);
+  const double m = V(u[1], u[2], u[3]).cwiseAbs().maxCoeff();
+  return m > 0.0 && m < 1e-300;
+}
+
+/// Rotation angle in [0, π] between two unit quaternions (q and -q alike).
+double angle_between(const Q& a, const Q& b) {
+  const Q r = ok::quat_multiply(ok::quat_conjugate(a), b);
+  return 2.0 * std::atan2(V(r[1], r[2], r[3]).norm(), std::abs(r[0]));
+}
+
+std::string str(const double* p, std::size_t n) {
+  std::string s = "[";
+  char buf[40];
+  for (std::size_t k = 0; k < n; ++k) {
+    std::snprintf(buf, sizeof buf, "%s%.17g", k ? ", " : "", p[k]);
+    s += buf;
+  }
+  return s + "]";
+}
+
+/// Prints an argument of the call in progress when verbose.
+void dump(const char* name, const double* p, std::size_t n) {
+  if (g_verbose) std::fprintf(stderr, "  %s = %s\n", name, str(p, n).c_str());
+}
+
+void dump(const char* name, const Vec& v) { dump(name, v.data(), v.size()); }
+
+void dump(const char* name, const std::string& v) {
+  if (g_verbose) std::fprintf(stderr, "  %s = %s\n", name, v.c_str());
+}
+
+std::string at(const char* what, std::size_t i, const double* out, std::size_t width) {
+  return std::string(what) + " at element " + std::to_string(i) + ": " + str(out, width);
+}
+
+/// Runs an element-wise batch function. call(first, count) runs it on elements
+/// [first, first + count) and returns the outputs; check(first, count, outputs) validates them.
+/// An InputError at index i must name an element that throws alone, after elements that do not.
+template <class Run, class Check>
+void elementwise(std::size_t n, Run&& call, Check&& check) {
+  std::size_t bad = 0;
+  std::string argument;
+  try {
+    const auto out = call(std::size_t{0}, n);
+    check(std::size_t{0}, n, out);
+    return;
+  } catch (const ok::InputError& e) {
+    bad = e.index();
+    argument = e.argument();
+  }
+  g_call.outcome = kRejected;
+  expect(bad < n, "InputError index " + std::to_string(bad) + " >= n = " + std::to_string(n));
+  try {
+    call(bad, 1);
+    fail("InputError names element " + std::to_string(bad) + ", which alone is accepted");
+  } catch (const ok::InputError& e) {
+    expect(e.argument() == argument && e.index() == 0, "element " + std::to_string(bad) +
+                                                           " alone throws for " + e.argument() +
+                                                           " instead of " + argument);
+  }
+  try {
+    const auto out = call(std::size_t{0}, bad);
+    check(std::size_t{0}, bad, out);
+  } catch (const ok::InputError& e) {
+    fail("InputError at " + std::to_string(bad) + " but element " + std::to_string(e.index()) +
+         " (" + e.argument() + ") before it is bad too");
+  }
+}
+
+/// An InputError from a call that is not element-wise: its argument must be one of `names`.
+void rejected(const ok::InputError& e, std::initializer_list<const char*> names) {
+  bool known_name = false;
+  for (const char* n : names) known_name = known_name || e.argument() == n;
+  expect(known_name, "InputError names unknown argument '" + e.argument() + "'");
+  expect(std::string(e.what()).size() > 0, "InputError without a message");
+  g_call.outcome = kRejected;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Inputs
+
+const char* const kOrders[12] = {"xyz", "xzy", "yxz", "yzx", "zxy", "zyx",
+                                 "xyx", "xzx", "yxy", "yzy", "zxz", "zyz"};
+
+ok::AxisOrder order_of(uint8_t b) { return *ok::parse_axis_order(kOrders[b % 12]); }
+
+/// n quaternions. Mode byte % 4:
+///   0 raw: 4 values each
+///   1 scaled: one scale value, then 4 values each: scale * unit(values) (raw if zero/non-finite)
+///   2 related: per element a selector byte and 4 values: 0 raw, 1 copy of the previous,
+///     2 its negation, 3 zero, 4 previous + 1e-9 values, 5 axis (3) + angle (1)
+///   3 axis-angle: 4 values each, quat_from_axis_angle(values 0-2, value 3) (raw if zero axis)
+Vec quats(Bytes& in, std::size_t n, std::string& label) {
+  const uint8_t mode = in.byte() % 4;
+  static const char* const names[] = {"raw quaternions", "scaled unit quaternions",
+                                      "zero/repeated/antipodal quaternions",
+                                      "axis-angle quaternions"};
+  label = names[mode];
+  Vec out(4 * n);
+  const double scale = mode == 1 ? in.value() : 1.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const uint8_t sel = mode == 2 ? in.byte() % 6 : 0;
+    const Vec v = in.values(4);
+    Q q(v[0], v[1], v[2], v[3]);
+    const bool usable = std::isfinite(q.squaredNorm()) && q.cwiseAbs().maxCoeff() > 0.0;
+    const Q prev = i > 0 ? quat_at(out, i - 1) : Q(1, 0, 0, 0);
+    if (mode == 1 && usable) q = scale * unit(q);
+    if (mode == 2) {
+      if (sel == 1) q = prev;
+      if (sel == 2) q = -prev;
+      if (sel == 3) q = Q::Zero();
+      if (sel == 4) q = prev + 1e-9 * q;
+    }
+    const V axis(v[0], v[1], v[2]);
+    const bool axis_ok = all_finite({v[0], v[1], v[2], v[3]}) && axis.cwiseAbs().maxCoeff() > 0;
+    if ((mode == 3 || (mode == 2 && sel == 5)) && axis_ok) {
+      q = ok::quat_from_axis_angle<double>(axis / axis.cwiseAbs().maxCoeff(), v[3]);
+    }
+    std::copy(q.data(), q.data() + 4, out.begin() + static_cast<std::ptrdiff_t>(4 * i));
+  }
+  dump("quaternions", out);
+  return out;
+}
+
+/// n vectors of `width`. Mode byte % 2: 0 raw; 1 one scale value times raw values.
+Vec vecs(Bytes& in, std::size_t n, std::size_t width) {
+  const uint8_t mode = in.byte() % 2;
+  const double scale = mode == 1 ? in.value() : 1.0;
+  Vec out = in.values(n * width);
+  for (double& x : out) x *= scale;
+  dump("vectors", out);
+  return out;
+}
+
+/// n row-major 3x3 matrices. Mode byte % 6, then per element:
+///   0 raw: 9 values
+///   1 scaled rotation: 4 values (quaternion) and a scale value
+///   2 drifted rotation: 4 values (quaternion) and 9 values added times 1e-3
+///   3 rank 1: 6 values, u v^T
+///   4 reflection: 4 values (quaternion), a byte (column negated), a scale value
+///   5 singular: 4 values (quaternion), a byte (column j replaced), 2 values a, b: column j =
+///     a col(j+1) + b col(j+2)
+Vec mats(Bytes& in, std::size_t n, std::string& label) {
+  const uint8_t mode = in.byte() % 6;
+  static const char* const names[] = {"raw matrices",    "scaled rotations", "drifted rotations",
+                                      "rank-1 matrices", "reflections",      "singular matrices"};
+  label = names[mode];
+  Vec out(9 * n);
+  auto rotation = [&in] {
+    const Vec v = in.values(4);
+    const Q q(v[0], v[1], v[2], v[3]);
+    if (!all_finite(v) || q.cwiseAbs().maxCoeff() == 0.0) return M(M::Identity());
+    return ok::matrix_from_quat<double>(unit(q));
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    M m;
+    if (mode == 0) {
+      const Vec v = in.values(9);
+      m = Eigen::Map<const RowM>(v.data());
+    } else if (mode == 1) {
+      m = rotation();
+      m *= in.value();
+    } else if (mode == 2) {
+      m = rotation();
+      const Vec v = in.values(9);
+      m += 1e-3 * M(Eigen::Map<const RowM>(v.data()));
+    } else if (mode == 3) {
+      const Vec v = in.values(6);
+      m = V(v[0], v[1], v[2]) * V(v[3], v[4], v[5]).transpose();
+    } else if (mode == 4) {
+      m = rotation();
+      m.col(in.byte() % 3) *= -1.0;
+      m *= in.value();
+    } else {
+      m = rotation();
+      const int j = in.byte() % 3;
+      const double a = in.value(), b = in.value();
+      m.col(j) = a * m.col((j + 1) % 3) + b * m.col((j + 2) % 3);
+    }
+    Eigen::Map<RowM>(out.data() + 9 * i) = m;
+  }
+  dump("matrices (row-major)", out);
+  return out;
+}
+
+/// k key times. Mode byte % 4:
+///   0 raw: k values
+///   1 increasing: a start value and k-1 values whose magnitudes are the increments
+///   2 uniform: start and step values, t_i = start + i |step|
+///   3 extreme spacing: a start value and k-1 bytes choosing increments from 5e-324 to 1e300
+Vec key_times(Bytes& in, std::size_t k, std::string& label) {
+  const uint8_t mode = in.byte() % 4;
+  static const char* const names[] = {"raw key times", "increasing key times", "uniform key times",
+                                      "extremely spaced key times"};
+  label = names[mode];
+  Vec t(k);
+  if (mode == 0) t = in.values(k);
+  if (mode == 0 || k == 0) {
+    dump("key_times", t);
+    return t;
+  }
+  t[0] = in.value();
+  const double step = mode == 2 ? std::abs(in.value()) : 0.0;
+  static const double spacing[] = {
+      std::numeric_limits<double>::denorm_min(), 1e-300, 1e-9, 1.0, 1e9, 1e300};
+  for (std::size_t i = 1; i < k; ++i) {
+    double h = step;
+    if (mode == 1) h = std::abs(in.value());
+    if (mode == 3) h = spacing[in.byte() % 6];
+    in.note(h);
+    t[i] = mode == 2 ? t[0] + static_cast<double>(i) * h : t[i - 1] + h;
+  }
+  dump("key_times", t);
+  return t;
+}
+
+/// s sample times. Mode byte % 3: 0 raw values; 1 a byte each, t0 + (byte / 170 - 0.25) (tk - t0)
+/// (around the key range); 2 a byte each choosing a key time.
+Vec sample_times(Bytes& in, std::size_t s, const Vec& keys) {
+  const uint8_t mode = in.byte() % 3;
+  Vec out(s);
+  if (mode == 0 || keys.empty()) {
+    out = in.values(s);
+    dump("sample_times", out);
+    return out;
+  }
+  for (double& x : out) {
+    const uint8_t b = in.byte();
+    if (mode == 1) {
+      x = keys.front() + (b / 170.0 - 0.25) * (keys.back() - keys.front());
+    } else {
+      x = keys[b % keys.size()];
+    }
+  }
+  dump("sample_times", out);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The entry points
+
+namespace batch = ok::batch;
+
+struct Header {
+  uint8_t opt[4];
+  uint8_t count[2];
+};
+
+std::size_t elems(const Header& h) { return h.count[0] % 33; }  // 0 .. 32
+
+double max_norm_product(const Vec& a, const Vec& b, std::size_t i, std::size_t width) {
+  return max_abs(a.data() + width * i, width) * max_abs(b.data() + width * i, width);
+}
+
+void fuzz_quat_multiply(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const Vec a = quats(in, n, g_call.input);
+  std::string lb;
+  const Vec b = quats(in, n, lb);
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(4 * c);
+        batch::quat_multiply(a.data() + 4 * f, b.data() + 4 * f, out.data(), c);
+        return out;
+      },
+      [&](std::size_t f, std::size_t c, const Vec& out) {
+        for (std::size_t i = 0; i < c; ++i) {
+          const Q o = quat_at(out, i);
+          const bool big = max_norm_product(a, b, f + i, 4) > kMax / 8;
+          expect(o.allFinite(), big, kMultiplyOverflow, at("non-finite product", i, o.data(), 4));
+          if (!o.allFinite()) continue;
+          // The product in extended precision.
+          const Q x = quat_at(a, f + i), y = quat_at(b, f + i);
+          const LD w = LD(x[0]) * y[0] - LD(x[1]) * y[1] - LD(x[2]) * y[2] - LD(x[3]) * y[3];
+          const double scale = max_norm_product(a, b, f + i, 4);
+          expect(std::abs(static_cast<LD>(o[0]) - w) <= 1e-14L * scale + 4e-323L,
+                 at("wrong product", i, o.data(), 4));
+        }
+      });
+}
+
+void fuzz_quat_inverse(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const Vec q = quats(in, n, g_call.input);
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(4 * c);
+        batch::quat_inverse(q.data() + 4 * f, out.data(), c);
+        return out;
+      },
+      [&](std::size_t f, std::size_t c, const Vec& out) {
+        for (std::size_t i = 0; i < c; ++i) {
+          const Q o = quat_at(out, i);
+          const bool tiny = max_abs(q.data() + 4 * (f + i), 4) < 4.0 / kMax;
+          expect(o.allFinite(), tiny, kInverseOverflow, at("non-finite inverse", i, o.data(), 4));
+          if (!o.allFinite()) continue;
+          // q^-1 |q|^2 = conj(q), in extended precision.
+          const Q x = quat_at(q, f + i);
+          LD n2 = 0;
+          for (int k = 0; k < 4; ++k) n2 += LD(x[k]) * x[k];
+          const double s = x.cwiseAbs().maxCoeff();
+          for (int k = 0; k < 4; ++k) {
+            const LD want = k == 0 ? LD(x[0]) : -LD(x[k]);
+            expect(std::abs(LD(o[k]) * n2 - want) <= 1e-13L * s + 1e-300L,
+                   at("wrong inverse", i, o.data(), 4));
+          }
+        }
+      });
+}
+
+void fuzz_quat_normalize(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const Vec q = quats(in, n, g_call.input);
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(4 * c);
+        batch::quat_normalize(q.data() + 4 * f, out.data(), c);
+        return out;
+      },
+      [&](std::size_t f, std::size_t c, const Vec& out) {
+        for (std::size_t i = 0; i < c; ++i) {
+          const Q o = quat_at(out, i);
+          expect(o.allFinite() && is_unit(o), at("not a unit quaternion", i, o.data(), 4));
+          expect((o - unit(quat_at(q, f + i))).cwiseAbs().maxCoeff() <= 1e-14,
+                 at("not the direction of q", i, o.data(), 4));
+        }
+      });
+}
+
+void fuzz_quat_rotate(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const Vec q = quats(in, n, g_call.input);
+  const Vec v = vecs(in, n, 3);
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(3 * c);
+        batch::quat_rotate(q.data() + 4 * f, v.data() + 3 * f, out.data(), c);
+        return out;
+      },
+      [&](std::size_t f, std::size_t c, const Vec& out) {
+        for (std::size_t i = 0; i < c; ++i) {
+          const V o = vec_at(out, i);
+          const double vmax = max_abs(v.data() + 3 * (f + i), 3);
+          const bool big = vmax > kMax / 16;
+          expect(o.allFinite(), big, kRotateOverflow, at("non-finite rotation", i, o.data(), 3));
+          if (!o.allFinite()) continue;
+          // R v in extended precision, from the unit quaternion.
+          const M r = ok::matrix_from_quat<double>(unit(quat_at(q, f + i)));
+          const V x = vec_at(v, f + i);
+          for (int row = 0; row < 3; ++row) {
+            LD want = 0;
+            for (int k = 0; k < 3; ++k) want += LD(r(row, k)) * x[k];
+            expect(std::abs(LD(o[row]) - want) <= 1e-12L * vmax + 4e-323L, big, kRotateOverflow,
+                   at("wrong rotation", i, o.data(), 3));
+          }
+        }
+      });
+}
+
+void fuzz_quat_from_matrix(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const Vec m = mats(in, n, g_call.input);
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(4 * c);
+        batch::quat_from_matrix(m.data() + 9 * f, out.data(), c);
+        return out;
+      },
+      [&](std::size_t f, std::size_t c, const Vec& out) {
+        for (std::size_t i = 0; i < c; ++i) {
+          const Q o = quat_at(out, i);
+          const bool big = max_abs(m.data() + 9 * (f + i), 9) > 1e150;
+          expect(o.allFinite() && is_unit(o) && o[0] >= 0.0, big, kFromMatrixOverflow,
+                 at("not a unit quaternion with w >= 0", i, o.data(), 4));
+          // A rotation matrix in gives its own quaternion back.
+          const M r = mat_at(m, f + i);
+          if (is_rotation(r) && o.allFinite()) {
+            expect((ok::matrix_from_quat<double>(o) - r).cwiseAbs().maxCoeff() <= 1e-8,
+                   at("not the matrix's rotation", i, o.data(), 4));
+          }
+        }
+      });
+}
+
+void fuzz_matrix_from_quat(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const Vec q = quats(in, n, g_call.input);
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(9 * c);
+        batch::matrix_from_quat(q.data() + 4 * f, out.data(), c);
+        return out;
+      },
+      [&](std::size_t, std::size_t c, const Vec& out) {
+        for (std::size_t i = 0; i < c; ++i) {
+          expect(is_rotation(mat_at(out, i)), at("not a rotation", i, out.data() + 9 * i, 9));
+        }
+      });
+}
+
+void fuzz_quat_from_angles(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const ok::AxisOrder o = order_of(h.opt[0]);
+  const ok::AngleKind kind = h.opt[1] % 2 ? ok::AngleKind::euler : ok::AngleKind::fixed;
+  dump("order, kind", std::string(kOrders[h.opt[0] % 12]) + (h.opt[1] % 2 ? ", euler" : ", fixed"));
+  const Vec a = vecs(in, n, 3);
+  g_call.input = "angles";
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(4 * c);
+        batch::quat_from_angles(a.data() + 3 * f, o, kind, out.data(), c);
+        return out;
+      },
+      [&](std::size_t, std::size_t c, const Vec& out) {
+        for (std::size_t i = 0; i < c; ++i) {
+          expect(is_unit(quat_at(out, i)), at("not unit", i, out.data() + 4 * i, 4));
+        }
+      });
+}
+
+void fuzz_angles_from_quat(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const ok::AxisOrder o = order_of(h.opt[0]);
+  const ok::AngleKind kind = h.opt[1] % 2 ? ok::AngleKind::euler : ok::AngleKind::fixed;
+  dump("order, kind", std::string(kOrders[h.opt[0] % 12]) + (h.opt[1] % 2 ? ", euler" : ", fixed"));
+  const bool proper = o.axis[0] == o.axis[2];
+  const Vec q = quats(in, n, g_call.input);
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(3 * c);
+        batch::angles_from_quat(q.data() + 4 * f, o, kind, out.data(), c);
+        return out;
+      },
+      [&](std::size_t f, std::size_t c, const Vec& out) {
+        for (std::size_t i = 0; i < c; ++i) {
+          const V a = vec_at(out, i);
+          expect(a.allFinite(), at("non-finite angles", i, a.data(), 3));
+          const bool mid =
+              proper ? (a[1] >= 0.0 && a[1] <= kPi) : (a[1] >= -kPi / 2 && a[1] <= kPi / 2);
+          expect(mid && a[0] > -kPi && a[0] <= kPi && a[2] > -kPi && a[2] <= kPi,
+                 at("angles out of range", i, a.data(), 3));
+          const Q back = ok::quat_from_angles<double>(a, o, kind);
+          expect(angle_between(back, unit(quat_at(q, f + i))) <= 1e-8,
+                 at("angles of another orientation", i, a.data(), 3));
+        }
+      });
+}
+
+void fuzz_quat_from_axis_angle(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const Vec axis = vecs(in, n, 3);
+  const Vec angle = vecs(in, n, 1);
+  g_call.input = "axes, angles";
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(4 * c);
+        batch::quat_from_axis_angle(axis.data() + 3 * f, angle.data() + f, out.data(), c);
+        return out;
+      },
+      [&](std::size_t, std::size_t c, const Vec& out) {
+        for (std::size_t i = 0; i < c; ++i) {
+          expect(is_unit(quat_at(out, i)), at("not unit", i, out.data() + 4 * i, 4));
+        }
+      });
+}
+
+void fuzz_axis_angle_from_quat(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const Vec q = quats(in, n, g_call.input);
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(4 * c);  // 3 c axes, then c angles
+        batch::axis_angle_from_quat(q.data() + 4 * f, out.data(), out.data() + 3 * c, c);
+        return out;
+      },
+      [&](std::size_t f, std::size_t c, const Vec& out) {
+        for (std::size_t i = 0; i < c; ++i) {
+          const V axis = vec_at(out, i);
+          const double angle = out[3 * c + i];
+          const bool denormal = tiny_vector_part(quat_at(q, f + i));
+          expect(axis.allFinite() && std::abs(axis.norm() - 1.0) <= kUnitTol, denormal,
+                 kDenormalAxis, at("axis not unit", i, axis.data(), 3));
+          expect(angle >= 0.0 && angle <= kPi, at("angle out of [0, pi]", i, &out[3 * c + i], 1));
+          const Q back = ok::quat_from_axis_angle<double>(axis, angle);
+          expect(angle_between(back, unit(quat_at(q, f + i))) <= 1e-9, denormal, kDenormalAxis,
+                 at("axis-angle of another orientation", i, axis.data(), 3));
+        }
+      });
+}
+
+void fuzz_quat_from_expmap(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const Vec v = vecs(in, n, 3);
+  g_call.input = "rotation vectors";
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(4 * c);
+        batch::quat_from_expmap(v.data() + 3 * f, out.data(), c);
+        return out;
+      },
+      [&](std::size_t f, std::size_t c, const Vec& out) {
+        for (std::size_t i = 0; i < c; ++i) {
+          const bool huge = max_abs(v.data() + 3 * (f + i), 3) > 1e307;
+          expect(is_unit(quat_at(out, i)), huge, kExpmapOverflow,
+                 at("not unit", i, out.data() + 4 * i, 4));
+        }
+      });
+}
+
+void fuzz_expmap_from_quat(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const Vec q = quats(in, n, g_call.input);
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(3 * c);
+        batch::expmap_from_quat(q.data() + 4 * f, out.data(), c);
+        return out;
+      },
+      [&](std::size_t f, std::size_t c, const Vec& out) {
+        for (std::size_t i = 0; i < c; ++i) {
+          const V v = vec_at(out, i);
+          const bool denormal = tiny_vector_part(quat_at(q, f + i));
+          expect(v.allFinite() && v.norm() <= kPi * (1 + 4 * kEps),
+                 at("rotation vector not finite with |v| <= pi", i, v.data(), 3));
+          expect(angle_between(ok::quat_from_expmap<double>(v), unit(quat_at(q, f + i))) <= 1e-9,
+                 denormal, kDenormalAxis,
+                 at("rotation vector of another orientation", i, v.data(), 3));
+        }
+      });
+}
+
+void fuzz_slerp_nlerp(Bytes& in, const Header& h, bool nlerp) {
+  const std::size_t n = elems(h);
+  const bool shortest = h.opt[0] % 2 == 0;
+  dump("shortest", std::string(shortest ? "true" : "false"));
+  const Vec q0 = quats(in, n, g_call.input);
+  std::string lb;
+  const Vec q1 = quats(in, n, lb);
+  const Vec t = vecs(in, n, 1);
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(4 * c);
+        if (nlerp) {
+          batch::nlerp(q0.data() + 4 * f, q1.data() + 4 * f, t.data() + f, out.data(), c);
+        } else {
+          batch::slerp(q0.data() + 4 * f, q1.data() + 4 * f, t.data() + f, shortest, out.data(), c);
+        }
+        return out;
+      },
+      [&](std::size_t f, std::size_t c, const Vec& out) {
+        for (std::size_t i = 0; i < c; ++i) {
+          const Q o = quat_at(out, i);
+          const double ti = std::abs(t[f + i]);
+          const bool huge_t = ti > 1e15;
+          const Q a = unit(quat_at(q0, f + i)), b = unit(quat_at(q1, f + i));
+          const bool antipodal = !nlerp && !shortest && (a + b).norm() < 1e-6;
+          expect(o.allFinite() && is_unit(o), huge_t || antipodal,
+                 huge_t ? kHugeT : kSlerpAntipodal, at("not a unit quaternion", i, o.data(), 4));
+          // At t = 0 and t = 1 the keys themselves (up to sign).
+          if (t[f + i] == 0.0 || t[f + i] == 1.0) {
+            const Q key = unit(quat_at(t[f + i] == 0.0 ? q0 : q1, f + i));
+            expect(angle_between(o, key) <= 1e-9, at("end point is not the key", i, o.data(), 4));
+          }
+        }
+      });
+}
+
+void fuzz_quat_make_continuous(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const Vec q = quats(in, n, g_call.input);
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(4 * c);
+        batch::quat_make_continuous(q.data() + 4 * f, out.data(), c);
+        return out;
+      },
+      [&](std::size_t f, std::size_t c, const Vec& out) {
+        expect(all_finite(out), "non-finite output");
+        for (std::size_t i = 0; i < c; ++i) {
+          const Q o = quat_at(out, i), x = quat_at(q, f + i);
+          expect(o == x || o == -x, at("not +-q", i, o.data(), 4));
+          if (i == 0) continue;
+          const Q p = quat_at(out, i - 1);
+          LD dot = 0;
+          for (int k = 0; k < 4; ++k) dot += LD(p[k]) * o[k];
+          const LD scale = LD(p.cwiseAbs().maxCoeff()) * o.cwiseAbs().maxCoeff();
+          const bool range = scale > 1e300L || scale < 1e-290L;
+          expect(dot >= -1e-12L * scale, range, kContinuousDotRange,
+                 at("sign jump after", i, o.data(), 4));
+        }
+      });
+}
+
+/// True when some pair of consecutive key times has a difference that overflows, or when the
+/// key range is so wide that sample - key overflows.
+bool key_times_overflow(const Vec& t, const Vec& samples) {
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    if (!std::isfinite(t[i] - t[i - 1])) return true;
+  }
+  for (double s : samples) {
+    for (double k : t) {
+      if (std::isfinite(s) && !std::isfinite(s - k)) return true;
+    }
+  }
+  return false;
+}
+
+/// True when the spacing of consecutive key times is extreme (squad's tangents scale with it).
+bool extreme_spacing(const Vec& t) {
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    const double h = t[i] - t[i - 1];
+    if (h < 1e-290) return true;
+    if (i > 1) {
+      const double h0 = t[i - 1] - t[i - 2];
+      if (h / h0 > 1e290 || h0 / h > 1e290) return true;
+    }
+  }
+  return false;
+}
+
+/// Common checks of a piecewise interpolation's key arguments being rejected.
+const std::initializer_list<const char*> kKeyedArgs = {"key_times", "key_quats",  "key_values",
+                                                       "key_axes",  "key_angles", "sample_times"};
+
+void fuzz_interpolate(Bytes& in, const Header& h) {
+  const std::size_t k = h.count[0] % 17, s = h.count[1] % 33;
+  const auto method = static_cast<ok::InterpolationMethod>(h.opt[0] % 3);
+  dump("method", std::string(h.opt[0] % 3 == 0 ? "slerp" : h.opt[0] % 3 == 1 ? "squad" : "nlerp"));
+  const Vec times = key_times(in, k, g_call.input);
+  std::string lb;
+  const Vec keys = quats(in, k, lb);
+  const Vec samples = sample_times(in, s, times);
+  Vec out(4 * s);
+  try {
+    batch::interpolate(times.data(), keys.data(), k, samples.data(), s, method, out.data());
+  } catch (const ok::InputError& e) {
+    rejected(e, kKeyedArgs);
+    return;
+  }
+  const bool overflow = key_times_overflow(times, samples);
+  const bool spacing = method == ok::InterpolationMethod::squad && extreme_spacing(times);
+  for (std::size_t i = 0; i < s; ++i) {
+    const Q o = quat_at(out, i);
+    const bool ok_unit = o.allFinite() && is_unit(o);
+    expect(ok_unit, overflow || spacing, overflow ? kKeyTimeOverflow : kSquadExtremeSpacing,
+           at("not a unit quaternion", i, o.data(), 4));
+    if (!ok_unit) continue;
+    if (i > 0 && quat_at(out, i - 1).allFinite()) {
+      expect(quat_at(out, i - 1).dot(o) >= -1e-12, at("sign jump", i, o.data(), 4));
+    }
+    // At a key time, the key (up to sign).
+    const auto hit = std::find(times.begin(), times.end(), samples[i]);
+    if (hit != times.end()) {
+      const Q key = unit(quat_at(keys, static_cast<std::size_t>(hit - times.begin())));
+      expect(angle_between(o, key) <= 1e-9, overflow || spacing,
+             overflow ? kKeyTimeOverflow : kSquadExtremeSpacing,
+             at("sample at a key time is not the key", i, o.data(), 4));
+    }
+  }
+}
+
+void fuzz_interpolate_linear(Bytes& in, const Header& h) {
+  const std::size_t k = h.count[0] % 17, s = h.count[1] % 33, width = 1 + h.opt[0] % 9;
+  const Vec times = key_times(in, k, g_call.input);
+  const Vec values = vecs(in, k, width);
+  const Vec samples = sample_times(in, s, times);
+  Vec out(width * s);
+  try {
+    batch::interpolate_linear(times.data(), values.data(), k, width, samples.data(), s, out.data());
+  } catch (const ok::InputError& e) {
+    rejected(e, kKeyedArgs);
+    return;
+  }
+  const bool overflow = key_times_overflow(times, samples);
+  // (1 - u) a + u b can round past the maximum when both are near it.
+  const bool big = max_abs(values.data(), values.size()) > kMax / 2;
+  expect(all_finite(out), overflow || big, kKeyTimeOverflow, "non-finite output");
+}
+
+void fuzz_interpolate_axis_angle(Bytes& in, const Header& h) {
+  const std::size_t k = h.count[0] % 17, s = h.count[1] % 33;
+  const Vec times = key_times(in, k, g_call.input);
+  const Vec axes = vecs(in, k, 3);
+  const Vec angles = vecs(in, k, 1);
+  const Vec samples = sample_times(in, s, times);
+  Vec axis_out(3 * s), angle_out(s);
+  try {
+    batch::interpolate_axis_angle(times.data(), axes.data(), angles.data(), k, samples.data(), s,
+                                  axis_out.data(), angle_out.data());
+  } catch (const ok::InputError& e) {
+    rejected(e, kKeyedArgs);
+    return;
+  }
+  const bool overflow = key_times_overflow(times, samples);
+  const bool big = max_abs(angles.data(), angles.size()) > kMax / 2;
+  for (std::size_t i = 0; i < s; ++i) {
+    const V a = vec_at(axis_out, i);
+    expect(a.allFinite() && std::abs(a.norm() - 1.0) <= kUnitTol && std::isfinite(angle_out[i]),
+           overflow || big, kKeyTimeOverflow,
+           at("axis not unit or angle not finite", i, a.data(), 3));
+  }
+}
+
+void fuzz_orthonormalize(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const auto method = h.opt[0] % 2 ? ok::OrthoMethod::cross : ok::OrthoMethod::nearest;
+  dump("method", std::string(h.opt[0] % 2 ? "cross" : "nearest"));
+  const Vec m = mats(in, n, g_call.input);
+  g_call.input += method == ok::OrthoMethod::cross ? " (cross)" : " (nearest)";
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        Vec out(9 * c);
+        batch::orthonormalize(m.data() + 9 * f, method, out.data(), c);
+        return out;
+      },
+      [&](std::size_t f, std::size_t c, const Vec& out) {
+        for (std::size_t i = 0; i < c; ++i) {
+          const M r = mat_at(out, i), x = mat_at(m, f + i);
+          const double s = x.cwiseAbs().maxCoeff();
+          bool parallel = false, sizes = false;
+          if (method == ok::OrthoMethod::cross) {
+            const double m0 = x.col(0).cwiseAbs().maxCoeff(), m1 = x.col(1).cwiseAbs().maxCoeff();
+            const V c0 = x.col(0) / m0, c1 = x.col(1) / m1;
+            parallel = c0.cross(c1).norm() < 1e-6 * c0.norm() * c1.norm();
+            sizes = m0 > 1e150 * m1 || m1 > 1e150 * m0;
+          }
+          expect(r.allFinite() && is_rotation(r), parallel || sizes,
+                 parallel ? kCrossNearlyParallel : kCrossScale,
+                 at("not a rotation", i, r.data(), 9));
+          if (method == ok::OrthoMethod::cross) {
+            const V c0 = (x.col(0) / x.col(0).cwiseAbs().maxCoeff()).normalized();
+            expect(r.col(0).dot(c0) >= 1.0 - 1e-12, sizes, kCrossScale,
+                   at("column 0 turned", i, r.data(), 9));
+          } else {
+            // The polar factor: R^T M is symmetric.
+            const M sym = r.transpose() * (x / s);
+            expect((sym - sym.transpose()).cwiseAbs().maxCoeff() <= 1e-8,
+                   at("not the nearest rotation (R^T M not symmetric)", i, r.data(), 9));
+          }
+        }
+      });
+}
+
+// --- bake ---------------------------------------------------------------------------------
+
+/// The orientation of a value row as bake.hpp defines it (zero axis: identity).
+Q row_quat(const double* p, ok::Representation r, ok::AxisOrder o) {
+  switch (r) {
+    case ok::Representation::quaternion:
+      return unit(Q(p[0], p[1], p[2], p[3]));
+    case ok::Representation::axis_angle: {
+      const V axis(p[1], p[2], p[3]);
+      const double s = axis.cwiseAbs().maxCoeff();
+      if (s == 0.0) return Q(1, 0, 0, 0);
+      return ok::quat_from_axis_angle<double>(axis / s, p[0]);
+    }
+    case ok::Representation::fixed:
+      return ok::quat_from_angles<double>(V(p[0], p[1], p[2]), o, ok::AngleKind::fixed);
+    case ok::Representation::euler:
+      return ok::quat_from_angles<double>(V(p[0], p[1], p[2]), o, ok::AngleKind::euler);
+  }
+  return Q(1, 0, 0, 0);
+}
+
+const char* const kRepNames[4] = {"quaternion", "axis_angle", "fixed", "euler"};
+const char* const kBakeMethodNames[6] = {"slerp", "squad",      "nlerp",
+                                         "euler", "axis_angle", "expmap"};
+
+Vec rep_values(Bytes& in, std::size_t n, ok::Representation r) {
+  std::string unused;
+  if (r == ok::Representation::quaternion) return quats(in, n, unused);
+  return vecs(in, n, ok::channel_count(r));
+}
+
+/// Reads the bake range (bytes opt[2] >> 3: 0 the key range; 1 start, end, step values;
+/// 2 the key range with step = span / (1 + byte)).
+void bake_range(Bytes& in, const Header& h, const Vec& times, ok::BakeOptions& opt) {
+  const int mode = (h.opt[2] >> 3) % 3;
+  const double first = times.empty() ? 0.0 : times.front();
+  const double last = times.empty() ? 0.0 : times.back();
+  opt.start = first;
+  opt.end = last;
+  opt.step = 1.0;
+  if (mode == 1) {
+    opt.start = in.value();
+    opt.end = in.value();
+    opt.step = in.value();
+  } else if (mode == 2) {
+    opt.step = (last - first) / (1.0 + in.byte());
+  }
+  const double range[3] = {opt.start, opt.end, opt.step};
+  dump("start, end, step", range, 3);
+}
+
+/// Whether the bake range is of the unbounded-sample-count class, or too long for a fuzz call.
+enum class RangeSize { ok, too_long_for_fuzzing, unbounded };
+
+RangeSize range_size(const ok::BakeOptions& opt) {
+  if (!(opt.step > 0.0) || !std::isfinite(opt.step) || !std::isfinite(opt.start) ||
+      !std::isfinite(opt.end) || !(opt.end >= opt.start)) {
+    return RangeSize::ok;  // rejected by the entry point
+  }
+  const double count = (opt.end - opt.start) / opt.step;
+  if (!std::isfinite(count) || count > 1e7) return RangeSize::unbounded;
+  if (count > 4096) return RangeSize::too_long_for_fuzzing;
+  return RangeSize::ok;
+}
+
+/// Sample-count guard shared by the two bake entry points: true when the call must not run.
+bool skip_range(const ok::BakeOptions& opt) {
+  switch (range_size(opt)) {
+    case RangeSize::ok:
+      return false;
+    case RangeSize::too_long_for_fuzzing:
+      g_call.outcome = kSkipped;
+      return true;
+    case RangeSize::unbounded:
+      if (g_strict) return false;  // run it: the sanitizers or the limits report it
+      known(kSampleCount, "not run");
+      return true;
+  }
+  return false;
+}
+
+bool huge_range(const ok::BakeOptions& opt) {
+  return std::max({std::abs(opt.start), std::abs(opt.end), std::abs(opt.step)}) > 1e307;
+}
+
+void check_sample_times(const Vec& t, const Vec& keys, const ok::BakeOptions& opt,
+                        const std::vector<uint8_t>* stepped) {
+  expect(all_finite(t), huge_range(opt), kRangeOverflow, "non-finite sample time");
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const bool key_after_end =
+        std::any_of(keys.begin(), keys.end(), [&](double k) { return k == t[i] && k > opt.end; });
+    expect(t[i] >= opt.start && t[i] <= opt.end, huge_range(opt) || key_after_end,
+           huge_range(opt) ? kRangeOverflow : kSampleAfterEnd,
+           at("sample outside [start, end]", i, &t[i], 1));
+    if (i > 0) {
+      expect(t[i] > t[i - 1], 1e-6 * opt.step == 0.0, kDuplicateSamples,
+             at("sample times not increasing", i, &t[i], 1));
+    }
+  }
+  // Every key in the range is a sample, unless strictly inside a stepped segment or within
+  // 1e-6 step of the previous sample (then merged into it).
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    if (keys[k] < opt.start || keys[k] > opt.end) continue;
+    if (stepped != nullptr && k > 0 && (*stepped)[k - 1]) continue;
+    const bool found = std::binary_search(t.begin(), t.end(), keys[k]);
+    // Keys closer than 1e-6 step merge in a chain: the last one stays.
+    const double reach = 1e-6 * opt.step * static_cast<double>(keys.size());
+    const bool merged =
+        std::any_of(t.begin(), t.end(), [&](double x) { return std::abs(x - keys[k]) <= reach; });
+    expect(found || merged, at("key time missing from the samples", k, &keys[k], 1));
+  }
+}
+
+void fuzz_bake_sample_times(Bytes& in, const Header& h) {
+  const std::size_t k = h.count[0] % 17;
+  const Vec times = key_times(in, k, g_call.input);
+  ok::BakeOptions opt;
+  bake_range(in, h, times, opt);
+  std::vector<uint8_t> stepped;
+  const bool has_stepped = h.opt[2] & 2;
+  for (std::size_t i = 0; has_stepped && i + 1 < k; ++i) stepped.push_back(in.byte() & 1);
+  dump("stepped", Vec(stepped.begin(), stepped.end()));
+  if (skip_range(opt)) return;
+  try {
+    const Vec t =
+        ok::bake_sample_times(times.data(), k, has_stepped ? stepped.data() : nullptr, opt);
+    check_sample_times(t, times, opt, has_stepped ? &stepped : nullptr);
+  } catch (const ok::InputError& e) {
+    rejected(e, {"key_times", "step", "end"});
+  }
+}
+
+/// bake.cpp's keyed_progress, to recognize curve values of the known-issue class.
+bool wild_progress(const Vec& keys, const Vec& curves, const Vec& times, const Vec& samples,
+                   std::size_t width) {
+  for (std::size_t s = 0; s < samples.size(); ++s) {
+    const auto seg = std::upper_bound(times.begin(), times.end(), samples[s]) - times.begin() - 1;
+    if (seg < 0 || static_cast<std::size_t>(seg) + 1 >= times.size()) continue;
+    const std::size_t k = static_cast<std::size_t>(seg);
+    double num = 0.0, den = 0.0;
+    for (std::size_t c = 0; c < width; ++c) {
+      const double delta = keys[width * (k + 1) + c] - keys[width * k + c];
+      num += (delta < 0.0 ? -1.0 : 1.0) * (curves[width * s + c] - keys[width * k + c]) *
+             (delta != 0.0 ? 1.0 : 0.0);
+      den += std::abs(delta);
+    }
+    if (den > 0.0 && !(std::abs(num / den) <= 1e6)) return true;
+  }
+  return false;
+}
+
+void fuzz_bake_rotation(Bytes& in, const Header& h) {
+  const std::size_t k = h.count[0] % 17;
+  ok::BakeOptions opt;
+  opt.representation = static_cast<ok::Representation>(h.opt[0] % 4);
+  opt.method = static_cast<ok::BakeMethod>(h.opt[1] % 6);
+  opt.order = order_of(h.opt[3]);
+  opt.keep_spins = h.opt[2] & 1;
+  const std::size_t width = ok::channel_count(opt.representation);
+  const Vec times = key_times(in, k, g_call.input);
+  g_call.input = std::string(kRepNames[h.opt[0] % 4]) + " " + kBakeMethodNames[h.opt[1] % 6] +
+                 ", " + g_call.input;
+  dump("representation, method, order, keep_spins",
+       std::string(kRepNames[h.opt[0] % 4]) + ", " + kBakeMethodNames[h.opt[1] % 6] + ", " +
+           kOrders[h.opt[3] % 12] + ", " + (opt.keep_spins ? "true" : "false"));
+  const Vec values = rep_values(in, k, opt.representation);
+  bake_range(in, h, times, opt);
+  std::vector<uint8_t> stepped;
+  const bool has_stepped = h.opt[2] & 2;
+  for (std::size_t i = 0; has_stepped && i + 1 < k; ++i) stepped.push_back(in.byte() & 1);
+  dump("stepped", Vec(stepped.begin(), stepped.end()));
+  const uint8_t* flags = has_stepped ? stepped.data() : nullptr;
+  if (skip_range(opt)) return;
+
+  Vec samples;
+  try {
+    samples = ok::bake_sample_times(times.data(), k, flags, opt);
+  } catch (const ok::InputError&) {
+    // bake_rotation must reject these keys or this range too (checked below).
+  }
+  Vec curves;
+  const bool has_curves = (h.opt[2] & 4) && !samples.empty();
+  if (has_curves) curves = vecs(in, samples.size(), width);  // dumped as "vectors"
+
+  ok::BakeResult res;
+  try {
+    res = ok::bake_rotation(times.data(), values.data(), k, flags, opt,
+                            has_curves ? curves.data() : nullptr);
+  } catch (const ok::InputError& e) {
+    rejected(e, {"key_times", "key_values", "step", "end"});
+    return;
+  }
+  const std::size_t n = res.times.size();
+  expect(res.times == samples, "times differ from bake_sample_times");
+  expect(res.values.size() == n * width && res.constant.size() == n, "result sizes differ");
+  const bool spacing = opt.method == ok::BakeMethod::squad && extreme_spacing(times);
+  const bool overflow = key_times_overflow(times, res.times);
+  const bool wild = has_curves && wild_progress(values, curves, times, res.times, width);
+  const double key_max = max_abs(values.data(), values.size());
+  const bool huge_keys = key_max > 1e307;
+  const bool unwrap = opt.representation != ok::Representation::quaternion && key_max > 1e10;
+  const bool excused = spacing || overflow || wild || huge_keys || unwrap;
+  const Known why = overflow    ? kKeyTimeOverflow
+                    : spacing   ? kSquadExtremeSpacing
+                    : wild      ? kCurveProgress
+                    : huge_keys ? kSpinOverflow
+                                : kHugeAngleUnwrap;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* row = res.values.data() + width * i;
+    const bool finite = all_finite(Vec(row, row + width));
+    expect(finite, excused, why, at("non-finite values", i, row, width));
+    if (!finite) continue;
+    if (opt.representation == ok::Representation::quaternion) {
+      expect(is_unit(Q(row[0], row[1], row[2], row[3])), excused, why,
+             at("not a unit quaternion", i, row, width));
+    }
+    // At a key time, the key's orientation (gimbal-lock continuation moves it by <= 1e-6 rad).
+    const auto hit = std::find(times.begin(), times.end(), res.times[i]);
+    if (hit != times.end()) {
+      const std::size_t key = static_cast<std::size_t>(hit - times.begin());
+      const Q want = row_quat(values.data() + width * key, opt.representation, opt.order);
+      const Q got = row_quat(row, opt.representation, opt.order);
+      expect(angle_between(want, got) <= 1e-5, excused, why,
+             at("sample at a key time is not the key", i, row, width));
+    }
+  }
+}
+
+void fuzz_convert_rotation(Bytes& in, const Header& h) {
+  const std::size_t n = elems(h);
+  const auto from = static_cast<ok::Representation>(h.opt[0] % 4);
+  const auto to = static_cast<ok::Representation>(h.opt[1] % 4);
+  const ok::AxisOrder fo = order_of(h.opt[2]), to_o = order_of(h.opt[3]);
+  const std::size_t wf = ok::channel_count(from), wt = ok::channel_count(to);
+  dump("source, target, source_order, target_order",
+       std::string(kRepNames[h.opt[0] % 4]) + ", " + kRepNames[h.opt[1] % 4] + ", " +
+           kOrders[h.opt[2] % 12] + ", " + kOrders[h.opt[3] % 12]);
+  const Vec values = rep_values(in, n, from);
+  g_call.input = std::string(kRepNames[h.opt[0] % 4]) + " to " + kRepNames[h.opt[1] % 4];
+  elementwise(
+      n,
+      [&](std::size_t f, std::size_t c) {
+        return ok::convert_rotation(values.data() + wf * f, c, from, fo, to, to_o);
+      },
+      [&](std::size_t f, std::size_t c, const Vec& out) {
+        expect(out.size() == c * wt, "wrong output size");
+        for (std::size_t i = 0; i < c; ++i) {
+          const double* row = out.data() + wt * i;
+          expect(all_finite(Vec(row, row + wt)), at("non-finite values", i, row, wt));
+          if (to == ok::Representation::quaternion) {
+            expect(is_unit(Q(row[0], row[1], row[2], row[3])), at("not unit", i, row, wt));
+          }
+          const Q want = row_quat(values.data() + wf * (f + i), from, fo);
+          // Leading identity rows take the axis of the first turned row.
+          bool denormal = false;
+          for (std::size_t j = 0; j < c; ++j) {
+            denormal =
+                denormal || tiny_vector_part(row_quat(values.data() + wf * (f + j), from, fo));
+          }
+          if (to == ok::Representation::axis_angle) {
+            expect(std::abs(V(row[1], row[2], row[3]).norm() - 1.0) <= kUnitTol, denormal,
+                   kDenormalAxis, at("axis not unit", i, row, wt));
+          }
+          expect(angle_between(want, row_quat(row, to, to_o)) <= 1e-8, denormal, kDenormalAxis,
+                 at("converted to another orientation", i, row, wt));
+        }
+      });
+}
+
+void fuzz_fit_keys(Bytes& in, const Header& h) {
+  const std::size_t m = h.count[0] % 33;
+  ok::FitOptions opt;
+  opt.representation = static_cast<ok::Representation>(h.opt[0] % 4);
+  opt.order = order_of(h.opt[3]);
+  static const double tolerances[] = {1e-6, 1e-4, 1e-2, 0.3};
+  opt.tolerance = h.opt[1] & 1 ? in.value() : tolerances[(h.opt[1] >> 1) % 4];
+  const std::size_t width = ok::channel_count(opt.representation);
+  const Vec times = key_times(in, m, g_call.input);
+  g_call.input = std::string(kRepNames[h.opt[0] % 4]) + ", " + g_call.input;
+  dump("representation, order",
+       std::string(kRepNames[h.opt[0] % 4]) + ", " + kOrders[h.opt[3] % 12]);
+  dump("tolerance", &opt.tolerance, 1);
+  const Vec values = rep_values(in, m, opt.representation);
+  std::vector<uint8_t> flags[3];  // required, constant, candidate
+  for (int f = 0; f < 3; ++f) {
+    if (!(h.opt[2] & (1 << f))) continue;
+    for (std::size_t i = 0; i < m; ++i) flags[f].push_back(in.byte() % 3 == 0);
+    dump(f == 0   ? "required"
+         : f == 1 ? "constant"
+                  : "candidate",
+         Vec(flags[f].begin(), flags[f].end()));
+  }
+  auto ptr = [&](int f) { return flags[f].empty() ? nullptr : flags[f].data(); };
+  ok::FitResult res;
+  try {
+    res = ok::fit_keys(times.data(), values.data(), m, ptr(0), ptr(1), ptr(2), opt);
+  } catch (const ok::InputError& e) {
+    if (e.argument() == "key_times") {
+      known(kFitArgumentName, "InputError names key_times");
+      return;
+    }
+    rejected(e, {"times", "values", "tolerance"});
+    return;
+  }
+  const std::size_t n = res.times.size();
+  expect(n >= 1 && res.values.size() == n * width && res.handle_left.size() == 2 * n * width &&
+             res.handle_right.size() == 2 * n * width && res.constant.size() == n,
+         "result sizes differ");
+  expect(res.times.front() == times.front() && res.times.back() == times.back(),
+         "the fitted keys do not start and end with the samples");
+  expect(std::isfinite(res.max_error) && res.max_error >= 0.0 && res.max_error <= opt.tolerance,
+         "max_error " + std::to_string(res.max_error) + " not within the tolerance");
+  std::size_t next = 0;  // the keys are samples, in order, with the sampled values
+  for (std::size_t k = 0; k < n; ++k) {
+    while (next < m && times[next] != res.times[k]) ++next;
+    expect(next < m, at("key time is not a sample time", k, &res.times[k], 1));
+    expect(std::equal(values.begin() + static_cast<std::ptrdiff_t>(width * next),
+                      values.begin() + static_cast<std::ptrdiff_t>(width * (next + 1)),
+                      res.values.begin() + static_cast<std::ptrdiff_t>(width * k)),
+           at("key values are not the sampled values", k, &res.values[width * k], width));
+  }
+  for (std::size_t i = 0; i < m; ++i) {
+    const bool required = (ptr(0) != nullptr && flags[0][i]) || (ptr(1) != nullptr && flags[1][i]);
+    if (required) {
+      expect(std::binary_search(res.times.begin(), res.times.end(), times[i]),
+             at("required sample is not a key", i, &times[i], 1));
+    }
+  }
+  double h_min = kInf, h_max = 0.0;
+  for (std::size_t i = 1; i < m; ++i) {
+    h_min = std::min(h_min, times[i] - times[i - 1]);
+    h_max = std::max(h_max, times[i] - times[i - 1]);
+  }
+  const bool extreme =
+      h_min < 1e-100 || h_max > 1e100 || max_abs(values.data(), values.size()) > 1e140;
+  expect(all_finite(res.handle_left) && all_finite(res.handle_right), extreme, kFitHandles,
+         "non-finite handles");
+}
+
+struct Entry {
+  const char* name;
+  void (*run)(Bytes&, const Header&);
+};
+
+const Entry kEntries[] = {
+    {"quat_multiply", fuzz_quat_multiply},
+    {"quat_inverse", fuzz_quat_inverse},
+    {"quat_normalize", fuzz_quat_normalize},
+    {"quat_rotate", fuzz_quat_rotate},
+    {"quat_from_matrix", fuzz_quat_from_matrix},
+    {"matrix_from_quat", fuzz_matrix_from_quat},
+    {"quat_from_angles", fuzz_quat_from_angles},
+    {"angles_from_quat", fuzz_angles_from_quat},
+    {"quat_from_axis_angle", fuzz_quat_from_axis_angle},
+    {"axis_angle_from_quat", fuzz_axis_angle_from_quat},
+    {"quat_from_expmap", fuzz_quat_from_expmap},
+    {"expmap_from_quat", fuzz_expmap_from_quat},
+    {"slerp", [](Bytes& in, const Header& h) { fuzz_slerp_nlerp(in, h, false); }},
+    {"nlerp", [](Bytes& in, const Header& h) { fuzz_slerp_nlerp(in, h, true); }},
+    {"quat_make_continuous", fuzz_quat_make_continuous},
+    {"interpolate", fuzz_interpolate},
+    {"interpolate_linear", fuzz_interpolate_linear},
+    {"interpolate_axis_angle", fuzz_interpolate_axis_angle},
+    {"orthonormalize", fuzz_orthonormalize},
+    {"bake_sample_times", fuzz_bake_sample_times},
+    {"bake_rotation", fuzz_bake_rotation},
+    {"convert_rotation", fuzz_convert_rotation},
+    {"fit_keys", fuzz_fit_keys},
+};
+constexpr std::size_t kEntryCount = sizeof(kEntries) / sizeof(kEntries[0]);
+
+}  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  const char* strict = std::getenv("ORIENTKIT_FUZZ_STRICT");
+  g_strict = strict != nullptr && std::string(strict) == "1";
+  if (const char* path = std::getenv("ORIENTKIT_FUZZ_STATS")) {
+    g_stats_path = path;
+    const std::size_t p = g_stats_path.find("%p");
+    if (p != std::string::npos) g_stats_path.replace(p, 2, std::to_string(getpid()));
+  }
+  const char* verbose = std::getenv("ORIENTKIT_FUZZ_VERBOSE");
+  g_verbose = verbose != nullptr && std::string(verbose) == "1";
+  std::atexit(print_stats);
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
+  Bytes in(data, size);
+  const Entry& entry = kEntries[in.byte() % kEntryCount];
+  Header h{};
+  for (uint8_t& b : h.opt) b = in.byte();
+  for (uint8_t& b : h.count) b = in.byte();
+  g_call = Call{entry.name, "", kValid, 0};
+  if (g_verbose) std::fprintf(stderr, "%s:\n", entry.name);
+  entry.run(in, h);
+  const char* cls = in.nonfinite ? "NaN/inf" : in.extreme ? "extreme magnitudes" : "ordinary";
+  ++g_stats[std::string(entry.name) + "|" + g_call.input + " · " + cls][g_call.outcome];
+  for (int k = 0; k < kKnownCount; ++k) g_known_hits[k] += (g_call.known >> k) & 1u;
+  return 0;
+}

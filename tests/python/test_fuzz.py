@@ -1,0 +1,1165 @@
+"""Hypothesis fuzz of every orientkit_native function against the error contract (DESIGN "Python
+API of the native module"): every call returns finite, valid float64 output (unit quaternions,
+rotation matrices with det +1, angles in their ranges, increasing times) or raises ValueError
+naming the function; never a NaN, never a crash, never a hang.
+
+Inputs: random leading shapes (none, empty, zero-size), dtypes (float32, float64, ints, bools;
+object and str arrays must be refused), memory layouts (Fortran order, strides, negative strides,
+unaligned and read-only buffers, broadcast views, nested lists), and values: NaN, ±inf,
+denormals, 1e300, zeros, zero quaternions, gimbal lock, rank-1 and singular matrices,
+reflections. Examples are small and bake ranges are bounded (at most a few thousand samples), so
+the file runs in seconds.
+
+Known issues (native bugs found by this file and fuzz/fuzz_batch.cpp, not fixed yet; see
+docs/reliability.md) are recognized by their input class: there the output is only required to
+have the right shape, dtype and no crash. Each has a minimal reproducer at the end of the file,
+marked xfail(strict=True): once the bug is fixed the reproducer passes, pytest reports the strict
+xfail as a failure, and the reproducer and the excuse here are removed together.
+"""
+
+import math
+import os
+import warnings
+
+import numpy as np
+import orientkit_native as ok
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
+REPRESENTATIONS = ("quaternion", "axis_angle", "fixed", "euler")
+WIDTH = {"quaternion": 4, "axis_angle": 4, "fixed": 3, "euler": 3}
+BAKE_METHODS = ("slerp", "squad", "nlerp", "euler", "axis_angle", "expmap")
+MAX = float(np.finfo(float).max)
+UNIT_TOL = 1e-9
+# Examples per test: the whole file stays well under 30 s; `make fuzz` sets more.
+EXAMPLES = int(os.environ.get("ORIENTKIT_FUZZ_EXAMPLES", "60"))
+
+SPECIAL = (
+    0.0,
+    -0.0,
+    1.0,
+    -1.0,
+    0.5,
+    math.pi / 2,
+    -math.pi / 2,
+    math.pi,
+    -math.pi,
+    2 * math.pi,
+    4 * math.pi,
+    1e-8,
+    1e-16,
+    5e-324,
+    -5e-324,
+    2.2250738585072014e-308,
+    1e-300,
+    -1e-300,
+    1e300,
+    -1e300,
+    1e154,
+    1e-154,
+    MAX,
+    -MAX,
+    math.nan,
+    math.inf,
+    -math.inf,
+)
+FINITE_SPECIAL = tuple(x for x in SPECIAL if math.isfinite(x))
+
+
+def numbers(finite=False):
+    return st.one_of(
+        st.sampled_from(FINITE_SPECIAL if finite else SPECIAL),
+        st.floats(-8.0, 8.0),
+        st.floats(allow_nan=not finite, allow_infinity=not finite),
+    )
+
+
+@pytest.fixture(autouse=True)
+def quiet_numpy():
+    # Inputs and checks overflow on purpose (1e300 squared); numpy's warnings are errors here.
+    with np.errstate(all="ignore"):
+        yield
+
+
+lead_shapes = st.lists(st.integers(0, 3), max_size=3).map(tuple)
+SCALES = (1.0, 0.5, 3.0, 1e-300, 5e-324, 1e-154, 1e154, 1e300)
+
+
+def extreme(*arrays):
+    """Whether any value is beyond ~1e±150 (the class of most known issues)."""
+    for a in arrays:
+        a = np.abs(np.asarray(a, dtype=float))
+        a = a[np.isfinite(a) & (a > 0)]
+        if a.size and (a.max() > 1e150 or a.min() < 1e-150):
+            return True
+    return False
+
+
+def non_finite(*arrays):
+    return any(not np.isfinite(np.asarray(a, dtype=float)).all() for a in arrays)
+
+
+# --- value structures ---------------------------------------------------------------------
+
+
+unit_quats = (
+    st.tuples(*[st.floats(-1.0, 1.0)] * 4)
+    .map(np.array)
+    .map(lambda q: q / np.linalg.norm(q) if q @ q > 1e-6 else np.array([1.0, 0.0, 0.0, 0.0]))
+)
+
+
+def gimbal_quat(order_angles):
+    """A quaternion at or a few ulps from gimbal lock of a Tait-Bryan order."""
+    a, c, ulps = order_angles
+    middle = math.pi / 2
+    for _ in range(abs(ulps)):
+        middle = math.nextafter(middle, math.inf if ulps > 0 else -math.inf)
+    return ok.quat_from_angles([a, middle, c], "xyz", "fixed")
+
+
+quat_rows = st.one_of(
+    st.tuples(*[numbers()] * 4).map(np.array),
+    st.builds(lambda q, s: q * s, unit_quats, st.sampled_from(SCALES)),
+    st.just(np.zeros(4)),
+    st.builds(np.array, st.sampled_from([(1, 0, 0, 0), (-1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 0, 1)])),
+    st.tuples(st.floats(-4, 4), st.floats(-4, 4), st.integers(-4, 4)).map(gimbal_quat),
+)
+vec_rows = st.one_of(
+    st.tuples(*[numbers()] * 3).map(np.array),
+    st.builds(lambda q, s: q[1:] * s, unit_quats, st.sampled_from(SCALES)),
+    st.just(np.zeros(3)),
+)
+
+
+def rotation(q):
+    """Rotation matrix of a unit [w, x, y, z] quaternion (numpy, independent of the module)."""
+    w, x, y, z = q
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def singular(q, j, a, b):
+    m = rotation(q)
+    m[:, j] = a * m[:, (j + 1) % 3] + b * m[:, (j + 2) % 3]
+    return m
+
+
+def reflection(q, j, s):
+    m = rotation(q) * s
+    m[:, j] *= -1.0
+    return m
+
+
+mat_rows = st.one_of(
+    st.tuples(*[numbers()] * 9).map(lambda v: np.array(v).reshape(3, 3)),
+    st.builds(lambda q, s: rotation(q) * s, unit_quats, st.sampled_from(SCALES)),
+    st.builds(
+        lambda q, d: rotation(q) + 1e-3 * np.array(d).reshape(3, 3),
+        unit_quats,
+        st.tuples(*[st.floats(-1, 1)] * 9),
+    ),
+    st.builds(lambda u, v: np.outer(u, v), vec_rows, vec_rows),  # rank 1
+    st.builds(singular, unit_quats, st.integers(0, 2), numbers(True), numbers(True)),
+    st.builds(reflection, unit_quats, st.integers(0, 2), st.sampled_from(SCALES)),
+    st.just(np.zeros((3, 3))),
+)
+
+
+def stack(data, rows, lead, tail):
+    n = math.prod(lead)
+    items = [data.draw(rows) for _ in range(n)]
+    return np.array(items, dtype=float).reshape(lead + tail)
+
+
+def partner_shapes(lead):
+    """Leading shapes that broadcast with `lead`, and some that may not."""
+    ones = st.lists(st.booleans(), min_size=len(lead), max_size=len(lead)).map(
+        lambda flags: tuple(1 if f else d for f, d in zip(flags, lead, strict=True))
+    )
+    suffix = st.integers(0, len(lead)).map(lambda k: lead[k:])
+    return st.one_of(st.just(lead), ones, suffix, lead_shapes)
+
+
+def broadcast(*leads):
+    try:
+        return np.broadcast_shapes(*leads)
+    except ValueError:
+        return None
+
+
+# --- checks -------------------------------------------------------------------------------
+
+
+def call(name, f):
+    """(True, result) or (False, message). Only ValueError naming the function may be raised."""
+    try:
+        return True, f()
+    except ValueError as e:
+        assert str(e).startswith(name + ": "), str(e)
+        return False, str(e)
+
+
+def assert_float64(*arrays, shape=None):
+    for a in arrays:
+        assert isinstance(a, np.ndarray) and a.dtype == np.float64, a
+    if shape is not None:
+        assert arrays[0].shape == shape, (arrays[0].shape, shape)
+
+
+def assert_finite(*arrays):
+    for a in arrays:
+        assert np.isfinite(a).all(), a
+
+
+def assert_unit(q, tol=UNIT_TOL):
+    assert_finite(q)
+    err = np.abs(np.linalg.norm(q, axis=-1) - 1.0)
+    assert (err <= tol).all(), (q, err.max())
+
+
+def assert_rotations(m):
+    assert_finite(m)
+    m = m.reshape(-1, 3, 3)
+    err = np.abs(np.einsum("nki,nkj->nij", m, m) - np.eye(3)).max(initial=0.0)
+    assert err <= UNIT_TOL, err
+    assert (np.abs(np.linalg.det(m) - 1.0) <= UNIT_TOL).all()
+
+
+def first_bad(bad, lead):
+    """The index text of the first True in `bad` (flat, C order) as the module writes it."""
+    flat = int(np.flatnonzero(bad.reshape(-1))[0])
+    if len(lead) <= 1:
+        return str(flat)
+    return "(" + ", ".join(str(int(i)) for i in np.unravel_index(flat, lead)) + ")"
+
+
+def assert_rejects_first(message, bad, lead, argument):
+    assert f" in {argument} at index {first_bad(bad, lead)}" in message, message
+
+
+def flat_index(message, lead):
+    """The flat index a ValueError names ("at index 3" or "at index (1, 2)")."""
+    text = message.rsplit(" at index ", 1)[1].strip("()")
+    idx = tuple(int(i) for i in text.split(", "))
+    return int(np.ravel_multi_index(idx, lead)) if len(idx) > 1 else idx[0]
+
+
+def rows_bad_quat(q):
+    """Per element: non-finite or zero (the quaternion arguments' contract)."""
+    finite = np.isfinite(q).all(axis=-1)
+    zero = (q == 0).all(axis=-1)
+    return ~finite | zero
+
+
+def tiny_vector_part(q):
+    """Unit quaternions whose non-zero vector part is below the normal range (known issue)."""
+    q = np.asarray(q, dtype=float)
+    with np.errstate(all="ignore"):
+        s = np.abs(q).max(axis=-1, keepdims=True)
+        u = q / np.where(s > 0, s, 1.0)
+        u = u / np.linalg.norm(u, axis=-1, keepdims=True)
+        v = np.abs(u[..., 1:]).max(axis=-1)
+    return bool(((v > 0) & (v < 1e-300)).any())
+
+
+# --- element-wise functions ---------------------------------------------------------------
+
+
+@settings(max_examples=EXAMPLES)
+@given(st.data())
+def test_unary_quaternion_functions(data):
+    name = data.draw(
+        st.sampled_from(
+            [
+                "quat_inverse",
+                "quat_normalize",
+                "matrix_from_quat",
+                "angles_from_quat",
+                "axis_angle_from_quat",
+                "expmap_from_quat",
+            ]
+        )
+    )
+    lead = data.draw(lead_shapes)
+    q = stack(data, quat_rows, lead, (4,))
+    order, kind = data.draw(st.sampled_from(ORDERS)), data.draw(st.sampled_from(["fixed", "euler"]))
+    f = {
+        "angles_from_quat": lambda: ok.angles_from_quat(q, order, kind),
+    }.get(name, lambda: getattr(ok, name)(q))
+    passed, out = call(name, f)
+    bad = rows_bad_quat(q)
+    if bad.any():
+        assert not passed, "bad quaternion accepted"
+        problem = (
+            "non-finite" if not np.isfinite(q.reshape(-1, 4)[bad.reshape(-1)][0]).all() else "zero"
+        )
+        assert problem in out
+        assert_rejects_first(out, bad, lead, "q")
+        return
+    assert passed, out
+    denormal = tiny_vector_part(q)
+    if name == "quat_inverse":
+        assert_float64(out, shape=lead + (4,))
+        if not (np.abs(q).max(axis=-1) < 1e-307).any():  # known: 1/|q| overflows
+            assert_finite(out)
+    elif name == "quat_normalize":
+        assert_unit(out)
+        assert out.shape == lead + (4,)
+    elif name == "matrix_from_quat":
+        assert out.shape == lead + (3, 3)
+        assert_rotations(out)
+    elif name == "angles_from_quat":
+        assert out.shape == lead + (3,)
+        assert_finite(out)
+        a = out.reshape(-1, 3)
+        if order[0] == order[2]:
+            assert ((a[:, 1] >= 0) & (a[:, 1] <= math.pi)).all()
+        else:
+            assert ((a[:, 1] >= -math.pi / 2) & (a[:, 1] <= math.pi / 2)).all()
+        assert ((a[:, [0, 2]] > -math.pi) & (a[:, [0, 2]] <= math.pi)).all()
+    elif name == "axis_angle_from_quat":
+        axis, angle = out
+        assert axis.shape == lead + (3,) and angle.shape == lead
+        assert_finite(axis, angle)
+        if not denormal:  # known: a denormal vector part gives a non-unit axis
+            assert_unit(axis)
+        assert ((angle >= 0) & (angle <= math.pi)).all()
+    else:
+        assert out.shape == lead + (3,)
+        assert_finite(out)
+        assert (np.linalg.norm(out, axis=-1) <= math.pi * (1 + 1e-15)).all()
+
+
+@settings(max_examples=EXAMPLES)
+@given(st.data())
+def test_vector_functions(data):
+    name = data.draw(st.sampled_from(["quat_from_angles", "quat_from_expmap"]))
+    lead = data.draw(lead_shapes)
+    v = stack(data, vec_rows, lead, (3,))
+    order, kind = data.draw(st.sampled_from(ORDERS)), data.draw(st.sampled_from(["fixed", "euler"]))
+    f = (lambda: ok.quat_from_angles(v, order, kind)) if name == "quat_from_angles" else None
+    passed, out = call(name, f or (lambda: ok.quat_from_expmap(v)))
+    bad = ~np.isfinite(v).all(axis=-1)
+    if bad.any():
+        assert not passed and "non-finite" in out
+        assert_rejects_first(out, bad, lead, "angles" if name == "quat_from_angles" else "v")
+        return
+    assert passed, out
+    assert out.shape == lead + (4,)
+    if name == "quat_from_expmap" and np.abs(v).max(initial=0.0) > 1e307:
+        return  # known: |v| overflows
+    assert_unit(out)
+
+
+@settings(max_examples=EXAMPLES)
+@given(st.data())
+def test_binary_functions(data):
+    name = data.draw(st.sampled_from(["quat_multiply", "quat_rotate", "quat_from_axis_angle"]))
+    lead_a = data.draw(lead_shapes)
+    lead_b = data.draw(partner_shapes(lead_a))
+    if name == "quat_multiply":
+        a, b = stack(data, quat_rows, lead_a, (4,)), stack(data, quat_rows, lead_b, (4,))
+    elif name == "quat_rotate":
+        a, b = stack(data, quat_rows, lead_a, (4,)), stack(data, vec_rows, lead_b, (3,))
+    else:
+        a, b = stack(data, vec_rows, lead_a, (3,)), stack(data, numbers(), lead_b, ())
+    passed, out = call(name, lambda: getattr(ok, name)(a, b))
+    lead = broadcast(lead_a, lead_b)
+    if lead is None:
+        assert not passed and "do not broadcast" in out
+        return
+    bad_a = ~np.isfinite(a).all(axis=-1)
+    if name == "quat_rotate":
+        bad_a |= (a == 0).all(axis=-1)
+    if name == "quat_from_axis_angle":
+        bad_a |= (a == 0).all(axis=-1)
+        bad_b = ~np.isfinite(b)
+    else:
+        bad_b = ~np.isfinite(b).all(axis=-1)
+    # Elements count after broadcasting (a zero-size result reads none).
+    if np.broadcast_to(bad_a, lead).any() or np.broadcast_to(bad_b, lead).any():
+        assert not passed, "bad input accepted"
+        return
+    assert passed, out
+    tail = (3,) if name == "quat_rotate" else (4,)
+    assert_float64(out, shape=lead + tail)
+    if name == "quat_from_axis_angle":
+        assert_unit(out)
+    elif not extreme(a, b):  # known: products beyond the double range (1e300 x 1e300)
+        assert_finite(out)
+        if name == "quat_rotate":  # a rotation keeps the length
+            np.testing.assert_allclose(
+                np.linalg.norm(out, axis=-1),
+                np.broadcast_to(np.linalg.norm(b, axis=-1), lead),
+                rtol=1e-12,
+                atol=1e-300,
+            )
+
+
+@settings(max_examples=EXAMPLES)
+@given(st.data())
+def test_matrix_functions(data):
+    name = data.draw(st.sampled_from(["quat_from_matrix", "nearest", "cross"]))
+    lead = data.draw(lead_shapes)
+    m = stack(data, mat_rows, lead, (3, 3))
+    if name == "quat_from_matrix":
+        passed, out = call(name, lambda: ok.quat_from_matrix(m))
+    else:
+        passed, out = call("orthonormalize", lambda: ok.orthonormalize(m, name))
+    nonfinite = ~np.isfinite(m).all(axis=(-2, -1))
+    if nonfinite.any():
+        # Elements are checked in order: the first non-finite one, or a bad one before it.
+        assert not passed
+        first = int(np.flatnonzero(nonfinite.reshape(-1))[0])
+        at = flat_index(out, lead)
+        assert at < first or (at == first and "non-finite" in out), out
+        return
+    if name == "quat_from_matrix":
+        assert passed, out
+        assert out.shape == lead + (4,)
+        if not extreme(m):  # known: entries beyond ~1e154 overflow
+            assert_unit(out)
+            assert (out[..., 0] >= 0).all()
+        return
+    if not passed:
+        allowed = ("determinant",) if name == "nearest" else ("zero column", "parallel")
+        assert any(p in out for p in allowed), out
+        return
+    assert out.shape == lead + (3, 3)
+    if name == "cross":
+        c0, c1 = m[..., :, 0], m[..., :, 1]
+        with np.errstate(all="ignore"):
+            s0 = np.abs(c0).max(axis=-1, keepdims=True, initial=0.0)
+            s1 = np.abs(c1).max(axis=-1, keepdims=True, initial=0.0)
+            u0, u1 = c0 / s0, c1 / s1
+            sine = np.linalg.norm(np.cross(u0, u1), axis=-1) / (
+                np.linalg.norm(u0, axis=-1) * np.linalg.norm(u1, axis=-1)
+            )
+        sizes = (s0 > 1e150 * s1) | (s1 > 1e150 * s0)
+        if (sine < 1e-6).any() or sizes.any():
+            return  # known: nearly parallel columns, or columns of very different sizes
+    assert_rotations(out)
+
+
+@settings(max_examples=EXAMPLES)
+@given(st.data())
+def test_slerp_nlerp(data):
+    name = data.draw(st.sampled_from(["slerp", "slerp_longest", "nlerp"]))
+    lead = data.draw(lead_shapes)
+    q0 = stack(data, quat_rows, lead, (4,))
+    q1 = stack(data, quat_rows, data.draw(partner_shapes(lead)), (4,))
+    t = stack(data, numbers(), data.draw(partner_shapes(lead)), ())
+    if name == "nlerp":
+        passed, out = call("nlerp", lambda: ok.nlerp(q0, q1, t))
+    else:
+        passed, out = call("slerp", lambda: ok.slerp(q0, q1, t, name == "slerp"))
+    shape = broadcast(q0.shape[:-1], q1.shape[:-1], t.shape)
+    if shape is None:
+        assert not passed and "do not broadcast" in out
+        return
+    bad = rows_bad_quat(q0), rows_bad_quat(q1), ~np.isfinite(t)
+    if any(np.broadcast_to(b, shape).any() for b in bad):
+        assert not passed
+        return
+    assert passed, out
+    assert out.shape == shape + (4,)
+    if np.abs(t).max(initial=0.0) > 1e15:
+        return  # known: 1 - t rounds to -t
+    if name == "slerp_longest":
+        a = q0 / np.abs(q0).max(axis=-1, keepdims=True)
+        b = q1 / np.abs(q1).max(axis=-1, keepdims=True)
+        a = a / np.linalg.norm(a, axis=-1, keepdims=True)
+        b = b / np.linalg.norm(b, axis=-1, keepdims=True)
+        if (np.linalg.norm(a + b, axis=-1) < 1e-6).any():
+            return  # known: nearly antipodal keys amplify rounding by 1 / sin(theta)
+    assert_unit(out)
+
+
+@settings(max_examples=EXAMPLES)
+@given(st.data())
+def test_quat_make_continuous(data):
+    n = data.draw(st.integers(0, 12))
+    q = stack(data, quat_rows, (n,), (4,))
+    passed, out = call("quat_make_continuous", lambda: ok.quat_make_continuous(q))
+    bad = ~np.isfinite(q).all(axis=-1)
+    if bad.any():
+        assert not passed
+        assert_rejects_first(out, bad, (n,), "q")
+        return
+    assert passed, out
+    assert out.shape == (n, 4)
+    assert (np.abs(out) == np.abs(q)).all()  # each row is +q or -q
+    if not extreme(q):  # known: the sign test over- or underflows beyond ~1e±150
+        dots = np.einsum("ij,ij->i", out[1:], out[:-1])
+        assert (dots >= 0).all()
+
+
+# --- keyed functions ----------------------------------------------------------------------
+
+
+def key_times_strategy(k):
+    """k key times: raw numbers, increasing with random steps, or increasing with extreme ones."""
+    steps = st.one_of(st.floats(0.01, 10.0), st.sampled_from([5e-324, 1e-300, 1e-9, 1e9, 1e300]))
+    increasing = st.tuples(numbers(True), st.lists(steps, min_size=k, max_size=k)).map(
+        lambda s: s[0] + np.concatenate([[0.0], np.cumsum(s[1][: max(k - 1, 0)])])[:k]
+    )
+    raw = st.lists(numbers(), min_size=k, max_size=k).map(lambda v: np.array(v, dtype=float))
+    return st.one_of(increasing, raw)
+
+
+def samples_strategy(times, s):
+    if len(times) and np.isfinite(times).all():
+        lo, hi = float(times[0]), float(times[-1])
+        inside = st.lists(st.floats(-0.25, 1.25), min_size=s, max_size=s).map(
+            lambda f: lo + np.array(f) * (hi - lo)
+        )
+        at_keys = st.lists(st.sampled_from(list(times)), min_size=s, max_size=s).map(np.array)
+        return st.one_of(inside, at_keys, st.lists(numbers(), min_size=s, max_size=s).map(np.array))
+    return st.lists(numbers(), min_size=s, max_size=s).map(lambda v: np.array(v, dtype=float))
+
+
+def bad_key_times(t):
+    return len(t) == 0 or not np.isfinite(t).all() or not (np.diff(t) > 0).all()
+
+
+def overflowing_times(t, samples=()):
+    """Key times whose differences (or sample - key differences) overflow (known issue)."""
+    t = np.asarray(t, dtype=float)
+    diffs = [np.diff(t)]
+    if len(samples) and len(t):
+        diffs.append(np.subtract.outer(np.asarray(samples, dtype=float), t))
+    return any(not np.isfinite(d).all() for d in diffs)
+
+
+def extreme_spacing(t):
+    """Key spacing below ~1e-290, or consecutive spacings beyond ~1e290 apart (squad, known)."""
+    h = np.diff(np.asarray(t, dtype=float))
+    if (h < 1e-290).any():
+        return True
+    return bool(len(h) > 1 and ((h[1:] > 1e290 * h[:-1]) | (h[:-1] > 1e290 * h[1:])).any())
+
+
+@settings(max_examples=EXAMPLES)
+@given(st.data())
+def test_interpolate(data):
+    method = data.draw(st.sampled_from(["slerp", "squad", "nlerp"]))
+    k, s = data.draw(st.integers(0, 6)), data.draw(st.integers(0, 8))
+    times = data.draw(key_times_strategy(k))
+    keys = stack(data, quat_rows, (k,), (4,))
+    samples = data.draw(samples_strategy(times, s))
+    passed, out = call("interpolate", lambda: ok.interpolate(times, keys, samples, method))
+    if bad_key_times(times) or rows_bad_quat(keys).any() or not np.isfinite(samples).all():
+        assert not passed, "bad keys accepted"
+        return
+    assert passed, out
+    assert out.shape == (s, 4)
+    if overflowing_times(times, samples) or (method == "squad" and extreme_spacing(times)):
+        return  # known: time differences overflow; squad with extreme spacing
+    assert_unit(out)
+    assert (np.einsum("ij,ij->i", out[1:], out[:-1]) >= -1e-12).all()
+
+
+@settings(max_examples=EXAMPLES)
+@given(st.data())
+def test_interpolate_linear_and_axis_angle(data):
+    name = data.draw(st.sampled_from(["interpolate_linear", "interpolate_axis_angle"]))
+    k, s = data.draw(st.integers(0, 6)), data.draw(st.integers(0, 8))
+    times = data.draw(key_times_strategy(k))
+    samples = data.draw(samples_strategy(times, s))
+    if name == "interpolate_linear":
+        tail = data.draw(st.sampled_from([(), (3,), (2, 2), (0,)]))
+        values = stack(data, numbers(), (k,) + tail, ())
+        passed, out = call(name, lambda: ok.interpolate_linear(times, values, samples))
+        bad = not np.isfinite(values).all()
+    else:
+        axes, angles = stack(data, vec_rows, (k,), (3,)), stack(data, numbers(), (k,), ())
+        passed, out = call(name, lambda: ok.interpolate_axis_angle(times, axes, angles, samples))
+        bad = non_finite(axes, angles) or (axes == 0).all(axis=-1).any()
+    if bad_key_times(times) or bad or not np.isfinite(samples).all():
+        assert not passed, "bad keys accepted"
+        return
+    assert passed, out
+    if name == "interpolate_linear":
+        assert out.shape == (s,) + tail
+        if not (overflowing_times(times, samples) or np.abs(values).max(initial=0) > MAX / 2):
+            assert_finite(out)
+    else:
+        axis, angle = out
+        assert axis.shape == (s, 3) and angle.shape == (s,)
+        if not (overflowing_times(times, samples) or np.abs(angles).max(initial=0) > MAX / 2):
+            assert_unit(axis)
+            assert_finite(angle)
+
+
+def bake_range(data, times):
+    """start, end, step: defaults, the key range in a few steps, or special numbers (bounded:
+    a range of more than 4096 samples is not tried here; see the known-issue reproducer)."""
+    start = data.draw(st.one_of(st.none(), numbers()))
+    end = data.draw(st.one_of(st.none(), numbers()))
+    lo = start if start is not None else (times[0] if len(times) else 0.0)
+    hi = end if end is not None else (times[-1] if len(times) else 0.0)
+    step = data.draw(
+        st.one_of(
+            st.sampled_from([1.0, 0.25, 0.0, -1.0, math.nan, math.inf]),
+            st.integers(1, 64).map(lambda n: (hi - lo) / n if math.isfinite(hi - lo) else 1.0),
+            numbers(),
+        )
+    )
+    assume(bounded(lo, hi, step))
+    return start, end, step
+
+
+def bounded(lo, hi, step):
+    """False for a valid range of more than 4096 samples (or too many to count): the module
+    has no limit there yet (known issue) and would allocate without bound."""
+    with np.errstate(all="ignore"):
+        count = (hi - lo) / step if step else math.inf
+    valid = math.isfinite(lo) and math.isfinite(hi) and hi >= lo and step > 0
+    return not valid or (math.isfinite(count) and count <= 4096)
+
+
+def range_ok(start, end, step, times):
+    lo = start if start is not None else times[0]
+    hi = end if end is not None else times[-1]
+    return math.isfinite(step) and step > 0 and math.isfinite(lo) and math.isfinite(hi) and hi >= lo
+
+
+@settings(max_examples=EXAMPLES)
+@given(st.data())
+def test_bake_sample_times(data):
+    k = data.draw(st.integers(0, 6))
+    times = data.draw(key_times_strategy(k))
+    start, end, step = bake_range(data, times)
+    stepped = data.draw(st.one_of(st.none(), st.lists(st.booleans(), min_size=max(k - 1, 0))))
+    passed, out = call(
+        "bake_sample_times",
+        lambda: ok.bake_sample_times(times, step=step, start=start, end=end, stepped=stepped),
+    )
+    if bad_key_times(times) or not range_ok(start, end, step, times):
+        assert not passed
+        return
+    if stepped is not None and len(stepped) != k - 1:
+        assert not passed and "stepped" in out
+        return
+    assert passed, out
+    assert_float64(out)
+    if extreme(times, [start or 0.0, end or 0.0, step]):
+        return  # known: ranges near the double maximum, steps below ~5e-318
+    assert_finite(out)
+    assert (np.diff(out) > 0).all()
+
+
+@settings(max_examples=EXAMPLES)
+@given(st.data())
+def test_bake_rotation(data):
+    representation = data.draw(st.sampled_from(REPRESENTATIONS))
+    order, method = data.draw(st.sampled_from(ORDERS)), data.draw(st.sampled_from(BAKE_METHODS))
+    width = WIDTH[representation]
+    k = data.draw(st.integers(0, 5))
+    times = data.draw(key_times_strategy(k))
+    rows = quat_rows if width == 4 else vec_rows
+    values = stack(data, rows, (k,), (width,))
+    start, end, step = bake_range(data, times)
+    stepped = data.draw(st.one_of(st.none(), st.lists(st.booleans(), min_size=max(k - 1, 0))))
+    keep_spins = data.draw(st.booleans())
+    kwargs = dict(step=step, start=start, end=end, stepped=stepped, keep_spins=keep_spins)
+    curves = None
+    if data.draw(st.booleans()) and k and bounded(times[0], times[-1], step):
+        passed, sample_times = call("bake_sample_times", lambda: ok.bake_sample_times(times, step))
+        if passed:
+            curves = stack(data, numbers(), (len(sample_times), width), ())
+            kwargs = dict(step=step, curve_values=curves, keep_spins=keep_spins)
+    passed, out = call(
+        "bake_rotation",
+        lambda: ok.bake_rotation(times, values, representation, order, method, **kwargs),
+    )
+    bad_values = non_finite(values) or (
+        representation == "quaternion" and rows_bad_quat(values).any()
+    )
+    if (
+        bad_key_times(times)
+        or bad_values
+        or not range_ok(kwargs.get("start"), kwargs.get("end"), step, times)
+    ):
+        assert not passed, "bad input accepted"
+        return
+    if kwargs.get("stepped") is not None and len(stepped) != k - 1:
+        assert not passed and "stepped" in out
+        return
+    if curves is not None and not np.isfinite(curves).all():
+        return  # curve values are not validated for finiteness (see the reproducer)
+    assert passed, out
+    t, v, c = out
+    assert_float64(t, v)
+    assert v.shape == (len(t), width) and c.shape == (len(t),) and c.dtype == np.bool_
+    if extreme(times, values, curves if curves is not None else [], [step]) or (
+        representation != "quaternion" and np.abs(values).max(initial=0.0) > 1e10
+    ):
+        return  # known: extreme times, values or curves (NaN, inf or wrong orientations)
+    if curves is not None:
+        return  # known: curves far from the keys drive the progress beyond the keys
+    assert_finite(t, v)
+    assert (np.diff(t) > 0).all()
+    if representation == "quaternion":
+        assert_unit(v)
+
+
+@settings(max_examples=EXAMPLES)
+@given(st.data())
+def test_convert_rotation(data):
+    source, target = (
+        data.draw(st.sampled_from(REPRESENTATIONS)),
+        data.draw(st.sampled_from(REPRESENTATIONS)),
+    )
+    so, to = data.draw(st.sampled_from(ORDERS)), data.draw(st.sampled_from(ORDERS))
+    n = data.draw(st.integers(0, 8))
+    rows = quat_rows if WIDTH[source] == 4 else vec_rows
+    values = stack(data, rows, (n,), (WIDTH[source],))
+    passed, out = call(
+        "convert_rotation", lambda: ok.convert_rotation(values, source, target, so, to)
+    )
+    bad = ~np.isfinite(values).all(axis=-1)
+    if source == "quaternion":
+        bad |= (values == 0).all(axis=-1)
+    if bad.any():
+        assert not passed
+        assert_rejects_first(out, bad, (n,), "values")
+        return
+    assert passed, out
+    assert_float64(out, shape=(n, WIDTH[target]))
+    assert_finite(out)
+    if target == "quaternion":
+        assert_unit(out)
+    if target == "axis_angle":
+        quats = ok.convert_rotation(values, source, "quaternion", so) if n else values
+        if not tiny_vector_part(quats):  # known: denormal vector parts
+            assert_unit(out[:, 1:])
+
+
+@settings(max_examples=EXAMPLES)
+@given(st.data())
+def test_fit_keys(data):
+    representation = data.draw(st.sampled_from(REPRESENTATIONS))
+    order = data.draw(st.sampled_from(ORDERS))
+    width = WIDTH[representation]
+    m = data.draw(st.integers(0, 10))
+    times = data.draw(key_times_strategy(m))
+    rows = quat_rows if width == 4 else vec_rows
+    values = stack(data, rows, (m,), (width,))
+    tolerance = data.draw(st.one_of(st.sampled_from([1e-6, 1e-4, 1e-2, 0.3]), numbers()))
+    flags = [
+        data.draw(st.one_of(st.none(), st.lists(st.booleans(), min_size=m, max_size=m)))
+        for _ in range(3)
+    ]
+    passed, out = call(
+        "fit_keys",
+        lambda: ok.fit_keys(times, values, representation, order, tolerance, *flags),
+    )
+    bad_values = non_finite(values) or (
+        representation == "quaternion" and rows_bad_quat(values).any()
+    )
+    if bad_key_times(times) or bad_values or not (math.isfinite(tolerance) and tolerance > 0):
+        assert not passed, "bad input accepted"
+        return
+    assert passed, out
+    kt, kv, kc, left, right, error = out
+    n = len(kt)
+    assert (
+        kv.shape == (n, width) and kc.shape == (n,) and left.shape == right.shape == (n, width, 2)
+    )
+    assert kt[0] == times[0] and kt[-1] == times[-1] and np.isin(kt, times).all()
+    assert 0.0 <= error <= tolerance
+    h = np.diff(times)
+    spacing = len(h) and (h.min() < 1e-100 or h.max() > 1e100)
+    if not spacing and np.abs(values).max(initial=0.0) <= 1e140:  # known: NaN/inf handles
+        assert_finite(left, right)
+
+
+# --- dtypes, layouts, empty inputs --------------------------------------------------------
+
+QUAT = np.array([[0.5, 0.5, -0.5, 0.5], [0.9, 0.1, 0.3, -0.2], [1.0, 0.0, 0.0, 0.0]])
+VEC = np.array([[0.3, -1.0, 2.0], [1.0, 0.0, 0.0], [-0.5, 0.25, 4.0]])
+MAT = ok.matrix_from_quat(QUAT) + 0.01
+TIMES = np.array([0.0, 1.0, 2.5])
+SAMPLES = np.array([-1.0, 0.5, 1.7, 3.0])
+ANGLES = np.array([0.1, 2.0, -1.0])
+
+# name, callable, positional array arguments (the ones the fuzz varies)
+CALLS = [
+    ("quat_multiply", ok.quat_multiply, [QUAT, QUAT[::-1]]),
+    ("quat_inverse", ok.quat_inverse, [QUAT]),
+    ("quat_normalize", ok.quat_normalize, [QUAT]),
+    ("quat_rotate", ok.quat_rotate, [QUAT, VEC]),
+    ("quat_from_matrix", ok.quat_from_matrix, [MAT]),
+    ("matrix_from_quat", ok.matrix_from_quat, [QUAT]),
+    ("quat_from_angles", lambda a: ok.quat_from_angles(a, "zxz", "euler"), [VEC]),
+    ("angles_from_quat", lambda q: ok.angles_from_quat(q, "yzx"), [QUAT]),
+    ("quat_from_axis_angle", ok.quat_from_axis_angle, [VEC, ANGLES]),
+    ("axis_angle_from_quat", ok.axis_angle_from_quat, [QUAT]),
+    ("quat_from_expmap", ok.quat_from_expmap, [VEC]),
+    ("expmap_from_quat", ok.expmap_from_quat, [QUAT]),
+    ("slerp", ok.slerp, [QUAT, QUAT[::-1], ANGLES]),
+    ("nlerp", ok.nlerp, [QUAT, QUAT[::-1], ANGLES]),
+    ("quat_make_continuous", ok.quat_make_continuous, [QUAT]),
+    ("interpolate", lambda t, q, s: ok.interpolate(t, q, s, "squad"), [TIMES, QUAT, SAMPLES]),
+    ("interpolate_linear", ok.interpolate_linear, [TIMES, VEC, SAMPLES]),
+    ("interpolate_axis_angle", ok.interpolate_axis_angle, [TIMES, VEC, ANGLES, SAMPLES]),
+    ("orthonormalize", lambda m: ok.orthonormalize(m, "nearest"), [MAT]),
+    ("orthonormalize", lambda m: ok.orthonormalize(m, "cross"), [MAT]),
+    ("bake_sample_times", lambda t: ok.bake_sample_times(t, 0.5), [TIMES]),
+    ("bake_rotation", lambda t, q: ok.bake_rotation(t, q, method="squad", step=0.5), [TIMES, QUAT]),
+    (
+        "bake_rotation",
+        lambda t, a: ok.bake_rotation(t, a, "euler", "zyx", "euler", 0.5),
+        [TIMES, VEC],
+    ),
+    ("convert_rotation", lambda v: ok.convert_rotation(v, "quaternion", "axis_angle"), [QUAT]),
+    ("fit_keys", lambda t, v: ok.fit_keys(t, v, "fixed", "xyz", 1e-3), [TIMES, VEC]),
+]
+CALL_IDS = [f"{name}{i}" for i, (name, _, _) in enumerate(CALLS)]
+
+
+def results(out):
+    return [np.asarray(x) for x in (out if isinstance(out, tuple) else (out,))]
+
+
+def assert_same(a, b):
+    for x, y in zip(results(a), results(b), strict=True):
+        assert x.dtype == y.dtype and x.shape == y.shape
+        np.testing.assert_array_equal(x, y)
+
+
+def layout(a, kind):
+    """The same values as `a` in another memory layout."""
+    if kind == "fortran":
+        return np.asfortranarray(a)
+    if kind == "strided":
+        big = np.zeros((2 * a.shape[0],) + a.shape[1:])
+        big[::2] = a
+        return big[::2]
+    if kind == "reversed":
+        return a[::-1].copy()[::-1]
+    if kind == "unaligned":
+        buf = np.frombuffer(b"\0" + a.tobytes(), dtype=np.uint8)[1:]
+        out = buf.view(np.float64).reshape(a.shape)
+        assert not out.flags.aligned
+        return out
+    if kind == "readonly":
+        out = a.copy()
+        out.flags.writeable = False
+        return out
+    if kind == "broadcast":
+        return np.broadcast_to(a, a.shape)
+    return a.tolist()
+
+
+LAYOUTS = ["fortran", "strided", "reversed", "unaligned", "readonly", "broadcast", "list"]
+
+
+@pytest.mark.parametrize("kind", LAYOUTS)
+@pytest.mark.parametrize(("name", "func", "args"), CALLS, ids=CALL_IDS)
+def test_layouts_give_the_same_result(name, func, args, kind):
+    expected = func(*args)
+    for i in range(len(args)):
+        varied = list(args)
+        varied[i] = layout(args[i], kind)
+        assert_same(func(*varied), expected)
+
+
+def test_zero_strides_broadcast_rows():
+    # A (3, 4) view of one row (stride 0) gives three equal rows.
+    q = np.broadcast_to(QUAT[1], (3, 4))
+    np.testing.assert_array_equal(ok.quat_normalize(q), np.tile(ok.quat_normalize(QUAT[1]), (3, 1)))
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float16, np.int64, np.int32, np.uint8, np.bool_])
+@pytest.mark.parametrize(("name", "func", "args"), CALLS, ids=CALL_IDS)
+def test_numeric_dtypes_are_converted(name, func, args, dtype):
+    # Numbers of any real numeric dtype are taken as float64: the result is that of the values
+    # converted first. (Booleans are the numbers 0 and 1, as in numpy.)
+    for i in range(len(args)):
+        varied = list(args)
+        varied[i] = np.asarray(args[i]).astype(dtype)
+        passed, out = call(name, lambda v=varied: func(*v))
+        converted = list(args)
+        converted[i] = varied[i].astype(np.float64)
+        ok_expected, expected = call(name, lambda c=converted: func(*c))
+        assert passed == ok_expected
+        if passed:
+            assert_same(out, expected)
+        else:
+            assert out == expected
+
+
+NON_NUMERIC = {
+    "words": lambda a: np.full(np.shape(a), "abc"),
+    "objects": lambda a: np.array([object()] * np.size(a)).reshape(np.shape(a)),
+    "none": lambda a: None,
+    "ragged": lambda a: [
+        list(r)[:-1] if i == 0 else list(r) for i, r in enumerate(np.atleast_2d(a))
+    ],
+    "letters": lambda a: "abcd",
+}
+
+
+@pytest.mark.parametrize("kind", list(NON_NUMERIC))
+@pytest.mark.parametrize(("name", "func", "args"), CALLS, ids=CALL_IDS)
+def test_non_numeric_input_is_refused(name, func, args, kind):
+    for i in range(len(args)):
+        varied = list(args)
+        varied[i] = NON_NUMERIC[kind](args[i])
+        with pytest.raises((ValueError, TypeError)) as info:
+            func(*varied)
+        assert str(info.value).startswith(name + ": "), str(info.value)
+
+
+@pytest.mark.parametrize("lead", [(0,), (2, 0), (0, 3)])
+def test_zero_size_leading_dimensions(lead):
+    for name, shape in [
+        ("quat_normalize", (4,)),
+        ("quat_inverse", (4,)),
+        ("matrix_from_quat", (4,)),
+        ("angles_from_quat", (4,)),
+        ("expmap_from_quat", (4,)),
+        ("quat_from_angles", (3,)),
+        ("quat_from_expmap", (3,)),
+        ("quat_from_matrix", (3, 3)),
+        ("orthonormalize", (3, 3)),
+    ]:
+        out = getattr(ok, name)(np.zeros(lead + shape))
+        assert out.dtype == np.float64 and out.size == 0 and out.shape[: len(lead)] == lead
+    axis, angle = ok.axis_angle_from_quat(np.zeros(lead + (4,)))
+    assert axis.shape == lead + (3,) and angle.shape == lead
+    assert ok.quat_multiply(np.zeros(lead + (4,)), QUAT[0]).shape == lead + (4,)
+    assert ok.slerp(np.zeros(lead + (4,)), QUAT[0], 0.5).shape == lead + (4,)
+
+
+def test_empty_sequences():
+    assert ok.quat_make_continuous(np.zeros((0, 4))).shape == (0, 4)
+    assert ok.interpolate(TIMES, QUAT, np.zeros(0)).shape == (0, 4)
+    assert ok.interpolate_linear(TIMES, VEC, np.zeros(0)).shape == (0, 3)
+    axis, angle = ok.interpolate_axis_angle(TIMES, VEC, ANGLES, np.zeros(0))
+    assert axis.shape == (0, 3) and angle.shape == (0,)
+    assert ok.convert_rotation(np.zeros((0, 4)), "quaternion", "euler").shape == (0, 3)
+    for name, f in [
+        ("interpolate", lambda: ok.interpolate([], np.zeros((0, 4)), [0.5])),
+        ("bake_sample_times", lambda: ok.bake_sample_times([])),
+        ("bake_rotation", lambda: ok.bake_rotation([], np.zeros((0, 4)))),
+        ("fit_keys", lambda: ok.fit_keys([], np.zeros((0, 4)))),
+    ]:
+        with pytest.raises(ValueError, match=rf"^{name}: .*(at least one|K >= 1|key)"):
+            f()
+
+
+def test_interpolate_tiny_key_spacing():
+    # Key times a denormal apart are valid keys: the samples between them are still unit.
+    keys = [[1, 0, 0, 0], [0, 1, 0, 0]]
+    for method in ("slerp", "nlerp"):
+        out = ok.interpolate([0.0, 1e-310], keys, [5e-311] * 9, method)
+        assert_unit(out)
+
+
+# --- known issues: minimal reproducers (xfail until fixed) --------------------------------
+#
+# Each is the smallest input found for a class of native bugs; the contract asks for finite
+# valid output or ValueError. When one starts passing, remove it and its excuse above.
+
+
+def finite_valid_or_value_error(f, valid=assert_finite):
+    try:
+        out = f()
+    except ValueError:
+        return
+    for a in results(out):
+        valid(a)
+
+
+def known(reason):
+    return pytest.mark.xfail(strict=True, reason=reason)
+
+
+@known("quat_multiply: products beyond the double range give NaN")
+def test_known_multiply_overflow():
+    finite_valid_or_value_error(lambda: ok.quat_multiply([1e300] * 4, [1e300] * 4))
+
+
+@known("quat_inverse: 1/|q| overflows for denormal q")
+def test_known_inverse_overflow():
+    finite_valid_or_value_error(lambda: ok.quat_inverse([5e-324, 0.0, 0.0, 0.0]))
+
+
+@known("quat_rotate: a half turn of a vector near the double maximum overflows inside")
+def test_known_rotate_overflow():
+    finite_valid_or_value_error(lambda: ok.quat_rotate([0.0, 0.0, 0.0, 1.0], [1e308, 0.0, 0.0]))
+
+
+@known("quat_from_matrix: entries beyond ~1e154 give a zero (or NaN) quaternion")
+def test_known_from_matrix_overflow():
+    finite_valid_or_value_error(
+        lambda: ok.quat_from_matrix([[0, 0, 0], [0, 0, 1e160], [0, 0, 0]]), assert_unit
+    )
+
+
+@known("quat_from_expmap: |v| beyond the double maximum gives NaN")
+def test_known_expmap_overflow():
+    finite_valid_or_value_error(lambda: ok.quat_from_expmap([MAX, MAX, 0.0]), assert_unit)
+
+
+@known("axis_angle_from_quat: a denormal vector part gives a non-unit axis")
+def test_known_denormal_axis():
+    axis, _ = ok.axis_angle_from_quat([math.pi / 2, -1.6304166312761136e-322, 1e-320, 0.0])
+    assert_unit(axis)
+
+
+@known("nlerp: |t| beyond ~1e15 gives a zero quaternion")
+def test_known_nlerp_huge_t():
+    finite_valid_or_value_error(
+        lambda: ok.nlerp([1.0, 0, 0, 0], [0.0, 1, 0, 0], 1e300), assert_unit
+    )
+
+
+@known("slerp shortest=False: nearly antipodal keys give quaternions ~1e-4 off unit")
+def test_known_slerp_nearly_antipodal():
+    q0 = [-0.5, -0.5, -0.5, -0.5 * (1 - 4e-13)]
+    out = ok.slerp(q0, [0.5] * 4, 0.0625, shortest=False)
+    assert_unit(out)
+
+
+@known("slerp: identical keys and |t| beyond ~1e15 give NaN")
+def test_known_slerp_huge_t():
+    q = [1.0, 0.0, 0.0, 0.0]
+    finite_valid_or_value_error(lambda: ok.slerp(q, q, 9007199254740996.0), assert_unit)
+
+
+@known("quat_make_continuous: the sign test underflows for tiny quaternions")
+def test_known_continuous_underflow():
+    out = ok.quat_make_continuous([[1e-200, 0, 0, 0], [-1e-200, 0, 0, 0]])
+    assert out[0] @ out[1] * 1e400 >= 0 and out[1, 0] > 0
+
+
+@known("interpolate squad: denormal key spacing gives NaN")
+def test_known_squad_tiny_spacing():
+    keys = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0]]
+    finite_valid_or_value_error(
+        lambda: ok.interpolate([0, 1e-310, 2e-310], keys, [5e-311, 1.5e-310], "squad"), assert_unit
+    )
+
+
+@known("interpolate: key times whose difference overflows give NaN")
+def test_known_key_time_overflow():
+    finite_valid_or_value_error(
+        lambda: ok.interpolate([-1.7e308, 1.7e308], [[1, 0, 0, 0], [0, 1, 0, 0]], [1e308]),
+        assert_unit,
+    )
+
+
+@known("orthonormalize cross: nearly parallel columns give a matrix that is not orthonormal")
+def test_known_cross_nearly_parallel():
+    m = [[1.0, 0.3, 0.0], [2.0, 0.6 + 1e-13, 0.0], [3.0, 0.9, 1.0]]
+    finite_valid_or_value_error(lambda: ok.orthonormalize(m, "cross"), assert_rotations)
+
+
+@known("orthonormalize cross: columns of very different sizes give a non-rotation")
+def test_known_cross_column_sizes():
+    m = [[0.0, 0.0, 0.0], [1.0, 1e160, 0.0], [1.0, 1.0, 1.0]]
+    finite_valid_or_value_error(lambda: ok.orthonormalize(m, "cross"), assert_rotations)
+
+
+@known("bake_sample_times: a tiny step is not refused (float-to-integer overflow, or MemoryError)")
+def test_known_unbounded_sample_count():
+    with pytest.raises(ValueError):
+        ok.bake_sample_times([0.0, 1.0], step=1e-300)
+
+
+@known("bake_sample_times: a denormal step keeps duplicate sample times")
+def test_known_duplicate_sample_times():
+    t = ok.bake_sample_times([0.0, 1e-323], step=1e-323)
+    assert (np.diff(t) > 0).all()
+
+
+@known("bake_sample_times: a range near the double maximum gives inf sample times")
+def test_known_range_overflow():
+    t = ok.bake_sample_times([0.0, 1.0], start=-MAX, end=-1e-300, step=MAX / 3)
+    assert_finite(t)
+
+
+@known("bake_rotation: curve values far from the keys give NaN")
+def test_known_curve_progress():
+    finite_valid_or_value_error(
+        lambda: ok.bake_rotation(
+            [0, 1],
+            [[1, 0, 0, 0], [0, 1, 0, 0]],
+            step=0.5,
+            curve_values=[[1, 0, 0, 0], [1e308, -1e308, 0, 0], [0, 1, 0, 0]],
+        )
+    )
+
+
+@known("bake_rotation: keyed angles near the double maximum overflow the spin vector (NaN)")
+def test_known_spin_overflow():
+    keys = [[1.7e308, 0.0, 0.0], [-1.7e308, 0.0, 0.0]]
+    finite_valid_or_value_error(lambda: ok.bake_rotation([0.0, 1.0], keys, "fixed", step=0.5))
+
+
+@known("bake_rotation: angle keys beyond ~1e10 rad bake to the wrong orientation at keys")
+def test_known_huge_angle_unwrap():
+    keys = np.array([[1e32, 1e32, 1e32], [1e32, 1e-304, 0.0]])
+    _, values, _ = ok.bake_rotation(
+        [0.0, 12.5], keys, "fixed", method="axis_angle", keep_spins=False
+    )
+    want = ok.quat_from_angles(keys[1])
+    got = ok.quat_from_angles(values[-1])
+    assert abs(abs(want @ got) - 1.0) < 1e-9
+
+
+@known("fit_keys: bad times are reported as 'key_times', the argument is 'times'")
+def test_known_fit_argument_name():
+    with pytest.raises(ValueError, match=r" in times at index 1$"):
+        ok.fit_keys([0.0, 0.0], [[1, 0, 0, 0]] * 2)
+
+
+@known("fit_keys: sample spacing below ~1e-100 gives NaN handles")
+def test_known_fit_handles():
+    values = [[0.0, 0, 0], [1e10, 0, 0], [0.0, 0, 0]]
+    _, _, _, left, right, _ = ok.fit_keys([0.0, 1e-300, 2e-300], values, "fixed")
+    assert_finite(left, right)
+
+
+@known("bake_sample_times: start given as a string raises RuntimeError, not TypeError")
+def test_known_start_string():
+    with pytest.raises((TypeError, ValueError)):
+        ok.bake_sample_times([0.0, 1.0], start="a")
+
+
+@known("stepped flags accept strings and NaN (any array numpy casts to bool)")
+def test_known_stepped_strings():
+    with pytest.raises((TypeError, ValueError)):
+        ok.bake_sample_times([0.0, 1.0, 2.0], stepped=["a", "b"])
+
+
+@known("arrays of numeric strings are taken as numbers ('0.5' -> 0.5)")
+def test_known_numeric_strings():
+    with pytest.raises((TypeError, ValueError)):
+        ok.quat_normalize(np.array(["1", "0", "0", "0"]))
+
+
+@known("complex input: numpy drops the imaginary part with a warning, no error")
+def test_known_complex_input():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with pytest.raises((TypeError, ValueError)):
+            ok.quat_normalize(np.array([1j, 0, 0, 1]))
+
+
+@known("datetime64 input is taken as numbers")
+def test_known_datetime_input():
+    with pytest.raises((TypeError, ValueError)):
+        ok.quat_normalize(np.array(["2020-01-01"] * 4, dtype="datetime64[D]"))
