@@ -341,14 +341,7 @@ def _key_buffers(frames, values, interpolation, label):
             f"{label}: frames and values must have the same shape (n,) with n >= 1, "
             f"got {frames.shape} and {values.shape}"
         )
-    if not (np.isfinite(frames).all() and np.isfinite(values).all()):
-        raise ValueError(f"{label}: frames and values must be finite")
-    if not (np.diff(frames) > 0).all():
-        raise ValueError(f"{label}: frames must strictly increase")
-    co = np.empty((n, 2), dtype=np.float32)
-    co[:, 0] = frames
-    co[:, 1] = values
-    return co.ravel(), _interpolation_codes(interpolation, n, label)
+    return channel_buffers(frames, values[:, None], interpolation, label)[0]
 
 
 def _interpolation_codes(interpolation, n, label):
