@@ -51,7 +51,6 @@ void for_each_sample(const double* key_times, std::size_t n_keys, const double* 
 // every sample goes through the same instructions, wherever it sits in the batch, so a sample's
 // value does not depend on the other samples.
 using V4 = double __attribute__((vector_size(32)));
-using V4u = double __attribute__((vector_size(32), aligned(8), may_alias));  // unaligned access
 #if defined(__x86_64__) && defined(__linux__) && defined(__GNUC__) && !defined(__clang__)
 #define ORIENTKIT_CLONES \
   __attribute__((target_clones("arch=x86-64-v3", "default"), optimize("fp-contract=fast")))
@@ -62,22 +61,28 @@ using V4u = double __attribute__((vector_size(32), aligned(8), may_alias));  // 
 #endif
 
 using U4 = std::uint64_t __attribute__((vector_size(32)));
-using U4u = std::uint64_t __attribute__((vector_size(32), aligned(8), may_alias));
 
-/// check_samples, with a branch-free scan of the exponent bits first (the common case: all
-/// finite); check_samples itself finds the first bad index.
+/// A branch-free scan of the exponent bits (the common case: all finite). It only answers:
+/// an exception thrown through a target_clones function ends in std::terminate with GCC 12,
+/// so the caller throws (check_sample_times).
 ORIENTKIT_CLONES
-void check_sample_times(const double* x, std::size_t n) {
+bool all_finite_samples(const double* x, std::size_t n) {
   constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;  // all ones: inf or NaN
   U4 bad = U4{};
   std::size_t i = 0;
   for (; i + 4 <= n; i += 4) {
-    const U4 bits = *reinterpret_cast<const U4u*>(x + i);
+    U4 bits;
+    std::memcpy(&bits, x + i, sizeof bits);  // unaligned load without a misaligned pointer
     bad |= (bits & kExponent) == kExponent;
   }
   bool any = (bad[0] | bad[1] | bad[2] | bad[3]) != 0;
   for (; i < n; ++i) any = any || !std::isfinite(x[i]);
-  if (any) check_samples(x, n);
+  return !any;
+}
+
+/// check_samples, after the fast scan; check_samples itself finds the first bad index.
+void check_sample_times(const double* x, std::size_t n) {
+  if (!all_finite_samples(x, n)) check_samples(x, n);
 }
 
 /// Slerp samples of one segment, from x[0] (strictly between the keys t0 < t1) as far as the
@@ -93,7 +98,8 @@ std::size_t slerp_run(const SlerpSampler<double>& g, double t0, double t1, const
   }
   const double inv_h = 1.0 / (t1 - t0);
   auto put = [&](double c, double s, double* dst) {
-    *reinterpret_cast<V4u*>(dst) = c * mid + (s * tangent + mid);
+    const V4 q = c * mid + (s * tangent + mid);
+    std::memcpy(dst, &q, sizeof q);
   };
   // Eight samples (two vectors: independent polynomial chains to overlap) per step.
   std::size_t i = 0;
@@ -101,8 +107,8 @@ std::size_t slerp_run(const SlerpSampler<double>& g, double t0, double t1, const
     V4 x0, x1;
     std::size_t lanes = 8;
     if (i + 8 <= n) {
-      x0 = *reinterpret_cast<const V4u*>(x + i);
-      x1 = *reinterpret_cast<const V4u*>(x + i + 4);
+      std::memcpy(&x0, x + i, sizeof x0);
+      std::memcpy(&x1, x + i + 4, sizeof x1);
     } else {
       lanes = n - i;
       double pad[8];
