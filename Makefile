@@ -17,6 +17,7 @@ all: build
 
 include tools/blender.mk
 include bench/bench.mk
+include tools/reliability.mk
 
 deps:
 	@missing=""; for p in $(APT_PACKAGES); do \
@@ -56,7 +57,7 @@ lint: venv deps
 	$(VPY) -m ruff format --check .
 	clang-format --dry-run -Werror $$(git ls-files 'native/*.hpp' 'native/*.cpp' 'tests/*.cpp' 'tests/*.hpp' 'bench/*.cpp' 'bench/*.hpp')
 
-test: lint test-cpp test-python test-blender
+test: lint test-cpp test-python test-sanitize test-fuzz test-blender
 
 # The textbook table, then the demo scene baked in Blender 5.0 (the bpy module) from the legacy
 # zip as unpacked by a user, and the picture of its paths.
