@@ -55,7 +55,7 @@ test-python: build
 lint: venv deps
 	$(VPY) -m ruff check .
 	$(VPY) -m ruff format --check .
-	clang-format --dry-run -Werror $$(git ls-files 'native/*.hpp' 'native/*.cpp' 'tests/*.cpp' 'tests/*.hpp' 'bench/*.cpp' 'bench/*.hpp')
+	clang-format --dry-run -Werror $$(git ls-files 'native/*.hpp' 'native/*.cpp' 'tests/*.cpp' 'tests/*.hpp' 'bench/*.cpp' 'bench/*.hpp' 'fuzz/*.cpp')
 
 test: lint test-cpp test-python test-sanitize test-fuzz test-blender
 
