@@ -188,6 +188,17 @@ def _keep_outside(curve, start, end, frames, values, modes, handles=None, keys=N
 SUBFRAMES = 4  # check times per frame of a bake with a tolerance
 
 
+def _at_times(times, wanted):
+    """Flags of the sorted `times` equal to one of `wanted` (np.isin without its sort: a
+    binary search of each wanted time)."""
+    flags = np.zeros(len(times), dtype=bool)
+    at = np.searchsorted(times, wanted)
+    inside = at < len(times)
+    at, wanted = at[inside], np.asarray(wanted)[inside]
+    flags[at[times[at] == wanted]] = True
+    return flags
+
+
 def _fit(ok, times, values, constant, required, rep, order, tolerance_deg, label):
     """The fewest BEZIER keys within `tolerance_deg` of the densely sampled curve: (times,
     values, interpolation codes, handle_left, handle_right, max error in degrees)."""
@@ -276,7 +287,7 @@ def plan_bake(
             raise ValueError(f"{owner_label(owner)}: {ex}") from None
         left = right = None
         if tolerance > 0.0:
-            required = np.isin(times, frames) | (times == start) | (times == end)
+            required = _at_times(times, np.concatenate([frames, [start, end]]))
             times, values, modes, left, right, error = _fit(
                 ok, times, values, constant, required, rep, order, tolerance, owner_label(owner)
             )
@@ -430,7 +441,7 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
         target = fcurves.rotation_channels(owner, mode)
         n = target.count
         if tolerance > 0.0:
-            on_key = np.isin(frames, keyed)
+            on_key = _at_times(frames, keyed)
             frames, out, modes, left, right, error = _fit(
                 ok,
                 frames,

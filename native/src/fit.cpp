@@ -73,33 +73,45 @@ struct Fitter {
 
   /// Largest rotation angle between the Hermite segment (a -> b with the given end slopes) and
   /// the input at the check times strictly inside; stops early above `limit`. The comparison
-  /// runs on r = |p - q|² / |p + q|² = tan²(θ/4) (θ the rotation angle, p and q unit and on one
-  /// side), which grows with θ and needs no trigonometry per check time.
+  /// runs on sin²(θ/2) = |p ∧ q|² / (|p|² |q|²) (θ the rotation angle between the
+  /// orientations of quaternions p and q, |p ∧ q|² = Σ_{i<j} (p_i q_j − p_j q_i)²): accurate to
+  /// rounding for small angles, and without a square root or a division per check time. For
+  /// quaternion channels p is the curve value itself: Blender's normalization does not change
+  /// the angle.
   double segment_error(std::size_t a, std::size_t b, const double* sa, const double* sb,
                        double limit) const {
     const double len = t[b] - t[a];
-    const double r_limit = limit >= kPi<double> ? std::numeric_limits<double>::infinity()
-                                                : std::pow(std::tan(limit / 4.0), 2);
-    double worst = 0.0;
+    const double s_limit = limit >= kPi<double> ? std::numeric_limits<double>::infinity()
+                                                : std::pow(std::sin(limit / 2.0), 2);
+    double worst = 0.0;  // largest sin²(θ/2)
+    double c0[4], c1[4], c2[4], c3[4];  // y(u) = c0 + u (c1 + u (c2 + u c3)) per channel
+    for (std::size_t c = 0; c < width; ++c) {
+      const double y0 = row(a)[c], y1 = row(b)[c], m0 = len * sa[c], m1 = len * sb[c];
+      c0[c] = y0;
+      c1[c] = m0;
+      c2[c] = 3.0 * (y1 - y0) - 2.0 * m0 - m1;
+      c3[c] = 2.0 * (y0 - y1) + m0 + m1;
+    }
+    const bool raw = rep == Representation::quaternion;
     double y[4];
     for (std::size_t k = a + 1; k < b; ++k) {
-      const double u = (t[k] - t[a]) / len, u2 = u * u, u3 = u2 * u;
-      const double h00 = 2 * u3 - 3 * u2 + 1, h10 = u3 - 2 * u2 + u, h01 = -2 * u3 + 3 * u2,
-                   h11 = u3 - u2;
-      for (std::size_t c = 0; c < width; ++c) {
-        y[c] = h00 * row(a)[c] + h10 * len * sa[c] + h01 * row(b)[c] + h11 * len * sb[c];
-      }
-      const Q p = model_quat(y);
+      const double u = (t[k] - t[a]) / len;
+      for (std::size_t c = 0; c < width; ++c) y[c] = c0[c] + u * (c1[c] + u * (c2[c] + u * c3[c]));
+      const Q p = raw ? Q(y[0], y[1], y[2], y[3]) : model_quat(y);
       const Q& q = quats[k];
-      const double dot = p.dot(q);
-      const double d2 = (p - (dot < 0.0 ? -1.0 : 1.0) * q).squaredNorm();
-      const double s2 = (p + (dot < 0.0 ? -1.0 : 1.0) * q).squaredNorm();
-      // A zero model quaternion (no rotation at all) gives d2 = s2 = 1: r = 1, a 180° error.
-      const double r = s2 > 0.0 ? d2 / s2 : std::numeric_limits<double>::infinity();
-      worst = std::max(worst, r);
-      if (worst > r_limit) break;
+      const double w01 = p[0] * q[1] - p[1] * q[0], w02 = p[0] * q[2] - p[2] * q[0],
+                   w03 = p[0] * q[3] - p[3] * q[0], w12 = p[1] * q[2] - p[2] * q[1],
+                   w13 = p[1] * q[3] - p[3] * q[1], w23 = p[2] * q[3] - p[3] * q[2];
+      const double wedge = w01 * w01 + w02 * w02 + w03 * w03 + w12 * w12 + w13 * w13 + w23 * w23;
+      const double n2 = p.squaredNorm();  // |q| = 1
+      // A zero model quaternion (no rotation at all) counts as a half turn.
+      if (!(n2 > 0.0)) return kPi<double>;
+      if (wedge > worst * n2) {
+        worst = wedge / n2;
+        if (worst > s_limit) break;
+      }
     }
-    return 4.0 * std::atan(std::sqrt(worst));
+    return 2.0 * std::asin(std::sqrt(std::min(worst, 1.0)));
   }
 };
 
@@ -142,6 +154,10 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
   std::vector<double> sa(width), sb(width);
 
   add_key(0);
+  std::vector<std::size_t> cands;  // candidate key indices of the current segment
+  // Every segment that fits was measured in full (segment_error stops early only above the
+  // tolerance), so its error is kept rather than measured again.
+  std::vector<std::pair<std::size_t, double>> measured;  // (end, error) of fitting ends
   std::size_t seg_lo = 0;
   while (seg_lo + 1 < m) {
     std::size_t seg_hi = seg_lo + 1;
@@ -152,7 +168,7 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
       continue;
     }
     // Candidates within (seg_lo, seg_hi].
-    std::vector<std::size_t> cands;
+    cands.clear();
     for (std::size_t i = seg_lo + 1; i <= seg_hi; ++i) {
       if (is_candidate(i)) cands.push_back(i);
     }
@@ -164,9 +180,7 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
       auto slopes_at = [&](std::size_t end, double* out) {
         for (std::size_t c = 0; c < width; ++c) out[c] = f.slope(end, c, seg_lo, seg_hi);
       };
-      // Every segment that fits was measured in full (segment_error stops early only above
-      // the tolerance), so its error is kept rather than measured again.
-      std::vector<std::pair<std::size_t, double>> measured;  // (end, error) of fitting ends
+      measured.clear();
       auto fits = [&](std::size_t end) {
         slopes_at(end, sb.data());
         const double e = f.segment_error(cur, end, s_cur, sb.data(), opt.tolerance);
