@@ -307,18 +307,20 @@ def plan_bake(
                 for i, (curve, keys, h) in enumerate(zip(curves, all_keys, handles, strict=True))
             ]
         label = f"{owner_label(owner)}: {channels.data_path}"
-        if left is not None:
+        if all(f is times for f, _, _, _ in merged):
+            # The plan keeps only the foreach_set buffers (checked now, before anything is
+            # written; float32 like Blender's keys), not the float64 samples. With no original
+            # keys outside the range (the usual case) every channel has the baked frames, and one
+            # call makes the buffers of all of them.
+            plan.buffers = fcurves.channel_buffers(
+                times, values, modes, label, None if left is None else (left, right)
+            )
+        elif left is not None:
             for f, v, m, h in merged:
                 plan.frames.append(f)
                 plan.values.append(v)
                 plan.interpolation.append(m)
                 plan.handles.append(h)
-        elif all(f is times for f, _, _, _ in merged):
-            # A dense bake keeps only the foreach_set buffers (checked now, before anything is
-            # written; float32 like Blender's keys), not the float64 samples. With no original
-            # keys outside the range (the usual case) every channel has the baked frames, and one
-            # call makes the buffers of all of them.
-            plan.buffers = fcurves.channel_buffers(times, values, modes, label)
         else:
             plan.buffers = [
                 fcurves.key_buffers(f, v, m, f"{label}[{i}]")

@@ -245,9 +245,10 @@ def write_keys(
 ):
     """Replace every key of `fcurve` with keys at `frames` holding `values`.
 
-    buffers: instead of frames, values and interpolation, a (co, interpolation) pair made and
-    checked beforehand by `key_buffers` or `channel_buffers` (a dense bake makes them while it
-    plans, so that writing is Blender's work only).
+    buffers: instead of frames, values, interpolation and handles, a (co, interpolation) pair
+    or (co, interpolation, handle_left, handle_right) tuple made and checked beforehand by
+    `key_buffers` or `channel_buffers` (a bake makes them while it plans, so that writing is
+    Blender's work only).
 
     handles: None (Blender's default AUTO_CLAMPED handles, recalculated), or a pair
     (left, right) of (n, 2) arrays of (frame, value): the handles are then written as given with
@@ -308,10 +309,14 @@ def key_buffers(frames, values, interpolation="LINEAR", label="keys"):
     return _key_buffers(frames, values, interpolation, label)
 
 
-def channel_buffers(frames, values, interpolation="LINEAR", label="keys"):
+def channel_buffers(frames, values, interpolation="LINEAR", label="keys", handles=None):
     """`key_buffers` of every channel of an owner at once, for keys at the same frames:
-    values (n, C) -> C pairs (co, interpolation), frames and interpolation checked once. The C
-    "co" buffers are rows of one float32 (C, n*2) block; the interpolation buffer is shared."""
+    values (n, C) -> C tuples (co, interpolation), frames and interpolation checked once. The C
+    "co" buffers are rows of one float32 (C, n*2) block; the interpolation buffer is shared.
+
+    handles: None, or (left, right), each (n, C, 2) of (frame, value): each tuple then also
+    holds the channel's float32 "handle_left" and "handle_right" buffers, written with FREE
+    handle types (as `write_keys` does with handles)."""
     frames = np.asarray(frames, dtype=np.float64)
     values = np.asarray(values, dtype=np.float64)
     n = len(frames) if frames.ndim == 1 else 0
@@ -328,7 +333,22 @@ def channel_buffers(frames, values, interpolation="LINEAR", label="keys"):
     co = np.empty((values.shape[1], n, 2), dtype=np.float32)
     co[:, :, 0] = frames
     co[:, :, 1] = values.T
-    return [(row.ravel(), modes) for row in co]
+    if handles is None:
+        return [(row.ravel(), modes) for row in co]
+    shape = (n, values.shape[1], 2)
+    left, right = (np.asarray(h, dtype=np.float32) for h in handles)
+    if left.shape != shape or right.shape != shape:
+        raise ValueError(
+            f"{label}: handles must be two {shape} arrays, got {left.shape} and {right.shape}"
+        )
+    if not (np.isfinite(left).all() and np.isfinite(right).all()):
+        raise ValueError(f"{label}: handles must be finite")
+    # Per channel one contiguous (n*2,) buffer of each side.
+    left, right = (np.ascontiguousarray(h.transpose(1, 0, 2)) for h in (left, right))
+    return [
+        (row.ravel(), modes, hl.ravel(), hr.ravel())
+        for row, hl, hr in zip(co, left, right, strict=True)
+    ]
 
 
 def _key_buffers(frames, values, interpolation, label):

@@ -32,6 +32,14 @@ seconds per owner-frame. Memory is measured in separate runs (tracemalloc slows 
   key_bytes     keys written × 8 bytes (a float32 frame and value, the buffer foreach_set takes)
 The frame-count sweep bakes the 50 objects over several frame counts (bake, mathutils, floor) for
 the plot of time against frames.
+
+Adaptive bake (issue 5): the operator with tolerance=0.01 (degrees) against the dense bake
+(tolerance=0), method SLERP, in interleaved rounds on freshly built scenes:
+  rig    60 pose bones, quaternion keys every 10 frames over frames 0-10000
+  demo   tools/demo_scene.py's keyed originals: the aircraft (XYZ Euler, keys at frames 1 and 25),
+         the spinner (quaternion, 1 and 25) and the 4-bone tail (quaternion, 1, 9, 17, 25)
+Each row gives the median seconds, the keys on the rotation F-curves afterwards, and (from one
+more run through the add-on's job functions) the largest error the fit measured.
 """
 
 import argparse
@@ -62,7 +70,9 @@ def parse_args(argv):
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--quick", action="store_true", help="small scenes (a smoke test)")
-    parser.add_argument("--scene", choices=("objects", "armature"), help="only this scene")
+    parser.add_argument(
+        "--scene", choices=("objects", "armature", "adaptive"), help="only this scene"
+    )
     parser.add_argument("--no-sweep", action="store_true", help="skip the frame-count sweep")
     return parser.parse_args(argv)
 
@@ -352,6 +362,117 @@ def sweep(frame_counts, repeat, owners=50, key_step=50):
     return out
 
 
+# --- adaptive bake ----------------------------------------------------------------------------
+
+TOLERANCE_DEG = 0.01
+
+
+class DemoScene:
+    """The keyed originals of tools/demo_scene.py (no baked copies): the objects are baked in
+    Object Mode, the tail's bones in Pose Mode."""
+
+    def __init__(self):
+        sys.path.insert(0, str(ROOT / "tools"))
+        import demo_scene
+
+        orientkit_suite.fresh_file()
+        package = orientkit_suite.addon_module()
+        ok = orientkit_suite.addon_module("native").load()[0]
+        scene = bpy.context.scene
+        scene.frame_start, scene.frame_end = demo_scene.FRAME_START, demo_scene.FRAME_END
+        coll = demo_scene.collection("Demo")
+        mesh = demo_scene.aircraft_mesh()
+        self.objects = [
+            demo_scene.build_aircraft(package, mesh, coll),
+            demo_scene.build_spinner(package, ok, mesh, coll),
+        ]
+        self.rig = demo_scene.build_chain(package, ok, coll)
+        self.owners = [*self.objects, *self.rig.pose.bones]
+        bpy.context.view_layer.update()
+
+    def bake(self, **options):
+        """The operator on the objects, then on the tail's bones; the last result."""
+        view_layer = bpy.context.view_layer
+        for obj in view_layer.objects:
+            obj.select_set(obj in self.objects)
+        view_layer.objects.active = self.objects[0]
+        result = bpy.ops.orientkit.bake_rotation(**options)
+        if result == {"FINISHED"}:
+            for obj in view_layer.objects:
+                obj.select_set(obj == self.rig)
+            view_layer.objects.active = self.rig
+            bpy.ops.object.mode_set(mode="POSE")
+            for bone in self.rig.pose.bones:
+                if "select" in bpy.types.PoseBone.bl_rna.properties:
+                    bone.select = True
+                else:
+                    bone.bone.select = True
+            result = bpy.ops.orientkit.bake_rotation(**options)
+            bpy.ops.object.mode_set(mode="OBJECT")
+        return result
+
+
+def rotation_keys(owners):
+    """Keys on the owners' rotation F-curves."""
+    fc = orientkit_suite.addon_module("fcurves")
+    return sum(
+        len(curve.keyframe_points)
+        for owner in owners
+        for curve in fc.find_fcurves(fc.rotation_channels(owner))
+        if curve is not None
+    )
+
+
+def _operator_bake(tolerance):
+    def body(scene):
+        options = {"method": "SLERP", "step": 1, "tolerance": tolerance}
+        if isinstance(scene, DemoScene):
+            result = scene.bake(**options)
+        else:
+            result = bpy.ops.orientkit.bake_rotation(**options)
+        if result != {"FINISHED"}:
+            raise RuntimeError(f"bake_rotation(tolerance={tolerance}) returned {result}")
+
+    return body
+
+
+def _fit_error(make_scene, tolerance):
+    """The largest error (degrees) the fit measured, through the add-on's job functions."""
+    actions = orientkit_suite.addon_module("actions")
+    ok = orientkit_suite.addon_module("native").load()[0]
+    _, summary = actions.plan_bake(ok, make_scene().owners, "SLERP", 1, tolerance=tolerance)
+    return summary.measures["max_error_deg"]
+
+
+def bench_adaptive(repeat, quick=False):
+    """Dense and adaptive bakes of the rig and the demo scene: seconds, keys, error."""
+    rig_size = (6, 200) if quick else (60, 10000)
+    makers = {
+        "rig": lambda: Scene("armature", rig_size[0], rig_size[1], 10),
+        "demo": DemoScene,
+    }
+    out = {}
+    for name, make in makers.items():
+        contestants = {"dense": _operator_bake(0.0), "adaptive": _operator_bake(TOLERANCE_DEG)}
+        rows = {}
+        for key, (seconds, runs) in rounds(make, contestants, repeat).items():
+            scene = make()
+            contestants[key](scene)
+            rows[key] = {"seconds": seconds, "runs": runs, "keys": rotation_keys(scene.owners)}
+        rows["adaptive"]["max_error_deg"] = _fit_error(make, TOLERANCE_DEG)
+        rows["adaptive"]["tolerance_deg"] = TOLERANCE_DEG
+        out[name] = {"owners": len(make().owners), "rows": rows}
+        dense, adaptive = rows["dense"], rows["adaptive"]
+        print(
+            f"adaptive {name:5s} keys {dense['keys']} -> {adaptive['keys']} "
+            f"({dense['keys'] / adaptive['keys']:.2f}x fewer), {dense['seconds']:.3f} s -> "
+            f"{adaptive['seconds']:.3f} s ({dense['seconds'] / adaptive['seconds']:.2f}x), "
+            f"max error {adaptive['max_error_deg']:.5f} deg",
+            flush=True,
+        )
+    return out
+
+
 def main(argv):
     args = parse_args(suite_run.script_args(argv))
     suite_run.check_isolated()
@@ -366,6 +487,7 @@ def main(argv):
             "armature": bench_scene("armature", 6, 200, 100, 1, 2, 50),
         }
         frame_sweep = sweep([50, 100], 1, owners=5)
+        adaptive = bench_adaptive(1, quick=True)
     else:
         sizes = {"objects": (50, 1000, 50, 5, 1000), "armature": (60, 10000, 100, 6, 1000)}
         scenes = {
@@ -373,7 +495,10 @@ def main(argv):
             for name, size in sizes.items()
             if args.scene in (None, name)
         }
-        frame_sweep = [] if args.no_sweep else sweep([250, 500, 1000, 2000, 4000], args.repeat)
+        frame_sweep = (
+            [] if args.no_sweep or args.scene else sweep([250, 500, 1000, 2000, 4000], args.repeat)
+        )
+        adaptive = bench_adaptive(args.repeat) if args.scene in (None, "adaptive") else {}
     for name, scene in scenes.items():
         for peer, row in scene["rows"].items():
             print(
@@ -388,6 +513,7 @@ def main(argv):
         "install": orientkit_suite.INSTALLED.method,
         "scenes": scenes,
         "sweep": frame_sweep,
+        "adaptive": adaptive,
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=1))

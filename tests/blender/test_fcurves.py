@@ -177,6 +177,37 @@ class TestWriteRead(FCurveTestCase):
             self.assertLess(key.handle_left[0], key.co[0])
             self.assertGreater(key.handle_right[0], key.co[0])
 
+    def test_channel_buffers_with_handles(self):
+        # Buffers made while planning carry FREE handles: written as given, evaluated through
+        # them (a Bezier segment whose handles sit at the thirds is the cubic Hermite).
+        obj, _ = self.owners("QUATERNION")
+        channels = self.fc.rotation_channels(obj)
+        frames = np.array([1.0, 4.0, 10.0])
+        values = key_values(4, 7)[:3]
+        slopes = np.linspace(-0.3, 0.4, 12).reshape(3, 4)
+        third = np.array([1.0, 2.0, 2.0])[:, None]  # a third of the neighbouring segments
+        left = np.stack([frames[:, None] - third + 0 * values, values - slopes * third], axis=2)
+        right = np.stack([frames[:, None] + third + 0 * values, values + slopes * third], axis=2)
+        buffers = self.fc.channel_buffers(frames, values, "BEZIER", "q", (left, right))
+        curves = self.fc.ensure_fcurves(channels)
+        for curve, b in zip(curves, buffers, strict=True):
+            self.fc.write_keys(curve, buffers=b)
+        for i, curve in enumerate(curves):
+            for k, key in enumerate(curve.keyframe_points):
+                self.assertEqual((key.handle_left_type, key.handle_right_type), ("FREE",) * 2)
+                np.testing.assert_allclose(key.handle_left, left[k, i], rtol=0, atol=1e-6)
+                np.testing.assert_allclose(key.handle_right, right[k, i], rtol=0, atol=1e-6)
+            # Hermite of segment 1 (frames 4 -> 10) at u = 1/2.
+            y0, y1, m0, m1 = values[1, i], values[2, i], slopes[1, i] * 6, slopes[2, i] * 6
+            want = (y0 + y1) / 2 + (m0 - m1) / 8
+            self.assertAlmostEqual(curve.evaluate(7.0), want, delta=1e-5)
+        with self.assertRaises(ValueError):
+            self.fc.channel_buffers(frames, values, "BEZIER", "q", (left[:2], right))
+        bad = left.copy()
+        bad[1, 2, 1] = np.nan
+        with self.assertRaises(ValueError):
+            self.fc.channel_buffers(frames, values, "BEZIER", "q", (bad, right))
+
     def test_one_interpolation_for_all_keys(self):
         obj, _ = self.owners("QUATERNION")
         channels = self.fc.rotation_channels(obj)
