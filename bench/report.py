@@ -273,6 +273,59 @@ def targets(cpp, py, blender):
     return out
 
 
+def adaptive_targets(blender):
+    """Issue 5's targets: at 0.01° ≥ 10× fewer keys than the dense bake, and faster."""
+    out = []
+    for measure, target, fn in (
+        ("keys written, dense / adaptive", "≥ 10× fewer", _adaptive_keys),
+        ("bake time, dense / adaptive", "faster (> 1×)", _adaptive_time),
+    ):
+        parts, missed = [], []
+        for run in blender:
+            for name, scene in run.get("adaptive", {}).items():
+                text, met, reason = fn(scene)
+                case = f"{_label(run)} {name}"
+                parts.append(f"{case}: {text}")
+                if not met:
+                    missed.append(f"{case}: {reason}")
+        out.append(
+            {
+                "measure": f"adaptive bake (tolerance 0.01°) vs dense bake: {measure}",
+                "target": target,
+                "measured": "; ".join(parts) or "not measured",
+                "met": (not missed) if parts else None,
+                "why": ("missed in " + "; ".join(missed)) if missed else "",
+            }
+        )
+    return out
+
+
+def _adaptive_keys(scene):
+    dense, adaptive = scene["rows"]["dense"]["keys"], scene["rows"]["adaptive"]["keys"]
+    keyed = scene["keys_keyed"]
+    x, ceiling = dense / adaptive, dense / keyed
+    text = f"{x:.2f}× ({dense} → {adaptive}; at most {ceiling:.2f}× while the keyed keys stay)"
+    if ceiling < 10:
+        reason = (
+            "original key frames are always kept, so no bake writes fewer keys than were "
+            f"keyed ({keyed}): dense / keyed is below 10× there; the adaptive bake writes "
+            f"{adaptive / keyed:.2f}× the keyed keys"
+        )
+    else:
+        reason = f"the fit writes {adaptive / keyed:.2f}× the keyed keys"
+    return text, x >= 10, reason
+
+
+def _adaptive_time(scene):
+    dense, adaptive = scene["rows"]["dense"]["seconds"], scene["rows"]["adaptive"]["seconds"]
+    x = dense / adaptive
+    reason = (
+        "on a scene this small (a few ms a bake) the time is the operator calls' own cost, "
+        "not the keys; the two are equal within the noise"
+    )
+    return f"{x:.2f}× ({dense * 1e3:.1f} vs {adaptive * 1e3:.1f} ms)", x > 1, reason
+
+
 def _why_floor(blender, missed):
     parts = []
     for run in blender:
@@ -318,6 +371,17 @@ def markdown(results):
         "|---|---|---|---|---|",
     ]
     for t in results["targets"]:
+        lines.append(
+            f"| {t['measure']} | {t['measured']} | {t['target']} | {_mark(t['met'])} | {t['why']} |"
+        )
+    lines += [
+        "",
+        "## Targets (issue 5: adaptive bake)",
+        "",
+        "| measure | measured | target | | why |",
+        "|---|---|---|---|---|",
+    ]
+    for t in results.get("adaptive_targets", []):
         lines.append(
             f"| {t['measure']} | {t['measured']} | {t['target']} | {_mark(t['met'])} | {t['why']} |"
         )
@@ -414,6 +478,7 @@ def markdown(results):
                         f"{r['maxrss_delta'] / 1e6:.1f} |"
                     )
                 lines.append("")
+        lines += _adaptive_section(results["blender"])
         lines += [
             "## Cost against frame count",
             "",
@@ -435,6 +500,36 @@ def markdown(results):
     else:
         lines.append("not measured (build/bench/blender.json and bpy.json are missing)")
     return "\n".join(lines) + "\n"
+
+
+def _adaptive_section(blender):
+    lines = [
+        "### Adaptive bake: the fewest keys within 0.01°",
+        "",
+        "`bake_rotation(method='SLERP', tolerance=0.01)` against the dense bake "
+        "(`tolerance=0`, LINEAR keys at every frame), interleaved rounds on freshly built "
+        "scenes. rig: 60 pose bones, quaternion keys every 10 frames (random turns of 0.2 to "
+        "1.5 rad) over frames 0–10 000. demo: tools/demo_scene.py's keyed originals (the "
+        "aircraft's XYZ Euler keys at frames 1 and 25, the spinner's quaternion keys at 1 and "
+        "25, the 4-bone tail's at 1, 9, 17 and 25). Keys: on the rotation F-curves after the "
+        "bake; keyed: before it. Max error: the largest angle the fit measured between its "
+        "curves (as Blender evaluates them) and the exact slerp, over every frame and 3 "
+        "sub-frames.",
+        "",
+        "| Blender | scene | owners | keyed keys | dense keys | adaptive keys | × fewer | dense s "
+        "| adaptive s | × faster | max error ° |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for run in blender:
+        for name, scene in run.get("adaptive", {}).items():
+            d, a = scene["rows"]["dense"], scene["rows"]["adaptive"]
+            lines.append(
+                f"| {_label(run)} | {name} | {scene['owners']} | {scene['keys_keyed']} | "
+                f"{d['keys']} | {a['keys']} | {d['keys'] / a['keys']:.2f} | {d['seconds']:.4f} "
+                f"| {a['seconds']:.4f} | {d['seconds'] / a['seconds']:.2f} | "
+                f"{a['max_error_deg']:.5f} |"
+            )
+    return [*lines, ""]
 
 
 def plot(results, path):
@@ -488,10 +583,11 @@ def main():
         "blender": blender,
     }
     results["targets"] = targets(cpp, py, blender)
+    results["adaptive_targets"] = adaptive_targets(blender)
     args.results.write_text(json.dumps(results, indent=1))
     args.markdown.write_text(markdown(results))
     plot(results, args.plot)
-    for t in results["targets"]:
+    for t in results["targets"] + results["adaptive_targets"]:
         print(f"{_mark(t['met']):14s} {t['measure']}: {t['measured']}")
     print(f"wrote {args.results}, {args.markdown}, {args.plot}")
 

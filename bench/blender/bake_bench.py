@@ -39,7 +39,8 @@ Adaptive bake (issue 5): the operator with tolerance=0.01 (degrees) against the 
   demo   tools/demo_scene.py's keyed originals: the aircraft (XYZ Euler, keys at frames 1 and 25),
          the spinner (quaternion, 1 and 25) and the 4-bone tail (quaternion, 1, 9, 17, 25)
 Each row gives the median seconds, the keys on the rotation F-curves afterwards, and (from one
-more run through the add-on's job functions) the largest error the fit measured.
+more run through the add-on's job functions) the largest error the fit measured; keys_keyed
+counts the keys before the bake (the fewest an adaptive bake can write, as it keeps them).
 """
 
 import argparse
@@ -461,7 +462,9 @@ def bench_adaptive(repeat, quick=False):
             rows[key] = {"seconds": seconds, "runs": runs, "keys": rotation_keys(scene.owners)}
         rows["adaptive"]["max_error_deg"] = _fit_error(make, TOLERANCE_DEG)
         rows["adaptive"]["tolerance_deg"] = TOLERANCE_DEG
-        out[name] = {"owners": len(make().owners), "rows": rows}
+        keyed = make()
+        out[name] = {"owners": len(keyed.owners), "keys_keyed": rotation_keys(keyed.owners)}
+        out[name]["rows"] = rows
         dense, adaptive = rows["dense"], rows["adaptive"]
         print(
             f"adaptive {name:5s} keys {dense['keys']} -> {adaptive['keys']} "
