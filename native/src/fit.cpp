@@ -45,8 +45,6 @@ struct Fitter {
     return 0.0;
   }
 
-  /// Largest angle between the Hermite segment (a -> b with the given end slopes) and the
-  /// input at the check times strictly inside; stops early above `limit`.
   /// Unit quaternion of model channel values (Blender's reading of them), or zero when they
   /// hold no rotation (a zero quaternion).
   Q model_quat(const double* y) const {
@@ -83,7 +81,7 @@ struct Fitter {
     const double len = t[b] - t[a];
     const double s_limit = limit >= kPi<double> ? std::numeric_limits<double>::infinity()
                                                 : std::pow(std::sin(limit / 2.0), 2);
-    double worst = 0.0;  // largest sin²(θ/2)
+    double worst = 0.0;                 // largest sin²(θ/2)
     double c0[4], c1[4], c2[4], c3[4];  // y(u) = c0 + u (c1 + u (c2 + u c3)) per channel
     for (std::size_t c = 0; c < width; ++c) {
       const double y0 = row(a)[c], y1 = row(b)[c], m0 = len * sa[c], m1 = len * sb[c];
