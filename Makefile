@@ -11,6 +11,18 @@ JOBS   ?= 2
 # Debian packages the build and the tests need.
 APT_PACKAGES := g++ make cmake libeigen3-dev libgtest-dev clang-format
 
+# Installs those of the Debian packages $(1) that are not installed yet (one apt-get call for all
+# of them; nothing at all when every one is there). Used by `deps` and bench/bench.mk's bench-deps.
+define apt_install
+missing=""; for p in $(1); do \
+  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+done; \
+if [ -n "$$missing" ]; then \
+  echo "installing Debian packages:$$missing"; \
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+fi
+endef
+
 .PHONY: all deps venv configure build test test-cpp test-python lint demo clean
 
 all: build
@@ -20,13 +32,7 @@ include bench/bench.mk
 include tools/reliability.mk
 
 deps:
-	@missing=""; for p in $(APT_PACKAGES); do \
-	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
-	done; \
-	if [ -n "$$missing" ]; then \
-	  echo "installing Debian packages:$$missing"; \
-	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
-	fi
+	@$(call apt_install,$(APT_PACKAGES))
 
 $(VENV)/.installed: requirements.txt
 	$(PYTHON) -m venv $(VENV)

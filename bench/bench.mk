@@ -3,7 +3,8 @@
 # package, and tools/blender.mk's BLENDER, BPY_PY, BLENDER_USER, blender_user_env and
 # $(BPY_VENV)/.installed.
 #
-#   bench-deps     Debian's libbenchmark-dev (Google Benchmark), installed like the root `deps`
+#   bench-deps     Debian's libbenchmark-dev (Google Benchmark), installed by the root Makefile's
+#                  apt_install, like `deps` (not part of `make test`'s packages)
 #   bench-cpp      bench/cpp: orientkit against Eigen, built by bench/CMakeLists.txt in its own
 #                  build directory, build/bench-cmake (-DORIENTKIT_BUILD_BENCH=ON, no Python
 #                  module, no tests; Release -O2 like build/) -> build/bench/cpp.json
@@ -24,13 +25,7 @@ BENCH_APT   := libbenchmark-dev
 .PHONY: bench bench-deps bench-cpp bench-python bench-blender
 
 bench-deps: deps
-	@missing=""; for p in $(BENCH_APT); do \
-	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
-	done; \
-	if [ -n "$$missing" ]; then \
-	  echo "installing Debian packages:$$missing"; \
-	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
-	fi
+	@$(call apt_install,$(BENCH_APT))
 
 $(BENCH_BUILD)/CMakeCache.txt: | bench-deps
 	cmake -S . -B $(BENCH_BUILD) -DCMAKE_BUILD_TYPE=Release -DORIENTKIT_BUILD_BENCH=ON \
