@@ -6,6 +6,7 @@ writes. A ValueError raised while planning leaves the scene untouched. Owners th
 edited are skipped with a reason, never an exception.
 """
 
+import re
 from dataclasses import dataclass, field
 
 import bpy
@@ -491,31 +492,25 @@ def orthonormalize_owners(ok, owners, method="NEAREST", keep_scale=True, summary
     if not editable:
         return [], summary
     basis = np.array([np.array(owner.matrix_basis) for owner in editable], dtype=np.float64)
-    linear = basis[:, :3, :3]
-    scale = np.linalg.norm(linear, axis=1)  # column lengths
-    # A mirrored owner (negative determinant) keeps its mirror in the scale, as Blender's own
-    # decomposition does (all three scale factors negative): the rotation part is then proper.
-    scale = scale * np.where(np.linalg.det(linear) < 0, -1.0, 1.0)[:, None]
-    if (scale == 0).any():
-        bad = editable[int(np.nonzero((scale == 0).any(axis=1))[0][0])]
-        raise ValueError(f"{owner_label(bad)}: its matrix has a zero column")
-    unit = linear / scale[:, None, :]
     try:
-        repaired = ok.orthonormalize(unit, method.lower())
+        repaired, before, after = ok.orthonormalize_scaled(
+            basis[:, :3, :3], method.lower(), keep_scale=keep_scale
+        )
     except ValueError as ex:
-        names = [owner_label(o) for o in editable]
-        raise ValueError(f"orthonormalize: {ex} (owners: {names})") from None
-    eye = np.eye(3)
-    summary.measures["error_before"] = float(np.abs(np.swapaxes(unit, 1, 2) @ unit - eye).max())
-    summary.measures["error_after"] = float(
-        np.abs(np.swapaxes(repaired, 1, 2) @ repaired - eye).max()
-    )
-    if keep_scale:
-        repaired = repaired * scale[:, None, :]
-    else:
-        repaired = repaired * np.sign(scale[:, :1])[:, None, :]  # unit scale, mirror kept
+        raise ValueError(_owner_error(ex, editable)) from None
+    summary.measures["error_before"] = float(before.max())
+    summary.measures["error_after"] = float(after.max())
     basis[:, :3, :3] = repaired
     return list(zip(editable, basis, strict=True)), summary
+
+
+def _owner_error(ex, owners):
+    """A native batch error over `owners` as the user reads it: the owner at the error's first
+    offending index ("... at index i", the native module's format) leads the message."""
+    found = re.search(r"at index (\d+)$", str(ex))
+    if found is None or int(found[1]) >= len(owners):
+        return f"{ex} (owners: {[owner_label(o) for o in owners]})"
+    return f"{owner_label(owners[int(found[1])])}: {ex}"
 
 
 def write_matrices(pairs, summary):

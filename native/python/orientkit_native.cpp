@@ -520,6 +520,36 @@ PYBIND11_MODULE(orientkit_native, m) {
       py::arg("m"), py::arg("method") = "nearest",
       "Repairs (..., 3, 3) matrices: 'cross' is textbook Fig. 2.14 on the columns (column 0 "
       "keeps its direction); 'nearest' is the closest rotation in the Frobenius norm.");
+  m.def(
+      "orthonormalize_scaled",
+      [](py::handle mat, const std::string& method, bool keep_scale) {
+        const char* fn = "orthonormalize_scaled";
+        ok::OrthoMethod meth;
+        if (method == "nearest") {
+          meth = ok::OrthoMethod::nearest;
+        } else if (method == "cross") {
+          meth = ok::OrthoMethod::cross;
+        } else {
+          fail(fn, "invalid method '" + method + "' (one of 'nearest', 'cross')");
+        }
+        Arg a = take(fn, "m", mat, {3, 3});
+        Array out = make(a.lead, {3, 3});
+        Array before = make(a.lead, {});
+        Array after = make(a.lead, {});
+        const size_t n = count(a.lead);
+        double* p = out.mutable_data();
+        double* pb = before.mutable_data();
+        double* pa = after.mutable_data();
+        run(fn, a.lead,
+            [&] { ok::batch::orthonormalize_scaled(a.data(), meth, keep_scale, p, pb, pa, n); });
+        return py::make_tuple(out, before, after);
+      },
+      py::arg("m"), py::arg("method") = "nearest", py::arg("keep_scale") = true,
+      "Repairs the rotation part of (..., 3, 3) scaled matrices (rotation times column scale) "
+      "with orthonormalize(method) -> (matrices (..., 3, 3), error_before (...), error_after "
+      "(...)). Column lengths are the scale, all three negative for a negative determinant (a "
+      "mirror, as Blender decomposes it); keep_scale=False gives unit scale, mirror kept. The "
+      "errors are max |X^T X - I| of the column-normalized rotation part before and after.");
 
   m.def(
       "bake_rotation",

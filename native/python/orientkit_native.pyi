@@ -104,6 +104,19 @@ def orthonormalize(m: ArrayLike, method: Literal["nearest", "cross"] = "nearest"
     """(..., 3, 3) -> (..., 3, 3) rotations. cross: textbook Fig. 2.14 on the columns (column 0
     keeps its direction); nearest: closest rotation in the Frobenius norm (det must be > 0)."""
 
+def orthonormalize_scaled(
+    m: ArrayLike, method: Literal["nearest", "cross"] = "nearest", keep_scale: bool = True
+) -> tuple[Array, Array, Array]:
+    """(..., 3, 3) scaled matrices (rotation times column scale) -> (matrices (..., 3, 3),
+    error_before (...), error_after (...)).
+
+    The scale of column j is its length; a negative determinant (a mirror) makes all three
+    scale factors negative, as Blender decomposes such a matrix, so the rotation part M / scale
+    has det > 0. That part is repaired by orthonormalize(method) and multiplied by the scale
+    again (keep_scale) or by the mirror's sign alone (unit scale, mirror kept). The errors are
+    max |X^T X - I| of the rotation part before and after. Zero columns raise (for the whole
+    batch before any repair problem)."""
+
 Representation = Literal["quaternion", "axis_angle", "fixed", "euler"]
 
 def bake_sample_times(

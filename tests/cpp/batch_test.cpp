@@ -15,6 +15,7 @@ namespace {
 using namespace orientkit;
 using oktest::near;
 using oktest::same_rotation;
+using oktest::throws_input_error;
 using oktest::ulps;
 
 using Q = Quat<double>;
@@ -26,28 +27,6 @@ static_assert(std::is_base_of_v<std::invalid_argument, InputError>);
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 const double kInf = std::numeric_limits<double>::infinity();
-
-/// Runs f and expects an InputError naming `argument` and `index`, whose message contains
-/// `problem`.
-::testing::AssertionResult throws_input_error(const std::function<void()>& f,
-                                              const std::string& argument, std::size_t index,
-                                              const std::string& problem) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    if (e.argument() != argument || e.index() != index || what.find(problem) == std::string::npos) {
-      return ::testing::AssertionFailure()
-             << "InputError(argument=\"" << e.argument() << "\", index=" << e.index() << ", \""
-             << what << "\"), expected (\"" << argument << "\", " << index << ", \"" << problem
-             << "\")";
-    }
-    return ::testing::AssertionSuccess();
-  } catch (const std::exception& e) {
-    return ::testing::AssertionFailure() << "other exception: " << e.what();
-  }
-  return ::testing::AssertionFailure() << "no exception";
-}
 
 /// n non-unit quaternions from the fixtures (scaled by 0.5 .. 3), flattened.
 std::vector<double> quat_array(std::size_t n, std::size_t offset = 0) {

@@ -1,6 +1,7 @@
 // orientkit C++ tests — shared helpers: scalar types and tolerances, independent oracles
-// (elementary rotation matrices built by hand, Eigen::AngleAxis), and the hand-picked hard
-// rotation fixtures every property harness runs over.
+// (elementary rotation matrices built by hand, Eigen::AngleAxis), the hand-picked hard
+// rotation fixtures every property harness runs over, and the check of the batch functions'
+// InputError.
 //
 // Conventions under test: quaternions are [w, x, y, z]; q and -q are the same rotation; column
 // vectors premultiplied (v' = R v); angles in radians.
@@ -11,11 +12,13 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "orientkit/batch.hpp"
 #include "orientkit/quaternion.hpp"
 
 namespace oktest {
@@ -207,6 +210,31 @@ inline std::vector<RotFixture> rotation_fixtures() {
 template <class S>
 Quat<S> to_quat(const Eigen::Vector4d& q) {
   return q.cast<S>();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Batch validation
+
+/// Runs f and expects an InputError naming `argument` and `index`, whose message contains
+/// `problem`.
+inline ::testing::AssertionResult throws_input_error(const std::function<void()>& f,
+                                                     const std::string& argument, std::size_t index,
+                                                     const std::string& problem) {
+  try {
+    f();
+  } catch (const orientkit::InputError& e) {
+    const std::string what = e.what();
+    if (e.argument() != argument || e.index() != index || what.find(problem) == std::string::npos) {
+      return ::testing::AssertionFailure()
+             << "InputError(argument=\"" << e.argument() << "\", index=" << e.index() << ", \""
+             << what << "\"), expected (\"" << argument << "\", " << index << ", \"" << problem
+             << "\")";
+    }
+    return ::testing::AssertionSuccess();
+  } catch (const std::exception& e) {
+    return ::testing::AssertionFailure() << "other exception: " << e.what();
+  }
+  return ::testing::AssertionFailure() << "no exception";
 }
 
 }  // namespace oktest

@@ -61,6 +61,12 @@ FUNCTIONS = [
     ("quat_make_continuous", ok.quat_make_continuous, {"q": quats}),
     ("orthonormalize", lambda m: ok.orthonormalize(m, "nearest"), {"m": mats}),
     ("orthonormalize", lambda m: ok.orthonormalize(m, "cross"), {"m": mats}),
+    ("orthonormalize_scaled", lambda m: ok.orthonormalize_scaled(m, "nearest"), {"m": mats}),
+    (
+        "orthonormalize_scaled",
+        lambda m: ok.orthonormalize_scaled(m, "cross", keep_scale=False),
+        {"m": mats},
+    ),
     *[
         (
             "interpolate",
@@ -243,6 +249,51 @@ def test_nearest_determinant_not_positive(bad):
         ok.orthonormalize(bad)  # the default method is nearest
 
 
+@pytest.mark.parametrize("method", ["nearest", "cross"])
+@pytest.mark.parametrize("column", [0, 1, 2])
+def test_scaled_zero_column(column, method):
+    m = mats()
+    m[FIRST, :, column] = 0.0
+    m[SECOND, :, column] = 0.0
+    with pytest.raises(
+        ValueError, match=message("orthonormalize_scaled", "zero column", "m", FIRST)
+    ):
+        ok.orthonormalize_scaled(m, method)
+
+
+def test_scaled_zero_column_comes_before_repair_problems():
+    # A matrix the repair rejects (parallel columns) before one with a zero column: the zero
+    # column is named, whatever its index.
+    m = mats()
+    m[1, :, 1] = 2.0 * m[1, :, 0]
+    m[SECOND, :, 2] = 0.0
+    with pytest.raises(
+        ValueError, match=message("orthonormalize_scaled", "zero column", "m", SECOND)
+    ):
+        ok.orthonormalize_scaled(m, "cross")
+    m[SECOND, :, 2] = 1.0
+    with pytest.raises(ValueError, match=message("orthonormalize_scaled", "parallel", "m", 1)):
+        ok.orthonormalize_scaled(m, "cross")
+
+
+def test_scaled_column_length_overflow():
+    m = mats()
+    m[FIRST, :, 0] = 1.5e308  # every entry finite, the length (2.6e308) is not
+    with pytest.raises(
+        ValueError, match=message("orthonormalize_scaled", "column length overflows", "m", FIRST)
+    ):
+        ok.orthonormalize_scaled(m)
+
+
+def test_scaled_nearest_singular():
+    m = mats()
+    m[FIRST] = [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]]  # rank 2, no zero column
+    with pytest.raises(
+        ValueError, match=message("orthonormalize_scaled", "determinant", "m", FIRST)
+    ):
+        ok.orthonormalize_scaled(m, "nearest")
+
+
 @pytest.mark.parametrize(
     "order",
     # "XYZ": upper case means intrinsic to scipy; the API only takes the 12 lower-case names.
@@ -347,6 +398,7 @@ WRONG_LAST = [
     ("quat_make_continuous", ok.quat_make_continuous, "q", (np.ones((2, 3, 4)),)),
     ("orthonormalize", ok.orthonormalize, "m", (np.ones((B, 3)),)),
     ("orthonormalize", ok.orthonormalize, "m", (np.ones((B, 4, 4)),)),
+    ("orthonormalize_scaled", ok.orthonormalize_scaled, "m", (np.ones((B, 4, 4)),)),
     ("interpolate", ok.interpolate, "key_quats", (times(), np.ones((B, 3)), scalars())),
     (
         "interpolate_axis_angle",
@@ -398,6 +450,12 @@ def test_unknown_interpolation_method(method):
 def test_unknown_orthonormalize_method(method):
     with pytest.raises(ValueError, match=rf"^orthonormalize: invalid method '{method}'"):
         ok.orthonormalize(mats(), method)
+
+
+@pytest.mark.parametrize("method", ["svd", "Nearest", ""])
+def test_unknown_orthonormalize_scaled_method(method):
+    with pytest.raises(ValueError, match=rf"^orthonormalize_scaled: invalid method '{method}'"):
+        ok.orthonormalize_scaled(mats(), method)
 
 
 def test_valid_input_just_before_a_bad_element_is_not_blamed():

@@ -1,5 +1,7 @@
 """orthonormalize(): textbook Fig. 2.14 on the columns ("cross") and the closest rotation in the
-Frobenius norm ("nearest"), against a numpy transcription of the figure and the SVD polar factor.
+Frobenius norm ("nearest"), against a numpy transcription of the figure and the SVD polar factor;
+orthonormalize_scaled(): the same repair of a scaled (and possibly mirrored) matrix's rotation
+part, against scipy's decomposition of the columns.
 """
 
 import numpy as np
@@ -260,3 +262,102 @@ def test_batches_and_broadcasting(method):
     assert ok.orthonormalize(m[0, 0], method).shape == (3, 3)
     ref = polar_ref(m) if method == "nearest" else cross_ref(m)
     np.testing.assert_allclose(out, ref, rtol=0, atol=TOL)
+
+
+# ---------------------------------------------------------------------------------------------
+# orthonormalize_scaled: rotation part times column scale
+
+
+def scaled_matrices(seed, n=N):
+    """Drifted rotations times per-column scales in [0.01, 100], a third of them mirrored
+    (all three scale factors negative, as Blender decomposes a mirrored basis): (matrices,
+    signed scales)."""
+    r = rng(seed)
+    rots = random_rotations(seed + 1, n)
+    scale = 10.0 ** r.uniform(-2, 2, (n, 3))
+    mirrored = np.arange(n) % 3 == 0
+    scale[mirrored] *= -1.0
+    drift = 1e-3 * r.standard_normal((n, 3, 3))
+    return (rots + drift) * scale[:, None, :], scale
+
+
+def orth_errors(m):
+    """max |M^T M - I| of each matrix of a batch."""
+    return np.abs(np.swapaxes(m, -1, -2) @ m - np.eye(3)).max(axis=(-2, -1))
+
+
+def scaled_ref(m, method, keep_scale):
+    """The oracle in numpy: column lengths, the mirror from the determinant's sign, the repair
+    of the rotation part by the SVD polar factor or Fig. 2.14, the rotation part's error and
+    the signed column scale."""
+    scale = np.linalg.norm(m, axis=-2) * np.sign(np.linalg.det(m))[..., None]
+    part = m / scale[..., None, :]
+    fixed = polar_ref(part) if method == "nearest" else cross_ref(part)
+    factor = scale if keep_scale else np.sign(scale)
+    return fixed * factor[..., None, :], orth_errors(part), scale
+
+
+@pytest.mark.parametrize("keep_scale", [True, False])
+@pytest.mark.parametrize("method", METHODS)
+def test_scaled_matches_the_oracle(method, keep_scale):
+    m, made = scaled_matrices(20)
+    out, before, after = ok.orthonormalize_scaled(m, method, keep_scale=keep_scale)
+    assert out.shape == m.shape and before.shape == after.shape == (len(m),)
+    ref, ref_before, scale = scaled_ref(m, method, keep_scale)
+    np.testing.assert_array_equal(np.sign(scale), np.sign(made))
+    np.testing.assert_allclose(out, ref, rtol=0, atol=TOL * 100)  # columns up to 100 long
+    np.testing.assert_allclose(before, ref_before, rtol=1e-9, atol=EPS)
+    # error_after is the error of the rotation part returned (out without its scale).
+    factor = scale if keep_scale else np.sign(scale)
+    np.testing.assert_allclose(after, orth_errors(out / factor[:, None, :]), rtol=0, atol=8 * EPS)
+    assert np.all(before > 1e-5) and np.all(after < 1e-14)
+    # The output's columns: lengths |scale| (or 1), mirrored exactly where the input is.
+    lengths = np.linalg.norm(out, axis=-2)
+    np.testing.assert_allclose(lengths, np.abs(scale) if keep_scale else 1.0, rtol=1e-12)
+    np.testing.assert_array_equal(np.linalg.det(out) < 0, scale[:, 0] < 0)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_scaled_rotation_part_is_scipys_rotation(method):
+    # Exact (undrifted) rotation times scale: the rotation part comes back as scipy's rotation,
+    # the mirrored ones included (their scale is negative, their rotation proper).
+    rots = random_rotations(21, N)
+    scale = 10.0 ** rng(22).uniform(-2, 2, (N, 3)) * np.where(np.arange(N) % 2, -1.0, 1.0)[:, None]
+    out, _, after = ok.orthonormalize_scaled(rots * scale[:, None, :], method, keep_scale=False)
+    expected = Rotation.from_matrix(rots).as_matrix() * np.sign(scale)[:, :1, None]
+    np.testing.assert_allclose(out, expected, rtol=0, atol=TOL)
+    assert np.all(after < 1e-14)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_scaled_of_unit_scale_is_orthonormalize(method):
+    m = np.eye(3) + 0.05 * rng(23).standard_normal((200, 3, 3))
+    m /= np.linalg.norm(m, axis=-2)[:, None, :]
+    out, _, _ = ok.orthonormalize_scaled(m, method)
+    unit, _, _ = ok.orthonormalize_scaled(m, method, keep_scale=False)
+    np.testing.assert_allclose(out, ok.orthonormalize(m, method), rtol=0, atol=4 * EPS)
+    np.testing.assert_allclose(unit, ok.orthonormalize(m, method), rtol=0, atol=4 * EPS)
+
+
+def test_scaled_batches_and_defaults():
+    m, _ = scaled_matrices(24, 10)
+    m = m.reshape(2, 5, 3, 3)
+    out, before, after = ok.orthonormalize_scaled(m)  # nearest, keep_scale
+    assert out.shape == (2, 5, 3, 3) and before.shape == after.shape == (2, 5)
+    flat = ok.orthonormalize_scaled(m.reshape(-1, 3, 3), "nearest", keep_scale=True)
+    np.testing.assert_array_equal(out.reshape(-1, 3, 3), flat[0])
+    np.testing.assert_array_equal(before.ravel(), flat[1])
+    single = ok.orthonormalize_scaled(m[1, 2])
+    assert single[0].shape == (3, 3) and single[1].shape == ()
+    np.testing.assert_array_equal(single[0], out[1, 2])
+    f32 = ok.orthonormalize_scaled(m.astype(np.float32))[0]
+    assert f32.dtype == np.float64
+
+
+@pytest.mark.parametrize("scale", [1e-200, 1e200])
+def test_scaled_extreme_scales(scale):
+    # Column lengths are not sqrt(c . c), which would under/overflow here.
+    m, _ = scaled_matrices(25, 50)
+    out, _, _ = ok.orthonormalize_scaled(m * scale, "nearest")
+    ref, _, _ = scaled_ref(m, "nearest", True)
+    np.testing.assert_allclose(out / scale, ref, rtol=0, atol=TOL * 100)

@@ -73,5 +73,16 @@ void interpolate_axis_angle(const double* key_times, const double* key_axes,
 
 void orthonormalize(const double* m, OrthoMethod method, double* out, std::size_t n);
 
+/// Repairs the rotation part of n scaled matrices (an owner's 3×3 basis: rotation times scale),
+/// keeping each column's length as the scale. The scale of column j is |c_j|; a matrix with a
+/// negative determinant (a mirror) takes it as all three scale factors negative, as Blender
+/// decomposes such a matrix, so the rotation part M / scale is proper. That part is repaired by
+/// `orthonormalize` (`method`); the result is the repaired part times the signed scale
+/// (keep_scale) or times the mirror's sign alone (unit scale, mirror kept). error_before[i] and
+/// error_after[i] are max |XᵀX − I| of the part before and after the repair. Zero columns
+/// (InputError "zero column") are reported, for the whole batch, before any repair problem.
+void orthonormalize_scaled(const double* m, OrthoMethod method, bool keep_scale, double* out,
+                           double* error_before, double* error_after, std::size_t n);
+
 }  // namespace batch
 }  // namespace orientkit
