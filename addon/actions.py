@@ -149,19 +149,38 @@ def _keyed_values(channels, curves, all_keys, frames):
     return values
 
 
-def _stepped_segments(curves, frames, all_keys=None):
-    """Segments (between consecutive union key frames) that every channel keyed at their first
-    frame holds with CONSTANT interpolation. all_keys: the curves' `_read_all`, if read."""
+@dataclass
+class _UnionKeys:
+    """The keys of an owner's rotation F-curves on the sorted union of their key frames."""
+
+    frames: np.ndarray  # (m,) the union key frames
+    keyed: np.ndarray  # (m,) how many F-curves key each frame
+    constant: np.ndarray  # (m,) how many of those keys are CONSTANT
+    interpolation: np.ndarray  # (m,) int32: the interpolation of the first F-curve keying it
+
+    @property
+    def stepped(self):
+        """(m - 1,) segments (between consecutive union key frames) that every channel keyed
+        at their first frame holds with CONSTANT interpolation."""
+        return ((self.keyed > 0) & (self.keyed == self.constant))[:-1]
+
+
+def _union_keys(all_keys):
+    """_UnionKeys of the curves' `_read_all` (None skipped): every F-curve's keys are read once,
+    for the union frames, the stepped segments and the union interpolation alike."""
+    present = [keys for keys in all_keys if keys is not None]
+    frames = np.unique(np.concatenate([k.frames for k in present])) if present else np.empty(0)
     keyed = np.zeros(len(frames), dtype=int)
     constant = np.zeros(len(frames), dtype=int)
+    interpolation = np.full(len(frames), -1, dtype=np.int32)
     code = fcurves.INTERPOLATION["CONSTANT"]
-    for keys in all_keys or _read_all(curves):
-        if keys is None:
-            continue
+    for keys in present:
         at = np.searchsorted(frames, keys.frames)
         keyed[at] += 1
         constant[at] += keys.interpolation == code
-    return ((keyed > 0) & (keyed == constant))[:-1]
+        unset = interpolation[at] < 0
+        interpolation[at[unset]] = keys.interpolation[unset]
+    return _UnionKeys(frames, keyed, constant, interpolation)
 
 
 def _keep_outside(curve, start, end, frames, values, modes, handles=None, keys=None):
@@ -246,14 +265,15 @@ def plan_bake(
             continue
         channels, curves = found
         all_keys = _read_all(curves)
-        frames = np.unique(np.concatenate([k.frames for k in all_keys if k is not None]))
+        union = _union_keys(all_keys)
+        frames = union.frames
         keyed = _keyed_values(channels, curves, all_keys, frames)
         start = frames[0] if frame_start is None else float(frame_start)
         end = frames[-1] if frame_end is None else float(frame_end)
         if end < start:
             raise ValueError(f"{owner_label(owner)}: frame_end {end} is before frame_start {start}")
         rep, order, _ = representation(channels.mode)
-        stepped = _stepped_segments(curves, frames, all_keys)
+        stepped = union.stepped
         try:
             curve_values = None
             if timing == "KEYS":
@@ -358,7 +378,8 @@ def plan_clean_quaternions(ok, owners, summary=None, continuous=True):
         if found is None:
             continue
         channels, curves = found
-        frames = fcurves.key_frames(curves)
+        union = _union_keys(_read_all(curves))
+        frames = union.frames
         values = fcurves.evaluate_channels(channels, frames)
         try:
             clean = ok.quat_normalize(values)
@@ -366,22 +387,9 @@ def plan_clean_quaternions(ok, owners, summary=None, continuous=True):
                 clean = ok.quat_make_continuous(clean)
         except ValueError as ex:
             raise ValueError(f"{owner_label(owner)}: {ex}") from None
-        modes = _union_interpolation(curves, frames)
+        modes = union.interpolation
         plans.append(_Plan(owner, channels, [frames] * 4, list(clean.T), [modes] * 4))
     return plans, summary
-
-
-def _union_interpolation(curves, frames):
-    """Per union key frame, the interpolation of the first channel keyed there."""
-    modes = np.full(len(frames), -1, dtype=np.int32)
-    for curve in curves:
-        if curve is None:
-            continue
-        keys = fcurves.read_keys(curve)
-        at = np.searchsorted(frames, keys.frames)
-        unset = modes[at] < 0
-        modes[at[unset]] = keys.interpolation[unset]
-    return modes
 
 
 def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
@@ -409,8 +417,8 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
         if reason is not None:
             summary.skipped.append(reason)
             continue
-        keyed = fcurves.key_frames(curves)
-        stepped = _stepped_segments(curves, keyed)
+        union = _union_keys(_read_all(curves))
+        keyed, stepped = union.frames, union.stepped
         spacing = 1.0 / SUBFRAMES if tolerance > 0.0 else 1.0
         grid = np.arange(np.ceil(keyed[0]), np.floor(keyed[-1]) + spacing / 2, spacing)
         frames = np.union1d(grid, keyed)
