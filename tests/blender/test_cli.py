@@ -74,36 +74,6 @@ sys.exit(addon._cli_command(sys.argv[2:]))
 """
 
 
-def user_environment(user_dir=None):
-    """This process's environment; with `user_dir`, every Blender user directory inside it."""
-    env = dict(os.environ)
-    if user_dir is not None:
-        root = Path(user_dir)
-        env["BLENDER_USER_RESOURCES"] = str(root)
-        for kind in ("config", "scripts", "datafiles", "extensions"):
-            env[f"BLENDER_USER_{kind.upper()}"] = str(root / kind)
-    return env
-
-
-def fresh_blender(code, user_dir=None, cwd=None):
-    """Run Python `code` in a new Blender of the kind running this suite (the executable in the
-    background, or a Python importing the bpy module); returns the CompletedProcess."""
-    if bpy.app.binary_path:
-        argv = [bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1"]
-        argv += ["--python-expr", code]
-    else:
-        argv = [sys.executable, "-c", "import bpy\n" + code]
-    return subprocess.run(
-        argv,
-        env=user_environment(user_dir),
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=600,
-        check=False,
-    )
-
-
 @dataclass
 class CliRun:
     status: int
@@ -135,7 +105,7 @@ def run_cli(args):
         argv = [sys.executable, "-c", MODULE_CLI, suite.INSTALLED.package]
     process = subprocess.run(
         [*argv, *map(str, args)],
-        env=user_environment(),
+        env=suite.user_environment(),
         capture_output=True,
         text=True,
         timeout=600,

@@ -428,14 +428,8 @@ class TestSkipReasons(FCurveTestCase):
     def test_linked_and_override_data(self):
         obj = suite.new_object("Linked", "XYZ")
         self.fc.write_channels(self.fc.rotation_channels(obj), FRAMES, key_values(3, 52))
-        with tempfile.TemporaryDirectory() as tmp:
-            library = str(Path(tmp) / "library.blend")
-            bpy.ops.wm.save_as_mainfile(filepath=library)
-            suite.fresh_file()
-            with bpy.data.libraries.load(library, link=True) as (source, target):
-                target.objects = ["Linked"]
-            linked = target.objects[0]
-            bpy.context.scene.collection.objects.link(linked)
+        with suite.saved_library() as library:
+            linked = suite.linked_object(library, "Linked")
             self.assertIsNotNone(linked.library)
             self.assertTrue(self.fc.is_linked_or_override(linked))
             reason = self.fc.skip_reason(self.fc.rotation_channels(linked))
@@ -452,14 +446,10 @@ class TestSkipReasons(FCurveTestCase):
         obj = suite.new_object("Keyed", "XYZ")
         self.fc.write_channels(self.fc.rotation_channels(obj), FRAMES, key_values(3, 53))
         action_name = obj.animation_data.action.name
-        with tempfile.TemporaryDirectory() as tmp:
-            library = str(Path(tmp) / "actions.blend")
-            bpy.ops.wm.save_as_mainfile(filepath=library)
-            suite.fresh_file()
-            with bpy.data.libraries.load(library, link=True) as (source, target):
-                target.actions = [action_name]
+        with suite.saved_library("actions.blend") as library:
+            (action,) = suite.linked_actions(library, [action_name])
             local = suite.new_object("Keyed", "XYZ")
-            local.animation_data_create().action = target.actions[0]
+            local.animation_data_create().action = action
             reason = self.fc.skip_reason(self.fc.rotation_channels(local))
             self.assertIn("action", reason)
             suite.fresh_file()

@@ -24,7 +24,6 @@ import os
 import sys
 import tempfile
 import unittest
-from pathlib import Path
 from types import SimpleNamespace
 
 import bpy
@@ -338,6 +337,14 @@ class OperatorTestCase(unittest.TestCase):
             np.testing.assert_array_equal(other, frames[0])
         return frames[0]
 
+    def assert_slerp_bake(self, owner, key_frames, keyed, frames):
+        """The quaternion owner holds keys at exactly `frames`, and its channels there are the
+        slerp of its `keyed` quaternions at `key_frames`; returns those slerp quaternions."""
+        np.testing.assert_array_equal(self.baked_frames(owner), frames)
+        expected = self.ok.interpolate(key_frames, keyed, frames)
+        np.testing.assert_allclose(self.evaluated(owner, frames), expected, rtol=0, atol=TOL)
+        return expected
+
     def assert_orientations(self, actual, expected, tol=TOL):
         angles = quat_angle(actual, expected)
         self.assertLess(float(angles.max()), tol, f"orientation off by {angles.max()} rad")
@@ -397,9 +404,7 @@ class TestBakeQuaternion(OperatorTestCase):
         self.assert_report(reports, "INFO", "3 owner(s), 300 keys written")
         frames = np.arange(1.0, 26.0)
         for obj, keys in zip(objects, keyed, strict=True):
-            np.testing.assert_array_equal(self.baked_frames(obj), frames)
-            expected = self.ok.interpolate(key_frames, keys, frames)
-            np.testing.assert_allclose(self.evaluated(obj, frames), expected, rtol=0, atol=TOL)
+            self.assert_slerp_bake(obj, key_frames, keys, frames)
 
     def test_pose_bones_selected_only(self):
         rig = suite.new_armature("Rig", ["a", "b", "c", "d"])
@@ -562,6 +567,22 @@ class TestBakeOptions(OperatorTestCase):
         obj = self.keyed_object("Q", "QUATERNION", key_frames, quats, interpolation)
         return obj, self.evaluated(obj, key_frames)
 
+    ROTATION_AND_LOCATION_KEYS = np.array([1.0, 9.0, 17.0])
+
+    def rotation_and_location(self, seed):
+        """A quaternion object keyed at ROTATION_AND_LOCATION_KEYS, its location keyed at frame 5
+        in the same action: (object, keyed quaternions, the action, its action_snapshot)."""
+        obj, keyed = self.quaternion_object(self.ROTATION_AND_LOCATION_KEYS, seed)
+        obj.location = (1.0, 2.0, 3.0)
+        obj.keyframe_insert("location", frame=5.0)
+        action = obj.animation_data.action
+        return obj, keyed, action, action_snapshot(action)
+
+    def assert_location_as_keyed(self, action, before):
+        """The location curves of `action` are those of the action_snapshot `before`."""
+        location = [c for c in action_snapshot(action)["curves"] if c[0] == "location"]
+        self.assertEqual(location, [c for c in before["curves"] if c[0] == "location"])
+
     def test_constant_segments_stay_stepped(self):
         key_frames = np.array([1.0, 7.0, 13.0, 19.0])
         obj, keyed = self.quaternion_object(
@@ -636,13 +657,8 @@ class TestBakeOptions(OperatorTestCase):
                 self.assertEqual(modes_now[now], old_modes[old])
 
     def test_keep_original(self):
-        key_frames = np.array([1.0, 9.0, 17.0])
-        obj, keyed = self.quaternion_object(key_frames, 34)
-        obj.location = (1.0, 2.0, 3.0)
-        obj.keyframe_insert("location", frame=5.0)
-        original = obj.animation_data.action
+        obj, keyed, original, before = self.rotation_and_location(34)
         name = original.name
-        before = action_snapshot(original)
         self.assertFalse(before["fake_user"])
         result, _ = self.bake()  # keep_original=True is the default
         self.assertEqual(result, {"FINISHED"})
@@ -657,33 +673,21 @@ class TestBakeOptions(OperatorTestCase):
             self.assertIn(obj.animation_data.action_slot, list(new.slots))
         # The new action holds the baked rotation and the other channels as keyed.
         frames = np.arange(1.0, 18.0)
-        np.testing.assert_array_equal(self.baked_frames(obj), frames)
-        expected = self.ok.interpolate(key_frames, keyed, frames)
-        np.testing.assert_allclose(self.evaluated(obj, frames), expected, rtol=0, atol=TOL)
-        location = [c for c in action_snapshot(new)["curves"] if c[0] == "location"]
-        self.assertEqual(location, [c for c in before["curves"] if c[0] == "location"])
+        expected = self.assert_slerp_bake(obj, self.ROTATION_AND_LOCATION_KEYS, keyed, frames)
+        self.assert_location_as_keyed(new, before)
         self.assert_orientations(scene_quats(obj, frames), expected)
 
     def test_replace_in_place(self):
-        key_frames = np.array([1.0, 9.0, 17.0])
-        obj, keyed = self.quaternion_object(key_frames, 35)
-        obj.location = (1.0, 2.0, 3.0)
-        obj.keyframe_insert("location", frame=5.0)
-        original = obj.animation_data.action
-        before = action_snapshot(original)
+        obj, keyed, original, before = self.rotation_and_location(35)
         result, _ = self.bake(keep_original=False)
         self.assertEqual(result, {"FINISHED"})
         self.assertEqual(obj.animation_data.action, original)
         self.assertEqual(len(bpy.data.actions), 1)
         self.assertFalse(original.use_fake_user)
         frames = np.arange(1.0, 18.0)
-        np.testing.assert_array_equal(self.baked_frames(obj), frames)
-        expected = self.ok.interpolate(key_frames, keyed, frames)
-        np.testing.assert_allclose(self.evaluated(obj, frames), expected, rtol=0, atol=TOL)
-        after = action_snapshot(original)
-        self.assertEqual(len(after["curves"]), len(before["curves"]))
-        location = [c for c in after["curves"] if c[0] == "location"]
-        self.assertEqual(location, [c for c in before["curves"] if c[0] == "location"])
+        self.assert_slerp_bake(obj, self.ROTATION_AND_LOCATION_KEYS, keyed, frames)
+        self.assertEqual(len(action_snapshot(original)["curves"]), len(before["curves"]))
+        self.assert_location_as_keyed(original, before)
 
     def test_keep_spins_euler(self):
         obj = self.keyed_object("Spin", "XYZ", [1, 21], [[0, 0, 0], [0, 0, 4 * np.pi]])
@@ -898,36 +902,24 @@ class TestSkips(OperatorTestCase):
 
     def test_linked_and_override_data(self):
         self.keyed_object("Lib", "XYZ", self.KEY_FRAMES, self.VALUES)
-        with tempfile.TemporaryDirectory() as tmp:
-            library = str(Path(tmp) / "library.blend")
-            bpy.ops.wm.save_as_mainfile(filepath=library)
-            suite.fresh_file()
-            with bpy.data.libraries.load(library, link=True) as (_, target):
-                target.objects = ["Lib"]
-            linked = target.objects[0]
-            bpy.context.scene.collection.objects.link(linked)
+        with suite.saved_library() as library:
+            linked = suite.linked_object(library, "Lib")
             self.assertIsNotNone(linked.library)
             linked.select_set(True)
             self.check_skip(linked, "Lib", "linked")
 
-            suite.fresh_file()
-            with bpy.data.libraries.load(library, link=True) as (_, target):
-                target.objects = ["Lib"]
-            bpy.context.scene.collection.objects.link(target.objects[0])
-            override = target.objects[0].override_create(remap_local_usages=True)
+            override = suite.linked_object(library, "Lib").override_create(remap_local_usages=True)
             self.assertIsNotNone(override.override_library)
             override.select_set(True)
             self.check_skip(override, "Lib", "override")
 
             # A local object animated by a linked action.
-            suite.fresh_file()
-            with bpy.data.libraries.load(library, link=True) as (source, target):
-                target.actions = list(source.actions)
-            self.assertEqual(len(target.actions), 1)
+            actions = suite.linked_actions(library)
+            self.assertEqual(len(actions), 1)
             local = suite.new_object("Local", "XYZ")
-            local.animation_data_create().action = target.actions[0]
+            local.animation_data_create().action = actions[0]
             if self.fc.SLOTTED_ACTIONS:
-                local.animation_data.action_slot = target.actions[0].slots[0]
+                local.animation_data.action_slot = actions[0].slots[0]
             self.assertEqual(len(rotation_fcurves(local)), 3)
             local.select_set(True)
             self.check_skip(local, "Local", "linked")
@@ -1210,14 +1202,8 @@ class TestOrthonormalize(OperatorTestCase):
     def test_linked_object_is_skipped(self):
         lib = suite.new_object("Lib", "QUATERNION")
         lib.rotation_quaternion = (2.0, 0.4, 0.0, 0.2)
-        with tempfile.TemporaryDirectory() as tmp:
-            library = str(Path(tmp) / "library.blend")
-            bpy.ops.wm.save_as_mainfile(filepath=library)
-            suite.fresh_file()
-            with bpy.data.libraries.load(library, link=True) as (_, target):
-                target.objects = ["Lib"]
-            linked = target.objects[0]
-            bpy.context.scene.collection.objects.link(linked)
+        with suite.saved_library() as library:
+            linked = suite.linked_object(library, "Lib")
             linked.select_set(True)
             before = owner_snapshot(linked)
             result, reports = self.run_op(bpy.ops.orientkit.orthonormalize)

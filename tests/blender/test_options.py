@@ -25,7 +25,6 @@ from pathlib import Path
 import bpy
 import numpy as np
 import orientkit_suite as suite
-import test_cli
 from test_operators import (
     TOL,
     OperatorTestCase,
@@ -160,9 +159,7 @@ class TestTimingKeys(OperatorTestCase):
         result, _ = self.bake(timing="KEYS")
         self.assertEqual(result, {"FINISHED"})
         frames = np.arange(1.0, 23.0)
-        np.testing.assert_array_equal(self.baked_frames(obj), frames)
-        expected = self.ok.interpolate(key_frames, keyed, frames)
-        np.testing.assert_allclose(self.evaluated(obj, frames), expected, rtol=0, atol=TOL)
+        self.assert_slerp_bake(obj, key_frames, keyed, frames)
 
     def test_constant_segment_stays_stepped(self):
         obj = suite.new_object("Step", "XYZ")
@@ -345,7 +342,7 @@ class TestWithoutNative(OperatorTestCase):
                 f"test_options.child_without_native({str(stripped)!r}, {str(tmp)!r}, "
                 f"{str(tmp / 'scene')!r}, {str(out)!r})"
             )
-            process = test_cli.fresh_blender(code, user_dir=tmp / "user", cwd=tmp)
+            process = suite.fresh_blender(code, user_dir=tmp / "user", cwd=tmp)
             self.assertEqual(process.returncode, 0, process.stdout + process.stderr)
             found = json.loads(out.read_text())
         self.assertEqual(found["package"], suite.INSTALLED.package)

@@ -28,6 +28,13 @@ bool is_proper(AxisOrder o) { return o.axis[0] == o.axis[2]; }
 
 const char* kind_name(AngleKind k) { return k == AngleKind::fixed ? "fixed" : "euler"; }
 
+/// The middle angles at which `o` is in gimbal lock: 0 and π for proper Euler orders, ±π/2 for
+/// Tait–Bryan ones.
+template <class S>
+std::vector<S> lock_angles(AxisOrder o) {
+  return is_proper(o) ? std::vector<S>{S(0), kPi<S>} : std::vector<S>{kPi<S> / 2, -kPi<S> / 2};
+}
+
 /// a - b wrapped into [-π, π]: compares angles modulo 2π.
 template <class S>
 S angle_diff(S a, S b) {
@@ -78,9 +85,7 @@ TEST(AxisOrderParsing, AngleKind) {
   }
 }
 
-template <class S>
-class Angles : public ::testing::Test {};
-TYPED_TEST_SUITE(Angles, oktest::ScalarTypes, oktest::ScalarNames);
+OKTEST_SCALAR_SUITE(Angles);
 
 // quat_from_angles against products of hand-written elementary matrices, for all 12 orders and
 // both kinds (Blender's 'XYZ' is fixed "xyz": R = Rz Ry Rx).
@@ -188,8 +193,7 @@ TYPED_TEST(Angles, GimbalLockZeroesTheThirdAngle) {
       {S(0.7), S(-0.4)}, {S(2.5), S(1.9)}, {S(-3.0), S(0)}, {S(0), S(0)}, {S(0), S(1.2)}};
   for (const char* s : kOrders) {
     const AxisOrder o = order_of(s);
-    const std::vector<S> locks =
-        is_proper(o) ? std::vector<S>{S(0), kPi<S>} : std::vector<S>{kPi<S> / 2, -kPi<S> / 2};
+    const std::vector<S> locks = lock_angles<S>(o);
     for (AngleKind kind : {AngleKind::fixed, AngleKind::euler}) {
       for (S mid : locks) {
         for (const auto& [a1, a3] : outers) {
@@ -213,8 +217,7 @@ TYPED_TEST(Angles, NearGimbalLockReproducesRotation) {
   using S = TypeParam;
   for (const char* s : kOrders) {
     const AxisOrder o = order_of(s);
-    const std::vector<S> locks =
-        is_proper(o) ? std::vector<S>{S(0), kPi<S>} : std::vector<S>{kPi<S> / 2, -kPi<S> / 2};
+    const std::vector<S> locks = lock_angles<S>(o);
     for (AngleKind kind : {AngleKind::fixed, AngleKind::euler}) {
       for (S mid : locks) {
         for (S off : {S(1e-9), S(1e-7), S(1e-6), S(1e-4)}) {

@@ -20,7 +20,7 @@ using oktest::ulps;
 
 using Q = Quat<double>;
 using V = Vec3<double>;
-using RowMat = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+using oktest::RowMat;
 
 // InputError is a std::invalid_argument (the binding turns it into ValueError).
 static_assert(std::is_base_of_v<std::invalid_argument, InputError>);

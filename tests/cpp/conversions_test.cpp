@@ -10,9 +10,7 @@ using oktest::near;
 using oktest::same_rotation;
 using oktest::ulps;
 
-template <class S>
-class Conversions : public ::testing::Test {};
-TYPED_TEST_SUITE(Conversions, oktest::ScalarTypes, oktest::ScalarNames);
+OKTEST_SCALAR_SUITE(Conversions);
 
 // ---------------------------------------------------------------------------------------------
 // quaternion <-> matrix

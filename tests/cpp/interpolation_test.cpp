@@ -12,9 +12,7 @@ using oktest::rotation_angle_between;
 using oktest::same_rotation;
 using oktest::ulps;
 
-template <class S>
-class Interpolation : public ::testing::Test {};
-TYPED_TEST_SUITE(Interpolation, oktest::ScalarTypes, oktest::ScalarNames);
+OKTEST_SCALAR_SUITE(Interpolation);
 
 /// Consecutive fixture pairs, plus pairs with an antipodal sign and a non-unit scale.
 template <class S>

@@ -11,9 +11,8 @@ namespace {
 
 using namespace orientkit;
 using oktest::near;
+using oktest::RowMat;
 using oktest::throws_input_error;
-
-using RowMat = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 
 struct Repaired {
   std::vector<RowMat> m;

@@ -13,9 +13,7 @@ using oktest::near;
 using oktest::orthonormality_error;
 using oktest::ulps;
 
-template <class S>
-class Orthonormalize : public ::testing::Test {};
-TYPED_TEST_SUITE(Orthonormalize, oktest::ScalarTypes, oktest::ScalarNames);
+OKTEST_SCALAR_SUITE(Orthonormalize);
 
 /// Non-orthonormal matrices with det > 0 and singular values >= 0.1 (so the polar factor is
 /// well conditioned): shears, non-uniform scales, perturbed rotations, a general matrix.

@@ -10,9 +10,7 @@ using oktest::near;
 using oktest::same_rotation;
 using oktest::ulps;
 
-template <class S>
-class QuaternionAlgebra : public ::testing::Test {};
-TYPED_TEST_SUITE(QuaternionAlgebra, oktest::ScalarTypes, oktest::ScalarNames);
+OKTEST_SCALAR_SUITE(QuaternionAlgebra);
 
 // Eq. 2.24 by hand: (1 + 2i + 3j + 4k)(5 + 6i + 7j + 8k) = -60 + 12i + 30j + 24k, and the reverse
 // order -60 + 20i + 14j + 32k. Small integers: exact in both types.

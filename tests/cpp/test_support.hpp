@@ -38,6 +38,15 @@ struct ScalarNames {
   }
 };
 
+/// Declares the typed test suite `Suite`, whose TYPED_TESTs run in float and in double.
+#define OKTEST_SCALAR_SUITE(Suite)         \
+  template <class S>                       \
+  class Suite : public ::testing::Test {}; \
+  TYPED_TEST_SUITE(Suite, ::oktest::ScalarTypes, ::oktest::ScalarNames)
+
+/// A 3×3 matrix as the batch functions lay it out: 9 doubles, row-major.
+using RowMat = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+
 template <class S>
 constexpr S kEps = std::numeric_limits<S>::epsilon();
 
