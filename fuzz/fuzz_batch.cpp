@@ -186,19 +186,10 @@ enum Known {
   kContinuousDotRange,
   kSquadExtremeSpacing,
   kKeyTimeOverflow,
-  kSampleCount,
-  kCurveProgress,
-  kSpinOverflow,
-  kDuplicateSamples,
   kDenormalAxis,
   kExpmapOverflow,
   kCrossNearlyParallel,
-  kHugeAngleUnwrap,
-  kRangeOverflow,
-  kFitArgumentName,
-  kFitHandles,
   kCrossScale,
-  kSampleAfterEnd,
   kSlerpAntipodal,
   kKnownCount
 };
@@ -215,28 +206,13 @@ const char* const kKnownWhat[kKnownCount] = {
     "quat_make_continuous: the sign test overflows or underflows for |q| beyond ~1e±150",
     "interpolate/bake squad: key spacings below ~1e-290 or with ratios beyond ~1e290 give NaN",
     "key times whose differences overflow (|t| ~ 1e308) give NaN",
-    ("bake_sample_times/bake_rotation: (end - start) / step above 1e7 or not finite: no limit "
-     "(float-to-size_t overflow, unbounded allocation)"),
-    "bake_rotation: curve_values far from the keys (progress beyond ~1e6) give NaN or non-unit",
-    "bake_rotation: keyed angles beyond ~1e307 overflow the spin vector (NaN)",
-    ("bake_sample_times: a step below ~5e-318 (1e-6 step underflows to 0) keeps duplicate "
-     "sample times"),
     ("axis_angle_from_quat, expmap_from_quat, convert_rotation to axis_angle: a vector part "
      "below ~1e-308 (denormal) gives an axis that is not unit"),
     "quat_from_expmap: |v| beyond the double maximum (components ~1e308) gives NaN",
     ("orthonormalize cross: columns 0 and 1 at an angle below ~1e-7 rad (but above the 3.6e-15 "
      "rejection) give a matrix that is not orthonormal (error up to ~1e-4)"),
-    ("bake_rotation: angle values beyond ~1e10 rad are unwrapped with no digits left: samples "
-     "at key times take another orientation"),
-    ("bake_sample_times: a range near the double maximum (|start|, |end| or step beyond ~1e307) "
-     "gives inf sample times (i step overflows)"),
-    "fit_keys: bad times are reported as 'key_times', but the argument is 'times'",
-    ("fit_keys: sample spacing outside ~[1e-100, 1e100] (h^3 under- or overflows in the slopes) "
-     "or values beyond ~1e140 give NaN or inf handles"),
     ("orthonormalize cross: columns 0 and 1 whose sizes differ by more than ~1e150 give a "
      "matrix that is not orthonormal (the smaller column's norm underflows after scaling)"),
-    ("bake_sample_times: a key time just after `end` (within 1e-6 step) replaces the end sample, "
-     "so a sample lies outside [start, end]"),
     ("slerp with shortest=false: keys within ~1e-6 of antipodal amplify rounding by 1 / sin θ: "
      "samples up to ~1e-4 off unit"),
 };
@@ -1166,53 +1142,38 @@ void bake_range(Bytes& in, const Header& h, const Vec& times, ok::BakeOptions& o
   dump("start, end, step", range, 3);
 }
 
-/// Whether the bake range is of the unbounded-sample-count class, or too long for a fuzz call.
-enum class RangeSize { ok, too_long_for_fuzzing, unbounded };
+/// Whether the bake range must be refused (kMaxBakeSamples or more), or is too long for a fuzz
+/// call.
+enum class RangeSize { ok, too_long_for_fuzzing, refused };
 
 RangeSize range_size(const ok::BakeOptions& opt) {
   if (!(opt.step > 0.0) || !std::isfinite(opt.step) || !std::isfinite(opt.start) ||
       !std::isfinite(opt.end) || !(opt.end >= opt.start)) {
     return RangeSize::ok;  // rejected by the entry point
   }
-  const double count = (opt.end - opt.start) / opt.step;
-  if (!std::isfinite(count) || count > 1e7) return RangeSize::unbounded;
+  // (end - start) / step as bake.cpp counts it, also where end - start overflows.
+  const double span = opt.end - opt.start;
+  const double count =
+      std::isfinite(span) ? span / opt.step : (opt.end / 2.0 - opt.start / 2.0) / opt.step * 2.0;
+  if (!(count < static_cast<double>(ok::kMaxBakeSamples))) return RangeSize::refused;
   if (count > 4096) return RangeSize::too_long_for_fuzzing;
   return RangeSize::ok;
 }
 
 /// Sample-count guard shared by the two bake entry points: true when the call must not run.
 bool skip_range(const ok::BakeOptions& opt) {
-  switch (range_size(opt)) {
-    case RangeSize::ok:
-      return false;
-    case RangeSize::too_long_for_fuzzing:
-      g_call.outcome = kSkipped;
-      return true;
-    case RangeSize::unbounded:
-      if (g_strict) return false;  // run it: the sanitizers or the limits report it
-      known(kSampleCount, "not run");
-      return true;
-  }
-  return false;
-}
-
-bool huge_range(const ok::BakeOptions& opt) {
-  return std::max({std::abs(opt.start), std::abs(opt.end), std::abs(opt.step)}) > 1e307;
+  if (range_size(opt) != RangeSize::too_long_for_fuzzing) return false;
+  g_call.outcome = kSkipped;
+  return true;
 }
 
 void check_sample_times(const Vec& t, const Vec& keys, const ok::BakeOptions& opt,
                         const std::vector<uint8_t>* stepped) {
-  expect(all_finite(t), huge_range(opt), kRangeOverflow, "non-finite sample time");
+  expect(range_size(opt) != RangeSize::refused, "a range of too many samples accepted");
+  expect(all_finite(t), "non-finite sample time");
   for (std::size_t i = 0; i < t.size(); ++i) {
-    const bool key_after_end =
-        std::any_of(keys.begin(), keys.end(), [&](double k) { return k == t[i] && k > opt.end; });
-    expect(t[i] >= opt.start && t[i] <= opt.end, huge_range(opt) || key_after_end,
-           huge_range(opt) ? kRangeOverflow : kSampleAfterEnd,
-           at("sample outside [start, end]", i, &t[i], 1));
-    if (i > 0) {
-      expect(t[i] > t[i - 1], 1e-6 * opt.step == 0.0, kDuplicateSamples,
-             at("sample times not increasing", i, &t[i], 1));
-    }
+    expect(t[i] >= opt.start && t[i] <= opt.end, at("sample outside [start, end]", i, &t[i], 1));
+    if (i > 0) expect(t[i] > t[i - 1], at("sample times not increasing", i, &t[i], 1));
   }
   // Every key in the range is a sample, unless strictly inside a stepped segment or within
   // 1e-6 step of the previous sample (then merged into it).
@@ -1245,25 +1206,6 @@ void fuzz_bake_sample_times(Bytes& in, const Header& h) {
   } catch (const ok::InputError& e) {
     rejected(e, {"key_times", "step", "end"});
   }
-}
-
-/// bake.cpp's keyed_progress, to recognize curve values of the known-issue class.
-bool wild_progress(const Vec& keys, const Vec& curves, const Vec& times, const Vec& samples,
-                   std::size_t width) {
-  for (std::size_t s = 0; s < samples.size(); ++s) {
-    const auto seg = std::upper_bound(times.begin(), times.end(), samples[s]) - times.begin() - 1;
-    if (seg < 0 || static_cast<std::size_t>(seg) + 1 >= times.size()) continue;
-    const std::size_t k = static_cast<std::size_t>(seg);
-    double num = 0.0, den = 0.0;
-    for (std::size_t c = 0; c < width; ++c) {
-      const double delta = keys[width * (k + 1) + c] - keys[width * k + c];
-      num += (delta < 0.0 ? -1.0 : 1.0) * (curves[width * s + c] - keys[width * k + c]) *
-             (delta != 0.0 ? 1.0 : 0.0);
-      den += std::abs(delta);
-    }
-    if (den > 0.0 && !(std::abs(num / den) <= 1e6)) return true;
-  }
-  return false;
 }
 
 void fuzz_bake_rotation(Bytes& in, const Header& h) {
@@ -1304,24 +1246,27 @@ void fuzz_bake_rotation(Bytes& in, const Header& h) {
     res = ok::bake_rotation(times.data(), values.data(), k, flags, opt,
                             has_curves ? curves.data() : nullptr);
   } catch (const ok::InputError& e) {
-    rejected(e, {"key_times", "key_values", "step", "end"});
+    rejected(e, {"key_times", "key_values", "step", "end", "curve_values"});
     return;
   }
   const std::size_t n = res.times.size();
+  expect(range_size(opt) != RangeSize::refused, "a range of too many samples accepted");
+  if (opt.representation != ok::Representation::quaternion) {
+    const std::size_t angles = opt.representation == ok::Representation::axis_angle ? 1 : width;
+    for (std::size_t i = 0; i < k; ++i) {
+      for (std::size_t c = 0; c < angles; ++c) {
+        expect(std::abs(values[width * i + c]) <= ok::kMaxBakeAngle,
+               at("angle key beyond kMaxBakeAngle accepted", i, &values[width * i], width));
+      }
+    }
+  }
+  expect(all_finite(curves), "non-finite curve_values accepted");
   expect(res.times == samples, "times differ from bake_sample_times");
   expect(res.values.size() == n * width && res.constant.size() == n, "result sizes differ");
   const bool spacing = opt.method == ok::BakeMethod::squad && extreme_spacing(times);
   const bool overflow = key_times_overflow(times, res.times);
-  const bool wild = has_curves && wild_progress(values, curves, times, res.times, width);
-  const double key_max = max_abs(values.data(), values.size());
-  const bool huge_keys = key_max > 1e307;
-  const bool unwrap = opt.representation != ok::Representation::quaternion && key_max > 1e10;
-  const bool excused = spacing || overflow || wild || huge_keys || unwrap;
-  const Known why = overflow    ? kKeyTimeOverflow
-                    : spacing   ? kSquadExtremeSpacing
-                    : wild      ? kCurveProgress
-                    : huge_keys ? kSpinOverflow
-                                : kHugeAngleUnwrap;
+  const bool excused = spacing || overflow;
+  const Known why = overflow ? kKeyTimeOverflow : kSquadExtremeSpacing;
   for (std::size_t i = 0; i < n; ++i) {
     const double* row = res.values.data() + width * i;
     const bool finite = all_finite(Vec(row, row + width));
@@ -1412,10 +1357,6 @@ void fuzz_fit_keys(Bytes& in, const Header& h) {
   try {
     res = ok::fit_keys(times.data(), values.data(), m, ptr(0), ptr(1), ptr(2), opt);
   } catch (const ok::InputError& e) {
-    if (e.argument() == "key_times") {
-      known(kFitArgumentName, "InputError names key_times");
-      return;
-    }
     rejected(e, {"times", "values", "tolerance"});
     return;
   }
@@ -1443,15 +1384,7 @@ void fuzz_fit_keys(Bytes& in, const Header& h) {
              at("required sample is not a key", i, &times[i], 1));
     }
   }
-  double h_min = kInf, h_max = 0.0;
-  for (std::size_t i = 1; i < m; ++i) {
-    h_min = std::min(h_min, times[i] - times[i - 1]);
-    h_max = std::max(h_max, times[i] - times[i - 1]);
-  }
-  const bool extreme =
-      h_min < 1e-100 || h_max > 1e100 || max_abs(values.data(), values.size()) > 1e140;
-  expect(all_finite(res.handle_left) && all_finite(res.handle_right), extreme, kFitHandles,
-         "non-finite handles");
+  expect(all_finite(res.handle_left) && all_finite(res.handle_right), "non-finite handles");
 }
 
 struct Entry {

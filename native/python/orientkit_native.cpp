@@ -8,6 +8,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -49,17 +50,26 @@ struct Arg {
   const double* data() const { return arr.data(); }
 };
 
+/// Real numbers: numpy would also cast numeric strings, complex values (dropping the imaginary
+/// part), datetimes and objects to float64; those are refused. Booleans and integers are numbers.
+bool is_real(const py::array& a) {
+  const char kind = a.dtype().kind();
+  return kind == 'f' || kind == 'i' || kind == 'u' || kind == 'b';
+}
+
+/// `obj` as a C-contiguous float64 array, if it holds real numbers.
+Array numbers(const char* fn, const char* name, py::handle obj) {
+  const py::array a = py::array::ensure(obj);  // its own dtype; null if unreadable
+  if (a && is_real(a)) {
+    Array arr = Array::ensure(a);  // a real dtype always casts to float64
+    if (arr) return arr;
+  }
+  PyErr_Clear();
+  fail(fn, std::string(name) + " must be an array of numbers");
+}
+
 Arg take(const char* fn, const char* name, py::handle obj, Shape tail) {
-  Array arr;
-  try {
-    arr = Array::ensure(obj);
-  } catch (const py::error_already_set&) {
-    arr = Array();
-  }
-  if (!arr) {
-    PyErr_Clear();
-    fail(fn, std::string(name) + " must be an array of numbers");
-  }
+  Array arr = numbers(fn, name, obj);
   Shape shape(arr.shape(), arr.shape() + arr.ndim());
   bool ok_tail = shape.size() >= tail.size();
   for (size_t k = 0; ok_tail && k < tail.size(); ++k) {
@@ -236,30 +246,48 @@ ok::BakeMethod bake_method_arg(const char* fn, const std::string& s) {
                "' (one of 'slerp', 'squad', 'nlerp', 'euler', 'axis_angle', 'expmap')");
 }
 
-std::vector<uint8_t> stepped_flags(const char* fn, py::handle stepped, size_t k) {
+/// Optional (m,) boolean flags; empty when None. Booleans and integers (0 is false) are flags,
+/// and so are numbers whose truth is known (not NaN); strings and other objects are not.
+std::vector<uint8_t> flags_arg(const char* fn, const char* name, py::handle obj, size_t m,
+                               const std::string& shape) {
   std::vector<uint8_t> flags;
-  if (stepped.is_none()) return flags;
-  auto arr = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(stepped);
-  if (!arr || arr.ndim() != 1 || static_cast<size_t>(arr.shape(0)) + 1 != k) {
-    PyErr_Clear();
-    fail(fn,
-         "stepped must be a boolean array of shape (K - 1,) = (" + std::to_string(k - 1) + ",)");
+  if (obj.is_none()) return flags;
+  const std::string want = std::string(name) + " must be a boolean array of shape " + shape;
+  const py::array a = py::array::ensure(obj);  // its own dtype; null if unreadable
+  using Flags = py::array_t<bool, py::array::c_style | py::array::forcecast>;
+  const bool numeric = a && is_real(a);
+  if (numeric) {
+    if (a.dtype().kind() == 'f') {
+      const Array values = numbers(fn, name, a);
+      for (py::ssize_t i = 0; i < values.size(); ++i) {
+        if (std::isnan(values.data()[i])) {
+          fail(fn, std::string("flag is NaN (neither true nor false) in ") + name + " at index " +
+                       std::to_string(i));
+        }
+      }
+    }
+  }
+  const Flags arr = numeric ? Flags::ensure(a) : Flags();
+  if (!numeric || !arr || arr.ndim() != 1 || static_cast<size_t>(arr.shape(0)) != m) {
+    fail(fn, want);
   }
   flags.assign(arr.data(), arr.data() + arr.shape(0));
   return flags;
 }
 
-/// Optional (m,) boolean flags; empty when None.
-std::vector<uint8_t> flags_arg(const char* fn, const char* name, py::handle obj, size_t m) {
-  std::vector<uint8_t> flags;
-  if (obj.is_none()) return flags;
-  auto arr = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(obj);
-  if (!arr || arr.ndim() != 1 || static_cast<size_t>(arr.shape(0)) != m) {
-    PyErr_Clear();
-    fail(fn, std::string(name) + " must be a boolean array of shape (" + std::to_string(m) + ",)");
+std::vector<uint8_t> stepped_flags(const char* fn, py::handle stepped, size_t k) {
+  return flags_arg(fn, "stepped", stepped, k - 1, "(K - 1,) = (" + std::to_string(k - 1) + ",)");
+}
+
+/// A number argument that may be None (start, end): None gives `otherwise`.
+double optional_number(const char* fn, const char* name, py::handle obj, double otherwise) {
+  if (obj.is_none()) return otherwise;
+  try {
+    return obj.cast<double>();
+  } catch (const py::cast_error&) {
+    throw py::type_error(std::string(fn) + ": " + name + " must be a number or None, got " +
+                         std::string(py::str(py::type::handle_of(obj).attr("__name__"))));
   }
-  flags.assign(arr.data(), arr.data() + arr.shape(0));
-  return flags;
 }
 
 }  // namespace
@@ -452,11 +480,8 @@ PYBIND11_MODULE(orientkit_native, m) {
         const char* fn = "interpolate_linear";
         Arg times = take(fn, "key_times", key_times, {});
         Arg samples = take(fn, "sample_times", sample_times, {});
-        Array values = Array::ensure(key_values);
-        if (!values || values.ndim() < 1) {
-          PyErr_Clear();
-          fail(fn, "key_values must be an array of shape (K, ...)");
-        }
+        Array values = numbers(fn, "key_values", key_values);
+        if (values.ndim() < 1) fail(fn, "key_values must be an array of shape (K, ...)");
         Shape vshape(values.shape(), values.shape() + values.ndim());
         Shape tail(vshape.begin() + 1, vshape.end());
         Arg vals{"key_values", tail, values, Shape{vshape[0]}};
@@ -538,8 +563,8 @@ PYBIND11_MODULE(orientkit_native, m) {
         Arg values = take(fn, "key_values", key_values, {width});
         check_keys(fn, times, values);
         const size_t k = count(times.lead);
-        opt.start = start.is_none() ? times.data()[0] : start.cast<double>();
-        opt.end = end.is_none() ? times.data()[k - 1] : end.cast<double>();
+        opt.start = optional_number(fn, "start", start, times.data()[0]);
+        opt.end = optional_number(fn, "end", end, times.data()[k - 1]);
         const std::vector<uint8_t> flags = stepped_flags(fn, stepped, k);
         const uint8_t* flag_ptr = flags.empty() ? nullptr : flags.data();
         std::optional<Arg> curves;
@@ -590,8 +615,8 @@ PYBIND11_MODULE(orientkit_native, m) {
         const size_t k = count(times.lead);
         ok::BakeOptions opt;
         opt.step = step;
-        opt.start = start.is_none() ? times.data()[0] : start.cast<double>();
-        opt.end = end.is_none() ? times.data()[k - 1] : end.cast<double>();
+        opt.start = optional_number(fn, "start", start, times.data()[0]);
+        opt.end = optional_number(fn, "end", end, times.data()[k - 1]);
         const std::vector<uint8_t> flags = stepped_flags(fn, stepped, k);
         std::vector<double> out;
         run(fn, times.lead, [&] {
@@ -640,9 +665,10 @@ PYBIND11_MODULE(orientkit_native, m) {
         Arg v = take(fn, "values", values, {width});
         check_keys(fn, t, v);
         const size_t n = count(t.lead);
-        const auto req = flags_arg(fn, "required", required, n);
-        const auto con = flags_arg(fn, "constant", constant, n);
-        const auto cand = flags_arg(fn, "candidate", candidate, n);
+        const std::string shape = "(" + std::to_string(n) + ",)";
+        const auto req = flags_arg(fn, "required", required, n, shape);
+        const auto con = flags_arg(fn, "constant", constant, n, shape);
+        const auto cand = flags_arg(fn, "candidate", candidate, n, shape);
         ok::FitResult res;
         run(fn, t.lead, [&] {
           res = ok::fit_keys(t.data(), v.data(), n, req.empty() ? nullptr : req.data(),

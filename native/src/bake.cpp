@@ -2,6 +2,8 @@
 #include "orientkit/bake.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 
 #include "checks.hpp"
 #include "orientkit/interpolation.hpp"
@@ -20,6 +22,13 @@ AngleKind kind_of(Representation r) {
 
 bool is_angles(Representation r) {
   return r == Representation::fixed || r == Representation::euler;
+}
+
+/// A unit axis from an axis-angle row's axis of any finite size (zero stays zero).
+V unit_axis(const double* p) {
+  const V axis(p[0], p[1], p[2]);
+  const double scale = axis.cwiseAbs().maxCoeff();
+  return scale > 0.0 ? V((axis / scale).normalized()) : V::Zero();
 }
 
 double nearest_turn(double a, double ref) { return a + kTwoPi * std::round((ref - a) / kTwoPi); }
@@ -62,9 +71,9 @@ void write_values(const Q& q, Representation r, AxisOrder o, const double* ref, 
       double angle;
       axis_angle_from_quat<double>(q, axis, angle);
       if (ref != nullptr) {
-        const V ref_axis(ref[1], ref[2], ref[3]);
+        const V ref_axis = unit_axis(ref + 1);
         if (angle == 0.0 && ref_axis.squaredNorm() > 0.0) {
-          axis = ref_axis.normalized();  // identity: keep the axis where it was
+          axis = ref_axis;  // identity: keep the axis where it was
         } else if (axis.dot(ref_axis) < 0.0) {
           axis = -axis;
           angle = -angle;
@@ -112,9 +121,7 @@ V keyed_rotation_vector(const V& a0, const V& a1, AxisOrder o, AngleKind kind) {
 
 /// Body-frame rotation vector keyed between two axis–angle keys: exact for a shared axis.
 V keyed_rotation_vector(const double* k0, const double* k1, const Q& q0) {
-  V n0(k0[1], k0[2], k0[3]), n1(k1[1], k1[2], k1[3]);
-  if (n0.squaredNorm() > 0.0) n0.normalize();
-  if (n1.squaredNorm() > 0.0) n1.normalize();
+  const V n0 = unit_axis(k0 + 1), n1 = unit_axis(k1 + 1);
   return quat_rotate<double>(quat_conjugate(q0), k1[0] * n1 - k0[0] * n0);
 }
 
@@ -146,6 +153,9 @@ void leading_identity_axes(double* rows, std::size_t n) {
 /// the change of every channel toward its next key value weighted by the size of that change:
 /// p = Σ sign(Δc) (f_c - k0_c) / Σ |Δc|. It is u when the curves are linear, and follows their
 /// easing (and overshoot) otherwise; a segment with no change keeps u.
+/// Bound of keyed_progress: a thousand times the key change either way.
+constexpr double kMaxProgress = 1e3;
+
 double keyed_progress(const double* k0, const double* k1, const double* curve, std::size_t width,
                       double u) {
   double num = 0.0, den = 0.0;
@@ -154,7 +164,18 @@ double keyed_progress(const double* k0, const double* k1, const double* curve, s
     num += (delta < 0.0 ? -1.0 : 1.0) * (curve[c] - k0[c]) * (delta != 0.0 ? 1.0 : 0.0);
     den += std::abs(delta);
   }
-  return den > 0.0 ? num / den : u;
+  if (!(den > 0.0)) return u;
+  // Curves far outside their keys (or whose differences overflow) are no pace a path can
+  // follow: the progress stays within kMaxProgress key changes, inf / inf keeps u.
+  const double p = num / den;
+  return std::isnan(p) ? u : std::clamp(p, -kMaxProgress, kMaxProgress);
+}
+
+/// (end - start) / step, also where end - start overflows (a range across most of the doubles).
+double step_count(const BakeOptions& opt) {
+  const double span = opt.end - opt.start;
+  if (std::isfinite(span)) return span / opt.step;
+  return (opt.end / 2.0 - opt.start / 2.0) / opt.step * 2.0;
 }
 
 void check_range(const BakeOptions& opt) {
@@ -163,6 +184,25 @@ void check_range(const BakeOptions& opt) {
   }
   if (!std::isfinite(opt.start) || !std::isfinite(opt.end) || !(opt.end >= opt.start)) {
     throw InputError("end", 0, "the range needs finite start <= end");
+  }
+  if (!(step_count(opt) < static_cast<double>(kMaxBakeSamples))) {
+    throw InputError("step", 0,
+                     "(end - start) / step must be below " + std::to_string(kMaxBakeSamples) +
+                         " (samples per call)");
+  }
+}
+
+/// Angle values (fixed/euler angles, the axis-angle angle) beyond kMaxBakeAngle are refused: the
+/// bake unwraps angles by whole turns, and a double that large keeps too few digits of the
+/// angle within a turn to do it.
+void check_angles(const double* values, Representation r, std::size_t k) {
+  if (r == Representation::quaternion) return;
+  const std::size_t width = channel_count(r), n = r == Representation::axis_angle ? 1 : width;
+  for (std::size_t c = 0; c < n; ++c) {
+    if (!(std::abs(values[width * k + c]) <= kMaxBakeAngle)) {
+      throw InputError("key_values", k,
+                       "angle beyond 1e9 rad (too few digits left to unwrap by whole turns)");
+    }
   }
 }
 
@@ -225,11 +265,15 @@ std::vector<double> bake_sample_times(const double* key_times, std::size_t n_key
   // The step grid over [start, end], the end itself, and every key in the range; none strictly
   // inside a stepped segment.
   std::vector<double> times;
-  const double span = opt.end - opt.start;
-  const auto n_grid = static_cast<std::size_t>(std::floor(span / opt.step + 1e-9)) + 1;
+  const auto n_grid = static_cast<std::size_t>(std::floor(step_count(opt) + 1e-9)) + 1;
   times.reserve(n_grid + n_keys + 1);
   for (std::size_t i = 0; i < n_grid; ++i) {
-    times.push_back(opt.start + static_cast<double>(i) * opt.step);
+    const double x = static_cast<double>(i);
+    double t = opt.start + x * opt.step;
+    // The last grid time may round past the end (it then merges into it); i step itself may
+    // overflow in a range across most of the doubles, where fma does not.
+    if (!(t <= opt.end)) t = std::min(std::fma(x, opt.step, opt.start), opt.end);
+    times.push_back(t);
   }
   times.push_back(opt.end);
   for (std::size_t k = 0; k < n_keys; ++k) {
@@ -240,7 +284,8 @@ std::vector<double> bake_sample_times(const double* key_times, std::size_t n_key
   kept.reserve(times.size());
   std::size_t seg = 0;
   for (double t : times) {
-    if (!kept.empty() && t - kept.back() < 1e-6 * opt.step) {
+    // Equal times merge also where 1e-6 step underflows to 0 (a denormal step).
+    if (!kept.empty() && (t - kept.back() < 1e-6 * opt.step || t == kept.back())) {
       // A key time wins over a grid time it nearly coincides with.
       if (std::binary_search(key_times, key_times + n_keys, t)) kept.back() = t;
       continue;
@@ -265,8 +310,10 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
 
   // Key orientations, sign-continuous.
   std::vector<Q> keys(n_keys);
-  for (std::size_t k = 0; k < n_keys; ++k)
+  for (std::size_t k = 0; k < n_keys; ++k) {
     keys[k] = quat_of_values(key_values, rep, o, "key_values", k);
+    check_angles(key_values, rep, k);
+  }
   make_continuous(keys.data(), n_keys);
 
   const std::size_t n_seg = n_keys - 1;
@@ -319,10 +366,10 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
       write_values(keys[k], Representation::axis_angle, o, k == 0 ? nullptr : row, row);
       if (rep == Representation::axis_angle) {
         std::copy(key_values + 4 * k, key_values + 4 * k + 4, row);
-        if (V(row[1], row[2], row[3]).squaredNorm() == 0.0) row[1] = 1.0;  // identity
+        if (unit_axis(row + 1).squaredNorm() == 0.0) row[1] = 1.0;  // identity
       }
       key_aa_angles[k] = row[0];
-      key_axes[k] = V(row[1], row[2], row[3]).normalized();
+      key_axes[k] = unit_axis(row + 1);
     }
   } else if (opt.method == BakeMethod::expmap) {
     key_expmaps.resize(n_keys);
@@ -371,6 +418,10 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
   };
 
   const std::vector<double> kept = bake_sample_times(key_times, n_keys, stepped, opt);
+  if (curve_values != nullptr) {
+    for (std::size_t si = 0; si < kept.size(); ++si)
+      require_finite("curve_values", curve_values, width, si);
+  }
 
   BakeResult res;
   res.times.reserve(kept.size());
@@ -402,7 +453,7 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
       if (t == key_times[seg + 1]) ++seg;  // an interior key starts the next segment
       if (t == key_times[seg]) key_at = seg;
       if (hold[seg]) {
-        if (t > key_times[seg]) continue;  // inside a stepped segment: no sample
+        // bake_sample_times keeps no time strictly inside a stepped segment: t is its key.
         constant = true;
         q = keys[seg];
       } else {

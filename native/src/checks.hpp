@@ -38,12 +38,13 @@ inline Quat<double> checked_quat(const char* argument, const double* q, std::siz
   return m;
 }
 
-inline void check_key_times(const double* times, std::size_t n) {
-  if (n == 0) throw InputError("key_times", 0, "at least one key is required");
+inline void check_key_times(const double* times, std::size_t n,
+                            const char* argument = "key_times") {
+  if (n == 0) throw InputError(argument, 0, "at least one key is required");
   for (std::size_t i = 0; i < n; ++i) {
-    require_finite("key_times", times, 1, i);
+    require_finite(argument, times, 1, i);
     if (i > 0 && !(times[i] > times[i - 1])) {
-      throw InputError("key_times", i, "key times must be strictly increasing");
+      throw InputError(argument, i, "key times must be strictly increasing");
     }
   }
 }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "checks.hpp"
@@ -12,6 +13,10 @@ namespace {
 
 using Q = Quat<double>;
 
+/// Times and values beyond this size are refused: the handles sit a third of a segment (of
+/// time, and of a slope times it) away from the keys and must stay within the double range.
+constexpr double kMaxMagnitude = 1e300;
+
 struct Fitter {
   const double* t;
   const double* v;
@@ -19,30 +24,40 @@ struct Fitter {
   Representation rep;
   AxisOrder order;
   double tol;
+  double span;           // time unit of the slopes: t[m - 1] - t[0] (1 for a single sample)
   std::vector<Q> quats;  // the input orientation at every check time
 
   const double* row(std::size_t i) const { return v + width * i; }
 
-  /// Slope of channel c at check index i, from the samples in [lo, hi] only.
+  /// Slope of channel c at check index i, from the samples in [lo, hi] only, per `span` of time:
+  /// a segment of length L changes by slope * L / span, at most |slope|, whatever the spacing
+  /// (slopes per unit of time overflow for spacings near the smallest doubles). Slopes beyond
+  /// the double range (spacings ~1e300 apart) are held at ±1e300: the fit measures the curves
+  /// with the slopes it writes, so its error bound holds for them too.
   double slope(std::size_t i, std::size_t c, std::size_t lo, std::size_t hi) const {
     auto val = [&](std::size_t k) { return row(k)[c]; };
+    // The change from sample a to b, per span: (v_b - v_a) span / (t_b - t_a).
+    auto secant = [&](std::size_t a, std::size_t b) {
+      const double dv = val(b) - val(a);
+      return dv == 0.0 ? 0.0 : dv * (span / (t[b] - t[a]));
+    };
+    double s = 0.0;
     if (i > lo && i < hi) {  // central, non-uniform spacing (second order)
       const double h0 = t[i] - t[i - 1], h1 = t[i + 1] - t[i];
-      return (h0 * h0 * (val(i + 1) - val(i)) + h1 * h1 * (val(i) - val(i - 1))) /
-             (h0 * h1 * (h0 + h1));
-    }
-    if (i == lo && hi >= lo + 2) {  // one-sided forward, second order
+      s = h1 / (h0 + h1) * secant(i - 1, i) + h0 / (h0 + h1) * secant(i, i + 1);
+    } else if (i == lo && hi >= lo + 2) {  // one-sided forward, second order
       const double h0 = t[i + 1] - t[i], h1 = t[i + 2] - t[i + 1];
-      const double d0 = (val(i + 1) - val(i)) / h0, d1 = (val(i + 2) - val(i + 1)) / h1;
-      return d0 - (d1 - d0) * h0 / (h0 + h1);
-    }
-    if (i == hi && hi >= lo + 2) {  // one-sided backward, second order
+      const double d0 = secant(i, i + 1), d1 = secant(i + 1, i + 2);
+      s = d0 - (d1 - d0) * (h0 / (h0 + h1));
+    } else if (i == hi && hi >= lo + 2) {  // one-sided backward, second order
       const double h1 = t[i] - t[i - 1], h0 = t[i - 1] - t[i - 2];
-      const double d1 = (val(i) - val(i - 1)) / h1, d0 = (val(i - 1) - val(i - 2)) / h0;
-      return d1 + (d1 - d0) * h1 / (h0 + h1);
+      const double d1 = secant(i - 1, i), d0 = secant(i - 2, i - 1);
+      s = d1 + (d1 - d0) * (h1 / (h0 + h1));
+    } else if (hi > lo) {
+      s = secant(lo, hi);
     }
-    if (hi > lo) return (val(hi) - val(lo)) / (t[hi] - t[lo]);
-    return 0.0;
+    if (!(std::abs(s) <= kMaxMagnitude)) s = std::isnan(s) ? 0.0 : std::copysign(kMaxMagnitude, s);
+    return s;
   }
 
   /// Largest angle between the Hermite segment (a -> b with the given end slopes) and the
@@ -77,7 +92,7 @@ struct Fitter {
   /// side), which grows with θ and needs no trigonometry per check time.
   double segment_error(std::size_t a, std::size_t b, const double* sa, const double* sb,
                        double limit) const {
-    const double len = t[b] - t[a];
+    const double len = t[b] - t[a], len_span = len / span;
     const double r_limit = limit >= kPi<double> ? std::numeric_limits<double>::infinity()
                                                 : std::pow(std::tan(limit / 4.0), 2);
     double worst = 0.0;
@@ -87,7 +102,7 @@ struct Fitter {
       const double h00 = 2 * u3 - 3 * u2 + 1, h10 = u3 - 2 * u2 + u, h01 = -2 * u3 + 3 * u2,
                    h11 = u3 - u2;
       for (std::size_t c = 0; c < width; ++c) {
-        y[c] = h00 * row(a)[c] + h10 * len * sa[c] + h01 * row(b)[c] + h11 * len * sb[c];
+        y[c] = h00 * row(a)[c] + h10 * len_span * sa[c] + h01 * row(b)[c] + h11 * len_span * sb[c];
       }
       const Q p = model_quat(y);
       const Q& q = quats[k];
@@ -96,6 +111,7 @@ struct Fitter {
       const double s2 = (p + (dot < 0.0 ? -1.0 : 1.0) * q).squaredNorm();
       // A zero model quaternion (no rotation at all) gives d2 = s2 = 1: r = 1, a 180° error.
       const double r = s2 > 0.0 ? d2 / s2 : std::numeric_limits<double>::infinity();
+      if (std::isnan(r)) return std::numeric_limits<double>::infinity();  // no fit either
       worst = std::max(worst, r);
       if (worst > r_limit) break;
     }
@@ -108,15 +124,31 @@ struct Fitter {
 FitResult fit_keys(const double* times, const double* values, std::size_t m,
                    const uint8_t* required, const uint8_t* constant, const uint8_t* candidate,
                    const FitOptions& opt) {
-  detail::check_key_times(times, m);
+  // The times up to the first one beyond kMaxMagnitude (or NaN) must be valid; then that one is
+  // the first bad time.
+  std::size_t within = 0;
+  while (within < m && std::abs(times[within]) <= kMaxMagnitude) ++within;
+  detail::check_key_times(times, within == 0 ? m : within, "times");
+  if (within < m) {
+    detail::require_finite("times", times, 1, within);
+    throw InputError("times", within,
+                     "|time| beyond 1e300 (the handles would leave the double range)");
+  }
   if (!(opt.tolerance > 0.0) || !std::isfinite(opt.tolerance)) {
     throw InputError("tolerance", 0, "tolerance must be a positive finite angle");
   }
   const std::size_t width = channel_count(opt.representation);
-  Fitter f{times, values, m, width, opt.representation, opt.order, opt.tolerance, {}};
+  const double span = m > 1 ? times[m - 1] - times[0] : 1.0;
+  Fitter f{times, values, m, width, opt.representation, opt.order, opt.tolerance, span, {}};
   f.quats.resize(m);
   for (std::size_t i = 0; i < m; ++i) {
     f.quats[i] = quat_of_values(values, opt.representation, opt.order, "values", i);
+    for (std::size_t c = 0; c < width; ++c) {
+      if (!(std::abs(values[width * i + c]) <= kMaxMagnitude)) {
+        throw InputError("values", i,
+                         "|value| beyond 1e300 (the handles would leave the double range)");
+      }
+    }
   }
   auto is_required = [&](std::size_t i) {
     return i == 0 || i + 1 == m || (required != nullptr && required[i]) ||
@@ -230,9 +262,9 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
       const double mr = k + 1 < n ? right[width * k + c] : ml;
       const double hl = (len_l > 0.0 ? len_l : 1.0) / 3.0, hr = (len_r > 0.0 ? len_r : 1.0) / 3.0;
       res.handle_left[2 * (width * k + c)] = times[i] - hl;
-      res.handle_left[2 * (width * k + c) + 1] = y - ml * hl;
+      res.handle_left[2 * (width * k + c) + 1] = y - ml * (hl / span);
       res.handle_right[2 * (width * k + c)] = times[i] + hr;
-      res.handle_right[2 * (width * k + c) + 1] = y + mr * hr;
+      res.handle_right[2 * (width * k + c) + 1] = y + mr * (hr / span);
     }
   }
   res.max_error = max_error;

@@ -19,7 +19,6 @@ xfail as a failure, and the reproducer and the excuse here are removed together.
 
 import math
 import os
-import warnings
 
 import numpy as np
 import orientkit_native as ok
@@ -600,8 +599,8 @@ def test_interpolate_linear_and_axis_angle(data):
 
 
 def bake_range(data, times):
-    """start, end, step: defaults, the key range in a few steps, or special numbers (bounded:
-    a range of more than 4096 samples is not tried here; see the known-issue reproducer)."""
+    """start, end, step: defaults, the key range in a few steps, or special numbers (a range of
+    4097 samples up to the limit is not tried here, only to keep the file fast)."""
     start = data.draw(st.one_of(st.none(), numbers()))
     end = data.draw(st.one_of(st.none(), numbers()))
     lo = start if start is not None else (times[0] if len(times) else 0.0)
@@ -617,13 +616,31 @@ def bake_range(data, times):
     return start, end, step
 
 
-def bounded(lo, hi, step):
-    """False for a valid range of more than 4096 samples (or too many to count): the module
-    has no limit there yet (known issue) and would allocate without bound."""
+MAX_SAMPLES = 10_000_000  # the module's limit on (end - start) / step
+
+
+def sample_count(lo, hi, step):
+    """(end - start) / step as the module counts it, also where end - start overflows."""
     with np.errstate(all="ignore"):
-        count = (hi - lo) / step if step else math.inf
-    valid = math.isfinite(lo) and math.isfinite(hi) and hi >= lo and step > 0
-    return not valid or (math.isfinite(count) and count <= 4096)
+        span = np.float64(hi) - np.float64(lo)
+        if np.isfinite(span):
+            return float(span / step)
+        return float((np.float64(hi) / 2 - np.float64(lo) / 2) / step * 2)
+
+
+def bounded(lo, hi, step):
+    """False for a valid range of 4097 samples up to the limit (slow to bake here)."""
+    valid = math.isfinite(lo) and math.isfinite(hi) and hi >= lo and math.isfinite(step)
+    if not (valid and step > 0):
+        return True
+    count = sample_count(lo, hi, step)
+    return count <= 4096 or not count < MAX_SAMPLES
+
+
+def too_many_samples(start, end, step, times):
+    lo = start if start is not None else times[0]
+    hi = end if end is not None else times[-1]
+    return not sample_count(lo, hi, step) < MAX_SAMPLES
 
 
 def range_ok(start, end, step, times):
@@ -649,12 +666,18 @@ def test_bake_sample_times(data):
     if stepped is not None and len(stepped) != k - 1:
         assert not passed and "stepped" in out
         return
+    if too_many_samples(start, end, step, times):
+        assert (
+            not passed and "must be below 10000000 (samples per call) in step at index 0" in out
+        ), out
+        return
     assert passed, out
     assert_float64(out)
-    if extreme(times, [start or 0.0, end or 0.0, step]):
-        return  # known: ranges near the double maximum, steps below ~5e-318
     assert_finite(out)
     assert (np.diff(out) > 0).all()
+    lo = start if start is not None else times[0]
+    hi = end if end is not None else times[-1]
+    assert ((out >= lo) & (out <= hi)).all()
 
 
 @settings(max_examples=EXAMPLES)
@@ -694,18 +717,22 @@ def test_bake_rotation(data):
     if kwargs.get("stepped") is not None and len(stepped) != k - 1:
         assert not passed and "stepped" in out
         return
+    if too_many_samples(kwargs.get("start"), kwargs.get("end"), step, times):
+        assert not passed and "must be below 10000000" in out, out
+        return
+    angles = values[:, :1] if representation == "axis_angle" else values
+    if representation != "quaternion" and (np.abs(angles) > 1e9).any():
+        assert not passed and "angle beyond 1e9 rad" in out, out
+        return
     if curves is not None and not np.isfinite(curves).all():
-        return  # curve values are not validated for finiteness (see the reproducer)
+        assert not passed and "in curve_values" in out, out
+        return
     assert passed, out
     t, v, c = out
     assert_float64(t, v)
     assert v.shape == (len(t), width) and c.shape == (len(t),) and c.dtype == np.bool_
-    if extreme(times, values, curves if curves is not None else [], [step]) or (
-        representation != "quaternion" and np.abs(values).max(initial=0.0) > 1e10
-    ):
-        return  # known: extreme times, values or curves (NaN, inf or wrong orientations)
-    if curves is not None:
-        return  # known: curves far from the keys drive the progress beyond the keys
+    if overflowing_times(times, t) or (method == "squad" and extreme_spacing(times)):
+        return  # known: time differences overflow; squad with extreme key spacing
     assert_finite(t, v)
     assert (np.diff(t) > 0).all()
     if representation == "quaternion":
@@ -769,6 +796,9 @@ def test_fit_keys(data):
     if bad_key_times(times) or bad_values or not (math.isfinite(tolerance) and tolerance > 0):
         assert not passed, "bad input accepted"
         return
+    if max(np.abs(times).max(initial=0.0), np.abs(values).max(initial=0.0)) > 1e300:
+        assert not passed and "beyond 1e300" in out, out  # the handles would overflow
+        return
     assert passed, out
     kt, kv, kc, left, right, error = out
     n = len(kt)
@@ -777,10 +807,7 @@ def test_fit_keys(data):
     )
     assert kt[0] == times[0] and kt[-1] == times[-1] and np.isin(kt, times).all()
     assert 0.0 <= error <= tolerance
-    h = np.diff(times)
-    spacing = len(h) and (h.min() < 1e-100 or h.max() > 1e100)
-    if not spacing and np.abs(values).max(initial=0.0) <= 1e140:  # known: NaN/inf handles
-        assert_finite(left, right)
+    assert_finite(left, right)
 
 
 # --- dtypes, layouts, empty inputs --------------------------------------------------------
@@ -1073,93 +1100,188 @@ def test_known_cross_column_sizes():
     finite_valid_or_value_error(lambda: ok.orthonormalize(m, "cross"), assert_rotations)
 
 
-@known("bake_sample_times: a tiny step is not refused (float-to-integer overflow, or MemoryError)")
-def test_known_unbounded_sample_count():
-    with pytest.raises(ValueError):
-        ok.bake_sample_times([0.0, 1.0], step=1e-300)
+# --- fixed issues K14-K24 (docs/reliability.md): regression tests --------------------------
 
 
-@known("bake_sample_times: a denormal step keeps duplicate sample times")
-def test_known_duplicate_sample_times():
+def test_sample_count_limit():
+    # K14: more than 10^7 samples per call is refused (1e-300 used to overflow float -> size_t);
+    # a 1 048 574-frame range at 4 checks per frame (4.2e6 samples) is not.
+    for step in (1e-300, 1e-9, 1e-7):
+        with pytest.raises(
+            ValueError,
+            match=r"step must be below 10000000 \(samples per call\) in step at index 0$",
+        ):
+            ok.bake_sample_times([0.0, 1.0], step=step)
+    with pytest.raises(ValueError, match=r"must be below 10000000"):
+        ok.bake_rotation([0.0, 1.0], [[1, 0, 0, 0]] * 2, step=1e-12)
+    assert len(ok.bake_sample_times([0.0, 1_048_574.0], step=0.25)) == 4 * 1_048_574 + 1
+
+
+def test_denormal_step_gives_distinct_samples():
+    # K15: 1e-6 step underflows to 0; equal times still merge.
     t = ok.bake_sample_times([0.0, 1e-323], step=1e-323)
-    assert (np.diff(t) > 0).all()
+    np.testing.assert_array_equal(t, [0.0, 1e-323])
 
 
-@known("bake_sample_times: a range near the double maximum gives inf sample times")
-def test_known_range_overflow():
+def test_range_across_the_doubles():
+    # K16: i * step overflows; the samples are still the grid, finite and within the range.
     t = ok.bake_sample_times([0.0, 1.0], start=-MAX, end=-1e-300, step=MAX / 3)
     assert_finite(t)
+    assert t[0] == -MAX and t[-1] == -1e-300 and (np.diff(t) > 0).all()
+    t = ok.bake_sample_times([0.0], start=-MAX, end=MAX, step=MAX / 2)
+    np.testing.assert_array_equal(t, [-MAX, -MAX / 2, 0.0, MAX / 2, MAX])
 
 
-@known("bake_rotation: curve values far from the keys give NaN")
-def test_known_curve_progress():
-    finite_valid_or_value_error(
-        lambda: ok.bake_rotation(
-            [0, 1],
-            [[1, 0, 0, 0], [0, 1, 0, 0]],
-            step=0.5,
-            curve_values=[[1, 0, 0, 0], [1e308, -1e308, 0, 0], [0, 1, 0, 0]],
-        )
-    )
+def test_no_sample_after_end():
+    # K17: the last grid time rounds past `end` onto a key; `end` stays the last sample.
+    end = 0.9999999999999999
+    t = ok.bake_sample_times([0.5, 1.0], step=0.5, start=-0.5, end=end)
+    np.testing.assert_array_equal(t, [-0.5, 0.0, 0.5, end])
 
 
-@known("bake_rotation: keyed angles near the double maximum overflow the spin vector (NaN)")
-def test_known_spin_overflow():
-    keys = [[1.7e308, 0.0, 0.0], [-1.7e308, 0.0, 0.0]]
-    finite_valid_or_value_error(lambda: ok.bake_rotation([0.0, 1.0], keys, "fixed", step=0.5))
+def test_curve_progress_far_from_the_keys():
+    # K18: curves far from the keys hold the progress at a thousand key changes: unit samples.
+    keys = [[1, 0, 0, 0], [0, 1, 0, 0]]
+    curves = [[1, 0, 0, 0], [1e308, -1e308, 0, 0], [0, 1, 0, 0]]
+    t, v, _ = ok.bake_rotation([0, 1], keys, step=0.5, curve_values=curves)
+    np.testing.assert_array_equal(t, [0.0, 0.5, 1.0])
+    assert_unit(v)
+    curves[1][0] = math.nan
+    with pytest.raises(ValueError, match=r"non-finite value in curve_values at index 1$"):
+        ok.bake_rotation([0, 1], keys, step=0.5, curve_values=curves)
 
 
-@known("bake_rotation: angle keys beyond ~1e10 rad bake to the wrong orientation at keys")
-def test_known_huge_angle_unwrap():
-    keys = np.array([[1e32, 1e32, 1e32], [1e32, 1e-304, 0.0]])
-    _, values, _ = ok.bake_rotation(
-        [0.0, 12.5], keys, "fixed", method="axis_angle", keep_spins=False
-    )
-    want = ok.quat_from_angles(keys[1])
-    got = ok.quat_from_angles(values[-1])
-    assert abs(abs(want @ got) - 1.0) < 1e-9
+@pytest.mark.parametrize(
+    ("representation", "keys", "index"),
+    [
+        ("fixed", [[0.0, 0, 0], [1.7e308, 0, 0]], 1),  # K20: the spin vector overflowed
+        ("fixed", [[1e32, 1e32, 1e32], [1e32, 1e-304, 0.0]], 0),  # K19: wrong orientations
+        ("euler", [[0.0, 0, 0], [0.0, 0, -1.0000001e9]], 1),
+        ("axis_angle", [[0.0, 1, 0, 0], [2e9, 0, 0, 1]], 1),
+    ],
+)
+def test_angle_keys_beyond_the_limit_are_refused(representation, keys, index):
+    # K19, K20: beyond 1e9 rad too few digits of the angle remain to unwrap by whole turns.
+    with pytest.raises(
+        ValueError, match=rf"angle beyond 1e9 rad .* in key_values at index {index}$"
+    ):
+        ok.bake_rotation([0.0, 12.5], keys, representation)
 
 
-@known("fit_keys: bad times are reported as 'key_times', the argument is 'times'")
-def test_known_fit_argument_name():
-    with pytest.raises(ValueError, match=r" in times at index 1$"):
+def test_angle_keys_at_the_limit():
+    # Up to 1e9 rad the bake is that of the keys less whole turns (2 pi N itself is rounded by
+    # ~1e-7 rad at this size), and at the keys it keeps their orientations.
+    keys = np.array([[1e9, 0.3, -1e9], [1e9 - 40.0, 0.5, -1e9 + 7.0]])
+    turns = 2 * np.pi * np.round(keys[0] / (2 * np.pi))
+    _, v, _ = ok.bake_rotation([0.0, 12.0], keys, "fixed", method="axis_angle")
+    _, small, _ = ok.bake_rotation([0.0, 12.0], keys - turns, "fixed", method="axis_angle")
+    np.testing.assert_allclose(v - turns, small, rtol=0, atol=1e-6)
+    for i in (0, -1):
+        assert abs(abs(ok.quat_from_angles(keys[i]) @ ok.quat_from_angles(v[i])) - 1) < 1e-12
+    # Axis components of any size are axes (1e300 and denormals): unit axes in between.
+    aa = [[0.5, 1e300, 0, 0], [2.0, 0, 1e-320, 0]]
+    _, v, _ = ok.bake_rotation([0.0, 1.0], aa, "axis_angle", step=0.25)
+    assert_unit(v[1:-1, 1:])
+    got, want = (ok.convert_rotation(x, "axis_angle", "quaternion") for x in (v[[0, -1]], aa))
+    np.testing.assert_allclose(np.abs(np.sum(got * want, axis=1)), 1.0, rtol=0, atol=1e-12)
+
+
+def test_fit_names_its_times_argument():
+    # K21: fit_keys' argument is `times`, not `key_times`.
+    with pytest.raises(ValueError, match=r"^fit_keys: .* in times at index 1$"):
         ok.fit_keys([0.0, 0.0], [[1, 0, 0, 0]] * 2)
 
 
-@known("fit_keys: sample spacing below ~1e-100 gives NaN handles")
-def test_known_fit_handles():
-    values = [[0.0, 0, 0], [1e10, 0, 0], [0.0, 0, 0]]
-    _, _, _, left, right, _ = ok.fit_keys([0.0, 1e-300, 2e-300], values, "fixed")
+@pytest.mark.parametrize("scale", [1e-300, 1e-200, 1e-100, 1.0, 1e100, 1e200, 1e299])
+def test_fit_handles_at_any_spacing(scale):
+    # K22: slopes are per span of the samples, so no spacing over- or underflows them; the
+    # handles are those of the unscaled fit, scaled.
+    times = np.array([0.0, 1.0, 2.0, 3.0, 4.0]) / 4.0
+    values = np.array([[0.0, 0, 0], [0.3, 0.1, 0], [0.5, -0.2, 0.1], [0.2, 0, 0], [0.0, 0, 0]])
+    want = ok.fit_keys(times, values, "fixed", tolerance=1e-3, candidate=[True] * 5)
+    got = ok.fit_keys(times * scale, values, "fixed", tolerance=1e-3, candidate=[True] * 5)
+    np.testing.assert_array_equal(got[0], want[0] * scale)
+    for g, w in zip(got[3:5], want[3:5], strict=True):
+        assert_finite(g)
+        np.testing.assert_allclose(g[..., 0], w[..., 0] * scale, rtol=1e-12)
+        np.testing.assert_allclose(g[..., 1], w[..., 1], rtol=1e-9, atol=1e-12)
+
+
+def test_fit_extreme_inputs_give_finite_handles_or_refusals():
+    # K22: the reproducer (slope 1e310 per unit of time) and spacings 1e300 apart.
+    _, _, _, left, right, _ = ok.fit_keys(
+        [0.0, 1e-300, 2e-300], [[0.0, 0, 0], [1e10, 0, 0], [0.0, 0, 0]], "fixed"
+    )
     assert_finite(left, right)
+    _, _, _, left, right, _ = ok.fit_keys(
+        [0.0, 5e-324, 1e300], [[0.0, 0, 0], [1e10, 0, 0], [0.0, 0, 0]], "fixed"
+    )
+    assert_finite(left, right)
+    with pytest.raises(ValueError, match=r"beyond 1e300 .* in times at index 1$"):
+        ok.fit_keys([0.0, 1.5e300], [[1, 0, 0, 0]] * 2)
+    with pytest.raises(ValueError, match=r"beyond 1e300 .* in values at index 1$"):
+        ok.fit_keys([0.0, 1.0], [[1, 0, 0, 0], [MAX, 0, 0, 0]])
 
 
-@known("bake_sample_times: start given as a string raises RuntimeError, not TypeError")
-def test_known_start_string():
-    with pytest.raises((TypeError, ValueError)):
-        ok.bake_sample_times([0.0, 1.0], start="a")
+@pytest.mark.parametrize("name", ["bake_sample_times", "bake_rotation"])
+@pytest.mark.parametrize("bad", ["a", b"1", [0.5], object()])
+def test_range_bounds_must_be_numbers(name, bad):
+    # K23: a TypeError naming the argument, not pybind11's RuntimeError.
+    f = getattr(ok, name)
+    args = ([0.0, 1.0],) if name == "bake_sample_times" else ([0.0, 1.0], [[1, 0, 0, 0]] * 2)
+    for arg in ("start", "end"):
+        with pytest.raises(TypeError, match=rf"^{name}: {arg} must be a number or None, got "):
+            f(*args, **{arg: bad})
+    np.testing.assert_array_equal(
+        ok.bake_sample_times([0.0, 1.0], start=np.float32(0.5), end=True), [0.5, 1.0]
+    )
 
 
-@known("stepped flags accept strings and NaN (any array numpy casts to bool)")
-def test_known_stepped_strings():
-    with pytest.raises((TypeError, ValueError)):
-        ok.bake_sample_times([0.0, 1.0, 2.0], stepped=["a", "b"])
+NOT_NUMBERS = {
+    "numeric strings": lambda a: np.asarray(a).astype(str),
+    "complex": lambda a: np.asarray(a) + 0j,
+    "datetime64": lambda a: np.full(np.shape(a), np.datetime64("2020-01-01")),
+    "timedelta64": lambda a: np.full(np.shape(a), np.timedelta64(1, "D")),
+    "bytes": lambda a: np.asarray(a).astype(bytes),
+}
 
 
-@known("arrays of numeric strings are taken as numbers ('0.5' -> 0.5)")
-def test_known_numeric_strings():
-    with pytest.raises((TypeError, ValueError)):
-        ok.quat_normalize(np.array(["1", "0", "0", "0"]))
+@pytest.mark.parametrize("kind", list(NOT_NUMBERS))
+@pytest.mark.parametrize(("name", "func", "args"), CALLS, ids=CALL_IDS)
+def test_values_numpy_would_cast_are_refused(name, func, args, kind):
+    # K24: numpy casts these to float64 (dropping imaginary parts, parsing strings); they are
+    # not numbers. Booleans and integers are (test_numeric_dtypes_are_converted).
+    for i in range(len(args)):
+        varied = list(args)
+        varied[i] = NOT_NUMBERS[kind](args[i])
+        with pytest.raises(ValueError, match=rf"^{name}: .* must be an array of numbers"):
+            func(*varied)
 
 
-@known("complex input: numpy drops the imaginary part with a warning, no error")
-def test_known_complex_input():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        with pytest.raises((TypeError, ValueError)):
-            ok.quat_normalize(np.array([1j, 0, 0, 1]))
+@pytest.mark.parametrize(
+    "flags",
+    [
+        ["a", "b"],
+        ["1", "0"],
+        [math.nan, 0.0],
+        [1j, 0],
+        np.array(["2020-01-01"] * 2, "datetime64[D]"),
+    ],
+)
+def test_flags_must_be_booleans(flags):
+    # K24: stepped (and fit_keys' required/constant/candidate) took anything numpy casts to bool.
+    with pytest.raises(ValueError, match=r"^bake_sample_times: .*stepped"):
+        ok.bake_sample_times([0.0, 1.0, 2.0], stepped=flags)
+    with pytest.raises(ValueError, match=r"^bake_rotation: .*stepped"):
+        ok.bake_rotation([0.0, 1.0, 2.0], [[1, 0, 0, 0]] * 3, stepped=flags)
+    for arg in ("required", "constant", "candidate"):
+        with pytest.raises(ValueError, match=rf"^fit_keys: .*{arg}"):
+            ok.fit_keys([0.0, 1.0], [[1, 0, 0, 0]] * 2, **{arg: flags})
 
 
-@known("datetime64 input is taken as numbers")
-def test_known_datetime_input():
-    with pytest.raises((TypeError, ValueError)):
-        ok.quat_normalize(np.array(["2020-01-01"] * 4, dtype="datetime64[D]"))
+@pytest.mark.parametrize("flags", [[True, False], [1, 0], np.array([3, 0], np.uint8), [1.0, 0.0]])
+def test_flags_of_numbers_are_accepted(flags):
+    want = ok.bake_sample_times([0.0, 1.0, 2.0], step=0.5, stepped=[True, False])
+    np.testing.assert_array_equal(
+        ok.bake_sample_times([0.0, 1.0, 2.0], step=0.5, stepped=flags), want
+    )

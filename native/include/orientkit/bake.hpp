@@ -33,6 +33,14 @@ enum class Representation { quaternion, axis_angle, fixed, euler };
 
 enum class BakeMethod { slerp, squad, nlerp, euler, axis_angle, expmap };
 
+/// Limits of a bake (InputError beyond them). Sample count: (end - start) / step must stay below
+/// this (10^7 samples per call: a 1 048 574-frame Blender range at 4 checks per frame is 4.2e6).
+constexpr std::size_t kMaxBakeSamples = 10'000'000;
+/// Angle values (fixed/euler angles, the axis-angle angle) of the keys, in radians: beyond 1e9 a
+/// double keeps fewer than 8 digits of the angle within a turn (its spacing is 1.2e-7 rad), too
+/// few to unwrap the samples by whole turns next to it.
+constexpr double kMaxBakeAngle = 1e9;
+
 struct BakeOptions {
   Representation representation = Representation::quaternion;
   AxisOrder order{{0, 1, 2}};
@@ -57,7 +65,8 @@ Quat<double> quat_of_values(const double* values, Representation r, AxisOrder o,
                             const char* argument, std::size_t i);
 
 /// The sample times of a bake: the step grid over [start, end], the end, and every key time in
-/// the range, without the times strictly inside stepped segments. Throws InputError.
+/// the range, without the times strictly inside stepped segments; increasing, within
+/// [start, end]. Throws InputError (also for more than kMaxBakeSamples samples).
 std::vector<double> bake_sample_times(const double* key_times, std::size_t n_keys,
                                       const uint8_t* stepped, const BakeOptions& options);
 
@@ -65,7 +74,8 @@ std::vector<double> bake_sample_times(const double* key_times, std::size_t n_key
 /// (n_keys - 1 flags, or null) marks segments that hold their first key. `curve_values`, if not
 /// null, are the original channel curves at the bake_sample_times (S × channel_count, same
 /// layout as the keys): timing 'keys', where each segment's progress follows them (see
-/// keyed_progress in bake.cpp). Throws InputError.
+/// keyed_progress in bake.cpp; finite, and clamped to a thousand key changes either way).
+/// Throws InputError (also for angle keys beyond kMaxBakeAngle).
 BakeResult bake_rotation(const double* key_times, const double* key_values, std::size_t n_keys,
                          const uint8_t* stepped, const BakeOptions& options,
                          const double* curve_values = nullptr);
