@@ -1,6 +1,6 @@
 // orientkit_native — the numpy batch API of orientkit (the one pybind11 binding file).
 //
-// Each function takes array-likes (float64, or anything numpy casts to it, e.g. float32),
+// Each function takes array-likes of real numbers (float64, float32, integers, booleans),
 // broadcasts their leading dimensions as numpy does, releases the GIL for the batch loop and
 // returns new float64 arrays. Bad input raises ValueError naming the function, the argument,
 // the problem and the first offending index.

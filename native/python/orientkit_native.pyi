@@ -5,9 +5,11 @@ rotation. Angles are radians. Column vectors, premultiplied (v' = R v); quat_mul
 applies a first. Matrix columns are the local axes; matrices are (..., 3, 3) in numpy's
 row/column indexing, m[..., i, j] = row i, column j.
 
-Every function accepts any array-like of float64 or float32 (converted to float64) and returns
-float64 arrays. Leading dimensions broadcast as in numpy. Bad input raises ValueError naming the
-function, the argument, what is wrong and the first offending index; nothing is returned then.
+Every function accepts any array-like of real numbers (float64, float32, integers, booleans;
+converted to float64) and returns float64 arrays; strings (even "0.5"), complex numbers,
+datetimes and objects are refused with ValueError. Leading dimensions broadcast as in numpy.
+Bad input raises ValueError naming the function, the argument, what is wrong and the first
+offending index; nothing is returned then.
 
 Axis orders: "xyz" "xzy" "yxz" "yzx" "zxy" "zyx" "xyx" "xzx" "yxy" "yzy" "zxz" "zyz".
 kind="fixed": R = R_o3(a3) R_o2(a2) R_o1(a1); kind="euler": R = R_o1(a1) R_o2(a2) R_o3(a3);
@@ -114,7 +116,14 @@ def bake_sample_times(
     stepped: ArrayLike | None = None,
 ) -> Array:
     """The sample times bake_rotation uses: the step grid over [start, end] (default: the key
-    range), the end, every key in the range, none strictly inside a stepped segment."""
+    range), the end, every key in the range, none strictly inside a stepped segment; increasing
+    and within [start, end].
+
+    Limit: (end - start) / step must be below 10_000_000 samples per call (Blender's longest
+    frame range at 4 checks per frame is 4.2e6); beyond it ValueError names `step`. start and end
+    that are not numbers raise TypeError; stepped (K-1,) flags are booleans or integers (NaN,
+    strings refused).
+    """
 
 def bake_rotation(
     key_times: ArrayLike,
@@ -134,8 +143,12 @@ def bake_rotation(
     Values: 'quaternion' [w, x, y, z], 'axis_angle' [angle, x, y, z], 'fixed'/'euler' angles in
     `order`; continuous from sample to sample, keyed values kept at key times. stepped (K-1,)
     segments hold their first key (marked constant). keep_spins keeps keyed turns of more than
-    half a turn. curve_values (S, C): the original curves at bake_sample_times; each segment's
-    progress then follows their easing.
+    half a turn. curve_values (S, C): the original curves at bake_sample_times (finite); each
+    segment's progress then follows their easing, held within 1000 key changes either way.
+
+    Limits: the sample count of bake_sample_times; angle keys (fixed/euler angles, the
+    axis-angle angle) at most 1e9 rad in magnitude, beyond which a double keeps too few digits
+    of the angle within a turn to unwrap it (ValueError naming key_values and the key).
     """
 
 def convert_rotation(
@@ -146,3 +159,23 @@ def convert_rotation(
     target_order: Order = "xyz",
 ) -> Array:
     """(N, C) values from one representation to another, continuous along the sequence."""
+
+def fit_keys(
+    times: ArrayLike,
+    values: ArrayLike,
+    representation: Representation = "quaternion",
+    order: Order = "xyz",
+    tolerance: float = 1e-4,
+    required: ArrayLike | None = None,
+    constant: ArrayLike | None = None,
+    candidate: ArrayLike | None = None,
+) -> tuple[Array, Array, npt.NDArray[np.bool_], Array, Array, float]:
+    """The fewest Bezier keys reproducing a densely sampled orientation curve (M,), (M, C)
+    within `tolerance` radians at every sample: (times (N,), values (N, C), constant (N,),
+    handle_left (N, C, 2), handle_right (N, C, 2), max_error). Handles are (time, value) at a
+    third of each segment (Blender's BEZIER keys with FREE handles). required/constant/candidate:
+    (M,) boolean or integer flags (default: first and last / none / integer times).
+
+    Limit: times and values at most 1e300 in magnitude (the handles must stay within the double
+    range); any spacing of the times is fine.
+    """

@@ -1,0 +1,173 @@
+// Bake and fit entry points (native/src/bake.cpp, fit.cpp) at the edges the fuzzers found
+// (docs/reliability.md, K14-K22): sample-count and angle limits, sample times at extreme steps
+// and ranges, curve progress far from the keys, fit handles at any sample spacing.
+#include "orientkit/bake.hpp"
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <optional>
+
+#include "orientkit/fit.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using namespace orientkit;
+
+constexpr double kMax = std::numeric_limits<double>::max();
+
+/// The InputError f throws, if any.
+std::optional<InputError> error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e;
+  }
+  return std::nullopt;
+}
+
+BakeOptions range(double start, double end, double step) {
+  BakeOptions opt;
+  opt.start = start;
+  opt.end = end;
+  opt.step = step;
+  return opt;
+}
+
+bool increasing_within(const std::vector<double>& t, double start, double end) {
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (!std::isfinite(t[i]) || t[i] < start || t[i] > end) return false;
+    if (i > 0 && !(t[i] > t[i - 1])) return false;
+  }
+  return !t.empty();
+}
+
+TEST(BakeSampleTimes, RefusesMoreThanTheSampleLimit) {  // K14
+  const double keys[] = {0.0, 1.0};
+  for (double step : {1e-300, 1e-9, 5e-8}) {
+    const auto e = error_of([&] { bake_sample_times(keys, 2, nullptr, range(0.0, 1.0, step)); });
+    ASSERT_TRUE(e.has_value()) << step;
+    EXPECT_EQ(e->argument(), "step");
+    EXPECT_NE(std::string(e->what()).find("must be below 10000000"), std::string::npos);
+  }
+  // Blender's longest frame range at 4 checks per frame is well inside.
+  const double frames[] = {0.0, 1048574.0};
+  EXPECT_EQ(bake_sample_times(frames, 2, nullptr, range(0.0, 1048574.0, 0.25)).size(),
+            4u * 1048574u + 1u);
+}
+
+TEST(BakeSampleTimes, DenormalStepGivesDistinctTimes) {  // K15
+  const double keys[] = {0.0, 1e-323};
+  const auto t = bake_sample_times(keys, 2, nullptr, range(0.0, 1e-323, 1e-323));
+  EXPECT_EQ(t, (std::vector<double>{0.0, 1e-323}));
+}
+
+TEST(BakeSampleTimes, RangeAcrossTheDoubles) {  // K16
+  const double keys[] = {0.0, 1.0};
+  EXPECT_TRUE(increasing_within(
+      bake_sample_times(keys, 2, nullptr, range(-kMax, -1e-300, kMax / 3)), -kMax, -1e-300));
+  EXPECT_EQ(bake_sample_times(keys, 1, nullptr, range(-kMax, kMax, kMax / 2)),
+            (std::vector<double>{-kMax, -kMax / 2, 0.0, kMax / 2, kMax}));
+}
+
+TEST(BakeSampleTimes, NoSampleAfterEnd) {  // K17
+  const double keys[] = {0.5, 1.0};
+  const double end = 0.9999999999999999;
+  EXPECT_EQ(bake_sample_times(keys, 2, nullptr, range(-0.5, end, 0.5)),
+            (std::vector<double>{-0.5, 0.0, 0.5, end}));
+}
+
+TEST(BakeRotation, CurvesFarFromTheKeysGiveUnitSamples) {  // K18
+  const double times[] = {0.0, 1.0};
+  const double keys[] = {1, 0, 0, 0, 0, 1, 0, 0};
+  double curves[] = {1, 0, 0, 0, 1e308, -1e308, 0, 0, 0, 1, 0, 0};
+  const BakeResult res = bake_rotation(times, keys, 2, nullptr, range(0.0, 1.0, 0.5), curves);
+  ASSERT_EQ(res.times.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Eigen::Map<const Quat<double>> q(&res.values[4 * i]);
+    EXPECT_NEAR(q.norm(), 1.0, 1e-12) << i;
+  }
+  curves[4] = std::numeric_limits<double>::quiet_NaN();
+  const auto e =
+      error_of([&] { bake_rotation(times, keys, 2, nullptr, range(0, 1, 0.5), curves); });
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->argument(), "curve_values");
+  EXPECT_EQ(e->index(), 1u);
+}
+
+TEST(BakeRotation, RefusesAngleKeysBeyondTheLimit) {  // K19, K20
+  const double times[] = {0.0, 12.5};
+  BakeOptions opt = range(0.0, 12.5, 1.0);
+  opt.representation = Representation::fixed;
+  const double spin_overflow[] = {0, 0, 0, 1.7e308, 0, 0};
+  const double no_digits[] = {1e32, 1e32, 1e32, 1e32, 1e-304, 0};
+  for (const double* keys : {spin_overflow, no_digits}) {
+    const auto e = error_of([&] { bake_rotation(times, keys, 2, nullptr, opt); });
+    ASSERT_TRUE(e.has_value());
+    EXPECT_EQ(e->argument(), "key_values");
+    EXPECT_EQ(e->index(), keys == spin_overflow ? 1u : 0u);
+  }
+  opt.representation = Representation::axis_angle;
+  const double axis_angle[] = {kMaxBakeAngle, 1, 0, 0, 2 * kMaxBakeAngle, 1, 0, 0};
+  const auto e = error_of([&] { bake_rotation(times, axis_angle, 2, nullptr, opt); });
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->index(), 1u);
+}
+
+TEST(FitKeys, NamesItsTimesArgument) {  // K21
+  const double times[] = {0.0, 0.0};
+  const double values[] = {1, 0, 0, 0, 1, 0, 0, 0};
+  FitOptions opt;
+  opt.tolerance = 1e-4;
+  const auto e = error_of([&] { fit_keys(times, values, 2, nullptr, nullptr, nullptr, opt); });
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->argument(), "times");
+  EXPECT_EQ(e->index(), 1u);
+}
+
+TEST(FitKeys, HandlesAtAnySpacingAreTheScaledOnes) {  // K22
+  const double base[] = {0.0, 0.25, 0.5, 0.75, 1.0};
+  const double values[] = {0, 0, 0, 0.3, 0.1, 0, 0.5, -0.2, 0.1, 0.2, 0, 0, 0, 0, 0};
+  const uint8_t candidate[] = {1, 1, 1, 1, 1};
+  FitOptions opt;
+  opt.representation = Representation::fixed;
+  opt.tolerance = 1e-3;
+  const FitResult want = fit_keys(base, values, 5, nullptr, nullptr, candidate, opt);
+  for (double scale : {1e-300, 1e-150, 1e150, 1e299}) {
+    double times[5];
+    for (int i = 0; i < 5; ++i) times[i] = base[i] * scale;
+    const FitResult got = fit_keys(times, values, 5, nullptr, nullptr, candidate, opt);
+    ASSERT_EQ(got.times.size(), want.times.size()) << scale;
+    for (std::size_t j = 1; j < got.handle_left.size(); j += 2) {
+      EXPECT_NEAR(got.handle_left[j], want.handle_left[j], 1e-9) << scale;
+      EXPECT_NEAR(got.handle_right[j], want.handle_right[j], 1e-9) << scale;
+    }
+  }
+}
+
+TEST(FitKeys, ExtremeInputsGiveFiniteHandlesOrRefusals) {  // K22
+  FitOptions opt;
+  opt.representation = Representation::fixed;
+  opt.tolerance = 1e-4;
+  const double values[] = {0, 0, 0, 1e10, 0, 0, 0, 0, 0};
+  for (const auto& times :
+       {std::vector<double>{0.0, 1e-300, 2e-300}, std::vector<double>{0.0, 5e-324, 1e300}}) {
+    const FitResult res = fit_keys(times.data(), values, 3, nullptr, nullptr, nullptr, opt);
+    for (double h : res.handle_left) EXPECT_TRUE(std::isfinite(h));
+    for (double h : res.handle_right) EXPECT_TRUE(std::isfinite(h));
+  }
+  const double huge_times[] = {0.0, 2e300, std::numeric_limits<double>::quiet_NaN()};
+  auto e = error_of([&] { fit_keys(huge_times, values, 3, nullptr, nullptr, nullptr, opt); });
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->argument(), "times");
+  EXPECT_EQ(e->index(), 1u);
+  const double times[] = {0.0, 1.0, 2.0};
+  const double huge_values[] = {0, 0, 0, 0, kMax, 0, 0, 0, 0};
+  e = error_of([&] { fit_keys(times, huge_values, 3, nullptr, nullptr, nullptr, opt); });
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->argument(), "values");
+  EXPECT_EQ(e->index(), 1u);
+}
+
+}  // namespace
