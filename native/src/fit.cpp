@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "checks.hpp"
@@ -12,6 +13,10 @@ namespace {
 
 using Q = Quat<double>;
 
+/// Times and values beyond this size are refused: the handles sit a third of a segment (of
+/// time, and of a slope times it) away from the keys and must stay within the double range.
+constexpr double kMaxMagnitude = 1e300;
+
 struct Fitter {
   const double* t;
   const double* v;
@@ -19,30 +24,40 @@ struct Fitter {
   Representation rep;
   AxisOrder order;
   double tol;
+  double span;           // time unit of the slopes: t[m - 1] - t[0] (1 for a single sample)
   std::vector<Q> quats;  // the input orientation at every check time
 
   const double* row(std::size_t i) const { return v + width * i; }
 
-  /// Slope of channel c at check index i, from the samples in [lo, hi] only.
+  /// Slope of channel c at check index i, from the samples in [lo, hi] only, per `span` of time:
+  /// a segment of length L changes by slope * L / span, at most |slope|, whatever the spacing
+  /// (slopes per unit of time overflow for spacings near the smallest doubles). Slopes beyond
+  /// the double range (spacings ~1e300 apart) are held at ±1e300: the fit measures the curves
+  /// with the slopes it writes, so its error bound holds for them too.
   double slope(std::size_t i, std::size_t c, std::size_t lo, std::size_t hi) const {
     auto val = [&](std::size_t k) { return row(k)[c]; };
+    // The change from sample a to b, per span: (v_b - v_a) span / (t_b - t_a).
+    auto secant = [&](std::size_t a, std::size_t b) {
+      const double dv = val(b) - val(a);
+      return dv == 0.0 ? 0.0 : dv * (span / (t[b] - t[a]));
+    };
+    double s = 0.0;
     if (i > lo && i < hi) {  // central, non-uniform spacing (second order)
       const double h0 = t[i] - t[i - 1], h1 = t[i + 1] - t[i];
-      return (h0 * h0 * (val(i + 1) - val(i)) + h1 * h1 * (val(i) - val(i - 1))) /
-             (h0 * h1 * (h0 + h1));
-    }
-    if (i == lo && hi >= lo + 2) {  // one-sided forward, second order
+      s = h1 / (h0 + h1) * secant(i - 1, i) + h0 / (h0 + h1) * secant(i, i + 1);
+    } else if (i == lo && hi >= lo + 2) {  // one-sided forward, second order
       const double h0 = t[i + 1] - t[i], h1 = t[i + 2] - t[i + 1];
-      const double d0 = (val(i + 1) - val(i)) / h0, d1 = (val(i + 2) - val(i + 1)) / h1;
-      return d0 - (d1 - d0) * h0 / (h0 + h1);
-    }
-    if (i == hi && hi >= lo + 2) {  // one-sided backward, second order
+      const double d0 = secant(i, i + 1), d1 = secant(i + 1, i + 2);
+      s = d0 - (d1 - d0) * (h0 / (h0 + h1));
+    } else if (i == hi && hi >= lo + 2) {  // one-sided backward, second order
       const double h1 = t[i] - t[i - 1], h0 = t[i - 1] - t[i - 2];
-      const double d1 = (val(i) - val(i - 1)) / h1, d0 = (val(i - 1) - val(i - 2)) / h0;
-      return d1 + (d1 - d0) * h1 / (h0 + h1);
+      const double d1 = secant(i - 1, i), d0 = secant(i - 2, i - 1);
+      s = d1 + (d1 - d0) * (h1 / (h0 + h1));
+    } else if (hi > lo) {
+      s = secant(lo, hi);
     }
-    if (hi > lo) return (val(hi) - val(lo)) / (t[hi] - t[lo]);
-    return 0.0;
+    if (!(std::abs(s) <= kMaxMagnitude)) s = std::isnan(s) ? 0.0 : std::copysign(kMaxMagnitude, s);
+    return s;
   }
 
   /// Unit quaternion of model channel values (Blender's reading of them), or zero when they
@@ -78,13 +93,13 @@ struct Fitter {
   /// the angle.
   double segment_error(std::size_t a, std::size_t b, const double* sa, const double* sb,
                        double limit) const {
-    const double len = t[b] - t[a];
+    const double len = t[b] - t[a], len_span = len / span;
     const double s_limit = limit >= kPi<double> ? std::numeric_limits<double>::infinity()
                                                 : std::pow(std::sin(limit / 2.0), 2);
     double worst = 0.0;                 // largest sin²(θ/2)
     double c0[4], c1[4], c2[4], c3[4];  // y(u) = c0 + u (c1 + u (c2 + u c3)) per channel
     for (std::size_t c = 0; c < width; ++c) {
-      const double y0 = row(a)[c], y1 = row(b)[c], m0 = len * sa[c], m1 = len * sb[c];
+      const double y0 = row(a)[c], y1 = row(b)[c], m0 = len_span * sa[c], m1 = len_span * sb[c];
       c0[c] = y0;
       c1[c] = m0;
       c2[c] = 3.0 * (y1 - y0) - 2.0 * m0 - m1;
@@ -95,15 +110,21 @@ struct Fitter {
     for (std::size_t k = a + 1; k < b; ++k) {
       const double u = (t[k] - t[a]) / len;
       for (std::size_t c = 0; c < width; ++c) y[c] = c0[c] + u * (c1[c] + u * (c2[c] + u * c3[c]));
-      const Q p = raw ? Q(y[0], y[1], y[2], y[3]) : model_quat(y);
+      Q p = raw ? Q(y[0], y[1], y[2], y[3]) : model_quat(y);
+      double n2 = p.squaredNorm();  // |q| = 1
+      if (!(n2 > 1e-280 && n2 < 1e280)) {
+        // Curve values so small or large that the products below would under- or overflow:
+        // scaled (the same orientation). A zero or non-finite model holds no rotation: no fit.
+        const double size = p.cwiseAbs().maxCoeff();
+        if (!p.allFinite() || !(size > 0.0)) return kPi<double>;
+        p /= size;
+        n2 = p.squaredNorm();
+      }
       const Q& q = quats[k];
       const double w01 = p[0] * q[1] - p[1] * q[0], w02 = p[0] * q[2] - p[2] * q[0],
                    w03 = p[0] * q[3] - p[3] * q[0], w12 = p[1] * q[2] - p[2] * q[1],
                    w13 = p[1] * q[3] - p[3] * q[1], w23 = p[2] * q[3] - p[3] * q[2];
       const double wedge = w01 * w01 + w02 * w02 + w03 * w03 + w12 * w12 + w13 * w13 + w23 * w23;
-      const double n2 = p.squaredNorm();  // |q| = 1
-      // A zero model quaternion (no rotation at all) counts as a half turn.
-      if (!(n2 > 0.0)) return kPi<double>;
       if (wedge > worst * n2) {
         worst = wedge / n2;
         if (worst > s_limit) break;
@@ -118,15 +139,31 @@ struct Fitter {
 FitResult fit_keys(const double* times, const double* values, std::size_t m,
                    const uint8_t* required, const uint8_t* constant, const uint8_t* candidate,
                    const FitOptions& opt) {
-  detail::check_key_times(times, m);
+  // The times up to the first one beyond kMaxMagnitude (or NaN) must be valid; then that one is
+  // the first bad time.
+  std::size_t within = 0;
+  while (within < m && std::abs(times[within]) <= kMaxMagnitude) ++within;
+  detail::check_key_times(times, within == 0 ? m : within, "times");
+  if (within < m) {
+    detail::require_finite("times", times, 1, within);
+    throw InputError("times", within,
+                     "|time| beyond 1e300 (the handles would leave the double range)");
+  }
   if (!(opt.tolerance > 0.0) || !std::isfinite(opt.tolerance)) {
     throw InputError("tolerance", 0, "tolerance must be a positive finite angle");
   }
   const std::size_t width = channel_count(opt.representation);
-  Fitter f{times, values, m, width, opt.representation, opt.order, opt.tolerance, {}};
+  const double span = m > 1 ? times[m - 1] - times[0] : 1.0;
+  Fitter f{times, values, m, width, opt.representation, opt.order, opt.tolerance, span, {}};
   f.quats.resize(m);
   for (std::size_t i = 0; i < m; ++i) {
     f.quats[i] = quat_of_values(values, opt.representation, opt.order, "values", i);
+    for (std::size_t c = 0; c < width; ++c) {
+      if (!(std::abs(values[width * i + c]) <= kMaxMagnitude)) {
+        throw InputError("values", i,
+                         "|value| beyond 1e300 (the handles would leave the double range)");
+      }
+    }
   }
   auto is_required = [&](std::size_t i) {
     return i == 0 || i + 1 == m || (required != nullptr && required[i]) ||
@@ -242,9 +279,9 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
       const double mr = k + 1 < n ? right[width * k + c] : ml;
       const double hl = (len_l > 0.0 ? len_l : 1.0) / 3.0, hr = (len_r > 0.0 ? len_r : 1.0) / 3.0;
       res.handle_left[2 * (width * k + c)] = times[i] - hl;
-      res.handle_left[2 * (width * k + c) + 1] = y - ml * hl;
+      res.handle_left[2 * (width * k + c) + 1] = y - ml * (hl / span);
       res.handle_right[2 * (width * k + c)] = times[i] + hr;
-      res.handle_right[2 * (width * k + c) + 1] = y + mr * hr;
+      res.handle_right[2 * (width * k + c) + 1] = y + mr * (hr / span);
     }
   }
   res.max_error = max_error;
