@@ -246,6 +246,12 @@ ok::BakeMethod bake_method_arg(const char* fn, const std::string& s) {
                "' (one of 'slerp', 'squad', 'nlerp', 'euler', 'axis_angle', 'expmap')");
 }
 
+ok::OrthoMethod ortho_method_arg(const char* fn, const std::string& s) {
+  if (s == "nearest") return ok::OrthoMethod::nearest;
+  if (s == "cross") return ok::OrthoMethod::cross;
+  fail(fn, "invalid method '" + s + "' (one of 'nearest', 'cross')");
+}
+
 /// Optional (m,) boolean flags; empty when None. Booleans and integers (0 is false) are flags,
 /// and so are numbers whose truth is known (not NaN); strings and other objects are not.
 std::vector<uint8_t> flags_arg(const char* fn, const char* name, py::handle obj, size_t m,
@@ -527,14 +533,7 @@ PYBIND11_MODULE(orientkit_native, m) {
       "orthonormalize",
       [](py::handle mat, const std::string& method) {
         const char* fn = "orthonormalize";
-        ok::OrthoMethod meth;
-        if (method == "nearest") {
-          meth = ok::OrthoMethod::nearest;
-        } else if (method == "cross") {
-          meth = ok::OrthoMethod::cross;
-        } else {
-          fail(fn, "invalid method '" + method + "' (one of 'nearest', 'cross')");
-        }
+        const ok::OrthoMethod meth = ortho_method_arg(fn, method);
         Arg a = take(fn, "m", mat, {3, 3});
         Array out = make(a.lead, {3, 3});
         const size_t n = count(a.lead);
@@ -549,14 +548,7 @@ PYBIND11_MODULE(orientkit_native, m) {
       "orthonormalize_scaled",
       [](py::handle mat, const std::string& method, bool keep_scale) {
         const char* fn = "orthonormalize_scaled";
-        ok::OrthoMethod meth;
-        if (method == "nearest") {
-          meth = ok::OrthoMethod::nearest;
-        } else if (method == "cross") {
-          meth = ok::OrthoMethod::cross;
-        } else {
-          fail(fn, "invalid method '" + method + "' (one of 'nearest', 'cross')");
-        }
+        const ok::OrthoMethod meth = ortho_method_arg(fn, method);
         Arg a = take(fn, "m", mat, {3, 3});
         Array out = make(a.lead, {3, 3});
         Array before = make(a.lead, {});
