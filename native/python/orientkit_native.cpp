@@ -13,6 +13,8 @@
 #include <sstream>
 #include <string>
 #include <tuple>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "orientkit/bake.hpp"
@@ -131,6 +133,18 @@ Array make(const Shape& lead, const Shape& tail) {
   Shape s = lead;
   s.insert(s.end(), tail.begin(), tail.end());
   return Array(s);
+}
+
+/// A writable numpy array of `shape` over `v`'s buffer, taken over without a copy (the vector
+/// lives on the heap until the array is collected): results of many samples skip a copy and
+/// the page faults of a second buffer. uint8_t vectors become bool arrays.
+template <class T>
+py::array adopt(std::vector<T>&& v, const Shape& shape) {
+  using Elem = std::conditional_t<std::is_same_v<T, uint8_t>, bool, T>;
+  static_assert(sizeof(Elem) == sizeof(T));
+  auto* owner = new std::vector<T>(std::move(v));
+  py::capsule release(owner, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<Elem>(shape, reinterpret_cast<const Elem*>(owner->data()), release);
 }
 
 std::string index_str(size_t flat, const Shape& lead) {
@@ -607,13 +621,9 @@ PYBIND11_MODULE(orientkit_native, m) {
                                   curves ? curves->data() : nullptr);
         });
         const auto s = static_cast<py::ssize_t>(res.times.size());
-        Array t_out(Shape{s});
-        Array v_out(Shape{s, width});
-        py::array_t<bool> c_out(Shape{s});
-        std::copy(res.times.begin(), res.times.end(), t_out.mutable_data());
-        std::copy(res.values.begin(), res.values.end(), v_out.mutable_data());
-        std::copy(res.constant.begin(), res.constant.end(), c_out.mutable_data());
-        return py::make_tuple(t_out, v_out, c_out);
+        return py::make_tuple(adopt(std::move(res.times), {s}),
+                              adopt(std::move(res.values), {s, width}),
+                              adopt(std::move(res.constant), {s}));
       },
       py::arg("key_times"), py::arg("key_values"), py::arg("representation") = "quaternion",
       py::arg("order") = "xyz", py::arg("method") = "slerp", py::arg("step") = 1.0,
@@ -644,9 +654,8 @@ PYBIND11_MODULE(orientkit_native, m) {
         run(fn, times.lead, [&] {
           out = ok::bake_sample_times(times.data(), k, flags.empty() ? nullptr : flags.data(), opt);
         });
-        Array res(Shape{static_cast<py::ssize_t>(out.size())});
-        std::copy(out.begin(), out.end(), res.mutable_data());
-        return res;
+        const auto s = static_cast<py::ssize_t>(out.size());
+        return adopt(std::move(out), {s});
       },
       py::arg("key_times"), py::arg("step") = 1.0, py::arg("start") = py::none(),
       py::arg("end") = py::none(), py::arg("stepped") = py::none(),
@@ -664,9 +673,7 @@ PYBIND11_MODULE(orientkit_native, m) {
         const size_t n = count(v.lead);
         std::vector<double> out;
         run(fn, v.lead, [&] { out = ok::convert_rotation(v.data(), n, from, fo, to, to_o); });
-        Array res = make(v.lead, {static_cast<py::ssize_t>(ok::channel_count(to))});
-        std::copy(out.begin(), out.end(), res.mutable_data());
-        return res;
+        return adopt(std::move(out), {v.lead[0], static_cast<py::ssize_t>(ok::channel_count(to))});
       },
       py::arg("values"), py::arg("source"), py::arg("target"), py::arg("source_order") = "xyz",
       py::arg("target_order") = "xyz",
@@ -698,15 +705,10 @@ PYBIND11_MODULE(orientkit_native, m) {
                              cand.empty() ? nullptr : cand.data(), opt);
         });
         const auto k = static_cast<py::ssize_t>(res.times.size());
-        Array t_out(Shape{k}), v_out(Shape{k, width}), hl(Shape{k, width, 2}),
-            hr(Shape{k, width, 2});
-        py::array_t<bool> c_out(Shape{k});
-        std::copy(res.times.begin(), res.times.end(), t_out.mutable_data());
-        std::copy(res.values.begin(), res.values.end(), v_out.mutable_data());
-        std::copy(res.handle_left.begin(), res.handle_left.end(), hl.mutable_data());
-        std::copy(res.handle_right.begin(), res.handle_right.end(), hr.mutable_data());
-        std::copy(res.constant.begin(), res.constant.end(), c_out.mutable_data());
-        return py::make_tuple(t_out, v_out, c_out, hl, hr, res.max_error);
+        return py::make_tuple(
+            adopt(std::move(res.times), {k}), adopt(std::move(res.values), {k, width}),
+            adopt(std::move(res.constant), {k}), adopt(std::move(res.handle_left), {k, width, 2}),
+            adopt(std::move(res.handle_right), {k, width, 2}), res.max_error);
       },
       py::arg("times"), py::arg("values"), py::arg("representation") = "quaternion",
       py::arg("order") = "xyz", py::arg("tolerance") = 1e-4, py::arg("required") = py::none(),

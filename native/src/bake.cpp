@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "checks.hpp"
 #include "orientkit/interpolation.hpp"
@@ -276,10 +277,12 @@ std::vector<double> bake_sample_times(const double* key_times, std::size_t n_key
     times.push_back(t);
   }
   times.push_back(opt.end);
-  for (std::size_t k = 0; k < n_keys; ++k) {
-    if (key_times[k] >= opt.start && key_times[k] <= opt.end) times.push_back(key_times[k]);
-  }
-  std::sort(times.begin(), times.end());
+  // The grid is sorted, and so are the keys in the range: one merge, no sort.
+  const double* k_lo = std::lower_bound(key_times, key_times + n_keys, opt.start);
+  const double* k_hi = std::upper_bound(k_lo, key_times + n_keys, opt.end);
+  const auto grid_end = static_cast<std::ptrdiff_t>(times.size());
+  times.insert(times.end(), k_lo, k_hi);
+  std::inplace_merge(times.begin(), times.begin() + grid_end, times.end());
   std::vector<double> kept;
   kept.reserve(times.size());
   std::size_t seg = 0;
@@ -417,16 +420,16 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
     return keys[k];
   };
 
-  const std::vector<double> kept = bake_sample_times(key_times, n_keys, stepped, opt);
+  std::vector<double> kept = bake_sample_times(key_times, n_keys, stepped, opt);
   if (curve_values != nullptr) {
     for (std::size_t si = 0; si < kept.size(); ++si)
       require_finite("curve_values", curve_values, width, si);
   }
 
+  // One output row per sample time, written in place.
   BakeResult res;
-  res.times.reserve(kept.size());
-  res.values.reserve(kept.size() * width);
-  res.constant.reserve(kept.size());
+  res.values.resize(kept.size() * width);
+  res.constant.resize(kept.size());
   std::size_t seg = 0;
   double first_ref[4];
   std::copy(key_values, key_values + width, first_ref);
@@ -466,7 +469,7 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
         constant = false;
       }
     }
-    const double* ref = res.values.empty() ? first_ref : &res.values[res.values.size() - width];
+    const double* ref = si == 0 ? first_ref : &res.values[width * (si - 1)];
     double spin_ref[4];
     // Which keyed spin segment t is in (or ends), if any.
     std::size_t spin_seg = n_keys;
@@ -476,14 +479,14 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
     } else if (key_at < n_keys && key_at > 0 && spins[key_at - 1]) {
       spin_seg = key_at - 1;
     }
-    if (spin_seg < n_keys && !res.values.empty()) {
+    if (spin_seg < n_keys && si > 0) {
       // Inside a keyed spin the samples may be half a turn or more apart, so the previous
       // sample alone cannot tell which turn comes next. The reference is the previous sample
       // moved on by what the keyed values, interpolated, do in between: the keyed turns for a
       // single-channel spin, plain continuity in small steps for any other.
       const double t0 = key_times[spin_seg], len = key_times[spin_seg + 1] - t0;
       const double u = std::min(1.0, (t - t0) / len);
-      const double u_prev = std::clamp((res.times.back() - t0) / len, 0.0, 1.0);
+      const double u_prev = std::clamp((kept[si - 1] - t0) / len, 0.0, 1.0);
       for (std::size_t c = 0; c < width; ++c) {
         const double change =
             key_values[width * (spin_seg + 1) + c] - key_values[width * spin_seg + c];
@@ -491,7 +494,7 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
       }
       ref = spin_ref;
     }
-    double row[4];
+    double* row = &res.values[width * si];
     // Ties between Euler branches go to the keyed values the path is heading for.
     std::size_t heading = key_at < n_keys ? key_at : std::min(seg + 1, n_keys - 1);
     if (t <= key_times[0]) heading = 0;
@@ -512,10 +515,9 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
         near = near && std::abs(keyed[c] - row[c]) < kPi<double>;
       if (near) std::copy(keyed, keyed + width, row);
     }
-    res.times.push_back(t);
-    res.values.insert(res.values.end(), row, row + width);
-    res.constant.push_back(constant ? 1 : 0);
+    res.constant[si] = constant ? 1 : 0;
   }
+  res.times = std::move(kept);
   if (rep == Representation::axis_angle) leading_identity_axes(res.values.data(), res.times.size());
   if (is_angles(rep) && !direct_angles) {
     continue_through_gimbal_lock(res.values.data(), res.times.size(), o, kind_of(rep));
