@@ -178,54 +178,27 @@ class Bytes {
 // Known issues and statistics
 
 enum Known {
-  kMultiplyOverflow,
-  kInverseOverflow,
-  kRotateOverflow,
-  kFromMatrixOverflow,
-  kHugeT,
-  kContinuousDotRange,
-  kSquadExtremeSpacing,
-  kKeyTimeOverflow,
   kSampleCount,
   kCurveProgress,
   kSpinOverflow,
   kDuplicateSamples,
-  kDenormalAxis,
-  kExpmapOverflow,
-  kCrossNearlyParallel,
   kHugeAngleUnwrap,
   kRangeOverflow,
   kFitArgumentName,
   kFitHandles,
-  kCrossScale,
   kSampleAfterEnd,
-  kSlerpAntipodal,
   kKnownCount
 };
 
 static_assert(kKnownCount <= 32, "Call::known is a 32-bit mask");
 
 const char* const kKnownWhat[kKnownCount] = {
-    "quat_multiply: |a| |b| beyond the double range gives inf or NaN",
-    "quat_inverse: 1/|q| beyond the double range (|q| < ~5.6e-309) gives inf",
-    "quat_rotate: |v| near the double maximum overflows inside the rotation (inf or NaN)",
-    "quat_from_matrix: entries beyond ~1e154 overflow (zero quaternion; NaN beyond ~6e307)",
-    ("slerp, nlerp: |t| beyond ~1e15 (1 - t rounds to -t): nlerp gives a zero quaternion, slerp "
-     "of identical keys NaN"),
-    "quat_make_continuous: the sign test overflows or underflows for |q| beyond ~1e±150",
-    "interpolate/bake squad: key spacings below ~1e-290 or with ratios beyond ~1e290 give NaN",
-    "key times whose differences overflow (|t| ~ 1e308) give NaN",
     ("bake_sample_times/bake_rotation: (end - start) / step above 1e7 or not finite: no limit "
      "(float-to-size_t overflow, unbounded allocation)"),
     "bake_rotation: curve_values far from the keys (progress beyond ~1e6) give NaN or non-unit",
     "bake_rotation: keyed angles beyond ~1e307 overflow the spin vector (NaN)",
     ("bake_sample_times: a step below ~5e-318 (1e-6 step underflows to 0) keeps duplicate "
      "sample times"),
-    ("axis_angle_from_quat, expmap_from_quat, convert_rotation to axis_angle: a vector part "
-     "below ~1e-308 (denormal) gives an axis that is not unit"),
-    "quat_from_expmap: |v| beyond the double maximum (components ~1e308) gives NaN",
-    ("orthonormalize cross: columns 0 and 1 at an angle below ~1e-7 rad (but above the 3.6e-15 "
-     "rejection) give a matrix that is not orthonormal (error up to ~1e-4)"),
     ("bake_rotation: angle values beyond ~1e10 rad are unwrapped with no digits left: samples "
      "at key times take another orientation"),
     ("bake_sample_times: a range near the double maximum (|start|, |end| or step beyond ~1e307) "
@@ -233,12 +206,8 @@ const char* const kKnownWhat[kKnownCount] = {
     "fit_keys: bad times are reported as 'key_times', but the argument is 'times'",
     ("fit_keys: sample spacing outside ~[1e-100, 1e100] (h^3 under- or overflows in the slopes) "
      "or values beyond ~1e140 give NaN or inf handles"),
-    ("orthonormalize cross: columns 0 and 1 whose sizes differ by more than ~1e150 give a "
-     "matrix that is not orthonormal (the smaller column's norm underflows after scaling)"),
     ("bake_sample_times: a key time just after `end` (within 1e-6 step) replaces the end sample, "
      "so a sample lies outside [start, end]"),
-    ("slerp with shortest=false: keys within ~1e-6 of antipodal amplify rounding by 1 / sin θ: "
-     "samples up to ~1e-4 off unit"),
 };
 
 enum Outcome { kValid, kRejected, kKnownIssue, kSkipped, kOutcomes };
@@ -352,13 +321,6 @@ bool is_rotation(const M& r) {
 Q unit(const Q& q) {
   const double s = q.cwiseAbs().maxCoeff();
   return (q / s).normalized();
-}
-
-/// Whether the unit quaternion of q has a non-zero vector part below the normal range.
-bool tiny_vector_part(const Q& q) {
-  const Q u = unit(q);
-  const double m = V(u[1], u[2], u[3]).cwiseAbs().maxCoeff();
-  return m > 0.0 && m < 1e-300;
 }
 
 /// Rotation angle in [0, π] between two unit quaternions (q and -q alike).
@@ -626,9 +588,7 @@ void fuzz_quat_multiply(Bytes& in, const Header& h) {
       [&](std::size_t f, std::size_t c, const Vec& out) {
         for (std::size_t i = 0; i < c; ++i) {
           const Q o = quat_at(out, i);
-          const bool big = max_norm_product(a, b, f + i, 4) > kMax / 8;
-          expect(o.allFinite(), big, kMultiplyOverflow, at("non-finite product", i, o.data(), 4));
-          if (!o.allFinite()) continue;
+          expect(o.allFinite(), at("non-finite product", i, o.data(), 4));
           // The product in extended precision.
           const Q x = quat_at(a, f + i), y = quat_at(b, f + i);
           const LD w = LD(x[0]) * y[0] - LD(x[1]) * y[1] - LD(x[2]) * y[2] - LD(x[3]) * y[3];
@@ -652,9 +612,7 @@ void fuzz_quat_inverse(Bytes& in, const Header& h) {
       [&](std::size_t f, std::size_t c, const Vec& out) {
         for (std::size_t i = 0; i < c; ++i) {
           const Q o = quat_at(out, i);
-          const bool tiny = max_abs(q.data() + 4 * (f + i), 4) < 4.0 / kMax;
-          expect(o.allFinite(), tiny, kInverseOverflow, at("non-finite inverse", i, o.data(), 4));
-          if (!o.allFinite()) continue;
+          expect(o.allFinite(), at("non-finite inverse", i, o.data(), 4));
           // q^-1 |q|^2 = conj(q), in extended precision.
           const Q x = quat_at(q, f + i);
           LD n2 = 0;
@@ -704,16 +662,14 @@ void fuzz_quat_rotate(Bytes& in, const Header& h) {
         for (std::size_t i = 0; i < c; ++i) {
           const V o = vec_at(out, i);
           const double vmax = max_abs(v.data() + 3 * (f + i), 3);
-          const bool big = vmax > kMax / 16;
-          expect(o.allFinite(), big, kRotateOverflow, at("non-finite rotation", i, o.data(), 3));
-          if (!o.allFinite()) continue;
+          expect(o.allFinite(), at("non-finite rotation", i, o.data(), 3));
           // R v in extended precision, from the unit quaternion.
           const M r = ok::matrix_from_quat<double>(unit(quat_at(q, f + i)));
           const V x = vec_at(v, f + i);
           for (int row = 0; row < 3; ++row) {
             LD want = 0;
             for (int k = 0; k < 3; ++k) want += LD(r(row, k)) * x[k];
-            expect(std::abs(LD(o[row]) - want) <= 1e-12L * vmax + 4e-323L, big, kRotateOverflow,
+            expect(std::abs(LD(o[row]) - want) <= 1e-12L * vmax + 4e-323L,
                    at("wrong rotation", i, o.data(), 3));
           }
         }
@@ -733,8 +689,7 @@ void fuzz_quat_from_matrix(Bytes& in, const Header& h) {
       [&](std::size_t f, std::size_t c, const Vec& out) {
         for (std::size_t i = 0; i < c; ++i) {
           const Q o = quat_at(out, i);
-          const bool big = max_abs(m.data() + 9 * (f + i), 9) > 1e150;
-          expect(o.allFinite() && is_unit(o) && o[0] >= 0.0, big, kFromMatrixOverflow,
+          expect(o.allFinite() && is_unit(o) && o[0] >= 0.0,
                  at("not a unit quaternion with w >= 0", i, o.data(), 4));
           // A rotation matrix in gives its own quaternion back.
           const M r = mat_at(m, f + i);
@@ -846,12 +801,11 @@ void fuzz_axis_angle_from_quat(Bytes& in, const Header& h) {
         for (std::size_t i = 0; i < c; ++i) {
           const V axis = vec_at(out, i);
           const double angle = out[3 * c + i];
-          const bool denormal = tiny_vector_part(quat_at(q, f + i));
-          expect(axis.allFinite() && std::abs(axis.norm() - 1.0) <= kUnitTol, denormal,
-                 kDenormalAxis, at("axis not unit", i, axis.data(), 3));
+          expect(axis.allFinite() && std::abs(axis.norm() - 1.0) <= kUnitTol,
+                 at("axis not unit", i, axis.data(), 3));
           expect(angle >= 0.0 && angle <= kPi, at("angle out of [0, pi]", i, &out[3 * c + i], 1));
           const Q back = ok::quat_from_axis_angle<double>(axis, angle);
-          expect(angle_between(back, unit(quat_at(q, f + i))) <= 1e-9, denormal, kDenormalAxis,
+          expect(angle_between(back, unit(quat_at(q, f + i))) <= 1e-9,
                  at("axis-angle of another orientation", i, axis.data(), 3));
         }
       });
@@ -868,11 +822,9 @@ void fuzz_quat_from_expmap(Bytes& in, const Header& h) {
         batch::quat_from_expmap(v.data() + 3 * f, out.data(), c);
         return out;
       },
-      [&](std::size_t f, std::size_t c, const Vec& out) {
+      [&](std::size_t, std::size_t c, const Vec& out) {
         for (std::size_t i = 0; i < c; ++i) {
-          const bool huge = max_abs(v.data() + 3 * (f + i), 3) > 1e307;
-          expect(is_unit(quat_at(out, i)), huge, kExpmapOverflow,
-                 at("not unit", i, out.data() + 4 * i, 4));
+          expect(is_unit(quat_at(out, i)), at("not unit", i, out.data() + 4 * i, 4));
         }
       });
 }
@@ -890,11 +842,9 @@ void fuzz_expmap_from_quat(Bytes& in, const Header& h) {
       [&](std::size_t f, std::size_t c, const Vec& out) {
         for (std::size_t i = 0; i < c; ++i) {
           const V v = vec_at(out, i);
-          const bool denormal = tiny_vector_part(quat_at(q, f + i));
           expect(v.allFinite() && v.norm() <= kPi * (1 + 4 * kEps),
                  at("rotation vector not finite with |v| <= pi", i, v.data(), 3));
           expect(angle_between(ok::quat_from_expmap<double>(v), unit(quat_at(q, f + i))) <= 1e-9,
-                 denormal, kDenormalAxis,
                  at("rotation vector of another orientation", i, v.data(), 3));
         }
       });
@@ -922,12 +872,7 @@ void fuzz_slerp_nlerp(Bytes& in, const Header& h, bool nlerp) {
       [&](std::size_t f, std::size_t c, const Vec& out) {
         for (std::size_t i = 0; i < c; ++i) {
           const Q o = quat_at(out, i);
-          const double ti = std::abs(t[f + i]);
-          const bool huge_t = ti > 1e15;
-          const Q a = unit(quat_at(q0, f + i)), b = unit(quat_at(q1, f + i));
-          const bool antipodal = !nlerp && !shortest && (a + b).norm() < 1e-6;
-          expect(o.allFinite() && is_unit(o), huge_t || antipodal,
-                 huge_t ? kHugeT : kSlerpAntipodal, at("not a unit quaternion", i, o.data(), 4));
+          expect(o.allFinite() && is_unit(o), at("not a unit quaternion", i, o.data(), 4));
           // At t = 0 and t = 1 the keys themselves (up to sign).
           if (t[f + i] == 0.0 || t[f + i] == 1.0) {
             const Q key = unit(quat_at(t[f + i] == 0.0 ? q0 : q1, f + i));
@@ -957,38 +902,9 @@ void fuzz_quat_make_continuous(Bytes& in, const Header& h) {
           LD dot = 0;
           for (int k = 0; k < 4; ++k) dot += LD(p[k]) * o[k];
           const LD scale = LD(p.cwiseAbs().maxCoeff()) * o.cwiseAbs().maxCoeff();
-          const bool range = scale > 1e300L || scale < 1e-290L;
-          expect(dot >= -1e-12L * scale, range, kContinuousDotRange,
-                 at("sign jump after", i, o.data(), 4));
+          expect(dot >= -1e-12L * scale, at("sign jump after", i, o.data(), 4));
         }
       });
-}
-
-/// True when some pair of consecutive key times has a difference that overflows, or when the
-/// key range is so wide that sample - key overflows.
-bool key_times_overflow(const Vec& t, const Vec& samples) {
-  for (std::size_t i = 1; i < t.size(); ++i) {
-    if (!std::isfinite(t[i] - t[i - 1])) return true;
-  }
-  for (double s : samples) {
-    for (double k : t) {
-      if (std::isfinite(s) && !std::isfinite(s - k)) return true;
-    }
-  }
-  return false;
-}
-
-/// True when the spacing of consecutive key times is extreme (squad's tangents scale with it).
-bool extreme_spacing(const Vec& t) {
-  for (std::size_t i = 1; i < t.size(); ++i) {
-    const double h = t[i] - t[i - 1];
-    if (h < 1e-290) return true;
-    if (i > 1) {
-      const double h0 = t[i - 1] - t[i - 2];
-      if (h / h0 > 1e290 || h0 / h > 1e290) return true;
-    }
-  }
-  return false;
 }
 
 /// Common checks of a piecewise interpolation's key arguments being rejected.
@@ -1010,23 +926,17 @@ void fuzz_interpolate(Bytes& in, const Header& h) {
     rejected(e, kKeyedArgs);
     return;
   }
-  const bool overflow = key_times_overflow(times, samples);
-  const bool spacing = method == ok::InterpolationMethod::squad && extreme_spacing(times);
   for (std::size_t i = 0; i < s; ++i) {
     const Q o = quat_at(out, i);
-    const bool ok_unit = o.allFinite() && is_unit(o);
-    expect(ok_unit, overflow || spacing, overflow ? kKeyTimeOverflow : kSquadExtremeSpacing,
-           at("not a unit quaternion", i, o.data(), 4));
-    if (!ok_unit) continue;
-    if (i > 0 && quat_at(out, i - 1).allFinite()) {
+    expect(o.allFinite() && is_unit(o), at("not a unit quaternion", i, o.data(), 4));
+    if (i > 0) {
       expect(quat_at(out, i - 1).dot(o) >= -1e-12, at("sign jump", i, o.data(), 4));
     }
     // At a key time, the key (up to sign).
     const auto hit = std::find(times.begin(), times.end(), samples[i]);
     if (hit != times.end()) {
       const Q key = unit(quat_at(keys, static_cast<std::size_t>(hit - times.begin())));
-      expect(angle_between(o, key) <= 1e-9, overflow || spacing,
-             overflow ? kKeyTimeOverflow : kSquadExtremeSpacing,
+      expect(angle_between(o, key) <= 1e-9,
              at("sample at a key time is not the key", i, o.data(), 4));
     }
   }
@@ -1044,10 +954,7 @@ void fuzz_interpolate_linear(Bytes& in, const Header& h) {
     rejected(e, kKeyedArgs);
     return;
   }
-  const bool overflow = key_times_overflow(times, samples);
-  // (1 - u) a + u b can round past the maximum when both are near it.
-  const bool big = max_abs(values.data(), values.size()) > kMax / 2;
-  expect(all_finite(out), overflow || big, kKeyTimeOverflow, "non-finite output");
+  expect(all_finite(out), "non-finite output");
 }
 
 void fuzz_interpolate_axis_angle(Bytes& in, const Header& h) {
@@ -1064,12 +971,9 @@ void fuzz_interpolate_axis_angle(Bytes& in, const Header& h) {
     rejected(e, kKeyedArgs);
     return;
   }
-  const bool overflow = key_times_overflow(times, samples);
-  const bool big = max_abs(angles.data(), angles.size()) > kMax / 2;
   for (std::size_t i = 0; i < s; ++i) {
     const V a = vec_at(axis_out, i);
     expect(a.allFinite() && std::abs(a.norm() - 1.0) <= kUnitTol && std::isfinite(angle_out[i]),
-           overflow || big, kKeyTimeOverflow,
            at("axis not unit or angle not finite", i, a.data(), 3));
   }
 }
@@ -1091,20 +995,10 @@ void fuzz_orthonormalize(Bytes& in, const Header& h) {
         for (std::size_t i = 0; i < c; ++i) {
           const M r = mat_at(out, i), x = mat_at(m, f + i);
           const double s = x.cwiseAbs().maxCoeff();
-          bool parallel = false, sizes = false;
-          if (method == ok::OrthoMethod::cross) {
-            const double m0 = x.col(0).cwiseAbs().maxCoeff(), m1 = x.col(1).cwiseAbs().maxCoeff();
-            const V c0 = x.col(0) / m0, c1 = x.col(1) / m1;
-            parallel = c0.cross(c1).norm() < 1e-6 * c0.norm() * c1.norm();
-            sizes = m0 > 1e150 * m1 || m1 > 1e150 * m0;
-          }
-          expect(r.allFinite() && is_rotation(r), parallel || sizes,
-                 parallel ? kCrossNearlyParallel : kCrossScale,
-                 at("not a rotation", i, r.data(), 9));
+          expect(r.allFinite() && is_rotation(r), at("not a rotation", i, r.data(), 9));
           if (method == ok::OrthoMethod::cross) {
             const V c0 = (x.col(0) / x.col(0).cwiseAbs().maxCoeff()).normalized();
-            expect(r.col(0).dot(c0) >= 1.0 - 1e-12, sizes, kCrossScale,
-                   at("column 0 turned", i, r.data(), 9));
+            expect(r.col(0).dot(c0) >= 1.0 - 1e-12, at("column 0 turned", i, r.data(), 9));
           } else {
             // The polar factor: R^T M is symmetric.
             const M sym = r.transpose() * (x / s);
@@ -1310,16 +1204,12 @@ void fuzz_bake_rotation(Bytes& in, const Header& h) {
   const std::size_t n = res.times.size();
   expect(res.times == samples, "times differ from bake_sample_times");
   expect(res.values.size() == n * width && res.constant.size() == n, "result sizes differ");
-  const bool spacing = opt.method == ok::BakeMethod::squad && extreme_spacing(times);
-  const bool overflow = key_times_overflow(times, res.times);
   const bool wild = has_curves && wild_progress(values, curves, times, res.times, width);
   const double key_max = max_abs(values.data(), values.size());
   const bool huge_keys = key_max > 1e307;
   const bool unwrap = opt.representation != ok::Representation::quaternion && key_max > 1e10;
-  const bool excused = spacing || overflow || wild || huge_keys || unwrap;
-  const Known why = overflow    ? kKeyTimeOverflow
-                    : spacing   ? kSquadExtremeSpacing
-                    : wild      ? kCurveProgress
+  const bool excused = wild || huge_keys || unwrap;
+  const Known why = wild        ? kCurveProgress
                     : huge_keys ? kSpinOverflow
                                 : kHugeAngleUnwrap;
   for (std::size_t i = 0; i < n; ++i) {
@@ -1368,17 +1258,11 @@ void fuzz_convert_rotation(Bytes& in, const Header& h) {
             expect(is_unit(Q(row[0], row[1], row[2], row[3])), at("not unit", i, row, wt));
           }
           const Q want = row_quat(values.data() + wf * (f + i), from, fo);
-          // Leading identity rows take the axis of the first turned row.
-          bool denormal = false;
-          for (std::size_t j = 0; j < c; ++j) {
-            denormal =
-                denormal || tiny_vector_part(row_quat(values.data() + wf * (f + j), from, fo));
-          }
           if (to == ok::Representation::axis_angle) {
-            expect(std::abs(V(row[1], row[2], row[3]).norm() - 1.0) <= kUnitTol, denormal,
-                   kDenormalAxis, at("axis not unit", i, row, wt));
+            expect(std::abs(V(row[1], row[2], row[3]).norm() - 1.0) <= kUnitTol,
+                   at("axis not unit", i, row, wt));
           }
-          expect(angle_between(want, row_quat(row, to, to_o)) <= 1e-8, denormal, kDenormalAxis,
+          expect(angle_between(want, row_quat(row, to, to_o)) <= 1e-8,
                  at("converted to another orientation", i, row, wt));
         }
       });

@@ -39,8 +39,7 @@ void for_each_sample(const double* key_times, std::size_t n_keys, const double* 
       hold(s, n_keys - 1);
     } else {
       seg = find_segment(key_times, n_keys, x, seg);
-      const double u = (x - key_times[seg]) / (key_times[seg + 1] - key_times[seg]);
-      sample(s, seg, u);
+      sample(s, seg, segment_fraction(x, key_times[seg], key_times[seg + 1]));
     }
   }
 }
@@ -196,9 +195,10 @@ void sample_slerp(const double* key_times, const std::vector<Q>& keys, const dou
       put(s++, keys[x == t0 ? seg : seg + 1]);
       continue;
     }
-    if (segs[seg].linear || !std::isfinite(1.0 / (t1 - t0))) {
-      // Also keys so close (a denormal apart) that slerp_run's 1 / (t1 - t0) overflows.
-      put(s, segs[seg]((x - t0) / (t1 - t0)));
+    if (segs[seg].linear || !std::isfinite(t1 - t0) || !std::isfinite(1.0 / (t1 - t0))) {
+      // Also keys so close (a denormal apart) that slerp_run's 1 / (t1 - t0) overflows, or so far
+      // apart (near ±the double maximum) that t1 - t0 does.
+      put(s, segs[seg](segment_fraction(x, t0, t1)));
       ++s;
       continue;
     }
@@ -215,20 +215,46 @@ void sample_slerp(const double* key_times, const std::vector<Q>& keys, const dou
 
 }  // namespace
 
+/// The product of finite a and b where a plain one overflowed (or cancelled infinities): of the
+/// factors scaled by powers of two (exact), scaled back. False when the product itself is beyond
+/// the double range.
+bool scaled_product(const Q& a, const Q& b, Q& out) {
+  if (a.cwiseAbs().maxCoeff() == 0.0 || b.cwiseAbs().maxCoeff() == 0.0) {
+    out = Q::Zero();
+    return true;
+  }
+  int ea = 0, eb = 0;
+  const Q as = scaled_to_unit_exponent(a, ea), bs = scaled_to_unit_exponent(b, eb);
+  const Q p = orientkit::quat_multiply<double>(as, bs);  // components below 16
+  // Two steps: 2^(ea + eb) alone can be out of range where the product is not.
+  out = p.unaryExpr([&](double c) { return std::scalbn(std::scalbn(c, ea), eb); });
+  return out.allFinite();
+}
+
 void quat_multiply(const double* a, const double* b, double* out, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     require_finite("a", a, 4, i);
     require_finite("b", b, 4, i);
-    OutQ(out + 4 * i) = orientkit::quat_multiply<double>(MapQ(a + 4 * i), MapQ(b + 4 * i));
+    const MapQ ai(a + 4 * i), bi(b + 4 * i);
+    Q r = orientkit::quat_multiply<double>(ai, bi);
+    if (!r.allFinite() && !scaled_product(ai, bi, r)) {
+      throw InputError("a", i, "the product a b is beyond the double range (|a| |b| > ~1.8e308)");
+    }
+    OutQ(out + 4 * i) = r;
   }
 }
 
 void quat_inverse(const double* q, double* out, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     const Q qi = checked_quat("q", q, i);
-    // Dividing by the largest component first keeps |q|^2 from underflowing or overflowing.
-    const double scale = qi.cwiseAbs().maxCoeff();
-    OutQ(out + 4 * i) = orientkit::quat_inverse<double>(qi / scale) / scale;
+    // Scaling by a power of two first (exact) keeps |q|^2 from underflowing or overflowing.
+    int e = 0;
+    const Q inv = orientkit::quat_inverse<double>(scaled_to_unit_exponent(qi, e));
+    const Q r = inv.unaryExpr([e](double c) { return std::scalbn(c, -e); });
+    if (!r.allFinite()) {
+      throw InputError("q", i, "1/|q| is beyond the double range (|q| < ~5.6e-309)");
+    }
+    OutQ(out + 4 * i) = r;
   }
 }
 
@@ -240,7 +266,25 @@ void quat_rotate(const double* q, const double* v, double* out, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     const Q u = checked_unit_quat("q", q, i);
     require_finite("v", v, 3, i);
-    OutV(out + 3 * i) = orientkit::quat_rotate<double>(u, MapV(v + 3 * i));
+    const MapV vi(v + 3 * i);
+    const double big = vi.cwiseAbs().maxCoeff();
+    if (big < 0x1p+1000 && big > 0x1p-960) {
+      OutV(out + 3 * i) = orientkit::quat_rotate<double>(u, vi);
+      continue;
+    }
+    // Near the double maximum 2 v x u overflows inside the rotation (and denormal v loses
+    // digits): v is rotated at a scale near 1 (powers of two: exact) and scaled back.
+    if (big == 0.0) {
+      OutV(out + 3 * i) = V::Zero();
+      continue;
+    }
+    int e = 0;
+    const V r = orientkit::quat_rotate<double>(u, scaled_to_unit_exponent(vi, e));
+    const V back = r.unaryExpr([e](double c) { return std::scalbn(c, e); });
+    if (!back.allFinite()) {
+      throw InputError("v", i, "the rotated vector is beyond the double range (|v| > ~1.8e308)");
+    }
+    OutV(out + 3 * i) = back;
   }
 }
 
@@ -289,7 +333,8 @@ void axis_angle_from_quat(const double* q, double* axis, double* angle, std::siz
   for (std::size_t i = 0; i < n; ++i) {
     V a;
     double th;
-    orientkit::axis_angle_from_quat<double>(checked_unit_quat("q", q, i), a, th);
+    // Not normalized first: a vector part far below w would lose its digits (denormal).
+    orientkit::axis_angle_from_quat<double>(checked_quat("q", q, i), a, th);
     OutV(axis + 3 * i) = a;
     angle[i] = th;
   }
@@ -304,7 +349,7 @@ void quat_from_expmap(const double* v, double* out, std::size_t n) {
 
 void expmap_from_quat(const double* q, double* out, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
-    OutV(out + 3 * i) = orientkit::expmap_from_quat<double>(checked_unit_quat("q", q, i));
+    OutV(out + 3 * i) = orientkit::expmap_from_quat<double>(checked_quat("q", q, i));
   }
 }
 
@@ -328,11 +373,22 @@ void nlerp(const double* q0, const double* q1, const double* t, double* out, std
   }
 }
 
+/// Whether p·q < 0, for finite p and q of any magnitude: where the plain dot product is not
+/// finite or is so small that it may have underflowed (beyond ~1e±150), the sign is taken from
+/// the factors scaled near 1 (a positive factor each: the sign is the same).
+bool negative_dot(const Q& p, const Q& q) {
+  const double d = p.dot(q);
+  if (std::isfinite(d) && std::abs(d) > 0x1p-900) return d < 0.0;
+  if (p.cwiseAbs().maxCoeff() == 0.0 || q.cwiseAbs().maxCoeff() == 0.0) return false;
+  int ep = 0, eq = 0;
+  return scaled_to_unit_exponent(p, ep).dot(scaled_to_unit_exponent(q, eq)) < 0.0;
+}
+
 void quat_make_continuous(const double* q, double* out, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     require_finite("q", q, 4, i);
     OutQ(out + 4 * i) = MapQ(q + 4 * i);
-    if (i > 0 && MapQ(out + 4 * (i - 1)).dot(MapQ(out + 4 * i)) < 0.0) {
+    if (i > 0 && negative_dot(MapQ(out + 4 * (i - 1)), MapQ(out + 4 * i))) {
       OutQ(out + 4 * i) = -MapQ(out + 4 * i);
     }
   }
@@ -388,6 +444,15 @@ void interpolate(const double* key_times, const double* key_quats, std::size_t n
   }
 }
 
+/// (1 - u) a + u b for u in [0, 1], finite for finite a and b: near ± the double maximum it can
+/// round past it, where the halves do not; the value lies between a and b.
+double lerp_between(double a, double b, double u) {
+  const double r = (1.0 - u) * a + u * b;
+  if (std::isfinite(r)) return r;
+  const double half = (1.0 - u) * (a / 2) + u * (b / 2);
+  return std::clamp(2 * half, std::min(a, b), std::max(a, b));
+}
+
 void interpolate_linear(const double* key_times, const double* key_values, std::size_t n_keys,
                         std::size_t width, const double* sample_times, std::size_t n_samples,
                         double* out) {
@@ -400,8 +465,13 @@ void interpolate_linear(const double* key_times, const double* key_values, std::
   for_each_sample(
       key_times, n_keys, sample_times, n_samples,
       [&](std::size_t s, std::size_t k, double u) {
-        OutRow(out + width * s, w) =
-            (1.0 - u) * Row(key_values + width * k, w) + u * Row(key_values + width * (k + 1), w);
+        OutRow row(out + width * s, w);
+        row = (1.0 - u) * Row(key_values + width * k, w) + u * Row(key_values + width * (k + 1), w);
+        if (row.allFinite()) return;
+        for (std::size_t c = 0; c < width; ++c) {
+          row[static_cast<Eigen::Index>(c)] =
+              lerp_between(key_values[width * k + c], key_values[width * (k + 1) + c], u);
+        }
       },
       [&](std::size_t s, std::size_t k) {
         OutRow(out + width * s, w) = Row(key_values + width * k, w);
@@ -431,7 +501,7 @@ void interpolate_axis_angle(const double* key_times, const double* key_axes,
         axis_angle_lerp<double>(axes[k], key_angles[k], axes[k + 1], key_angles[k + 1], u, axis,
                                 angle);
         OutV(axis_out + 3 * s) = axis;
-        angle_out[s] = angle;
+        angle_out[s] = std::isfinite(angle) ? angle : lerp_between(key_angles[k], key_angles[k + 1], u);
       },
       [&](std::size_t s, std::size_t k) {
         OutV(axis_out + 3 * s) = axes[k];

@@ -207,16 +207,99 @@ TEST(Batch, ExtremeMagnitudesStayFinite) {
     double out[4], inv[4], m[9], v[3];
     batch::quat_normalize(q.data(), out, 1);
     EXPECT_TRUE(near(Eigen::Map<const Q>(out), u, 1e-15));
-    batch::quat_inverse(q.data(), inv, 1);
-    // (1e-310 has no finite inverse: 1/1e-310 overflows.)
+    // 1e-310 has no finite inverse (1/1e-310 overflows): refused, not inf.
     if (scale >= 1e-300) {
+      batch::quat_inverse(q.data(), inv, 1);
       EXPECT_TRUE(near(Eigen::Map<const Q>(inv) * scale, quat_conjugate(u), 1e-15));
+    } else {
+      EXPECT_THROW(batch::quat_inverse(q.data(), inv, 1), InputError);
     }
     batch::matrix_from_quat(q.data(), m, 1);
     EXPECT_TRUE(near(Eigen::Map<const RowMat>(m), matrix_from_quat(u), 1e-15));
     const double x[3] = {1, 0, 0};
     batch::quat_rotate(q.data(), x, v, 1);
     EXPECT_TRUE(near(V(v[0], v[1], v[2]), quat_rotate(u, V(1, 0, 0)), 1e-15));
+  }
+}
+
+// Values near and beyond the ends of the double range: the correct value where it is
+// representable, InputError where it is not (docs/reliability.md K1-K9).
+TEST(Batch, ExtremeMagnitudesGiveTheValueOrInputError) {
+  const double kMax = std::numeric_limits<double>::max();
+  double out[4];
+  // K1: [1,1,1,1]^2 = [-2, 2, 2, 2]; a product beyond the range is refused.
+  const Q ones(1, 1, 1, 1);
+  const Q a = 1e200 * ones, b = 1e100 * ones;
+  batch::quat_multiply(a.data(), b.data(), out, 1);
+  EXPECT_TRUE(near(Eigen::Map<const Q>(out) / 1e300, Q(-2, 2, 2, 2), 1e-15));
+  const Q c = 1e300 * ones;
+  EXPECT_THROW(batch::quat_multiply(c.data(), c.data(), out, 1), InputError);
+  // K2: the inverse of 1e-308 is 1e308; that of a denormal is out of range.
+  const Q small(1e-308, 0, 0, 0), denormal(5e-324, 0, 0, 0);
+  batch::quat_inverse(small.data(), out, 1);
+  EXPECT_NEAR(out[0], 1e308, 1e293);
+  EXPECT_THROW(batch::quat_inverse(denormal.data(), out, 1), InputError);
+  // K3: a half turn about z of (1e308, 0, 0); a 45° turn of (max, max, 0) would leave the range.
+  const Q half_z(0, 0, 0, 1);
+  const double v[3] = {1e308, 0, 0};
+  batch::quat_rotate(half_z.data(), v, out, 1);
+  EXPECT_TRUE(near(V(out[0], out[1], out[2]), V(-1e308, 0, 0), 1e293));
+  const Q eighth_z = quat_from_axis_angle<double>(V::UnitZ(), kPi<double> / 4);
+  const double w[3] = {kMax, kMax, 0};
+  EXPECT_THROW(batch::quat_rotate(eighth_z.data(), w, out, 1), InputError);
+  // K4: a scaled rotation gives the rotation's quaternion at any scale.
+  const Q u = Q(0.5, -0.1, 0.7, 0.2).normalized();
+  const RowMat r = matrix_from_quat(u);
+  for (double scale : {1e160, 1e300, kMax / 3}) {
+    const RowMat m = scale * r;
+    batch::quat_from_matrix(m.data(), out, 1);
+    EXPECT_TRUE(same_rotation(Q(Eigen::Map<const Q>(out)), u, 1e-15)) << scale;
+  }
+  // K5: |v| beyond the double maximum: a rotation about v (one ulp of |v| is 2^971 rad here, so
+  // the angle itself is as arbitrary as any angle of that size).
+  batch::quat_from_expmap(w, out, 1);
+  EXPECT_NEAR(Eigen::Map<const Q>(out).norm(), 1.0, 1e-15);
+  EXPECT_EQ(out[1], out[2]);
+  EXPECT_EQ(out[3], 0.0);
+  // K6: a vector part a denormal in size keeps its direction, as a unit axis.
+  const Q tiny_v(kPi<double> / 2, -1.6304166312761136e-322, 1e-320, 0);
+  double axis[3], angle;
+  batch::axis_angle_from_quat(tiny_v.data(), axis, &angle, 1);
+  const V dir =
+      V(std::ldexp(-1.6304166312761136e-322, 1070), std::ldexp(1e-320, 1070), 0).normalized();
+  EXPECT_TRUE(near(V(axis[0], axis[1], axis[2]), dir, 1e-15));
+  EXPECT_NEAR(angle, 2e-320 / (kPi<double> / 2), 1e-322);
+  // K9: the sign test of tiny and huge neighbours.
+  const double seq[8] = {1e-200, 0, 0, 0, -1e-200, 0, 0, 0};
+  double cont[8];
+  batch::quat_make_continuous(seq, cont, 2);
+  EXPECT_GT(cont[4], 0.0);
+  const double big[8] = {1e300, 1e300, 0, 0, 1e300, -2e300, 0, 0};  // the plain dot is NaN
+  batch::quat_make_continuous(big, cont, 2);
+  EXPECT_EQ(cont[5], 2e300);
+}
+
+// K7, K8: slerp and nlerp far outside [0, 1], and slerp between nearly antipodal keys the long
+// way round.
+TEST(Batch, SlerpNlerpExtremeParameters) {
+  const Q id(1, 0, 0, 0), x(0, 1, 0, 0);
+  double out[4];
+  const double huge = 1e300, beyond = 9007199254740996.0;
+  batch::nlerp(id.data(), x.data(), &huge, out, 1);  // (1 - t, t) / |.| -> (-1, 1) / √2
+  EXPECT_TRUE(near(Eigen::Map<const Q>(out), Q(-1, 1, 0, 0) / std::sqrt(2.0), 1e-15));
+  batch::slerp(id.data(), id.data(), &beyond, true, out, 1);
+  EXPECT_TRUE(near(Eigen::Map<const Q>(out), id, 0.0));
+  batch::nlerp(id.data(), id.data(), &beyond, out, 1);
+  EXPECT_TRUE(near(Eigen::Map<const Q>(out), id, 0.0));
+  const Q q0 = Q(-0.5, -0.5, -0.5, -0.5 * (1 - 4e-13)).normalized(), q1(0.5, 0.5, 0.5, 0.5);
+  const double theta = 2 * std::atan2((q1 - q0).norm(), (q1 + q0).norm());
+  for (double t : {0.0625, 0.5, 0.9}) {
+    batch::slerp(q0.data(), q1.data(), &t, false, out, 1);
+    const Q r = Eigen::Map<const Q>(out);
+    EXPECT_NEAR(r.norm(), 1.0, 1e-15);
+    // On the great circle from q0 to q1: at t θ from q0 and (1 - t) θ from q1.
+    EXPECT_NEAR(2 * std::atan2((r - q0).norm(), (r + q0).norm()), t * theta, 1e-12);
+    EXPECT_NEAR(2 * std::atan2((q1 - r).norm(), (q1 + r).norm()), (1 - t) * theta, 1e-12);
   }
 }
 
@@ -508,6 +591,31 @@ TEST(BatchInterpolate, KeyScaleAndSignDoNotMatter) {
     const std::vector<double> out = scaled.run(samples, m);
     for (std::size_t s = 0; s < samples.size(); ++s) {
       EXPECT_TRUE(same_rotation(quat_at(out, s), quat_at(ref, s), 1e-14)) << samples[s];
+    }
+  }
+}
+
+// K10, K11: only the key times' ratios matter, so times scaled by a power of two (exact) to
+// denormal spacing or to differences beyond the double maximum give the same samples.
+TEST(BatchInterpolate, KeyTimeScaleDoesNotMatter) {
+  const std::vector<double> times = {-1.75, 0.5, 1.5, 1.75};  // 2.25 2^1023 overflows
+  const std::vector<double> quats = {1, 0, 0, 0, 0.6, 0.8, 0, 0, 0, 0.6, 0.8, 0, 0.5, 0.5, 0.5, 0.5};
+  const std::vector<double> samples = {-1.75, -0.5, 0.5, 0.75, 1.0, 1.5, 1.625, 1.75};
+  auto run = [&](double scale, InterpolationMethod m) {
+    std::vector<double> t = times, s = samples, out(4 * samples.size());
+    for (double& x : t) x *= scale;
+    for (double& x : s) x *= scale;
+    batch::interpolate(t.data(), quats.data(), t.size(), s.data(), s.size(), m, out.data());
+    return out;
+  };
+  for (InterpolationMethod m : kMethods) {
+    const std::vector<double> ref = run(1.0, m);
+    for (double scale : {0x1p-1040, 0x1p-1000, 0x1p1023}) {
+      const std::vector<double> out = run(scale, m);
+      for (std::size_t i = 0; i < samples.size(); ++i) {
+        EXPECT_TRUE(same_rotation(quat_at(out, i), quat_at(ref, i), 1e-13))
+            << "method " << static_cast<int>(m) << " scale " << scale << " sample " << i;
+      }
     }
   }
 }

@@ -143,6 +143,35 @@ TYPED_TEST(Orthonormalize, CrossHandlesExtremeColumnScales) {
   }
 }
 
+// Columns at a tiny angle α: z = x × c1 is accurate only to ε / sin α, but after the second
+// projection the result is a rotation to rounding, with column 0 along c0 (K12). Columns of
+// sizes 1e300 apart are scaled one by one: the same rotation as at unit sizes (K13).
+TYPED_TEST(Orthonormalize, CrossIsOrthonormalForNearlyParallelAndUnevenColumns) {
+  using S = TypeParam;
+  const Vec3<S> x = Vec3<S>(1, 2, 3).normalized(), n = Vec3<S>(2, -1, 0).normalized();
+  const S eps = std::numeric_limits<S>::epsilon();
+  for (S angle : {S(1e3) * eps, S(1e-1) * std::sqrt(eps), S(1e-3)}) {
+    SCOPED_TRACE(angle);
+    Mat3<S> m = Mat3<S>::Zero(), out;
+    m.col(0) = x;
+    m.col(1) = x + angle * n;
+    ASSERT_EQ(orthonormalize_cross(m, out), OrthoStatus::ok);
+    EXPECT_TRUE(near(Mat3<S>(out.transpose() * out), Mat3<S>::Identity(), ulps<S>(8)));
+    EXPECT_NEAR(out.determinant(), S(1), ulps<S>(8));
+    EXPECT_TRUE(near(Vec3<S>(out.col(0)), x, ulps<S>(4)));
+  }
+  const S tiny = sizeof(S) == sizeof(float) ? S(1e-30) : S(1e-300);
+  const S huge = sizeof(S) == sizeof(float) ? S(1e30) : S(1e300);
+  const Mat3<S> r = oktest::eigen_matrix<S>(Vec3<S>(1, 2, 3), S(0.7));
+  for (const auto& [s0, s1] : {std::pair<S, S>(tiny, huge), std::pair<S, S>(huge, tiny)}) {
+    Mat3<S> m = r, out;
+    m.col(0) *= s0;
+    m.col(1) *= s1;
+    ASSERT_EQ(orthonormalize_cross(m, out), OrthoStatus::ok);
+    EXPECT_TRUE(near(out, r, ulps<S>(16)));
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // nearest (polar factor)
 

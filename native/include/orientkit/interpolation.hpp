@@ -14,6 +14,29 @@
 
 namespace orientkit {
 
+/// normalize((1 - t) q0 + t q1) for unit q0, q1 with q0·q1 >= 0 (the norm is then at least
+/// 1/√2 for t in [0, 1], and at least 1 outside). Beyond |t| = 1 it is computed as
+/// sign(t) normalize(q0 / t + (q1 - q0)): 1 - t would round to -t beyond 2^53 (identical keys
+/// then cancel to zero) and t q1 overflow for |t| near the double maximum.
+template <class S>
+Quat<S> lerp_normalized(const Quat<S>& q0, const Quat<S>& q1, S t) {
+  if (std::abs(t) <= S(1)) return quat_normalize<S>((S(1) - t) * q0 + t * q1);
+  const Quat<S> r = q0 / t + (q1 - q0);
+  const S largest = r.cwiseAbs().maxCoeff();  // q0 / t alone can be denormal
+  // Zero only when q1 rounds to (1 - 1/t) q0: the keys are one rotation, q0.
+  if (!(largest > S(0))) return q0;
+  const Quat<S> u = (r / largest).normalized();
+  return t < S(0) ? Quat<S>(-u) : u;
+}
+
+/// (x - t0) / (t1 - t0) for t0 <= x <= t1, also where t1 - t0 overflows (key times near ±the
+/// double maximum): the halves' difference does not, and the ratio is the same.
+inline double segment_fraction(double x, double t0, double t1) {
+  const double h = t1 - t0;
+  if (std::isfinite(h)) return (x - t0) / h;
+  return (x / 2 - t0 / 2) / (t1 / 2 - t0 / 2);
+}
+
 /// Per-segment slerp constants: the angle θ between the two unit keys and the unit quaternion
 /// `perp` orthogonal to q0 in their plane, computed once per key pair, so that a sample is
 /// q(t) = cos(tθ) q0 + sin(tθ) perp: one sine and cosine pair and no division.
@@ -35,11 +58,19 @@ struct SlerpSegment {
     // The angle from atan2 of the chord lengths is accurate at both ends of [0, π], where acos(d)
     // loses half the digits.
     theta = S(2) * std::atan2((q1 - q0).norm(), (q1 + q0).norm());
-    // q1 - (q0·q1) q0 has length sin θ.
-    const Quat<S> w = q1 - d * q0;
+    // q1 - (q0·q1) q0 has length sin θ. It is formed from the chord c = q1 ∓ q0 (whichever is
+    // the shorter; its components are exact differences) as c - (c·q0) q0, the same vector, so
+    // its error is relative to sin θ, not to 1: q1 - d q0 directly would leave perp off unit
+    // and off orthogonal by ε / sin θ, 1e-4 for keys 1e-12 from antipodal (shortest=false).
+    const Quat<S> c = d < S(0) ? Quat<S>(q1 + q0) : Quat<S>(q1 - q0);
+    const Quat<S> w = c - c.dot(q0) * q0;
     const S sin_theta = w.norm();
     linear = sin_theta < S(64) * std::numeric_limits<S>::epsilon();
-    if (!linear) perp = w / sin_theta;
+    if (!linear) {
+      perp = w / sin_theta;
+      perp -= perp.dot(q0) * q0;  // a second projection: orthogonal to q0 to rounding
+      perp.normalize();
+    }
   }
 
   Quat<S> operator()(S t) const {
@@ -49,12 +80,21 @@ struct SlerpSegment {
       // Identical keys (θ ≈ 0): any blend is exact. Antipodal keys with shortest=false (θ ≈ π)
       // have no unique great circle; nlerp through them would pass through zero, so the
       // result is rotated about an axis perpendicular to q0 in the (q0, q1) plane instead.
-      if (theta < S(1)) return quat_normalize<S>((S(1) - t) * q0 + t * q1);
+      if (theta < S(1)) return lerp_normalized(q0, q1, t);
       const Quat<S> other(-q0[1], q0[0], -q0[3], q0[2]);  // unit, orthogonal to q0
-      return std::cos(t * theta) * q0 + std::sin(t * theta) * other;
+      const S angle = angle_at(t);
+      return std::cos(angle) * q0 + std::sin(angle) * other;
     }
-    const S angle = t * theta;
+    const S angle = angle_at(t);
     return std::cos(angle) * q0 + std::sin(angle) * perp;
+  }
+
+  /// t θ; where it overflows (|t| beyond ~5e307), t is first reduced modulo the period 2π / θ
+  /// of the arc (exactly: fmod), which only rounding of the period itself changes.
+  S angle_at(S t) const {
+    const S angle = t * theta;
+    if (std::isfinite(angle)) return angle;
+    return std::fmod(t, S(2) * kPi<S> / theta) * theta;
   }
 };
 
@@ -132,7 +172,7 @@ Quat<S> nlerp(const Quat<S>& a, const Quat<S>& b, S t) {
   const Quat<S> q0 = quat_normalize(a);
   Quat<S> q1 = quat_normalize(b);
   if (q0.dot(q1) < S(0)) q1 = -q1;
-  return quat_normalize<S>((S(1) - t) * q0 + t * q1);
+  return lerp_normalized(q0, q1, t);
 }
 
 /// Flips signs along a sequence of unit quaternions so that consecutive ones have q_i·q_{i+1} >= 0.
@@ -169,7 +209,20 @@ void squad_controls(const double* t, const Quat<S>* q, std::size_t n, Quat<S>* a
   a[0] = b[0] = q[0];  // b[0] and a[n-1] are never used; set so no output is uninitialized
   for (std::size_t i = 1; i + 1 < n; ++i) {
     const Vec3<S> l_next = log_rel(i);
-    const S h0 = static_cast<S>(t[i] - t[i - 1]), h1 = static_cast<S>(t[i + 1] - t[i]);
+    // Only the ratio of the two spacings matters (the tangent is used as h T): they are taken
+    // relative to the larger one, so denormal spacings (where 1 / (h0 + h1) overflowed) and
+    // spacings near or beyond the double maximum give the controls of spacings near 1. The
+    // smaller one is kept at least 2^-502 (float: 2^-54), so that h1 / h0 and the norms below
+    // stay finite: only spacing ratios beyond ~1e151 are changed (to that ratio).
+    double d0 = t[i] - t[i - 1], d1 = t[i + 1] - t[i];
+    if (!std::isfinite(d0) || !std::isfinite(d1)) {
+      d0 = t[i] / 2 - t[i - 1] / 2;
+      d1 = t[i + 1] / 2 - t[i] / 2;
+    }
+    const double big = std::max(d0, d1);
+    const S least = std::ldexp(S(1), std::numeric_limits<S>::min_exponent / 2 + 8);
+    const S h0 = std::max(static_cast<S>(d0 / big), least),
+            h1 = std::max(static_cast<S>(d1 / big), least);
     Vec3<S> tangent = (h1 / h0 * l_prev + h0 / h1 * l_next) / (h0 + h1);
     // With large turns between unevenly spaced keys the offsets of a_i and b_i from q_i can
     // exceed a quarter turn, where slerp toward them leaves q_i's hemisphere and the derivative

@@ -13,23 +13,29 @@ namespace orientkit {
 
 enum class OrthoStatus { ok, zero_column, parallel_columns, non_positive_determinant };
 
+/// Fig. 2.14 on unit columns. Each column is scaled by a power of two on its own (exact), so
+/// columns of any two sizes (1e-300 beside 1e300) are normalized without under- or overflow:
+/// only their directions matter, and column 2 plays no part at all. z = x × u1 (u1 = c1 / |c1|)
+/// has length sin α, α the angle between the columns, but an absolute error of ~ε, so its
+/// direction, and its orthogonality to x, are accurate only to ε / sin α; a second projection
+/// z - (x·z) x restores orthogonality to rounding, and the result is then a rotation to ~1e-15
+/// however small α is (its plane is that of the columns to ε / sin α: the input's own rounding).
+/// Columns with sin α <= 16 ε are parallel to rounding: there is no plane to keep.
 template <class S>
 OrthoStatus orthonormalize_cross(const Mat3<S>& m, Mat3<S>& out) {
-  // Dividing by the largest entry of the two columns used keeps their norms from under- or
-  // overflowing (column 2 plays no part in Fig. 2.14, not even in the rounding).
-  const S scale = m.template leftCols<2>().cwiseAbs().maxCoeff();
-  if (!(scale > S(0))) return OrthoStatus::zero_column;
-  const Vec3<S> c0 = m.col(0) / scale, c1 = m.col(1) / scale;
-  const S n0 = c0.norm(), n1 = c1.norm();
-  if (!(n0 > S(0)) || !(n1 > S(0))) return OrthoStatus::zero_column;
-  const Vec3<S> x = c0 / n0;
-  const Vec3<S> zc = x.cross(c1);
-  const S nz = zc.norm();
-  // Relative test: |x × c1| / |c1| is the sine of the angle between the two columns.
-  if (!(nz > S(16) * std::numeric_limits<S>::epsilon() * n1)) {
-    return OrthoStatus::parallel_columns;
+  const Vec3<S> c0 = m.col(0), c1 = m.col(1);
+  if (!(c0.cwiseAbs().maxCoeff() > S(0)) || !(c1.cwiseAbs().maxCoeff() > S(0))) {
+    return OrthoStatus::zero_column;
   }
-  const Vec3<S> z = zc / nz;
+  int e0 = 0, e1 = 0;
+  const Vec3<S> x = scaled_to_unit_exponent(c0, e0).normalized();
+  const Vec3<S> u1 = scaled_to_unit_exponent(c1, e1).normalized();
+  Vec3<S> z = x.cross(u1);
+  const S sine = z.norm();
+  if (!(sine > S(16) * std::numeric_limits<S>::epsilon())) return OrthoStatus::parallel_columns;
+  z /= sine;
+  z -= x.dot(z) * x;
+  z.normalize();
   out.col(0) = x;
   out.col(1) = z.cross(x);
   out.col(2) = z;

@@ -42,6 +42,20 @@ Quat<S> make_quat(S w, const Vec3<S>& v) {
   return Quat<S>(w, v[0], v[1], v[2]);
 }
 
+/// x times 2^-e, where e = ilogb of x's largest magnitude, so that the largest magnitude is in
+/// [1, 2). Only exponents change, so nothing rounds, even for denormal x (where 2^-e itself is
+/// not representable). x zero or not finite comes back as it is, with e = 0.
+template <class Derived>
+typename Derived::PlainObject scaled_to_unit_exponent(const Eigen::MatrixBase<Derived>& x, int& e) {
+  using S = typename Derived::Scalar;
+  const S largest = x.cwiseAbs().maxCoeff();
+  e = 0;
+  if (!(largest > S(0)) || !std::isfinite(largest) || !x.allFinite()) return x;
+  e = std::ilogb(largest);
+  const int minus_e = -e;
+  return x.unaryExpr([minus_e](S c) { return std::scalbn(c, minus_e); });
+}
+
 /// Hamilton product a b (textbook Eq. 2.24): [s1 s2 - v1.v2, s1 v2 + s2 v1 + v1 x v2].
 /// As a rotation, a b applies b first, then a.
 template <class S>
@@ -94,8 +108,19 @@ Mat3<S> matrix_from_quat(const Quat<S>& q) {
 /// 1978): of the four quantities 4w², 4x², 4y², 4z² computed from the diagonal, the largest is
 /// used as the pivot, so the square root never takes a small or cancelling argument — robust
 /// near 180°, where the trace-based formula fails. Returns w >= 0.
+///
+/// Entries beyond 2^500 (~3e150) would overflow the pivot's square and the final norm, and next
+/// to them Shepperd's 1 (the scale of a rotation matrix) is below rounding: such a matrix is
+/// divided by its RMS singular value |m|_F / √3 first, so that a scaled rotation c R gives R's
+/// quaternion. Precondition: m finite.
 template <class S>
-Quat<S> quat_from_matrix(const Mat3<S>& m) {
+Quat<S> quat_from_matrix(const Mat3<S>& m_in) {
+  Mat3<S> m = m_in;
+  const S largest = m.cwiseAbs().maxCoeff();
+  if (largest > std::ldexp(S(1), 500)) {
+    m /= largest;  // |entries| <= 1: the Frobenius norm cannot overflow
+    m *= std::sqrt(S(3)) / m.norm();
+  }
   const S tr = m.trace();
   Quat<S> q;
   if (tr >= m(0, 0) && tr >= m(1, 1) && tr >= m(2, 2)) {
@@ -128,21 +153,31 @@ Quat<S> quat_from_axis_angle(const Vec3<S>& axis, S angle) {
   return make_quat<S>(std::cos(h), std::sin(h) * axis.normalized());
 }
 
-/// Axis and angle of q: unit axis, angle in [0, π]; the identity gives axis (1, 0, 0).
-/// Precondition: q != 0.
+/// Axis and angle of q (any non-zero magnitude): unit axis, angle in [0, π]; the identity gives
+/// axis (1, 0, 0). The vector part is scaled by a power of two on its own before it is normalized,
+/// so a vector part far below w (denormal once q is normalized) keeps its direction and gives a
+/// unit axis; the angle 2 atan2(|v|, |w|) takes both at that scale (scale invariant).
+/// Precondition: q finite, q != 0.
 template <class S>
 void axis_angle_from_quat(const Quat<S>& q, Vec3<S>& axis, S& angle) {
-  Quat<S> u = quat_normalize(q);
-  if (u[0] < S(0)) u = -u;
-  const Vec3<S> v = quat_vec(u);
-  const S s = v.stableNorm();  // no under/overflow for tiny or huge v
-  if (s == S(0)) {
+  Vec3<S> v = quat_vec(q);
+  S w = q[0];
+  if (w < S(0)) {
+    w = -w;
+    v = -v;
+  }
+  if (v.cwiseAbs().maxCoeff() == S(0)) {
     axis = Vec3<S>::UnitX();
     angle = S(0);
     return;
   }
-  axis = v / s;
-  angle = S(2) * std::atan2(s, u[0]);
+  int e = 0;
+  const Vec3<S> vs = scaled_to_unit_exponent(v, e);
+  const S s = vs.norm();  // in [1, 2√3]
+  axis = vs / s;
+  // w 2^-e overflows only where |v| = s 2^e is far below w, and then s 2^e does not.
+  const S ws = std::scalbn(w, -e);
+  angle = S(2) * (std::isfinite(ws) ? std::atan2(s, ws) : std::atan2(std::scalbn(s, e), w));
 }
 
 /// Exponential map (Grassia, J. Graphics Tools 3(3), 1998): the rotation by |v| about v/|v|.
@@ -150,7 +185,13 @@ void axis_angle_from_quat(const Quat<S>& q, Vec3<S>& axis, S& angle) {
 template <class S>
 Quat<S> quat_from_expmap(const Vec3<S>& v) {
   const S theta = v.stableNorm();  // |v|² would overflow for |v| > 1e154
-  S half_sinc;                     // sin(θ/2) / θ
+  if (!std::isfinite(theta)) {
+    // |v| beyond the double maximum: |v/2| is not (halving is exact), and it is all that is needed.
+    const Vec3<S> h = v / S(2);
+    const S half = h.stableNorm();
+    return make_quat<S>(std::cos(half), (std::sin(half) / half) * h);
+  }
+  S half_sinc;  // sin(θ/2) / θ
   if (theta < S(0.01)) {
     // Grassia's series 1/2 - θ²/48 + θ⁴/3840; the next term, θ⁶/645120, is below double
     // rounding for θ < 0.01.
@@ -162,17 +203,15 @@ Quat<S> quat_from_expmap(const Vec3<S>& v) {
   return make_quat<S>(std::cos(theta / S(2)), half_sinc * v);
 }
 
-/// Exponential map of q, |v| <= π (Grassia's reparameterization: q is taken with w >= 0, so the
-/// shorter of the two equivalent rotation vectors is returned). Precondition: q != 0.
+/// Exponential map of q (any non-zero magnitude), |v| <= π (Grassia's reparameterization: q is
+/// taken with w >= 0, so the shorter of the two equivalent rotation vectors is returned): the
+/// angle times the unit axis of axis_angle_from_quat. Precondition: q finite, q != 0.
 template <class S>
 Vec3<S> expmap_from_quat(const Quat<S>& q) {
-  Quat<S> u = quat_normalize(q);
-  if (u[0] < S(0)) u = -u;
-  const Vec3<S> v = quat_vec(u);
-  const S s = v.stableNorm();  // no under/overflow for tiny or huge v
-  if (s == S(0)) return Vec3<S>::Zero();
-  // 2 atan2(s, w) / s is well conditioned for small s (no cancellation).
-  return (S(2) * std::atan2(s, u[0]) / s) * v;
+  Vec3<S> axis;
+  S angle;
+  axis_angle_from_quat(q, axis, angle);
+  return angle * axis;
 }
 
 /// Quaternion logarithm of a unit quaternion: the pure vector θ/2 · axis with |.| <= π/2 when
