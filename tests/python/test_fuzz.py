@@ -259,15 +259,11 @@ def rows_bad_quat(q):
     return ~finite | zero
 
 
-def tiny_vector_part(q):
-    """Unit quaternions whose non-zero vector part is below the normal range (known issue)."""
-    q = np.asarray(q, dtype=float)
-    with np.errstate(all="ignore"):
-        s = np.abs(q).max(axis=-1, keepdims=True)
-        u = q / np.where(s > 0, s, 1.0)
-        u = u / np.linalg.norm(u, axis=-1, keepdims=True)
-        v = np.abs(u[..., 1:]).max(axis=-1)
-    return bool(((v > 0) & (v < 1e-300)).any())
+def scaled_rows(q):
+    """Each row divided by its largest magnitude (zero rows stay zero): products of such rows
+    have the signs of the rows' products, without under- or overflow."""
+    s = np.abs(q).max(axis=-1, keepdims=True)
+    return q / np.where(s > 0, s, 1.0)
 
 
 # --- element-wise functions ---------------------------------------------------------------
@@ -296,6 +292,12 @@ def test_unary_quaternion_functions(data):
     }.get(name, lambda: getattr(ok, name)(q))
     passed, out = call(name, f)
     bad = rows_bad_quat(q)
+    if name == "quat_inverse" and not passed and "beyond the double range" in out:
+        # 1/|q| overflows: only for |q| < ~5.6e-309, and before any bad element.
+        at = flat_index(out, lead)
+        assert np.abs(q).max(axis=-1).reshape(-1)[at] < 1e-307, out
+        assert not bad.reshape(-1)[:at].any(), out
+        return
     if bad.any():
         assert not passed, "bad quaternion accepted"
         problem = (
@@ -305,11 +307,9 @@ def test_unary_quaternion_functions(data):
         assert_rejects_first(out, bad, lead, "q")
         return
     assert passed, out
-    denormal = tiny_vector_part(q)
     if name == "quat_inverse":
         assert_float64(out, shape=lead + (4,))
-        if not (np.abs(q).max(axis=-1) < 1e-307).any():  # known: 1/|q| overflows
-            assert_finite(out)
+        assert_finite(out)
     elif name == "quat_normalize":
         assert_unit(out)
         assert out.shape == lead + (4,)
@@ -329,8 +329,7 @@ def test_unary_quaternion_functions(data):
         axis, angle = out
         assert axis.shape == lead + (3,) and angle.shape == lead
         assert_finite(axis, angle)
-        if not denormal:  # known: a denormal vector part gives a non-unit axis
-            assert_unit(axis)
+        assert_unit(axis)
         assert ((angle >= 0) & (angle <= math.pi)).all()
     else:
         assert out.shape == lead + (3,)
@@ -354,8 +353,6 @@ def test_vector_functions(data):
         return
     assert passed, out
     assert out.shape == lead + (4,)
-    if name == "quat_from_expmap" and np.abs(v).max(initial=0.0) > 1e307:
-        return  # known: |v| overflows
     assert_unit(out)
 
 
@@ -388,17 +385,23 @@ def test_binary_functions(data):
     if np.broadcast_to(bad_a, lead).any() or np.broadcast_to(bad_b, lead).any():
         assert not passed, "bad input accepted"
         return
+    if not passed and name != "quat_from_axis_angle":
+        # A product or rotated vector beyond the double range is refused.
+        assert "beyond the double range" in out and extreme(a, b), out
+        return
     assert passed, out
     tail = (3,) if name == "quat_rotate" else (4,)
     assert_float64(out, shape=lead + tail)
     if name == "quat_from_axis_angle":
         assert_unit(out)
-    elif not extreme(a, b):  # known: products beyond the double range (1e300 x 1e300)
+    else:
         assert_finite(out)
-        if name == "quat_rotate":  # a rotation keeps the length
+        if name == "quat_rotate":  # a rotation keeps the length (compared at the input's scale)
+            s = np.broadcast_to(np.abs(b).max(axis=-1, keepdims=True, initial=0.0), lead + (1,))
+            s = np.where(s > 0, s, 1.0)
             np.testing.assert_allclose(
-                np.linalg.norm(out, axis=-1),
-                np.broadcast_to(np.linalg.norm(b, axis=-1), lead),
+                np.linalg.norm(out / s, axis=-1),
+                np.linalg.norm(np.broadcast_to(b, lead + (3,)) / s, axis=-1),
                 rtol=1e-12,
                 atol=1e-300,
             )
@@ -425,27 +428,14 @@ def test_matrix_functions(data):
     if name == "quat_from_matrix":
         assert passed, out
         assert out.shape == lead + (4,)
-        if not extreme(m):  # known: entries beyond ~1e154 overflow
-            assert_unit(out)
-            assert (out[..., 0] >= 0).all()
+        assert_unit(out)
+        assert (out[..., 0] >= 0).all()
         return
     if not passed:
         allowed = ("determinant",) if name == "nearest" else ("zero column", "parallel")
         assert any(p in out for p in allowed), out
         return
     assert out.shape == lead + (3, 3)
-    if name == "cross":
-        c0, c1 = m[..., :, 0], m[..., :, 1]
-        with np.errstate(all="ignore"):
-            s0 = np.abs(c0).max(axis=-1, keepdims=True, initial=0.0)
-            s1 = np.abs(c1).max(axis=-1, keepdims=True, initial=0.0)
-            u0, u1 = c0 / s0, c1 / s1
-            sine = np.linalg.norm(np.cross(u0, u1), axis=-1) / (
-                np.linalg.norm(u0, axis=-1) * np.linalg.norm(u1, axis=-1)
-            )
-        sizes = (s0 > 1e150 * s1) | (s1 > 1e150 * s0)
-        if (sine < 1e-6).any() or sizes.any():
-            return  # known: nearly parallel columns, or columns of very different sizes
     assert_rotations(out)
 
 
@@ -471,15 +461,6 @@ def test_slerp_nlerp(data):
         return
     assert passed, out
     assert out.shape == shape + (4,)
-    if np.abs(t).max(initial=0.0) > 1e15:
-        return  # known: 1 - t rounds to -t
-    if name == "slerp_longest":
-        a = q0 / np.abs(q0).max(axis=-1, keepdims=True)
-        b = q1 / np.abs(q1).max(axis=-1, keepdims=True)
-        a = a / np.linalg.norm(a, axis=-1, keepdims=True)
-        b = b / np.linalg.norm(b, axis=-1, keepdims=True)
-        if (np.linalg.norm(a + b, axis=-1) < 1e-6).any():
-            return  # known: nearly antipodal keys amplify rounding by 1 / sin(theta)
     assert_unit(out)
 
 
@@ -497,9 +478,8 @@ def test_quat_make_continuous(data):
     assert passed, out
     assert out.shape == (n, 4)
     assert (np.abs(out) == np.abs(q)).all()  # each row is +q or -q
-    if not extreme(q):  # known: the sign test over- or underflows beyond ~1e±150
-        dots = np.einsum("ij,ij->i", out[1:], out[:-1])
-        assert (dots >= 0).all()
+    u = scaled_rows(out)
+    assert (np.einsum("ij,ij->i", u[1:], u[:-1]) >= -1e-12).all()
 
 
 # --- keyed functions ----------------------------------------------------------------------
@@ -530,23 +510,6 @@ def bad_key_times(t):
     return len(t) == 0 or not np.isfinite(t).all() or not (np.diff(t) > 0).all()
 
 
-def overflowing_times(t, samples=()):
-    """Key times whose differences (or sample - key differences) overflow (known issue)."""
-    t = np.asarray(t, dtype=float)
-    diffs = [np.diff(t)]
-    if len(samples) and len(t):
-        diffs.append(np.subtract.outer(np.asarray(samples, dtype=float), t))
-    return any(not np.isfinite(d).all() for d in diffs)
-
-
-def extreme_spacing(t):
-    """Key spacing below ~1e-290, or consecutive spacings beyond ~1e290 apart (squad, known)."""
-    h = np.diff(np.asarray(t, dtype=float))
-    if (h < 1e-290).any():
-        return True
-    return bool(len(h) > 1 and ((h[1:] > 1e290 * h[:-1]) | (h[:-1] > 1e290 * h[1:])).any())
-
-
 @settings(max_examples=EXAMPLES)
 @given(st.data())
 def test_interpolate(data):
@@ -561,8 +524,6 @@ def test_interpolate(data):
         return
     assert passed, out
     assert out.shape == (s, 4)
-    if overflowing_times(times, samples) or (method == "squad" and extreme_spacing(times)):
-        return  # known: time differences overflow; squad with extreme spacing
     assert_unit(out)
     assert (np.einsum("ij,ij->i", out[1:], out[:-1]) >= -1e-12).all()
 
@@ -589,14 +550,12 @@ def test_interpolate_linear_and_axis_angle(data):
     assert passed, out
     if name == "interpolate_linear":
         assert out.shape == (s,) + tail
-        if not (overflowing_times(times, samples) or np.abs(values).max(initial=0) > MAX / 2):
-            assert_finite(out)
+        assert_finite(out)
     else:
         axis, angle = out
         assert axis.shape == (s, 3) and angle.shape == (s,)
-        if not (overflowing_times(times, samples) or np.abs(angles).max(initial=0) > MAX / 2):
-            assert_unit(axis)
-            assert_finite(angle)
+        assert_unit(axis)
+        assert_finite(angle)
 
 
 def bake_range(data, times):
@@ -739,9 +698,7 @@ def test_convert_rotation(data):
     if target == "quaternion":
         assert_unit(out)
     if target == "axis_angle":
-        quats = ok.convert_rotation(values, source, "quaternion", so) if n else values
-        if not tiny_vector_part(quats):  # known: denormal vector parts
-            assert_unit(out[:, 1:])
+        assert_unit(out[:, 1:])
 
 
 @settings(max_examples=EXAMPLES)
@@ -967,6 +924,163 @@ def test_interpolate_tiny_key_spacing():
         assert_unit(out)
 
 
+# --- known issues fixed (docs/reliability.md "Known issues fixed"): the values -------------
+
+
+def same_rotation(a, b, tol=1e-12):
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    assert np.abs(np.einsum("...i,...i->...", a, b)) == pytest.approx(1.0, abs=tol)
+
+
+def test_fixed_k1_multiply_range():
+    # [1,1,1,1]^2 = [-2, 2, 2, 2]; beyond the double range: ValueError, not NaN.
+    out = ok.quat_multiply([1e200] * 4, [1e100] * 4)
+    np.testing.assert_allclose(out, [-2e300, 2e300, 2e300, 2e300], rtol=1e-15)
+    with pytest.raises(
+        ValueError, match="quat_multiply: .*beyond the double range .* in a at index 1"
+    ):
+        ok.quat_multiply([[1, 0, 0, 0], [1e300] * 4], [1e300] * 4)
+
+
+def test_fixed_k2_inverse_range():
+    np.testing.assert_allclose(ok.quat_inverse([1e-308, 0, 0, 0]), [1e308, 0, 0, 0], rtol=1e-15)
+    np.testing.assert_allclose(
+        ok.quat_inverse([1e300] * 4), [0.25e-300, -0.25e-300, -0.25e-300, -0.25e-300], rtol=1e-15
+    )
+    with pytest.raises(
+        ValueError, match=r"quat_inverse: 1/\|q\| is beyond the double range .* in q at index 0"
+    ):
+        ok.quat_inverse([5e-324, 0.0, 0.0, 0.0])
+
+
+def test_fixed_k3_rotate_near_the_maximum():
+    # A half turn about z takes x to -x; a 45° turn of (max, max, 0) would leave the range.
+    np.testing.assert_allclose(
+        ok.quat_rotate([0, 0, 0, 1], [1e308, 0, 0]), [-1e308, 0, 0], rtol=1e-15, atol=1e293
+    )
+    quarter = [math.sqrt(0.5), 0, 0, math.sqrt(0.5)]
+    np.testing.assert_allclose(
+        ok.quat_rotate(quarter, [1.5e308, 0, 0]), [0, 1.5e308, 0], rtol=1e-15, atol=1e293
+    )
+    eighth = [math.cos(math.pi / 8), 0, 0, math.sin(math.pi / 8)]
+    with pytest.raises(ValueError, match="beyond the double range .* in v at index 0"):
+        ok.quat_rotate(eighth, [MAX, MAX, 0])
+
+
+def test_fixed_k4_from_matrix_huge_entries():
+    from scipy.spatial.transform import Rotation
+
+    r = Rotation.from_rotvec([0.3, -1.2, 2.0])
+    want = np.roll(r.as_quat(), 1)  # scipy is scalar-last
+    for scale in (1e160, 1e300, MAX / 3):
+        same_rotation(ok.quat_from_matrix(scale * r.as_matrix()), want)
+    out = ok.quat_from_matrix([[0, 0, 0], [0, 0, 1e160], [0, 0, 0]])  # not a scaled rotation
+    assert_unit(out)
+    assert out[0] >= 0
+
+
+def test_fixed_k5_expmap_beyond_the_maximum():
+    # A rotation about (1, 1, 0); one ulp of |v| is 2^971 rad here, so the angle is arbitrary.
+    out = ok.quat_from_expmap([MAX, MAX, 0.0])
+    assert_unit(out)
+    assert out[1] == out[2] and out[3] == 0
+
+
+def test_fixed_k6_denormal_vector_part():
+    v = np.array([-1.6304166312761136e-322, 1e-320, 0.0])
+    q = [math.pi / 2, *v]
+    scaled = np.ldexp(v, 1070)  # exact: the direction at a normal scale
+    axis, angle = ok.axis_angle_from_quat(q)
+    np.testing.assert_allclose(axis, scaled / np.linalg.norm(scaled), rtol=0, atol=1e-15)
+    # 2 atan2(|v|, w) = 2 |v| / w, a denormal (2 significant digits)
+    assert angle == pytest.approx(2 * math.hypot(*v) / (math.pi / 2), rel=1e-2, abs=0)
+    e = ok.expmap_from_quat(q)
+    assert np.isfinite(e).all() and np.linalg.norm(e) <= 1e-300
+    out = ok.convert_rotation(np.array([q]), "quaternion", "axis_angle")
+    assert_unit(out[:, 1:])
+
+
+def test_fixed_k7_huge_t():
+    # nlerp: ((1 - t) q0 + t q1) / |.| -> (-1, 1, 0, 0) / sqrt 2 for t -> inf.
+    out = ok.nlerp([1.0, 0, 0, 0], [0.0, 1, 0, 0], 1e300)
+    np.testing.assert_allclose(out, [-math.sqrt(0.5), math.sqrt(0.5), 0, 0], rtol=1e-15)
+    q = [1.0, 0.0, 0.0, 0.0]
+    for t in (9007199254740996.0, 1e300, -MAX):
+        np.testing.assert_array_equal(ok.slerp(q, q, t), q)
+        np.testing.assert_array_equal(ok.nlerp(q, q, t), q)
+    assert_unit(ok.slerp([0.9, 0.1, 0.3, 0.2], [0.1, 0.9, -0.3, 0.2], [MAX, -MAX, 1e308]))
+
+
+def test_fixed_k8_slerp_nearly_antipodal():
+    q0 = np.array([-0.5, -0.5, -0.5, -0.5 * (1 - 4e-13)])
+    q0 /= np.linalg.norm(q0)
+    q1 = np.array([0.5] * 4)
+
+    def angle(a, b):
+        return 2 * math.atan2(np.linalg.norm(a - b), np.linalg.norm(a + b))
+
+    theta = angle(q0, q1)
+    for t in (0.0625, 0.5, 0.9):
+        out = ok.slerp(q0, q1, t, shortest=False)
+        assert_unit(out, 1e-14)
+        # On the great circle from q0 to q1: t theta from q0, (1 - t) theta from q1.
+        assert angle(q0, out) == pytest.approx(t * theta, abs=1e-12)
+        assert angle(out, q1) == pytest.approx((1 - t) * theta, abs=1e-12)
+
+
+def test_fixed_k9_continuous_tiny_and_huge():
+    out = ok.quat_make_continuous([[1e-200, 0, 0, 0], [-1e-200, 0, 0, 0]])
+    assert out[1, 0] == 1e-200
+    # The plain dot 1e600 - 2e600 is NaN; the sign of the true one is negative.
+    out = ok.quat_make_continuous([[1e300, 1e300, 0, 0], [1e300, -2e300, 0, 0]])
+    np.testing.assert_array_equal(out[1], [-1e300, 2e300, -0.0, -0.0])
+
+
+def test_fixed_k10_k11_key_time_scale_does_not_matter():
+    # Only ratios of key times matter: times scaled by a power of two (exact) to denormal spacing
+    # (K10) or to differences beyond the double maximum (K11) give the same samples.
+    times = np.array([-1.75, 0.5, 1.5, 1.75])  # 2.25 * 2^1023 overflows
+    keys = np.array([[1, 0, 0, 0], [0.6, 0.8, 0, 0], [0, 0.6, 0.8, 0], [0.5, 0.5, 0.5, 0.5]])
+    samples = np.array([-1.75, -0.5, 0.5, 0.75, 1.0, 1.5, 1.625, 1.75])
+    for method in ("slerp", "squad", "nlerp"):
+        ref = ok.interpolate(times, keys, samples, method)
+        for scale in (2.0**-1040, 2.0**-1000, 2.0**1023):
+            out = ok.interpolate(times * scale, keys, samples * scale, method)
+            np.testing.assert_allclose(np.abs(np.einsum("ij,ij->i", out, ref)), 1.0, atol=1e-13)
+    out = ok.interpolate([-1.7e308, 1.7e308], [[1, 0, 0, 0], [0, 1, 0, 0]], [1e308])
+    np.testing.assert_allclose(
+        out, ok.interpolate([-1.7, 1.7], [[1, 0, 0, 0], [0, 1, 0, 0]], [1.0]), rtol=1e-15
+    )
+    np.testing.assert_allclose(
+        ok.interpolate_linear([-1.7e308, 1.7e308], [[MAX, -MAX], [MAX, MAX]], [0.0]),
+        [[MAX, 0.0]],
+        rtol=1e-15,
+    )
+
+
+def test_fixed_k12_cross_nearly_parallel():
+    # Columns 1e-13 apart: a rotation to rounding, column 0 along c0.
+    m = np.array([[1.0, 0.3, 0.0], [2.0, 0.6 + 1e-13, 0.0], [3.0, 0.9, 1.0]])
+    out = ok.orthonormalize(m, "cross")
+    assert_rotations(out)
+    np.testing.assert_allclose(out.T @ out, np.eye(3), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(out[:, 0], m[:, 0] / np.linalg.norm(m[:, 0]), rtol=0, atol=1e-16)
+    assert out[:, 0] @ np.cross(m[:, 0], m[:, 1]) == pytest.approx(0.0, abs=1e-15)
+    with pytest.raises(ValueError, match="parallel"):
+        ok.orthonormalize([[1.0, 0.3, 0.0], [2.0, 0.6, 0.0], [3.0, 0.9, 1.0]], "cross")
+
+
+def test_fixed_k13_cross_column_sizes():
+    # Only the columns' directions matter: 1e160 beside 1 is the same as 1 beside 1.
+    m = np.array([[0.0, 0.0, 0.0], [1.0, 1e160, 0.0], [1.0, 1.0, 1.0]])
+    unit = m.copy()
+    unit[:, 1] /= 1e160
+    out = ok.orthonormalize(m, "cross")
+    assert_rotations(out)
+    np.testing.assert_allclose(out, ok.orthonormalize(unit, "cross"), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(out[:, 0], [0, math.sqrt(0.5), math.sqrt(0.5)], rtol=0, atol=2e-16)
+
+
 # --- known issues: minimal reproducers (xfail until fixed) --------------------------------
 #
 # Each is the smallest input found for a class of native bugs; the contract asks for finite
@@ -984,93 +1098,6 @@ def finite_valid_or_value_error(f, valid=assert_finite):
 
 def known(reason):
     return pytest.mark.xfail(strict=True, reason=reason)
-
-
-@known("quat_multiply: products beyond the double range give NaN")
-def test_known_multiply_overflow():
-    finite_valid_or_value_error(lambda: ok.quat_multiply([1e300] * 4, [1e300] * 4))
-
-
-@known("quat_inverse: 1/|q| overflows for denormal q")
-def test_known_inverse_overflow():
-    finite_valid_or_value_error(lambda: ok.quat_inverse([5e-324, 0.0, 0.0, 0.0]))
-
-
-@known("quat_rotate: a half turn of a vector near the double maximum overflows inside")
-def test_known_rotate_overflow():
-    finite_valid_or_value_error(lambda: ok.quat_rotate([0.0, 0.0, 0.0, 1.0], [1e308, 0.0, 0.0]))
-
-
-@known("quat_from_matrix: entries beyond ~1e154 give a zero (or NaN) quaternion")
-def test_known_from_matrix_overflow():
-    finite_valid_or_value_error(
-        lambda: ok.quat_from_matrix([[0, 0, 0], [0, 0, 1e160], [0, 0, 0]]), assert_unit
-    )
-
-
-@known("quat_from_expmap: |v| beyond the double maximum gives NaN")
-def test_known_expmap_overflow():
-    finite_valid_or_value_error(lambda: ok.quat_from_expmap([MAX, MAX, 0.0]), assert_unit)
-
-
-@known("axis_angle_from_quat: a denormal vector part gives a non-unit axis")
-def test_known_denormal_axis():
-    axis, _ = ok.axis_angle_from_quat([math.pi / 2, -1.6304166312761136e-322, 1e-320, 0.0])
-    assert_unit(axis)
-
-
-@known("nlerp: |t| beyond ~1e15 gives a zero quaternion")
-def test_known_nlerp_huge_t():
-    finite_valid_or_value_error(
-        lambda: ok.nlerp([1.0, 0, 0, 0], [0.0, 1, 0, 0], 1e300), assert_unit
-    )
-
-
-@known("slerp shortest=False: nearly antipodal keys give quaternions ~1e-4 off unit")
-def test_known_slerp_nearly_antipodal():
-    q0 = [-0.5, -0.5, -0.5, -0.5 * (1 - 4e-13)]
-    out = ok.slerp(q0, [0.5] * 4, 0.0625, shortest=False)
-    assert_unit(out)
-
-
-@known("slerp: identical keys and |t| beyond ~1e15 give NaN")
-def test_known_slerp_huge_t():
-    q = [1.0, 0.0, 0.0, 0.0]
-    finite_valid_or_value_error(lambda: ok.slerp(q, q, 9007199254740996.0), assert_unit)
-
-
-@known("quat_make_continuous: the sign test underflows for tiny quaternions")
-def test_known_continuous_underflow():
-    out = ok.quat_make_continuous([[1e-200, 0, 0, 0], [-1e-200, 0, 0, 0]])
-    assert out[0] @ out[1] * 1e400 >= 0 and out[1, 0] > 0
-
-
-@known("interpolate squad: denormal key spacing gives NaN")
-def test_known_squad_tiny_spacing():
-    keys = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0]]
-    finite_valid_or_value_error(
-        lambda: ok.interpolate([0, 1e-310, 2e-310], keys, [5e-311, 1.5e-310], "squad"), assert_unit
-    )
-
-
-@known("interpolate: key times whose difference overflows give NaN")
-def test_known_key_time_overflow():
-    finite_valid_or_value_error(
-        lambda: ok.interpolate([-1.7e308, 1.7e308], [[1, 0, 0, 0], [0, 1, 0, 0]], [1e308]),
-        assert_unit,
-    )
-
-
-@known("orthonormalize cross: nearly parallel columns give a matrix that is not orthonormal")
-def test_known_cross_nearly_parallel():
-    m = [[1.0, 0.3, 0.0], [2.0, 0.6 + 1e-13, 0.0], [3.0, 0.9, 1.0]]
-    finite_valid_or_value_error(lambda: ok.orthonormalize(m, "cross"), assert_rotations)
-
-
-@known("orthonormalize cross: columns of very different sizes give a non-rotation")
-def test_known_cross_column_sizes():
-    m = [[0.0, 0.0, 0.0], [1.0, 1e160, 0.0], [1.0, 1.0, 1.0]]
-    finite_valid_or_value_error(lambda: ok.orthonormalize(m, "cross"), assert_rotations)
 
 
 @known("bake_sample_times: a tiny step is not refused (float-to-integer overflow, or MemoryError)")
