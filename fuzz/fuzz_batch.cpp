@@ -1209,9 +1209,7 @@ void fuzz_bake_rotation(Bytes& in, const Header& h) {
   const bool huge_keys = key_max > 1e307;
   const bool unwrap = opt.representation != ok::Representation::quaternion && key_max > 1e10;
   const bool excused = wild || huge_keys || unwrap;
-  const Known why = wild        ? kCurveProgress
-                    : huge_keys ? kSpinOverflow
-                                : kHugeAngleUnwrap;
+  const Known why = wild ? kCurveProgress : huge_keys ? kSpinOverflow : kHugeAngleUnwrap;
   for (std::size_t i = 0; i < n; ++i) {
     const double* row = res.values.data() + width * i;
     const bool finite = all_finite(Vec(row, row + width));

@@ -501,7 +501,8 @@ void interpolate_axis_angle(const double* key_times, const double* key_axes,
         axis_angle_lerp<double>(axes[k], key_angles[k], axes[k + 1], key_angles[k + 1], u, axis,
                                 angle);
         OutV(axis_out + 3 * s) = axis;
-        angle_out[s] = std::isfinite(angle) ? angle : lerp_between(key_angles[k], key_angles[k + 1], u);
+        angle_out[s] =
+            std::isfinite(angle) ? angle : lerp_between(key_angles[k], key_angles[k + 1], u);
       },
       [&](std::size_t s, std::size_t k) {
         OutV(axis_out + 3 * s) = axes[k];

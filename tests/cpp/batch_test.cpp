@@ -599,7 +599,8 @@ TEST(BatchInterpolate, KeyScaleAndSignDoNotMatter) {
 // denormal spacing or to differences beyond the double maximum give the same samples.
 TEST(BatchInterpolate, KeyTimeScaleDoesNotMatter) {
   const std::vector<double> times = {-1.75, 0.5, 1.5, 1.75};  // 2.25 2^1023 overflows
-  const std::vector<double> quats = {1, 0, 0, 0, 0.6, 0.8, 0, 0, 0, 0.6, 0.8, 0, 0.5, 0.5, 0.5, 0.5};
+  const std::vector<double> quats = {1, 0,   0,   0, 0.6, 0.8, 0,   0,
+                                     0, 0.6, 0.8, 0, 0.5, 0.5, 0.5, 0.5};
   const std::vector<double> samples = {-1.75, -0.5, 0.5, 0.75, 1.0, 1.5, 1.625, 1.75};
   auto run = [&](double scale, InterpolationMethod m) {
     std::vector<double> t = times, s = samples, out(4 * samples.size());
