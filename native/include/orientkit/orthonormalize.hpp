@@ -17,25 +17,34 @@ enum class OrthoStatus { ok, zero_column, parallel_columns, non_positive_determi
 /// columns of any two sizes (1e-300 beside 1e300) are normalized without under- or overflow:
 /// only their directions matter, and column 2 plays no part at all. z = x × u1 (u1 = c1 / |c1|)
 /// has length sin α, α the angle between the columns, but an absolute error of ~ε, so its
-/// direction, and its orthogonality to x, are accurate only to ε / sin α; a second projection
-/// z - (x·z) x restores orthogonality to rounding, and the result is then a rotation to ~1e-15
-/// however small α is (its plane is that of the columns to ε / sin α: the input's own rounding).
-/// Columns with sin α <= 16 ε are parallel to rounding: there is no plane to keep.
+/// direction, and its orthogonality to x, are accurate only to ε / sin α; for sin α < 1/2 a
+/// second projection z - (x·z) x restores orthogonality to rounding, and the result is then a
+/// rotation to ~1e-15 however small α is (its plane is that of the columns to ε / sin α: the
+/// input's own rounding). Columns with sin α <= 16 ε are parallel to rounding: there is no plane to
+/// keep.
 template <class S>
 OrthoStatus orthonormalize_cross(const Mat3<S>& m, Mat3<S>& out) {
   const Vec3<S> c0 = m.col(0), c1 = m.col(1);
   if (!(c0.cwiseAbs().maxCoeff() > S(0)) || !(c1.cwiseAbs().maxCoeff() > S(0))) {
     return OrthoStatus::zero_column;
   }
-  int e0 = 0, e1 = 0;
-  const Vec3<S> x = scaled_to_unit_exponent(c0, e0).normalized();
-  const Vec3<S> u1 = scaled_to_unit_exponent(c1, e1).normalized();
+  // Only columns whose squared norm could under- or overflow take the (slower) exact scaling.
+  auto direction = [](const Vec3<S>& c) {
+    const S largest = c.cwiseAbs().maxCoeff();
+    const S lo = std::ldexp(S(1), std::numeric_limits<S>::min_exponent / 2 + 4);
+    if (largest > lo && largest < S(1) / lo) return Vec3<S>(c.normalized());
+    int e = 0;
+    return Vec3<S>(scaled_to_unit_exponent(c, e).normalized());
+  };
+  const Vec3<S> x = direction(c0), u1 = direction(c1);
   Vec3<S> z = x.cross(u1);
   const S sine = z.norm();
   if (!(sine > S(16) * std::numeric_limits<S>::epsilon())) return OrthoStatus::parallel_columns;
   z /= sine;
-  z -= x.dot(z) * x;
-  z.normalize();
+  if (sine < S(0.5)) {  // above, x·z is a few ε already (the common case: drift)
+    z -= x.dot(z) * x;
+    z.normalize();
+  }
   out.col(0) = x;
   out.col(1) = z.cross(x);
   out.col(2) = z;
