@@ -460,7 +460,7 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
         constant = true;
         q = keys[seg];
       } else {
-        double u = (t - key_times[seg]) / (key_times[seg + 1] - key_times[seg]);
+        double u = segment_fraction(t, key_times[seg], key_times[seg + 1]);
         if (curve_values != nullptr && key_at != seg) {
           u = keyed_progress(key_values + width * seg, key_values + width * (seg + 1),
                              curve_values + width * si, width, u);
@@ -484,9 +484,9 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
       // sample alone cannot tell which turn comes next. The reference is the previous sample
       // moved on by what the keyed values, interpolated, do in between: the keyed turns for a
       // single-channel spin, plain continuity in small steps for any other.
-      const double t0 = key_times[spin_seg], len = key_times[spin_seg + 1] - t0;
-      const double u = std::min(1.0, (t - t0) / len);
-      const double u_prev = std::clamp((kept[si - 1] - t0) / len, 0.0, 1.0);
+      const double t0 = key_times[spin_seg], t1 = key_times[spin_seg + 1];
+      const double u = std::min(1.0, segment_fraction(t, t0, t1));
+      const double u_prev = std::clamp(segment_fraction(kept[si - 1], t0, t1), 0.0, 1.0);
       for (std::size_t c = 0; c < width; ++c) {
         const double change =
             key_values[width * (spin_seg + 1) + c] - key_values[width * spin_seg + c];
@@ -502,7 +502,7 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
     if (direct_angles && key_at == n_keys && !constant && t > key_times[0] &&
         t < key_times[n_keys - 1]) {
       // Direct interpolation of the owner's own angles: the interpolated values are the result.
-      const double u = (t - key_times[seg]) / (key_times[seg + 1] - key_times[seg]);
+      const double u = segment_fraction(t, key_times[seg], key_times[seg + 1]);
       const V a = (1.0 - u) * key_angles[seg] + u * key_angles[seg + 1];
       std::copy(a.data(), a.data() + 3, row);
     }
