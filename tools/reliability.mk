@@ -14,8 +14,6 @@
 # go to $(FUZZ_BUILD)/corpus (fuzz/corpus holds only the seeds, from fuzz/make_corpus.py); a
 # failing input to $(FUZZ_BUILD)/artifacts/, replayed with
 #   ORIENTKIT_FUZZ_VERBOSE=1 $(FUZZ_BIN) <file>      (prints the call's arguments)
-# ORIENTKIT_FUZZ_STRICT=1 also fails on the known issues the harness otherwise counts and lets
-# pass (listed in fuzz/fuzz_batch.cpp and docs/reliability.md).
 
 BUILD ?= build
 JOBS  ?= 2
