@@ -890,12 +890,18 @@ NON_NUMERIC = {
 }
 
 
+def each_replaced(args, make):
+    """The argument lists with one argument at a time replaced by make(argument)."""
+    for i in range(len(args)):
+        varied = list(args)
+        varied[i] = make(args[i])
+        yield varied
+
+
 @pytest.mark.parametrize("kind", list(NON_NUMERIC))
 @pytest.mark.parametrize(("name", "func", "args"), CALLS, ids=CALL_IDS)
 def test_non_numeric_input_is_refused(name, func, args, kind):
-    for i in range(len(args)):
-        varied = list(args)
-        varied[i] = NON_NUMERIC[kind](args[i])
+    for varied in each_replaced(args, NON_NUMERIC[kind]):
         with pytest.raises((ValueError, TypeError)) as info:
             func(*varied)
         assert str(info.value).startswith(name + ": "), str(info.value)
@@ -1255,9 +1261,7 @@ NOT_NUMBERS = {
 def test_values_numpy_would_cast_are_refused(name, func, args, kind):
     # K24: numpy casts these to float64 (dropping imaginary parts, parsing strings); they are
     # not numbers. Booleans and integers are (test_numeric_dtypes_are_converted).
-    for i in range(len(args)):
-        varied = list(args)
-        varied[i] = NOT_NUMBERS[kind](args[i])
+    for varied in each_replaced(args, NOT_NUMBERS[kind]):
         with pytest.raises(ValueError, match=rf"^{name}: .* must be an array of numbers"):
             func(*varied)
 
