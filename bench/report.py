@@ -319,9 +319,12 @@ def _adaptive_keys(scene):
 def _adaptive_time(scene):
     dense, adaptive = scene["rows"]["dense"]["seconds"], scene["rows"]["adaptive"]["seconds"]
     x = dense / adaptive
+    saved = scene["rows"]["dense"]["keys"] - scene["rows"]["adaptive"]["keys"]
     reason = (
-        "on a scene this small (a few ms a bake) the time is the operator calls' own cost, "
-        "not the keys; the two are equal within the noise"
+        f"a bake this small (a few ms, {saved} keys fewer) costs mostly the operator calls; "
+        "what the adaptive bake adds per F-curve (the sub-frame samples and the fit, and four "
+        "more foreach_set calls for the FREE handles and their types) outweighs the keys it "
+        "saves"
     )
     return f"{x:.2f}× ({dense * 1e3:.1f} vs {adaptive * 1e3:.1f} ms)", x > 1, reason
 
