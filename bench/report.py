@@ -517,7 +517,12 @@ def _adaptive_section(blender):
         "25, the 4-bone tail's at 1, 9, 17 and 25). Keys: on the rotation F-curves after the "
         "bake; keyed: before it. Max error: the largest angle the fit measured between its "
         "curves (as Blender evaluates them) and the exact slerp, over every frame and 3 "
-        "sub-frames.",
+        "sub-frames. The adaptive bake samples 4 times per frame and fits natively "
+        "(native/src/fit.cpp: one Hermite segment per key pair first, compared by sin²(θ/2) "
+        "from a wedge product, no square root or division per check time), and keeps its "
+        "float32 key and handle buffers from planning, like the dense bake. Blender 3.4 "
+        "ignores foreach_set on handle types, so there FREE handles are set key by key: its "
+        "rig row gains less.",
         "",
         "| Blender | scene | owners | keyed keys | dense keys | adaptive keys | × fewer | dense s "
         "| adaptive s | × faster | max error ° |",
