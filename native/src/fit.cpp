@@ -60,15 +60,13 @@ struct Fitter {
     return s;
   }
 
-  /// Unit quaternion of model channel values (Blender's reading of them), or zero when they
-  /// hold no rotation (a zero quaternion).
+  /// A quaternion of the orientation Blender reads from model channel values, up to scale:
+  /// quaternion channels as they are (Blender normalizes them, which changes no angle; zero
+  /// holds no rotation), the others as a unit quaternion.
   Q model_quat(const double* y) const {
     switch (rep) {
-      case Representation::quaternion: {
-        const Q q(y[0], y[1], y[2], y[3]);
-        const double n2 = q.squaredNorm();
-        return n2 > 0.0 ? Q(q / std::sqrt(n2)) : Q(Q::Zero());
-      }
+      case Representation::quaternion:
+        return Q(y[0], y[1], y[2], y[3]);
       case Representation::axis_angle: {
         const Vec3<double> axis(y[1], y[2], y[3]);
         const double n2 = axis.squaredNorm();
@@ -88,9 +86,7 @@ struct Fitter {
   /// the input at the check times strictly inside; stops early above `limit`. The comparison
   /// runs on sin²(θ/2) = |p ∧ q|² / (|p|² |q|²) (θ the rotation angle between the
   /// orientations of quaternions p and q, |p ∧ q|² = Σ_{i<j} (p_i q_j − p_j q_i)²): accurate to
-  /// rounding for small angles, and without a square root or a division per check time. For
-  /// quaternion channels p is the curve value itself: Blender's normalization does not change
-  /// the angle.
+  /// rounding for small angles, and without a square root or a division per check time.
   double segment_error(std::size_t a, std::size_t b, const double* sa, const double* sb,
                        double limit) const {
     const double len = t[b] - t[a], len_span = len / span;
@@ -105,12 +101,11 @@ struct Fitter {
       c2[c] = 3.0 * (y1 - y0) - 2.0 * m0 - m1;
       c3[c] = 2.0 * (y0 - y1) + m0 + m1;
     }
-    const bool raw = rep == Representation::quaternion;
     double y[4];
     for (std::size_t k = a + 1; k < b; ++k) {
       const double u = (t[k] - t[a]) / len;
       for (std::size_t c = 0; c < width; ++c) y[c] = c0[c] + u * (c1[c] + u * (c2[c] + u * c3[c]));
-      Q p = raw ? Q(y[0], y[1], y[2], y[3]) : model_quat(y);
+      Q p = model_quat(y);
       double n2 = p.squaredNorm();  // |q| = 1
       if (!(n2 > 1e-280 && n2 < 1e280)) {
         // Curve values so small or large that the products below would under- or overflow:
