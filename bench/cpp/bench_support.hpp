@@ -30,6 +30,16 @@ using QL = orientkit::Quat<LD>;
 using ML = Eigen::Matrix<LD, 3, 3>;
 using RowM = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 
+/// orientkit's [w, x, y, z] as an Eigen quaternion, and back.
+inline Eigen::Quaterniond eigen_quat(const double* q) { return {q[0], q[1], q[2], q[3]}; }
+
+inline void store(const Eigen::Quaterniond& q, double* out) {
+  out[0] = q.w();
+  out[1] = q.x();
+  out[2] = q.y();
+  out[3] = q.z();
+}
+
 /// n uniformly distributed unit quaternions [w, x, y, z] (normalized Gaussian 4-vectors).
 inline std::vector<double> random_quats(std::size_t n, unsigned seed) {
   std::mt19937_64 rng(seed);

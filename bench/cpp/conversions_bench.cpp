@@ -40,15 +40,6 @@ const Data& data() {
 
 const ok::AxisOrder kXyz{{0, 1, 2}};
 
-Eigen::Quaterniond eigen_quat(const double* q) { return {q[0], q[1], q[2], q[3]}; }
-
-void store(const Eigen::Quaterniond& q, double* out) {
-  out[0] = q.w();
-  out[1] = q.x();
-  out[2] = q.y();
-  out[3] = q.z();
-}
-
 /// Long-double quaternion of fixed x-y-z angles (a1 about x first).
 QL quat_of_angles_ld(const double* a) {
   using AA = Eigen::AngleAxis<LD>;

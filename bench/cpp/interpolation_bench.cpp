@@ -53,15 +53,6 @@ const Data& data() {
   return d;
 }
 
-Eigen::Quaterniond eigen_quat(const double* q) { return {q[0], q[1], q[2], q[3]}; }
-
-void store(const Eigen::Quaterniond& q, double* out) {
-  out[0] = q.w();
-  out[1] = q.x();
-  out[2] = q.y();
-  out[3] = q.z();
-}
-
 /// Max rotation angle between out and the long-double slerp of every sample.
 double slerp_error(const std::vector<double>& out, const std::vector<std::size_t>& seg,
                    const std::vector<double>& samples) {
