@@ -268,18 +268,7 @@ def write_keys(
         _write_buffers(fcurve, *buffers)
         return
     label = f"{fcurve.data_path}[{fcurve.array_index}]"
-    co, modes = _key_buffers(frames, values, interpolation, label)
-    if handles is None:
-        _write_buffers(fcurve, co, modes)
-        return
-    left, right = (np.asarray(h, dtype=np.float32).reshape(-1, 2) for h in handles)
-    if (
-        len(left) != len(modes)
-        or len(right) != len(modes)
-        or not (np.isfinite(left).all() and np.isfinite(right).all())
-    ):
-        raise ValueError(f"{label}: handles must be two finite ({len(modes)}, 2) arrays")
-    _write_buffers(fcurve, co, modes, left.ravel(), right.ravel())
+    _write_buffers(fcurve, *_key_buffers(frames, values, interpolation, label, handles))
 
 
 def write_channels(channels, frames, values, interpolation="LINEAR"):
@@ -351,8 +340,9 @@ def channel_buffers(frames, values, interpolation="LINEAR", label="keys", handle
     ]
 
 
-def _key_buffers(frames, values, interpolation, label):
-    """Validate keys; return the float32 (n*2,) "co" and int32 (n,) "interpolation" buffers."""
+def _key_buffers(frames, values, interpolation, label, handles=None):
+    """Validate keys; return the float32 (n*2,) "co" and int32 (n,) "interpolation" buffers,
+    and with handles ((n, 2) each) the "handle_left" and "handle_right" ones."""
     frames = np.asarray(frames, dtype=np.float64)
     values = np.asarray(values, dtype=np.float64)
     n = len(frames) if frames.ndim == 1 else 0
@@ -361,7 +351,9 @@ def _key_buffers(frames, values, interpolation, label):
             f"{label}: frames and values must have the same shape (n,) with n >= 1, "
             f"got {frames.shape} and {values.shape}"
         )
-    return channel_buffers(frames, values[:, None], interpolation, label)[0]
+    if handles is not None:  # one channel: (n, 1, 2) each, as channel_buffers takes them
+        handles = tuple(np.asarray(h, dtype=np.float64).reshape(-1, 1, 2) for h in handles)
+    return channel_buffers(frames, values[:, None], interpolation, label, handles)[0]
 
 
 def _interpolation_codes(interpolation, n, label):

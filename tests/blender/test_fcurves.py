@@ -201,6 +201,16 @@ class TestWriteRead(FCurveTestCase):
             y0, y1, m0, m1 = values[1, i], values[2, i], slopes[1, i] * 6, slopes[2, i] * 6
             want = (y0 + y1) / 2 + (m0 - m1) / 8
             self.assertAlmostEqual(curve.evaluate(7.0), want, delta=1e-5)
+        # write_keys with the same handles, one channel at a time, writes the same curve.
+        for i, curve in enumerate(curves):
+            self.fc.write_keys(curve, frames, values[:, i], "BEZIER", (left[:, i], right[:, i]))
+            y0, y1, m0, m1 = values[1, i], values[2, i], slopes[1, i] * 6, slopes[2, i] * 6
+            self.assertAlmostEqual(curve.evaluate(7.0), (y0 + y1) / 2 + (m0 - m1) / 8, delta=1e-5)
+            with self.assertRaises(ValueError):
+                self.fc.write_keys(
+                    curve, frames, values[:, i], "BEZIER", (left[:2, i], right[:, i])
+                )
+            self.assertEqual(len(curve.keyframe_points), len(frames))
         with self.assertRaises(ValueError):
             self.fc.channel_buffers(frames, values, "BEZIER", "q", (left[:2], right))
         bad = left.copy()
