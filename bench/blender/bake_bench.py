@@ -389,25 +389,17 @@ class DemoScene:
         ]
         self.rig = demo_scene.build_chain(package, ok, coll)
         self.owners = [*self.objects, *self.rig.pose.bones]
+        self.demo = demo_scene
         bpy.context.view_layer.update()
 
     def bake(self, **options):
         """The operator on the objects, then on the tail's bones; the last result."""
-        view_layer = bpy.context.view_layer
-        for obj in view_layer.objects:
-            obj.select_set(obj in self.objects)
-        view_layer.objects.active = self.objects[0]
+        self.demo.select_only(self.objects)
         result = bpy.ops.orientkit.bake_rotation(**options)
         if result == {"FINISHED"}:
-            for obj in view_layer.objects:
-                obj.select_set(obj == self.rig)
-            view_layer.objects.active = self.rig
+            self.demo.select_only([self.rig])
             bpy.ops.object.mode_set(mode="POSE")
-            for bone in self.rig.pose.bones:
-                if "select" in bpy.types.PoseBone.bl_rna.properties:
-                    bone.select = True
-                else:
-                    bone.bone.select = True
+            self.demo.set_bone_selection(self.rig, True)
             result = bpy.ops.orientkit.bake_rotation(**options)
             bpy.ops.object.mode_set(mode="OBJECT")
         return result
