@@ -1,5 +1,13 @@
 cmake_minimum_required(VERSION 3.18)
-project(orientkit VERSION 0.1.0 LANGUAGES CXX)
+# The version has one source, blender_manifest.toml; bl_info in addon/__init__.py is checked
+# against it by tools/package.py, and the wheel's metadata reads it (pyproject.toml).
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/blender_manifest.toml" ORIENTKIT_VERSION_LINE
+     REGEX "^version *= *\"[0-9]+\\.[0-9]+\\.[0-9]+\"")
+string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" ORIENTKIT_VERSION "${ORIENTKIT_VERSION_LINE}")
+if(NOT ORIENTKIT_VERSION)
+  message(FATAL_ERROR "blender_manifest.toml has no version = \"X.Y.Z\" line")
+endif()
+project(orientkit VERSION ${ORIENTKIT_VERSION} LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -8,7 +16,9 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-set(CMAKE_CXX_FLAGS_RELEASE "-O2")
+# NDEBUG: Eigen's and pybind11's asserts are off in what ships (a failing assert would abort the
+# host Blender instead of raising ValueError); tests/python/test_build.py checks the built modules.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 option(ORIENTKIT_BUILD_PYTHON "Build the orientkit_native Python module" ON)
 option(ORIENTKIT_BUILD_TESTS "Build the C++ unit tests" ON)
@@ -21,17 +31,37 @@ add_library(orientkit STATIC native/src/batch.cpp native/src/bake.cpp native/src
 target_include_directories(orientkit PUBLIC native/include)
 target_link_libraries(orientkit PUBLIC Eigen3::Eigen)
 target_compile_options(orientkit PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror)
+# Off for toolchains whose runtime lacks the CPU model ifunc resolvers read (zig's, used for the
+# manylinux wheels): the slerp sampler is then built for the baseline x86-64 only.
+option(ORIENTKIT_CPU_DISPATCH "Pick AVX2/FMA or baseline slerp sampling when loading" ON)
+if(NOT ORIENTKIT_CPU_DISPATCH)
+  target_compile_definitions(orientkit PRIVATE ORIENTKIT_NO_CPU_DISPATCH)
+endif()
 
 if(ORIENTKIT_BUILD_PYTHON)
+  # The Python package orientkit_native: a thin __init__.py re-exporting the compiled module
+  # orientkit_native._core, its type stubs and py.typed. Built into build/python/orientkit_native
+  # (PYTHONPATH=build/python imports it); `pip install .` (scikit-build-core) installs the same.
   find_package(Python 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
+  set(ORIENTKIT_PY_PACKAGE "${CMAKE_BINARY_DIR}/python/orientkit_native")
+  set(ORIENTKIT_PY_FILES native/python/orientkit_native/__init__.py
+                         native/python/orientkit_native/__init__.pyi
+                         native/python/orientkit_native/py.typed)
   pybind11_add_module(orientkit_native MODULE native/python/orientkit_native.cpp)
   target_link_libraries(orientkit_native PRIVATE orientkit)
   target_compile_definitions(orientkit_native PRIVATE ORIENTKIT_VERSION="${PROJECT_VERSION}")
   target_compile_options(orientkit_native PRIVATE -Wall -Wextra -Werror)
-  set_target_properties(orientkit_native PROPERTIES LIBRARY_OUTPUT_DIRECTORY
-                                                    "${CMAKE_BINARY_DIR}/python")
-  include(tools/package.cmake)
+  set_target_properties(orientkit_native PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY
+                                                    "${ORIENTKIT_PY_PACKAGE}")
+  foreach(file ${ORIENTKIT_PY_FILES})
+    get_filename_component(name ${file} NAME)
+    configure_file(${file} "${ORIENTKIT_PY_PACKAGE}/${name}" COPYONLY)
+  endforeach()
+  if(SKBUILD)
+    install(TARGETS orientkit_native LIBRARY DESTINATION orientkit_native)
+    install(FILES ${ORIENTKIT_PY_FILES} DESTINATION orientkit_native)
+  endif()
 endif()
 
 if(ORIENTKIT_BUILD_TESTS)

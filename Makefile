@@ -27,6 +27,7 @@ endef
 
 all: build
 
+include tools/wheels.mk
 include tools/blender.mk
 include bench/bench.mk
 include tools/reliability.mk
@@ -55,8 +56,8 @@ build: configure
 test-cpp: build
 	cd $(BUILD) && ctest --output-on-failure
 
-test-python: build
-	PYTHONPATH=$(BUILD)/python $(VPY) -m pytest tests/python
+# The Python API suite runs against the shipped wheels, installed (tools/wheels.mk).
+test-python: test-wheels
 
 lint: venv deps
 	$(VPY) -m ruff check .

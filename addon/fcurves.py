@@ -139,20 +139,17 @@ def _channelbag(action, slot, create):
     return strip.channelbag(slot, ensure=True)
 
 
-def fcurve_collection(id_, create=False):
-    """The F-curve collection animating `id_`, or None.
-
-    Slotted actions: `channelbag.fcurves` of the slot assigned to `id_`; otherwise
-    `action.fcurves`. With `create=True` a missing action (see `new_action`), slot or channelbag
-    is created and assigned, so the result is never None.
-    """
+def _fcurve_container(id_, create=False):
+    """The action (below 4.4) or channelbag (slotted actions) holding the F-curves of `id_`, or
+    None; both have `.fcurves` and `.groups`. With `create=True` a missing action (see
+    `new_action`), slot or channelbag is created and assigned, so the result is never None."""
     action = assigned_action(id_)
     if action is None:
         if not create:
             return None
         action = new_action(id_)
     if not SLOTTED_ACTIONS:
-        return action.fcurves
+        return action
     anim_data = id_.animation_data
     slot = anim_data.action_slot
     if slot is None:
@@ -160,8 +157,18 @@ def fcurve_collection(id_, create=False):
             return None
         slot = action.slots.new(id_type=id_.id_type, name=id_.name)
         anim_data.action_slot = slot
-    bag = _channelbag(action, slot, create)
-    return bag.fcurves if bag is not None else None
+    return _channelbag(action, slot, create)
+
+
+def fcurve_collection(id_, create=False):
+    """The F-curve collection animating `id_`, or None.
+
+    Slotted actions: `channelbag.fcurves` of the slot assigned to `id_`; otherwise
+    `action.fcurves`. With `create=True` a missing action (see `new_action`), slot or channelbag
+    is created and assigned, so the result is never None.
+    """
+    container = _fcurve_container(id_, create)
+    return container.fcurves if container is not None else None
 
 
 def find_fcurves(channels):
@@ -172,16 +179,33 @@ def find_fcurves(channels):
     return [collection.find(channels.data_path, index=i) for i in range(channels.count)]
 
 
+def _new_fcurve(container, data_path, index, group):
+    """A new F-curve in `container` filed under the channel group `group`.
+
+    `fcurves.new` names its group parameter `action_group` on actions (3.x-4.3) and `group_name`
+    on channelbags from 5.0; 4.4-4.5 channelbags have neither, so the group is made with
+    `groups.new` and assigned to the new F-curve (`FCurve.group` is writable there).
+    """
+    collection = container.fcurves
+    parameters = collection.bl_rna.functions["new"].parameters
+    for keyword in ("group_name", "action_group"):
+        if keyword in parameters:
+            return collection.new(data_path, index=index, **{keyword: group})
+    fcurve = collection.new(data_path, index=index)
+    existing = container.groups.get(group)
+    fcurve.group = existing if existing is not None else container.groups.new(group)
+    return fcurve
+
+
 def ensure_fcurves(channels):
     """Like `find_fcurves`, creating missing F-curves (and action, slot, channelbag) in Blender's
     channel group for the owner; returns `channels.count` FCurves."""
-    collection = fcurve_collection(channels.id, create=True)
-    group_keyword = "group_name" if SLOTTED_ACTIONS else "action_group"
+    container = _fcurve_container(channels.id, create=True)
     fcurves = []
     for i in range(channels.count):
-        fcurve = collection.find(channels.data_path, index=i)
+        fcurve = container.fcurves.find(channels.data_path, index=i)
         if fcurve is None:
-            fcurve = collection.new(channels.data_path, index=i, **{group_keyword: channels.group})
+            fcurve = _new_fcurve(container, channels.data_path, i, channels.group)
         fcurves.append(fcurve)
     return fcurves
 

@@ -1,10 +1,19 @@
-"""Lazy access to the native module `orientkit_native` that ships inside the add-on.
+"""Lazy access to the native package `orientkit_native` that ships with the add-on.
 
-The add-on registers even when the native module cannot be imported (not built, built for another
-Python, a zip for another platform); operators call `load()` in `execute` and report its error
-message with `self.report({'ERROR'}, message)` and return {'CANCELLED'} instead of a traceback.
+Where it comes from depends on how the add-on was installed:
+- legacy add-on (Blender 3.x-4.1): the package `orientkit_native/` inside the add-on's folder,
+  imported relatively;
+- extension (Blender 4.2+): Blender installs the wheel of its own Python from the zip's `wheels/`
+  into the extensions' site-packages, so it is imported by its name.
+
+The add-on registers even when the package cannot be imported (not built, built for another
+Python, a zip for another platform) or is another version than the add-on; operators call
+`load()` in `execute` and report its error message with `self.report({'ERROR'}, message)` and
+return {'CANCELLED'} instead of a traceback.
 """
 
+import importlib
+import importlib.util
 import os
 import platform
 import sys
@@ -25,21 +34,49 @@ def load():
     global _result
     if _result is None:
         try:
-            from . import orientkit_native
+            module = _import()
         except ImportError as ex:
             _result = (None, _error_message(ex))
         else:
-            _result = (orientkit_native, None)
+            error = _version_error(module)
+            _result = (None, error) if error else (module, None)
     return _result
 
 
+def _import():
+    """The add-on's own package where it has one (legacy install), else the installed one."""
+    if importlib.util.find_spec(f"{__package__}.{_NATIVE_NAME}") is not None:
+        return importlib.import_module(f"{__package__}.{_NATIVE_NAME}")
+    return importlib.import_module(_NATIVE_NAME)
+
+
+def _addon_version():
+    from . import bl_info
+
+    return ".".join(str(n) for n in bl_info["version"])
+
+
+def _version_error(module):
+    """None if `module` is the version of this add-on, else the message saying so."""
+    found, wanted = getattr(module, "__version__", "unknown"), _addon_version()
+    if found == wanted:
+        return None
+    return (
+        f"orientkit: the native module at {module.__file__} is version {found}, but the add-on "
+        f"is {wanted}; install the add-on's zip again (it brings its own native module)."
+    )
+
+
 def _error_message(ex):
-    here = os.path.dirname(os.path.abspath(__file__))
-    found = sorted(name for name in os.listdir(here) if name.startswith(_NATIVE_NAME))
+    here = os.path.join(os.path.dirname(os.path.abspath(__file__)), _NATIVE_NAME)
+    found = sorted(n for n in os.listdir(here) if n.startswith("_core")) if os.path.isdir(here) else []
     if found:
         shipped = "the add-on holds " + ", ".join(found)
     else:
-        shipped = "the add-on holds no native module (it was packaged without one)"
+        shipped = (
+            "the add-on holds no native module of its own (as an extension, Blender installs "
+            "the one of its Python from the zip's wheels/)"
+        )
     python = f"{sys.version_info[0]}.{sys.version_info[1]}"
     machine = f"{sys.platform}-{platform.machine()}"
     return (

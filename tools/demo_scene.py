@@ -7,7 +7,7 @@ Runs inside Blender, in the Debian binary (3.4) or the PyPI `bpy` module (5.0):
         --addon-dir DIR
 
 DIR holds the add-on as a folder `orientkit/` with the native module inside (an unpacked
-legacy zip, or a staging copy of addon/ plus build/python/orientkit_native*.so). Nothing is
+legacy zip, or a staging copy of addon/ plus build/python/orientkit_native/). Nothing is
 installed: the folder goes on sys.path and `orientkit.register()` is called.
 
 The scene (every object uses one mesh, a small aircraft whose nose is its local +Y axis, wings

@@ -312,7 +312,7 @@ double optional_number(const char* fn, const char* name, py::handle obj, double 
 
 }  // namespace
 
-PYBIND11_MODULE(orientkit_native, m) {
+PYBIND11_MODULE(_core, m) {
   m.doc() =
       "orientkit's native core: batch orientation mathematics on numpy arrays.\n\n"
       "Quaternions are [w, x, y, z]; angles are radians; column vectors, v' = R v; "

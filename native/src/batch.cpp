@@ -46,11 +46,14 @@ void for_each_sample(const double* key_times, std::size_t n_keys, const double* 
 
 // Slerp sampling runs lane by lane on 4-wide vectors (GCC/Clang vector extensions). The x86-64
 // Linux build compiles these loops twice, for x86-64-v3 (AVX2 and FMA, with a * b + c contracted
-// to FMA by GCC) and for the baseline (SSE2), and picks one when the module loads. Either way
-// every sample goes through the same instructions, wherever it sits in the batch, so a sample's
-// value does not depend on the other samples.
+// to FMA by GCC) and for the baseline (SSE2), and picks one when the module loads (an ifunc,
+// which needs the compiler runtime's CPU model: ORIENTKIT_NO_CPU_DISPATCH builds the baseline
+// only, for toolchains without it). Either way every sample goes through the same instructions,
+// wherever it sits in the batch, so a sample's value does not depend on the other samples.
 using V4 = double __attribute__((vector_size(32)));
-#if defined(__x86_64__) && defined(__linux__) && defined(__GNUC__) && !defined(__clang__)
+#if defined(ORIENTKIT_NO_CPU_DISPATCH)
+#define ORIENTKIT_CLONES
+#elif defined(__x86_64__) && defined(__linux__) && defined(__GNUC__) && !defined(__clang__)
 #define ORIENTKIT_CLONES \
   __attribute__((target_clones("arch=x86-64-v3", "default"), optimize("fp-contract=fast")))
 #elif defined(__x86_64__) && defined(__linux__) && defined(__clang__)

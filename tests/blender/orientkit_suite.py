@@ -11,6 +11,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,6 +19,7 @@ import bpy
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
+MANIFEST_VERSION = tomllib.loads((ROOT / "blender_manifest.toml").read_text())["version"]
 
 
 @dataclass(frozen=True)

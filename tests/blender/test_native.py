@@ -1,6 +1,8 @@
-"""The native module ships inside the installed add-on and loads in this Blender's Python."""
+"""The native module ships with the installed add-on and loads in this Blender's Python: beside
+the add-on in a legacy install, from the wheel of this Python as an extension."""
 
 import os
+import sys
 import unittest
 
 import numpy as np
@@ -12,10 +14,37 @@ class TestNativeModule(unittest.TestCase):
         native = suite.addon_module("native")
         module, error = native.load()
         self.assertIsNone(error)
-        package_dir = os.path.dirname(suite.addon_module().__file__)
-        # Imported from the add-on's own directory, not from a build tree on sys.path.
-        self.assertEqual(os.path.dirname(module.__file__), package_dir)
-        self.assertEqual(module.__name__, f"{suite.INSTALLED.package}.orientkit_native")
+        self.assertEqual(module.__version__, suite.MANIFEST_VERSION)
+        here = os.path.dirname(module.__file__)
+        # Only the compiled module of this Python is there: Blender picked the matching wheel.
+        python = f"{sys.version_info[0]}{sys.version_info[1]}"
+        compiled = sorted(n for n in os.listdir(here) if n.startswith("_core"))
+        self.assertEqual(compiled, [f"_core.cpython-{python}-x86_64-linux-gnu.so"])
+        if suite.INSTALLED.method == "legacy":
+            # Imported from the add-on's own directory, not from a build tree on sys.path.
+            package_dir = os.path.dirname(suite.addon_module().__file__)
+            self.assertEqual(here, os.path.join(package_dir, "orientkit_native"))
+            self.assertEqual(module.__name__, f"{suite.INSTALLED.package}.orientkit_native")
+        else:
+            # Installed by Blender from the zip's wheels into the extensions' site-packages.
+            import bpy
+
+            local = os.path.realpath(bpy.utils.user_resource("EXTENSIONS", path=".local"))
+            self.assertEqual(os.path.commonpath([local, os.path.realpath(here)]), local)
+            self.assertEqual(module.__name__, "orientkit_native")
+
+    def test_refuses_a_native_module_of_another_version(self):
+        native = suite.addon_module("native")
+        module, _ = native.load()
+
+        class Other:
+            __version__ = "0.0.1"
+            __file__ = module.__file__
+
+        message = native._version_error(Other())
+        self.assertIn("version 0.0.1", message)
+        self.assertIn(f"the add-on is {suite.MANIFEST_VERSION}", message)
+        self.assertIsNone(native._version_error(module))
 
     def test_computes(self):
         module, _ = suite.addon_module("native").load()
@@ -43,7 +72,11 @@ class TestNativeModule(unittest.TestCase):
         message = native._error_message(ImportError("no module named orientkit_native"))
         self.assertIn("no module named orientkit_native", message)
         self.assertIn("make package", message)
-        self.assertIn("orientkit_native.cpython-311", message)  # what the add-on holds
+        self.assertIn(f"Python {sys.version_info[0]}.{sys.version_info[1]}", message)
+        if suite.INSTALLED.method == "legacy":  # what the add-on holds
+            self.assertIn("_core.cpython-311", message)
+        else:
+            self.assertIn("Blender installs the one of its Python from the zip's wheels/", message)
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ module.
 
 import json
 import os
+import re
 import sys
 import tempfile
 import zipfile
@@ -257,15 +258,20 @@ class TestOrthonormalizeAnimated(OperatorTestCase):
 
 
 def zip_without_native(source, target):
-    """A copy of the add-on zip `source` without the native module: what a user gets from a
-    package built without it (or for another platform)."""
+    """A copy of the add-on zip `source` without the native module (neither the package beside
+    the add-on nor the wheels, nor the manifest's list of them): what a user gets from a package
+    built without it (or for another platform)."""
     dropped = []
     with zipfile.ZipFile(source) as src, zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as dst:
         for info in src.infolist():
-            if Path(info.filename).name.startswith("orientkit_native"):
+            parts = Path(info.filename).parts
+            if "orientkit_native" in parts or parts[0] == "wheels":
                 dropped.append(info.filename)
                 continue
-            dst.writestr(info, src.read(info.filename))
+            data = src.read(info.filename)
+            if info.filename == "blender_manifest.toml":
+                data = re.sub(rb"(?ms)^wheels = \[.*?\]\n", b"", data)
+            dst.writestr(info, data)
     return dropped
 
 
@@ -332,7 +338,8 @@ class TestWithoutNative(OperatorTestCase):
             tmp = Path(tmp)
             stripped = tmp / suite.INSTALLED.zip_path.name
             dropped = zip_without_native(suite.INSTALLED.zip_path, stripped)
-            self.assertEqual(len(dropped), 1)
+            # The two wheels of the extension, or the four files of the legacy zip's package.
+            self.assertEqual(len(dropped), 2 if suite.INSTALLED.method == "extension" else 4)
             (tmp / "scene").mkdir()
             out = tmp / "out.json"
             code = (
@@ -354,7 +361,7 @@ class TestWithoutNative(OperatorTestCase):
         for fragment in (
             "native module 'orientkit_native' could not be loaded",
             "the add-on holds no native module",
-            "Python 3.11",
+            f"Python {sys.version_info[0]}.{sys.version_info[1]}",
             "make package",
             "build/dist/orientkit-<version>.zip",
             "build/dist/orientkit-<version>-legacy.zip",

@@ -17,6 +17,18 @@ MANIFEST = tomllib.loads((suite.ROOT / "blender_manifest.toml").read_text())
 STEM = f"{MANIFEST['id']}-{MANIFEST['version']}"
 EXTENSION_ZIP = f"{STEM}.zip"
 LEGACY_ZIP = f"{STEM}-legacy.zip"
+# The wheels of the extension zip: CPython 3.11 (Blender 3.4-5.0) and 3.13 (5.1+), manylinux.
+WHEELS = [
+    f"orientkit_native-{MANIFEST['version']}-{tag}-{tag}-manylinux_2_28_x86_64.whl"
+    for tag in ("cp311", "cp313")
+]
+# The orientkit_native package beside the add-on in the legacy zip (3.x-4.1 run CPython 3.11).
+NATIVE_PACKAGE_311 = [
+    "__init__.py",
+    "__init__.pyi",
+    "_core.cpython-311-x86_64-linux-gnu.so",
+    "py.typed",
+]
 
 
 def zip_names(path):
@@ -42,17 +54,21 @@ class TestZips(unittest.TestCase):
         self.assertIn("__init__.py", names)
         self.assertIn("fcurves.py", names)
         self.assertIn("native.py", names)
-        native = [n for n in names if n.startswith("orientkit_native")]
-        self.assertEqual(len(native), 1)
-        self.assertRegex(native[0], r"^orientkit_native\.cpython-311-x86_64-linux-gnu\.so$")
+        # The native module ships as one wheel per CPython Blender runs, as the manual documents.
+        wheels = [n for n in names if n.startswith("wheels/")]
+        self.assertEqual(wheels, [f"wheels/{name}" for name in WHEELS])
+        self.assertFalse([n for n in names if "orientkit_native" in n and n not in wheels])
         self.assertFalse([n for n in names if "__pycache__" in n or n.endswith(".pyc")])
         with zipfile.ZipFile(self.extension) as archive:
             manifest = tomllib.loads(archive.read("blender_manifest.toml").decode())
+        self.assertEqual(manifest.pop("wheels"), [f"./wheels/{name}" for name in WHEELS])
         self.assertEqual(manifest, MANIFEST)
 
     def test_legacy_has_the_same_files_in_a_folder(self):
         extension = set(zip_names(self.extension)) - {"blender_manifest.toml"}
-        self.assertEqual(zip_names(self.legacy), sorted(f"orientkit/{n}" for n in extension))
+        addon = sorted(f"orientkit/{n}" for n in extension if not n.startswith("wheels/"))
+        native = [f"orientkit/orientkit_native/{n}" for n in NATIVE_PACKAGE_311]
+        self.assertEqual(zip_names(self.legacy), sorted(addon + native))
         with zipfile.ZipFile(self.legacy) as archive:
             info = bl_info(archive.read("orientkit/__init__.py").decode())
         self.assertEqual(info["name"], "orientkit")

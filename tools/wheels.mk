@@ -1,0 +1,97 @@
+# orientkit_native's wheels, included from the root Makefile after its first target:
+#
+#   wheels       build/wheels/orientkit_native-<version>-cp311-cp311-manylinux_2_28_x86_64.whl and
+#                the cp313 one: `pip wheel .` (scikit-build-core, the same CMakeLists.txt) with zig
+#                as the C++ compiler targeting glibc 2.28 and its C++ runtime linked statically,
+#                then `auditwheel repair`, which checks the policy and writes the manylinux tag.
+#                Blender's extension zip ships both (tools/package.py).
+#   test-python  the Python API suite (tests/python) against each wheel installed into a venv of
+#                its CPython, without PYTHONPATH (what a pipeline TD's `pip install` gives), and
+#                tests/build on the built modules (NDEBUG, the manylinux policy).
+#
+# Interpreters: $(PYTHON) for 3.11; 3.13 from tools/python313.sh (PYTHON313=... overrides; else
+# python3.13 on PATH; else one built once from Debian's source into $(ORIENTKIT_CACHE)). The
+# venvs live in $(ORIENTKIT_CACHE) too, named after a hash of their requirements, so a new clone
+# on the same machine reuses them and a changed pin makes a new one.
+
+ORIENTKIT_CACHE ?= $(HOME)/.cache/orientkit
+PYTHON313 ?=
+# A shell word that runs tools/python313.sh when a recipe runs (never while make parses).
+PY313_CMD = "$$(tools/python313.sh $(ORIENTKIT_CACHE) $(PYTHON313))"
+
+WHEELS         := $(BUILD)/wheels
+WHEEL_PLATFORM := manylinux_2_28_x86_64
+ZIG_TARGET     := x86_64-linux-gnu.2.28
+WHEEL_VERSION  := $(shell sed -n 's/^version *= *"\(.*\)"/\1/p' blender_manifest.toml)
+WHEEL_311      := $(WHEELS)/orientkit_native-$(WHEEL_VERSION)-cp311-cp311-$(WHEEL_PLATFORM).whl
+WHEEL_313      := $(WHEELS)/orientkit_native-$(WHEEL_VERSION)-cp313-cp313-$(WHEEL_PLATFORM).whl
+WHEEL_SOURCES  := $(wildcard native/src/* native/include/orientkit/* native/python/*.cpp \
+                    native/python/orientkit_native/*) CMakeLists.txt pyproject.toml \
+                  blender_manifest.toml
+
+requirements_hash = $(shell sha256sum $(1) | cut -c1-12)
+PY311_VENV := $(ORIENTKIT_CACHE)/py311-$(call requirements_hash,tools/requirements-wheel.txt)
+PY313_VENV := $(ORIENTKIT_CACHE)/py313-$(call requirements_hash,tools/requirements-wheel.txt)
+
+.PHONY: wheels test-wheels python313
+
+python313:
+	@echo $(PY313_CMD)
+
+# $(1): venv directory, $(2): a command running its base interpreter.
+define make_venv
+rm -rf $(1)
+$(2) -m venv $(1)
+$(1)/bin/python -m pip install -q --upgrade pip
+$(1)/bin/python -m pip install -q -r tools/requirements-wheel.txt
+touch $(1)/.installed
+endef
+
+$(PY311_VENV)/.installed: tools/requirements-wheel.txt
+	$(call make_venv,$(PY311_VENV),$(PYTHON))
+
+$(PY313_VENV)/.installed: tools/requirements-wheel.txt
+	$(call make_venv,$(PY313_VENV),$(PY313_CMD))
+
+# $(1): the venv's python, $(2): its tag (cp311). Builds in $(BUILD)/wheel-<tag> (kept: the next
+# build is incremental), then auditwheel checks the module against the manylinux_2_28 policy
+# and names the wheel after it; a module needing a newer glibc or another library stops here.
+define build_wheel
+rm -rf $(WHEELS)/raw-$(2) $(WHEELS)/orientkit_native-*-$(2)-*.whl
+ORIENTKIT_ZIG="$$($(VPY) -c 'import os, ziglang; print(os.path.join(os.path.dirname(ziglang.__file__), "zig"))')" \
+ORIENTKIT_ZIG_TARGET=$(ZIG_TARGET) \
+$(1) -m pip wheel -q --no-build-isolation --no-deps -w $(WHEELS)/raw-$(2) \
+  -C build-dir=$(abspath $(BUILD))/wheel-$(2) \
+  -C cmake.define.CMAKE_CXX_COMPILER=$(abspath tools/zig/c++) \
+  -C cmake.define.CMAKE_AR=$(abspath tools/zig/ar) \
+  -C cmake.define.CMAKE_RANLIB=$(abspath tools/zig/ranlib) \
+  -C cmake.define.ORIENTKIT_CPU_DISPATCH=OFF .
+$(VPY) -m auditwheel repair --plat $(WHEEL_PLATFORM) --only-plat -w $(WHEELS) \
+  $(WHEELS)/raw-$(2)/*.whl
+rm -rf $(WHEELS)/raw-$(2)
+test -f $@
+endef
+
+$(WHEEL_311): $(WHEEL_SOURCES) $(PY311_VENV)/.installed | venv deps
+	$(call build_wheel,$(PY311_VENV)/bin/python,cp311)
+
+$(WHEEL_313): $(WHEEL_SOURCES) $(PY313_VENV)/.installed | venv deps
+	$(call build_wheel,$(PY313_VENV)/bin/python,cp313)
+
+wheels: $(WHEEL_311) $(WHEEL_313)
+
+# $(1): venv, $(2): wheel. Installed as `pip install` does; imported from a directory outside
+# the checkout with PYTHONPATH unset, so only the installed package can answer.
+define test_wheel
+$(1)/bin/python -m pip install -q --force-reinstall --no-deps $(2)
+cd / && env -u PYTHONPATH $(abspath $(1))/bin/python -c \
+  "import orientkit_native as ok, sys; assert '-packages' in ok.__file__, ok.__file__; \
+   print('installed', ok.__version__, 'for Python', sys.version.split()[0], 'at', ok.__file__)"
+env -u PYTHONPATH $(1)/bin/python -m pytest tests/python -q -p no:cacheprovider
+endef
+
+test-wheels: wheels
+	$(call test_wheel,$(PY311_VENV),$(WHEEL_311))
+	$(call test_wheel,$(PY313_VENV),$(WHEEL_313))
+	ORIENTKIT_WHEELS=$(WHEELS) ORIENTKIT_DEV_MODULE_DIR=$(BUILD)/python \
+	  $(VPY) -m pytest tests/build -q -p no:cacheprovider
