@@ -69,7 +69,9 @@ def _version_error(module):
 
 def _error_message(ex):
     here = os.path.join(os.path.dirname(os.path.abspath(__file__)), _NATIVE_NAME)
-    found = sorted(n for n in os.listdir(here) if n.startswith("_core")) if os.path.isdir(here) else []
+    found = (
+        sorted(n for n in os.listdir(here) if n.startswith("_core")) if os.path.isdir(here) else []
+    )
     if found:
         shipped = "the add-on holds " + ", ".join(found)
     else:

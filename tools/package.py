@@ -151,7 +151,8 @@ def package(wheel_dir, out_dir):
     shipped = [(f"wheels/{w.name}", w.read_bytes(), False) for w in wheels.values()]
     write_zip(extension, sorted([("blender_manifest.toml", manifest, False), *addon, *shipped]))
     native = [
-        (name, data, name.endswith(".so")) for name, data in wheel_package(wheels[NATIVE_PYTHONS[0]])
+        (name, data, name.endswith(".so"))
+        for name, data in wheel_package(wheels[NATIVE_PYTHONS[0]])
     ]
     write_zip(legacy, [(f"{package_id}/{name}", d, x) for name, d, x in sorted(addon + native)])
     return extension, legacy

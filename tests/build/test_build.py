@@ -148,7 +148,9 @@ def test_wheels_need_glibc_2_28_and_system_libraries_only(shipped):
         glibc = [glibc_version(v) for names in versions.values() for v in names]
         assert glibc and None not in glibc, versions
         assert max(glibc) <= GLIBC_LIMIT, (name, max(glibc))
-        assert not any(v.startswith(("GLIBCXX", "CXXABI", "GCC_")) for n in versions.values() for v in n)
+        assert not any(
+            v.startswith(("GLIBCXX", "CXXABI", "GCC_")) for n in versions.values() for v in n
+        )
 
 
 def test_auditwheel_places_them_in_manylinux_2_28_or_older(shipped):
