@@ -30,6 +30,7 @@ all: build
 include tools/blender.mk
 include bench/bench.mk
 include tools/reliability.mk
+include tools/realdata.mk
 
 deps:
 	@$(call apt_install,$(APT_PACKAGES))

@@ -58,6 +58,41 @@ LABELS = {
 }
 
 
+def quat_product(p, q):
+    """Hamilton products of scipy quaternions [x, y, z, w] (p applied after q)."""
+    px, py, pz, pw = np.moveaxis(p, -1, 0)
+    qx, qy, qz, qw = np.moveaxis(q, -1, 0)
+    return np.stack(
+        [
+            pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx,
+            pw * qz + px * qy - py * qx + pz * qw,
+            pw * qw - px * qx - py * qy - pz * qz,
+        ],
+        axis=-1,
+    )
+
+
+def from_extrinsic_euler(order, angles):
+    """scipy's Rotation.from_euler(order, angles) for an extrinsic (lowercase) order, as the
+    product of its three elementary rotations (Rotation.from_rotvec): the same rotations, ~40
+    times faster on long arrays (checked against from_euler in check_euler())."""
+    parts = []
+    for i, axis in enumerate(order):
+        rotvec = np.zeros((len(angles), 3))
+        rotvec[:, "xyz".index(axis)] = angles[:, i]
+        parts.append(Rotation.from_rotvec(rotvec).as_quat())
+    return Rotation.from_quat(quat_product(parts[2], quat_product(parts[1], parts[0])))
+
+
+def check_euler():
+    """from_extrinsic_euler agrees with scipy's from_euler for every Blender Euler order."""
+    angles = np.random.default_rng(1).uniform(-4.0, 4.0, (1000, 3))
+    for order in ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx"):
+        ours, theirs = from_extrinsic_euler(order, angles), Rotation.from_euler(order, angles)
+        assert np.degrees(angle_between(ours, theirs)).max() < 1e-10, order
+
+
 def to_rotation(values, mode):
     """Rotation of Blender channel values (T, 4) in rotation mode `mode`."""
     if mode == "QUATERNION":
@@ -67,7 +102,7 @@ def to_rotation(values, mode):
         norm = np.linalg.norm(axis, axis=1, keepdims=True)
         return Rotation.from_rotvec(axis / np.where(norm > 0, norm, 1.0) * values[:, :1])
     order = mode.lower()
-    return Rotation.from_euler(order, values[:, ["xyz".index(a) for a in order]])
+    return from_extrinsic_euler(order, values[:, ["xyz".index(a) for a in order]])
 
 
 def load(path):
@@ -227,6 +262,7 @@ def measure(variant, ref):
 
 def analyze(cache, out):
     """{clip: {"variants": {variant: measure()}, ...}} for every clip exported under `out`."""
+    check_euler()
     results = {}
     for clip in clips.CLIPS:
         clip_dir = out / clip.name

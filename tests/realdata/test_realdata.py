@@ -1,0 +1,184 @@
+"""orientkit's promises on real captures, as numbers.
+
+Reads $REALDATA_OUT/results.json (default build/realdata), written by analyze.py from what
+Blender evaluated (blender_export.py); `make test-realdata` runs all three. Every angle is the
+largest over the clip's bones (or object) and over the measured times: the capture's sample
+frames, the other integer frames and sub-frames no check grid of the add-on contains. The
+reference is the slerp path between the capture's original samples (analyze.py).
+"""
+
+import json
+import os
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+OUT = Path(os.environ.get("REALDATA_OUT", ROOT / "build" / "realdata"))
+
+# The same rotation read from the F-curves and from the depsgraph's float32 matrix_basis differs
+# by up to 2.6e-5° on these clips (one float32 rounding of a matrix entry is 6e-8).
+HARNESS_BOUND_DEG = 1e-4
+# Blender stores keys and handles as float32 and evaluates F-curves in float32: one rounding of
+# an angle near π is 1.2e-7 rad (7e-6°), three Euler channels and the curve's arithmetic a few
+# times that. 0.0003° is ten times the F-curve/depsgraph difference above and still catches the
+# 0.0004° overshoot of a 0.01° tolerance.
+FLOAT32_MARGIN_DEG = 3e-4
+# The default bake must hold the slerp path within this angle at every time on these clips.
+DEFAULT_BOUND_DEG = 1.0
+TOLERANCES = {"ok_tol_0.01": 0.01, "ok_tol_0.1": 0.1, "ok_tol_1": 1.0}
+ORIENTKIT_VARIANTS = (
+    "ok_default",
+    "ok_tol_0.01",
+    "ok_tol_0.1",
+    "ok_tol_1",
+    "ok_convert",
+    "ok_convert_tol_0.1",
+    "ok_clean_quaternions",
+    "ok_default_wrapped",
+)
+BVH_CLIPS = ("test2", "test3", "mocapbank")
+TRAJECTORY_CLIPS = ("fr2_desk", "V102")
+CLIPS = BVH_CLIPS + TRAJECTORY_CLIPS
+
+
+def load_results():
+    path = OUT / "results.json"
+    if not path.is_file():
+        raise RuntimeError(f"{path} is missing: run `make test-realdata`")
+    return json.loads(path.read_text())
+
+
+RESULTS = load_results()
+
+
+def variant(clip, name):
+    """The measures of one variant; a variant missing from the export is a failure."""
+    found = RESULTS.get(clip, {}).get("variants", {})
+    assert name in found, f"{clip}: variant {name} was not exported (see blender_export.py)"
+    return found[name]
+
+
+def worst(m):
+    return max(m["at_samples"], m["between"])
+
+
+def where(m):
+    return f"worst {m['worst_owner']} at frame {m['worst_time']:.7g}"
+
+
+# --- the harness measures what Blender plays, and the captures as they are ---
+
+
+@pytest.mark.parametrize("clip", CLIPS)
+def test_harness_fcurves_are_what_blender_plays(clip):
+    found = RESULTS[clip]["variants"]
+    assert found, f"{clip}: nothing exported"
+    for name, m in found.items():
+        assert m["depsgraph_vs_fcurves"] <= HARNESS_BOUND_DEG, name
+
+
+@pytest.mark.parametrize("clip", BVH_CLIPS)
+def test_harness_import_is_the_bvh_file(clip):
+    # Blender keys rest⁻¹·R·rest per bone, which turns by the angle of the file's R.
+    assert RESULTS[clip]["bvh_angle_mismatch"] <= 1e-3
+
+
+@pytest.mark.parametrize("clip", TRAJECTORY_CLIPS)
+def test_harness_import_is_the_trajectory_file(clip):
+    assert RESULTS[clip]["keyed_frames_match"]
+    assert variant(clip, "import")["at_samples"] <= FLOAT32_MARGIN_DEG
+
+
+# --- never crash, always finish ---
+
+
+@pytest.mark.parametrize("clip", CLIPS)
+@pytest.mark.parametrize("name", ORIENTKIT_VARIANTS)
+def test_operator_finishes(clip, name):
+    if name == "ok_clean_quaternions" and clip in BVH_CLIPS:
+        name = "ok_convert"  # Euler clips have no quaternion keys to clean
+    if name == "ok_default_wrapped" and clip in TRAJECTORY_CLIPS:
+        name = "ok_default"
+    m = variant(clip, name)
+    assert m["error"] is None and m["result"] == ["FINISHED"], (m["error"], m["reports"])
+
+
+@pytest.mark.parametrize("clip", BVH_CLIPS)
+def test_armature_in_object_mode_bakes_its_bones_or_says_how(clip):
+    m = variant(clip, "ok_object_mode")
+    baked = m["result"] == ["FINISHED"] and worst(m) <= DEFAULT_BOUND_DEG
+    assert baked or re.search(r"pose mode", m["reports"], re.IGNORECASE), m["reports"]
+
+
+# --- the default bake follows the slerp path at every time ---
+
+
+@pytest.mark.parametrize("clip", CLIPS)
+def test_default_bake_holds_the_slerp_path(clip):
+    m = variant(clip, "ok_default")
+    assert worst(m) <= DEFAULT_BOUND_DEG, where(m)
+
+
+def test_default_bake_of_wrapped_channels_holds_the_slerp_path():
+    m = variant("test2", "ok_default_wrapped")
+    assert worst(m) <= DEFAULT_BOUND_DEG, where(m)
+
+
+@pytest.mark.parametrize("name", ["ok_default", "ok_default_wrapped"])
+def test_keep_spins_invents_no_full_turn(name):
+    # keep_spins is on by default; test2's ±180° wraps between dense samples are no spins.
+    assert variant("test2", name)["spin_intervals"] == 0
+
+
+# --- a tolerance holds at every time, as Blender plays it ---
+
+
+@pytest.mark.parametrize("clip", CLIPS)
+@pytest.mark.parametrize("name", sorted(TOLERANCES))
+def test_tolerance_holds_at_every_time(clip, name):
+    m = variant(clip, name)
+    assert worst(m) <= TOLERANCES[name] + FLOAT32_MARGIN_DEG, where(m)
+
+
+@pytest.mark.parametrize("clip", CLIPS)
+def test_convert_tolerance_holds_at_every_time(clip):
+    m = variant(clip, "ok_convert_tol_0.1")
+    assert worst(m) <= 0.1 + FLOAT32_MARGIN_DEG, where(m)
+
+
+@pytest.mark.parametrize("clip", CLIPS)
+def test_convert_keeps_the_samples(clip):
+    # Tolerance 0 writes a key on every sample frame: exact there up to float32.
+    assert variant(clip, "ok_convert")["at_samples"] <= FLOAT32_MARGIN_DEG
+
+
+# --- dense data is reduced: fewer keys than Blender's decimate, no larger error ---
+
+
+@pytest.mark.parametrize("clip", CLIPS)
+def test_tolerance_1_writes_fewer_keys_than_decimate_at_no_larger_error(clip):
+    ours, theirs = variant(clip, "ok_tol_1"), variant(clip, "decimate_1")
+    assert worst(ours) <= worst(theirs), (worst(ours), worst(theirs))
+    assert ours["keys"] < theirs["keys"], (ours["keys"], theirs["keys"])
+
+
+# --- sign-flipped quaternion keys ---
+
+
+@pytest.mark.parametrize("clip", TRAJECTORY_CLIPS)
+@pytest.mark.parametrize("name", ["ok_convert", "ok_convert_tol_0.1"])
+def test_convert_of_sign_flips_follows_the_shortest_path_or_warns(clip, name):
+    m = variant(clip, name)
+    bound = 0.1 + FLOAT32_MARGIN_DEG if name.endswith("0.1") else DEFAULT_BOUND_DEG
+    warned = re.search(r"warning.*(flip|sign|clean_quaternions)", m["reports"], re.I)
+    assert worst(m) <= bound or warned, (where(m), worst(m), m["reports"])
+
+
+@pytest.mark.parametrize("clip", TRAJECTORY_CLIPS)
+def test_clean_quaternions_reports_the_flips_it_fixed(clip):
+    m = variant(clip, "ok_clean_quaternions")
+    match = re.search(r"(\d+)\s+(?:sign\s+)?flips?", m["reports"])
+    assert match, m["reports"]
+    assert int(match.group(1)) == RESULTS[clip]["sign_flips"]
