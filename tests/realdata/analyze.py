@@ -328,6 +328,19 @@ def markdown(results):
         )
         + f". Trajectories are keyed at frame 1 + (t − t0) × {clips.TRAJECTORY_FPS} "
         "(one LINEAR quaternion key per sample, in a 30 fps scene).",
+        "",
+        "How the variants run: orientkit's operators on the armature in Pose Mode with every bone "
+        "selected (the trajectory object in Object Mode); one row runs the bake on the armature "
+        "in Object Mode, as the importer leaves it. Blender's Graph Editor operators run headless "
+        "through `bpy.context.temp_override(window=, screen=, area=, region=)` on an area of the "
+        "startup screen switched to `GRAPH_EDITOR`, with the dope sheet filter "
+        "`show_only_selected` off (bones are unselected after an import; with it on, every "
+        "graph operator's poll fails), the location curves hidden and the rotation curves and "
+        "keys selected. `graph.euler_filter` applies to Euler curves only (BVH clips). The "
+        "wrapped rows first wrap every Euler key into [−180°, 180°), as raw BVH channels and "
+        "Blender 3.4's importer give them (bpy 5.0's importer writes continuous curves). "
+        "Blender 5.3 rows call `convert_rotation_mode(rotation_mode, bake=True)` on every pose "
+        "bone or object (BVH to QUATERNION, trajectories to XYZ, as orientkit's convert rows).",
     ]
     for name, entry in results.items():
         lines += ["", f"## {name}", ""]
