@@ -28,19 +28,15 @@ FLOAT32_MARGIN_DEG = 3e-4
 # The default bake must hold the slerp path within this angle at every time on these clips.
 DEFAULT_BOUND_DEG = 1.0
 TOLERANCES = {"ok_tol_0.01": 0.01, "ok_tol_0.1": 0.1, "ok_tol_1": 1.0}
-ORIENTKIT_VARIANTS = (
-    "ok_default",
-    "ok_tol_0.01",
-    "ok_tol_0.1",
-    "ok_tol_1",
-    "ok_convert",
-    "ok_convert_tol_0.1",
-    "ok_clean_quaternions",
-    "ok_default_wrapped",
-)
 BVH_CLIPS = ("test2", "test3", "mocapbank")
 TRAJECTORY_CLIPS = ("fr2_desk", "V102")
 CLIPS = BVH_CLIPS + TRAJECTORY_CLIPS
+COMMON = ("ok_default", "ok_tol_0.01", "ok_tol_0.1", "ok_tol_1", "ok_convert", "ok_convert_tol_0.1")
+# Every orientkit run of the export, as (clip, variant).
+ORIENTKIT_RUNS = [(clip, name) for clip in BVH_CLIPS for name in COMMON + ("ok_default_wrapped",)]
+ORIENTKIT_RUNS += [
+    (clip, name) for clip in TRAJECTORY_CLIPS for name in COMMON + ("ok_clean_quaternions",)
+]
 
 
 def load_results():
@@ -94,13 +90,8 @@ def test_harness_import_is_the_trajectory_file(clip):
 # --- never crash, always finish ---
 
 
-@pytest.mark.parametrize("clip", CLIPS)
-@pytest.mark.parametrize("name", ORIENTKIT_VARIANTS)
+@pytest.mark.parametrize(("clip", "name"), ORIENTKIT_RUNS)
 def test_operator_finishes(clip, name):
-    if name == "ok_clean_quaternions" and clip in BVH_CLIPS:
-        name = "ok_convert"  # Euler clips have no quaternion keys to clean
-    if name == "ok_default_wrapped" and clip in TRAJECTORY_CLIPS:
-        name = "ok_default"
     m = variant(clip, name)
     assert m["error"] is None and m["result"] == ["FINISHED"], (m["error"], m["reports"])
 
