@@ -31,6 +31,7 @@ include tools/wheels.mk
 include tools/blender.mk
 include bench/bench.mk
 include tools/reliability.mk
+include tools/realdata.mk
 
 deps:
 	@$(call apt_install,$(APT_PACKAGES))
