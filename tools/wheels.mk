@@ -66,7 +66,8 @@ $(1) -m pip wheel -q --no-build-isolation --no-deps -w $(WHEELS)/raw-$(2) \
   -C cmake.define.CMAKE_AR=$(abspath tools/zig/ar) \
   -C cmake.define.CMAKE_RANLIB=$(abspath tools/zig/ranlib) \
   -C cmake.define.ORIENTKIT_CPU_DISPATCH=OFF .
-$(VPY) -m auditwheel repair --plat $(WHEEL_PLATFORM) --only-plat -w $(WHEELS) \
+PATH="$(abspath $(VENV))/bin:$$PATH" $(VPY) -m auditwheel repair --plat $(WHEEL_PLATFORM) --only-plat \
+  -w $(WHEELS) \
   $(WHEELS)/raw-$(2)/*.whl
 rm -rf $(WHEELS)/raw-$(2)
 test -f $@
