@@ -51,6 +51,14 @@ def _import():
 
 
 def _addon_version():
+    """The add-on's version: its blender_manifest.toml as an extension (Blender drops `bl_info`
+    from extensions), else `bl_info` (legacy install)."""
+    manifest = os.path.join(os.path.dirname(os.path.abspath(__file__)), "blender_manifest.toml")
+    if os.path.isfile(manifest):
+        import tomllib
+
+        with open(manifest, "rb") as f:
+            return tomllib.load(f)["version"]
     from . import bl_info
 
     return ".".join(str(n) for n in bl_info["version"])

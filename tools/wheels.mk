@@ -91,7 +91,7 @@ cd / && env -u PYTHONPATH $(abspath $(1))/bin/python -c \
 env -u PYTHONPATH $(1)/bin/python -m pytest tests/python -q -p no:cacheprovider
 endef
 
-test-wheels: wheels
+test-wheels: wheels build
 	$(call test_wheel,$(PY311_VENV),$(WHEEL_311))
 	$(call test_wheel,$(PY313_VENV),$(WHEEL_313))
 	ORIENTKIT_WHEELS=$(WHEELS) ORIENTKIT_DEV_MODULE_DIR=$(BUILD)/python \

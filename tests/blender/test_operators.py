@@ -367,7 +367,7 @@ class TestBakeQuaternion(OperatorTestCase):
         keyed = self.evaluated(obj, [1.0, 21.0])
         # Blender's own per-channel curves swing the long way round: far from slerp halfway.
         slerp = self.ok.interpolate([1.0, 21.0], keyed, frames)
-        self.assertGreater(float(quat_angle(self.evaluated(obj, [11.0]), slerp[10])), 0.5)
+        self.assertGreater(float(quat_angle(self.evaluated(obj, [11.0])[0], slerp[10])), 0.5)
 
         result, reports = self.bake()
         self.assertEqual(result, {"FINISHED"})
