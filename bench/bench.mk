@@ -1,7 +1,7 @@
 # orientkit's benchmarks: `make bench` (not part of `make test`). Included from the root Makefile
 # after tools/blender.mk; uses the root's VPY, BUILD, JOBS, DIST and its targets build and
-# package, and tools/blender.mk's BLENDER, BPY_PY, BLENDER_USER, blender_user_env and
-# $(BPY_VENV)/.installed.
+# package, and tools/blender.mk's BLENDER, BPY_PY, BLENDER_USER, blender_user_env,
+# $(BPY_VENV)/.installed and BPY_VENV_5.3.
 #
 #   bench-deps     Debian's libbenchmark-dev (Google Benchmark), installed by the root Makefile's
 #                  apt_install, like `deps` (not part of `make test`'s packages)
@@ -12,8 +12,15 @@
 #   bench-blender  bench/blender: the bake against scripts, in Debian's Blender 3.4 binary
 #                  (legacy zip) and in the bpy 5.0 module (extension zip), each from an empty
 #                  user directory under build/blender-user/ -> blender.json, bpy.json
+#   bench-convert  bench/blender/convert_bench.py: orientkit's convert_rotation_mode against
+#                  Blender 5.3's own conversion (Object/PoseBone.convert_rotation_mode and
+#                  anim.rotation_mode_convert, bake off and on), in the bpy 5.3 module (extension
+#                  zip), from an empty user directory -> convert.json
 #   bench          all of them, then build/bench/results.json, docs/performance.md and
 #                  docs/performance.png (bench/report.py)
+#   bench-convert-report
+#                  bench-convert alone, then only its section of docs/performance.md and its
+#                  entry in results.json (the other sections stay as the last full run wrote them)
 #
 # Every comparison is a ratio of two measurements made in the same run (the machines are shared
 # and noisy); nothing here is a pass/fail test.
@@ -22,7 +29,7 @@ BENCH_BUILD := $(BUILD)/bench-cmake
 BENCH_OUT   := $(BUILD)/bench
 BENCH_APT   := libbenchmark-dev
 
-.PHONY: bench bench-deps bench-cpp bench-python bench-blender
+.PHONY: bench bench-deps bench-cpp bench-python bench-blender bench-convert bench-convert-report
 
 bench-deps: deps
 	@$(call apt_install,$(BENCH_APT))
@@ -53,6 +60,16 @@ bench-blender: package blender-deps $(BPY_VENV)/.installed
 	$(call blender_user_env,bench-bpy) $(BPY_PY) bench/blender/bake_bench.py --dist $(DIST) \
 	  --out $(BENCH_OUT)/bpy.json
 
-bench: bench-cpp bench-python bench-blender venv
+bench-convert: package $(BPY_VENV_5.3)/.installed
+	mkdir -p $(BENCH_OUT)
+	rm -rf $(BLENDER_USER)/bench-convert
+	$(call blender_user_env,bench-convert) $(BPY_VENV_5.3)/bin/python \
+	  bench/blender/convert_bench.py --dist $(DIST) --out $(BENCH_OUT)/convert.json
+
+bench-convert-report: bench-convert venv
+	$(VPY) bench/report.py --dir $(BENCH_OUT) --results $(BENCH_OUT)/results.json \
+	  --markdown docs/performance.md --only convert
+
+bench: bench-cpp bench-python bench-blender bench-convert venv
 	$(VPY) bench/report.py --dir $(BENCH_OUT) --results $(BENCH_OUT)/results.json \
 	  --markdown docs/performance.md --plot docs/performance.png

@@ -1,0 +1,390 @@
+"""orientkit's rotation-mode conversion against Blender's own (5.3+), in the same Blender process,
+on the same keyed objects and pose bones.
+
+    .venv-bpy-5.3/bin/python bench/blender/convert_bench.py --dist build/dist \\
+        --out build/bench/convert.json
+
+`make bench-convert` runs it in the bpy 5.3 module, the add-on installed from its zip in
+build/dist like a user does (tests/blender/run.py's helpers, in an isolated user directory under
+build/blender-user/).
+
+Scenes: OWNERS objects, or OWNERS pose bones of one armature, each with KEYS keys KEY_STEP frames
+apart (frames 1, 13, ..., 61) inserted with keyframe_insert (BEZIER, auto-clamped handles, what
+an animator gets). The keys (random_keys) come from a fixed seed per kind of keys: every
+contestant converts the same keys, and the objects and the bones of a kind have the same keys.
+
+Contestants, each on a freshly built scene:
+  builtin            Object.convert_rotation_mode(rotation_mode, bake=False) per owner
+                     (PoseBone.convert_rotation_mode for bones): the keys' values converted at
+                     the key frames, nothing else
+  builtin_bake       the same with bake=True: a key on every frame of the keyed range
+  builtin_op         bpy.ops.anim.rotation_mode_convert(mode, bake=False) on the selection
+  builtin_op_bake    the same with bake=True
+  orientkit          bpy.ops.orientkit.convert_rotation_mode(mode, tolerance=0): LINEAR keys on
+                     every frame
+  orientkit_0.01     the same with tolerance=0.01 (degrees): BEZIER keys the add-on fits
+Every contestant ends with the depsgraph update an operator call does, so that each leaves the
+scene evaluated. Two more rows are only timed: orientkit_plan and orientkit_0.01_plan, the
+add-on's planning alone (actions.plan_convert_rotation_mode: reading the keys, sampling,
+converting, fitting), to show where its time goes; the rest of its operator's time is writing
+the keys, the snapshot it takes to put everything back if writing fails, and the operator call.
+
+Measured here, independently of the add-on's own numbers. Before a conversion, the original
+motion: the source F-curves as Blender evaluates them (FCurve.evaluate), turned into unit
+quaternions in float64 numpy (tests/blender/test_operators.py's blender_quats). After it, the
+new F-curves at the same times, the same way. Reported per contestant:
+  keys          keyframe points on the owners' rotation F-curves afterwards (all owners)
+  frames_deg    the largest angle between the two at every frame of the keyed range
+  between_deg   the same at BETWEEN times per frame interval: f + 0.1234567, f + 0.618034 and
+                random offsets, none within 0.01 frame of a time any contestant samples on
+                (Blender's bake: frames; orientkit: frames and its sub-frame check times)
+  seconds       median wall time of --repeat interleaved rounds (each round runs every
+                contestant once, in turn, on a fresh scene; building it is not timed)
+"""
+
+import argparse
+import datetime
+import gc
+import json
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent.parent
+sys.path.insert(0, str(ROOT / "tests" / "blender"))
+
+import bpy  # noqa: E402
+import mathutils  # noqa: E402
+import numpy as np  # noqa: E402
+import orientkit_suite  # noqa: E402
+import run as suite_run  # noqa: E402  (tests/blender/run.py: install helpers)
+import test_operators as oracle  # noqa: E402  (numpy rotation maths and keying, no add-on code)
+
+OWNERS = 8
+KEYS = 6
+KEY_STEP = 12
+FIRST_FRAME = 1
+TOLERANCE_DEG = 0.01
+BETWEEN = 8  # times per frame interval between frames
+FIXED_OFFSETS = (0.1234567, 0.618034)
+MIN_GAP = 0.01  # frames between a measuring time and any sampled time
+
+# name: (owner kind, source rotation mode, source keys, target rotation mode)
+CASES = {
+    "objects random quaternion → XYZ": ("objects", "QUATERNION", "random", "XYZ"),
+    "bones random quaternion → XYZ": ("bones", "QUATERNION", "random", "XYZ"),
+    "objects quaternion walk → XYZ": ("objects", "QUATERNION", "walk", "XYZ"),
+    "bones quaternion walk → XYZ": ("bones", "QUATERNION", "walk", "XYZ"),
+    "objects quaternion walk → ZXY": ("objects", "QUATERNION", "walk", "ZXY"),
+    "objects XYZ walk → ZYX": ("objects", "XYZ", "walk", "ZYX"),
+    "bones XYZ walk → ZYX": ("bones", "XYZ", "walk", "ZYX"),
+}
+WALK_TURN = 1.5  # radians: the largest turn between two keys of a walk
+SEEDS = {"random": 0, "walk": 1}
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(prog="bench/blender/convert_bench.py")
+    parser.add_argument("--dist", type=lambda p: Path(p).resolve(), default=ROOT / "build/dist")
+    parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--repeat", type=int, default=7)
+    parser.add_argument("--quick", action="store_true", help="one case, one round (a smoke test)")
+    return parser.parse_args(argv)
+
+
+# --- scenes -----------------------------------------------------------------------------------
+
+
+def key_frames():
+    return FIRST_FRAME + KEY_STEP * np.arange(KEYS, dtype=np.float64)
+
+
+def random_keys(rng, mode, keys):
+    """KEYS key values in Blender's layout of `mode` (quaternion or Euler). keys "random":
+    independent random unit quaternions (neighbours often in opposite hemispheres, where
+    Blender's channel-by-channel interpolation swings the long way round, through short
+    quaternions); "walk": a sign-continuous random walk of turns of 0.3 to 1 times WALK_TURN,
+    as Euler angles the branch nearest the previous key's."""
+    if keys == "random":
+        q = oracle.qunit(rng.normal(size=(KEYS, 4)))
+    else:
+        q = oracle.random_quats(rng, KEYS, WALK_TURN)
+    if mode == "QUATERNION":
+        return q
+    euler, out = None, []
+    for key in q:
+        euler = mathutils.Quaternion(key).to_euler(mode, *([euler] if euler else []))
+        out.append(tuple(euler))
+    return np.array(out)
+
+
+def build_scene(kind, mode, keys, seed):
+    """A fresh file with OWNERS keyed owners of `kind`, selected for the operators (Object Mode
+    for objects, Pose Mode for bones); returns the owners."""
+    orientkit_suite.fresh_file()
+    rng = np.random.default_rng(seed)
+    frames = key_frames()
+    if kind == "objects":
+        owners = [orientkit_suite.new_object(f"Owner{i}", mode) for i in range(OWNERS)]
+        for owner in owners:
+            oracle.key_rotation(owner, frames, random_keys(rng, mode, keys))
+            owner.select_set(True)
+        bpy.context.view_layer.objects.active = owners[0]
+    else:
+        names = [f"Bone{i}" for i in range(OWNERS)]
+        rig = orientkit_suite.new_armature("Rig", names)
+        owners = [rig.pose.bones[name] for name in names]
+        for owner in owners:
+            owner.rotation_mode = mode
+            oracle.key_rotation(owner, frames, random_keys(rng, mode, keys))
+        rig.select_set(True)
+        bpy.context.view_layer.objects.active = rig
+        bpy.ops.object.mode_set(mode="POSE")
+        for owner in owners:
+            oracle.pose_bone_select(owner, True)
+    bpy.context.view_layer.update()
+    return owners
+
+
+# --- reading the motion back ------------------------------------------------------------------
+
+
+def rotation_fcurves(owner):
+    """The owner's F-curves of its current rotation property, by array index (Blender's API
+    only: every F-curve of the assigned action, matched by data path)."""
+    prop = oracle.PROPS[owner.rotation_mode]
+    if isinstance(owner, bpy.types.PoseBone):
+        prop = owner.path_from_id(prop)
+    anim = owner.id_data.animation_data
+    if anim is None or anim.action is None:
+        return {}
+    return {f.array_index: f for f in oracle.action_fcurves(anim.action) if f.data_path == prop}
+
+
+def played(owner, times):
+    """Unit quaternions (T, 4) of the owner's rotation as its F-curves play it at `times`; a
+    channel without an F-curve holds the property's value."""
+    prop = oracle.PROPS[owner.rotation_mode]
+    value = list(getattr(owner, prop))
+    curves = rotation_fcurves(owner)
+    columns = [
+        [curves[i].evaluate(t) for t in times] if i in curves else [value[i]] * len(times)
+        for i in range(len(value))
+    ]
+    return oracle.blender_quats(owner.rotation_mode, np.array(columns).T)
+
+
+def rotation_keys(owners):
+    return sum(len(c.keyframe_points) for o in owners for c in rotation_fcurves(o).values())
+
+
+def measuring_times(rng, sampled_per_frame):
+    """(frames, between): every frame of the keyed range, and BETWEEN times inside each frame
+    interval, each at least MIN_GAP from the multiples of 1 / sampled_per_frame."""
+
+    def clear(offset):
+        grid = offset * sampled_per_frame
+        return abs(grid - round(grid)) / sampled_per_frame >= MIN_GAP
+
+    if not all(clear(offset) for offset in FIXED_OFFSETS):
+        raise ValueError(f"an offset of {FIXED_OFFSETS} is a sampled time")
+    frames = np.arange(FIRST_FRAME, FIRST_FRAME + KEY_STEP * (KEYS - 1) + 0.5)
+    between = []
+    for frame in frames[:-1]:
+        offsets = list(FIXED_OFFSETS)
+        while len(offsets) < BETWEEN:
+            offset = rng.uniform(0.0, 1.0)
+            if clear(offset):
+                offsets.append(offset)
+        between += [frame + offset for offset in offsets]
+    return frames, np.array(between)
+
+
+# --- the contestants --------------------------------------------------------------------------
+
+
+def _evaluate():
+    """The depsgraph update every operator call ends with (bpy.ops runs it after FINISHED)."""
+    bpy.context.view_layer.update()
+
+
+def builtin_function(target, bake):
+    def body(owners):
+        for owner in owners:
+            owner.convert_rotation_mode(rotation_mode=target, bake=bake)
+        _evaluate()
+
+    return body
+
+
+def builtin_operator(target, bake):
+    def body(owners):
+        result = bpy.ops.anim.rotation_mode_convert(mode=target, bake=bake)
+        if result != {"FINISHED"}:
+            raise RuntimeError(f"anim.rotation_mode_convert returned {result}")
+        _evaluate()
+
+    return body
+
+
+def orientkit_operator(target, tolerance):
+    def body(owners):
+        result = bpy.ops.orientkit.convert_rotation_mode(mode=target, tolerance=tolerance)
+        if result != {"FINISHED"}:
+            raise RuntimeError(f"orientkit.convert_rotation_mode returned {result}")
+        _evaluate()
+
+    return body
+
+
+def contestants(target):
+    return {
+        "builtin": builtin_function(target, False),
+        "builtin_bake": builtin_function(target, True),
+        "builtin_op": builtin_operator(target, False),
+        "builtin_op_bake": builtin_operator(target, True),
+        "orientkit": orientkit_operator(target, 0.0),
+        "orientkit_0.01": orientkit_operator(target, TOLERANCE_DEG),
+    }
+
+
+def orientkit_plan(target, tolerance):
+    """Only the planning of the orientkit conversion, through the add-on's job function:
+    reading the keys, sampling, converting and fitting; nothing is written."""
+
+    def body(owners):
+        actions = orientkit_suite.addon_module("actions")
+        ok = orientkit_suite.addon_module("native").load()[0]
+        actions.plan_convert_rotation_mode(ok, owners, target, tolerance=tolerance)
+
+    return body
+
+
+def plans(target):
+    """Timing-only rows: where the orientkit conversions spend their time."""
+    return {
+        "orientkit_plan": orientkit_plan(target, 0.0),
+        "orientkit_0.01_plan": orientkit_plan(target, TOLERANCE_DEG),
+    }
+
+
+# --- measuring --------------------------------------------------------------------------------
+
+
+def accuracy(make, body, target, times):
+    """Keys and largest angles (degrees) to the original motion of one conversion."""
+    owners = make()
+    before = [[played(o, t) for t in times] for o in owners]
+    body(owners)
+    wrong = [o.rotation_mode for o in owners if o.rotation_mode != target]
+    if wrong:
+        raise RuntimeError(f"owners left in {wrong} instead of {target}")
+    worst = [0.0, 0.0]
+    for owner, original in zip(owners, before, strict=True):
+        for i, t in enumerate(times):
+            angle = np.degrees(oracle.quat_angle(played(owner, t), original[i]).max())
+            worst[i] = max(worst[i], float(angle))
+    return {"keys": rotation_keys(owners), "frames_deg": worst[0], "between_deg": worst[1]}
+
+
+def timed(make, body):
+    owners = make()
+    gc.collect()
+    start = time.perf_counter()
+    body(owners)
+    return time.perf_counter() - start
+
+
+def bench_case(name, case, seed, repeat, sampled_per_frame):
+    kind, source, keys, target = case
+
+    def make():
+        return build_scene(kind, source, keys, seed)
+
+    times = measuring_times(np.random.default_rng(seed + 1000), sampled_per_frame)
+    bodies = contestants(target)
+    timed_bodies = {**bodies, **plans(target)}
+    runs = {key: [] for key in timed_bodies}
+    for _ in range(repeat):
+        for key, body in timed_bodies.items():
+            runs[key].append(timed(make, body))
+    rows = {key: accuracy(make, body, target, times) for key, body in bodies.items()}
+    for key in timed_bodies:
+        rows.setdefault(key, {"keys": None, "frames_deg": None, "between_deg": None})
+        rows[key]["seconds"] = statistics.median(runs[key])
+        rows[key]["runs"] = runs[key]
+    for key, row in rows.items():
+        row["x_builtin"] = row["seconds"] / rows["builtin"]["seconds"]
+        row["x_builtin_bake"] = row["seconds"] / rows["builtin_bake"]["seconds"]
+        measured = (
+            f"keys {row['keys']:5d}  frames {row['frames_deg']:9.5f}°  "
+            f"between {row['between_deg']:9.5f}°"
+            if row["keys"] is not None
+            else f"{'(timing only)':47s}"
+        )
+        print(
+            f"{name:32s} {key:19s} {measured}  {row['seconds'] * 1e3:8.2f} ms  "
+            f"×{row['x_builtin']:6.2f} builtin  ×{row['x_builtin_bake']:6.2f} builtin_bake",
+            flush=True,
+        )
+    keyed = make()
+    return {
+        "kind": kind,
+        "source": source,
+        "source_keys": keys,
+        "target": target,
+        "owners": len(keyed),
+        "keys_keyed": rotation_keys(keyed),
+        "measured_frames": len(times[0]),
+        "measured_between": len(times[1]),
+        "rows": rows,
+    }
+
+
+def main(argv):
+    args = parse_args(suite_run.script_args(argv))
+    suite_run.check_isolated()
+    if "convert_rotation_mode" not in bpy.types.Object.bl_rna.functions:
+        raise SystemExit(
+            f"convert_bench.py: Blender {bpy.app.version_string} has no "
+            "Object.convert_rotation_mode (Blender 5.3+)"
+        )
+    zip_path = suite_run.zip_names(args.dist)[0]
+    orientkit_suite.INSTALLED = suite_run.install(zip_path, args.dist)
+    # orientkit's fit checks the curves at SUBFRAMES times per frame; the measuring times avoid
+    # them (and with them the frames, where Blender's bake keys).
+    sampled_per_frame = orientkit_suite.addon_module("actions").SUBFRAMES
+    load_average = os.getloadavg()
+    print(f"orientkit convert benchmark: Blender {bpy.app.version_string}, {zip_path.name}")
+    cases = dict(list(CASES.items())[:1]) if args.quick else CASES
+    repeat = 1 if args.quick else args.repeat
+    results = {}
+    for name, case in cases.items():
+        seed = SEEDS[case[2]]
+        results[name] = bench_case(name, case, seed, repeat, sampled_per_frame)
+    out = {
+        "blender": bpy.app.version_string,
+        "python": sys.version.split()[0],
+        "install": orientkit_suite.INSTALLED.method,
+        "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        "load_average": load_average,
+        "repeat": repeat,
+        "key_frames": key_frames().tolist(),
+        "tolerance_deg": TOLERANCE_DEG,
+        "walk_turn_rad": WALK_TURN,
+        "fixed_offsets": FIXED_OFFSETS,
+        "between_per_frame": BETWEEN,
+        "sampled_per_frame": sampled_per_frame,
+        "cases": results,
+    }
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(out, indent=1))
+    print(f"wrote {args.out}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
