@@ -4,9 +4,14 @@ docs/performance.md (the targets of issue 4, measured, and every row) and docs/p
 
     .venv/bin/python bench/report.py --dir build/bench --results build/bench/results.json \\
         --markdown docs/performance.md --plot docs/performance.png
+    .venv/bin/python bench/report.py --dir build/bench --results build/bench/results.json \\
+        --markdown docs/performance.md --only convert
 
 Inputs in --dir: cpp.json (Google Benchmark), python.json (bench/python/bench_native.py),
-blender.json and bpy.json (bench/blender/bake_bench.py); a missing one is reported as missing.
+blender.json and bpy.json (bench/blender/bake_bench.py), convert.json
+(bench/blender/convert_bench.py); a missing one is reported as missing. With `--only convert`
+only convert.json is read: its section of the markdown is replaced (or appended) and its entry
+of results.json set, and every other section and entry stays as it was.
 """
 
 import argparse
@@ -502,7 +507,23 @@ def markdown(results):
                 )
     else:
         lines.append("not measured (build/bench/blender.json and bpy.json are missing)")
-    return "\n".join(lines) + "\n"
+    lines += ["", *convert_section(results.get("convert"))]
+    return "\n".join(lines).rstrip("\n") + "\n"
+
+
+def replace_section(text, heading, section):
+    """`text` (markdown) with the section under `heading` (up to the next "## " heading)
+    replaced by the lines `section`, or with them appended where there is no such section."""
+    lines = text.rstrip("\n").split("\n")
+    if heading in lines:
+        start = lines.index(heading)
+        end = next(
+            (i for i in range(start + 1, len(lines)) if lines[i].startswith("## ")), len(lines)
+        )
+        lines[start:end] = section
+    else:
+        lines += ["", *section]
+    return "\n".join(lines).rstrip("\n") + "\n"
 
 
 def _adaptive_section(blender):
@@ -538,6 +559,194 @@ def _adaptive_section(blender):
                 f"{a['max_error_deg']:.5f} |"
             )
     return [*lines, ""]
+
+
+# --- Blender 5.3's own rotation-mode conversion ------------------------------------------------
+
+CONVERT_HEADING = "## Blender 5.3: rotation-mode conversion against Blender's own"
+
+CONVERT_ROWS = {
+    "builtin": "Blender `convert_rotation_mode(bake=False)` (Object / PoseBone)",
+    "builtin_bake": "Blender `convert_rotation_mode(bake=True)` (Object / PoseBone)",
+    "builtin_op": "Blender `anim.rotation_mode_convert(bake=False)`",
+    "builtin_op_bake": "Blender `anim.rotation_mode_convert(bake=True)`",
+    "orientkit": "orientkit `convert_rotation_mode(tolerance=0)`",
+    "orientkit_0.01": "orientkit `convert_rotation_mode(tolerance=0.01)`",
+    "orientkit_plan": "orientkit tolerance=0, its planning only",
+    "orientkit_0.01_plan": "orientkit tolerance=0.01, its planning only",
+}
+
+
+def _deg(x):
+    if x is None:
+        return "—"
+    return f"{x:.1e}" if x < 1e-3 else f"{x:.3g}"
+
+
+def _span(values, fmt="{:.2f}"):
+    """The smallest and the largest value as "lo–hi", or one value where they print alike."""
+    lo, hi = fmt.format(min(values)), fmt.format(max(values))
+    return lo if lo == hi else f"{lo}–{hi}"
+
+
+def convert_section(convert):
+    """The markdown section of bench/blender/convert_bench.py's results."""
+    lines = [CONVERT_HEADING, ""]
+    if convert is None:
+        return [*lines, "not measured (build/bench/convert.json is missing)", ""]
+    first = next(iter(convert["cases"].values()))
+    frames = convert["key_frames"]
+    tol = convert["tolerance_deg"]
+    lines += [
+        f"bench/blender/convert_bench.py in the bpy {convert['blender']} module (Python "
+        f"{convert['python']}), the add-on installed from its zip. Every case: "
+        f"{first['owners']} objects, or {first['owners']} pose bones of one armature, each "
+        f"keyed with keyframe_insert (BEZIER, auto-clamped) at frames "
+        f"{', '.join(f'{f:g}' for f in frames)}, the same keys for every contestant, and each "
+        "contestant converts a freshly built scene. Keys: *random*, independent random unit "
+        "quaternions (neighbours are often in opposite hemispheres, where Blender's "
+        "channel-by-channel interpolation swings the long way round through short "
+        f"quaternions); *walk*, a sign-continuous random walk of turns of "
+        f"{0.3 * convert['walk_turn_rad']:.2g}–{convert['walk_turn_rad']:g} rad between keys "
+        "(as Euler keys, the branch nearest the previous key's).",
+        "",
+        "Measured here, not taken from the add-on: before the conversion, the source F-curves "
+        "as Blender evaluates them (FCurve.evaluate), as unit quaternions (float64 numpy); "
+        "after it, the new F-curves at the same times, composed the same way. *at frames*: the "
+        "largest angle between the two over every frame of the keyed range "
+        f"({first['measured_frames']} per owner); *between frames*: the same at "
+        f"{convert['between_per_frame']} times inside every frame interval (f + "
+        f"{convert['fixed_offsets'][0]}, f + {convert['fixed_offsets'][1]} and random "
+        f"offsets; {first['measured_between']} per owner), none within 0.01 frame of a time any "
+        "contestant samples on (Blender's bake: the frames; orientkit: the frames and its "
+        f"{convert['sampled_per_frame']} check times per frame). Keys: keyframe points on the "
+        "owners' rotation F-curves afterwards. Time: median of "
+        f"{convert['repeat']} interleaved rounds, wall clock, each call ending with the "
+        "depsgraph update; × = the ratio to Blender's function with bake off / on in the same "
+        "run. The *planning only* rows time `actions.plan_convert_rotation_mode` alone "
+        "(reading the keys, sampling, converting, fitting; nothing written). Run on "
+        f"{convert['date']}, load average {convert['load_average'][0]:.2f} at its start (other "
+        "jobs share the machine).",
+        "",
+    ]
+    for name, case in convert["cases"].items():
+        lines += [
+            f"### {name}: {case['owners']} {case['kind']}, {case['keys_keyed']} keys keyed",
+            "",
+            "| contestant | keys | largest ° at frames | largest ° between frames | ms | "
+            "× bake=False | × bake=True |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for key, r in case["rows"].items():
+            keys = "—" if r["keys"] is None else str(r["keys"])
+            lines.append(
+                f"| {CONVERT_ROWS.get(key, key)} | {keys} | {_deg(r['frames_deg'])} | "
+                f"{_deg(r['between_deg'])} | {r['seconds'] * 1e3:.2f} | {r['x_builtin']:.2f} | "
+                f"{r['x_builtin_bake']:.2f} |"
+            )
+        lines.append("")
+    lines += ["### Where orientkit loses, and why", ""]
+    lines += [f"- {text}" for text in convert_losses(convert, tol)]
+    return [*lines, ""]
+
+
+def convert_losses(convert, tol):
+    """Every measure on which an orientkit row does worse than Blender's own conversion, with
+    the measured figures and the reason."""
+    cases = convert["cases"]
+    out = []
+
+    def rows(key):
+        return {name: case["rows"][key] for name, case in cases.items()}
+
+    fit, dense = rows("orientkit_0.01"), rows("orientkit")
+    bake, plain = rows("builtin_bake"), rows("builtin")
+    more = [n for n in cases if fit[n]["keys"] > bake[n]["keys"]]
+    if more:
+        out.append(
+            f"**Keys.** At {tol}° orientkit writes more keys than Blender's bake=True in "
+            + "; ".join(f"{n} ({fit[n]['keys']} vs {bake[n]['keys']})" for n in more)
+            + ". Its fit adds BEZIER keys until the curves are within the tolerance at every "
+            "check time; where the motion is fast (turns of up to half a turn and more in 12 "
+            "frames, and the long way round through short quaternions between random keys) a "
+            "key per frame is not enough for that. bake=True writes one key per frame "
+            "whatever the error: "
+            + ", ".join(f"{_deg(bake[n]['between_deg'])}°" for n in more)
+            + " off between frames there."
+        )
+    fewer = [n for n in cases if fit[n]["keys"] <= bake[n]["keys"]]
+    if fewer:
+        out.append(
+            f"Where it writes no more keys than bake=True ({', '.join(fewer)}), it still writes "
+            f"{_span([fit[n]['keys'] / plain[n]['keys'] for n in cases])}× the keys of "
+            "bake=False, which only converts the keyed values (and is "
+            f"{_span([plain[n]['between_deg'] for n in cases], '{:.3g}')}° off)."
+        )
+    off = [n for n in cases if fit[n]["between_deg"] > tol]
+    if off:
+        worse = [n for n in off if fit[n]["between_deg"] > bake[n]["between_deg"]]
+        text = (
+            f"**The tolerance between check times.** At {tol}° orientkit is up to "
+            f"{_deg(max(fit[n]['between_deg'] for n in off))}° off between frames ("
+            + "; ".join(f"{n} {_deg(fit[n]['between_deg'])}°" for n in off)
+            + f"), not within {tol}°: the fit checks its curves at "
+            f"{convert['sampled_per_frame']} times per frame only, and between those a BEZIER "
+            "segment of fast motion bulges away from the motion unseen."
+        )
+        if worse:
+            text += " That is worse than bake=True's one key per frame in " + "; ".join(
+                f"{n} ({_deg(fit[n]['between_deg'])}° vs {_deg(bake[n]['between_deg'])}°)"
+                for n in worse
+            )
+            text += "."
+        out.append(text)
+    at = [n for n in cases if fit[n]["frames_deg"] > tol]
+    if at:
+        out.append(
+            f"**At frames.** At {tol}° orientkit is "
+            + "; ".join(f"{n} {_deg(fit[n]['frames_deg'])}°" for n in at)
+            + " off at frames, which are check times of its fit: the fit measures its curves in "
+            "float64, Blender stores keys and handles in float32."
+        )
+    linear = [n for n in cases if dense[n]["between_deg"] > bake[n]["between_deg"]]
+    if linear:
+        out.append(
+            "**Between frames at tolerance 0.** orientkit's LINEAR key per frame is further "
+            "off between frames than bake=True's BEZIER key per frame in "
+            + "; ".join(
+                f"{n} ({_deg(dense[n]['between_deg'])}° vs {_deg(bake[n]['between_deg'])}°)"
+                for n in linear
+            )
+            + ": straight segments of each Euler channel cut the curved path of the original "
+            "channels, while auto-clamped BEZIER keys on the same values follow it more closely."
+        )
+    slow = {
+        key: [cases[n]["rows"][key]["x_builtin_bake"] for n in cases]
+        for key in ("orientkit", "orientkit_0.01")
+    }
+    plain_x = {key: [cases[n]["rows"][key]["x_builtin"] for n in cases] for key in slow}
+    share = {
+        key: [
+            cases[n]["rows"][f"{key}_plan"]["seconds"] / cases[n]["rows"][key]["seconds"]
+            for n in cases
+        ]
+        for key in slow
+    }
+    if min(slow["orientkit"] + slow["orientkit_0.01"]) > 1:
+        out.append(
+            f"**Time.** orientkit is slower in every case: tolerance 0 takes "
+            f"{_span(slow['orientkit'])}× the time of bake=True ({_span(plain_x['orientkit'])}× "
+            f"bake=False), tolerance {tol}° {_span(slow['orientkit_0.01'])}× "
+            f"({_span(plain_x['orientkit_0.01'])}× bake=False). Its planning (Python reading "
+            "the keys through RNA, F-curve evaluation at every sample, the native conversion "
+            f"and fit) is {_span([100 * x for x in share['orientkit']], '{:.0f}')}% of its time "
+            f"at tolerance 0 and {_span([100 * x for x in share['orientkit_0.01']], '{:.0f}')}% "
+            f"at {tol}° (4 samples per frame and the fit); the rest is writing the keys, "
+            "the copy of every action it takes to put everything back if writing fails, and the "
+            "operator call. Blender's conversion is C code that converts the values where they "
+            "lie."
+        )
+    return out
 
 
 def plot(results, path):
@@ -579,8 +788,27 @@ def main():
     parser.add_argument("--dir", type=Path, default=Path("build/bench"))
     parser.add_argument("--results", type=Path, required=True)
     parser.add_argument("--markdown", type=Path, required=True)
-    parser.add_argument("--plot", type=Path, required=True)
+    parser.add_argument("--plot", type=Path, help="required unless --only is given")
+    parser.add_argument(
+        "--only",
+        choices=("convert",),
+        help="read only this input and rewrite only its section and results.json entry",
+    )
     args = parser.parse_args()
+    if args.only == "convert":
+        convert = load(args.dir / "convert.json")
+        if convert is None:
+            parser.error(f"{args.dir / 'convert.json'} is missing")
+        results = load(args.results) or {}
+        results["convert"] = convert
+        args.results.write_text(json.dumps(results, indent=1))
+        text = args.markdown.read_text() if args.markdown.is_file() else ""
+        section = convert_section(convert)
+        args.markdown.write_text(replace_section(text, CONVERT_HEADING, section))
+        print(f"wrote the conversion rows into {args.results} and {args.markdown}")
+        return
+    if args.plot is None:
+        parser.error("--plot is required (unless --only is given)")
     cpp = cpp_rows(load(args.dir / "cpp.json"))
     py = load(args.dir / "python.json")
     blender = blender_runs(args.dir)
@@ -589,6 +817,7 @@ def main():
         "cpp": cpp,
         "python": py,
         "blender": blender,
+        "convert": load(args.dir / "convert.json"),
     }
     results["targets"] = targets(cpp, py, blender)
     results["adaptive_targets"] = adaptive_targets(blender)
