@@ -51,9 +51,17 @@ def _import():
 
 
 def _addon_version():
-    from . import bl_info
+    """The add-on's version: its bl_info's in a legacy install; as an extension, the version in
+    the blender_manifest.toml beside this file (Blender deletes an extension's bl_info when it
+    enables it)."""
+    info = getattr(sys.modules[__package__], "bl_info", None)
+    if info is not None:
+        return ".".join(str(n) for n in info["version"])
+    import tomllib  # Python 3.11+, as every Blender with extensions (4.2+) runs
 
-    return ".".join(str(n) for n in bl_info["version"])
+    manifest = os.path.join(os.path.dirname(os.path.abspath(__file__)), "blender_manifest.toml")
+    with open(manifest, "rb") as f:
+        return tomllib.load(f)["version"]
 
 
 def _version_error(module):
