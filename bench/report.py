@@ -612,7 +612,10 @@ def convert_section(convert):
         "",
         "Measured here, not taken from the add-on: before the conversion, the source F-curves "
         "as Blender evaluates them (FCurve.evaluate), as unit quaternions (float64 numpy); "
-        "after it, the new F-curves at the same times, composed the same way. *at frames*: the "
+        "after it, the new F-curves at the same times, composed the same way (at every frame "
+        "of the keyed scenes this reading is within "
+        f"{_deg(max(c['depsgraph_deg'] for c in convert['cases'].values()))}° of the scene's "
+        "own evaluation, matrix_basis after frame_set). *at frames*: the "
         "largest angle between the two over every frame of the keyed range "
         f"({first['measured_frames']} per owner); *between frames*: the same at "
         f"{convert['between_per_frame']} times inside every frame interval (f + "
@@ -626,7 +629,8 @@ def convert_section(convert):
         "run. The *planning only* rows time `actions.plan_convert_rotation_mode` alone "
         "(reading the keys, sampling, converting, fitting; nothing written). Run on "
         f"{convert['date']}, load average {convert['load_average'][0]:.2f} at its start (other "
-        "jobs share the machine).",
+        "jobs share the machine). `make bench` writes this section with the others; `make "
+        "bench-convert-report` runs only this benchmark and rewrites only this section.",
         "",
     ]
     for name, case in convert["cases"].items():
@@ -652,55 +656,61 @@ def convert_section(convert):
 
 def convert_losses(convert, tol):
     """Every measure on which an orientkit row does worse than Blender's own conversion, with
-    the measured figures and the reason."""
+    the measured figures and the reason; then where it does better."""
     cases = convert["cases"]
-    out = []
+    names = list(cases)
 
     def rows(key):
         return {name: case["rows"][key] for name, case in cases.items()}
 
     fit, dense = rows("orientkit_0.01"), rows("orientkit")
     bake, plain = rows("builtin_bake"), rows("builtin")
-    more = [n for n in cases if fit[n]["keys"] > bake[n]["keys"]]
+    out = []
+    more = [n for n in names if fit[n]["keys"] > bake[n]["keys"]]
+    text = (
+        f"**Keys.** orientkit at {tol}° writes "
+        f"{_span([fit[n]['keys'] / plain[n]['keys'] for n in names], '{:.1f}')}× the keys of "
+        "bake=False, which converts only the keyed values (and is "
+        f"{_span([plain[n]['between_deg'] for n in names], '{:.3g}')}° off for it)."
+    )
     if more:
-        out.append(
-            f"**Keys.** At {tol}° orientkit writes more keys than Blender's bake=True in "
+        text += (
+            " It writes more keys than bake=True in "
             + "; ".join(f"{n} ({fit[n]['keys']} vs {bake[n]['keys']})" for n in more)
-            + ". Its fit adds BEZIER keys until the curves are within the tolerance at every "
-            "check time; where the motion is fast (turns of up to half a turn and more in 12 "
-            "frames, and the long way round through short quaternions between random keys) a "
-            "key per frame is not enough for that. bake=True writes one key per frame "
+            + ": its fit adds BEZIER keys until the curves are within the tolerance at every "
+            "check time, and where the motion turns fast"
+            + (
+                " (random keys: neighbours half a turn and more apart, played the long way round "
+                "through short quaternions)"
+                if all(cases[n]["source_keys"] == "random" for n in more)
+                else ""
+            )
+            + " one key per frame is not enough for that. bake=True writes one key per frame "
             "whatever the error: "
             + ", ".join(f"{_deg(bake[n]['between_deg'])}°" for n in more)
             + " off between frames there."
         )
-    fewer = [n for n in cases if fit[n]["keys"] <= bake[n]["keys"]]
-    if fewer:
-        out.append(
-            f"Where it writes no more keys than bake=True ({', '.join(fewer)}), it still writes "
-            f"{_span([fit[n]['keys'] / plain[n]['keys'] for n in cases])}× the keys of "
-            "bake=False, which only converts the keyed values (and is "
-            f"{_span([plain[n]['between_deg'] for n in cases], '{:.3g}')}° off)."
-        )
-    off = [n for n in cases if fit[n]["between_deg"] > tol]
+    out.append(text)
+    off = [n for n in names if fit[n]["between_deg"] > tol]
     if off:
         worse = [n for n in off if fit[n]["between_deg"] > bake[n]["between_deg"]]
         text = (
-            f"**The tolerance between check times.** At {tol}° orientkit is up to "
-            f"{_deg(max(fit[n]['between_deg'] for n in off))}° off between frames ("
-            + "; ".join(f"{n} {_deg(fit[n]['between_deg'])}°" for n in off)
-            + f"), not within {tol}°: the fit checks its curves at "
-            f"{convert['sampled_per_frame']} times per frame only, and between those a BEZIER "
-            "segment of fast motion bulges away from the motion unseen."
+            f"**The tolerance between check times.** At {tol}° orientkit is off by more than "
+            f"{tol}° between frames in "
+            + "; ".join(f"{n} ({_deg(fit[n]['between_deg'])}°)" for n in off)
+            + f": its fit checks the curves at {convert['sampled_per_frame']} times per frame "
+            "only, and between those a BEZIER segment of fast motion bulges away from the "
+            "motion unseen. The promise (within the tolerance at every time) does not hold off "
+            "the check times."
         )
         if worse:
-            text += " That is worse than bake=True's one key per frame in " + "; ".join(
+            text += " That is worse than bake=True's key per frame in " + "; ".join(
                 f"{n} ({_deg(fit[n]['between_deg'])}° vs {_deg(bake[n]['between_deg'])}°)"
                 for n in worse
             )
             text += "."
         out.append(text)
-    at = [n for n in cases if fit[n]["frames_deg"] > tol]
+    at = [n for n in names if fit[n]["frames_deg"] > tol]
     if at:
         out.append(
             f"**At frames.** At {tol}° orientkit is "
@@ -708,43 +718,62 @@ def convert_losses(convert, tol):
             + " off at frames, which are check times of its fit: the fit measures its curves in "
             "float64, Blender stores keys and handles in float32."
         )
-    linear = [n for n in cases if dense[n]["between_deg"] > bake[n]["between_deg"]]
+    linear = [n for n in names if dense[n]["between_deg"] > bake[n]["between_deg"]]
     if linear:
         out.append(
-            "**Between frames at tolerance 0.** orientkit's LINEAR key per frame is further "
-            "off between frames than bake=True's BEZIER key per frame in "
+            "**Between frames at tolerance 0.** orientkit's LINEAR key per frame is further off "
+            "between frames than bake=True's auto-clamped BEZIER key per frame in "
             + "; ".join(
                 f"{n} ({_deg(dense[n]['between_deg'])}° vs {_deg(bake[n]['between_deg'])}°)"
                 for n in linear
             )
-            + ": straight segments of each Euler channel cut the curved path of the original "
-            "channels, while auto-clamped BEZIER keys on the same values follow it more closely."
+            + ": each channel runs straight from frame to frame, with a kink at every frame, "
+            "where the original channels curve; Blender's smooth BEZIER curve through the "
+            "per-frame values follows them more closely there."
         )
-    slow = {
-        key: [cases[n]["rows"][key]["x_builtin_bake"] for n in cases]
-        for key in ("orientkit", "orientkit_0.01")
-    }
-    plain_x = {key: [cases[n]["rows"][key]["x_builtin"] for n in cases] for key in slow}
+    keys = ("orientkit", "orientkit_0.01")
+    x_bake = {k: [cases[n]["rows"][k]["x_builtin_bake"] for n in names] for k in keys}
+    x_plain = {k: [cases[n]["rows"][k]["x_builtin"] for n in names] for k in keys}
     share = {
-        key: [
-            cases[n]["rows"][f"{key}_plan"]["seconds"] / cases[n]["rows"][key]["seconds"]
-            for n in cases
+        k: [
+            100 * cases[n]["rows"][f"{k}_plan"]["seconds"] / cases[n]["rows"][k]["seconds"]
+            for n in names
         ]
-        for key in slow
+        for k in keys
     }
-    if min(slow["orientkit"] + slow["orientkit_0.01"]) > 1:
+    if min(x_bake["orientkit"] + x_bake["orientkit_0.01"]) > 1:
         out.append(
-            f"**Time.** orientkit is slower in every case: tolerance 0 takes "
-            f"{_span(slow['orientkit'])}× the time of bake=True ({_span(plain_x['orientkit'])}× "
-            f"bake=False), tolerance {tol}° {_span(slow['orientkit_0.01'])}× "
-            f"({_span(plain_x['orientkit_0.01'])}× bake=False). Its planning (Python reading "
-            "the keys through RNA, F-curve evaluation at every sample, the native conversion "
-            f"and fit) is {_span([100 * x for x in share['orientkit']], '{:.0f}')}% of its time "
-            f"at tolerance 0 and {_span([100 * x for x in share['orientkit_0.01']], '{:.0f}')}% "
-            f"at {tol}° (4 samples per frame and the fit); the rest is writing the keys, "
-            "the copy of every action it takes to put everything back if writing fails, and the "
-            "operator call. Blender's conversion is C code that converts the values where they "
-            "lie."
+            "**Time.** orientkit is slower in every case: tolerance 0 takes "
+            f"{_span(x_bake['orientkit'], '{:.1f}')}× the time of bake=True "
+            f"({_span(x_plain['orientkit'], '{:.0f}')}× bake=False), tolerance {tol}° "
+            f"{_span(x_bake['orientkit_0.01'], '{:.1f}')}× "
+            f"({_span(x_plain['orientkit_0.01'], '{:.0f}')}× bake=False; bake=False's "
+            "milliseconds are the noisiest figure here). Its planning alone takes "
+            f"{_span(share['orientkit'], '{:.0f}')}% of its time at tolerance 0 and "
+            f"{_span(share['orientkit_0.01'], '{:.0f}')}% at {tol}°: it evaluates the source "
+            "F-curves with one Python call per channel and sample (one sample per frame, "
+            f"{convert['sampled_per_frame']} at a tolerance), converts them natively and, at "
+            "a tolerance, fits the keys. The rest is writing the keys, the copy of every action "
+            "it takes to put everything back if writing fails, and the operator call. Blender's "
+            "conversion runs in C, without the sub-frame samples and without the fit."
+        )
+    wins = [
+        n
+        for n in names
+        if fit[n]["keys"] <= bake[n]["keys"] and fit[n]["between_deg"] < bake[n]["between_deg"]
+    ]
+    if wins:
+        out.append(
+            f"**Where it does not lose.** At {tol}° orientkit writes fewer keys than bake=True "
+            "and stays closer to the motion between frames in "
+            + "; ".join(
+                f"{n} ({fit[n]['keys']} vs {bake[n]['keys']} keys, "
+                f"{_deg(fit[n]['between_deg'])}° vs {_deg(bake[n]['between_deg'])}°)"
+                for n in wins
+            )
+            + f"; at frames it stays within {tol}° in "
+            f"{sum(fit[n]['frames_deg'] <= tol for n in names)} of {len(names)} cases (bake=True: "
+            f"within {_deg(max(bake[n]['frames_deg'] for n in names))}°, it keys every frame)."
         )
     return out
 

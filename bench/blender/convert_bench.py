@@ -32,12 +32,15 @@ the keys, the snapshot it takes to put everything back if writing fails, and the
 Measured here, independently of the add-on's own numbers. Before a conversion, the original
 motion: the source F-curves as Blender evaluates them (FCurve.evaluate), turned into unit
 quaternions in float64 numpy (tests/blender/test_operators.py's blender_quats). After it, the
-new F-curves at the same times, the same way. Reported per contestant:
+new F-curves at the same times, the same way. depsgraph_deg: on each case's keyed scene, the
+largest angle between that reading and the scene's own evaluation (matrix_basis after
+frame_set) at every frame. Reported per contestant:
   keys          keyframe points on the owners' rotation F-curves afterwards (all owners)
-  frames_deg    the largest angle between the two at every frame of the keyed range
+  frames_deg    the largest angle between the two over every frame of the keyed range
   between_deg   the same at BETWEEN times per frame interval: f + 0.1234567, f + 0.618034 and
                 random offsets, none within 0.01 frame of a time any contestant samples on
                 (Blender's bake: frames; orientkit: frames and its sub-frame check times)
+  per_owner     the same three for each owner
   seconds       median wall time of --repeat interleaved rounds (each round runs every
                 contestant once, in turn, on a fresh scene; building it is not timed)
 """
@@ -177,6 +180,20 @@ def played(owner, times):
     return oracle.blender_quats(owner.rotation_mode, np.array(columns).T)
 
 
+def depsgraph_check(owners, frames):
+    """The largest angle (degrees) between `played` and the scene's own evaluation
+    (matrix_basis after frame_set) over the owners and the integer `frames`."""
+    scene = bpy.context.scene
+    worst = 0.0
+    for frame in frames:
+        scene.frame_set(int(frame))
+        for owner in owners:
+            q = owner.matrix_basis.to_3x3().normalized().to_quaternion()
+            angle = oracle.quat_angle(np.array(tuple(q)), played(owner, [frame])[0])
+            worst = max(worst, float(np.degrees(angle)))
+    return worst
+
+
 def rotation_keys(owners):
     return sum(len(c.keyframe_points) for o in owners for c in rotation_fcurves(o).values())
 
@@ -282,12 +299,23 @@ def accuracy(make, body, target, times):
     wrong = [o.rotation_mode for o in owners if o.rotation_mode != target]
     if wrong:
         raise RuntimeError(f"owners left in {wrong} instead of {target}")
-    worst = [0.0, 0.0]
-    for owner, original in zip(owners, before, strict=True):
-        for i, t in enumerate(times):
-            angle = np.degrees(oracle.quat_angle(played(owner, t), original[i]).max())
-            worst[i] = max(worst[i], float(angle))
-    return {"keys": rotation_keys(owners), "frames_deg": worst[0], "between_deg": worst[1]}
+    per_owner = [
+        [
+            float(np.degrees(oracle.quat_angle(played(owner, t), original[i]).max()))
+            for i, t in enumerate(times)
+        ]
+        for owner, original in zip(owners, before, strict=True)
+    ]
+    return {
+        "keys": rotation_keys(owners),
+        "frames_deg": max(p[0] for p in per_owner),
+        "between_deg": max(p[1] for p in per_owner),
+        "per_owner": {
+            "keys": [rotation_keys([owner]) for owner in owners],
+            "frames_deg": [p[0] for p in per_owner],
+            "between_deg": [p[1] for p in per_owner],
+        },
+    }
 
 
 def timed(make, body):
@@ -331,6 +359,7 @@ def bench_case(name, case, seed, repeat, sampled_per_frame):
             flush=True,
         )
     keyed = make()
+    checked = depsgraph_check(keyed, times[0])
     return {
         "kind": kind,
         "source": source,
@@ -338,6 +367,7 @@ def bench_case(name, case, seed, repeat, sampled_per_frame):
         "target": target,
         "owners": len(keyed),
         "keys_keyed": rotation_keys(keyed),
+        "depsgraph_deg": checked,
         "measured_frames": len(times[0]),
         "measured_between": len(times[1]),
         "rows": rows,
