@@ -610,6 +610,13 @@ def convert_section(convert):
         f"{0.3 * convert['walk_turn_rad']:.2g}–{convert['walk_turn_rad']:g} rad between keys "
         "(as Euler keys, the branch nearest the previous key's).",
         "",
+        "What each writes (seen in its keys): Blender's bake=False converts the keyed values "
+        "at the key frames only; bake=True keys every frame of the keyed range and converts "
+        "those; both leave BEZIER keys with auto-clamped handles, and the operator "
+        "`anim.rotation_mode_convert` does the same as the functions. orientkit at tolerance 0 "
+        "writes a LINEAR key at every frame; at a tolerance, the BEZIER keys (FREE handles) its "
+        "fit chooses, the key frames among them.",
+        "",
         "Measured here, not taken from the add-on: before the conversion, the source F-curves "
         "as Blender evaluates them (FCurve.evaluate), as unit quaternions (float64 numpy); "
         "after it, the new F-curves at the same times, composed the same way (at every frame "

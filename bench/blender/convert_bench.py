@@ -1,10 +1,11 @@
 """orientkit's rotation-mode conversion against Blender's own (5.3+), in the same Blender process,
 on the same keyed objects and pose bones.
 
-    .venv-bpy-5.3/bin/python bench/blender/convert_bench.py --dist build/dist \\
-        --out build/bench/convert.json
+    <bpy 5.3 venv>/bin/python bench/blender/convert_bench.py --dist build/dist \\
+        --out build/bench/convert.json [--repeat N] [--quick]
 
-`make bench-convert` runs it in the bpy 5.3 module, the add-on installed from its zip in
+`make bench-convert` runs it in the bpy 5.3 module (tools/blender.mk's BPY_VENV_5.3, with the
+BLENDER_USER_* directories the run needs), the add-on installed from its zip in
 build/dist like a user does (tests/blender/run.py's helpers, in an isolated user directory under
 build/blender-user/).
 
@@ -22,7 +23,8 @@ Contestants, each on a freshly built scene:
   builtin_op_bake    the same with bake=True
   orientkit          bpy.ops.orientkit.convert_rotation_mode(mode, tolerance=0): LINEAR keys on
                      every frame
-  orientkit_0.01     the same with tolerance=0.01 (degrees): BEZIER keys the add-on fits
+  orientkit_0.01     the same with tolerance=0.01 (degrees): the BEZIER keys (FREE handles) the
+                     add-on fits, the key frames among them
 Every contestant ends with the depsgraph update an operator call does, so that each leaves the
 scene evaluated. Two more rows are only timed: orientkit_plan and orientkit_0.01_plan, the
 add-on's planning alone (actions.plan_convert_rotation_mode: reading the keys, sampling,
@@ -237,21 +239,13 @@ def builtin_function(target, bake):
     return body
 
 
-def builtin_operator(target, bake):
+def operator_call(operator, **props):
+    """A contestant calling `operator` (a bpy.ops function) on the selection with `props`."""
+
     def body(owners):
-        result = bpy.ops.anim.rotation_mode_convert(mode=target, bake=bake)
+        result = operator(**props)
         if result != {"FINISHED"}:
-            raise RuntimeError(f"anim.rotation_mode_convert returned {result}")
-        _evaluate()
-
-    return body
-
-
-def orientkit_operator(target, tolerance):
-    def body(owners):
-        result = bpy.ops.orientkit.convert_rotation_mode(mode=target, tolerance=tolerance)
-        if result != {"FINISHED"}:
-            raise RuntimeError(f"orientkit.convert_rotation_mode returned {result}")
+            raise RuntimeError(f"{operator.idname_py()}({props}) returned {result}")
         _evaluate()
 
     return body
@@ -261,10 +255,16 @@ def contestants(target):
     return {
         "builtin": builtin_function(target, False),
         "builtin_bake": builtin_function(target, True),
-        "builtin_op": builtin_operator(target, False),
-        "builtin_op_bake": builtin_operator(target, True),
-        "orientkit": orientkit_operator(target, 0.0),
-        "orientkit_0.01": orientkit_operator(target, TOLERANCE_DEG),
+        "builtin_op": operator_call(bpy.ops.anim.rotation_mode_convert, mode=target, bake=False),
+        "builtin_op_bake": operator_call(
+            bpy.ops.anim.rotation_mode_convert, mode=target, bake=True
+        ),
+        "orientkit": operator_call(
+            bpy.ops.orientkit.convert_rotation_mode, mode=target, tolerance=0.0
+        ),
+        "orientkit_0.01": operator_call(
+            bpy.ops.orientkit.convert_rotation_mode, mode=target, tolerance=TOLERANCE_DEG
+        ),
     }
 
 
