@@ -678,7 +678,7 @@ def convert_losses(convert, tol):
         f"**Keys.** orientkit at {tol}° writes "
         f"{_span([fit[n]['keys'] / plain[n]['keys'] for n in names], '{:.1f}')}× the keys of "
         "bake=False, which converts only the keyed values (and is "
-        f"{_span([plain[n]['between_deg'] for n in names], '{:.3g}')}° off for it)."
+        f"{_span([plain[n]['between_deg'] for n in names], '{:.3g}')}° off between frames)."
     )
     if more:
         text += (
