@@ -4,9 +4,14 @@ docs/performance.md (the targets of issue 4, measured, and every row) and docs/p
 
     .venv/bin/python bench/report.py --dir build/bench --results build/bench/results.json \\
         --markdown docs/performance.md --plot docs/performance.png
+    .venv/bin/python bench/report.py --dir build/bench --results build/bench/results.json \\
+        --markdown docs/performance.md --only convert
 
 Inputs in --dir: cpp.json (Google Benchmark), python.json (bench/python/bench_native.py),
-blender.json and bpy.json (bench/blender/bake_bench.py); a missing one is reported as missing.
+blender.json and bpy.json (bench/blender/bake_bench.py), convert.json
+(bench/blender/convert_bench.py); a missing one is reported as missing. With `--only convert`
+only convert.json is read: its section of the markdown is replaced (or appended) and its entry
+of results.json set, and every other section and entry stays as it was.
 """
 
 import argparse
@@ -502,7 +507,23 @@ def markdown(results):
                 )
     else:
         lines.append("not measured (build/bench/blender.json and bpy.json are missing)")
-    return "\n".join(lines) + "\n"
+    lines += ["", *convert_section(results.get("convert"))]
+    return "\n".join(lines).rstrip("\n") + "\n"
+
+
+def replace_section(text, heading, section):
+    """`text` (markdown) with the section under `heading` (up to the next "## " heading)
+    replaced by the lines `section`, or with them appended where there is no such section."""
+    lines = text.rstrip("\n").split("\n")
+    if heading in lines:
+        start = lines.index(heading)
+        end = next(
+            (i for i in range(start + 1, len(lines)) if lines[i].startswith("## ")), len(lines)
+        )
+        lines[start:end] = section
+    else:
+        lines += ["", *section]
+    return "\n".join(lines).rstrip("\n") + "\n"
 
 
 def _adaptive_section(blender):
@@ -538,6 +559,230 @@ def _adaptive_section(blender):
                 f"{a['max_error_deg']:.5f} |"
             )
     return [*lines, ""]
+
+
+# --- Blender 5.3's own rotation-mode conversion ------------------------------------------------
+
+CONVERT_HEADING = "## Blender 5.3: rotation-mode conversion against Blender's own"
+
+CONVERT_ROWS = {
+    "builtin": "Blender `convert_rotation_mode(bake=False)` (Object / PoseBone)",
+    "builtin_bake": "Blender `convert_rotation_mode(bake=True)` (Object / PoseBone)",
+    "builtin_op": "Blender `anim.rotation_mode_convert(bake=False)`",
+    "builtin_op_bake": "Blender `anim.rotation_mode_convert(bake=True)`",
+    "orientkit": "orientkit `convert_rotation_mode(tolerance=0)`",
+    "orientkit_0.01": "orientkit `convert_rotation_mode(tolerance=0.01)`",
+    "orientkit_plan": "orientkit tolerance=0, its planning only",
+    "orientkit_0.01_plan": "orientkit tolerance=0.01, its planning only",
+}
+
+
+def _deg(x):
+    if x is None:
+        return "—"
+    return f"{x:.1e}" if x < 1e-3 else f"{x:.3g}"
+
+
+def _span(values, fmt="{:.2f}"):
+    """The smallest and the largest value as "lo–hi", or one value where they print alike."""
+    lo, hi = fmt.format(min(values)), fmt.format(max(values))
+    return lo if lo == hi else f"{lo}–{hi}"
+
+
+def convert_section(convert):
+    """The markdown section of bench/blender/convert_bench.py's results."""
+    lines = [CONVERT_HEADING, ""]
+    if convert is None:
+        return [*lines, "not measured (build/bench/convert.json is missing)", ""]
+    first = next(iter(convert["cases"].values()))
+    frames = convert["key_frames"]
+    tol = convert["tolerance_deg"]
+    lines += [
+        f"bench/blender/convert_bench.py in the bpy {convert['blender']} module (Python "
+        f"{convert['python']}), the add-on installed from its zip. Every case: "
+        f"{first['owners']} objects, or {first['owners']} pose bones of one armature, each "
+        f"keyed with keyframe_insert (BEZIER, auto-clamped) at frames "
+        f"{', '.join(f'{f:g}' for f in frames)}, the same keys for every contestant, and each "
+        "contestant converts a freshly built scene. Keys: *random*, independent random unit "
+        "quaternions (neighbours are often in opposite hemispheres, where Blender's "
+        "channel-by-channel interpolation swings the long way round through short "
+        f"quaternions); *walk*, a sign-continuous random walk of turns of "
+        f"{0.3 * convert['walk_turn_rad']:.2g}–{convert['walk_turn_rad']:g} rad between keys "
+        "(as Euler keys, the branch nearest the previous key's).",
+        "",
+        "What each writes (seen in its keys): Blender's bake=False converts the keyed values "
+        "at the key frames only; bake=True keys every frame of the keyed range and converts "
+        "those; both leave BEZIER keys with auto-clamped handles, and the operator "
+        "`anim.rotation_mode_convert` does the same as the functions. orientkit at tolerance 0 "
+        "writes a LINEAR key at every frame; at a tolerance, the BEZIER keys (FREE handles) its "
+        "fit chooses, the key frames among them.",
+        "",
+        "Measured here, not taken from the add-on: before the conversion, the source F-curves "
+        "as Blender evaluates them (FCurve.evaluate), as unit quaternions (float64 numpy); "
+        "after it, the new F-curves at the same times, composed the same way (at every frame "
+        "of the keyed scenes this reading is within "
+        f"{_deg(max(c['depsgraph_deg'] for c in convert['cases'].values()))}° of the scene's "
+        "own evaluation, matrix_basis after frame_set). *at frames*: the "
+        "largest angle between the two over every frame of the keyed range "
+        f"({first['measured_frames']} per owner); *between frames*: the same at "
+        f"{convert['between_per_frame']} times inside every frame interval (f + "
+        f"{convert['fixed_offsets'][0]}, f + {convert['fixed_offsets'][1]} and random "
+        f"offsets; {first['measured_between']} per owner), none within 0.01 frame of a time any "
+        "contestant samples on (Blender's bake: the frames; orientkit: the frames and its "
+        f"{convert['sampled_per_frame']} check times per frame). Keys: keyframe points on the "
+        "owners' rotation F-curves afterwards. Time: median of "
+        f"{convert['repeat']} interleaved rounds, wall clock, each call ending with the "
+        "depsgraph update; × = the ratio to Blender's function with bake off / on in the same "
+        "run. The *planning only* rows time `actions.plan_convert_rotation_mode` alone "
+        "(reading the keys, sampling, converting, fitting; nothing written). Run on "
+        f"{convert['date']}, load average {convert['load_average'][0]:.2f} at its start (other "
+        "jobs share the machine). `make bench` writes this section with the others; `make "
+        "bench-convert-report` runs only this benchmark and rewrites only this section.",
+        "",
+    ]
+    for name, case in convert["cases"].items():
+        lines += [
+            f"### {name}: {case['owners']} {case['kind']}, {case['keys_keyed']} keys keyed",
+            "",
+            "| contestant | keys | largest ° at frames | largest ° between frames | ms | "
+            "× bake=False | × bake=True |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for key, r in case["rows"].items():
+            keys = "—" if r["keys"] is None else str(r["keys"])
+            lines.append(
+                f"| {CONVERT_ROWS.get(key, key)} | {keys} | {_deg(r['frames_deg'])} | "
+                f"{_deg(r['between_deg'])} | {r['seconds'] * 1e3:.2f} | {r['x_builtin']:.2f} | "
+                f"{r['x_builtin_bake']:.2f} |"
+            )
+        lines.append("")
+    lines += ["### Where orientkit loses, and why", ""]
+    lines += [f"- {text}" for text in convert_losses(convert, tol)]
+    return [*lines, ""]
+
+
+def convert_losses(convert, tol):
+    """Every measure on which an orientkit row does worse than Blender's own conversion, with
+    the measured figures and the reason; then where it does better."""
+    cases = convert["cases"]
+    names = list(cases)
+
+    def rows(key):
+        return {name: case["rows"][key] for name, case in cases.items()}
+
+    fit, dense = rows("orientkit_0.01"), rows("orientkit")
+    bake, plain = rows("builtin_bake"), rows("builtin")
+    out = []
+    more = [n for n in names if fit[n]["keys"] > bake[n]["keys"]]
+    text = (
+        f"**Keys.** orientkit at {tol}° writes "
+        f"{_span([fit[n]['keys'] / plain[n]['keys'] for n in names], '{:.1f}')}× the keys of "
+        "bake=False, which converts only the keyed values (and is "
+        f"{_span([plain[n]['between_deg'] for n in names], '{:.3g}')}° off between frames)."
+    )
+    if more:
+        text += (
+            " It writes more keys than bake=True in "
+            + "; ".join(f"{n} ({fit[n]['keys']} vs {bake[n]['keys']})" for n in more)
+            + ": its fit adds BEZIER keys until the curves are within the tolerance at every "
+            "check time, and where the motion turns fast"
+            + (
+                " (random keys: neighbours half a turn and more apart, played the long way round "
+                "through short quaternions)"
+                if all(cases[n]["source_keys"] == "random" for n in more)
+                else ""
+            )
+            + " one key per frame is not enough for that. bake=True writes one key per frame "
+            "whatever the error: "
+            + ", ".join(f"{_deg(bake[n]['between_deg'])}°" for n in more)
+            + " off between frames there."
+        )
+    out.append(text)
+    off = [n for n in names if fit[n]["between_deg"] > tol]
+    if off:
+        worse = [n for n in off if fit[n]["between_deg"] > bake[n]["between_deg"]]
+        text = (
+            f"**The tolerance between check times.** At {tol}° orientkit is off by more than "
+            f"{tol}° between frames in "
+            + "; ".join(f"{n} ({_deg(fit[n]['between_deg'])}°)" for n in off)
+            + f": its fit checks the curves at {convert['sampled_per_frame']} times per frame "
+            "only, and between those a BEZIER segment of fast motion bulges away from the "
+            "motion unseen. The promise (within the tolerance at every time) does not hold off "
+            "the check times."
+        )
+        if worse:
+            text += " That is worse than bake=True's key per frame in " + "; ".join(
+                f"{n} ({_deg(fit[n]['between_deg'])}° vs {_deg(bake[n]['between_deg'])}°)"
+                for n in worse
+            )
+            text += "."
+        out.append(text)
+    at = [n for n in names if fit[n]["frames_deg"] > tol]
+    if at:
+        out.append(
+            f"**At frames.** At {tol}° orientkit is "
+            + "; ".join(f"{n} {_deg(fit[n]['frames_deg'])}°" for n in at)
+            + " off at frames, which are check times of its fit: the fit measures its curves in "
+            "float64, Blender stores keys and handles in float32."
+        )
+    linear = [n for n in names if dense[n]["between_deg"] > bake[n]["between_deg"]]
+    if linear:
+        out.append(
+            "**Between frames at tolerance 0.** orientkit's LINEAR key per frame is further off "
+            "between frames than bake=True's auto-clamped BEZIER key per frame in "
+            + "; ".join(
+                f"{n} ({_deg(dense[n]['between_deg'])}° vs {_deg(bake[n]['between_deg'])}°)"
+                for n in linear
+            )
+            + ": each channel runs straight from frame to frame, with a kink at every frame, "
+            "where the original channels curve; Blender's smooth BEZIER curve through the "
+            "per-frame values follows them more closely there."
+        )
+    keys = ("orientkit", "orientkit_0.01")
+    x_bake = {k: [cases[n]["rows"][k]["x_builtin_bake"] for n in names] for k in keys}
+    x_plain = {k: [cases[n]["rows"][k]["x_builtin"] for n in names] for k in keys}
+    share = {
+        k: [
+            100 * cases[n]["rows"][f"{k}_plan"]["seconds"] / cases[n]["rows"][k]["seconds"]
+            for n in names
+        ]
+        for k in keys
+    }
+    if min(x_bake["orientkit"] + x_bake["orientkit_0.01"]) > 1:
+        out.append(
+            "**Time.** orientkit is slower in every case: tolerance 0 takes "
+            f"{_span(x_bake['orientkit'], '{:.1f}')}× the time of bake=True "
+            f"({_span(x_plain['orientkit'], '{:.0f}')}× bake=False), tolerance {tol}° "
+            f"{_span(x_bake['orientkit_0.01'], '{:.1f}')}× "
+            f"({_span(x_plain['orientkit_0.01'], '{:.0f}')}× bake=False; bake=False's "
+            "milliseconds are the noisiest figure here). Its planning alone takes "
+            f"{_span(share['orientkit'], '{:.0f}')}% of its time at tolerance 0 and "
+            f"{_span(share['orientkit_0.01'], '{:.0f}')}% at {tol}°: it evaluates the source "
+            "F-curves with one Python call per channel and sample (one sample per frame, "
+            f"{convert['sampled_per_frame']} at a tolerance), converts them natively and, at "
+            "a tolerance, fits the keys. The rest is writing the keys, the copy of every action "
+            "it takes to put everything back if writing fails, and the operator call. Blender's "
+            "conversion runs in C, without the sub-frame samples and without the fit."
+        )
+    wins = [
+        n
+        for n in names
+        if fit[n]["keys"] <= bake[n]["keys"] and fit[n]["between_deg"] < bake[n]["between_deg"]
+    ]
+    if wins:
+        out.append(
+            f"**Where it does not lose.** At {tol}° orientkit writes fewer keys than bake=True "
+            "and stays closer to the motion between frames in "
+            + "; ".join(
+                f"{n} ({fit[n]['keys']} vs {bake[n]['keys']} keys, "
+                f"{_deg(fit[n]['between_deg'])}° vs {_deg(bake[n]['between_deg'])}°)"
+                for n in wins
+            )
+            + f"; at frames it stays within {tol}° in "
+            f"{sum(fit[n]['frames_deg'] <= tol for n in names)} of {len(names)} cases (bake=True: "
+            f"within {_deg(max(bake[n]['frames_deg'] for n in names))}°, it keys every frame)."
+        )
+    return out
 
 
 def plot(results, path):
@@ -579,8 +824,27 @@ def main():
     parser.add_argument("--dir", type=Path, default=Path("build/bench"))
     parser.add_argument("--results", type=Path, required=True)
     parser.add_argument("--markdown", type=Path, required=True)
-    parser.add_argument("--plot", type=Path, required=True)
+    parser.add_argument("--plot", type=Path, help="required unless --only is given")
+    parser.add_argument(
+        "--only",
+        choices=("convert",),
+        help="read only this input and rewrite only its section and results.json entry",
+    )
     args = parser.parse_args()
+    if args.only == "convert":
+        convert = load(args.dir / "convert.json")
+        if convert is None:
+            parser.error(f"{args.dir / 'convert.json'} is missing")
+        results = load(args.results) or {}
+        results["convert"] = convert
+        args.results.write_text(json.dumps(results, indent=1))
+        text = args.markdown.read_text() if args.markdown.is_file() else ""
+        section = convert_section(convert)
+        args.markdown.write_text(replace_section(text, CONVERT_HEADING, section))
+        print(f"wrote the conversion rows into {args.results} and {args.markdown}")
+        return
+    if args.plot is None:
+        parser.error("--plot is required (unless --only is given)")
     cpp = cpp_rows(load(args.dir / "cpp.json"))
     py = load(args.dir / "python.json")
     blender = blender_runs(args.dir)
@@ -589,6 +853,7 @@ def main():
         "cpp": cpp,
         "python": py,
         "blender": blender,
+        "convert": load(args.dir / "convert.json"),
     }
     results["targets"] = targets(cpp, py, blender)
     results["adaptive_targets"] = adaptive_targets(blender)
