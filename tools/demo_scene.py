@@ -2,7 +2,7 @@
 
 Runs inside Blender, in the Debian binary (3.4) or the PyPI `bpy` module (5.0):
 
-    .venv-bpy/bin/python tools/demo_scene.py --addon-dir DIR [--out-dir build/demo]
+    <bpy venv>/bin/python tools/demo_scene.py --addon-dir DIR [--out-dir build/demo]
     blender -b --factory-startup --python-exit-code 1 --python tools/demo_scene.py -- \
         --addon-dir DIR
 

@@ -3,7 +3,7 @@ in the same Blender process, on the same keys.
 
     blender -b --factory-startup --python-exit-code 1 --python bench/blender/bake_bench.py -- \\
         --dist build/dist --out build/bench/blender-3.4.json
-    .venv-bpy/bin/python bench/blender/bake_bench.py --dist build/dist --out build/bench/bpy.json
+    <bpy venv>/bin/python bench/blender/bake_bench.py --dist build/dist --out build/bench/bpy.json
 
 `make bench` runs both (Debian's Blender 3.4 binary and the bpy 5.0 module), each installing the
 add-on from its zip in build/dist like a user does (tests/blender/run.py's helpers, in an isolated

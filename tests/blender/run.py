@@ -1,7 +1,7 @@
 """Run orientkit's Blender test suite after installing the add-on from its zip, as a user does.
 
     blender -b --factory-startup --python-exit-code 1 --python tests/blender/run.py -- [options]
-    .venv-bpy/bin/python tests/blender/run.py [options]
+    <bpy venv>/bin/python tests/blender/run.py [options]
 
 Blender 4.2+ (the extension system exists) installs build/dist/orientkit-<version>.zip into the
 "user_default" extension repository with `bpy.ops.extensions.package_install_files`; older

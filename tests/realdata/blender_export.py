@@ -1,6 +1,6 @@
 """Run every variant of every real capture in Blender and export what Blender evaluates.
 
-    .venv-bpy/bin/python tests/realdata/blender_export.py --cache DIR --out build/realdata
+    <bpy venv>/bin/python tests/realdata/blender_export.py --cache DIR --out build/realdata
 
 Installs the add-on from build/dist as tests/blender/run.py does (the same install() and the same
 isolation check: BLENDER_USER_* must point into build/), imports each capture of clips.py once
