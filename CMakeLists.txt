@@ -17,7 +17,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 # NDEBUG: Eigen's and pybind11's asserts are off in what ships (a failing assert would abort the
-# host Blender instead of raising ValueError); tests/python/test_build.py checks the built modules.
+# host Blender instead of raising ValueError); tests/build/test_build.py checks the built modules.
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 option(ORIENTKIT_BUILD_PYTHON "Build the orientkit_native Python module" ON)

@@ -7,7 +7,7 @@
 - `orientkit-<version>.zip`, the Blender 4.2+ extension as Blender's manual documents compiled
   code: blender_manifest.toml at the zip root with `wheels = [...]` listing `./wheels/*.whl`,
   the add-on's files, and the wheels in `wheels/`. Blender installs only the wheel whose Python
-  and platform tags match it (checked by tests/blender/test_package.py in every Blender);
+  and platform tags match it (checked by tests/blender/test_native.py in every Blender);
 - `orientkit-<version>-legacy.zip`, for Blender 3.x-4.1 (all on CPython 3.11): the add-on's files
   in a folder `orientkit/` (Blender reads `bl_info` from its __init__.py) with the
   orientkit_native package of the 3.11 wheel beside them.

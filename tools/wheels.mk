@@ -33,10 +33,7 @@ requirements_hash = $(shell sha256sum $(1) | cut -c1-12)
 PY311_VENV := $(ORIENTKIT_CACHE)/py311-$(call requirements_hash,tools/requirements-wheel.txt)
 PY313_VENV := $(ORIENTKIT_CACHE)/py313-$(call requirements_hash,tools/requirements-wheel.txt)
 
-.PHONY: wheels test-wheels python313
-
-python313:
-	@echo $(PY313_CMD)
+.PHONY: wheels test-wheels
 
 # $(1): venv directory, $(2): a command running its base interpreter.
 define make_venv
