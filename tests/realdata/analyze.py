@@ -45,6 +45,8 @@ LABELS = {
     "ok_tol_0.01": "orientkit bake_rotation, tolerance 0.01°",
     "ok_tol_0.1": "orientkit bake_rotation, tolerance 0.1°",
     "ok_tol_1": "orientkit bake_rotation, tolerance 1°",
+    "ok_tol_1.5": "orientkit bake_rotation, tolerance 1.5°",
+    "ok_tol_2": "orientkit bake_rotation, tolerance 2°",
     "ok_convert": "orientkit convert_rotation_mode, defaults",
     "ok_convert_tol_0.1": "orientkit convert_rotation_mode, tolerance 0.1°",
     "ok_clean_quaternions": "orientkit clean_quaternions",

@@ -27,11 +27,17 @@ HARNESS_BOUND_DEG = 1e-4
 FLOAT32_MARGIN_DEG = 3e-4
 # The default bake must hold the slerp path within this angle at every time on these clips.
 DEFAULT_BOUND_DEG = 1.0
-TOLERANCES = {"ok_tol_0.01": 0.01, "ok_tol_0.1": 0.1, "ok_tol_1": 1.0}
+TOLERANCES = {
+    "ok_tol_0.01": 0.01,
+    "ok_tol_0.1": 0.1,
+    "ok_tol_1": 1.0,
+    "ok_tol_1.5": 1.5,
+    "ok_tol_2": 2.0,
+}
 BVH_CLIPS = ("test2", "test3", "mocapbank")
 TRAJECTORY_CLIPS = ("fr2_desk", "V102")
 CLIPS = BVH_CLIPS + TRAJECTORY_CLIPS
-COMMON = ("ok_default", "ok_tol_0.01", "ok_tol_0.1", "ok_tol_1", "ok_convert", "ok_convert_tol_0.1")
+COMMON = ("ok_default", *TOLERANCES, "ok_convert", "ok_convert_tol_0.1")
 # Every orientkit run of the export, as (clip, variant).
 ORIENTKIT_RUNS = [(clip, name) for clip in BVH_CLIPS for name in COMMON + ("ok_default_wrapped",)]
 ORIENTKIT_RUNS += [
@@ -149,10 +155,21 @@ def test_convert_keeps_the_samples(clip):
 
 
 @pytest.mark.parametrize("clip", CLIPS)
-def test_tolerance_1_writes_fewer_keys_than_decimate_at_no_larger_error(clip):
+def test_fewer_keys_than_decimate_at_no_larger_error(clip):
+    # decimate's margin (1°) is no bound on the angle it leaves (1.5° to 21° measured), so the
+    # comparison is at the angle measured: orientkit's largest tolerance whose measured angle is
+    # at most decimate's writes fewer keys.
+    theirs = variant(clip, "decimate_1")
+    ours = [variant(clip, name) for name in sorted(TOLERANCES, key=TOLERANCES.get)]
+    within = [m for m in ours if worst(m) <= worst(theirs)]
+    assert within, [worst(m) for m in ours]
+    assert within[-1]["keys"] < theirs["keys"], (within[-1]["keys"], theirs["keys"], worst(theirs))
+
+
+@pytest.mark.parametrize("clip", CLIPS)
+def test_tolerance_1_holds_where_decimates_margin_1_does_not(clip):
     ours, theirs = variant(clip, "ok_tol_1"), variant(clip, "decimate_1")
-    assert worst(ours) <= worst(theirs), (worst(ours), worst(theirs))
-    assert ours["keys"] < theirs["keys"], (ours["keys"], theirs["keys"])
+    assert worst(ours) <= 1.0 + FLOAT32_MARGIN_DEG < worst(theirs)
 
 
 # --- sign-flipped quaternion keys ---
