@@ -36,3 +36,29 @@ test-realdata: realdata-export-53
 
 realdata-docs:
 	cp $(REALDATA_OUT)/realdata.md docs/realdata.md
+
+# The real-capture workflow of tests/realdata/asan_workflow.py in the bpy 5.0 module, with the
+# add-on's native module built under AddressSanitizer (Blender itself is not instrumented: the
+# ASan runtime is preloaded, leak checks are off). The legacy zip is unpacked and its compiled
+# module replaced by the ASan build for the same CPython (3.11). g++ 12 warns maybe-uninitialized
+# inside pybind11 only when ASan instruments it (the module builds with -Werror).
+ASAN_PY_BUILD := $(BUILD)/asan-python
+ASAN_ADDON    := $(BUILD)/asan-addon
+ASAN_BLENDER_OPTS := halt_on_error=1:abort_on_error=1:detect_leaks=0:detect_stack_use_after_return=1
+
+.PHONY: test-sanitize-blender
+
+$(ASAN_PY_BUILD)/CMakeCache.txt: | deps venv
+	cmake -S . -B $(ASAN_PY_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DORIENTKIT_BUILD_TESTS=OFF \
+	  -DCMAKE_CXX_FLAGS="-fsanitize=address -fno-omit-frame-pointer -Wno-maybe-uninitialized" \
+	  -DCMAKE_MODULE_LINKER_FLAGS="-fsanitize=address" \
+	  -DPython_EXECUTABLE=$(abspath $(VPY)) -Dpybind11_DIR="$$($(VPY) -m pybind11 --cmakedir)"
+
+test-sanitize-blender: realdata-fetch package $(BPY_VENV)/.installed $(ASAN_PY_BUILD)/CMakeCache.txt
+	cmake --build $(ASAN_PY_BUILD) -j $(JOBS) --target orientkit_native
+	rm -rf $(ASAN_ADDON) $(BLENDER_USER)/asan
+	$(VPY) -m zipfile -e $(DIST)/orientkit-$(ADDON_VERSION)-legacy.zip $(ASAN_ADDON)
+	cp $(ASAN_PY_BUILD)/python/orientkit_native/_core.*.so $(ASAN_ADDON)/orientkit/orientkit_native/
+	$(call blender_user_env,asan) ASAN_OPTIONS=$(ASAN_BLENDER_OPTS) \
+	  LD_PRELOAD=$$(g++ -print-file-name=libasan.so) $(BPY_PY) tests/realdata/asan_workflow.py \
+	  --cache $(REALDATA_CACHE) --addon-dir $(ASAN_ADDON) --out $(BUILD)/asan-workflow
