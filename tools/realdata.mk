@@ -6,6 +6,8 @@
 #                   the bpy 5.3 module (tools/blender.mk's venvs); measure in .venv (scipy) and
 #                   run tests/realdata under pytest. The report goes to $(REALDATA_OUT)/realdata.md
 #   realdata-docs   test-realdata's report copied to docs/realdata.md (even if tests failed)
+#   test-sanitize-blender  tests/realdata/asan_workflow.py: the workflow on a capture in bpy 5.0
+#                   with the native module built under AddressSanitizer
 #
 # The captures are downloaded once into the cache, outside the checkout, and never committed.
 # Blender's user directories are isolated under $(BLENDER_USER)/realdata as in tools/blender.mk.
