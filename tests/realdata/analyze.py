@@ -217,8 +217,10 @@ def spin_intervals(evaluated, ref):
     return count
 
 
-def measure(variant, ref):
-    """The angles (degrees) of one variant to the reference, and its counts."""
+def measure(variant, ref, played):
+    """The angles (degrees) of one variant to the reference, and its counts. `played`: the
+    import's rotations at the same times (what Blender played before the operator ran), the
+    motion a conversion must keep."""
     times, kind = variant["times"], variant["kind"]
     if list(variant["owners"]) != ref.owners or not np.array_equal(times, ref.times):
         raise ValueError(f"{variant['meta']['variant']}: owners or times differ from the import's")
@@ -243,6 +245,9 @@ def measure(variant, ref):
         played = Rotation.from_quat(variant["spot_quats"][:, i][:, [1, 2, 3, 0]])
         spot = max(spot, float(np.degrees(angle_between(from_curves, played)).max()))
     worst_owner = int(np.unravel_index(np.argmax(angles), angles.shape)[0])
+    to_played = np.stack(
+        [np.degrees(angle_between(e, p)) for e, p in zip(played, evaluated, strict=True)]
+    ).max(axis=0)
     meta = variant["meta"]
     return {
         "keys": meta["keys"],
@@ -254,6 +259,7 @@ def measure(variant, ref):
         "at_samples": float(worst[kind == KIND_SAMPLE].max()),
         "at_frames": float(worst[kind == KIND_FRAME].max(initial=0.0)),
         "between": float(worst[kind != KIND_SAMPLE].max()),
+        "played_between": float(to_played[kind != KIND_SAMPLE].max()),
         "offsets": named,
         "worst_owner": ref.owners[worst_owner],
         "worst_time": float(times[np.argmax(angles[worst_owner])]),
@@ -272,6 +278,7 @@ def analyze(cache, out):
             continue
         imported = load(clip_dir / "import.npz")
         ref = reference(clip, cache, imported)
+        played = owner_rotations(imported)
         entry = {"samples": int(ref.frames.size), "owners": len(ref.owners), "variants": {}}
         if clip.kind == "bvh":
             entry["bvh_angle_mismatch"] = bvh_angle_mismatch(clip, cache, imported)
@@ -286,7 +293,7 @@ def analyze(cache, out):
         for name in LABELS:
             path = clip_dir / f"{name}.npz"
             if path.is_file():
-                entry["variants"][name] = measure(load(path), ref)
+                entry["variants"][name] = measure(load(path), ref, played)
         results[clip.name] = entry
     return results
 
@@ -320,6 +327,8 @@ def markdown(results):
         "sub-frames f + 0.1234567, f + 0.5, f + 7/8 and a seeded random offset for every frame f;",
         "- **off-grid**: the largest of the sub-frames f + 0.1234567, f + 7/8 and the random ones "
         "(times no quarter-frame check grid contains);",
+        "- **to playback**: the largest angle, between samples, to what Blender played before "
+        "the operator ran (the import's own in-betweens: the motion a conversion keeps);",
         "- **time**: wall time of the operator call in seconds (one run on a shared 2-core "
         "machine; reported, never asserted).",
         "",
@@ -359,8 +368,8 @@ def markdown(results):
             )
         lines += ["; ".join(facts) + ".", ""]
         lines += [
-            "| variant | keys | at samples | between | off-grid | time (s) | note |",
-            "|---|---:|---:|---:|---:|---:|---|",
+            "| variant | keys | at samples | between | off-grid | to playback | time (s) | note |",
+            "|---|---:|---:|---:|---:|---:|---:|---|",
         ]
         for variant, m in entry["variants"].items():
             off = max(m["offsets"]["f+0.1234567"], m["offsets"]["f+7/8"], m["offsets"]["f+random"])
@@ -369,7 +378,8 @@ def markdown(results):
                 note += f" {m['spin_intervals']} frame intervals with an invented turn"
             lines.append(
                 f"| {LABELS[variant]} | {m['keys']} | {fmt_angle(m['at_samples'])} "
-                f"| {fmt_angle(m['between'])} | {fmt_angle(off)} | {m['seconds']:.2f} "
+                f"| {fmt_angle(m['between'])} | {fmt_angle(off)} "
+                f"| {fmt_angle(m['played_between'])} | {m['seconds']:.2f} "
                 f"| {note.strip().replace('|', '/')} |"
             )
     return "\n".join(lines) + "\n"

@@ -141,8 +141,10 @@ def test_tolerance_holds_at_every_time(clip, name):
 
 @pytest.mark.parametrize("clip", CLIPS)
 def test_convert_tolerance_holds_at_every_time(clip):
+    # A conversion keeps the motion Blender played before it, in-betweens included.
     m = variant(clip, "ok_convert_tol_0.1")
-    assert worst(m) <= 0.1 + FLOAT32_MARGIN_DEG, where(m)
+    assert m["at_samples"] <= 0.1 + FLOAT32_MARGIN_DEG, where(m)
+    assert m["played_between"] <= 0.1 + FLOAT32_MARGIN_DEG, m["played_between"]
 
 
 @pytest.mark.parametrize("clip", CLIPS)
