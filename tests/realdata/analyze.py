@@ -217,8 +217,8 @@ def spin_intervals(evaluated, ref):
     return count
 
 
-def measure(variant, ref, played):
-    """The angles (degrees) of one variant to the reference, and its counts. `played`: the
+def measure(variant, ref, before):
+    """The angles (degrees) of one variant to the reference, and its counts. `before`: the
     import's rotations at the same times (what Blender played before the operator ran), the
     motion a conversion must keep."""
     times, kind = variant["times"], variant["kind"]
@@ -246,7 +246,7 @@ def measure(variant, ref, played):
         spot = max(spot, float(np.degrees(angle_between(from_curves, played)).max()))
     worst_owner = int(np.unravel_index(np.argmax(angles), angles.shape)[0])
     to_played = np.stack(
-        [np.degrees(angle_between(e, p)) for e, p in zip(played, evaluated, strict=True)]
+        [np.degrees(angle_between(e, p)) for e, p in zip(before, evaluated, strict=True)]
     ).max(axis=0)
     meta = variant["meta"]
     return {
@@ -278,7 +278,7 @@ def analyze(cache, out):
             continue
         imported = load(clip_dir / "import.npz")
         ref = reference(clip, cache, imported)
-        played = owner_rotations(imported)
+        before = owner_rotations(imported)
         entry = {"samples": int(ref.frames.size), "owners": len(ref.owners), "variants": {}}
         if clip.kind == "bvh":
             entry["bvh_angle_mismatch"] = bvh_angle_mismatch(clip, cache, imported)
@@ -293,7 +293,7 @@ def analyze(cache, out):
         for name in LABELS:
             path = clip_dir / f"{name}.npz"
             if path.is_file():
-                entry["variants"][name] = measure(load(path), ref, played)
+                entry["variants"][name] = measure(load(path), ref, before)
         results[clip.name] = entry
     return results
 

@@ -139,9 +139,11 @@ def test_tolerance_holds_at_every_time(clip, name):
     assert worst(m) <= TOLERANCES[name] + FLOAT32_MARGIN_DEG, where(m)
 
 
-@pytest.mark.parametrize("clip", CLIPS)
+@pytest.mark.parametrize("clip", BVH_CLIPS)
 def test_convert_tolerance_holds_at_every_time(clip):
-    # A conversion keeps the motion Blender played before it, in-betweens included.
+    # A conversion keeps the motion Blender played before it, in-betweens included. The
+    # trajectories' sign flips make that playback swing through half a turn between two samples
+    # (the conversion warns there instead: test_convert_of_sign_flips_...).
     m = variant(clip, "ok_convert_tol_0.1")
     assert m["at_samples"] <= 0.1 + FLOAT32_MARGIN_DEG, where(m)
     assert m["played_between"] <= 0.1 + FLOAT32_MARGIN_DEG, m["played_between"]
