@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "checks.hpp"
+#include "continuity.hpp"
 #include "orientkit/interpolation.hpp"
 
 namespace orientkit {
@@ -56,47 +57,6 @@ V nearest_angles(const V& a, const V& ref, AxisOrder o, const double* tie_ref = 
   return dist[0] <= dist[1] ? cand[0] : cand[1];
 }
 
-/// Writes q in representation r. With a reference (the previous sample's values) the result is
-/// the equivalent value nearest it; without, the canonical one.
-void write_values(const Q& q, Representation r, AxisOrder o, const double* ref, double* out,
-                  const double* tie_ref = nullptr) {
-  switch (r) {
-    case Representation::quaternion: {
-      Q u = q;
-      if (ref != nullptr && u.dot(Eigen::Map<const Q>(ref)) < 0.0) u = -u;
-      std::copy(u.data(), u.data() + 4, out);
-      return;
-    }
-    case Representation::axis_angle: {
-      V axis;
-      double angle;
-      axis_angle_from_quat<double>(q, axis, angle);
-      if (ref != nullptr) {
-        const V ref_axis = unit_axis(ref + 1);
-        if (angle == 0.0 && ref_axis.squaredNorm() > 0.0) {
-          axis = ref_axis;  // identity: keep the axis where it was
-        } else if (axis.dot(ref_axis) < 0.0) {
-          axis = -axis;
-          angle = -angle;
-        }
-        angle = nearest_turn(angle, ref[0]);
-      }
-      out[0] = angle;
-      out[1] = axis[0];
-      out[2] = axis[1];
-      out[3] = axis[2];
-      return;
-    }
-    case Representation::fixed:
-    case Representation::euler: {
-      V a = angles_from_quat<double>(q, o, kind_of(r));
-      if (ref != nullptr) a = nearest_angles(a, Eigen::Map<const V>(ref), o, tie_ref);
-      std::copy(a.data(), a.data() + 3, out);
-      return;
-    }
-  }
-}
-
 /// Body-frame rotation vector of the keyed channel changes between two angle keys:
 /// Σ_j Δa_j n_j, n_j the axis of channel j expressed in the body frame at key a0.
 V keyed_rotation_vector(const V& a0, const V& a1, AxisOrder o, AngleKind kind) {
@@ -124,6 +84,29 @@ V keyed_rotation_vector(const V& a0, const V& a1, AxisOrder o, AngleKind kind) {
 V keyed_rotation_vector(const double* k0, const double* k1, const Q& q0) {
   const V n0 = unit_axis(k0 + 1), n1 = unit_axis(k1 + 1);
   return quat_rotate<double>(quat_conjugate(q0), k1[0] * n1 - k0[0] * n0);
+}
+
+/// Evenly spaced segments: durations within this factor of each other.
+constexpr double kEvenSpacing = 1.5;
+
+/// Whether segment k, keyed to turn more than half a turn (turn[k] > π, times in frames), is a
+/// wrap of the channel values between samples rather than an animator's spin (see bake.hpp):
+/// more than half a turn per frame, or evenly spaced neighbours that move and all turn less
+/// than half of this segment's keyed turn. A segment between holds or among uneven keys is a
+/// spin below half a turn per frame.
+bool is_wrap(const double* key_times, const double* turn, std::size_t n_seg, std::size_t k) {
+  const double d = key_times[k + 1] - key_times[k];
+  if (turn[k] > kPi<double> * d) return true;
+  bool even = false, moving = false, small = true;
+  for (const std::size_t j : {k - 1, k + 1}) {
+    if (j >= n_seg) continue;  // k - 1 wraps around for k = 0
+    const double dj = key_times[j + 1] - key_times[j];
+    if (!(dj <= kEvenSpacing * d && d <= kEvenSpacing * dj)) continue;
+    even = true;
+    moving = moving || turn[j] > 0.0;
+    small = small && turn[j] < turn[k] / 2.0;
+  }
+  return even && moving && small;
 }
 
 /// The spin of a segment: rotation vector (body frame at q0) of the turn to take, or none.
@@ -235,6 +218,73 @@ void continue_through_gimbal_lock(double* rows, std::size_t n, AxisOrder o, Angl
 
 }  // namespace
 
+namespace detail {
+
+void write_values(const Q& q, Representation r, AxisOrder o, const double* ref, double* out,
+                  const double* tie_ref) {
+  switch (r) {
+    case Representation::quaternion: {
+      Q u = q;
+      if (ref != nullptr && u.dot(Eigen::Map<const Q>(ref)) < 0.0) u = -u;
+      std::copy(u.data(), u.data() + 4, out);
+      return;
+    }
+    case Representation::axis_angle: {
+      V axis;
+      double angle;
+      axis_angle_from_quat<double>(q, axis, angle);
+      if (ref != nullptr) {
+        const V ref_axis = unit_axis(ref + 1);
+        if (angle == 0.0 && ref_axis.squaredNorm() > 0.0) {
+          axis = ref_axis;  // identity: keep the axis where it was
+        } else if (axis.dot(ref_axis) < 0.0) {
+          axis = -axis;
+          angle = -angle;
+        }
+        angle = nearest_turn(angle, ref[0]);
+      }
+      out[0] = angle;
+      out[1] = axis[0];
+      out[2] = axis[1];
+      out[3] = axis[2];
+      return;
+    }
+    case Representation::fixed:
+    case Representation::euler: {
+      V a = angles_from_quat<double>(q, o, kind_of(r));
+      if (ref != nullptr) a = nearest_angles(a, Eigen::Map<const V>(ref), o, tie_ref);
+      std::copy(a.data(), a.data() + 3, out);
+      return;
+    }
+  }
+}
+
+void nearest_equivalent(const double* row, Representation r, AxisOrder o, const double* ref,
+                        double* out) {
+  switch (r) {
+    case Representation::quaternion: {
+      const double sign = Eigen::Map<const Q>(row).dot(Eigen::Map<const Q>(ref)) < 0.0 ? -1.0 : 1.0;
+      for (int c = 0; c < 4; ++c) out[c] = sign * row[c];
+      return;
+    }
+    case Representation::axis_angle: {
+      const V axis(row[1], row[2], row[3]);
+      const double flip = axis.dot(unit_axis(ref + 1)) < 0.0 ? -1.0 : 1.0;
+      out[0] = nearest_turn(flip * row[0], ref[0]);
+      for (int c = 1; c < 4; ++c) out[c] = flip * row[c];
+      return;
+    }
+    case Representation::fixed:
+    case Representation::euler: {
+      const V a = nearest_angles(Eigen::Map<const V>(row), Eigen::Map<const V>(ref), o, row);
+      std::copy(a.data(), a.data() + 3, out);
+      return;
+    }
+  }
+}
+
+}  // namespace detail
+
 /// Unit quaternion of the i-th value row of a representation.
 Quat<double> quat_of_values(const double* v, Representation r, AxisOrder o, const char* argument,
                             std::size_t i) {
@@ -327,17 +377,25 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
   std::vector<SlerpSegment<double>> slerps(n_seg);
   std::vector<uint8_t> spins(n_seg, 0);
   std::vector<V> spin_vec(n_seg);
+  std::vector<V> keyed(n_seg, V::Zero());
+  std::vector<double> turn(n_seg, 0.0);  // keyed turn of each segment; 0 for a stepped one
+  const bool spins_possible = opt.keep_spins && rep != Representation::quaternion;
   for (std::size_t k = 0; k < n_seg; ++k) {
     slerps[k] = SlerpSegment<double>(keys[k], keys[k + 1], true);
-    if (!opt.keep_spins || rep == Representation::quaternion) continue;
-    V keyed;
+    if (!spins_possible) continue;
     if (is_angles(rep)) {
-      keyed = keyed_rotation_vector(Eigen::Map<const V>(key_values + 3 * k),
-                                    Eigen::Map<const V>(key_values + 3 * (k + 1)), o, kind_of(rep));
+      keyed[k] = keyed_rotation_vector(Eigen::Map<const V>(key_values + 3 * k),
+                                       Eigen::Map<const V>(key_values + 3 * (k + 1)), o,
+                                       kind_of(rep));
     } else {
-      keyed = keyed_rotation_vector(key_values + 4 * k, key_values + 4 * (k + 1), keys[k]);
+      keyed[k] = keyed_rotation_vector(key_values + 4 * k, key_values + 4 * (k + 1), keys[k]);
     }
-    spins[k] = spin_rotation_vector(keys[k], keys[k + 1], keyed, spin_vec[k]);
+    turn[k] = hold[k] ? 0.0 : keyed[k].norm();
+  }
+  for (std::size_t k = 0; k < n_seg && spins_possible; ++k) {
+    if (turn[k] > kPi<double> && !is_wrap(key_times, turn.data(), n_seg, k)) {
+      spins[k] = spin_rotation_vector(keys[k], keys[k + 1], keyed[k], spin_vec[k]);
+    }
   }
   std::vector<Q> sa, sb;
   if (opt.method == BakeMethod::squad) {
@@ -507,13 +565,16 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
       std::copy(a.data(), a.data() + 3, row);
     }
     if (key_at < n_keys && rep != Representation::quaternion) {
-      // Keep the keyed values where they are the same orientation within less than a half turn
-      // of the continuous path (at gimbal lock the path can only guess them).
-      const double* keyed = key_values + width * key_at;
-      bool near = true;
-      for (std::size_t c = 0; c < width; ++c)
-        near = near && std::abs(keyed[c] - row[c]) < kPi<double>;
-      if (near) std::copy(keyed, keyed + width, row);
+      // At a key, the keyed values moved to the equivalent row nearest the path (whole turns,
+      // the other Euler branch, a flipped axis): the keyed values themselves where they are that
+      // row (the first key, a keyed spin's end), never a wrap the curve would jump to and back.
+      // Direct interpolation of the owner's angles goes through the keyed values as they are.
+      const double* keyed_row = key_values + width * key_at;
+      if (direct_angles) {
+        std::copy(keyed_row, keyed_row + width, row);
+      } else {
+        nearest_equivalent(keyed_row, rep, o, ref, row);
+      }
     }
     res.constant[si] = constant ? 1 : 0;
   }

@@ -8,18 +8,36 @@
 //               a zero axis is the identity rotation
 //   fixed/euler three angles in `order` (see angles.hpp); each sample takes, of the equivalent
 //               angle triples, the one nearest the previous sample, so nothing jumps by 2π
-// At key times the keyed values themselves are returned (a keyed 720° stays 720°).
+// At key times the keyed values are moved to the equivalent row nearest the previous sample by
+// the same rules (whole turns, the other Euler branch, a flipped axis), so a wrapped key (-179°
+// after 179°) or a key on the other Euler branch does not make the curve jump; the keyed values
+// are returned exactly where they are that row (the first key, a keyed spin's end: a keyed 720°
+// stays 720°). Direct interpolation of the owner's own angles (method euler) returns the keyed
+// values as they are.
 //
 // Stepped segments (blocking keys) hold their first key up to the next key; the bake marks that
 // key `constant` and writes no samples inside the segment.
 //
 // Spins (keep_spins): when angle or axis–angle keys describe more than a half turn between two
-// keys, the segment turns about the slerp axis by the keyed amount instead of the shortest way.
-// The keyed amount is the rotation vector w = Σ_j Δa_j n_j of the channel changes, each about its
-// own axis n_j in the body frame at the first key (exact when a single channel changes, e.g. Z
-// keyed 0° then 720°); the segment rotates by the angle φ ≡ θ (mod 2π) about the slerp axis n
-// (θ = shortest angle) that brings φ n closest to w. Such segments move at constant angular speed
-// whatever the method.
+// keys, the segment turns about the slerp axis by the keyed amount instead of the shortest way,
+// unless the segment is a wrap of dense samples. The keyed amount is the rotation vector
+// w = Σ_j Δa_j n_j of the channel changes, each about its own axis n_j in the body frame at the
+// first key (exact when a single channel changes, e.g. Z keyed 0° then 720°); the segment rotates
+// by the angle φ ≡ θ (mod 2π) about the slerp axis n (θ = shortest angle) that brings φ n closest
+// to w. Such segments move at constant angular speed whatever the method.
+//
+// Spin or wrap (times in frames; |w| > π the segment's keyed turn, d its duration): a segment is
+// a wrap, baked the shortest way, when
+//   - it turns more than half a turn per frame (|w| > π d): playback at whole frames cannot show
+//     such a turn, and for samples a frame or less apart this is exactly the rule of Maya's and
+//     Blender's Euler filters (every jump of more than 180° is a wrap); or
+//   - its neighbours are evenly spaced with it (durations within a factor 1.5), at least one of
+//     them moves, and each turns less than half of |w|: dense samples of a motion (every 2 frames,
+//     0.8 frames apart) whose one segment jumps by a turn while its neighbours move a little.
+// Otherwise it is an animator's spin: a single segment (0° to 720° over 48 frames), evenly spaced
+// spins (0°, 360°, 720°, 1080° every 12 frames), a spin between holds. Stepped segments count as
+// holds (no turn).
+
 #pragma once
 
 #include <cstdint>
