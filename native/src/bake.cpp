@@ -261,6 +261,14 @@ void write_values(const Q& q, Representation r, AxisOrder o, const double* ref, 
 
 void nearest_equivalent(const double* row, Representation r, AxisOrder o, const double* ref,
                         double* out) {
+  const std::size_t width = channel_count(r), angles = r == Representation::axis_angle ? 1 : width;
+  for (std::size_t c = 0; c < angles && r != Representation::quaternion; ++c) {
+    if (!(std::abs(row[c]) <= kMaxBakeAngle && std::abs(ref[c]) <= kMaxBakeAngle)) {
+      // Too few digits to move such angles by whole turns: the row as it is.
+      std::copy(row, row + width, out);
+      return;
+    }
+  }
   switch (r) {
     case Representation::quaternion: {
       const double sign = Eigen::Map<const Q>(row).dot(Eigen::Map<const Q>(ref)) < 0.0 ? -1.0 : 1.0;
@@ -384,9 +392,9 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
     slerps[k] = SlerpSegment<double>(keys[k], keys[k + 1], true);
     if (!spins_possible) continue;
     if (is_angles(rep)) {
-      keyed[k] = keyed_rotation_vector(Eigen::Map<const V>(key_values + 3 * k),
-                                       Eigen::Map<const V>(key_values + 3 * (k + 1)), o,
-                                       kind_of(rep));
+      keyed[k] =
+          keyed_rotation_vector(Eigen::Map<const V>(key_values + 3 * k),
+                                Eigen::Map<const V>(key_values + 3 * (k + 1)), o, kind_of(rep));
     } else {
       keyed[k] = keyed_rotation_vector(key_values + 4 * k, key_values + 4 * (k + 1), keys[k]);
     }

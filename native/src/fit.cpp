@@ -7,62 +7,150 @@
 #include <utility>
 
 #include "checks.hpp"
+#include "continuity.hpp"
 
 namespace orientkit {
 namespace {
 
 using Q = Quat<double>;
 
-/// Times and values beyond this size are refused: the handles sit a third of a segment (of
-/// time, and of a slope times it) away from the keys and must stay within the double range.
-constexpr double kMaxMagnitude = 1e300;
+constexpr double kFloatMax = std::numeric_limits<float>::max();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Slopes (per span of the samples) are held within ±1e300: a segment of length L changes by
+/// slope * L / span, and handles must stay finite doubles whatever the spacing.
+constexpr double kMaxSlope = 1e300;
+
+/// The value Blender stores for x: x rounded to float32, ±inf beyond its range.
+double stored(double x) {
+  if (!(std::abs(x) <= kFloatMax)) return std::isnan(x) ? x : std::copysign(kInf, x);
+  return static_cast<double>(static_cast<float>(x));
+}
+
+/// sin²(θ/2) |p|² for the rotation angle θ between the orientations of p and unit q:
+/// |p ∧ q|² = Σ_{i<j} (p_i q_j − p_j q_i)², accurate to rounding for small angles.
+double wedge2(const Q& p, const Q& q) {
+  const double w01 = p[0] * q[1] - p[1] * q[0], w02 = p[0] * q[2] - p[2] * q[0],
+               w03 = p[0] * q[3] - p[3] * q[0], w12 = p[1] * q[2] - p[2] * q[1],
+               w13 = p[1] * q[3] - p[3] * q[1], w23 = p[2] * q[3] - p[3] * q[2];
+  return w01 * w01 + w02 * w02 + w03 * w03 + w12 * w12 + w13 * w13 + w23 * w23;
+}
+
+/// The samples the fit works on: the input, made continuous, with midpoints inserted where a
+/// single check interval cannot be fitted.
+struct Samples {
+  std::vector<double> t, v;  // m times, m × width values
+  std::vector<uint8_t> required, constant, candidate;
+  std::vector<Q> q;           // unit orientation of each sample
+  std::vector<double> omega;  // angular speed of the reference on each interval (rad per time)
+  std::size_t size() const { return t.size(); }
+
+  void orient(Representation rep, AxisOrder order) {
+    const std::size_t m = size();
+    q.resize(m);
+    for (std::size_t i = 0; i < m; ++i) q[i] = quat_of_values(v.data(), rep, order, "values", i);
+    omega.assign(m > 0 ? m - 1 : 0, 0.0);
+    for (std::size_t k = 0; k + 1 < m; ++k) {
+      const Q& a = q[k];
+      const Q b = a.dot(q[k + 1]) < 0.0 ? Q(-q[k + 1]) : q[k + 1];
+      // |a - b| = 2 sin(θ/4) for unit quaternions θ apart as rotations.
+      const double theta = 4.0 * std::asin(std::min(1.0, (a - b).norm() / 2.0));
+      omega[k] = theta / (t[k + 1] - t[k]);
+    }
+  }
+};
+
+/// One segment's channels as Blender stores them (key values and handles rounded to float32),
+/// y_c(u) = c0 + u (c1 + u (c2 + u c3)) for u = (time - t_a) / len in [0, 1].
+struct Curve {
+  double c[4][4];
+  double len = 0.0;
+  double shift = 0.0;  // largest rounding of the segment's four stored times, in u
+
+  double y(std::size_t ch, double u) const {
+    const double* k = c[ch];
+    return k[0] + u * (k[1] + u * (k[2] + u * k[3]));
+  }
+  double dy(std::size_t ch, double u) const {
+    const double* k = c[ch];
+    return k[1] + u * (2.0 * k[2] + 3.0 * u * k[3]);
+  }
+  /// max |y'| over [u0, u1]: the ends and the vertex of the quadratic.
+  double max_dy(std::size_t ch, double u0, double u1) const {
+    double m = std::max(std::abs(dy(ch, u0)), std::abs(dy(ch, u1)));
+    const double* k = c[ch];
+    if (k[3] != 0.0) {
+      const double vertex = -k[2] / (3.0 * k[3]);
+      if (vertex > u0 && vertex < u1) m = std::max(m, std::abs(dy(ch, vertex)));
+    }
+    return m;
+  }
+  /// max |y''| over [u0, u1]: y'' is linear.
+  double max_ddy(std::size_t ch, double u0, double u1) const {
+    const double* k = c[ch];
+    return std::max(std::abs(2.0 * k[2] + 6.0 * u0 * k[3]), std::abs(2.0 * k[2] + 6.0 * u1 * k[3]));
+  }
+};
+
+/// A point of a segment: its parameter, channel values, model quaternion (Blender's orientation
+/// up to scale: quaternion channels as they are, the others unit) and reference (unit, on the
+/// slerp of the interval's samples).
+struct Point {
+  double u;
+  double y[4];
+  Q m, r;
+};
+
+/// Sub-checks halve a check interval at most this often (64 pieces) in the bound of a segment.
+constexpr int kMaxDepth = 6;
 
 struct Fitter {
-  const double* t;
-  const double* v;
-  std::size_t m, width;
+  const Samples& s;
+  std::size_t width;
   Representation rep;
   AxisOrder order;
-  double tol;
-  double span;           // time unit of the slopes: t[m - 1] - t[0] (1 for a single sample)
-  std::vector<Q> quats;  // the input orientation at every check time
+  double span;  // time unit of the slopes: t[m - 1] - t[0] (1 for a single sample)
 
-  const double* row(std::size_t i) const { return v + width * i; }
+  const double* row(std::size_t i) const { return s.v.data() + width * i; }
 
-  /// Slope of channel c at check index i, from the samples in [lo, hi] only, per `span` of time:
-  /// a segment of length L changes by slope * L / span, at most |slope|, whatever the spacing
-  /// (slopes per unit of time overflow for spacings near the smallest doubles). Slopes beyond
-  /// the double range (spacings ~1e300 apart) are held at ±1e300: the fit measures the curves
-  /// with the slopes it writes, so its error bound holds for them too.
+  /// Slope of channel c at sample i, from the samples in [lo, hi] only, per `span` of time.
   double slope(std::size_t i, std::size_t c, std::size_t lo, std::size_t hi) const {
+    const double* t = s.t.data();
     auto val = [&](std::size_t k) { return row(k)[c]; };
     // The change from sample a to b, per span: (v_b - v_a) span / (t_b - t_a).
     auto secant = [&](std::size_t a, std::size_t b) {
       const double dv = val(b) - val(a);
       return dv == 0.0 ? 0.0 : dv * (span / (t[b] - t[a]));
     };
-    double s = 0.0;
+    double sl = 0.0;
     if (i > lo && i < hi) {  // central, non-uniform spacing (second order)
       const double h0 = t[i] - t[i - 1], h1 = t[i + 1] - t[i];
-      s = h1 / (h0 + h1) * secant(i - 1, i) + h0 / (h0 + h1) * secant(i, i + 1);
+      sl = h1 / (h0 + h1) * secant(i - 1, i) + h0 / (h0 + h1) * secant(i, i + 1);
     } else if (i == lo && hi >= lo + 2) {  // one-sided forward, second order
       const double h0 = t[i + 1] - t[i], h1 = t[i + 2] - t[i + 1];
       const double d0 = secant(i, i + 1), d1 = secant(i + 1, i + 2);
-      s = d0 - (d1 - d0) * (h0 / (h0 + h1));
+      sl = d0 - (d1 - d0) * (h0 / (h0 + h1));
     } else if (i == hi && hi >= lo + 2) {  // one-sided backward, second order
       const double h1 = t[i] - t[i - 1], h0 = t[i - 1] - t[i - 2];
       const double d1 = secant(i - 1, i), d0 = secant(i - 2, i - 1);
-      s = d1 + (d1 - d0) * (h1 / (h0 + h1));
+      sl = d1 + (d1 - d0) * (h1 / (h0 + h1));
     } else if (hi > lo) {
-      s = secant(lo, hi);
+      sl = secant(lo, hi);
     }
-    if (!(std::abs(s) <= kMaxMagnitude)) s = std::isnan(s) ? 0.0 : std::copysign(kMaxMagnitude, s);
-    return s;
+    if (!(std::abs(sl) <= kMaxSlope)) sl = std::isnan(sl) ? 0.0 : std::copysign(kMaxSlope, sl);
+    return sl;
   }
 
-  /// A quaternion of the orientation Blender reads from model channel values, up to scale:
-  /// quaternion channels as they are (Blender normalizes them, which changes no angle; zero
-  /// holds no rotation), the others as a unit quaternion.
+  /// Slopes of the straight line from sample i to i + 1 in every channel, per span.
+  void secant_slopes(std::size_t i, double* out) const {
+    for (std::size_t c = 0; c < width; ++c) {
+      const double dv = row(i + 1)[c] - row(i)[c];
+      double sl = dv == 0.0 ? 0.0 : dv * (span / (s.t[i + 1] - s.t[i]));
+      if (!(std::abs(sl) <= kMaxSlope)) sl = std::isnan(sl) ? 0.0 : std::copysign(kMaxSlope, sl);
+      out[c] = sl;
+    }
+  }
+
   Q model_quat(const double* y) const {
     switch (rep) {
       case Representation::quaternion:
@@ -82,125 +170,323 @@ struct Fitter {
     return Q::Zero();
   }
 
-  /// Largest rotation angle between the Hermite segment (a -> b with the given end slopes) and
-  /// the input at the check times strictly inside; stops early above `limit`. The comparison
-  /// runs on sin²(θ/2) = |p ∧ q|² / (|p|² |q|²) (θ the rotation angle between the
-  /// orientations of quaternions p and q, |p ∧ q|² = Σ_{i<j} (p_i q_j − p_j q_i)²): accurate to
-  /// rounding for small angles, and without a square root or a division per check time.
-  double segment_error(std::size_t a, std::size_t b, const double* sa, const double* sb,
-                       double limit) const {
-    const double len = t[b] - t[a], len_span = len / span;
-    const double s_limit = limit >= kPi<double> ? std::numeric_limits<double>::infinity()
-                                                : std::pow(std::sin(limit / 2.0), 2);
-    double worst = 0.0;                 // largest sin²(θ/2)
-    double c0[4], c1[4], c2[4], c3[4];  // y(u) = c0 + u (c1 + u (c2 + u c3)) per channel
+  /// The stored curve of segment a -> b with end slopes sa, sb, exactly as fit_keys writes its
+  /// keys and handles; false where a stored value is not finite.
+  bool make_curve(std::size_t a, std::size_t b, const double* sa, const double* sb,
+                  Curve& cv) const {
+    const double ta = s.t[a], tb = s.t[b], len = tb - ta, third = len / 3.0, h3 = third / span;
+    cv.len = len;
+    double shift = 0.0;
+    for (const double x : {ta, ta + third, tb - third, tb})
+      shift = std::max(shift, std::abs(stored(x) - x));
+    cv.shift = shift / len;
     for (std::size_t c = 0; c < width; ++c) {
-      const double y0 = row(a)[c], y1 = row(b)[c], m0 = len_span * sa[c], m1 = len_span * sb[c];
-      c0[c] = y0;
-      c1[c] = m0;
-      c2[c] = 3.0 * (y1 - y0) - 2.0 * m0 - m1;
-      c3[c] = 2.0 * (y0 - y1) + m0 + m1;
-    }
-    double y[4];
-    for (std::size_t k = a + 1; k < b; ++k) {
-      const double u = (t[k] - t[a]) / len;
-      for (std::size_t c = 0; c < width; ++c) y[c] = c0[c] + u * (c1[c] + u * (c2[c] + u * c3[c]));
-      Q p = model_quat(y);
-      double n2 = p.squaredNorm();  // |q| = 1
-      if (!(n2 > 1e-280 && n2 < 1e280)) {
-        // Curve values so small or large that the products below would under- or overflow:
-        // scaled (the same orientation). A zero or non-finite model holds no rotation: no fit.
-        const double size = p.cwiseAbs().maxCoeff();
-        if (!p.allFinite() || !(size > 0.0)) return kPi<double>;
-        p /= size;
-        n2 = p.squaredNorm();
-      }
-      const Q& q = quats[k];
-      const double w01 = p[0] * q[1] - p[1] * q[0], w02 = p[0] * q[2] - p[2] * q[0],
-                   w03 = p[0] * q[3] - p[3] * q[0], w12 = p[1] * q[2] - p[2] * q[1],
-                   w13 = p[1] * q[3] - p[3] * q[1], w23 = p[2] * q[3] - p[3] * q[2];
-      const double wedge = w01 * w01 + w02 * w02 + w03 * w03 + w12 * w12 + w13 * w13 + w23 * w23;
-      if (wedge > worst * n2) {
-        worst = wedge / n2;
-        if (worst > s_limit) break;
+      const double y0 = stored(row(a)[c]), y1 = stored(row(b)[c]);
+      const double p1 = stored(row(a)[c] + sa[c] * h3), p2 = stored(row(b)[c] - sb[c] * h3);
+      double* k = cv.c[c];
+      k[0] = y0;
+      k[1] = 3.0 * (p1 - y0);
+      k[2] = 3.0 * (y0 - 2.0 * p1 + p2);
+      k[3] = y1 - y0 + 3.0 * (p1 - p2);
+      for (int j = 0; j < 4; ++j) {
+        if (!std::isfinite(k[j])) return false;
       }
     }
-    return 2.0 * std::asin(std::sqrt(std::min(worst, 1.0)));
+    return true;
+  }
+
+  Point point(const Curve& cv, double u, const Q& r) const {
+    Point p;
+    p.u = u;
+    for (std::size_t c = 0; c < width; ++c) p.y[c] = cv.y(c, u);
+    p.m = model_quat(p.y);
+    p.r = r;
+    return p;
+  }
+
+  /// Upper bound of the rotation angle between the stored curve and the reference over the
+  /// piece [p0.u, p1.u] (inside one check interval; omega the reference's angular speed there).
+  ///
+  /// With ρ(t) linear between ρ_j = m_j · r_j and e_j = |m_j − ρ_j r_j| (the part of the model
+  /// quaternion off the reference), the model m(t) and ρ(t) r(t) are each within δ²/8 sup|f''| of
+  /// their chords (δ the piece's duration), so |m(t) − ρ(t) r(t)| ≤ max_j (e_j + C) with
+  /// C = δ²/8 (sup|m''| + sup|(ρ r)''|), and the angle is at most 2 asin((e_j + C) / ρ_j).
+  /// sup|m''| from the channels' exact derivative bounds on the piece:
+  ///   quaternion  |y''|                     (unnormalized: the ratio to ρ is what counts)
+  ///   angles      Σ|a_c''|/2 + (Σ|a_c'|)²/4  (each channel a rotation about a unit axis)
+  ///   axis-angle  |θ''|/2 + θ'²/4 + |θ'||n'| + |n''|, |n'| ≤ |a'|/|a|, |n''| ≤ |a''|/|a| +
+  ///   3|a'|²/|a|²
+  /// and |(ρ r)''| ≤ 2|ρ'| ω/2 + ρ ω²/4. Stored times move the curve by up to `shift` in u: a
+  /// further angle of shift × the model's angular speed (2|y'|/|y|, Σ|a_c'|, |θ'| + 2|n'|).
+  double piece_bound(const Curve& cv, const Point& p0, const Point& p1, double omega) const {
+    constexpr double pi = kPi<double>;
+    double rho0 = p0.m.dot(p0.r), rho1 = p1.m.dot(p1.r);
+    if (rho0 < 0.0 && rho1 < 0.0) {
+      rho0 = -rho0;
+      rho1 = -rho1;
+    }
+    if (!(rho0 > 0.0 && rho1 > 0.0)) return pi;
+    const double du = p1.u - p0.u, delta = du * cv.len;
+    const double ue0 = std::max(0.0, p0.u - cv.shift), ue1 = std::min(1.0, p1.u + cv.shift);
+    double d1[4], d2[4];
+    for (std::size_t c = 0; c < width; ++c) {
+      d1[c] = cv.max_dy(c, ue0, ue1);
+      d2[c] = cv.max_ddy(c, ue0, ue1);
+    }
+    double accel = 0.0, speed = 0.0;  // sup |m''| and the angular speed, per u
+    switch (rep) {
+      case Representation::quaternion: {
+        const double n1 = std::sqrt(d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2] + d1[3] * d1[3]);
+        const double least = (p0.m.norm() + p1.m.norm() - du * n1) / 2.0 - cv.shift * n1;
+        if (!(least > 0.0)) return pi;
+        accel = std::sqrt(d2[0] * d2[0] + d2[1] * d2[1] + d2[2] * d2[2] + d2[3] * d2[3]);
+        speed = 2.0 * n1 / least;
+        break;
+      }
+      case Representation::fixed:
+      case Representation::euler: {
+        const double s1 = d1[0] + d1[1] + d1[2], s2 = d2[0] + d2[1] + d2[2];
+        accel = s2 / 2.0 + s1 * s1 / 4.0;
+        speed = s1;
+        break;
+      }
+      case Representation::axis_angle: {
+        const double a1 = std::sqrt(d1[1] * d1[1] + d1[2] * d1[2] + d1[3] * d1[3]);
+        const double a2 = std::sqrt(d2[1] * d2[1] + d2[2] * d2[2] + d2[3] * d2[3]);
+        const double r0 = std::sqrt(p0.y[1] * p0.y[1] + p0.y[2] * p0.y[2] + p0.y[3] * p0.y[3]);
+        const double r1 = std::sqrt(p1.y[1] * p1.y[1] + p1.y[2] * p1.y[2] + p1.y[3] * p1.y[3]);
+        const double least = (r0 + r1 - du * a1) / 2.0 - cv.shift * a1;
+        if (!(least > 0.0)) return pi;
+        const double n1 = a1 / least, n2 = a2 / least + 3.0 * n1 * n1;
+        accel = d2[0] / 2.0 + d1[0] * d1[0] / 4.0 + d1[0] * n1 + n2;
+        speed = d1[0] + 2.0 * n1;
+        break;
+      }
+    }
+    const double ref_curve = std::abs(rho1 - rho0) * omega * delta / 8.0 +
+                             std::max(rho0, rho1) * omega * omega * delta * delta / 32.0;
+    const double c = du * du / 8.0 * accel + ref_curve;
+    const double e0 = std::sqrt(wedge2(p0.m, p0.r)), e1 = std::sqrt(wedge2(p1.m, p1.r));
+    const double ratio = std::max((e0 + c) / rho0, (e1 + c) / rho1);
+    if (!(ratio < 1.0)) return pi;
+    const double bound = 2.0 * std::asin(ratio) + cv.shift * speed;
+    return bound < pi ? bound : pi;
+  }
+
+  /// Bound over the piece, halving it (midpoint reference: the normalized sum of the ends, the
+  /// slerp's midpoint) while it is above `limit`, at most kMaxDepth times.
+  double interval_bound(const Curve& cv, const Point& p0, const Point& p1, double omega,
+                        double limit, bool full, int depth) const {
+    const double b = piece_bound(cv, p0, p1, omega);
+    if (b <= limit || depth == kMaxDepth) return b;
+    const Point mid =
+        point(cv, (p0.u + p1.u) / 2.0, orientkit::quat_normalize<double>(p0.r + p1.r));
+    const double left = interval_bound(cv, p0, mid, omega, limit, full, depth + 1);
+    if (!full && left > limit) return std::min(b, left);  // above the limit either way
+    const double right = interval_bound(cv, mid, p1, omega, limit, full, depth + 1);
+    return std::min(b, std::max(left, right));
+  }
+
+  /// Upper bound of the largest rotation angle, at any time in [t_a, t_b], between the stored
+  /// Hermite segment (a -> b, end slopes sa, sb) and the reference (the slerp between
+  /// consecutive samples); at most π. Without `full` it may stop at the first check interval
+  /// above `limit` (the result is then above `limit`, not the largest).
+  double segment_bound(std::size_t a, std::size_t b, const double* sa, const double* sb,
+                       double limit, bool full) const {
+    Curve cv;
+    if (!make_curve(a, b, sa, sb, cv)) return kPi<double>;
+    const double ta = s.t[a];
+    if (!full) {
+      // A segment above the limit at a check time is above it: found without the bound's
+      // derivative terms, comparing sin²(θ/2) = |m ∧ q|² / |m|².
+      const double s_limit = limit >= kPi<double> ? kInf : std::pow(std::sin(limit / 2.0), 2);
+      double y[4];
+      for (std::size_t k = a + 1; k < b; ++k) {
+        const double u = (s.t[k] - ta) / cv.len;
+        for (std::size_t c = 0; c < width; ++c) y[c] = cv.y(c, u);
+        const Q m = model_quat(y);
+        if (wedge2(m, s.q[k]) > s_limit * m.squaredNorm()) return kPi<double>;
+      }
+    }
+    Point prev = point(cv, 0.0, s.q[a]);
+    double worst = 0.0;
+    for (std::size_t k = a; k < b; ++k) {
+      const Q& r = s.q[k + 1];
+      const double u = k + 1 == b ? 1.0 : (s.t[k + 1] - ta) / cv.len;
+      Point next = point(cv, u, prev.r.dot(r) < 0.0 ? Q(-r) : r);
+      worst = std::max(worst, interval_bound(cv, prev, next, s.omega[k], limit, full, 0));
+      if (!full && worst > limit) return worst;
+      prev = next;
+    }
+    return worst;
   }
 };
 
-}  // namespace
+/// Inserted samples halve check intervals down to this length (times in frames: 1/16384 frame,
+/// exact in float32 below frame 1024), at most kMaxHalvings times.
+constexpr double kMinInterval = 1.0 / 16384.0;
+constexpr int kMaxHalvings = 16;
 
-FitResult fit_keys(const double* times, const double* values, std::size_t m,
-                   const uint8_t* required, const uint8_t* constant, const uint8_t* candidate,
-                   const FitOptions& opt) {
-  // The times up to the first one beyond kMaxMagnitude (or NaN) must be valid; then that one is
-  // the first bad time.
-  std::size_t within = 0;
-  while (within < m && std::abs(times[within]) <= kMaxMagnitude) ++within;
-  detail::check_key_times(times, within == 0 ? m : within, "times");
-  if (within < m) {
-    detail::require_finite("times", times, 1, within);
-    throw InputError("times", within,
-                     "|time| beyond 1e300 (the handles would leave the double range)");
+/// Samples continuous along the sequence: each row the equivalent of itself nearest the previous
+/// row (continuity.hpp); continuous input stays exactly as it is.
+void make_continuous_rows(Samples& s, Representation rep, AxisOrder order, std::size_t width) {
+  double out[4];
+  for (std::size_t i = 1; i < s.size(); ++i) {
+    double* row = s.v.data() + width * i;
+    detail::nearest_equivalent(row, rep, order, row - width, out);
+    std::copy(out, out + width, row);
   }
-  if (!(opt.tolerance > 0.0) || !std::isfinite(opt.tolerance)) {
-    throw InputError("tolerance", 0, "tolerance must be a positive finite angle");
+}
+
+/// Whether a row's angles are small enough (kMaxBakeAngle) to write a midpoint next to it by
+/// whole turns.
+bool unwrappable(const double* row, Representation rep) {
+  if (rep == Representation::quaternion) return true;
+  const std::size_t n = rep == Representation::axis_angle ? 1 : 3;
+  for (std::size_t c = 0; c < n; ++c) {
+    if (!(std::abs(row[c]) <= kMaxBakeAngle)) return false;
   }
-  const std::size_t width = channel_count(opt.representation);
-  const double span = m > 1 ? times[m - 1] - times[0] : 1.0;
-  Fitter f{times, values, m, width, opt.representation, opt.order, opt.tolerance, span, {}};
-  f.quats.resize(m);
-  for (std::size_t i = 0; i < m; ++i) {
-    f.quats[i] = quat_of_values(values, opt.representation, opt.order, "values", i);
-    for (std::size_t c = 0; c < width; ++c) {
-      if (!(std::abs(values[width * i + c]) <= kMaxMagnitude)) {
-        throw InputError("values", i,
-                         "|value| beyond 1e300 (the handles would leave the double range)");
+  return true;
+}
+
+/// Index of the first required sample at or after each sample.
+std::vector<std::size_t> next_required(const Samples& s) {
+  std::vector<std::size_t> next(s.size());
+  std::size_t n = s.size() - 1;
+  for (std::size_t i = s.size(); i-- > 0;) {
+    if (s.required[i]) n = i;
+    next[i] = n;
+  }
+  return next;
+}
+
+/// Inserts a midpoint into every check interval whose single Hermite step (the slopes the fit
+/// uses there) is not within the tolerance, until every such step fits or is at the minimum
+/// length: the midpoint is the slerp of the interval's ends, written continuous with the sample
+/// before it and, for quaternions, of the ends' average size.
+void refine(Samples& s, std::vector<uint8_t> fresh, const FitOptions& opt, std::size_t width,
+            double span) {
+  std::vector<double> sa(width), sb(width);
+  for (int pass = 0; pass < kMaxHalvings; ++pass) {
+    s.orient(opt.representation, opt.order);
+    const Fitter f{s, width, opt.representation, opt.order, span};
+    const std::vector<std::size_t> next = next_required(s);
+    const std::size_t m = s.size();
+    Samples out;
+    bool inserted = false;
+    std::vector<uint8_t> out_fresh;
+    std::size_t lo = 0;
+    auto keep = [&](std::size_t i) {
+      out.t.push_back(s.t[i]);
+      out.v.insert(out.v.end(), s.v.begin() + static_cast<std::ptrdiff_t>(width * i),
+                   s.v.begin() + static_cast<std::ptrdiff_t>(width * (i + 1)));
+      out.required.push_back(s.required[i]);
+      out.constant.push_back(s.constant[i]);
+      out.candidate.push_back(s.candidate[i]);
+      out_fresh.push_back(0);
+    };
+    for (std::size_t i = 0; i + 1 < m; ++i) {
+      if (s.required[i]) lo = i;
+      keep(i);
+      const std::size_t hi = next[i + 1];
+      bool near_fresh = false;
+      for (std::size_t j = i > 0 ? i - 1 : 0; j <= std::min(i + 2, m - 1); ++j)
+        near_fresh = near_fresh || fresh[j];
+      const double h = s.t[i + 1] - s.t[i];
+      if (s.constant[lo] || !near_fresh || !(h >= 2.0 * kMinInterval)) continue;
+      if (!unwrappable(f.row(i), opt.representation) ||
+          !unwrappable(f.row(i + 1), opt.representation))
+        continue;
+      for (std::size_t c = 0; c < width; ++c) {
+        sa[c] = f.slope(i, c, lo, hi);
+        sb[c] = f.slope(i + 1, c, lo, hi);
       }
+      if (f.segment_bound(i, i + 1, sa.data(), sb.data(), opt.tolerance, false) <= opt.tolerance)
+        continue;
+      f.secant_slopes(i, sa.data());
+      if (f.segment_bound(i, i + 1, sa.data(), sa.data(), opt.tolerance, false) <= opt.tolerance)
+        continue;
+      const Q mid = orientkit::quat_normalize<double>(
+          s.q[i] + (s.q[i].dot(s.q[i + 1]) < 0.0 ? Q(-s.q[i + 1]) : s.q[i + 1]));
+      double vals[4];
+      detail::write_values(mid, opt.representation, opt.order, f.row(i), vals);
+      if (opt.representation == Representation::quaternion) {
+        const double size =
+            (Eigen::Map<const Q>(f.row(i)).norm() + Eigen::Map<const Q>(f.row(i + 1)).norm()) / 2.0;
+        for (int c = 0; c < 4; ++c) vals[c] *= size;
+      }
+      out.t.push_back(s.t[i] + h / 2.0);
+      out.v.insert(out.v.end(), vals, vals + width);
+      out.required.push_back(0);
+      out.constant.push_back(0);
+      out.candidate.push_back(0);
+      out_fresh.push_back(1);
+      inserted = true;
+    }
+    keep(m - 1);
+    if (!inserted) break;
+    out_fresh.back() = 0;
+    s.t = std::move(out.t);
+    s.v = std::move(out.v);
+    // The midpoints follow the sample before them; the sample after them (and so the rest) may
+    // now be continuous with them only as another equivalent row (past gimbal lock: the other
+    // Euler branch).
+    make_continuous_rows(s, opt.representation, opt.order, width);
+    s.required = std::move(out.required);
+    s.constant = std::move(out.constant);
+    s.candidate = std::move(out.candidate);
+    fresh = std::move(out_fresh);
+  }
+  s.orient(opt.representation, opt.order);
+}
+
+/// Refuses row i of `argument` where a value is beyond float32's range: Blender stores keys and
+/// handles as float32.
+void check_storable(const char* argument, const double* row, std::size_t width, std::size_t i) {
+  if (!detail::all_finite(row, width)) throw InputError(argument, i, "non-finite value");
+  for (std::size_t c = 0; c < width; ++c) {
+    if (!(std::abs(row[c]) <= kFloatMax)) {
+      throw InputError(argument, i,
+                       "beyond float32's range (|x| > 3.4e38): Blender cannot store it");
     }
   }
-  auto is_required = [&](std::size_t i) {
-    return i == 0 || i + 1 == m || (required != nullptr && required[i]) ||
-           (constant != nullptr && constant[i]);
-  };
-  auto is_candidate = [&](std::size_t i) {
-    if (is_required(i)) return true;
-    if (candidate != nullptr) return candidate[i] != 0;
-    return std::abs(times[i] - std::round(times[i])) < 1e-9;
-  };
+}
 
-  // Keys as check indices, with their left and right slopes.
+/// The greedy fit over prepared samples; flags in `unfit` the ends of check steps that do not
+/// fit.
+FitResult fit_samples(const Samples& s, const FitOptions& opt, std::size_t width, double span,
+                      std::vector<uint8_t>& unfit) {
+  const Fitter f{s, width, opt.representation, opt.order, span};
+  const std::size_t n_s = s.size();
+
+  // Keys as sample indices, with their left and right slopes.
   std::vector<std::size_t> keys;
   std::vector<double> left, right;  // per key × width
-  std::vector<uint8_t> key_constant;
   auto add_key = [&](std::size_t i) {
     keys.push_back(i);
     left.insert(left.end(), width, 0.0);
     right.insert(right.end(), width, 0.0);
-    key_constant.push_back(constant != nullptr && constant[i] ? 1 : 0);
   };
   double max_error = 0.0;
-  std::vector<double> sa(width), sb(width);
+  std::vector<double> sb(width), lin(width);
 
   add_key(0);
   std::vector<std::size_t> cands;  // candidate key indices of the current segment
-  // Every segment that fits was measured in full (segment_error stops early only above the
-  // tolerance), so its error is kept rather than measured again.
-  std::vector<std::pair<std::size_t, double>> measured;  // (end, error) of fitting ends
+  // Every segment that fits was bounded in full (segment_bound stops early only above the
+  // tolerance), so its bound is kept rather than computed again.
+  std::vector<std::pair<std::size_t, double>> measured;  // (end, bound) of fitting ends
   std::size_t seg_lo = 0;
-  while (seg_lo + 1 < m) {
+  while (seg_lo + 1 < n_s) {
     std::size_t seg_hi = seg_lo + 1;
-    while (!is_required(seg_hi)) ++seg_hi;
-    if (constant != nullptr && constant[seg_lo]) {
+    while (!s.required[seg_hi]) ++seg_hi;
+    if (s.constant[seg_lo]) {
       add_key(seg_hi);  // stepped: hold to the next required key
       seg_lo = seg_hi;
       continue;
     }
-    // Candidates within (seg_lo, seg_hi].
     cands.clear();
     for (std::size_t i = seg_lo + 1; i <= seg_hi; ++i) {
-      if (is_candidate(i)) cands.push_back(i);
+      if (s.candidate[i]) cands.push_back(i);
     }
     std::size_t cur = seg_lo;
     for (std::size_t c = 0; c < width; ++c)
@@ -213,12 +499,12 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
       measured.clear();
       auto fits = [&](std::size_t end) {
         slopes_at(end, sb.data());
-        const double e = f.segment_error(cur, end, s_cur, sb.data(), opt.tolerance);
+        const double e = f.segment_bound(cur, end, s_cur, sb.data(), opt.tolerance, false);
         if (e <= opt.tolerance) measured.emplace_back(end, e);
         return e <= opt.tolerance;
       };
       // First candidate after cur; if even it fails, fall back to check times.
-      std::size_t lo_idx = static_cast<std::size_t>(
+      const auto lo_idx = static_cast<std::size_t>(
           std::upper_bound(cands.begin(), cands.end(), cur) - cands.begin());
       std::size_t next;
       if (fits(cands.back())) {
@@ -239,12 +525,34 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
         next = cands[lo];
       }
       slopes_at(next, sb.data());
-      // A single check step, taken without a fit test, has no check time inside: error 0.
+      bool known = false;
       for (const auto& [end, e] : measured) {
-        if (end == next) max_error = std::max(max_error, e);
+        if (end == next) {
+          max_error = std::max(max_error, e);
+          known = true;
+        }
+      }
+      bool corner = false;  // the step is keyed as a straight line in every channel
+      if (!known) {
+        // A single check step that does not fit with smooth slopes: straight channels between
+        // its ends (the reference has a corner at every sample), or, where neither fits even
+        // at the minimum interval, the smaller bound, in full, the honest one.
+        double hb = f.segment_bound(cur, next, s_cur, sb.data(), opt.tolerance, true);
+        if (hb > opt.tolerance) {
+          f.secant_slopes(cur, lin.data());
+          const double lb = f.segment_bound(cur, next, lin.data(), lin.data(), opt.tolerance, true);
+          if (lb < hb) {
+            hb = lb;
+            corner = true;
+            std::copy(lin.begin(), lin.end(), right.end() - static_cast<std::ptrdiff_t>(width));
+          }
+        }
+        if (hb > opt.tolerance) unfit[cur] = unfit[next] = 1;
+        max_error = std::max(max_error, hb);
       }
       add_key(next);
-      std::copy(sb.begin(), sb.end(), left.end() - static_cast<std::ptrdiff_t>(width));
+      std::copy(corner ? lin.begin() : sb.begin(), corner ? lin.end() : sb.end(),
+                left.end() - static_cast<std::ptrdiff_t>(width));
       if (next < seg_hi) {
         std::copy(sb.begin(), sb.end(), right.end() - static_cast<std::ptrdiff_t>(width));
       }
@@ -259,27 +567,78 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
   res.values.resize(n * width);
   res.handle_left.resize(n * width * 2);
   res.handle_right.resize(n * width * 2);
-  res.constant = key_constant;
+  res.constant.resize(n);
+  const std::vector<double>& t = s.t;
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t i = keys[k];
-    res.times[k] = times[i];
-    const double len_l =
-        k > 0 ? times[i] - times[keys[k - 1]] : times[keys[std::min(k + 1, n - 1)]] - times[i];
-    const double len_r = k + 1 < n ? times[keys[k + 1]] - times[i] : len_l;
+    res.times[k] = t[i];
+    res.constant[k] = s.constant[i];
+    const double len_l = k > 0 ? t[i] - t[keys[k - 1]] : t[keys[std::min(k + 1, n - 1)]] - t[i];
+    const double len_r = k + 1 < n ? t[keys[k + 1]] - t[i] : len_l;
     for (std::size_t c = 0; c < width; ++c) {
-      const double y = values[width * i + c];
+      const double y = s.v[width * i + c];
       res.values[width * k + c] = y;
       // A key at an end has no segment on that side: its handle mirrors the other one.
       const double ml = k > 0 ? left[width * k + c] : right[width * k + c];
       const double mr = k + 1 < n ? right[width * k + c] : ml;
       const double hl = (len_l > 0.0 ? len_l : 1.0) / 3.0, hr = (len_r > 0.0 ? len_r : 1.0) / 3.0;
-      res.handle_left[2 * (width * k + c)] = times[i] - hl;
+      res.handle_left[2 * (width * k + c)] = t[i] - hl;
       res.handle_left[2 * (width * k + c) + 1] = y - ml * (hl / span);
-      res.handle_right[2 * (width * k + c)] = times[i] + hr;
+      res.handle_right[2 * (width * k + c)] = t[i] + hr;
       res.handle_right[2 * (width * k + c) + 1] = y + mr * (hr / span);
     }
   }
   res.max_error = max_error;
+  return res;
+}
+
+}  // namespace
+
+FitResult fit_keys(const double* times, const double* values, std::size_t m,
+                   const uint8_t* required, const uint8_t* constant, const uint8_t* candidate,
+                   const FitOptions& opt) {
+  // The times up to the first one beyond float32's range (or NaN) must be valid; then that one
+  // is the first bad time.
+  std::size_t within = 0;
+  while (within < m && std::abs(times[within]) <= kFloatMax) ++within;
+  detail::check_key_times(times, within == 0 ? m : within, "times");
+  if (within < m) {
+    detail::require_finite("times", times, 1, within);
+    check_storable("times", times + within, 1, within);
+  }
+  if (!(opt.tolerance > 0.0) || !std::isfinite(opt.tolerance)) {
+    throw InputError("tolerance", 0, "tolerance must be a positive finite angle");
+  }
+  const std::size_t width = channel_count(opt.representation);
+  for (std::size_t i = 0; i < m; ++i) {
+    quat_of_values(values, opt.representation, opt.order, "values", i);
+    check_storable("values", values + width * i, width, i);
+  }
+  const double span = m > 1 ? times[m - 1] - times[0] : 1.0;
+
+  Samples s;
+  s.t.assign(times, times + m);
+  s.v.assign(values, values + m * width);
+  s.required.resize(m);
+  s.constant.resize(m);
+  s.candidate.resize(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    s.constant[i] = constant != nullptr && constant[i] ? 1 : 0;
+    s.required[i] = i == 0 || i + 1 == m || (required != nullptr && required[i]) || s.constant[i];
+    s.candidate[i] =
+        s.required[i] || (candidate != nullptr ? candidate[i] != 0
+                                               : std::abs(times[i] - std::round(times[i])) < 1e-9);
+  }
+  make_continuous_rows(s, opt.representation, opt.order, width);
+  s.orient(opt.representation, opt.order);
+  // Samples are inserted only next to the check steps that do not fit; then the fit runs again.
+  std::vector<uint8_t> unfit(m, 0);
+  FitResult res = fit_samples(s, opt, width, span, unfit);
+  if (std::find(unfit.begin(), unfit.end(), 1) != unfit.end()) {
+    refine(s, std::move(unfit), opt, width, span);
+    unfit.assign(s.size(), 0);
+    res = fit_samples(s, opt, width, span, unfit);
+  }
   return res;
 }
 

@@ -127,18 +127,21 @@ TEST(FitKeys, NamesItsTimesArgument) {  // K21
 }
 
 TEST(FitKeys, HandlesAtAnySpacingAreTheScaledOnes) {  // K22
+  // Spacings scaled by powers of two store the same float32 times, scaled: the same fit.
   const double base[] = {0.0, 0.25, 0.5, 0.75, 1.0};
   const double values[] = {0, 0, 0, 0.3, 0.1, 0, 0.5, -0.2, 0.1, 0.2, 0, 0, 0, 0, 0};
   const uint8_t candidate[] = {1, 1, 1, 1, 1};
   FitOptions opt;
   opt.representation = Representation::fixed;
-  opt.tolerance = 1e-3;
+  opt.tolerance = 1e-2;  // no check step needs inserted samples (their length is absolute)
   const FitResult want = fit_keys(base, values, 5, nullptr, nullptr, candidate, opt);
-  for (double scale : {1e-300, 1e-150, 1e150, 1e299}) {
+  for (int exponent : {-100, -50, 50, 100}) {
+    const double scale = std::ldexp(1.0, exponent);
     double times[5];
     for (int i = 0; i < 5; ++i) times[i] = base[i] * scale;
     const FitResult got = fit_keys(times, values, 5, nullptr, nullptr, candidate, opt);
     ASSERT_EQ(got.times.size(), want.times.size()) << scale;
+    EXPECT_EQ(got.max_error, want.max_error) << scale;
     for (std::size_t j = 1; j < got.handle_left.size(); j += 2) {
       EXPECT_NEAR(got.handle_left[j], want.handle_left[j], 1e-9) << scale;
       EXPECT_NEAR(got.handle_right[j], want.handle_right[j], 1e-9) << scale;
@@ -146,16 +149,19 @@ TEST(FitKeys, HandlesAtAnySpacingAreTheScaledOnes) {  // K22
   }
 }
 
-TEST(FitKeys, ExtremeInputsGiveFiniteHandlesOrRefusals) {  // K22
+TEST(FitKeys, ExtremeInputsGiveFiniteHandlesAndBoundOrRefusals) {  // K22
   FitOptions opt;
   opt.representation = Representation::fixed;
   opt.tolerance = 1e-4;
   const double values[] = {0, 0, 0, 1e10, 0, 0, 0, 0, 0};
+  // Spacings float32 cannot store (all times round to 0) or 1e38 apart: finite handles, and a
+  // finite bound of at most π.
   for (const auto& times :
-       {std::vector<double>{0.0, 1e-300, 2e-300}, std::vector<double>{0.0, 5e-324, 1e300}}) {
+       {std::vector<double>{0.0, 1e-300, 2e-300}, std::vector<double>{0.0, 5e-324, 1e38}}) {
     const FitResult res = fit_keys(times.data(), values, 3, nullptr, nullptr, nullptr, opt);
     for (double h : res.handle_left) EXPECT_TRUE(std::isfinite(h));
     for (double h : res.handle_right) EXPECT_TRUE(std::isfinite(h));
+    EXPECT_TRUE(res.max_error >= 0.0 && res.max_error <= kPi<double>) << res.max_error;
   }
   const double huge_times[] = {0.0, 2e300, std::numeric_limits<double>::quiet_NaN()};
   auto e = error_of([&] { fit_keys(huge_times, values, 3, nullptr, nullptr, nullptr, opt); });
@@ -168,6 +174,23 @@ TEST(FitKeys, ExtremeInputsGiveFiniteHandlesOrRefusals) {  // K22
   ASSERT_TRUE(e.has_value());
   EXPECT_EQ(e->argument(), "values");
   EXPECT_EQ(e->index(), 1u);
+}
+
+TEST(FitKeys, RefusesQuaternionChannelsFloat32CannotStore) {
+  // Channels near 1e300 are valid doubles and the same orientation as any multiple, but
+  // Blender stores float32 (largest 3.4e38): refused at the first such row, not an infinite
+  // bound. Channels within float32's range give a finite bound.
+  FitOptions opt;
+  opt.tolerance = 1e-4;
+  const double times[] = {0.0, 0.25, 0.5};
+  const double near_1e300[] = {1e300, 0, 0, 0, 1e300, 0, 0, 1e299, 0.9e300, 0, 0, 2e299};
+  const auto e = error_of([&] { fit_keys(times, near_1e300, 3, nullptr, nullptr, nullptr, opt); });
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->argument(), "values");
+  EXPECT_EQ(e->index(), 0u);
+  const double near_1e38[] = {1e38, 0, 0, 0, 1e38, 0, 0, 1e37, 0.9e38, 0, 0, 2e37};
+  const FitResult res = fit_keys(times, near_1e38, 3, nullptr, nullptr, nullptr, opt);
+  EXPECT_TRUE(std::isfinite(res.max_error) && res.max_error <= kPi<double>);
 }
 
 }  // namespace

@@ -168,8 +168,8 @@ def test_fit_keys_within_tolerance(representation):
     played = as_quats(model, representation, "yzx")
     exact = as_quats(values, representation, "yzx")
     measured = rotation_angle(played, exact).max()
-    assert measured <= tol * (1 + 1e-9)
-    assert error == pytest.approx(measured, rel=1e-6, abs=1e-12)
+    # The bound holds at every time (tests/python/test_fit.py), so at the check times too.
+    assert measured <= error <= tol
 
 
 def test_fit_keys_keeps_stepped_segments():

@@ -23,12 +23,14 @@ import orientkit_native as ok
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation, Slerp
 
 ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
 REPRESENTATIONS = ("quaternion", "axis_angle", "fixed", "euler")
 WIDTH = {"quaternion": 4, "axis_angle": 4, "fixed": 3, "euler": 3}
 BAKE_METHODS = ("slerp", "squad", "nlerp", "euler", "axis_angle", "expmap")
 MAX = float(np.finfo(float).max)
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 UNIT_TOL = 1e-9
 # Examples per test: the whole file stays well under 30 s; `make fuzz` sets more.
 EXAMPLES = int(os.environ.get("ORIENTKIT_FUZZ_EXAMPLES", "60"))
@@ -749,8 +751,8 @@ def test_fit_keys(data):
     if bad_key_times(times) or bad_values or not (math.isfinite(tolerance) and tolerance > 0):
         assert not passed, "bad input accepted"
         return
-    if max(np.abs(times).max(initial=0.0), np.abs(values).max(initial=0.0)) > 1e300:
-        assert not passed and "beyond 1e300" in out, out  # the handles would overflow
+    if max(np.abs(times).max(initial=0.0), np.abs(values).max(initial=0.0)) > FLOAT32_MAX:
+        assert not passed and "beyond float32's range" in out, out  # Blender cannot store it
         return
     assert passed, out
     kt, kv, kc, left, right, error = out
@@ -758,8 +760,10 @@ def test_fit_keys(data):
     assert (
         kv.shape == (n, width) and kc.shape == (n,) and left.shape == right.shape == (n, width, 2)
     )
-    assert kt[0] == times[0] and kt[-1] == times[-1] and np.isin(kt, times).all()
-    assert 0.0 <= error <= tolerance
+    # Keys are sample times or midpoints inserted between them; the bound is finite, at most π
+    # (above the tolerance only where a check step cannot be fitted: test_fit.py checks it).
+    assert kt[0] == times[0] and kt[-1] == times[-1] and (np.diff(kt) > 0).all()
+    assert 0.0 <= error <= math.pi
     assert_finite(left, right)
 
 
@@ -1202,15 +1206,18 @@ def test_fit_names_its_times_argument():
         ok.fit_keys([0.0, 0.0], [[1, 0, 0, 0]] * 2)
 
 
-@pytest.mark.parametrize("scale", [1e-300, 1e-200, 1e-100, 1.0, 1e100, 1e200, 1e299])
-def test_fit_handles_at_any_spacing(scale):
-    # K22: slopes are per span of the samples, so no spacing over- or underflows them; the
-    # handles are those of the unscaled fit, scaled.
+@pytest.mark.parametrize("exponent", [-120, -100, -50, 0, 50, 100, 120])
+def test_fit_handles_at_any_spacing(exponent):
+    # K22: slopes are per span of the samples, so no spacing over- or underflows them. Spacings
+    # scaled by powers of two store the same float32 times, scaled: the handles are those of the
+    # unscaled fit, scaled (at a tolerance no check step needs inserted samples for).
+    scale = 2.0**exponent
     times = np.array([0.0, 1.0, 2.0, 3.0, 4.0]) / 4.0
     values = np.array([[0.0, 0, 0], [0.3, 0.1, 0], [0.5, -0.2, 0.1], [0.2, 0, 0], [0.0, 0, 0]])
-    want = ok.fit_keys(times, values, "fixed", tolerance=1e-3, candidate=[True] * 5)
-    got = ok.fit_keys(times * scale, values, "fixed", tolerance=1e-3, candidate=[True] * 5)
+    want = ok.fit_keys(times, values, "fixed", tolerance=1e-2, candidate=[True] * 5)
+    got = ok.fit_keys(times * scale, values, "fixed", tolerance=1e-2, candidate=[True] * 5)
     np.testing.assert_array_equal(got[0], want[0] * scale)
+    assert got[5] == want[5]
     for g, w in zip(got[3:5], want[3:5], strict=True):
         assert_finite(g)
         np.testing.assert_allclose(g[..., 0], w[..., 0] * scale, rtol=1e-12)
@@ -1218,19 +1225,35 @@ def test_fit_handles_at_any_spacing(scale):
 
 
 def test_fit_extreme_inputs_give_finite_handles_or_refusals():
-    # K22: the reproducer (slope 1e310 per unit of time) and spacings 1e300 apart.
-    _, _, _, left, right, _ = ok.fit_keys(
-        [0.0, 1e-300, 2e-300], [[0.0, 0, 0], [1e10, 0, 0], [0.0, 0, 0]], "fixed"
-    )
-    assert_finite(left, right)
-    _, _, _, left, right, _ = ok.fit_keys(
-        [0.0, 5e-324, 1e300], [[0.0, 0, 0], [1e10, 0, 0], [0.0, 0, 0]], "fixed"
-    )
-    assert_finite(left, right)
-    with pytest.raises(ValueError, match=r"beyond 1e300 .* in times at index 1$"):
+    # K22: the reproducer (slope 1e310 per unit of time) and spacings float32 cannot hold: finite
+    # handles and a finite bound of at most π.
+    for times in ([0.0, 1e-300, 2e-300], [0.0, 5e-324, 1e38]):
+        _, _, _, left, right, error = ok.fit_keys(
+            times, [[0.0, 0, 0], [1e10, 0, 0], [0.0, 0, 0]], "fixed"
+        )
+        assert_finite(left, right)
+        assert 0.0 <= error <= math.pi
+    with pytest.raises(ValueError, match=r"beyond float32's range .* in times at index 1$"):
         ok.fit_keys([0.0, 1.5e300], [[1, 0, 0, 0]] * 2)
-    with pytest.raises(ValueError, match=r"beyond 1e300 .* in values at index 1$"):
+    with pytest.raises(ValueError, match=r"beyond float32's range .* in values at index 1$"):
         ok.fit_keys([0.0, 1.0], [[1, 0, 0, 0], [MAX, 0, 0, 0]])
+
+
+def test_fit_refuses_quaternion_channels_near_1e300():
+    # Channels near 1e300 are one orientation up to scale, but Blender stores float32: refused
+    # at the first row beyond 3.4e38 (the bound would otherwise be infinite); the same rows
+    # scaled into float32's range fit, with a finite bound within the tolerance (the samples
+    # are one slerp: the fitted curves are straight within float32 storage).
+    turn = np.radians(np.arange(5) * 10.0)
+    rows = np.stack([np.cos(turn / 2), 0 * turn, 0 * turn, np.sin(turn / 2)], axis=1)
+    times = np.arange(5) / 4
+    with pytest.raises(ValueError, match=r"^fit_keys: beyond float32's range .* in values at index 0$"):
+        ok.fit_keys(times, rows * 1e300, tolerance=1e-4)
+    kt, kv, _, _, _, error = ok.fit_keys(times, rows * 1e37, tolerance=1e-4)
+    assert math.isfinite(error) and error <= 1e-4
+    got = Rotation.from_quat(kv, scalar_first=True)
+    want = Slerp(times, Rotation.from_quat(rows, scalar_first=True))(kt)
+    np.testing.assert_allclose((got * want.inv()).magnitude(), 0.0, atol=1e-6)
 
 
 @pytest.mark.parametrize("name", ["bake_sample_times", "bake_rotation"])

@@ -1,23 +1,54 @@
 // orientkit — the fewest Bezier keys that reproduce an orientation curve within a tolerance.
 //
-// The input is an orientation curve sampled densely (check times, typically 4 per frame) as
-// continuous channel values in one representation (see bake.hpp: quaternion, axis_angle,
-// fixed or euler angles). The output is a subset of those times as keys, each channel a cubic
+// The input is an orientation curve sampled densely (check times, typically 4 per frame; times
+// are frames) as channel values in one representation (see bake.hpp: quaternion, axis_angle,
+// fixed or euler angles). The reference motion r(t) between two consecutive samples is the
+// shortest slerp between their orientations. The output is a set of keys, each channel a cubic
 // Bezier between consecutive keys whose handles sit at a third of the segment in time, so the
-// channel is the cubic Hermite curve through the key values with the key slopes — exactly what
-// Blender evaluates for BEZIER keys with FREE handles placed so. Between keys the curves are
-// turned back into an orientation the way Blender does (quaternion channels normalized, Euler
-// angles composed, axis–angle with its axis normalized) and compared with the input
-// orientation at every check time: the largest rotation angle between them is at most the
-// tolerance.
+// channel is the cubic Hermite curve through the key values with the key slopes — what Blender
+// evaluates for BEZIER keys with FREE handles placed so.
+//
+// The promise, at every time: the model is the fitted curves with key times, values and handles
+// rounded to float32 as Blender stores them, turned into an orientation as Blender does
+// (quaternion channels normalized, Euler angles composed, axis–angle with its axis normalized).
+// max_error is a rigorous upper bound (to double rounding) of the largest rotation angle
+// between the model and r(t) over ALL t in the sampled range, not only at the check times:
+// finite, at most π, and at most the tolerance unless a check interval cannot be fitted even
+// at the minimum interval (below). Blender's float32 *arithmetic* while evaluating (solving the
+// Bezier for its parameter, composing the angles) is outside the bound: about 1e-7 rad
+// (~1e-5°) for keys near frame 1000. Stepped segments hold their first key and are not
+// measured.
+//
+// The bound (fit.cpp, Fitter::piece_bound): each check interval is cut into pieces (halved
+// while the bound is above the tolerance, at most 64 pieces). On a piece of duration δ, with
+// m(t) the model quaternion and ρ(t) linear between ρ_j = m_j · r_j at its ends, m and ρ r each
+// stay within δ²/8 sup|f''| of their chords, so the part of m off the reference is at most
+// e_j + δ²/8 (sup|m''| + sup|(ρ r)''|) (e_j that part at the ends) and the angle at most twice
+// the arcsine of that over ρ_j. sup|m''| comes from the exact bounds of each channel's cubic
+// derivatives on the piece (Euler/fixed: each channel a rotation about a unit axis; quaternion:
+// the channels themselves; axis–angle: angle and axis, over the least axis length); the slerp's
+// angular speed bounds sup|(ρ r)''|. Stored times shift the curve in time by at most their
+// rounding: a further rounding × the model's angular speed (Σ|a_c'|; 2|q'|/min|q|;
+// |θ'| + 2|axis'|/min|axis|).
 //
 // Keys are chosen greedily: from each key, the farthest candidate time (integer frames by
-// default) whose segment stays within the tolerance, found by bisection; where even the next
-// candidate fails, the next check time is used. Required times (original keys, range ends) are
-// always keys. Samples marked constant start a stepped segment: its end is the next key and
-// nothing is fitted inside it. Slopes are finite differences of the check values, one-sided
-// at required keys (the curve may have a corner there, so left and right slopes differ) and
-// central elsewhere.
+// default) whose segment's bound is within the tolerance, found by bisection; where even the
+// next candidate fails, the next check times are used. Required times (original keys, range
+// ends) are always keys. Samples marked constant start a stepped segment: its end is the next
+// key and nothing is fitted inside it. Slopes are finite differences of the check values,
+// one-sided at required keys (the curve may have a corner there) and central elsewhere.
+//
+// Continuity and refinement: the samples are first made continuous (each row the equivalent of
+// itself nearest the row before: quaternion sign; axis–angle axis not flipped, angle unwrapped;
+// Euler/fixed angles over both decompositions of the middle angle and all whole turns), so key
+// values may be those equivalents (the same orientations). Where a single check step cannot be
+// fitted (motion too fast for the check times, Euler curves swinging next to gimbal lock),
+// samples are inserted at interval midpoints — the slerp of the interval's ends, written
+// continuous with the sample before — recursively down to a minimum interval of 1/16384 frame
+// (times exact in float32 below frame 1024); the fit then runs again and may key the inserted
+// times. Where even that does not fit, the bound of that step is reported as it is: above the
+// tolerance only where the path passes (all but) exactly through gimbal lock, where every Euler
+// curve must jump, or where float32 cannot store values or times finely enough.
 #pragma once
 
 #include <cstdint>
@@ -39,12 +70,14 @@ struct FitResult {
   std::vector<double> handle_left;   // N × C × 2: (time, value)
   std::vector<double> handle_right;  // N × C × 2
   std::vector<uint8_t> constant;     // N: the key starts a stepped segment
-  double max_error = 0.0;            // radians, largest over the check times
+  double max_error = 0.0;            // radians: bound of the angle to r(t) at every time, <= π
 };
 
-/// Fits keys to m check samples (times strictly increasing; values m × channel_count,
-/// continuous). required/constant/candidate: m flags each, or null (required: first and last;
-/// constant: none; candidate: integer times). Throws InputError.
+/// Fits keys to m check samples (times strictly increasing; values m × channel_count).
+/// required/constant/candidate: m flags each, or null (required: first and last; constant:
+/// none; candidate: integer times). Throws InputError, also for times and values beyond
+/// float32's range (|x| > 3.4e38: Blender cannot store them), naming the argument and the first
+/// index.
 FitResult fit_keys(const double* times, const double* values, std::size_t m,
                    const uint8_t* required, const uint8_t* constant, const uint8_t* candidate,
                    const FitOptions& options);

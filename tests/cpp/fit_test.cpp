@@ -1,0 +1,139 @@
+// fit_keys' bound at every time (native/src/fit.cpp) against closed forms: a turn about one
+// fixed axis, where the reference slerp between samples is the linear interpolation of the
+// angle and the model's angle to it is the difference of the channel from that line.
+#include "orientkit/fit.hpp"
+
+#include <cmath>
+#include <vector>
+
+#include "test_support.hpp"
+
+namespace {
+
+using namespace orientkit;
+
+double stored(double x) { return static_cast<double>(static_cast<float>(x)); }
+
+/// Channel c of the fitted curves at time t, from the float32-stored keys and handles,
+/// evaluated in double: the Bezier's time cubic solved by bisection, then its value cubic.
+double curve_at(const FitResult& r, std::size_t width, std::size_t c, double t) {
+  std::size_t k = 0;
+  while (k + 2 < r.times.size() && t >= r.times[k + 1]) ++k;
+  const double x[4] = {stored(r.times[k]), stored(r.handle_right[2 * (width * k + c)]),
+                       stored(r.handle_left[2 * (width * (k + 1) + c)]), stored(r.times[k + 1])};
+  const double y[4] = {
+      stored(r.values[width * k + c]), stored(r.handle_right[2 * (width * k + c) + 1]),
+      stored(r.handle_left[2 * (width * (k + 1) + c) + 1]), stored(r.values[width * (k + 1) + c])};
+  auto bezier = [](const double* p, double u) {
+    const double v = 1.0 - u;
+    return v * v * v * p[0] + 3 * v * v * u * p[1] + 3 * v * u * u * p[2] + u * u * u * p[3];
+  };
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < 60; ++i) {
+    const double u = (lo + hi) / 2.0;
+    (bezier(x, u) < t ? lo : hi) = u;
+  }
+  return bezier(y, (lo + hi) / 2.0);
+}
+
+/// Largest difference, at 64 points per check interval, between the fitted Z channel of fixed
+/// xyz angles (X and Y held at 0) and the samples' linear interpolation: the rotation angle
+/// between the model and the reference, which turns about Z as well.
+double measured_z(const FitResult& r, const std::vector<double>& t, const std::vector<double>& z) {
+  double worst = 0.0;
+  for (std::size_t k = 0; k + 1 < t.size(); ++k) {
+    for (int j = 0; j <= 64; ++j) {
+      const double u = j / 64.0, at = t[k] + u * (t[k + 1] - t[k]);
+      const double ref = z[k] + u * (z[k + 1] - z[k]);
+      worst = std::max(worst, std::abs(curve_at(r, 3, 2, at) - ref));
+    }
+  }
+  return worst;
+}
+
+TEST(FitKeys, BoundHoldsBetweenTheCheckTimes) {
+  // Z(t) = 2 sin(t / 3) at quarter frames: the check times alone would miss the swing of the
+  // cubic between them; the bound covers every time. (The reference is the samples' polyline,
+  // which leaves the sine by up to 1.7e-3 rad: tighter tolerances key every sample, straight.)
+  std::vector<double> t, v, z;
+  for (int i = 0; i <= 96; ++i) {
+    t.push_back(i / 4.0);
+    z.push_back(2.0 * std::sin(t.back() / 3.0));
+    v.insert(v.end(), {0.0, 0.0, z.back()});
+  }
+  for (double tol : {3e-3, 1e-2, 3e-2}) {
+    FitOptions opt;
+    opt.representation = Representation::fixed;
+    opt.tolerance = tol;
+    const FitResult r = fit_keys(t.data(), v.data(), t.size(), nullptr, nullptr, nullptr, opt);
+    const double measured = measured_z(r, t, z);
+    EXPECT_LE(measured, r.max_error + 1e-12) << tol;
+    EXPECT_LE(r.max_error, tol) << tol;
+    EXPECT_LT(r.times.size(), t.size()) << tol;
+  }
+}
+
+TEST(FitKeys, WrappedSamplesAreMadeContinuous) {
+  // Z samples wrapped into (-π, π] (a steady turn of 0.5 rad a quarter frame): the same
+  // orientations as the unwrapped line, which the fit keys exactly (two keys, bound ~0).
+  std::vector<double> t, v;
+  for (int i = 0; i <= 40; ++i) {
+    t.push_back(i / 4.0);
+    v.insert(v.end(), {0.0, 0.0, std::remainder(0.5 * i, 2.0 * kPi<double>)});
+  }
+  FitOptions opt;
+  opt.representation = Representation::fixed;
+  opt.tolerance = 1e-4;
+  const FitResult r = fit_keys(t.data(), v.data(), t.size(), nullptr, nullptr, nullptr, opt);
+  ASSERT_EQ(r.times.size(), 2u);
+  EXPECT_NEAR(r.values[5], 0.5 * 40, 1e-12);
+  EXPECT_LE(r.max_error, opt.tolerance);
+}
+
+TEST(FitKeys, OtherEulerBranchIsTheSameOrientation) {
+  // Every other sample written on the other decomposition (a1 + π, π − a2, a3 + π): the fit
+  // takes the equivalent nearest the sample before, so the curves stay smooth: few keys, the
+  // middle angle on the first branch at every sample time.
+  std::vector<double> t, v;
+  for (int i = 0; i <= 20; ++i) {
+    t.push_back(i / 4.0);
+    const double a = 0.1 * i, b = 0.3, c = 0.0;  // a turn about one body axis: a slerp
+    if (i % 2) {
+      v.insert(v.end(), {a + kPi<double>, kPi<double> - b, c + kPi<double>});
+    } else {
+      v.insert(v.end(), {a, b, c});
+    }
+  }
+  FitOptions opt;
+  opt.representation = Representation::fixed;
+  opt.tolerance = 1e-4;
+  const FitResult r = fit_keys(t.data(), v.data(), t.size(), nullptr, nullptr, nullptr, opt);
+  EXPECT_LE(r.max_error, opt.tolerance);
+  ASSERT_EQ(r.times.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_NEAR(r.values[3 * k], 0.1 * 4 * r.times[k], 1e-9) << k;
+    EXPECT_NEAR(r.values[3 * k + 1], 0.3, 1e-9) << k;
+    EXPECT_NEAR(r.values[3 * k + 2], 0.0, 1e-9) << k;
+  }
+}
+
+TEST(FitKeys, TooFastForTheCheckTimesIsRefined) {
+  // Quaternion samples 2.6 rad of turn apart (about axes that change): a single check step's
+  // cubic does not follow the slerp within 1e-4 rad, so midpoints are inserted and keyed.
+  std::vector<double> t, v;
+  for (int i = 0; i <= 8; ++i) {
+    t.push_back(i / 4.0);
+    const double half = 1.3 * i, tilt = 0.4 * std::sin(i);
+    v.insert(v.end(), {std::cos(half), std::sin(half) * std::cos(tilt),
+                       std::sin(half) * std::sin(tilt), 0.0});
+  }
+  FitOptions opt;
+  opt.tolerance = 1e-4;
+  const FitResult r = fit_keys(t.data(), v.data(), t.size(), nullptr, nullptr, nullptr, opt);
+  EXPECT_LE(r.max_error, opt.tolerance);
+  EXPECT_GT(r.times.size(), t.size());
+  EXPECT_NEAR(r.times.front(), 0.0, 0.0);
+  EXPECT_NEAR(r.times.back(), 2.0, 0.0);
+}
+
+}  // namespace

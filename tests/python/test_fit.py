@@ -1,0 +1,112 @@
+"""fit_keys' promise at every time: the curves Blender stores (keys and handles rounded to
+float32, evaluated here in float64) stay within the returned bound of the reference motion (scipy's
+Slerp of the input samples) at times the fit never sees, and the bound is within the tolerance."""
+
+import numpy as np
+import orientkit_native as ok
+import pytest
+from scipy.spatial.transform import Rotation, Slerp
+
+ORDER = "xyz"
+REPRESENTATIONS = ["quaternion", "axis_angle", "fixed", "euler"]
+
+
+def rotations(values, representation, order=ORDER):
+    """scipy Rotations of channel rows as Blender reads them."""
+    values = np.asarray(values, dtype=float)
+    if representation == "quaternion":
+        return Rotation.from_quat(values, scalar_first=True)
+    if representation == "axis_angle":
+        axis = values[:, 1:]
+        norm = np.linalg.norm(axis, axis=1, keepdims=True)
+        unit = np.where(norm > 0, axis / np.where(norm > 0, norm, 1), 0)
+        return Rotation.from_rotvec(unit * values[:, :1])
+    seq = order if representation == "fixed" else order.upper()
+    return Rotation.from_euler(seq, values)
+
+
+def stored_curve(kt, kv, left, right, t):
+    """Each channel of the stored BEZIER curve at times t: control points rounded to float32, the
+    Bezier parameter solved from the stored (rounded) times, all in float64."""
+    f32 = lambda x: np.asarray(x, dtype=np.float32).astype(np.float64)  # noqa: E731
+    kt, kv, left, right = f32(kt), f32(kv), f32(left), f32(right)
+    i = np.clip(np.searchsorted(kt, t, side="right") - 1, 0, len(kt) - 2)
+    out = np.empty((len(t), kv.shape[1]))
+    for c in range(kv.shape[1]):
+        x = np.stack([kt[i], right[i, c, 0], left[i + 1, c, 0], kt[i + 1]])
+        y = np.stack([kv[i, c], right[i, c, 1], left[i + 1, c, 1], kv[i + 1, c]])
+        lo, hi = np.zeros(len(t)), np.ones(len(t))
+        for _ in range(60):  # bisection of the monotone time cubic
+            u = (lo + hi) / 2
+            xu = bezier(x, u)
+            lo, hi = np.where(xu < t, u, lo), np.where(xu < t, hi, u)
+        out[:, c] = bezier(y, (lo + hi) / 2)
+    return out
+
+
+def bezier(p, u):
+    return (1 - u) ** 3 * p[0] + 3 * (1 - u) ** 2 * u * p[1] + 3 * (1 - u) * u**2 * p[2] + u**3 * p[3]
+
+
+def measured_error(times, values, representation, fit, rng):
+    """Largest angle between the stored curves and the slerp of the samples: at 64 points per
+    check interval and at 2000 random times."""
+    kt, kv, _, left, right, _ = fit
+    fractions = np.arange(64) / 64
+    t = (times[:-1, None] + np.diff(times)[:, None] * fractions).ravel()
+    t = np.concatenate([t, rng.uniform(times[0], times[-1], 2000), times[-1:]])
+    reference = Slerp(times, rotations(values, representation))(t)
+    model = rotations(stored_curve(kt, kv, left, right, t), representation)
+    return float((model * reference.inv()).magnitude().max())
+
+
+def random_walk(rng, n, lo, hi):
+    axes = rng.standard_normal((n, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    steps = Rotation.from_rotvec(axes * rng.uniform(lo, hi, (n, 1)))
+    keys = [Rotation.random(random_state=rng)]
+    for i in range(1, n):
+        keys.append(keys[-1] * steps[i])
+    return Rotation.concatenate(keys)
+
+
+def gimbal_keys(rng, representation):
+    """Keys every frame within 0.4 to 1 degree of gimbal lock (the middle angle at 89 to 89.6
+    degrees) while the outer angles turn fast: fixed xyz's lock for fixed angles and the
+    quaternion channels, euler xyz's for euler angles."""
+    n = 30
+    y = np.radians(rng.uniform(89.0, 89.6, n))
+    x = np.cumsum(rng.uniform(0.2, 0.6, n))
+    z = np.cumsum(rng.uniform(-0.6, -0.2, n))
+    seq = "XYZ" if representation == "euler" else "xyz"
+    return np.arange(float(n)), Rotation.from_euler(seq, np.stack([x, y, z], axis=1))
+
+
+def fast_keys(rng, representation):
+    """Fast random quaternion keys, one a frame, each 0.3 to 0.9 rad from the one before."""
+    return np.arange(40.0), random_walk(rng, 40, 0.3, 0.9)
+
+
+CASES = {"fast": fast_keys, "gimbal": gimbal_keys}
+
+
+def baked(keys, representation):
+    frames, rot = keys
+    values = ok.convert_rotation(rot.as_quat(scalar_first=True), "quaternion", representation)
+    times, samples, _ = ok.bake_rotation(frames, values, representation, ORDER, step=0.25)
+    return frames, times, samples
+
+
+@pytest.mark.parametrize("tolerance_deg", [0.01, 0.1, 1.0])
+@pytest.mark.parametrize("representation", REPRESENTATIONS)
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_bound_holds_at_every_time(case, representation, tolerance_deg):
+    rng = np.random.default_rng(11)
+    frames, times, values = baked(CASES[case](rng, representation), representation)
+    tol = np.radians(tolerance_deg)
+    fit = ok.fit_keys(times, values, representation, ORDER, tol, required=np.isin(times, frames))
+    bound = fit[5]
+    measured = measured_error(times, values, representation, fit, rng)
+    assert measured <= bound + 1e-9
+    assert bound <= tol
+    assert np.isin(frames, fit[0]).all()
