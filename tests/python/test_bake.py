@@ -4,7 +4,7 @@ the piecewise interpolation they build on."""
 import numpy as np
 import orientkit_native as ok
 import pytest
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, Slerp
 
 ORDERS = "xyz xzy yxz yzx zxy zyx xyx xzx yxy yzy zxz zyz".split()
 
@@ -208,3 +208,65 @@ def test_fit_keys_keeps_stepped_segments():
 def test_bad_input(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+# --- keep_spins: an animator's spin or a wrap of dense samples (bake.hpp) ---------------------
+
+
+def z_keys(degrees):
+    """Fixed xyz keys turning about Z only."""
+    z = np.radians(np.asarray(degrees, dtype=float))
+    return np.stack([0 * z, 0 * z, z], axis=1)
+
+
+@pytest.mark.parametrize(
+    ("frames", "degrees"),
+    [
+        ([0.0, 48.0], [0.0, 720.0]),  # two keys, 15 degrees a frame
+        ([0.0, 12.0, 24.0, 36.0], [0.0, 360.0, 720.0, 1080.0]),  # evenly spaced spins
+        ([0.0, 10.0, 34.0, 44.0], [0.0, 0.0, 720.0, 720.0]),  # hold, spin, hold
+    ],
+)
+def test_animator_spins_are_kept(frames, degrees):
+    # Closed form: Z is the keyed angle interpolated linearly (a turn about one axis at constant
+    # speed), every frame; the keyed spin's end stays exactly as keyed.
+    times, values, _ = ok.bake_rotation(frames, z_keys(degrees), "fixed", "xyz", step=1.0)
+    want = np.interp(times, frames, np.radians(degrees))
+    np.testing.assert_allclose(values[:, 2], want, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(values[:, :2], 0.0, atol=1e-12)
+    at_keys = np.isin(times, frames)
+    np.testing.assert_array_equal(values[at_keys, 2], np.radians(degrees))
+
+
+def smooth_motion(t):
+    """A smooth motion turning about 9 degrees a frame about Z plus slower X and Y swings."""
+    angles = np.stack([0.4 * np.sin(t / 7), 0.3 * np.cos(t / 5), 0.16 * t + 0.2 * np.sin(t / 3)], 1)
+    return Rotation.from_euler("xyz", angles)
+
+
+@pytest.mark.parametrize(
+    "spacing",
+    [1.0, 2.0, 0.8],  # every frame, 15 fps in a 30 fps scene, 30 fps capture in a 24 fps scene
+)
+def test_wrapped_dense_samples_are_not_spins(spacing):
+    # Samples of a smooth motion written as Euler angles in [-180, 180): every wrap of Z is a
+    # jump of nearly a turn between two samples, not a spin. The bake follows the shortest path,
+    # scipy's slerp of the samples, at quarter frames, with no jump at the wrapped keys.
+    frames = np.arange(0.0, 120.0, spacing)
+    keys = smooth_motion(frames).as_euler("xyz")
+    assert (np.abs(np.diff(keys[:, 2])) > np.pi).sum() >= 3  # the data does wrap
+    times, values, _ = ok.bake_rotation(frames, keys, "fixed", "xyz", step=0.25)
+    want = Slerp(frames, smooth_motion(frames))(times)
+    got = Rotation.from_euler("xyz", values)
+    assert (got * want.inv()).magnitude().max() < 1e-6
+    assert np.abs(np.diff(values, axis=0)).max() < np.radians(15)
+
+
+def test_wrapped_key_is_written_unwrapped():
+    # 170, 179, -179 (= 181), -170 (= 190) degrees every frame: the key at -179 is written as 181,
+    # the curve never jumps between the sample before a key and the key.
+    frames = np.arange(4.0)
+    times, values, _ = ok.bake_rotation(frames, z_keys([170, 179, -179, -170]), "fixed", step=0.5)
+    np.testing.assert_allclose(
+        np.degrees(values[:, 2]), [170, 174.5, 179, 180, 181, 185.5, 190], atol=1e-9
+    )
