@@ -206,6 +206,13 @@ def seeds():
     out["fit_keys-ordinary"] = (
         header("fit_keys", (0, 2, 0, 0), (9, 0)) + raw(fit_times) + raw(fit_values)
     )
+    # Quaternion channels near 1e300: one orientation up to scale, but beyond what Blender stores
+    # (float32): refused naming values and the first row, never an infinite bound.
+    out["fit_keys-near1e300"] = (
+        header("fit_keys", (0, 2, 0, 0), (9, 0))
+        + raw(fit_times)
+        + raw([[1e300 * c for c in row] for row in fit_values])
+    )
     out["fit_keys-flags"] = (
         header("fit_keys", (2, 1, 7, 0), (9, 0))
         + value(1e-3)
