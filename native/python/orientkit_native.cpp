@@ -714,9 +714,12 @@ PYBIND11_MODULE(_core, m) {
       py::arg("order") = "xyz", py::arg("tolerance") = 1e-4, py::arg("required") = py::none(),
       py::arg("constant") = py::none(), py::arg("candidate") = py::none(),
       "The fewest Bezier keys reproducing a densely sampled orientation curve (M,), (M, C) "
-      "within `tolerance` radians at every sample: returns (times (N,), values (N, C), "
+      "within `tolerance` radians at every time: returns (times (N,), values (N, C), "
       "constant (N,), handle_left (N, C, 2), handle_right (N, C, 2), max_error). Handles are "
       "(time, value) at a third of each segment, so each channel is the cubic Hermite curve "
-      "Blender evaluates for BEZIER keys with FREE handles. required/constant/candidate: (M,) "
-      "flags (default: first and last / none / integer times).");
+      "Blender evaluates for BEZIER keys with FREE handles. max_error bounds, at every time, the "
+      "angle between the curves as Blender stores them (float32) and the slerp between "
+      "consecutive samples; finite, at most pi. required/constant/candidate: (M,) flags "
+      "(default: first and last / none / integer times). Times and values beyond float32's "
+      "range are refused.");
 }

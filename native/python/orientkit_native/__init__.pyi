@@ -184,11 +184,20 @@ def fit_keys(
     candidate: ArrayLike | None = None,
 ) -> tuple[Array, Array, npt.NDArray[np.bool_], Array, Array, float]:
     """The fewest Bezier keys reproducing a densely sampled orientation curve (M,), (M, C)
-    within `tolerance` radians at every sample: (times (N,), values (N, C), constant (N,),
+    within `tolerance` radians at every time: (times (N,), values (N, C), constant (N,),
     handle_left (N, C, 2), handle_right (N, C, 2), max_error). Handles are (time, value) at a
     third of each segment (Blender's BEZIER keys with FREE handles). required/constant/candidate:
     (M,) boolean or integer flags (default: first and last / none / integer times).
 
-    Limit: times and values at most 1e300 in magnitude (the handles must stay within the double
-    range); any spacing of the times is fine.
+    The reference between two consecutive samples is the shortest slerp of their orientations.
+    max_error is an upper bound, over every time in the range (not only the samples), of the
+    rotation angle between that reference and the curves as Blender stores them (keys and
+    handles rounded to float32; Blender's float32 arithmetic, ~1e-5 degrees, is outside it):
+    finite, at most pi, within the tolerance unless a sample interval cannot be fitted even at
+    1/16384 frame (a path through gimbal lock). Samples are made continuous first (key values
+    may be equivalent rows of the input: another Euler branch, whole turns, a quaternion's
+    sign), and midpoints may be inserted and keyed where an interval is too fast to fit.
+
+    Limit: times and values at most float32's 3.4e38 in magnitude (what Blender can store);
+    ValueError names the argument and the first index beyond it.
     """
