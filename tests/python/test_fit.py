@@ -45,7 +45,8 @@ def stored_curve(kt, kv, left, right, t):
 
 
 def bezier(p, u):
-    return (1 - u) ** 3 * p[0] + 3 * (1 - u) ** 2 * u * p[1] + 3 * (1 - u) * u**2 * p[2] + u**3 * p[3]
+    v = 1 - u
+    return v**3 * p[0] + 3 * v**2 * u * p[1] + 3 * v * u**2 * p[2] + u**3 * p[3]
 
 
 def measured_error(times, values, representation, fit, rng):
@@ -110,3 +111,22 @@ def test_bound_holds_at_every_time(case, representation, tolerance_deg):
     assert measured <= bound + 1e-9
     assert bound <= tol
     assert np.isin(frames, fit[0]).all()
+
+
+@pytest.mark.parametrize("representation", REPRESENTATIONS)
+def test_too_fast_for_the_check_times_is_refined(representation):
+    # Samples 2.6 rad of turn apart at quarter frames (about a changing axis): no single check
+    # step's cubic follows the slerp within 0.01 degree, so midpoints are inserted (and keyed);
+    # the bound still holds at every time and is within the tolerance.
+    rng = np.random.default_rng(3)
+    times = np.arange(9) / 4
+    half, tilt = 1.3 * np.arange(9), 0.4 * np.sin(np.arange(9))
+    quats = np.stack(
+        [np.cos(half), np.sin(half) * np.cos(tilt), np.sin(half) * np.sin(tilt), 0 * half], 1
+    )
+    values = ok.convert_rotation(quats, "quaternion", representation)
+    tol = np.radians(0.01)
+    fit = ok.fit_keys(times, values, representation, ORDER, tol)
+    assert len(fit[0]) > len(times)
+    assert measured_error(times, values, representation, fit, rng) <= fit[5] + 1e-9
+    assert fit[5] <= tol

@@ -1247,7 +1247,8 @@ def test_fit_refuses_quaternion_channels_near_1e300():
     turn = np.radians(np.arange(5) * 10.0)
     rows = np.stack([np.cos(turn / 2), 0 * turn, 0 * turn, np.sin(turn / 2)], axis=1)
     times = np.arange(5) / 4
-    with pytest.raises(ValueError, match=r"^fit_keys: beyond float32's range .* in values at index 0$"):
+    refused = r"^fit_keys: beyond float32's range .* in values at index 0$"
+    with pytest.raises(ValueError, match=refused):
         ok.fit_keys(times, rows * 1e300, tolerance=1e-4)
     kt, kv, _, _, _, error = ok.fit_keys(times, rows * 1e37, tolerance=1e-4)
     assert math.isfinite(error) and error <= 1e-4
