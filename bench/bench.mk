@@ -50,6 +50,7 @@ bench-cpp: $(BENCH_BUILD)/CMakeCache.txt
 bench-python: build
 	mkdir -p $(BENCH_OUT)
 	PYTHONPATH=$(BUILD)/python $(VPY) bench/python/bench_native.py --out $(BENCH_OUT)/python.json
+	PYTHONPATH=$(BUILD)/python $(VPY) bench/python/bench_fit.py --out $(BENCH_OUT)/fit.json
 
 bench-blender: package blender-deps $(BPY_VENV)/.installed
 	mkdir -p $(BENCH_OUT)

@@ -5,9 +5,10 @@ docs/performance.md (the targets of issue 4, measured, and every row) and docs/p
     .venv/bin/python bench/report.py --dir build/bench --results build/bench/results.json \\
         --markdown docs/performance.md --plot docs/performance.png
     .venv/bin/python bench/report.py --dir build/bench --results build/bench/results.json \\
-        --markdown docs/performance.md --only convert
+        --markdown docs/performance.md --only convert   (or --only fit)
 
 Inputs in --dir: cpp.json (Google Benchmark), python.json (bench/python/bench_native.py),
+fit.json (bench/python/bench_fit.py),
 blender.json and bpy.json (bench/blender/bake_bench.py), convert.json
 (bench/blender/convert_bench.py); a missing one is reported as missing. With `--only convert`
 only convert.json is read: its section of the markdown is replaced (or appended) and its entry
@@ -450,6 +451,7 @@ def markdown(results):
             )
     else:
         lines.append("not measured (build/bench/python.json is missing)")
+    lines += ["", *fit_section(results.get("fit"))]
     lines += ["", "## Blender: the bake against the scripts users write", ""]
     if results["blender"]:
         lines += [
@@ -509,6 +511,44 @@ def markdown(results):
         lines.append("not measured (build/bench/blender.json and bpy.json are missing)")
     lines += ["", *convert_section(results.get("convert"))]
     return "\n".join(lines).rstrip("\n") + "\n"
+
+
+FIT_HEADING = "## fit_keys: keys, bound and time per call"
+
+
+def fit_section(fit):
+    """The fit_keys rows of bench/python/bench_fit.py (fit.json), with its baseline's where the
+    run kept one (another build of the module on the same data)."""
+    lines = [FIT_HEADING, ""]
+    if not fit:
+        return [*lines, "not measured (build/bench/fit.json is missing)", ""]
+    base = (fit.get("baseline") or {}).get("rows", {})
+    lines += [
+        "bench/python/bench_fit.py: bakes at quarter frames of 200 random quaternion keys one "
+        "frame apart (fast: 0.2 to 0.6 rad a frame) and of 20 keys 10 frames apart (slow), in "
+        "every representation, fitted at 0.01, 0.1 and 1 degree; median of the runs. `bound °`: "
+        "the returned max_error, a bound at every time of the angle between the float32-stored "
+        "curves and the slerp between samples (native/include/orientkit/fit.hpp)."
+        + (
+            " `baseline`: the same rows from the build the run was compared with."
+            if base
+            else ""
+        ),
+        "",
+        "| case @ tolerance ° | keys | bound ° | ms |"
+        + (" baseline keys | baseline ms | time ratio |" if base else ""),
+        "|---|---|---|---|" + ("---|---|---|" if base else ""),
+    ]
+    for name, r in fit["rows"].items():
+        row = f"| {name} | {r['keys']} | {r['max_error_deg']:.4f} | {r['seconds'] * 1e3:.3f} |"
+        if name in base:
+            b = base[name]
+            row += f" {b['keys']} | {b['seconds'] * 1e3:.3f} | {r['seconds'] / b['seconds']:.1f}× |"
+        lines.append(row)
+    if base:
+        ratio = fit["total_seconds"] / fit["baseline"]["total_seconds"]
+        lines += ["", f"All rows together: {ratio:.1f}× the baseline's time."]
+    return [*lines, ""]
 
 
 def replace_section(text, heading, section):
@@ -827,7 +867,7 @@ def main():
     parser.add_argument("--plot", type=Path, help="required unless --only is given")
     parser.add_argument(
         "--only",
-        choices=("convert",),
+        choices=("convert", "fit"),
         help="read only this input and rewrite only its section and results.json entry",
     )
     args = parser.parse_args()
@@ -843,6 +883,17 @@ def main():
         args.markdown.write_text(replace_section(text, CONVERT_HEADING, section))
         print(f"wrote the conversion rows into {args.results} and {args.markdown}")
         return
+    if args.only == "fit":
+        fit = load(args.dir / "fit.json")
+        if fit is None:
+            parser.error(f"{args.dir / 'fit.json'} is missing")
+        results = load(args.results) or {}
+        results["fit"] = fit
+        args.results.write_text(json.dumps(results, indent=1))
+        text = args.markdown.read_text() if args.markdown.is_file() else ""
+        args.markdown.write_text(replace_section(text, FIT_HEADING, fit_section(fit)))
+        print(f"wrote the fit rows into {args.results} and {args.markdown}")
+        return
     if args.plot is None:
         parser.error("--plot is required (unless --only is given)")
     cpp = cpp_rows(load(args.dir / "cpp.json"))
@@ -854,6 +905,7 @@ def main():
         "python": py,
         "blender": blender,
         "convert": load(args.dir / "convert.json"),
+        "fit": load(args.dir / "fit.json"),
     }
     results["targets"] = targets(cpp, py, blender)
     results["adaptive_targets"] = adaptive_targets(blender)

@@ -1,17 +1,20 @@
 """fit_keys on baked motion: time per call (median of --repeat runs) and keys per frame.
 
     PYTHONPATH=build/python .venv/bin/python bench/python/bench_fit.py [--repeat 5]
+        [--out fit.json] [--baseline other.json]
 
 Rows: the bake of 200 random quaternion keys one frame apart (fast mocap-like turns, 0.2 to
 0.6 rad a frame) and of 20 keys 10 frames apart, sampled at quarter frames, in every
-representation, fitted at 0.01, 0.1 and 1 degree. Run two builds of the module in turn (each
-with its own PYTHONPATH) to compare them: the rows are the same data in every run.
+representation, fitted at 0.01, 0.1 and 1 degree. To compare two builds of the module, run one
+with --out and the other with --baseline pointing at that file (each with its own PYTHONPATH):
+the rows are the same data in every run, and the baseline's rows are kept beside this run's.
 """
 
 import argparse
 import json
 import statistics
 import time
+from pathlib import Path
 
 import numpy as np
 import orientkit_native as ok
@@ -42,6 +45,8 @@ def cases():
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--out", type=Path)
+    parser.add_argument("--baseline", type=Path, help="another build's --out, kept beside")
     args = parser.parse_args()
     rows = {}
     for name, times, values, rep, required in cases():
@@ -56,8 +61,14 @@ def main():
                 "keys": len(out[0]),
                 "max_error_deg": float(np.degrees(out[5])),
             }
-    total = sum(r["seconds"] for r in rows.values())
-    print(json.dumps({"rows": rows, "total_seconds": total}, indent=1))
+    out = {"rows": rows, "total_seconds": sum(r["seconds"] for r in rows.values())}
+    if args.baseline is not None:
+        base = json.loads(args.baseline.read_text())
+        out["baseline"] = {"rows": base["rows"], "total_seconds": base["total_seconds"]}
+    text = json.dumps(out, indent=1)
+    if args.out is not None:
+        args.out.write_text(text)
+    print(text)
 
 
 if __name__ == "__main__":

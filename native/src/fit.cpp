@@ -453,9 +453,10 @@ void check_storable(const char* argument, const double* row, std::size_t width, 
 }
 
 /// The greedy fit over prepared samples; flags in `unfit` the ends of check steps that do not
-/// fit.
+/// fit. Unless `final_fit`, the bound of such a step is only known to be above the tolerance
+/// (the fit runs again after refinement).
 FitResult fit_samples(const Samples& s, const FitOptions& opt, std::size_t width, double span,
-                      std::vector<uint8_t>& unfit) {
+                      std::vector<uint8_t>& unfit, bool final_fit) {
   const Fitter f{s, width, opt.representation, opt.order, span};
   const std::size_t n_s = s.size();
 
@@ -537,10 +538,14 @@ FitResult fit_samples(const Samples& s, const FitOptions& opt, std::size_t width
         // A single check step that does not fit with smooth slopes: straight channels between
         // its ends (the reference has a corner at every sample), or, where neither fits even
         // at the minimum interval, the smaller bound, in full, the honest one.
-        double hb = f.segment_bound(cur, next, s_cur, sb.data(), opt.tolerance, true);
+        double hb = f.segment_bound(cur, next, s_cur, sb.data(), opt.tolerance, false);
         if (hb > opt.tolerance) {
           f.secant_slopes(cur, lin.data());
-          const double lb = f.segment_bound(cur, next, lin.data(), lin.data(), opt.tolerance, true);
+          double lb = f.segment_bound(cur, next, lin.data(), lin.data(), opt.tolerance, false);
+          if (lb > opt.tolerance && final_fit) {  // neither fits: both bounds in full
+            hb = f.segment_bound(cur, next, s_cur, sb.data(), opt.tolerance, true);
+            lb = f.segment_bound(cur, next, lin.data(), lin.data(), opt.tolerance, true);
+          }
           if (lb < hb) {
             hb = lb;
             corner = true;
@@ -633,11 +638,11 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
   s.orient(opt.representation, opt.order);
   // Samples are inserted only next to the check steps that do not fit; then the fit runs again.
   std::vector<uint8_t> unfit(m, 0);
-  FitResult res = fit_samples(s, opt, width, span, unfit);
+  FitResult res = fit_samples(s, opt, width, span, unfit, false);
   if (std::find(unfit.begin(), unfit.end(), 1) != unfit.end()) {
     refine(s, std::move(unfit), opt, width, span);
     unfit.assign(s.size(), 0);
-    res = fit_samples(s, opt, width, span, unfit);
+    res = fit_samples(s, opt, width, span, unfit, true);
   }
   return res;
 }
