@@ -529,11 +529,7 @@ def fit_section(fit):
         "every representation, fitted at 0.01, 0.1 and 1 degree; median of the runs. `bound °`: "
         "the returned max_error, a bound at every time of the angle between the float32-stored "
         "curves and the slerp between samples (native/include/orientkit/fit.hpp)."
-        + (
-            " `baseline`: the same rows from the build the run was compared with."
-            if base
-            else ""
-        ),
+        + (" `baseline`: the same rows from the build the run was compared with." if base else ""),
         "",
         "| case @ tolerance ° | keys | bound ° | ms |"
         + (" baseline keys | baseline ms | time ratio |" if base else ""),
