@@ -855,6 +855,10 @@ def plot(results, path):
     fig.savefig(path, dpi=110)
 
 
+# --only: the input (NAME.json in --dir, results.json's entry) -> its heading and section.
+ONLY = {"convert": (CONVERT_HEADING, convert_section), "fit": (FIT_HEADING, fit_section)}
+
+
 def main():
     parser = argparse.ArgumentParser(prog="bench/report.py")
     parser.add_argument("--dir", type=Path, default=Path("build/bench"))
@@ -863,32 +867,21 @@ def main():
     parser.add_argument("--plot", type=Path, help="required unless --only is given")
     parser.add_argument(
         "--only",
-        choices=("convert", "fit"),
+        choices=sorted(ONLY),
         help="read only this input and rewrite only its section and results.json entry",
     )
     args = parser.parse_args()
-    if args.only == "convert":
-        convert = load(args.dir / "convert.json")
-        if convert is None:
-            parser.error(f"{args.dir / 'convert.json'} is missing")
+    if args.only is not None:
+        heading, render = ONLY[args.only]
+        data = load(args.dir / f"{args.only}.json")
+        if data is None:
+            parser.error(f"{args.dir / (args.only + '.json')} is missing")
         results = load(args.results) or {}
-        results["convert"] = convert
+        results[args.only] = data
         args.results.write_text(json.dumps(results, indent=1))
         text = args.markdown.read_text() if args.markdown.is_file() else ""
-        section = convert_section(convert)
-        args.markdown.write_text(replace_section(text, CONVERT_HEADING, section))
-        print(f"wrote the conversion rows into {args.results} and {args.markdown}")
-        return
-    if args.only == "fit":
-        fit = load(args.dir / "fit.json")
-        if fit is None:
-            parser.error(f"{args.dir / 'fit.json'} is missing")
-        results = load(args.results) or {}
-        results["fit"] = fit
-        args.results.write_text(json.dumps(results, indent=1))
-        text = args.markdown.read_text() if args.markdown.is_file() else ""
-        args.markdown.write_text(replace_section(text, FIT_HEADING, fit_section(fit)))
-        print(f"wrote the fit rows into {args.results} and {args.markdown}")
+        args.markdown.write_text(replace_section(text, heading, render(data)))
+        print(f"wrote the {args.only} rows into {args.results} and {args.markdown}")
         return
     if args.plot is None:
         parser.error("--plot is required (unless --only is given)")

@@ -47,8 +47,11 @@
 // continuous with the sample before — recursively down to a minimum interval of 1/16384 frame
 // (times exact in float32 below frame 1024); the fit then runs again and may key the inserted
 // times. Where even that does not fit, the bound of that step is reported as it is: above the
-// tolerance only where the path passes (all but) exactly through gimbal lock, where every Euler
-// curve must jump, or where float32 cannot store values or times finely enough.
+// tolerance where the path passes through gimbal lock (every Euler curve must jump), where
+// float32 cannot store values or times finely enough, and — the bound being loose there —
+// within about 0.1° of gimbal lock at fast motion: it takes the Euler curves' angular speed as
+// the sum of the channel speeds, which nearly cancel next to the lock, so it may stay above the
+// tolerance while the curves are within it (tests/python/test_fit.py measures both).
 #pragma once
 
 #include <cstdint>
