@@ -85,6 +85,22 @@ struct Curve {
     }
     return m;
   }
+  /// max |y_a' + s y_b'| over [u0, u1] (a quadratic: its ends and its vertex).
+  double max_dy_sum(std::size_t a, std::size_t b, double s, double u0, double u1) const {
+    const double k1 = c[a][1] + s * c[b][1], k2 = c[a][2] + s * c[b][2], k3 = c[a][3] + s * c[b][3];
+    auto d = [&](double u) { return k1 + u * (2.0 * k2 + 3.0 * u * k3); };
+    double m = std::max(std::abs(d(u0)), std::abs(d(u1)));
+    if (k3 != 0.0) {
+      const double vertex = -k2 / (3.0 * k3);
+      if (vertex > u0 && vertex < u1) m = std::max(m, std::abs(d(vertex)));
+    }
+    return m;
+  }
+  /// max |y_a'' + s y_b''| over [u0, u1] (linear).
+  double max_ddy_sum(std::size_t a, std::size_t b, double s, double u0, double u1) const {
+    const double k2 = c[a][2] + s * c[b][2], k3 = c[a][3] + s * c[b][3];
+    return std::max(std::abs(2.0 * k2 + 6.0 * u0 * k3), std::abs(2.0 * k2 + 6.0 * u1 * k3));
+  }
   /// max |y''| over [u0, u1]: y'' is linear.
   double max_ddy(std::size_t ch, double u0, double u1) const {
     const double* k = c[ch];
@@ -149,6 +165,16 @@ struct Fitter {
       if (!(std::abs(sl) <= kMaxSlope)) sl = std::isnan(sl) ? 0.0 : std::copysign(kMaxSlope, sl);
       out[c] = sl;
     }
+  }
+
+  /// v1 · v3 of the angle channels' axes (see piece_bound) at middle angle a2: e_o3 · R_o2(±a2)
+  /// e_o1.
+  double axis_cosine(double a2) const {
+    Vec3<double> e1 = Vec3<double>::Zero();
+    e1[order.axis[0]] = 1.0;
+    const double sign = rep == Representation::euler ? -1.0 : 1.0;
+    return quat_rotate<double>(quat_about_axis<double>(order.axis[1], sign * a2),
+                               e1)[order.axis[2]];
   }
 
   Q model_quat(const double* y) const {
@@ -245,9 +271,26 @@ struct Fitter {
       }
       case Representation::fixed:
       case Representation::euler: {
+        // The angular velocity is a1' v1 + a2' v2 + a3' v3 with unit axes v_j, v2 ⊥ v1, v3 and
+        // v1 · v3 = s(a2) (fixed: e3 · R2(a2) e1, euler: e3 · R2(-a2) e1), so
+        // |ω|² = a2'² + (a1' + s a3')² + (1 − s²) a3'²: next to gimbal lock (s → ±1) the outer
+        // channels' speeds cancel rather than add. s moves by at most the change of a2 on the
+        // piece; its derivative has the same form in a'' plus the turning of v2 and v1
+        // (|v2'| ≤ |a3'|, |v1'| ≤ |a3'| √(1 − s²) + |a2'|); |m''| ≤ |ω'|/2 + |ω|²/4.
+        const double s0 = axis_cosine(p0.y[1]), ds = d1[1] * (ue1 - ue0);
+        const double lo = std::max(-1.0, s0 - ds), hi = std::min(1.0, s0 + ds);
+        const double min_s2 = lo <= 0.0 && hi >= 0.0 ? 0.0 : std::min(lo * lo, hi * hi);
+        const double off = 1.0 - min_s2;  // sup (1 − s²)
+        const double w13 = cv.max_dy_sum(0, 2, s0, ue0, ue1) + ds * d1[2];
+        speed = std::sqrt(d1[1] * d1[1] + w13 * w13 + off * d1[2] * d1[2]);
+        const double a13 = cv.max_ddy_sum(0, 2, s0, ue0, ue1) + ds * d2[2];
+        const double turn = d1[1] * d1[2] + d1[0] * (d1[2] * std::sqrt(off) + d1[1]);
+        const double dw = d2[1] + std::sqrt(a13 * a13 + off * d2[2] * d2[2]) + turn;
+        accel = dw / 2.0 + speed * speed / 4.0;
+        // The plain sums bound the same quantities; keep whichever is smaller.
         const double s1 = d1[0] + d1[1] + d1[2], s2 = d2[0] + d2[1] + d2[2];
-        accel = s2 / 2.0 + s1 * s1 / 4.0;
-        speed = s1;
+        speed = std::min(speed, s1);
+        accel = std::min(accel, s2 / 2.0 + s1 * s1 / 4.0);
         break;
       }
       case Representation::axis_angle: {

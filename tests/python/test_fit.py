@@ -74,11 +74,11 @@ def random_walk(rng, n, lo, hi):
 
 
 def gimbal_keys(rng, representation):
-    """Keys every frame within 0.4 to 1 degree of gimbal lock (the middle angle at 89 to 89.6
-    degrees) while the outer angles turn fast: fixed xyz's lock for fixed angles and the
+    """Keys every frame within 0.01 to 0.3 degree of gimbal lock (the middle angle at 89.7 to
+    89.99 degrees) while the outer angles turn fast: fixed xyz's lock for fixed angles and the
     quaternion channels, euler xyz's for euler angles."""
     n = 30
-    y = np.radians(rng.uniform(89.0, 89.6, n))
+    y = np.radians(rng.uniform(89.7, 89.99, n))
     x = np.cumsum(rng.uniform(0.2, 0.6, n))
     z = np.cumsum(rng.uniform(-0.6, -0.2, n))
     seq = "XYZ" if representation == "euler" else "xyz"
@@ -112,24 +112,7 @@ def test_bound_holds_at_every_time(case, representation, tolerance_deg):
     measured = measured_error(times, values, representation, fit, rng)
     assert measured <= bound + 1e-9
     assert np.isin(frames, fit[0]).all()
-    if representation in ("fixed", "euler") and lock_distance(times, values, representation) < 0.1:
-        # Within 0.1 degree of gimbal lock the outer angles swing by half a turn in a few
-        # thousandths of a frame; the bound takes the angular speed as the sum of the channel
-        # speeds (they nearly cancel there), so it may stay above the tolerance while the curves
-        # do not (fit.hpp). Here: the fast keys pass 0.05 degree from the lock of fixed xyz.
-        assert measured <= tol
-        return
     assert bound <= tol
-
-
-def lock_distance(times, values, representation):
-    """Closest approach (degrees) of the samples' slerp to the gimbal lock of `representation`
-    in ORDER (middle angle at ±90 degrees), over 100 points per check interval."""
-    fractions = np.arange(100) / 100
-    t = (times[:-1, None] + np.diff(times)[:, None] * fractions).ravel()
-    seq = ORDER if representation == "fixed" else ORDER.upper()
-    middle = Slerp(times, rotations(values, representation))(t).as_euler(seq)[:, 1]
-    return float(np.degrees(np.abs(np.pi / 2 - np.abs(middle)).min()))
 
 
 @pytest.mark.parametrize("representation", REPRESENTATIONS)

@@ -25,10 +25,12 @@
 // stay within δ²/8 sup|f''| of their chords, so the part of m off the reference is at most
 // e_j + δ²/8 (sup|m''| + sup|(ρ r)''|) (e_j that part at the ends) and the angle at most twice
 // the arcsine of that over ρ_j. sup|m''| comes from the exact bounds of each channel's cubic
-// derivatives on the piece (Euler/fixed: each channel a rotation about a unit axis; quaternion:
-// the channels themselves; axis–angle: angle and axis, over the least axis length); the slerp's
-// angular speed bounds sup|(ρ r)''|. Stored times shift the curve in time by at most their
-// rounding: a further rounding × the model's angular speed (Σ|a_c'|; 2|q'|/min|q|;
+// derivatives on the piece (Euler/fixed: each channel a rotation about a unit axis, the outer
+// two axes at the cosine s(a2) to each other, so that next to gimbal lock their speeds cancel
+// in |ω|² = a2'² + (a1' + s a3')² + (1 − s²) a3'² instead of adding; quaternion: the channels
+// themselves; axis–angle: angle and axis, over the least axis length); the slerp's angular
+// speed bounds sup|(ρ r)''|. Stored times shift the curve in time by at most their rounding: a
+// further rounding × the model's angular speed (|ω| above, at most Σ|a_c'|; 2|q'|/min|q|;
 // |θ'| + 2|axis'|/min|axis|).
 //
 // Keys are chosen greedily: from each key, the farthest candidate time (integer frames by
@@ -47,11 +49,8 @@
 // continuous with the sample before — recursively down to a minimum interval of 1/16384 frame
 // (times exact in float32 below frame 1024); the fit then runs again and may key the inserted
 // times. Where even that does not fit, the bound of that step is reported as it is: above the
-// tolerance where the path passes through gimbal lock (every Euler curve must jump), where
-// float32 cannot store values or times finely enough, and — the bound being loose there —
-// within about 0.1° of gimbal lock at fast motion: it takes the Euler curves' angular speed as
-// the sum of the channel speeds, which nearly cancel next to the lock, so it may stay above the
-// tolerance while the curves are within it (tests/python/test_fit.py measures both).
+// tolerance only where the path passes (all but) exactly through gimbal lock, where every Euler
+// curve must jump, or where float32 cannot store values or times finely enough.
 #pragma once
 
 #include <cstdint>
