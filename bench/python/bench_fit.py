@@ -1,0 +1,75 @@
+"""fit_keys on baked motion: time per call (median of --repeat runs) and keys per frame.
+
+    PYTHONPATH=build/python .venv/bin/python bench/python/bench_fit.py [--repeat 5]
+        [--out fit.json] [--baseline other.json]
+
+Rows: the bake of 200 random quaternion keys one frame apart (fast mocap-like turns, 0.2 to
+0.6 rad a frame) and of 20 keys 10 frames apart, sampled at quarter frames, in every
+representation, fitted at 0.01, 0.1 and 1 degree. To compare two builds of the module, run one
+with --out and the other with --baseline pointing at that file (each with its own PYTHONPATH):
+the rows are the same data in every run, and the baseline's rows are kept beside this run's.
+"""
+
+import argparse
+import json
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+import orientkit_native as ok
+from scipy.spatial.transform import Rotation
+
+
+def walk(rng, n, lo, hi):
+    axes = rng.standard_normal((n, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    steps = Rotation.from_rotvec(axes * rng.uniform(lo, hi, (n, 1)))
+    keys = [Rotation.random(random_state=rng)]
+    for i in range(1, n):
+        keys.append(keys[-1] * steps[i])
+    return Rotation.concatenate(keys).as_quat(scalar_first=True)
+
+
+def cases():
+    rng = np.random.default_rng(5)
+    for name, n, spacing, lo, hi in (("fast", 200, 1.0, 0.2, 0.6), ("slow", 20, 10.0, 0.2, 1.0)):
+        quats = walk(rng, n, lo, hi)
+        frames = np.arange(n) * spacing
+        for rep in ("quaternion", "axis_angle", "fixed", "euler"):
+            keys = ok.convert_rotation(quats, "quaternion", rep, "xyz", "xyz")
+            times, values, _ = ok.bake_rotation(frames, keys, rep, "xyz", step=0.25)
+            yield f"{name}-{rep}", times, values, rep, np.isin(times, frames)
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--out", type=Path)
+    parser.add_argument("--baseline", type=Path, help="another build's --out, kept beside")
+    args = parser.parse_args()
+    rows = {}
+    for name, times, values, rep, required in cases():
+        for tol_deg in (0.01, 0.1, 1.0):
+            runs = []
+            for _ in range(args.repeat):
+                start = time.perf_counter()
+                out = ok.fit_keys(times, values, rep, "xyz", np.radians(tol_deg), required=required)
+                runs.append(time.perf_counter() - start)
+            rows[f"{name}@{tol_deg}"] = {
+                "seconds": statistics.median(runs),
+                "keys": len(out[0]),
+                "max_error_deg": float(np.degrees(out[5])),
+            }
+    out = {"rows": rows, "total_seconds": sum(r["seconds"] for r in rows.values())}
+    if args.baseline is not None:
+        base = json.loads(args.baseline.read_text())
+        out["baseline"] = {"rows": base["rows"], "total_seconds": base["total_seconds"]}
+    text = json.dumps(out, indent=1)
+    if args.out is not None:
+        args.out.write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
