@@ -18,6 +18,16 @@ EULER_MODES = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 ROTATION_MODES = ("QUATERNION", "AXIS_ANGLE", *EULER_MODES)
 BAKE_METHODS = ("SLERP", "SQUAD", "NLERP", "EULER", "AXIS_ANGLE", "EXPMAP")
 
+# bake_rotation's tolerance (degrees) unless one is given: the operator, plan_bake and the CLI.
+# The fit holds it against the slerp path between samples at every time, where LINEAR keys
+# (tolerance 0) follow that path only at the samples themselves.
+DEFAULT_TOLERANCE_DEG = 0.1
+
+# Which original key frames a bake with a tolerance must keep as keys (`original_keys`):
+# KEEP every one of them; RELEASE only the range ends and the ends of stepped (CONSTANT)
+# segments; AUTO releases the keys of an owner keyed densely (see `dense_keys`), keeps the rest.
+ORIGINAL_KEYS = ("AUTO", "KEEP", "RELEASE")
+
 
 @dataclass
 class Summary:
@@ -29,6 +39,10 @@ class Summary:
     keys_written: int = 0
     skipped: list = field(default_factory=list)
     measures: dict = field(default_factory=dict)
+    keys_removed: int = None  # original keys at frames that hold no key afterwards (a bake)
+    sign_flips_fixed: int = None  # consecutive quaternion keys made sign-continuous (clean)
+    warnings: list = field(default_factory=list)  # the motion as keyed may not be what was meant
+    notes: list = field(default_factory=list)  # owners chosen on the user's behalf
 
     def mark_done(self, label):
         """Count an owner as changed (once, however many parts of it a job writes)."""
@@ -37,26 +51,111 @@ class Summary:
 
     def message(self):
         text = f"{self.job}: {len(self.done)} owner(s), {self.keys_written} keys written"
+        if self.keys_removed is not None:
+            text += f", {self.keys_removed} keys removed"
+        if self.sign_flips_fixed is not None:
+            text += f", {self.sign_flips_fixed} sign flips fixed"
         for name, value in self.measures.items():
             text += f", {name} {value:.3g}"
+        if self.notes:
+            text += "; " + "; ".join(self.notes)
         if self.skipped:
             text += f"; skipped {len(self.skipped)}: " + "; ".join(self.skipped)
         return text
 
     def as_dict(self):
-        return {
-            "job": self.job,
-            "owners": self.done,
-            "keys_written": self.keys_written,
-            "skipped": self.skipped,
-            **self.measures,
-        }
+        """The summary as JSON data; keys_removed, sign_flips_fixed, warnings and notes only
+        where the job has them."""
+        data = {"job": self.job, "owners": self.done, "keys_written": self.keys_written}
+        for name in ("keys_removed", "sign_flips_fixed"):
+            if getattr(self, name) is not None:
+                data[name] = getattr(self, name)
+        data["skipped"] = self.skipped
+        for name in ("warnings", "notes"):
+            if getattr(self, name):
+                data[name] = getattr(self, name)
+        return {**data, **self.measures}
 
 
 def owner_label(owner):
     if isinstance(owner, bpy.types.PoseBone):
         return f"{owner.id_data.name}: {owner.name}"
     return owner.name
+
+
+def has_rotation_keys(owner):
+    """True if the owner has at least one F-curve of its current rotation property."""
+    return any(c is not None for c in fcurves.find_fcurves(fcurves.rotation_channels(owner)))
+
+
+def armature_owners(owners, summary, keep_unanimated=False):
+    """`owners` with each armature object that has no object-level rotation keys replaced by
+    its pose bones that have rotation keys (a note in the summary says so): what a bake of an
+    imported capture in Object Mode means. An armature with neither is skipped with a reason,
+    or with `keep_unanimated` kept as it is. Other owners stay; no owner appears twice."""
+    chosen, seen = [], set()
+
+    def add(owner):
+        key = (owner.id_data.name_full, owner.name if owner is not owner.id_data else None)
+        if key not in seen:
+            seen.add(key)
+            chosen.append(owner)
+
+    for owner in owners:
+        is_rig = isinstance(owner, bpy.types.Object) and owner.type == "ARMATURE"
+        if not is_rig or owner.pose is None or has_rotation_keys(owner):
+            add(owner)
+            continue
+        bones = [bone for bone in owner.pose.bones if has_rotation_keys(bone)]
+        if bones:
+            summary.notes.append(
+                f"{owner.name}: no object rotation keys, so its {len(bones)} pose bones with "
+                "rotation keys instead"
+            )
+            for bone in bones:
+                add(bone)
+        elif keep_unanimated:
+            add(owner)
+        else:
+            summary.skipped.append(f"{owner.name}: no rotation keys; select bones in Pose Mode")
+    return chosen
+
+
+def sign_flips(quats):
+    """How many consecutive quaternions (rows of an (n, 4) array) have a negative dot product:
+    the pairs Blender's per-channel curves play the long way round, and quat_make_continuous
+    fixes."""
+    quats = np.asarray(quats, dtype=np.float64)
+    return int(np.count_nonzero(np.einsum("ij,ij->i", quats[:-1], quats[1:]) < 0.0))
+
+
+def dense_keys(frames):
+    """True for keys (sorted union key frames) at least one per frame on average over their
+    range, (n - 1) >= last - first: motion capture (also 30 fps data in a 24 fps scene), not an
+    animator's blocking."""
+    return len(frames) - 1 >= frames[-1] - frames[0]
+
+
+def required_keys(union, original_keys):
+    """The union key frames a bake with a tolerance keeps as keys, for `original_keys` (see
+    ORIGINAL_KEYS): every key frame (KEEP), or only the first and last key frames and both ends
+    of every stepped segment (RELEASE). The bake range's ends are added by the caller."""
+    frames = union.frames
+    if original_keys == "AUTO":
+        original_keys = "RELEASE" if dense_keys(frames) else "KEEP"
+    if original_keys == "KEEP":
+        return frames
+    stepped = np.flatnonzero(union.stepped)
+    return np.unique(np.concatenate([frames[[0, -1]], frames[stepped], frames[stepped + 1]]))
+
+
+def _removed_keys(all_keys, merged):
+    """Original keys (of every F-curve read) whose frame holds no key in the written channel."""
+    removed = 0
+    for keys, (frames, *_rest) in zip(all_keys, merged, strict=True):
+        if keys is not None:
+            removed += int(np.count_nonzero(~np.isin(keys.frames, frames)))
+    return removed
 
 
 def representation(mode):
@@ -248,15 +347,28 @@ def plan_bake(
     keep_spins=True,
     timing="UNIFORM",
     summary=None,
-    tolerance=0.0,
+    tolerance=DEFAULT_TOLERANCE_DEG,
+    original_keys="AUTO",
 ):
     """Compute the baked keys of every owner; returns (plans, summary). Raises ValueError on
     invalid options or keys, before anything is written.
 
-    tolerance (degrees): 0 writes LINEAR keys every `step` frames plus every key; > 0 writes the
-    fewest BEZIER keys (original keys kept) whose curves, as Blender evaluates them, stay within
-    the tolerance of the exact motion at every frame and SUBFRAMES - 1 sub-frames between."""
+    tolerance (degrees): 0 writes LINEAR keys every `step` frames plus every key, which follow
+    the exact motion at those samples only (Blender plays straight lines between them); > 0
+    writes the fewest BEZIER keys whose curves, as Blender stores and evaluates them, stay within
+    the tolerance of the exact motion (sampled every 1/SUBFRAMES frame, the slerp path between
+    samples) at every time; `step` is then unused.
+
+    original_keys (with a tolerance; see ORIGINAL_KEYS): which original key frames stay keys.
+    With tolerance 0 every original key frame is always a key. The summary counts the original
+    keys removed: those at frames where the written channel holds no key."""
     summary = summary or Summary("bake_rotation")
+    if summary.keys_removed is None:
+        summary.keys_removed = 0
+    if original_keys not in ORIGINAL_KEYS:
+        raise ValueError(
+            f"unknown original_keys {original_keys!r} (one of {', '.join(ORIGINAL_KEYS)})"
+        )
     if not tolerance >= 0.0:
         raise ValueError(f"tolerance must be 0 or a positive angle in degrees, got {tolerance}")
     if tolerance > 0.0:
@@ -308,7 +420,8 @@ def plan_bake(
             raise ValueError(f"{owner_label(owner)}: {ex}") from None
         left = right = None
         if tolerance > 0.0:
-            required = _at_times(times, np.concatenate([frames, [start, end]]))
+            kept = required_keys(union, original_keys)
+            required = _at_times(times, np.concatenate([kept, [start, end]]))
             times, values, modes, left, right, error = _fit(
                 ok, times, values, constant, required, rep, order, tolerance, owner_label(owner)
             )
@@ -327,6 +440,7 @@ def plan_bake(
                 _keep_outside(curve, start, end, times, values[:, i], modes, h, keys)
                 for i, (curve, keys, h) in enumerate(zip(curves, all_keys, handles, strict=True))
             ]
+        summary.keys_removed += _removed_keys(all_keys, merged)
         label = f"{owner_label(owner)}: {channels.data_path}"
         if all(f is times for f, _, _, _ in merged):
             # The plan keeps only the foreach_set buffers (checked now, before anything is
@@ -380,8 +494,11 @@ def write_plans(plans, summary, keep_original, progress=None):
 
 def plan_clean_quaternions(ok, owners, summary=None, continuous=True):
     """Normalized (and with `continuous`, sign-continuous) quaternion keys at every keyed frame
-    of each quaternion owner, keeping each frame's interpolation."""
+    of each quaternion owner, keeping each frame's interpolation. With `continuous` the summary
+    counts the sign flips fixed: consecutive keys with a negative dot product, over all owners."""
     summary = summary or Summary("clean_quaternions")
+    if continuous and summary.sign_flips_fixed is None:
+        summary.sign_flips_fixed = 0
     plans = []
     for owner in owners:
         if owner.rotation_mode != "QUATERNION":
@@ -397,6 +514,7 @@ def plan_clean_quaternions(ok, owners, summary=None, continuous=True):
         try:
             clean = ok.quat_normalize(values)
             if continuous:
+                summary.sign_flips_fixed += sign_flips(clean)
                 clean = ok.quat_make_continuous(clean)
         except ValueError as ex:
             raise ValueError(f"{owner_label(owner)}: {ex}") from None
@@ -411,7 +529,9 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
     tolerance 0: LINEAR keys at every frame of the keyed range and every key frame. tolerance
     > 0 (degrees): the fewest BEZIER keys (original key frames kept) within the tolerance of the
     original motion at every frame and sub-frame. Segments the original keys hold (CONSTANT)
-    stay stepped. Owners without keys only change mode (Blender converts the current value)."""
+    stay stepped. Owners without keys only change mode (Blender converts the current value).
+    Quaternion keys with sign flips (see `sign_flips`) are converted as Blender plays them, the
+    long way round, with a warning in the summary."""
     summary = summary or Summary("convert_rotation_mode")
     if mode not in ROTATION_MODES:
         raise ValueError(f"unknown rotation mode {mode!r} (one of {', '.join(ROTATION_MODES)})")
@@ -430,8 +550,17 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
         if reason is not None:
             summary.skipped.append(reason)
             continue
-        union = _union_keys(_read_all(curves))
+        all_keys = _read_all(curves)
+        union = _union_keys(all_keys)
         keyed, stepped = union.frames, union.stepped
+        if channels.mode == "QUATERNION":
+            flips = sign_flips(_keyed_values(channels, curves, all_keys, keyed))
+            if flips:
+                summary.warnings.append(
+                    f"{flips} sign flips in the quaternion keys of '{owner_label(owner)}': "
+                    "Blender plays the long way between them, and the conversion keeps that "
+                    "motion; run Clean Quaternions first"
+                )
         spacing = 1.0 / SUBFRAMES if tolerance > 0.0 else 1.0
         grid = np.arange(np.ceil(keyed[0]), np.floor(keyed[-1]) + spacing / 2, spacing)
         frames = np.union1d(grid, keyed)

@@ -4,22 +4,36 @@ Blender 4.2+ (the add-on enabled):
     blender -b -c orientkit bake scene.blend shots/*.blend --method SQUAD --output-dir baked/
 Blender 3.x (this file run as a script from the installed add-on folder):
     blender -b --python-exit-code 1 --python <scripts>/addons/orientkit/cli.py -- bake ...
+Any Blender, standard output holding only the JSON summary (this file run by a Python without
+bpy, which runs Blender itself; --blender or $ORIENTKIT_BLENDER names it, default `blender`):
+    python3 <scripts>/addons/orientkit/cli.py [--blender PATH] bake ... | python3 -m json.tool
 
 Jobs: bake, orthonormalize, convert, clean. Owners are the named objects (--objects), or every
-object, and the pose bones of the armatures among them. Each input is written to --output (one
-input only), into --output-dir (created if missing), in place with --in-place, or by default
-beside the input as <name>.orientkit.blend. An input is never overwritten unless --in-place is
-given, and no two inputs write one output: such inputs fail before any file is touched.
+object, and the pose bones of the armatures among them (--bones: `all`, the default, or
+comma-separated names; a name no armature has is an error). Keyframe jobs (bake, convert, clean)
+take only the pose bones with rotation keys, and an armature object itself only when it has
+object rotation keys; orthonormalize takes every pose bone and the armature object.
+
+Each input is written to --output (one input only), into --output-dir (created if missing), in
+place with --in-place, or by default beside the input as <name>.orientkit.blend. An input is
+never overwritten unless --in-place is given, no two inputs write one output, and an output in a
+folder that cannot be written fails: such inputs fail before any file is opened.
 
 Each file is processed by a Blender process of its own (the same Blender, run again on this
 script), so a file that crashes Blender's reader fails alone and the batch goes on
 (--no-isolate processes them all in this process, faster). Saving goes through a temporary file
-renamed over the target, so a failed save leaves no half-written file. A JSON summary goes to
-standard output (and to --json FILE); the exit status is 1 if any file failed, 2 for bad options.
+renamed over the target, so a failed save leaves no half-written file. The JSON summary is the
+last thing on standard output (and goes to --json FILE): while the files are processed,
+everything Blender prints goes to standard error. Blender 3.x prints its version line on
+standard output before any script runs; the launcher above drops it. The exit status is 1 if any
+file failed, 2 for bad options.
 """
 
 import argparse
+import contextlib
+import ctypes
 import importlib
+import importlib.util
 import json
 import os
 import subprocess
@@ -30,16 +44,28 @@ JOBS = ("bake", "orthonormalize", "convert", "clean")
 
 
 def build_parser():
+    actions = importlib.import_module(_package().__name__ + ".actions")
     parser = argparse.ArgumentParser(prog="orientkit", description=__doc__.split("\n")[0])
     parser.add_argument("job", choices=JOBS)
     parser.add_argument("files", nargs="+", help=".blend files")
     parser.add_argument("--objects", help="comma-separated object names (default: all)")
     parser.add_argument(
+        "--bones",
+        default="all",
+        help="the pose bones of the armatures among the objects: all (default; keyframe jobs "
+        "take the bones with rotation keys) or comma-separated bone names",
+    )
+    parser.add_argument(
         "--method",
         help="bake: SLERP (default), SQUAD, NLERP, EULER, "
         "AXIS_ANGLE, EXPMAP; orthonormalize: NEAREST (default), CROSS",
     )
-    parser.add_argument("--step", type=int, default=1, help="bake: frames between samples")
+    parser.add_argument(
+        "--step",
+        type=int,
+        default=1,
+        help="bake: frames between the LINEAR keys of --tolerance 0",
+    )
     parser.add_argument("--frame-start", type=int)
     parser.add_argument("--frame-end", type=int)
     parser.add_argument(
@@ -51,9 +77,24 @@ def build_parser():
     parser.add_argument(
         "--tolerance",
         type=float,
-        default=0.0,
-        help="bake/convert: largest error in degrees; the fewest BEZIER keys "
-        "within it (0: dense LINEAR keys)",
+        help="bake/convert: largest angle in degrees to the exact motion at every time; the "
+        f"fewest BEZIER keys within it (bake default {actions.DEFAULT_TOLERANCE_DEG}, convert "
+        "default 0: LINEAR keys at every step, exact at the samples only)",
+    )
+    parser.add_argument(
+        "--original-keys",
+        default="AUTO",
+        type=str.upper,
+        choices=actions.ORIGINAL_KEYS,
+        help="bake with a tolerance: AUTO (default: release the keys of densely keyed owners), "
+        "KEEP every original key, RELEASE all but the range ends and stepped segments",
+    )
+    parser.add_argument(
+        "--timing",
+        default="UNIFORM",
+        type=str.upper,
+        choices=("UNIFORM", "KEYS"),
+        help="bake: UNIFORM (default) angular speed per segment, or the KEYS' easing",
     )
     parser.add_argument("--mode", default="QUATERNION", help="convert: target rotation mode")
     out = parser.add_mutually_exclusive_group()
@@ -61,6 +102,8 @@ def build_parser():
     out.add_argument("--output-dir", help="folder for the output files")
     out.add_argument("--in-place", action="store_true", help="overwrite each input file")
     parser.add_argument("--json", help="also write the JSON summary to this file")
+    # The launcher's copy of the summary (see `launch`), beside any --json of the user.
+    parser.add_argument("--launcher-json", help=argparse.SUPPRESS)
     parser.add_argument(
         "--no-isolate",
         action="store_true",
@@ -78,21 +121,40 @@ def _package():
     )
 
 
-def _owners(bpy, names):
-    if names is None:
+def _owners(bpy, actions, args):
+    """The job's owners in the open file (see the module docstring); LookupError names an
+    object or bone that is not there."""
+    if not args.objects:
         objects = list(bpy.data.objects)
     else:
         objects = []
-        for name in names:
+        for name in args.objects.split(","):
             obj = bpy.data.objects.get(name)
             if obj is None:
                 raise LookupError(f"no object named {name!r}")
             objects.append(obj)
+    keyframes = args.job != "orthonormalize"
+    rigs = [obj for obj in objects if obj.type == "ARMATURE" and obj.pose is not None]
+    names = None if args.bones.lower() == "all" else args.bones.split(",")
+    if names is not None:
+        known = {bone.name for rig in rigs for bone in rig.pose.bones}
+        missing = [name for name in names if name not in known]
+        if missing:
+            where = ", ".join(rig.name for rig in rigs) or "no armature among the objects"
+            raise LookupError(f"no pose bone named {missing[0]!r} (armatures: {where})")
     owners = []
     for obj in objects:
-        owners.append(obj)
-        if obj.type == "ARMATURE" and obj.pose is not None:
-            owners.extend(obj.pose.bones)
+        if obj.type != "ARMATURE" or obj.pose is None:
+            owners.append(obj)
+            continue
+        if not keyframes or actions.has_rotation_keys(obj):
+            owners.append(obj)
+        for bone in obj.pose.bones:
+            if names is None:
+                if not keyframes or actions.has_rotation_keys(bone):
+                    owners.append(bone)
+            elif bone.name in names:
+                owners.append(bone)
     return owners
 
 
@@ -106,10 +168,24 @@ def _output_path(args, path):
     return os.path.join(folder, f"{stem}.orientkit.blend")
 
 
+def unwritable(target):
+    """Why `target` cannot be saved (its folder, or the nearest existing folder above one to be
+    created, is not a writable folder), or None."""
+    folder = os.path.dirname(target)
+    existing = folder
+    while not os.path.exists(existing):
+        existing = os.path.dirname(existing)
+    # access(2) also refuses writes to a read-only mount and to an immutable folder, for root.
+    if not os.path.isdir(existing) or not os.access(existing, os.W_OK | os.X_OK):
+        return f"cannot write to {folder}"
+    return None
+
+
 def plan_outputs(args):
     """(input, output, error) per input file, all absolute. An output that is another input (or
-    the input itself, without --in-place) or that two inputs share is an error for those inputs:
-    found before any file is opened, so nothing is overwritten by surprise."""
+    the input itself, without --in-place), that two inputs share, or whose folder cannot be
+    written is an error for those inputs: found before any file is opened, so nothing is
+    overwritten by surprise and no bake runs for an output that cannot be saved."""
     inputs = [os.path.realpath(path) for path in args.files]
     targets = [os.path.realpath(_output_path(args, path)) for path in inputs]
     plan = []
@@ -119,6 +195,8 @@ def plan_outputs(args):
             error = f"the output {target} is an input file (use --in-place to overwrite inputs)"
         elif targets.count(target) > 1 or inputs.count(path) > 1:
             error = f"several inputs would write the same output {target}"
+        else:
+            error = unwritable(target)
         plan.append((path, target, error))
     return plan
 
@@ -126,6 +204,7 @@ def plan_outputs(args):
 def _run_job(ok, actions, args, owners):
     """Plan (may raise ValueError, nothing written), then write; returns the Summary."""
     if args.job == "bake":
+        tolerance = actions.DEFAULT_TOLERANCE_DEG if args.tolerance is None else args.tolerance
         plans, summary = actions.plan_bake(
             ok,
             owners,
@@ -134,7 +213,9 @@ def _run_job(ok, actions, args, owners):
             args.frame_start,
             args.frame_end,
             not args.no_keep_spins,
-            tolerance=args.tolerance,
+            args.timing,
+            tolerance=tolerance,
+            original_keys=args.original_keys,
         )
         return actions.write_plans(plans, summary, not args.no_keep_original)
     if args.job == "orthonormalize":
@@ -143,7 +224,7 @@ def _run_job(ok, actions, args, owners):
         return actions.write_matrices(pairs, summary)
     if args.job == "convert":
         plans, summary = actions.plan_convert_rotation_mode(
-            ok, owners, args.mode.upper(), tolerance=args.tolerance
+            ok, owners, args.mode.upper(), tolerance=args.tolerance or 0.0
         )
         return actions.write_conversions(plans, args.mode.upper(), summary)
     plans, summary = actions.plan_clean_quaternions(ok, owners)
@@ -159,8 +240,7 @@ def process_file(bpy, ok, actions, transaction, args, path, target):
         record["error"] = f"cannot open: {str(ex).strip()}"
         return record
     try:
-        names = args.objects.split(",") if args.objects else None
-        owners = _owners(bpy, names)
+        owners = _owners(bpy, actions, args)
         in_place = not (args.job == "bake" and not args.no_keep_original)
         with transaction.Transaction(owners, in_place):
             summary = _run_job(ok, actions, args, owners)
@@ -285,22 +365,72 @@ def main(argv):
         print(error, file=sys.stderr)
         return 1
     records = []
-    for path, target, problem in plan_outputs(args):
-        if problem is not None:
-            records.append({"file": path, "ok": False, "output": target, "error": problem})
-        elif args.no_isolate:
-            records.append(process_file(bpy, ok, actions, transaction, args, path, target))
-        else:
-            records.append(_isolated(args, path, target))
-        state = "ok" if records[-1]["ok"] else "FAILED: " + records[-1]["error"]
-        print(f"orientkit: {path}: {state}", file=sys.stderr)
-    failed = sum(not record["ok"] for record in records)
-    summary = json.dumps({"job": args.job, "files": records, "failed": failed}, indent=2)
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as out:
-            out.write(summary + "\n")
-    print(summary)
+    with _stdout_to_stderr() as stdout:
+        for path, target, problem in plan_outputs(args):
+            if problem is not None:
+                records.append({"file": path, "ok": False, "output": target, "error": problem})
+            elif args.no_isolate:
+                records.append(process_file(bpy, ok, actions, transaction, args, path, target))
+            else:
+                records.append(_isolated(args, path, target))
+            state = "ok" if records[-1]["ok"] else "FAILED: " + records[-1]["error"]
+            print(f"orientkit: {path}: {state}", file=sys.stderr)
+        failed = sum(not record["ok"] for record in records)
+        summary = json.dumps({"job": args.job, "files": records, "failed": failed}, indent=2)
+        for path in (args.json, args.launcher_json):
+            if path:
+                with open(path, "w", encoding="utf-8") as out:
+                    out.write(summary + "\n")
+        os.write(stdout, (summary + "\n").encode())
     return 1 if failed else 0
+
+
+_LIBC = ctypes.CDLL(None)
+
+
+def _flush_all():
+    sys.stdout.flush()
+    sys.stderr.flush()
+    _LIBC.fflush(None)  # Blender's own printf output
+
+
+@contextlib.contextmanager
+def _stdout_to_stderr():
+    """Inside, whatever Python or Blender print to standard output goes to standard error;
+    yields a file descriptor of the real standard output, for the JSON summary alone."""
+    _flush_all()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        yield saved
+    finally:
+        _flush_all()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def launch(argv):
+    """Without bpy: run this script in Blender on `argv` and print only the JSON summary on
+    standard output (Blender's own output goes to standard error); returns Blender's exit
+    status. Blender: `--blender PATH` first in argv, else $ORIENTKIT_BLENDER, else `blender`."""
+    blender = os.environ.get("ORIENTKIT_BLENDER", "blender")
+    if len(argv) >= 2 and argv[0] == "--blender":
+        blender, argv = argv[1], argv[2:]
+    with tempfile.TemporaryDirectory(prefix="orientkit-cli-") as folder:
+        summary_path = os.path.join(folder, "summary.json")
+        command = [blender, "-b", "--factory-startup", "--python-exit-code", "1"]
+        command += ["--python", os.path.abspath(__file__), "--", *argv]
+        command += ["--launcher-json", summary_path]
+        sys.stdout.flush()
+        try:
+            done = subprocess.run(command, stdout=sys.stderr.fileno(), check=False)
+        except OSError as ex:
+            print(f"orientkit: cannot run Blender ({blender}): {ex}", file=sys.stderr)
+            return 2
+        if os.path.exists(summary_path):
+            with open(summary_path, encoding="utf-8") as src:
+                sys.stdout.write(src.read())
+        return done.returncode
 
 
 if __name__ == "__main__":
@@ -310,5 +440,7 @@ if __name__ == "__main__":
     # Inside Blender the script's arguments follow "--"; as a plain Python script (Blender as a
     # module) they follow the script's name.
     argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else sys.argv[1:]
+    if importlib.util.find_spec("bpy") is None:
+        sys.exit(launch(argv))
     __package__ = os.path.basename(os.path.dirname(os.path.abspath(__file__)))
     sys.exit(main(argv))

@@ -26,9 +26,14 @@ def selected_owners(context):
 
 
 class _Job:
-    """Shared execute(): load the native module, plan, write (all or nothing), report."""
+    """Shared execute(): load the native module, choose the owners, plan, write (all or
+    nothing), report."""
 
     in_place = True  # the job edits the assigned actions (see transaction.Transaction)
+    # The job reads rotation keys: in Object Mode an armature object without object rotation
+    # keys stands for its pose bones with rotation keys (actions.armature_owners).
+    armature_bones = False
+    keep_unanimated = False  # such an armature without animated bones stays an owner
 
     def run(self, context, plan, write):
         ok, error = native.load()
@@ -39,8 +44,11 @@ class _Job:
         if not owners:
             self.report({"WARNING"}, "orientkit: nothing selected")
             return {"CANCELLED"}
+        summary = actions.Summary(self.job)
+        if self.armature_bones and context.mode != "POSE":
+            owners = actions.armature_owners(owners, summary, self.keep_unanimated)
         try:
-            planned, summary = plan(ok, owners)
+            planned, summary = plan(ok, owners, summary)
         except ValueError as ex:
             self.report({"ERROR"}, f"orientkit: {ex}; nothing was changed")
             return {"CANCELLED"}
@@ -54,6 +62,8 @@ class _Job:
             return {"CANCELLED"}
         finally:
             wm.progress_end()
+        for warning in summary.warnings:
+            self.report({"WARNING"}, warning)
         level = {"WARNING"} if summary.skipped else {"INFO"}
         self.report(level, summary.message())
         return {"FINISHED"} if summary.done else {"CANCELLED"}
@@ -65,9 +75,17 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
     bl_idname = "orientkit.bake_rotation"
     bl_label = "Bake Rotation"
     bl_options = {"REGISTER", "UNDO"}
+    job = "bake_rotation"
+    armature_bones = True
 
     method: EnumProperty(name="Method", items=METHOD_ITEMS, default="SLERP")
-    step: IntProperty(name="Step", description="Frames between samples", default=1, min=1)
+    step: IntProperty(
+        name="Step",
+        description="Frames between the LINEAR keys of a bake with tolerance 0 (a bake with a "
+        "tolerance samples every quarter frame)",
+        default=1,
+        min=1,
+    )
     frame_start: IntProperty(name="Start", description="First frame (default: first key)")
     frame_end: IntProperty(name="End", description="Last frame (default: last key)")
     keep_original: BoolProperty(
@@ -83,12 +101,34 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
     tolerance: FloatProperty(
         name="Tolerance",
         description="Largest angle (degrees) between the written curves, as Blender plays them, "
-        "and the exact motion at every frame and sub-frame: the fewest BEZIER keys that stay "
-        "within it. 0 writes a LINEAR key every step",
-        default=0.0,
+        "and the exact motion (the slerp path between its samples) at every time: the fewest "
+        "BEZIER keys that stay within it. 0 writes a LINEAR key every step and keeps every "
+        "original key; it does not follow the path between the samples",
+        default=actions.DEFAULT_TOLERANCE_DEG,
         min=0.0,
         soft_max=1.0,
         precision=3,
+    )
+    original_keys: EnumProperty(
+        name="Original Keys",
+        description="Which original key frames stay keys of a bake with a tolerance (with "
+        "tolerance 0 every original key is kept)",
+        items=(
+            (
+                "AUTO",
+                "Auto",
+                "Release the keys of an owner keyed densely (at least one key per frame on "
+                "average over its keyed range: motion capture), keep an animator's sparser keys",
+            ),
+            ("KEEP", "Keep", "Every original key frame stays a key"),
+            (
+                "RELEASE",
+                "Release",
+                "Only the range ends and the ends of stepped (Constant) segments stay keys; "
+                "the tolerance bounds the angle to the original motion at every time",
+            ),
+        ),
+        default="AUTO",
     )
     timing: EnumProperty(
         name="Timing",
@@ -109,7 +149,7 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
         start = self.frame_start if props.is_property_set("frame_start") else None
         end = self.frame_end if props.is_property_set("frame_end") else None
 
-        def plan(ok, owners):
+        def plan(ok, owners, summary):
             return actions.plan_bake(
                 ok,
                 owners,
@@ -119,7 +159,9 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
                 end,
                 self.keep_spins,
                 self.timing,
+                summary,
                 tolerance=self.tolerance,
+                original_keys=self.original_keys,
             )
 
         def write(plans, summary, progress):
@@ -134,6 +176,7 @@ class ORIENTKIT_OT_orthonormalize(_Job, bpy.types.Operator):
     bl_idname = "orientkit.orthonormalize"
     bl_label = "Orthonormalize"
     bl_options = {"REGISTER", "UNDO"}
+    job = "orthonormalize"
 
     method: EnumProperty(
         name="Method",
@@ -154,8 +197,10 @@ class ORIENTKIT_OT_orthonormalize(_Job, bpy.types.Operator):
     )
 
     def execute(self, context):
-        def plan(ok, owners):
-            pairs, summary = actions.orthonormalize_owners(ok, owners, self.method, self.keep_scale)
+        def plan(ok, owners, summary):
+            pairs, summary = actions.orthonormalize_owners(
+                ok, owners, self.method, self.keep_scale, summary
+            )
             keys = []
             if self.animated:
                 quaternion_owners = [o for o in owners if o.rotation_mode == "QUATERNION"]
@@ -178,6 +223,8 @@ class ORIENTKIT_OT_clean_quaternions(_Job, bpy.types.Operator):
     bl_idname = "orientkit.clean_quaternions"
     bl_label = "Clean Quaternions"
     bl_options = {"REGISTER", "UNDO"}
+    job = "clean_quaternions"
+    armature_bones = True
 
     def execute(self, context):
         def write(plans, summary, progress):
@@ -192,6 +239,9 @@ class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
     bl_idname = "orientkit.convert_rotation_mode"
     bl_label = "Convert Rotation Mode"
     bl_options = {"REGISTER", "UNDO"}
+    job = "convert_rotation_mode"
+    armature_bones = True
+    keep_unanimated = True  # an unkeyed owner only changes mode
 
     mode: EnumProperty(name="Mode", items=MODE_ITEMS, default="QUATERNION")
     tolerance: FloatProperty(
@@ -205,9 +255,9 @@ class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
     )
 
     def execute(self, context):
-        def plan(ok, owners):
+        def plan(ok, owners, summary):
             return actions.plan_convert_rotation_mode(
-                ok, owners, self.mode, tolerance=self.tolerance
+                ok, owners, self.mode, summary, tolerance=self.tolerance
             )
 
         def write(plans, summary, progress):

@@ -82,18 +82,19 @@ class CliRun:
     stderr: str
 
 
+def summary_text(stdout):
+    """Standard output without Blender 3.x's version line ("Blender 3.4.1"), which the
+    executable prints before any script runs; a Blender module prints none."""
+    if bpy.app.binary_path and stdout.startswith("Blender "):
+        return stdout.partition("\n")[2]
+    return stdout
+
+
 def parse_summary(stdout):
-    """The JSON summary: the object that starts at a line holding only "{" and ends stdout
-    (Blender prints its own lines, such as "Read blend: ...", before it). None if absent."""
-    lines = stdout.splitlines(keepends=True)
-    starts = [i for i, line in enumerate(lines) if line.rstrip() == "{"]
-    if not starts:
-        return None
-    text = "".join(lines[starts[0] :])
-    summary, end = json.JSONDecoder().raw_decode(text)
-    if text[end:].strip():
-        raise AssertionError(f"output after the JSON summary: {text[end:]!r}")
-    return summary
+    """The JSON summary: all of standard output (after `summary_text`), one JSON document and
+    nothing else; None if standard output is empty (bad options)."""
+    text = summary_text(stdout)
+    return json.loads(text) if text.strip() else None
 
 
 def run_cli(args):
@@ -269,11 +270,9 @@ class CliTestCase(OperatorTestCase):
 
 
 SHOT_OWNERS = ["Drift", "Euler", "Quat", "Rig: root", "Rig: arm"]
-SHOT_SKIPPED = [
-    "Bare: no rotation_euler keys",
-    "Rig: no rotation_euler keys",
-    "Rig: still: no rotation_quaternion keys",
-]
+# Keyframe jobs take an armature's pose bones with rotation keys, and the armature object itself
+# only with object rotation keys: Rig and its unkeyed bone "still" are not owners.
+SHOT_SKIPPED = ["Bare: no rotation_euler keys"]
 SHOT_KEYS = 20 * (4 + 3 + 4 + 4 + 3)  # every frame 1-20, each owner's channels
 
 
@@ -287,7 +286,7 @@ class TestBake(CliTestCase):
             sorted(originals), ["DriftAction", "EulerAction", "QuatAction", "RigAction"]
         )
 
-        run = self.cli("bake", shot)
+        run = self.cli("bake", shot, "--tolerance", "0")
         output = shot.with_name("shot.orientkit.blend")
         self.assertEqual(
             run.summary,
@@ -302,6 +301,7 @@ class TestBake(CliTestCase):
                             "job": "bake_rotation",
                             "owners": SHOT_OWNERS,
                             "keys_written": SHOT_KEYS,
+                            "keys_removed": 0,
                             "skipped": SHOT_SKIPPED,
                         },
                     }
@@ -330,7 +330,8 @@ class TestBake(CliTestCase):
     def test_method_step_range_without_keep_original(self):
         path = self.tmp / "solo.blend"
         solo = self.single(path)["Solo"]
-        options = "--method SQUAD --step 4 --frame-start 2 --frame-end 17 --no-keep-original"
+        options = "--method SQUAD --tolerance 0 --step 4 --frame-start 2 --frame-end 17"
+        options += " --no-keep-original"
         run = self.cli("bake", path, *options.split())
         self.assertTrue(self.record(run, path)["ok"])
         self.assertEqual(self.record(run, path)["summary"]["keys_written"], 4 * 8)
@@ -353,10 +354,10 @@ class TestBake(CliTestCase):
     def test_objects_restricts_the_owners(self):
         shot = self.tmp / "shot.blend"
         owners = self.shot(shot)
-        run = self.cli("bake", shot, "--objects", "Quat,Rig")
+        run = self.cli("bake", shot, "--objects", "Quat,Rig", "--tolerance", "0")
         summary = self.record(run, shot)["summary"]
         self.assertEqual(summary["owners"], ["Quat", "Rig: root", "Rig: arm"])
-        self.assertEqual(summary["skipped"], SHOT_SKIPPED[1:])
+        self.assertEqual(summary["skipped"], [])
         self.assertEqual(summary["keys_written"], 20 * (4 + 4 + 3))
         output = shot.with_name("shot.orientkit.blend")
         self.assert_baked(output, [owners[n] for n in ("Quat", "Rig: root", "Rig: arm")])
@@ -369,7 +370,7 @@ class TestBake(CliTestCase):
         shot = self.tmp / "shot.blend"
         owners = self.shot(shot)
         before = digest(shot)
-        run = self.cli("bake", shot, "--in-place")
+        run = self.cli("bake", shot, "--in-place", "--tolerance", "0")
         self.assertEqual(self.record(run, shot)["output"], str(shot))
         self.assertNotEqual(digest(shot)[0], before[0])
         self.assertEqual(tree(self.tmp), ["shot.blend"])  # no copy, no temporary file
@@ -381,7 +382,7 @@ class TestBake(CliTestCase):
         before = digest(shot)
         output = self.tmp / "baked" / "final.blend"
         output.parent.mkdir()
-        run = self.cli("bake", shot, "--output", output)
+        run = self.cli("bake", shot, "--output", output, "--tolerance", "0")
         self.assertEqual(self.record(run, shot)["output"], str(output))
         self.assertEqual(digest(shot), before)
         self.assertEqual(tree(self.tmp), ["baked", "baked/final.blend", "shot.blend"])
@@ -403,7 +404,7 @@ class TestBake(CliTestCase):
         before = {path: digest(path) for path in owners}
         out = self.tmp / "baked"
         out.mkdir()
-        run = self.cli("bake", first, second, "--output-dir", out)
+        run = self.cli("bake", first, second, "--output-dir", out, "--tolerance", "0")
         self.assertEqual(run.summary["failed"], 0)
         self.assertEqual([r["file"] for r in run.summary["files"]], [str(first), str(second)])
         for path, found in owners.items():
@@ -514,10 +515,8 @@ class TestOtherJobs(CliTestCase):
                         "Drift",
                         "Euler",
                         "Quat",
-                        "Rig",
                         "Rig: root",
                         "Rig: arm",
-                        "Rig: still",
                     ],
                 )
                 channels = 3 if mode == "ZXY" else 4
@@ -540,7 +539,10 @@ class TestOtherJobs(CliTestCase):
                     if quat_angle(motion[label][:-1], motion[label][1:]).max() < 0.5:
                         self.assert_continuous(values)
                 for obj in bpy.data.objects:
-                    self.assertEqual(obj.rotation_mode, mode)
+                    # Unkeyed objects change mode; an unkeyed armature and bone are no owners.
+                    self.assertEqual(obj.rotation_mode, "XYZ" if obj.name == "Rig" else mode)
+                still = bpy.data.objects["Rig"].pose.bones["still"]
+                self.assertEqual(still.rotation_mode, "QUATERNION")
 
     def test_clean(self):
         path = self.tmp / "drift.blend"
@@ -561,9 +563,7 @@ class TestOtherJobs(CliTestCase):
         self.assertEqual(summary["job"], "clean_quaternions")
         self.assertEqual(summary["owners"], ["Drift", "Rig: bone"])
         self.assertEqual(summary["keys_written"], 2 * 4 * 4)
-        self.assertEqual(
-            summary["skipped"], ["Euler: rotation mode is XYZ", "Rig: rotation mode is XYZ"]
-        )
+        self.assertEqual(summary["skipped"], ["Euler: rotation mode is XYZ"])
         open_file(path.with_name("drift.orientkit.blend"))
         for keyed in (drift, bone):
             owner = self.owner(keyed)
@@ -586,7 +586,7 @@ class TestFailures(CliTestCase):
         garbage.write_bytes(np.random.default_rng(5).bytes(4096))
         files = [good[0], truncated, garbage, good[1]]
         before = {path: digest(path) for path in files}
-        run = self.cli("bake", *files, status=1)
+        run = self.cli("bake", *files, "--tolerance", "0", status=1)
         self.assertEqual([r["file"] for r in run.summary["files"]], list(map(str, files)))
         self.assertEqual([r["ok"] for r in run.summary["files"]], [True, False, False, True])
         self.assertEqual(run.summary["failed"], 2)
@@ -608,7 +608,9 @@ class TestFailures(CliTestCase):
         owners = self.single(with_quat, name="Quat")
         self.single(without, name="Other")
         before = digest(without)
-        run = self.cli("bake", with_quat, without, "--objects", "Quat", status=1)
+        run = self.cli(
+            "bake", with_quat, without, "--objects", "Quat", "--tolerance", "0", status=1
+        )
         self.assertTrue(self.record(run, with_quat)["ok"])
         self.assertEqual(self.record(run, without)["error"], "no object named 'Quat'")
         self.assertEqual(run.summary["failed"], 1)
@@ -727,7 +729,7 @@ class TestFailures(CliTestCase):
         }
         out = self.tmp / "out"
         out.mkdir()
-        run = run_cli(["bake", first, second, "--output-dir", out])
+        run = run_cli(["bake", first, second, "--output-dir", out, "--tolerance", "0"])
         written = [r for r in run.summary["files"] if r["ok"]]
         outputs = [r["output"] for r in written]
         self.assertEqual(len(outputs), len(set(outputs)), run.summary)
@@ -772,7 +774,7 @@ class TestIsolation(CliTestCase):
             path = self.tmp / f"bad{seed:02d}.blend"
             path.write_bytes(bytes(damaged))
             files.append(path)
-        run = self.cli("bake", *files, good, status=1)
+        run = self.cli("bake", *files, good, "--tolerance", "0", status=1)
         records = run.summary["files"]
         self.assertEqual([r["file"] for r in records], list(map(str, [*files, good])))
         self.assertTrue(records[-1]["ok"], records[-1])
@@ -801,7 +803,9 @@ class TestIsolation(CliTestCase):
         self.addCleanup(setattr, cli, "_worker_command", real)
         summary_path = self.tmp / "summary.json"
         with captured_reports():
-            status = cli.main(["bake", str(first), str(second), "--json", str(summary_path)])
+            status = cli.main(
+                ["bake", str(first), str(second), "--tolerance", "0", "--json", str(summary_path)]
+            )
         self.assertEqual(status, 1)
         summary = json.loads(summary_path.read_text())
         self.assertFalse(summary["files"][0]["ok"])

@@ -26,7 +26,7 @@ class TestModifiers(base.OperatorTestCase):
         obj = self.keyed_object("Cyclic", "XYZ", [1, 11], Z_KEYS)
         for fcurve in base.rotation_fcurves(obj):
             fcurve.modifiers.new("CYCLES")
-        result, _ = self.bake()
+        result, _ = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
         curves = base.rotation_fcurves(obj)
         self.assertEqual([[m.type for m in f.modifiers] for f in curves], [["CYCLES"]] * 3)
@@ -50,7 +50,7 @@ class TestSharedData(base.OperatorTestCase):
         b.select_set(False)
         before_b = self.evaluated(b, np.arange(1.0, 12.0))
         original = a.animation_data.action
-        result, _ = self.bake(method="SLERP", keep_original=True)
+        result, _ = self.bake(tolerance=0, method="SLERP", keep_original=True)
         self.assertEqual(result, {"FINISHED"})
         self.assertNotEqual(a.animation_data.action, original)
         self.assertEqual(b.animation_data.action, original)
@@ -64,7 +64,7 @@ class TestSharedData(base.OperatorTestCase):
         obj.animation_data.action = None
         base.key_rotation(obj, [1, 21], np.radians([[0.0, 0.0, 0.0], [0.0, 80.0, 0.0]]))
         strip_before = base.action_snapshot(pushed)
-        result, _ = self.bake(keep_original=False)
+        result, _ = self.bake(tolerance=0, keep_original=False)
         self.assertEqual(result, {"FINISHED"})
         self.assertEqual(base.action_snapshot(pushed), strip_before)
         self.assertEqual(track.strips[0].action, pushed)
@@ -97,7 +97,7 @@ class TestKeyTiming(base.OperatorTestCase):
         frames = [1.0, 2.5, 7.25]
         values = np.radians([[0.0, 0.0, 0.0], [0.0, 0.0, 30.0], [0.0, 0.0, 90.0]])
         obj = self.keyed_object("Sub", "XYZ", frames, values)
-        result, _ = self.bake()
+        result, _ = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
         np.testing.assert_array_equal(
             self.baked_frames(obj), [1.0, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 7.0, 7.25]
@@ -119,7 +119,7 @@ class TestKeyTiming(base.OperatorTestCase):
         obj.keyframe_insert("rotation_euler", index=2, frame=9)
         obj.select_set(True)
         expected_keys = self.evaluated(obj, [1.0, 5.0, 9.0])
-        result, _ = self.bake()
+        result, _ = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
         # Every channel gets the union of the key frames, and the orientation there is what
         # Blender evaluated before the bake.
@@ -137,7 +137,7 @@ class TestKeyTiming(base.OperatorTestCase):
         points[-1].co = (11.0, np.radians(120.0))
         self.assertEqual(len(points), 3)
         played = self.evaluated(obj, np.arange(1.0, 12.0))
-        result, _ = self.bake(keep_original=False)
+        result, _ = self.bake(tolerance=0, keep_original=False)
         self.assertEqual(result, {"FINISHED"})
         # One key per frame now, and the orientation at the keyed frames is what Blender played.
         np.testing.assert_array_equal(self.baked_frames(obj), np.arange(1.0, 12.0))
@@ -149,7 +149,7 @@ class TestKeyTiming(base.OperatorTestCase):
     def test_single_key(self):
         value = np.radians([[10.0, 20.0, 30.0]])
         obj = self.keyed_object("Single", "XYZ", [4], value)
-        result, _ = self.bake()
+        result, _ = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
         np.testing.assert_array_equal(self.baked_frames(obj), [4.0])
         np.testing.assert_allclose(
@@ -162,7 +162,7 @@ class TestKeyTiming(base.OperatorTestCase):
             "Long", "QUATERNION", [1, last], [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
         )
         tracemalloc.start()
-        result, _ = self.bake()
+        result, _ = self.bake(tolerance=0)
         _, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
         self.assertEqual(result, {"FINISHED"})

@@ -369,7 +369,7 @@ class TestBakeQuaternion(OperatorTestCase):
         slerp = self.ok.interpolate([1.0, 21.0], keyed, frames)
         self.assertGreater(float(quat_angle(self.evaluated(obj, [11.0])[0], slerp[10])), 0.5)
 
-        result, reports = self.bake()
+        result, reports = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
         self.assert_report(reports, "INFO", "1 owner(s), 84 keys written")
         self.assert_no_report(reports, "WARNING")
@@ -399,7 +399,7 @@ class TestBakeQuaternion(OperatorTestCase):
             quats[1::2] *= -1.0  # alternate hemispheres as keyed
             objects.append(self.keyed_object(f"Q{n}", "QUATERNION", key_frames, quats))
         keyed = [self.evaluated(obj, key_frames) for obj in objects]
-        result, reports = self.bake()
+        result, reports = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
         self.assert_report(reports, "INFO", "3 owner(s), 300 keys written")
         frames = np.arange(1.0, 26.0)
@@ -425,7 +425,7 @@ class TestBakeQuaternion(OperatorTestCase):
         keyed = {bone.name: self.evaluated(bone, key_frames) for bone in rig.pose.bones}
         self.pose_mode(rig, ["a", "b"])
 
-        result, reports = self.bake()
+        result, reports = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
         self.assert_report(reports, "INFO", "2 owner(s), 105 keys written")
         frames = np.arange(1.0, 16.0)
@@ -459,7 +459,7 @@ class TestBakeEuler(OperatorTestCase):
         # the erratum in DESIGN.md.
         start, end = np.radians([0.0, 90.0, 0.0]), np.radians([90.0, 45.0, 90.0])
         obj = self.keyed_object("Aircraft", "XYZ", [1, 21], [start, end])
-        result, _ = self.bake()
+        result, _ = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
         frames = np.arange(1.0, 22.0)
         np.testing.assert_array_equal(self.baked_frames(obj), frames)
@@ -487,7 +487,7 @@ class TestBakeEuler(OperatorTestCase):
         # an orientation off the 45° x turn.
         start, end = np.radians([0.0, 90.0, 0.0]), np.radians([90.0, 45.0, 90.0])
         obj = self.keyed_object("Aircraft", "XYZ", [1, 21], [start, end])
-        result, _ = self.bake(method="EULER")
+        result, _ = self.bake(tolerance=0, method="EULER")
         self.assertEqual(result, {"FINISHED"})
         frames = np.arange(1.0, 22.0)
         baked = self.evaluated(obj, frames)
@@ -511,7 +511,7 @@ class TestBakeEuler(OperatorTestCase):
                 values[:, middle] = np.clip(values[:, middle], -1.0, 1.0)  # away from lock
                 obj = self.keyed_object("Euler", mode, key_frames, values)
                 keyed = self.evaluated(obj, key_frames)
-                result, _ = self.bake()
+                result, _ = self.bake(tolerance=0)
                 self.assertEqual(result, {"FINISHED"})
                 np.testing.assert_array_equal(self.baked_frames(obj), frames)
                 baked = self.evaluated(obj, frames)
@@ -532,7 +532,7 @@ class TestBakeEuler(OperatorTestCase):
                 values = np.random.default_rng(20 + n).uniform(-np.pi, np.pi, (3, 3))
                 obj = self.keyed_object("Euler", mode, key_frames, values)
                 keyed = self.evaluated(obj, key_frames)
-                result, _ = self.bake(keep_spins=False)
+                result, _ = self.bake(tolerance=0, keep_spins=False)
                 self.assertEqual(result, {"FINISHED"})
                 baked = self.evaluated(obj, frames)
                 expected = self.ok.interpolate(key_frames, euler_quat(mode, keyed), frames)
@@ -548,7 +548,7 @@ class TestBakeAxisAngle(OperatorTestCase):
         values = np.column_stack([[0.5, 1.8, 2.6], axes])
         obj = self.keyed_object("AxisAngle", "AXIS_ANGLE", key_frames, values)
         keyed = self.evaluated(obj, key_frames)
-        result, _ = self.bake()
+        result, _ = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
         frames = np.arange(1.0, 26.0)
         np.testing.assert_array_equal(self.baked_frames(obj), frames)
@@ -590,7 +590,7 @@ class TestBakeOptions(OperatorTestCase):
         )
         # What Blender shows before the bake: key 7 held until frame 13.
         np.testing.assert_array_equal(self.evaluated(obj, [12.5])[0], keyed[1])
-        result, _ = self.bake()
+        result, _ = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
         frames = self.baked_frames(obj)
         expected_frames = np.concatenate([np.arange(1.0, 8.0), np.arange(13.0, 20.0)])
@@ -614,7 +614,7 @@ class TestBakeOptions(OperatorTestCase):
     def test_step_samples_every_step_and_every_key(self):
         key_frames = np.array([1.0, 8.0, 20.0])
         obj, keyed = self.quaternion_object(key_frames, 31)
-        result, _ = self.bake(step=3)
+        result, _ = self.bake(tolerance=0, step=3)
         self.assertEqual(result, {"FINISHED"})
         frames = self.baked_frames(obj)
         np.testing.assert_array_equal(frames, [1, 4, 7, 8, 10, 13, 16, 19, 20])
@@ -624,7 +624,7 @@ class TestBakeOptions(OperatorTestCase):
     def test_step_with_a_frame_range(self):
         key_frames = np.array([1.0, 8.0, 20.0])
         obj, keyed = self.quaternion_object(key_frames, 32)
-        result, _ = self.bake(step=4, frame_start=2, frame_end=17)
+        result, _ = self.bake(tolerance=0, step=4, frame_start=2, frame_end=17)
         self.assertEqual(result, {"FINISHED"})
         frames = self.baked_frames(obj)
         # The step grid from 2, the range's end, the key inside; the keys outside as keyed.
@@ -639,7 +639,7 @@ class TestBakeOptions(OperatorTestCase):
         key_frames = np.array([1.0, 11.0, 21.0, 31.0])
         obj, keyed = self.quaternion_object(key_frames, 33)
         before = {f.array_index: fcurve_keys(f) for f in rotation_fcurves(obj)}
-        result, reports = self.bake(frame_start=6, frame_end=16)
+        result, reports = self.bake(tolerance=0, frame_start=6, frame_end=16)
         self.assertEqual(result, {"FINISHED"})
         self.assert_report(reports, "INFO", "1 owner(s), 56 keys written")
         frames = self.baked_frames(obj)
@@ -660,7 +660,7 @@ class TestBakeOptions(OperatorTestCase):
         obj, keyed, original, before = self.rotation_and_location(34)
         name = original.name
         self.assertFalse(before["fake_user"])
-        result, _ = self.bake()  # keep_original=True is the default
+        result, _ = self.bake(tolerance=0)  # keep_original=True is the default
         self.assertEqual(result, {"FINISHED"})
         new = obj.animation_data.action
         self.assertNotEqual(new, original)
@@ -679,7 +679,7 @@ class TestBakeOptions(OperatorTestCase):
 
     def test_replace_in_place(self):
         obj, keyed, original, before = self.rotation_and_location(35)
-        result, _ = self.bake(keep_original=False)
+        result, _ = self.bake(tolerance=0, keep_original=False)
         self.assertEqual(result, {"FINISHED"})
         self.assertEqual(obj.animation_data.action, original)
         self.assertEqual(len(bpy.data.actions), 1)
@@ -691,7 +691,7 @@ class TestBakeOptions(OperatorTestCase):
 
     def test_keep_spins_euler(self):
         obj = self.keyed_object("Spin", "XYZ", [1, 21], [[0, 0, 0], [0, 0, 4 * np.pi]])
-        result, _ = self.bake()
+        result, _ = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
         frames = np.arange(1.0, 22.0)
         baked = self.evaluated(obj, frames)
@@ -705,7 +705,7 @@ class TestBakeOptions(OperatorTestCase):
     def test_keep_spins_axis_angle(self):
         keys = [[0.0, 0.0, 0.0, 1.0], [4 * np.pi, 0.0, 0.0, 1.0]]
         obj = self.keyed_object("Spin", "AXIS_ANGLE", [1, 21], keys)
-        result, _ = self.bake()
+        result, _ = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
         frames = np.arange(1.0, 22.0)
         baked = self.evaluated(obj, frames)
@@ -714,7 +714,7 @@ class TestBakeOptions(OperatorTestCase):
 
     def test_no_spins(self):
         obj = self.keyed_object("Spin", "XYZ", [1, 21], [[0, 0, 0], [0, 0, 4 * np.pi]])
-        result, _ = self.bake(keep_spins=False)
+        result, _ = self.bake(tolerance=0, keep_spins=False)
         self.assertEqual(result, {"FINISHED"})
         # 0° and 720° are the same orientation: the shortest path does not move.
         samples = np.arange(1.0, 21.01, 0.5)
@@ -738,7 +738,7 @@ class TestBakeMethods(OperatorTestCase):
             with self.subTest(method=method):
                 suite.fresh_file()
                 obj, keyed = self.quaternion_keys(40 + n)
-                result, _ = self.bake(method=method)
+                result, _ = self.bake(tolerance=0, method=method)
                 self.assertEqual(result, {"FINISHED"})
                 np.testing.assert_array_equal(self.baked_frames(obj), self.FRAMES)
                 expected = self.ok.interpolate(
@@ -764,7 +764,7 @@ class TestBakeMethods(OperatorTestCase):
                 )
                 obj = self.keyed_object("E", mode, self.KEY_FRAMES, values)
                 keyed = self.evaluated(obj, self.KEY_FRAMES)
-                result, _ = self.bake(method="EULER")
+                result, _ = self.bake(tolerance=0, method="EULER")
                 self.assertEqual(result, {"FINISHED"})
                 expected = self.ok.interpolate_linear(self.KEY_FRAMES, keyed, self.FRAMES)
                 baked = self.evaluated(obj, self.FRAMES)
@@ -778,7 +778,7 @@ class TestBakeMethods(OperatorTestCase):
         values = np.column_stack([[0.4, 1.1, 2.0, 1.5, 0.9], axes])
         obj = self.keyed_object("AA", "AXIS_ANGLE", self.KEY_FRAMES, values)
         keyed = self.evaluated(obj, self.KEY_FRAMES)
-        result, _ = self.bake(method="AXIS_ANGLE")
+        result, _ = self.bake(tolerance=0, method="AXIS_ANGLE")
         self.assertEqual(result, {"FINISHED"})
         axis, angle = self.ok.interpolate_axis_angle(
             self.KEY_FRAMES, keyed[:, 1:], keyed[:, 0], self.FRAMES
@@ -791,7 +791,7 @@ class TestBakeMethods(OperatorTestCase):
 
     def test_expmap(self):
         obj, keyed = self.quaternion_keys(42)
-        result, _ = self.bake(method="EXPMAP")
+        result, _ = self.bake(tolerance=0, method="EXPMAP")
         self.assertEqual(result, {"FINISHED"})
         # Grassia's rule for the keys: of the rotation vectors equal to key k's, v (1 + 2πm/|v|),
         # the one nearest key k - 1's.
@@ -892,7 +892,7 @@ class TestSkips(OperatorTestCase):
         rotation_fcurves(stuck)[0].lock = True
         self.pose_mode(rig, ["free", "stuck"])
         before = owner_snapshot(stuck)
-        result, reports = self.bake(keep_original=False)
+        result, reports = self.bake(tolerance=0, keep_original=False)
         self.assertEqual(result, {"FINISHED"})
         self.assert_report(reports, "WARNING", "Rig: stuck", "locked")
         self.assertEqual(repr(owner_snapshot(stuck)), repr(before))

@@ -77,7 +77,7 @@ class TestTimingKeys(OperatorTestCase):
             self.pose_mode(rig, [owner.name])
         else:
             owner.select_set(True)
-        result, reports = self.bake(**props)
+        result, reports = self.bake(tolerance=0, **props)
         self.assertEqual(result, {"FINISHED"})
         self.assert_report(reports, "INFO", "1 owner(s), 93 keys written")
         np.testing.assert_array_equal(self.baked_frames(owner), self.FRAMES)
@@ -142,7 +142,7 @@ class TestTimingKeys(OperatorTestCase):
         # Blender's own per-channel curves leave the slerp path on the way.
         self.assertGreater(float(quat_angle(euler_quat("XYZ", curves), expected).max()), 0.01)
 
-        result, _ = self.bake(timing="KEYS")
+        result, _ = self.bake(tolerance=0, timing="KEYS")
         self.assertEqual(result, {"FINISHED"})
         np.testing.assert_array_equal(self.baked_frames(obj), frames)
         baked = self.evaluated(obj, frames)
@@ -157,7 +157,7 @@ class TestTimingKeys(OperatorTestCase):
         quats = random_quats(np.random.default_rng(80), 4, 1.4)
         obj = self.keyed_object("Lin", "QUATERNION", key_frames, quats, ["LINEAR"] * 4)
         keyed = self.evaluated(obj, key_frames)
-        result, _ = self.bake(timing="KEYS")
+        result, _ = self.bake(tolerance=0, timing="KEYS")
         self.assertEqual(result, {"FINISHED"})
         frames = np.arange(1.0, 23.0)
         self.assert_slerp_bake(obj, key_frames, keyed, frames)
@@ -170,7 +170,7 @@ class TestTimingKeys(OperatorTestCase):
                 point.interpolation = "CONSTANT"
         obj.select_set(True)
         curve = self.evaluated(obj, self.FRAMES)[:, 2]
-        result, _ = self.bake(timing="KEYS")
+        result, _ = self.bake(tolerance=0, timing="KEYS")
         self.assertEqual(result, {"FINISHED"})
         np.testing.assert_array_equal(
             self.baked_frames(obj), np.arange(1.0, 14.0).tolist() + [31.0]
