@@ -856,7 +856,7 @@ class TestSkips(OperatorTestCase):
         bare.rotation_euler = (0.1, 0.2, 0.3)
         bare.keyframe_insert("location", frame=1.0)
         bare.select_set(True)
-        good = self.check_skip(bare, "Bare", "no rotation_euler keys")
+        good = self.check_skip(bare, "Bare", "no rotation_euler keys", tolerance=0)
         frames = np.arange(1.0, 12.0)
         np.testing.assert_array_equal(self.baked_frames(good), frames)
         keyed = euler_quat("XYZ", np.float32(self.VALUES))
@@ -1027,8 +1027,14 @@ class TestUndo(OperatorTestCase):
         self.assertEqual(len(before["actions"]), 1)
         self.assertEqual(len(after["actions"]), 2)
         # After undo and redo the baked keys are there again.
+        # The default bake (tolerance 0.1 degrees): the keys sparse, so every key frame stays a
+        # key, with the fit's BEZIER keys.
         obj = bpy.data.objects["U"]
-        np.testing.assert_array_equal(self.baked_frames(obj), np.arange(1.0, 13.0))
+        frames = self.baked_frames(obj)
+        self.assertTrue(np.isin([1.0, 6.0, 12.0], frames).all(), frames)
+        self.assertEqual((frames[0], frames[-1]), (1.0, 12.0))
+        for fcurve in rotation_fcurves(obj):
+            self.assertEqual(set(fcurve_keys(fcurve)[2]), {"BEZIER"})
 
     def test_undo_bake_in_place(self):
         self.keyed_scene()
@@ -1230,12 +1236,17 @@ class TestCleanQuaternions(OperatorTestCase):
         keyed = {o: self.evaluated(o, key_frames) for o in (obj, bone)}
         actions = {o: o.id_data.animation_data.action for o in (obj, bone)}
         result, reports = self.run_op(bpy.ops.orientkit.clean_quaternions)
-        # The armature object itself has no quaternion rotation: skipped with a reason.
+        # In Object Mode the armature, without object rotation keys, stands for its keyed bone.
+        # Keyed signs + - + - -: 3 sign flips on each owner.
         self.assertEqual(result, {"FINISHED"})
-        self.assert_report(reports, "WARNING", "1 owner(s)", "Rig: rotation mode is XYZ")
+        self.assert_report(
+            reports, "INFO", "2 owner(s), 40 keys written, 6 sign flips fixed", "Rig: no object"
+        )
+        # Again in Pose Mode: the bone is clean already.
         self.pose_mode(rig, ["bone"])
-        result, _ = self.run_op(bpy.ops.orientkit.clean_quaternions)
+        result, reports = self.run_op(bpy.ops.orientkit.clean_quaternions)
         self.assertEqual(result, {"FINISHED"})
+        self.assert_report(reports, "INFO", "1 owner(s), 20 keys written, 0 sign flips fixed")
         for owner in (obj, bone):
             self.assertEqual(owner.id_data.animation_data.action, actions[owner])
             np.testing.assert_array_equal(self.baked_frames(owner), key_frames)
