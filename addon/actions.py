@@ -371,13 +371,13 @@ def plan_bake(
         )
     if not tolerance >= 0.0:
         raise ValueError(f"tolerance must be 0 or a positive angle in degrees, got {tolerance}")
+    if not step >= 1:  # also with a tolerance, which samples every 1/SUBFRAMES frame instead
+        raise ValueError(f"step must be at least 1 frame, got {step}")
     if tolerance > 0.0:
         step = 1.0 / SUBFRAMES
         summary.measures.setdefault("max_error_deg", 0.0)
     if method not in BAKE_METHODS:
         raise ValueError(f"unknown method {method!r} (one of {', '.join(BAKE_METHODS)})")
-    if tolerance == 0.0 and step < 1:
-        raise ValueError(f"step must be at least 1 frame, got {step}")
     if timing not in ("UNIFORM", "KEYS"):
         raise ValueError(f"unknown timing {timing!r} (UNIFORM or KEYS)")
     plans = []
