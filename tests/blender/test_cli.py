@@ -33,6 +33,7 @@ from pathlib import Path
 import bpy
 import numpy as np
 import orientkit_suite as suite
+from test_mocap import FLOAT32_DEG, KEY_FRAMES, dense_motion, off_grid
 from test_operators import (
     TOL,
     OperatorTestCase,
@@ -674,6 +675,7 @@ class TestFailures(CliTestCase):
         record = self.record(run, path)
         self.assertFalse(record["ok"])
         self.assertEqual(record["error"], f"cannot write to {out}")
+        self.assertNotIn("summary", record)  # found before the file was opened and baked
         self.assertEqual(run.summary["failed"], 1)
         self.assertEqual(digest(path), before)
         self.assertEqual(list(out.iterdir()), [])
@@ -735,6 +737,180 @@ class TestFailures(CliTestCase):
         self.assertEqual(len(outputs), len(set(outputs)), run.summary)
         for record in written:
             self.assert_baked(record["output"], owners[Path(record["file"])].values())
+
+
+class TestMocapOptions(CliTestCase):
+    """The bake options a capture needs, and standard output as a pipeline reads it."""
+
+    def capture(self, path):
+        """A file with a densely keyed capture (every frame, XYZ) and an animator's sparse keys
+        (XYZ); returns {name: Keyed}."""
+        suite.fresh_file()
+        found = {}
+        capture = suite.new_object("Capture", "XYZ")
+        found["Capture"] = self.keyed(capture, KEY_FRAMES, dense_motion(KEY_FRAMES))
+        values = [[0.1, 0.2, 0.3], [0.9, -0.4, 0.7], [0.5, 0.6, -0.4], [-0.2, 0.3, 0.1]]
+        found["Blocking"] = self.keyed(suite.new_object("Blocking", "XYZ"), [1, 9, 20, 33], values)
+        self.save(path)
+        return found
+
+    def slerp_error_deg(self, owner, keyed, times):
+        expected = self.ok.interpolate(keyed.key_frames, blender_quats("XYZ", keyed.keyed), times)
+        played = blender_quats("XYZ", self.evaluated(owner, times))
+        return float(np.degrees(quat_angle(played, expected).max()))
+
+    def test_stdout_is_the_json_summary_alone(self):
+        path = self.tmp / "solo.blend"
+        self.single(path)
+        for n, extra in enumerate(([], ["--no-isolate"])):
+            with self.subTest(extra=extra):
+                run = self.cli("bake", path, "--output-dir", self.tmp / f"out{n}", *extra)
+                self.assertTrue(run.summary["files"][0]["ok"])
+                if bpy.app.binary_path:
+                    # Blender 3.x prints its version line before any script runs; nothing else
+                    # but the summary follows it (Blender's "Read blend:" went to stderr).
+                    self.assertTrue(run.stdout.startswith("Blender "), run.stdout[:80])
+                    self.assertEqual(json.loads(summary_text(run.stdout)), run.summary)
+                else:
+                    self.assertEqual(json.loads(run.stdout), run.summary)
+        if bpy.app.binary_path:
+            # The launcher (cli.py run by a Python without bpy) runs Blender itself: standard
+            # output is the JSON summary alone, Blender's version line is on standard error.
+            python = "/usr/bin/python3" if Path("/usr/bin/python3").exists() else "python3"
+            script = Path(suite.addon_module().__file__).parent / "cli.py"
+            out = self.tmp / "out2"
+            args = [python, script, "--blender", bpy.app.binary_path, "bake", path]
+            done = subprocess.run(
+                [*map(str, args), "--output-dir", str(out)],
+                env=suite.user_environment(),
+                capture_output=True,
+                text=True,
+                timeout=600,
+                check=False,
+            )
+            self.assertEqual(done.returncode, 0, done.stdout + done.stderr)
+            summary = json.loads(done.stdout)
+            self.assertEqual(summary["files"][0]["output"], str(out / "solo.orientkit.blend"))
+            self.assertTrue(summary["files"][0]["ok"])
+            self.assertIn("Blender ", done.stderr)
+
+    def test_defaults_release_dense_keys_and_keep_sparse_ones(self):
+        path = self.tmp / "capture.blend"
+        owners = self.capture(path)
+        run = self.cli("bake", path)
+        summary = self.record(run, path)["summary"]
+        self.assertEqual(summary["owners"], ["Blocking", "Capture"])
+        tolerance = suite.addon_module("actions").DEFAULT_TOLERANCE_DEG
+        self.assertLessEqual(summary["max_error_deg"], tolerance)
+        open_file(path.with_name("capture.orientkit.blend"))
+        capture, blocking = bpy.data.objects["Capture"], bpy.data.objects["Blocking"]
+        dense, sparse = self.baked_frames(capture), self.baked_frames(blocking)
+        self.assertLess(len(dense), len(KEY_FRAMES))
+        self.assertTrue(np.isin(owners["Blocking"].key_frames, sparse).all(), sparse)
+        removed = 3 * int(np.count_nonzero(~np.isin(KEY_FRAMES, dense)))
+        self.assertGreater(removed, 0)
+        self.assertEqual(summary["keys_removed"], removed)
+        self.assertEqual(summary["keys_written"], 3 * (len(dense) + len(sparse)))
+        for name, owner in (("Capture", capture), ("Blocking", blocking)):
+            keyed = owners[name]
+            times = off_grid(np.arange(keyed.key_frames[0], keyed.key_frames[-1] + 1))
+            error = self.slerp_error_deg(owner, keyed, times)
+            self.assertLessEqual(error, tolerance + FLOAT32_DEG, name)
+        # --original-keys KEEP: every key of the capture stays.
+        out = self.tmp / "keep"
+        run = self.cli("bake", path, "--original-keys", "KEEP", "--output-dir", out)
+        self.assertEqual(self.record(run, path)["summary"]["keys_removed"], 0)
+        open_file(out / "capture.orientkit.blend")
+        frames = self.baked_frames(bpy.data.objects["Capture"])
+        self.assertTrue(np.isin(KEY_FRAMES, frames).all())
+        run = self.cli("bake", path, "--original-keys", "BOGUS", status=2)
+        self.assertIn("--original-keys", run.stderr)
+
+    def test_timing_keys(self):
+        path = self.tmp / "eased.blend"
+        suite.fresh_file()
+        values = [[0.0, 0.0, 0.0], [1.2, -0.4, 0.9], [0.5, 0.6, -0.8]]
+        self.keyed(suite.new_object("Eased", "XYZ"), [1, 9, 20], values)
+        self.save(path)
+        frames = np.arange(1.0, 21.0)
+        # The operator's KEYS bake of the same file: the numbers test_options checks.
+        open_file(path)
+        bpy.data.objects["Eased"].select_set(True)
+        result, _ = self.bake(tolerance=0, timing="KEYS")
+        self.assertEqual(result, {"FINISHED"})
+        expected = self.evaluated(bpy.data.objects["Eased"], frames)
+        baked = {}
+        for timing in ("KEYS", "UNIFORM"):
+            out = self.tmp / timing
+            self.cli("bake", path, "--timing", timing, "--tolerance", "0", "--output-dir", out)
+            open_file(out / "eased.orientkit.blend")
+            baked[timing] = self.evaluated(bpy.data.objects["Eased"], frames)
+        np.testing.assert_allclose(baked["KEYS"], expected, rtol=0, atol=TOL)
+        self.assertGreater(float(np.abs(baked["UNIFORM"] - expected).max()), 1e-3)
+
+    def test_bones(self):
+        shot = self.tmp / "shot.blend"
+        owners = self.shot(shot)
+        output = shot.with_name("shot.orientkit.blend")
+        run = self.cli("bake", shot, "--objects", "Rig", "--bones", "arm", "--tolerance", "0")
+        summary = self.record(run, shot)["summary"]
+        self.assertEqual(summary["owners"], ["Rig: arm"])
+        self.assertEqual(summary["skipped"], [])
+        self.assert_baked(output, [owners["Rig: arm"]])
+        self.assert_as_keyed(output, [owners["Rig: root"]])
+        run = self.cli("bake", shot, "--objects", "Rig", "--bones", "all", "--in-place")
+        self.assertEqual(self.record(run, shot)["summary"]["owners"], ["Rig: root", "Rig: arm"])
+        self.assertEqual(self.record(run, shot)["summary"]["skipped"], [])
+        # A bone no armature has: that file fails, nothing is written.
+        again = self.tmp / "again" / "shot.blend"
+        self.shot(again)
+        before = digest(again)
+        run = self.cli("bake", again, "--bones", "arm,nope", status=1)
+        self.assertEqual(
+            self.record(run, again)["error"], "no pose bone named 'nope' (armatures: Rig)"
+        )
+        run = self.cli("bake", again, "--objects", "Quat", "--bones", "arm", status=1)
+        self.assertEqual(
+            self.record(run, again)["error"],
+            "no pose bone named 'arm' (armatures: no armature among the objects)",
+        )
+        self.assertEqual(digest(again), before)
+        self.assertEqual(tree(again.parent), ["shot.blend"])
+
+    def test_an_output_folder_that_cannot_be_made_fails_before_any_bake(self):
+        path = self.tmp / "solo.blend"
+        self.single(path)
+        blocker = self.tmp / "notes.txt"
+        blocker.write_text("a file where the output folder would be\n")
+        out = blocker / "baked"
+        run = self.cli("bake", path, "--output-dir", out, status=1)
+        record = self.record(run, path)
+        self.assertEqual(record["error"], f"cannot write to {out}")
+        self.assertNotIn("summary", record)
+        self.assertEqual(tree(self.tmp), ["notes.txt", "solo.blend"])
+
+    def test_every_bake_option_has_a_flag_with_its_default(self):
+        cli = suite.addon_module("cli")
+        actions = suite.addon_module("actions")
+        parser = cli.build_parser()
+        flags = parser._option_string_actions
+        args = parser.parse_args(["bake", "shot.blend"])
+        props = bpy.ops.orientkit.bake_rotation.get_rna_type().properties
+        negated = {"keep_original": "--no-keep-original", "keep_spins": "--no-keep-spins"}
+        for prop in props:
+            if prop.identifier == "rna_type":
+                continue
+            name = prop.identifier
+            with self.subTest(option=name):
+                self.assertIn(negated.get(name, "--" + name.replace("_", "-")), flags)
+                if name in ("original_keys", "timing", "step"):
+                    self.assertEqual(getattr(args, name), prop.default)
+                if prop.type == "ENUM" and name != "method":
+                    choices = flags["--" + name.replace("_", "-")].choices
+                    self.assertEqual(list(choices), [i.identifier for i in prop.enum_items])
+        # --tolerance: the bake's default unless given (convert's default is 0).
+        self.assertIsNone(args.tolerance)
+        self.assertAlmostEqual(props["tolerance"].default, actions.DEFAULT_TOLERANCE_DEG, 6)
 
 
 class TestRegistration(CliTestCase):
