@@ -385,13 +385,17 @@ def main(argv):
     return 1 if failed else 0
 
 
-_LIBC = ctypes.CDLL(None)
+try:
+    _LIBC = ctypes.CDLL(None)  # the C library Blender prints through
+except OSError:  # no such handle on Windows; there the C buffers are not flushed here
+    _LIBC = None
 
 
 def _flush_all():
     sys.stdout.flush()
     sys.stderr.flush()
-    _LIBC.fflush(None)  # Blender's own printf output
+    if _LIBC is not None:
+        _LIBC.fflush(None)  # Blender's own printf output
 
 
 @contextlib.contextmanager
