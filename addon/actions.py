@@ -527,11 +527,15 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
     """Each owner's keyed rotation resampled in `mode`, same orientation, continuous values.
 
     tolerance 0: LINEAR keys at every frame of the keyed range and every key frame. tolerance
-    > 0 (degrees): the fewest BEZIER keys (original key frames kept) within the tolerance of the
-    original motion at every frame and sub-frame. Segments the original keys hold (CONSTANT)
-    stay stepped. Owners without keys only change mode (Blender converts the current value).
-    Quaternion keys with sign flips (see `sign_flips`) are converted as Blender plays them, the
-    long way round, with a warning in the summary."""
+    > 0 (degrees): the fewest BEZIER keys within the tolerance of the original motion at every
+    time: for keys an animator set (sparse; original key frames kept) the motion Blender plays,
+    sampled every 1/SUBFRAMES frame; for dense keys (`dense_keys`: motion capture, whose
+    per-channel in-betweens nobody keyed) the shortest path between the keys, as bake_rotation
+    takes it (only the range ends and stepped segments' ends stay keys). Segments the original
+    keys hold (CONSTANT) stay stepped. Owners without keys only change mode (Blender converts the
+    current value). Quaternion keys with sign flips (see `sign_flips`) are converted as Blender
+    plays them, the long way round, with a warning in the summary, except dense keys with a
+    tolerance, which take the shortest path."""
     summary = summary or Summary("convert_rotation_mode")
     if mode not in ROTATION_MODES:
         raise ValueError(f"unknown rotation mode {mode!r} (one of {', '.join(ROTATION_MODES)})")
@@ -553,7 +557,8 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
         all_keys = _read_all(curves)
         union = _union_keys(all_keys)
         keyed, stepped = union.frames, union.stepped
-        if channels.mode == "QUATERNION":
+        samples_only = tolerance > 0.0 and dense_keys(keyed)
+        if channels.mode == "QUATERNION" and not samples_only:
             flips = sign_flips(_keyed_values(channels, curves, all_keys, keyed))
             if flips:
                 summary.warnings.append(
@@ -561,9 +566,12 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
                     "Blender plays the long way between them, and the conversion keeps that "
                     "motion; run Clean Quaternions first"
                 )
-        spacing = 1.0 / SUBFRAMES if tolerance > 0.0 else 1.0
-        grid = np.arange(np.ceil(keyed[0]), np.floor(keyed[-1]) + spacing / 2, spacing)
-        frames = np.union1d(grid, keyed)
+        if samples_only:
+            frames = keyed
+        else:
+            spacing = 1.0 / SUBFRAMES if tolerance > 0.0 else 1.0
+            grid = np.arange(np.ceil(keyed[0]), np.floor(keyed[-1]) + spacing / 2, spacing)
+            frames = np.union1d(grid, keyed)
         # A sample inside (or starting) a held segment holds: CONSTANT.
         segment = np.clip(np.searchsorted(keyed, frames, side="right") - 1, 0, len(keyed) - 1)
         held = np.zeros(len(frames), dtype=bool)
@@ -582,12 +590,13 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
         n = target.count
         if tolerance > 0.0:
             on_key = _at_times(frames, keyed)
+            kept = _at_times(frames, required_keys(union, "RELEASE")) if samples_only else on_key
             frames, out, modes, left, right, error = _fit(
                 ok,
                 frames,
                 out,
                 held & on_key,
-                on_key,
+                kept,
                 dst,
                 dst_order,
                 tolerance,

@@ -13,8 +13,9 @@ Scenes (quaternion rotation keys, random turns of up to 1.5 rad between keys):
   objects   50 empties, keys every 50 frames over frames 0-1000: 1001 baked frames each
   armature  a 60-bone armature, keys every 100 frames over frames 0-10000: 10001 frames each
 Each run bakes every owner at every frame with LINEAR keys, so all of them write the same keys:
-  bake             bpy.ops.orientkit.bake_rotation(method='SLERP', step=1), the operator as a user
-                   runs it (defaults: keep_original, the bake goes into a copy of the action)
+  bake             bpy.ops.orientkit.bake_rotation(method="SLERP", step=1, tolerance=0), the
+                   operator with the LINEAR path (keep_original: the bake goes into a copy of
+                   the action)
   keyframe_insert  per frame and owner: mathutils Quaternion.slerp between the surrounding keys,
                    set rotation_quaternion, keyframe_insert (run on the first owners only, as it
                    is slow; reported per owner-frame)
@@ -189,7 +190,7 @@ def _evaluate():
 
 
 def run_bake(scene):
-    result = bpy.ops.orientkit.bake_rotation(method="SLERP", step=1)
+    result = bpy.ops.orientkit.bake_rotation(method="SLERP", step=1, tolerance=0.0)
     if result != {"FINISHED"}:
         raise RuntimeError(f"bake_rotation returned {result}")
 
@@ -199,7 +200,7 @@ def run_bake_jobs(scene):
     operator, no undo step, no depsgraph update."""
     actions = orientkit_suite.addon_module("actions")
     ok = orientkit_suite.addon_module("native").load()[0]
-    plans, summary = actions.plan_bake(ok, scene.owners, "SLERP", 1)
+    plans, summary = actions.plan_bake(ok, scene.owners, "SLERP", 1, tolerance=0.0)
     actions.write_plans(plans, summary, keep_original=True)
     _evaluate()
 
