@@ -139,14 +139,13 @@ def test_tolerance_holds_at_every_time(clip, name):
     assert worst(m) <= TOLERANCES[name] + FLOAT32_MARGIN_DEG, where(m)
 
 
-@pytest.mark.parametrize("clip", BVH_CLIPS)
+@pytest.mark.parametrize("clip", CLIPS)
 def test_convert_tolerance_holds_at_every_time(clip):
-    # A conversion keeps the motion Blender played before it, in-betweens included. The
-    # trajectories' sign flips make that playback swing through half a turn between two samples
-    # (the conversion warns there instead: test_convert_of_sign_flips_...).
+    # Captures are dense keys: with a tolerance the conversion follows the shortest path between
+    # them, as the bake does (the sign flips of the trajectories included), not Blender's
+    # per-channel in-betweens (the "to playback" column shows how far those are).
     m = variant(clip, "ok_convert_tol_0.1")
-    assert m["at_samples"] <= 0.1 + FLOAT32_MARGIN_DEG, where(m)
-    assert m["played_between"] <= 0.1 + FLOAT32_MARGIN_DEG, m["played_between"]
+    assert worst(m) <= 0.1 + FLOAT32_MARGIN_DEG, where(m)
 
 
 @pytest.mark.parametrize("clip", CLIPS)
