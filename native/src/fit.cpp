@@ -316,12 +316,23 @@ struct Fitter {
     return bound < pi ? bound : pi;
   }
 
+  /// A lower bound of the rotation angle between the model and the reference at a point:
+  /// 2 asin(|m ∧ r| / |m|) is the angle itself, taken a little low against rounding.
+  static double end_angle(const Point& p) {
+    const double n2 = p.m.squaredNorm();
+    if (!(n2 > 0.0)) return kPi<double>;
+    const double ratio = std::sqrt(wedge2(p.m, p.r) / n2);
+    return 2.0 * std::asin(std::min(1.0, ratio)) * (1.0 - 1e-9);
+  }
+
   /// Bound over the piece, halving it (midpoint reference: the normalized sum of the ends, the
   /// slerp's midpoint) while it is above `limit`, at most kMaxDepth times.
   double interval_bound(const Curve& cv, const Point& p0, const Point& p1, double omega,
                         double limit, bool full, int depth) const {
     const double b = piece_bound(cv, p0, p1, omega);
     if (b <= limit || depth == kMaxDepth) return b;
+    // Above the limit at an end already: halving cannot bring it within; the bound stays.
+    if (end_angle(p0) > limit || end_angle(p1) > limit) return b;
     const Point mid =
         point(cv, (p0.u + p1.u) / 2.0, orientkit::quat_normalize<double>(p0.r + p1.r));
     const double left = interval_bound(cv, p0, mid, omega, limit, full, depth + 1);
@@ -369,6 +380,7 @@ struct Fitter {
 /// exact in float32 below frame 1024), at most kMaxHalvings times.
 constexpr double kMinInterval = 1.0 / 16384.0;
 constexpr int kMaxHalvings = 16;
+constexpr std::size_t kMaxInsertedPerSample = 32;
 
 /// Samples continuous along the sequence: each row the equivalent of itself nearest the previous
 /// row (continuity.hpp); continuous input stays exactly as it is.
@@ -409,6 +421,9 @@ std::vector<std::size_t> next_required(const Samples& s) {
 /// before it and, for quaternions, of the ends' average size.
 void refine(Samples& s, std::vector<uint8_t> fresh, const FitOptions& opt, std::size_t width,
             double span) {
+  // Where nothing fits (a tolerance below what float32 can store, times float32 cannot tell
+  // apart) every half fails again: at most kMaxInsertedPerSample samples per input sample.
+  const std::size_t budget = s.size() * (kMaxInsertedPerSample + 1);
   std::vector<double> sa(width), sb(width);
   for (int pass = 0; pass < kMaxHalvings; ++pass) {
     s.orient(opt.representation, opt.order);
@@ -437,6 +452,7 @@ void refine(Samples& s, std::vector<uint8_t> fresh, const FitOptions& opt, std::
         near_fresh = near_fresh || fresh[j];
       const double h = s.t[i + 1] - s.t[i];
       if (s.constant[lo] || !near_fresh || !(h >= 2.0 * kMinInterval)) continue;
+      if (m + out.size() - (i + 1) >= budget) continue;
       if (!unwrappable(f.row(i), opt.representation) ||
           !unwrappable(f.row(i + 1), opt.representation))
         continue;
