@@ -239,7 +239,8 @@ struct Fitter {
   /// C = δ²/8 (sup|m''| + sup|(ρ r)''|), and the angle is at most 2 asin((e_j + C) / ρ_j).
   /// sup|m''| from the channels' exact derivative bounds on the piece:
   ///   quaternion  |y''|                     (unnormalized: the ratio to ρ is what counts)
-  ///   angles      Σ|a_c''|/2 + (Σ|a_c'|)²/4  (each channel a rotation about a unit axis)
+  ///   angles      |ω'|/2 + |ω|²/4, ω the angular velocity (each channel a rotation about a
+  ///               unit axis; see below), at most Σ|a_c''|/2 + (Σ|a_c'|)²/4
   ///   axis-angle  |θ''|/2 + θ'²/4 + |θ'||n'| + |n''|, |n'| ≤ |a'|/|a|, |n''| ≤ |a''|/|a| +
   ///   3|a'|²/|a|²
   /// and |(ρ r)''| ≤ 2|ρ'| ω/2 + ρ ω²/4. Stored times move the curve by up to `shift` in u: a
@@ -415,10 +416,11 @@ std::vector<std::size_t> next_required(const Samples& s) {
   return next;
 }
 
-/// Inserts a midpoint into every check interval whose single Hermite step (the slopes the fit
-/// uses there) is not within the tolerance, until every such step fits or is at the minimum
-/// length: the midpoint is the slerp of the interval's ends, written continuous with the sample
-/// before it and, for quaternions, of the ends' average size.
+/// Inserts a midpoint into every check interval next to a `fresh` sample (at first: the steps
+/// the fit could not fit) whose single Hermite step (the slopes the fit uses there) and whose
+/// straight step are both above the tolerance, again next to the new samples, until every such
+/// step fits or is at the minimum length: the midpoint is the slerp of the interval's ends,
+/// written continuous with the sample before it and, for quaternions, of the ends' average size.
 void refine(Samples& s, std::vector<uint8_t> fresh, const FitOptions& opt, std::size_t width,
             double span) {
   // Where nothing fits (a tolerance below what float32 can store, times float32 cannot tell
