@@ -14,10 +14,11 @@
 // max_error is a rigorous upper bound (to double rounding) of the largest rotation angle
 // between the model and r(t) over ALL t in the sampled range, not only at the check times:
 // finite, at most π, and at most the tolerance unless a check interval cannot be fitted even
-// at the minimum interval (below). Blender's float32 *arithmetic* while evaluating (solving the
-// Bezier for its parameter, composing the angles) is outside the bound: about 1e-7 rad
-// (~1e-5°) for keys near frame 1000. Stepped segments hold their first key and are not
-// measured.
+// at the minimum interval (below). Blender's float32 *arithmetic* while evaluating is outside the
+// bound: evaluating the cubics and composing the angles, about 1e-7 rad (~1e-5°) for values of
+// a few radians; solving the Bezier for its parameter, a time error of about float32's spacing
+// at that frame (6e-5 frames near frame 1000), i.e. that much motion (6e-4° at 10° a frame).
+// Stepped segments hold their first key and are not measured.
 //
 // The bound (fit.cpp, Fitter::piece_bound): each check interval is cut into pieces (halved
 // while the bound is above the tolerance, at most 64 pieces). On a piece of duration δ, with

@@ -192,7 +192,8 @@ def fit_keys(
     The reference between two consecutive samples is the shortest slerp of their orientations.
     max_error is an upper bound, over every time in the range (not only the samples), of the
     rotation angle between that reference and the curves as Blender stores them (keys and
-    handles rounded to float32; Blender's float32 arithmetic, ~1e-5 degrees, is outside it):
+    handles rounded to float32; Blender's float32 arithmetic is outside it: ~1e-5 degrees in
+    the values, and float32's time spacing at the frame times the angular speed):
     finite, at most pi, within the tolerance unless a sample interval cannot be fitted even at
     1/16384 frame (a path through gimbal lock). Samples are made continuous first (key values
     may be equivalent rows of the input: another Euler branch, whole turns, a quaternion's
