@@ -318,9 +318,19 @@ def _at_times(times, wanted):
     return flags
 
 
-def _fit(ok, times, values, constant, required, rep, order, tolerance_deg, label):
+def _fit(ok, times, values, constant, required, keys, rep, order, tolerance_deg, label):
     """The fewest BEZIER keys within `tolerance_deg` of the densely sampled curve: (times,
-    values, interpolation codes, handle_left, handle_right, max error in degrees)."""
+    values, interpolation codes, handle_left, handle_right, max error in degrees). No two keys
+    are closer than fcurves.KEY_MERGE_FRAMES unless both are required: check times that close to
+    one of the original key frames `keys` (the corners of the motion, where a key belongs) are
+    left out; they lie on the motion between the key and the next check time."""
+    near = fcurves.KEY_MERGE_FRAMES
+    at = np.clip(np.searchsorted(keys, times), 1, len(keys) - 1) if len(keys) > 1 else None
+    if at is not None:
+        gap = np.minimum(np.abs(times - keys[at - 1]), np.abs(times - keys[at]))
+        keep = required | constant | (gap == 0.0) | (gap >= near)
+        times, values = times[keep], values[keep]
+        constant, required = constant[keep], required[keep]
     try:
         kt, kv, kc, left, right, error = ok.fit_keys(
             times,
@@ -330,6 +340,7 @@ def _fit(ok, times, values, constant, required, rep, order, tolerance_deg, label
             np.radians(tolerance_deg),
             required=required,
             constant=constant,
+            min_spacing=near,
         )
     except ValueError as ex:
         raise ValueError(f"{label}: {ex}") from None
@@ -423,7 +434,16 @@ def plan_bake(
             kept = required_keys(union, original_keys)
             required = _at_times(times, np.concatenate([kept, [start, end]]))
             times, values, modes, left, right, error = _fit(
-                ok, times, values, constant, required, rep, order, tolerance, owner_label(owner)
+                ok,
+                times,
+                values,
+                constant,
+                required,
+                frames,
+                rep,
+                order,
+                tolerance,
+                owner_label(owner),
             )
             summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
             left, right = from_native(channels.mode, left), from_native(channels.mode, right)
@@ -597,6 +617,7 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
                 out,
                 held & on_key,
                 kept,
+                keyed,
                 dst,
                 dst_order,
                 tolerance,

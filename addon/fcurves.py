@@ -60,6 +60,10 @@ _VALID_CODE = np.zeros(max(INTERPOLATION.values()) + 1, dtype=bool)
 _VALID_CODE[list(INTERPOLATION.values())] = True
 _ALL_VALID = bool(_VALID_CODE.all())
 
+# Keys closer than this (frames) are merged into one when Blender updates an F-curve
+# (BEZT_BINARYSEARCH_THRESH): planned keys keep at least this far apart.
+KEY_MERGE_FRAMES = 0.01
+
 # Blender's own channel groups for keyed transforms.
 OBJECT_GROUP = "Object Transforms"
 

@@ -1199,6 +1199,10 @@ void fuzz_fit_keys(Bytes& in, const Header& h) {
          Vec(flags[f].begin(), flags[f].end()));
   }
   auto ptr = [&](int f) { return flags[f].empty() ? nullptr : flags[f].data(); };
+  if ((h.opt[2] & 8) && m >= 2 && std::isfinite(times.back() - times.front())) {
+    opt.min_spacing = (times.back() - times.front()) / 16.0;
+    dump("min_spacing", &opt.min_spacing, 1);
+  }
   ok::FitResult res;
   try {
     res = ok::fit_keys(times.data(), values.data(), m, ptr(0), ptr(1), ptr(2), opt);
@@ -1228,12 +1232,26 @@ void fuzz_fit_keys(Bytes& in, const Header& h) {
     expect(angle_between(want, got) <= 1e-6,
            at("key values are not the sample's orientation", k, &res.values[width * k], width));
   }
+  auto is_required = [&](std::size_t i) {
+    return i == 0 || i + 1 == m || (ptr(0) != nullptr && flags[0][i]) ||
+           (ptr(1) != nullptr && flags[1][i]);
+  };
   for (std::size_t i = 0; i < m; ++i) {
-    const bool required = (ptr(0) != nullptr && flags[0][i]) || (ptr(1) != nullptr && flags[1][i]);
-    if (required) {
+    if (is_required(i)) {
       expect(std::binary_search(res.times.begin(), res.times.end(), times[i]),
              at("required sample is not a key", i, &times[i], 1));
     }
+  }
+  // Keys closer than min_spacing: only two required ones.
+  for (std::size_t k = 1; k < n; ++k) {
+    if (res.times[k] - res.times[k - 1] >= opt.min_spacing) continue;
+    const auto a = std::lower_bound(times.begin(), times.end(), res.times[k - 1]);
+    const auto b = std::lower_bound(times.begin(), times.end(), res.times[k]);
+    const bool both = a != times.end() && *a == res.times[k - 1] && b != times.end() &&
+                      *b == res.times[k] &&
+                      is_required(static_cast<std::size_t>(a - times.begin())) &&
+                      is_required(static_cast<std::size_t>(b - times.begin()));
+    expect(both, at("keys closer than min_spacing", k, &res.times[k], 1));
   }
   expect(all_finite(res.handle_left) && all_finite(res.handle_right), "non-finite handles");
 }

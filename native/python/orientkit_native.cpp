@@ -683,12 +683,16 @@ PYBIND11_MODULE(_core, m) {
       "fit_keys",
       [](py::handle times, py::handle values, const std::string& representation,
          const std::string& order, double tolerance, py::handle required, py::handle constant,
-         py::handle candidate) {
+         py::handle candidate, double min_spacing) {
         const char* fn = "fit_keys";
+        if (!(min_spacing >= 0.0 && min_spacing <= 1e300)) {
+          fail(fn, "min_spacing must be a finite time >= 0, got " + std::to_string(min_spacing));
+        }
         ok::FitOptions opt;
         opt.representation = representation_arg(fn, representation);
         opt.order = order_arg(fn, order);
         opt.tolerance = tolerance;
+        opt.min_spacing = min_spacing;
         const auto width = static_cast<py::ssize_t>(ok::channel_count(opt.representation));
         Arg t = take(fn, "times", times, {});
         Arg v = take(fn, "values", values, {width});
@@ -713,6 +717,7 @@ PYBIND11_MODULE(_core, m) {
       py::arg("times"), py::arg("values"), py::arg("representation") = "quaternion",
       py::arg("order") = "xyz", py::arg("tolerance") = 1e-4, py::arg("required") = py::none(),
       py::arg("constant") = py::none(), py::arg("candidate") = py::none(),
+      py::arg("min_spacing") = 0.0,
       "The fewest Bezier keys reproducing a densely sampled orientation curve (M,), (M, C) "
       "within `tolerance` radians at every time: returns (times (N,), values (N, C), "
       "constant (N,), handle_left (N, C, 2), handle_right (N, C, 2), max_error). Handles are "
@@ -720,6 +725,7 @@ PYBIND11_MODULE(_core, m) {
       "Blender evaluates for BEZIER keys with FREE handles. max_error bounds, at every time, the "
       "angle between the curves as Blender stores them (float32) and the slerp between "
       "consecutive samples; finite, at most pi. required/constant/candidate: (M,) flags "
-      "(default: first and last / none / integer times). Times and values beyond float32's "
-      "range are refused.");
+      "(default: first and last / none / integer times). Keys other than required ones are at "
+      "least min_spacing apart (Blender merges keys closer than 0.01 frame). Times and values "
+      "beyond float32's range are refused.");
 }

@@ -426,6 +426,7 @@ void refine(Samples& s, std::vector<uint8_t> fresh, const FitOptions& opt, std::
   // Where nothing fits (a tolerance below what float32 can store, times float32 cannot tell
   // apart) every half fails again: at most kMaxInsertedPerSample samples per input sample.
   const std::size_t budget = s.size() * (kMaxInsertedPerSample + 1);
+  const double shortest = std::max(kMinInterval, opt.min_spacing);
   std::vector<double> sa(width), sb(width);
   for (int pass = 0; pass < kMaxHalvings; ++pass) {
     s.orient(opt.representation, opt.order);
@@ -453,7 +454,7 @@ void refine(Samples& s, std::vector<uint8_t> fresh, const FitOptions& opt, std::
       for (std::size_t j = i > 0 ? i - 1 : 0; j <= std::min(i + 2, m - 1); ++j)
         near_fresh = near_fresh || fresh[j];
       const double h = s.t[i + 1] - s.t[i];
-      if (s.constant[lo] || !near_fresh || !(h >= 2.0 * kMinInterval)) continue;
+      if (s.constant[lo] || !near_fresh || !(h >= 2.0 * shortest)) continue;
       if (m + out.size() - (i + 1) >= budget) continue;
       if (!unwrappable(f.row(i), opt.representation) ||
           !unwrappable(f.row(i + 1), opt.representation))
@@ -546,9 +547,15 @@ FitResult fit_samples(const Samples& s, const FitOptions& opt, std::size_t width
       seg_lo = seg_hi;
       continue;
     }
+    // A key at sample i after the key at `from`: min_spacing away from it and from the segment's
+    // required end (which is always a key).
+    auto spaced = [&](std::size_t from, std::size_t i) {
+      return i == seg_hi ||
+             (s.t[i] - s.t[from] >= opt.min_spacing && s.t[seg_hi] - s.t[i] >= opt.min_spacing);
+    };
     cands.clear();
     for (std::size_t i = seg_lo + 1; i <= seg_hi; ++i) {
-      if (s.candidate[i]) cands.push_back(i);
+      if (s.candidate[i] && spaced(seg_lo, i)) cands.push_back(i);
     }
     std::size_t cur = seg_lo;
     for (std::size_t c = 0; c < width; ++c)
@@ -566,14 +573,16 @@ FitResult fit_samples(const Samples& s, const FitOptions& opt, std::size_t width
         return e <= opt.tolerance;
       };
       // First candidate after cur; if even it fails, fall back to check times.
-      const auto lo_idx = static_cast<std::size_t>(
-          std::upper_bound(cands.begin(), cands.end(), cur) - cands.begin());
+      auto lo_idx = static_cast<std::size_t>(std::upper_bound(cands.begin(), cands.end(), cur) -
+                                             cands.begin());
+      while (!spaced(cur, cands[lo_idx])) ++lo_idx;  // the last, seg_hi, always is
       std::size_t next;
       if (fits(cands.back())) {
         next = cands.back();  // the common case for smooth motion: one key per segment
       } else if (!fits(cands[lo_idx])) {
         next = cur + 1;
-        while (next < cands[lo_idx] && fits(next + 1)) ++next;
+        while (!spaced(cur, next)) ++next;
+        while (next < cands[lo_idx] && spaced(cur, next + 1) && fits(next + 1)) ++next;
       } else {
         std::size_t lo = lo_idx, hi = cands.size() - 1;  // cands[lo] fits
         while (lo < hi) {

@@ -132,3 +132,59 @@ def test_too_fast_for_the_check_times_is_refined(representation):
     assert len(fit[0]) > len(times)
     assert measured_error(times, values, representation, fit, rng) <= fit[5] + 1e-9
     assert fit[5] <= tol
+
+
+def close_samples(representation):
+    """Samples 0.1 frame apart (a 300 Hz trajectory in a 30 fps scene) baked on the quarter-frame
+    grid, (times, values, ends): every bake time, and the check times the add-on fits, without
+    the grid times within 0.01 frame of a sample (they lie on the slerp between the samples on
+    either side, so the reference is the same)."""
+    rng = np.random.default_rng(5)
+    frames = np.cumsum(rng.uniform(0.093, 0.107, 120))
+    frames = np.asarray(frames - frames[0] + 1, dtype=np.float32).astype(np.float64)
+    rot = random_walk(rng, len(frames), 0.02, 0.06)
+    values = ok.convert_rotation(rot.as_quat(scalar_first=True), "quaternion", representation)
+    times, samples, _ = ok.bake_rotation(frames, values, representation, ORDER, step=0.25)
+    at = np.searchsorted(frames, times)
+    gap = np.minimum(
+        np.abs(times - frames[np.clip(at, 0, len(frames) - 1)]),
+        np.abs(times - frames[np.clip(at - 1, 0, len(frames) - 1)]),
+    )
+    keep = (gap == 0) | (gap >= 0.01)
+
+    def ends(n):
+        flags = np.zeros(n, dtype=bool)
+        flags[[0, -1]] = True
+        return flags
+
+    every = times, samples, ends(len(times))
+    return every, (times[keep], samples[keep], ends(int(keep.sum())))
+
+
+@pytest.mark.parametrize("tolerance_deg", [0.1, 1.0])
+@pytest.mark.parametrize("representation", REPRESENTATIONS)
+def test_min_spacing_keeps_keys_apart(representation, tolerance_deg):
+    # Fast enough that keys are needed between the samples. With min_spacing 0.01 (Blender merges
+    # closer keys) no two keys are closer, and the bound still holds at every time. (At 0.01
+    # degree this walk needs keys closer than 0.01 frame in places: the bound, still measured
+    # <= it, is then above the tolerance.)
+    _, (times, samples, ends) = close_samples(representation)
+    tol = np.radians(tolerance_deg)
+    fit = ok.fit_keys(times, samples, representation, ORDER, tol, required=ends, min_spacing=0.01)
+    assert np.diff(fit[0]).min() >= 0.01
+    rng = np.random.default_rng(6)
+    assert measured_error(times, samples, representation, fit, rng) <= fit[5] + 1e-9
+    assert fit[5] <= tol
+
+
+@pytest.mark.parametrize("representation", REPRESENTATIONS)
+def test_without_min_spacing_keys_can_be_closer_than_blender_keeps(representation):
+    (times, samples, ends), _ = close_samples(representation)
+    assert np.diff(times).min() < 0.01
+    fit = ok.fit_keys(times, samples, representation, ORDER, np.radians(0.1), required=ends)
+    assert np.diff(fit[0]).min() < 0.01
+
+
+def test_min_spacing_is_a_finite_time():
+    with pytest.raises(ValueError, match=r"^fit_keys: min_spacing must be a finite time >= 0"):
+        ok.fit_keys([0.0, 1.0], [[1, 0, 0, 0]] * 2, min_spacing=-1.0)

@@ -65,6 +65,10 @@ struct FitOptions {
   Representation representation = Representation::quaternion;
   AxisOrder order{{0, 1, 2}};
   double tolerance = 0.0;  // radians, > 0
+  /// Keys (other than required ones) are at least this far apart, and inserted samples split a
+  /// check interval only into pieces at least this long (time units, >= 0; Blender merges keys
+  /// closer than 0.01 frame when it updates an F-curve).
+  double min_spacing = 0.0;
 };
 
 struct FitResult {

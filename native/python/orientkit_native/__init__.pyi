@@ -182,12 +182,15 @@ def fit_keys(
     required: ArrayLike | None = None,
     constant: ArrayLike | None = None,
     candidate: ArrayLike | None = None,
+    min_spacing: float = 0.0,
 ) -> tuple[Array, Array, npt.NDArray[np.bool_], Array, Array, float]:
     """The fewest Bezier keys reproducing a densely sampled orientation curve (M,), (M, C)
     within `tolerance` radians at every time: (times (N,), values (N, C), constant (N,),
     handle_left (N, C, 2), handle_right (N, C, 2), max_error). Handles are (time, value) at a
     third of each segment (Blender's BEZIER keys with FREE handles). required/constant/candidate:
-    (M,) boolean or integer flags (default: first and last / none / integer times).
+    (M,) boolean or integer flags (default: first and last / none / integer times). Keys other
+    than required ones are at least `min_spacing` apart, and inserted samples never closer
+    (Blender merges keys closer than 0.01 frame when an F-curve is updated).
 
     The reference between two consecutive samples is the shortest slerp of their orientations.
     max_error is an upper bound, over every time in the range (not only the samples), of the
