@@ -20,8 +20,10 @@ BAKE_METHODS = ("SLERP", "SQUAD", "NLERP", "EULER", "AXIS_ANGLE", "EXPMAP")
 
 # bake_rotation's tolerance (degrees) unless one is given: the operator, plan_bake and the CLI.
 # The fit holds it against the slerp path between samples at every time, where LINEAR keys
-# (tolerance 0) follow that path only at the samples themselves.
-DEFAULT_TOLERANCE_DEG = 0.1
+# (tolerance 0) follow that path only at the samples themselves. 0.5 degree reduces every real
+# capture of tests/realdata (test2, turning up to 99 degrees a frame: 260 370 keys to 195 351;
+# 0.1 degree needs 460 833 there) and is far below what an eye sees on a turning limb.
+DEFAULT_TOLERANCE_DEG = 0.5
 
 # Which original key frames a bake with a tolerance must keep as keys (`original_keys`):
 # KEEP every one of them; RELEASE only the range ends and the ends of stepped (CONSTANT)

@@ -70,7 +70,7 @@ class TestDefaults(MocapTestCase):
     def test_one_default_everywhere(self):
         props = bpy.ops.orientkit.bake_rotation.get_rna_type().properties
         self.assertAlmostEqual(props["tolerance"].default, self.actions.DEFAULT_TOLERANCE_DEG, 6)
-        self.assertEqual(self.actions.DEFAULT_TOLERANCE_DEG, 0.1)
+        self.assertEqual(self.actions.DEFAULT_TOLERANCE_DEG, 0.5)
         self.assertEqual(props["original_keys"].default, "AUTO")
         self.assertEqual(
             [item.identifier for item in props["original_keys"].enum_items],

@@ -1027,7 +1027,7 @@ class TestUndo(OperatorTestCase):
         self.assertEqual(len(before["actions"]), 1)
         self.assertEqual(len(after["actions"]), 2)
         # After undo and redo the baked keys are there again.
-        # The default bake (tolerance 0.1 degrees): the keys sparse, so every key frame stays a
+        # The default bake (tolerance 0.5 degrees): the keys sparse, so every key frame stays a
         # key, with the fit's BEZIER keys.
         obj = bpy.data.objects["U"]
         frames = self.baked_frames(obj)

@@ -40,13 +40,14 @@ NAMED_OFFSETS = {"f+0.1234567": 0.1234567, "f+0.5": 0.5, "f+7/8": 0.875}
 # Row order and labels of the report.
 LABELS = {
     "import": "Blender's playback of the import (no operator)",
-    "ok_default": "orientkit bake_rotation, defaults",
+    "ok_default": "orientkit bake_rotation, defaults (tolerance 0.5°)",
     "ok_object_mode": "orientkit bake_rotation, defaults, armature in Object Mode",
     "ok_tol_0.01": "orientkit bake_rotation, tolerance 0.01°",
     "ok_tol_0.1": "orientkit bake_rotation, tolerance 0.1°",
     "ok_tol_1": "orientkit bake_rotation, tolerance 1°",
     "ok_tol_1.5": "orientkit bake_rotation, tolerance 1.5°",
     "ok_tol_2": "orientkit bake_rotation, tolerance 2°",
+    "ok_tol_5": "orientkit bake_rotation, tolerance 5°",
     "ok_convert": "orientkit convert_rotation_mode, defaults",
     "ok_convert_tol_0.1": "orientkit convert_rotation_mode, tolerance 0.1°",
     "ok_clean_quaternions": "orientkit clean_quaternions",

@@ -289,6 +289,7 @@ def variants(kind):
         "ok_tol_1": orientkit("bake_rotation", tolerance=1.0),
         "ok_tol_1.5": orientkit("bake_rotation", tolerance=1.5),
         "ok_tol_2": orientkit("bake_rotation", tolerance=2.0),
+        "ok_tol_5": orientkit("bake_rotation", tolerance=5.0),
         "ok_convert": orientkit("convert_rotation_mode", mode=target),
         "ok_convert_tol_0.1": orientkit("convert_rotation_mode", mode=target, tolerance=0.1),
         "decimate_1": graph("decimate", mode="ERROR", remove_error_margin=math.radians(1.0)),

@@ -33,6 +33,7 @@ TOLERANCES = {
     "ok_tol_1": 1.0,
     "ok_tol_1.5": 1.5,
     "ok_tol_2": 2.0,
+    "ok_tol_5": 5.0,
 }
 BVH_CLIPS = ("test2", "test3", "mocapbank")
 TRAJECTORY_CLIPS = ("fr2_desk", "V102")
