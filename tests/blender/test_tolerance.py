@@ -30,11 +30,12 @@ def keys_for(mode, seed):
 
 
 class TestTolerance(base.OperatorTestCase):
-    # Keys per channel over the 48 bakes below: 1454 when the test was written (both Blenders),
-    # plus 5%, so a regression in the key choice shows up here. Dense bakes write 48 x 61 = 2928.
-    # These keys turn up to ~150° between keys and pass near gimbal lock, so some segments need a
-    # key every frame or more often; slow motion needs far fewer (next test).
-    KEY_LIMIT = 1527
+    # Keys per channel over the 48 bakes below: 2531 since the fit bounds its error at every time
+    # (1454 when it checked the quarter frames only, and was off by more between them), plus 5%,
+    # so a regression in the key choice shows up here. Dense bakes write 48 x 61 = 2928. These
+    # keys turn up to ~150° between keys and pass near gimbal lock, so some segments need a key
+    # every frame or more often; slow motion needs far fewer (next test).
+    KEY_LIMIT = 2658
 
     def exact(self, owner, mode, method, key_values, times):
         """The exact orientation (quaternions) at `times`: the native dense bake."""
@@ -114,7 +115,9 @@ class TestTolerance(base.OperatorTestCase):
         self.assertLessEqual(float(np.degrees(base.quat_angle(after, before).max())), TOLERANCE_DEG)
         frames = self.baked_frames(obj)
         self.assertTrue(np.isin(KEY_FRAMES, frames).all())
-        self.assertLess(len(frames), 61)
+        # 79 keys, plus 5%: turns of up to 150° between keys held within 0.01° at every time
+        # need more keys than the 61 LINEAR ones of tolerance 0 (which are off between frames).
+        self.assertLessEqual(len(frames), 83)
 
 
 if __name__ == "__main__":
