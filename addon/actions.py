@@ -320,19 +320,27 @@ def _at_times(times, wanted):
     return flags
 
 
+def _clear_of_keys(times, keys):
+    """Flags of the sorted sample `times` to write or fit: the key frames `keys` themselves and
+    the times at least fcurves.KEY_MERGE_FRAMES from every key frame (Blender would merge a key
+    closer than that with the key frame's own; such a sample lies on the motion between the key
+    and the next sample anyway)."""
+    if len(keys) < 2:
+        return np.ones(len(times), dtype=bool)
+    at = np.clip(np.searchsorted(keys, times), 1, len(keys) - 1)
+    gap = np.minimum(np.abs(times - keys[at - 1]), np.abs(times - keys[at]))
+    return (gap == 0.0) | (gap >= fcurves.KEY_MERGE_FRAMES)
+
+
 def _fit(ok, times, values, constant, required, keys, rep, order, tolerance_deg, label):
     """The fewest BEZIER keys within `tolerance_deg` of the densely sampled curve: (times,
     values, interpolation codes, handle_left, handle_right, max error in degrees). No two keys
     are closer than fcurves.KEY_MERGE_FRAMES unless both are required: check times that close to
     one of the original key frames `keys` (the corners of the motion, where a key belongs) are
-    left out; they lie on the motion between the key and the next check time."""
-    near = fcurves.KEY_MERGE_FRAMES
-    at = np.clip(np.searchsorted(keys, times), 1, len(keys) - 1) if len(keys) > 1 else None
-    if at is not None:
-        gap = np.minimum(np.abs(times - keys[at - 1]), np.abs(times - keys[at]))
-        keep = required | constant | (gap == 0.0) | (gap >= near)
-        times, values = times[keep], values[keep]
-        constant, required = constant[keep], required[keep]
+    left out (`_clear_of_keys`)."""
+    keep = required | constant | _clear_of_keys(times, keys)
+    times, values = times[keep], values[keep]
+    constant, required = constant[keep], required[keep]
     try:
         kt, kv, kc, left, right, error = ok.fit_keys(
             times,
@@ -342,7 +350,7 @@ def _fit(ok, times, values, constant, required, keys, rep, order, tolerance_deg,
             np.radians(tolerance_deg),
             required=required,
             constant=constant,
-            min_spacing=near,
+            min_spacing=fcurves.KEY_MERGE_FRAMES,
         )
     except ValueError as ex:
         raise ValueError(f"{label}: {ex}") from None
@@ -450,6 +458,8 @@ def plan_bake(
             summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
             left, right = from_native(channels.mode, left), from_native(channels.mode, right)
         else:
+            keep = constant | (times == start) | (times == end) | _clear_of_keys(times, frames)
+            times, values, constant = times[keep], values[keep], constant[keep]
             modes = np.full(len(times), linear, dtype=np.int32)  # one buffer for every channel
             modes[constant] = constant_code
         values = from_native(channels.mode, values)
@@ -594,6 +604,7 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
             spacing = 1.0 / SUBFRAMES if tolerance > 0.0 else 1.0
             grid = np.arange(np.ceil(keyed[0]), np.floor(keyed[-1]) + spacing / 2, spacing)
             frames = np.union1d(grid, keyed)
+            frames = frames[_clear_of_keys(frames, keyed)]
         # A sample inside (or starting) a held segment holds: CONSTANT.
         segment = np.clip(np.searchsorted(keyed, frames, side="right") - 1, 0, len(keyed) - 1)
         held = np.zeros(len(frames), dtype=bool)
