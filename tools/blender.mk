@@ -45,7 +45,8 @@ blender-deps: deps
 define bpy_suite
 BPY_VENV_$(1) := $(ORIENTKIT_CACHE)/bpy-$(1)-$(call requirements_hash,tools/bpy/requirements-$(1).txt)
 
-$$(BPY_VENV_$(1))/.installed: tools/bpy/requirements-$(1).txt | blender-deps
+# Order-only, as the wheel venvs (tools/wheels.mk): the name holds the requirements' hash.
+$$(BPY_VENV_$(1))/.installed: | tools/bpy/requirements-$(1).txt blender-deps
 	rm -rf $$(BPY_VENV_$(1))
 	$$($(2)) -m venv $$(BPY_VENV_$(1))
 	$$(BPY_VENV_$(1))/bin/python -m pip install -q -r tools/bpy/requirements-$(1).txt

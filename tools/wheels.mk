@@ -44,10 +44,12 @@ $(1)/bin/python -m pip install -q -r tools/requirements-wheel.txt
 touch $(1)/.installed
 endef
 
-$(PY311_VENV)/.installed: tools/requirements-wheel.txt
+# Order-only: the venv's name holds the hash of its requirements, so a new clone (whose files are
+# all newer than the cache) reuses it, and changed requirements make a new one.
+$(PY311_VENV)/.installed: | tools/requirements-wheel.txt
 	$(call make_venv,$(PY311_VENV),$(PYTHON))
 
-$(PY313_VENV)/.installed: tools/requirements-wheel.txt
+$(PY313_VENV)/.installed: | tools/requirements-wheel.txt
 	$(call make_venv,$(PY313_VENV),$(PY313_CMD))
 
 # $(1): the venv's python, $(2): its tag (cp311). Builds in $(BUILD)/wheel-<tag> (kept: the next
