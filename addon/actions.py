@@ -332,15 +332,11 @@ def _clear_of_keys(times, keys):
     return (gap == 0.0) | (gap >= fcurves.KEY_MERGE_FRAMES)
 
 
-def _fit(ok, times, values, constant, required, keys, rep, order, tolerance_deg, label):
+def _fit(ok, times, values, constant, required, rep, order, tolerance_deg, label):
     """The fewest BEZIER keys within `tolerance_deg` of the densely sampled curve: (times,
     values, interpolation codes, handle_left, handle_right, max error in degrees). No two keys
-    are closer than fcurves.KEY_MERGE_FRAMES unless both are required: check times that close to
-    one of the original key frames `keys` (the corners of the motion, where a key belongs) are
-    left out (`_clear_of_keys`)."""
-    keep = required | constant | _clear_of_keys(times, keys)
-    times, values = times[keep], values[keep]
-    constant, required = constant[keep], required[keep]
+    are closer than fcurves.KEY_MERGE_FRAMES unless both are required (the samples come
+    `_clear_of_keys`, so required keys are that far apart too)."""
     try:
         kt, kv, kc, left, right, error = ok.fit_keys(
             times,
@@ -439,27 +435,18 @@ def plan_bake(
             )
         except ValueError as ex:
             raise ValueError(f"{owner_label(owner)}: {ex}") from None
+        keep = constant | (times == start) | (times == end) | _clear_of_keys(times, frames)
+        times, values, constant = times[keep], values[keep], constant[keep]
         left = right = None
         if tolerance > 0.0:
             kept = required_keys(union, original_keys)
             required = _at_times(times, np.concatenate([kept, [start, end]]))
             times, values, modes, left, right, error = _fit(
-                ok,
-                times,
-                values,
-                constant,
-                required,
-                frames,
-                rep,
-                order,
-                tolerance,
-                owner_label(owner),
+                ok, times, values, constant, required, rep, order, tolerance, owner_label(owner)
             )
             summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
             left, right = from_native(channels.mode, left), from_native(channels.mode, right)
         else:
-            keep = constant | (times == start) | (times == end) | _clear_of_keys(times, frames)
-            times, values, constant = times[keep], values[keep], constant[keep]
             modes = np.full(len(times), linear, dtype=np.int32)  # one buffer for every channel
             modes[constant] = constant_code
         values = from_native(channels.mode, values)
@@ -630,7 +617,6 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
                 out,
                 held & on_key,
                 kept,
-                keyed,
                 dst,
                 dst_order,
                 tolerance,
