@@ -21,6 +21,18 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// slope * L / span, and handles must stay finite doubles whatever the spacing.
 constexpr double kMaxSlope = 1e300;
 
+/// `sl` held within ±kMaxSlope (NaN, from an infinite difference of samples, as 0).
+double clamp_slope(double sl) {
+  if (std::abs(sl) <= kMaxSlope) return sl;
+  return std::isnan(sl) ? 0.0 : std::copysign(kMaxSlope, sl);
+}
+
+/// The change from value va to vb over the time tb - ta, per `span` of time.
+double secant_slope(double va, double vb, double ta, double tb, double span) {
+  const double dv = vb - va;
+  return dv == 0.0 ? 0.0 : dv * (span / (tb - ta));
+}
+
 /// The value Blender stores for x: x rounded to float32, ±inf beyond its range.
 double stored(double x) {
   if (!(std::abs(x) <= kFloatMax)) return std::isnan(x) ? x : std::copysign(kInf, x);
@@ -71,19 +83,9 @@ struct Curve {
     const double* k = c[ch];
     return k[0] + u * (k[1] + u * (k[2] + u * k[3]));
   }
-  double dy(std::size_t ch, double u) const {
-    const double* k = c[ch];
-    return k[1] + u * (2.0 * k[2] + 3.0 * u * k[3]);
-  }
-  /// max |y'| over [u0, u1]: the ends and the vertex of the quadratic.
+  /// max |y'| over [u0, u1].
   double max_dy(std::size_t ch, double u0, double u1) const {
-    double m = std::max(std::abs(dy(ch, u0)), std::abs(dy(ch, u1)));
-    const double* k = c[ch];
-    if (k[3] != 0.0) {
-      const double vertex = -k[2] / (3.0 * k[3]);
-      if (vertex > u0 && vertex < u1) m = std::max(m, std::abs(dy(ch, vertex)));
-    }
-    return m;
+    return max_dy_sum(ch, ch, 0.0, u0, u1);
   }
   /// max |y_a' + s y_b'| over [u0, u1] (a quadratic: its ends and its vertex).
   double max_dy_sum(std::size_t a, std::size_t b, double s, double u0, double u1) const {
@@ -101,10 +103,9 @@ struct Curve {
     const double k2 = c[a][2] + s * c[b][2], k3 = c[a][3] + s * c[b][3];
     return std::max(std::abs(2.0 * k2 + 6.0 * u0 * k3), std::abs(2.0 * k2 + 6.0 * u1 * k3));
   }
-  /// max |y''| over [u0, u1]: y'' is linear.
+  /// max |y''| over [u0, u1].
   double max_ddy(std::size_t ch, double u0, double u1) const {
-    const double* k = c[ch];
-    return std::max(std::abs(2.0 * k[2] + 6.0 * u0 * k[3]), std::abs(2.0 * k[2] + 6.0 * u1 * k[3]));
+    return max_ddy_sum(ch, ch, 0.0, u0, u1);
   }
 };
 
@@ -132,11 +133,8 @@ struct Fitter {
   /// Slope of channel c at sample i, from the samples in [lo, hi] only, per `span` of time.
   double slope(std::size_t i, std::size_t c, std::size_t lo, std::size_t hi) const {
     const double* t = s.t.data();
-    auto val = [&](std::size_t k) { return row(k)[c]; };
-    // The change from sample a to b, per span: (v_b - v_a) span / (t_b - t_a).
     auto secant = [&](std::size_t a, std::size_t b) {
-      const double dv = val(b) - val(a);
-      return dv == 0.0 ? 0.0 : dv * (span / (t[b] - t[a]));
+      return secant_slope(row(a)[c], row(b)[c], t[a], t[b], span);
     };
     double sl = 0.0;
     if (i > lo && i < hi) {  // central, non-uniform spacing (second order)
@@ -153,18 +151,13 @@ struct Fitter {
     } else if (hi > lo) {
       sl = secant(lo, hi);
     }
-    if (!(std::abs(sl) <= kMaxSlope)) sl = std::isnan(sl) ? 0.0 : std::copysign(kMaxSlope, sl);
-    return sl;
+    return clamp_slope(sl);
   }
 
   /// Slopes of the straight line from sample i to i + 1 in every channel, per span.
   void secant_slopes(std::size_t i, double* out) const {
-    for (std::size_t c = 0; c < width; ++c) {
-      const double dv = row(i + 1)[c] - row(i)[c];
-      double sl = dv == 0.0 ? 0.0 : dv * (span / (s.t[i + 1] - s.t[i]));
-      if (!(std::abs(sl) <= kMaxSlope)) sl = std::isnan(sl) ? 0.0 : std::copysign(kMaxSlope, sl);
-      out[c] = sl;
-    }
+    for (std::size_t c = 0; c < width; ++c)
+      out[c] = clamp_slope(secant_slope(row(i)[c], row(i + 1)[c], s.t[i], s.t[i + 1], span));
   }
 
   /// v1 · v3 of the angle channels' axes (see piece_bound) at middle angle a2: e_o3 · R_o2(±a2)
