@@ -23,10 +23,22 @@ Each file is processed by a Blender process of its own (the same Blender, run ag
 script), so a file that crashes Blender's reader fails alone and the batch goes on
 (--no-isolate processes them all in this process, faster). Saving goes through a temporary file
 renamed over the target, so a failed save leaves no half-written file. The JSON summary is the
-last thing on standard output (and goes to --json FILE): while the files are processed,
-everything Blender prints goes to standard error. Blender 3.x prints its version line on
-standard output before any script runs; the launcher above drops it. The exit status is 1 if any
-file failed, 2 for bad options.
+last thing on standard output (and goes to --json FILE, which is removed first, so a run that
+stops early leaves none rather than an earlier one): while the files are processed, everything
+Blender prints goes to standard error. Blender 3.x prints its version line on standard output
+before any script runs; the launcher above drops it.
+
+Exit status, which a render farm reads to decide whether to run a task again:
+    0  every file written.
+    1  a file failed where running again may succeed (retry): Blender stopped while processing
+       it (a crash or a kill look alike from outside), its output could not be saved or its
+       folder written, the native module did not load. Any status other than 0, 2 and 3 (a
+       Blender that crashed before the summary) means the same.
+    2  bad options (usage): do not retry, the same command fails the same way.
+    3  every failed file failed for its input (do not retry): it cannot be opened as a .blend
+       file, it has no object or bone the options name, or its data or the options are invalid
+       for the job; the same file fails the same way.
+Each failed record in the summary says which with "retry": true or false.
 """
 
 import argparse
@@ -182,22 +194,24 @@ def unwritable(target):
 
 
 def plan_outputs(args):
-    """(input, output, error) per input file, all absolute. An output that is another input (or
-    the input itself, without --in-place), that two inputs share, or whose folder cannot be
-    written is an error for those inputs: found before any file is opened, so nothing is
-    overwritten by surprise and no bake runs for an output that cannot be saved."""
+    """(input, output, error, retry) per input file, paths absolute. An output that is another
+    input (or the input itself, without --in-place), that two inputs share, or whose folder
+    cannot be written is an error for those inputs: found before any file is opened, so nothing
+    is overwritten by surprise and no bake runs for an output that cannot be saved. Only the
+    folder may be writable when the file runs again (retry True); the others are options."""
     inputs = [os.path.realpath(path) for path in args.files]
     targets = [os.path.realpath(_output_path(args, path)) for path in inputs]
     plan = []
     for path, target in zip(inputs, targets, strict=True):
-        error = None
+        error, retry = None, False
         if not args.in_place and target in inputs:
             error = f"the output {target} is an input file (use --in-place to overwrite inputs)"
         elif targets.count(target) > 1 or inputs.count(path) > 1:
             error = f"several inputs would write the same output {target}"
         else:
             error = unwritable(target)
-        plan.append((path, target, error))
+            retry = error is not None
+        plan.append((path, target, error, retry))
     return plan
 
 
@@ -238,6 +252,7 @@ def process_file(bpy, ok, actions, transaction, args, path, target):
         bpy.ops.wm.open_mainfile(filepath=path, load_ui=False)
     except RuntimeError as ex:
         record["error"] = f"cannot open: {str(ex).strip()}"
+        record["retry"] = False
         return record
     try:
         owners = _owners(bpy, actions, args)
@@ -246,9 +261,11 @@ def process_file(bpy, ok, actions, transaction, args, path, target):
             summary = _run_job(ok, actions, args, owners)
     except (LookupError, ValueError) as ex:
         record["error"] = str(ex)
+        record["retry"] = False
         return record
     except Exception as ex:  # noqa: BLE001 - rolled back; the file is not saved
         record["error"] = f"writing failed ({ex}); the file was not saved"
+        record["retry"] = True
         return record
     record["summary"] = summary.as_dict()
     folder = os.path.dirname(target)
@@ -258,6 +275,7 @@ def process_file(bpy, ok, actions, transaction, args, path, target):
         pass
     if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
         record["error"] = f"cannot write to {folder}"
+        record["retry"] = True
         return record
     temporary = os.path.join(folder, f".{os.path.basename(target)}.{os.getpid()}.tmp.blend")
     try:
@@ -267,6 +285,7 @@ def process_file(bpy, ok, actions, transaction, args, path, target):
         if os.path.exists(temporary):
             os.remove(temporary)
         record["error"] = f"cannot save: {str(ex).strip()}"
+        record["retry"] = True
         return record
     record["ok"] = True
     return record
@@ -318,6 +337,7 @@ def _isolated(args, path, target):
         "output": target,
         "error": f"Blender stopped while processing the file (exit status {done.returncode})"
         + (f": {' / '.join(tail)}" if tail else ""),
+        "retry": True,
     }
 
 
@@ -338,7 +358,13 @@ def _worker(spec_path):
     args = argparse.Namespace(**spec["args"])
     ok, error, actions, transaction = _load(_package().__name__)
     if ok is None:
-        record = {"file": spec["file"], "ok": False, "output": spec["output"], "error": error}
+        record = {
+            "file": spec["file"],
+            "ok": False,
+            "output": spec["output"],
+            "error": error,
+            "retry": True,
+        }
     else:
         record = process_file(bpy, ok, actions, transaction, args, spec["file"], spec["output"])
     with open(spec["record"], "w", encoding="utf-8") as out:
@@ -357,6 +383,9 @@ def main(argv):
         args = parser.parse_args(argv)
     except SystemExit as ex:
         return int(ex.code or 0)
+    if args.json:
+        with contextlib.suppress(FileNotFoundError):
+            os.remove(args.json)
     if args.output and len(args.files) != 1:
         print("orientkit: --output takes exactly one input file", file=sys.stderr)
         return 2
@@ -366,9 +395,11 @@ def main(argv):
         return 1
     records = []
     with _stdout_to_stderr() as stdout:
-        for path, target, problem in plan_outputs(args):
+        for path, target, problem, retry in plan_outputs(args):
             if problem is not None:
-                records.append({"file": path, "ok": False, "output": target, "error": problem})
+                records.append(
+                    {"file": path, "ok": False, "output": target, "error": problem, "retry": retry}
+                )
             elif args.no_isolate:
                 records.append(process_file(bpy, ok, actions, transaction, args, path, target))
             else:
@@ -382,7 +413,16 @@ def main(argv):
                 with open(path, "w", encoding="utf-8") as out:
                     out.write(summary + "\n")
         os.write(stdout, (summary + "\n").encode())
-    return 1 if failed else 0
+    return exit_status(records)
+
+
+def exit_status(records):
+    """The exit status of a run with these records (see the module docstring): 0, 1 (retry) if
+    any failed file may succeed when run again, else 3 (do not retry)."""
+    failures = [record for record in records if not record["ok"]]
+    if not failures:
+        return 0
+    return 1 if any(record.get("retry", True) for record in failures) else 3
 
 
 try:
@@ -429,8 +469,9 @@ def launch(argv):
         try:
             done = subprocess.run(command, stdout=sys.stderr.fileno(), check=False)
         except OSError as ex:
+            # This worker has no such Blender; another may: retry.
             print(f"orientkit: cannot run Blender ({blender}): {ex}", file=sys.stderr)
-            return 2
+            return 1
         if os.path.exists(summary_path):
             with open(summary_path, encoding="utf-8") as src:
                 sys.stdout.write(src.read())

@@ -587,13 +587,15 @@ class TestFailures(CliTestCase):
         garbage.write_bytes(np.random.default_rng(5).bytes(4096))
         files = [good[0], truncated, garbage, good[1]]
         before = {path: digest(path) for path in files}
-        run = self.cli("bake", *files, "--tolerance", "0", status=1)
+        # Both failures are in the input: status 3, do not retry.
+        run = self.cli("bake", *files, "--tolerance", "0", status=3)
         self.assertEqual([r["file"] for r in run.summary["files"]], list(map(str, files)))
         self.assertEqual([r["ok"] for r in run.summary["files"]], [True, False, False, True])
         self.assertEqual(run.summary["failed"], 2)
         for path in (truncated, garbage):
             record = self.record(run, path)
             self.assertTrue(record["error"].startswith("cannot open: "), record)
+            self.assertIs(record["retry"], False)
             self.assertIn(str(path), record["error"])
             self.assertNotIn("summary", record)
         self.assertEqual({path: digest(path) for path in files}, before)
@@ -610,17 +612,19 @@ class TestFailures(CliTestCase):
         self.single(without, name="Other")
         before = digest(without)
         run = self.cli(
-            "bake", with_quat, without, "--objects", "Quat", "--tolerance", "0", status=1
+            "bake", with_quat, without, "--objects", "Quat", "--tolerance", "0", status=3
         )
         self.assertTrue(self.record(run, with_quat)["ok"])
+        self.assertNotIn("retry", self.record(run, with_quat))
         self.assertEqual(self.record(run, without)["error"], "no object named 'Quat'")
+        self.assertIs(self.record(run, without)["retry"], False)
         self.assertEqual(run.summary["failed"], 1)
         self.assertEqual(digest(without), before)
         self.assertEqual(tree(self.tmp), ["a.blend", "a.orientkit.blend", "b.blend"])
         self.assert_baked(with_quat.with_name("a.orientkit.blend"), owners.values())
         # One of several names missing: that file is not written at all.
         run = self.cli(
-            "bake", with_quat, "--objects", "Quat,Nope", "--output-dir", self.tmp / "x", status=1
+            "bake", with_quat, "--objects", "Quat,Nope", "--output-dir", self.tmp / "x", status=3
         )
         self.assertEqual(self.record(run, with_quat)["error"], "no object named 'Nope'")
         self.assertEqual(tree(self.tmp), ["a.blend", "a.orientkit.blend", "b.blend"])
@@ -638,8 +642,9 @@ class TestFailures(CliTestCase):
             ),
         ):
             with self.subTest(args=args):
-                run = self.cli("bake", path, *args, status=1)
+                run = self.cli("bake", path, *args, status=3)
                 self.assertIn(fragment, self.record(run, path)["error"])
+                self.assertIs(self.record(run, path)["retry"], False)
                 self.assertEqual(tree(self.tmp), ["solo.blend"])
         for args in (
             ["bake"],
@@ -671,10 +676,12 @@ class TestFailures(CliTestCase):
         out.mkdir()
         before = digest(path)
         self.read_only(out)
+        # Another worker may write there: status 1, retry.
         run = self.cli("bake", path, "--output-dir", out, status=1)
         record = self.record(run, path)
         self.assertFalse(record["ok"])
         self.assertEqual(record["error"], f"cannot write to {out}")
+        self.assertIs(record["retry"], True)
         self.assertNotIn("summary", record)  # found before the file was opened and baked
         self.assertEqual(run.summary["failed"], 1)
         self.assertEqual(digest(path), before)
@@ -699,6 +706,7 @@ class TestFailures(CliTestCase):
         record = self.record(run, path)
         self.assertTrue(record["error"].startswith("cannot save: "), record)
         self.assertIn("Is a directory", record["error"])
+        self.assertIs(record["retry"], True)
         self.assertEqual(digest(path), before)
         self.assertEqual(tree(self.tmp), ["shot.blend", "taken.blend"])
 
@@ -793,6 +801,32 @@ class TestMocapOptions(CliTestCase):
             self.assertEqual(summary["files"][0]["output"], str(out / "solo.orientkit.blend"))
             self.assertTrue(summary["files"][0]["ok"])
             self.assertIn("Blender ", done.stderr)
+            # A Blender this worker does not have: status 1, another worker may have it.
+            missing = self.tmp / "no-blender"
+            done = subprocess.run(
+                [python, str(script), "--blender", str(missing), "bake", str(path)],
+                capture_output=True,
+                text=True,
+                timeout=600,
+                check=False,
+            )
+            self.assertEqual(done.returncode, 1, done.stdout + done.stderr)
+            self.assertIn(f"cannot run Blender ({missing})", done.stderr)
+            self.assertEqual(done.stdout, "")
+
+    def test_json_of_an_earlier_run_is_removed_first(self):
+        # A run that stops before its summary (here: bad options after parsing) leaves no
+        # --json file, so a farm never reads an earlier run's result as this one's.
+        path = self.tmp / "solo.blend"
+        self.single(path)
+        result = self.tmp / "result.json"
+        result.write_text('{"job": "bake", "files": [], "failed": 0}\n')
+        run = self.cli(
+            "bake", path, path, "--output", self.tmp / "x.blend", "--json", result, status=2
+        )
+        self.assertIn("--output takes exactly one input file", run.stderr)
+        self.assertFalse(result.exists())
+        self.assertEqual(tree(self.tmp), ["solo.blend"])
 
     def test_defaults_release_dense_keys_and_keep_sparse_ones(self):
         path = self.tmp / "capture.blend"
@@ -950,13 +984,20 @@ class TestIsolation(CliTestCase):
             path = self.tmp / f"bad{seed:02d}.blend"
             path.write_bytes(bytes(damaged))
             files.append(path)
-        run = self.cli("bake", *files, good, "--tolerance", "0", status=1)
+        run = run_cli(["bake", *files, good, "--tolerance", "0"])
         records = run.summary["files"]
         self.assertEqual([r["file"] for r in records], list(map(str, [*files, good])))
         self.assertTrue(records[-1]["ok"], records[-1])
         for record in records[:-1]:
-            # Each damaged file either failed with a reason or was read and baked.
+            # Each damaged file either failed with a reason or was read and baked; a reader
+            # that rejected it is final, a Blender that stopped may be retried.
             self.assertTrue(record["ok"] or record["error"], record)
+            if not record["ok"]:
+                crashed = record["error"].startswith("Blender stopped while processing")
+                self.assertIs(record["retry"], crashed, record)
+        failures = [r for r in records if not r["ok"]]
+        expected = 0 if not failures else 1 if any(r["retry"] for r in failures) else 3
+        self.assertEqual(run.status, expected, run.stdout + run.stderr)
         self.assertEqual(run.summary["failed"], sum(not r["ok"] for r in records))
         self.assert_baked(good.with_name("good.orientkit.blend"), owners.values())
 
@@ -986,6 +1027,7 @@ class TestIsolation(CliTestCase):
         summary = json.loads(summary_path.read_text())
         self.assertFalse(summary["files"][0]["ok"])
         self.assertIn("Blender stopped while processing the file", summary["files"][0]["error"])
+        self.assertIs(summary["files"][0]["retry"], True)
         self.assertTrue(summary["files"][1]["ok"], summary["files"][1])
         self.assertFalse(first.with_name("a.orientkit.blend").exists())
         self.assert_baked(second.with_name("b.orientkit.blend"), owners.values())
