@@ -23,8 +23,8 @@ Each file is processed by a Blender process of its own (the same Blender, run ag
 script), so a file that crashes Blender's reader fails alone and the batch goes on
 (--no-isolate processes them all in this process, faster). Saving goes through a temporary file
 renamed over the target, so a failed save leaves no half-written file. The JSON summary is the
-last thing on standard output (and goes to --json FILE, which is removed first, so a run that
-stops early leaves none rather than an earlier one): while the files are processed, everything
+last thing on standard output (and goes to --json FILE, in a folder created if missing; the
+file is removed first, so a run that stops early leaves none rather than an earlier one): while the files are processed, everything
 Blender prints goes to standard error. Blender 3.x prints its version line on standard output
 before any script runs; the launcher above drops it.
 
@@ -410,6 +410,7 @@ def main(argv):
         summary = json.dumps({"job": args.job, "files": records, "failed": failed}, indent=2)
         for path in (args.json, args.launcher_json):
             if path:
+                os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
                 with open(path, "w", encoding="utf-8") as out:
                     out.write(summary + "\n")
         os.write(stdout, (summary + "\n").encode())

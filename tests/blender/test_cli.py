@@ -814,19 +814,23 @@ class TestMocapOptions(CliTestCase):
             self.assertIn(f"cannot run Blender ({missing})", done.stderr)
             self.assertEqual(done.stdout, "")
 
-    def test_json_of_an_earlier_run_is_removed_first(self):
-        # A run that stops before its summary (here: bad options after parsing) leaves no
-        # --json file, so a farm never reads an earlier run's result as this one's.
+    def test_json_file(self):
         path = self.tmp / "solo.blend"
         self.single(path)
-        result = self.tmp / "result.json"
-        result.write_text('{"job": "bake", "files": [], "failed": 0}\n')
+        # Into a folder that does not exist yet: made, and the file holds the summary.
+        result = self.tmp / "results" / "solo.json"
+        run = self.cli("bake", path, "--output-dir", self.tmp / "out", "--json", result)
+        self.assertEqual(json.loads(result.read_text()), run.summary)
+        # A run that stops before its summary (here: bad options after parsing) leaves no
+        # --json file, so a farm never reads an earlier run's result as this one's.
         run = self.cli(
             "bake", path, path, "--output", self.tmp / "x.blend", "--json", result, status=2
         )
         self.assertIn("--output takes exactly one input file", run.stderr)
         self.assertFalse(result.exists())
-        self.assertEqual(tree(self.tmp), ["solo.blend"])
+        self.assertEqual(
+            tree(self.tmp), ["out", "out/solo.orientkit.blend", "results", "solo.blend"]
+        )
 
     def test_defaults_release_dense_keys_and_keep_sparse_ones(self):
         path = self.tmp / "capture.blend"
