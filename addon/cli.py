@@ -24,9 +24,9 @@ script), so a file that crashes Blender's reader fails alone and the batch goes 
 (--no-isolate processes them all in this process, faster). Saving goes through a temporary file
 renamed over the target, so a failed save leaves no half-written file. The JSON summary is the
 last thing on standard output (and goes to --json FILE, in a folder created if missing; the
-file is removed first, so a run that stops early leaves none rather than an earlier one): while the files are processed, everything
-Blender prints goes to standard error. Blender 3.x prints its version line on standard output
-before any script runs; the launcher above drops it.
+file is removed first, so a run that stops early leaves none rather than an earlier one): while
+the files are processed, everything Blender prints goes to standard error. Blender 3.x prints its
+version line on standard output before any script runs; the launcher above drops it.
 
 Exit status, which a render farm reads to decide whether to run a task again:
     0  every file written.
