@@ -32,8 +32,9 @@ Exit status, which a render farm reads to decide whether to run a task again:
     0  every file written.
     1  a file failed where running again may succeed (retry): Blender stopped while processing
        it (a crash or a kill look alike from outside), its output could not be saved or its
-       folder written, the native module did not load. Any status other than 0, 2 and 3 (a
-       Blender that crashed before the summary) means the same.
+       folder written, the native module did not load, the launcher found no such Blender.
+       Any status other than 0, 2 and 3 (a Blender that crashed before the summary) means the
+       same.
     2  bad options (usage): do not retry, the same command fails the same way.
     3  every failed file failed for its input (do not retry): it cannot be opened as a .blend
        file, it has no object or bone the options name, or its data or the options are invalid
