@@ -1,0 +1,212 @@
+# orientkit's batch CLI on a render farm: one task per .blend file, then one summary.
+#
+#   openjd check farm/openjd/orientkit-batch.yaml
+#   openjd run farm/openjd/orientkit-batch.yaml --step Summary --run-dependencies \
+#     -p '{"Files": ["/shots/010.blend", "/shots/020.blend"], "OutputDir": "/shots/baked",
+#          "CliScript": "<scripts>/addons/orientkit/cli.py"}'
+#
+# Step Process: a task per file of Files. Each runs Blender on the installed add-on's cli.py
+# (the CLI's script form) for that one file with --no-isolate (the task is the file's own
+# Blender process) and writes OutputDir/<name>.orientkit.blend and its result
+# OutputDir/<name>.orientkit.json (the CLI's --json summary of one file). The input is never
+# written. A retried task writes the same output again: the CLI saves through a temporary file
+# renamed over the output and removes the result before it starts.
+#
+# Exit status of a task (the CLI's, documented in its docstring and docs/farm.md):
+#   0 done; 2 bad options and 3 bad input: do not retry, the same task fails again;
+#   anything else (1, a crashed Blender): failed, a retry may succeed.
+#
+# Step Summary: after every task succeeded, gathers the results into
+# OutputDir/orientkit-summary.json (the CLI's summary format, one record per file in the
+# order of Files) and exits with the same contract; two inputs with one file name would write
+# one output, which it reports as bad input.
+#
+# Files lists the .blend files; a template cannot list a folder (its tasks are fixed when the
+# job is created), so a submitter lists the folder: docs/farm.md.
+specificationVersion: jobtemplate-2023-09
+extensions: [EXPR]
+name: "orientkit {{Param.Operation}}"
+description: orientkit's batch CLI over .blend files, one task per file.
+parameterDefinitions:
+  - name: Files
+    type: LIST[PATH]
+    objectType: FILE
+    dataFlow: IN
+    minLength: 1
+    description: The .blend files (file names unique within the job).
+  - name: OutputDir
+    type: PATH
+    objectType: DIRECTORY
+    dataFlow: OUT
+    description: Folder of the outputs, the results and the summary (created if missing).
+  - name: CliScript
+    type: PATH
+    objectType: FILE
+    dataFlow: IN
+    description: cli.py of the installed add-on (<scripts>/addons/orientkit/cli.py).
+  - name: BlenderExecutable
+    type: STRING
+    default: blender
+    description: The Blender that runs the CLI (a name on PATH or a path).
+  - name: Operation
+    type: STRING
+    allowedValues: [bake, orthonormalize, convert, clean]
+    default: bake
+  - name: Objects
+    type: STRING
+    default: ""
+    description: Comma-separated object names; empty for every object.
+  - name: Bones
+    type: STRING
+    default: all
+    description: all, or comma-separated pose bone names.
+  - name: Method
+    type: STRING
+    default: ""
+    description: "bake: SLERP, SQUAD, NLERP, EULER, AXIS_ANGLE, EXPMAP; orthonormalize: NEAREST,
+      CROSS; empty for the operation's default."
+  - name: Tolerance
+    type: STRING
+    default: ""
+    description: bake/convert, degrees; empty for the operation's default.
+  - name: Step
+    type: INT
+    default: 1
+    minValue: 1
+    description: "bake: frames between the LINEAR keys of tolerance 0."
+  - name: FrameStart
+    type: STRING
+    default: ""
+    description: "bake: first frame; empty for the keyed range."
+  - name: FrameEnd
+    type: STRING
+    default: ""
+    description: "bake: last frame; empty for the keyed range."
+  - name: OriginalKeys
+    type: STRING
+    allowedValues: [AUTO, KEEP, RELEASE]
+    default: AUTO
+  - name: Timing
+    type: STRING
+    allowedValues: [UNIFORM, KEYS]
+    default: UNIFORM
+  - name: KeepOriginal
+    type: BOOL
+    default: true
+    description: "bake: into a new action, the original kept (false: replace the keys)."
+  - name: KeepSpins
+    type: BOOL
+    default: true
+  - name: Mode
+    type: STRING
+    default: QUATERNION
+    description: "convert: the target rotation mode."
+steps:
+  - name: Process
+    parameterSpace:
+      taskParameterDefinitions:
+        - name: File
+          type: PATH
+          range: "{{RawParam.Files}}"
+    script:
+      actions:
+        onRun:
+          command: "{{Param.BlenderExecutable}}"
+          args:
+            - -b
+            - --factory-startup
+            - --python-exit-code
+            - "1"
+            - --python
+            - "{{Param.CliScript}}"
+            - --
+            - "{{Param.Operation}}"
+            - "{{Task.Param.File}}"
+            - --output-dir
+            - "{{Param.OutputDir}}"
+            - --json
+            - "{{Param.OutputDir}}/{{Task.Param.File.stem}}.orientkit.json"
+            - --no-isolate
+            - --bones
+            - "{{Param.Bones}}"
+            - --step
+            - "{{Param.Step}}"
+            - --original-keys
+            - "{{Param.OriginalKeys}}"
+            - --timing
+            - "{{Param.Timing}}"
+            - --mode
+            - "{{Param.Mode}}"
+            - "{{ ['--objects', Param.Objects] if Param.Objects != '' else null }}"
+            - "{{ ['--method', Param.Method] if Param.Method != '' else null }}"
+            - "{{ ['--tolerance', Param.Tolerance] if Param.Tolerance != '' else null }}"
+            - "{{ ['--frame-start', Param.FrameStart] if Param.FrameStart != '' else null }}"
+            - "{{ ['--frame-end', Param.FrameEnd] if Param.FrameEnd != '' else null }}"
+            - "{{ null if Param.KeepOriginal else '--no-keep-original' }}"
+            - "{{ null if Param.KeepSpins else '--no-keep-spins' }}"
+  - name: Summary
+    dependencies:
+      - dependsOn: Process
+    script:
+      actions:
+        onRun:
+          command: "{{Param.BlenderExecutable}}"
+          args:
+            - -b
+            - --factory-startup
+            - --python-exit-code
+            - "1"
+            - --python
+            - "{{Task.File.Summarize}}"
+            - --
+            - "{{Param.CliScript}}"
+            - "{{Param.Operation}}"
+            - "{{Param.OutputDir}}"
+            - "{{Param.Files}}"
+      embeddedFiles:
+        - name: Summarize
+          filename: summarize.py
+          type: TEXT
+          data: |
+            # Blender's Python: CLI_SCRIPT JOB OUTPUT_DIR FILE... after "--". Reads each
+            # file's result OUTPUT_DIR/<name>.orientkit.json, writes the CLI's summary of
+            # them all to OUTPUT_DIR/orientkit-summary.json and exits with the CLI's status
+            # for those records (cli.exit_status).
+            import importlib.util
+            import json
+            import os
+            import sys
+
+            cli_script, job, output_dir, *files = sys.argv[sys.argv.index("--") + 1 :]
+            spec = importlib.util.spec_from_file_location("orientkit_cli", cli_script)
+            cli = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(cli)
+            records = []
+            for path in files:
+                path = os.path.realpath(path)
+                stem = os.path.splitext(os.path.basename(path))[0]
+                result = os.path.join(output_dir, f"{stem}.orientkit.json")
+                record = {"file": path, "ok": False}
+                if not os.path.isfile(result):
+                    record.update(error=f"no result {result}: its task did not finish", retry=True)
+                else:
+                    with open(result, encoding="utf-8") as src:
+                        found = json.load(src)["files"]
+                    if len(found) == 1 and found[0]["file"] == path:
+                        record = found[0]
+                    else:
+                        other = ", ".join(r["file"] for r in found)
+                        error = f"{result} is the result of {other}: two inputs named {stem}"
+                        record.update(error=error, retry=False)
+                records.append(record)
+            failed = sum(not record["ok"] for record in records)
+            summary = json.dumps({"job": job, "files": records, "failed": failed}, indent=2)
+            with open(os.path.join(output_dir, "orientkit-summary.json"), "w") as out:
+                out.write(summary + "\n")
+            print(summary)
+            status = cli.exit_status(records)
+            if status == 3:
+                print(f"openjd_fail: {failed} of {len(records)} files failed for their input")
+            elif status:
+                print(f"openjd_fail: {failed} of {len(records)} files failed; a retry may succeed")
+            sys.exit(status)

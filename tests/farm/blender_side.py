@@ -1,0 +1,114 @@
+"""The Blender side of the farm tests, run by Debian's Blender:
+
+    blender -b --factory-startup --python-exit-code 1 --python blender_side.py -- setup \
+        --zip build/dist/orientkit-<v>-legacy.zip --shots DIR --count N
+    blender -b --factory-startup --python-exit-code 1 --python blender_side.py -- dump \
+        --json OUT FILE...
+
+setup installs the legacy zip into the user's add-ons (bpy.ops.preferences.addon_install, as a
+user installs it; BLENDER_USER_SCRIPTS says where) and prints the installed cli.py's path on a
+line "cli.py: PATH"; then saves N shots DIR/shot_NN.blend, each with a quaternion object keyed
+in both hemispheres, an XYZ Euler object and an unkeyed one, as an animator keys them
+(keyframe_insert). dump writes, per file, each object's rotation mode and its rotation F-curves
+(data path, index, then (frame, value, interpolation) per key) to OUT as JSON.
+"""
+
+import argparse
+import json
+import os
+import sys
+
+import addon_utils
+import bpy
+import numpy as np
+
+QUAT_FRAMES = (1, 7, 15, 24)
+EULER_FRAMES = (1, 10, 24)
+
+
+def script_args():
+    return sys.argv[sys.argv.index("--") + 1 :]
+
+
+def random_quats(rng, count):
+    """Unit [w, x, y, z] quaternions, every other one negated: neighbours in opposite
+    hemispheres, which per-channel interpolation would swing the long way round."""
+    quats = rng.normal(size=(count, 4))
+    quats /= np.linalg.norm(quats, axis=1, keepdims=True)
+    quats[1::2] *= -1.0
+    return quats
+
+
+def new_object(name, mode):
+    obj = bpy.data.objects.new(name, None)
+    bpy.context.scene.collection.objects.link(obj)
+    obj.rotation_mode = mode
+    return obj
+
+
+def key(obj, prop, frames, values):
+    for frame, value in zip(frames, values, strict=True):
+        setattr(obj, prop, [float(v) for v in value])
+        obj.keyframe_insert(prop, frame=float(frame), group="Object Transforms")
+
+
+def make_shot(path, seed):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    rng = np.random.default_rng(seed)
+    key(new_object("Quat", "QUATERNION"), "rotation_quaternion", QUAT_FRAMES, random_quats(rng, 4))
+    # Turns of less than half a turn between keys: no keyed spin (those are bake's own tests).
+    euler = rng.uniform(-0.5, 0.5, size=(len(EULER_FRAMES), 3))
+    key(new_object("Euler", "XYZ"), "rotation_euler", EULER_FRAMES, euler)
+    new_object("Bare", "XYZ").rotation_euler = (0.3, 0.2, 0.1)
+    bpy.ops.wm.save_as_mainfile(filepath=path, copy=True)
+
+
+def setup(args):
+    bpy.ops.preferences.addon_install(filepath=os.path.abspath(args.zip), overwrite=True)
+    addon_utils.modules_refresh()
+    found = [m for m in addon_utils.modules() if m.__name__ == "orientkit"]
+    if len(found) != 1:
+        sys.exit(f"orientkit is not among the installed add-ons after installing {args.zip}")
+    os.makedirs(args.shots, exist_ok=True)
+    for n in range(args.count):
+        make_shot(os.path.join(os.path.abspath(args.shots), f"shot_{n:02d}.blend"), 100 + n)
+    print("cli.py:", os.path.join(os.path.dirname(found[0].__file__), "cli.py"))
+
+
+def rotation_fcurves(action):
+    return [fc for fc in action.fcurves if fc.data_path.startswith("rotation_")]
+
+
+def dump(args):
+    files = {}
+    for path in args.files:
+        bpy.ops.wm.open_mainfile(filepath=path, load_ui=False)
+        objects = {}
+        for obj in bpy.data.objects:
+            action = obj.animation_data.action if obj.animation_data else None
+            curves = []
+            if action is not None:
+                for fc in sorted(rotation_fcurves(action), key=lambda c: c.array_index):
+                    keys = [[k.co[0], k.co[1], k.interpolation] for k in fc.keyframe_points]
+                    curves.append({"path": fc.data_path, "index": fc.array_index, "keys": keys})
+            objects[obj.name] = {"mode": obj.rotation_mode, "fcurves": curves}
+        files[path] = objects
+    with open(args.json, "w", encoding="utf-8") as out:
+        json.dump(files, out, indent=1)
+
+
+def main():
+    parser = argparse.ArgumentParser(prog="blender_side.py")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("setup")
+    p.add_argument("--zip", required=True)
+    p.add_argument("--shots", required=True)
+    p.add_argument("--count", type=int, default=3)
+    p = sub.add_parser("dump")
+    p.add_argument("--json", required=True)
+    p.add_argument("files", nargs="+")
+    args = parser.parse_args(script_args())
+    setup(args) if args.command == "setup" else dump(args)
+
+
+main()

@@ -1,0 +1,246 @@
+"""farm/openjd/orientkit-batch.yaml run by openjd-cli (`openjd run`, a local session: what a
+farm's worker runs for each task) with Debian's Blender and the add-on installed from the legacy
+zip, over a folder of generated shots and one corrupt file.
+
+Environment (tools/farm.mk sets it): ORIENTKIT_FARM_ZIP, the legacy zip; ORIENTKIT_FARM_DIR, an
+empty work folder; BLENDER, the Blender executable; BLENDER_USER_*, Blender's user folders
+(where the zip is installed). The baked keys are checked against scipy's Slerp, an oracle
+independent of orientkit.
+"""
+
+import hashlib
+import importlib.util
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation, Slerp
+
+ROOT = Path(__file__).resolve().parents[2]
+TEMPLATE = ROOT / "farm" / "openjd" / "orientkit-batch.yaml"
+OPENJD = Path(sys.executable).with_name("openjd")
+BLENDER_SIDE = Path(__file__).with_name("blender_side.py")
+SHOTS = 3
+TOL = 1e-5  # radians: float32 storage plus float64 mathematics
+FRAMES = np.arange(1, 25)  # every frame of the shots' keyed range 1-24
+
+
+def env(name):
+    value = os.environ.get(name)
+    if not value:
+        pytest.fail(f"{name} is not set (run through `make test-farm`)")
+    return value
+
+
+def blender(*args):
+    """Run this suite's Blender script; returns its standard output."""
+    command = [env("BLENDER"), "-b", "--factory-startup", "--python-exit-code", "1"]
+    command += ["--python", str(BLENDER_SIDE), "--", *map(str, args)]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600, check=False)
+    assert done.returncode == 0, done.stdout + done.stderr
+    return done.stdout
+
+
+def dump(files, out):
+    blender("dump", "--json", out, *files)
+    return json.loads(Path(out).read_text())
+
+
+def openjd_run(params, *options):
+    """`openjd run` of the template; returns (exit status, log)."""
+    command = [str(OPENJD), "run", str(TEMPLATE), "-p", json.dumps(params), *options]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=900, check=False)
+    return done.returncode, done.stdout + done.stderr
+
+
+def task_statuses(log):
+    """{file: exit status} of the Process tasks in an `openjd run` log, in the order run."""
+    found = re.findall(r"File\(PATH\) = (.+?)\n.*?exited with code: (-?\d+)", log, flags=re.DOTALL)
+    return {path: int(status) for path, status in found}
+
+
+def digests(folder):
+    return {
+        p.name: (hashlib.sha256(p.read_bytes()).hexdigest(), p.stat().st_mtime_ns)
+        for p in sorted(Path(folder).iterdir())
+    }
+
+
+@pytest.fixture(scope="module")
+def farm():
+    """The runs every test reads: Process over the shots and the corrupt file, Summary alone,
+    then the whole job again (Summary with its dependencies) over the good shots."""
+    work = Path(env("ORIENTKIT_FARM_DIR"))
+    shutil.rmtree(work, ignore_errors=True)
+    shots, out = work / "shots", work / "out"
+    printed = blender(
+        "setup", "--zip", env("ORIENTKIT_FARM_ZIP"), "--shots", shots, "--count", SHOTS
+    )
+    cli_script = re.search(r"^cli\.py: (.+)$", printed, flags=re.MULTILINE).group(1)
+    good = sorted(str(p) for p in shots.glob("*.blend"))
+    corrupt = shots / "zz_corrupt.blend"  # a .blend header, then cut off
+    corrupt.write_bytes(Path(good[0]).read_bytes()[:3000])
+    files = [*good, str(corrupt)]
+    before = digests(shots)
+    params = {
+        "Files": files,
+        "OutputDir": str(out),
+        "CliScript": cli_script,
+        "BlenderExecutable": env("BLENDER"),
+        "Tolerance": "0",
+    }
+    run = {"files": files, "good": good, "corrupt": str(corrupt), "out": out, "params": params}
+    run["process"] = openjd_run(params, "--step", "Process")
+    run["summary"] = openjd_run(params, "--step", "Summary")
+    run["summary_json"] = json.loads((out / "orientkit-summary.json").read_text())
+    outputs = [str(out / f"{Path(p).stem}.orientkit.blend") for p in good]
+    run["results"] = {p: (out / f"{Path(p).stem}.orientkit.json").read_text() for p in files}
+    run["inputs"] = dump(good, work / "inputs.json")
+    run["outputs"] = dump(outputs, work / "outputs.json")
+    again = {**params, "Files": good}
+    run["again"] = openjd_run(again, "--step", "Summary", "--run-dependencies")
+    run["again_summary"] = json.loads((out / "orientkit-summary.json").read_text())
+    run["again_results"] = {p: (out / f"{Path(p).stem}.orientkit.json").read_text() for p in good}
+    run["again_outputs"] = dump(outputs, work / "outputs-again.json")
+    run["shots_before"], run["shots_after"] = before, digests(shots)
+    return run
+
+
+def test_template_passes_openjd_check():
+    done = subprocess.run(
+        [str(OPENJD), "check", str(TEMPLATE)], capture_output=True, text=True, check=False
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "passes validation checks" in done.stdout
+
+
+def test_the_corrupt_file_fails_alone_with_do_not_retry(farm):
+    status, log = farm["process"]
+    assert status != 0
+    statuses = task_statuses(log)
+    assert statuses == {**{p: 0 for p in farm["good"]}, farm["corrupt"]: 3}, log
+    record = json.loads(farm["results"][farm["corrupt"]])["files"]
+    assert len(record) == 1
+    assert record[0]["ok"] is False and record[0]["retry"] is False
+    assert record[0]["error"].startswith(f"cannot open: Error: Loading '{farm['corrupt']}'")
+    assert "summary" not in record[0]
+    written = sorted(p.name for p in farm["out"].glob("*.blend"))
+    assert written == [f"shot_{n:02d}.orientkit.blend" for n in range(SHOTS)]
+
+
+def test_the_summary_gathers_every_result_with_the_same_contract(farm):
+    status, log = farm["summary"]
+    assert status != 0
+    assert (
+        "exited with code: 3" in log and "openjd_fail: 1 of 4 files failed for their input" in log
+    )
+    summary = farm["summary_json"]
+    assert summary["job"] == "bake" and summary["failed"] == 1
+    assert [r["file"] for r in summary["files"]] == farm["files"]
+    assert [r["ok"] for r in summary["files"]] == [True] * SHOTS + [False]
+    for record, path in zip(summary["files"], farm["files"], strict=True):
+        assert record == json.loads(farm["results"][path])["files"][0]
+    for record in summary["files"][:SHOTS]:
+        assert record["summary"]["owners"] == ["Euler", "Quat"]
+        assert record["summary"]["keys_written"] == len(FRAMES) * (4 + 3)
+        assert record["summary"]["skipped"] == ["Bare: no rotation_euler keys"]
+
+
+def orientations(mode, channels):
+    """Rotations from (channel, time) values: [w, x, y, z] or Blender's XYZ Euler
+    (R = Rz Ry Rx, scipy's extrinsic "xyz")."""
+    values = np.asarray(channels, dtype=np.float64).T
+    if mode == "QUATERNION":
+        return Rotation.from_quat(values[:, [1, 2, 3, 0]])  # scipy is [x, y, z, w]
+    assert mode == "XYZ", mode
+    return Rotation.from_euler("xyz", values)
+
+
+def channel_keys(obj):
+    """(frames, values per channel, interpolations) of an object's rotation F-curves."""
+    curves = obj["fcurves"]
+    frames = [np.array([k[0] for k in c["keys"]]) for c in curves]
+    for other in frames[1:]:
+        np.testing.assert_array_equal(other, frames[0])
+    values = [[k[1] for k in c["keys"]] for c in curves]
+    modes = {k[2] for c in curves for k in c["keys"]}
+    return frames[0], values, modes
+
+
+def test_baked_keys_are_slerp_at_every_frame(farm):
+    for path in farm["good"]:
+        output = str(farm["out"] / f"{Path(path).stem}.orientkit.blend")
+        for name, channels in (("Quat", 4), ("Euler", 3)):
+            source, baked = farm["inputs"][path][name], farm["outputs"][output][name]
+            assert baked["mode"] == source["mode"]
+            key_frames, key_values, _ = channel_keys(source)
+            frames, values, modes = channel_keys(baked)
+            assert len(baked["fcurves"]) == channels
+            np.testing.assert_array_equal(frames, FRAMES)
+            assert modes == {"LINEAR"}
+            expected = Slerp(key_frames, orientations(source["mode"], key_values))(FRAMES)
+            error = (expected.inv() * orientations(baked["mode"], values)).magnitude()
+            assert error.max() < TOL, (path, name, error.max())
+            if baked["mode"] == "QUATERNION":
+                np.testing.assert_allclose(np.linalg.norm(values, axis=0), 1.0, atol=TOL)
+        assert farm["outputs"][output]["Bare"]["fcurves"] == []
+
+
+def test_a_rerun_writes_the_same_outputs_and_never_the_inputs(farm):
+    status, log = farm["again"]
+    assert status == 0, log
+    assert task_statuses(log) == {p: 0 for p in farm["good"]}
+    assert farm["again_summary"]["failed"] == 0
+    assert [r["file"] for r in farm["again_summary"]["files"]] == farm["good"]
+    # The same records, and the same keys in the saved files (Blender's .blend bytes differ
+    # from save to save: they hold the memory addresses of the writing process).
+    assert farm["again_results"] == {p: farm["results"][p] for p in farm["good"]}
+    assert farm["again_outputs"] == farm["outputs"]
+    assert farm["shots_after"] == farm["shots_before"]
+    assert sorted(farm["shots_after"]) == [
+        *(Path(p).name for p in farm["good"]),
+        "zz_corrupt.blend",
+    ]
+
+
+def test_two_inputs_with_one_name_are_bad_input(farm, tmp_path):
+    # Two folders' shot_00.blend write one result: the summary names the one whose result was
+    # written over, as bad input.
+    first, other = Path(farm["good"][0]), tmp_path / "other" / "shot_00.blend"
+    result = {"job": "bake", "files": [{"file": str(other), "ok": True}], "failed": 0}
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "shot_00.orientkit.json").write_text(json.dumps(result))
+    params = {**farm["params"], "Files": [str(first)], "OutputDir": str(tmp_path / "out")}
+    status, log = openjd_run(params, "--step", "Summary")
+    assert status != 0 and "exited with code: 3" in log, log
+    record = json.loads((tmp_path / "out" / "orientkit-summary.json").read_text())["files"][0]
+    assert record["file"] == str(first) and record["ok"] is False and record["retry"] is False
+    assert record["error"].endswith(f"is the result of {other}: two inputs named shot_00")
+
+
+def load_cli():
+    spec = importlib.util.spec_from_file_location("orientkit_cli", ROOT / "addon" / "cli.py")
+    cli = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cli)
+    return cli
+
+
+@pytest.mark.parametrize(
+    ("records", "status"),
+    [
+        ([], 0),
+        ([{"ok": True}], 0),
+        ([{"ok": True}, {"ok": False, "retry": False}], 3),
+        ([{"ok": False, "retry": False}, {"ok": False, "retry": True}], 1),
+        ([{"ok": False, "retry": True}], 1),
+        ([{"ok": False}], 1),  # a record that does not say: a retry may succeed
+    ],
+)
+def test_exit_status_of_records(records, status):
+    assert load_cli().exit_status(records) == status
