@@ -4,13 +4,20 @@
         --zip build/dist/orientkit-<v>-legacy.zip --shots DIR --count N
     blender -b --factory-startup --python-exit-code 1 --python blender_side.py -- dump \
         --json OUT FILE...
+    blender -b --factory-startup --python-exit-code 1 --python blender_side.py -- shots \
+        --shots DIR --count N
+    blender -b --factory-startup --python-exit-code 1 --python blender_side.py -- rig \
+        --out FILE --bones B --frames F
 
 setup installs the legacy zip into the user's add-ons (bpy.ops.preferences.addon_install, as a
 user installs it; BLENDER_USER_SCRIPTS says where) and prints the installed cli.py's path on a
 line "cli.py: PATH"; then saves N shots DIR/shot_NN.blend, each with a quaternion object keyed
 in both hemispheres, an XYZ Euler object and an unkeyed one, as an animator keys them
 (keyframe_insert). dump writes, per file, each object's rotation mode and its rotation F-curves
-(data path, index, then (frame, value, interpolation) per key) to OUT as JSON.
+(data path, index, then (frame, value, interpolation) per key) to OUT as JSON. shots saves the
+shots alone (no install). rig saves a
+heavy shot for tools/farm_cost.py: an armature of B quaternion pose bones keyed at every frame
+1-F (a capture's density) with a smooth motion.
 """
 
 import argparse
@@ -63,15 +70,19 @@ def make_shot(path, seed):
     bpy.ops.wm.save_as_mainfile(filepath=path, copy=True)
 
 
+def shots(args):
+    os.makedirs(args.shots, exist_ok=True)
+    for n in range(args.count):
+        make_shot(os.path.join(os.path.abspath(args.shots), f"shot_{n:02d}.blend"), 100 + n)
+
+
 def setup(args):
     bpy.ops.preferences.addon_install(filepath=os.path.abspath(args.zip), overwrite=True)
     addon_utils.modules_refresh()
     found = [m for m in addon_utils.modules() if m.__name__ == "orientkit"]
     if len(found) != 1:
         sys.exit(f"orientkit is not among the installed add-ons after installing {args.zip}")
-    os.makedirs(args.shots, exist_ok=True)
-    for n in range(args.count):
-        make_shot(os.path.join(os.path.abspath(args.shots), f"shot_{n:02d}.blend"), 100 + n)
+    shots(args)
     print("cli.py:", os.path.join(os.path.dirname(found[0].__file__), "cli.py"))
 
 
@@ -97,6 +108,43 @@ def dump(args):
         json.dump(files, out, indent=1)
 
 
+def new_rig(name, count):
+    armature = bpy.data.armatures.new(name)
+    obj = bpy.data.objects.new(name, armature)
+    bpy.context.scene.collection.objects.link(obj)
+    bpy.context.view_layer.objects.active = obj
+    bpy.ops.object.mode_set(mode="EDIT")
+    for i in range(count):
+        bone = armature.edit_bones.new(f"bone_{i:03d}")
+        bone.head, bone.tail = (0.0, float(i), 0.0), (0.0, float(i + 1), 0.0)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    return obj
+
+
+def rig(args):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    obj = new_rig("Rig", args.bones)
+    obj.animation_data_create()
+    action = bpy.data.actions.new("Capture")
+    obj.animation_data.action = action
+    frames = np.arange(1, args.frames + 1, dtype=np.float64)
+    rng = np.random.default_rng(args.bones)
+    for bone in obj.pose.bones:
+        bone.rotation_mode = "QUATERNION"
+        # Four smooth channels (a few slow sinusoids each), normalized: a capture-like motion.
+        phase, speed = rng.uniform(0, 6.3, size=(4, 3)), rng.uniform(0.01, 0.08, size=(4, 3))
+        quats = np.sin(frames[:, None, None] * speed + phase).sum(axis=2) + [2.0, 0, 0, 0]
+        quats /= np.linalg.norm(quats, axis=1, keepdims=True)
+        path = f'pose.bones["{bone.name}"].rotation_quaternion'
+        for index in range(4):
+            fc = action.fcurves.new(path, index=index, action_group=bone.name)
+            fc.keyframe_points.add(len(frames))
+            co = np.column_stack([frames, quats[:, index]]).ravel()
+            fc.keyframe_points.foreach_set("co", co.astype(np.float32))
+            fc.update()
+    bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.out), copy=True)
+
+
 def main():
     parser = argparse.ArgumentParser(prog="blender_side.py")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -104,11 +152,18 @@ def main():
     p.add_argument("--zip", required=True)
     p.add_argument("--shots", required=True)
     p.add_argument("--count", type=int, default=3)
+    p = sub.add_parser("shots")
+    p.add_argument("--shots", required=True)
+    p.add_argument("--count", type=int, default=3)
+    p = sub.add_parser("rig")
+    p.add_argument("--out", required=True)
+    p.add_argument("--bones", type=int, default=60)
+    p.add_argument("--frames", type=int, default=240)
     p = sub.add_parser("dump")
     p.add_argument("--json", required=True)
     p.add_argument("files", nargs="+")
     args = parser.parse_args(script_args())
-    setup(args) if args.command == "setup" else dump(args)
+    {"setup": setup, "shots": shots, "dump": dump, "rig": rig}[args.command](args)
 
 
 main()
