@@ -903,11 +903,11 @@ class TestMocapOptions(CliTestCase):
         again = self.tmp / "again" / "shot.blend"
         self.shot(again)
         before = digest(again)
-        run = self.cli("bake", again, "--bones", "arm,nope", status=1)
+        run = self.cli("bake", again, "--bones", "arm,nope", status=3)
         self.assertEqual(
             self.record(run, again)["error"], "no pose bone named 'nope' (armatures: Rig)"
         )
-        run = self.cli("bake", again, "--objects", "Quat", "--bones", "arm", status=1)
+        run = self.cli("bake", again, "--objects", "Quat", "--bones", "arm", status=3)
         self.assertEqual(
             self.record(run, again)["error"],
             "no pose bone named 'arm' (armatures: no armature among the objects)",
