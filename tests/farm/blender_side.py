@@ -29,6 +29,9 @@ import addon_utils
 import bpy
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "blender"))
+from orientkit_suite import new_armature, new_object  # noqa: E402  (the Blender suite's helpers)
+
 QUAT_FRAMES = (1, 7, 15, 24)
 EULER_FRAMES = (1, 10, 24)
 
@@ -44,13 +47,6 @@ def random_quats(rng, count):
     quats /= np.linalg.norm(quats, axis=1, keepdims=True)
     quats[1::2] *= -1.0
     return quats
-
-
-def new_object(name, mode):
-    obj = bpy.data.objects.new(name, None)
-    bpy.context.scene.collection.objects.link(obj)
-    obj.rotation_mode = mode
-    return obj
 
 
 def key(obj, prop, frames, values):
@@ -108,22 +104,9 @@ def dump(args):
         json.dump(files, out, indent=1)
 
 
-def new_rig(name, count):
-    armature = bpy.data.armatures.new(name)
-    obj = bpy.data.objects.new(name, armature)
-    bpy.context.scene.collection.objects.link(obj)
-    bpy.context.view_layer.objects.active = obj
-    bpy.ops.object.mode_set(mode="EDIT")
-    for i in range(count):
-        bone = armature.edit_bones.new(f"bone_{i:03d}")
-        bone.head, bone.tail = (0.0, float(i), 0.0), (0.0, float(i + 1), 0.0)
-    bpy.ops.object.mode_set(mode="OBJECT")
-    return obj
-
-
 def rig(args):
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    obj = new_rig("Rig", args.bones)
+    obj = new_armature("Rig", [f"bone_{i:03d}" for i in range(args.bones)])
     obj.animation_data_create()
     action = bpy.data.actions.new("Capture")
     obj.animation_data.action = action
