@@ -17,12 +17,14 @@ from . import operators, ui
 # Read by Blender 3.x-4.1 only; Blender 4.2+ reads blender_manifest.toml instead.
 # tools/package.py checks that "version" equals the manifest's version.
 bl_info = {
-    "name": "orientkit",
+    "name": "Orientkit",
     "author": "orientkit developers",
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
     "location": "3D Viewport, Graph Editor and Dope Sheet > Sidebar > Orient",
     "description": "Slerp and squad rotation baking, rotation matrix repair",
+    "doc_url": "https://github.com/orientkit/orientkit#readme",
+    "tracker_url": "https://github.com/orientkit/orientkit/issues",
     "category": "Animation",
 }
 
@@ -50,6 +52,7 @@ def register():
     global _cli_handle
     for cls in classes:
         bpy.utils.register_class(cls)
+    ui.register()
     if hasattr(bpy.utils, "register_cli_command"):
         _cli_handle = bpy.utils.register_cli_command("orientkit", _cli_command)
 
@@ -59,5 +62,6 @@ def unregister():
     if _cli_handle is not None:
         bpy.utils.unregister_cli_command(_cli_handle)
         _cli_handle = None
+    ui.unregister()
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)

@@ -45,25 +45,84 @@ class Summary:
     sign_flips_fixed: int = None  # consecutive quaternion keys made sign-continuous (clean)
     warnings: list = field(default_factory=list)  # the motion as keyed may not be what was meant
     notes: list = field(default_factory=list)  # owners chosen on the user's behalf
+    kinds: dict = field(default_factory=dict)  # "object"/"bone": how many of `done` are which
+    actions: list = field(default_factory=list)  # names of the actions a bake wrote into
+    mode: str = None  # the rotation mode a conversion wrote
+    repairs: dict = field(default_factory=dict)  # orthonormalize: matrices repaired by kind
+    replaced: list = field(default_factory=list)  # (earlier bake, its name, new bake): rebakes
 
-    def mark_done(self, label):
-        """Count an owner as changed (once, however many parts of it a job writes)."""
+    def mark_done(self, owner):
+        """Count an owner (Object or PoseBone) as changed, once however many parts of it a job
+        writes."""
+        label = owner_label(owner)
         if label not in self.done:
             self.done.append(label)
+            kind = "bone" if isinstance(owner, bpy.types.PoseBone) else "object"
+            self.kinds[kind] = self.kinds.get(kind, 0) + 1
 
     def message(self):
-        text = f"{self.job}: {len(self.done)} owner(s), {self.keys_written} keys written"
-        if self.keys_removed is not None:
-            text += f", {self.keys_removed} keys removed"
-        if self.sign_flips_fixed is not None:
-            text += f", {self.sign_flips_fixed} sign flips fixed"
-        for name, value in self.measures.items():
-            text += f", {name} {value:.3g}"
+        """The report an operator shows: one sentence saying what changed (or that nothing
+        did), the numbers that matter, then the owners skipped with their reasons."""
+        owners = _count_owners(self.kinds)
+        if self.job == "orthonormalize":
+            text = self._orthonormalize_message(owners)
+        elif not self.done:
+            text = _NOTHING.get(self.job, "Nothing changed")
+        elif self.job == "bake_rotation":
+            text = f"Baked the rotation of {owners} ({_plural(self.keys_written, 'key')})"
+            if self.actions:
+                text += " into " + ", ".join(f"'{name}'" for name in self.actions)
+            if self.keys_removed:
+                text += f"; {_plural(self.keys_removed, 'original key')} released"
+        elif self.job == "clean_quaternions":
+            text = (
+                f"Cleaned the quaternion keys of {owners} ({_plural(self.keys_written, 'key')}): "
+                f"{_plural(self.sign_flips_fixed or 0, 'sign flip')} fixed"
+            )
+        elif self.job == "convert_rotation_mode":
+            text = f"Converted the rotation of {owners} to {_mode_name(self.mode)}"
+            if self.keys_written:
+                text += f" ({_plural(self.keys_written, 'key')})"
+        else:
+            text = f"{self.job}: {owners}, {_plural(self.keys_written, 'key')} written"
+        if "max_error_deg" in self.measures and self.done:
+            text += f"; largest error {self.measures['max_error_deg']:.3g}\u00b0"
         if self.notes:
             text += "; " + "; ".join(self.notes)
         if self.skipped:
-            text += f"; skipped {len(self.skipped)}: " + "; ".join(self.skipped)
+            text += f"; {len(self.skipped)} skipped: " + "; ".join(self.skipped)
         return text
+
+    def _orthonormalize_message(self, owners):
+        parts = []
+        repaired = [
+            _plural(self.repairs[kind], *label)
+            for kind, *label in (
+                ("matrix_basis", "transform"),
+                ("matrix_parent_inverse", "parent inverse"),
+                ("custom", "matrix property", "matrix properties"),
+            )
+            if self.repairs.get(kind)
+        ]
+        if repaired:
+            parts.append(
+                f"repaired {', '.join(repaired)} (largest orthonormality error "
+                f"{self.measures['error_before']:.2g} before, "
+                f"{self.measures['error_after']:.2g} after)"
+            )
+        if self.repairs.get("scale_reset"):
+            matrices = _plural(self.repairs["scale_reset"], "matrix", "matrices")
+            parts.append(f"reset the drifted scale of {matrices} to 1")
+        if self.keys_written:
+            parts.append(f"normalized {_plural(self.keys_written, 'quaternion key')}")
+        kept = self.repairs.get("scale_kept")
+        if not parts:
+            text = f"Nothing needed repair: {self.repairs.get('checked', owners)} checked"
+            kept_text = f"; kept the intended scale of {_plural(kept, 'matrix', 'matrices')}"
+            return text + (kept_text if kept else "")
+        if kept:
+            parts.append(f"kept the intended scale of {_plural(kept, 'matrix', 'matrices')}")
+        return f"Orthonormalized {owners}: " + "; ".join(parts)
 
     def as_dict(self):
         """The summary as JSON data; keys_removed, sign_flips_fixed, warnings and notes only
@@ -77,6 +136,31 @@ class Summary:
             if getattr(self, name):
                 data[name] = getattr(self, name)
         return {**data, **self.measures}
+
+
+_NOTHING = {
+    "bake_rotation": "Nothing baked",
+    "clean_quaternions": "No quaternion keys cleaned",
+    "convert_rotation_mode": "Nothing converted",
+    "orthonormalize": "Nothing repaired",
+}
+
+
+def _plural(n, noun, plural=None):
+    return f"{n} {noun}" if n == 1 else f"{n} {plural or noun + 's'}"
+
+
+def _count_owners(kinds):
+    """ "2 objects", "1 bone", "1 object and 3 bones"."""
+    parts = [_plural(kinds[kind], kind) for kind in ("object", "bone") if kinds.get(kind)]
+    return " and ".join(parts) or "0 objects"
+
+
+def _mode_name(mode):
+    """A rotation mode as Blender's interface names it: Quaternion, Axis Angle, XYZ Euler."""
+    if mode in EULER_MODES:
+        return f"{mode} Euler"
+    return (mode or "").replace("_", " ").title()
 
 
 def owner_label(owner):
@@ -121,6 +205,20 @@ def armature_owners(owners, summary, keep_unanimated=False):
         else:
             summary.skipped.append(f"{owner.name}: no rotation keys; select bones in Pose Mode")
     return chosen
+
+
+def key_range(owners):
+    """(first, last) rotation key frame over the owners (their current rotation mode), or None
+    when none of them has rotation keys."""
+    ranges = []
+    with reading_originals(owners):
+        for owner in owners:
+            for curve in fcurves.find_fcurves(fcurves.rotation_channels(owner)):
+                if curve is not None and len(curve.keyframe_points):
+                    ranges.append(tuple(curve.range()))
+    if not ranges:
+        return None
+    return min(r[0] for r in ranges), max(r[1] for r in ranges)
 
 
 def sign_flips(quats):
@@ -210,7 +308,7 @@ def _readable(owner, summary):
         return None
     curves = fcurves.find_fcurves(channels)
     if all(curve is None for curve in curves):
-        summary.skipped.append(f"{owner_label(owner)}: no {channels.prop} keys")
+        summary.skipped.append(f"{owner_label(owner)}: no rotation keys")
         return None
     # Blender evaluates keys through their modifiers. Cycles only repeats the keyed range, which
     # the bake rewrites, so it stays; any other modifier (Noise, Generator, ...) would be baked
@@ -368,7 +466,29 @@ def plan_bake(
     original_keys="AUTO",
 ):
     """Compute the baked keys of every owner; returns (plans, summary). Raises ValueError on
-    invalid options or keys, before anything is written.
+    invalid options or keys, before anything is written (see `_plan_bake`).
+
+    An owner whose ID has an earlier bake assigned (see ORIGINAL_PROPERTY) is planned from that
+    bake's original action: a rebake bakes the animator's keys again, not the earlier bake."""
+    options = (method, step, frame_start, frame_end, keep_spins, timing, summary)
+    with reading_originals(owners):
+        return _plan_bake(ok, owners, *options, tolerance, original_keys)
+
+
+def _plan_bake(
+    ok,
+    owners,
+    method="SLERP",
+    step=1,
+    frame_start=None,
+    frame_end=None,
+    keep_spins=True,
+    timing="UNIFORM",
+    summary=None,
+    tolerance=DEFAULT_TOLERANCE_DEG,
+    original_keys="AUTO",
+):
+    """plan_bake's work, on the actions assigned as they are.
 
     tolerance (degrees): 0 writes LINEAR keys every `step` frames plus every key, which follow
     the exact motion at those samples only (Blender plays straight lines between them); > 0
@@ -484,15 +604,86 @@ def plan_bake(
     return plans, summary
 
 
+# A bake that keeps the original writes into "<original> (orientkit)" (fcurves.new_action), a
+# copy of the original action whose custom property ORIGINAL_PROPERTY points at the original.
+# A rebake of an ID whose assigned action is such a bake reads the original again
+# (`reading_originals`) and replaces the earlier bake (`write_plans`, `remove_replaced_bakes`),
+# so each ID keeps one bake and one original.
+ORIGINAL_PROPERTY = "orientkit_original"
+
+
+def bake_original(action):
+    """The original action `action` was baked from, if `action` is a bake that kept it (and it
+    still exists), else None."""
+    if action is None:
+        return None
+    original = action.get(ORIGINAL_PROPERTY)
+    return original if isinstance(original, bpy.types.Action) else None
+
+
+def _assign(id_, action):
+    """Assign `action` to `id_`, with the slot of the same identifier as the current one."""
+    anim_data = id_.animation_data
+    identifier = None
+    if fcurves.SLOTTED_ACTIONS and anim_data.action_slot is not None:
+        identifier = anim_data.action_slot.identifier
+    anim_data.action = action
+    if identifier is not None:
+        anim_data.action_slot = action.slots.get(identifier)
+
+
+class reading_originals:  # noqa: N801 - used as a statement: `with reading_originals(owners):`
+    """While planning a rebake: every owner's ID whose assigned action is an earlier bake has
+    its original assigned instead, so the plan reads the animator's keys; the bake is assigned
+    again on exit, whatever happens."""
+
+    def __init__(self, owners):
+        self.swapped = []
+        seen = set()
+        for owner in owners:
+            id_ = owner.id_data
+            if id_.name_full in seen:
+                continue
+            seen.add(id_.name_full)
+            bake = fcurves.assigned_action(id_)
+            if bake_original(bake) is not None:
+                self.swapped.append((id_, bake))
+
+    def __enter__(self):
+        for id_, bake in self.swapped:
+            _assign(id_, bake_original(bake))
+        return self
+
+    def __exit__(self, *exc):
+        for id_, bake in self.swapped:
+            _assign(id_, bake)
+        return False
+
+
 def write_plans(plans, summary, keep_original, progress=None):
-    """Write planned keys. keep_original: each owner's ID gets one new action (a copy of the
-    old one, which keeps a fake user) before its first write."""
+    """Write planned keys. keep_original: each owner's ID gets one new action before its first
+    write, "<original> (orientkit)", a copy of its original action (which keeps a fake user);
+    where the assigned action is an earlier bake, the copy is made from that bake's original
+    and replaces the earlier bake (see `remove_replaced_bakes`)."""
     copied = set()
     for n, plan in enumerate(plans):
         id_ = plan.channels.id
         if keep_original and id_.name_full not in copied:
-            fcurves.new_action(id_, copy=True)
+            current = fcurves.assigned_action(id_)
+            original = bake_original(current)
+            earlier = None
+            if original is not None:
+                earlier = (current, current.name)  # the new bake's name may take its name
+                _assign(id_, original)
+                current = original
+            bake = fcurves.new_action(id_, copy=True)
+            bake[ORIGINAL_PROPERTY] = current
+            if earlier is not None:
+                summary.replaced.append((*earlier, bake))
             copied.add(id_.name_full)
+        action = fcurves.assigned_action(id_)
+        if action is not None and action.name not in summary.actions:
+            summary.actions.append(action.name)
         curves = fcurves.ensure_fcurves(plan.channels)
         if plan.buffers is not None:
             for curve, buffers in zip(curves, plan.buffers, strict=True):
@@ -505,10 +696,23 @@ def write_plans(plans, summary, keep_original, progress=None):
             ):
                 fcurves.write_keys(curve, f, v, m, h)
                 summary.keys_written += len(f)
-        summary.mark_done(owner_label(plan.owner))
+        summary.mark_done(plan.owner)
         if progress is not None:
             progress(n + 1)
     return summary
+
+
+def remove_replaced_bakes(summary):
+    """After a successful rebake: remove each earlier bake it replaced (unless something else
+    still uses it, an NLA strip or a fake user) and give the new bake the earlier one's name."""
+    for old, old_name, new in summary.replaced:
+        if old.users > 0:
+            continue
+        bpy.data.actions.remove(old)
+        written = new.name
+        new.name = old_name
+        summary.actions = [new.name if name == written else name for name in summary.actions]
+    summary.replaced = []
 
 
 def plan_clean_quaternions(ok, owners, summary=None, continuous=True):
@@ -649,38 +853,145 @@ def write_conversions(plans, mode, summary):
                 fcurves.write_keys(curve, f, v, m, h)
                 summary.keys_written += len(f)
         plan.owner.rotation_mode = mode
-        summary.mark_done(owner_label(plan.owner))
+        summary.mark_done(plan.owner)
     return summary
 
 
-def orthonormalize_owners(ok, owners, method="NEAREST", keep_scale=True, summary=None):
-    """Repair the 3×3 part of each owner's matrix_basis; the worst orthonormality error
-    (max |MᵀM − I| of the column-normalized matrix) before and after goes into the summary."""
+# Orthonormality error (max |MᵀM − I| of the column-normalized 3×3 part) up to which a matrix
+# needs no repair: Blender stores matrices in float32, whose rounding alone leaves up to ~1e-7.
+ORTHONORMAL_ERROR = 1e-6
+
+# Column lengths within this of 1 are drift that orthonormalize resets (larger ones are an
+# intended scale, kept): the operator's default; the command line passes none (lengths kept).
+DEFAULT_SCALE_TOLERANCE = 0.01
+
+
+def matrix_properties(owner):
+    """Names of the owner's custom properties holding a 3×3 or 4×4 matrix of numbers (rows, as
+    assigning a mathutils.Matrix to a custom property stores it)."""
+    names = []
+    for name in owner.keys():
+        value = owner[name]
+        if not isinstance(value, list) or len(value) not in (3, 4):
+            continue
+        try:
+            matrix = np.array([list(row) for row in value], dtype=np.float64)
+        except (TypeError, ValueError):
+            continue
+        if matrix.shape in ((3, 3), (4, 4)) and np.all(np.isfinite(matrix)):
+            names.append(name)
+    return names
+
+
+def orthonormalize_owners(
+    ok,
+    owners,
+    method="NEAREST",
+    keep_scale=True,
+    summary=None,
+    scale_tolerance=None,
+    parent_inverse=False,
+    custom_matrices=False,
+):
+    """Repair the 3×3 part of each owner's matrix_basis, and with `parent_inverse` the
+    matrix_parent_inverse of objects, with `custom_matrices` their matrix custom properties
+    (see `matrix_properties`; translation kept). With `scale_tolerance` column lengths within it
+    of 1 are drift and reset to 1, larger ones kept (the parent inverse and custom matrices
+    always keep their intended scale; `keep_scale` is matrix_basis's). Only matrices that need a
+    repair (orthonormality error above ORTHONORMAL_ERROR or a scale reset) are written. The
+    worst error before and after goes into the summary, and how many matrices of each kind
+    were repaired."""
     summary = summary or Summary("orthonormalize")
     if method not in ("NEAREST", "CROSS"):
         raise ValueError(f"unknown method {method!r} (NEAREST or CROSS)")
-    if not owners:
-        return [], summary
     editable = []
     for owner in owners:
-        id_ = owner.id_data
-        if fcurves.is_linked_or_override(id_):
+        if fcurves.is_linked_or_override(owner.id_data):
             summary.skipped.append(f"{owner_label(owner)}: linked or library-override data")
         else:
             editable.append(owner)
     if not editable:
         return [], summary
-    basis = np.array([np.array(owner.matrix_basis) for owner in editable], dtype=np.float64)
-    try:
-        repaired, before, after = ok.orthonormalize_scaled(
-            basis[:, :3, :3], method.lower(), keep_scale=keep_scale
-        )
-    except ValueError as ex:
-        raise ValueError(_owner_error(ex, editable)) from None
-    summary.measures["error_before"] = float(before.max())
-    summary.measures["error_after"] = float(after.max())
-    basis[:, :3, :3] = repaired
-    return list(zip(editable, basis, strict=True)), summary
+    checked = {}
+    for owner in editable:
+        kind = "bone" if isinstance(owner, bpy.types.PoseBone) else "object"
+        checked[kind] = checked.get(kind, 0) + 1
+    summary.repairs["checked"] = _count_owners(checked)
+    targets = [(owner, "matrix_basis", None) for owner in editable]
+    extra = []
+    for owner in editable:
+        if parent_inverse and isinstance(owner, bpy.types.Object):
+            extra.append((owner, "matrix_parent_inverse", None))
+        if custom_matrices:
+            extra += [(owner, "custom", name) for name in matrix_properties(owner)]
+    pairs = []
+    before_all, after_all = [0.0], [0.0]
+    for group, keep in ((targets, keep_scale), (extra, True)):
+        if not group:
+            continue
+        matrices = [_read_matrix(owner, kind, name) for owner, kind, name in group]
+        full = np.array([np.eye(4) if m.shape == (3, 3) else m for m in matrices])
+        for i, m in enumerate(matrices):
+            if m.shape == (3, 3):
+                full[i, :3, :3] = m
+        try:
+            result = ok.orthonormalize_scaled(
+                full[:, :3, :3],
+                method.lower(),
+                keep_scale=keep,
+                **({} if scale_tolerance is None else {"scale_tolerance": scale_tolerance}),
+            )
+        except ValueError as ex:
+            raise ValueError(_owner_error(ex, [owner for owner, _, _ in group])) from None
+        repaired, before, after = result[:3]
+        reset = result[3] if len(result) > 3 else np.zeros(len(group), dtype=np.int32)
+        drift, kept = _scale_counts(ok, full[:, :3, :3], method.lower(), reset, keep)
+        for i, (owner, kind, name) in enumerate(group):
+            needs = before[i] > ORTHONORMAL_ERROR or drift[i] > 0
+            if kind == "matrix_basis":
+                # Without a scale tolerance (the command line) every owner's basis is written;
+                # a quaternion off unit length is drift its matrix does not show.
+                needs = needs or scale_tolerance is None or _off_unit(owner)
+            if kept[i]:
+                summary.repairs["scale_kept"] = summary.repairs.get("scale_kept", 0) + 1
+            if not needs:
+                continue
+            before_all.append(float(before[i]))
+            after_all.append(float(after[i]))
+            if drift[i]:
+                summary.repairs["scale_reset"] = summary.repairs.get("scale_reset", 0) + 1
+            out = full[i].copy()
+            out[:3, :3] = repaired[i]
+            pairs.append((owner, kind, name, out if matrices[i].shape == (4, 4) else out[:3, :3]))
+    summary.measures["error_before"] = max(before_all)
+    summary.measures["error_after"] = max(after_all)
+    return pairs, summary
+
+
+def _off_unit(owner):
+    """True for a quaternion owner whose rotation_quaternion is not of unit length (writing its
+    matrix_basis makes it so)."""
+    if owner.rotation_mode != "QUATERNION":
+        return False
+    return abs(owner.rotation_quaternion.magnitude - 1.0) > ORTHONORMAL_ERROR
+
+
+def _read_matrix(owner, kind, name):
+    if kind == "custom":
+        return np.array([list(row) for row in owner[name]], dtype=np.float64)
+    return np.array(getattr(owner, kind), dtype=np.float64)
+
+
+def _scale_counts(ok, matrices, method, reset, keep_scale):
+    """Per matrix: how many columns the repair resets to length 1 beyond float32 rounding
+    (ORTHONORMAL_ERROR), and how many keep an intended scale, by the native module's own
+    decomposition: `reset` counts the columns within the scale tolerance, an infinite tolerance
+    every column off 1. Without keep_scale every length becomes 1 and none is kept."""
+    off = ok.orthonormalize_scaled(matrices, method, scale_tolerance=np.inf)[3]
+    rounding = ok.orthonormalize_scaled(matrices, method, scale_tolerance=ORTHONORMAL_ERROR)[3]
+    if not keep_scale:
+        return off - rounding, np.zeros(len(off), dtype=int)
+    return np.maximum(reset - rounding, 0), off - reset
 
 
 def _owner_error(ex, owners):
@@ -693,9 +1004,16 @@ def _owner_error(ex, owners):
 
 
 def write_matrices(pairs, summary):
+    """Write the repaired matrices of `orthonormalize_owners` and count them by kind."""
     from mathutils import Matrix
 
-    for owner, matrix in pairs:
-        owner.matrix_basis = Matrix(matrix.tolist())
-        summary.mark_done(owner_label(owner))
+    for owner, kind, name, matrix in pairs:
+        value = Matrix(matrix.tolist())
+        if kind == "custom":
+            owner[name] = value
+        else:
+            setattr(owner, kind, value)
+        summary.repairs["matrices"] = summary.repairs.get("matrices", 0) + 1
+        summary.repairs[kind] = summary.repairs.get(kind, 0) + 1
+        summary.mark_done(owner)
     return summary

@@ -244,6 +244,7 @@ def process_file(bpy, ok, actions, transaction, args, path, target):
         in_place = not (args.job == "bake" and not args.no_keep_original)
         with transaction.Transaction(owners, in_place):
             summary = _run_job(ok, actions, args, owners)
+        actions.remove_replaced_bakes(summary)
     except (LookupError, ValueError) as ex:
         record["error"] = str(ex)
         return record

@@ -458,6 +458,10 @@ def evaluate_channels(channels, frames):
     return result
 
 
+# The name of an action orientkit makes for an ID: "<the previous action's name> (orientkit)".
+ACTION_SUFFIX = " (orientkit)"
+
+
 def new_action(id_, name=None, copy=False):
     """Assign a new action to `id_` and return it; the previous action (if any) gets
     `use_fake_user = True` so it survives without users.
@@ -466,17 +470,17 @@ def new_action(id_, name=None, copy=False):
     it), a layer, a keyframe strip and the slot's channelbag, and the slot is assigned.
     copy=True: a copy of the previous action (same F-curves; with slotted actions the copy of the
     previously assigned slot is assigned), so channels the caller does not rewrite keep their
-    animation. name: the new action's name (default: "<previous or ID name>_orientkit").
+    animation. name: the new action's name (default: "<previous or ID name> (orientkit)").
     """
     anim_data = id_.animation_data or id_.animation_data_create()
     old = anim_data.action
     base = old.name if old is not None else f"{id_.name}Action"
     if copy and old is not None:
         action = old.copy()
-        action.name = name or f"{base}_orientkit"
+        action.name = name or base + ACTION_SUFFIX
         action.use_fake_user = False
     else:
-        action = bpy.data.actions.new(name or f"{base}_orientkit")
+        action = bpy.data.actions.new(name or base + ACTION_SUFFIX)
     if old is not None:
         old.use_fake_user = True
 

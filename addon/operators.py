@@ -1,21 +1,115 @@
 """orientkit's operators: thin wrappers that pick the owners from the context, run a job of
 `actions` and report what it did. Errors are reports, never tracebacks."""
 
+import math
+
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 from . import actions, native
 from .transaction import Transaction
 
-METHOD_ITEMS = (
+# The production methods (the sidebar's Method) and the textbook ones kept for comparison
+# (a "Compare" section of their own in the sidebar and the menus).
+PRODUCTION_METHOD_ITEMS = (
     ("SLERP", "Slerp", "Constant-speed shortest arc between keys"),
     ("SQUAD", "Squad", "Smooth (C1) spline through every key"),
     ("NLERP", "Nlerp", "Normalized linear blend of quaternions (fast, uneven speed)"),
-    ("EULER", "Euler", "Direct interpolation of Euler angles (comparison)"),
-    ("AXIS_ANGLE", "Axis-Angle", "Textbook axis-angle interpolation (comparison)"),
-    ("EXPMAP", "Exponential Map", "Linear interpolation of rotation vectors (comparison)"),
 )
-MODE_ITEMS = tuple((mode, mode.replace("_", " ").title(), "") for mode in actions.ROTATION_MODES)
+COMPARISON_METHOD_ITEMS = (
+    (
+        "EULER",
+        "Euler Angles",
+        "Comparison: straight interpolation of the Euler angles (what Blender's Euler curves do)",
+    ),
+    (
+        "AXIS_ANGLE",
+        "Axis-Angle",
+        "Comparison: textbook interpolation of the axis and the angle apart",
+    ),
+    (
+        "EXPMAP",
+        "Exponential Map",
+        "Comparison: straight interpolation of the rotation vectors (axis times angle)",
+    ),
+)
+METHOD_ITEMS = PRODUCTION_METHOD_ITEMS + COMPARISON_METHOD_ITEMS
+
+RANGE_ITEMS = (
+    ("KEYS", "Keys", "From each owner's first rotation key to its last"),
+    ("SCENE", "Scene", "The scene's frame range (its Start and End)"),
+    (
+        "PREVIEW",
+        "Preview",
+        "The scene's preview range (the scene's frame range when no preview range is set)",
+    ),
+    ("CUSTOM", "Custom", "The Start and End frames given here"),
+)
+
+_MODE_DESCRIPTIONS = {
+    "QUATERNION": "Quaternion (W, X, Y, Z): no gimbal lock",
+    "AXIS_ANGLE": "Axis Angle (W: angle, X, Y, Z: axis)",
+}
+MODE_ITEMS = tuple(
+    (
+        mode,
+        actions._mode_name(mode),
+        _MODE_DESCRIPTIONS.get(mode, f"Euler angles, applied in the order {', '.join(mode)}"),
+    )
+    for mode in actions.ROTATION_MODES
+)
+
+ORIGINAL_KEYS_ITEMS = (
+    (
+        "AUTO",
+        "Auto",
+        "Release the keys of an owner keyed densely (at least one key per frame on average "
+        "over its keyed range: motion capture), keep an animator's sparser keys",
+    ),
+    ("KEEP", "Keep", "Every original key frame stays a key"),
+    (
+        "RELEASE",
+        "Release",
+        "Only the range ends and the ends of stepped (Constant) segments stay keys; the "
+        "tolerance bounds the angle to the original motion at every time",
+    ),
+)
+TIMING_ITEMS = (
+    ("UNIFORM", "Uniform", "Constant angular speed within each segment"),
+    ("KEYS", "Keys", "Slerp path, paced by the easing of the original curves between the keys"),
+)
+ORTHONORMALIZE_METHOD_ITEMS = (
+    (
+        "NEAREST",
+        "Nearest",
+        "The closest rotation to the drifted matrix (polar decomposition): every axis moves "
+        "as little as possible",
+    ),
+    (
+        "CROSS",
+        "Cross",
+        "Textbook cross products: the X axis keeps its direction exactly, Z and Y are rebuilt "
+        "square to it",
+    ),
+)
+
+# Operator options that hold for one call only: a redo changes them for that call, and Blender
+# does not carry them over to the next call (which starts from the scene's settings).
+_ONCE = {"SKIP_SAVE"}
+
+TOLERANCE_DESCRIPTION = (
+    "Largest angle between the written curves, as Blender plays them, and the exact motion "
+    "(the slerp path between its samples) at every time: the fewest BEZIER keys that stay "
+    "within it. 0 writes a LINEAR key every Step frames and keeps every original key"
+)
+CONVERT_TOLERANCE_DESCRIPTION = (
+    "0: a LINEAR key every frame; above 0: the fewest BEZIER keys within this angle of the "
+    "original motion at every frame and sub-frame"
+)
+SCALE_TOLERANCE_DESCRIPTION = (
+    "Axis lengths within this of 1 are drift and are reset to 1; lengths further from 1 are an "
+    "intended scale and are kept (0.01: 1 percent)"
+)
 
 
 def selected_owners(context):
@@ -42,7 +136,7 @@ class _Job:
             return {"CANCELLED"}
         owners = selected_owners(context)
         if not owners:
-            self.report({"WARNING"}, "orientkit: nothing selected")
+            self.report({"WARNING"}, "Nothing selected: select objects, or pose bones in Pose Mode")
             return {"CANCELLED"}
         summary = actions.Summary(self.job)
         if self.armature_bones and context.mode != "POSE":
@@ -50,7 +144,7 @@ class _Job:
         try:
             planned, summary = plan(ok, owners, summary)
         except ValueError as ex:
-            self.report({"ERROR"}, f"orientkit: {ex}; nothing was changed")
+            self.report({"ERROR"}, f"{ex}; nothing was changed")
             return {"CANCELLED"}
         wm = context.window_manager
         wm.progress_begin(0, max(len(owners), 1))
@@ -58,10 +152,11 @@ class _Job:
             with Transaction(owners, in_place=self.in_place):
                 write(planned, summary, wm.progress_update)
         except Exception as ex:  # noqa: BLE001 - any failure is reported, the scene restored
-            self.report({"ERROR"}, f"orientkit: writing failed ({ex}); nothing was changed")
+            self.report({"ERROR"}, f"Writing failed ({ex}); nothing was changed")
             return {"CANCELLED"}
         finally:
             wm.progress_end()
+        actions.remove_replaced_bakes(summary)
         for warning in summary.warnings:
             self.report({"WARNING"}, warning)
         level = {"WARNING"} if summary.skipped else {"INFO"}
@@ -69,87 +164,169 @@ class _Job:
         return {"FINISHED"} if summary.done else {"CANCELLED"}
 
 
+def _settings(context):
+    """The scene's orientkit settings (ui.OrientkitSettings), or None before registration."""
+    return getattr(context.scene, "orientkit", None)
+
+
+def _fill_unset(operator, settings, names):
+    """Give each of `names` not set by the caller the value of the scene setting of that name:
+    the sidebar, the menus and F3 all start from the settings the sidebar shows."""
+    if settings is None:
+        return
+    props = operator.properties
+    for name in names:
+        if not props.is_property_set(name):
+            setattr(operator, name, getattr(settings, name))
+
+
 class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
-    """Bake slerp/squad orientations between rotation keys onto the rotation channels"""
+    """Bake slerp or squad orientations between the rotation keys onto the rotation channels
+    of the selected objects or pose bones"""
 
     bl_idname = "orientkit.bake_rotation"
     bl_label = "Bake Rotation"
     bl_options = {"REGISTER", "UNDO"}
     job = "bake_rotation"
     armature_bones = True
+    # What invoke takes from the scene's settings when the caller did not set it.
+    from_settings = (
+        "method",
+        "frame_range",
+        "tolerance",
+        "step",
+        "timing",
+        "original_keys",
+        "keep_original",
+        "keep_spins",
+    )
 
-    method: EnumProperty(name="Method", items=METHOD_ITEMS, default="SLERP")
+    method: EnumProperty(
+        name="Method",
+        description="How the orientation moves from one key to the next",
+        items=METHOD_ITEMS,
+        default="SLERP",
+        options=_ONCE,
+    )
+    frame_range: EnumProperty(
+        name="Range",
+        description="Which frames to bake",
+        items=RANGE_ITEMS,
+        default="KEYS",
+        options=_ONCE,
+    )
+    frame_start: IntProperty(
+        name="Start",
+        description="First frame baked (Custom range; the other ranges show theirs here)",
+        default=1,
+        options=_ONCE,
+    )
+    frame_end: IntProperty(
+        name="End",
+        description="Last frame baked (Custom range; the other ranges show theirs here)",
+        default=250,
+        options=_ONCE,
+    )
     step: IntProperty(
         name="Step",
-        description="Frames between the LINEAR keys of a bake with tolerance 0 (a bake with a "
+        description="Frames between the LINEAR keys of a bake with Tolerance 0 (a bake with a "
         "tolerance samples every quarter frame)",
         default=1,
         min=1,
+        options=_ONCE,
     )
-    frame_start: IntProperty(name="Start", description="First frame (default: first key)")
-    frame_end: IntProperty(name="End", description="Last frame (default: last key)")
     keep_original: BoolProperty(
         name="Keep Original",
-        description="Bake into a new action and keep the original one (with a fake user)",
+        description="Bake into the action '<original> (orientkit)' and keep the original "
+        "action (with a fake user); a rebake replaces its earlier bake",
         default=True,
+        options=_ONCE,
     )
     keep_spins: BoolProperty(
         name="Keep Spins",
         description="Keep keyed turns of more than half a turn instead of the shortest path",
         default=True,
+        options=_ONCE,
     )
     tolerance: FloatProperty(
         name="Tolerance",
-        description="Largest angle (degrees) between the written curves, as Blender plays them, "
-        "and the exact motion (the slerp path between its samples) at every time: the fewest "
-        "BEZIER keys that stay within it. 0 writes a LINEAR key every step and keeps every "
-        "original key; it does not follow the path between the samples",
-        default=actions.DEFAULT_TOLERANCE_DEG,
+        description=TOLERANCE_DESCRIPTION,
+        subtype="ANGLE",
+        unit="ROTATION",
+        default=math.radians(actions.DEFAULT_TOLERANCE_DEG),
         min=0.0,
-        soft_max=1.0,
+        soft_max=math.radians(5.0),
         precision=3,
+        options=_ONCE,
     )
     original_keys: EnumProperty(
         name="Original Keys",
         description="Which original key frames stay keys of a bake with a tolerance (with "
-        "tolerance 0 every original key is kept)",
-        items=(
-            (
-                "AUTO",
-                "Auto",
-                "Release the keys of an owner keyed densely (at least one key per frame on "
-                "average over its keyed range: motion capture), keep an animator's sparser keys",
-            ),
-            ("KEEP", "Keep", "Every original key frame stays a key"),
-            (
-                "RELEASE",
-                "Release",
-                "Only the range ends and the ends of stepped (Constant) segments stay keys; "
-                "the tolerance bounds the angle to the original motion at every time",
-            ),
-        ),
+        "Tolerance 0 every original key is kept)",
+        items=ORIGINAL_KEYS_ITEMS,
         default="AUTO",
+        options=_ONCE,
     )
     timing: EnumProperty(
         name="Timing",
-        items=(
-            ("UNIFORM", "Uniform", "Constant angular speed within each segment"),
-            (
-                "KEYS",
-                "Keys",
-                "Slerp path, paced by the easing of the original curves between the keys",
-            ),
-        ),
+        description="How fast the orientation moves along the path between two keys",
+        items=TIMING_ITEMS,
         default="UNIFORM",
+        options=_ONCE,
     )
+
+    def invoke(self, context, event):
+        _fill_unset(self, _settings(context), self.from_settings)
+        settings = _settings(context)
+        if settings is not None and self.frame_range == "CUSTOM":
+            _fill_unset(self, settings, ("frame_start", "frame_end"))
+        return self.execute(context)
+
+    def _range(self, context, owners):
+        """(start, end) for plan_bake (None: each owner's own first or last key), after showing
+        the range's real frames in frame_start and frame_end."""
+        scene = context.scene
+        if self.frame_range == "CUSTOM":
+            return self.frame_start, self.frame_end
+        if self.frame_range == "SCENE" or (
+            self.frame_range == "PREVIEW" and not scene.use_preview_range
+        ):
+            self.frame_start, self.frame_end = scene.frame_start, scene.frame_end
+            return scene.frame_start, scene.frame_end
+        if self.frame_range == "PREVIEW":
+            self.frame_start, self.frame_end = scene.frame_preview_start, scene.frame_preview_end
+            return scene.frame_preview_start, scene.frame_preview_end
+        keyed = actions.key_range(owners)
+        if keyed is not None:
+            self.frame_start, self.frame_end = math.floor(keyed[0]), math.ceil(keyed[1])
+        return None, None
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(self, "method")
+        layout.prop(self, "frame_range")
+        col = layout.column(align=True)
+        col.enabled = self.frame_range == "CUSTOM"
+        col.prop(self, "frame_start")
+        col.prop(self, "frame_end")
+        layout.prop(self, "tolerance")
+        row = layout.row()
+        row.enabled = self.tolerance == 0.0
+        row.prop(self, "step")
+        row = layout.row()
+        row.enabled = self.tolerance > 0.0
+        row.prop(self, "original_keys")
+        layout.prop(self, "timing")
+        layout.prop(self, "keep_original")
+        layout.prop(self, "keep_spins")
 
     def execute(self, context):
         self.in_place = not self.keep_original
-        props = self.properties
-        start = self.frame_start if props.is_property_set("frame_start") else None
-        end = self.frame_end if props.is_property_set("frame_end") else None
 
         def plan(ok, owners, summary):
+            start, end = self._range(context, owners)
             return actions.plan_bake(
                 ok,
                 owners,
@@ -160,7 +337,7 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
                 self.keep_spins,
                 self.timing,
                 summary,
-                tolerance=self.tolerance,
+                tolerance=math.degrees(self.tolerance),
                 original_keys=self.original_keys,
             )
 
@@ -171,7 +348,8 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
 
 
 class ORIENTKIT_OT_orthonormalize(_Job, bpy.types.Operator):
-    """Repair drifted rotation matrices of the selected objects or pose bones"""
+    """Repair drifted rotation matrices of the selected objects or pose bones: their
+    transforms, parent inverse matrices and matrix custom properties"""
 
     bl_idname = "orientkit.orthonormalize"
     bl_label = "Orthonormalize"
@@ -180,26 +358,65 @@ class ORIENTKIT_OT_orthonormalize(_Job, bpy.types.Operator):
 
     method: EnumProperty(
         name="Method",
-        items=(
-            ("NEAREST", "Nearest", "The closest rotation (polar decomposition)"),
-            ("CROSS", "Cross", "Textbook cross products: the X axis keeps its direction"),
-        ),
+        description="How a drifted matrix becomes a rotation again",
+        items=ORTHONORMALIZE_METHOD_ITEMS,
         default="NEAREST",
+        options=_ONCE,
     )
     keep_scale: BoolProperty(
-        name="Keep Scale", description="Keep column lengths as the scale", default=True
+        name="Keep Scale",
+        description="Keep the transform's intended scale (lengths off 1 by more than Scale "
+        "Drift); off: every axis of the transform gets length 1",
+        default=True,
+        options=_ONCE,
+    )
+    scale_tolerance: FloatProperty(
+        name="Scale Drift",
+        description=SCALE_TOLERANCE_DESCRIPTION,
+        default=actions.DEFAULT_SCALE_TOLERANCE,
+        min=0.0,
+        soft_max=0.1,
+        precision=3,
+        step=0.1,
+        options=_ONCE,
+    )
+    parent_inverse: BoolProperty(
+        name="Parent Inverse",
+        description="Also repair the parent inverse matrix of the selected objects (its "
+        "translation kept)",
+        default=True,
+        options=_ONCE,
+    )
+    custom_matrices: BoolProperty(
+        name="Matrix Properties",
+        description="Also repair custom properties holding a 3x3 or 4x4 matrix (the 3x3 part; "
+        "the translation kept)",
+        default=True,
+        options=_ONCE,
     )
     animated: BoolProperty(
         name="Animated",
         description="Also repair every keyed frame of the rotation channels (quaternion keys "
         "are normalized; Euler and axis-angle keys are always rotations)",
         default=False,
+        options=_ONCE,
     )
+
+    def invoke(self, context, event):
+        _fill_unset(self, _settings(context), ("scale_tolerance",))
+        return self.execute(context)
 
     def execute(self, context):
         def plan(ok, owners, summary):
             pairs, summary = actions.orthonormalize_owners(
-                ok, owners, self.method, self.keep_scale, summary
+                ok,
+                owners,
+                self.method,
+                self.keep_scale,
+                summary,
+                scale_tolerance=self.scale_tolerance,
+                parent_inverse=self.parent_inverse,
+                custom_matrices=self.custom_matrices,
             )
             keys = []
             if self.animated:
@@ -218,7 +435,8 @@ class ORIENTKIT_OT_orthonormalize(_Job, bpy.types.Operator):
 
 
 class ORIENTKIT_OT_clean_quaternions(_Job, bpy.types.Operator):
-    """Normalize quaternion keys and make their signs continuous"""
+    """Normalize the quaternion keys of the selected objects or pose bones and make their
+    signs continuous, so Blender no longer plays the long way round between two keys"""
 
     bl_idname = "orientkit.clean_quaternions"
     bl_label = "Clean Quaternions"
@@ -234,7 +452,8 @@ class ORIENTKIT_OT_clean_quaternions(_Job, bpy.types.Operator):
 
 
 class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
-    """Convert the rotation mode and its keyed animation without changing the motion"""
+    """Convert the rotation mode of the selected objects or pose bones, with their keyed
+    animation, without changing the motion"""
 
     bl_idname = "orientkit.convert_rotation_mode"
     bl_label = "Convert Rotation Mode"
@@ -243,21 +462,36 @@ class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
     armature_bones = True
     keep_unanimated = True  # an unkeyed owner only changes mode
 
-    mode: EnumProperty(name="Mode", items=MODE_ITEMS, default="QUATERNION")
+    mode: EnumProperty(
+        name="Mode",
+        description="The rotation mode to convert to",
+        items=MODE_ITEMS,
+        default="QUATERNION",
+        options=_ONCE,
+    )
     tolerance: FloatProperty(
         name="Tolerance",
-        description="0: a LINEAR key every frame; > 0: the fewest BEZIER keys within this many "
-        "degrees of the original motion at every frame and sub-frame",
+        description=CONVERT_TOLERANCE_DESCRIPTION,
+        subtype="ANGLE",
+        unit="ROTATION",
         default=0.0,
         min=0.0,
-        soft_max=1.0,
+        soft_max=math.radians(5.0),
         precision=3,
+        options=_ONCE,
     )
+
+    def invoke(self, context, event):
+        settings = _settings(context)
+        if settings is not None and not self.properties.is_property_set("tolerance"):
+            self.tolerance = settings.convert_tolerance
+        return self.execute(context)
 
     def execute(self, context):
         def plan(ok, owners, summary):
+            summary.mode = self.mode
             return actions.plan_convert_rotation_mode(
-                ok, owners, self.mode, summary, tolerance=self.tolerance
+                ok, owners, self.mode, summary, tolerance=math.degrees(self.tolerance)
             )
 
         def write(plans, summary, progress):

@@ -1,72 +1,297 @@
-"""The "Orient" sidebar tab (3D Viewport, Graph Editor, Dope Sheet) and the add-on preferences."""
+"""Where a user finds orientkit: the "Orient" sidebar tab (3D Viewport, Graph Editor, Dope Sheet)
+with its Bake, Repair and Convert panels, entries in Blender's own menus (so F3 finds every
+operator), and the links of the add-on preferences.
+
+The sidebar's settings live on the scene (`Scene.orientkit`, an OrientkitSettings): saved with
+the file and undoable like any scene data. An operator started from the sidebar, a menu or F3
+takes every option the caller did not set from them (the operators' invoke), and no operator
+option carries over from one call to the next.
+"""
+
+import math
 
 import bpy
-from bpy.props import EnumProperty, IntProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty
 
-from .operators import METHOD_ITEMS, MODE_ITEMS
+from . import actions
+from .operators import (
+    COMPARISON_METHOD_ITEMS,
+    CONVERT_TOLERANCE_DESCRIPTION,
+    MODE_ITEMS,
+    ORIGINAL_KEYS_ITEMS,
+    PRODUCTION_METHOD_ITEMS,
+    RANGE_ITEMS,
+    SCALE_TOLERANCE_DESCRIPTION,
+    TIMING_ITEMS,
+    TOLERANCE_DESCRIPTION,
+)
+
+# The project's pages, shown in the add-on preferences (bl_info and blender_manifest.toml name
+# the same ones).
+DOC_URL = "https://github.com/orientkit/orientkit#readme"
+TRACKER_URL = "https://github.com/orientkit/orientkit/issues"
+
+
+class OrientkitSettings(bpy.types.PropertyGroup):
+    """The sidebar's settings of one scene."""
+
+    method: EnumProperty(
+        name="Method",
+        description="How the orientation moves from one key to the next",
+        items=PRODUCTION_METHOD_ITEMS,
+        default="SLERP",
+    )
+    frame_range: EnumProperty(
+        name="Range", description="Which frames to bake", items=RANGE_ITEMS, default="KEYS"
+    )
+    frame_start: IntProperty(name="Start", description="First frame of a Custom range", default=1)
+    frame_end: IntProperty(name="End", description="Last frame of a Custom range", default=250)
+    tolerance: FloatProperty(
+        name="Tolerance",
+        description=TOLERANCE_DESCRIPTION,
+        subtype="ANGLE",
+        unit="ROTATION",
+        default=math.radians(actions.DEFAULT_TOLERANCE_DEG),
+        min=0.0,
+        soft_max=math.radians(5.0),
+        precision=3,
+    )
+    step: IntProperty(
+        name="Step",
+        description="Frames between the LINEAR keys of a bake with Tolerance 0",
+        default=1,
+        min=1,
+    )
+    timing: EnumProperty(
+        name="Timing",
+        description="How fast the orientation moves along the path between two keys",
+        items=TIMING_ITEMS,
+        default="UNIFORM",
+    )
+    original_keys: EnumProperty(
+        name="Original Keys",
+        description="Which original key frames stay keys of a bake with a tolerance",
+        items=ORIGINAL_KEYS_ITEMS,
+        default="AUTO",
+    )
+    keep_original: BoolProperty(
+        name="Keep Original",
+        description="Bake into the action '<original> (orientkit)' and keep the original "
+        "action; a rebake replaces its earlier bake",
+        default=True,
+    )
+    keep_spins: BoolProperty(
+        name="Keep Spins",
+        description="Keep keyed turns of more than half a turn instead of the shortest path",
+        default=True,
+    )
+    scale_tolerance: FloatProperty(
+        name="Scale Drift",
+        description=SCALE_TOLERANCE_DESCRIPTION,
+        default=actions.DEFAULT_SCALE_TOLERANCE,
+        min=0.0,
+        soft_max=0.1,
+        precision=3,
+        step=0.1,
+    )
+    convert_mode: EnumProperty(
+        name="Convert To",
+        description="The rotation mode Convert Rotation Mode converts to",
+        items=MODE_ITEMS,
+        default="QUATERNION",
+    )
+    convert_tolerance: FloatProperty(
+        name="Tolerance",
+        description=CONVERT_TOLERANCE_DESCRIPTION,
+        subtype="ANGLE",
+        unit="ROTATION",
+        default=0.0,
+        min=0.0,
+        soft_max=math.radians(5.0),
+        precision=3,
+    )
 
 
 class OrientkitPreferences(bpy.types.AddonPreferences):
+    """Links only: every setting is the scene's (OrientkitSettings)."""
+
     bl_idname = __package__
 
-    default_method: EnumProperty(name="Default Method", items=METHOD_ITEMS, default="SLERP")
-    default_step: IntProperty(name="Default Step", default=1, min=1)
-    convert_mode: EnumProperty(name="Convert To", items=MODE_ITEMS, default="QUATERNION")
-
     def draw(self, context):
-        layout = self.layout
-        layout.prop(self, "default_method")
-        layout.prop(self, "default_step")
+        row = self.layout.row()
+        row.operator("wm.url_open", text="Documentation", icon="HELP").url = DOC_URL
+        row.operator("wm.url_open", text="Report a Bug", icon="URL").url = TRACKER_URL
 
 
-def preferences(context):
-    addon = context.preferences.addons.get(__package__)
-    return addon.preferences if addon is not None else None
+def _comparison_buttons(layout):
+    for identifier, name, _ in COMPARISON_METHOD_ITEMS:
+        layout.operator("orientkit.bake_rotation", text=f"Bake {name}").method = identifier
 
 
-class _OrientPanel:
+class _Sidebar:
     bl_region_type = "UI"
     bl_category = "Orient"
-    bl_label = "orientkit"
+
+
+class _Main(_Sidebar):
+    bl_label = "Orientkit"
 
     def draw(self, context):
-        prefs = preferences(context)
+        self.layout.label(text="Selected objects, or pose bones in Pose Mode")
+
+
+class _Bake(_Sidebar):
+    bl_label = "Bake"
+
+    def draw(self, context):
+        settings = context.scene.orientkit
         layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(settings, "method")
+        layout.prop(settings, "frame_range")
+        if settings.frame_range == "CUSTOM":
+            col = layout.column(align=True)
+            col.prop(settings, "frame_start")
+            col.prop(settings, "frame_end")
+        layout.prop(settings, "tolerance")
+        row = layout.row()
+        row.enabled = settings.tolerance == 0.0
+        row.prop(settings, "step")
+        layout.operator("orientkit.bake_rotation", icon="ACTION")
+
+
+class _BakeOptions(_Sidebar):
+    bl_label = "Options"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        settings = context.scene.orientkit
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(settings, "timing")
+        row = layout.row()
+        row.enabled = settings.tolerance > 0.0
+        row.prop(settings, "original_keys")
+        layout.prop(settings, "keep_original")
+        layout.prop(settings, "keep_spins")
+
+
+class _Compare(_Sidebar):
+    bl_label = "Compare"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        col = self.layout.column(align=True)
+        col.label(text="Textbook methods, for comparison")
+        _comparison_buttons(col)
+
+
+class _Repair(_Sidebar):
+    bl_label = "Repair"
+
+    def draw(self, context):
+        settings = context.scene.orientkit
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(settings, "scale_tolerance")
         col = layout.column(align=True)
-        col.label(text="Bake")
-        if prefs is not None:
-            col.prop(prefs, "default_method", text="")
-            col.prop(prefs, "default_step")
-            op = col.operator("orientkit.bake_rotation")
-            op.method = prefs.default_method
-            op.step = prefs.default_step
-        else:
-            col.operator("orientkit.bake_rotation")
-        col = layout.column(align=True)
-        col.label(text="Repair")
-        col.operator("orientkit.orthonormalize", text="Nearest Rotation").method = "NEAREST"
-        col.operator("orientkit.orthonormalize", text="Cross Products").method = "CROSS"
-        col.operator("orientkit.clean_quaternions")
-        col = layout.column(align=True)
-        col.label(text="Convert")
-        if prefs is not None:
-            col.prop(prefs, "convert_mode", text="")
-            col.operator("orientkit.convert_rotation_mode").mode = prefs.convert_mode
+        col.operator("orientkit.orthonormalize", text="Orthonormalize (Nearest)").method = "NEAREST"
+        col.operator("orientkit.orthonormalize", text="Orthonormalize (Cross)").method = "CROSS"
+        layout.operator("orientkit.clean_quaternions")
 
 
-class ORIENTKIT_PT_view3d(_OrientPanel, bpy.types.Panel):
-    bl_space_type = "VIEW_3D"
-    bl_idname = "ORIENTKIT_PT_view3d"
+class _Convert(_Sidebar):
+    bl_label = "Convert"
+
+    def draw(self, context):
+        settings = context.scene.orientkit
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(settings, "convert_mode")
+        layout.prop(settings, "convert_tolerance")
+        layout.operator("orientkit.convert_rotation_mode").mode = settings.convert_mode
 
 
-class ORIENTKIT_PT_graph(_OrientPanel, bpy.types.Panel):
-    bl_space_type = "GRAPH_EDITOR"
-    bl_idname = "ORIENTKIT_PT_graph"
+# One set of panels per editor: a main panel and its sub-panels (bl_parent_id).
+_EDITORS = (("view3d", "VIEW_3D"), ("graph", "GRAPH_EDITOR"), ("dopesheet", "DOPESHEET_EDITOR"))
+_PARTS = (("bake", _Bake), ("bake_options", _BakeOptions), ("compare", _Compare))
+_PARTS += (("repair", _Repair), ("convert", _Convert))
 
 
-class ORIENTKIT_PT_dopesheet(_OrientPanel, bpy.types.Panel):
-    bl_space_type = "DOPESHEET_EDITOR"
-    bl_idname = "ORIENTKIT_PT_dopesheet"
+def _panels():
+    panels = []
+    for suffix, space in _EDITORS:
+        main = f"ORIENTKIT_PT_{suffix}"
+        panels.append(
+            type(main, (_Main, bpy.types.Panel), {"bl_space_type": space, "bl_idname": main})
+        )
+        for part, base in _PARTS:
+            parent = f"ORIENTKIT_PT_{suffix}_bake" if part == "bake_options" else main
+            name = f"ORIENTKIT_PT_{suffix}_{part}"
+            attributes = {"bl_space_type": space, "bl_idname": name, "bl_parent_id": parent}
+            panels.append(type(name, (base, bpy.types.Panel), attributes))
+    return tuple(panels)
 
 
-classes = (OrientkitPreferences, ORIENTKIT_PT_view3d, ORIENTKIT_PT_graph, ORIENTKIT_PT_dopesheet)
+class ORIENTKIT_MT_compare(bpy.types.Menu):
+    """Bakes with the textbook methods, to compare with slerp and squad"""
+
+    bl_idname = "ORIENTKIT_MT_compare"
+    bl_label = "Compare Rotation Bakes"
+
+    def draw(self, context):
+        _comparison_buttons(self.layout)
+
+
+def _animation_entries(self, context):
+    layout = self.layout
+    layout.separator()
+    layout.operator("orientkit.bake_rotation")
+    layout.menu("ORIENTKIT_MT_compare")
+    layout.operator("orientkit.clean_quaternions")
+    layout.operator_menu_enum("orientkit.convert_rotation_mode", "mode")
+
+
+def _repair_entries(self, context):
+    layout = self.layout
+    layout.separator()
+    layout.operator(
+        "orientkit.orthonormalize", text="Orthonormalize Rotation (Nearest)"
+    ).method = "NEAREST"
+    layout.operator(
+        "orientkit.orthonormalize", text="Orthonormalize Rotation (Cross)"
+    ).method = "CROSS"
+
+
+# Blender's menus that get orientkit's entries (each exists in 3.4 and in 5.x): Object ▸
+# Animation (Pose Mode shows the same menu as Pose ▸ Animation), the Graph Editor's and the Dope
+# Sheet's Key menus, and Object ▸ Apply / Pose ▸ Apply for the repairs.
+MENUS = (
+    ("VIEW3D_MT_object_animation", _animation_entries),
+    ("GRAPH_MT_key", _animation_entries),
+    ("DOPESHEET_MT_key", _animation_entries),
+    ("VIEW3D_MT_object_apply", _repair_entries),
+    ("VIEW3D_MT_pose_apply", _repair_entries),
+)
+
+classes = (OrientkitSettings, OrientkitPreferences, ORIENTKIT_MT_compare, *_panels())
+
+
+def register():
+    """After the classes: the scene's settings and the menu entries."""
+    bpy.types.Scene.orientkit = PointerProperty(
+        type=OrientkitSettings, name="Orientkit", description="The Orient sidebar's settings"
+    )
+    for menu, draw in MENUS:
+        getattr(bpy.types, menu).append(draw)
+
+
+def unregister():
+    """Before the classes."""
+    for menu, draw in MENUS:
+        getattr(bpy.types, menu).remove(draw)
+    del bpy.types.Scene.orientkit

@@ -9,6 +9,7 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -560,27 +561,40 @@ PYBIND11_MODULE(_core, m) {
       "keeps its direction); 'nearest' is the closest rotation in the Frobenius norm.");
   m.def(
       "orthonormalize_scaled",
-      [](py::handle mat, const std::string& method, bool keep_scale) {
+      [](py::handle mat, const std::string& method, bool keep_scale,
+         py::object scale_tolerance) -> py::tuple {
         const char* fn = "orthonormalize_scaled";
         const ok::OrthoMethod meth = ortho_method_arg(fn, method);
+        const bool drift = !scale_tolerance.is_none();
+        const double tol = drift ? scale_tolerance.cast<double>() : 0.0;
+        if (!(tol >= 0.0))
+          throw py::value_error(std::string(fn) + ": scale_tolerance must be >= 0 (or inf)");
         Arg a = take(fn, "m", mat, {3, 3});
         Array out = make(a.lead, {3, 3});
         Array before = make(a.lead, {});
         Array after = make(a.lead, {});
         const size_t n = count(a.lead);
+        py::array_t<std::int32_t> reset(std::vector<py::ssize_t>(a.lead.begin(), a.lead.end()));
         double* p = out.mutable_data();
         double* pb = before.mutable_data();
         double* pa = after.mutable_data();
-        run(fn, a.lead,
-            [&] { ok::batch::orthonormalize_scaled(a.data(), meth, keep_scale, p, pb, pa, n); });
+        std::int32_t* pr = reset.mutable_data();
+        run(fn, a.lead, [&] {
+          ok::batch::orthonormalize_scaled(a.data(), meth, keep_scale, p, pb, pa, n, tol, pr);
+        });
+        if (drift) return py::make_tuple(out, before, after, reset);
         return py::make_tuple(out, before, after);
       },
       py::arg("m"), py::arg("method") = "nearest", py::arg("keep_scale") = true,
+      py::arg("scale_tolerance") = py::none(),
       "Repairs the rotation part of (..., 3, 3) scaled matrices (rotation times column scale) "
       "with orthonormalize(method) -> (matrices (..., 3, 3), error_before (...), error_after "
       "(...)). Column lengths are the scale, all three negative for a negative determinant (a "
       "mirror, as Blender decomposes it); keep_scale=False gives unit scale, mirror kept. The "
-      "errors are max |X^T X - I| of the column-normalized rotation part before and after.");
+      "errors are max |X^T X - I| of the column-normalized rotation part before and after. "
+      "With scale_tolerance (keep_scale): column lengths within it of 1 are drift and become "
+      "exactly 1 (sign kept), larger differences are kept, and a fourth array (...) int32 "
+      "counts the columns reset per matrix.");
 
   m.def(
       "bake_rotation",

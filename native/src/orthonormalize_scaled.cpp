@@ -3,6 +3,7 @@
 // that the add-on does no matrix arithmetic of its own.
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "checks.hpp"
@@ -23,7 +24,8 @@ double orthonormality_error(const M& x) {
 }  // namespace
 
 void orthonormalize_scaled(const double* m, OrthoMethod method, bool keep_scale, double* out,
-                           double* error_before, double* error_after, std::size_t n) {
+                           double* error_before, double* error_after, std::size_t n,
+                           double scale_tolerance, std::int32_t* columns_reset) {
   // First pass: every matrix's signed column scales and its rotation part, so that a zero column
   // anywhere is reported before a problem of the repair itself.
   std::vector<double> scale(3 * n), part(9 * n);
@@ -55,7 +57,18 @@ void orthonormalize_scaled(const double* m, OrthoMethod method, bool keep_scale,
   for (std::size_t i = 0; i < n; ++i) {
     OutM r(out + 9 * i);
     error_after[i] = orthonormality_error(r);
-    const Eigen::Map<const Eigen::Vector3d> s(scale.data() + 3 * i);
+    Eigen::Map<Eigen::Vector3d> s(scale.data() + 3 * i);
+    std::int32_t reset = 0;
+    if (keep_scale && scale_tolerance > 0.0) {
+      for (Eigen::Index j = 0; j < 3; ++j) {
+        const double length = std::abs(s[j]);
+        if (length != 1.0 && std::abs(length - 1.0) <= scale_tolerance) {
+          s[j] = s[j] < 0.0 ? -1.0 : 1.0;
+          ++reset;
+        }
+      }
+    }
+    if (columns_reset != nullptr) columns_reset[i] = reset;
     if (keep_scale) {
       r = r * s.asDiagonal();
     } else if (s[0] < 0.0) {

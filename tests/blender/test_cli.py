@@ -22,6 +22,7 @@ import ctypes
 import fcntl
 import hashlib
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -273,7 +274,7 @@ class CliTestCase(OperatorTestCase):
 SHOT_OWNERS = ["Drift", "Euler", "Quat", "Rig: root", "Rig: arm"]
 # Keyframe jobs take an armature's pose bones with rotation keys, and the armature object itself
 # only with object rotation keys: Rig and its unkeyed bone "still" are not owners.
-SHOT_SKIPPED = ["Bare: no rotation_euler keys"]
+SHOT_SKIPPED = ["Bare: no rotation keys"]
 SHOT_KEYS = 20 * (4 + 3 + 4 + 4 + 3)  # every frame 1-20, each owner's channels
 
 
@@ -323,7 +324,7 @@ class TestBake(CliTestCase):
             self.assertEqual(action_snapshot(action)["curves"], snapshot["curves"])
             self.assertEqual(
                 bpy.data.objects[name[: -len("Action")]].animation_data.action.name,
-                f"{name}_orientkit",
+                f"{name} (orientkit)",
             )
         self.assertEqual(len(bpy.data.actions), 8)
         self.assertIsNone(bpy.data.objects["Bare"].animation_data)
@@ -898,7 +899,9 @@ class TestMocapOptions(CliTestCase):
         props = bpy.ops.orientkit.bake_rotation.get_rna_type().properties
         negated = {"keep_original": "--no-keep-original", "keep_spins": "--no-keep-spins"}
         for prop in props:
-            if prop.identifier == "rna_type":
+            # frame_range is the interface's choice: the command line's --frame-start and
+            # --frame-end give a custom range, without them each owner's keys.
+            if prop.identifier in ("rna_type", "frame_range"):
                 continue
             name = prop.identifier
             with self.subTest(option=name):
@@ -910,7 +913,9 @@ class TestMocapOptions(CliTestCase):
                     self.assertEqual(list(choices), [i.identifier for i in prop.enum_items])
         # --tolerance: the bake's default unless given (convert's default is 0).
         self.assertIsNone(args.tolerance)
-        self.assertAlmostEqual(props["tolerance"].default, actions.DEFAULT_TOLERANCE_DEG, 6)
+        # The operator's tolerance is an angle property (radians), the flag's degrees.
+        default = math.degrees(props["tolerance"].default)
+        self.assertAlmostEqual(default, actions.DEFAULT_TOLERANCE_DEG, 5)
 
 
 class TestRegistration(CliTestCase):

@@ -345,7 +345,7 @@ class TestActions(FCurveTestCase):
         self.assertNotEqual(new, old)
         self.assertTrue(old.use_fake_user)
         self.assertGreaterEqual(old.users, 1)
-        self.assertEqual(new.name, f"{old.name}_orientkit")
+        self.assertEqual(new.name, f"{old.name} (orientkit)")
         self.assertEqual(self.fc.find_fcurves(channels), [None] * 3)
         if self.fc.SLOTTED_ACTIONS:
             slot = obj.animation_data.action_slot
@@ -392,7 +392,7 @@ class TestActions(FCurveTestCase):
     def test_new_action_for_unanimated_id(self):
         obj = suite.new_object("Bare", "XYZ")
         action = self.fc.new_action(obj)
-        self.assertEqual(action.name, "BareAction_orientkit")
+        self.assertEqual(action.name, "BareAction (orientkit)")
         self.assertEqual(self.fc.assigned_action(obj), action)
         self.assertEqual(self.fc.find_fcurves(self.fc.rotation_channels(obj)), [None] * 3)
 
@@ -405,7 +405,7 @@ class TestActions(FCurveTestCase):
             bpy.ops.wm.save_as_mainfile(filepath=path)
             bpy.ops.wm.open_mainfile(filepath=path)
             self.assertIn(old_name, bpy.data.actions)
-            self.assertIn(f"{old_name}_orientkit", bpy.data.actions)
+            self.assertIn(f"{old_name} (orientkit)", bpy.data.actions)
         suite.fresh_file()
 
     def test_shared_action_slots_stay_apart(self):

@@ -11,6 +11,7 @@ float32 evaluation arithmetic.
 """
 
 import inspect
+import math
 import unittest
 
 import bpy
@@ -69,7 +70,8 @@ class MocapTestCase(OperatorTestCase):
 class TestDefaults(MocapTestCase):
     def test_one_default_everywhere(self):
         props = bpy.ops.orientkit.bake_rotation.get_rna_type().properties
-        self.assertAlmostEqual(props["tolerance"].default, self.actions.DEFAULT_TOLERANCE_DEG, 6)
+        default = math.degrees(props["tolerance"].default)  # an angle property: radians
+        self.assertAlmostEqual(default, self.actions.DEFAULT_TOLERANCE_DEG, 5)
         self.assertEqual(self.actions.DEFAULT_TOLERANCE_DEG, 0.5)
         self.assertEqual(props["original_keys"].default, "AUTO")
         self.assertEqual(
@@ -91,7 +93,10 @@ class TestDefaults(MocapTestCase):
         removed = 3 * int(np.count_nonzero(~np.isin(KEY_FRAMES, frames)))
         self.assertGreater(removed, 0)
         self.assert_report(
-            reports, "INFO", f"1 owner(s), {3 * len(frames)} keys written, {removed} keys removed"
+            reports,
+            "INFO",
+            f"Baked the rotation of 1 object ({3 * len(frames)} keys)",
+            f"{removed} original keys released",
         )
         self.assert_within_tolerance(obj, KEY_FRAMES, keyed)
 
@@ -104,7 +109,8 @@ class TestDefaults(MocapTestCase):
         self.assertEqual(result, {"FINISHED"})
         frames = self.baked_frames(obj)
         self.assertTrue(np.isin(key_frames, frames).all(), frames)
-        self.assert_report(reports, "INFO", "keys removed", "0 keys removed")
+        self.assert_report(reports, "INFO", "Baked the rotation of 1 object")
+        self.assertNotIn("released", repr(reports))
         for fcurve in rotation_fcurves(obj):
             self.assertEqual(set(fcurve_keys(fcurve)[2]), {"BEZIER"})
         self.assert_within_tolerance(obj, key_frames, keyed)
@@ -128,7 +134,10 @@ class TestDefaults(MocapTestCase):
                 np.testing.assert_array_equal(self.baked_frames(obj), expected)
                 removed = 3 * (len(key_frames) - len(expected))
                 self.assert_report(
-                    reports, "INFO", f"{3 * len(expected)} keys written, {removed} keys removed"
+                    reports,
+                    "INFO",
+                    f"({3 * len(expected)} keys)",
+                    *([f"{removed} original keys released"] if removed else []),
                 )
                 angles = self.evaluated(obj, times)
                 np.testing.assert_allclose(angles[:, :2], 0.0, atol=TOL)
@@ -159,7 +168,8 @@ class TestDefaults(MocapTestCase):
         np.testing.assert_array_equal(self.baked_frames(obj), KEY_FRAMES[:40])
         for fcurve in rotation_fcurves(obj):
             self.assertEqual(set(fcurve_keys(fcurve)[2]), {"LINEAR"})
-        self.assert_report(reports, "INFO", "120 keys written, 0 keys removed")
+        self.assert_report(reports, "INFO", "(120 keys)")
+        self.assertNotIn("released", repr(reports))
 
     def test_default_bake_of_opposite_hemisphere_keys(self):
         # test_operators' hemisphere case on defaults: the slerp path at every time, not only
@@ -201,7 +211,9 @@ class TestArmatureInObjectMode(MocapTestCase):
         keyed_b = self.evaluated(b, [1.0, 5.0, 20.0])
         result, reports = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
-        self.assert_report(reports, "INFO", "2 owner(s), 140 keys written", "Rig: no object")
+        self.assert_report(
+            reports, "INFO", "Baked the rotation of 2 bones (140 keys)", "Rig: no object"
+        )
         self.assert_report(reports, "INFO", "2 pose bones with rotation keys")
         frames = np.arange(1.0, 21.0)
         self.assert_slerp_bake(a, [1.0, 12.0, 20.0], keyed_a, frames)
@@ -226,7 +238,7 @@ class TestArmatureInObjectMode(MocapTestCase):
         bone_keys = fcurve_keys(rotation_fcurves(rig.pose.bones["a"])[0])[:2]
         result, reports = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
-        self.assert_report(reports, "INFO", "1 owner(s), 30 keys written")
+        self.assert_report(reports, "INFO", "Baked the rotation of 1 object (30 keys)")
         np.testing.assert_array_equal(self.baked_frames(rig), np.arange(1.0, 11.0))
         for before, after in zip(
             bone_keys, fcurve_keys(rotation_fcurves(rig.pose.bones["a"])[0])[:2], strict=True
@@ -244,7 +256,7 @@ class TestArmatureInObjectMode(MocapTestCase):
         result, reports = self.run_op(bpy.ops.orientkit.clean_quaternions)
         self.assertEqual(result, {"FINISHED"})
         # b is ZXY: skipped with its reason; a's middle key flipped back.
-        self.assert_report(reports, "WARNING", "1 owner(s)", "2 sign flips fixed")
+        self.assert_report(reports, "WARNING", "of 1 bone", "2 sign flips fixed")
         self.assert_report(reports, "WARNING", "Rig: b: rotation mode is ZXY")
         result, reports = self.run_op(bpy.ops.orientkit.convert_rotation_mode, mode="XYZ")
         self.assertEqual(result, {"FINISHED"})
@@ -252,7 +264,7 @@ class TestArmatureInObjectMode(MocapTestCase):
         modes = [bone.rotation_mode for bone in rig.pose.bones]
         self.assertEqual(modes, ["XYZ", "XYZ", "QUATERNION"])
         self.assertEqual(rig.rotation_mode, "QUATERNION")
-        self.assert_report(reports, "INFO", "2 owner(s)")
+        self.assert_report(reports, "INFO", "Converted the rotation of 2 bones to XYZ Euler")
 
 
 class TestSignFlips(MocapTestCase):
@@ -271,7 +283,9 @@ class TestSignFlips(MocapTestCase):
         result, reports = self.run_op(bpy.ops.orientkit.clean_quaternions)
         self.assertEqual(result, {"FINISHED"})
         self.assert_report(
-            reports, "INFO", "clean_quaternions: 2 owner(s), 36 keys written, 5 sign flips fixed"
+            reports,
+            "INFO",
+            "Cleaned the quaternion keys of 2 objects (36 keys): 5 sign flips fixed",
         )
         for obj, keyed in zip((first, second), before, strict=True):
             clean = self.evaluated(obj, frames[: len(keyed)])

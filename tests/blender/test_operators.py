@@ -371,7 +371,7 @@ class TestBakeQuaternion(OperatorTestCase):
 
         result, reports = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
-        self.assert_report(reports, "INFO", "1 owner(s), 84 keys written")
+        self.assert_report(reports, "INFO", "Baked the rotation of 1 object (84 keys) into '")
         self.assert_no_report(reports, "WARNING")
         np.testing.assert_array_equal(self.baked_frames(obj), frames)
         for fcurve in rotation_fcurves(obj):
@@ -401,7 +401,7 @@ class TestBakeQuaternion(OperatorTestCase):
         keyed = [self.evaluated(obj, key_frames) for obj in objects]
         result, reports = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
-        self.assert_report(reports, "INFO", "3 owner(s), 300 keys written")
+        self.assert_report(reports, "INFO", "Baked the rotation of 3 objects (300 keys)")
         frames = np.arange(1.0, 26.0)
         for obj, keys in zip(objects, keyed, strict=True):
             self.assert_slerp_bake(obj, key_frames, keys, frames)
@@ -427,7 +427,7 @@ class TestBakeQuaternion(OperatorTestCase):
 
         result, reports = self.bake(tolerance=0)
         self.assertEqual(result, {"FINISHED"})
-        self.assert_report(reports, "INFO", "2 owner(s), 105 keys written")
+        self.assert_report(reports, "INFO", "Baked the rotation of 2 bones (105 keys)")
         frames = np.arange(1.0, 16.0)
         for name in ("a", "b"):
             bone = rig.pose.bones[name]
@@ -624,7 +624,9 @@ class TestBakeOptions(OperatorTestCase):
     def test_step_with_a_frame_range(self):
         key_frames = np.array([1.0, 8.0, 20.0])
         obj, keyed = self.quaternion_object(key_frames, 32)
-        result, _ = self.bake(tolerance=0, step=4, frame_start=2, frame_end=17)
+        result, _ = self.bake(
+            tolerance=0, step=4, frame_range="CUSTOM", frame_start=2, frame_end=17
+        )
         self.assertEqual(result, {"FINISHED"})
         frames = self.baked_frames(obj)
         # The step grid from 2, the range's end, the key inside; the keys outside as keyed.
@@ -639,9 +641,9 @@ class TestBakeOptions(OperatorTestCase):
         key_frames = np.array([1.0, 11.0, 21.0, 31.0])
         obj, keyed = self.quaternion_object(key_frames, 33)
         before = {f.array_index: fcurve_keys(f) for f in rotation_fcurves(obj)}
-        result, reports = self.bake(tolerance=0, frame_start=6, frame_end=16)
+        result, reports = self.bake(tolerance=0, frame_range="CUSTOM", frame_start=6, frame_end=16)
         self.assertEqual(result, {"FINISHED"})
-        self.assert_report(reports, "INFO", "1 owner(s), 56 keys written")
+        self.assert_report(reports, "INFO", "Baked the rotation of 1 object (56 keys)")
         frames = self.baked_frames(obj)
         np.testing.assert_array_equal(frames, [1, *range(6, 17), 21, 31])
         inside = np.arange(6.0, 17.0)
@@ -839,7 +841,7 @@ class TestSkips(OperatorTestCase):
         good.select_set(True)
         result, reports = self.run_op(operator, **props)
         self.assertEqual(result, {"FINISHED"})
-        self.assert_report(reports, "WARNING", "1 owner(s)", "skipped 1", *fragments)
+        self.assert_report(reports, "WARNING", "1 object", "1 skipped", *fragments)
         self.assertEqual(repr(owner_snapshot(skipped)), repr(before))
         return good
 
@@ -848,7 +850,7 @@ class TestSkips(OperatorTestCase):
         before = scene_snapshot()
         result, reports = self.bake()
         self.assertEqual(result, {"CANCELLED"})
-        self.assert_report(reports, "WARNING", "nothing selected")
+        self.assert_report(reports, "WARNING", "Nothing selected")
         self.assertEqual(scene_snapshot(), before)
 
     def test_no_rotation_keys(self):
@@ -856,7 +858,7 @@ class TestSkips(OperatorTestCase):
         bare.rotation_euler = (0.1, 0.2, 0.3)
         bare.keyframe_insert("location", frame=1.0)
         bare.select_set(True)
-        good = self.check_skip(bare, "Bare", "no rotation_euler keys", tolerance=0)
+        good = self.check_skip(bare, "Bare: no rotation keys", tolerance=0)
         frames = np.arange(1.0, 12.0)
         np.testing.assert_array_equal(self.baked_frames(good), frames)
         keyed = euler_quat("XYZ", np.float32(self.VALUES))
@@ -961,7 +963,7 @@ class TestInvalidInput(OperatorTestCase):
         self.two_objects()
         before = scene_snapshot()
         with self.assertRaisesRegex(RuntimeError, "frame_end .* before frame_start"):
-            self.bake(frame_start=8, frame_end=3)
+            self.bake(frame_range="CUSTOM", frame_start=8, frame_end=3)
         self.assertEqual(scene_snapshot(), before)
         self.assertEqual(len(bpy.data.actions), 2)
 
@@ -1128,9 +1130,13 @@ class TestOrthonormalize(OperatorTestCase):
                     obj.matrix_basis = mathutils.Matrix(self.DRIFTED.tolist())
                     obj.select_set(True)
                     before = np.array(obj.matrix_basis)
-                    result, reports = self.run_op(bpy.ops.orientkit.orthonormalize, method=method)
-                    self.assertEqual(result, {"FINISHED"})
-                    self.assert_report(reports, "INFO", "1 owner(s)", "error_before", "error_after")
+                    # Blender kept a rotation and a scale: with Scale Drift 0 (every length
+                    # kept) nothing needs repair, the matrix is the drifted one's repair already.
+                    result, reports = self.run_op(
+                        bpy.ops.orientkit.orthonormalize, method=method, scale_tolerance=0.0
+                    )
+                    self.assertEqual(result, {"CANCELLED"})
+                    self.assert_report(reports, "INFO", "Nothing needed repair: 1 object")
                     self.assert_repaired(before, np.array(obj.matrix_basis), method, TOL)
                     self.assertEqual(obj.rotation_mode, mode)
 
@@ -1197,8 +1203,14 @@ class TestOrthonormalize(OperatorTestCase):
         fix = rig.pose.bones["fix"]
         before = np.array(fix.matrix_basis)
         for method in ("CROSS", "NEAREST"):
-            result, _ = self.run_op(bpy.ops.orientkit.orthonormalize, method=method)
-            self.assertEqual(result, {"FINISHED"})
+            result, reports = self.run_op(bpy.ops.orientkit.orthonormalize, method=method)
+            # The first call makes the quaternion unit; then nothing needs repair.
+            if method == "CROSS":
+                self.assertEqual(result, {"FINISHED"})
+                self.assert_report(reports, "INFO", "Orthonormalized 1 bone: repaired 1 transform")
+            else:
+                self.assertEqual(result, {"CANCELLED"})
+                self.assert_report(reports, "INFO", "Nothing needed repair: 1 bone checked")
             self.assert_repaired(before, np.array(fix.matrix_basis), method, TOL)
             self.assertAlmostEqual(float(np.linalg.norm(fix.rotation_quaternion)), 1.0, delta=1e-6)
             self.assert_orientations(np.array(fix.rotation_quaternion), q)
@@ -1240,13 +1252,18 @@ class TestCleanQuaternions(OperatorTestCase):
         # Keyed signs + - + - -: 3 sign flips on each owner.
         self.assertEqual(result, {"FINISHED"})
         self.assert_report(
-            reports, "INFO", "2 owner(s), 40 keys written, 6 sign flips fixed", "Rig: no object"
+            reports,
+            "INFO",
+            "Cleaned the quaternion keys of 1 object and 1 bone (40 keys): 6 sign flips fixed",
+            "Rig: no object",
         )
         # Again in Pose Mode: the bone is clean already.
         self.pose_mode(rig, ["bone"])
         result, reports = self.run_op(bpy.ops.orientkit.clean_quaternions)
         self.assertEqual(result, {"FINISHED"})
-        self.assert_report(reports, "INFO", "1 owner(s), 20 keys written, 0 sign flips fixed")
+        self.assert_report(
+            reports, "INFO", "Cleaned the quaternion keys of 1 bone (20 keys): 0 sign flips fixed"
+        )
         for owner in (obj, bone):
             self.assertEqual(owner.id_data.animation_data.action, actions[owner])
             np.testing.assert_array_equal(self.baked_frames(owner), key_frames)

@@ -79,7 +79,7 @@ class TestTimingKeys(OperatorTestCase):
             owner.select_set(True)
         result, reports = self.bake(tolerance=0, **props)
         self.assertEqual(result, {"FINISHED"})
-        self.assert_report(reports, "INFO", "1 owner(s), 93 keys written")
+        self.assert_report(reports, "INFO", "(93 keys)")
         np.testing.assert_array_equal(self.baked_frames(owner), self.FRAMES)
         return self.evaluated(owner, self.FRAMES)
 
@@ -233,21 +233,30 @@ class TestOrthonormalizeAnimated(OperatorTestCase):
         # Euler keys are rotations as keyed: untouched.
         self.assertEqual(repr([fcurve_keys(f) for f in rotation_fcurves(euler)]), euler_keys)
         self.assertEqual(len(bpy.data.actions), 3)  # in place: no new action
-        # The reports: the selected objects Drift and Euler, then the bone, each counted once;
-        # 4 keys x 4 channels rewritten each time.
+        # The reports: of the selected objects Drift and Euler only Drift changes (its keyed
+        # quaternion off unit length; Euler is a rotation already), then the bone; 4 keys x 4
+        # channels rewritten each time.
         with self.subTest(report="objects"):
             self.assert_report(
-                objects_reports, "INFO", "orthonormalize: 2 owner(s), 16 keys written"
+                objects_reports,
+                "INFO",
+                "Orthonormalized 1 object: repaired 1 transform",
+                "normalized 16 quaternion keys",
             )
         with self.subTest(report="pose bone"):
-            self.assert_report(bone_reports, "INFO", "orthonormalize: 1 owner(s), 16 keys written")
+            self.assert_report(
+                bone_reports, "INFO", "Orthonormalized 1 bone", "normalized 16 quaternion keys"
+            )
 
     def test_without_animated_the_keys_stay(self):
         obj, euler, rig, bone = self.drifted_owners()
         keys = {o: repr([fcurve_keys(f) for f in rotation_fcurves(o)]) for o in (obj, euler, bone)}
         result, reports = self.run_op(bpy.ops.orientkit.orthonormalize)
         self.assertEqual(result, {"FINISHED"})
-        self.assert_report(reports, "INFO", "orthonormalize: 2 owner(s), 0 keys written")
+        # Drift's keyed quaternion is off unit length (its matrix is a rotation all the same):
+        # its transform is repaired; Euler's is a rotation already.
+        self.assert_report(reports, "INFO", "Orthonormalized 1 object: repaired 1 transform")
+        self.assertNotIn("quaternion keys", repr(reports))
         for owner, before in keys.items():
             self.assertEqual(repr([fcurve_keys(f) for f in rotation_fcurves(owner)]), before)
         lengths = np.linalg.norm(self.evaluated(obj, self.KEY_FRAMES), axis=1)

@@ -71,7 +71,7 @@ class TestZips(unittest.TestCase):
         self.assertEqual(zip_names(self.legacy), sorted(addon + native))
         with zipfile.ZipFile(self.legacy) as archive:
             info = bl_info(archive.read("orientkit/__init__.py").decode())
-        self.assertEqual(info["name"], "orientkit")
+        self.assertEqual(info["name"], "Orientkit")
         self.assertEqual(info["category"], "Animation")
         self.assertEqual(info["blender"], (3, 4, 0))
         self.assertEqual(".".join(map(str, info["version"])), MANIFEST["version"])

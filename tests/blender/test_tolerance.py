@@ -3,6 +3,7 @@ written curves, evaluated by Blender at every frame and 3 sub-frames between, st
 tolerance of the exact motion (orientkit_native's dense bake of the same keys); original keys are
 kept; the key count stays at or below the count recorded when the test was written."""
 
+import math
 import unittest
 
 import bpy
@@ -70,9 +71,10 @@ class TestTolerance(base.OperatorTestCase):
                     values = keys_for(mode, seed=n)
                     obj = self.keyed_object("Owner", mode, KEY_FRAMES, values)
                     evaluated_keys = self.evaluated(obj, KEY_FRAMES)
-                    result, reports = self.bake(method=method, tolerance=TOLERANCE_DEG)
+                    tolerance = math.radians(TOLERANCE_DEG)
+                    result, reports = self.bake(method=method, tolerance=tolerance)
                     self.assertEqual(result, {"FINISHED"})
-                    self.assert_report(reports, "INFO", "max_error_deg")
+                    self.assert_report(reports, "INFO", "largest error")
                     frames = self.baked_frames(obj)
                     self.assertTrue(np.isin(KEY_FRAMES, frames).all(), frames)
                     for fcurve in base.rotation_fcurves(obj):
@@ -96,7 +98,7 @@ class TestTolerance(base.OperatorTestCase):
         q = np.cumsum(rng.normal(scale=0.15, size=(len(frames), 4)), axis=0) + [1, 0, 0, 0]
         q /= np.linalg.norm(q, axis=1, keepdims=True)
         obj = self.keyed_object("Slow", "QUATERNION", frames, q)
-        result, _ = self.bake(tolerance=TOLERANCE_DEG)
+        result, _ = self.bake(tolerance=math.radians(TOLERANCE_DEG))
         self.assertEqual(result, {"FINISHED"})
         baked = self.baked_frames(obj)
         self.assertLessEqual(len(baked) * 5, 101)  # at least 5x fewer than the dense bake
@@ -107,7 +109,9 @@ class TestTolerance(base.OperatorTestCase):
         times = np.arange(KEY_FRAMES[0], KEY_FRAMES[-1] + 0.125, 0.25)
         before = base.euler_quat("XYZ", self.evaluated(obj, times))
         result, reports = self.run_op(
-            bpy.ops.orientkit.convert_rotation_mode, mode="QUATERNION", tolerance=TOLERANCE_DEG
+            bpy.ops.orientkit.convert_rotation_mode,
+            mode="QUATERNION",
+            tolerance=math.radians(TOLERANCE_DEG),
         )
         self.assertEqual(result, {"FINISHED"})
         self.assertEqual(obj.rotation_mode, "QUATERNION")

@@ -1,6 +1,7 @@
 // batch::orthonormalize_scaled (native/src/orthonormalize_scaled.cpp): the repair of scaled,
 // possibly mirrored matrices against an Eigen oracle (column norms, the determinant's sign, the
 // JacobiSVD polar factor or the cross construction of the rotation part), and its errors.
+#include <cstdint>
 #include <vector>
 
 #include "orientkit/batch.hpp"
@@ -154,3 +155,25 @@ TEST(OrthonormalizeScaled, ReportsTheFirstBadMatrix) {
 }
 
 }  // namespace
+
+// scale_tolerance: lengths within it of 1 are drift and become exactly 1 (sign kept), larger
+// differences are intended scale and stay; columns_reset counts the lengths changed.
+TEST(OrthonormalizeScaled, ScaleToleranceResetsDriftOnly) {
+  const Eigen::Matrix3d r = oktest::eigen_matrix<double>(Eigen::Vector3d(1, 2, 3), 0.7);
+  const std::vector<Eigen::Vector3d> scales = {
+      {1.0004, 0.9993, 1.0}, {2.0, 1.0002, 0.5}, {-1.0008, -3.0, -0.9995}};
+  std::vector<double> flat(27), out(27), before(3), after(3);
+  for (std::size_t i = 0; i < 3; ++i)
+    Eigen::Map<RowMat>(flat.data() + 9 * i) = RowMat(r * scales[i].asDiagonal());
+  std::vector<std::int32_t> reset(3, -1);
+  batch::orthonormalize_scaled(flat.data(), OrthoMethod::nearest, true, out.data(), before.data(),
+                               after.data(), 3, 1e-3, reset.data());
+  EXPECT_EQ(reset[1], 1);
+  EXPECT_EQ(reset[2], 2);
+  EXPECT_GE(reset[0], 2);  // the third length is 1 up to rounding: reset or not, it stays 1
+  const std::vector<Eigen::Vector3d> expected = {{1, 1, 1}, {2, 1, 0.5}, {-1, -3, -1}};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const RowMat got = Eigen::Map<const RowMat>(out.data() + 9 * i);
+    EXPECT_TRUE(near(got, RowMat(r * expected[i].asDiagonal()), 1e-14)) << i;
+  }
+}

@@ -361,3 +361,41 @@ def test_scaled_extreme_scales(scale):
     out, _, _ = ok.orthonormalize_scaled(m * scale, "nearest")
     ref, _, _ = scaled_ref(m, "nearest", True)
     np.testing.assert_allclose(out / scale, ref, rtol=0, atol=TOL * 100)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_scale_tolerance_resets_drift_and_keeps_intended_scale(method):
+    # Column lengths 1 + d with |d| <= 1e-3 are drift (reset to exactly 1, the mirror's sign
+    # kept); 0.5, 2 and 1.01 are intended scale (kept); exactly 1 is neither reset nor counted.
+    # Quarter turns: their columns are exact unit vectors, so a length of exactly 1 stays 1.
+    rots = np.array(
+        [
+            [[0, -1, 0], [1, 0, 0], [0, 0, 1]],
+            np.eye(3),
+            [[1, 0, 0], [0, 0, -1], [0, 1, 0]],
+            [[0, 0, 1], [0, 1, 0], [-1, 0, 0]],
+        ],
+        dtype=np.float64,
+    )
+    scale = np.array(
+        [[1.0004, 0.9993, 1.0], [2.0, 1.0002, 0.5], [1.01, 1.0, 1.0], [-1.0008, -1.0, -0.999]]
+    )
+    out, before, after, reset = ok.orthonormalize_scaled(
+        rots * scale[:, None, :], method, scale_tolerance=1e-3
+    )
+    assert reset.dtype == np.int32 and reset.shape == (4,)
+    np.testing.assert_array_equal(reset, [2, 1, 0, 2])
+    expected = np.array([[1, 1, 1], [2.0, 1, 0.5], [1.01, 1, 1], [1, 1, 1]])
+    np.testing.assert_allclose(np.linalg.norm(out, axis=-2), expected, rtol=1e-12)
+    np.testing.assert_array_equal(np.linalg.det(out) < 0, [False, False, False, True])
+    # The rotation itself is the input's (undrifted) rotation, mirrored where the input is.
+    sign = np.sign(scale[:, :1, None])
+    np.testing.assert_allclose(out / expected[:, None, :], rots * sign, rtol=0, atol=TOL)
+    assert np.all(after < 1e-14) and np.all(before < 1e-14)
+    # Without scale_tolerance the same call keeps every length and returns three arrays.
+    assert len(ok.orthonormalize_scaled(rots * scale[:, None, :], method)) == 3
+    # An infinite tolerance counts every length off 1 (of the quarter turns: exactly).
+    off = ok.orthonormalize_scaled(rots * scale[:, None, :], method, scale_tolerance=np.inf)[3]
+    np.testing.assert_array_equal(off, [2, 2, 1, 2])
+    with pytest.raises(ValueError, match="scale_tolerance"):
+        ok.orthonormalize_scaled(rots, method, scale_tolerance=-1.0)

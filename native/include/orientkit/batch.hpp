@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -81,8 +82,15 @@ void orthonormalize(const double* m, OrthoMethod method, double* out, std::size_
 /// (keep_scale) or times the mirror's sign alone (unit scale, mirror kept). error_before[i] and
 /// error_after[i] are max |XᵀX − I| of the part before and after the repair. Zero columns
 /// (InputError "zero column") are reported, for the whole batch, before any repair problem.
+///
+/// scale_tolerance > 0 tells drift from intended scale (with keep_scale): a column whose length
+/// differs from 1 by at most scale_tolerance is drift, and its scale becomes exactly ±1 (the
+/// mirror's sign kept); a larger difference is intended and kept. columns_reset[i] (if not null)
+/// counts the columns of matrix i whose length was changed that way (a length of exactly 1 is
+/// not counted).
 void orthonormalize_scaled(const double* m, OrthoMethod method, bool keep_scale, double* out,
-                           double* error_before, double* error_after, std::size_t n);
+                           double* error_before, double* error_after, std::size_t n,
+                           double scale_tolerance = 0.0, std::int32_t* columns_reset = nullptr);
 
 }  // namespace batch
 }  // namespace orientkit

@@ -107,8 +107,11 @@ def orthonormalize(m: ArrayLike, method: Literal["nearest", "cross"] = "nearest"
     keeps its direction); nearest: closest rotation in the Frobenius norm (det must be > 0)."""
 
 def orthonormalize_scaled(
-    m: ArrayLike, method: Literal["nearest", "cross"] = "nearest", keep_scale: bool = True
-) -> tuple[Array, Array, Array]:
+    m: ArrayLike,
+    method: Literal["nearest", "cross"] = "nearest",
+    keep_scale: bool = True,
+    scale_tolerance: float | None = None,
+) -> tuple[Array, Array, Array] | tuple[Array, Array, Array, Array]:
     """(..., 3, 3) scaled matrices (rotation times column scale) -> (matrices (..., 3, 3),
     error_before (...), error_after (...)).
 
@@ -117,7 +120,11 @@ def orthonormalize_scaled(
     has det > 0. That part is repaired by orthonormalize(method) and multiplied by the scale
     again (keep_scale) or by the mirror's sign alone (unit scale, mirror kept). The errors are
     max |X^T X - I| of the rotation part before and after. Zero columns raise (for the whole
-    batch before any repair problem)."""
+    batch before any repair problem).
+
+    scale_tolerance (with keep_scale) tells drift from intended scale: a column length within
+    it of 1 is drift and becomes exactly 1 (the mirror's sign kept), a larger difference is
+    kept; the result then has a fourth array, (...) int32, the columns reset per matrix."""
 
 Representation = Literal["quaternion", "axis_angle", "fixed", "euler"]
 
