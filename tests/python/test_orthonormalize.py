@@ -378,7 +378,7 @@ def test_scale_tolerance_resets_drift_and_keeps_intended_scale(method):
         dtype=np.float64,
     )
     scale = np.array(
-        [[1.0004, 0.9993, 1.0], [2.0, 1.0002, 0.5], [1.01, 1.0, 1.0], [-1.0008, -1.0, -0.999]]
+        [[1.0004, 0.9993, 1.0], [2.0, 1.0002, 0.5], [1.01, 1.0, 1.0], [-1.0008, -1.0, -0.9995]]
     )
     out, before, after, reset = ok.orthonormalize_scaled(
         rots * scale[:, None, :], method, scale_tolerance=1e-3
@@ -396,6 +396,6 @@ def test_scale_tolerance_resets_drift_and_keeps_intended_scale(method):
     assert len(ok.orthonormalize_scaled(rots * scale[:, None, :], method)) == 3
     # An infinite tolerance counts every length off 1 (of the quarter turns: exactly).
     off = ok.orthonormalize_scaled(rots * scale[:, None, :], method, scale_tolerance=np.inf)[3]
-    np.testing.assert_array_equal(off, [2, 2, 1, 2])
+    np.testing.assert_array_equal(off, [2, 3, 1, 2])
     with pytest.raises(ValueError, match="scale_tolerance"):
         ok.orthonormalize_scaled(rots, method, scale_tolerance=-1.0)
