@@ -866,21 +866,35 @@ ORTHONORMAL_ERROR = 1e-6
 DEFAULT_SCALE_TOLERANCE = 0.01
 
 
-def matrix_properties(owner):
-    """Names of the owner's custom properties holding a 3×3 or 4×4 matrix of numbers (rows, as
-    assigning a mathutils.Matrix to a custom property stores it)."""
-    names = []
-    for name in owner.keys():
-        value = owner[name]
-        if not isinstance(value, list) or len(value) not in (3, 4):
-            continue
+def matrix_property(value):
+    """The matrix a custom property value holds, as a float64 (3, 3) or (4, 4) array, or None.
+
+    Assigning a mathutils.Matrix to a custom property stores its rows as a list of arrays up to
+    Blender 4.x, and one flat array of its 9 or 16 values, column by column, from 5.0. A flat
+    array of 16 values counts as a matrix only with the last row (0, 0, 0, 1) such an
+    assignment gives an affine matrix."""
+    if isinstance(value, list):
+        if len(value) not in (3, 4):
+            return None
         try:
             matrix = np.array([list(row) for row in value], dtype=np.float64)
         except (TypeError, ValueError):
-            continue
-        if matrix.shape in ((3, 3), (4, 4)) and np.all(np.isfinite(matrix)):
-            names.append(name)
-    return names
+            return None
+        if matrix.shape != (len(value), len(value)):
+            return None
+    elif getattr(value, "typecode", None) in ("f", "d") and len(value) in (9, 16):
+        n = 3 if len(value) == 9 else 4
+        matrix = np.array(value[:], dtype=np.float64).reshape(n, n).T
+        if n == 4 and not np.array_equal(matrix[3], [0.0, 0.0, 0.0, 1.0]):
+            return None
+    else:
+        return None
+    return matrix if np.all(np.isfinite(matrix)) else None
+
+
+def matrix_properties(owner):
+    """Names of the owner's custom properties holding a 3×3 or 4×4 matrix (`matrix_property`)."""
+    return [name for name in owner.keys() if matrix_property(owner[name]) is not None]
 
 
 def orthonormalize_owners(
@@ -923,7 +937,11 @@ def orthonormalize_owners(
         if parent_inverse and isinstance(owner, bpy.types.Object):
             extra.append((owner, "matrix_parent_inverse", None))
         if custom_matrices:
-            extra += [(owner, "custom", name) for name in matrix_properties(owner)]
+            extra += [
+                (owner, "custom", name)
+                for name in matrix_properties(owner)
+                if _repairable(ok, matrix_property(owner[name]), method)
+            ]
     pairs = []
     before_all, after_all = [0.0], [0.0]
     for group, keep in ((targets, keep_scale), (extra, True)):
@@ -968,6 +986,16 @@ def orthonormalize_owners(
     return pairs, summary
 
 
+def _repairable(ok, matrix, method):
+    """Whether the 3×3 part of a custom property's matrix has a repair (no zero or parallel
+    columns): a property that holds other numbers is left alone."""
+    try:
+        ok.orthonormalize_scaled(matrix[:3, :3], method.lower())
+    except ValueError:
+        return False
+    return True
+
+
 def _off_unit(owner):
     """True for a quaternion owner whose rotation_quaternion is not of unit length (writing its
     matrix_basis makes it so)."""
@@ -978,7 +1006,7 @@ def _off_unit(owner):
 
 def _read_matrix(owner, kind, name):
     if kind == "custom":
-        return np.array([list(row) for row in owner[name]], dtype=np.float64)
+        return matrix_property(owner[name])
     return np.array(getattr(owner, kind), dtype=np.float64)
 
 

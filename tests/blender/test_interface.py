@@ -32,6 +32,15 @@ def own_properties(rna):
     return [p for p in rna.properties if p.identifier != "rna_type"]
 
 
+def stored_matrix(value):
+    """A matrix custom property's value: rows (a list of arrays) up to Blender 4.x, one flat
+    column-major array from 5.0 (what assigning a mathutils.Matrix stores)."""
+    if isinstance(value, list):
+        return np.array([list(row) for row in value], dtype=np.float64)
+    n = int(round(len(value) ** 0.5))
+    return np.array(value[:], dtype=np.float64).reshape(n, n).T
+
+
 def orthonormality_error(m):
     """max |MᵀM − I| of the column-normalized 3×3 matrix (the scale taken out)."""
     m = np.asarray(m, dtype=np.float64)
@@ -295,6 +304,7 @@ class TestOrthonormalizeMatrices(OperatorTestCase):
         child["rest"] = mathutils.Matrix(custom4.tolist())
         child["basis3"] = mathutils.Matrix(skew.tolist())
         child["label"] = "not a matrix"
+        child["zeros"] = [[0.0, 0.0, 0.0]] * 3  # the shape of a matrix, no rotation in it
         child.select_set(True)
         self.assertGreater(orthonormality_error(skew), 0.01)
 
@@ -311,18 +321,19 @@ class TestOrthonormalizeMatrices(OperatorTestCase):
         self.assertLess(orthonormality_error(after[:3, :3]), 1e-6)
         np.testing.assert_array_equal(after[:3, 3], np.float32(inverse[:3, 3]))
         np.testing.assert_allclose(np.linalg.norm(after[:3, :3], axis=0), [2, 1, 1], atol=1e-6)
-        rest = np.array([list(row) for row in child["rest"]])
+        rest = stored_matrix(child["rest"])
         self.assertLess(orthonormality_error(rest[:3, :3]), 1e-6)
         np.testing.assert_allclose(np.linalg.norm(rest[:3, :3], axis=0), 1.0, atol=1e-6)
         np.testing.assert_array_equal(rest[:3, 3], [7.0, 8.0, 9.0])
         np.testing.assert_array_equal(rest[3], [0, 0, 0, 1])
-        basis3 = np.array([list(row) for row in child["basis3"]])
+        basis3 = stored_matrix(child["basis3"])
         self.assertEqual(basis3.shape, (3, 3))
         self.assertLess(orthonormality_error(basis3), 1e-6)
         # Nearest: the closest rotation to the skewed one, polar decomposition in float64.
         u, _, vt = np.linalg.svd(skew)
         np.testing.assert_allclose(basis3, u @ vt, atol=1e-6)
         self.assertEqual(child["label"], "not a matrix")
+        np.testing.assert_array_equal(stored_matrix(child["zeros"]), np.zeros((3, 3)))
 
         result, reports = self.orthonormalize()
         self.assertEqual(result, {"CANCELLED"})

@@ -1,0 +1,479 @@
+"""orientkit in Blender's real interface: runs inside a Blender with a window (tests/ui/run.py
+starts it under Xvfb), installs the add-on from its zip as tests/blender/run.py does, then drives
+the window as a user: xdotool key presses and clicks, Blender-side timers between them, and
+screenshots of the window read back with OCR (tesseract) and compared pixel by pixel.
+
+    blender --factory-startup --python tests/ui/session.py -- --dist build/dist --out build/ui
+
+What it checks (each a number or a text found on the screen, written to <out>/results.json):
+F3 search finds every operator by a few letters of its name and runs it; the bake it ran equals
+slerp between the keys within the tolerance; the status bar shows the report; the redo panel
+shows real frame numbers and re-runs with a changed Tolerance; the next bake does not inherit
+that value; the sidebar's Orient tab shows the Bake, Repair and Convert panels and its button
+bakes with the scene's settings. Screenshots of the panels go to <out> as small PNGs.
+
+Known about Blender 3.4 here: without a window manager the status bar shows reports only after
+`xdotool windowfocus`; it has no `active_panel_category`, so the tab is found on the screen and
+clicked; a selection made by a script pushes an undo step, or a redo re-runs on the selection of
+the last undo step.
+"""
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import traceback
+from pathlib import Path
+
+import bpy
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "blender"))
+
+import orientkit_suite as suite  # noqa: E402
+import run as suite_run  # noqa: E402  (tests/blender/run.py: install, check_isolated)
+
+KEY_FRAMES = (1.0, 11.0, 25.0)
+KEY_EULERS = ((0.0, 0.0, 0.0), (0.4, 1.1, -0.3), (1.2, -0.2, 0.9))
+OCR_SCALE = 3  # Blender's interface text is ~11 px high; tesseract reads it well 3x larger
+
+
+class Session:
+    def __init__(self, out):
+        self.out = out
+        self.results = []
+        self.window = bpy.context.window_manager.windows[0]
+        self.tmp = tempfile.mkdtemp(prefix="orientkit-ui-")
+
+    # --- results ---
+
+    def check(self, name, ok, detail=""):
+        self.results.append({"check": name, "ok": bool(ok), "detail": str(detail)})
+        print(f"UI CHECK {'ok' if ok else 'FAILED'}: {name} {detail}", flush=True)
+        return ok
+
+    def write(self):
+        (self.out / "results.json").write_text(json.dumps(self.results, indent=1))
+
+    # --- the window ---
+
+    def area(self, kind):
+        return next(a for a in self.window.screen.areas if a.type == kind)
+
+    def region(self, area, kind):
+        return next(r for r in area.regions if r.type == kind)
+
+    def to_image(self, region, rx, ry):
+        """Window image coordinates (top-left origin) of a point of `region` (bottom-left)."""
+        return region.x + rx, self.window.height - (region.y + ry)
+
+    def xdo(self, *args):
+        subprocess.run(["xdotool", *map(str, args)], check=True, timeout=20)
+
+    def window_id(self):
+        found = subprocess.run(
+            ["xdotool", "search", "--name", "Blender"],
+            capture_output=True,
+            text=True,
+            timeout=20,
+            check=False,
+        )
+        return found.stdout.split()[-1]
+
+    def move(self, x, y):
+        self.xdo("mousemove", int(x), int(y))
+
+    def click(self, x, y):
+        self.xdo("mousemove", int(x), int(y), "click", 1)
+
+    def key(self, *keys):
+        self.xdo("key", "--delay", 60, *keys)
+
+    def type(self, text):
+        self.xdo("type", "--delay", 80, text)
+
+    def viewport_center(self):
+        area = self.area("VIEW_3D")
+        win = self.region(area, "WINDOW")
+        return self.to_image(win, win.width // 2, win.height // 2)
+
+    def override(self):
+        area = self.area("VIEW_3D")
+        return bpy.context.temp_override(
+            window=self.window,
+            screen=self.window.screen,
+            area=area,
+            region=self.region(area, "WINDOW"),
+        )
+
+    # --- screenshots ---
+
+    def screenshot(self, name):
+        """The whole window as a (height, width, 3) float array, top row first."""
+        path = self.out / f"{name}.png"
+        with self.override():
+            bpy.ops.screen.screenshot(filepath=str(path))
+        image = bpy.data.images.load(str(path))
+        width, height = image.size
+        pixels = np.empty(width * height * 4, dtype=np.float32)
+        image.pixels.foreach_get(pixels)
+        bpy.data.images.remove(image)
+        return pixels.reshape(height, width, 4)[::-1, :, :3].copy()
+
+    def save(self, pixels, path):
+        """Write a (height, width, 3) float array as a PNG."""
+        height, width = pixels.shape[:2]
+        image = bpy.data.images.new("orientkit-ui", width, height)
+        rgba = np.ones((height, width, 4), dtype=np.float32)
+        rgba[:, :, :3] = pixels
+        image.pixels.foreach_set(rgba[::-1].ravel())
+        image.filepath_raw = str(path)
+        image.file_format = "PNG"
+        image.save()
+        bpy.data.images.remove(image)
+
+    def ocr(self, pixels, box=None, rotate=0):
+        """Words tesseract reads in `pixels` (box: x0, y0, x1, y1 in image coordinates; rotate:
+        quarter turns counter-clockwise before reading) as (text, x, y) of each word's centre in
+        image coordinates."""
+        x0, y0, x1, y1 = box or (0, 0, pixels.shape[1], pixels.shape[0])
+        crop = pixels[y0:y1, x0:x1]
+        gray = 1.0 - crop.mean(axis=2)  # dark theme: light text becomes dark on light
+        gray = np.rot90(gray, rotate)
+        big = np.repeat(np.repeat(gray, OCR_SCALE, axis=0), OCR_SCALE, axis=1)
+        path = Path(self.tmp) / "ocr.png"
+        self.save(np.repeat(big[:, :, None], 3, axis=2), path)
+        tsv = subprocess.run(
+            ["tesseract", str(path), "-", "--psm", "11", "tsv"],
+            capture_output=True,
+            text=True,
+            timeout=60,
+            check=True,
+        ).stdout
+        h, w = gray.shape
+        words = []
+        for line in tsv.splitlines()[1:]:
+            fields = line.split("\t")
+            if len(fields) < 12 or not fields[11].strip():
+                continue
+            left, top, width, height = (int(v) for v in fields[6:10])
+            r = (top + height / 2) / OCR_SCALE  # row and column in the rotated crop
+            c = (left + width / 2) / OCR_SCALE
+            # Back to the crop before the rotation (np.rot90 by k: k counter-clockwise turns).
+            for _ in range(rotate % 4):
+                r, c, h, w = c, h - 1 - r, w, h
+            words.append((fields[11].strip(), x0 + c, y0 + r))
+        return words
+
+    @staticmethod
+    def text(words):
+        return " ".join(word for word, _, _ in words)
+
+    @staticmethod
+    def find(words, word):
+        return next(((x, y) for found, x, y in words if found == word), None)
+
+    # --- scene data ---
+
+    def keyed_scene(self):
+        """An object 'Aircraft' with three Euler keys (action 'Aircraft keys'), selected and
+        active alone, with an undo step for that selection."""
+        for obj in bpy.context.view_layer.objects:
+            obj.select_set(False)
+        obj = bpy.data.objects.new("Aircraft", None)
+        bpy.context.scene.collection.objects.link(obj)
+        for frame, euler in zip(KEY_FRAMES, KEY_EULERS, strict=True):
+            obj.rotation_euler = euler
+            obj.keyframe_insert("rotation_euler", frame=frame)
+        obj.animation_data.action.name = "Aircraft keys"
+        obj.select_set(True)
+        bpy.context.view_layer.objects.active = obj
+        with self.override():
+            bpy.ops.ed.undo_push(message="Select Aircraft")
+        return obj
+
+    def aircraft(self):
+        return bpy.data.objects["Aircraft"]
+
+    def rotation_keys(self):
+        """(frames, interpolations) of the first rotation F-curve of the bake."""
+        action = self.aircraft().animation_data.action
+        curves = [c for c in action.fcurves if c.data_path == "rotation_euler"]
+        points = curves[0].keyframe_points
+        return [p.co[0] for p in points], {p.interpolation for p in points}
+
+    def bake_error_deg(self):
+        """Largest angle (degrees) between the scene's orientation and slerp between the keys,
+        at every quarter frame of the keyed range."""
+        from mathutils import Euler
+
+        ok = suite.addon_module("native").load()[0]
+        keys = np.array([list(Euler(e).to_quaternion()) for e in KEY_EULERS])
+        times = np.arange(KEY_FRAMES[0], KEY_FRAMES[-1] + 0.01, 0.25)
+        expected = ok.interpolate(np.array(KEY_FRAMES), keys, times)
+        scene, obj = bpy.context.scene, self.aircraft()
+        worst = 0.0
+        for t, q in zip(times, expected, strict=True):
+            scene.frame_set(int(math.floor(t)), subframe=float(t - math.floor(t)))
+            actual = np.array(list(obj.matrix_world.to_quaternion()))
+            worst = max(worst, 2.0 * math.acos(min(1.0, abs(float(actual @ q)))))
+        scene.frame_set(1)
+        return math.degrees(worst)
+
+    # --- the session ---
+
+    def steps(self):
+        """A generator: each yield is the number of seconds to wait before the next step, time
+        for Blender to handle the events sent and to redraw."""
+        win = self.window
+        self.check("window size", (win.width, win.height) == (1280, 800), (win.width, win.height))
+        self.xdo("windowfocus", "--sync", self.window_id())
+        cx, cy = self.viewport_center()
+        self.move(cx, cy)
+        self.key("Escape")  # the splash screen of a new user directory
+        yield 1.0
+        obj = self.keyed_scene()
+        yield 0.5
+        yield from self.f3_bake(cx, cy, obj)
+        yield from self.redo_panel()
+        yield from self.f3_finds_the_others(cx, cy)
+        yield from self.sidebar(cx, cy)
+
+    def f3_search(self, cx, cy, query, name):
+        self.move(cx, cy)
+        self.key("F3")
+        yield 0.8
+        self.type(query)
+        yield 1.2
+        shot = self.screenshot(f"f3_{name}")
+        box = (max(0, int(cx) - 420), max(0, int(cy) - 320), int(cx) + 420, int(cy) + 60)
+        words = self.ocr(shot, box)
+        self.last_search = (shot, box, words)
+
+    def f3_bake(self, cx, cy, obj):
+        yield from self.f3_search(cx, cy, "bake rot", "bake")
+        shot, box, words = self.last_search
+        found = self.text(words)
+        self.check("F3 'bake rot' lists Bake Rotation", "Bake Rotation" in found, found)
+        x0, y0, x1, y1 = box
+        self.save(shot[y0:y1, x0:x1], self.out / "search.png")
+        self.key("Return")
+        yield 1.5
+        self.xdo("windowfocus", "--sync", self.window_id())
+        yield 0.3
+        shot = self.screenshot("after_bake")
+        status = self.ocr(shot, (0, win_height(self) - 26, 1280, win_height(self)))
+        text = self.text(status)
+        self.check("status bar report", "Baked the rotation of 1 object" in text, text)
+        names = sorted(a.name for a in bpy.data.actions)
+        self.check(
+            "F3 bake wrote 'Aircraft keys (orientkit)'",
+            names == ["Aircraft keys", "Aircraft keys (orientkit)"]
+            and obj.animation_data.action.name == "Aircraft keys (orientkit)",
+            names,
+        )
+        frames, modes = self.rotation_keys()
+        error = self.bake_error_deg()
+        self.check("F3 bake: BEZIER keys (tolerance 0.5 degree)", modes == {"BEZIER"}, modes)
+        self.check("F3 bake: within 0.5 degree of slerp", error <= 0.5 + 1e-3, f"{error:.4f}")
+        self.shot_after_bake = shot
+
+    def redo_panel(self):
+        area = self.area("VIEW_3D")
+        hud = self.region(area, "HUD")
+        self.check("redo panel shown", hud.width > 50 and hud.height > 10, (hud.width, hud.height))
+        box = self.hud_box(hud)
+        shot = self.screenshot("redo")
+        words = self.ocr(shot, box)
+        if self.find(words, "Tolerance") is None:  # collapsed: open it by its header
+            x, y = self.to_image(hud, 40, hud.height - 12)
+            self.click(x, y)
+            yield 1.0
+            hud = self.region(area, "HUD")
+            box = self.hud_box(hud)
+            shot = self.screenshot("redo")
+            words = self.ocr(shot, box)
+        text = self.text(words)
+        self.check("redo panel: Range Keys", "Range" in text and "Keys" in text, text)
+        self.check(
+            "redo panel: Start 1, End 25",
+            self.field_value(words, "Start") == "1" and self.field_value(words, "End") == "25",
+            text,
+        )
+        x0, y0, x1, y1 = box
+        self.save(shot[y0:y1, x0:x1], self.out / "redo.png")
+        tolerance = self.find(words, "Tolerance")
+        self.check("redo panel: Tolerance field found", tolerance is not None, text)
+        if tolerance is None:
+            return
+        # The field right of the label: hover it, Backspace sets it to zero.
+        self.move(x0 + 0.75 * (x1 - x0), tolerance[1])
+        yield 0.3
+        self.key("BackSpace")
+        yield 2.0
+        frames, modes = self.rotation_keys()
+        self.check(
+            "redo with Tolerance 0: a LINEAR key every frame",
+            modes == {"LINEAR"} and frames == [float(f) for f in range(1, 26)],
+            (len(frames), modes),
+        )
+        self.check(
+            "redo kept one bake",
+            sorted(a.name for a in bpy.data.actions)
+            == ["Aircraft keys", "Aircraft keys (orientkit)"],
+            sorted(a.name for a in bpy.data.actions),
+        )
+
+    def hud_box(self, hud):
+        x0, y1 = self.to_image(hud, 0, 0)
+        x1, y0 = self.to_image(hud, hud.width, hud.height)
+        return int(x0), int(max(0, y0)), int(x1), int(y1)
+
+    @staticmethod
+    def field_value(words, label):
+        """The first word right of `label` on its line (the value of a property row)."""
+        at = next(((x, y) for w, x, y in words if w == label), None)
+        if at is None:
+            return None
+        right = [(x, w) for w, x, y in words if abs(y - at[1]) < 6 and x > at[0] + 5]
+        return min(right)[1] if right else None
+
+    def f3_finds_the_others(self, cx, cy):
+        for query, name, label in (
+            ("orthonorm", "orthonormalize", "Orthonormalize"),
+            ("clean quat", "clean", "Clean Quaternions"),
+            ("convert rot", "convert", "Convert Rotation Mode"),
+        ):
+            yield from self.f3_search(cx, cy, query, name)
+            found = self.text(self.last_search[2])
+            self.check(f"F3 '{query}' lists {label}", label in found, found)
+            self.key("Escape")
+            yield 0.5
+        # The next bake from F3 takes the scene's Tolerance (0.5 degree), not the redo's 0.
+        yield from self.f3_search(cx, cy, "bake rot", "bake_again")
+        self.key("Return")
+        yield 1.5
+        frames, modes = self.rotation_keys()
+        self.check(
+            "the next bake does not inherit the redo's Tolerance 0",
+            modes == {"BEZIER"} and len(frames) < 25,
+            (len(frames), modes),
+        )
+
+    def sidebar(self, cx, cy):
+        area = self.area("VIEW_3D")
+        self.move(cx, cy)
+        self.key("n")
+        yield 1.0
+        ui = self.region(area, "UI")
+        self.check("sidebar open", ui.width > 100, ui.width)
+        x0, y1 = self.to_image(ui, 0, 0)
+        x1, y0 = self.to_image(ui, ui.width, ui.height)
+        before = self.screenshot("sidebar_before")
+        # The category tabs: a strip at the sidebar's right edge, their names written upwards
+        # or downwards; read both ways.
+        strip = (int(x1) - 28, int(y0), int(x1), int(y1))
+        tab = None
+        for turns in (1, 3):
+            words = self.ocr(before, strip, rotate=turns)
+            tab = self.find(words, "Orient")
+            if tab is not None:
+                break
+        self.check("sidebar tab 'Orient' found", tab is not None, self.text(words))
+        if tab is None:
+            return
+        self.click(*tab)
+        yield 1.0
+        after = self.screenshot("sidebar")
+        box = (int(x0), int(y0), int(x1) - 28, int(y1))
+        changed = float(
+            np.abs(
+                after[box[1] : box[3], box[0] : box[2]] - before[box[1] : box[3], box[0] : box[2]]
+            ).mean()
+        )
+        self.check("the Orient tab changes the sidebar's pixels", changed > 0.01, f"{changed:.4f}")
+        words = self.ocr(after, box)
+        text = self.text(words)
+        for label in ("Orientkit", "Bake", "Repair", "Convert", "Method", "Range", "Tolerance"):
+            self.check(f"sidebar shows '{label}'", label in text, text)
+        panel = self.panel_rows(after, box)
+        self.save(panel, self.out / "sidebar.png")
+        # Its Bake Rotation button bakes with the scene's settings: Tolerance 0 there.
+        bpy.context.scene.orientkit.tolerance = 0.0
+        yield 0.8
+        after = self.screenshot("sidebar_tolerance_0")
+        words = self.ocr(after, box)
+        button = next(
+            (
+                (x, y)
+                for (w, x, y), nxt in zip(words, words[1:] + [("", 0, 0)], strict=True)
+                if w == "Bake" and nxt[0] == "Rotation"
+            ),
+            None,
+        )
+        self.check("sidebar 'Bake Rotation' button found", button is not None, self.text(words))
+        if button is None:
+            return
+        self.click(button[0] + 30, button[1])
+        yield 1.5
+        frames, modes = self.rotation_keys()
+        self.check(
+            "sidebar bake used the scene's Tolerance 0",
+            modes == {"LINEAR"} and len(frames) == 25,
+            (len(frames), modes),
+        )
+        self.check(
+            "still one bake after four bakes",
+            sorted(a.name for a in bpy.data.actions)
+            == ["Aircraft keys", "Aircraft keys (orientkit)"],
+            sorted(a.name for a in bpy.data.actions),
+        )
+
+    @staticmethod
+    def panel_rows(pixels, box):
+        """The sidebar's crop down to its last row of content (the empty region below cut)."""
+        x0, y0, x1, y1 = box
+        crop = pixels[y0:y1, x0:x1]
+        background = np.median(crop[-10:], axis=(0, 1))
+        busy = np.flatnonzero(np.abs(crop - background).max(axis=(1, 2)) > 0.05)
+        return crop[: (busy[-1] + 8 if len(busy) else len(crop))]
+
+
+def win_height(session):
+    return session.window.height
+
+
+def main():
+    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
+    parser = argparse.ArgumentParser(prog="tests/ui/session.py")
+    parser.add_argument("--dist", type=lambda p: Path(p).resolve(), required=True)
+    parser.add_argument("--out", type=lambda p: Path(p).resolve(), required=True)
+    args = parser.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    suite_run.check_isolated()
+    suite.INSTALLED = suite_run.install(suite_run.zip_names(args.dist)[1], args.dist)
+    session = Session(args.out)
+    steps = session.steps()
+
+    def tick():
+        try:
+            return next(steps)
+        except StopIteration:
+            pass
+        except Exception:  # noqa: BLE001 - a failed step ends the session with its traceback
+            session.check("session ran to the end", False, traceback.format_exc())
+        session.write()
+        os._exit(0)  # the results are written; Blender's own exit would ask to save
+
+    bpy.app.timers.register(tick, first_interval=3.0)
+
+
+try:
+    main()
+except Exception:  # noqa: BLE001 - no timer runs: end Blender, which would wait for the user
+    traceback.print_exc()
+    os._exit(1)
