@@ -19,6 +19,7 @@ the last undo step.
 """
 
 import argparse
+import difflib
 import json
 import math
 import os
@@ -40,6 +41,19 @@ import run as suite_run  # noqa: E402  (tests/blender/run.py: install, check_iso
 KEY_FRAMES = (1.0, 11.0, 25.0)
 KEY_EULERS = ((0.0, 0.0, 0.0), (0.4, 1.1, -0.3), (1.2, -0.2, 0.9))
 OCR_SCALE = 3  # Blender's interface text is ~11 px high; tesseract reads it well 3x larger
+# Grey levels of the dark theme: every background is at most OCR_BACKGROUND, text (also the
+# greyed-out text of a disabled field) at least OCR_TEXT.
+OCR_BACKGROUND, OCR_TEXT = 0.3, 0.6
+OCR_DISABLED = (0.22, 0.3)  # a disabled field: its background and its greyed-out text
+
+
+def _enlarge(gray, scale):
+    """`gray` enlarged `scale` times by linear interpolation along both axes."""
+    h, w = gray.shape
+    rows = np.linspace(0, h - 1, h * scale)
+    cols = np.linspace(0, w - 1, w * scale)
+    wide = np.array([np.interp(cols, np.arange(w), row) for row in gray])
+    return np.array([np.interp(rows, np.arange(h), col) for col in wide.T]).T
 
 
 class Session:
@@ -136,15 +150,21 @@ class Session:
         image.save()
         bpy.data.images.remove(image)
 
-    def ocr(self, pixels, box=None, rotate=0):
+    def ocr(self, pixels, box=None, rotate=0, levels=None):
         """Words tesseract reads in `pixels` (box: x0, y0, x1, y1 in image coordinates; rotate:
-        quarter turns counter-clockwise before reading) as (text, x, y) of each word's centre in
+        quarter turns counter-clockwise before reading; levels: the grey levels of background
+        and text, default OCR_BACKGROUND and OCR_TEXT) as (text, x, y) of each word's centre in
         image coordinates."""
         x0, y0, x1, y1 = box or (0, 0, pixels.shape[1], pixels.shape[0])
         crop = pixels[y0:y1, x0:x1]
-        gray = 1.0 - crop.mean(axis=2)  # dark theme: light text becomes dark on light
-        gray = np.rot90(gray, rotate)
-        big = np.repeat(np.repeat(gray, OCR_SCALE, axis=0), OCR_SCALE, axis=1)
+        # Dark theme: the text is the light pixels. Black on white for tesseract, every
+        # background (panels, fields, the viewport's grid: all darker) white, the text's
+        # anti-aliased edges kept, then enlarged smoothly.
+        background, text = levels or (OCR_BACKGROUND, OCR_TEXT)
+        # The darkest channel: white text on a coloured (the highlighted) row stays text.
+        level = (crop.min(axis=2) - background) / (text - background)
+        gray = np.rot90(1.0 - np.clip(level, 0.0, 1.0), rotate)
+        big = _enlarge(gray, OCR_SCALE)
         path = Path(self.tmp) / "ocr.png"
         self.save(np.repeat(big[:, :, None], 3, axis=2), path)
         tsv = subprocess.run(
@@ -168,6 +188,18 @@ class Session:
                 r, c, h, w = c, h - 1 - r, w, h
             words.append((fields[11].strip(), x0 + c, y0 + r))
         return words
+
+    @staticmethod
+    def shows(text, label):
+        """Whether the OCR `text` holds `label`, exactly or as words that read within 85% alike
+        (tesseract reads Blender's small text with the odd letter swapped: rn as m)."""
+        if label in text:
+            return True
+        words, n = text.split(), len(label.split())
+        return any(
+            difflib.SequenceMatcher(None, " ".join(words[i : i + n]), label).ratio() >= 0.85
+            for i in range(len(words) - n + 1)
+        )
 
     @staticmethod
     def text(words):
@@ -250,7 +282,8 @@ class Session:
         self.type(query)
         yield 1.2
         shot = self.screenshot(f"f3_{name}")
-        box = (max(0, int(cx) - 420), max(0, int(cy) - 320), int(cx) + 420, int(cy) + 60)
+        # The search field opens at the mouse, its results below: that box only.
+        box = (int(cx), int(cy) - 16, int(cx) + 520, int(cy) + 112)
         words = self.ocr(shot, box)
         self.last_search = (shot, box, words)
 
@@ -258,16 +291,24 @@ class Session:
         yield from self.f3_search(cx, cy, "bake rot", "bake")
         shot, box, words = self.last_search
         found = self.text(words)
-        self.check("F3 'bake rot' lists Bake Rotation", "Bake Rotation" in found, found)
+        self.check("F3 'bake rot' lists Bake Rotation", self.shows(found, "Bake Rotation"), found)
         x0, y0, x1, y1 = box
         self.save(shot[y0:y1, x0:x1], self.out / "search.png")
-        self.key("Return")
-        yield 1.5
         self.xdo("windowfocus", "--sync", self.window_id())
-        yield 0.3
-        shot = self.screenshot("after_bake")
-        status = self.ocr(shot, (0, win_height(self) - 26, 1280, win_height(self)))
-        text = self.text(status)
+        self.key("Return")
+        yield 0.6
+        self.xdo("windowfocus", "--sync", self.window_id())
+        self.move(cx + 5, cy + 5)  # an event: Blender redraws the status bar with the report
+        text = ""
+        for attempt in range(4):  # the report shows once Blender redraws the status bar
+            yield 0.4
+            shot = self.screenshot("after_bake")
+            status = self.ocr(shot, (0, win_height(self) - 26, 1280, win_height(self)))
+            text = self.text(status)
+            if "Baked" in text:
+                break
+            self.xdo("windowfocus", "--sync", self.window_id())
+            self.move(cx + 5 * attempt, cy)
         self.check("status bar report", "Baked the rotation of 1 object" in text, text)
         names = sorted(a.name for a in bpy.data.actions)
         self.check(
@@ -290,19 +331,23 @@ class Session:
         shot = self.screenshot("redo")
         words = self.ocr(shot, box)
         if self.find(words, "Tolerance") is None:  # collapsed: open it by its header
-            x, y = self.to_image(hud, 40, hud.height - 12)
+            x, y = self.to_image(hud, 40, hud.height // 2)
             self.click(x, y)
             yield 1.0
+            self.move(x + 60, y - 60)
+            yield 0.5
             hud = self.region(area, "HUD")
             box = self.hud_box(hud)
             shot = self.screenshot("redo")
             words = self.ocr(shot, box)
         text = self.text(words)
         self.check("redo panel: Range Keys", "Range" in text and "Keys" in text, text)
+        # Start and End are greyed out (Range Keys shows the keys' frames): fainter text.
+        faint = self.ocr(shot, box, levels=OCR_DISABLED)
         self.check(
             "redo panel: Start 1, End 25",
-            self.field_value(words, "Start") == "1" and self.field_value(words, "End") == "25",
-            text,
+            self.field_value(faint, "Start") == "1" and self.field_value(faint, "End") == "25",
+            self.text(faint),
         )
         x0, y0, x1, y1 = box
         self.save(shot[y0:y1, x0:x1], self.out / "redo.png")
@@ -310,10 +355,12 @@ class Session:
         self.check("redo panel: Tolerance field found", tolerance is not None, text)
         if tolerance is None:
             return
-        # The field right of the label: hover it, Backspace sets it to zero.
-        self.move(x0 + 0.75 * (x1 - x0), tolerance[1])
-        yield 0.3
-        self.key("BackSpace")
+        # The field right of the label: a click edits its text; all of it replaced by 0.
+        self.click(x0 + 0.75 * (x1 - x0), tolerance[1])
+        yield 0.5
+        self.key("ctrl+a")
+        self.type("0")
+        self.key("Return")
         yield 2.0
         frames, modes = self.rotation_keys()
         self.check(
@@ -350,7 +397,7 @@ class Session:
         ):
             yield from self.f3_search(cx, cy, query, name)
             found = self.text(self.last_search[2])
-            self.check(f"F3 '{query}' lists {label}", label in found, found)
+            self.check(f"F3 '{query}' lists {label}", self.shows(found, label), found)
             self.key("Escape")
             yield 0.5
         # The next bake from F3 takes the scene's Tolerance (0.5 degree), not the redo's 0.
@@ -368,6 +415,8 @@ class Session:
         area = self.area("VIEW_3D")
         self.move(cx, cy)
         self.key("n")
+        yield 1.0
+        self.move(cx - 20, cy)  # redraws the region once it has slid open
         yield 1.0
         ui = self.region(area, "UI")
         self.check("sidebar open", ui.width > 100, ui.width)
@@ -399,7 +448,7 @@ class Session:
         words = self.ocr(after, box)
         text = self.text(words)
         for label in ("Orientkit", "Bake", "Repair", "Convert", "Method", "Range", "Tolerance"):
-            self.check(f"sidebar shows '{label}'", label in text, text)
+            self.check(f"sidebar shows '{label}'", self.shows(text, label), text)
         panel = self.panel_rows(after, box)
         self.save(panel, self.out / "sidebar.png")
         # Its Bake Rotation button bakes with the scene's settings: Tolerance 0 there.
@@ -411,7 +460,7 @@ class Session:
             (
                 (x, y)
                 for (w, x, y), nxt in zip(words, words[1:] + [("", 0, 0)], strict=True)
-                if w == "Bake" and nxt[0] == "Rotation"
+                if w == "Bake" and nxt[0].startswith("Rota")
             ),
             None,
         )
