@@ -124,6 +124,17 @@ class Session:
             region=self.region(area, "WINDOW"),
         )
 
+    def until(self, condition, limit=10.0):
+        """Wait (yielding to Blender) until `condition()` holds or `limit` seconds passed: an
+        event's effect, not a guess of how long Blender takes on a loaded machine."""
+        waited = 0.0
+        while waited < limit and not condition():
+            yield 0.25
+            waited += 0.25
+
+    def keys_are(self, interpolation):
+        return lambda: self.rotation_keys()[1] == {interpolation}
+
     # --- screenshots ---
 
     def screenshot(self, name):
@@ -296,7 +307,7 @@ class Session:
         self.save(shot[y0:y1, x0:x1], self.out / "search.png")
         self.xdo("windowfocus", "--sync", self.window_id())
         self.key("Return")
-        yield 0.6
+        yield from self.until(lambda: len(bpy.data.actions) == 2)
         self.xdo("windowfocus", "--sync", self.window_id())
         self.move(cx + 5, cy + 5)  # an event: Blender redraws the status bar with the report
         text = ""
@@ -361,7 +372,7 @@ class Session:
         self.key("ctrl+a")
         self.type("0")
         self.key("Return")
-        yield 2.0
+        yield from self.until(self.keys_are("LINEAR"))
         frames, modes = self.rotation_keys()
         self.check(
             "redo with Tolerance 0: a LINEAR key every frame",
@@ -403,7 +414,7 @@ class Session:
         # The next bake from F3 takes the scene's Tolerance (0.5 degree), not the redo's 0.
         yield from self.f3_search(cx, cy, "bake rot", "bake_again")
         self.key("Return")
-        yield 1.5
+        yield from self.until(self.keys_are("BEZIER"))
         frames, modes = self.rotation_keys()
         self.check(
             "the next bake does not inherit the redo's Tolerance 0",
@@ -468,7 +479,7 @@ class Session:
         if button is None:
             return
         self.click(button[0] + 30, button[1])
-        yield 1.5
+        yield from self.until(self.keys_are("LINEAR"))
         frames, modes = self.rotation_keys()
         self.check(
             "sidebar bake used the scene's Tolerance 0",
