@@ -68,14 +68,15 @@ lint: venv deps
 
 test: lint test-cpp test-python test-sanitize test-fuzz test-blender test-ui test-realdata test-sanitize-blender
 
-# The textbook table, then the demo scene baked in Blender 5.0 (the bpy module) from the legacy
-# zip as unpacked by a user, and the picture of its paths.
-demo: package $(BPY_VENV)/.installed
+# The textbook table, then the demo scene baked in Debian's Blender 3.4, the oldest supported,
+# so that build/demo/orientkit_demo.blend opens in every supported Blender (3.4 cannot read a
+# file saved by 5.x), from the legacy zip as unpacked by a user, and the picture of its paths.
+demo: package blender-deps
 	PYTHONPATH=$(BUILD)/python $(VPY) tools/demo.py
 	rm -rf $(BUILD)/demo/addon $(BLENDER_USER)/demo
 	$(VPY) -m zipfile -e $(DIST)/orientkit-$(ADDON_VERSION)-legacy.zip $(BUILD)/demo/addon
-	$(call blender_user_env,demo) $(BPY_PY) tools/demo_scene.py \
-	  --addon-dir $(BUILD)/demo/addon --out-dir $(BUILD)/demo
+	$(call blender_user_env,demo) $(BLENDER) -b --factory-startup --python-exit-code 1 \
+	  --python tools/demo_scene.py -- --addon-dir $(BUILD)/demo/addon --out-dir $(BUILD)/demo
 	$(VPY) tools/demo_plot.py --paths $(BUILD)/demo/paths.json --out $(BUILD)/demo/orientkit_demo.png
 
 clean:

@@ -137,7 +137,7 @@ class _Main(_Sidebar):
     bl_label = "Orientkit"
 
     def draw(self, context):
-        self.layout.label(text="Selected objects, or pose bones in Pose Mode")
+        self.layout.label(text="Selected objects or pose bones")
 
 
 class _Bake(_Sidebar):

@@ -354,7 +354,10 @@ def repair_drifted(ok, objects, raw, exact):
     before = [basis3(obj) for obj in objects]
     scale_before = [np.array(obj.scale) for obj in objects]
     select_only(objects)
-    result = bpy.ops.orientkit.orthonormalize(method="NEAREST", keep_scale=False)
+    # The raw matrices stay as recorded (custom_matrices=False): the table compares with them.
+    result = bpy.ops.orientkit.orthonormalize(
+        method="NEAREST", keep_scale=False, custom_matrices=False
+    )
     if "FINISHED" not in result:
         raise SystemExit(f"demo_scene: orthonormalize: {result}")
     rows = []
