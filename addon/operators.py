@@ -112,6 +112,68 @@ SCALE_TOLERANCE_DESCRIPTION = (
 )
 
 
+# Options the operators and the scene's settings (ui.OrientkitSettings) both have: one
+# definition each, `options` the operators' _ONCE.
+def tolerance_property(options=frozenset()):
+    return FloatProperty(
+        name="Tolerance",
+        description=TOLERANCE_DESCRIPTION,
+        subtype="ANGLE",
+        unit="ROTATION",
+        default=math.radians(actions.DEFAULT_TOLERANCE_DEG),
+        min=0.0,
+        soft_max=math.radians(5.0),
+        precision=3,
+        options=set(options),
+    )
+
+
+def convert_tolerance_property(options=frozenset()):
+    return FloatProperty(
+        name="Tolerance",
+        description=CONVERT_TOLERANCE_DESCRIPTION,
+        subtype="ANGLE",
+        unit="ROTATION",
+        default=0.0,
+        min=0.0,
+        soft_max=math.radians(5.0),
+        precision=3,
+        options=set(options),
+    )
+
+
+def scale_tolerance_property(options=frozenset()):
+    return FloatProperty(
+        name="Scale Drift",
+        description=SCALE_TOLERANCE_DESCRIPTION,
+        default=actions.DEFAULT_SCALE_TOLERANCE,
+        min=0.0,
+        soft_max=0.1,
+        precision=3,
+        step=0.1,
+        options=set(options),
+    )
+
+
+def keep_original_property(options=frozenset()):
+    return BoolProperty(
+        name="Keep Original",
+        description="Bake into the action '<original> (orientkit)' and keep the original "
+        "action (with a fake user); a rebake replaces its earlier bake",
+        default=True,
+        options=set(options),
+    )
+
+
+def keep_spins_property(options=frozenset()):
+    return BoolProperty(
+        name="Keep Spins",
+        description="Keep keyed turns of more than half a turn instead of the shortest path",
+        default=True,
+        options=set(options),
+    )
+
+
 def selected_owners(context):
     """Selected pose bones in Pose Mode, selected objects otherwise."""
     if context.mode == "POSE":
@@ -235,30 +297,9 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
         min=1,
         options=_ONCE,
     )
-    keep_original: BoolProperty(
-        name="Keep Original",
-        description="Bake into the action '<original> (orientkit)' and keep the original "
-        "action (with a fake user); a rebake replaces its earlier bake",
-        default=True,
-        options=_ONCE,
-    )
-    keep_spins: BoolProperty(
-        name="Keep Spins",
-        description="Keep keyed turns of more than half a turn instead of the shortest path",
-        default=True,
-        options=_ONCE,
-    )
-    tolerance: FloatProperty(
-        name="Tolerance",
-        description=TOLERANCE_DESCRIPTION,
-        subtype="ANGLE",
-        unit="ROTATION",
-        default=math.radians(actions.DEFAULT_TOLERANCE_DEG),
-        min=0.0,
-        soft_max=math.radians(5.0),
-        precision=3,
-        options=_ONCE,
-    )
+    keep_original: keep_original_property(_ONCE)
+    keep_spins: keep_spins_property(_ONCE)
+    tolerance: tolerance_property(_ONCE)
     original_keys: EnumProperty(
         name="Original Keys",
         description="Which original key frames stay keys of a bake with a tolerance (with "
@@ -370,16 +411,7 @@ class ORIENTKIT_OT_orthonormalize(_Job, bpy.types.Operator):
         default=True,
         options=_ONCE,
     )
-    scale_tolerance: FloatProperty(
-        name="Scale Drift",
-        description=SCALE_TOLERANCE_DESCRIPTION,
-        default=actions.DEFAULT_SCALE_TOLERANCE,
-        min=0.0,
-        soft_max=0.1,
-        precision=3,
-        step=0.1,
-        options=_ONCE,
-    )
+    scale_tolerance: scale_tolerance_property(_ONCE)
     parent_inverse: BoolProperty(
         name="Parent Inverse",
         description="Also repair the parent inverse matrix of the selected objects (its "
@@ -469,17 +501,7 @@ class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
         default="QUATERNION",
         options=_ONCE,
     )
-    tolerance: FloatProperty(
-        name="Tolerance",
-        description=CONVERT_TOLERANCE_DESCRIPTION,
-        subtype="ANGLE",
-        unit="ROTATION",
-        default=0.0,
-        min=0.0,
-        soft_max=math.radians(5.0),
-        precision=3,
-        options=_ONCE,
-    )
+    tolerance: convert_tolerance_property(_ONCE)
 
     def invoke(self, context, event):
         settings = _settings(context)

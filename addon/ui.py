@@ -8,22 +8,21 @@ takes every option the caller did not set from them (the operators' invoke), and
 option carries over from one call to the next.
 """
 
-import math
-
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty
+from bpy.props import EnumProperty, IntProperty, PointerProperty
 
-from . import actions
 from .operators import (
     COMPARISON_METHOD_ITEMS,
-    CONVERT_TOLERANCE_DESCRIPTION,
     MODE_ITEMS,
     ORIGINAL_KEYS_ITEMS,
     PRODUCTION_METHOD_ITEMS,
     RANGE_ITEMS,
-    SCALE_TOLERANCE_DESCRIPTION,
     TIMING_ITEMS,
-    TOLERANCE_DESCRIPTION,
+    convert_tolerance_property,
+    keep_original_property,
+    keep_spins_property,
+    scale_tolerance_property,
+    tolerance_property,
 )
 
 # The project's pages, shown in the add-on preferences (bl_info and blender_manifest.toml name
@@ -46,16 +45,7 @@ class OrientkitSettings(bpy.types.PropertyGroup):
     )
     frame_start: IntProperty(name="Start", description="First frame of a Custom range", default=1)
     frame_end: IntProperty(name="End", description="Last frame of a Custom range", default=250)
-    tolerance: FloatProperty(
-        name="Tolerance",
-        description=TOLERANCE_DESCRIPTION,
-        subtype="ANGLE",
-        unit="ROTATION",
-        default=math.radians(actions.DEFAULT_TOLERANCE_DEG),
-        min=0.0,
-        soft_max=math.radians(5.0),
-        precision=3,
-    )
+    tolerance: tolerance_property()
     step: IntProperty(
         name="Step",
         description="Frames between the LINEAR keys of a bake with Tolerance 0",
@@ -74,42 +64,16 @@ class OrientkitSettings(bpy.types.PropertyGroup):
         items=ORIGINAL_KEYS_ITEMS,
         default="AUTO",
     )
-    keep_original: BoolProperty(
-        name="Keep Original",
-        description="Bake into the action '<original> (orientkit)' and keep the original "
-        "action; a rebake replaces its earlier bake",
-        default=True,
-    )
-    keep_spins: BoolProperty(
-        name="Keep Spins",
-        description="Keep keyed turns of more than half a turn instead of the shortest path",
-        default=True,
-    )
-    scale_tolerance: FloatProperty(
-        name="Scale Drift",
-        description=SCALE_TOLERANCE_DESCRIPTION,
-        default=actions.DEFAULT_SCALE_TOLERANCE,
-        min=0.0,
-        soft_max=0.1,
-        precision=3,
-        step=0.1,
-    )
+    keep_original: keep_original_property()
+    keep_spins: keep_spins_property()
+    scale_tolerance: scale_tolerance_property()
     convert_mode: EnumProperty(
         name="Convert To",
         description="The rotation mode Convert Rotation Mode converts to",
         items=MODE_ITEMS,
         default="QUATERNION",
     )
-    convert_tolerance: FloatProperty(
-        name="Tolerance",
-        description=CONVERT_TOLERANCE_DESCRIPTION,
-        subtype="ANGLE",
-        unit="ROTATION",
-        default=0.0,
-        min=0.0,
-        soft_max=math.radians(5.0),
-        precision=3,
-    )
+    convert_tolerance: convert_tolerance_property()
 
 
 class OrientkitPreferences(bpy.types.AddonPreferences):
