@@ -132,6 +132,17 @@ class Session:
             yield 0.25
             waited += 0.25
 
+    def check_linear_bake(self, name):
+        """The bake of tolerance 0: a LINEAR key at every frame of the keyed range 1..25."""
+        frames, modes = self.rotation_keys()
+        expected = [float(f) for f in range(1, 26)]
+        self.check(name, modes == {"LINEAR"} and frames == expected, (len(frames), modes))
+
+    def check_one_bake(self, name):
+        """One original and one bake, however many bakes ran."""
+        names = sorted(a.name for a in bpy.data.actions)
+        self.check(name, names == ["Aircraft keys", "Aircraft keys (orientkit)"], names)
+
     def keys_are(self, interpolation):
         return lambda: self.rotation_keys()[1] == {interpolation}
 
@@ -373,18 +384,8 @@ class Session:
         self.type("0")
         self.key("Return")
         yield from self.until(self.keys_are("LINEAR"))
-        frames, modes = self.rotation_keys()
-        self.check(
-            "redo with Tolerance 0: a LINEAR key every frame",
-            modes == {"LINEAR"} and frames == [float(f) for f in range(1, 26)],
-            (len(frames), modes),
-        )
-        self.check(
-            "redo kept one bake",
-            sorted(a.name for a in bpy.data.actions)
-            == ["Aircraft keys", "Aircraft keys (orientkit)"],
-            sorted(a.name for a in bpy.data.actions),
-        )
+        self.check_linear_bake("redo with Tolerance 0: a LINEAR key every frame")
+        self.check_one_bake("redo kept one bake")
 
     def hud_box(self, hud):
         x0, y1 = self.to_image(hud, 0, 0)
@@ -480,18 +481,8 @@ class Session:
             return
         self.click(button[0] + 30, button[1])
         yield from self.until(self.keys_are("LINEAR"))
-        frames, modes = self.rotation_keys()
-        self.check(
-            "sidebar bake used the scene's Tolerance 0",
-            modes == {"LINEAR"} and len(frames) == 25,
-            (len(frames), modes),
-        )
-        self.check(
-            "still one bake after four bakes",
-            sorted(a.name for a in bpy.data.actions)
-            == ["Aircraft keys", "Aircraft keys (orientkit)"],
-            sorted(a.name for a in bpy.data.actions),
-        )
+        self.check_linear_bake("sidebar bake used the scene's Tolerance 0")
+        self.check_one_bake("still one bake after four bakes")
 
     @staticmethod
     def panel_rows(pixels, box):
