@@ -2,7 +2,8 @@
 `Transaction`: if anything raises while writing, every ID it could have touched gets back its
 action, slot and fake-user flag, actions the job created are removed, actions it edited in place
 are replaced by the untouched copies taken before the first write, and every owner gets back its
-rotation mode, rotation values, location and scale. The exception then propagates.
+rotation mode, rotation values, location and scale, its parent inverse matrix and its matrix
+custom properties. The exception then propagates.
 """
 
 import bpy
@@ -111,7 +112,25 @@ def _owner_state(owner):
     state = {"rotation_mode": owner.rotation_mode}
     for prop in (*_ROTATION_PROPS, "location", "scale"):
         state[prop] = tuple(getattr(owner, prop))
+    if isinstance(owner, bpy.types.Object):
+        state["matrix_parent_inverse"] = owner.matrix_parent_inverse.copy()
+    # The custom properties orthonormalize may repair, as the plain lists they were assigned.
+    state["custom"] = {
+        name: _plain(owner[name]) for name in owner.keys() if _is_matrix(owner[name])
+    }
     return state
+
+
+def _is_matrix(value):
+    from .actions import matrix_property
+
+    return matrix_property(value) is not None
+
+
+def _plain(value):
+    if isinstance(value, list):
+        return [list(row) for row in value]
+    return list(value)
 
 
 def _restore_owner(owner, state):
@@ -119,3 +138,7 @@ def _restore_owner(owner, state):
     owner.rotation_mode = state["rotation_mode"]
     for prop in (*_ROTATION_PROPS, "location", "scale"):
         setattr(owner, prop, state[prop])
+    if "matrix_parent_inverse" in state:
+        owner.matrix_parent_inverse = state["matrix_parent_inverse"]
+    for name, value in state["custom"].items():
+        owner[name] = value

@@ -6,8 +6,10 @@ import tracemalloc
 import unittest
 
 import bpy
+import mathutils
 import numpy as np
 import test_operators as base
+from test_interface import stored_matrix
 
 Z_KEYS = np.radians([[0.0, 0.0, 0.0], [0.0, 0.0, 120.0]])
 
@@ -221,6 +223,32 @@ class TestFailureWhileWriting(base.OperatorTestCase):
 
     def test_clean_quaternions(self):
         self.check(bpy.ops.orientkit.clean_quaternions, owner_mode="QUATERNION")
+
+    def test_orthonormalize_puts_the_matrices_back(self):
+        # The parent inverse and the matrix property are written before the keys that fail.
+        obj = self.keyed_object("Drift", "QUATERNION", [1, 11], [[2.0, 0, 0, 0], [0, 0, 0, 2.0]])
+        skew = mathutils.Matrix(
+            ((1.0, 0.05, 0.0, 3.0), (0.0, 1.0, 0.0, 0.0), (0, 0, 1, 0), (0, 0, 0, 1))
+        )
+        obj.matrix_parent_inverse = skew
+        obj["rest"] = skew
+
+        def stored(value):
+            return stored_matrix(value).tolist()
+
+        before = (base.scene_snapshot(), repr(obj.matrix_parent_inverse), stored(obj["rest"]))
+        self.inject(after=1)
+        with self.assertRaises(RuntimeError):
+            with base.captured_reports():
+                bpy.ops.orientkit.orthonormalize(animated=True)
+        after = (base.scene_snapshot(), repr(obj.matrix_parent_inverse), stored(obj["rest"]))
+        self.assertEqual(after, before)
+        # The same call without the failure repairs both (the test above is not vacuous).
+        self.doCleanups()
+        with base.captured_reports():
+            self.assertEqual(bpy.ops.orientkit.orthonormalize(animated=True), {"FINISHED"})
+        self.assertNotEqual(repr(obj.matrix_parent_inverse), before[1])
+        self.assertNotEqual(stored(obj["rest"]), before[2])
 
 
 if __name__ == "__main__":
