@@ -47,6 +47,7 @@ counts the keys before the bake (the fewest an adaptive bake can write, as it ke
 import argparse
 import gc
 import json
+import math
 import re
 import resource
 import statistics
@@ -419,7 +420,8 @@ def rotation_keys(owners):
 
 def _operator_bake(tolerance):
     def body(scene):
-        options = {"method": "SLERP", "step": 1, "tolerance": tolerance}
+        # The operator's tolerance is an angle property (radians); `tolerance` is degrees.
+        options = {"method": "SLERP", "step": 1, "tolerance": math.radians(tolerance)}
         if isinstance(scene, DemoScene):
             result = scene.bake(**options)
         else:

@@ -77,7 +77,7 @@ def one_round(blend, object_name, first):
     found["decimated_baked"] = bake(bpy.data.objects[object_name])
     obj = bpy.data.objects[object_name]
     export.select_owners(obj)
-    result = bpy.ops.orientkit.convert_rotation_mode(mode="QUATERNION", tolerance=0.1)
+    result = bpy.ops.orientkit.convert_rotation_mode(mode="QUATERNION", tolerance=np.radians(0.1))
     if result != {"FINISHED"}:
         raise AssertionError(f"convert_rotation_mode returned {result}")
     bpy.ops.object.mode_set(mode="OBJECT")

@@ -210,7 +210,12 @@ def graph_editor(obj):
     return override
 
 
-def orientkit(operator, **props):
+def orientkit(operator, tolerance_deg=None, **props):
+    """The operator on the clip's owners; tolerance_deg: its tolerance in degrees (the
+    operators take it as an angle property, in radians)."""
+    if tolerance_deg is not None:
+        props["tolerance"] = math.radians(tolerance_deg)
+
     def run(obj):
         select_owners(obj)
         return getattr(bpy.ops.orientkit, operator)(**props)
@@ -284,14 +289,14 @@ def variants(kind):
     found = {
         "import": lambda obj: {"FINISHED"},
         "ok_default": orientkit("bake_rotation"),
-        "ok_tol_0.01": orientkit("bake_rotation", tolerance=0.01),
-        "ok_tol_0.1": orientkit("bake_rotation", tolerance=0.1),
-        "ok_tol_1": orientkit("bake_rotation", tolerance=1.0),
-        "ok_tol_1.5": orientkit("bake_rotation", tolerance=1.5),
-        "ok_tol_2": orientkit("bake_rotation", tolerance=2.0),
-        "ok_tol_5": orientkit("bake_rotation", tolerance=5.0),
+        "ok_tol_0.01": orientkit("bake_rotation", tolerance_deg=0.01),
+        "ok_tol_0.1": orientkit("bake_rotation", tolerance_deg=0.1),
+        "ok_tol_1": orientkit("bake_rotation", tolerance_deg=1.0),
+        "ok_tol_1.5": orientkit("bake_rotation", tolerance_deg=1.5),
+        "ok_tol_2": orientkit("bake_rotation", tolerance_deg=2.0),
+        "ok_tol_5": orientkit("bake_rotation", tolerance_deg=5.0),
         "ok_convert": orientkit("convert_rotation_mode", mode=target),
-        "ok_convert_tol_0.1": orientkit("convert_rotation_mode", mode=target, tolerance=0.1),
+        "ok_convert_tol_0.1": orientkit("convert_rotation_mode", mode=target, tolerance_deg=0.1),
         "decimate_1": graph("decimate", mode="ERROR", remove_error_margin=math.radians(1.0)),
         "clean": graph("clean", channels=False),
     }
