@@ -52,7 +52,7 @@ def test_the_summary_gathers_every_result_with_the_same_contract(farm):
     for record in summary["files"][:SHOTS]:
         assert record["summary"]["owners"] == ["Euler", "Quat"]
         assert record["summary"]["keys_written"] == len(FRAMES) * (4 + 3)
-        assert record["summary"]["skipped"] == ["Bare: no rotation_euler keys"]
+        assert record["summary"]["skipped"] == ["Bare: no rotation keys"]
 
 
 def orientations(mode, channels):
