@@ -18,7 +18,22 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 # NDEBUG: Eigen's and pybind11's asserts are off in what ships (a failing assert would abort the
 # host Blender instead of raising ValueError); tests/build/test_build.py checks the built modules.
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+if(MSVC)
+  set(CMAKE_CXX_FLAGS_RELEASE "/O2 /DNDEBUG")
+else()
+  set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+endif()
+
+# Warnings are errors with every compiler: the library takes the strict set, the module, tests
+# and benchmarks the common one. MSVC: /permissive- for standard conformance, /utf-8 as the
+# sources are UTF-8, /bigobj for the binding's many template instantiations.
+if(MSVC)
+  set(ORIENTKIT_STRICT_WARNINGS /W4 /WX /permissive- /utf-8)
+  set(ORIENTKIT_WARNINGS /W4 /WX /permissive- /utf-8 /bigobj)
+else()
+  set(ORIENTKIT_STRICT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror)
+  set(ORIENTKIT_WARNINGS -Wall -Wextra -Werror)
+endif()
 
 option(ORIENTKIT_BUILD_PYTHON "Build the orientkit_native Python module" ON)
 option(ORIENTKIT_BUILD_TESTS "Build the C++ unit tests" ON)
@@ -30,12 +45,18 @@ add_library(orientkit STATIC native/src/batch.cpp native/src/bake.cpp native/src
                               native/src/orthonormalize_scaled.cpp)
 target_include_directories(orientkit PUBLIC native/include)
 target_link_libraries(orientkit PUBLIC Eigen3::Eigen)
-target_compile_options(orientkit PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror)
+target_compile_options(orientkit PRIVATE ${ORIENTKIT_STRICT_WARNINGS})
 # Off for toolchains whose runtime lacks the CPU model ifunc resolvers read (zig's, used for the
 # manylinux wheels): the slerp sampler is then built for the baseline x86-64 only.
 option(ORIENTKIT_CPU_DISPATCH "Pick AVX2/FMA or baseline slerp sampling when loading" ON)
 if(NOT ORIENTKIT_CPU_DISPATCH)
   target_compile_definitions(orientkit PRIVATE ORIENTKIT_NO_CPU_DISPATCH)
+endif()
+# The slerp sampler's portable lanes (plain loops, what MSVC builds) as interpolate()'s default
+# where the vector extensions exist too; the C++ tests compare both lanes in every build.
+option(ORIENTKIT_PORTABLE_LANES "Sample slerp with the portable lanes by default" OFF)
+if(ORIENTKIT_PORTABLE_LANES)
+  target_compile_definitions(orientkit PRIVATE ORIENTKIT_PORTABLE_LANES)
 endif()
 
 if(ORIENTKIT_BUILD_PYTHON)
@@ -51,7 +72,7 @@ if(ORIENTKIT_BUILD_PYTHON)
   pybind11_add_module(orientkit_native MODULE native/python/orientkit_native.cpp)
   target_link_libraries(orientkit_native PRIVATE orientkit)
   target_compile_definitions(orientkit_native PRIVATE ORIENTKIT_VERSION="${PROJECT_VERSION}")
-  target_compile_options(orientkit_native PRIVATE -Wall -Wextra -Werror)
+  target_compile_options(orientkit_native PRIVATE ${ORIENTKIT_WARNINGS})
   set_target_properties(orientkit_native PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY
                                                     "${ORIENTKIT_PY_PACKAGE}")
   foreach(file ${ORIENTKIT_PY_FILES})
@@ -71,7 +92,7 @@ if(ORIENTKIT_BUILD_TESTS)
   if(ORIENTKIT_CPP_TESTS)
     add_executable(orientkit_tests ${ORIENTKIT_CPP_TESTS})
     target_link_libraries(orientkit_tests PRIVATE orientkit GTest::gtest GTest::gtest_main)
-    target_compile_options(orientkit_tests PRIVATE -Wall -Wextra -Werror)
+    target_compile_options(orientkit_tests PRIVATE ${ORIENTKIT_WARNINGS})
     include(GoogleTest)
     gtest_discover_tests(orientkit_tests)
   endif()

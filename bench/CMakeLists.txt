@@ -8,5 +8,5 @@ file(GLOB ORIENTKIT_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 add_executable(orientkit_bench ${ORIENTKIT_BENCH_SOURCES})
 target_link_libraries(orientkit_bench PRIVATE orientkit benchmark::benchmark
                                               benchmark::benchmark_main)
-target_compile_options(orientkit_bench PRIVATE -Wall -Wextra -Werror)
+target_compile_options(orientkit_bench PRIVATE ${ORIENTKIT_WARNINGS})
 set_target_properties(orientkit_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")

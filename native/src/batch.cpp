@@ -44,14 +44,21 @@ void for_each_sample(const double* key_times, std::size_t n_keys, const double* 
   }
 }
 
-// Slerp sampling runs lane by lane on 4-wide vectors (GCC/Clang vector extensions). The x86-64
-// Linux build compiles these loops twice, for x86-64-v3 (AVX2 and FMA, with a * b + c contracted
-// to FMA by GCC) and for the baseline (SSE2), and picks one when the module loads (an ifunc,
-// which needs the compiler runtime's CPU model: ORIENTKIT_NO_CPU_DISPATCH builds the baseline
-// only, for toolchains without it). Either way every sample goes through the same instructions,
-// wherever it sits in the batch, so a sample's value does not depend on the other samples.
-using V4 = double __attribute__((vector_size(32)));
-#if defined(ORIENTKIT_NO_CPU_DISPATCH)
+// Slerp sampling runs lane by lane on 4-wide vectors: GCC/Clang vector extensions where the
+// compiler has them (ORIENTKIT_VECTOR_LANES), else (MSVC, or a build with ORIENTKIT_PORTABLE_LANES
+// defined) Lanes4, plain loops over arrays of 4 that the compilers vectorize. Both run the same
+// operations in the same order per lane; they differ only where a compiler contracts a * b + c
+// to an FMA. The x86-64 Linux build compiles the vector-extension loops twice, for x86-64-v3 (AVX2
+// and FMA, with a * b + c contracted to FMA by GCC) and for the baseline (SSE2), and picks one
+// when the module loads (an ifunc, which needs the compiler runtime's CPU model:
+// ORIENTKIT_NO_CPU_DISPATCH builds the baseline only, for toolchains without it). Either way every
+// sample goes through the same instructions, wherever it sits in the batch, so a sample's value
+// does not depend on the other samples.
+#if defined(__GNUC__) || defined(__clang__)
+#define ORIENTKIT_VECTOR_LANES 1
+#endif
+
+#if !defined(ORIENTKIT_VECTOR_LANES) || defined(ORIENTKIT_NO_CPU_DISPATCH)
 #define ORIENTKIT_CLONES
 #elif defined(__x86_64__) && defined(__linux__) && defined(__GNUC__) && !defined(__clang__)
 #define ORIENTKIT_CLONES \
@@ -62,13 +69,71 @@ using V4 = double __attribute__((vector_size(32)));
 #define ORIENTKIT_CLONES
 #endif
 
-using U4 = std::uint64_t __attribute__((vector_size(32)));
+/// Four lanes of T with the element-wise operators the samplers use; a comparison gives a mask
+/// of all-ones (true) or zero lanes, as the vector extensions do.
+template <class T>
+struct Lanes4 {
+  T v[4];
+  T operator[](std::size_t i) const { return v[i]; }
+  T& operator[](std::size_t i) { return v[i]; }
+};
+using Mask4 = Lanes4<std::uint64_t>;
+
+template <class T, class F>
+Lanes4<T> lanewise(F&& f) {
+  Lanes4<T> r;
+  for (std::size_t i = 0; i < 4; ++i) r.v[i] = f(i);
+  return r;
+}
+#define ORIENTKIT_LANES4_OP(op)                                                       \
+  template <class T>                                                                  \
+  Lanes4<T> operator op(const Lanes4<T>& a, const Lanes4<T>& b) {                     \
+    return lanewise<T>([&](std::size_t i) { return T(a.v[i] op b.v[i]); });           \
+  }                                                                                   \
+  template <class T>                                                                  \
+  Lanes4<T> operator op(const Lanes4<T>& a, T b) {                                    \
+    return lanewise<T>([&](std::size_t i) { return T(a.v[i] op b); });                \
+  }                                                                                   \
+  template <class T>                                                                  \
+  Lanes4<T> operator op(T a, const Lanes4<T>& b) {                                    \
+    return lanewise<T>([&](std::size_t i) { return T(a op b.v[i]); });                \
+  }
+ORIENTKIT_LANES4_OP(+)
+ORIENTKIT_LANES4_OP(-)
+ORIENTKIT_LANES4_OP(*)
+ORIENTKIT_LANES4_OP(&)
+#undef ORIENTKIT_LANES4_OP
+#define ORIENTKIT_LANES4_CMP(op)                                                                 \
+  template <class T>                                                                             \
+  Mask4 operator op(const Lanes4<T>& a, T b) {                                                   \
+    return lanewise<std::uint64_t>([&](std::size_t i) { return a.v[i] op b ? ~0ULL : 0ULL; });   \
+  }
+ORIENTKIT_LANES4_CMP(<)
+ORIENTKIT_LANES4_CMP(>)
+ORIENTKIT_LANES4_CMP(==)
+#undef ORIENTKIT_LANES4_CMP
+inline Mask4& operator|=(Mask4& a, const Mask4& b) {
+  for (std::size_t i = 0; i < 4; ++i) a.v[i] |= b.v[i];
+  return a;
+}
+
+struct PortableLanes {
+  using D = Lanes4<double>;
+  using U = Mask4;
+};
+#if defined(ORIENTKIT_VECTOR_LANES)
+struct VectorLanes {
+  using D = double __attribute__((vector_size(32)));
+  using U = std::uint64_t __attribute__((vector_size(32)));
+};
+#endif
 
 /// A branch-free scan of the exponent bits (the common case: all finite). It only answers:
 /// an exception thrown through a target_clones function ends in std::terminate with GCC 12,
 /// so the caller throws (check_sample_times).
-ORIENTKIT_CLONES
-bool all_finite_samples(const double* x, std::size_t n) {
+template <class L>
+EIGEN_ALWAYS_INLINE bool all_finite_lanes(const double* x, std::size_t n) {
+  using U4 = typename L::U;
   constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;  // all ones: inf or NaN
   U4 bad = U4{};
   std::size_t i = 0;
@@ -82,21 +147,18 @@ bool all_finite_samples(const double* x, std::size_t n) {
   return !any;
 }
 
-/// check_samples, after the fast scan; check_samples itself finds the first bad index.
-void check_sample_times(const double* x, std::size_t n) {
-  if (!all_finite_samples(x, n)) check_samples(x, n);
-}
-
 /// Slerp samples of one segment, from x[0] (strictly between the keys t0 < t1) as far as the
 /// samples stay strictly between them, at most `n`: writes `sign` times each sample to out and
 /// returns how many it wrote (>= 1).
-ORIENTKIT_CLONES
-std::size_t slerp_run(const SlerpSampler<double>& g, double t0, double t1, const double* x,
-                      std::size_t n, double sign, double* out) {
+template <class L>
+EIGEN_ALWAYS_INLINE std::size_t slerp_run_lanes(const SlerpSampler<double>& g, double t0,
+                                                double t1, const double* x, std::size_t n,
+                                                double sign, double* out) {
+  using V4 = typename L::D;
   V4 mid, tangent;
   for (int c = 0; c < 4; ++c) {
-    mid[c] = sign * g.mid[c];
-    tangent[c] = sign * g.tangent[c];
+    mid[static_cast<std::size_t>(c)] = sign * g.mid[c];
+    tangent[static_cast<std::size_t>(c)] = sign * g.tangent[c];
   }
   const double inv_h = 1.0 / (t1 - t0);
   auto put = [&](double c, double s, double* dst) {
@@ -155,6 +217,44 @@ std::size_t slerp_run(const SlerpSampler<double>& g, double t0, double t1, const
   return i;
 }
 
+#if defined(ORIENTKIT_VECTOR_LANES)
+ORIENTKIT_CLONES
+bool all_finite_samples(const double* x, std::size_t n) {
+  return all_finite_lanes<VectorLanes>(x, n);
+}
+
+ORIENTKIT_CLONES
+std::size_t slerp_run_vector(const SlerpSampler<double>& g, double t0, double t1, const double* x,
+                             std::size_t n, double sign, double* out) {
+  return slerp_run_lanes<VectorLanes>(g, t0, t1, x, n, sign, out);
+}
+#else
+bool all_finite_samples(const double* x, std::size_t n) {
+  return all_finite_lanes<PortableLanes>(x, n);
+}
+#endif
+
+std::size_t slerp_run_portable(const SlerpSampler<double>& g, double t0, double t1,
+                               const double* x, std::size_t n, double sign, double* out) {
+  return slerp_run_lanes<PortableLanes>(g, t0, t1, x, n, sign, out);
+}
+
+using SlerpRun = std::size_t (*)(const SlerpSampler<double>&, double, double, const double*,
+                                 std::size_t, double, double*);
+
+SlerpRun slerp_run_for(SlerpLanes lanes) {
+#if defined(ORIENTKIT_VECTOR_LANES)
+  if (lanes == SlerpLanes::vector) return slerp_run_vector;
+#endif
+  (void)lanes;
+  return slerp_run_portable;
+}
+
+/// check_samples, after the fast scan; check_samples itself finds the first bad index.
+void check_sample_times(const double* x, std::size_t n) {
+  if (!all_finite_samples(x, n)) check_samples(x, n);
+}
+
 /// Piecewise slerp of sign-continuous unit keys at the sample times, the output made
 /// sign-continuous in sample order (each sample is flipped when its dot with the previous output
 /// is negative). Consecutive samples strictly inside one segment form a run: slerp_run computes
@@ -163,7 +263,7 @@ std::size_t slerp_run(const SlerpSampler<double>& g, double t0, double t1, const
 /// on or outside the keys, segments too short for the trigonometric form and key pairs a denormal
 /// apart go one by one.
 void sample_slerp(const double* key_times, const std::vector<Q>& keys, const double* samples,
-                  std::size_t n_samples, double* out) {
+                  std::size_t n_samples, SlerpRun slerp_run, double* out) {
   const std::size_t n_keys = keys.size(), n_seg = n_keys - 1;
   std::vector<SlerpSegment<double>> segs(n_seg);
   std::vector<SlerpSampler<double>> samplers(n_seg);
@@ -397,9 +497,24 @@ void quat_make_continuous(const double* q, double* out, std::size_t n) {
   }
 }
 
+SlerpLanes default_slerp_lanes() {
+#if defined(ORIENTKIT_VECTOR_LANES) && !defined(ORIENTKIT_PORTABLE_LANES)
+  return SlerpLanes::vector;
+#else
+  return SlerpLanes::portable;
+#endif
+}
+
 void interpolate(const double* key_times, const double* key_quats, std::size_t n_keys,
                  const double* sample_times, std::size_t n_samples, InterpolationMethod method,
                  double* out) {
+  interpolate(key_times, key_quats, n_keys, sample_times, n_samples, method, out,
+              default_slerp_lanes());
+}
+
+void interpolate(const double* key_times, const double* key_quats, std::size_t n_keys,
+                 const double* sample_times, std::size_t n_samples, InterpolationMethod method,
+                 double* out, SlerpLanes lanes) {
   check_key_times(key_times, n_keys);
   check_sample_times(sample_times, n_samples);
   std::vector<Q> keys(n_keys);
@@ -411,7 +526,7 @@ void interpolate(const double* key_times, const double* key_quats, std::size_t n
 
   switch (method) {
     case InterpolationMethod::slerp:
-      sample_slerp(key_times, keys, sample_times, n_samples, out);
+      sample_slerp(key_times, keys, sample_times, n_samples, slerp_run_for(lanes), out);
       return;  // sample_slerp makes the output sign-continuous itself
     case InterpolationMethod::nlerp:
       for_each_sample(

@@ -556,6 +556,44 @@ TEST(BatchInterpolate, MatchesSegmentsAndPassesThroughKeys) {
   }
 }
 
+// Both lanes of the slerp sampling (the vector extensions where the compiler has them, and the
+// portable loops MSVC builds) are slerp on every segment to 1e-14, and agree with each other to
+// a few units in the last place; long runs (8 lanes a step), short runs and run ends included.
+TEST(BatchInterpolate, SlerpLanesAgree) {
+  const Track tr;
+  std::vector<double> samples;
+  for (int s = 0; s <= 2000; ++s) samples.push_back(-1.25 + 0.0026 * s);
+  samples.insert(samples.end(), {0.5, 0.7, 3.5, 0.51, 2.0, -3.0, 0.52});  // unsorted tail
+  auto run = [&](batch::SlerpLanes lanes) {
+    std::vector<double> out(4 * samples.size(), kNaN);
+    batch::interpolate(tr.times.data(), tr.quats.data(), tr.n(), samples.data(), samples.size(),
+                       InterpolationMethod::slerp, out.data(), lanes);
+    return out;
+  };
+  const std::vector<double> vec = run(batch::SlerpLanes::vector);
+  const std::vector<double> port = run(batch::SlerpLanes::portable);
+  const std::vector<double> dflt = tr.run(samples, InterpolationMethod::slerp);
+  double worst = 0.0;
+  for (std::size_t s = 0; s < samples.size(); ++s) {
+    const double x = samples[s];
+    for (const std::vector<double>* out : {&vec, &port}) {
+      const Q r = quat_at(*out, s);
+      ASSERT_TRUE(r.allFinite()) << x;
+      EXPECT_NEAR(r.norm(), 1.0, 1e-14) << x;
+      if (x <= tr.times.front() || x >= tr.times.back()) continue;
+      const std::size_t k = find_segment(tr.times.data(), tr.n(), x, 0);
+      const double u = (x - tr.times[k]) / (tr.times[k + 1] - tr.times[k]);
+      EXPECT_TRUE(same_rotation(r, slerp(tr.unit[k], tr.unit[k + 1], u), 1e-14)) << x;
+    }
+    worst = std::max(worst, (quat_at(vec, s) - quat_at(port, s)).cwiseAbs().maxCoeff());
+    const std::vector<double>& same = batch::default_slerp_lanes() == batch::SlerpLanes::vector
+                                          ? vec
+                                          : port;
+    EXPECT_EQ(quat_at(dflt, s), quat_at(same, s)) << x;
+  }
+  EXPECT_LE(worst, 4e-16);
+}
+
 // Keys need not be unit or sign-continuous: scaling and flipping keys changes nothing.
 TEST(BatchInterpolate, KeyScaleAndSignDoNotMatter) {
   Track tr;
