@@ -63,13 +63,35 @@ if(ORIENTKIT_BUILD_PYTHON)
   # The Python package orientkit_native: a thin __init__.py re-exporting the compiled module
   # orientkit_native._core, its type stubs and py.typed. Built into build/python/orientkit_native
   # (PYTHONPATH=build/python imports it); `pip install .` (scikit-build-core) installs the same.
-  find_package(Python 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
-  find_package(pybind11 CONFIG REQUIRED)
+  # Cross builds (tools/cross.mk) name the target CPython's headers (and, for Windows, its
+  # import library) instead of an interpreter to ask: the module is then built from pybind11's
+  # headers alone, with the target platform's extension suffix.
+  set(ORIENTKIT_PYTHON_INCLUDE_DIRS "" CACHE STRING "Cross builds: the target CPython's include directories")
+  set(ORIENTKIT_PYTHON_LIBRARY "" CACHE FILEPATH "Cross builds to Windows: python3XX's import library")
+  set(ORIENTKIT_PYTHON_EXT_SUFFIX "" CACHE STRING "Cross builds: the target's extension suffix")
   set(ORIENTKIT_PY_PACKAGE "${CMAKE_BINARY_DIR}/python/orientkit_native")
   set(ORIENTKIT_PY_FILES native/python/orientkit_native/__init__.py
                          native/python/orientkit_native/__init__.pyi
                          native/python/orientkit_native/py.typed)
-  pybind11_add_module(orientkit_native MODULE native/python/orientkit_native.cpp)
+  if(ORIENTKIT_PYTHON_INCLUDE_DIRS)
+    set(PYBIND11_NOPYTHON ON)
+    find_package(pybind11 CONFIG REQUIRED)
+    add_library(orientkit_native MODULE native/python/orientkit_native.cpp)
+    target_include_directories(orientkit_native SYSTEM PRIVATE ${ORIENTKIT_PYTHON_INCLUDE_DIRS})
+    target_link_libraries(orientkit_native PRIVATE pybind11::headers)
+    set_target_properties(orientkit_native PROPERTIES PREFIX "" SUFFIX "${ORIENTKIT_PYTHON_EXT_SUFFIX}"
+                          CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+    if(WIN32)
+      target_link_libraries(orientkit_native PRIVATE "${ORIENTKIT_PYTHON_LIBRARY}")
+    elseif(APPLE)
+      # Python's symbols come from the interpreter that loads the module.
+      target_link_options(orientkit_native PRIVATE -undefined dynamic_lookup)
+    endif()
+  else()
+    find_package(Python 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
+    find_package(pybind11 CONFIG REQUIRED)
+    pybind11_add_module(orientkit_native MODULE native/python/orientkit_native.cpp)
+  endif()
   target_link_libraries(orientkit_native PRIVATE orientkit)
   target_compile_definitions(orientkit_native PRIVATE ORIENTKIT_VERSION="${PROJECT_VERSION}")
   target_compile_options(orientkit_native PRIVATE ${ORIENTKIT_WARNINGS})
@@ -87,14 +109,28 @@ endif()
 
 if(ORIENTKIT_BUILD_TESTS)
   enable_testing()
-  find_package(GTest REQUIRED)
+  # Cross builds compile GoogleTest from its sources (Debian's libgtest-dev ships them) for the
+  # target; native builds use the installed one.
+  set(ORIENTKIT_GTEST_SOURCE_DIR "" CACHE PATH "Build GoogleTest from these sources")
+  if(ORIENTKIT_GTEST_SOURCE_DIR)
+    set(gtest_force_shared_crt ON CACHE BOOL "" FORCE)
+    set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+    add_subdirectory("${ORIENTKIT_GTEST_SOURCE_DIR}" googletest EXCLUDE_FROM_ALL)  # GTest::gtest
+  else()
+    find_package(GTest REQUIRED)
+  endif()
   file(GLOB ORIENTKIT_CPP_TESTS CONFIGURE_DEPENDS tests/cpp/*.cpp)
   if(ORIENTKIT_CPP_TESTS)
     add_executable(orientkit_tests ${ORIENTKIT_CPP_TESTS})
     target_link_libraries(orientkit_tests PRIVATE orientkit GTest::gtest GTest::gtest_main)
     target_compile_options(orientkit_tests PRIVATE ${ORIENTKIT_WARNINGS})
-    include(GoogleTest)
-    gtest_discover_tests(orientkit_tests)
+    if(CMAKE_CROSSCOMPILING)
+      # Run on the target (tools/cross.mk runs the Windows build under wine).
+      add_test(NAME orientkit_tests COMMAND orientkit_tests)
+    else()
+      include(GoogleTest)
+      gtest_discover_tests(orientkit_tests)
+    endif()
   endif()
 endif()
 

@@ -112,7 +112,8 @@ ORIENTKIT_LANES4_CMP(<)
 ORIENTKIT_LANES4_CMP(>)
 ORIENTKIT_LANES4_CMP(==)
 #undef ORIENTKIT_LANES4_CMP
-inline Mask4& operator|=(Mask4& a, const Mask4& b) {
+template <class T>
+Lanes4<T>& operator|=(Lanes4<T>& a, const Lanes4<T>& b) {
   for (std::size_t i = 0; i < 4; ++i) a.v[i] |= b.v[i];
   return a;
 }

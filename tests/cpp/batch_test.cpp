@@ -303,9 +303,9 @@ std::vector<BadCase> bad_cases() {
     a[width * bad + width / 2] = kNaN;
     return a;
   };
-  auto q = [n] { return quat_array(n); };
-  auto v = [n] { return vec_array(n); };
-  auto s = [n] { return std::vector<double>(n, 0.25); };
+  auto q = [=] { return quat_array(n); };
+  auto v = [=] { return vec_array(n); };
+  auto s = [=] { return std::vector<double>(n, 0.25); };
   std::vector<BadCase> c;
   c.push_back({"multiply a", "a", "finite", [=](std::size_t k) {
                  std::vector<double> out(4 * n);
