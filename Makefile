@@ -28,6 +28,7 @@ endef
 all: build
 
 include tools/wheels.mk
+include tools/cross.mk
 include tools/blender.mk
 include bench/bench.mk
 include tools/reliability.mk

@@ -75,7 +75,28 @@ def _version_error(module):
     )
 
 
-def _error_message(ex):
+# Blender's platform names (its extension manifests' `platforms`) by (sys.platform, machine).
+_BLENDER_PLATFORMS = {
+    ("linux", "x86_64"): "linux-x64",
+    ("linux", "aarch64"): "linux-arm64",
+    ("win32", "amd64"): "windows-x64",
+    ("win32", "arm64"): "windows-arm64",
+    ("darwin", "arm64"): "macos-arm64",
+    ("darwin", "x86_64"): "macos-x64",
+}
+
+
+def blender_platform(system=None, machine=None):
+    """Blender's name of the platform (`windows-x64`, ...): this one's unless given; None for
+    one Blender does not name."""
+    system = sys.platform if system is None else system
+    machine = platform.machine() if machine is None else machine
+    return _BLENDER_PLATFORMS.get((system, machine.lower()))
+
+
+def _error_message(ex, python=None, system=None, machine=None):
+    """The message for a failed import; python ("3.13"), system (sys.platform) and machine
+    (platform.machine()) are this Blender's unless given."""
     here = os.path.join(os.path.dirname(os.path.abspath(__file__)), _NATIVE_NAME)
     found = (
         sorted(n for n in os.listdir(here) if n.startswith("_core")) if os.path.isdir(here) else []
@@ -87,11 +108,23 @@ def _error_message(ex):
             "the add-on holds no native module of its own (as an extension, Blender installs "
             "the one of its Python from the zip's wheels/)"
         )
-    python = f"{sys.version_info[0]}.{sys.version_info[1]}"
-    machine = f"{sys.platform}-{platform.machine()}"
+    python = python or f"{sys.version_info[0]}.{sys.version_info[1]}"
+    system = sys.platform if system is None else system
+    machine = platform.machine() if machine is None else machine
+    name = blender_platform(system, machine)
+    where = f"{name} ({system}-{machine})" if name else f"{system}-{machine}"
+    version = _addon_version()
+    if name:
+        install = (
+            f"Install the extension zip of this platform, orientkit-{version}-"
+            f"{name.replace('-', '_')}.zip (Blender 4.2+, Python 3.11 and 3.13), "
+        )
+    else:
+        install = f"orientkit has no build for {system}-{machine}; "
     return (
         f"orientkit: the native module '{_NATIVE_NAME}' could not be loaded ({ex}); {shipped}, "
-        f"and this Blender runs Python {python} on {machine}. Build orientkit for this Python and "
-        "platform with `make package` and install build/dist/orientkit-<version>.zip "
-        "(Blender 4.2+) or build/dist/orientkit-<version>-legacy.zip (Blender 3.x-4.1) again."
+        f"and this Blender runs Python {python} on {where}. {install}or build orientkit for "
+        "this Python and platform with `make package` and install build/dist/orientkit-"
+        f"{version}.zip (Blender 4.2+) or build/dist/orientkit-{version}-legacy.zip "
+        "(Blender 3.x-4.1) again."
     )

@@ -1,13 +1,18 @@
-"""Build the two add-on zips of orientkit from addon/, blender_manifest.toml and the native wheels.
+"""Build the add-on zips of orientkit from addon/, blender_manifest.toml and the native wheels.
 
-    python3 tools/package.py --wheels build/wheels --out build/dist
+    python3 tools/package.py --wheels build/wheels [--wheels build/cross/wheels]
+        [--split-platforms] --out build/dist
 
---wheels holds exactly one orientkit_native wheel per CPython of NATIVE_PYTHONS (3.11: Blender
-3.4-5.0; 3.13: Blender 5.1+), each for a manylinux platform (tools/wheels.mk builds them). Writes
+The --wheels folders hold the orientkit_native wheels: for every platform (manylinux x86-64 from
+tools/wheels.mk; Windows and macOS from tools/cross.mk or the hosted build) exactly one per
+CPython of NATIVE_PYTHONS (3.11: Blender 3.4-5.0; 3.13: Blender 5.1+), linux-x64 always. Writes
 - `orientkit-<version>.zip`, the Blender 4.2+ extension as Blender's manual documents compiled
-  code: blender_manifest.toml at the zip root with `wheels = [...]` listing `./wheels/*.whl`,
-  the add-on's files, and the wheels in `wheels/`. Blender installs only the wheel whose Python
-  and platform tags match it (checked by tests/blender/test_native.py in every Blender);
+  code: blender_manifest.toml at the zip root with `platforms` listing every platform it has
+  wheels for and `wheels = [...]` listing `./wheels/*.whl`, the add-on's files, and the wheels
+  in `wheels/`. Blender installs only the wheel whose Python and platform tags match it (checked
+  by tests/blender/test_native.py in every Blender);
+- with --split-platforms, `orientkit-<version>-<platform>.zip` for each platform (`linux_x64`,
+  `windows_x64`, `macos_arm64`, `macos_x64`): the same with that platform's wheels only;
 - `orientkit-<version>-legacy.zip`, for Blender 3.x-4.1 (all on CPython 3.11): the add-on's files
   in a folder `orientkit/` (Blender reads `bl_info` from its __init__.py) with the
   orientkit_native package of the 3.11 wheel beside them.
@@ -39,6 +44,17 @@ WHEEL_NAME = re.compile(
     r"(?P<platform>[^-]+)\.whl$"
 )
 ZIP_TIME = (2024, 1, 1, 0, 0, 0)
+# Blender's platform names by the wheel platform tag's OS and machine (manylinux_2_28_x86_64,
+# win_amd64, macosx_11_0_arm64, ...).
+BLENDER_PLATFORMS = (
+    (re.compile(r"manylinux_\d+_\d+_x86_64"), "linux-x64"),
+    (re.compile(r"manylinux_\d+_\d+_aarch64"), "linux-arm64"),
+    (re.compile(r"win_amd64"), "windows-x64"),
+    (re.compile(r"macosx_\d+_\d+_arm64"), "macos-arm64"),
+    (re.compile(r"macosx_\d+_\d+_x86_64"), "macos-x64"),
+)
+# The legacy zip (Blender 3.x-4.1) holds the native package itself, of this platform.
+LEGACY_PLATFORM = "linux-x64"
 
 
 class PackageError(Exception):
@@ -65,27 +81,43 @@ def check_versions(version):
         raise PackageError(f"bl_info version {found} != blender_manifest.toml version {version}")
 
 
-def find_wheels(wheel_dir, version):
-    """{python tag: wheel path} of the orientkit_native wheels in `wheel_dir`, one per
-    NATIVE_PYTHONS entry, each of `version` and a manylinux platform."""
+def blender_platform(wheel_platform):
+    """Blender's name of a wheel's platform tag (a compressed tag set, `a.b`, by its parts)."""
+    for tag in wheel_platform.split("."):
+        for pattern, name in BLENDER_PLATFORMS:
+            if pattern.fullmatch(tag):
+                return name
+    raise PackageError(f"no Blender platform for the wheel platform {wheel_platform}")
+
+
+def find_wheels(wheel_dirs, version):
+    """{Blender platform: {python tag: wheel path}} of the orientkit_native wheels in
+    `wheel_dirs`: every platform found has one wheel per NATIVE_PYTHONS entry, each of
+    `version`, and LEGACY_PLATFORM is among them."""
     found = {}
-    for path in sorted(wheel_dir.glob("*.whl")):
-        match = WHEEL_NAME.match(path.name)
-        if match is None or match["name"] != NATIVE_PACKAGE:
-            continue
-        if match["version"] != version:
-            raise PackageError(f"{path.name} is not version {version} (rebuild: make wheels)")
-        if not match["platform"].startswith("manylinux"):
-            raise PackageError(f"{path.name} is not a manylinux wheel")
-        if match["python"] in found:
-            raise PackageError(f"two {match['python']} wheels in {wheel_dir}: remove one")
-        found[match["python"]] = path
-    missing = [tag for tag in NATIVE_PYTHONS if tag not in found]
-    if missing:
-        raise PackageError(
-            f"no orientkit_native wheel for {', '.join(missing)} in {wheel_dir} (make wheels)"
-        )
-    return {tag: found[tag] for tag in NATIVE_PYTHONS}
+    for wheel_dir in wheel_dirs:
+        for path in sorted(wheel_dir.glob("*.whl")):
+            match = WHEEL_NAME.match(path.name)
+            if match is None or match["name"] != NATIVE_PACKAGE:
+                continue
+            if match["version"] != version:
+                raise PackageError(f"{path.name} is not version {version} (rebuild: make wheels)")
+            wheels = found.setdefault(blender_platform(match["platform"]), {})
+            if match["python"] in wheels:
+                raise PackageError(f"two {match['python']} wheels for one platform: {path.name}")
+            wheels[match["python"]] = path
+    if LEGACY_PLATFORM not in found:
+        raise PackageError(f"no {LEGACY_PLATFORM} orientkit_native wheels (make wheels)")
+    for platform, wheels in found.items():
+        missing = [tag for tag in NATIVE_PYTHONS if tag not in wheels]
+        if missing:
+            raise PackageError(
+                f"no orientkit_native wheel for {', '.join(missing)} on {platform} (make wheels)"
+            )
+    return {
+        platform: {tag: found[platform][tag] for tag in NATIVE_PYTHONS}
+        for platform in sorted(found)
+    }
 
 
 def wheel_package(wheel):
@@ -98,11 +130,16 @@ def wheel_package(wheel):
         ]
 
 
-def extension_manifest(wheels):
-    """blender_manifest.toml's text with the `wheels` list of the extension zip appended."""
+def extension_manifest(platforms, wheels):
+    """blender_manifest.toml's text with `platforms` set to the given ones and the `wheels`
+    list of the extension zip appended."""
     text = MANIFEST.read_text(encoding="utf-8")
     if re.search(r"(?m)^wheels\s*=", text):
         raise PackageError("blender_manifest.toml must not list wheels: tools/package.py adds them")
+    listed_platforms = ", ".join(f'"{p}"' for p in platforms)
+    text, n = re.subn(r"(?m)^platforms\s*=.*$", f"platforms = [{listed_platforms}]", text)
+    if n != 1:
+        raise PackageError("blender_manifest.toml must have one `platforms = [...]` line")
     # Top-level keys must come before the first table ([permissions]).
     head, table, tail = text.partition("\n[")
     listed = ",\n".join(f'  "./wheels/{wheel.name}"' for wheel in wheels)
@@ -136,35 +173,54 @@ def write_zip(target, entries):
     os.replace(temporary, target)
 
 
-def package(wheel_dir, out_dir):
+def package(wheel_dirs, out_dir, split_platforms=False):
+    """Write the extension zip (every platform with wheels, listed in its manifest), the legacy
+    zip and, with split_platforms, one extension zip per platform,
+    `<id>-<version>-<platform>.zip` (the platform's `-` as `_`), holding only its wheels, as
+    Blender's `extension build --split-platforms` names them. Returns the paths written."""
     version, package_id = manifest_version_and_id()
     check_versions(version)
     files = addon_files()
     if "__init__.py" not in dict(files):
         raise PackageError("addon/__init__.py is missing")
-    wheels = find_wheels(wheel_dir, version)
+    by_platform = find_wheels(wheel_dirs, version)
     addon = [(name, source.read_bytes(), os.access(source, os.X_OK)) for name, source in files]
 
-    extension = out_dir / f"{package_id}-{version}.zip"
+    def write_extension(target, platforms):
+        wheels = [w for p in platforms for w in by_platform[p].values()]
+        manifest = extension_manifest(platforms, wheels).encode()
+        shipped = [(f"wheels/{w.name}", w.read_bytes(), False) for w in wheels]
+        write_zip(target, sorted([("blender_manifest.toml", manifest, False), *addon, *shipped]))
+        return target
+
+    written = [write_extension(out_dir / f"{package_id}-{version}.zip", list(by_platform))]
     legacy = out_dir / f"{package_id}-{version}-legacy.zip"
-    manifest = extension_manifest(wheels.values()).encode()
-    shipped = [(f"wheels/{w.name}", w.read_bytes(), False) for w in wheels.values()]
-    write_zip(extension, sorted([("blender_manifest.toml", manifest, False), *addon, *shipped]))
     native = [
         (name, data, name.endswith(".so"))
-        for name, data in wheel_package(wheels[NATIVE_PYTHONS[0]])
+        for name, data in wheel_package(by_platform[LEGACY_PLATFORM][NATIVE_PYTHONS[0]])
     ]
     write_zip(legacy, [(f"{package_id}/{name}", d, x) for name, d, x in sorted(addon + native)])
-    return extension, legacy
+    written.append(legacy)
+    if split_platforms:
+        for platform in by_platform:
+            name = f"{package_id}-{version}-{platform.replace('-', '_')}.zip"
+            written.append(write_extension(out_dir / name, [platform]))
+    return written
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--wheels", type=Path, default=ROOT / "build" / "wheels")
+    parser.add_argument(
+        "--wheels", type=Path, action="append", help="a folder of wheels (repeatable)"
+    )
     parser.add_argument("--out", type=Path, default=ROOT / "build" / "dist")
+    parser.add_argument(
+        "--split-platforms", action="store_true", help="also one extension zip per platform"
+    )
     args = parser.parse_args(argv)
     try:
-        for path in package(args.wheels, args.out):
+        wheel_dirs = args.wheels or [ROOT / "build" / "wheels"]
+        for path in package(wheel_dirs, args.out, args.split_platforms):
             print(f"wrote {path}")
     except PackageError as ex:
         print(f"tools/package.py: error: {ex}", file=sys.stderr)

@@ -78,6 +78,27 @@ class TestNativeModule(unittest.TestCase):
         else:
             self.assertIn("Blender installs the one of its Python from the zip's wheels/", message)
 
+    def test_error_message_names_the_zip_of_the_platform_found(self):
+        # What a Windows or macOS Blender would say after installing another platform's zip:
+        # the platform and Python it runs and the zip to install instead.
+        native = suite.addon_module("native")
+        version = native._addon_version()
+        cases = [
+            ("3.13", "win32", "AMD64", "windows-x64", "windows_x64"),
+            ("3.11", "darwin", "arm64", "macos-arm64", "macos_arm64"),
+            ("3.11", "darwin", "x86_64", "macos-x64", "macos_x64"),
+            ("3.13", "linux", "x86_64", "linux-x64", "linux_x64"),
+        ]
+        for python, system, machine, name, zip_name in cases:
+            message = native._error_message(ImportError("DLL load failed"), python, system, machine)
+            self.assertIn(f"Python {python} on {name} ({system}-{machine})", message)
+            self.assertIn(f"orientkit-{version}-{zip_name}.zip", message)
+            self.assertIn("DLL load failed", message)
+        message = native._error_message(ImportError("x"), "3.13", "freebsd14", "amd64")
+        self.assertIn("no build for freebsd14-amd64", message)
+        self.assertIsNone(native.blender_platform("freebsd14", "amd64"))
+        self.assertEqual(native.blender_platform("win32", "AMD64"), "windows-x64")
+
 
 if __name__ == "__main__":
     unittest.main()

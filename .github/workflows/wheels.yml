@@ -1,0 +1,108 @@
+# The release build of orientkit: the orientkit_native wheels for every platform Blender ships
+# for, built by cibuildwheel with each platform's own compiler (MSVC on Windows, Apple Clang on
+# macOS, GCC in the manylinux_2_28 images) from pyproject.toml's [tool.cibuildwheel] (CPython
+# 3.11 and 3.13), tests/python run against each wheel, the C++ unit tests built with MSVC and
+# Apple Clang, and one Blender extension zip per platform from Blender's own
+# `extension build --split-platforms`. The Linux machines that develop orientkit build and check
+# what they can without this (`make cross`, `make test-cross`; see README.md).
+name: wheels
+
+on:
+  push:
+    tags: ["v*"]
+  pull_request:
+  workflow_dispatch:
+
+permissions:
+  contents: read
+
+jobs:
+  wheels:
+    name: wheels ${{ matrix.platform }} (${{ matrix.os }})
+    runs-on: ${{ matrix.os }}
+    strategy:
+      fail-fast: false
+      matrix:
+        include:
+          - { os: ubuntu-24.04, platform: linux, archs: x86_64 }
+          - { os: ubuntu-24.04-arm, platform: linux, archs: aarch64 }
+          - { os: windows-2022, platform: windows, archs: AMD64 }
+          - { os: macos-14, platform: macos, archs: arm64 }
+          - { os: macos-13, platform: macos, archs: x86_64 }
+    steps:
+      - uses: actions/checkout@v4
+      - uses: pypa/cibuildwheel@v3.1.4
+        env:
+          CIBW_PLATFORM: ${{ matrix.platform }}
+          CIBW_ARCHS: ${{ matrix.archs }}
+        with:
+          output-dir: wheelhouse
+      - uses: actions/upload-artifact@v4
+        with:
+          name: wheels-${{ matrix.platform }}-${{ matrix.archs }}
+          path: wheelhouse/*.whl
+
+  cpp-tests:
+    name: C++ tests (${{ matrix.os }})
+    runs-on: ${{ matrix.os }}
+    strategy:
+      fail-fast: false
+      matrix:
+        os: [windows-2022, macos-14]
+    steps:
+      - uses: actions/checkout@v4
+      - name: Eigen and GoogleTest (vcpkg)
+        if: runner.os == 'Windows'
+        run: vcpkg install eigen3:x64-windows gtest:x64-windows
+      - name: Eigen and GoogleTest (Homebrew)
+        if: runner.os == 'macOS'
+        run: brew install eigen googletest
+      - name: Configure
+        shell: bash
+        run: |
+          extra=()
+          if [ "$RUNNER_OS" = Windows ]; then
+            extra=(-DCMAKE_TOOLCHAIN_FILE="$VCPKG_INSTALLATION_ROOT/scripts/buildsystems/vcpkg.cmake")
+          fi
+          cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DORIENTKIT_BUILD_PYTHON=OFF "${extra[@]}"
+      - name: Build
+        run: cmake --build build --config Release -j 3
+      - name: Test
+        run: ctest --test-dir build -C Release --output-on-failure
+
+  extension:
+    name: Blender extension zips
+    needs: wheels
+    runs-on: ubuntu-24.04
+    env:
+      BLENDER: blender-4.2.9-linux-x64
+    steps:
+      - uses: actions/checkout@v4
+      - uses: actions/setup-python@v5
+        with:
+          python-version: "3.11"
+      - uses: actions/download-artifact@v4
+        with:
+          pattern: wheels-*
+          path: wheels
+          merge-multiple: true
+      - name: Blender
+        run: |
+          curl -fsSL -o blender.tar.xz \
+            "https://download.blender.org/release/Blender4.2/$BLENDER.tar.xz"
+          tar -xJf blender.tar.xz
+      - name: One extension zip per platform
+        run: |
+          # The all-platform zip of tools/package.py (its manifest lists every platform and
+          # wheel), unpacked, is the source Blender splits by platform.
+          python tools/package.py --wheels wheels --out dist-all
+          mkdir source && cd source && unzip -q ../dist-all/orientkit-*[0-9].zip && cd ..
+          "$BLENDER/blender" --command extension build --split-platforms \
+            --source-dir source --output-dir dist
+          for zip in dist/*.zip; do
+            "$BLENDER/blender" --command extension validate "$zip"
+          done
+      - uses: actions/upload-artifact@v4
+        with:
+          name: extension-zips
+          path: dist/*.zip
