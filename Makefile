@@ -66,7 +66,7 @@ lint: venv deps
 	$(VPY) -m ruff format --check .
 	clang-format --dry-run -Werror $$(git ls-files 'native/*.hpp' 'native/*.cpp' 'tests/*.cpp' 'tests/*.hpp' 'bench/*.cpp' 'bench/*.hpp' 'fuzz/*.cpp')
 
-test: lint test-cpp test-python test-sanitize test-fuzz test-blender test-realdata test-sanitize-blender
+test: lint test-ci-config test-cpp test-python test-sanitize test-fuzz test-blender test-realdata test-sanitize-blender
 
 # The textbook table, then the demo scene baked in Blender 5.0 (the bpy module) from the legacy
 # zip as unpacked by a user, and the picture of its paths.

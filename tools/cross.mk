@@ -8,9 +8,17 @@
 #               macosx_10_15_x86_64), which tools/package.py puts into per-platform zips.
 #   test-cross  Windows: the C++ unit tests under wine, and tests/python's API tests that need no
 #               scipy (test_errors.py) in the embeddable CPython 3.11 and 3.13 under wine, with
-#               the wheel, numpy's win_amd64 wheel and pytest unpacked beside it. macOS: the
-#               Mach-O checks of tests/cross (architecture, minimum OS, linked libraries, the
-#               symbols imported) on every module.
+#               the wheel, numpy's win_amd64 wheel and pytest unpacked beside it (scipy's Windows
+#               wheels stop at import under wine 8: crealf). tests/cross: the Mach-O checks of
+#               every macOS module (architecture, minimum OS, linked libraries, the symbols
+#               imported), the Windows modules' imported DLLs, tools/package.py's per-platform
+#               zips, and the hosted build's configuration (.github/workflows/wheels.yml).
+#   test-ci-config
+#               tests/cross/test_ci_config.py alone: part of `make test` (test-cross is not: it
+#               builds six modules, about 15 minutes on 2 cores from a new clone)
+#   package-platforms
+#               build/dist-platforms: the extension zip of every platform, the legacy zip, and
+#               one extension zip per platform (tools/package.py --split-platforms).
 #
 # What comes from outside, downloaded once into $(CROSS_CACHE): the CPython headers (the upstream
 # source of Debian's python3.11 and python3.13 source packages, tools/cross/cpython_headers.sh),
@@ -47,7 +55,7 @@ CROSS_WHEEL_FILES := $(foreach p,$(CROSS_PLATFORMS),$(foreach v,$(CROSS_PYTHONS)
   $(CROSS_WHEELS)/orientkit_native-$(WHEEL_VERSION)-cp$(call nodot,$(v))-cp$(call nodot,$(v))-$(CROSS_TAG_$(p)).whl))
 CROSS_CPP_TESTS := $(CROSS_BUILD)/windows-x64-3.13/orientkit_tests.exe
 
-.PHONY: cross test-cross test-cross-windows test-cross-macos
+.PHONY: cross test-cross test-cross-windows test-cross-binaries test-ci-config package-platforms
 
 cross: $(CROSS_WHEEL_FILES) $(CROSS_CPP_TESTS)
 
@@ -136,7 +144,6 @@ rm -f $(CROSS_BUILD)/win-python-$(1)/_wmi.pyd
 for w in $(call CROSS_WIN_DEPS,$(1))/*.whl \
   $(CROSS_WHEELS)/orientkit_native-$(WHEEL_VERSION)-cp$(call nodot,$(1))-cp$(call nodot,$(1))-win_amd64.whl; do \
   $(VPY) -m zipfile -e "$$w" $(CROSS_BUILD)/win-python-$(1)/site || exit 1; done
-rm -rf $(CROSS_BUILD)/win-python-$(1)/site/scipy*
 printf 'python$(call nodot,$(1)).zip\r\n.\r\nsite\r\n' >$(CROSS_BUILD)/win-python-$(1)/python$(call nodot,$(1))._pth
 set -o pipefail; $(WINE_ENV) $(WINE) $(CROSS_BUILD)/win-python-$(1)/python.exe -c \
   "import numpy, orientkit_native as ok, sys; assert 'win-python' in ok.__file__, ok.__file__; \
@@ -152,7 +159,19 @@ test-cross-windows: cross deps $(foreach v,$(CROSS_PYTHONS),$(call CROSS_WIN_DEP
 	$(call cross_win_python,3.11)
 	$(call cross_win_python,3.13)
 
-test-cross-macos: cross deps
-	ORIENTKIT_CROSS_WHEELS=$(CROSS_WHEELS) $(VPY) -m pytest tests/cross -q -p no:cacheprovider
+# tests/cross: every cross-built module read as a Mach-O or PE file, tools/package.py on the
+# Linux and the cross-built wheels, and the hosted build's configuration.
+test-cross-binaries: cross wheels deps
+	ORIENTKIT_WHEELS=$(WHEELS) ORIENTKIT_CROSS_WHEELS=$(CROSS_WHEELS) \
+	  $(VPY) -m pytest tests/cross -q -p no:cacheprovider
 
-test-cross: test-cross-windows test-cross-macos
+test-cross: test-cross-windows test-cross-binaries
+
+# The hosted build's configuration alone (seconds; part of `make test`).
+test-ci-config: venv
+	$(VPY) -m pytest tests/cross/test_ci_config.py -q -p no:cacheprovider
+
+# The extension zip of every platform, the legacy zip and one extension zip per platform.
+package-platforms: cross wheels
+	$(VPY) tools/package.py --wheels $(WHEELS) --wheels $(CROSS_WHEELS) --split-platforms \
+	  --out $(BUILD)/dist-platforms

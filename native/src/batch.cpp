@@ -85,28 +85,28 @@ Lanes4<T> lanewise(F&& f) {
   for (std::size_t i = 0; i < 4; ++i) r.v[i] = f(i);
   return r;
 }
-#define ORIENTKIT_LANES4_OP(op)                                                       \
-  template <class T>                                                                  \
-  Lanes4<T> operator op(const Lanes4<T>& a, const Lanes4<T>& b) {                     \
-    return lanewise<T>([&](std::size_t i) { return T(a.v[i] op b.v[i]); });           \
-  }                                                                                   \
-  template <class T>                                                                  \
-  Lanes4<T> operator op(const Lanes4<T>& a, T b) {                                    \
-    return lanewise<T>([&](std::size_t i) { return T(a.v[i] op b); });                \
-  }                                                                                   \
-  template <class T>                                                                  \
-  Lanes4<T> operator op(T a, const Lanes4<T>& b) {                                    \
-    return lanewise<T>([&](std::size_t i) { return T(a op b.v[i]); });                \
+#define ORIENTKIT_LANES4_OP(op)                                             \
+  template <class T>                                                        \
+  Lanes4<T> operator op(const Lanes4<T>& a, const Lanes4<T>& b) {           \
+    return lanewise<T>([&](std::size_t i) { return T(a.v[i] op b.v[i]); }); \
+  }                                                                         \
+  template <class T>                                                        \
+  Lanes4<T> operator op(const Lanes4<T>& a, T b) {                          \
+    return lanewise<T>([&](std::size_t i) { return T(a.v[i] op b); });      \
+  }                                                                         \
+  template <class T>                                                        \
+  Lanes4<T> operator op(T a, const Lanes4<T>& b) {                          \
+    return lanewise<T>([&](std::size_t i) { return T(a op b.v[i]); });      \
   }
 ORIENTKIT_LANES4_OP(+)
 ORIENTKIT_LANES4_OP(-)
 ORIENTKIT_LANES4_OP(*)
 ORIENTKIT_LANES4_OP(&)
 #undef ORIENTKIT_LANES4_OP
-#define ORIENTKIT_LANES4_CMP(op)                                                                 \
-  template <class T>                                                                             \
-  Mask4 operator op(const Lanes4<T>& a, T b) {                                                   \
-    return lanewise<std::uint64_t>([&](std::size_t i) { return a.v[i] op b ? ~0ULL : 0ULL; });   \
+#define ORIENTKIT_LANES4_CMP(op)                                                               \
+  template <class T>                                                                           \
+  Mask4 operator op(const Lanes4<T>& a, T b) {                                                 \
+    return lanewise<std::uint64_t>([&](std::size_t i) { return a.v[i] op b ? ~0ULL : 0ULL; }); \
   }
 ORIENTKIT_LANES4_CMP(<)
 ORIENTKIT_LANES4_CMP(>)
@@ -152,9 +152,9 @@ EIGEN_ALWAYS_INLINE bool all_finite_lanes(const double* x, std::size_t n) {
 /// samples stay strictly between them, at most `n`: writes `sign` times each sample to out and
 /// returns how many it wrote (>= 1).
 template <class L>
-EIGEN_ALWAYS_INLINE std::size_t slerp_run_lanes(const SlerpSampler<double>& g, double t0,
-                                                double t1, const double* x, std::size_t n,
-                                                double sign, double* out) {
+EIGEN_ALWAYS_INLINE std::size_t slerp_run_lanes(const SlerpSampler<double>& g, double t0, double t1,
+                                                const double* x, std::size_t n, double sign,
+                                                double* out) {
   using V4 = typename L::D;
   V4 mid, tangent;
   for (int c = 0; c < 4; ++c) {
@@ -235,8 +235,8 @@ bool all_finite_samples(const double* x, std::size_t n) {
 }
 #endif
 
-std::size_t slerp_run_portable(const SlerpSampler<double>& g, double t0, double t1,
-                               const double* x, std::size_t n, double sign, double* out) {
+std::size_t slerp_run_portable(const SlerpSampler<double>& g, double t0, double t1, const double* x,
+                               std::size_t n, double sign, double* out) {
   return slerp_run_lanes<PortableLanes>(g, t0, t1, x, n, sign, out);
 }
 

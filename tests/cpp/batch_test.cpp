@@ -586,9 +586,8 @@ TEST(BatchInterpolate, SlerpLanesAgree) {
       EXPECT_TRUE(same_rotation(r, slerp(tr.unit[k], tr.unit[k + 1], u), 1e-14)) << x;
     }
     worst = std::max(worst, (quat_at(vec, s) - quat_at(port, s)).cwiseAbs().maxCoeff());
-    const std::vector<double>& same = batch::default_slerp_lanes() == batch::SlerpLanes::vector
-                                          ? vec
-                                          : port;
+    const std::vector<double>& same =
+        batch::default_slerp_lanes() == batch::SlerpLanes::vector ? vec : port;
     EXPECT_EQ(quat_at(dflt, s), quat_at(same, s)) << x;
   }
   EXPECT_LE(worst, 4e-16);
