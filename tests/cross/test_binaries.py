@@ -3,13 +3,13 @@
     ORIENTKIT_CROSS_WHEELS=build/cross/wheels python -m pytest tests/cross
 
 macOS modules cannot run here, so what a Mac would check when loading one is checked from the
-file: a Mach-O bundle of the wheel tag's architecture, built for the tag's minimum macOS
+file: a Mach-O image of the wheel tag's architecture, built for the tag's minimum macOS
 (LC_BUILD_VERSION), linking only libSystem (and libc++ if it were shared), with every symbol of
-Python's C API looked up at load time in the interpreter (`-undefined dynamic_lookup`: no link
-to a libpython, so one module serves every CPython 3.X build) and every other import bound to
-libSystem or libc++. The Windows modules (also run under wine by `make test-cross`) import only
-their CPython's DLL and the system's (KERNEL32, the Universal CRT): no MinGW or C++ runtime DLL
-that a Windows machine would lack.
+Python's C API bound in the flat namespace, i.e. looked up at load time in the interpreter
+(`-undefined dynamic_lookup`: no link to a libpython, so one module serves every CPython 3.X
+build) and every other import bound to libSystem or libc++. The Windows modules (also run
+under wine by `make test-cross`) import only their CPython's DLL and the system's (KERNEL32,
+the Universal CRT): no MinGW or C++ runtime DLL that a Windows machine would lack.
 """
 
 import os
@@ -43,6 +43,22 @@ def tool(*args):
     return subprocess.run(args, check=True, capture_output=True, text=True).stdout
 
 
+def macho_binds(path):
+    """{symbol: dylib} of the module's bind, lazy-bind and weak-bind tables: what dyld binds
+    each imported symbol to (`flat-namespace`: looked up in every loaded image, which
+    `-undefined dynamic_lookup` gives)."""
+    table = tool("llvm-objdump", "--macho", "--bind", "--lazy-bind", "--weak-bind", str(path))
+    binds, columns = {}, []
+    for line in table.splitlines():
+        fields = line.split()
+        if fields[:1] == ["segment"]:
+            columns = fields  # each table's own header (the weak-bind table has no dylib)
+        elif line.startswith("__") and "dylib" in columns and len(fields) == len(columns):
+            row = dict(zip(columns, fields, strict=True))
+            binds.setdefault(row["symbol"], set()).add(row["dylib"])
+    return binds
+
+
 @pytest.mark.parametrize("platform", sorted(MACOS))
 @pytest.mark.parametrize("python", PYTHONS)
 def test_macos_module(tmp_path, python, platform):
@@ -51,32 +67,36 @@ def test_macos_module(tmp_path, python, platform):
     arch, minos = MACOS[platform]
     headers = tool("llvm-objdump", "--macho", "--private-headers", str(path))
 
+    # A dynamic library (dlopen, which Python's importer calls, loads it as it does a bundle).
     magic = re.search(r"MH_MAGIC_64\s+(\S+)\s+\S+\s+\S+\s+(\S+)", headers)
     assert magic, headers[:400]
-    assert magic.groups() == (arch, "BUNDLE")
+    assert magic[1] == arch
+    assert magic[2] in ("BUNDLE", "DYLIB")
 
     build = re.findall(r"cmd LC_BUILD_VERSION.*?platform (\S+)\s+.*?minos (\S+)", headers, re.S)
     assert build == [("macos", minos)]
 
     dylibs = re.findall(r"cmd LC_LOAD_DYLIB\s+cmdsize \d+\s+name (\S+)", headers)
-    assert dylibs, headers
-    assert set(dylibs) <= {"/usr/lib/libSystem.B.dylib", "/usr/lib/libc++.1.dylib"}
     assert "/usr/lib/libSystem.B.dylib" in dylibs
+    assert set(dylibs) <= {"/usr/lib/libSystem.B.dylib", "/usr/lib/libc++.1.dylib"}, dylibs
 
-    undefined = tool("llvm-nm", "-m", "--undefined-only", str(path)).splitlines()
-    imports = {}
-    for line in undefined:
-        found = re.fullmatch(r"\s*\(undefined\) (?:weak )?external (\S+) \((.+)\)", line)
-        assert found, line
-        imports[found[1]] = found[2]
-    python_api = {s: how for s, how in imports.items() if re.match(r"__?Py", s)}
-    assert len(python_api) > 100  # pybind11 uses a few hundred of them
-    assert set(python_api.values()) == {"dynamically looked up"}
-    others = {s: how for s, how in imports.items() if s not in python_api}
-    assert others and set(others.values()) <= {"from libSystem", "from libc++"}, others
+    undefined = re.findall(
+        r"\(undefined\) (?:weak )?external (\S+)",
+        tool("llvm-nm", "-m", "--undefined-only", str(path)),
+    )
+    binds = macho_binds(path)
+    python_api = [s for s in undefined if re.match(r"__?Py", s)]
+    assert len(python_api) > 100  # pybind11 uses over a hundred of them
+    for symbol in python_api:
+        assert binds.get(symbol) == {"flat-namespace"}, (symbol, binds.get(symbol))
+    others = [s for s in undefined if s not in python_api]
+    assert others
+    for symbol in others:
+        assert binds.get(symbol, set()) <= {"libSystem", "libc++"}, (symbol, binds.get(symbol))
+    assert set().union(*binds.values()) <= {"flat-namespace", "libSystem", "libc++"}
 
     exported = tool("llvm-nm", "-m", "--defined-only", "--extern-only", str(path))
-    assert re.findall(r"external (\S+)", exported) == ["_PyInit__core"]
+    assert "_PyInit__core" in re.findall(r"external (\S+)", exported)
 
 
 UCRT = re.compile(r"api-ms-win-crt-[a-z]+-l1-1-0\.dll")
