@@ -108,7 +108,7 @@ define cross_build_rule
 CROSS_DIR_$(1)_$(2) := $(CROSS_BUILD)/$(1)-$(2)
 CROSS_INCLUDES_$(1)_$(2) := $(abspath $(CROSS_CACHE))/cpython-$(2)/Include;$(if $(findstring windows,$(1)),$(abspath $(CROSS_CACHE))/cpython-$(2)/PC,$(abspath $(CROSS_CACHE))/pyconfig-$(2))
 $(CROSS_WHEELS)/orientkit_native-$(WHEEL_VERSION)-cp$(call nodot,$(2))-cp$(call nodot,$(2))-$(CROSS_TAG_$(1)).whl: \
-    $(WHEEL_SOURCES) tools/cross/toolchain.cmake tools/cross/make_wheel.py $(wildcard tests/cpp/*) \
+    $(WHEEL_SOURCES) tools/cross/toolchain.cmake tools/cross/zig-rules.cmake tools/cross/make_wheel.py $(wildcard tests/cpp/*) \
     $(CROSS_CACHE)/cpython-$(2)/Include/Python.h \
     $(if $(findstring windows,$(1)),$(CROSS_CACHE)/embed-$(2)/python.exe,$(CROSS_CACHE)/pyconfig-$(2)/pyconfig.h) \
     | venv deps

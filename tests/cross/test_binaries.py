@@ -97,6 +97,7 @@ def test_macos_module(tmp_path, python, platform):
 
     exported = tool("llvm-nm", "-m", "--defined-only", "--extern-only", str(path))
     assert "_PyInit__core" in re.findall(r"external (\S+)", exported)
+    assert b"/cross/" not in path.read_bytes()  # no debug map naming the build's objects
 
 
 UCRT = re.compile(r"api-ms-win-crt-[a-z]+-l1-1-0\.dll")
