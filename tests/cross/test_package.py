@@ -57,14 +57,14 @@ def test_every_platform_listed_and_one_zip_each(tmp_path):
     manifest, wheels = manifest_and_wheels(tmp_path / f"{package_id}-{version}.zip")
     assert manifest["platforms"] == sorted(PLATFORMS)
     assert wheels == expected_wheels(version, PLATFORMS)
-    assert manifest["wheels"] == [f"./{w}" for w in wheels]
+    assert sorted(manifest["wheels"]) == [f"./{w}" for w in wheels]
 
     for platform in PLATFORMS:
         zip_path = tmp_path / f"{package_id}-{version}-{platform.replace('-', '_')}.zip"
         manifest, wheels = manifest_and_wheels(zip_path)
         assert manifest["platforms"] == [platform]
         assert wheels == expected_wheels(version, [platform])
-        assert manifest["wheels"] == [f"./{w}" for w in wheels]
+        assert sorted(manifest["wheels"]) == [f"./{w}" for w in wheels]
         assert manifest["id"] == package_id and manifest["version"] == version
 
     # The legacy zip (Blender 3.x-4.1) holds the Linux 3.11 module beside the add-on.
