@@ -124,7 +124,7 @@ def _error_message(ex, python=None, system=None, machine=None):
     return (
         f"orientkit: the native module '{_NATIVE_NAME}' could not be loaded ({ex}); {shipped}, "
         f"and this Blender runs Python {python} on {where}. {install}or build orientkit for "
-        "this Python and platform with `make package` and install build/dist/orientkit-"
-        f"{version}.zip (Blender 4.2+) or build/dist/orientkit-{version}-legacy.zip "
-        "(Blender 3.x-4.1) again."
+        "this Python and platform with `make package` and install "
+        "build/dist/orientkit-<version>.zip (Blender 4.2+) or "
+        "build/dist/orientkit-<version>-legacy.zip (Blender 3.x-4.1) again."
     )
