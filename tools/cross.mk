@@ -49,13 +49,19 @@ nodot = $(subst .,,$(1))
 WINE      := wine
 WINE_ENV  := WINEPREFIX=$(abspath $(CROSS_CACHE))/wineprefix WINEDEBUG=-all
 ZIG_PATH   = "$$($(VPY) -c 'import os, ziglang; print(os.path.join(os.path.dirname(ziglang.__file__), "zig"))')"
-APT_PACKAGES += wine64 llvm
+# Debian packages of these targets alone (not of `make test`), installed by the root Makefile's
+# apt_install like `deps`: wine 8 runs the Windows builds, llvm's tools read the binaries.
+CROSS_APT := wine64 llvm
 
 CROSS_WHEEL_FILES := $(foreach p,$(CROSS_PLATFORMS),$(foreach v,$(CROSS_PYTHONS),\
   $(CROSS_WHEELS)/orientkit_native-$(WHEEL_VERSION)-cp$(call nodot,$(v))-cp$(call nodot,$(v))-$(CROSS_TAG_$(p)).whl))
 CROSS_CPP_TESTS := $(CROSS_BUILD)/windows-x64-3.13/orientkit_tests.exe
 
-.PHONY: cross test-cross test-cross-windows test-cross-binaries test-ci-config package-platforms
+.PHONY: cross cross-deps test-cross test-cross-windows test-cross-binaries test-ci-config \
+  package-platforms
+
+cross-deps: deps
+	@$(call apt_install,$(CROSS_APT))
 
 cross: $(CROSS_WHEEL_FILES) $(CROSS_CPP_TESTS)
 
@@ -154,14 +160,14 @@ set -o pipefail; $(WINE_ENV) $(WINE) $(CROSS_BUILD)/win-python-$(1)/python.exe -
 endef
 
 test-cross-windows: SHELL := /bin/bash
-test-cross-windows: cross deps $(foreach v,$(CROSS_PYTHONS),$(call CROSS_WIN_DEPS,$(v))/.downloaded)
+test-cross-windows: cross cross-deps $(foreach v,$(CROSS_PYTHONS),$(call CROSS_WIN_DEPS,$(v))/.downloaded)
 	set -o pipefail; $(WINE_ENV) $(WINE) $(CROSS_CPP_TESTS) 2>&1 </dev/null | cat
 	$(call cross_win_python,3.11)
 	$(call cross_win_python,3.13)
 
 # tests/cross: every cross-built module read as a Mach-O or PE file, tools/package.py on the
 # Linux and the cross-built wheels, and the hosted build's configuration.
-test-cross-binaries: cross wheels deps
+test-cross-binaries: cross wheels cross-deps
 	ORIENTKIT_WHEELS=$(WHEELS) ORIENTKIT_CROSS_WHEELS=$(CROSS_WHEELS) \
 	  $(VPY) -m pytest tests/cross -q -p no:cacheprovider
 
