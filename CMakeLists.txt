@@ -18,7 +18,22 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 # NDEBUG: Eigen's and pybind11's asserts are off in what ships (a failing assert would abort the
 # host Blender instead of raising ValueError); tests/build/test_build.py checks the built modules.
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+if(MSVC)
+  set(CMAKE_CXX_FLAGS_RELEASE "/O2 /DNDEBUG")
+else()
+  set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+endif()
+
+# Warnings are errors with every compiler: the library takes the strict set, the module, tests
+# and benchmarks the common one. MSVC: /permissive- for standard conformance, /utf-8 as the
+# sources are UTF-8, /bigobj for the binding's many template instantiations.
+if(MSVC)
+  set(ORIENTKIT_STRICT_WARNINGS /W4 /WX /permissive- /utf-8)
+  set(ORIENTKIT_WARNINGS /W4 /WX /permissive- /utf-8 /bigobj)
+else()
+  set(ORIENTKIT_STRICT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror)
+  set(ORIENTKIT_WARNINGS -Wall -Wextra -Werror)
+endif()
 
 option(ORIENTKIT_BUILD_PYTHON "Build the orientkit_native Python module" ON)
 option(ORIENTKIT_BUILD_TESTS "Build the C++ unit tests" ON)
@@ -30,28 +45,56 @@ add_library(orientkit STATIC native/src/batch.cpp native/src/bake.cpp native/src
                               native/src/orthonormalize_scaled.cpp)
 target_include_directories(orientkit PUBLIC native/include)
 target_link_libraries(orientkit PUBLIC Eigen3::Eigen)
-target_compile_options(orientkit PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror)
+target_compile_options(orientkit PRIVATE ${ORIENTKIT_STRICT_WARNINGS})
 # Off for toolchains whose runtime lacks the CPU model ifunc resolvers read (zig's, used for the
 # manylinux wheels): the slerp sampler is then built for the baseline x86-64 only.
 option(ORIENTKIT_CPU_DISPATCH "Pick AVX2/FMA or baseline slerp sampling when loading" ON)
 if(NOT ORIENTKIT_CPU_DISPATCH)
   target_compile_definitions(orientkit PRIVATE ORIENTKIT_NO_CPU_DISPATCH)
 endif()
+# The slerp sampler's portable lanes (plain loops, what MSVC builds) as interpolate()'s default
+# where the vector extensions exist too; the C++ tests compare both lanes in every build.
+option(ORIENTKIT_PORTABLE_LANES "Sample slerp with the portable lanes by default" OFF)
+if(ORIENTKIT_PORTABLE_LANES)
+  target_compile_definitions(orientkit PRIVATE ORIENTKIT_PORTABLE_LANES)
+endif()
 
 if(ORIENTKIT_BUILD_PYTHON)
   # The Python package orientkit_native: a thin __init__.py re-exporting the compiled module
   # orientkit_native._core, its type stubs and py.typed. Built into build/python/orientkit_native
   # (PYTHONPATH=build/python imports it); `pip install .` (scikit-build-core) installs the same.
-  find_package(Python 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
-  find_package(pybind11 CONFIG REQUIRED)
+  # Cross builds (tools/cross.mk) name the target CPython's headers (and, for Windows, its
+  # import library) instead of an interpreter to ask: the module is then built from pybind11's
+  # headers alone, with the target platform's extension suffix.
+  set(ORIENTKIT_PYTHON_INCLUDE_DIRS "" CACHE STRING "Cross builds: the target CPython's include directories")
+  set(ORIENTKIT_PYTHON_LIBRARY "" CACHE FILEPATH "Cross builds to Windows: python3XX's import library")
+  set(ORIENTKIT_PYTHON_EXT_SUFFIX "" CACHE STRING "Cross builds: the target's extension suffix")
   set(ORIENTKIT_PY_PACKAGE "${CMAKE_BINARY_DIR}/python/orientkit_native")
   set(ORIENTKIT_PY_FILES native/python/orientkit_native/__init__.py
                          native/python/orientkit_native/__init__.pyi
                          native/python/orientkit_native/py.typed)
-  pybind11_add_module(orientkit_native MODULE native/python/orientkit_native.cpp)
+  if(ORIENTKIT_PYTHON_INCLUDE_DIRS)
+    set(PYBIND11_NOPYTHON ON)
+    find_package(pybind11 CONFIG REQUIRED)
+    add_library(orientkit_native MODULE native/python/orientkit_native.cpp)
+    target_include_directories(orientkit_native SYSTEM PRIVATE ${ORIENTKIT_PYTHON_INCLUDE_DIRS})
+    target_link_libraries(orientkit_native PRIVATE pybind11::headers)
+    set_target_properties(orientkit_native PROPERTIES PREFIX "" SUFFIX "${ORIENTKIT_PYTHON_EXT_SUFFIX}"
+                          CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+    if(WIN32)
+      target_link_libraries(orientkit_native PRIVATE "${ORIENTKIT_PYTHON_LIBRARY}")
+    elseif(APPLE)
+      # Python's symbols come from the interpreter that loads the module.
+      target_link_options(orientkit_native PRIVATE -undefined dynamic_lookup)
+    endif()
+  else()
+    find_package(Python 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
+    find_package(pybind11 CONFIG REQUIRED)
+    pybind11_add_module(orientkit_native MODULE native/python/orientkit_native.cpp)
+  endif()
   target_link_libraries(orientkit_native PRIVATE orientkit)
   target_compile_definitions(orientkit_native PRIVATE ORIENTKIT_VERSION="${PROJECT_VERSION}")
-  target_compile_options(orientkit_native PRIVATE -Wall -Wextra -Werror)
+  target_compile_options(orientkit_native PRIVATE ${ORIENTKIT_WARNINGS})
   set_target_properties(orientkit_native PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY
                                                     "${ORIENTKIT_PY_PACKAGE}")
   foreach(file ${ORIENTKIT_PY_FILES})
@@ -66,14 +109,28 @@ endif()
 
 if(ORIENTKIT_BUILD_TESTS)
   enable_testing()
-  find_package(GTest REQUIRED)
+  # Cross builds compile GoogleTest from its sources (Debian's libgtest-dev ships them) for the
+  # target; native builds use the installed one.
+  set(ORIENTKIT_GTEST_SOURCE_DIR "" CACHE PATH "Build GoogleTest from these sources")
+  if(ORIENTKIT_GTEST_SOURCE_DIR)
+    set(gtest_force_shared_crt ON CACHE BOOL "" FORCE)
+    set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+    add_subdirectory("${ORIENTKIT_GTEST_SOURCE_DIR}" googletest EXCLUDE_FROM_ALL)  # GTest::gtest
+  else()
+    find_package(GTest REQUIRED)
+  endif()
   file(GLOB ORIENTKIT_CPP_TESTS CONFIGURE_DEPENDS tests/cpp/*.cpp)
   if(ORIENTKIT_CPP_TESTS)
     add_executable(orientkit_tests ${ORIENTKIT_CPP_TESTS})
     target_link_libraries(orientkit_tests PRIVATE orientkit GTest::gtest GTest::gtest_main)
-    target_compile_options(orientkit_tests PRIVATE -Wall -Wextra -Werror)
-    include(GoogleTest)
-    gtest_discover_tests(orientkit_tests)
+    target_compile_options(orientkit_tests PRIVATE ${ORIENTKIT_WARNINGS})
+    if(CMAKE_CROSSCOMPILING)
+      # Run on the target (tools/cross.mk runs the Windows build under wine).
+      add_test(NAME orientkit_tests COMMAND orientkit_tests)
+    else()
+      include(GoogleTest)
+      gtest_discover_tests(orientkit_tests)
+    endif()
   endif()
 endif()
 
