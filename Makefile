@@ -68,7 +68,7 @@ lint: venv deps
 	$(VPY) -m ruff format --check .
 	clang-format --dry-run -Werror $$(git ls-files 'native/*.hpp' 'native/*.cpp' 'tests/*.cpp' 'tests/*.hpp' 'bench/*.cpp' 'bench/*.hpp' 'fuzz/*.cpp')
 
-test: lint test-ci-config test-cpp test-python test-sanitize test-fuzz test-blender test-ui test-farm test-realdata test-sanitize-blender
+test: lint test-cpp test-python test-cross test-sanitize test-fuzz test-blender test-ui test-farm test-realdata test-sanitize-blender
 
 # The textbook table, then the demo scene baked in Debian's Blender 3.4, the oldest supported,
 # so that build/demo/orientkit_demo.blend opens in every supported Blender (3.4 cannot read a

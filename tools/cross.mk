@@ -13,9 +13,14 @@
 #               every macOS module (architecture, minimum OS, linked libraries, the symbols
 #               imported), the Windows modules' imported DLLs, tools/package.py's per-platform
 #               zips, and the hosted build's configuration (.github/workflows/wheels.yml).
+#               Part of `make test`, through cross-cached: the builds of the same sources are
+#               kept in $(CROSS_CACHE)/builds, so only the first run of new sources builds the
+#               six modules (about 15 minutes on 2 cores).
+#   cross-cached
+#               what `cross` gives, taken from $(CROSS_CACHE)/builds when kept there, else built
+#               and kept
 #   test-ci-config
-#               tests/cross/test_ci_config.py alone: part of `make test` (test-cross is not: it
-#               builds six modules, about 15 minutes on 2 cores from a new clone)
+#               tests/cross/test_ci_config.py alone (seconds)
 #   package-platforms
 #               build/dist-platforms: the extension zip of every platform, the legacy zip, and
 #               one extension zip per platform (tools/package.py --split-platforms).
@@ -137,6 +142,28 @@ $(foreach p,$(CROSS_PLATFORMS),$(foreach v,$(CROSS_PYTHONS),$(eval $(call cross_
 $(CROSS_CPP_TESTS): $(CROSS_WHEELS)/orientkit_native-$(WHEEL_VERSION)-cp313-cp313-win_amd64.whl
 	test -f $@
 
+# --- the builds kept between clones ---------------------------------------------------------------
+# cross-cached gives what `cross` builds, from $(CROSS_CACHE)/builds/<hash> when a build of the
+# same inputs is kept there, else by building and then keeping it. The hash covers every file the
+# builds read: the native sources, the cross tools, the C++ tests, requirements.txt (which pins
+# zig) and this file without its comment lines. So `make test` on a new clone of the same sources
+# runs the cross checks without the six builds, and a changed input builds again.
+CROSS_INPUTS := $(sort $(WHEEL_SOURCES) $(wildcard tools/cross/* tools/zig/* tests/cpp/*) \
+                  requirements.txt)
+CROSS_STORE   = $(CROSS_CACHE)/builds/$(shell { cat $(CROSS_INPUTS); grep -v '^\#' tools/cross.mk; } \
+                  | sha256sum | cut -c1-16)
+
+.PHONY: cross-cached
+cross-cached: | venv deps
+	@if [ -f $(CROSS_STORE)/.complete ]; then \
+	  echo "cross builds of these sources: $(CROSS_STORE)"; \
+	  mkdir -p $(CROSS_WHEELS) $(dir $(CROSS_CPP_TESTS)); \
+	  cp $(CROSS_STORE)/*.whl $(CROSS_WHEELS)/ && cp $(CROSS_STORE)/orientkit_tests.exe $(CROSS_CPP_TESTS); \
+	else \
+	  $(MAKE) --no-print-directory cross && rm -rf $(CROSS_STORE) && mkdir -p $(CROSS_STORE) && \
+	  cp $(CROSS_WHEEL_FILES) $(CROSS_CPP_TESTS) $(CROSS_STORE)/ && touch $(CROSS_STORE)/.complete; \
+	fi
+
 # --- tests --------------------------------------------------------------------------------------
 # The embeddable CPython $(1) in $(CROSS_BUILD)/win-python-$(1), with the wheel and the test
 # dependencies unpacked into its site/ (listed in python3XX._pth: the embeddable CPython's whole
@@ -160,20 +187,20 @@ set -o pipefail; $(WINE_ENV) $(WINE) $(CROSS_BUILD)/win-python-$(1)/python.exe -
 endef
 
 test-cross-windows: SHELL := /bin/bash
-test-cross-windows: cross cross-deps $(foreach v,$(CROSS_PYTHONS),$(call CROSS_WIN_DEPS,$(v))/.downloaded)
+test-cross-windows: cross-cached cross-deps $(foreach v,$(CROSS_PYTHONS),$(call CROSS_WIN_DEPS,$(v))/.downloaded)
 	set -o pipefail; $(WINE_ENV) $(WINE) $(CROSS_CPP_TESTS) 2>&1 </dev/null | cat
 	$(call cross_win_python,3.11)
 	$(call cross_win_python,3.13)
 
 # tests/cross: every cross-built module read as a Mach-O or PE file, tools/package.py on the
 # Linux and the cross-built wheels, and the hosted build's configuration.
-test-cross-binaries: cross wheels cross-deps
+test-cross-binaries: cross-cached wheels cross-deps
 	ORIENTKIT_WHEELS=$(WHEELS) ORIENTKIT_CROSS_WHEELS=$(CROSS_WHEELS) \
 	  $(VPY) -m pytest tests/cross -q -p no:cacheprovider
 
 test-cross: test-cross-windows test-cross-binaries
 
-# The hosted build's configuration alone (seconds; part of `make test`).
+# The hosted build's configuration alone (seconds; test-cross runs it too).
 test-ci-config: venv
 	$(VPY) -m pytest tests/cross/test_ci_config.py -q -p no:cacheprovider
 
