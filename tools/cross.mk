@@ -15,7 +15,8 @@
 #               zips, and the hosted build's configuration (.github/workflows/wheels.yml).
 #   test-ci-config
 #               tests/cross/test_ci_config.py alone: part of `make test` (test-cross is not: it
-#               builds six modules, about 15 minutes on 2 cores from a new clone)
+#               builds six modules and the Linux wheels: 23 minutes on 2 shared cores from a
+#               new clone with the caches filled)
 #   package-platforms
 #               build/dist-platforms: the extension zip of every platform, the legacy zip, and
 #               one extension zip per platform (tools/package.py --split-platforms).
