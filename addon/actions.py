@@ -452,27 +452,14 @@ def _fit(ok, times, values, constant, required, rep, order, tolerance_deg, label
     return kt, kv, codes, left, right, float(np.degrees(error))
 
 
-def plan_bake(
-    ok,
-    owners,
-    method="SLERP",
-    step=1,
-    frame_start=None,
-    frame_end=None,
-    keep_spins=True,
-    timing="UNIFORM",
-    summary=None,
-    tolerance=DEFAULT_TOLERANCE_DEG,
-    original_keys="AUTO",
-):
+def plan_bake(ok, owners, *options, **named):
     """Compute the baked keys of every owner; returns (plans, summary). Raises ValueError on
-    invalid options or keys, before anything is written (see `_plan_bake`).
+    invalid options or keys, before anything is written. The options are `_plan_bake`'s.
 
     An owner whose ID has an earlier bake assigned (see ORIGINAL_PROPERTY) is planned from that
     bake's original action: a rebake bakes the animator's keys again, not the earlier bake."""
-    options = (method, step, frame_start, frame_end, keep_spins, timing, summary)
     with reading_originals(owners):
-        return _plan_bake(ok, owners, *options, tolerance, original_keys)
+        return _plan_bake(ok, owners, *options, **named)
 
 
 def _plan_bake(
@@ -621,17 +608,6 @@ def bake_original(action):
     return original if isinstance(original, bpy.types.Action) else None
 
 
-def _assign(id_, action):
-    """Assign `action` to `id_`, with the slot of the same identifier as the current one."""
-    anim_data = id_.animation_data
-    identifier = None
-    if fcurves.SLOTTED_ACTIONS and anim_data.action_slot is not None:
-        identifier = anim_data.action_slot.identifier
-    anim_data.action = action
-    if identifier is not None:
-        anim_data.action_slot = action.slots.get(identifier)
-
-
 class reading_originals:  # noqa: N801 - used as a statement: `with reading_originals(owners):`
     """While planning a rebake: every owner's ID whose assigned action is an earlier bake has
     its original assigned instead, so the plan reads the animator's keys; the bake is assigned
@@ -651,12 +627,12 @@ class reading_originals:  # noqa: N801 - used as a statement: `with reading_orig
 
     def __enter__(self):
         for id_, bake in self.swapped:
-            _assign(id_, bake_original(bake))
+            fcurves.assign_action(id_.animation_data, bake_original(bake))
         return self
 
     def __exit__(self, *exc):
         for id_, bake in self.swapped:
-            _assign(id_, bake)
+            fcurves.assign_action(id_.animation_data, bake)
         return False
 
 
@@ -674,7 +650,7 @@ def write_plans(plans, summary, keep_original, progress=None):
             earlier = None
             if original is not None:
                 earlier = (current, current.name)  # the new bake's name may take its name
-                _assign(id_, original)
+                fcurves.assign_action(id_.animation_data, original)
                 current = original
             bake = fcurves.new_action(id_, copy=True)
             bake[ORIGINAL_PROPERTY] = current

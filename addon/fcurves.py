@@ -127,6 +127,17 @@ def assigned_action(id_):
     return anim_data.action if anim_data is not None else None
 
 
+def assign_action(anim_data, action):
+    """Assign `action` through `anim_data` (an ID's animation data), with the slot of the same
+    identifier as the one assigned now, where actions have slots."""
+    identifier = None
+    if SLOTTED_ACTIONS and anim_data.action_slot is not None:
+        identifier = anim_data.action_slot.identifier
+    anim_data.action = action
+    if identifier is not None:
+        anim_data.action_slot = action.slots.get(identifier)
+
+
 def _channelbag(action, slot, create):
     """The channelbag of `slot` in `action` (first layer/strip holding one); create it on the
     first layer's first keyframe strip if `create`, else None when there is none."""

@@ -114,32 +114,26 @@ SCALE_TOLERANCE_DESCRIPTION = (
 
 # Options the operators and the scene's settings (ui.OrientkitSettings) both have: one
 # definition each, `options` the operators' _ONCE.
-def tolerance_property(options=frozenset()):
+def _angle_tolerance(description, degrees, options):
     return FloatProperty(
         name="Tolerance",
-        description=TOLERANCE_DESCRIPTION,
+        description=description,
         subtype="ANGLE",
         unit="ROTATION",
-        default=math.radians(actions.DEFAULT_TOLERANCE_DEG),
+        default=math.radians(degrees),
         min=0.0,
         soft_max=math.radians(5.0),
         precision=3,
         options=set(options),
     )
+
+
+def tolerance_property(options=frozenset()):
+    return _angle_tolerance(TOLERANCE_DESCRIPTION, actions.DEFAULT_TOLERANCE_DEG, options)
 
 
 def convert_tolerance_property(options=frozenset()):
-    return FloatProperty(
-        name="Tolerance",
-        description=CONVERT_TOLERANCE_DESCRIPTION,
-        subtype="ANGLE",
-        unit="ROTATION",
-        default=0.0,
-        min=0.0,
-        soft_max=math.radians(5.0),
-        precision=3,
-        options=set(options),
-    )
+    return _angle_tolerance(CONVERT_TOLERANCE_DESCRIPTION, 0.0, options)
 
 
 def scale_tolerance_property(options=frozenset()):

@@ -96,12 +96,7 @@ def _replace_action(old, new):
         if anim_data is None:
             continue
         if anim_data.action == old:
-            identifier = None
-            if fcurves.SLOTTED_ACTIONS and anim_data.action_slot is not None:
-                identifier = anim_data.action_slot.identifier
-            anim_data.action = new
-            if identifier is not None:
-                anim_data.action_slot = new.slots.get(identifier)
+            fcurves.assign_action(anim_data, new)
         for track in anim_data.nla_tracks:
             for strip in track.strips:
                 if strip.action == old:
