@@ -6,6 +6,7 @@ writes. A ValueError raised while planning leaves the scene untouched. Owners th
 edited are skipped with a reason, never an exception.
 """
 
+import functools
 import re
 from dataclasses import dataclass, field
 
@@ -452,17 +453,21 @@ def _fit(ok, times, values, constant, required, rep, order, tolerance_deg, label
     return kt, kv, codes, left, right, float(np.degrees(error))
 
 
-def plan_bake(ok, owners, *options, **named):
-    """Compute the baked keys of every owner; returns (plans, summary). Raises ValueError on
-    invalid options or keys, before anything is written. The options are `_plan_bake`'s.
+def _reading_originals(plan):
+    """`plan(ok, owners, ...)` run inside `reading_originals(owners)`: an owner whose ID has an
+    earlier bake assigned (see ORIGINAL_PROPERTY) is planned from that bake's original action,
+    so a rebake bakes the animator's keys again, not the earlier bake."""
 
-    An owner whose ID has an earlier bake assigned (see ORIGINAL_PROPERTY) is planned from that
-    bake's original action: a rebake bakes the animator's keys again, not the earlier bake."""
-    with reading_originals(owners):
-        return _plan_bake(ok, owners, *options, **named)
+    @functools.wraps(plan)
+    def planned_from_originals(ok, owners, *options, **named):
+        with reading_originals(owners):
+            return plan(ok, owners, *options, **named)
+
+    return planned_from_originals
 
 
-def _plan_bake(
+@_reading_originals
+def plan_bake(
     ok,
     owners,
     method="SLERP",
@@ -475,7 +480,9 @@ def _plan_bake(
     tolerance=DEFAULT_TOLERANCE_DEG,
     original_keys="AUTO",
 ):
-    """plan_bake's work, on the actions assigned as they are.
+    """Compute the baked keys of every owner; returns (plans, summary). Raises ValueError on
+    invalid options or keys, before anything is written. Rebakes read the originals
+    (`_reading_originals`).
 
     tolerance (degrees): 0 writes LINEAR keys every `step` frames plus every key, which follow
     the exact motion at those samples only (Blender plays straight lines between them); > 0
