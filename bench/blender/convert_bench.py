@@ -33,7 +33,7 @@ the keys, the snapshot it takes to put everything back if writing fails, and the
 
 Measured here, independently of the add-on's own numbers. Before a conversion, the original
 motion: the source F-curves as Blender evaluates them (FCurve.evaluate), turned into unit
-quaternions in float64 numpy (tests/blender/test_operators.py's blender_quats). After it, the
+quaternions in float64 numpy (tests/blender/blender_helpers.py's blender_quats). After it, the
 new F-curves at the same times, the same way. depsgraph_deg: on each case's keyed scene, the
 largest angle between that reading and the scene's own evaluation (matrix_basis after
 frame_set) at every frame. Reported per contestant:
@@ -61,12 +61,12 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 sys.path.insert(0, str(ROOT / "tests" / "blender"))
 
+import blender_helpers as oracle  # noqa: E402  (numpy rotation maths and keying, no add-on code)
 import bpy  # noqa: E402
 import mathutils  # noqa: E402
 import numpy as np  # noqa: E402
 import orientkit_suite  # noqa: E402
 import run as suite_run  # noqa: E402  (tests/blender/run.py: install helpers)
-import test_operators as oracle  # noqa: E402  (numpy rotation maths and keying, no add-on code)
 
 OWNERS = 8
 KEYS = 6

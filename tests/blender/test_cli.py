@@ -34,8 +34,7 @@ from pathlib import Path
 import bpy
 import numpy as np
 import orientkit_suite as suite
-from test_mocap import FLOAT32_DEG, KEY_FRAMES, dense_motion, off_grid
-from test_operators import (
+from blender_helpers import (
     TOL,
     OperatorTestCase,
     action_snapshot,
@@ -49,6 +48,7 @@ from test_operators import (
     rotation_fcurves,
     scene_quats,
 )
+from test_mocap import FLOAT32_DEG, KEY_FRAMES, dense_motion, off_grid
 
 # Linux inode flags (linux/fs.h): an immutable folder is read-only for root too, whom file
 # permissions do not stop.

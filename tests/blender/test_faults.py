@@ -5,10 +5,10 @@ report) and that nothing keyed is lost (the scene compared before and after)."""
 import tracemalloc
 import unittest
 
+import blender_helpers as base
 import bpy
 import mathutils
 import numpy as np
-import test_operators as base
 from test_interface import stored_matrix
 
 Z_KEYS = np.radians([[0.0, 0.0, 0.0], [0.0, 0.0, 120.0]])

@@ -17,7 +17,7 @@ import bpy
 import mathutils
 import numpy as np
 import orientkit_suite as suite
-from test_operators import OperatorTestCase, action_snapshot, fcurve_keys, rotation_fcurves
+from blender_helpers import OperatorTestCase, action_snapshot, fcurve_keys, rotation_fcurves
 
 OPERATORS = ("bake_rotation", "orthonormalize", "clean_quaternions", "convert_rotation_mode")
 KEYS = [[0.0, 0.0, 0.0], [0.4, 1.1, -0.3], [1.2, -0.2, 0.9]]

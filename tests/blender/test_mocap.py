@@ -4,7 +4,7 @@ animator's sparse keys; an armature selected in Object Mode stands for its anima
 clean_quaternions counts the sign flips it fixes; convert_rotation_mode warns about them.
 
 Oracle of the motion: the slerp of the key orientations (what Blender evaluates at the key
-frames, turned into quaternions by test_operators' float64 formulas) by orientkit_native's
+frames, turned into quaternions by blender_helpers' float64 formulas) by orientkit_native's
 `interpolate`, checked at sub-frames no fit samples (f + 0.1234567 and f + 7/8; a bake with a
 tolerance samples every quarter frame). Bound: the tolerance plus FLOAT32_DEG for Blender's
 float32 evaluation arithmetic.
@@ -17,7 +17,7 @@ import unittest
 import bpy
 import numpy as np
 import orientkit_suite as suite
-from test_operators import (
+from blender_helpers import (
     TOL,
     OperatorTestCase,
     blender_quats,

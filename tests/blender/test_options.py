@@ -26,7 +26,7 @@ from pathlib import Path
 import bpy
 import numpy as np
 import orientkit_suite as suite
-from test_operators import (
+from blender_helpers import (
     TOL,
     OperatorTestCase,
     axis_quat,

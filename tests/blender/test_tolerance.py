@@ -6,9 +6,9 @@ kept; the key count stays at or below the count recorded when the test was writt
 import math
 import unittest
 
+import blender_helpers as base
 import bpy
 import numpy as np
-import test_operators as base
 
 TOLERANCE_DEG = 0.01
 MODES = ("QUATERNION", "AXIS_ANGLE", *base.EULER_MODES)
