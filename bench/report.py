@@ -1,5 +1,5 @@
 """Collects the benchmark outputs of `make bench` into build/bench/results.json, and writes
-docs/performance.md (the targets of issue 4, measured, and every row) and docs/performance.png
+docs/performance.md (the targets, measured, and every row) and docs/performance.png
 (bake time against frame count).
 
     .venv/bin/python bench/report.py --dir build/bench --results build/bench/results.json \\
@@ -255,7 +255,8 @@ def targets(cpp, py, blender):
                     )
         why = (
             f"missed in {', '.join(missed)}: keyframe_insert costs {min(insert):.0f}-"
-            f"{max(insert):.0f} µs per owner-frame on this machine, not the issue's 465 µs; "
+            f"{max(insert):.0f} µs per owner-frame on this machine, not the 465 µs the target "
+            "assumes; "
             f"there even writing precomputed values (the floor) is only {min(floors):.0f}-"
             f"{max(floors):.0f}× faster than keyframe_insert, and the bake adds its cost per "
             "owner (see the floor row) to the floor's"
@@ -374,7 +375,7 @@ def markdown(results):
         f"{m['kernel']}; load average {m['load_average'][0]:.2f} when the report was written "
         "(other jobs share the machine). Date: " + m["date"] + ".",
         "",
-        "## Targets (issue 4)",
+        "## Targets: bake and conversion",
         "",
         "| measure | measured | target | | why |",
         "|---|---|---|---|---|",
@@ -385,7 +386,7 @@ def markdown(results):
         )
     lines += [
         "",
-        "## Targets (issue 5: adaptive bake)",
+        "## Targets: adaptive bake",
         "",
         "| measure | measured | target | | why |",
         "|---|---|---|---|---|",
@@ -574,11 +575,10 @@ def _adaptive_section(blender):
         "25, the 4-bone tail's at 1, 9, 17 and 25). Keys: on the rotation F-curves after the "
         "bake; keyed: before it. Max error: the fit's max_error, a bound at every time of the "
         "angle between its curves as Blender stores them (float32) and the slerp between the "
-        "samples (native/include/orientkit/fit.hpp; runs before that bound reported the largest "
-        "angle at the check times only). The adaptive bake samples 4 times per frame and fits "
-        "natively (native/src/fit.cpp: one Hermite segment per key pair first, checked at the "
-        "check times by sin²(θ/2) from a wedge product before its bound), and keeps its "
-        "float32 key and handle buffers from planning, like the dense bake. Blender 3.4 "
+        "samples (native/include/orientkit/fit.hpp). The adaptive bake samples 4 times per "
+        "frame and fits natively (native/src/fit.cpp: one Hermite segment per key pair first, "
+        "checked at the check times by sin²(θ/2) from a wedge product before its bound), and "
+        "keeps its float32 key and handle buffers from planning, like the dense bake. Blender 3.4 "
         "ignores foreach_set on handle types, so there FREE handles are set key by key: its "
         "rig row gains less.",
         "",

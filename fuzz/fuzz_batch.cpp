@@ -17,8 +17,7 @@
 //
 // At exit the harness prints, per entry point and input class, how many calls returned valid
 // output, raised InputError or were skipped; ORIENTKIT_FUZZ_STATS=path writes that table to a
-// file instead. (The 24 bugs it found, known issues K1-K24 of docs/reliability.md, are fixed:
-// no input class is excused any more.)
+// file instead. No input class is excused: every call gives valid output or an InputError.
 //
 // Input layout (fuzz/make_corpus.py writes seeds in it): byte 0 the entry point, bytes 1-4 its
 // options, bytes 5-6 its sizes, then each array as a mode byte and its values, a value being a

@@ -34,7 +34,7 @@ seconds per owner-frame. Memory is measured in separate runs (tracemalloc slows 
 The frame-count sweep bakes the 50 objects over several frame counts (bake, mathutils, floor) for
 the plot of time against frames.
 
-Adaptive bake (issue 5): the operator with tolerance=0.01 (degrees) against the dense bake
+Adaptive bake: the operator with tolerance=0.01 (degrees) against the dense bake
 (tolerance=0), method SLERP, in interleaved rounds on freshly built scenes:
   rig    60 pose bones, quaternion keys every 10 frames over frames 0-10000
   demo   tools/demo_scene.py's keyed originals: the aircraft (XYZ Euler, keys at frames 1 and 25),

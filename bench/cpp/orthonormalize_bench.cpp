@@ -2,8 +2,8 @@
 // `cross`, against the polar factor U V^T of Eigen's JacobiSVD on the same matrices.
 //
 // Data (10^5 matrices each, det > 0):
-//   drifted  random rotations plus independent N(0, 1e-3) noise on every entry (the issue's
-//            drifted matrices: imported data, transforms accumulated by scripts)
+//   drifted  random rotations plus independent N(0, 1e-3) noise on every entry (the
+//            drifted matrices users repair: imported data, transforms accumulated by scripts)
 //   sheared  random rotations times I + N(0, 0.1) (shears and non-uniform scales up to ~30%)
 // Errors: `nearest` and the SVD against the long-double SVD polar factor (max entry difference);
 // `cross` against the long-double Fig. 2.14 construction of the same matrix.

@@ -147,7 +147,7 @@ class TestOneCallOptions(OperatorTestCase):
         settings = bpy.context.scene.orientkit
         self.assertEqual(settings.method, "SQUAD")
         self.assertAlmostEqual(settings.tolerance, math.radians(0.25), places=7)
-        # Preferences hold no setting any more.
+        # Preferences hold no setting.
         prefs = bpy.context.preferences.addons[suite.INSTALLED.package].preferences
         names = [p.identifier for p in own_properties(prefs.bl_rna)]
         self.assertEqual([n for n in names if n != "bl_idname"], [])

@@ -1,7 +1,7 @@
 """Adaptive bakes (tolerance > 0) in a real Blender: for every rotation mode and method, the
 written curves, evaluated by Blender at every frame and 3 sub-frames between, stay within the
 tolerance of the exact motion (orientkit_native's dense bake of the same keys); original keys are
-kept; the key count stays at or below the count recorded when the test was written."""
+kept; the key count stays at or below KEY_LIMIT."""
 
 import math
 import unittest
@@ -31,11 +31,10 @@ def keys_for(mode, seed):
 
 
 class TestTolerance(base.OperatorTestCase):
-    # Keys per channel over the 48 bakes below: 2531 since the fit bounds its error at every time
-    # (1454 when it checked the quarter frames only, and was off by more between them), plus 5%,
-    # so a regression in the key choice shows up here. Dense bakes write 48 x 61 = 2928. These
-    # keys turn up to ~150° between keys and pass near gimbal lock, so some segments need a key
-    # every frame or more often; slow motion needs far fewer (next test).
+    # Keys per channel over the 48 bakes below: 2531 with the fit's error bounded at every time,
+    # plus 5%, so a change in the key choice that costs keys shows up here. Dense bakes write
+    # 48 x 61 = 2928. These keys turn up to ~150° between keys and pass near gimbal lock, so some
+    # segments need a key every frame or more often; slow motion needs far fewer (next test).
     KEY_LIMIT = 2658
 
     def exact(self, owner, mode, method, key_values, times):

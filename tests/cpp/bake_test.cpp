@@ -1,6 +1,6 @@
-// Bake and fit entry points (native/src/bake.cpp, fit.cpp) at the edges the fuzzers found
-// (docs/reliability.md, K14-K22): sample-count and angle limits, sample times at extreme steps
-// and ranges, curve progress far from the keys, fit handles at any sample spacing.
+// Bake and fit entry points (native/src/bake.cpp, fit.cpp) at the edges of their input range:
+// sample-count and angle limits, sample times at extreme steps and ranges, curve progress far
+// from the keys, fit handles at any sample spacing.
 #include "orientkit/bake.hpp"
 
 #include <cmath>
@@ -43,7 +43,7 @@ bool increasing_within(const std::vector<double>& t, double start, double end) {
   return !t.empty();
 }
 
-TEST(BakeSampleTimes, RefusesMoreThanTheSampleLimit) {  // K14
+TEST(BakeSampleTimes, RefusesMoreThanTheSampleLimit) {
   const double keys[] = {0.0, 1.0};
   for (double step : {1e-300, 1e-9, 5e-8}) {
     const auto e = error_of([&] { bake_sample_times(keys, 2, nullptr, range(0.0, 1.0, step)); });
@@ -57,13 +57,13 @@ TEST(BakeSampleTimes, RefusesMoreThanTheSampleLimit) {  // K14
             4u * 1048574u + 1u);
 }
 
-TEST(BakeSampleTimes, DenormalStepGivesDistinctTimes) {  // K15
+TEST(BakeSampleTimes, DenormalStepGivesDistinctTimes) {
   const double keys[] = {0.0, 1e-323};
   const auto t = bake_sample_times(keys, 2, nullptr, range(0.0, 1e-323, 1e-323));
   EXPECT_EQ(t, (std::vector<double>{0.0, 1e-323}));
 }
 
-TEST(BakeSampleTimes, RangeAcrossTheDoubles) {  // K16
+TEST(BakeSampleTimes, RangeAcrossTheDoubles) {
   const double keys[] = {0.0, 1.0};
   EXPECT_TRUE(increasing_within(
       bake_sample_times(keys, 2, nullptr, range(-kMax, -1e-300, kMax / 3)), -kMax, -1e-300));
@@ -71,14 +71,14 @@ TEST(BakeSampleTimes, RangeAcrossTheDoubles) {  // K16
             (std::vector<double>{-kMax, -kMax / 2, 0.0, kMax / 2, kMax}));
 }
 
-TEST(BakeSampleTimes, NoSampleAfterEnd) {  // K17
+TEST(BakeSampleTimes, NoSampleAfterEnd) {
   const double keys[] = {0.5, 1.0};
   const double end = 0.9999999999999999;
   EXPECT_EQ(bake_sample_times(keys, 2, nullptr, range(-0.5, end, 0.5)),
             (std::vector<double>{-0.5, 0.0, 0.5, end}));
 }
 
-TEST(BakeRotation, CurvesFarFromTheKeysGiveUnitSamples) {  // K18
+TEST(BakeRotation, CurvesFarFromTheKeysGiveUnitSamples) {
   const double times[] = {0.0, 1.0};
   const double keys[] = {1, 0, 0, 0, 0, 1, 0, 0};
   double curves[] = {1, 0, 0, 0, 1e308, -1e308, 0, 0, 0, 1, 0, 0};
@@ -96,7 +96,7 @@ TEST(BakeRotation, CurvesFarFromTheKeysGiveUnitSamples) {  // K18
   EXPECT_EQ(e->index(), 1u);
 }
 
-TEST(BakeRotation, RefusesAngleKeysBeyondTheLimit) {  // K19, K20
+TEST(BakeRotation, RefusesAngleKeysBeyondTheLimit) {
   const double times[] = {0.0, 12.5};
   BakeOptions opt = range(0.0, 12.5, 1.0);
   opt.representation = Representation::fixed;
@@ -115,7 +115,7 @@ TEST(BakeRotation, RefusesAngleKeysBeyondTheLimit) {  // K19, K20
   EXPECT_EQ(e->index(), 1u);
 }
 
-TEST(FitKeys, NamesItsTimesArgument) {  // K21
+TEST(FitKeys, NamesItsTimesArgument) {
   const double times[] = {0.0, 0.0};
   const double values[] = {1, 0, 0, 0, 1, 0, 0, 0};
   FitOptions opt;
@@ -126,7 +126,7 @@ TEST(FitKeys, NamesItsTimesArgument) {  // K21
   EXPECT_EQ(e->index(), 1u);
 }
 
-TEST(FitKeys, HandlesAtAnySpacingAreTheScaledOnes) {  // K22
+TEST(FitKeys, HandlesAtAnySpacingAreTheScaledOnes) {
   // Spacings scaled by powers of two store the same float32 times, scaled: the same fit.
   const double base[] = {0.0, 0.25, 0.5, 0.75, 1.0};
   const double values[] = {0, 0, 0, 0.3, 0.1, 0, 0.5, -0.2, 0.1, 0.2, 0, 0, 0, 0, 0};
@@ -149,7 +149,7 @@ TEST(FitKeys, HandlesAtAnySpacingAreTheScaledOnes) {  // K22
   }
 }
 
-TEST(FitKeys, ExtremeInputsGiveFiniteHandlesAndBoundOrRefusals) {  // K22
+TEST(FitKeys, ExtremeInputsGiveFiniteHandlesAndBoundOrRefusals) {
   FitOptions opt;
   opt.representation = Representation::fixed;
   opt.tolerance = 1e-4;

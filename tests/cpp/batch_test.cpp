@@ -202,23 +202,23 @@ TEST(Batch, ExtremeMagnitudesStayFinite) {
 }
 
 // Values near and beyond the ends of the double range: the correct value where it is
-// representable, InputError where it is not (docs/reliability.md K1-K9).
+// representable, InputError where it is not.
 TEST(Batch, ExtremeMagnitudesGiveTheValueOrInputError) {
   const double kMax = std::numeric_limits<double>::max();
   double out[4];
-  // K1: [1,1,1,1]^2 = [-2, 2, 2, 2]; a product beyond the range is refused.
+  // [1,1,1,1]^2 = [-2, 2, 2, 2]; a product beyond the range is refused.
   const Q ones(1, 1, 1, 1);
   const Q a = 1e200 * ones, b = 1e100 * ones;
   batch::quat_multiply(a.data(), b.data(), out, 1);
   EXPECT_TRUE(near(Eigen::Map<const Q>(out) / 1e300, Q(-2, 2, 2, 2), 1e-15));
   const Q c = 1e300 * ones;
   EXPECT_THROW(batch::quat_multiply(c.data(), c.data(), out, 1), InputError);
-  // K2: the inverse of 1e-308 is 1e308; that of a denormal is out of range.
+  // The inverse of 1e-308 is 1e308; that of a denormal is out of range.
   const Q small(1e-308, 0, 0, 0), denormal(5e-324, 0, 0, 0);
   batch::quat_inverse(small.data(), out, 1);
   EXPECT_NEAR(out[0], 1e308, 1e293);
   EXPECT_THROW(batch::quat_inverse(denormal.data(), out, 1), InputError);
-  // K3: a half turn about z of (1e308, 0, 0); a 45° turn of (max, max, 0) would leave the range.
+  // A half turn about z of (1e308, 0, 0); a 45° turn of (max, max, 0) would leave the range.
   const Q half_z(0, 0, 0, 1);
   const double v[3] = {1e308, 0, 0};
   batch::quat_rotate(half_z.data(), v, out, 1);
@@ -226,7 +226,7 @@ TEST(Batch, ExtremeMagnitudesGiveTheValueOrInputError) {
   const Q eighth_z = quat_from_axis_angle<double>(V::UnitZ(), kPi<double> / 4);
   const double w[3] = {kMax, kMax, 0};
   EXPECT_THROW(batch::quat_rotate(eighth_z.data(), w, out, 1), InputError);
-  // K4: a scaled rotation gives the rotation's quaternion at any scale.
+  // A scaled rotation gives the rotation's quaternion at any scale.
   const Q u = Q(0.5, -0.1, 0.7, 0.2).normalized();
   const RowMat r = matrix_from_quat(u);
   for (double scale : {1e160, 1e300, kMax / 3}) {
@@ -234,13 +234,13 @@ TEST(Batch, ExtremeMagnitudesGiveTheValueOrInputError) {
     batch::quat_from_matrix(m.data(), out, 1);
     EXPECT_TRUE(same_rotation(Q(Eigen::Map<const Q>(out)), u, 1e-15)) << scale;
   }
-  // K5: |v| beyond the double maximum: a rotation about v (one ulp of |v| is 2^971 rad here, so
+  // |v| beyond the double maximum: a rotation about v (one ulp of |v| is 2^971 rad here, so
   // the angle itself is as arbitrary as any angle of that size).
   batch::quat_from_expmap(w, out, 1);
   EXPECT_NEAR(Eigen::Map<const Q>(out).norm(), 1.0, 1e-15);
   EXPECT_EQ(out[1], out[2]);
   EXPECT_EQ(out[3], 0.0);
-  // K6: a vector part a denormal in size keeps its direction, as a unit axis.
+  // A vector part a denormal in size keeps its direction, as a unit axis.
   const Q tiny_v(kPi<double> / 2, -1.6304166312761136e-322, 1e-320, 0);
   double axis[3], angle;
   batch::axis_angle_from_quat(tiny_v.data(), axis, &angle, 1);
@@ -248,7 +248,7 @@ TEST(Batch, ExtremeMagnitudesGiveTheValueOrInputError) {
       V(std::ldexp(-1.6304166312761136e-322, 1070), std::ldexp(1e-320, 1070), 0).normalized();
   EXPECT_TRUE(near(V(axis[0], axis[1], axis[2]), dir, 1e-15));
   EXPECT_NEAR(angle, 2e-320 / (kPi<double> / 2), 1e-322);
-  // K9: the sign test of tiny and huge neighbours.
+  // The sign test of tiny and huge neighbours.
   const double seq[8] = {1e-200, 0, 0, 0, -1e-200, 0, 0, 0};
   double cont[8];
   batch::quat_make_continuous(seq, cont, 2);
@@ -258,7 +258,7 @@ TEST(Batch, ExtremeMagnitudesGiveTheValueOrInputError) {
   EXPECT_EQ(cont[5], 2e300);
 }
 
-// K7, K8: slerp and nlerp far outside [0, 1], and slerp between nearly antipodal keys the long
+// Slerp and nlerp far outside [0, 1], and slerp between nearly antipodal keys the long
 // way round.
 TEST(Batch, SlerpNlerpExtremeParameters) {
   const Q id(1, 0, 0, 0), x(0, 1, 0, 0);
@@ -611,7 +611,7 @@ TEST(BatchInterpolate, KeyScaleAndSignDoNotMatter) {
   }
 }
 
-// K10, K11: only the key times' ratios matter, so times scaled by a power of two (exact) to
+// Only the key times' ratios matter, so times scaled by a power of two (exact) to
 // denormal spacing or to differences beyond the double maximum give the same samples.
 TEST(BatchInterpolate, KeyTimeScaleDoesNotMatter) {
   const std::vector<double> times = {-1.75, 0.5, 1.5, 1.75};  // 2.25 2^1023 overflows

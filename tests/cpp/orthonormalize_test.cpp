@@ -142,8 +142,8 @@ TYPED_TEST(Orthonormalize, CrossHandlesExtremeColumnScales) {
 }
 
 // Columns at a tiny angle α: z = x × c1 is accurate only to ε / sin α, but after the second
-// projection the result is a rotation to rounding, with column 0 along c0 (K12). Columns of
-// sizes 1e300 apart are scaled one by one: the same rotation as at unit sizes (K13).
+// projection the result is a rotation to rounding, with column 0 along c0. Columns of
+// sizes 1e300 apart are scaled one by one: the same rotation as at unit sizes.
 TYPED_TEST(Orthonormalize, CrossIsOrthonormalForNearlyParallelAndUnevenColumns) {
   using S = TypeParam;
   const Vec3<S> x = Vec3<S>(1, 2, 3).normalized(), n = Vec3<S>(2, -1, 0).normalized();
