@@ -1,7 +1,6 @@
 # orientkit's benchmarks: `make bench` (not part of `make test`). Included from the root Makefile
 # after tools/blender.mk; uses the root's VPY, BUILD, JOBS, DIST and its targets build and
-# package, and tools/blender.mk's BLENDER, BPY_PY, BLENDER_USER, blender_user_env,
-# $(BPY_VENV)/.installed and BPY_VENV_5.3.
+# package, and tools/blender.mk's BLENDER, BLENDER_USER, blender_user_env and BPY_VENV_5.3.
 #
 #   bench-deps     Debian's libbenchmark-dev (Google Benchmark), installed by the root Makefile's
 #                  apt_install, like `deps` (not part of `make test`'s packages)
@@ -9,9 +8,14 @@
 #                  build directory, build/bench-cmake (-DORIENTKIT_BUILD_BENCH=ON, no Python
 #                  module, no tests; Release -O2 like build/) -> build/bench/cpp.json
 #   bench-python   bench/python: orientkit_native against scipy and numpy -> python.json
-#   bench-blender  bench/blender: the bake against scripts, in Debian's Blender 3.4 binary
-#                  (legacy zip) and in the bpy 5.0 module (extension zip), each from an empty
-#                  user directory under build/blender-user/ -> blender.json, bpy.json
+#   bench-blender  bench/blender: the bake against scripts, at both ends of the supported range:
+#                  Debian's Blender 3.4 binary (legacy zip) and the bpy 5.3 module (extension
+#                  zip), each from an empty user directory under build/blender-user/
+#                  -> blender.json, bpy.json
+#   bench-blender-scenes
+#                  the same two runs on the scenes of BENCH_SCENES only (bake_bench.py --scene;
+#                  default: the 50-object and the two 200-owner scenes, no sweep)
+#                  -> blender-scenes.json, bpy-scenes.json (the report does not read them)
 #   bench-convert  bench/blender/convert_bench.py: orientkit's convert_rotation_mode against
 #                  Blender 5.3's own conversion (Object/PoseBone.convert_rotation_mode and
 #                  anim.rotation_mode_convert, bake off and on), in the bpy 5.3 module (extension
@@ -29,7 +33,8 @@ BENCH_BUILD := $(BUILD)/bench-cmake
 BENCH_OUT   := $(BUILD)/bench
 BENCH_APT   := libbenchmark-dev
 
-.PHONY: bench bench-deps bench-cpp bench-python bench-blender bench-convert bench-convert-report
+.PHONY: bench bench-deps bench-cpp bench-python bench-blender bench-blender-scenes bench-convert \
+  bench-convert-report
 
 bench-deps: deps
 	@$(call apt_install,$(BENCH_APT))
@@ -52,14 +57,24 @@ bench-python: build
 	PYTHONPATH=$(BUILD)/python $(VPY) bench/python/bench_native.py --out $(BENCH_OUT)/python.json
 	PYTHONPATH=$(BUILD)/python $(VPY) bench/python/bench_fit.py --out $(BENCH_OUT)/fit.json
 
-bench-blender: package blender-deps $(BPY_VENV)/.installed
+# $(1): the output's stem, $(2): bake_bench.py's options.
+define bench_blender_runs
 	mkdir -p $(BENCH_OUT)
 	rm -rf $(BLENDER_USER)/bench-blender
 	$(call blender_user_env,bench-blender) $(BLENDER) -b --factory-startup --python-exit-code 1 \
-	  --python bench/blender/bake_bench.py -- --dist $(DIST) --out $(BENCH_OUT)/blender.json
+	  --python bench/blender/bake_bench.py -- --dist $(DIST) --out $(BENCH_OUT)/blender$(1).json $(2)
 	rm -rf $(BLENDER_USER)/bench-bpy
-	$(call blender_user_env,bench-bpy) $(BPY_PY) bench/blender/bake_bench.py --dist $(DIST) \
-	  --out $(BENCH_OUT)/bpy.json
+	$(call blender_user_env,bench-bpy) $(BPY_VENV_5.3)/bin/python bench/blender/bake_bench.py \
+	  --dist $(DIST) --out $(BENCH_OUT)/bpy$(1).json $(2)
+endef
+
+BENCH_SCENES ?= objects objects200 bones200
+
+bench-blender: package blender-deps $(BPY_VENV_5.3)/.installed
+	$(call bench_blender_runs,,)
+
+bench-blender-scenes: package blender-deps $(BPY_VENV_5.3)/.installed
+	$(call bench_blender_runs,-scenes,$(foreach s,$(BENCH_SCENES),--scene $(s)))
 
 bench-convert: package $(BPY_VENV_5.3)/.installed
 	mkdir -p $(BENCH_OUT)

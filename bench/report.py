@@ -8,11 +8,11 @@ docs/performance.md (the targets, measured, and every row) and docs/performance.
         --markdown docs/performance.md --only convert   (or --only fit)
 
 Inputs in --dir: cpp.json (Google Benchmark), python.json (bench/python/bench_native.py),
-fit.json (bench/python/bench_fit.py),
-blender.json and bpy.json (bench/blender/bake_bench.py), convert.json
-(bench/blender/convert_bench.py); a missing one is reported as missing. With `--only convert`
-only convert.json is read: its section of the markdown is replaced (or appended) and its entry
-of results.json set, and every other section and entry stays as it was.
+fit.json (bench/python/bench_fit.py), blender.json and bpy.json (bench/blender/bake_bench.py),
+convert.json (bench/blender/convert_bench.py, its target cases included); a missing one is
+reported as missing. With `--only convert` only convert.json is read: its section of the
+markdown is replaced (or appended) and its entry of results.json set, and every other section
+and entry stays as it was (the targets table included: `make bench` rewrites it).
 """
 
 import argparse
@@ -149,7 +149,7 @@ def _label(run):
     return f"{run['blender']} ({'binary' if run['binary'] else 'bpy module'})"
 
 
-def targets(cpp, py, blender):
+def targets(cpp, py, blender, convert=None):
     out = []
 
     def add(measure, target, measured, met, why=""):
@@ -207,33 +207,7 @@ def targets(cpp, py, blender):
                     missed.append(case)
         return "; ".join(parts), (not missed if parts else None), missed
 
-    def vs_floor(rows, scene):
-        x = rows["bake"]["per_owner_frame"] / rows["floor"]["per_owner_frame"]
-        return f"{x:.2f}×", x <= 1.25
-
-    text, met, missed = per_scene(vs_floor)
-    why = _why_floor(blender, missed) if missed else ""
-    add(
-        "Blender dense bake vs the precomputed `foreach_set` floor",
-        "≤ 1.25× the floor",
-        text,
-        met,
-        why,
-    )
-
-    def vs_mathutils(rows, scene):
-        x = rows["mathutils"]["per_owner_frame"] / rows["bake"]["per_owner_frame"]
-        return f"{x:.2f}×", x >= 1.6
-
-    text, met, missed = per_scene(vs_mathutils)
-    why = ""
-    if missed:
-        why = (
-            f"missed in {', '.join(missed)}: there the script's mathutils loop is cheap "
-            "enough that the bake's fixed cost per owner (see the row above) takes it below "
-            "1.6×; it is met where the bake runs near the floor"
-        )
-    add("Blender dense bake vs mathutils + foreach_set script", "≥ 1.6× faster", text, met, why)
+    out += bake_owner_targets(blender)
 
     def vs_insert(rows, scene):
         x = rows["keyframe_insert"]["per_owner_frame"] / rows["bake"]["per_owner_frame"]
@@ -277,7 +251,160 @@ def targets(cpp, py, blender):
         text,
         met,
     )
+    out += convert_targets(convert)
     return out
+
+
+# scenes of bake_bench.py, the bake's limit against the floor, the factor it beats the script by
+BAKE_TARGETS = (
+    (("objects", "armature"), 1.25, 1.6),
+    (("objects200", "bones200"), 1.5, 1.0),
+)
+
+
+def _scene_text(name, scene):
+    kind = {"objects": "objects", "armature": "pose bones"}.get(scene.get("kind", name), name)
+    return f"{scene['owners']} {kind} × {scene['frames']} frames"
+
+
+def _owner_costs(scene):
+    """µs per owner of the floor, the bake, the script and of the bake above the floor."""
+    rows, frames = scene["rows"], scene["frames"]
+    cost = {k: rows[k]["per_owner_frame"] * frames * 1e6 for k in ("floor", "bake", "mathutils")}
+    cost["extra"] = cost["bake"] - cost["floor"]
+    return cost
+
+
+def _faster(factor):
+    return f"{factor:g}× faster" if factor > 1 else "faster"
+
+
+def bake_owner_targets(blender):
+    """Per group of BAKE_TARGETS: the dense bake against the floor and against the mathutils +
+    foreach_set script, in every Blender run; the reasons computed from the costs per owner."""
+    out = []
+    for names, limit, factor in BAKE_TARGETS:
+        cases = [
+            (f"{_label(run)} {_scene_text(name, run['scenes'][name])}", run["scenes"][name])
+            for run in blender
+            for name in names
+            if name in run["scenes"]
+        ]
+        sizes = sorted(
+            {
+                _scene_text(n, run["scenes"][n])
+                for run in blender
+                for n in names
+                if n in run["scenes"]
+            }
+        )
+        where = "; ".join(sizes) or ", ".join(names)
+        floor_parts, floor_why, script_parts, script_why = [], [], [], []
+        for case, scene in cases:
+            c = _owner_costs(scene)
+            x = c["bake"] / c["floor"]
+            floor_parts.append(f"{case}: {x:.2f}×")
+            if x > limit:
+                # bake <= limit * floor  <=>  extra <= (limit - 1) * floor
+                allowed = (limit - 1) * c["floor"]
+                floor_why.append(
+                    f"{case}: the bake costs {c['extra']:.0f} µs per owner above the floor's "
+                    f"{c['floor']:.0f} µs; within {limit}× allows {allowed:.0f} µs"
+                )
+            y = c["mathutils"] / c["bake"]
+            script_parts.append(f"{case}: {y:.2f}×")
+            if not (y >= factor if factor > 1 else y > 1):
+                # script / bake >= factor  <=>  extra <= script / factor - floor
+                allowed = c["mathutils"] / factor - c["floor"]
+                script_why.append(
+                    f"{case}: the script costs {c['mathutils']:.0f} µs per owner, "
+                    f"{c['mathutils'] - c['floor']:.0f} µs above the floor, the bake "
+                    f"{c['extra']:.0f} µs above it; "
+                    + (
+                        f"{_faster(factor)} allows the bake {allowed:.0f} µs above the floor"
+                        if allowed > 0
+                        else f"{_faster(factor)} than the script is below the floor itself"
+                    )
+                )
+        script_target = f"≥ {factor:g}× faster" if factor > 1 else "faster (> 1×)"
+        for measure, target, parts, why in (
+            (
+                "vs the precomputed `foreach_set` floor",
+                f"≤ {limit:g}× the floor",
+                floor_parts,
+                floor_why,
+            ),
+            ("vs mathutils + foreach_set script", script_target, script_parts, script_why),
+        ):
+            out.append(
+                {
+                    "measure": f"Blender dense bake {measure}, {where}",
+                    "target": target,
+                    "measured": "; ".join(parts) or "not measured",
+                    "met": (not why) if parts else None,
+                    "why": ("missed in " + "; ".join(why))
+                    if why
+                    else ("" if parts else "bench-blender did not run these scenes"),
+                }
+            )
+    return out
+
+
+CONVERT_TARGET = 2.0  # orientkit's conversion within this factor of Blender's function
+
+
+def convert_targets(convert):
+    """orientkit's convert_rotation_mode (tolerance 0) against Blender's own
+    convert_rotation_mode (bake=False), on each target case of convert_bench.py."""
+    measure = "Blender rotation-mode conversion: orientkit `convert_rotation_mode(tolerance=0)` "
+    measure += "vs Blender's `convert_rotation_mode(bake=False)`"
+    target = f"≤ {CONVERT_TARGET:g}× Blender's time"
+    cases = (convert or {}).get("target_cases") or {}
+    if not cases:
+        return [
+            {
+                "measure": measure,
+                "target": target,
+                "measured": "not measured",
+                "met": None,
+                "why": "bench-convert did not run its target cases",
+            }
+        ]
+    parts, why = [], []
+    for name, case in cases.items():
+        rows = case["rows"]
+        mine, theirs = rows["orientkit"], rows["builtin"]
+        x = mine["seconds"] / theirs["seconds"]
+        parts.append(
+            f"{name} (Blender {convert['blender']}): {x:.2f}× ({mine['seconds'] * 1e3:.2f} vs "
+            f"{theirs['seconds'] * 1e3:.2f} ms; bake=True "
+            f"{rows['builtin_bake']['seconds'] * 1e3:.2f} ms)"
+        )
+        if x > CONVERT_TARGET:
+            plan = rows.get("orientkit_plan", {}).get("seconds")
+            owners = case["owners"]
+            text = (
+                f"{name}: Blender converts the {theirs['keys']} keys in place, at the key "
+                f"frames only ({theirs['seconds'] / owners * 1e6:.0f} µs per owner); orientkit "
+                f"writes {mine['keys']} LINEAR keys, a key per frame, in "
+                f"{mine['seconds'] / owners * 1e6:.0f} µs per owner"
+            )
+            if plan is not None:
+                text += (
+                    f", of which {plan / owners * 1e6:.0f} µs per owner is planning (reading the "
+                    "keys, sampling, converting) and the rest writing, the snapshot kept to "
+                    "undo a failed write and the operator call"
+                )
+            why.append(text)
+    return [
+        {
+            "measure": measure,
+            "target": target,
+            "measured": "; ".join(parts),
+            "met": not why,
+            "why": ("missed in " + "; ".join(why)) if why else "",
+        }
+    ]
 
 
 def adaptive_targets(blender):
@@ -334,24 +461,6 @@ def _adaptive_time(scene):
         "saves"
     )
     return f"{x:.2f}× ({dense * 1e3:.1f} vs {adaptive * 1e3:.1f} ms)", x > 1, reason
-
-
-def _why_floor(blender, missed):
-    parts = []
-    for run in blender:
-        for name, scene in run["scenes"].items():
-            rows = scene["rows"]
-            extra = rows["bake"]["per_owner_frame"] - rows["floor"]["per_owner_frame"]
-            parts.append(f"{_label(run)} {name} {extra * scene['frames'] * 1e6:.0f} µs")
-    return (
-        f"missed in {', '.join(missed)}: besides Blender's writes (the floor), the bake pays a "
-        "cost per owner: reading its keys and checking it through RNA, the native bake of "
-        "its samples, the copy of its action (keep_original), and once per call the "
-        "operator's undo step. Per owner: "
-        + "; ".join(parts)
-        + ". Spread over 10 001 frames (the armature) that stays within 1.25× of the floor, "
-        "over 1001 frames (the objects) it does not"
-    )
 
 
 # --- output -----------------------------------------------------------------------------------
@@ -570,7 +679,7 @@ def _adaptive_section(blender):
         "`bake_rotation(method='SLERP', tolerance=0.01)` against the dense bake "
         "(`tolerance=0`, LINEAR keys at every frame), interleaved rounds on freshly built "
         "scenes. rig: 60 pose bones, quaternion keys every 10 frames (random turns of 0.2 to "
-        "1.5 rad) over frames 0–10 000. demo: tools/demo_scene.py's keyed originals (the "
+        "1.5 rad) over frames 0–10 000. demo: tools/demo_scenes.py's keyed originals (the "
         "aircraft's XYZ Euler keys at frames 1 and 25, the spinner's quaternion keys at 1 and "
         "25, the 4-bone tail's at 1, 9, 17 and 25). Keys: on the rotation F-curves after the "
         "bake; keyed: before it. Max error: the fit's max_error, a bound at every time of the "
@@ -631,7 +740,7 @@ def convert_section(convert):
     lines = [CONVERT_HEADING, ""]
     if convert is None:
         return [*lines, "not measured (build/bench/convert.json is missing)", ""]
-    first = next(iter(convert["cases"].values()))
+    first = next(iter({**convert.get("target_cases", {}), **convert["cases"]}.values()))
     frames = convert["key_frames"]
     tol = convert["tolerance_deg"]
     lines += [
@@ -678,23 +787,31 @@ def convert_section(convert):
         "",
     ]
     for name, case in convert["cases"].items():
-        lines += [
-            f"### {name}: {case['owners']} {case['kind']}, {case['keys_keyed']} keys keyed",
-            "",
-            "| contestant | keys | largest ° at frames | largest ° between frames | ms | "
-            "× bake=False | × bake=True |",
-            "|---|---|---|---|---|---|---|",
-        ]
-        for key, r in case["rows"].items():
-            keys = "—" if r["keys"] is None else str(r["keys"])
-            lines.append(
-                f"| {CONVERT_ROWS.get(key, key)} | {keys} | {_deg(r['frames_deg'])} | "
-                f"{_deg(r['between_deg'])} | {r['seconds'] * 1e3:.2f} | {r['x_builtin']:.2f} | "
-                f"{r['x_builtin_bake']:.2f} |"
-            )
-        lines.append("")
-    lines += ["### Where orientkit loses, and why", ""]
-    lines += [f"- {text}" for text in convert_losses(convert, tol)]
+        lines += _convert_table(name, case)
+    for name, case in (convert.get("target_cases") or {}).items():
+        frames = ", ".join(f"{f:g}" for f in case["key_frames"])
+        lines += _convert_table(f"Target case, {name}", case, f" at frames {frames}")
+    if convert["cases"]:
+        lines += ["### Where orientkit loses, and why", ""]
+        lines += [f"- {text}" for text in convert_losses(convert, tol)]
+    return [*lines, ""]
+
+
+def _convert_table(name, case, keyed_at=""):
+    lines = [
+        f"### {name}: {case['owners']} {case['kind']}, {case['keys_keyed']} keys keyed{keyed_at}",
+        "",
+        "| contestant | keys | largest ° at frames | largest ° between frames | ms | "
+        "× bake=False | × bake=True |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for key, r in case["rows"].items():
+        keys = "—" if r["keys"] is None else str(r["keys"])
+        lines.append(
+            f"| {CONVERT_ROWS.get(key, key)} | {keys} | {_deg(r['frames_deg'])} | "
+            f"{_deg(r['between_deg'])} | {r['seconds'] * 1e3:.2f} | {r['x_builtin']:.2f} | "
+            f"{r['x_builtin_bake']:.2f} |"
+        )
     return [*lines, ""]
 
 
@@ -897,7 +1014,7 @@ def main():
         "convert": load(args.dir / "convert.json"),
         "fit": load(args.dir / "fit.json"),
     }
-    results["targets"] = targets(cpp, py, blender)
+    results["targets"] = targets(cpp, py, blender, results["convert"])
     results["adaptive_targets"] = adaptive_targets(blender)
     args.results.write_text(json.dumps(results, indent=1))
     args.markdown.write_text(markdown(results))

@@ -5,13 +5,18 @@ in the same Blender process, on the same keys.
         --dist build/dist --out build/bench/blender-3.4.json
     <bpy venv>/bin/python bench/blender/bake_bench.py --dist build/dist --out build/bench/bpy.json
 
-`make bench` runs both (Debian's Blender 3.4 binary and the bpy 5.0 module), each installing the
+`make bench` runs both (Debian's Blender 3.4 binary and the bpy 5.3 module, the two ends of the
+supported range), each installing the
 add-on from its zip in build/dist like a user does (tests/blender/run.py's helpers, in an isolated
 user directory under build/blender-user/).
 
 Scenes (quaternion rotation keys, random turns of up to 1.5 rad between keys):
-  objects   50 empties, keys every 50 frames over frames 0-1000: 1001 baked frames each
-  armature  a 60-bone armature, keys every 100 frames over frames 0-10000: 10001 frames each
+  objects     50 empties, keys every 50 frames over frames 0-1000: 1001 baked frames each
+  armature    a 60-bone armature, keys every 100 frames over frames 0-10000: 10001 frames each
+  objects200  200 empties, keys every 20 frames over frames 0-200: 201 frames each
+  bones200    200 pose bones of one armature, keys every 20 frames over frames 0-200
+The 200-owner scenes are the shape of a shot (many owners, a few hundred frames), where what the
+bake costs per owner, not per key, decides its time.
 Each run bakes every owner at every frame with LINEAR keys, so all of them write the same keys:
   bake             bpy.ops.orientkit.bake_rotation(method="SLERP", step=1, tolerance=0), the
                    operator with the LINEAR path (keep_original: the bake goes into a copy of
@@ -37,7 +42,7 @@ the plot of time against frames.
 Adaptive bake: the operator with tolerance=0.01 (degrees) against the dense bake
 (tolerance=0), method SLERP, in interleaved rounds on freshly built scenes:
   rig    60 pose bones, quaternion keys every 10 frames over frames 0-10000
-  demo   tools/demo_scene.py's keyed originals: the aircraft (XYZ Euler, keys at frames 1 and 25),
+  demo   tools/demo_scenes.py's keyed originals: the aircraft (XYZ Euler, keys at frames 1 and 25),
          the spinner (quaternion, 1 and 25) and the 4-bone tail (quaternion, 1, 9, 17, 25)
 Each row gives the median seconds, the keys on the rotation F-curves afterwards, and (from one
 more run through the add-on's job functions) the largest error the fit measured; keys_keyed
@@ -66,6 +71,14 @@ import orientkit_suite  # noqa: E402
 import run as suite_run  # noqa: E402  (tests/blender/run.py: install helpers)
 from mathutils import Quaternion  # noqa: E402
 
+# scene: (kind, owners, last frame, key step, keyframe_insert owners, keyframe_insert frames)
+SIZES = {
+    "objects": ("objects", 50, 1000, 50, 5, 1000),
+    "armature": ("armature", 60, 10000, 100, 6, 1000),
+    "objects200": ("objects", 200, 200, 20, 5, 200),
+    "bones200": ("armature", 200, 200, 20, 5, 200),
+}
+
 
 def parse_args(argv):
     parser = argparse.ArgumentParser(prog="bench/blender/bake_bench.py")
@@ -74,7 +87,10 @@ def parse_args(argv):
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--quick", action="store_true", help="small scenes (a smoke test)")
     parser.add_argument(
-        "--scene", choices=("objects", "armature", "adaptive"), help="only this scene"
+        "--scene",
+        choices=(*SIZES, "adaptive"),
+        action="append",
+        help="only this scene (repeatable)",
     )
     parser.add_argument("--no-sweep", action="store_true", help="skip the frame-count sweep")
     return parser.parse_args(argv)
@@ -335,6 +351,7 @@ def bench_scene(kind, owners, frames, key_step, repeat, insert_owners, insert_fr
     for row in rows.values():
         row["ratio_to_bake"] = row["per_owner_frame"] / bake
     return {
+        "kind": kind,
         "owners": owners,
         "frames": frames + 1,
         "key_step": key_step,
@@ -371,27 +388,27 @@ TOLERANCE_DEG = 0.01
 
 
 class DemoScene:
-    """The keyed originals of tools/demo_scene.py (no baked copies): the objects are baked in
+    """The keyed originals of tools/demo_scenes.py (no baked copies): the objects are baked in
     Object Mode, the tail's bones in Pose Mode."""
 
     def __init__(self):
         sys.path.insert(0, str(ROOT / "tools"))
-        import demo_scene
+        import demo_scenes
 
         orientkit_suite.fresh_file()
         package = orientkit_suite.addon_module()
         ok = orientkit_suite.addon_module("native").load()[0]
         scene = bpy.context.scene
-        scene.frame_start, scene.frame_end = demo_scene.FRAME_START, demo_scene.FRAME_END
-        coll = demo_scene.collection("Demo")
-        mesh = demo_scene.aircraft_mesh()
+        scene.frame_start, scene.frame_end = demo_scenes.FRAME_START, demo_scenes.FRAME_END
+        coll = demo_scenes.collection("Demo")
+        mesh = demo_scenes.aircraft_mesh()
         self.objects = [
-            demo_scene.build_aircraft(package, mesh, coll),
-            demo_scene.build_spinner(package, ok, mesh, coll),
+            demo_scenes.build_aircraft(package, mesh, coll),
+            demo_scenes.build_spinner(package, ok, mesh, coll),
         ]
-        self.rig = demo_scene.build_chain(package, ok, coll)
+        self.rig = demo_scenes.build_chain(package, ok, coll)
         self.owners = [*self.objects, *self.rig.pose.bones]
-        self.demo = demo_scene
+        self.demo = demo_scenes
         bpy.context.view_layer.update()
 
     def bake(self, **options):
@@ -487,16 +504,15 @@ def main(argv):
         frame_sweep = sweep([50, 100], 1, owners=5)
         adaptive = bench_adaptive(1, quick=True)
     else:
-        sizes = {"objects": (50, 1000, 50, 5, 1000), "armature": (60, 10000, 100, 6, 1000)}
-        scenes = {
-            name: bench_scene(name, *size[:3], args.repeat, *size[3:])
-            for name, size in sizes.items()
-            if args.scene in (None, name)
-        }
+        chosen = args.scene or [*SIZES, "adaptive"]
+        scenes = {}
+        for name, (kind, *size) in SIZES.items():
+            if name in chosen:
+                scenes[name] = bench_scene(kind, *size[:3], args.repeat, *size[3:])
         frame_sweep = (
             [] if args.no_sweep or args.scene else sweep([250, 500, 1000, 2000, 4000], args.repeat)
         )
-        adaptive = bench_adaptive(args.repeat) if args.scene in (None, "adaptive") else {}
+        adaptive = bench_adaptive(args.repeat) if "adaptive" in chosen else {}
     for name, scene in scenes.items():
         for peer, row in scene["rows"].items():
             print(

@@ -13,6 +13,8 @@ Scenes: OWNERS objects, or OWNERS pose bones of one armature, each with KEYS key
 apart (frames 1, 13, ..., 61) inserted with keyframe_insert (BEZIER, auto-clamped handles, what
 an animator gets). The keys (random_keys) come from a fixed seed per kind of keys: every
 contestant converts the same keys, and the objects and the bones of a kind have the same keys.
+The target cases (TARGET_CASES, a small scene: 10 objects keyed at frames 1, 13 and 25) run the
+same contestants; their results go to "target_cases", apart from the cases above.
 
 Contestants, each on a freshly built scene:
   builtin            Object.convert_rotation_mode(rotation_mode, bake=False) per owner
@@ -77,7 +79,7 @@ BETWEEN = 8  # times per frame interval between frames
 FIXED_OFFSETS = (0.1234567, 0.618034)
 MIN_GAP = 0.01  # frames between a measuring time and any sampled time
 
-# name: (owner kind, source rotation mode, source keys, target rotation mode)
+# name: (owner kind, source rotation mode, source keys, target rotation mode[, owners, keys])
 CASES = {
     "objects random quaternion → XYZ": ("objects", "QUATERNION", "random", "XYZ"),
     "bones random quaternion → XYZ": ("bones", "QUATERNION", "random", "XYZ"),
@@ -86,6 +88,16 @@ CASES = {
     "objects quaternion walk → ZXY": ("objects", "QUATERNION", "walk", "ZXY"),
     "objects XYZ walk → ZYX": ("objects", "XYZ", "walk", "ZYX"),
     "bones XYZ walk → ZYX": ("bones", "XYZ", "walk", "ZYX"),
+}
+TARGET_CASES = {
+    "objects quaternion walk → XYZ, 10 × 25 frames": (
+        "objects",
+        "QUATERNION",
+        "walk",
+        "XYZ",
+        10,
+        3,
+    ),
 }
 WALK_TURN = 1.5  # radians: the largest turn between two keys of a walk
 SEEDS = {"random": 0, "walk": 1}
@@ -97,26 +109,27 @@ def parse_args(argv):
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--repeat", type=int, default=7)
     parser.add_argument("--quick", action="store_true", help="one case, one round (a smoke test)")
+    parser.add_argument("--targets-only", action="store_true", help="only TARGET_CASES")
     return parser.parse_args(argv)
 
 
 # --- scenes -----------------------------------------------------------------------------------
 
 
-def key_frames():
-    return FIRST_FRAME + KEY_STEP * np.arange(KEYS, dtype=np.float64)
+def key_frames(count=KEYS):
+    return FIRST_FRAME + KEY_STEP * np.arange(count, dtype=np.float64)
 
 
-def random_keys(rng, mode, keys):
-    """KEYS key values in Blender's layout of `mode` (quaternion or Euler). keys "random":
+def random_keys(rng, mode, keys, count=KEYS):
+    """`count` key values in Blender's layout of `mode` (quaternion or Euler). keys "random":
     independent random unit quaternions (neighbours often in opposite hemispheres, where
     Blender's channel-by-channel interpolation swings the long way round, through short
     quaternions); "walk": a sign-continuous random walk of turns of 0.3 to 1 times WALK_TURN,
     as Euler angles the branch nearest the previous key's."""
     if keys == "random":
-        q = oracle.qunit(rng.normal(size=(KEYS, 4)))
+        q = oracle.qunit(rng.normal(size=(count, 4)))
     else:
-        q = oracle.random_quats(rng, KEYS, WALK_TURN)
+        q = oracle.random_quats(rng, count, WALK_TURN)
     if mode == "QUATERNION":
         return q
     euler, out = None, []
@@ -126,25 +139,25 @@ def random_keys(rng, mode, keys):
     return np.array(out)
 
 
-def build_scene(kind, mode, keys, seed):
-    """A fresh file with OWNERS keyed owners of `kind`, selected for the operators (Object Mode
-    for objects, Pose Mode for bones); returns the owners."""
+def build_scene(kind, mode, keys, seed, owners_count=OWNERS, count=KEYS):
+    """A fresh file with `owners_count` owners of `kind`, `count` keys each, selected for the
+    operators (Object Mode for objects, Pose Mode for bones); returns the owners."""
     orientkit_suite.fresh_file()
     rng = np.random.default_rng(seed)
-    frames = key_frames()
+    frames = key_frames(count)
     if kind == "objects":
-        owners = [orientkit_suite.new_object(f"Owner{i}", mode) for i in range(OWNERS)]
+        owners = [orientkit_suite.new_object(f"Owner{i}", mode) for i in range(owners_count)]
         for owner in owners:
-            oracle.key_rotation(owner, frames, random_keys(rng, mode, keys))
+            oracle.key_rotation(owner, frames, random_keys(rng, mode, keys, count))
             owner.select_set(True)
         bpy.context.view_layer.objects.active = owners[0]
     else:
-        names = [f"Bone{i}" for i in range(OWNERS)]
+        names = [f"Bone{i}" for i in range(owners_count)]
         rig = orientkit_suite.new_armature("Rig", names)
         owners = [rig.pose.bones[name] for name in names]
         for owner in owners:
             owner.rotation_mode = mode
-            oracle.key_rotation(owner, frames, random_keys(rng, mode, keys))
+            oracle.key_rotation(owner, frames, random_keys(rng, mode, keys, count))
         rig.select_set(True)
         bpy.context.view_layer.objects.active = rig
         bpy.ops.object.mode_set(mode="POSE")
@@ -200,7 +213,7 @@ def rotation_keys(owners):
     return sum(len(c.keyframe_points) for o in owners for c in rotation_fcurves(o).values())
 
 
-def measuring_times(rng, sampled_per_frame):
+def measuring_times(rng, sampled_per_frame, count=KEYS):
     """(frames, between): every frame of the keyed range, and BETWEEN times inside each frame
     interval, each at least MIN_GAP from the multiples of 1 / sampled_per_frame."""
 
@@ -210,7 +223,7 @@ def measuring_times(rng, sampled_per_frame):
 
     if not all(clear(offset) for offset in FIXED_OFFSETS):
         raise ValueError(f"an offset of {FIXED_OFFSETS} is a sampled time")
-    frames = np.arange(FIRST_FRAME, FIRST_FRAME + KEY_STEP * (KEYS - 1) + 0.5)
+    frames = np.arange(FIRST_FRAME, FIRST_FRAME + KEY_STEP * (count - 1) + 0.5)
     between = []
     for frame in frames[:-1]:
         offsets = list(FIXED_OFFSETS)
@@ -327,12 +340,13 @@ def timed(make, body):
 
 
 def bench_case(name, case, seed, repeat, sampled_per_frame):
-    kind, source, keys, target = case
+    kind, source, keys, target, *size = case
+    owners_count, count = size or (OWNERS, KEYS)
 
     def make():
-        return build_scene(kind, source, keys, seed)
+        return build_scene(kind, source, keys, seed, owners_count, count)
 
-    times = measuring_times(np.random.default_rng(seed + 1000), sampled_per_frame)
+    times = measuring_times(np.random.default_rng(seed + 1000), sampled_per_frame, count)
     bodies = contestants(target)
     timed_bodies = {**bodies, **plans(target)}
     runs = {key: [] for key in timed_bodies}
@@ -366,6 +380,7 @@ def bench_case(name, case, seed, repeat, sampled_per_frame):
         "source_keys": keys,
         "target": target,
         "owners": len(keyed),
+        "key_frames": key_frames(count).tolist(),
         "keys_keyed": rotation_keys(keyed),
         "depsgraph_deg": checked,
         "measured_frames": len(times[0]),
@@ -391,10 +406,10 @@ def main(argv):
     print(f"orientkit convert benchmark: Blender {bpy.app.version_string}, {zip_path.name}")
     cases = dict(list(CASES.items())[:1]) if args.quick else CASES
     repeat = 1 if args.quick else args.repeat
-    results = {}
-    for name, case in cases.items():
-        seed = SEEDS[case[2]]
-        results[name] = bench_case(name, case, seed, repeat, sampled_per_frame)
+    results, targets = {}, {}
+    for out, chosen in ((results, {} if args.targets_only else cases), (targets, TARGET_CASES)):
+        for name, case in chosen.items():
+            out[name] = bench_case(name, case, SEEDS[case[2]], repeat, sampled_per_frame)
     out = {
         "blender": bpy.app.version_string,
         "python": sys.version.split()[0],
@@ -409,6 +424,7 @@ def main(argv):
         "between_per_frame": BETWEEN,
         "sampled_per_frame": sampled_per_frame,
         "cases": results,
+        "target_cases": targets,
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(out, indent=1))
