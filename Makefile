@@ -72,13 +72,14 @@ test: lint test-cpp test-python test-cross test-sanitize test-fuzz test-blender 
 
 # The textbook table, then the demo scene baked in Debian's Blender 3.4, the oldest supported,
 # so that build/demo/orientkit_demo.blend opens in every supported Blender (3.4 cannot read a
-# file saved by 5.x), from the legacy zip as unpacked by a user, and the picture of its paths.
-demo: package blender-deps
+# file saved by 5.x), from the legacy zip as unpacked by a user, and the picture of its paths
+# (tools/demo.py reads the module that `build` puts in $(BUILD)/python).
+demo: build package blender-deps
 	PYTHONPATH=$(BUILD)/python $(VPY) tools/demo.py
 	rm -rf $(BUILD)/demo/addon $(BLENDER_USER)/demo
 	$(VPY) -m zipfile -e $(DIST)/orientkit-$(ADDON_VERSION)-legacy.zip $(BUILD)/demo/addon
 	$(call blender_user_env,demo) $(BLENDER) -b --factory-startup --python-exit-code 1 \
-	  --python tools/demo_scene.py -- --addon-dir $(BUILD)/demo/addon --out-dir $(BUILD)/demo
+	  --python tools/demo_report.py -- --addon-dir $(BUILD)/demo/addon --out-dir $(BUILD)/demo
 	$(VPY) tools/demo_plot.py --paths $(BUILD)/demo/paths.json --out $(BUILD)/demo/orientkit_demo.png
 
 clean:

@@ -1,4 +1,4 @@
-"""Draw orientkit's demo picture from the samples tools/demo_scene.py wrote.
+"""Draw orientkit's demo picture from the samples tools/demo_report.py wrote.
 
     .venv/bin/python tools/demo_plot.py [--paths build/demo/paths.json]
         [--out build/demo/orientkit_demo.png] [--copy-to docs/orientkit_demo.png]

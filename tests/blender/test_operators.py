@@ -17,6 +17,7 @@ call does. `wm.read_homefile` clears the undo stack again.
 import unittest
 from types import SimpleNamespace
 
+import blender_helpers as helpers
 import bpy
 import mathutils
 import numpy as np
@@ -39,7 +40,6 @@ from blender_helpers import (
     polar,
     qmul,
     quat_angle,
-    qunit,
     random_quats,
     rotation_fcurves,
     scene_quats,
@@ -49,7 +49,7 @@ from blender_helpers import (
 
 class TestBakeQuaternion(OperatorTestCase):
     def test_hemisphere_crossing_takes_the_short_way_at_constant_speed(self):
-        q0 = qunit([0.8, 0.2, -0.4, 0.3])
+        q0 = helpers.qunit([0.8, 0.2, -0.4, 0.3])
         turn = np.radians(100.0)
         axis = np.array([1.0, 2.0, -2.0]) / 3.0
         # q1 is a 100° turn from q0, keyed in the opposite hemisphere (q0 · q1 < 0).
@@ -964,7 +964,7 @@ class TestCleanQuaternions(OperatorTestCase):
             np.testing.assert_allclose(np.linalg.norm(clean, axis=1), 1.0, atol=1e-6)
             self.assertTrue((np.sum(clean[:-1] * clean[1:], axis=1) > 0).all())
             self.assert_orientations(clean, keyed[owner])
-            np.testing.assert_allclose(clean[0], qunit(keyed[owner][0]), atol=1e-6)
+            np.testing.assert_allclose(clean[0], helpers.qunit(keyed[owner][0]), atol=1e-6)
         for fcurve in rotation_fcurves(obj):
             self.assertEqual(fcurve_keys(fcurve)[2], interpolation)
         self.assertEqual(len(bpy.data.actions), 2)
