@@ -195,11 +195,14 @@ def targets(cpp, py, blender, convert=None):
             r["ratio"] >= want,
         )
 
-    def per_scene(fn):
-        """(measured text, all met, the cases missed) of fn over every Blender run and scene."""
+    def per_scene(fn, names=None):
+        """(measured text, all met, the cases missed) of fn over every Blender run and its
+        scenes (those in `names` only, if given)."""
         parts, missed = [], []
         for run in blender:
             for scene_name, scene in run["scenes"].items():
+                if names is not None and scene_name not in names:
+                    continue
                 text, ok = fn(scene["rows"], scene)
                 case = f"{_label(run)} {scene_name}"
                 parts.append(f"{case}: {text}")
@@ -214,12 +217,16 @@ def targets(cpp, py, blender, convert=None):
         floor = rows["keyframe_insert"]["per_owner_frame"] / rows["floor"]["per_owner_frame"]
         return f"{x:.0f}× (floor {floor:.0f}×)", x >= 200
 
-    text, met, missed = per_scene(vs_insert)
+    # The long scenes: there the bake's cost per owner is spread over thousands of frames.
+    insert_scenes = ("objects", "armature")
+    text, met, missed = per_scene(vs_insert, insert_scenes)
     why = ""
     if missed:
         insert, floors = [], []
         for run in blender:
             for scene_name, scene in run["scenes"].items():
+                if scene_name not in insert_scenes:
+                    continue
                 rows = scene["rows"]
                 insert.append(rows["keyframe_insert"]["per_owner_frame"] * 1e6)
                 if f"{_label(run)} {scene_name}" in missed:
@@ -740,7 +747,8 @@ def convert_section(convert):
     lines = [CONVERT_HEADING, ""]
     if convert is None:
         return [*lines, "not measured (build/bench/convert.json is missing)", ""]
-    first = next(iter({**convert.get("target_cases", {}), **convert["cases"]}.values()))
+    every = {**convert["cases"], **convert.get("target_cases", {})}
+    first = next(iter(convert["cases"].values() or every.values()))
     frames = convert["key_frames"]
     tol = convert["tolerance_deg"]
     lines += [
@@ -767,7 +775,7 @@ def convert_section(convert):
         "as Blender evaluates them (FCurve.evaluate), as unit quaternions (float64 numpy); "
         "after it, the new F-curves at the same times, composed the same way (at every frame "
         "of the keyed scenes this reading is within "
-        f"{_deg(max(c['depsgraph_deg'] for c in convert['cases'].values()))}° of the scene's "
+        f"{_deg(max(c['depsgraph_deg'] for c in every.values()))}° of the scene's "
         "own evaluation, matrix_basis after frame_set). *at frames*: the "
         "largest angle between the two over every frame of the keyed range "
         f"({first['measured_frames']} per owner); *between frames*: the same at "
