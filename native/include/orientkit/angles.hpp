@@ -10,38 +10,10 @@
 // angle in [0, π], first and third in (-π, π]; at gimbal lock the third angle is 0.
 #pragma once
 
-#include <optional>
-#include <string_view>
-
+#include "orientkit/names.hpp"
 #include "orientkit/quaternion.hpp"
 
 namespace orientkit {
-
-enum class AngleKind { fixed, euler };
-
-/// An axis sequence such as x-y-z (axes 0, 1, 2) or z-x-z (2, 0, 2).
-struct AxisOrder {
-  int axis[3];
-};
-
-/// Parses "xyz", "zxz", ... (the 12 orders with no axis repeated next to itself).
-inline std::optional<AxisOrder> parse_axis_order(std::string_view s) {
-  if (s.size() != 3) return std::nullopt;
-  AxisOrder o{};
-  for (int i = 0; i < 3; ++i) {
-    const char c = s[static_cast<size_t>(i)];
-    if (c < 'x' || c > 'z') return std::nullopt;
-    o.axis[i] = c - 'x';
-  }
-  if (o.axis[0] == o.axis[1] || o.axis[1] == o.axis[2]) return std::nullopt;
-  return o;
-}
-
-inline std::optional<AngleKind> parse_angle_kind(std::string_view s) {
-  if (s == "fixed") return AngleKind::fixed;
-  if (s == "euler") return AngleKind::euler;
-  return std::nullopt;
-}
 
 /// Quaternion of a rotation by `angle` about coordinate axis `axis` (0, 1, 2 = x, y, z).
 template <class S>

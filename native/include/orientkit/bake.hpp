@@ -44,12 +44,9 @@
 #include <vector>
 
 #include "orientkit/batch.hpp"
+#include "orientkit/names.hpp"
 
 namespace orientkit {
-
-enum class Representation { quaternion, axis_angle, fixed, euler };
-
-enum class BakeMethod { slerp, squad, nlerp, euler, axis_angle, expmap };
 
 /// Limits of a bake (InputError beyond them). Sample count: (end - start) / step must stay below
 /// this (10^7 samples per call: a 1 048 574-frame Blender range at 4 checks per frame is 4.2e6).

@@ -9,28 +9,11 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <stdexcept>
-#include <string>
 
 #include "orientkit/angles.hpp"
+#include "orientkit/names.hpp"
 
 namespace orientkit {
-
-/// Bad input: `argument` names the parameter, `index` the first offending element.
-class InputError : public std::invalid_argument {
- public:
-  InputError(std::string argument, std::size_t index, const std::string& problem)
-      : std::invalid_argument(problem), argument_(std::move(argument)), index_(index) {}
-  const std::string& argument() const { return argument_; }
-  std::size_t index() const { return index_; }
-
- private:
-  std::string argument_;
-  std::size_t index_;
-};
-
-enum class InterpolationMethod { slerp, squad, nlerp };
-enum class OrthoMethod { nearest, cross };
 
 namespace batch {
 
