@@ -7,7 +7,6 @@ edited are skipped with a reason, never an exception.
 """
 
 import functools
-import re
 from dataclasses import dataclass, field
 
 import bpy
@@ -17,7 +16,6 @@ from . import fcurves
 
 EULER_MODES = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 ROTATION_MODES = ("QUATERNION", "AXIS_ANGLE", *EULER_MODES)
-BAKE_METHODS = ("SLERP", "SQUAD", "NLERP", "EULER", "AXIS_ANGLE", "EXPMAP")
 
 # bake_rotation's tolerance (degrees) unless one is given: the operator, plan_bake and the CLI.
 # The fit holds it against the slerp path between samples at every time, where LINEAR keys
@@ -437,7 +435,7 @@ def _fit(ok, times, values, constant, required, rep, order, tolerance_deg, label
     are closer than fcurves.KEY_MERGE_FRAMES unless both are required (the samples come
     `_clear_of_keys`, so required keys are that far apart too)."""
     try:
-        kt, kv, kc, left, right, error = ok.fit_keys(
+        fit = ok.fit_keys(
             times,
             values,
             rep,
@@ -449,8 +447,17 @@ def _fit(ok, times, values, constant, required, rep, order, tolerance_deg, label
         )
     except ValueError as ex:
         raise ValueError(f"{label}: {ex}") from None
-    codes = np.where(kc, fcurves.INTERPOLATION["CONSTANT"], fcurves.INTERPOLATION["BEZIER"])
-    return kt, kv, codes, left, right, float(np.degrees(error))
+    codes = np.where(
+        fit.constant, fcurves.INTERPOLATION["CONSTANT"], fcurves.INTERPOLATION["BEZIER"]
+    )
+    return (
+        fit.times,
+        fit.values,
+        codes,
+        fit.handle_left,
+        fit.handle_right,
+        float(np.degrees(fit.max_error)),
+    )
 
 
 def _reading_originals(plan):
@@ -464,6 +471,14 @@ def _reading_originals(plan):
             return plan(ok, owners, *options, **named)
 
     return planned_from_originals
+
+
+def _check_method(method, names):
+    """Raises ValueError unless `method` is one of the native module's `names` (a dict such as
+    ok.METHODS) in upper case, the add-on's spelling."""
+    if not (isinstance(method, str) and method.isupper() and method.lower() in names):
+        one_of = ", ".join(name.upper() for name in names)
+        raise ValueError(f"unknown method {method!r} (one of {one_of})")
 
 
 @_reading_originals
@@ -507,8 +522,7 @@ def plan_bake(
     if tolerance > 0.0:
         step = 1.0 / SUBFRAMES
         summary.measures.setdefault("max_error_deg", 0.0)
-    if method not in BAKE_METHODS:
-        raise ValueError(f"unknown method {method!r} (one of {', '.join(BAKE_METHODS)})")
+    _check_method(method, ok.METHODS)
     if timing not in ("UNIFORM", "KEYS"):
         raise ValueError(f"unknown timing {timing!r} (UNIFORM or KEYS)")
     plans = []
@@ -534,7 +548,7 @@ def plan_bake(
                 # The original curves where the bake samples them: their easing sets the pace.
                 at = ok.bake_sample_times(frames, float(step), start, end, stepped)
                 curve_values = to_native(channels.mode, fcurves.evaluate_channels(channels, at))
-            times, values, constant = ok.bake_rotation(
+            baked = ok.bake_rotation(
                 frames,
                 to_native(channels.mode, keyed),
                 representation=rep,
@@ -549,6 +563,7 @@ def plan_bake(
             )
         except ValueError as ex:
             raise ValueError(f"{owner_label(owner)}: {ex}") from None
+        times, values, constant = baked.times, baked.values, baked.constant
         keep = constant | (times == start) | (times == end) | _clear_of_keys(times, frames)
         times, values, constant = times[keep], values[keep], constant[keep]
         left = right = None
@@ -899,8 +914,7 @@ def orthonormalize_owners(
     worst error before and after goes into the summary, and how many matrices of each kind
     were repaired."""
     summary = summary or Summary("orthonormalize")
-    if method not in ("NEAREST", "CROSS"):
-        raise ValueError(f"unknown method {method!r} (NEAREST or CROSS)")
+    _check_method(method, ok.ORTHO_METHODS)
     editable = []
     for owner in owners:
         if fcurves.is_linked_or_override(owner.id_data):
@@ -944,8 +958,8 @@ def orthonormalize_owners(
             )
         except ValueError as ex:
             raise ValueError(_owner_error(ex, [owner for owner, _, _ in group])) from None
-        repaired, before, after = result[:3]
-        reset = result[3] if len(result) > 3 else np.zeros(len(group), dtype=np.int32)
+        repaired, before, after = result.matrices, result.error_before, result.error_after
+        reset = result.columns_reset
         drift, kept = _scale_counts(ok, full[:, :3, :3], method.lower(), reset, keep)
         for i, (owner, kind, name) in enumerate(group):
             needs = before[i] > ORTHONORMAL_ERROR or drift[i] > 0
@@ -998,8 +1012,10 @@ def _scale_counts(ok, matrices, method, reset, keep_scale):
     (ORTHONORMAL_ERROR), and how many keep an intended scale, by the native module's own
     decomposition: `reset` counts the columns within the scale tolerance, an infinite tolerance
     every column off 1. Without keep_scale every length becomes 1 and none is kept."""
-    off = ok.orthonormalize_scaled(matrices, method, scale_tolerance=np.inf)[3]
-    rounding = ok.orthonormalize_scaled(matrices, method, scale_tolerance=ORTHONORMAL_ERROR)[3]
+    off = ok.orthonormalize_scaled(matrices, method, scale_tolerance=np.inf).columns_reset
+    rounding = ok.orthonormalize_scaled(
+        matrices, method, scale_tolerance=ORTHONORMAL_ERROR
+    ).columns_reset
     if not keep_scale:
         return off - rounding, np.zeros(len(off), dtype=int)
     return np.maximum(reset - rounding, 0), off - reset
@@ -1007,11 +1023,11 @@ def _scale_counts(ok, matrices, method, reset, keep_scale):
 
 def _owner_error(ex, owners):
     """A native batch error over `owners` as the user reads it: the owner at the error's first
-    offending index ("... at index i", the native module's format) leads the message."""
-    found = re.search(r"at index (\d+)$", str(ex))
-    if found is None or int(found[1]) >= len(owners):
+    offending index (the InputError's `index`, one matrix per owner) leads the message."""
+    index = getattr(ex, "index", None)
+    if index is None or index >= len(owners):
         return f"{ex} (owners: {[owner_label(o) for o in owners]})"
-    return f"{owner_label(owners[int(found[1])])}: {ex}"
+    return f"{owner_label(owners[index])}: {ex}"
 
 
 def write_matrices(pairs, summary):

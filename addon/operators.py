@@ -9,29 +9,30 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 from . import actions, native
 from .transaction import Transaction
 
-# The production methods (the sidebar's Method) and the textbook ones kept for comparison
-# (a "Compare" section of their own in the sidebar and the menus).
-PRODUCTION_METHOD_ITEMS = (
-    ("SLERP", "Slerp", "Constant-speed shortest arc between keys"),
-    ("SQUAD", "Squad", "Smooth (C1) spline through every key"),
-    ("NLERP", "Nlerp", "Normalized linear blend of quaternions (fast, uneven speed)"),
-)
-COMPARISON_METHOD_ITEMS = (
-    (
-        "EULER",
-        "Euler Angles",
-        "Comparison: straight interpolation of the Euler angles (what Blender's Euler curves do)",
-    ),
-    (
-        "AXIS_ANGLE",
-        "Axis-Angle",
-        "Comparison: textbook interpolation of the axis and the angle apart",
-    ),
-    (
-        "EXPMAP",
-        "Exponential Map",
-        "Comparison: straight interpolation of the rotation vectors (axis times angle)",
-    ),
+
+def _enum_items(names, default):
+    """EnumProperty items of one of the native module's name dicts (e.g. ok.METHODS): the
+    upper-case name, its title and its description. Without the native module (the operators
+    then only report why it does not load) the default alone."""
+    if names is None:
+        names = {default.lower(): ""}
+    return tuple(
+        (name.upper(), name.replace("_", " ").title(), description)
+        for name, description in names.items()
+    )
+
+
+_native, _ = native.load()
+# The production methods (the sidebar's Method: the quaternion methods, INTERPOLATION_METHODS)
+# and the textbook ones kept for comparison (a "Compare" section of their own in the sidebar and
+# the menus).
+_BAKE_ITEMS = _enum_items(_native and _native.METHODS, "SLERP")
+_QUATERNION_METHODS = _native.INTERPOLATION_METHODS if _native else {"slerp": ""}
+PRODUCTION_METHOD_ITEMS = tuple(i for i in _BAKE_ITEMS if i[0].lower() in _QUATERNION_METHODS)
+COMPARISON_METHOD_ITEMS = tuple(
+    (identifier, name, "Comparison: " + description)
+    for identifier, name, description in _BAKE_ITEMS
+    if identifier.lower() not in _QUATERNION_METHODS
 )
 METHOD_ITEMS = PRODUCTION_METHOD_ITEMS + COMPARISON_METHOD_ITEMS
 
@@ -78,20 +79,7 @@ TIMING_ITEMS = (
     ("UNIFORM", "Uniform", "Constant angular speed within each segment"),
     ("KEYS", "Keys", "Slerp path, paced by the easing of the original curves between the keys"),
 )
-ORTHONORMALIZE_METHOD_ITEMS = (
-    (
-        "NEAREST",
-        "Nearest",
-        "The closest rotation to the drifted matrix (polar decomposition): every axis moves "
-        "as little as possible",
-    ),
-    (
-        "CROSS",
-        "Cross",
-        "Textbook cross products: the X axis keeps its direction exactly, Z and Y are rebuilt "
-        "square to it",
-    ),
-)
+ORTHONORMALIZE_METHOD_ITEMS = _enum_items(_native and _native.ORTHO_METHODS, "NEAREST")
 
 # Operator options that hold for one call only: a redo changes them for that call, and Blender
 # does not carry them over to the next call (which starts from the scene's settings).

@@ -40,6 +40,7 @@
 #include "orientkit/bake.hpp"
 #include "orientkit/batch.hpp"
 #include "orientkit/fit.hpp"
+#include "orientkit/names.hpp"
 
 namespace ok = orientkit;
 
@@ -338,10 +339,13 @@ void rejected(const ok::InputError& e, std::initializer_list<const char*> names)
 // ---------------------------------------------------------------------------------------------
 // Inputs
 
-const char* const kOrders[12] = {"xyz", "xzy", "yxz", "yzx", "zxy", "zyx",
-                                 "xyx", "xzx", "yxy", "yzy", "zxz", "zyz"};
+// The names of the API's choices, as names.hpp tables them: a byte picks a row.
+template <class T, std::size_t N>
+const ok::Named<T>& row_of(const std::array<ok::Named<T>, N>& table, uint8_t b) {
+  return table[b % N];
+}
 
-ok::AxisOrder order_of(uint8_t b) { return *ok::parse_axis_order(kOrders[b % 12]); }
+ok::AxisOrder order_of(uint8_t b) { return row_of(ok::kAxisOrders, b).value; }
 
 /// n quaternions. Mode byte % 4:
 ///   0 raw: 4 values each
@@ -660,7 +664,8 @@ void fuzz_quat_from_angles(Bytes& in, const Header& h) {
   const std::size_t n = elems(h);
   const ok::AxisOrder o = order_of(h.opt[0]);
   const ok::AngleKind kind = h.opt[1] % 2 ? ok::AngleKind::euler : ok::AngleKind::fixed;
-  dump("order, kind", std::string(kOrders[h.opt[0] % 12]) + (h.opt[1] % 2 ? ", euler" : ", fixed"));
+  dump("order, kind", std::string(row_of(ok::kAxisOrders, h.opt[0]).name) +
+                          (h.opt[1] % 2 ? ", euler" : ", fixed"));
   const Vec a = vecs(in, n, 3);
   g_call.input = "angles";
   elementwise(
@@ -681,7 +686,8 @@ void fuzz_angles_from_quat(Bytes& in, const Header& h) {
   const std::size_t n = elems(h);
   const ok::AxisOrder o = order_of(h.opt[0]);
   const ok::AngleKind kind = h.opt[1] % 2 ? ok::AngleKind::euler : ok::AngleKind::fixed;
-  dump("order, kind", std::string(kOrders[h.opt[0] % 12]) + (h.opt[1] % 2 ? ", euler" : ", fixed"));
+  dump("order, kind", std::string(row_of(ok::kAxisOrders, h.opt[0]).name) +
+                          (h.opt[1] % 2 ? ", euler" : ", fixed"));
   const bool proper = o.axis[0] == o.axis[2];
   const Vec q = quats(in, n, g_call.input);
   elementwise(
@@ -851,7 +857,7 @@ const std::initializer_list<const char*> kKeyedArgs = {"key_times", "key_quats",
 
 void fuzz_interpolate(Bytes& in, const Header& h) {
   const std::size_t k = h.count[0] % 17, s = h.count[1] % 33;
-  const auto method = static_cast<ok::InterpolationMethod>(h.opt[0] % 3);
+  const auto method = row_of(ok::kInterpolationMethods, h.opt[0]).value;
   dump("method", std::string(h.opt[0] % 3 == 0 ? "slerp" : h.opt[0] % 3 == 1 ? "squad" : "nlerp"));
   const Vec times = key_times(in, k, g_call.input);
   std::string lb;
@@ -968,10 +974,6 @@ Q row_quat(const double* p, ok::Representation r, ok::AxisOrder o) {
   return Q(1, 0, 0, 0);
 }
 
-const char* const kRepNames[4] = {"quaternion", "axis_angle", "fixed", "euler"};
-const char* const kBakeMethodNames[6] = {"slerp", "squad",      "nlerp",
-                                         "euler", "axis_angle", "expmap"};
-
 Vec rep_values(Bytes& in, std::size_t n, ok::Representation r) {
   std::string unused;
   if (r == ok::Representation::quaternion) return quats(in, n, unused);
@@ -1067,17 +1069,18 @@ void fuzz_bake_sample_times(Bytes& in, const Header& h) {
 void fuzz_bake_rotation(Bytes& in, const Header& h) {
   const std::size_t k = h.count[0] % 17;
   ok::BakeOptions opt;
-  opt.representation = static_cast<ok::Representation>(h.opt[0] % 4);
-  opt.method = static_cast<ok::BakeMethod>(h.opt[1] % 6);
+  opt.representation = row_of(ok::kRepresentations, h.opt[0]).value;
+  opt.method = row_of(ok::kBakeMethods, h.opt[1]).value;
   opt.order = order_of(h.opt[3]);
   opt.keep_spins = h.opt[2] & 1;
   const std::size_t width = ok::channel_count(opt.representation);
   const Vec times = key_times(in, k, g_call.input);
-  g_call.input = std::string(kRepNames[h.opt[0] % 4]) + " " + kBakeMethodNames[h.opt[1] % 6] +
-                 ", " + g_call.input;
+  g_call.input = std::string(row_of(ok::kRepresentations, h.opt[0]).name) + " " +
+                 row_of(ok::kBakeMethods, h.opt[1]).name + ", " + g_call.input;
   dump("representation, method, order, keep_spins",
-       std::string(kRepNames[h.opt[0] % 4]) + ", " + kBakeMethodNames[h.opt[1] % 6] + ", " +
-           kOrders[h.opt[3] % 12] + ", " + (opt.keep_spins ? "true" : "false"));
+       std::string(row_of(ok::kRepresentations, h.opt[0]).name) + ", " +
+           row_of(ok::kBakeMethods, h.opt[1]).name + ", " + row_of(ok::kAxisOrders, h.opt[3]).name +
+           ", " + (opt.keep_spins ? "true" : "false"));
   const Vec values = rep_values(in, k, opt.representation);
   bake_range(in, h, times, opt);
   std::vector<uint8_t> stepped;
@@ -1142,15 +1145,17 @@ void fuzz_bake_rotation(Bytes& in, const Header& h) {
 
 void fuzz_convert_rotation(Bytes& in, const Header& h) {
   const std::size_t n = elems(h);
-  const auto from = static_cast<ok::Representation>(h.opt[0] % 4);
-  const auto to = static_cast<ok::Representation>(h.opt[1] % 4);
+  const auto from = row_of(ok::kRepresentations, h.opt[0]).value;
+  const auto to = row_of(ok::kRepresentations, h.opt[1]).value;
   const ok::AxisOrder fo = order_of(h.opt[2]), to_o = order_of(h.opt[3]);
   const std::size_t wf = ok::channel_count(from), wt = ok::channel_count(to);
   dump("source, target, source_order, target_order",
-       std::string(kRepNames[h.opt[0] % 4]) + ", " + kRepNames[h.opt[1] % 4] + ", " +
-           kOrders[h.opt[2] % 12] + ", " + kOrders[h.opt[3] % 12]);
+       std::string(row_of(ok::kRepresentations, h.opt[0]).name) + ", " +
+           row_of(ok::kRepresentations, h.opt[1]).name + ", " +
+           row_of(ok::kAxisOrders, h.opt[2]).name + ", " + row_of(ok::kAxisOrders, h.opt[3]).name);
   const Vec values = rep_values(in, n, from);
-  g_call.input = std::string(kRepNames[h.opt[0] % 4]) + " to " + kRepNames[h.opt[1] % 4];
+  g_call.input = std::string(row_of(ok::kRepresentations, h.opt[0]).name) + " to " +
+                 row_of(ok::kRepresentations, h.opt[1]).name;
   elementwise(
       n,
       [&](std::size_t f, std::size_t c) {
@@ -1178,15 +1183,15 @@ void fuzz_convert_rotation(Bytes& in, const Header& h) {
 void fuzz_fit_keys(Bytes& in, const Header& h) {
   const std::size_t m = h.count[0] % 33;
   ok::FitOptions opt;
-  opt.representation = static_cast<ok::Representation>(h.opt[0] % 4);
+  opt.representation = row_of(ok::kRepresentations, h.opt[0]).value;
   opt.order = order_of(h.opt[3]);
   static const double tolerances[] = {1e-6, 1e-4, 1e-2, 0.3};
   opt.tolerance = h.opt[1] & 1 ? in.value() : tolerances[(h.opt[1] >> 1) % 4];
   const std::size_t width = ok::channel_count(opt.representation);
   const Vec times = key_times(in, m, g_call.input);
-  g_call.input = std::string(kRepNames[h.opt[0] % 4]) + ", " + g_call.input;
-  dump("representation, order",
-       std::string(kRepNames[h.opt[0] % 4]) + ", " + kOrders[h.opt[3] % 12]);
+  g_call.input = std::string(row_of(ok::kRepresentations, h.opt[0]).name) + ", " + g_call.input;
+  dump("representation, order", std::string(row_of(ok::kRepresentations, h.opt[0]).name) + ", " +
+                                    row_of(ok::kAxisOrders, h.opt[3]).name);
   dump("tolerance", &opt.tolerance, 1);
   const Vec values = rep_values(in, m, opt.representation);
   std::vector<uint8_t> flags[3];  // required, constant, candidate

@@ -36,10 +36,10 @@ def cases():
     for name, n, spacing, lo, hi in (("fast", 200, 1.0, 0.2, 0.6), ("slow", 20, 10.0, 0.2, 1.0)):
         quats = walk(rng, n, lo, hi)
         frames = np.arange(n) * spacing
-        for rep in ("quaternion", "axis_angle", "fixed", "euler"):
+        for rep in ok.REPRESENTATIONS:
             keys = ok.convert_rotation(quats, "quaternion", rep, "xyz", "xyz")
-            times, values, _ = ok.bake_rotation(frames, keys, rep, "xyz", step=0.25)
-            yield f"{name}-{rep}", times, values, rep, np.isin(times, frames)
+            baked = ok.bake_rotation(frames, keys, rep, "xyz", step=0.25)
+            yield f"{name}-{rep}", baked.times, baked.values, rep, np.isin(baked.times, frames)
 
 
 def main():
@@ -58,8 +58,8 @@ def main():
                 runs.append(time.perf_counter() - start)
             rows[f"{name}@{tol_deg}"] = {
                 "seconds": statistics.median(runs),
-                "keys": len(out[0]),
-                "max_error_deg": float(np.degrees(out[5])),
+                "keys": len(out.times),
+                "max_error_deg": float(np.degrees(out.max_error)),
             }
     out = {"rows": rows, "total_seconds": sum(r["seconds"] for r in rows.values())}
     if args.baseline is not None:

@@ -2,14 +2,21 @@
 //
 // Each function takes array-likes of real numbers (float64, float32, integers, booleans),
 // broadcasts their leading dimensions as numpy does, releases the GIL for the batch loop and
-// returns new float64 arrays. Bad input raises ValueError naming the function, the argument,
-// the problem and the first offending index.
+// returns new float64 arrays. Bad input raises orientkit_native.InputError (a ValueError) naming
+// the function, the argument, the problem and the first offending index, in its message and as
+// attributes. String choices are parsed by the tables of names.hpp, which the module also
+// publishes as dicts (METHODS, ...). bake_rotation, bake_sample_times and fit_keys take many
+// owners in one call (offsets=): a loop over the one-owner functions, each owner's result
+// exactly its one-owner call's.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
+#include <initializer_list>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -21,6 +28,7 @@
 #include "orientkit/bake.hpp"
 #include "orientkit/batch.hpp"
 #include "orientkit/fit.hpp"
+#include "orientkit/names.hpp"
 
 namespace py = pybind11;
 namespace ok = orientkit;
@@ -39,8 +47,33 @@ std::string shape_str(const Shape& s) {
   return os.str();
 }
 
-[[noreturn]] void fail(const char* fn, const std::string& msg) {
-  throw py::value_error(std::string(fn) + ": " + msg);
+/// A validation error on its way to Python, where it is raised as orientkit_native.InputError
+/// (a ValueError) with these fields as attributes (None where empty).
+struct ApiError {
+  std::string message;  // str(ex): "<function>: <problem>[ in <argument> at index <i>]"
+  std::string function;
+  std::optional<std::string> argument;
+  std::optional<long long> index;  // the first offending element, as passed (flat)
+  std::optional<long long> owner;  // batched calls: the owner of that element
+};
+
+[[noreturn]] void fail(const char* fn, const std::string& msg, const char* argument = nullptr,
+                       std::optional<long long> index = std::nullopt) {
+  ApiError e{std::string(fn) + ": " + msg, fn, std::nullopt, index, std::nullopt};
+  if (argument) e.argument = argument;
+  throw e;
+}
+
+/// orientkit_native.InputError, created when the module loads (kept for the process' life).
+PyObject* input_error_type = nullptr;
+
+void raise_input_error(const ApiError& e) {
+  py::object ex = py::handle(input_error_type)(py::str(e.message));
+  ex.attr("function") = e.function;
+  ex.attr("argument") = e.argument ? py::object(py::str(*e.argument)) : py::none();
+  ex.attr("index") = e.index ? py::object(py::int_(*e.index)) : py::none();
+  ex.attr("owner") = e.owner ? py::object(py::int_(*e.owner)) : py::none();
+  PyErr_SetObject(input_error_type, ex.ptr());
 }
 
 /// One argument: a C-contiguous float64 array whose trailing dimensions are `tail`.
@@ -68,7 +101,7 @@ Array numbers(const char* fn, const char* name, py::handle obj) {
     if (arr) return arr;
   }
   PyErr_Clear();
-  fail(fn, std::string(name) + " must be an array of numbers");
+  fail(fn, std::string(name) + " must be an array of numbers", name);
 }
 
 Arg take(const char* fn, const char* name, py::handle obj, Shape tail) {
@@ -83,7 +116,7 @@ Arg take(const char* fn, const char* name, py::handle obj, Shape tail) {
     std::string w = "(...";
     for (auto d : tail) w += ", " + std::to_string(d);
     w += ")";
-    fail(fn, std::string(name) + " must have shape " + w + ", got " + shape_str(shape));
+    fail(fn, std::string(name) + " must have shape " + w + ", got " + shape_str(shape), name);
   }
   Shape lead(shape.begin(), shape.end() - static_cast<std::ptrdiff_t>(tail.size()));
   return Arg{name, std::move(tail), std::move(arr), std::move(lead)};
@@ -160,31 +193,53 @@ std::string index_str(size_t flat, const Shape& lead) {
   return s + ")";
 }
 
-/// Runs the batch loop without the GIL and turns InputError into ValueError.
+/// Arguments that are single numbers: an error in one has no element index (None in Python).
+bool is_number_argument(const std::string& argument) {
+  for (const char* name : {"step", "start", "end", "tolerance", "min_spacing", "scale_tolerance"}) {
+    if (argument == name) return true;
+  }
+  return false;
+}
+
+/// The ApiError of a library InputError: the problem, then where (when it has an index; the
+/// message keeps "at index 0" of a number argument, whose index attribute is None).
+ApiError api_error(const char* fn, const ok::InputError& e, const Shape& lead) {
+  ApiError out{std::string(fn) + ": " + e.what(), fn, e.argument(), std::nullopt, std::nullopt};
+  if (e.has_index()) {
+    out.message += " in " + e.argument() + " at index " + index_str(e.index(), lead);
+    if (!is_number_argument(e.argument())) out.index = static_cast<long long>(e.index());
+  }
+  return out;
+}
+
+/// Runs the batch loop without the GIL and turns InputError into orientkit_native.InputError.
 template <class F>
 void run(const char* fn, const Shape& lead, F&& body) {
   try {
     py::gil_scoped_release release;
     body();
-  } catch (const ok::InputError& e) {
-    fail(fn,
-         std::string(e.what()) + " in " + e.argument() + " at index " + index_str(e.index(), lead));
+  } catch (ok::InputError& e) {
+    e.set_function(fn);
+    throw api_error(fn, e, lead);
   }
 }
 
-ok::AxisOrder order_arg(const char* fn, const std::string& s) {
-  auto o = ok::parse_axis_order(s);
-  if (!o) {
-    fail(fn, "invalid order '" + s +
-                 "' (one of xyz xzy yxz yzx zxy zyx xyx xzx yxy yzy zxz zyz, lower case)");
+/// A name parsed by its table (names.hpp); an unknown name raises naming the function.
+template <class Parse>
+auto parsed(const char* fn, Parse&& parse) {
+  try {
+    return parse();
+  } catch (const ok::InputError& e) {
+    fail(fn, e.what(), e.argument().c_str());
   }
-  return *o;
+}
+
+ok::AxisOrder order_arg(const char* fn, const std::string& s, const char* argument = "order") {
+  return parsed(fn, [&] { return ok::parse_axis_order(s, argument); });
 }
 
 ok::AngleKind kind_arg(const char* fn, const std::string& s) {
-  auto k = ok::parse_angle_kind(s);
-  if (!k) fail(fn, "invalid kind '" + s + "' (one of 'fixed', 'euler')");
-  return *k;
+  return parsed(fn, [&] { return ok::parse_angle_kind(s, "kind"); });
 }
 
 // --- unary and binary element-wise functions -------------------------------------------
@@ -226,45 +281,38 @@ Array interpolate_quats(const char* fn, Arg& keys, Arg& times, Arg& samples,
 
 void check_keys(const char* fn, const Arg& times, const Arg& values) {
   if (times.lead.size() != 1) {
-    fail(fn, "key_times must have shape (K,), got " + shape_str(times.lead));
+    fail(fn, "key_times must have shape (K,), got " + shape_str(times.lead), "key_times");
   }
   if (values.lead.size() != 1 || values.lead[0] != times.lead[0]) {
-    fail(fn, std::string(values.name) + " must have " + std::to_string(times.lead[0]) +
-                 " keys to match key_times, got leading shape " + shape_str(values.lead));
+    fail(fn,
+         std::string(values.name) + " must have " + std::to_string(times.lead[0]) +
+             " keys to match key_times, got leading shape " + shape_str(values.lead),
+         values.name);
   }
-  if (times.lead[0] == 0) fail(fn, "at least one key is required");
+  if (times.lead[0] == 0) fail(fn, "at least one key is required", times.name);
 }
 
 void check_samples(const char* fn, const Arg& samples) {
   if (samples.lead.size() != 1) {
-    fail(fn, "sample_times must have shape (S,), got " + shape_str(samples.lead));
+    fail(fn, "sample_times must have shape (S,), got " + shape_str(samples.lead), "sample_times");
   }
 }
 
-ok::Representation representation_arg(const char* fn, const std::string& s) {
-  if (s == "quaternion") return ok::Representation::quaternion;
-  if (s == "axis_angle") return ok::Representation::axis_angle;
-  if (s == "fixed") return ok::Representation::fixed;
-  if (s == "euler") return ok::Representation::euler;
-  fail(fn, "invalid representation '" + s + "' (one of 'quaternion', 'axis_angle', 'fixed', " +
-               "'euler')");
+ok::Representation representation_arg(const char* fn, const std::string& s,
+                                      const char* argument = "representation") {
+  return parsed(fn, [&] { return ok::parse_representation(s, argument); });
 }
 
 ok::BakeMethod bake_method_arg(const char* fn, const std::string& s) {
-  if (s == "slerp") return ok::BakeMethod::slerp;
-  if (s == "squad") return ok::BakeMethod::squad;
-  if (s == "nlerp") return ok::BakeMethod::nlerp;
-  if (s == "euler") return ok::BakeMethod::euler;
-  if (s == "axis_angle") return ok::BakeMethod::axis_angle;
-  if (s == "expmap") return ok::BakeMethod::expmap;
-  fail(fn, "invalid method '" + s +
-               "' (one of 'slerp', 'squad', 'nlerp', 'euler', 'axis_angle', 'expmap')");
+  return parsed(fn, [&] { return ok::parse_bake_method(s); });
+}
+
+ok::InterpolationMethod interpolation_method_arg(const char* fn, const std::string& s) {
+  return parsed(fn, [&] { return ok::parse_interpolation_method(s); });
 }
 
 ok::OrthoMethod ortho_method_arg(const char* fn, const std::string& s) {
-  if (s == "nearest") return ok::OrthoMethod::nearest;
-  if (s == "cross") return ok::OrthoMethod::cross;
-  fail(fn, "invalid method '" + s + "' (one of 'nearest', 'cross')");
+  return parsed(fn, [&] { return ok::parse_ortho_method(s); });
 }
 
 /// Optional (m,) boolean flags; empty when None. Booleans and integers (0 is false) are flags,
@@ -282,15 +330,17 @@ std::vector<uint8_t> flags_arg(const char* fn, const char* name, py::handle obj,
       const Array values = numbers(fn, name, a);
       for (py::ssize_t i = 0; i < values.size(); ++i) {
         if (std::isnan(values.data()[i])) {
-          fail(fn, std::string("flag is NaN (neither true nor false) in ") + name + " at index " +
-                       std::to_string(i));
+          fail(fn,
+               std::string("flag is NaN (neither true nor false) in ") + name + " at index " +
+                   std::to_string(i),
+               name, i);
         }
       }
     }
   }
   const Flags arr = numeric ? Flags::ensure(a) : Flags();
   if (!numeric || !arr || arr.ndim() != 1 || static_cast<size_t>(arr.shape(0)) != m) {
-    fail(fn, want);
+    fail(fn, want, name);
   }
   flags.assign(arr.data(), arr.data() + arr.shape(0));
   return flags;
@@ -311,6 +361,251 @@ double optional_number(const char* fn, const char* name, py::handle obj, double 
   }
 }
 
+// --- named results ------------------------------------------------------------------------------
+
+/// bake_rotation's result: the samples of every owner, owner j's rows offsets[j]:offsets[j+1].
+struct BakeOutput {
+  py::object times, values, constant, offsets;
+};
+
+/// fit_keys' result: the keys of every owner, owner j's rows offsets[j]:offsets[j+1].
+struct FitOutput {
+  py::object times, values, constant, handle_left, handle_right, max_error, offsets;
+};
+
+struct OrthonormalizeOutput {
+  py::object matrices, error_before, error_after, columns_reset;
+};
+
+/// bake_sample_times' result with offsets=.
+struct SampleTimesOutput {
+  py::object times, offsets;
+};
+
+/// "Name(field=<shape or value>, ...)" for the result classes' repr.
+std::string describe(const char* name,
+                     std::initializer_list<std::pair<const char*, py::handle>> f) {
+  std::string s = std::string(name) + "(";
+  bool first = true;
+  for (const auto& [field, value] : f) {
+    s += std::string(first ? "" : ", ") + field + "=";
+    first = false;
+    if (py::isinstance<py::array>(value)) {
+      const auto a = py::reinterpret_borrow<py::array>(value);
+      s += "array" + shape_str(Shape(a.shape(), a.shape() + a.ndim())) + " " +
+           std::string(py::str(a.dtype()));
+    } else {
+      s += std::string(py::repr(value));
+    }
+  }
+  return s + ")";
+}
+
+// --- many owners in one call --------------------------------------------------------------------
+
+/// offsets=: (O+1,) integers, 0 first, each at least 1 above the one before, `rows` last (the
+/// rows of `rows_name`). Owner j's rows are offsets[j]:offsets[j+1].
+std::vector<std::size_t> offsets_arg(const char* fn, py::handle obj, std::size_t rows,
+                                     const char* rows_name) {
+  const py::array a = py::array::ensure(obj);
+  const char kind = a ? a.dtype().kind() : '?';
+  if (!a || (kind != 'i' && kind != 'u') || a.ndim() != 1 || a.shape(0) < 2) {
+    PyErr_Clear();
+    fail(fn, "offsets must be an integer array of shape (O + 1,) with O >= 1 owners", "offsets");
+  }
+  using Int = py::array_t<long long, py::array::c_style | py::array::forcecast>;
+  const Int v = Int::ensure(a);
+  std::vector<std::size_t> out(static_cast<std::size_t>(v.shape(0)));
+  for (std::size_t j = 0; j < out.size(); ++j) {
+    const long long x = v.data()[j];
+    const long long before = j ? v.data()[j - 1] : 0;
+    if (j == 0 && x != 0) {
+      fail(fn, "the first offset must be 0, got " + std::to_string(x) + " in offsets at index 0",
+           "offsets", 0);
+    }
+    if (j > 0 && x <= before) {
+      fail(fn,
+           "offsets must increase by at least 1 (every owner has a row), got " +
+               std::to_string(before) + " then " + std::to_string(x) + " in offsets at index " +
+               std::to_string(j),
+           "offsets", static_cast<long long>(j));
+    }
+    out[j] = static_cast<std::size_t>(x);
+  }
+  if (out.back() != rows) {
+    fail(fn,
+         "the last offset must be the " + std::to_string(rows) + " rows of " + rows_name +
+             ", got " + std::to_string(out.back()) + " in offsets at index " +
+             std::to_string(out.size() - 1),
+         "offsets", static_cast<long long>(out.size() - 1));
+  }
+  return out;
+}
+
+/// start or end in a call with offsets=: None (each owner's own key range: empty), a number (every
+/// owner) or an (O,) array, as O values.
+std::vector<double> per_owner_number(const char* fn, const char* name, py::handle obj,
+                                     std::size_t owners, bool& given, bool& per_owner) {
+  given = !obj.is_none();
+  per_owner = false;
+  if (!given) return {};
+  const py::array a = py::array::ensure(obj);
+  if (!a) PyErr_Clear();
+  if (!a || a.ndim() == 0) {
+    return std::vector<double>(owners, optional_number(fn, name, obj, 0.0));
+  }
+  const Array v = numbers(fn, name, a);
+  if (v.ndim() != 1 || static_cast<std::size_t>(v.shape(0)) != owners) {
+    fail(fn,
+         std::string(name) + " must be a number, None or an array of shape (O,) = (" +
+             std::to_string(owners) + ",), got " +
+             shape_str(Shape(v.shape(), v.shape() + v.ndim())),
+         name);
+  }
+  per_owner = true;
+  return std::vector<double>(v.data(), v.data() + owners);
+}
+
+/// Where owner j's rows start in each argument that has rows, to report a one-owner error at its
+/// row in the arrays as passed; nothing for arguments without rows (step, tolerance, ...).
+using RowBase = std::function<std::optional<std::size_t>(const std::string& argument)>;
+
+/// The error of owner j's one-owner call, as the batched call reports it.
+ApiError owner_error(const char* fn, const ok::InputError& e, std::size_t j, const RowBase& base) {
+  ApiError out{std::string(fn) + ": " + e.what(), fn, e.argument(), std::nullopt,
+               static_cast<long long>(j)};
+  const std::optional<std::size_t> first = base(e.argument());
+  if (first && e.has_index()) {
+    out.index = static_cast<long long>(*first + e.index());
+    out.message += " in " + e.argument() + " at index " + std::to_string(*out.index);
+  } else if (!e.argument().empty()) {
+    out.message += " in " + e.argument();
+  }
+  out.message += " (owner " + std::to_string(j) + ")";
+  return out;
+}
+
+/// Runs body(j) for owners 0..O-1 without the GIL; owner j's InputError is reported by
+/// owner_error with its row base.
+template <class Body, class Base>
+void run_owners(const char* fn, std::size_t owners, Body&& body, Base&& base_of) {
+  py::gil_scoped_release release;
+  for (std::size_t j = 0; j < owners; ++j) {
+    try {
+      body(j);
+    } catch (ok::InputError& e) {
+      e.set_function(fn);
+      throw owner_error(fn, e, j,
+                        [&](const std::string& argument) { return base_of(argument, j); });
+    }
+  }
+}
+
+template <class T>
+void append(std::vector<T>& to, const std::vector<T>& from) {
+  to.insert(to.end(), from.begin(), from.end());
+}
+
+py::array offsets_array(const std::vector<std::size_t>& offsets) {
+  std::vector<std::int64_t> v(offsets.begin(), offsets.end());
+  const auto n = static_cast<py::ssize_t>(v.size());
+  return adopt(std::move(v), {n});
+}
+
+/// The owners of a bake_rotation or bake_sample_times call: their key rows, stepped flags and
+/// ranges (one owner, rows 0:K, without offsets=).
+struct BakeOwners {
+  std::vector<std::size_t> offsets;  // O + 1 key offsets
+  bool batched = false;
+  std::vector<uint8_t> stepped;  // K - O flags (K - 1 for one owner), or none
+  std::vector<double> start, end;
+  bool range_per_owner = false;  // start or end given as an (O,) array
+
+  std::size_t owners() const { return offsets.size() - 1; }
+  std::size_t keys(std::size_t j) const { return offsets[j + 1] - offsets[j]; }
+  const uint8_t* stepped_of(std::size_t j) const {
+    return stepped.empty() ? nullptr : stepped.data() + (offsets[j] - j);
+  }
+  ok::BakeOptions options_of(std::size_t j, ok::BakeOptions opt) const {
+    opt.start = start[j];
+    opt.end = end[j];
+    return opt;
+  }
+  /// Where owner j's rows start in `argument` (sample_offsets: of curve_values, if known).
+  std::optional<std::size_t> row_base(const std::string& argument, std::size_t j,
+                                      const std::vector<std::size_t>* sample_offsets) const {
+    if (argument == "key_times" || argument == "key_values") return offsets[j];
+    if (argument == "stepped") return offsets[j] - j;
+    if (argument == "curve_values" && sample_offsets) return (*sample_offsets)[j];
+    if ((argument == "start" || argument == "end") && range_per_owner) return j;
+    return std::nullopt;
+  }
+};
+
+BakeOwners bake_owners(const char* fn, const Arg& times, py::handle offsets, py::handle start,
+                       py::handle end, py::handle stepped) {
+  BakeOwners o;
+  const std::size_t k = count(times.lead);
+  const double* t = times.data();
+  if (offsets.is_none()) {
+    o.offsets = {0, k};
+    o.start = {optional_number(fn, "start", start, t[0])};
+    o.end = {optional_number(fn, "end", end, t[k - 1])};
+    o.stepped = stepped_flags(fn, stepped, k);
+    return o;
+  }
+  o.batched = true;
+  o.offsets = offsets_arg(fn, offsets, k, "key_times");
+  const std::size_t n = o.owners();
+  bool start_given = false, end_given = false, start_array = false, end_array = false;
+  o.start = per_owner_number(fn, "start", start, n, start_given, start_array);
+  o.end = per_owner_number(fn, "end", end, n, end_given, end_array);
+  o.range_per_owner = start_array || end_array;
+  if (!start_given) {
+    o.start.resize(n);
+    for (std::size_t j = 0; j < n; ++j) o.start[j] = t[o.offsets[j]];
+  }
+  if (!end_given) {
+    o.end.resize(n);
+    for (std::size_t j = 0; j < n; ++j) o.end[j] = t[o.offsets[j + 1] - 1];
+  }
+  o.stepped =
+      flags_arg(fn, "stepped", stepped, k - n, "(K - O,) = (" + std::to_string(k - n) + ",)");
+  return o;
+}
+
+/// Runs body(j) for every owner: as one call (errors as the one-owner API reports them) or, with
+/// offsets=, per owner (errors at their rows in the arrays as passed, with the owner).
+template <class Body>
+void for_owners(
+    const char* fn, const Shape& lead, std::size_t owners, bool batched,
+    const std::function<std::optional<std::size_t>(const std::string&, std::size_t)>& row_base,
+    Body&& body) {
+  if (!batched) {
+    run(fn, lead, [&] { body(std::size_t{0}); });
+    return;
+  }
+  run_owners(fn, owners, body, row_base);
+}
+
+/// The samples of every owner of a bake, owner j's first at sample_offsets[j].
+std::vector<double> owners_sample_times(const char* fn, const Arg& times, const BakeOwners& o,
+                                        const ok::BakeOptions& opt,
+                                        std::vector<std::size_t>& sample_offsets) {
+  std::vector<double> all;
+  sample_offsets.assign(1, 0);
+  for_owners(
+      fn, times.lead, o.owners(), o.batched,
+      [&](const std::string& a, std::size_t j) { return o.row_base(a, j, nullptr); },
+      [&](std::size_t j) {
+        const std::vector<double> s = ok::bake_sample_times(times.data() + o.offsets[j], o.keys(j),
+                                                            o.stepped_of(j), o.options_of(j, opt));
+        append(all, s);
+        sample_offsets.push_back(all.size());
+      });
+  return all;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -318,8 +613,100 @@ PYBIND11_MODULE(_core, m) {
       "orientkit's native core: batch orientation mathematics on numpy arrays.\n\n"
       "Quaternions are [w, x, y, z]; angles are radians; column vectors, v' = R v; "
       "quat_multiply(b, a) applies a first. Leading dimensions broadcast; bad input raises "
-      "ValueError naming the argument and the first offending index.";
+      "InputError (a ValueError) naming the function, the argument and the first offending "
+      "index, also as its attributes function, argument, index and owner.";
   m.attr("__version__") = ORIENTKIT_VERSION;
+
+  {
+    py::dict fields;
+    for (const char* f : {"function", "argument", "index", "owner"}) fields[f] = py::none();
+    input_error_type = PyErr_NewExceptionWithDoc(
+        "orientkit_native.InputError",
+        "Bad input to an orientkit_native function (a ValueError). function: the function's "
+        "name; argument: the parameter at fault, or None; index: the first offending element "
+        "of that argument as passed (flat over its leading dimensions; in a call with offsets= "
+        "the row over all owners), or None; owner: in a call with offsets=, the owner of that "
+        "element, or None.",
+        PyExc_ValueError, fields.ptr());
+    if (!input_error_type) throw py::error_already_set();
+    m.attr("InputError") = py::handle(input_error_type);  // the module keeps a reference too
+  }
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const ApiError& e) {
+      raise_input_error(e);
+    }
+  });
+
+  // The names each string argument accepts, name -> description, in the tables' order.
+  const auto names = [](const auto& table) {
+    py::dict d;
+    for (const auto& row : table) d[row.name] = row.description;
+    return d;
+  };
+  m.attr("METHODS") = names(ok::kBakeMethods);
+  m.attr("INTERPOLATION_METHODS") = names(ok::kInterpolationMethods);
+  m.attr("REPRESENTATIONS") = names(ok::kRepresentations);
+  m.attr("ORDERS") = names(ok::kAxisOrders);
+  m.attr("ORTHO_METHODS") = names(ok::kOrthoMethods);
+
+  py::class_<BakeOutput>(
+      m, "BakeResult",
+      "bake_rotation's samples: times (S,), values (S, C), constant (S,) bool, "
+      "offsets (O+1,) int64 (owner j's samples are rows offsets[j]:offsets[j+1]).")
+      .def_readonly("times", &BakeOutput::times)
+      .def_readonly("values", &BakeOutput::values)
+      .def_readonly("constant", &BakeOutput::constant)
+      .def_readonly("offsets", &BakeOutput::offsets)
+      .def("__repr__", [](const BakeOutput& r) {
+        return describe("BakeResult", {{"times", r.times},
+                                       {"values", r.values},
+                                       {"constant", r.constant},
+                                       {"offsets", r.offsets}});
+      });
+  py::class_<FitOutput>(m, "FitResult",
+                        "fit_keys' keys: times (N,), values (N, C), constant (N,) bool, "
+                        "handle_left and handle_right (N, C, 2), max_error (a float; (O,) with "
+                        "offsets=), offsets (O+1,) int64 (curve j's keys are rows "
+                        "offsets[j]:offsets[j+1]).")
+      .def_readonly("times", &FitOutput::times)
+      .def_readonly("values", &FitOutput::values)
+      .def_readonly("constant", &FitOutput::constant)
+      .def_readonly("handle_left", &FitOutput::handle_left)
+      .def_readonly("handle_right", &FitOutput::handle_right)
+      .def_readonly("max_error", &FitOutput::max_error)
+      .def_readonly("offsets", &FitOutput::offsets)
+      .def("__repr__", [](const FitOutput& r) {
+        return describe("FitResult", {{"times", r.times},
+                                      {"values", r.values},
+                                      {"constant", r.constant},
+                                      {"handle_left", r.handle_left},
+                                      {"handle_right", r.handle_right},
+                                      {"max_error", r.max_error},
+                                      {"offsets", r.offsets}});
+      });
+  py::class_<OrthonormalizeOutput>(m, "OrthonormalizeResult",
+                                   "orthonormalize_scaled's repair: matrices (..., 3, 3), "
+                                   "error_before and error_after (...), columns_reset (...) int32.")
+      .def_readonly("matrices", &OrthonormalizeOutput::matrices)
+      .def_readonly("error_before", &OrthonormalizeOutput::error_before)
+      .def_readonly("error_after", &OrthonormalizeOutput::error_after)
+      .def_readonly("columns_reset", &OrthonormalizeOutput::columns_reset)
+      .def("__repr__", [](const OrthonormalizeOutput& r) {
+        return describe("OrthonormalizeResult", {{"matrices", r.matrices},
+                                                 {"error_before", r.error_before},
+                                                 {"error_after", r.error_after},
+                                                 {"columns_reset", r.columns_reset}});
+      });
+  py::class_<SampleTimesOutput>(m, "SampleTimes",
+                                "bake_sample_times with offsets=: times (S,), offsets (O+1,) "
+                                "int64 (owner j's times are rows offsets[j]:offsets[j+1]).")
+      .def_readonly("times", &SampleTimesOutput::times)
+      .def_readonly("offsets", &SampleTimesOutput::offsets)
+      .def("__repr__", [](const SampleTimesOutput& r) {
+        return describe("SampleTimes", {{"times", r.times}, {"offsets", r.offsets}});
+      });
 
   m.def(
       "quat_multiply",
@@ -461,7 +848,7 @@ PYBIND11_MODULE(_core, m) {
       [](py::handle q) {
         const char* fn = "quat_make_continuous";
         Arg a = take(fn, "q", q, {4});
-        if (a.lead.size() != 1) fail(fn, "q must have shape (N, 4), got " + shape_str(a.lead));
+        if (a.lead.size() != 1) fail(fn, "q must have shape (N, 4), got " + shape_str(a.lead), "q");
         Array out = make(a.lead, {4});
         const size_t n = count(a.lead);
         double* p = out.mutable_data();
@@ -474,16 +861,7 @@ PYBIND11_MODULE(_core, m) {
       [](py::handle key_times, py::handle key_quats, py::handle sample_times,
          const std::string& method) {
         const char* fn = "interpolate";
-        ok::InterpolationMethod meth;
-        if (method == "slerp") {
-          meth = ok::InterpolationMethod::slerp;
-        } else if (method == "squad") {
-          meth = ok::InterpolationMethod::squad;
-        } else if (method == "nlerp") {
-          meth = ok::InterpolationMethod::nlerp;
-        } else {
-          fail(fn, "invalid method '" + method + "' (one of 'slerp', 'squad', 'nlerp')");
-        }
+        const ok::InterpolationMethod meth = interpolation_method_arg(fn, method);
         Arg times = take(fn, "key_times", key_times, {});
         Arg keys = take(fn, "key_quats", key_quats, {4});
         Arg samples = take(fn, "sample_times", sample_times, {});
@@ -502,7 +880,8 @@ PYBIND11_MODULE(_core, m) {
         Arg times = take(fn, "key_times", key_times, {});
         Arg samples = take(fn, "sample_times", sample_times, {});
         Array values = numbers(fn, "key_values", key_values);
-        if (values.ndim() < 1) fail(fn, "key_values must be an array of shape (K, ...)");
+        if (values.ndim() < 1)
+          fail(fn, "key_values must be an array of shape (K, ...)", "key_values");
         Shape vshape(values.shape(), values.shape() + values.ndim());
         Shape tail(vshape.begin() + 1, vshape.end());
         Arg vals{"key_values", tail, values, Shape{vshape[0]}};
@@ -561,14 +940,12 @@ PYBIND11_MODULE(_core, m) {
       "keeps its direction); 'nearest' is the closest rotation in the Frobenius norm.");
   m.def(
       "orthonormalize_scaled",
-      [](py::handle mat, const std::string& method, bool keep_scale,
-         py::object scale_tolerance) -> py::tuple {
+      [](py::handle mat, const std::string& method, bool keep_scale, py::object scale_tolerance) {
         const char* fn = "orthonormalize_scaled";
         const ok::OrthoMethod meth = ortho_method_arg(fn, method);
         const bool drift = !scale_tolerance.is_none();
         const double tol = drift ? scale_tolerance.cast<double>() : 0.0;
-        if (!(tol >= 0.0))
-          throw py::value_error(std::string(fn) + ": scale_tolerance must be >= 0 (or inf)");
+        if (!(tol >= 0.0)) fail(fn, "scale_tolerance must be >= 0 (or inf)", "scale_tolerance");
         Arg a = take(fn, "m", mat, {3, 3});
         Array out = make(a.lead, {3, 3});
         Array before = make(a.lead, {});
@@ -579,28 +956,31 @@ PYBIND11_MODULE(_core, m) {
         double* pb = before.mutable_data();
         double* pa = after.mutable_data();
         std::int32_t* pr = reset.mutable_data();
+        std::fill(pr, pr + n, 0);
         run(fn, a.lead, [&] {
-          ok::batch::orthonormalize_scaled(a.data(), meth, keep_scale, p, pb, pa, n, tol, pr);
+          ok::batch::orthonormalize_scaled(a.data(), meth, keep_scale, p, pb, pa, n, tol,
+                                           drift ? pr : nullptr);
         });
-        if (drift) return py::make_tuple(out, before, after, reset);
-        return py::make_tuple(out, before, after);
+        return OrthonormalizeOutput{out, before, after, reset};
       },
       py::arg("m"), py::arg("method") = "nearest", py::arg("keep_scale") = true,
       py::arg("scale_tolerance") = py::none(),
       "Repairs the rotation part of (..., 3, 3) scaled matrices (rotation times column scale) "
-      "with orthonormalize(method) -> (matrices (..., 3, 3), error_before (...), error_after "
-      "(...)). Column lengths are the scale, all three negative for a negative determinant (a "
-      "mirror, as Blender decomposes it); keep_scale=False gives unit scale, mirror kept. The "
-      "errors are max |X^T X - I| of the column-normalized rotation part before and after. "
-      "With scale_tolerance (keep_scale): column lengths within it of 1 are drift and become "
-      "exactly 1 (sign kept), larger differences are kept, and a fourth array (...) int32 "
-      "counts the columns reset per matrix.");
+      "with orthonormalize(method) -> OrthonormalizeResult(matrices (..., 3, 3), error_before "
+      "(...), error_after (...), columns_reset (...) int32). Column lengths are the scale, all "
+      "three negative for a negative determinant (a mirror, as Blender decomposes it); "
+      "keep_scale=False gives unit scale, mirror kept. The errors are max |X^T X - I| of the "
+      "column-normalized rotation part before and after. With scale_tolerance (keep_scale): "
+      "column lengths within it of 1 are drift and become exactly 1 (sign kept), larger "
+      "differences are kept, and columns_reset counts the columns reset per matrix (all zero "
+      "without scale_tolerance).");
 
   m.def(
       "bake_rotation",
       [](py::handle key_times, py::handle key_values, const std::string& representation,
          const std::string& order, const std::string& method, double step, py::object start,
-         py::object end, py::object stepped, bool keep_spins, py::object curve_values) {
+         py::object end, py::object stepped, bool keep_spins, py::object curve_values,
+         py::object offsets) {
         const char* fn = "bake_rotation";
         ok::BakeOptions opt;
         opt.representation = representation_arg(fn, representation);
@@ -612,78 +992,96 @@ PYBIND11_MODULE(_core, m) {
         Arg times = take(fn, "key_times", key_times, {});
         Arg values = take(fn, "key_values", key_values, {width});
         check_keys(fn, times, values);
-        const size_t k = count(times.lead);
-        opt.start = optional_number(fn, "start", start, times.data()[0]);
-        opt.end = optional_number(fn, "end", end, times.data()[k - 1]);
-        const std::vector<uint8_t> flags = stepped_flags(fn, stepped, k);
-        const uint8_t* flag_ptr = flags.empty() ? nullptr : flags.data();
+        const BakeOwners o = bake_owners(fn, times, offsets, start, end, stepped);
         std::optional<Arg> curves;
+        std::vector<std::size_t> sample_offsets;
         if (!curve_values.is_none()) {
-          std::vector<double> sample_times;
-          run(fn, times.lead,
-              [&] { sample_times = ok::bake_sample_times(times.data(), k, flag_ptr, opt); });
+          const std::size_t s = owners_sample_times(fn, times, o, opt, sample_offsets).size();
           curves = take(fn, "curve_values", curve_values, {width});
-          if (curves->lead != Shape{static_cast<py::ssize_t>(sample_times.size())}) {
-            fail(fn, "curve_values must hold the curves at the " +
-                         std::to_string(sample_times.size()) +
-                         " bake_sample_times, got leading shape " + shape_str(curves->lead));
+          if (curves->lead != Shape{static_cast<py::ssize_t>(s)}) {
+            fail(fn,
+                 "curve_values must hold the curves at the " + std::to_string(s) +
+                     " bake_sample_times, got leading shape " + shape_str(curves->lead),
+                 "curve_values");
           }
         }
-        ok::BakeResult res;
-        run(fn, times.lead, [&] {
-          res = ok::bake_rotation(times.data(), values.data(), k, flag_ptr, opt,
-                                  curves ? curves->data() : nullptr);
-        });
-        const auto s = static_cast<py::ssize_t>(res.times.size());
-        return py::make_tuple(adopt(std::move(res.times), {s}),
-                              adopt(std::move(res.values), {s, width}),
-                              adopt(std::move(res.constant), {s}));
+        ok::BakeResult all;
+        std::vector<std::size_t> out_offsets{0};
+        const std::size_t w = static_cast<std::size_t>(width);
+        for_owners(
+            fn, times.lead, o.owners(), o.batched,
+            [&](const std::string& a, std::size_t j) {
+              return o.row_base(a, j, curves ? &sample_offsets : nullptr);
+            },
+            [&](std::size_t j) {
+              const double* curve = curves ? curves->data() + sample_offsets[j] * w : nullptr;
+              ok::BakeResult r =
+                  ok::bake_rotation(times.data() + o.offsets[j], values.data() + o.offsets[j] * w,
+                                    o.keys(j), o.stepped_of(j), o.options_of(j, opt), curve);
+              if (j == 0) {
+                all = std::move(r);
+              } else {
+                append(all.times, r.times);
+                append(all.values, r.values);
+                append(all.constant, r.constant);
+              }
+              out_offsets.push_back(all.times.size());
+            });
+        const auto s = static_cast<py::ssize_t>(all.times.size());
+        return BakeOutput{adopt(std::move(all.times), {s}),
+                          adopt(std::move(all.values), {s, width}),
+                          adopt(std::move(all.constant), {s}), offsets_array(out_offsets)};
       },
       py::arg("key_times"), py::arg("key_values"), py::arg("representation") = "quaternion",
       py::arg("order") = "xyz", py::arg("method") = "slerp", py::arg("step") = 1.0,
       py::arg("start") = py::none(), py::arg("end") = py::none(), py::arg("stepped") = py::none(),
       py::arg("keep_spins") = true, py::arg("curve_values") = py::none(),
+      py::arg("offsets") = py::none(),
       "Bakes keys (K,), (K, C) in a representation ('quaternion' [w,x,y,z], 'axis_angle' "
       "[angle,x,y,z], 'fixed' or 'euler' angles in `order`) into samples every `step` over "
-      "[start, end] plus every key: returns (times (S,), values (S, C), constant (S,) bool). "
-      "Values are continuous; stepped segments (K-1 flags) hold their first key, marked "
-      "constant; keep_spins keeps keyed turns of more than half a turn. curve_values (S, C), the "
-      "original curves at bake_sample_times, makes each segment's progress follow their easing "
-      "(timing 'keys').");
+      "[start, end] plus every key: returns BakeResult(times (S,), values (S, C), constant (S,) "
+      "bool, offsets (O+1,) int64). Values are continuous; stepped segments (K-1 flags) hold "
+      "their first key, marked constant; keep_spins keeps keyed turns of more than half a turn. "
+      "curve_values (S, C), the original curves at bake_sample_times, makes each segment's "
+      "progress follow their easing (timing 'keys'). offsets (O+1,): many owners in one call, "
+      "owner j's keys rows offsets[j]:offsets[j+1]; start/end a number or (O,), stepped (K-O,) "
+      "(each owner's K_j-1 flags), curve_values the owners' samples concatenated; owner j's "
+      "samples are rows result.offsets[j]:result.offsets[j+1], exactly its one-owner bake.");
   m.def(
       "bake_sample_times",
-      [](py::handle key_times, double step, py::object start, py::object end, py::object stepped) {
+      [](py::handle key_times, double step, py::object start, py::object end, py::object stepped,
+         py::object offsets) -> py::object {
         const char* fn = "bake_sample_times";
         Arg times = take(fn, "key_times", key_times, {});
         if (times.lead.size() != 1 || times.lead[0] == 0) {
-          fail(fn, "key_times must have shape (K,) with K >= 1, got " + shape_str(times.lead));
+          fail(fn, "key_times must have shape (K,) with K >= 1, got " + shape_str(times.lead),
+               "key_times");
         }
-        const size_t k = count(times.lead);
         ok::BakeOptions opt;
         opt.step = step;
-        opt.start = optional_number(fn, "start", start, times.data()[0]);
-        opt.end = optional_number(fn, "end", end, times.data()[k - 1]);
-        const std::vector<uint8_t> flags = stepped_flags(fn, stepped, k);
-        std::vector<double> out;
-        run(fn, times.lead, [&] {
-          out = ok::bake_sample_times(times.data(), k, flags.empty() ? nullptr : flags.data(), opt);
-        });
+        const BakeOwners o = bake_owners(fn, times, offsets, start, end, stepped);
+        std::vector<std::size_t> sample_offsets;
+        std::vector<double> out = owners_sample_times(fn, times, o, opt, sample_offsets);
         const auto s = static_cast<py::ssize_t>(out.size());
-        return adopt(std::move(out), {s});
+        py::array result = adopt(std::move(out), {s});
+        if (!o.batched) return std::move(result);
+        return py::cast(SampleTimesOutput{result, offsets_array(sample_offsets)});
       },
       py::arg("key_times"), py::arg("step") = 1.0, py::arg("start") = py::none(),
-      py::arg("end") = py::none(), py::arg("stepped") = py::none(),
-      "The sample times bake_rotation uses for these keys and options.");
+      py::arg("end") = py::none(), py::arg("stepped") = py::none(), py::arg("offsets") = py::none(),
+      "The sample times bake_rotation uses for these keys and options: an (S,) array, or with "
+      "offsets= (as bake_rotation takes it) SampleTimes(times (S,), offsets (O+1,) int64).");
   m.def(
       "convert_rotation",
       [](py::handle values, const std::string& source, const std::string& target,
          const std::string& source_order, const std::string& target_order) {
         const char* fn = "convert_rotation";
-        const ok::Representation from = representation_arg(fn, source);
-        const ok::Representation to = representation_arg(fn, target);
-        const ok::AxisOrder fo = order_arg(fn, source_order), to_o = order_arg(fn, target_order);
+        const ok::Representation from = representation_arg(fn, source, "source");
+        const ok::Representation to = representation_arg(fn, target, "target");
+        const ok::AxisOrder fo = order_arg(fn, source_order, "source_order");
+        const ok::AxisOrder to_o = order_arg(fn, target_order, "target_order");
         Arg v = take(fn, "values", values, {static_cast<py::ssize_t>(ok::channel_count(from))});
-        if (v.lead.size() != 1) fail(fn, "values must be a (N, C) sequence");
+        if (v.lead.size() != 1) fail(fn, "values must be a (N, C) sequence", "values");
         const size_t n = count(v.lead);
         std::vector<double> out;
         run(fn, v.lead, [&] { out = ok::convert_rotation(v.data(), n, from, fo, to, to_o); });
@@ -697,10 +1095,11 @@ PYBIND11_MODULE(_core, m) {
       "fit_keys",
       [](py::handle times, py::handle values, const std::string& representation,
          const std::string& order, double tolerance, py::handle required, py::handle constant,
-         py::handle candidate, double min_spacing) {
+         py::handle candidate, double min_spacing, py::object offsets) {
         const char* fn = "fit_keys";
         if (!(min_spacing >= 0.0 && min_spacing <= 1e300)) {
-          fail(fn, "min_spacing must be a finite time >= 0, got " + std::to_string(min_spacing));
+          fail(fn, "min_spacing must be a finite time >= 0, got " + std::to_string(min_spacing),
+               "min_spacing");
         }
         ok::FitOptions opt;
         opt.representation = representation_arg(fn, representation);
@@ -712,34 +1111,72 @@ PYBIND11_MODULE(_core, m) {
         Arg v = take(fn, "values", values, {width});
         check_keys(fn, t, v);
         const size_t n = count(t.lead);
+        const bool batched = !offsets.is_none();
+        const std::vector<std::size_t> off =
+            batched ? offsets_arg(fn, offsets, n, "times") : std::vector<std::size_t>{0, n};
         const std::string shape = "(" + std::to_string(n) + ",)";
         const auto req = flags_arg(fn, "required", required, n, shape);
         const auto con = flags_arg(fn, "constant", constant, n, shape);
         const auto cand = flags_arg(fn, "candidate", candidate, n, shape);
-        ok::FitResult res;
-        run(fn, t.lead, [&] {
-          res = ok::fit_keys(t.data(), v.data(), n, req.empty() ? nullptr : req.data(),
-                             con.empty() ? nullptr : con.data(),
-                             cand.empty() ? nullptr : cand.data(), opt);
-        });
-        const auto k = static_cast<py::ssize_t>(res.times.size());
-        return py::make_tuple(
-            adopt(std::move(res.times), {k}), adopt(std::move(res.values), {k, width}),
-            adopt(std::move(res.constant), {k}), adopt(std::move(res.handle_left), {k, width, 2}),
-            adopt(std::move(res.handle_right), {k, width, 2}), res.max_error);
+        const auto flags_of = [&](const std::vector<uint8_t>& f, std::size_t j) {
+          return f.empty() ? nullptr : f.data() + off[j];
+        };
+        const std::size_t owners = off.size() - 1, w = static_cast<std::size_t>(width);
+        ok::FitResult all;
+        std::vector<double> max_error;
+        std::vector<std::size_t> out_offsets{0};
+        for_owners(
+            fn, t.lead, owners, batched,
+            [&](const std::string& a, std::size_t j) -> std::optional<std::size_t> {
+              if (a == "times" || a == "values" || a == "required" || a == "constant" ||
+                  a == "candidate") {
+                return off[j];
+              }
+              return std::nullopt;
+            },
+            [&](std::size_t j) {
+              ok::FitResult r =
+                  ok::fit_keys(t.data() + off[j], v.data() + off[j] * w, off[j + 1] - off[j],
+                               flags_of(req, j), flags_of(con, j), flags_of(cand, j), opt);
+              max_error.push_back(r.max_error);
+              if (j == 0) {
+                all = std::move(r);
+              } else {
+                append(all.times, r.times);
+                append(all.values, r.values);
+                append(all.constant, r.constant);
+                append(all.handle_left, r.handle_left);
+                append(all.handle_right, r.handle_right);
+              }
+              out_offsets.push_back(all.times.size());
+            });
+        const auto k = static_cast<py::ssize_t>(all.times.size());
+        const auto o = static_cast<py::ssize_t>(owners);
+        py::object error = batched ? py::object(adopt(std::move(max_error), {o}))
+                                   : py::object(py::float_(all.max_error));
+        return FitOutput{adopt(std::move(all.times), {k}),
+                         adopt(std::move(all.values), {k, width}),
+                         adopt(std::move(all.constant), {k}),
+                         adopt(std::move(all.handle_left), {k, width, 2}),
+                         adopt(std::move(all.handle_right), {k, width, 2}),
+                         error,
+                         offsets_array(out_offsets)};
       },
       py::arg("times"), py::arg("values"), py::arg("representation") = "quaternion",
       py::arg("order") = "xyz", py::arg("tolerance") = 1e-4, py::arg("required") = py::none(),
       py::arg("constant") = py::none(), py::arg("candidate") = py::none(),
-      py::arg("min_spacing") = 0.0,
+      py::arg("min_spacing") = 0.0, py::arg("offsets") = py::none(),
       "The fewest Bezier keys reproducing a densely sampled orientation curve (M,), (M, C) "
-      "within `tolerance` radians at every time: returns (times (N,), values (N, C), "
-      "constant (N,), handle_left (N, C, 2), handle_right (N, C, 2), max_error). Handles are "
-      "(time, value) at a third of each segment, so each channel is the cubic Hermite curve "
-      "Blender evaluates for BEZIER keys with FREE handles. max_error bounds, at every time, the "
-      "angle between the curves as Blender stores them (float32) and the slerp between "
-      "consecutive samples; finite, at most pi. required/constant/candidate: (M,) flags "
-      "(default: first and last / none / integer times). Keys other than required ones are at "
-      "least min_spacing apart (Blender merges keys closer than 0.01 frame). Times and values "
-      "beyond float32's range are refused.");
+      "within `tolerance` radians at every time: returns FitResult(times (N,), values (N, C), "
+      "constant (N,), handle_left (N, C, 2), handle_right (N, C, 2), max_error, offsets (O+1,) "
+      "int64). Handles are (time, value) at a third of each segment, so each channel is the "
+      "cubic Hermite curve Blender evaluates for BEZIER keys with FREE handles. max_error bounds, "
+      "at every time, the angle between the curves as Blender stores them (float32) and the "
+      "slerp between consecutive samples; finite, at most pi. required/constant/candidate: (M,) "
+      "flags (default: first and last / none / integer times). Keys other than required ones "
+      "are at least min_spacing apart (Blender merges keys closer than 0.01 frame). Times and "
+      "values beyond float32's range are refused. offsets (O+1,): many curves in one call, "
+      "curve j's samples rows offsets[j]:offsets[j+1] of every per-sample input; its keys are "
+      "rows result.offsets[j]:result.offsets[j+1] and max_error is then (O,), each exactly the "
+      "one-curve fit.");
 }

@@ -42,7 +42,7 @@ class TestTolerance(base.OperatorTestCase):
         """The exact orientation (quaternions) at `times`: the native dense bake."""
         actions = base.suite.addon_module("actions")
         rep, order, _ = actions.representation(mode)
-        t, values, _ = self.ok.bake_rotation(
+        baked = self.ok.bake_rotation(
             KEY_FRAMES,
             actions.to_native(mode, key_values),
             rep,
@@ -50,8 +50,8 @@ class TestTolerance(base.OperatorTestCase):
             method.lower(),
             step=0.25,
         )
-        np.testing.assert_array_equal(t, times)
-        return self.ok.convert_rotation(values, rep, "quaternion", order)
+        np.testing.assert_array_equal(baked.times, times)
+        return self.ok.convert_rotation(baked.values, rep, "quaternion", order)
 
     def played(self, owner, mode, times):
         """What Blender plays at `times`, as quaternions."""

@@ -35,7 +35,8 @@ def test_quaternion_slerp_bake_equals_interpolate():
     rng = np.random.default_rng(1)
     keys = rng.normal(size=(5, 4))
     frames = np.array([1.0, 4.0, 9.0, 10.0, 30.0])
-    times, values, constant = ok.bake_rotation(frames, keys, "quaternion", step=1.0)
+    baked = ok.bake_rotation(frames, keys, "quaternion", step=1.0)
+    times, values, constant = baked.times, baked.values, baked.constant
     np.testing.assert_array_equal(times, np.arange(1.0, 31.0))
     assert not constant.any()
     expected = ok.interpolate(frames, keys, times)
@@ -47,18 +48,18 @@ def test_quaternion_slerp_bake_equals_interpolate():
 
 def test_euler_spin_keeps_keyed_turns():
     keys = np.radians([[0.0, 0.0, 0.0], [0.0, 0.0, 720.0]])
-    _, spun, _ = ok.bake_rotation([0.0, 10.0], keys, "fixed", "xyz")
+    spun = ok.bake_rotation([0.0, 10.0], keys, "fixed", "xyz").values
     np.testing.assert_allclose(np.degrees(spun[:, 2]), np.arange(0.0, 721.0, 72.0), atol=1e-9)
-    _, still, _ = ok.bake_rotation([0.0, 10.0], keys, "fixed", "xyz", keep_spins=False)
+    still = ok.bake_rotation([0.0, 10.0], keys, "fixed", "xyz", keep_spins=False).values
     np.testing.assert_allclose(still[:, 2], 0.0, atol=1e-12)
     # Even 180° per sample is unambiguous inside a keyed spin.
-    _, coarse, _ = ok.bake_rotation([0.0, 20.0], keys, "fixed", "xyz", step=5.0)
+    coarse = ok.bake_rotation([0.0, 20.0], keys, "fixed", "xyz", step=5.0).values
     np.testing.assert_allclose(np.degrees(coarse[:, 2]), [0, 180, 360, 540, 720], atol=1e-9)
 
 
 def test_axis_angle_spin_and_continuity():
     keys = np.array([[0.0, 0.0, 0.0, 1.0], [np.radians(400.0), 0.0, 0.0, 1.0]])
-    _, values, _ = ok.bake_rotation([0.0, 4.0], keys, "axis_angle")
+    values = ok.bake_rotation([0.0, 4.0], keys, "axis_angle").values
     np.testing.assert_allclose(np.degrees(values[:, 0]), [0, 100, 200, 300, 400], atol=1e-9)
     np.testing.assert_allclose(values[:, 1:], [[0, 0, 1]] * 5, atol=1e-12)
 
@@ -69,7 +70,8 @@ def test_euler_bake_is_slerp_and_continuous(order):
     keys = rng.uniform(-2.5, 2.5, size=(4, 3))
     frames = np.array([0.0, 7.0, 19.0, 30.0])
     # Keys this far apart turn more than half a turn: keep_spins would keep those turns.
-    times, values, _ = ok.bake_rotation(frames, keys, "fixed", order, step=0.5, keep_spins=False)
+    baked = ok.bake_rotation(frames, keys, "fixed", order, step=0.5, keep_spins=False)
+    times, values = baked.times, baked.values
     key_quats = ok.quat_from_angles(keys, order)
     assert (
         rotation_angle(
@@ -87,20 +89,19 @@ def test_euler_bake_is_slerp_and_continuous(order):
 
 def test_textbook_example_bake():
     keys = np.radians([[0.0, 90.0, 0.0], [90.0, 45.0, 90.0]])
-    _, values, _ = ok.bake_rotation([1.0, 21.0], keys, "fixed", "xyz")
+    values = ok.bake_rotation([1.0, 21.0], keys, "fixed", "xyz").values
     np.testing.assert_allclose(np.degrees(values[10]), [90.0, 67.5, 90.0], atol=1e-9)
     # The gimbal-locked first key takes its equivalent continuous with the path.
     np.testing.assert_allclose(np.degrees(values[0]), [90.0, 90.0, 90.0], atol=1e-9)
     assert rotation_angle(as_quats(values[:1], "fixed"), ok.quat_from_angles(keys[:1]))[0] < 1e-12
-    _, direct, _ = ok.bake_rotation([1.0, 21.0], keys, "fixed", "xyz", method="euler")
+    direct = ok.bake_rotation([1.0, 21.0], keys, "fixed", "xyz", method="euler").values
     np.testing.assert_allclose(np.degrees(direct[10]), [45.0, 67.5, 45.0], atol=1e-9)
 
 
 def test_stepped_segment_holds():
     keys = np.radians([[0.0, 0.0, 0.0], [0.0, 0.0, 90.0], [0.0, 0.0, 180.0]])
-    times, values, constant = ok.bake_rotation(
-        [0.0, 4.0, 8.0], keys, "fixed", "xyz", step=2.0, stepped=[True, False]
-    )
+    baked = ok.bake_rotation([0.0, 4.0, 8.0], keys, "fixed", "xyz", step=2.0, stepped=[True, False])
+    times, values, constant = baked.times, baked.values, baked.constant
     np.testing.assert_array_equal(times, [0.0, 4.0, 6.0, 8.0])
     np.testing.assert_array_equal(constant, [True, False, False, False])
     np.testing.assert_allclose(np.degrees(values[:, 2]), [0.0, 90.0, 135.0, 180.0], atol=1e-9)
@@ -113,7 +114,7 @@ def test_keys_timing_follows_the_curves():
     eased = u * u * (3 - 2 * u)
     curves = np.zeros((len(times), 3))
     curves[:, 2] = eased * keys[1, 2]
-    _, values, _ = ok.bake_rotation([0.0, 10.0], keys, "fixed", "xyz", curve_values=curves)
+    values = ok.bake_rotation([0.0, 10.0], keys, "fixed", "xyz", curve_values=curves).values
     np.testing.assert_allclose(values[:, 2], curves[:, 2], atol=1e-12)
 
 
@@ -151,10 +152,17 @@ def test_fit_keys_within_tolerance(representation):
     frames = np.array([1.0, 11.0, 31.0, 61.0])
     quats = rng.normal(size=(4, 4))
     keys = ok.convert_rotation(quats, "quaternion", representation, "xyz", "yzx")
-    times, values, constant = ok.bake_rotation(frames, keys, representation, "yzx", step=0.25)
+    baked = ok.bake_rotation(frames, keys, representation, "yzx", step=0.25)
+    times, values = baked.times, baked.values
     tol = np.radians(0.01)
-    kt, kv, kc, left, right, error = ok.fit_keys(
-        times, values, representation, "yzx", tol, required=np.isin(times, frames)
+    fit = ok.fit_keys(times, values, representation, "yzx", tol, required=np.isin(times, frames))
+    kt, kv, kc, left, right, error = (
+        fit.times,
+        fit.values,
+        fit.constant,
+        fit.handle_left,
+        fit.handle_right,
+        fit.max_error,
     )
     assert np.isin(frames, kt).all()
     assert not kc.any()
@@ -177,9 +185,10 @@ def test_fit_keys_keeps_stepped_segments():
     values = ok.quat_from_axis_angle([0, 0, 1], [0.0, 0.0, 0.0, 1.0, 1.2])
     constant = np.array([True, False, False, False, False])
     required = np.array([True, False, False, True, True])
-    kt, _, kc, _, _, _ = ok.fit_keys(
+    fit = ok.fit_keys(
         times, values, "quaternion", tolerance=1e-6, required=required, constant=constant
     )
+    kt, kc = fit.times, fit.constant
     np.testing.assert_array_equal(kt[:2], [0.0, 3.0])
     assert kc[0] and not kc[1:].any()
 
@@ -230,7 +239,8 @@ def z_keys(degrees):
 def test_animator_spins_are_kept(frames, degrees):
     # Closed form: Z is the keyed angle interpolated linearly (a turn about one axis at constant
     # speed), every frame; the keyed spin's end stays exactly as keyed.
-    times, values, _ = ok.bake_rotation(frames, z_keys(degrees), "fixed", "xyz", step=1.0)
+    baked = ok.bake_rotation(frames, z_keys(degrees), "fixed", "xyz", step=1.0)
+    times, values = baked.times, baked.values
     want = np.interp(times, frames, np.radians(degrees))
     np.testing.assert_allclose(values[:, 2], want, rtol=0, atol=1e-9)
     np.testing.assert_allclose(values[:, :2], 0.0, atol=1e-12)
@@ -255,7 +265,8 @@ def test_wrapped_dense_samples_are_not_spins(spacing):
     frames = np.arange(0.0, 120.0, spacing)
     keys = smooth_motion(frames).as_euler("xyz")
     assert (np.abs(np.diff(keys[:, 2])) > np.pi).sum() >= 3  # the data does wrap
-    times, values, _ = ok.bake_rotation(frames, keys, "fixed", "xyz", step=0.25)
+    baked = ok.bake_rotation(frames, keys, "fixed", "xyz", step=0.25)
+    times, values = baked.times, baked.values
     want = Slerp(frames, smooth_motion(frames))(times)
     got = Rotation.from_euler("xyz", values)
     assert (got * want.inv()).magnitude().max() < 1e-6
@@ -266,7 +277,7 @@ def test_wrapped_key_is_written_unwrapped():
     # 170, 179, -179 (= 181), -170 (= 190) degrees every frame: the key at -179 is written as 181,
     # the curve never jumps between the sample before a key and the key.
     frames = np.arange(4.0)
-    times, values, _ = ok.bake_rotation(frames, z_keys([170, 179, -179, -170]), "fixed", step=0.5)
+    values = ok.bake_rotation(frames, z_keys([170, 179, -179, -170]), "fixed", step=0.5).values
     np.testing.assert_allclose(
         np.degrees(values[:, 2]), [170, 174.5, 179, 180, 181, 185.5, 190], atol=1e-9
     )

@@ -55,7 +55,7 @@ def bezier(p, u):
 def measured_error(times, values, representation, fit, rng):
     """Largest angle between the stored curves and the slerp of the samples: at 64 points per
     check interval and at 2000 random times."""
-    kt, kv, _, left, right, _ = fit
+    kt, kv, left, right = fit.times, fit.values, fit.handle_left, fit.handle_right
     fractions = np.arange(64) / 64
     t = (times[:-1, None] + np.diff(times)[:, None] * fractions).ravel()
     t = np.concatenate([t, rng.uniform(times[0], times[-1], 2000), times[-1:]])
@@ -96,8 +96,8 @@ CASES = {"fast": fast_keys, "gimbal": gimbal_keys}
 def baked(keys, representation):
     frames, rot = keys
     values = ok.convert_rotation(rot.as_quat(scalar_first=True), "quaternion", representation)
-    times, samples, _ = ok.bake_rotation(frames, values, representation, ORDER, step=0.25)
-    return frames, times, samples
+    bake = ok.bake_rotation(frames, values, representation, ORDER, step=0.25)
+    return frames, bake.times, bake.values
 
 
 @pytest.mark.parametrize("tolerance_deg", [0.01, 0.1, 1.0])
@@ -108,10 +108,10 @@ def test_bound_holds_at_every_time(case, representation, tolerance_deg):
     frames, times, values = baked(CASES[case](rng, representation), representation)
     tol = np.radians(tolerance_deg)
     fit = ok.fit_keys(times, values, representation, ORDER, tol, required=np.isin(times, frames))
-    bound = fit[5]
+    bound = fit.max_error
     measured = measured_error(times, values, representation, fit, rng)
     assert measured <= bound + 1e-9
-    assert np.isin(frames, fit[0]).all()
+    assert np.isin(frames, fit.times).all()
     assert bound <= tol
 
 
@@ -129,9 +129,9 @@ def test_too_fast_for_the_check_times_is_refined(representation):
     values = ok.convert_rotation(quats, "quaternion", representation)
     tol = np.radians(0.01)
     fit = ok.fit_keys(times, values, representation, ORDER, tol)
-    assert len(fit[0]) > len(times)
-    assert measured_error(times, values, representation, fit, rng) <= fit[5] + 1e-9
-    assert fit[5] <= tol
+    assert len(fit.times) > len(times)
+    assert measured_error(times, values, representation, fit, rng) <= fit.max_error + 1e-9
+    assert fit.max_error <= tol
 
 
 def close_samples(representation):
@@ -144,7 +144,8 @@ def close_samples(representation):
     frames = np.asarray(frames - frames[0] + 1, dtype=np.float32).astype(np.float64)
     rot = random_walk(rng, len(frames), 0.02, 0.06)
     values = ok.convert_rotation(rot.as_quat(scalar_first=True), "quaternion", representation)
-    times, samples, _ = ok.bake_rotation(frames, values, representation, ORDER, step=0.25)
+    baked = ok.bake_rotation(frames, values, representation, ORDER, step=0.25)
+    times, samples = baked.times, baked.values
     at = np.searchsorted(frames, times)
     gap = np.minimum(
         np.abs(times - frames[np.clip(at, 0, len(frames) - 1)]),
@@ -171,10 +172,10 @@ def test_min_spacing_keeps_keys_apart(representation, tolerance_deg):
     _, (times, samples, ends) = close_samples(representation)
     tol = np.radians(tolerance_deg)
     fit = ok.fit_keys(times, samples, representation, ORDER, tol, required=ends, min_spacing=0.01)
-    assert np.diff(fit[0]).min() >= 0.01
+    assert np.diff(fit.times).min() >= 0.01
     rng = np.random.default_rng(6)
-    assert measured_error(times, samples, representation, fit, rng) <= fit[5] + 1e-9
-    assert fit[5] <= tol
+    assert measured_error(times, samples, representation, fit, rng) <= fit.max_error + 1e-9
+    assert fit.max_error <= tol
 
 
 @pytest.mark.parametrize("representation", REPRESENTATIONS)
@@ -182,7 +183,7 @@ def test_without_min_spacing_keys_can_be_closer_than_blender_keeps(representatio
     (times, samples, ends), _ = close_samples(representation)
     assert np.diff(times).min() < 0.01
     fit = ok.fit_keys(times, samples, representation, ORDER, np.radians(0.1), required=ends)
-    assert np.diff(fit[0]).min() < 0.01
+    assert np.diff(fit.times).min() < 0.01
 
 
 def test_min_spacing_is_a_finite_time():

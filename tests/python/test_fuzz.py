@@ -25,10 +25,11 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation, Slerp
 
-ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
-REPRESENTATIONS = ("quaternion", "axis_angle", "fixed", "euler")
+# The names each argument accepts, from the module (test_api.py checks them against the parsers).
+ORDERS = tuple(ok.ORDERS)
+REPRESENTATIONS = tuple(ok.REPRESENTATIONS)
 WIDTH = {"quaternion": 4, "axis_angle": 4, "fixed": 3, "euler": 3}
-BAKE_METHODS = ("slerp", "squad", "nlerp", "euler", "axis_angle", "expmap")
+BAKE_METHODS = tuple(ok.METHODS)
 MAX = float(np.finfo(float).max)
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 UNIT_TOL = 1e-9
@@ -512,7 +513,7 @@ def bad_key_times(t):
 @settings(max_examples=EXAMPLES)
 @given(st.data())
 def test_interpolate(data):
-    method = data.draw(st.sampled_from(["slerp", "squad", "nlerp"]))
+    method = data.draw(st.sampled_from(list(ok.INTERPOLATION_METHODS)))
     k, s = data.draw(st.integers(0, 6)), data.draw(st.integers(0, 8))
     times = data.draw(key_times_strategy(k))
     keys = stack(data, quat_rows, (k,), (4,))
@@ -687,7 +688,8 @@ def test_bake_rotation(data):
         assert not passed and "in curve_values" in out, out
         return
     assert passed, out
-    t, v, c = out
+    t, v, c = out.times, out.values, out.constant
+    np.testing.assert_array_equal(out.offsets, [0, len(t)])
     assert_float64(t, v)
     assert v.shape == (len(t), width) and c.shape == (len(t),) and c.dtype == np.bool_
     assert_finite(t, v)
@@ -755,7 +757,9 @@ def test_fit_keys(data):
         assert not passed and "beyond float32's range" in out, out  # Blender cannot store it
         return
     assert passed, out
-    kt, kv, kc, left, right, error = out
+    kt, kv, kc, error = out.times, out.values, out.constant, out.max_error
+    left, right = out.handle_left, out.handle_right
+    np.testing.assert_array_equal(out.offsets, [0, len(kt)])
     n = len(kt)
     assert (
         kv.shape == (n, width) and kc.shape == (n,) and left.shape == right.shape == (n, width, 2)
@@ -812,7 +816,12 @@ CALL_IDS = [f"{name}{i}" for i, (name, _, _) in enumerate(CALLS)]
 
 
 def results(out):
-    return [np.asarray(x) for x in (out if isinstance(out, tuple) else (out,))]
+    """The arrays of a result: a tuple's items, a result class's fields, or the array itself."""
+    if isinstance(out, tuple):
+        return [np.asarray(x) for x in out]
+    if isinstance(out, np.ndarray):
+        return [out]
+    return [np.asarray(getattr(out, f)) for f in sorted(dir(out)) if not f.startswith("_")]
 
 
 def assert_same(a, b):
@@ -1157,7 +1166,8 @@ def test_curve_progress_far_from_the_keys():
     # K18: curves far from the keys hold the progress at a thousand key changes: unit samples.
     keys = [[1, 0, 0, 0], [0, 1, 0, 0]]
     curves = [[1, 0, 0, 0], [1e308, -1e308, 0, 0], [0, 1, 0, 0]]
-    t, v, _ = ok.bake_rotation([0, 1], keys, step=0.5, curve_values=curves)
+    baked = ok.bake_rotation([0, 1], keys, step=0.5, curve_values=curves)
+    t, v = baked.times, baked.values
     np.testing.assert_array_equal(t, [0.0, 0.5, 1.0])
     assert_unit(v)
     curves[1][0] = math.nan
@@ -1187,14 +1197,14 @@ def test_angle_keys_at_the_limit():
     # ~1e-7 rad at this size), and at the keys it keeps their orientations.
     keys = np.array([[1e9, 0.3, -1e9], [1e9 - 40.0, 0.5, -1e9 + 7.0]])
     turns = 2 * np.pi * np.round(keys[0] / (2 * np.pi))
-    _, v, _ = ok.bake_rotation([0.0, 12.0], keys, "fixed", method="axis_angle")
-    _, small, _ = ok.bake_rotation([0.0, 12.0], keys - turns, "fixed", method="axis_angle")
+    v = ok.bake_rotation([0.0, 12.0], keys, "fixed", method="axis_angle").values
+    small = ok.bake_rotation([0.0, 12.0], keys - turns, "fixed", method="axis_angle").values
     np.testing.assert_allclose(v - turns, small, rtol=0, atol=1e-6)
     for i in (0, -1):
         assert abs(abs(ok.quat_from_angles(keys[i]) @ ok.quat_from_angles(v[i])) - 1) < 1e-12
     # Axis components of any size are axes (1e300 and denormals): unit axes in between.
     aa = [[0.5, 1e300, 0, 0], [2.0, 0, 1e-320, 0]]
-    _, v, _ = ok.bake_rotation([0.0, 1.0], aa, "axis_angle", step=0.25)
+    v = ok.bake_rotation([0.0, 1.0], aa, "axis_angle", step=0.25).values
     assert_unit(v[1:-1, 1:])
     got, want = (ok.convert_rotation(x, "axis_angle", "quaternion") for x in (v[[0, -1]], aa))
     np.testing.assert_allclose(np.abs(np.sum(got * want, axis=1)), 1.0, rtol=0, atol=1e-12)
@@ -1216,9 +1226,12 @@ def test_fit_handles_at_any_spacing(exponent):
     values = np.array([[0.0, 0, 0], [0.3, 0.1, 0], [0.5, -0.2, 0.1], [0.2, 0, 0], [0.0, 0, 0]])
     want = ok.fit_keys(times, values, "fixed", tolerance=1e-2, candidate=[True] * 5)
     got = ok.fit_keys(times * scale, values, "fixed", tolerance=1e-2, candidate=[True] * 5)
-    np.testing.assert_array_equal(got[0], want[0] * scale)
-    assert got[5] == want[5]
-    for g, w in zip(got[3:5], want[3:5], strict=True):
+    np.testing.assert_array_equal(got.times, want.times * scale)
+    assert got.max_error == want.max_error
+    for g, w in (
+        (got.handle_left, want.handle_left),
+        (got.handle_right, want.handle_right),
+    ):
         assert_finite(g)
         np.testing.assert_allclose(g[..., 0], w[..., 0] * scale, rtol=1e-12)
         np.testing.assert_allclose(g[..., 1], w[..., 1], rtol=1e-9, atol=1e-12)
@@ -1228,9 +1241,8 @@ def test_fit_extreme_inputs_give_finite_handles_or_refusals():
     # K22: the reproducer (slope 1e310 per unit of time) and spacings float32 cannot hold: finite
     # handles and a finite bound of at most π.
     for times in ([0.0, 1e-300, 2e-300], [0.0, 5e-324, 1e38]):
-        _, _, _, left, right, error = ok.fit_keys(
-            times, [[0.0, 0, 0], [1e10, 0, 0], [0.0, 0, 0]], "fixed"
-        )
+        fit = ok.fit_keys(times, [[0.0, 0, 0], [1e10, 0, 0], [0.0, 0, 0]], "fixed")
+        left, right, error = fit.handle_left, fit.handle_right, fit.max_error
         assert_finite(left, right)
         assert 0.0 <= error <= math.pi
     with pytest.raises(ValueError, match=r"beyond float32's range .* in times at index 1$"):
@@ -1250,7 +1262,8 @@ def test_fit_refuses_quaternion_channels_near_1e300():
     refused = r"^fit_keys: beyond float32's range .* in values at index 0$"
     with pytest.raises(ValueError, match=refused):
         ok.fit_keys(times, rows * 1e300, tolerance=1e-4)
-    kt, kv, _, _, _, error = ok.fit_keys(times, rows * 1e37, tolerance=1e-4)
+    fit = ok.fit_keys(times, rows * 1e37, tolerance=1e-4)
+    kt, kv, error = fit.times, fit.values, fit.max_error
     assert math.isfinite(error) and error <= 1e-4
     got = Rotation.from_quat(kv, scalar_first=True)
     want = Slerp(times, Rotation.from_quat(rows, scalar_first=True))(kt)

@@ -26,7 +26,7 @@ from orientkit_oracle import (
 )
 from scipy.spatial.transform import Rotation, Slerp
 
-METHODS = ("slerp", "squad", "nlerp")
+METHODS = tuple(ok.INTERPOLATION_METHODS)
 N = 1000
 TOL = 1e-12
 

@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 
 N = 1000
 TOL = 1e-12
-METHODS = ("nearest", "cross")
+METHODS = tuple(ok.ORTHO_METHODS)
 
 
 def rng(seed):
@@ -301,7 +301,8 @@ def scaled_ref(m, method, keep_scale):
 @pytest.mark.parametrize("method", METHODS)
 def test_scaled_matches_the_oracle(method, keep_scale):
     m, made = scaled_matrices(20)
-    out, before, after = ok.orthonormalize_scaled(m, method, keep_scale=keep_scale)
+    repaired = ok.orthonormalize_scaled(m, method, keep_scale=keep_scale)
+    out, before, after = repaired.matrices, repaired.error_before, repaired.error_after
     assert out.shape == m.shape and before.shape == after.shape == (len(m),)
     ref, ref_before, scale = scaled_ref(m, method, keep_scale)
     np.testing.assert_array_equal(np.sign(scale), np.sign(made))
@@ -323,7 +324,8 @@ def test_scaled_rotation_part_is_scipys_rotation(method):
     # the mirrored ones included (their scale is negative, their rotation proper).
     rots = random_rotations(21, N)
     scale = 10.0 ** rng(22).uniform(-2, 2, (N, 3)) * np.where(np.arange(N) % 2, -1.0, 1.0)[:, None]
-    out, _, after = ok.orthonormalize_scaled(rots * scale[:, None, :], method, keep_scale=False)
+    repaired = ok.orthonormalize_scaled(rots * scale[:, None, :], method, keep_scale=False)
+    out, after = repaired.matrices, repaired.error_after
     expected = Rotation.from_matrix(rots).as_matrix() * np.sign(scale)[:, :1, None]
     np.testing.assert_allclose(out, expected, rtol=0, atol=TOL)
     assert np.all(after < 1e-14)
@@ -333,8 +335,8 @@ def test_scaled_rotation_part_is_scipys_rotation(method):
 def test_scaled_of_unit_scale_is_orthonormalize(method):
     m = np.eye(3) + 0.05 * rng(23).standard_normal((200, 3, 3))
     m /= np.linalg.norm(m, axis=-2)[:, None, :]
-    out, _, _ = ok.orthonormalize_scaled(m, method)
-    unit, _, _ = ok.orthonormalize_scaled(m, method, keep_scale=False)
+    out = ok.orthonormalize_scaled(m, method).matrices
+    unit = ok.orthonormalize_scaled(m, method, keep_scale=False).matrices
     np.testing.assert_allclose(out, ok.orthonormalize(m, method), rtol=0, atol=4 * EPS)
     np.testing.assert_allclose(unit, ok.orthonormalize(m, method), rtol=0, atol=4 * EPS)
 
@@ -342,15 +344,16 @@ def test_scaled_of_unit_scale_is_orthonormalize(method):
 def test_scaled_batches_and_defaults():
     m, _ = scaled_matrices(24, 10)
     m = m.reshape(2, 5, 3, 3)
-    out, before, after = ok.orthonormalize_scaled(m)  # nearest, keep_scale
+    repaired = ok.orthonormalize_scaled(m)  # nearest, keep_scale
+    out, before, after = repaired.matrices, repaired.error_before, repaired.error_after
     assert out.shape == (2, 5, 3, 3) and before.shape == after.shape == (2, 5)
     flat = ok.orthonormalize_scaled(m.reshape(-1, 3, 3), "nearest", keep_scale=True)
-    np.testing.assert_array_equal(out.reshape(-1, 3, 3), flat[0])
-    np.testing.assert_array_equal(before.ravel(), flat[1])
+    np.testing.assert_array_equal(out.reshape(-1, 3, 3), flat.matrices)
+    np.testing.assert_array_equal(before.ravel(), flat.error_before)
     single = ok.orthonormalize_scaled(m[1, 2])
-    assert single[0].shape == (3, 3) and single[1].shape == ()
-    np.testing.assert_array_equal(single[0], out[1, 2])
-    f32 = ok.orthonormalize_scaled(m.astype(np.float32))[0]
+    assert single.matrices.shape == (3, 3) and single.error_before.shape == ()
+    np.testing.assert_array_equal(single.matrices, out[1, 2])
+    f32 = ok.orthonormalize_scaled(m.astype(np.float32)).matrices
     assert f32.dtype == np.float64
 
 
@@ -358,7 +361,7 @@ def test_scaled_batches_and_defaults():
 def test_scaled_extreme_scales(scale):
     # Column lengths are not sqrt(c . c), which would under/overflow here.
     m, _ = scaled_matrices(25, 50)
-    out, _, _ = ok.orthonormalize_scaled(m * scale, "nearest")
+    out = ok.orthonormalize_scaled(m * scale, "nearest").matrices
     ref, _, _ = scaled_ref(m, "nearest", True)
     np.testing.assert_allclose(out / scale, ref, rtol=0, atol=TOL * 100)
 
@@ -380,8 +383,12 @@ def test_scale_tolerance_resets_drift_and_keeps_intended_scale(method):
     scale = np.array(
         [[1.0004, 0.9993, 1.0], [2.0, 1.0002, 0.5], [1.01, 1.0, 1.0], [-1.0008, -1.0, -0.9995]]
     )
-    out, before, after, reset = ok.orthonormalize_scaled(
-        rots * scale[:, None, :], method, scale_tolerance=1e-3
+    repaired = ok.orthonormalize_scaled(rots * scale[:, None, :], method, scale_tolerance=1e-3)
+    out, before, after, reset = (
+        repaired.matrices,
+        repaired.error_before,
+        repaired.error_after,
+        repaired.columns_reset,
     )
     assert reset.dtype == np.int32 and reset.shape == (4,)
     np.testing.assert_array_equal(reset, [2, 1, 0, 2])
@@ -392,10 +399,15 @@ def test_scale_tolerance_resets_drift_and_keeps_intended_scale(method):
     sign = np.sign(scale[:, :1, None])
     np.testing.assert_allclose(out / expected[:, None, :], rots * sign, rtol=0, atol=TOL)
     assert np.all(after < 1e-14) and np.all(before < 1e-14)
-    # Without scale_tolerance the same call keeps every length and returns three arrays.
-    assert len(ok.orthonormalize_scaled(rots * scale[:, None, :], method)) == 3
+    # Without scale_tolerance the same call keeps every length and resets no column.
+    kept = ok.orthonormalize_scaled(rots * scale[:, None, :], method)
+    np.testing.assert_allclose(np.linalg.norm(kept.matrices, axis=-2), np.abs(scale), rtol=1e-12)
+    assert kept.columns_reset.dtype == np.int32
+    np.testing.assert_array_equal(kept.columns_reset, [0, 0, 0, 0])
     # An infinite tolerance counts every length off 1 (of the quarter turns: exactly).
-    off = ok.orthonormalize_scaled(rots * scale[:, None, :], method, scale_tolerance=np.inf)[3]
+    off = ok.orthonormalize_scaled(
+        rots * scale[:, None, :], method, scale_tolerance=np.inf
+    ).columns_reset
     np.testing.assert_array_equal(off, [2, 3, 1, 2])
     with pytest.raises(ValueError, match="scale_tolerance"):
         ok.orthonormalize_scaled(rots, method, scale_tolerance=-1.0)

@@ -8,8 +8,8 @@ row/column indexing, m[..., i, j] = row i, column j.
 Every function accepts any array-like of real numbers (float64, float32, integers, booleans;
 converted to float64) and returns float64 arrays; strings (even "0.5"), complex numbers,
 datetimes and objects are refused with ValueError. Leading dimensions broadcast as in numpy.
-Bad input raises ValueError naming the function, the argument, what is wrong and the first
-offending index; nothing is returned then.
+Bad input raises InputError (a ValueError) naming the function, the argument, what is wrong and
+the first offending index, in its message and as attributes; nothing is returned then.
 
 Axis orders: "xyz" "xzy" "yxz" "yzx" "zxy" "zyx" "xyx" "xzx" "yxy" "yzy" "zxz" "zyz".
 kind="fixed": R = R_o3(a3) R_o2(a2) R_o1(a1); kind="euler": R = R_o1(a1) R_o2(a2) R_o3(a3);
@@ -26,10 +26,105 @@ import numpy.typing as npt
 
 ArrayLike = npt.ArrayLike
 Array = npt.NDArray[np.float64]
+Offsets = npt.NDArray[np.int64]
 Order = Literal["xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz"]
 Kind = Literal["fixed", "euler"]
 
 __version__: str
+
+# The names each string argument accepts, name -> one-line description, in a fixed order; the
+# native tables are their only source.
+METHODS: dict[str, str]
+"""bake_rotation(method=): slerp, squad, nlerp, euler, axis_angle, expmap."""
+INTERPOLATION_METHODS: dict[str, str]
+"""interpolate(method=): slerp, squad, nlerp."""
+REPRESENTATIONS: dict[str, str]
+"""representation=, source=, target=: quaternion, axis_angle, fixed, euler."""
+ORDERS: dict[str, str]
+"""order=: the 12 axis orders with no axis repeated next to itself."""
+ORTHO_METHODS: dict[str, str]
+"""orthonormalize(method=), orthonormalize_scaled(method=): nearest, cross."""
+
+class InputError(ValueError):
+    """Bad input to a function of this module. str() is "<function>: <problem>", followed by
+    " in <argument> at index <i>" where an element is at fault and, in a call with offsets=,
+    " (owner <j>)"."""
+
+    function: str
+    """The function the error comes from, e.g. "bake_rotation"."""
+    argument: str | None
+    """The parameter at fault, e.g. "key_values"; None where no single one is (shapes that do
+    not broadcast)."""
+    index: int | None
+    """The first offending element of `argument` as passed (flat over its leading dimensions;
+    in a call with offsets= the row over all owners); None for a number or a name argument."""
+    owner: int | None
+    """In a call with offsets=: the owner (curve) the error belongs to; else None."""
+
+class BakeResult:
+    """bake_rotation's samples; owner j's are rows offsets[j]:offsets[j+1] (read-only fields)."""
+
+    @property
+    def times(self) -> Array:
+        """(S,) sample times, increasing within each owner."""
+    @property
+    def values(self) -> Array:
+        """(S, C) values in the keys' representation."""
+    @property
+    def constant(self) -> npt.NDArray[np.bool_]:
+        """(S,) True where a sample starts a stepped segment."""
+    @property
+    def offsets(self) -> Offsets:
+        """(O+1,) the owners' first rows and S; [0, S] for one owner."""
+
+class FitResult:
+    """fit_keys' keys; curve j's are rows offsets[j]:offsets[j+1] (read-only fields)."""
+
+    @property
+    def times(self) -> Array:
+        """(N,) key times."""
+    @property
+    def values(self) -> Array:
+        """(N, C) key values."""
+    @property
+    def constant(self) -> npt.NDArray[np.bool_]:
+        """(N,) True where a key starts a stepped segment."""
+    @property
+    def handle_left(self) -> Array:
+        """(N, C, 2) left handles (time, value)."""
+    @property
+    def handle_right(self) -> Array:
+        """(N, C, 2) right handles (time, value)."""
+    @property
+    def max_error(self) -> float | Array:
+        """The bound in radians: a float for one curve, (O,) float64 with offsets=."""
+    @property
+    def offsets(self) -> Offsets:
+        """(O+1,) the curves' first keys and N; [0, N] for one curve."""
+
+class OrthonormalizeResult:
+    """orthonormalize_scaled's repair (read-only fields)."""
+
+    @property
+    def matrices(self) -> Array:
+        """(..., 3, 3) repaired matrices."""
+    @property
+    def error_before(self) -> Array:
+        """(...) max |X^T X - I| of the rotation part before the repair."""
+    @property
+    def error_after(self) -> Array:
+        """(...) the same after the repair."""
+    @property
+    def columns_reset(self) -> npt.NDArray[np.int32]:
+        """(...) columns whose length became 1 by scale_tolerance; all zero without it."""
+
+class SampleTimes:
+    """bake_sample_times with offsets=: owner j's times are rows offsets[j]:offsets[j+1]."""
+
+    @property
+    def times(self) -> Array: ...
+    @property
+    def offsets(self) -> Offsets: ...
 
 def quat_multiply(a: ArrayLike, b: ArrayLike) -> Array:
     """Hamilton product a b of (..., 4) arrays; as rotations, b is applied first."""
@@ -111,9 +206,9 @@ def orthonormalize_scaled(
     method: Literal["nearest", "cross"] = "nearest",
     keep_scale: bool = True,
     scale_tolerance: float | None = None,
-) -> tuple[Array, Array, Array] | tuple[Array, Array, Array, Array]:
-    """(..., 3, 3) scaled matrices (rotation times column scale) -> (matrices (..., 3, 3),
-    error_before (...), error_after (...)).
+) -> OrthonormalizeResult:
+    """(..., 3, 3) scaled matrices (rotation times column scale) -> OrthonormalizeResult
+    (matrices (..., 3, 3), error_before (...), error_after (...), columns_reset (...) int32).
 
     The scale of column j is its length; a negative determinant (a mirror) makes all three
     scale factors negative, as Blender decomposes such a matrix, so the rotation part M / scale
@@ -124,7 +219,7 @@ def orthonormalize_scaled(
 
     scale_tolerance (with keep_scale) tells drift from intended scale: a column length within
     it of 1 is drift and becomes exactly 1 (the mirror's sign kept), a larger difference is
-    kept; the result then has a fourth array, (...) int32, the columns reset per matrix."""
+    kept; columns_reset counts the columns reset per matrix (all zero without scale_tolerance)."""
 
 Representation = Literal["quaternion", "axis_angle", "fixed", "euler"]
 
@@ -134,7 +229,8 @@ def bake_sample_times(
     start: float | None = None,
     end: float | None = None,
     stepped: ArrayLike | None = None,
-) -> Array:
+    offsets: ArrayLike | None = None,
+) -> Array | SampleTimes:
     """The sample times bake_rotation uses: the step grid over [start, end] (default: the key
     range), the end, every key in the range, none strictly inside a stepped segment; increasing
     and within [start, end].
@@ -143,6 +239,8 @@ def bake_sample_times(
     frame range at 4 checks per frame is 4.2e6); beyond it ValueError names `step`. start and end
     that are not numbers raise TypeError; stepped (K-1,) flags are booleans or integers (NaN,
     strings refused).
+
+    With offsets= (as bake_rotation takes it): SampleTimes, every owner's times concatenated.
     """
 
 def bake_rotation(
@@ -157,8 +255,10 @@ def bake_rotation(
     stepped: ArrayLike | None = None,
     keep_spins: bool = True,
     curve_values: ArrayLike | None = None,
-) -> tuple[Array, Array, npt.NDArray[np.bool_]]:
-    """Bakes keys (K,), (K, C) into (times (S,), values (S, C), constant (S,)).
+    offsets: ArrayLike | None = None,
+) -> BakeResult:
+    """Bakes keys (K,), (K, C) into BakeResult(times (S,), values (S, C), constant (S,),
+    offsets (O+1,)).
 
     Values: 'quaternion' [w, x, y, z], 'axis_angle' [angle, x, y, z], 'fixed'/'euler' angles in
     `order`; continuous from sample to sample, keyed values kept at key times. stepped (K-1,)
@@ -169,6 +269,13 @@ def bake_rotation(
     Limits: the sample count of bake_sample_times; angle keys (fixed/euler angles, the
     axis-angle angle) at most 1e9 rad in magnitude, beyond which a double keeps too few digits
     of the angle within a turn to unwrap it (ValueError naming key_values and the key).
+
+    Many owners in one call: offsets (O+1,) int64, 0 first, increasing by at least 1, K last;
+    owner j's keys are rows offsets[j]:offsets[j+1]. All owners share representation, order,
+    method, step and keep_spins; start and end are a number or (O,) (None: each owner's own key
+    range), stepped is (K - O,) (each owner's K_j - 1 flags in turn), curve_values the owners'
+    bake_sample_times rows in turn. Owner j's samples are rows result.offsets[j]:offsets[j+1],
+    exactly its one-owner bake. An error's index is the row over all owners, owner its owner.
     """
 
 def convert_rotation(
@@ -190,11 +297,13 @@ def fit_keys(
     constant: ArrayLike | None = None,
     candidate: ArrayLike | None = None,
     min_spacing: float = 0.0,
-) -> tuple[Array, Array, npt.NDArray[np.bool_], Array, Array, float]:
+    offsets: ArrayLike | None = None,
+) -> FitResult:
     """The fewest Bezier keys reproducing a densely sampled orientation curve (M,), (M, C)
-    within `tolerance` radians at every time: (times (N,), values (N, C), constant (N,),
-    handle_left (N, C, 2), handle_right (N, C, 2), max_error). Handles are (time, value) at a
-    third of each segment (Blender's BEZIER keys with FREE handles). required/constant/candidate:
+    within `tolerance` radians at every time: FitResult(times (N,), values (N, C), constant
+    (N,), handle_left (N, C, 2), handle_right (N, C, 2), max_error, offsets (O+1,)). Handles
+    are (time, value) at a third of each segment (Blender's BEZIER keys with FREE handles).
+    required/constant/candidate:
     (M,) boolean or integer flags (default: first and last / none / integer times). Keys other
     than required ones are at least `min_spacing` apart, and inserted samples never closer
     (Blender merges keys closer than 0.01 frame when an F-curve is updated).
@@ -211,4 +320,9 @@ def fit_keys(
 
     Limit: times and values at most float32's 3.4e38 in magnitude (what Blender can store);
     ValueError names the argument and the first index beyond it.
+
+    Many curves in one call: offsets (O+1,) as bake_rotation takes it, over the M samples of
+    times, values, required, constant and candidate; all curves share tolerance and
+    min_spacing. Curve j's keys are rows result.offsets[j]:offsets[j+1], exactly its one-curve
+    fit, and max_error is (O,).
     """
