@@ -10,9 +10,8 @@ denormals, 1e300, zeros, zero quaternions, gimbal lock, rank-1 and singular matr
 reflections. Examples are small and bake ranges are bounded (at most a few thousand samples), so
 the file runs in seconds.
 
-The native bugs this file and fuzz/fuzz_batch.cpp found (known issues K1-K24 of
-docs/reliability.md) are fixed; no input class is excused. Each keeps a test of its smallest
-input's value at the end of the file.
+No input class is excused. The end of the file checks the values at the edges of the double
+range (and the other inputs docs/reliability.md tables) one small input each.
 """
 
 import math
@@ -88,7 +87,7 @@ SCALES = (1.0, 0.5, 3.0, 1e-300, 5e-324, 1e-154, 1e154, 1e300)
 
 
 def extreme(*arrays):
-    """Whether any value is beyond ~1e±150 (the class of most known issues)."""
+    """Whether any value is beyond ~1e±150 (where most edge cases of the double range lie)."""
     for a in arrays:
         a = np.abs(np.asarray(a, dtype=float))
         a = a[np.isfinite(a) & (a > 0)]
@@ -966,7 +965,7 @@ def test_interpolate_tiny_key_spacing():
         assert_unit(out)
 
 
-# --- known issues fixed (docs/reliability.md "Known issues fixed"): the values -------------
+# --- values at the edges of the double range -------------------------------------------
 
 
 def same_rotation(a, b, tol=1e-12):
@@ -974,7 +973,7 @@ def same_rotation(a, b, tol=1e-12):
     assert np.abs(np.einsum("...i,...i->...", a, b)) == pytest.approx(1.0, abs=tol)
 
 
-def test_fixed_k1_multiply_range():
+def test_multiply_range():
     # [1,1,1,1]^2 = [-2, 2, 2, 2]; beyond the double range: ValueError, not NaN.
     out = ok.quat_multiply([1e200] * 4, [1e100] * 4)
     np.testing.assert_allclose(out, [-2e300, 2e300, 2e300, 2e300], rtol=1e-15)
@@ -984,7 +983,7 @@ def test_fixed_k1_multiply_range():
         ok.quat_multiply([[1, 0, 0, 0], [1e300] * 4], [1e300] * 4)
 
 
-def test_fixed_k2_inverse_range():
+def test_inverse_range():
     np.testing.assert_allclose(ok.quat_inverse([1e-308, 0, 0, 0]), [1e308, 0, 0, 0], rtol=1e-15)
     np.testing.assert_allclose(
         ok.quat_inverse([1e300] * 4), [0.25e-300, -0.25e-300, -0.25e-300, -0.25e-300], rtol=1e-15
@@ -995,7 +994,7 @@ def test_fixed_k2_inverse_range():
         ok.quat_inverse([5e-324, 0.0, 0.0, 0.0])
 
 
-def test_fixed_k3_rotate_near_the_maximum():
+def test_rotate_near_the_maximum():
     # A half turn about z takes x to -x; a 45° turn of (max, max, 0) would leave the range.
     np.testing.assert_allclose(
         ok.quat_rotate([0, 0, 0, 1], [1e308, 0, 0]), [-1e308, 0, 0], rtol=1e-15, atol=1e293
@@ -1009,7 +1008,7 @@ def test_fixed_k3_rotate_near_the_maximum():
         ok.quat_rotate(eighth, [MAX, MAX, 0])
 
 
-def test_fixed_k4_from_matrix_huge_entries():
+def test_from_matrix_huge_entries():
     from scipy.spatial.transform import Rotation
 
     r = Rotation.from_rotvec([0.3, -1.2, 2.0])
@@ -1021,14 +1020,14 @@ def test_fixed_k4_from_matrix_huge_entries():
     assert out[0] >= 0
 
 
-def test_fixed_k5_expmap_beyond_the_maximum():
+def test_expmap_beyond_the_maximum():
     # A rotation about (1, 1, 0); one ulp of |v| is 2^971 rad here, so the angle is arbitrary.
     out = ok.quat_from_expmap([MAX, MAX, 0.0])
     assert_unit(out)
     assert out[1] == out[2] and out[3] == 0
 
 
-def test_fixed_k6_denormal_vector_part():
+def test_denormal_vector_part():
     v = np.array([-1.6304166312761136e-322, 1e-320, 0.0])
     q = [math.pi / 2, *v]
     scaled = np.ldexp(v, 1070)  # exact: the direction at a normal scale
@@ -1042,7 +1041,7 @@ def test_fixed_k6_denormal_vector_part():
     assert_unit(out[:, 1:])
 
 
-def test_fixed_k7_huge_t():
+def test_huge_t():
     # nlerp: ((1 - t) q0 + t q1) / |.| -> (-1, 1, 0, 0) / sqrt 2 for t -> inf.
     out = ok.nlerp([1.0, 0, 0, 0], [0.0, 1, 0, 0], 1e300)
     np.testing.assert_allclose(out, [-math.sqrt(0.5), math.sqrt(0.5), 0, 0], rtol=1e-15)
@@ -1053,7 +1052,7 @@ def test_fixed_k7_huge_t():
     assert_unit(ok.slerp([0.9, 0.1, 0.3, 0.2], [0.1, 0.9, -0.3, 0.2], [MAX, -MAX, 1e308]))
 
 
-def test_fixed_k8_slerp_nearly_antipodal():
+def test_slerp_nearly_antipodal():
     q0 = np.array([-0.5, -0.5, -0.5, -0.5 * (1 - 4e-13)])
     q0 /= np.linalg.norm(q0)
     q1 = np.array([0.5] * 4)
@@ -1070,7 +1069,7 @@ def test_fixed_k8_slerp_nearly_antipodal():
         assert angle(out, q1) == pytest.approx((1 - t) * theta, abs=1e-12)
 
 
-def test_fixed_k9_continuous_tiny_and_huge():
+def test_continuous_tiny_and_huge():
     out = ok.quat_make_continuous([[1e-200, 0, 0, 0], [-1e-200, 0, 0, 0]])
     assert out[1, 0] == 1e-200
     # The plain dot 1e600 - 2e600 is NaN; the sign of the true one is negative.
@@ -1078,9 +1077,9 @@ def test_fixed_k9_continuous_tiny_and_huge():
     np.testing.assert_array_equal(out[1], [-1e300, 2e300, -0.0, -0.0])
 
 
-def test_fixed_k10_k11_key_time_scale_does_not_matter():
+def test_key_time_scale_does_not_matter():
     # Only ratios of key times matter: times scaled by a power of two (exact) to denormal spacing
-    # (K10) or to differences beyond the double maximum (K11) give the same samples.
+    # or to differences beyond the double maximum give the same samples.
     times = np.array([-1.75, 0.5, 1.5, 1.75])  # 2.25 * 2^1023 overflows
     keys = np.array([[1, 0, 0, 0], [0.6, 0.8, 0, 0], [0, 0.6, 0.8, 0], [0.5, 0.5, 0.5, 0.5]])
     samples = np.array([-1.75, -0.5, 0.5, 0.75, 1.0, 1.5, 1.625, 1.75])
@@ -1100,7 +1099,7 @@ def test_fixed_k10_k11_key_time_scale_does_not_matter():
     )
 
 
-def test_fixed_k12_cross_nearly_parallel():
+def test_cross_nearly_parallel():
     # Columns 1e-13 apart: a rotation to rounding, column 0 along c0.
     m = np.array([[1.0, 0.3, 0.0], [2.0, 0.6 + 1e-13, 0.0], [3.0, 0.9, 1.0]])
     out = ok.orthonormalize(m, "cross")
@@ -1112,7 +1111,7 @@ def test_fixed_k12_cross_nearly_parallel():
         ok.orthonormalize([[1.0, 0.3, 0.0], [2.0, 0.6, 0.0], [3.0, 0.9, 1.0]], "cross")
 
 
-def test_fixed_k13_cross_column_sizes():
+def test_cross_column_sizes():
     # Only the columns' directions matter: 1e160 beside 1 is the same as 1 beside 1.
     m = np.array([[0.0, 0.0, 0.0], [1.0, 1e160, 0.0], [1.0, 1.0, 1.0]])
     unit = m.copy()
@@ -1123,11 +1122,11 @@ def test_fixed_k13_cross_column_sizes():
     np.testing.assert_allclose(out[:, 0], [0, math.sqrt(0.5), math.sqrt(0.5)], rtol=0, atol=2e-16)
 
 
-# --- fixed issues K14-K24 (docs/reliability.md): regression tests --------------------------
+# --- sample counts, bake ranges, fit spacings and argument types ---------------------------
 
 
 def test_sample_count_limit():
-    # K14: more than 10^7 samples per call is refused (1e-300 used to overflow float -> size_t);
+    # More than 10^7 samples per call is refused (also a step of 1e-300, beyond size_t);
     # a 1 048 574-frame range at 4 checks per frame (4.2e6 samples) is not.
     for step in (1e-300, 1e-9, 1e-7):
         with pytest.raises(
@@ -1141,13 +1140,13 @@ def test_sample_count_limit():
 
 
 def test_denormal_step_gives_distinct_samples():
-    # K15: 1e-6 step underflows to 0; equal times still merge.
+    # A 1e-6 step that underflows to 0 next to the times: equal times still merge.
     t = ok.bake_sample_times([0.0, 1e-323], step=1e-323)
     np.testing.assert_array_equal(t, [0.0, 1e-323])
 
 
 def test_range_across_the_doubles():
-    # K16: i * step overflows; the samples are still the grid, finite and within the range.
+    # Where i * step overflows the samples are still the grid, finite and within the range.
     t = ok.bake_sample_times([0.0, 1.0], start=-MAX, end=-1e-300, step=MAX / 3)
     assert_finite(t)
     assert t[0] == -MAX and t[-1] == -1e-300 and (np.diff(t) > 0).all()
@@ -1156,14 +1155,14 @@ def test_range_across_the_doubles():
 
 
 def test_no_sample_after_end():
-    # K17: the last grid time rounds past `end` onto a key; `end` stays the last sample.
+    # Where the last grid time rounds past `end` onto a key, `end` stays the last sample.
     end = 0.9999999999999999
     t = ok.bake_sample_times([0.5, 1.0], step=0.5, start=-0.5, end=end)
     np.testing.assert_array_equal(t, [-0.5, 0.0, 0.5, end])
 
 
 def test_curve_progress_far_from_the_keys():
-    # K18: curves far from the keys hold the progress at a thousand key changes: unit samples.
+    # Curves far from the keys hold the progress at a thousand key changes: unit samples.
     keys = [[1, 0, 0, 0], [0, 1, 0, 0]]
     curves = [[1, 0, 0, 0], [1e308, -1e308, 0, 0], [0, 1, 0, 0]]
     baked = ok.bake_rotation([0, 1], keys, step=0.5, curve_values=curves)
@@ -1178,14 +1177,14 @@ def test_curve_progress_far_from_the_keys():
 @pytest.mark.parametrize(
     ("representation", "keys", "index"),
     [
-        ("fixed", [[0.0, 0, 0], [1.7e308, 0, 0]], 1),  # K20: the spin vector overflowed
-        ("fixed", [[1e32, 1e32, 1e32], [1e32, 1e-304, 0.0]], 0),  # K19: wrong orientations
+        ("fixed", [[0.0, 0, 0], [1.7e308, 0, 0]], 1),  # a spin vector beyond the double range
+        ("fixed", [[1e32, 1e32, 1e32], [1e32, 1e-304, 0.0]], 0),
         ("euler", [[0.0, 0, 0], [0.0, 0, -1.0000001e9]], 1),
         ("axis_angle", [[0.0, 1, 0, 0], [2e9, 0, 0, 1]], 1),
     ],
 )
 def test_angle_keys_beyond_the_limit_are_refused(representation, keys, index):
-    # K19, K20: beyond 1e9 rad too few digits of the angle remain to unwrap by whole turns.
+    # Beyond 1e9 rad too few digits of the angle remain to unwrap by whole turns.
     with pytest.raises(
         ValueError, match=rf"angle beyond 1e9 rad .* in key_values at index {index}$"
     ):
@@ -1211,14 +1210,14 @@ def test_angle_keys_at_the_limit():
 
 
 def test_fit_names_its_times_argument():
-    # K21: fit_keys' argument is `times`, not `key_times`.
+    # fit_keys' argument is `times` (its samples are not keys).
     with pytest.raises(ValueError, match=r"^fit_keys: .* in times at index 1$"):
         ok.fit_keys([0.0, 0.0], [[1, 0, 0, 0]] * 2)
 
 
 @pytest.mark.parametrize("exponent", [-120, -100, -50, 0, 50, 100, 120])
 def test_fit_handles_at_any_spacing(exponent):
-    # K22: slopes are per span of the samples, so no spacing over- or underflows them. Spacings
+    # Slopes are per span of the samples, so no spacing over- or underflows them. Spacings
     # scaled by powers of two store the same float32 times, scaled: the handles are those of the
     # unscaled fit, scaled (at a tolerance no check step needs inserted samples for).
     scale = 2.0**exponent
@@ -1238,7 +1237,7 @@ def test_fit_handles_at_any_spacing(exponent):
 
 
 def test_fit_extreme_inputs_give_finite_handles_or_refusals():
-    # K22: the reproducer (slope 1e310 per unit of time) and spacings float32 cannot hold: finite
+    # A slope of 1e310 per unit of time and spacings float32 cannot hold: finite
     # handles and a finite bound of at most π.
     for times in ([0.0, 1e-300, 2e-300], [0.0, 5e-324, 1e38]):
         fit = ok.fit_keys(times, [[0.0, 0, 0], [1e10, 0, 0], [0.0, 0, 0]], "fixed")
@@ -1273,7 +1272,7 @@ def test_fit_refuses_quaternion_channels_near_1e300():
 @pytest.mark.parametrize("name", ["bake_sample_times", "bake_rotation"])
 @pytest.mark.parametrize("bad", ["a", b"1", [0.5], object()])
 def test_range_bounds_must_be_numbers(name, bad):
-    # K23: a TypeError naming the argument, not pybind11's RuntimeError.
+    # A TypeError naming the argument.
     f = getattr(ok, name)
     args = ([0.0, 1.0],) if name == "bake_sample_times" else ([0.0, 1.0], [[1, 0, 0, 0]] * 2)
     for arg in ("start", "end"):
@@ -1296,7 +1295,7 @@ NOT_NUMBERS = {
 @pytest.mark.parametrize("kind", list(NOT_NUMBERS))
 @pytest.mark.parametrize(("name", "func", "args"), CALLS, ids=CALL_IDS)
 def test_values_numpy_would_cast_are_refused(name, func, args, kind):
-    # K24: numpy casts these to float64 (dropping imaginary parts, parsing strings); they are
+    # numpy would cast these to float64 (dropping imaginary parts, parsing strings); they are
     # not numbers. Booleans and integers are (test_numeric_dtypes_are_converted).
     for varied in each_replaced(args, NOT_NUMBERS[kind]):
         with pytest.raises(ValueError, match=rf"^{name}: .* must be an array of numbers"):
@@ -1314,7 +1313,8 @@ def test_values_numpy_would_cast_are_refused(name, func, args, kind):
     ],
 )
 def test_flags_must_be_booleans(flags):
-    # K24: stepped (and fit_keys' required/constant/candidate) took anything numpy casts to bool.
+    # Flags (stepped, fit_keys' required/constant/candidate) are booleans or numbers, not
+    # anything numpy casts to bool.
     with pytest.raises(ValueError, match=r"^bake_sample_times: .*stepped"):
         ok.bake_sample_times([0.0, 1.0, 2.0], stepped=flags)
     with pytest.raises(ValueError, match=r"^bake_rotation: .*stepped"):
