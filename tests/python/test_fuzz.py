@@ -10,9 +10,8 @@ denormals, 1e300, zeros, zero quaternions, gimbal lock, rank-1 and singular matr
 reflections. Examples are small and bake ranges are bounded (at most a few thousand samples), so
 the file runs in seconds.
 
-No input class is excused: every call gives valid output or an InputError. The end of the file
-checks exact values at the edges of the double range, the bake and fit limits and the argument
-types on the smallest inputs that reach them.
+No input class is excused. The end of the file checks the values at the edges of the double
+range (and the other inputs docs/reliability.md tables) one small input each.
 """
 
 import math
@@ -25,10 +24,11 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation, Slerp
 
-ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
-REPRESENTATIONS = ("quaternion", "axis_angle", "fixed", "euler")
+# The names each argument accepts, from the module (test_api.py checks them against the parsers).
+ORDERS = tuple(ok.ORDERS)
+REPRESENTATIONS = tuple(ok.REPRESENTATIONS)
 WIDTH = {"quaternion": 4, "axis_angle": 4, "fixed": 3, "euler": 3}
-BAKE_METHODS = ("slerp", "squad", "nlerp", "euler", "axis_angle", "expmap")
+BAKE_METHODS = tuple(ok.METHODS)
 MAX = float(np.finfo(float).max)
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 UNIT_TOL = 1e-9
@@ -87,7 +87,7 @@ SCALES = (1.0, 0.5, 3.0, 1e-300, 5e-324, 1e-154, 1e154, 1e300)
 
 
 def extreme(*arrays):
-    """Whether any value is beyond ~1e±150 (where the double range ends are near)."""
+    """Whether any value is beyond ~1e±150 (where most edge cases of the double range lie)."""
     for a in arrays:
         a = np.abs(np.asarray(a, dtype=float))
         a = a[np.isfinite(a) & (a > 0)]
@@ -512,7 +512,7 @@ def bad_key_times(t):
 @settings(max_examples=EXAMPLES)
 @given(st.data())
 def test_interpolate(data):
-    method = data.draw(st.sampled_from(["slerp", "squad", "nlerp"]))
+    method = data.draw(st.sampled_from(list(ok.INTERPOLATION_METHODS)))
     k, s = data.draw(st.integers(0, 6)), data.draw(st.integers(0, 8))
     times = data.draw(key_times_strategy(k))
     keys = stack(data, quat_rows, (k,), (4,))
@@ -687,7 +687,8 @@ def test_bake_rotation(data):
         assert not passed and "in curve_values" in out, out
         return
     assert passed, out
-    t, v, c = out
+    t, v, c = out.times, out.values, out.constant
+    np.testing.assert_array_equal(out.offsets, [0, len(t)])
     assert_float64(t, v)
     assert v.shape == (len(t), width) and c.shape == (len(t),) and c.dtype == np.bool_
     assert_finite(t, v)
@@ -755,7 +756,9 @@ def test_fit_keys(data):
         assert not passed and "beyond float32's range" in out, out  # Blender cannot store it
         return
     assert passed, out
-    kt, kv, kc, left, right, error = out
+    kt, kv, kc, error = out.times, out.values, out.constant, out.max_error
+    left, right = out.handle_left, out.handle_right
+    np.testing.assert_array_equal(out.offsets, [0, len(kt)])
     n = len(kt)
     assert (
         kv.shape == (n, width) and kc.shape == (n,) and left.shape == right.shape == (n, width, 2)
@@ -812,7 +815,12 @@ CALL_IDS = [f"{name}{i}" for i, (name, _, _) in enumerate(CALLS)]
 
 
 def results(out):
-    return [np.asarray(x) for x in (out if isinstance(out, tuple) else (out,))]
+    """The arrays of a result: a tuple's items, a result class's fields, or the array itself."""
+    if isinstance(out, tuple):
+        return [np.asarray(x) for x in out]
+    if isinstance(out, np.ndarray):
+        return [out]
+    return [np.asarray(getattr(out, f)) for f in sorted(dir(out)) if not f.startswith("_")]
 
 
 def assert_same(a, b):
@@ -1114,11 +1122,11 @@ def test_cross_column_sizes():
     np.testing.assert_allclose(out[:, 0], [0, math.sqrt(0.5), math.sqrt(0.5)], rtol=0, atol=2e-16)
 
 
-# --- bake and fit limits, argument types --------------------------------------------------
+# --- sample counts, bake ranges, fit spacings and argument types ---------------------------
 
 
 def test_sample_count_limit():
-    # More than 10^7 samples per call are refused (a 1e-300 step asks for more than size_t holds);
+    # More than 10^7 samples per call is refused (also a step of 1e-300, beyond size_t);
     # a 1 048 574-frame range at 4 checks per frame (4.2e6 samples) is not.
     for step in (1e-300, 1e-9, 1e-7):
         with pytest.raises(
@@ -1132,13 +1140,13 @@ def test_sample_count_limit():
 
 
 def test_denormal_step_gives_distinct_samples():
-    # 1e-6 step underflows to 0; equal times still merge.
+    # A 1e-6 step that underflows to 0 next to the times: equal times still merge.
     t = ok.bake_sample_times([0.0, 1e-323], step=1e-323)
     np.testing.assert_array_equal(t, [0.0, 1e-323])
 
 
 def test_range_across_the_doubles():
-    # I * step overflows; the samples are still the grid, finite and within the range.
+    # Where i * step overflows the samples are still the grid, finite and within the range.
     t = ok.bake_sample_times([0.0, 1.0], start=-MAX, end=-1e-300, step=MAX / 3)
     assert_finite(t)
     assert t[0] == -MAX and t[-1] == -1e-300 and (np.diff(t) > 0).all()
@@ -1147,7 +1155,7 @@ def test_range_across_the_doubles():
 
 
 def test_no_sample_after_end():
-    # The last grid time rounds past `end` onto a key; `end` stays the last sample.
+    # Where the last grid time rounds past `end` onto a key, `end` stays the last sample.
     end = 0.9999999999999999
     t = ok.bake_sample_times([0.5, 1.0], step=0.5, start=-0.5, end=end)
     np.testing.assert_array_equal(t, [-0.5, 0.0, 0.5, end])
@@ -1157,7 +1165,8 @@ def test_curve_progress_far_from_the_keys():
     # Curves far from the keys hold the progress at a thousand key changes: unit samples.
     keys = [[1, 0, 0, 0], [0, 1, 0, 0]]
     curves = [[1, 0, 0, 0], [1e308, -1e308, 0, 0], [0, 1, 0, 0]]
-    t, v, _ = ok.bake_rotation([0, 1], keys, step=0.5, curve_values=curves)
+    baked = ok.bake_rotation([0, 1], keys, step=0.5, curve_values=curves)
+    t, v = baked.times, baked.values
     np.testing.assert_array_equal(t, [0.0, 0.5, 1.0])
     assert_unit(v)
     curves[1][0] = math.nan
@@ -1168,8 +1177,8 @@ def test_curve_progress_far_from_the_keys():
 @pytest.mark.parametrize(
     ("representation", "keys", "index"),
     [
-        ("fixed", [[0.0, 0, 0], [1.7e308, 0, 0]], 1),  # the spin vector beyond the double range
-        ("fixed", [[1e32, 1e32, 1e32], [1e32, 1e-304, 0.0]], 0),  # too few digits for whole turns
+        ("fixed", [[0.0, 0, 0], [1.7e308, 0, 0]], 1),  # a spin vector beyond the double range
+        ("fixed", [[1e32, 1e32, 1e32], [1e32, 1e-304, 0.0]], 0),
         ("euler", [[0.0, 0, 0], [0.0, 0, -1.0000001e9]], 1),
         ("axis_angle", [[0.0, 1, 0, 0], [2e9, 0, 0, 1]], 1),
     ],
@@ -1187,21 +1196,21 @@ def test_angle_keys_at_the_limit():
     # ~1e-7 rad at this size), and at the keys it keeps their orientations.
     keys = np.array([[1e9, 0.3, -1e9], [1e9 - 40.0, 0.5, -1e9 + 7.0]])
     turns = 2 * np.pi * np.round(keys[0] / (2 * np.pi))
-    _, v, _ = ok.bake_rotation([0.0, 12.0], keys, "fixed", method="axis_angle")
-    _, small, _ = ok.bake_rotation([0.0, 12.0], keys - turns, "fixed", method="axis_angle")
+    v = ok.bake_rotation([0.0, 12.0], keys, "fixed", method="axis_angle").values
+    small = ok.bake_rotation([0.0, 12.0], keys - turns, "fixed", method="axis_angle").values
     np.testing.assert_allclose(v - turns, small, rtol=0, atol=1e-6)
     for i in (0, -1):
         assert abs(abs(ok.quat_from_angles(keys[i]) @ ok.quat_from_angles(v[i])) - 1) < 1e-12
     # Axis components of any size are axes (1e300 and denormals): unit axes in between.
     aa = [[0.5, 1e300, 0, 0], [2.0, 0, 1e-320, 0]]
-    _, v, _ = ok.bake_rotation([0.0, 1.0], aa, "axis_angle", step=0.25)
+    v = ok.bake_rotation([0.0, 1.0], aa, "axis_angle", step=0.25).values
     assert_unit(v[1:-1, 1:])
     got, want = (ok.convert_rotation(x, "axis_angle", "quaternion") for x in (v[[0, -1]], aa))
     np.testing.assert_allclose(np.abs(np.sum(got * want, axis=1)), 1.0, rtol=0, atol=1e-12)
 
 
 def test_fit_names_its_times_argument():
-    # Fit_keys' argument is `times`, not `key_times`.
+    # fit_keys' argument is `times` (its samples are not keys).
     with pytest.raises(ValueError, match=r"^fit_keys: .* in times at index 1$"):
         ok.fit_keys([0.0, 0.0], [[1, 0, 0, 0]] * 2)
 
@@ -1216,21 +1225,23 @@ def test_fit_handles_at_any_spacing(exponent):
     values = np.array([[0.0, 0, 0], [0.3, 0.1, 0], [0.5, -0.2, 0.1], [0.2, 0, 0], [0.0, 0, 0]])
     want = ok.fit_keys(times, values, "fixed", tolerance=1e-2, candidate=[True] * 5)
     got = ok.fit_keys(times * scale, values, "fixed", tolerance=1e-2, candidate=[True] * 5)
-    np.testing.assert_array_equal(got[0], want[0] * scale)
-    assert got[5] == want[5]
-    for g, w in zip(got[3:5], want[3:5], strict=True):
+    np.testing.assert_array_equal(got.times, want.times * scale)
+    assert got.max_error == want.max_error
+    for g, w in (
+        (got.handle_left, want.handle_left),
+        (got.handle_right, want.handle_right),
+    ):
         assert_finite(g)
         np.testing.assert_allclose(g[..., 0], w[..., 0] * scale, rtol=1e-12)
         np.testing.assert_allclose(g[..., 1], w[..., 1], rtol=1e-9, atol=1e-12)
 
 
 def test_fit_extreme_inputs_give_finite_handles_or_refusals():
-    # A slope of 1e310 per unit of time) and spacings float32 cannot hold: finite
+    # A slope of 1e310 per unit of time and spacings float32 cannot hold: finite
     # handles and a finite bound of at most π.
     for times in ([0.0, 1e-300, 2e-300], [0.0, 5e-324, 1e38]):
-        _, _, _, left, right, error = ok.fit_keys(
-            times, [[0.0, 0, 0], [1e10, 0, 0], [0.0, 0, 0]], "fixed"
-        )
+        fit = ok.fit_keys(times, [[0.0, 0, 0], [1e10, 0, 0], [0.0, 0, 0]], "fixed")
+        left, right, error = fit.handle_left, fit.handle_right, fit.max_error
         assert_finite(left, right)
         assert 0.0 <= error <= math.pi
     with pytest.raises(ValueError, match=r"beyond float32's range .* in times at index 1$"):
@@ -1250,7 +1261,8 @@ def test_fit_refuses_quaternion_channels_near_1e300():
     refused = r"^fit_keys: beyond float32's range .* in values at index 0$"
     with pytest.raises(ValueError, match=refused):
         ok.fit_keys(times, rows * 1e300, tolerance=1e-4)
-    kt, kv, _, _, _, error = ok.fit_keys(times, rows * 1e37, tolerance=1e-4)
+    fit = ok.fit_keys(times, rows * 1e37, tolerance=1e-4)
+    kt, kv, error = fit.times, fit.values, fit.max_error
     assert math.isfinite(error) and error <= 1e-4
     got = Rotation.from_quat(kv, scalar_first=True)
     want = Slerp(times, Rotation.from_quat(rows, scalar_first=True))(kt)
@@ -1260,7 +1272,7 @@ def test_fit_refuses_quaternion_channels_near_1e300():
 @pytest.mark.parametrize("name", ["bake_sample_times", "bake_rotation"])
 @pytest.mark.parametrize("bad", ["a", b"1", [0.5], object()])
 def test_range_bounds_must_be_numbers(name, bad):
-    # A TypeError naming the argument, not pybind11's RuntimeError.
+    # A TypeError naming the argument.
     f = getattr(ok, name)
     args = ([0.0, 1.0],) if name == "bake_sample_times" else ([0.0, 1.0], [[1, 0, 0, 0]] * 2)
     for arg in ("start", "end"):
@@ -1283,7 +1295,7 @@ NOT_NUMBERS = {
 @pytest.mark.parametrize("kind", list(NOT_NUMBERS))
 @pytest.mark.parametrize(("name", "func", "args"), CALLS, ids=CALL_IDS)
 def test_values_numpy_would_cast_are_refused(name, func, args, kind):
-    # Numpy casts these to float64 (dropping imaginary parts, parsing strings); they are
+    # numpy would cast these to float64 (dropping imaginary parts, parsing strings); they are
     # not numbers. Booleans and integers are (test_numeric_dtypes_are_converted).
     for varied in each_replaced(args, NOT_NUMBERS[kind]):
         with pytest.raises(ValueError, match=rf"^{name}: .* must be an array of numbers"):
@@ -1301,7 +1313,8 @@ def test_values_numpy_would_cast_are_refused(name, func, args, kind):
     ],
 )
 def test_flags_must_be_booleans(flags):
-    # stepped (and fit_keys' required/constant/candidate) refuse what numpy would cast to bool.
+    # Flags (stepped, fit_keys' required/constant/candidate) are booleans or numbers, not
+    # anything numpy casts to bool.
     with pytest.raises(ValueError, match=r"^bake_sample_times: .*stepped"):
         ok.bake_sample_times([0.0, 1.0, 2.0], stepped=flags)
     with pytest.raises(ValueError, match=r"^bake_rotation: .*stepped"):
