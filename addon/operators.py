@@ -22,7 +22,16 @@ def _enum_items(names, default):
     )
 
 
-_native, _ = native.load()
+def _names_module():
+    """The native module, for its name dicts, or None where it does not import (the operators
+    then only report why; native.load also checks its version when a job runs)."""
+    try:
+        return native._import()
+    except ImportError:
+        return None
+
+
+_native = _names_module()
 # The production methods (the sidebar's Method: the quaternion methods, INTERPOLATION_METHODS)
 # and the textbook ones kept for comparison (a "Compare" section of their own in the sidebar and
 # the menus).
