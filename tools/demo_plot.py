@@ -35,6 +35,13 @@ STYLE = {
     "AXIS_ANGLE": {"color": "tab:purple", "lw": 1.6, "ls": "-", "label": "AXIS_ANGLE"},
     "EXPMAP": {"color": "tab:brown", "lw": 1.6, "ls": (0, (6, 2, 1, 2)), "label": "EXPMAP"},
 }
+
+
+def style_of(variant):
+    """The line style of a variant; a bake method without one here gets a plain line."""
+    return STYLE.get(variant, {"color": None, "lw": 1.6, "ls": "-", "label": variant})
+
+
 # View directions (toward the viewer) and screen-up hints of the globes.
 VIEWS = {
     "aircraft": ((0.55, 0.8, -0.12), (0.0, 0.0, 1.0)),
@@ -152,7 +159,7 @@ def globe_row(axes, data, kind):
     traces = ("nose", "wing") if kind == "aircraft" else ("nose",)
     for ax, (variant, m) in zip(axes, entry["methods"].items(), strict=True):
         globe.draw_grid(ax)
-        style = STYLE[variant]
+        style = style_of(variant)
         if variant != "SLERP":
             globe.draw_path(
                 ax, reference, frame_index, "0.55", 1.0, ls=(0, (3, 2)), dots=False, zorder=2
@@ -191,7 +198,7 @@ def speed_panel(ax, data, kind, variants=None, title=None):
     for variant, m in entry["methods"].items():
         if variants is not None and variant not in variants:
             continue
-        style = STYLE[variant]
+        style = style_of(variant)
         ax.plot(
             m["speed_times"],
             m["speed"],
@@ -269,12 +276,12 @@ def main():
         fontsize=11,
     )
     handles = [
-        plt.Line2D([], [], color=STYLE[v]["color"], lw=STYLE[v]["lw"], ls=STYLE[v]["ls"])
+        plt.Line2D([], [], color=style_of(v)["color"], lw=style_of(v)["lw"], ls=style_of(v)["ls"])
         for v in methods
     ]
     fig.legend(
         handles,
-        [STYLE[v]["label"] for v in methods],
+        [style_of(v)["label"] for v in methods],
         loc="upper center",
         ncol=len(methods),
         fontsize=11,
@@ -339,7 +346,7 @@ def main():
     ax2 = fig.add_subplot(bottom[1])
     top = 0.0
     for variant, m in tail["methods"].items():
-        style = STYLE[variant]
+        style = style_of(variant)
         ax2.plot(
             m["velocity_change_frames"],
             m["velocity_change"],

@@ -34,9 +34,7 @@ import bpy
 import numpy as np
 from mathutils import Matrix
 
-METHODS = ("SLERP", "SQUAD", "NLERP", "EULER", "AXIS_ANGLE", "EXPMAP")
-VARIANTS = ("ORIGINAL", *METHODS)
-CHAIN_VARIANTS = ("ORIGINAL", "SLERP", "SQUAD")
+CHAIN_VARIANTS = ("ORIGINAL", "SLERP", "SQUAD")  # the tail's keys: where squad and slerp differ
 FRAME_START, FRAME_END = 1, 25
 NOSE = (0.0, 1.0, 0.0)  # the aircraft's nose: local +Y
 WING = (1.0, 0.0, 0.0)  # its right wing: local +X
@@ -324,6 +322,12 @@ class DemoScene:
     scale_before: list
 
 
+def variants(ok):
+    """'ORIGINAL' (the keyed action), then every bake method of orientkit_native.METHODS, named
+    as the operator's method property names it."""
+    return ("ORIGINAL", *(name.upper() for name in ok.METHODS))
+
+
 def build_scene(orientkit, ok):
     """Build every demo object in the current (empty) file, bake the copies, repair the drifted
     matrices."""
@@ -344,11 +348,11 @@ def build_scene(orientkit, ok):
     }
     objects = {}
     for kind, obj in originals.items():
-        variants = CHAIN_VARIANTS if kind == "tail" else VARIANTS
+        names = CHAIN_VARIANTS if kind == "tail" else variants(ok)
         copies = {}
-        for i, variant in enumerate(variants):
+        for i, variant in enumerate(names):
             copies[variant] = duplicate(obj, variant, colls[kind], i, rows[kind])
-        for variant in variants[1:]:
+        for variant in names[1:]:
             bake(copies[variant], variant, pose=kind == "tail")
         objects[kind] = copies
     drifted, raw, exact = build_drifted(ok, mesh, colls["drifted"], rows["drifted"])
