@@ -3,7 +3,8 @@ the command line.
 
 Every job is atomic: it reads and computes everything first (native module), and only then
 writes. A ValueError raised while planning leaves the scene untouched. Owners that cannot be
-edited are skipped with a reason, never an exception.
+edited are skipped with a reason, never an exception. The options reaching these functions are
+valid: `jobs` checks them when it builds a job's options.
 """
 
 import functools
@@ -30,6 +31,12 @@ DEFAULT_TOLERANCE_DEG = 0.5
 # KEEP every one of them; RELEASE only the range ends and the ends of stepped (CONSTANT)
 # segments; AUTO releases the keys of an owner keyed densely (see `dense_keys`), keeps the rest.
 ORIGINAL_KEYS = ("AUTO", "KEEP", "RELEASE")
+
+# How fast a bake moves along the path between two keys (`timing`): UNIFORM angular speed per
+# segment, or paced by the easing of the original curves between the KEYS.
+TIMINGS = ("UNIFORM", "KEYS")
+
+ORTHONORMALIZE_METHODS = ("NEAREST", "CROSS")
 
 
 @dataclass
@@ -496,21 +503,9 @@ def plan_bake(
     summary = summary or Summary("bake_rotation")
     if summary.keys_removed is None:
         summary.keys_removed = 0
-    if original_keys not in ORIGINAL_KEYS:
-        raise ValueError(
-            f"unknown original_keys {original_keys!r} (one of {', '.join(ORIGINAL_KEYS)})"
-        )
-    if not tolerance >= 0.0:
-        raise ValueError(f"tolerance must be 0 or a positive angle in degrees, got {tolerance}")
-    if not step >= 1:  # also with a tolerance, which samples every 1/SUBFRAMES frame instead
-        raise ValueError(f"step must be at least 1 frame, got {step}")
     if tolerance > 0.0:
         step = 1.0 / SUBFRAMES
         summary.measures.setdefault("max_error_deg", 0.0)
-    if method not in BAKE_METHODS:
-        raise ValueError(f"unknown method {method!r} (one of {', '.join(BAKE_METHODS)})")
-    if timing not in ("UNIFORM", "KEYS"):
-        raise ValueError(f"unknown timing {timing!r} (UNIFORM or KEYS)")
     plans = []
     linear, constant_code = fcurves.INTERPOLATION["LINEAR"], fcurves.INTERPOLATION["CONSTANT"]
     for owner in owners:
@@ -743,10 +738,6 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
     plays them, the long way round, with a warning in the summary, except dense keys with a
     tolerance, which take the shortest path."""
     summary = summary or Summary("convert_rotation_mode")
-    if mode not in ROTATION_MODES:
-        raise ValueError(f"unknown rotation mode {mode!r} (one of {', '.join(ROTATION_MODES)})")
-    if not tolerance >= 0.0:
-        raise ValueError(f"tolerance must be 0 or a positive angle in degrees, got {tolerance}")
     if tolerance > 0.0:
         summary.measures.setdefault("max_error_deg", 0.0)
     plans = []
@@ -899,8 +890,6 @@ def orthonormalize_owners(
     worst error before and after goes into the summary, and how many matrices of each kind
     were repaired."""
     summary = summary or Summary("orthonormalize")
-    if method not in ("NEAREST", "CROSS"):
-        raise ValueError(f"unknown method {method!r} (NEAREST or CROSS)")
     editable = []
     for owner in owners:
         if fcurves.is_linked_or_override(owner.id_data):

@@ -57,7 +57,11 @@ JOBS = ("bake", "orthonormalize", "convert", "clean")
 
 
 def build_parser():
-    actions = importlib.import_module(_package().__name__ + ".actions")
+    """The command line: the owners and outputs, then one flag per job option (jobs), named
+    after it (`--frame-start` for frame_start; booleans also as `--no-...`). An option of
+    several jobs (--method, --tolerance) is one flag, each job's default unless given; the
+    others have their job's default."""
+    jobs = importlib.import_module(_package().__name__ + ".jobs")
     parser = argparse.ArgumentParser(prog="orientkit", description=__doc__.split("\n")[0])
     parser.add_argument("job", choices=JOBS)
     parser.add_argument("files", nargs="+", help=".blend files")
@@ -68,48 +72,40 @@ def build_parser():
         help="the pose bones of the armatures among the objects: all (default; keyframe jobs "
         "take the bones with rotation keys) or comma-separated bone names",
     )
-    parser.add_argument(
-        "--method",
-        help="bake: SLERP (default), SQUAD, NLERP, EULER, "
-        "AXIS_ANGLE, EXPMAP; orthonormalize: NEAREST (default), CROSS",
-    )
-    parser.add_argument(
-        "--step",
-        type=int,
-        default=1,
-        help="bake: frames between the LINEAR keys of --tolerance 0",
-    )
-    parser.add_argument("--frame-start", type=int)
-    parser.add_argument("--frame-end", type=int)
-    parser.add_argument(
-        "--no-keep-original",
-        action="store_true",
-        help="bake: replace the rotation keys in place instead of a new action",
-    )
-    parser.add_argument("--no-keep-spins", action="store_true")
-    parser.add_argument(
-        "--tolerance",
-        type=float,
-        help="bake/convert: largest angle in degrees to the exact motion at every time; the "
-        f"fewest BEZIER keys within it (bake default {actions.DEFAULT_TOLERANCE_DEG}, convert "
-        "default 0: LINEAR keys at every step, exact at the samples only)",
-    )
-    parser.add_argument(
-        "--original-keys",
-        default="AUTO",
-        type=str.upper,
-        choices=actions.ORIGINAL_KEYS,
-        help="bake with a tolerance: AUTO (default: release the keys of densely keyed owners), "
-        "KEEP every original key, RELEASE all but the range ends and stepped segments",
-    )
-    parser.add_argument(
-        "--timing",
-        default="UNIFORM",
-        type=str.upper,
-        choices=("UNIFORM", "KEYS"),
-        help="bake: UNIFORM (default) angular speed per segment, or the KEYS' easing",
-    )
-    parser.add_argument("--mode", default="QUATERNION", help="convert: target rotation mode")
+    by_name = {}
+    for options in jobs.OPTIONS:
+        for option in jobs.option_fields(options):
+            by_name.setdefault(option.name, []).append((options.command, option))
+    for name, uses in by_name.items():
+        flag = "--" + name.replace("_", "-")
+        option = uses[0][1]
+        shared = len(uses) > 1
+        value = jobs.default(option)
+        if shared:
+            text = "; ".join(f"{command}: {o.metadata['help']}" for command, o in uses)
+        else:
+            text = f"{uses[0][0]}: {option.metadata['help']}"
+        if isinstance(value, bool):
+            parser.add_argument(
+                flag,
+                action=argparse.BooleanOptionalAction,
+                default=None if shared else value,
+                help=text,
+            )
+            continue
+        kind = option.metadata["flag_type"] or type(value)
+        if kind is str:
+            kind = str.upper
+        choices = option.metadata["choices"]
+        parser.add_argument(
+            flag,
+            type=kind,
+            default=None if shared or option.metadata["angle"] else value,
+            # Choices the flag checks itself (a usage error); the method and the mode are the
+            # job's to check (an invalid value fails the file, status 3).
+            choices=choices if name not in _CHECKED_BY_JOB else None,
+            help=text,
+        )
     out = parser.add_mutually_exclusive_group()
     out.add_argument("--output", help="output .blend (one input file only)")
     out.add_argument("--output-dir", help="folder for the output files")
@@ -123,6 +119,16 @@ def build_parser():
         help="process every file in this Blender process instead of one process per file",
     )
     return parser
+
+
+# Options whose values the job checks (an invalid one fails each file with status 3), not the
+# flag: their valid values depend on the job.
+_CHECKED_BY_JOB = ("method", "mode")
+
+
+def job_options(jobs, args):
+    """The job's options (a jobs dataclass) from the parsed arguments; ValueError if invalid."""
+    return jobs.from_flags(args.job, vars(args))
 
 
 def _package():
@@ -216,38 +222,9 @@ def plan_outputs(args):
     return plan
 
 
-def _run_job(ok, actions, args, owners):
-    """Plan (may raise ValueError, nothing written), then write; returns the Summary."""
-    if args.job == "bake":
-        tolerance = actions.DEFAULT_TOLERANCE_DEG if args.tolerance is None else args.tolerance
-        plans, summary = actions.plan_bake(
-            ok,
-            owners,
-            (args.method or "SLERP").upper(),
-            args.step,
-            args.frame_start,
-            args.frame_end,
-            not args.no_keep_spins,
-            args.timing,
-            tolerance=tolerance,
-            original_keys=args.original_keys,
-        )
-        return actions.write_plans(plans, summary, not args.no_keep_original)
-    if args.job == "orthonormalize":
-        method = (args.method or "NEAREST").upper()
-        pairs, summary = actions.orthonormalize_owners(ok, owners, method)
-        return actions.write_matrices(pairs, summary)
-    if args.job == "convert":
-        plans, summary = actions.plan_convert_rotation_mode(
-            ok, owners, args.mode.upper(), tolerance=args.tolerance or 0.0
-        )
-        return actions.write_conversions(plans, args.mode.upper(), summary)
-    plans, summary = actions.plan_clean_quaternions(ok, owners)
-    return actions.write_plans(plans, summary, keep_original=False)
-
-
 def process_file(bpy, ok, actions, transaction, args, path, target):
-    """One input: open, run the job, save atomically to `target`. Returns its JSON record."""
+    """One input: open, plan and write the job (jobs), save atomically to `target`. Returns its
+    JSON record."""
     record = {"file": path, "ok": False, "output": target}
     try:
         bpy.ops.wm.open_mainfile(filepath=path, load_ui=False)
@@ -256,10 +233,10 @@ def process_file(bpy, ok, actions, transaction, args, path, target):
         record["retry"] = False
         return record
     try:
+        options = job_options(importlib.import_module(_package().__name__ + ".jobs"), args)
         owners = _owners(bpy, actions, args)
-        in_place = not (args.job == "bake" and not args.no_keep_original)
-        with transaction.Transaction(owners, in_place):
-            summary = _run_job(ok, actions, args, owners)
+        with transaction.Transaction(owners, options.in_place):
+            summary = options.plan(ok, owners).write()
         actions.remove_replaced_bakes(summary)
     except (LookupError, ValueError) as ex:
         record["error"] = str(ex)

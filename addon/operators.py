@@ -1,12 +1,14 @@
-"""orientkit's operators: thin wrappers that pick the owners from the context, run a job of
-`actions` and report what it did. Errors are reports, never tracebacks."""
+"""orientkit's operators: thin wrappers that pick the owners from the context, build the job's
+options (`jobs`) from their properties, plan and write, and report what the job did. Errors are
+reports, never tracebacks."""
 
+import dataclasses
 import math
 
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
-from . import actions, native
+from . import actions, jobs, native
 from .transaction import Transaction
 
 # The production methods (the sidebar's Method) and the textbook ones kept for comparison
@@ -176,16 +178,26 @@ def selected_owners(context):
 
 
 class _Job:
-    """Shared execute(): load the native module, choose the owners, plan, write (all or
+    """The one execute() of every job: load the native module, choose the owners, build the
+    options (`options_class`) from the properties of the same names, plan, write (all or
     nothing), report."""
 
-    in_place = True  # the job edits the assigned actions (see transaction.Transaction)
+    options_class = None  # the job's options (a jobs dataclass)
     # The job reads rotation keys: in Object Mode an armature object without object rotation
     # keys stands for its pose bones with rotation keys (actions.armature_owners).
     armature_bones = False
     keep_unanimated = False  # such an armature without animated bones stays an owner
 
-    def run(self, context, plan, write):
+    def option_values(self, context, owners):
+        """The job's options by name: the operator's properties of the same names."""
+        names = [option.name for option in dataclasses.fields(self.options_class)]
+        return {name: getattr(self, name) for name in names}
+
+    def options(self, context, owners):
+        """The job's options (ValueError if invalid)."""
+        return self.options_class(**self.option_values(context, owners))
+
+    def execute(self, context):
         ok, error = native.load()
         if ok is None:
             self.report({"ERROR"}, error)
@@ -194,19 +206,20 @@ class _Job:
         if not owners:
             self.report({"WARNING"}, "Nothing selected: select objects, or pose bones in Pose Mode")
             return {"CANCELLED"}
-        summary = actions.Summary(self.job)
+        summary = actions.Summary(self.options_class.job)
         if self.armature_bones and context.mode != "POSE":
             owners = actions.armature_owners(owners, summary, self.keep_unanimated)
         try:
-            planned, summary = plan(ok, owners, summary)
+            options = self.options(context, owners)
+            planned = options.plan(ok, owners, summary)
         except ValueError as ex:
             self.report({"ERROR"}, f"{ex}; nothing was changed")
             return {"CANCELLED"}
         wm = context.window_manager
         wm.progress_begin(0, max(len(owners), 1))
         try:
-            with Transaction(owners, in_place=self.in_place):
-                write(planned, summary, wm.progress_update)
+            with Transaction(owners, in_place=options.in_place):
+                summary = planned.write(wm.progress_update)
         except Exception as ex:  # noqa: BLE001 - any failure is reported, the scene restored
             self.report({"ERROR"}, f"Writing failed ({ex}); nothing was changed")
             return {"CANCELLED"}
@@ -243,7 +256,7 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
     bl_idname = "orientkit.bake_rotation"
     bl_label = "Bake Rotation"
     bl_options = {"REGISTER", "UNDO"}
-    job = "bake_rotation"
+    options_class = jobs.BakeOptions
     armature_bones = True
     # What invoke takes from the scene's settings when the caller did not set it.
     from_settings = (
@@ -317,24 +330,26 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
             _fill_unset(self, settings, ("frame_start", "frame_end"))
         return self.execute(context)
 
-    def _range(self, context, owners):
-        """(start, end) for plan_bake (None: each owner's own first or last key), after showing
-        the range's real frames in frame_start and frame_end."""
+    def option_values(self, context, owners):
+        """The options, frame_start and frame_end from the range chosen (jobs.UI_ONLY): None
+        for Keys (each owner's own keys). The range's real frames are shown in frame_start and
+        frame_end."""
         scene = context.scene
-        if self.frame_range == "CUSTOM":
-            return self.frame_start, self.frame_end
+        start, end = self.frame_start, self.frame_end
         if self.frame_range == "SCENE" or (
             self.frame_range == "PREVIEW" and not scene.use_preview_range
         ):
-            self.frame_start, self.frame_end = scene.frame_start, scene.frame_end
-            return scene.frame_start, scene.frame_end
-        if self.frame_range == "PREVIEW":
-            self.frame_start, self.frame_end = scene.frame_preview_start, scene.frame_preview_end
-            return scene.frame_preview_start, scene.frame_preview_end
-        keyed = actions.key_range(owners)
-        if keyed is not None:
-            self.frame_start, self.frame_end = math.floor(keyed[0]), math.ceil(keyed[1])
-        return None, None
+            start, end = scene.frame_start, scene.frame_end
+        elif self.frame_range == "PREVIEW":
+            start, end = scene.frame_preview_start, scene.frame_preview_end
+        elif self.frame_range == "KEYS":
+            keyed = actions.key_range(owners)
+            if keyed is not None:
+                start, end = math.floor(keyed[0]), math.ceil(keyed[1])
+        self.frame_start, self.frame_end = start, end
+        if self.frame_range == "KEYS":
+            start = end = None
+        return {**super().option_values(context, owners), "frame_start": start, "frame_end": end}
 
     def draw(self, context):
         layout = self.layout
@@ -357,30 +372,6 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
         layout.prop(self, "keep_original")
         layout.prop(self, "keep_spins")
 
-    def execute(self, context):
-        self.in_place = not self.keep_original
-
-        def plan(ok, owners, summary):
-            start, end = self._range(context, owners)
-            return actions.plan_bake(
-                ok,
-                owners,
-                self.method,
-                self.step,
-                start,
-                end,
-                self.keep_spins,
-                self.timing,
-                summary,
-                tolerance=math.degrees(self.tolerance),
-                original_keys=self.original_keys,
-            )
-
-        def write(plans, summary, progress):
-            actions.write_plans(plans, summary, self.keep_original, progress)
-
-        return self.run(context, plan, write)
-
 
 class ORIENTKIT_OT_orthonormalize(_Job, bpy.types.Operator):
     """Repair drifted rotation matrices of the selected objects or pose bones: their
@@ -389,7 +380,7 @@ class ORIENTKIT_OT_orthonormalize(_Job, bpy.types.Operator):
     bl_idname = "orientkit.orthonormalize"
     bl_label = "Orthonormalize"
     bl_options = {"REGISTER", "UNDO"}
-    job = "orthonormalize"
+    options_class = jobs.OrthonormalizeOptions
 
     method: EnumProperty(
         name="Method",
@@ -432,33 +423,6 @@ class ORIENTKIT_OT_orthonormalize(_Job, bpy.types.Operator):
         _fill_unset(self, _settings(context), ("scale_tolerance",))
         return self.execute(context)
 
-    def execute(self, context):
-        def plan(ok, owners, summary):
-            pairs, summary = actions.orthonormalize_owners(
-                ok,
-                owners,
-                self.method,
-                self.keep_scale,
-                summary,
-                scale_tolerance=self.scale_tolerance,
-                parent_inverse=self.parent_inverse,
-                custom_matrices=self.custom_matrices,
-            )
-            keys = []
-            if self.animated:
-                quaternion_owners = [o for o in owners if o.rotation_mode == "QUATERNION"]
-                keys, _ = actions.plan_clean_quaternions(
-                    ok, quaternion_owners, actions.Summary("keys"), continuous=False
-                )
-            return (pairs, keys), summary
-
-        def write(planned, summary, progress):
-            pairs, keys = planned
-            actions.write_matrices(pairs, summary)
-            actions.write_plans(keys, summary, keep_original=False)
-
-        return self.run(context, plan, write)
-
 
 class ORIENTKIT_OT_clean_quaternions(_Job, bpy.types.Operator):
     """Normalize the quaternion keys of the selected objects or pose bones and make their
@@ -467,14 +431,8 @@ class ORIENTKIT_OT_clean_quaternions(_Job, bpy.types.Operator):
     bl_idname = "orientkit.clean_quaternions"
     bl_label = "Clean Quaternions"
     bl_options = {"REGISTER", "UNDO"}
-    job = "clean_quaternions"
+    options_class = jobs.CleanOptions
     armature_bones = True
-
-    def execute(self, context):
-        def write(plans, summary, progress):
-            actions.write_plans(plans, summary, keep_original=False, progress=progress)
-
-        return self.run(context, actions.plan_clean_quaternions, write)
 
 
 class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
@@ -484,7 +442,7 @@ class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
     bl_idname = "orientkit.convert_rotation_mode"
     bl_label = "Convert Rotation Mode"
     bl_options = {"REGISTER", "UNDO"}
-    job = "convert_rotation_mode"
+    options_class = jobs.ConvertOptions
     armature_bones = True
     keep_unanimated = True  # an unkeyed owner only changes mode
 
@@ -502,18 +460,6 @@ class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
         if settings is not None and not self.properties.is_property_set("tolerance"):
             self.tolerance = settings.convert_tolerance
         return self.execute(context)
-
-    def execute(self, context):
-        def plan(ok, owners, summary):
-            summary.mode = self.mode
-            return actions.plan_convert_rotation_mode(
-                ok, owners, self.mode, summary, tolerance=math.degrees(self.tolerance)
-            )
-
-        def write(plans, summary, progress):
-            actions.write_conversions(plans, self.mode, summary)
-
-        return self.run(context, plan, write)
 
 
 classes = (

@@ -1,0 +1,406 @@
+"""The job layer (addon/jobs.py): one options dataclass per job, whose fields are the operator's
+properties and the command line's flags with the same defaults, and the command line and the
+operator giving the same keys and matrices on one scene for non-default options.
+
+The command line runs here through cli.process_file, the code a CLI run executes for each file
+(its parser, options, plan and write, the save to the output file); test_cli.py runs the CLI as
+a separate process.
+"""
+
+import dataclasses
+import math
+import tempfile
+import unittest
+from pathlib import Path
+
+import bpy
+import mathutils
+import numpy as np
+import orientkit_suite as suite
+
+# The command line's flags that are not job options: the owners, the outputs, the run.
+NOT_OPTIONS = {
+    "help",
+    "objects",
+    "bones",
+    "output",
+    "output_dir",
+    "in_place",
+    "json",
+    "launcher_json",
+    "no_isolate",
+}
+
+OPERATORS = {
+    "bake_rotation": bpy.ops.orientkit.bake_rotation,
+    "orthonormalize": bpy.ops.orientkit.orthonormalize,
+    "clean_quaternions": bpy.ops.orientkit.clean_quaternions,
+    "convert_rotation_mode": bpy.ops.orientkit.convert_rotation_mode,
+}
+
+
+def operator_properties(job):
+    """The operator's properties by name, without rna_type."""
+    props = OPERATORS[job].get_rna_type().properties
+    return {prop.identifier: prop for prop in props if prop.identifier != "rna_type"}
+
+
+def unit_quat(values):
+    values = np.asarray(values, dtype=np.float64)
+    return values / np.linalg.norm(values)
+
+
+def key_quaternions(owner, frames, quats):
+    """Quaternion keys as an animator sets them (keyframe_insert, Blender's default BEZIER)."""
+    owner.rotation_mode = "QUATERNION"
+    for frame, quat in zip(frames, quats, strict=True):
+        owner.rotation_quaternion = [float(v) for v in quat]
+        owner.keyframe_insert("rotation_quaternion", frame=float(frame))
+
+
+def key_euler(owner, frames, angles):
+    owner.rotation_mode = "XYZ"
+    for frame, value in zip(frames, angles, strict=True):
+        owner.rotation_euler = [float(v) for v in value]
+        owner.keyframe_insert("rotation_euler", frame=float(frame))
+
+
+def rotation_keys(owner):
+    """Per rotation F-curve of the owner's current mode: (co (n, 2), handle_left (n, 2),
+    handle_right (n, 2), interpolation identifiers)."""
+    fc = suite.addon_module("fcurves")
+    keys = []
+    for curve in fc.find_fcurves(fc.rotation_channels(owner)):
+        points = curve.keyframe_points
+        arrays = []
+        for name in ("co", "handle_left", "handle_right"):
+            flat = np.zeros(2 * len(points), dtype=np.float32)
+            points.foreach_get(name, flat)
+            arrays.append(flat.reshape(-1, 2).astype(np.float64))
+        keys.append((*arrays, [point.interpolation for point in points]))
+    return keys
+
+
+def select_all_objects():
+    for obj in bpy.context.scene.objects:
+        obj.select_set(True)
+    bpy.context.view_layer.objects.active = bpy.context.scene.objects[0]
+
+
+class TestOptions(unittest.TestCase):
+    """For every job: the dataclass fields, the operator's properties (minus jobs.UI_ONLY) and
+    the command line's flags are one set of names with one default each."""
+
+    def setUp(self):
+        self.jobs = suite.addon_module("jobs")
+        self.cli = suite.addon_module("cli")
+        self.parser = self.cli.build_parser()
+
+    def fields(self, options):
+        return {f.name: self.jobs.default(f) for f in dataclasses.fields(options)}
+
+    def test_every_job_has_options(self):
+        self.assertEqual(
+            [(o.command, o.job) for o in self.jobs.OPTIONS],
+            [
+                ("bake", "bake_rotation"),
+                ("orthonormalize", "orthonormalize"),
+                ("convert", "convert_rotation_mode"),
+                ("clean", "clean_quaternions"),
+            ],
+        )
+        self.assertEqual(set(self.cli.JOBS), {o.command for o in self.jobs.OPTIONS})
+
+    def test_fields_are_the_operator_properties_with_their_defaults(self):
+        for options in self.jobs.OPTIONS:
+            with self.subTest(job=options.job):
+                props = operator_properties(options.job)
+                ui_only = set(self.jobs.UI_ONLY.get(options.job, ()))
+                fields = self.fields(options)
+                self.assertEqual(set(props) - ui_only, set(fields))
+                for name, default in fields.items():
+                    prop = props[name]
+                    if name in ("frame_start", "frame_end"):
+                        # Filled by the Range (UI_ONLY), whose default is Keys: each owner's
+                        # own key range, None.
+                        self.assertEqual(props["frame_range"].default, "KEYS")
+                        self.assertIsNone(default)
+                    elif prop.type == "FLOAT":
+                        # The operator's float properties hold float32.
+                        self.assertEqual(np.float32(prop.default), np.float32(default), name)
+                    else:
+                        self.assertEqual(prop.default, default, name)
+                    if prop.type == "ENUM":
+                        choices = dataclasses.fields(options)
+                        choices = {f.name: f.metadata["choices"] for f in choices}[name]
+                        self.assertEqual([i.identifier for i in prop.enum_items], list(choices))
+
+    def test_flags_are_the_fields(self):
+        actions = self.parser._option_string_actions
+        flags = {action.dest for action in actions.values()} - NOT_OPTIONS
+        every = set()
+        for options in self.jobs.OPTIONS:
+            for name in self.fields(options):
+                every.add(name)
+                self.assertIn("--" + name.replace("_", "-"), actions, name)
+                if isinstance(self.fields(options)[name], bool):
+                    self.assertIn("--no-" + name.replace("_", "-"), actions, name)
+        self.assertEqual(flags, every)
+
+    def test_flag_defaults_are_the_field_defaults(self):
+        for options in self.jobs.OPTIONS:
+            with self.subTest(job=options.job):
+                args = self.parser.parse_args([options.command, "shot.blend"])
+                self.assertEqual(self.cli.job_options(self.jobs, args), options())
+
+    def test_flags_set_every_field(self):
+        jobs = self.jobs
+        cases = (
+            (
+                "bake --method squad --frame-start 2 --frame-end 9 --step 3 --tolerance 0.1 "
+                "--no-keep-original --no-keep-spins --original-keys keep --timing KEYS",
+                jobs.BakeOptions(
+                    method="SQUAD",
+                    frame_start=2,
+                    frame_end=9,
+                    step=3,
+                    tolerance=math.radians(0.1),
+                    keep_original=False,
+                    keep_spins=False,
+                    original_keys="KEEP",
+                    timing="KEYS",
+                ),
+            ),
+            (
+                "orthonormalize --method CROSS --no-keep-scale --scale-tolerance 0.05 "
+                "--no-parent-inverse --no-custom-matrices --animated",
+                jobs.OrthonormalizeOptions(
+                    method="CROSS",
+                    keep_scale=False,
+                    scale_tolerance=0.05,
+                    parent_inverse=False,
+                    custom_matrices=False,
+                    animated=True,
+                ),
+            ),
+            (
+                "convert --mode zxy --tolerance 0.25",
+                jobs.ConvertOptions(mode="ZXY", tolerance=math.radians(0.25)),
+            ),
+            ("clean", jobs.CleanOptions()),
+        )
+        for line, expected in cases:
+            with self.subTest(line=line):
+                job, *flags = line.split()
+                args = self.parser.parse_args([job, "shot.blend", *flags])
+                self.assertEqual(self.cli.job_options(jobs, args), expected)
+        # Options of other jobs are accepted and unused (a farm passes the same flags to every
+        # job): the bake's --step and --timing do not change an orthonormalize.
+        args = self.parser.parse_args(
+            ["orthonormalize", "a.blend", "--step", "4", "--timing", "KEYS"]
+        )
+        self.assertEqual(self.cli.job_options(jobs, args), jobs.OrthonormalizeOptions())
+
+    def test_invalid_options_say_what_is_wrong(self):
+        jobs = self.jobs
+        for build, message in (
+            (lambda: jobs.BakeOptions(method="BOGUS"), "unknown method 'BOGUS' (one of SLERP"),
+            (lambda: jobs.BakeOptions(step=0), "step must be at least 1 frame, got 0"),
+            (
+                lambda: jobs.BakeOptions(frame_start=12, frame_end=3),
+                "frame_end 3.0 is before frame_start 12.0",
+            ),
+            (
+                lambda: jobs.BakeOptions(tolerance=math.radians(-1.0)),
+                "tolerance must be 0 or a positive angle, got -1.0 degrees",
+            ),
+            (lambda: jobs.BakeOptions(timing="EASE"), "unknown timing 'EASE' (one of UNIFORM"),
+            (
+                lambda: jobs.BakeOptions(original_keys="SOME"),
+                "unknown original_keys 'SOME' (one of AUTO, KEEP, RELEASE)",
+            ),
+            (
+                lambda: jobs.OrthonormalizeOptions(method="POLAR"),
+                "unknown method 'POLAR' (one of NEAREST, CROSS)",
+            ),
+            (
+                lambda: jobs.OrthonormalizeOptions(scale_tolerance=-0.5),
+                "scale_tolerance must be 0 or more, got -0.5",
+            ),
+            (lambda: jobs.ConvertOptions(mode="XYZW"), "unknown rotation mode 'XYZW'"),
+        ):
+            with self.subTest(message=message):
+                with self.assertRaises(ValueError) as caught:
+                    build()
+                self.assertIn(message, str(caught.exception))
+
+
+class TestCommandLineIsTheOperator(unittest.TestCase):
+    """One saved scene, each job run once through the command line's code (cli.process_file on
+    the parsed flags) and once through the operator with the same options: the same keys and
+    matrices, number for number."""
+
+    def setUp(self):
+        self.tmp = Path(tempfile.mkdtemp(prefix="orientkit-jobs-"))
+        self.ok = suite.addon_module("native").load()[0]
+        self.assertIsNotNone(self.ok)
+        self.cli = suite.addon_module("cli")
+
+    def tearDown(self):
+        suite.fresh_file()
+
+    def save(self, name):
+        path = self.tmp / name
+        bpy.ops.wm.save_as_mainfile(filepath=str(path))
+        return path
+
+    def keyed_scene(self):
+        """Two quaternion objects (one with a sign flip between keys) and an Euler object with
+        Blender's eased BEZIER keys, saved; returns the path."""
+        suite.fresh_file()
+        rng = np.random.default_rng(13)
+        frames = (1, 7, 12, 20)
+        quats = [unit_quat(rng.normal(size=4)) for _ in frames]
+        quats[2] = -quats[2]
+        key_quaternions(suite.new_object("Quat"), frames, quats)
+        key_quaternions(
+            suite.new_object("Other"), (3, 9, 16), [unit_quat(rng.normal(size=4)) for _ in range(3)]
+        )
+        key_euler(suite.new_object("Euler"), (1, 10, 18), rng.uniform(-2.0, 2.0, size=(3, 3)))
+        return self.save("keyed.blend")
+
+    def via_cli(self, path, command, flags):
+        """Run the command line's job on `path`; the output file opened."""
+        actions = suite.addon_module("actions")
+        transaction = suite.addon_module("transaction")
+        target = self.tmp / f"{path.stem}.cli.blend"
+        args = self.cli.build_parser().parse_args([command, str(path), *flags])
+        record = self.cli.process_file(
+            bpy, self.ok, actions, transaction, args, str(path), str(target)
+        )
+        self.assertTrue(record["ok"], record)
+        bpy.ops.wm.open_mainfile(filepath=str(target))
+        return record["summary"]
+
+    def via_operator(self, path, job, props):
+        bpy.ops.wm.open_mainfile(filepath=str(path))
+        select_all_objects()
+        result = OPERATORS[job]("EXEC_DEFAULT", **props)
+        self.assertEqual(result, {"FINISHED"})
+
+    def keys_by_owner(self):
+        return {obj.name: rotation_keys(obj) for obj in bpy.context.scene.objects}
+
+    def assert_same_keys(self, cli_keys, operator_keys):
+        self.assertEqual(sorted(cli_keys), sorted(operator_keys))
+        for name, curves in cli_keys.items():
+            other = operator_keys[name]
+            self.assertEqual(len(curves), len(other), name)
+            for (co, left, right, modes), (co2, left2, right2, modes2) in zip(
+                curves, other, strict=True
+            ):
+                self.assertEqual(modes, modes2, name)
+                np.testing.assert_array_equal(co, co2, err_msg=name)
+                np.testing.assert_array_equal(left, left2, err_msg=name)
+                np.testing.assert_array_equal(right, right2, err_msg=name)
+
+    def test_bake_timing_keys_squad_tolerance(self):
+        path = self.keyed_scene()
+        flags = ["--method", "SQUAD", "--timing", "KEYS", "--tolerance", "0.1"]
+        summary = self.via_cli(path, "bake", flags)
+        cli_keys = self.keys_by_owner()
+        props = {"method": "SQUAD", "timing": "KEYS", "tolerance": math.radians(0.1)}
+        self.via_operator(path, "bake_rotation", props)
+        operator_keys = self.keys_by_owner()
+        self.assert_same_keys(cli_keys, operator_keys)
+        # A bake with a tolerance writes BEZIER keys, within 0.1 degree of the motion.
+        self.assertEqual(summary["owners"], ["Euler", "Other", "Quat"])
+        self.assertLessEqual(summary["max_error_deg"], 0.1)
+        self.assertGreater(summary["keys_written"], 0)
+        modes = {m for curves in cli_keys.values() for *_, ms in curves for m in ms}
+        self.assertEqual(modes, {"BEZIER"})
+
+    def test_bake_linear_custom_range(self):
+        path = self.keyed_scene()
+        flags = ["--tolerance", "0", "--step", "2", "--frame-start", "3", "--frame-end", "15"]
+        flags += ["--no-keep-spins", "--no-keep-original"]
+        self.via_cli(path, "bake", flags)
+        cli_keys = self.keys_by_owner()
+        props = {"tolerance": 0.0, "step": 2, "frame_range": "CUSTOM", "frame_start": 3}
+        props.update(frame_end=15, keep_spins=False, keep_original=False)
+        self.via_operator(path, "bake_rotation", props)
+        self.assert_same_keys(cli_keys, self.keys_by_owner())
+        # Tolerance 0: LINEAR keys every 2 frames from 3 to 15 and at every key frame inside,
+        # the original keys outside the range kept.
+        quat = cli_keys["Quat"][0]
+        frames = quat[0][:, 0]
+        inside = frames[(frames >= 3) & (frames <= 15)]
+        np.testing.assert_array_equal(inside, [3, 5, 7, 9, 11, 12, 13, 15])
+        np.testing.assert_array_equal(frames[(frames < 3) | (frames > 15)], [1, 20])
+
+    def test_orthonormalize_without_scale_and_animated(self):
+        suite.fresh_file()
+        drift = np.array([[1.0, 0.05, 0.0], [0.02, 1.0, -0.03], [0.0, 0.04, 1.0]])
+        parent = suite.new_object("Parent")
+        child = suite.new_object("Child", "QUATERNION")
+        child.parent = parent
+        inverse = np.eye(4)
+        inverse[:3, :3] = drift * 1.5
+        inverse[:3, 3] = (1.0, 2.0, 3.0)
+        child.matrix_parent_inverse = inverse.tolist()
+        child["aim"] = mathutils.Matrix((drift * 2.0).tolist())
+        child.scale = (1.004, 2.0, 0.5)
+        key_quaternions(child, (1, 10), [(2.0, 0.4, 0.0, 0.2), (0.5, 0.5, -0.5, 0.1)])
+        child.rotation_quaternion = (1.2, 0.1, 0.3, 0.0)  # unkeyed drift of the current pose
+        path = self.save("drifted.blend")
+        summary = self.via_cli(path, "orthonormalize", ["--no-keep-scale", "--animated"])
+        matrices = self.matrices()
+        cli_keys = self.keys_by_owner()
+        self.via_operator(path, "orthonormalize", {"keep_scale": False, "animated": True})
+        self.assertEqual(matrices, self.matrices())
+        self.assert_same_keys(cli_keys, self.keys_by_owner())
+        self.assertEqual(summary["owners"], ["Child", "Parent"])
+        self.assertLess(summary["error_after"], 1e-6)
+        basis, parent_inverse, aim = (np.array(m) for m in matrices["Child"])
+        # keep_scale off: every axis of the transform has length 1; the parent inverse and the
+        # matrix property keep their intended scale (1.5 and 2), rebuilt square.
+        np.testing.assert_allclose(np.linalg.norm(basis[:3, :3], axis=0), 1.0, atol=1e-6)
+        for matrix, scale in ((parent_inverse[:3, :3], 1.5), (aim, 2.0)):
+            gram = matrix.T @ matrix
+            np.testing.assert_allclose(gram, scale**2 * np.eye(3), atol=1e-5)
+        np.testing.assert_allclose(parent_inverse[:3, 3], [1.0, 2.0, 3.0], atol=1e-6)
+        # animated: the quaternion keys normalized.
+        co = np.array([curve[0][:, 1] for curve in cli_keys["Child"]]).T
+        np.testing.assert_allclose(np.linalg.norm(co, axis=1), 1.0, atol=1e-6)
+        np.testing.assert_allclose(co[0], unit_quat([2.0, 0.4, 0.0, 0.2]), atol=1e-6)
+
+    def matrices(self):
+        """matrix_basis, matrix_parent_inverse and the 'aim' property of every object, as
+        nested lists of floats."""
+        matrix_property = suite.addon_module("actions").matrix_property
+        found = {}
+        for obj in bpy.context.scene.objects:
+            aim = obj.get("aim")
+            aim = None if aim is None else matrix_property(aim).tolist()
+            found[obj.name] = (
+                np.array(obj.matrix_basis).tolist(),
+                np.array(obj.matrix_parent_inverse).tolist(),
+                aim,
+            )
+        return found
+
+    def test_convert_with_tolerance(self):
+        path = self.keyed_scene()
+        summary = self.via_cli(path, "convert", ["--mode", "ZXY", "--tolerance", "0.1"])
+        cli_keys = self.keys_by_owner()
+        modes = {obj.name: obj.rotation_mode for obj in bpy.context.scene.objects}
+        self.via_operator(
+            path, "convert_rotation_mode", {"mode": "ZXY", "tolerance": math.radians(0.1)}
+        )
+        self.assert_same_keys(cli_keys, self.keys_by_owner())
+        self.assertEqual(modes, {"Quat": "ZXY", "Other": "ZXY", "Euler": "ZXY"})
+        self.assertLessEqual(summary["max_error_deg"], 0.1)
+
+
+if __name__ == "__main__":
+    unittest.main()
