@@ -499,98 +499,178 @@ def plan_bake(
 
     original_keys (with a tolerance; see ORIGINAL_KEYS): which original key frames stay keys.
     With tolerance 0 every original key frame is always a key. The summary counts the original
-    keys removed: those at frames where the written channel holds no key."""
+    keys removed: those at frames where the written channel holds no key.
+
+    One pass over all owners: every owner's keys are read (`_read_bake`, the only RNA work
+    before writing), then the owners of one representation and axis order are sampled
+    together (`_bake_group`) and fitted together (`_fit_group`), then each owner's write
+    buffers are built (`_bake_plan`)."""
     summary = summary or Summary("bake_rotation")
     if summary.keys_removed is None:
         summary.keys_removed = 0
     if tolerance > 0.0:
         step = 1.0 / SUBFRAMES
         summary.measures.setdefault("max_error_deg", 0.0)
-    plans = []
-    linear, constant_code = fcurves.INTERPOLATION["LINEAR"], fcurves.INTERPOLATION["CONSTANT"]
-    for owner in owners:
-        found = _readable(owner, summary)
-        if found is None:
-            continue
-        channels, curves = found
-        all_keys = _read_all(curves)
-        union = _union_keys(all_keys)
-        frames = union.frames
-        keyed = _keyed_values(channels, curves, all_keys, frames)
-        start = frames[0] if frame_start is None else float(frame_start)
-        end = frames[-1] if frame_end is None else float(frame_end)
-        if end < start:
-            raise ValueError(f"{owner_label(owner)}: frame_end {end} is before frame_start {start}")
-        rep, order, _ = representation(channels.mode)
-        stepped = union.stepped
+    reads = [_read_bake(owner, summary, frame_start, frame_end) for owner in owners]
+    reads = [read for read in reads if read is not None]
+    groups = {}
+    for read in reads:
+        groups.setdefault((read.rep, read.order), []).append(read)
+    for group in groups.values():
+        _bake_group(ok, group, method.lower(), float(step), keep_spins, timing)
+        for read in group:
+            keep = (
+                read.constant
+                | (read.times == read.start)
+                | (read.times == read.end)
+                | _clear_of_keys(read.times, read.union.frames)
+            )
+            read.times, read.values = read.times[keep], read.values[keep]
+            read.constant = read.constant[keep]
+        if tolerance > 0.0:
+            error = _fit_group(ok, group, original_keys, np.radians(tolerance))
+            summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
+    return [_bake_plan(read, summary) for read in reads], summary
+
+
+@dataclass
+class _BakeRead:
+    """One owner's keys as a bake reads them, then (filled by the native pass) its samples and,
+    with a tolerance, its fitted keys, in the native representation's layout."""
+
+    owner: object
+    channels: fcurves.RotationChannels
+    curves: list
+    all_keys: list  # per F-curve: read_keys or None
+    union: _UnionKeys
+    keyed: np.ndarray  # (m, C) the values at the union key frames
+    start: float
+    end: float
+    rep: str
+    order: str
+    times: np.ndarray = None  # the bake's samples (then its fitted keys)
+    values: np.ndarray = None
+    constant: np.ndarray = None
+    modes: np.ndarray = None  # interpolation codes of the keys
+    handles: tuple = None  # (left, right) of fitted keys, or None
+
+
+def _read_bake(owner, summary, frame_start, frame_end):
+    """A _BakeRead of the owner (RNA work only), or None (and a skip reason)."""
+    found = _readable(owner, summary)
+    if found is None:
+        return None
+    channels, curves = found
+    all_keys = _read_all(curves)
+    union = _union_keys(all_keys)
+    frames = union.frames
+    keyed = to_native(channels.mode, _keyed_values(channels, curves, all_keys, frames))
+    start = frames[0] if frame_start is None else float(frame_start)
+    end = frames[-1] if frame_end is None else float(frame_end)
+    if end < start:
+        raise ValueError(f"{owner_label(owner)}: frame_end {end} is before frame_start {start}")
+    rep, order, _ = representation(channels.mode)
+    return _BakeRead(owner, channels, curves, all_keys, union, keyed, start, end, rep, order)
+
+
+def _bake_group(ok, group, method, step, keep_spins, timing):
+    """The bake samples of every owner of `group` (one representation and order) into their
+    _BakeRead. With timing KEYS the original curves are evaluated where the bake samples them:
+    their easing sets the pace."""
+    for read in group:
+        frames, stepped = read.union.frames, read.union.stepped
         try:
             curve_values = None
             if timing == "KEYS":
-                # The original curves where the bake samples them: their easing sets the pace.
-                at = ok.bake_sample_times(frames, float(step), start, end, stepped)
-                curve_values = to_native(channels.mode, fcurves.evaluate_channels(channels, at))
-            times, values, constant = ok.bake_rotation(
+                at = ok.bake_sample_times(frames, step, read.start, read.end, stepped)
+                curve_values = fcurves.evaluate_channels(read.channels, at)
+                curve_values = to_native(read.channels.mode, curve_values)
+            read.times, read.values, read.constant = ok.bake_rotation(
                 frames,
-                to_native(channels.mode, keyed),
-                representation=rep,
-                order=order,
-                method=method.lower(),
-                step=float(step),
-                start=start,
-                end=end,
+                read.keyed,
+                representation=read.rep,
+                order=read.order,
+                method=method,
+                step=step,
+                start=read.start,
+                end=read.end,
                 stepped=stepped,
                 keep_spins=keep_spins,
                 curve_values=curve_values,
             )
         except ValueError as ex:
-            raise ValueError(f"{owner_label(owner)}: {ex}") from None
-        keep = constant | (times == start) | (times == end) | _clear_of_keys(times, frames)
-        times, values, constant = times[keep], values[keep], constant[keep]
-        left = right = None
-        if tolerance > 0.0:
-            kept = required_keys(union, original_keys)
-            required = _at_times(times, np.concatenate([kept, [start, end]]))
-            times, values, modes, left, right, error = _fit(
-                ok, times, values, constant, required, rep, order, tolerance, owner_label(owner)
+            raise ValueError(f"{owner_label(read.owner)}: {ex}") from None
+
+
+def _fit_group(ok, group, original_keys, tolerance):
+    """The fewest BEZIER keys within `tolerance` (radians) of every owner's samples, into its
+    _BakeRead; returns the largest error in degrees. The original key frames `original_keys`
+    keeps and the range ends stay keys (see `_fit`)."""
+    error = 0.0
+    for read in group:
+        kept = required_keys(read.union, original_keys)
+        required = _at_times(read.times, np.concatenate([kept, [read.start, read.end]]))
+        read.times, read.values, read.modes, left, right, owner_error = _fit(
+            ok,
+            read.times,
+            read.values,
+            read.constant,
+            required,
+            read.rep,
+            read.order,
+            np.degrees(tolerance),
+            owner_label(read.owner),
+        )
+        read.handles = (left, right)
+        error = max(error, owner_error)
+    return error
+
+
+def _bake_plan(read, summary):
+    """The _Plan writing one owner's baked keys (its original keys outside the range kept);
+    counts the original keys it removes."""
+    channels, times = read.channels, read.times
+    values = from_native(channels.mode, read.values)
+    left = right = None
+    if read.handles is not None:
+        left, right = (from_native(channels.mode, h) for h in read.handles)
+        modes = read.modes
+    else:
+        modes = np.full(len(times), fcurves.INTERPOLATION["LINEAR"], dtype=np.int32)
+        modes[read.constant] = fcurves.INTERPOLATION["CONSTANT"]
+    frames = read.union.frames
+    plan = _Plan(read.owner, channels, [], [], [], [])
+    handles = [None if left is None else (left[:, i], right[:, i]) for i in range(channels.count)]
+    if read.start <= frames[0] and frames[-1] <= read.end:  # no key outside the range
+        merged = [(times, values[:, i], modes, h) for i, h in enumerate(handles)]
+    else:
+        merged = [
+            _keep_outside(curve, read.start, read.end, times, values[:, i], modes, h, keys)
+            for i, (curve, keys, h) in enumerate(
+                zip(read.curves, read.all_keys, handles, strict=True)
             )
-            summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
-            left, right = from_native(channels.mode, left), from_native(channels.mode, right)
-        else:
-            modes = np.full(len(times), linear, dtype=np.int32)  # one buffer for every channel
-            modes[constant] = constant_code
-        values = from_native(channels.mode, values)
-        plan = _Plan(owner, channels, [], [], [], [])
-        handles = [None if left is None else (left[:, i], right[:, i]) for i in range(len(curves))]
-        if start <= frames[0] and frames[-1] <= end:  # no key outside the range (the default)
-            merged = [(times, values[:, i], modes, h) for i, h in enumerate(handles)]
-        else:
-            merged = [
-                _keep_outside(curve, start, end, times, values[:, i], modes, h, keys)
-                for i, (curve, keys, h) in enumerate(zip(curves, all_keys, handles, strict=True))
-            ]
-        summary.keys_removed += _removed_keys(all_keys, merged)
-        label = f"{owner_label(owner)}: {channels.data_path}"
-        if all(f is times for f, _, _, _ in merged):
-            # The plan keeps only the foreach_set buffers (checked now, before anything is
-            # written; float32 like Blender's keys), not the float64 samples. With no original
-            # keys outside the range (the usual case) every channel has the baked frames, and one
-            # call makes the buffers of all of them.
-            plan.buffers = fcurves.channel_buffers(
-                times, values, modes, label, None if left is None else (left, right)
-            )
-        elif left is not None:
-            for f, v, m, h in merged:
-                plan.frames.append(f)
-                plan.values.append(v)
-                plan.interpolation.append(m)
-                plan.handles.append(h)
-        else:
-            plan.buffers = [
-                fcurves.key_buffers(f, v, m, f"{label}[{i}]")
-                for i, (f, v, m, _) in enumerate(merged)
-            ]
-        plans.append(plan)
-    return plans, summary
+        ]
+    summary.keys_removed += _removed_keys(read.all_keys, merged)
+    label = f"{owner_label(read.owner)}: {channels.data_path}"
+    if all(f is times for f, _, _, _ in merged):
+        # The plan keeps only the foreach_set buffers (checked now, before anything is
+        # written; float32 like Blender's keys), not the float64 samples. With no original
+        # keys outside the range (the usual case) every channel has the baked frames, and one
+        # call makes the buffers of all of them.
+        plan.buffers = fcurves.channel_buffers(
+            times, values, modes, label, None if left is None else (left, right)
+        )
+    elif left is not None:
+        for f, v, m, h in merged:
+            plan.frames.append(f)
+            plan.values.append(v)
+            plan.interpolation.append(m)
+            plan.handles.append(h)
+    else:
+        plan.buffers = [
+            fcurves.key_buffers(f, v, m, f"{label}[{i}]") for i, (f, v, m, _) in enumerate(merged)
+        ]
+    return plan
 
 
 # A bake that keeps the original writes into "<original> (orientkit)" (fcurves.new_action), a

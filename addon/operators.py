@@ -193,7 +193,7 @@ class _Job:
         names = [option.name for option in dataclasses.fields(self.options_class)]
         return {name: getattr(self, name) for name in names}
 
-    def options(self, context, owners):
+    def job_options(self, context, owners):
         """The job's options (ValueError if invalid)."""
         return self.options_class(**self.option_values(context, owners))
 
@@ -210,7 +210,7 @@ class _Job:
         if self.armature_bones and context.mode != "POSE":
             owners = actions.armature_owners(owners, summary, self.keep_unanimated)
         try:
-            options = self.options(context, owners)
+            options = self.job_options(context, owners)
             planned = options.plan(ok, owners, summary)
         except ValueError as ex:
             self.report({"ERROR"}, f"{ex}; nothing was changed")

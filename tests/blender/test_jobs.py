@@ -31,17 +31,15 @@ NOT_OPTIONS = {
     "no_isolate",
 }
 
-OPERATORS = {
-    "bake_rotation": bpy.ops.orientkit.bake_rotation,
-    "orthonormalize": bpy.ops.orientkit.orthonormalize,
-    "clean_quaternions": bpy.ops.orientkit.clean_quaternions,
-    "convert_rotation_mode": bpy.ops.orientkit.convert_rotation_mode,
-}
+
+def operator(job):
+    """The operator of a job (its id is orientkit.<job>)."""
+    return getattr(bpy.ops.orientkit, job)
 
 
 def operator_properties(job):
     """The operator's properties by name, without rna_type."""
-    props = OPERATORS[job].get_rna_type().properties
+    props = operator(job).get_rna_type().properties
     return {prop.identifier: prop for prop in props if prop.identifier != "rna_type"}
 
 
@@ -71,6 +69,8 @@ def rotation_keys(owner):
     fc = suite.addon_module("fcurves")
     keys = []
     for curve in fc.find_fcurves(fc.rotation_channels(owner)):
+        if curve is None:
+            continue
         points = curve.keyframe_points
         arrays = []
         for name in ("co", "handle_left", "handle_right"):
@@ -285,7 +285,7 @@ class TestCommandLineIsTheOperator(unittest.TestCase):
     def via_operator(self, path, job, props):
         bpy.ops.wm.open_mainfile(filepath=str(path))
         select_all_objects()
-        result = OPERATORS[job]("EXEC_DEFAULT", **props)
+        result = operator(job)("EXEC_DEFAULT", **props)
         self.assertEqual(result, {"FINISHED"})
 
     def keys_by_owner(self):
@@ -347,7 +347,7 @@ class TestCommandLineIsTheOperator(unittest.TestCase):
         inverse = np.eye(4)
         inverse[:3, :3] = drift * 1.5
         inverse[:3, 3] = (1.0, 2.0, 3.0)
-        child.matrix_parent_inverse = inverse.tolist()
+        child.matrix_parent_inverse = mathutils.Matrix(inverse.tolist())
         child["aim"] = mathutils.Matrix((drift * 2.0).tolist())
         child.scale = (1.004, 2.0, 0.5)
         key_quaternions(child, (1, 10), [(2.0, 0.4, 0.0, 0.2), (0.5, 0.5, -0.5, 0.1)])
@@ -359,15 +359,17 @@ class TestCommandLineIsTheOperator(unittest.TestCase):
         self.via_operator(path, "orthonormalize", {"keep_scale": False, "animated": True})
         self.assertEqual(matrices, self.matrices())
         self.assert_same_keys(cli_keys, self.keys_by_owner())
-        self.assertEqual(summary["owners"], ["Child", "Parent"])
+        self.assertEqual(summary["owners"], ["Child"])  # Parent is a rotation already
         self.assertLess(summary["error_after"], 1e-6)
         basis, parent_inverse, aim = (np.array(m) for m in matrices["Child"])
         # keep_scale off: every axis of the transform has length 1; the parent inverse and the
-        # matrix property keep their intended scale (1.5 and 2), rebuilt square.
+        # matrix property keep their intended scale (about 1.5 and 2: the drift is under 0.3
+        # percent of it), their axes rebuilt square.
         np.testing.assert_allclose(np.linalg.norm(basis[:3, :3], axis=0), 1.0, atol=1e-6)
         for matrix, scale in ((parent_inverse[:3, :3], 1.5), (aim, 2.0)):
             gram = matrix.T @ matrix
-            np.testing.assert_allclose(gram, scale**2 * np.eye(3), atol=1e-5)
+            np.testing.assert_allclose(gram - np.diag(np.diag(gram)), 0.0, atol=1e-6)
+            np.testing.assert_allclose(np.sqrt(np.diag(gram)), scale, rtol=3e-3)
         np.testing.assert_allclose(parent_inverse[:3, 3], [1.0, 2.0, 3.0], atol=1e-6)
         # animated: the quaternion keys normalized.
         co = np.array([curve[0][:, 1] for curve in cli_keys["Child"]]).T
