@@ -455,7 +455,9 @@ class TestOtherJobs(CliTestCase):
                 run = self.cli("orthonormalize", path, "--method", method, "--output", output)
                 summary = self.record(run, path)["summary"]
                 self.assertEqual(summary["job"], "orthonormalize")
-                self.assertEqual(summary["owners"], ["Plain", "Rig", "Rig: bone", "Tilt"])
+                # As the operator: only the owners whose matrices need a repair are written
+                # (Plain and Rig are rotations already).
+                self.assertEqual(summary["owners"], ["Rig: bone", "Tilt"])
                 self.assertEqual(summary["skipped"], [])
                 self.assertLess(summary["error_after"], 1e-12)
                 self.assertGreaterEqual(summary["error_before"], 0.0)

@@ -81,6 +81,14 @@ def rotation_keys(owner):
     return keys
 
 
+def open_file(path):
+    """Open a .blend with its UI. process_file opens without (load_ui=False), which sets
+    Blender's global G_FILE_NO_UI flag; an open that does not say load_ui=True keeps it, and with
+    it every later wm.read_homefile keeps the undo stack (3.4), which the undo tests' fresh files
+    must start without."""
+    bpy.ops.wm.open_mainfile(filepath=str(path), load_ui=True)
+
+
 def select_all_objects():
     for obj in bpy.context.scene.objects:
         obj.select_set(True)
@@ -279,11 +287,11 @@ class TestCommandLineIsTheOperator(unittest.TestCase):
             bpy, self.ok, actions, transaction, args, str(path), str(target)
         )
         self.assertTrue(record["ok"], record)
-        bpy.ops.wm.open_mainfile(filepath=str(target))
+        open_file(target)
         return record["summary"]
 
     def via_operator(self, path, job, props):
-        bpy.ops.wm.open_mainfile(filepath=str(path))
+        open_file(path)
         select_all_objects()
         result = operator(job)("EXEC_DEFAULT", **props)
         self.assertEqual(result, {"FINISHED"})
