@@ -257,13 +257,13 @@ def required_keys(union, original_keys):
     return np.unique(np.concatenate([frames[[0, -1]], frames[stepped], frames[stepped + 1]]))
 
 
-def _removed_keys(all_keys, merged):
-    """Original keys (of every F-curve read) whose frame holds no key in the written channel."""
-    removed = 0
-    for keys, (frames, *_rest) in zip(all_keys, merged, strict=True):
-        if keys is not None:
-            removed += int(np.count_nonzero(~np.isin(keys.frames, frames)))
-    return removed
+def _removed_keys(union, times, start, end):
+    """Original keys (of every F-curve read) at frames where the written channels hold no key:
+    the union key frames inside [start, end] that are not among the written `times` (the keys
+    outside the range are kept), each counted once per F-curve keying it."""
+    frames = union.frames
+    kept = _at_times(frames, times) | (frames < start) | (frames > end)
+    return int(union.keyed[~kept].sum())
 
 
 def representation(mode):
@@ -376,11 +376,23 @@ def _union_keys(all_keys):
     """_UnionKeys of the curves' `_read_all` (None skipped): every F-curve's keys are read once,
     for the union frames, the stepped segments and the union interpolation alike."""
     present = [keys for keys in all_keys if keys is not None]
-    frames = np.unique(np.concatenate([k.frames for k in present])) if present else np.empty(0)
+    code = fcurves.INTERPOLATION["CONSTANT"]
+    first = present[0].frames if present else np.empty(0)
+    same = (
+        bool(present)
+        and all(len(k.frames) == len(first) for k in present)
+        and (np.array([k.frames for k in present]) == first).all()
+        and (np.diff(first) > 0).all()
+    )
+    if same:
+        # Every F-curve keys the same frames (what keying the rotation as a whole gives).
+        constant = np.sum([k.interpolation == code for k in present], axis=0, dtype=int)
+        keyed = np.full(len(first), len(present), dtype=int)
+        return _UnionKeys(first, keyed, constant, present[0].interpolation)
+    frames = np.unique(np.concatenate([k.frames for k in present])) if present else first
     keyed = np.zeros(len(frames), dtype=int)
     constant = np.zeros(len(frames), dtype=int)
     interpolation = np.full(len(frames), -1, dtype=np.int32)
-    code = fcurves.INTERPOLATION["CONSTANT"]
     for keys in present:
         at = np.searchsorted(frames, keys.frames)
         keyed[at] += 1
@@ -650,7 +662,7 @@ def _bake_plan(read, summary):
                 zip(read.curves, read.all_keys, handles, strict=True)
             )
         ]
-    summary.keys_removed += _removed_keys(read.all_keys, merged)
+    summary.keys_removed += _removed_keys(read.union, times, read.start, read.end)
     label = f"{owner_label(read.owner)}: {channels.data_path}"
     if all(f is times for f, _, _, _ in merged):
         # The plan keeps only the foreach_set buffers (checked now, before anything is
