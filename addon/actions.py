@@ -58,6 +58,7 @@ class Summary:
     mode: str = None  # the rotation mode a conversion wrote
     repairs: dict = field(default_factory=dict)  # orthonormalize: matrices repaired by kind
     replaced: list = field(default_factory=list)  # (earlier bake, its name, new bake): rebakes
+    baked_range: tuple = None  # a bake: (first, last) frame baked over its owners
 
     def mark_done(self, owner):
         """Count an owner (Object or PoseBone) as changed, once however many parts of it a job
@@ -215,20 +216,6 @@ def armature_owners(owners, summary, keep_unanimated=False):
     return chosen
 
 
-def key_range(owners):
-    """(first, last) rotation key frame over the owners (their current rotation mode), or None
-    when none of them has rotation keys."""
-    ranges = []
-    with reading_originals(owners):
-        for owner in owners:
-            for curve in fcurves.find_fcurves(fcurves.rotation_channels(owner)):
-                if curve is not None and len(curve.keyframe_points):
-                    ranges.append(tuple(curve.range()))
-    if not ranges:
-        return None
-    return min(r[0] for r in ranges), max(r[1] for r in ranges)
-
-
 def sign_flips(quats):
     """How many consecutive quaternions (rows of an (n, 4) array) have a negative dot product:
     the pairs Blender's per-channel curves play the long way round, and quat_make_continuous
@@ -310,11 +297,11 @@ def _readable(owner, summary):
     """The owner's rotation channels and F-curves, or None (and a skip reason) when the owner
     cannot be read or written."""
     channels = fcurves.rotation_channels(owner)
-    reason = fcurves.skip_reason(channels)
+    curves = fcurves.find_fcurves(channels)
+    reason = fcurves.skip_reason(channels, curves)
     if reason is not None:
         summary.skipped.append(reason)
         return None
-    curves = fcurves.find_fcurves(channels)
     if all(curve is None for curve in curves):
         summary.skipped.append(f"{owner_label(owner)}: no rotation keys")
         return None
@@ -525,6 +512,8 @@ def plan_bake(
         summary.measures.setdefault("max_error_deg", 0.0)
     reads = [_read_bake(owner, summary, frame_start, frame_end) for owner in owners]
     reads = [read for read in reads if read is not None]
+    if reads:
+        summary.baked_range = (min(r.start for r in reads), max(r.end for r in reads))
     groups = {}
     for read in reads:
         groups.setdefault((read.rep, read.order), []).append(read)
@@ -928,7 +917,7 @@ def write_conversions(plans, mode, summary):
 ORTHONORMAL_ERROR = 1e-6
 
 # Column lengths within this of 1 are drift that orthonormalize resets (larger ones are an
-# intended scale, kept): the operator's default; the command line passes none (lengths kept).
+# intended scale, kept): the default of the operator and the command line (jobs).
 DEFAULT_SCALE_TOLERANCE = 0.01
 
 
@@ -1031,7 +1020,7 @@ def orthonormalize_owners(
         for i, (owner, kind, name) in enumerate(group):
             needs = before[i] > ORTHONORMAL_ERROR or drift[i] > 0
             if kind == "matrix_basis":
-                # Without a scale tolerance (the command line) every owner's basis is written;
+                # Without a scale tolerance every owner's basis is written;
                 # a quaternion off unit length is drift its matrix does not show.
                 needs = needs or scale_tolerance is None or _off_unit(owner)
             if kept[i]:

@@ -533,10 +533,11 @@ def is_linked_or_override(datablock):
     return datablock.library is not None or datablock.override_library is not None
 
 
-def skip_reason(channels):
+def skip_reason(channels, curves=None):
     """Why the owner's rotation keys must not be written, as a short sentence for the report,
     or None if they can be. Checks linked/override data (the ID and its action), NLA tweak
-    mode, drivers on the rotation channels and locked F-curves."""
+    mode, drivers on the rotation channels and locked F-curves (`curves`: the channels'
+    find_fcurves, if found already)."""
     owner = _owner_label(channels)
     if is_linked_or_override(channels.id):
         return f"{owner}: linked or library-override data cannot be edited"
@@ -548,7 +549,7 @@ def skip_reason(channels):
         return f"{owner}: the NLA is in tweak mode"
     if driven := driven_indices(channels):
         return f"{owner}: {channels.prop} {driven} is driven by drivers"
-    if locked := locked_fcurves(find_fcurves(channels)):
+    if locked := locked_fcurves(find_fcurves(channels) if curves is None else curves):
         return f"{owner}: {channels.prop} {[f.array_index for f in locked]} is locked"
     return None
 

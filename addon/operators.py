@@ -197,6 +197,9 @@ class _Job:
         """The job's options (ValueError if invalid)."""
         return self.options_class(**self.option_values(context, owners))
 
+    def show_plan(self, summary):
+        """Show what the plan chose in the operator's properties (the redo panel)."""
+
     def execute(self, context):
         ok, error = native.load()
         if ok is None:
@@ -215,6 +218,7 @@ class _Job:
         except ValueError as ex:
             self.report({"ERROR"}, f"{ex}; nothing was changed")
             return {"CANCELLED"}
+        self.show_plan(planned.summary)
         wm = context.window_manager
         wm.progress_begin(0, max(len(owners), 1))
         try:
@@ -333,23 +337,25 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
     def option_values(self, context, owners):
         """The options, frame_start and frame_end from the range chosen (jobs.UI_ONLY): None
         for Keys (each owner's own keys). The range's real frames are shown in frame_start and
-        frame_end."""
+        frame_end (for Keys by `show_plan`)."""
         scene = context.scene
         start, end = self.frame_start, self.frame_end
-        if self.frame_range == "SCENE" or (
+        if self.frame_range == "KEYS":
+            start = end = None
+        elif self.frame_range == "SCENE" or (
             self.frame_range == "PREVIEW" and not scene.use_preview_range
         ):
             start, end = scene.frame_start, scene.frame_end
         elif self.frame_range == "PREVIEW":
             start, end = scene.frame_preview_start, scene.frame_preview_end
-        elif self.frame_range == "KEYS":
-            keyed = actions.key_range(owners)
-            if keyed is not None:
-                start, end = math.floor(keyed[0]), math.ceil(keyed[1])
-        self.frame_start, self.frame_end = start, end
-        if self.frame_range == "KEYS":
-            start = end = None
+        if start is not None:
+            self.frame_start, self.frame_end = start, end
         return {**super().option_values(context, owners), "frame_start": start, "frame_end": end}
+
+    def show_plan(self, summary):
+        if self.frame_range == "KEYS" and summary.baked_range is not None:
+            first, last = summary.baked_range
+            self.frame_start, self.frame_end = math.floor(first), math.ceil(last)
 
     def draw(self, context):
         layout = self.layout
