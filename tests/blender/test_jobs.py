@@ -412,5 +412,89 @@ class TestCommandLineIsTheOperator(unittest.TestCase):
         self.assertLessEqual(summary["max_error_deg"], 0.1)
 
 
+class TestOnePass(unittest.TestCase):
+    """Owners of several rotation modes (objects and the pose bones of one armature) planned in
+    one pass: each owner's keys are exactly those of a bake of that owner alone, and each ID
+    gets one new action."""
+
+    def setUp(self):
+        self.tmp = Path(tempfile.mkdtemp(prefix="orientkit-jobs-"))
+
+    def tearDown(self):
+        suite.fresh_file()
+
+    def scene(self):
+        suite.fresh_file()
+        rng = np.random.default_rng(7)
+        frames = (1, 6, 14, 21)
+        for name, mode in (("A", "QUATERNION"), ("B", "XYZ"), ("C", "ZXY"), ("D", "QUATERNION")):
+            obj = suite.new_object(name)
+            if mode == "QUATERNION":
+                key_quaternions(obj, frames, [unit_quat(rng.normal(size=4)) for _ in frames])
+            else:
+                key_euler(obj, frames, rng.uniform(-2.0, 2.0, size=(4, 3)))
+                obj.rotation_mode = mode
+        axis = suite.new_object("E", "AXIS_ANGLE")
+        for frame in frames:
+            axis.rotation_axis_angle = [rng.uniform(0.1, 3.0), *unit_quat(rng.normal(size=3))]
+            axis.keyframe_insert("rotation_axis_angle", frame=float(frame))
+        rig = suite.new_armature("Rig", ["root", "arm"])
+        for bone, mode in zip(rig.pose.bones, ("QUATERNION", "YXZ"), strict=True):
+            bone.rotation_mode = mode
+            for frame in frames:
+                if mode == "QUATERNION":
+                    bone.rotation_quaternion = unit_quat(rng.normal(size=4)).tolist()
+                    bone.keyframe_insert("rotation_quaternion", frame=float(frame))
+                else:
+                    bone.rotation_euler = rng.uniform(-2.0, 2.0, size=3).tolist()
+                    bone.keyframe_insert("rotation_euler", frame=float(frame))
+        path = self.tmp / "modes.blend"
+        bpy.ops.wm.save_as_mainfile(filepath=str(path))
+        return path
+
+    def bake(self, path, names):
+        """Bake the objects `names` (the rig: its keyed bones) in a fresh open of `path`;
+        returns the keys of every owner baked, by label."""
+        open_file(path)
+        for obj in bpy.context.scene.objects:
+            obj.select_set(obj.name in names)
+        bpy.context.view_layer.objects.active = bpy.data.objects[names[0]]
+        props = {"method": "SQUAD", "tolerance": math.radians(0.1)}
+        self.assertEqual(operator("bake_rotation")("EXEC_DEFAULT", **props), {"FINISHED"})
+        keys = {}
+        for name in names:
+            obj = bpy.data.objects[name]
+            if obj.type == "ARMATURE":
+                for bone in obj.pose.bones:
+                    keys[f"{name}: {bone.name}"] = rotation_keys(bone)
+            else:
+                keys[name] = rotation_keys(obj)
+        return keys
+
+    def test_each_owner_as_if_baked_alone(self):
+        path = self.scene()
+        names = ["A", "B", "C", "D", "E", "Rig"]
+        together = self.bake(path, names)
+        # One new action per ID (the rig's two bones share one), the originals kept.
+        self.assertEqual(len(bpy.data.actions), 2 * len(names))
+        for name in names:
+            action = bpy.data.objects[name].animation_data.action
+            self.assertTrue(action.name.endswith(" (orientkit)"), action.name)
+        alone = {}
+        for name in names:
+            alone.update(self.bake(path, [name]))
+        self.assertEqual(sorted(together), sorted(alone))
+        for label, curves in together.items():
+            self.assertEqual(len(curves), len(alone[label]), label)
+            self.assertGreater(len(curves[0][0]), 0, label)
+            for (co, left, right, modes), (co2, left2, right2, modes2) in zip(
+                curves, alone[label], strict=True
+            ):
+                self.assertEqual(modes, modes2, label)
+                np.testing.assert_array_equal(co, co2, err_msg=label)
+                np.testing.assert_array_equal(left, left2, err_msg=label)
+                np.testing.assert_array_equal(right, right2, err_msg=label)
+
+
 if __name__ == "__main__":
     unittest.main()
