@@ -8,7 +8,6 @@ valid: `jobs` checks them when it builds a job's options.
 """
 
 import functools
-import re
 from dataclasses import dataclass, field
 
 import bpy
@@ -18,7 +17,6 @@ from . import fcurves
 
 EULER_MODES = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 ROTATION_MODES = ("QUATERNION", "AXIS_ANGLE", *EULER_MODES)
-BAKE_METHODS = ("SLERP", "SQUAD", "NLERP", "EULER", "AXIS_ANGLE", "EXPMAP")
 
 # bake_rotation's tolerance (degrees) unless one is given: the operator, plan_bake and the CLI.
 # The fit holds it against the slerp path between samples at every time, where LINEAR keys
@@ -35,8 +33,6 @@ ORIGINAL_KEYS = ("AUTO", "KEEP", "RELEASE")
 # How fast a bake moves along the path between two keys (`timing`): UNIFORM angular speed per
 # segment, or paced by the easing of the original curves between the KEYS.
 TIMINGS = ("UNIFORM", "KEYS")
-
-ORTHONORMALIZE_METHODS = ("NEAREST", "CROSS")
 
 
 @dataclass
@@ -443,7 +439,7 @@ def _fit(ok, times, values, constant, required, rep, order, tolerance_deg, label
     are closer than fcurves.KEY_MERGE_FRAMES unless both are required (the samples come
     `_clear_of_keys`, so required keys are that far apart too)."""
     try:
-        kt, kv, kc, left, right, error = ok.fit_keys(
+        fit = ok.fit_keys(
             times,
             values,
             rep,
@@ -455,8 +451,17 @@ def _fit(ok, times, values, constant, required, rep, order, tolerance_deg, label
         )
     except ValueError as ex:
         raise ValueError(f"{label}: {ex}") from None
-    codes = np.where(kc, fcurves.INTERPOLATION["CONSTANT"], fcurves.INTERPOLATION["BEZIER"])
-    return kt, kv, codes, left, right, float(np.degrees(error))
+    codes = np.where(
+        fit.constant, fcurves.INTERPOLATION["CONSTANT"], fcurves.INTERPOLATION["BEZIER"]
+    )
+    return (
+        fit.times,
+        fit.values,
+        codes,
+        fit.handle_left,
+        fit.handle_right,
+        float(np.degrees(fit.max_error)),
+    )
 
 
 def _reading_originals(plan):
@@ -574,57 +579,100 @@ def _read_bake(owner, summary, frame_start, frame_end):
     return _BakeRead(owner, channels, curves, all_keys, union, keyed, start, end, rep, order)
 
 
+def _offsets(counts):
+    """(O+1,) int64 row offsets of owners with `counts` rows each (the native `offsets=`)."""
+    return np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+
+
+def _group_error(ex, group):
+    """A native error of a batched call over `group` as the user reads it: the owner it names
+    (`ex.owner`) leads the message."""
+    owner = getattr(ex, "owner", None)
+    if owner is None or not 0 <= owner < len(group):
+        return str(ex)
+    return f"{owner_label(group[owner].owner)}: {ex}"
+
+
 def _bake_group(ok, group, method, step, keep_spins, timing):
     """The bake samples of every owner of `group` (one representation and order) into their
-    _BakeRead. With timing KEYS the original curves are evaluated where the bake samples them:
-    their easing sets the pace."""
-    for read in group:
-        frames, stepped = read.union.frames, read.union.stepped
-        try:
-            curve_values = None
-            if timing == "KEYS":
-                at = ok.bake_sample_times(frames, step, read.start, read.end, stepped)
-                curve_values = fcurves.evaluate_channels(read.channels, at)
-                curve_values = to_native(read.channels.mode, curve_values)
-            read.times, read.values, read.constant = ok.bake_rotation(
-                frames,
-                read.keyed,
-                representation=read.rep,
-                order=read.order,
-                method=method,
-                step=step,
-                start=read.start,
-                end=read.end,
-                stepped=stepped,
-                keep_spins=keep_spins,
-                curve_values=curve_values,
+    _BakeRead, in one native call. With timing KEYS the original curves are evaluated where
+    the bake samples them: their easing sets the pace."""
+    offsets = _offsets([len(read.union.frames) for read in group])
+    key_times = np.concatenate([read.union.frames for read in group])
+    stepped = np.concatenate([read.union.stepped for read in group])
+    start = np.array([read.start for read in group])
+    end = np.array([read.end for read in group])
+    try:
+        curve_values = None
+        if timing == "KEYS":
+            at = ok.bake_sample_times(key_times, step, start, end, stepped, offsets=offsets)
+            curve_values = np.concatenate(
+                [
+                    to_native(
+                        read.channels.mode,
+                        fcurves.evaluate_channels(
+                            read.channels, at.times[at.offsets[j] : at.offsets[j + 1]]
+                        ),
+                    )
+                    for j, read in enumerate(group)
+                ]
             )
-        except ValueError as ex:
-            raise ValueError(f"{owner_label(read.owner)}: {ex}") from None
+        result = ok.bake_rotation(
+            key_times,
+            np.concatenate([read.keyed for read in group]),
+            representation=group[0].rep,
+            order=group[0].order,
+            method=method,
+            step=step,
+            start=start,
+            end=end,
+            stepped=stepped,
+            keep_spins=keep_spins,
+            curve_values=curve_values,
+            offsets=offsets,
+        )
+    except ValueError as ex:
+        raise ValueError(_group_error(ex, group)) from None
+    for j, read in enumerate(group):
+        rows = slice(result.offsets[j], result.offsets[j + 1])
+        read.times, read.values = result.times[rows], result.values[rows]
+        read.constant = result.constant[rows]
 
 
 def _fit_group(ok, group, original_keys, tolerance):
     """The fewest BEZIER keys within `tolerance` (radians) of every owner's samples, into its
-    _BakeRead; returns the largest error in degrees. The original key frames `original_keys`
-    keeps and the range ends stay keys (see `_fit`)."""
-    error = 0.0
-    for read in group:
-        kept = required_keys(read.union, original_keys)
-        required = _at_times(read.times, np.concatenate([kept, [read.start, read.end]]))
-        read.times, read.values, read.modes, left, right, owner_error = _fit(
-            ok,
+    _BakeRead, in one native call; returns the largest error in degrees. The original key
+    frames `original_keys` keeps and the range ends stay keys; no two keys are closer than
+    fcurves.KEY_MERGE_FRAMES unless both are required."""
+    required = [
+        _at_times(
             read.times,
-            read.values,
-            read.constant,
-            required,
-            read.rep,
-            read.order,
-            np.degrees(tolerance),
-            owner_label(read.owner),
+            np.concatenate([required_keys(read.union, original_keys), [read.start, read.end]]),
         )
-        read.handles = (left, right)
-        error = max(error, owner_error)
-    return error
+        for read in group
+    ]
+    try:
+        fit = ok.fit_keys(
+            np.concatenate([read.times for read in group]),
+            np.concatenate([read.values for read in group]),
+            group[0].rep,
+            group[0].order,
+            tolerance,
+            required=np.concatenate(required),
+            constant=np.concatenate([read.constant for read in group]),
+            min_spacing=fcurves.KEY_MERGE_FRAMES,
+            offsets=_offsets([len(read.times) for read in group]),
+        )
+    except ValueError as ex:
+        raise ValueError(_group_error(ex, group)) from None
+    codes = np.where(
+        fit.constant, fcurves.INTERPOLATION["CONSTANT"], fcurves.INTERPOLATION["BEZIER"]
+    )
+    for j, read in enumerate(group):
+        rows = slice(fit.offsets[j], fit.offsets[j + 1])
+        read.times, read.values, read.modes = fit.times[rows], fit.values[rows], codes[rows]
+        read.handles = (fit.handle_left[rows], fit.handle_right[rows])
+    return float(np.degrees(np.max(fit.max_error)))
 
 
 def _bake_plan(read, summary):
@@ -1014,8 +1062,8 @@ def orthonormalize_owners(
             )
         except ValueError as ex:
             raise ValueError(_owner_error(ex, [owner for owner, _, _ in group])) from None
-        repaired, before, after = result[:3]
-        reset = result[3] if len(result) > 3 else np.zeros(len(group), dtype=np.int32)
+        repaired, before, after = result.matrices, result.error_before, result.error_after
+        reset = result.columns_reset
         drift, kept = _scale_counts(ok, full[:, :3, :3], method.lower(), reset, keep)
         for i, (owner, kind, name) in enumerate(group):
             needs = before[i] > ORTHONORMAL_ERROR or drift[i] > 0
@@ -1068,8 +1116,10 @@ def _scale_counts(ok, matrices, method, reset, keep_scale):
     (ORTHONORMAL_ERROR), and how many keep an intended scale, by the native module's own
     decomposition: `reset` counts the columns within the scale tolerance, an infinite tolerance
     every column off 1. Without keep_scale every length becomes 1 and none is kept."""
-    off = ok.orthonormalize_scaled(matrices, method, scale_tolerance=np.inf)[3]
-    rounding = ok.orthonormalize_scaled(matrices, method, scale_tolerance=ORTHONORMAL_ERROR)[3]
+    off = ok.orthonormalize_scaled(matrices, method, scale_tolerance=np.inf).columns_reset
+    rounding = ok.orthonormalize_scaled(
+        matrices, method, scale_tolerance=ORTHONORMAL_ERROR
+    ).columns_reset
     if not keep_scale:
         return off - rounding, np.zeros(len(off), dtype=int)
     return np.maximum(reset - rounding, 0), off - reset
@@ -1077,11 +1127,11 @@ def _scale_counts(ok, matrices, method, reset, keep_scale):
 
 def _owner_error(ex, owners):
     """A native batch error over `owners` as the user reads it: the owner at the error's first
-    offending index ("... at index i", the native module's format) leads the message."""
-    found = re.search(r"at index (\d+)$", str(ex))
-    if found is None or int(found[1]) >= len(owners):
+    offending index (the InputError's `index`, one matrix per owner) leads the message."""
+    index = getattr(ex, "index", None)
+    if index is None or index >= len(owners):
         return f"{ex} (owners: {[owner_label(o) for o in owners]})"
-    return f"{owner_label(owners[int(found[1])])}: {ex}"
+    return f"{owner_label(owners[index])}: {ex}"
 
 
 def write_matrices(pairs, summary):

@@ -14,7 +14,19 @@ says which options they fill.
 import math
 from dataclasses import MISSING, dataclass, field, fields
 
-from . import actions
+from . import actions, native
+
+
+def _names(attribute, default):
+    """The upper-case names (the add-on's spelling) of one of the native module's name dicts,
+    e.g. METHODS; without the native module (every job then reports why it does not load) the
+    default alone."""
+    ok, _ = native.load()
+    return tuple(name.upper() for name in getattr(ok, attribute)) if ok else (default,)
+
+
+BAKE_METHODS = _names("METHODS", "SLERP")
+ORTHONORMALIZE_METHODS = _names("ORTHO_METHODS", "NEAREST")
 
 # Operator properties that are not job options, per job: the bake's frame_range (Keys, Scene,
 # Preview, Custom) chooses what frame_start and frame_end hold; its Keys (the default) is each
@@ -63,8 +75,8 @@ class BakeOptions:
 
     method: str = _option(
         "SLERP",
-        "how the orientation moves between keys: " + ", ".join(actions.BAKE_METHODS),
-        choices=actions.BAKE_METHODS,
+        "how the orientation moves between keys: " + ", ".join(BAKE_METHODS),
+        choices=BAKE_METHODS,
     )
     frame_start: int = _option(
         None, "first frame baked (default: each owner's first key)", flag_type=int
@@ -101,7 +113,7 @@ class BakeOptions:
     )
 
     def __post_init__(self):
-        _check_choice("method", self.method, actions.BAKE_METHODS)
+        _check_choice("method", self.method, BAKE_METHODS)
         _check_choice("original_keys", self.original_keys, actions.ORIGINAL_KEYS)
         _check_choice("timing", self.timing, actions.TIMINGS)
         _check_angle("tolerance", self.tolerance)
@@ -147,7 +159,7 @@ class OrthonormalizeOptions:
     method: str = _option(
         "NEAREST",
         "NEAREST (default: the closest rotation) or CROSS (the X axis keeps its direction)",
-        choices=actions.ORTHONORMALIZE_METHODS,
+        choices=ORTHONORMALIZE_METHODS,
     )
     keep_scale: bool = _option(
         True,
@@ -170,7 +182,7 @@ class OrthonormalizeOptions:
     )
 
     def __post_init__(self):
-        _check_choice("method", self.method, actions.ORTHONORMALIZE_METHODS)
+        _check_choice("method", self.method, ORTHONORMALIZE_METHODS)
         if not self.scale_tolerance >= 0.0:
             raise ValueError(f"scale_tolerance must be 0 or more, got {self.scale_tolerance}")
 
