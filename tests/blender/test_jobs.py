@@ -495,6 +495,24 @@ class TestOnePass(unittest.TestCase):
                 np.testing.assert_array_equal(left, left2, err_msg=label)
                 np.testing.assert_array_equal(right, right2, err_msg=label)
 
+    def test_the_failing_owner_is_named(self):
+        # The native pass bakes the owners together; its error names the owner of the bad key
+        # (the middle one of three), and nothing is written.
+        suite.fresh_file()
+        for name, middle in (
+            ("A", (0.5, 0.5, 0.5, 0.5)),
+            ("Zero", (0, 0, 0, 0)),
+            ("C", (0, 1, 0, 0)),
+        ):
+            key_quaternions(
+                suite.new_object(name), (1, 5, 10), [(1, 0, 0, 0), middle, (1, 0, 0, 0)]
+            )
+        select_all_objects()
+        actions = len(bpy.data.actions)
+        with self.assertRaisesRegex(RuntimeError, r"Zero: .*zero quaternion.*nothing was changed"):
+            operator("bake_rotation")("EXEC_DEFAULT", tolerance=0.0)
+        self.assertEqual(len(bpy.data.actions), actions)
+
 
 if __name__ == "__main__":
     unittest.main()
