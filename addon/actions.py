@@ -3,7 +3,8 @@ the command line.
 
 Every job is atomic: it reads and computes everything first (native module), and only then
 writes. A ValueError raised while planning leaves the scene untouched. Owners that cannot be
-edited are skipped with a reason, never an exception.
+edited are skipped with a reason, never an exception. The options reaching these functions are
+valid: `jobs` checks them when it builds a job's options.
 """
 
 import functools
@@ -29,6 +30,10 @@ DEFAULT_TOLERANCE_DEG = 0.5
 # segments; AUTO releases the keys of an owner keyed densely (see `dense_keys`), keeps the rest.
 ORIGINAL_KEYS = ("AUTO", "KEEP", "RELEASE")
 
+# How fast a bake moves along the path between two keys (`timing`): UNIFORM angular speed per
+# segment, or paced by the easing of the original curves between the KEYS.
+TIMINGS = ("UNIFORM", "KEYS")
+
 
 @dataclass
 class Summary:
@@ -49,6 +54,7 @@ class Summary:
     mode: str = None  # the rotation mode a conversion wrote
     repairs: dict = field(default_factory=dict)  # orthonormalize: matrices repaired by kind
     replaced: list = field(default_factory=list)  # (earlier bake, its name, new bake): rebakes
+    baked_range: tuple = None  # a bake: (first, last) frame baked over its owners
 
     def mark_done(self, owner):
         """Count an owner (Object or PoseBone) as changed, once however many parts of it a job
@@ -206,20 +212,6 @@ def armature_owners(owners, summary, keep_unanimated=False):
     return chosen
 
 
-def key_range(owners):
-    """(first, last) rotation key frame over the owners (their current rotation mode), or None
-    when none of them has rotation keys."""
-    ranges = []
-    with reading_originals(owners):
-        for owner in owners:
-            for curve in fcurves.find_fcurves(fcurves.rotation_channels(owner)):
-                if curve is not None and len(curve.keyframe_points):
-                    ranges.append(tuple(curve.range()))
-    if not ranges:
-        return None
-    return min(r[0] for r in ranges), max(r[1] for r in ranges)
-
-
 def sign_flips(quats):
     """How many consecutive quaternions (rows of an (n, 4) array) have a negative dot product:
     the pairs Blender's per-channel curves play the long way round, and quat_make_continuous
@@ -248,13 +240,13 @@ def required_keys(union, original_keys):
     return np.unique(np.concatenate([frames[[0, -1]], frames[stepped], frames[stepped + 1]]))
 
 
-def _removed_keys(all_keys, merged):
-    """Original keys (of every F-curve read) whose frame holds no key in the written channel."""
-    removed = 0
-    for keys, (frames, *_rest) in zip(all_keys, merged, strict=True):
-        if keys is not None:
-            removed += int(np.count_nonzero(~np.isin(keys.frames, frames)))
-    return removed
+def _removed_keys(union, times, start, end):
+    """Original keys (of every F-curve read) at frames where the written channels hold no key:
+    the union key frames inside [start, end] that are not among the written `times` (the keys
+    outside the range are kept), each counted once per F-curve keying it."""
+    frames = union.frames
+    kept = _at_times(frames, times) | (frames < start) | (frames > end)
+    return int(union.keyed[~kept].sum())
 
 
 def representation(mode):
@@ -301,11 +293,11 @@ def _readable(owner, summary):
     """The owner's rotation channels and F-curves, or None (and a skip reason) when the owner
     cannot be read or written."""
     channels = fcurves.rotation_channels(owner)
-    reason = fcurves.skip_reason(channels)
+    curves = fcurves.find_fcurves(channels)
+    reason = fcurves.skip_reason(channels, curves)
     if reason is not None:
         summary.skipped.append(reason)
         return None
-    curves = fcurves.find_fcurves(channels)
     if all(curve is None for curve in curves):
         summary.skipped.append(f"{owner_label(owner)}: no rotation keys")
         return None
@@ -367,11 +359,23 @@ def _union_keys(all_keys):
     """_UnionKeys of the curves' `_read_all` (None skipped): every F-curve's keys are read once,
     for the union frames, the stepped segments and the union interpolation alike."""
     present = [keys for keys in all_keys if keys is not None]
-    frames = np.unique(np.concatenate([k.frames for k in present])) if present else np.empty(0)
+    code = fcurves.INTERPOLATION["CONSTANT"]
+    first = present[0].frames if present else np.empty(0)
+    same = (
+        bool(present)
+        and all(len(k.frames) == len(first) for k in present)
+        and (np.array([k.frames for k in present]) == first).all()
+        and (np.diff(first) > 0).all()
+    )
+    if same:
+        # Every F-curve keys the same frames (what keying the rotation as a whole gives).
+        constant = np.sum([k.interpolation == code for k in present], axis=0, dtype=int)
+        keyed = np.full(len(first), len(present), dtype=int)
+        return _UnionKeys(first, keyed, constant, present[0].interpolation)
+    frames = np.unique(np.concatenate([k.frames for k in present])) if present else first
     keyed = np.zeros(len(frames), dtype=int)
     constant = np.zeros(len(frames), dtype=int)
     interpolation = np.full(len(frames), -1, dtype=np.int32)
-    code = fcurves.INTERPOLATION["CONSTANT"]
     for keys in present:
         at = np.searchsorted(frames, keys.frames)
         keyed[at] += 1
@@ -473,14 +477,6 @@ def _reading_originals(plan):
     return planned_from_originals
 
 
-def _check_method(method, names):
-    """Raises ValueError unless `method` is one of the native module's `names` (a dict such as
-    ok.METHODS) in upper case, the add-on's spelling."""
-    if not (isinstance(method, str) and method.isupper() and method.lower() in names):
-        one_of = ", ".join(name.upper() for name in names)
-        raise ValueError(f"unknown method {method!r} (one of {one_of})")
-
-
 @_reading_originals
 def plan_bake(
     ok,
@@ -507,110 +503,223 @@ def plan_bake(
 
     original_keys (with a tolerance; see ORIGINAL_KEYS): which original key frames stay keys.
     With tolerance 0 every original key frame is always a key. The summary counts the original
-    keys removed: those at frames where the written channel holds no key."""
+    keys removed: those at frames where the written channel holds no key.
+
+    One pass over all owners: every owner's keys are read (`_read_bake`, the only RNA work
+    before writing), then the owners of one representation and axis order are sampled
+    together (`_bake_group`) and fitted together (`_fit_group`), then each owner's write
+    buffers are built (`_bake_plan`)."""
     summary = summary or Summary("bake_rotation")
     if summary.keys_removed is None:
         summary.keys_removed = 0
-    if original_keys not in ORIGINAL_KEYS:
-        raise ValueError(
-            f"unknown original_keys {original_keys!r} (one of {', '.join(ORIGINAL_KEYS)})"
-        )
-    if not tolerance >= 0.0:
-        raise ValueError(f"tolerance must be 0 or a positive angle in degrees, got {tolerance}")
-    if not step >= 1:  # also with a tolerance, which samples every 1/SUBFRAMES frame instead
-        raise ValueError(f"step must be at least 1 frame, got {step}")
     if tolerance > 0.0:
         step = 1.0 / SUBFRAMES
         summary.measures.setdefault("max_error_deg", 0.0)
-    _check_method(method, ok.METHODS)
-    if timing not in ("UNIFORM", "KEYS"):
-        raise ValueError(f"unknown timing {timing!r} (UNIFORM or KEYS)")
-    plans = []
-    linear, constant_code = fcurves.INTERPOLATION["LINEAR"], fcurves.INTERPOLATION["CONSTANT"]
-    for owner in owners:
-        found = _readable(owner, summary)
-        if found is None:
-            continue
-        channels, curves = found
-        all_keys = _read_all(curves)
-        union = _union_keys(all_keys)
-        frames = union.frames
-        keyed = _keyed_values(channels, curves, all_keys, frames)
-        start = frames[0] if frame_start is None else float(frame_start)
-        end = frames[-1] if frame_end is None else float(frame_end)
-        if end < start:
-            raise ValueError(f"{owner_label(owner)}: frame_end {end} is before frame_start {start}")
-        rep, order, _ = representation(channels.mode)
-        stepped = union.stepped
-        try:
-            curve_values = None
-            if timing == "KEYS":
-                # The original curves where the bake samples them: their easing sets the pace.
-                at = ok.bake_sample_times(frames, float(step), start, end, stepped)
-                curve_values = to_native(channels.mode, fcurves.evaluate_channels(channels, at))
-            baked = ok.bake_rotation(
-                frames,
-                to_native(channels.mode, keyed),
-                representation=rep,
-                order=order,
-                method=method.lower(),
-                step=float(step),
-                start=start,
-                end=end,
-                stepped=stepped,
-                keep_spins=keep_spins,
-                curve_values=curve_values,
+    reads = [_read_bake(owner, summary, frame_start, frame_end) for owner in owners]
+    reads = [read for read in reads if read is not None]
+    if reads:
+        summary.baked_range = (min(r.start for r in reads), max(r.end for r in reads))
+    groups = {}
+    for read in reads:
+        groups.setdefault((read.rep, read.order), []).append(read)
+    for group in groups.values():
+        _bake_group(ok, group, method.lower(), float(step), keep_spins, timing)
+        for read in group:
+            keep = (
+                read.constant
+                | (read.times == read.start)
+                | (read.times == read.end)
+                | _clear_of_keys(read.times, read.union.frames)
             )
-        except ValueError as ex:
-            raise ValueError(f"{owner_label(owner)}: {ex}") from None
-        times, values, constant = baked.times, baked.values, baked.constant
-        keep = constant | (times == start) | (times == end) | _clear_of_keys(times, frames)
-        times, values, constant = times[keep], values[keep], constant[keep]
-        left = right = None
+            read.times, read.values = read.times[keep], read.values[keep]
+            read.constant = read.constant[keep]
         if tolerance > 0.0:
-            kept = required_keys(union, original_keys)
-            required = _at_times(times, np.concatenate([kept, [start, end]]))
-            times, values, modes, left, right, error = _fit(
-                ok, times, values, constant, required, rep, order, tolerance, owner_label(owner)
-            )
+            error = _fit_group(ok, group, original_keys, np.radians(tolerance))
             summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
-            left, right = from_native(channels.mode, left), from_native(channels.mode, right)
-        else:
-            modes = np.full(len(times), linear, dtype=np.int32)  # one buffer for every channel
-            modes[constant] = constant_code
-        values = from_native(channels.mode, values)
-        plan = _Plan(owner, channels, [], [], [], [])
-        handles = [None if left is None else (left[:, i], right[:, i]) for i in range(len(curves))]
-        if start <= frames[0] and frames[-1] <= end:  # no key outside the range (the default)
-            merged = [(times, values[:, i], modes, h) for i, h in enumerate(handles)]
-        else:
-            merged = [
-                _keep_outside(curve, start, end, times, values[:, i], modes, h, keys)
-                for i, (curve, keys, h) in enumerate(zip(curves, all_keys, handles, strict=True))
-            ]
-        summary.keys_removed += _removed_keys(all_keys, merged)
-        label = f"{owner_label(owner)}: {channels.data_path}"
-        if all(f is times for f, _, _, _ in merged):
-            # The plan keeps only the foreach_set buffers (checked now, before anything is
-            # written; float32 like Blender's keys), not the float64 samples. With no original
-            # keys outside the range (the usual case) every channel has the baked frames, and one
-            # call makes the buffers of all of them.
-            plan.buffers = fcurves.channel_buffers(
-                times, values, modes, label, None if left is None else (left, right)
+    return [_bake_plan(read, summary) for read in reads], summary
+
+
+@dataclass
+class _BakeRead:
+    """One owner's keys as a bake reads them, then (filled by the native pass) its samples and,
+    with a tolerance, its fitted keys, in the native representation's layout."""
+
+    owner: object
+    channels: fcurves.RotationChannels
+    curves: list
+    all_keys: list  # per F-curve: read_keys or None
+    union: _UnionKeys
+    keyed: np.ndarray  # (m, C) the values at the union key frames
+    start: float
+    end: float
+    rep: str
+    order: str
+    times: np.ndarray = None  # the bake's samples (then its fitted keys)
+    values: np.ndarray = None
+    constant: np.ndarray = None
+    modes: np.ndarray = None  # interpolation codes of the keys
+    handles: tuple = None  # (left, right) of fitted keys, or None
+
+
+def _read_bake(owner, summary, frame_start, frame_end):
+    """A _BakeRead of the owner (RNA work only), or None (and a skip reason)."""
+    found = _readable(owner, summary)
+    if found is None:
+        return None
+    channels, curves = found
+    all_keys = _read_all(curves)
+    union = _union_keys(all_keys)
+    frames = union.frames
+    keyed = to_native(channels.mode, _keyed_values(channels, curves, all_keys, frames))
+    start = frames[0] if frame_start is None else float(frame_start)
+    end = frames[-1] if frame_end is None else float(frame_end)
+    if end < start:
+        raise ValueError(f"{owner_label(owner)}: frame_end {end} is before frame_start {start}")
+    rep, order, _ = representation(channels.mode)
+    return _BakeRead(owner, channels, curves, all_keys, union, keyed, start, end, rep, order)
+
+
+def _offsets(counts):
+    """(O+1,) int64 row offsets of owners with `counts` rows each (the native `offsets=`)."""
+    return np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+
+
+def _group_error(ex, group):
+    """A native error of a batched call over `group` as the user reads it: the owner it names
+    (`ex.owner`) leads the message."""
+    owner = getattr(ex, "owner", None)
+    if owner is None or not 0 <= owner < len(group):
+        return str(ex)
+    return f"{owner_label(group[owner].owner)}: {ex}"
+
+
+def _bake_group(ok, group, method, step, keep_spins, timing):
+    """The bake samples of every owner of `group` (one representation and order) into their
+    _BakeRead, in one native call. With timing KEYS the original curves are evaluated where
+    the bake samples them: their easing sets the pace."""
+    offsets = _offsets([len(read.union.frames) for read in group])
+    key_times = np.concatenate([read.union.frames for read in group])
+    stepped = np.concatenate([read.union.stepped for read in group])
+    start = np.array([read.start for read in group])
+    end = np.array([read.end for read in group])
+    try:
+        curve_values = None
+        if timing == "KEYS":
+            at = ok.bake_sample_times(key_times, step, start, end, stepped, offsets=offsets)
+            curve_values = np.concatenate(
+                [
+                    to_native(
+                        read.channels.mode,
+                        fcurves.evaluate_channels(
+                            read.channels, at.times[at.offsets[j] : at.offsets[j + 1]]
+                        ),
+                    )
+                    for j, read in enumerate(group)
+                ]
             )
-        elif left is not None:
-            for f, v, m, h in merged:
-                plan.frames.append(f)
-                plan.values.append(v)
-                plan.interpolation.append(m)
-                plan.handles.append(h)
-        else:
-            plan.buffers = [
-                fcurves.key_buffers(f, v, m, f"{label}[{i}]")
-                for i, (f, v, m, _) in enumerate(merged)
-            ]
-        plans.append(plan)
-    return plans, summary
+        result = ok.bake_rotation(
+            key_times,
+            np.concatenate([read.keyed for read in group]),
+            representation=group[0].rep,
+            order=group[0].order,
+            method=method,
+            step=step,
+            start=start,
+            end=end,
+            stepped=stepped,
+            keep_spins=keep_spins,
+            curve_values=curve_values,
+            offsets=offsets,
+        )
+    except ValueError as ex:
+        raise ValueError(_group_error(ex, group)) from None
+    for j, read in enumerate(group):
+        rows = slice(result.offsets[j], result.offsets[j + 1])
+        read.times, read.values = result.times[rows], result.values[rows]
+        read.constant = result.constant[rows]
+
+
+def _fit_group(ok, group, original_keys, tolerance):
+    """The fewest BEZIER keys within `tolerance` (radians) of every owner's samples, into its
+    _BakeRead, in one native call; returns the largest error in degrees. The original key
+    frames `original_keys` keeps and the range ends stay keys; no two keys are closer than
+    fcurves.KEY_MERGE_FRAMES unless both are required."""
+    required = [
+        _at_times(
+            read.times,
+            np.concatenate([required_keys(read.union, original_keys), [read.start, read.end]]),
+        )
+        for read in group
+    ]
+    try:
+        fit = ok.fit_keys(
+            np.concatenate([read.times for read in group]),
+            np.concatenate([read.values for read in group]),
+            group[0].rep,
+            group[0].order,
+            tolerance,
+            required=np.concatenate(required),
+            constant=np.concatenate([read.constant for read in group]),
+            min_spacing=fcurves.KEY_MERGE_FRAMES,
+            offsets=_offsets([len(read.times) for read in group]),
+        )
+    except ValueError as ex:
+        raise ValueError(_group_error(ex, group)) from None
+    codes = np.where(
+        fit.constant, fcurves.INTERPOLATION["CONSTANT"], fcurves.INTERPOLATION["BEZIER"]
+    )
+    for j, read in enumerate(group):
+        rows = slice(fit.offsets[j], fit.offsets[j + 1])
+        read.times, read.values, read.modes = fit.times[rows], fit.values[rows], codes[rows]
+        read.handles = (fit.handle_left[rows], fit.handle_right[rows])
+    return float(np.degrees(np.max(fit.max_error)))
+
+
+def _bake_plan(read, summary):
+    """The _Plan writing one owner's baked keys (its original keys outside the range kept);
+    counts the original keys it removes."""
+    channels, times = read.channels, read.times
+    values = from_native(channels.mode, read.values)
+    left = right = None
+    if read.handles is not None:
+        left, right = (from_native(channels.mode, h) for h in read.handles)
+        modes = read.modes
+    else:
+        modes = np.full(len(times), fcurves.INTERPOLATION["LINEAR"], dtype=np.int32)
+        modes[read.constant] = fcurves.INTERPOLATION["CONSTANT"]
+    frames = read.union.frames
+    plan = _Plan(read.owner, channels, [], [], [], [])
+    handles = [None if left is None else (left[:, i], right[:, i]) for i in range(channels.count)]
+    if read.start <= frames[0] and frames[-1] <= read.end:  # no key outside the range
+        merged = [(times, values[:, i], modes, h) for i, h in enumerate(handles)]
+    else:
+        merged = [
+            _keep_outside(curve, read.start, read.end, times, values[:, i], modes, h, keys)
+            for i, (curve, keys, h) in enumerate(
+                zip(read.curves, read.all_keys, handles, strict=True)
+            )
+        ]
+    summary.keys_removed += _removed_keys(read.union, times, read.start, read.end)
+    label = f"{owner_label(read.owner)}: {channels.data_path}"
+    if all(f is times for f, _, _, _ in merged):
+        # The plan keeps only the foreach_set buffers (checked now, before anything is
+        # written; float32 like Blender's keys), not the float64 samples. With no original
+        # keys outside the range (the usual case) every channel has the baked frames, and one
+        # call makes the buffers of all of them.
+        plan.buffers = fcurves.channel_buffers(
+            times, values, modes, label, None if left is None else (left, right)
+        )
+    elif left is not None:
+        for f, v, m, h in merged:
+            plan.frames.append(f)
+            plan.values.append(v)
+            plan.interpolation.append(m)
+            plan.handles.append(h)
+    else:
+        plan.buffers = [
+            fcurves.key_buffers(f, v, m, f"{label}[{i}]") for i, (f, v, m, _) in enumerate(merged)
+        ]
+    return plan
 
 
 # A bake that keeps the original writes into "<original> (orientkit)" (fcurves.new_action), a
@@ -758,10 +867,6 @@ def plan_convert_rotation_mode(ok, owners, mode, summary=None, tolerance=0.0):
     plays them, the long way round, with a warning in the summary, except dense keys with a
     tolerance, which take the shortest path."""
     summary = summary or Summary("convert_rotation_mode")
-    if mode not in ROTATION_MODES:
-        raise ValueError(f"unknown rotation mode {mode!r} (one of {', '.join(ROTATION_MODES)})")
-    if not tolerance >= 0.0:
-        raise ValueError(f"tolerance must be 0 or a positive angle in degrees, got {tolerance}")
     if tolerance > 0.0:
         summary.measures.setdefault("max_error_deg", 0.0)
     plans = []
@@ -860,7 +965,7 @@ def write_conversions(plans, mode, summary):
 ORTHONORMAL_ERROR = 1e-6
 
 # Column lengths within this of 1 are drift that orthonormalize resets (larger ones are an
-# intended scale, kept): the operator's default; the command line passes none (lengths kept).
+# intended scale, kept): the default of the operator and the command line (jobs).
 DEFAULT_SCALE_TOLERANCE = 0.01
 
 
@@ -914,7 +1019,6 @@ def orthonormalize_owners(
     worst error before and after goes into the summary, and how many matrices of each kind
     were repaired."""
     summary = summary or Summary("orthonormalize")
-    _check_method(method, ok.ORTHO_METHODS)
     editable = []
     for owner in owners:
         if fcurves.is_linked_or_override(owner.id_data):
@@ -964,7 +1068,7 @@ def orthonormalize_owners(
         for i, (owner, kind, name) in enumerate(group):
             needs = before[i] > ORTHONORMAL_ERROR or drift[i] > 0
             if kind == "matrix_basis":
-                # Without a scale tolerance (the command line) every owner's basis is written;
+                # Without a scale tolerance every owner's basis is written;
                 # a quaternion off unit length is drift its matrix does not show.
                 needs = needs or scale_tolerance is None or _off_unit(owner)
             if kept[i]:
