@@ -53,6 +53,7 @@ import argparse
 import datetime
 import gc
 import json
+import math
 import os
 import statistics
 import sys
@@ -276,7 +277,10 @@ def contestants(target):
             bpy.ops.orientkit.convert_rotation_mode, mode=target, tolerance=0.0
         ),
         "orientkit_0.01": operator_call(
-            bpy.ops.orientkit.convert_rotation_mode, mode=target, tolerance=TOLERANCE_DEG
+            # The operator's tolerance is an angle property (radians); TOLERANCE_DEG is degrees.
+            bpy.ops.orientkit.convert_rotation_mode,
+            mode=target,
+            tolerance=math.radians(TOLERANCE_DEG),
         ),
     }
 
