@@ -41,8 +41,8 @@ option(ORIENTKIT_BUILD_TESTS "Build the C++ unit tests" ON)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 # The mathematics: no Python, no Blender.
-add_library(orientkit STATIC native/src/batch.cpp native/src/bake.cpp native/src/fit.cpp
-                              native/src/orthonormalize_scaled.cpp)
+add_library(orientkit STATIC native/src/batch.cpp native/src/bake.cpp native/src/values.cpp
+                              native/src/fit.cpp native/src/orthonormalize_scaled.cpp)
 target_include_directories(orientkit PUBLIC native/include)
 target_link_libraries(orientkit PUBLIC Eigen3::Eigen)
 target_compile_options(orientkit PRIVATE ${ORIENTKIT_STRICT_WARNINGS})

@@ -9,6 +9,7 @@
 #include "checks.hpp"
 #include "continuity.hpp"
 #include "orientkit/interpolation.hpp"
+#include "orientkit/path.hpp"
 
 namespace orientkit {
 namespace {
@@ -17,45 +18,6 @@ using namespace orientkit::detail;
 using Q = Quat<double>;
 using V = Vec3<double>;
 constexpr double kTwoPi = 2.0 * kPi<double>;
-
-AngleKind kind_of(Representation r) {
-  return r == Representation::euler ? AngleKind::euler : AngleKind::fixed;
-}
-
-bool is_angles(Representation r) {
-  return r == Representation::fixed || r == Representation::euler;
-}
-
-/// A unit axis from an axis-angle row's axis of any finite size (zero stays zero).
-V unit_axis(const double* p) {
-  const V axis(p[0], p[1], p[2]);
-  const double scale = axis.cwiseAbs().maxCoeff();
-  return scale > 0.0 ? V((axis / scale).normalized()) : V::Zero();
-}
-
-double nearest_turn(double a, double ref) { return a + kTwoPi * std::round((ref - a) / kTwoPi); }
-
-/// Of the angle triples equal to `a` (the other branch of the middle angle, and whole turns of
-/// every angle), the one nearest `ref`.
-V nearest_angles(const V& a, const V& ref, AxisOrder o, const double* tie_ref = nullptr) {
-  const bool proper = o.axis[0] == o.axis[2];
-  const V dual(a[0] + kPi<double>, proper ? -a[1] : kPi<double> - a[1], a[2] + kPi<double>);
-  V cand[2];
-  double dist[2];
-  int i = 0;
-  for (const V& c : {a, dual}) {
-    for (int k = 0; k < 3; ++k) cand[i][k] = nearest_turn(c[k], ref[k]);
-    dist[i] = (cand[i] - ref).norm();
-    ++i;
-  }
-  // Next to gimbal lock both branches can be (nearly) as close to the reference; rounding
-  // alone would then choose. `tie_ref` (where the path is heading) decides instead.
-  if (tie_ref != nullptr && std::abs(dist[0] - dist[1]) < 1e-3) {
-    const Eigen::Map<const V> t(tie_ref);
-    return (cand[0] - t).norm() <= (cand[1] - t).norm() ? cand[0] : cand[1];
-  }
-  return dist[0] <= dist[1] ? cand[0] : cand[1];
-}
 
 /// Body-frame rotation vector of the keyed channel changes between two angle keys:
 /// Σ_j Δa_j n_j, n_j the axis of channel j expressed in the body frame at key a0.
@@ -120,17 +82,6 @@ bool spin_rotation_vector(const Q& q0, const Q& q1, const V& keyed, V& rotvec) {
   const double phi = theta + kTwoPi * std::round((axis.dot(keyed) - theta) / kTwoPi);
   rotvec = phi * axis;
   return true;
-}
-
-/// Axis–angle rows [angle, x, y, z] that start a sequence at the identity have an arbitrary
-/// axis; they take the axis of the first turned row, so that linear interpolation of the
-/// channels does not blend two axes as the turn begins.
-void leading_identity_axes(double* rows, std::size_t n) {
-  std::size_t first = 0;
-  while (first < n && rows[4 * first] == 0.0) ++first;
-  if (first == 0 || first == n) return;
-  for (std::size_t i = 0; i < first; ++i)
-    std::copy(rows + 4 * first + 1, rows + 4 * first + 4, rows + 4 * i + 1);
 }
 
 /// Timing 'keys': how far the original channel curves have gone from key k0 toward key k1, as
@@ -218,105 +169,6 @@ void continue_through_gimbal_lock(double* rows, std::size_t n, AxisOrder o, Angl
 
 }  // namespace
 
-namespace detail {
-
-void write_values(const Q& q, Representation r, AxisOrder o, const double* ref, double* out,
-                  const double* tie_ref) {
-  switch (r) {
-    case Representation::quaternion: {
-      Q u = q;
-      if (ref != nullptr && u.dot(Eigen::Map<const Q>(ref)) < 0.0) u = -u;
-      std::copy(u.data(), u.data() + 4, out);
-      return;
-    }
-    case Representation::axis_angle: {
-      V axis;
-      double angle;
-      axis_angle_from_quat<double>(q, axis, angle);
-      if (ref != nullptr) {
-        const V ref_axis = unit_axis(ref + 1);
-        if (angle == 0.0 && ref_axis.squaredNorm() > 0.0) {
-          axis = ref_axis;  // identity: keep the axis where it was
-        } else if (axis.dot(ref_axis) < 0.0) {
-          axis = -axis;
-          angle = -angle;
-        }
-        angle = nearest_turn(angle, ref[0]);
-      }
-      out[0] = angle;
-      out[1] = axis[0];
-      out[2] = axis[1];
-      out[3] = axis[2];
-      return;
-    }
-    case Representation::fixed:
-    case Representation::euler: {
-      V a = angles_from_quat<double>(q, o, kind_of(r));
-      if (ref != nullptr) a = nearest_angles(a, Eigen::Map<const V>(ref), o, tie_ref);
-      std::copy(a.data(), a.data() + 3, out);
-      return;
-    }
-  }
-}
-
-void nearest_equivalent(const double* row, Representation r, AxisOrder o, const double* ref,
-                        double* out) {
-  const std::size_t width = channel_count(r), angles = r == Representation::axis_angle ? 1 : width;
-  for (std::size_t c = 0; c < angles && r != Representation::quaternion; ++c) {
-    if (!(std::abs(row[c]) <= kMaxBakeAngle && std::abs(ref[c]) <= kMaxBakeAngle)) {
-      // Too few digits to move such angles by whole turns: the row as it is.
-      std::copy(row, row + width, out);
-      return;
-    }
-  }
-  switch (r) {
-    case Representation::quaternion: {
-      const double sign = Eigen::Map<const Q>(row).dot(Eigen::Map<const Q>(ref)) < 0.0 ? -1.0 : 1.0;
-      for (int c = 0; c < 4; ++c) out[c] = sign * row[c];
-      return;
-    }
-    case Representation::axis_angle: {
-      const V axis(row[1], row[2], row[3]);
-      const double flip = axis.dot(unit_axis(ref + 1)) < 0.0 ? -1.0 : 1.0;
-      out[0] = nearest_turn(flip * row[0], ref[0]);
-      for (int c = 1; c < 4; ++c) out[c] = flip * row[c];
-      return;
-    }
-    case Representation::fixed:
-    case Representation::euler: {
-      const V a = nearest_angles(Eigen::Map<const V>(row), Eigen::Map<const V>(ref), o, row);
-      std::copy(a.data(), a.data() + 3, out);
-      return;
-    }
-  }
-}
-
-}  // namespace detail
-
-/// Unit quaternion of the i-th value row of a representation.
-Quat<double> quat_of_values(const double* v, Representation r, AxisOrder o, const char* argument,
-                            std::size_t i) {
-  switch (r) {
-    case Representation::quaternion:
-      return checked_unit_quat(argument, v, i);
-    case Representation::axis_angle: {
-      require_finite(argument, v, 4, i);
-      const double* p = v + 4 * i;
-      const V axis(p[1], p[2], p[3]);
-      const double scale = axis.cwiseAbs().maxCoeff();
-      if (scale == 0.0) return quat_identity<double>();
-      return quat_from_axis_angle<double>(axis / scale, p[0]);
-    }
-    case Representation::fixed:
-    case Representation::euler:
-      require_finite(argument, v, 3, i);
-      return quat_from_angles<double>(Eigen::Map<const V>(v + 3 * i), o, kind_of(r));
-  }
-  return quat_identity<double>();
-}
-
-std::size_t channel_count(Representation r) { return is_angles(r) ? 3 : 4; }
-
 std::vector<double> bake_sample_times(const double* key_times, std::size_t n_keys,
                                       const uint8_t* stepped, const BakeOptions& opt) {
   check_key_times(key_times, n_keys);
@@ -360,189 +212,297 @@ std::vector<double> bake_sample_times(const double* key_times, std::size_t n_key
   return kept;
 }
 
-BakeResult bake_rotation(const double* key_times, const double* key_values, std::size_t n_keys,
-                         const uint8_t* stepped, const BakeOptions& opt,
-                         const double* curve_values) {
-  check_key_times(key_times, n_keys);
-  check_range(opt);
-  const Representation rep = opt.representation;
-  const std::size_t width = channel_count(rep);
-  const AxisOrder o = opt.order;
+namespace {
 
-  // Key orientations, sign-continuous.
-  std::vector<Q> keys(n_keys);
+/// The keys of a bake as orientations, and per segment what its path needs.
+struct BakeKeys {
+  std::vector<Q> q;             // unit, sign-continuous
+  std::vector<uint8_t> hold;    // stepped: the segment holds its first key
+  std::vector<uint8_t> spins;   // keep_spins: the segment turns by its keyed amount (bake.hpp)
+  std::vector<V> spin;          // the rotation vector of a spinning segment (body frame at q_k)
+};
+
+/// Prepare: the keys' orientations (InputError for bad rows or angles beyond kMaxBakeAngle),
+/// the stepped segments and the spins, each spin the keyed turn of a segment keyed to turn more
+/// than half a turn that is no wrap (is_wrap; a stepped segment counts as a hold).
+BakeKeys prepare_keys(const double* key_times, const double* key_values, std::size_t n_keys,
+                      const uint8_t* stepped, const BakeOptions& opt) {
+  const Representation rep = opt.representation;
+  const AxisOrder o = opt.order;
+  BakeKeys keys;
+  keys.q.resize(n_keys);
   for (std::size_t k = 0; k < n_keys; ++k) {
-    keys[k] = quat_of_values(key_values, rep, o, "key_values", k);
+    keys.q[k] = quat_of_values(key_values, rep, o, "key_values", k);
     check_angles(key_values, rep, k);
   }
-  make_continuous(keys.data(), n_keys);
-
+  make_continuous(keys.q.data(), n_keys);
   const std::size_t n_seg = n_keys - 1;
-  std::vector<uint8_t> hold(n_seg, 0);
-  if (stepped != nullptr) std::copy(stepped, stepped + n_seg, hold.begin());
-
-  // Per-segment path data.
-  std::vector<SlerpSegment<double>> slerps(n_seg);
-  std::vector<uint8_t> spins(n_seg, 0);
-  std::vector<V> spin_vec(n_seg);
+  keys.hold.assign(n_seg, 0);
+  if (stepped != nullptr) std::copy(stepped, stepped + n_seg, keys.hold.begin());
+  keys.spins.assign(n_seg, 0);
+  keys.spin.assign(n_seg, V::Zero());
+  if (!opt.keep_spins || rep == Representation::quaternion) return keys;
   std::vector<V> keyed(n_seg, V::Zero());
   std::vector<double> turn(n_seg, 0.0);  // keyed turn of each segment; 0 for a stepped one
-  const bool spins_possible = opt.keep_spins && rep != Representation::quaternion;
   for (std::size_t k = 0; k < n_seg; ++k) {
-    slerps[k] = SlerpSegment<double>(keys[k], keys[k + 1], true);
-    if (!spins_possible) continue;
     if (is_angles(rep)) {
       keyed[k] =
           keyed_rotation_vector(Eigen::Map<const V>(key_values + 3 * k),
                                 Eigen::Map<const V>(key_values + 3 * (k + 1)), o, kind_of(rep));
     } else {
-      keyed[k] = keyed_rotation_vector(key_values + 4 * k, key_values + 4 * (k + 1), keys[k]);
+      keyed[k] = keyed_rotation_vector(key_values + 4 * k, key_values + 4 * (k + 1), keys.q[k]);
     }
-    turn[k] = hold[k] ? 0.0 : keyed[k].norm();
+    turn[k] = keys.hold[k] ? 0.0 : keyed[k].norm();
   }
-  for (std::size_t k = 0; k < n_seg && spins_possible; ++k) {
+  for (std::size_t k = 0; k < n_seg; ++k) {
     if (turn[k] > kPi<double> && !is_wrap(key_times, turn.data(), n_seg, k)) {
-      spins[k] = spin_rotation_vector(keys[k], keys[k + 1], keyed[k], spin_vec[k]);
+      keys.spins[k] = spin_rotation_vector(keys.q[k], keys.q[k + 1], keyed[k], keys.spin[k]);
     }
   }
-  std::vector<Q> sa, sb;
-  if (opt.method == BakeMethod::squad) {
-    sa.resize(n_keys);
-    sb.resize(n_keys);
-    squad_controls<double>(key_times, keys.data(), n_keys, sa.data(), sb.data());
+  return keys;
+}
+
+/// The path methods of the bake (slerp, squad, nlerp) as SegmentPath's methods.
+bool path_method(BakeMethod m, InterpolationMethod& out) {
+  switch (m) {
+    case BakeMethod::slerp:
+      out = InterpolationMethod::slerp;
+      return true;
+    case BakeMethod::squad:
+      out = InterpolationMethod::squad;
+      return true;
+    case BakeMethod::nlerp:
+      out = InterpolationMethod::nlerp;
+      return true;
+    case BakeMethod::euler:
+    case BakeMethod::axis_angle:
+    case BakeMethod::expmap:
+      break;
   }
-  // Keys in the comparison schemes' own parameters, each continuous with the previous key.
-  std::vector<V> key_angles, key_axes, key_expmaps;
-  std::vector<double> key_aa_angles;
-  const bool own_angles = is_angles(rep);
-  const bool direct_angles = own_angles && opt.method == BakeMethod::euler;
-  const AxisOrder xyz{{0, 1, 2}};
-  if (opt.method == BakeMethod::euler) {
-    key_angles.resize(n_keys);
-    for (std::size_t k = 0; k < n_keys; ++k) {
-      if (own_angles) {
-        key_angles[k] = Eigen::Map<const V>(key_values + 3 * k);
-      } else {
-        V a = angles_from_quat<double>(keys[k], xyz, AngleKind::fixed);
-        key_angles[k] = k == 0 ? a : nearest_angles(a, key_angles[k - 1], xyz);
+  return false;
+}
+
+/// The textbook's comparison schemes (methods euler, axis_angle, expmap): the keys in the
+/// scheme's own parameters, each key continuous with the previous one, interpolated linearly
+/// (axis–angle: by Fig. 2.22). Method euler interpolates the owner's own angles where the
+/// representation has angles (`direct`), else fixed xyz angles.
+class ComparisonPath {
+ public:
+  ComparisonPath(const std::vector<Q>& keys, const double* key_values, const BakeOptions& opt)
+      : method_(opt.method), rep_(opt.representation), order_(opt.order) {
+    const std::size_t n_keys = keys.size();
+    switch (method_) {
+      case BakeMethod::euler:
+        angles_.resize(n_keys);
+        for (std::size_t k = 0; k < n_keys; ++k) {
+          if (is_angles(rep_)) {
+            angles_[k] = Eigen::Map<const V>(key_values + 3 * k);
+          } else {
+            const V a = angles_from_quat<double>(keys[k], kXyz, AngleKind::fixed);
+            angles_[k] = k == 0 ? a : nearest_angles(a, angles_[k - 1], kXyz);
+          }
+        }
+        break;
+      case BakeMethod::axis_angle: {
+        axes_.resize(n_keys);
+        aa_angles_.resize(n_keys);
+        double row[4] = {0.0, 1.0, 0.0, 0.0};
+        for (std::size_t k = 0; k < n_keys; ++k) {
+          write_values(keys[k], Representation::axis_angle, order_, k == 0 ? nullptr : row, row);
+          if (rep_ == Representation::axis_angle) {
+            std::copy(key_values + 4 * k, key_values + 4 * k + 4, row);
+            if (unit_axis(row + 1).squaredNorm() == 0.0) row[1] = 1.0;  // identity
+          }
+          aa_angles_[k] = row[0];
+          axes_[k] = unit_axis(row + 1);
+        }
+        break;
       }
-    }
-  } else if (opt.method == BakeMethod::axis_angle) {
-    key_axes.resize(n_keys);
-    key_aa_angles.resize(n_keys);
-    double row[4] = {0.0, 1.0, 0.0, 0.0};
-    for (std::size_t k = 0; k < n_keys; ++k) {
-      write_values(keys[k], Representation::axis_angle, o, k == 0 ? nullptr : row, row);
-      if (rep == Representation::axis_angle) {
-        std::copy(key_values + 4 * k, key_values + 4 * k + 4, row);
-        if (unit_axis(row + 1).squaredNorm() == 0.0) row[1] = 1.0;  // identity
-      }
-      key_aa_angles[k] = row[0];
-      key_axes[k] = unit_axis(row + 1);
-    }
-  } else if (opt.method == BakeMethod::expmap) {
-    key_expmaps.resize(n_keys);
-    for (std::size_t k = 0; k < n_keys; ++k) {
-      V v = expmap_from_quat<double>(keys[k]);
-      if (k > 0 && v.norm() > 0.0) {
-        // Grassia: of the equivalent vectors v (1 + 2πm/|v|), the one nearest the previous key.
-        const double len = v.norm();
-        const V dir = v / len;
-        const double along = dir.dot(key_expmaps[k - 1]);
-        v = nearest_turn(len, along) * dir;
-      }
-      key_expmaps[k] = v;
+      case BakeMethod::expmap:
+        expmaps_.resize(n_keys);
+        for (std::size_t k = 0; k < n_keys; ++k) {
+          V v = expmap_from_quat<double>(keys[k]);
+          if (k > 0 && v.norm() > 0.0) {
+            // Grassia: of the equivalent vectors v (1 + 2πm/|v|), the one nearest the previous
+            // key.
+            const double len = v.norm();
+            const V dir = v / len;
+            v = nearest_turn(len, dir.dot(expmaps_[k - 1])) * dir;
+          }
+          expmaps_[k] = v;
+        }
+        break;
+      case BakeMethod::slerp:
+      case BakeMethod::squad:
+      case BakeMethod::nlerp:
+        break;
     }
   }
 
-  auto orientation = [&](std::size_t k, double u) -> Q {
-    if (spins[k] && (opt.method == BakeMethod::slerp || opt.method == BakeMethod::squad ||
-                     opt.method == BakeMethod::nlerp)) {
-      return quat_multiply(keys[k], quat_from_expmap<double>(u * spin_vec[k]));
-    }
-    switch (opt.method) {
-      case BakeMethod::slerp:
-        return slerps[k](u);
-      case BakeMethod::nlerp:
-        return orientkit::quat_normalize<double>((1.0 - u) * keys[k] + u * keys[k + 1]);
-      case BakeMethod::squad:
-        return orientkit::quat_normalize<double>(
-            squad<double>(keys[k], sa[k], sb[k + 1], keys[k + 1], u));
-      case BakeMethod::euler: {
-        const V a = (1.0 - u) * key_angles[k] + u * key_angles[k + 1];
-        return own_angles ? quat_from_angles<double>(a, o, kind_of(rep))
-                          : quat_from_angles<double>(a, xyz, AngleKind::fixed);
-      }
+  /// Method euler on the owner's own angles: the interpolated angles are the baked values.
+  bool direct() const { return method_ == BakeMethod::euler && is_angles(rep_); }
+
+  /// The interpolated angles of segment k at u (method euler).
+  V angles(std::size_t k, double u) const { return (1.0 - u) * angles_[k] + u * angles_[k + 1]; }
+
+  /// Segment k at parameter u.
+  Q operator()(std::size_t k, double u) const {
+    switch (method_) {
+      case BakeMethod::euler:
+        return direct() ? quat_from_angles<double>(angles(k, u), order_, kind_of(rep_))
+                        : quat_from_angles<double>(angles(k, u), kXyz, AngleKind::fixed);
       case BakeMethod::axis_angle: {
         V axis;
         double angle;
-        axis_angle_lerp<double>(key_axes[k], key_aa_angles[k], key_axes[k + 1],
-                                key_aa_angles[k + 1], u, axis, angle);
+        axis_angle_lerp<double>(axes_[k], aa_angles_[k], axes_[k + 1], aa_angles_[k + 1], u, axis,
+                                angle);
         return quat_from_axis_angle<double>(axis, angle);
       }
       case BakeMethod::expmap:
-        return quat_from_expmap<double>((1.0 - u) * key_expmaps[k] + u * key_expmaps[k + 1]);
+        return quat_from_expmap<double>((1.0 - u) * expmaps_[k] + u * expmaps_[k + 1]);
+      case BakeMethod::slerp:
+      case BakeMethod::squad:
+      case BakeMethod::nlerp:
+        break;
     }
-    return keys[k];
-  };
-
-  std::vector<double> kept = bake_sample_times(key_times, n_keys, stepped, opt);
-  if (curve_values != nullptr) {
-    for (std::size_t si = 0; si < kept.size(); ++si)
-      require_finite("curve_values", curve_values, width, si);
+    return quat_identity<double>();
   }
 
-  // One output row per sample time, written in place.
-  BakeResult res;
-  res.values.resize(kept.size() * width);
-  res.constant.resize(kept.size());
+ private:
+  static constexpr AxisOrder kXyz{{0, 1, 2}};
+  BakeMethod method_;
+  Representation rep_;
+  AxisOrder order_;
+  std::vector<V> angles_, axes_, expmaps_;
+  std::vector<double> aa_angles_;
+};
+
+/// Where a sample time falls: `seg` the segment holding it (an interior key starts the next
+/// segment; before the first key 0, after the last key the last segment found before it) and
+/// `key` the key exactly at it (n_keys: none).
+struct Place {
+  std::size_t seg = 0, key = 0;
+};
+
+std::vector<Place> locate(const double* key_times, std::size_t n_keys,
+                          const std::vector<double>& times) {
+  std::vector<Place> places(times.size());
   std::size_t seg = 0;
+  for (std::size_t si = 0; si < times.size(); ++si) {
+    const double t = times[si];
+    std::size_t key = n_keys;
+    if (t <= key_times[0]) {
+      if (t == key_times[0]) key = 0;
+    } else if (t >= key_times[n_keys - 1]) {
+      if (t == key_times[n_keys - 1]) key = n_keys - 1;
+    } else {
+      seg = find_segment(key_times, n_keys, t, seg);
+      if (t == key_times[seg + 1]) ++seg;
+      if (t == key_times[seg]) key = seg;
+    }
+    places[si] = {seg, key};
+  }
+  return places;
+}
+
+/// Whether sample `p` at t lies strictly inside its segment (not at or outside the keys).
+bool inside(const Place& p, double t, const double* key_times, std::size_t n_keys) {
+  return p.key == n_keys && t > key_times[0] && t < key_times[n_keys - 1];
+}
+
+/// Sample: the orientation at every sample time, 4 doubles each, on the path's own sign: the
+/// keys at and outside the key times, the path (slerp, squad, nlerp, spins: sample_path, with
+/// the slerp sampler on runs inside a segment) or the comparison scheme in between. With curve
+/// values a segment's parameter is its keyed progress instead of the fraction of its time.
+std::vector<double> sample_orientations(const double* key_times, const double* key_values,
+                                        const BakeKeys& keys, const BakeOptions& opt,
+                                        const std::vector<double>& times,
+                                        const std::vector<Place>& places,
+                                        const ComparisonPath& scheme,
+                                        const double* curve_values) {
+  const std::size_t n_keys = keys.q.size(), n = times.size();
+  const std::size_t width = channel_count(opt.representation);
+  std::vector<double> progress;
+  if (curve_values != nullptr) {
+    progress.resize(n);
+    for (std::size_t si = 0; si < n; ++si) {
+      const std::size_t k = places[si].seg;
+      if (!inside(places[si], times[si], key_times, n_keys)) continue;
+      progress[si] = keyed_progress(key_values + width * k, key_values + width * (k + 1),
+                                    curve_values + width * si, width,
+                                    segment_fraction(times[si], key_times[k], key_times[k + 1]));
+    }
+  }
+  std::vector<double> q(4 * n);
+  InterpolationMethod method{};
+  if (path_method(opt.method, method)) {
+    const SegmentPath path(key_times, keys.q, method, keys.spins.data(), keys.spin.data());
+    sample_path(path, key_times, times.data(), n, progress.empty() ? nullptr : progress.data(),
+                false, batch::default_slerp_lanes(), q.data());
+    return q;
+  }
+  for (std::size_t si = 0; si < n; ++si) {
+    const Place& p = places[si];
+    const double t = times[si];
+    Q r;
+    if (t <= key_times[0]) {
+      r = keys.q[0];
+    } else if (t >= key_times[n_keys - 1]) {
+      r = keys.q[n_keys - 1];
+    } else if (p.key < n_keys) {
+      r = keys.q[p.key];
+    } else {
+      r = scheme(p.seg, progress.empty() ? segment_fraction(t, key_times[p.seg], key_times[p.seg + 1])
+                                         : progress[si]);
+    }
+    std::copy(r.data(), r.data() + 4, &q[4 * si]);
+  }
+  return q;
+}
+
+/// Post-pass: the channel values of every sample (write_values), each row the equivalent
+/// nearest the previous one, through keyed spins with the keyed values' pace as the reference;
+/// at key times the keyed values as their equivalent nearest the path (nearest_equivalent);
+/// method euler on the owner's own angles: the interpolated angles as they are; then angle rows
+/// continued through gimbal lock and axis–angle rows at the identity given the first turned
+/// axis.
+BakeResult write_samples(const double* key_times, const double* key_values, const BakeKeys& keys,
+                         const BakeOptions& opt, std::vector<double> times,
+                         const std::vector<Place>& places, const ComparisonPath& scheme,
+                         const std::vector<double>& q) {
+  const Representation rep = opt.representation;
+  const AxisOrder o = opt.order;
+  const std::size_t width = channel_count(rep), n_keys = keys.q.size(), n_seg = n_keys - 1;
+  const bool direct = scheme.direct();
+  BakeResult res;
+  res.values.resize(times.size() * width);
+  res.constant.resize(times.size());
   double first_ref[4];
   std::copy(key_values, key_values + width, first_ref);
   if (rep == Representation::quaternion) {
     // The first sample takes the first key's sign as keyed.
-    const Q first = Eigen::Map<const Q>(key_values).dot(keys[0]) < 0.0 ? Q(-keys[0]) : keys[0];
+    const Q first =
+        Eigen::Map<const Q>(key_values).dot(keys.q[0]) < 0.0 ? Q(-keys.q[0]) : keys.q[0];
     std::copy(first.data(), first.data() + 4, first_ref);
   }
-  for (std::size_t si = 0; si < kept.size(); ++si) {
-    const double t = kept[si];
-    // Segment and parameter; times outside the keys hold the end keys.
-    Q q;
+  for (std::size_t si = 0; si < times.size(); ++si) {
+    const double t = times[si];
+    const std::size_t seg = places[si].seg, key_at = places[si].key;
+    const bool in_segment = inside(places[si], t, key_times, n_keys);
     bool constant = false;
-    std::size_t key_at = n_keys;  // index of a key exactly at t, if any
     if (t <= key_times[0]) {
-      q = keys[0];
-      if (t == key_times[0]) key_at = 0;
-      constant = n_seg > 0 && t == key_times[0] && hold[0];
-    } else if (t >= key_times[n_keys - 1]) {
-      q = keys[n_keys - 1];
-      if (t == key_times[n_keys - 1]) key_at = n_keys - 1;
-    } else {
-      seg = find_segment(key_times, n_keys, t, seg);
-      if (t == key_times[seg + 1]) ++seg;  // an interior key starts the next segment
-      if (t == key_times[seg]) key_at = seg;
-      if (hold[seg]) {
-        // bake_sample_times keeps no time strictly inside a stepped segment: t is its key.
-        constant = true;
-        q = keys[seg];
-      } else {
-        double u = segment_fraction(t, key_times[seg], key_times[seg + 1]);
-        if (curve_values != nullptr && key_at != seg) {
-          u = keyed_progress(key_values + width * seg, key_values + width * (seg + 1),
-                             curve_values + width * si, width, u);
-        }
-        q = key_at == seg ? keys[seg] : orientation(seg, u);
-        constant = false;
-      }
+      constant = n_seg > 0 && t == key_times[0] && keys.hold[0];
+    } else if (t < key_times[n_keys - 1]) {
+      // bake_sample_times keeps no time strictly inside a stepped segment: t is its key.
+      constant = keys.hold[seg] != 0;
     }
     const double* ref = si == 0 ? first_ref : &res.values[width * (si - 1)];
     double spin_ref[4];
     // Which keyed spin segment t is in (or ends), if any.
     std::size_t spin_seg = n_keys;
-    if (key_at == n_keys && t > key_times[0] && t < key_times[n_keys - 1] && spins[seg] &&
-        !hold[seg]) {
+    if (in_segment && keys.spins[seg] && !keys.hold[seg]) {
       spin_seg = seg;
-    } else if (key_at < n_keys && key_at > 0 && spins[key_at - 1]) {
+    } else if (key_at < n_keys && key_at > 0 && keys.spins[key_at - 1]) {
       spin_seg = key_at - 1;
     }
     if (spin_seg < n_keys && si > 0) {
@@ -552,7 +512,7 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
       // single-channel spin, plain continuity in small steps for any other.
       const double t0 = key_times[spin_seg], t1 = key_times[spin_seg + 1];
       const double u = std::min(1.0, segment_fraction(t, t0, t1));
-      const double u_prev = std::clamp(segment_fraction(kept[si - 1], t0, t1), 0.0, 1.0);
+      const double u_prev = std::clamp(segment_fraction(times[si - 1], t0, t1), 0.0, 1.0);
       for (std::size_t c = 0; c < width; ++c) {
         const double change =
             key_values[width * (spin_seg + 1) + c] - key_values[width * spin_seg + c];
@@ -564,12 +524,11 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
     // Ties between Euler branches go to the keyed values the path is heading for.
     std::size_t heading = key_at < n_keys ? key_at : std::min(seg + 1, n_keys - 1);
     if (t <= key_times[0]) heading = 0;
-    write_values(q, rep, o, ref, row, key_values + width * heading);
-    if (direct_angles && key_at == n_keys && !constant && t > key_times[0] &&
-        t < key_times[n_keys - 1]) {
+    write_values(Eigen::Map<const Q>(&q[4 * si]), rep, o, ref, row, key_values + width * heading);
+    if (direct && in_segment && !constant) {
       // Direct interpolation of the owner's own angles: the interpolated values are the result.
-      const double u = segment_fraction(t, key_times[seg], key_times[seg + 1]);
-      const V a = (1.0 - u) * key_angles[seg] + u * key_angles[seg + 1];
+      const V a =
+          scheme.angles(seg, segment_fraction(t, key_times[seg], key_times[seg + 1]));
       std::copy(a.data(), a.data() + 3, row);
     }
     if (key_at < n_keys && rep != Representation::quaternion) {
@@ -578,7 +537,7 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
       // row (the first key, a keyed spin's end), never a wrap the curve would jump to and back.
       // Direct interpolation of the owner's angles goes through the keyed values as they are.
       const double* keyed_row = key_values + width * key_at;
-      if (direct_angles) {
+      if (direct) {
         std::copy(keyed_row, keyed_row + width, row);
       } else {
         nearest_equivalent(keyed_row, rep, o, ref, row);
@@ -586,24 +545,33 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
     }
     res.constant[si] = constant ? 1 : 0;
   }
-  res.times = std::move(kept);
+  res.times = std::move(times);
   if (rep == Representation::axis_angle) leading_identity_axes(res.values.data(), res.times.size());
-  if (is_angles(rep) && !direct_angles) {
+  if (is_angles(rep) && !direct) {
     continue_through_gimbal_lock(res.values.data(), res.times.size(), o, kind_of(rep));
   }
   return res;
 }
 
-std::vector<double> convert_rotation(const double* values, std::size_t n, Representation from,
-                                     AxisOrder from_order, Representation to, AxisOrder to_order) {
-  const std::size_t width = channel_count(to);
-  std::vector<double> out(n * width);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Q q = quat_of_values(values, from, from_order, "values", i);
-    write_values(q, to, to_order, i == 0 ? nullptr : &out[(i - 1) * width], &out[i * width]);
+}  // namespace
+
+BakeResult bake_rotation(const double* key_times, const double* key_values, std::size_t n_keys,
+                         const uint8_t* stepped, const BakeOptions& opt,
+                         const double* curve_values) {
+  check_key_times(key_times, n_keys);
+  check_range(opt);
+  const BakeKeys keys = prepare_keys(key_times, key_values, n_keys, stepped, opt);
+  std::vector<double> times = bake_sample_times(key_times, n_keys, stepped, opt);
+  if (curve_values != nullptr) {
+    const std::size_t width = channel_count(opt.representation);
+    for (std::size_t si = 0; si < times.size(); ++si)
+      require_finite("curve_values", curve_values, width, si);
   }
-  if (to == Representation::axis_angle) leading_identity_axes(out.data(), n);
-  return out;
+  const std::vector<Place> places = locate(key_times, n_keys, times);
+  const ComparisonPath scheme(keys.q, key_values, opt);
+  const std::vector<double> q =
+      sample_orientations(key_times, key_values, keys, opt, times, places, scheme, curve_values);
+  return write_samples(key_times, key_values, keys, opt, std::move(times), places, scheme, q);
 }
 
 }  // namespace orientkit

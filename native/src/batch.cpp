@@ -10,6 +10,7 @@
 #include "checks.hpp"
 #include "orientkit/interpolation.hpp"
 #include "orientkit/orthonormalize.hpp"
+#include "orientkit/path.hpp"
 
 namespace orientkit::batch {
 namespace {
@@ -256,67 +257,6 @@ void check_sample_times(const double* x, std::size_t n) {
   if (!all_finite_samples(x, n)) check_samples(x, n);
 }
 
-/// Piecewise slerp of sign-continuous unit keys at the sample times, the output made
-/// sign-continuous in sample order (each sample is flipped when its dot with the previous output
-/// is negative). Consecutive samples strictly inside one segment form a run: slerp_run computes
-/// them, and the run takes the sign of its first sample, as every two points of a segment's arc
-/// have a positive dot (θ <= π/2; segments within 1e-12 of π/2 have runs of one sample). Samples
-/// on or outside the keys, segments too short for the trigonometric form and key pairs a denormal
-/// apart go one by one.
-void sample_slerp(const double* key_times, const std::vector<Q>& keys, const double* samples,
-                  std::size_t n_samples, SlerpRun slerp_run, double* out) {
-  const std::size_t n_keys = keys.size(), n_seg = n_keys - 1;
-  std::vector<SlerpSegment<double>> segs(n_seg);
-  std::vector<SlerpSampler<double>> samplers(n_seg);
-  std::vector<std::uint8_t> long_runs(n_seg);
-  for (std::size_t k = 0; k < n_seg; ++k) {
-    segs[k] = {keys[k], keys[k + 1], true};
-    if (segs[k].linear) continue;
-    samplers[k] = SlerpSampler<double>(segs[k]);
-    long_runs[k] = keys[k].dot(keys[k + 1]) > 1e-12;
-  }
-  const double first = key_times[0], last = key_times[n_keys - 1];
-  std::size_t seg = 0;
-  Q prev = Q::Zero();
-  auto put = [&](std::size_t s, Q q) {
-    if (prev.dot(q) < 0.0) q = -q;
-    OutQ(out + 4 * s) = q;
-    prev = q;
-  };
-  for (std::size_t s = 0; s < n_samples;) {
-    const double x = samples[s];
-    if (x <= first) {
-      put(s++, keys[0]);
-      continue;
-    }
-    if (x >= last) {
-      put(s++, keys[n_keys - 1]);
-      continue;
-    }
-    seg = find_segment(key_times, n_keys, x, seg);
-    const double t0 = key_times[seg], t1 = key_times[seg + 1];
-    if (x == t0 || x == t1) {
-      put(s++, keys[x == t0 ? seg : seg + 1]);
-      continue;
-    }
-    if (segs[seg].linear || !std::isfinite(t1 - t0) || !std::isfinite(1.0 / (t1 - t0))) {
-      // Also keys so close (a denormal apart) that slerp_run's 1 / (t1 - t0) overflows, or so far
-      // apart (near ±the double maximum) that t1 - t0 does.
-      put(s, segs[seg](segment_fraction(x, t0, t1)));
-      ++s;
-      continue;
-    }
-    const std::size_t avail = long_runs[seg] ? n_samples - s : 1;
-    double head[4];
-    slerp_run(samplers[seg], t0, t1, samples + s, 1, 1.0, head);
-    const double sign = prev.dot(Eigen::Map<const Q>(head)) < 0.0 ? -1.0 : 1.0;
-    const std::size_t end =
-        s + slerp_run(samplers[seg], t0, t1, samples + s, avail, sign, out + 4 * s);
-    prev = Eigen::Map<const Q>(out + 4 * (end - 1));
-    s = end;
-  }
-}
-
 }  // namespace
 
 /// The product of finite a and b where a plain one overflowed (or cancelled infinities): of the
@@ -523,44 +463,8 @@ void interpolate(const double* key_times, const double* key_quats, std::size_t n
   // Consecutive keys on the same side: every segment then takes the shortest path and the
   // output has no sign jumps at keys.
   make_continuous(keys.data(), n_keys);
-  auto hold = [&](std::size_t s, std::size_t k) { OutQ(out + 4 * s) = keys[k]; };
-
-  switch (method) {
-    case InterpolationMethod::slerp:
-      sample_slerp(key_times, keys, sample_times, n_samples, slerp_run_for(lanes), out);
-      return;  // sample_slerp makes the output sign-continuous itself
-    case InterpolationMethod::nlerp:
-      for_each_sample(
-          key_times, n_keys, sample_times, n_samples,
-          [&](std::size_t s, std::size_t k, double u) {
-            OutQ(out + 4 * s) =
-                orientkit::quat_normalize<double>((1.0 - u) * keys[k] + u * keys[k + 1]);
-          },
-          hold);
-      break;
-    case InterpolationMethod::squad: {
-      std::vector<Q> a(n_keys), b(n_keys);
-      squad_controls<double>(key_times, keys.data(), n_keys, a.data(), b.data());
-      // The two inner slerps of every segment, made once.
-      std::vector<SlerpSegment<double>> pq(n_keys - 1), ab(n_keys - 1);
-      for (std::size_t k = 0; k + 1 < n_keys; ++k) {
-        pq[k] = SlerpSegment<double>(keys[k], keys[k + 1], false);
-        ab[k] = SlerpSegment<double>(a[k], b[k + 1], false);
-      }
-      for_each_sample(
-          key_times, n_keys, sample_times, n_samples,
-          [&](std::size_t s, std::size_t k, double u) {
-            OutQ(out + 4 * s) = orientkit::quat_normalize<double>(squad<double>(pq[k], ab[k], u));
-          },
-          hold);
-      break;
-    }
-  }
-  // Samples are independent; make the output sequence itself sign-continuous (unsorted sample
-  // times are allowed, so this is a pass over the output, not over segments).
-  for (std::size_t s = 1; s < n_samples; ++s) {
-    if (MapQ(out + 4 * (s - 1)).dot(MapQ(out + 4 * s)) < 0.0) OutQ(out + 4 * s) *= -1.0;
-  }
+  const SegmentPath path(key_times, std::move(keys), method);
+  sample_path(path, key_times, sample_times, n_samples, nullptr, true, lanes, out);
 }
 
 /// (1 - u) a + u b for u in [0, 1], finite for finite a and b: near ± the double maximum it can
@@ -651,3 +555,51 @@ void orthonormalize(const double* m, OrthoMethod method, double* out, std::size_
 }
 
 }  // namespace orientkit::batch
+
+namespace orientkit {
+
+void sample_path(const SegmentPath& path, const double* key_times, const double* x, std::size_t n,
+                 const double* progress, bool continuous, batch::SlerpLanes lanes, double* out) {
+  using batch::MapQ, batch::OutQ, batch::Q;
+  const batch::SlerpRun slerp_run = batch::slerp_run_for(lanes);
+  const std::size_t n_keys = path.size();
+  const double first = key_times[0], last = key_times[n_keys - 1];
+  std::size_t seg = 0;
+  Q prev = Q::Zero();
+  auto put = [&](std::size_t s, Q q) {
+    if (continuous && prev.dot(q) < 0.0) q = -q;
+    OutQ(out + 4 * s) = q;
+    prev = q;
+  };
+  for (std::size_t s = 0; s < n;) {
+    const double t = x[s];
+    if (t <= first || t >= last) {
+      put(s++, path.key(t <= first ? 0 : n_keys - 1));
+      continue;
+    }
+    seg = find_segment(key_times, n_keys, t, seg);
+    const double t0 = key_times[seg], t1 = key_times[seg + 1];
+    if (t == t0 || t == t1) {
+      put(s++, path.key(t == t0 ? seg : seg + 1));
+      continue;
+    }
+    const SlerpSampler<double>* sampler = progress == nullptr ? path.sampler(seg) : nullptr;
+    if (sampler == nullptr) {
+      put(s, path(seg, progress != nullptr ? progress[s] : segment_fraction(t, t0, t1)));
+      ++s;
+      continue;
+    }
+    // A run of samples inside the segment, all on the side of its first one: every two points
+    // of the segment's arc have a positive dot (θ <= π/2; segments within 1e-12 of π/2 have
+    // runs of one sample).
+    const std::size_t avail = path.one_sign(seg) ? n - s : 1;
+    double head[4];
+    slerp_run(*sampler, t0, t1, x + s, 1, 1.0, head);
+    const double sign = continuous && prev.dot(MapQ(head)) < 0.0 ? -1.0 : 1.0;
+    const std::size_t end = s + slerp_run(*sampler, t0, t1, x + s, avail, sign, out + 4 * s);
+    prev = MapQ(out + 4 * (end - 1));
+    s = end;
+  }
+}
+
+}  // namespace orientkit

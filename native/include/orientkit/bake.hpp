@@ -43,11 +43,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "orientkit/batch.hpp"
+#include "orientkit/values.hpp"
 
 namespace orientkit {
-
-enum class Representation { quaternion, axis_angle, fixed, euler };
 
 enum class BakeMethod { slerp, squad, nlerp, euler, axis_angle, expmap };
 
@@ -74,14 +72,6 @@ struct BakeResult {
   std::vector<uint8_t> constant;  // S: 1 where the sample starts a stepped segment
 };
 
-/// Number of values per sample of a representation: 4, 4, 3, 3.
-std::size_t channel_count(Representation r);
-
-/// Unit quaternion of row i of `values` in representation r (a zero axis–angle axis is the
-/// identity). Throws InputError naming `argument` and i for non-finite or zero quaternions.
-Quat<double> quat_of_values(const double* values, Representation r, AxisOrder o,
-                            const char* argument, std::size_t i);
-
 /// The sample times of a bake: the step grid over [start, end], the end, and every key time in
 /// the range, without the times strictly inside stepped segments; increasing, within
 /// [start, end]. Throws InputError (also for more than kMaxBakeSamples samples).
@@ -97,10 +87,5 @@ std::vector<double> bake_sample_times(const double* key_times, std::size_t n_key
 BakeResult bake_rotation(const double* key_times, const double* key_values, std::size_t n_keys,
                          const uint8_t* stepped, const BakeOptions& options,
                          const double* curve_values = nullptr);
-
-/// Converts n samples from one representation to another, same orientations, values continuous
-/// along the sequence (the first sample with no reference). Throws InputError.
-std::vector<double> convert_rotation(const double* values, std::size_t n, Representation from,
-                                     AxisOrder from_order, Representation to, AxisOrder to_order);
 
 }  // namespace orientkit
