@@ -54,7 +54,8 @@ double bake_error(const ok::BakeResult& r, const std::vector<double>& quats) {
   std::size_t seg = 0;
   for (std::size_t s = 0; s < r.times.size(); ++s) {
     const double t = r.times[s];
-    seg = ok::find_segment(d.key_times.data(), kKeys, std::min(t, d.key_times[kKeys - 2]), seg);
+    seg = t >= d.key_times[kKeys - 2] ? kKeys - 2
+                                      : ok::find_segment(d.key_times.data(), kKeys, t, seg);
     const LD u = (static_cast<LD>(t) - static_cast<LD>(d.key_times[seg])) /
                  (static_cast<LD>(d.key_times[seg + 1]) - static_cast<LD>(d.key_times[seg]));
     worst = std::max(worst, angle_error(&r.values[4 * s], slerp_ld(k[seg], k[seg + 1], u)));
@@ -73,7 +74,8 @@ void run_bake(benchmark::State& state, ok::Representation rep, const char* key) 
   for (auto _ : state) {
     samples = 0;
     for (std::size_t j = 0; j < kOwners; ++j) {
-      const std::vector<double>& v = rep == ok::Representation::quaternion ? d.quats[j] : d.angles[j];
+      const std::vector<double>& v =
+          rep == ok::Representation::quaternion ? d.quats[j] : d.angles[j];
       const ok::BakeResult r =
           ok::bake_rotation(d.key_times.data(), v.data(), kKeys, nullptr, opt, nullptr);
       samples += r.times.size();
@@ -115,7 +117,8 @@ void BM_bake_quaternion_segments(benchmark::State& state) {
       std::size_t seg = 0;
       for (std::size_t s = 0; s < n_samples; ++s) {
         const double t = static_cast<double>(s);
-        seg = ok::find_segment(d.key_times.data(), kKeys, std::min(t, d.key_times[kKeys - 2]), seg);
+        seg = t >= d.key_times[kKeys - 2] ? kKeys - 2
+                                          : ok::find_segment(d.key_times.data(), kKeys, t, seg);
         const ok::Quat<double> q =
             segs[seg](ok::segment_fraction(t, d.key_times[seg], d.key_times[seg + 1]));
         std::copy(q.data(), q.data() + 4, &out[4 * s]);

@@ -216,10 +216,10 @@ namespace {
 
 /// The keys of a bake as orientations, and per segment what its path needs.
 struct BakeKeys {
-  std::vector<Q> q;             // unit, sign-continuous
-  std::vector<uint8_t> hold;    // stepped: the segment holds its first key
-  std::vector<uint8_t> spins;   // keep_spins: the segment turns by its keyed amount (bake.hpp)
-  std::vector<V> spin;          // the rotation vector of a spinning segment (body frame at q_k)
+  std::vector<Q> q;            // unit, sign-continuous
+  std::vector<uint8_t> hold;   // stepped: the segment holds its first key
+  std::vector<uint8_t> spins;  // keep_spins: the segment turns by its keyed amount (bake.hpp)
+  std::vector<V> spin;         // the rotation vector of a spinning segment (body frame at q_k)
 };
 
 /// Prepare: the keys' orientations (InputError for bad rows or angles beyond kMaxBakeAngle),
@@ -418,8 +418,7 @@ std::vector<double> sample_orientations(const double* key_times, const double* k
                                         const BakeKeys& keys, const BakeOptions& opt,
                                         const std::vector<double>& times,
                                         const std::vector<Place>& places,
-                                        const ComparisonPath& scheme,
-                                        const double* curve_values) {
+                                        const ComparisonPath& scheme, const double* curve_values) {
   const std::size_t n_keys = keys.q.size(), n = times.size();
   const std::size_t width = channel_count(opt.representation);
   std::vector<double> progress;
@@ -452,8 +451,9 @@ std::vector<double> sample_orientations(const double* key_times, const double* k
     } else if (p.key < n_keys) {
       r = keys.q[p.key];
     } else {
-      r = scheme(p.seg, progress.empty() ? segment_fraction(t, key_times[p.seg], key_times[p.seg + 1])
-                                         : progress[si]);
+      r = scheme(p.seg, progress.empty()
+                            ? segment_fraction(t, key_times[p.seg], key_times[p.seg + 1])
+                            : progress[si]);
     }
     std::copy(r.data(), r.data() + 4, &q[4 * si]);
   }
@@ -527,8 +527,7 @@ BakeResult write_samples(const double* key_times, const double* key_values, cons
     write_values(Eigen::Map<const Q>(&q[4 * si]), rep, o, ref, row, key_values + width * heading);
     if (direct && in_segment && !constant) {
       // Direct interpolation of the owner's own angles: the interpolated values are the result.
-      const V a =
-          scheme.angles(seg, segment_fraction(t, key_times[seg], key_times[seg + 1]));
+      const V a = scheme.angles(seg, segment_fraction(t, key_times[seg], key_times[seg + 1]));
       std::copy(a.data(), a.data() + 3, row);
     }
     if (key_at < n_keys && rep != Representation::quaternion) {

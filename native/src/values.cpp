@@ -139,7 +139,6 @@ void nearest_equivalent(const double* row, Representation r, AxisOrder o, const 
   }
 }
 
-
 }  // namespace detail
 
 using namespace orientkit::detail;

@@ -39,9 +39,17 @@ struct RandomKeys {
   }
   std::size_t size() const { return times.size(); }
   Q key(std::size_t k) const { return Eigen::Map<const Q>(&quats[4 * k]); }
+  /// The keys as unit quaternions, sign-continuous (what SegmentPath takes).
+  std::vector<Q> continuous() const {
+    std::vector<Q> q(size());
+    for (std::size_t i = 0; i < size(); ++i) q[i] = key(i);
+    make_continuous(q.data(), q.size());
+    return q;
+  }
 };
 
-/// Slerp between unit keys in long double (the shorter arc): sin((1-u)θ)/sin θ q0 + sin(uθ)/sin θ q1.
+/// Slerp between unit keys in long double (the shorter arc): sin((1-u)θ)/sin θ q0 + sin(uθ)/sin θ
+/// q1.
 QL slerp_ld(const Q& a, const Q& b, LD u) {
   const QL q0 = a.cast<LD>().normalized();
   QL q1 = b.cast<LD>().normalized();
@@ -56,6 +64,13 @@ LD angle_ld(const Q& q, const QL& r) {
   const QL a = q.cast<LD>();
   const LD d = std::min((a - r).norm(), (a + r).norm());
   return 4 * std::asin(d / 2);
+}
+
+/// The segment [times[i], times[i+1]] holding t, for times[0] <= t <= times.back().
+std::size_t segment_of(const std::vector<double>& times, double t, std::size_t hint) {
+  const std::size_t n = times.size();
+  if (t >= times[n - 2]) return n - 2;
+  return t <= times[0] ? 0 : find_segment(times.data(), n, t, hint);
 }
 
 BakeOptions slerp_bake(const RandomKeys& k, double step) {
@@ -79,9 +94,9 @@ TEST(SegmentPath, BakeSlerpSamplesMatchLongDoubleSlerpAtRandomTimes) {
     std::size_t seg = 0, inside = 0;
     for (std::size_t s = 0; s < r.times.size(); ++s) {
       const double t = std::clamp(r.times[s], k.times.front(), k.times.back());
-      seg = find_segment(k.times.data(), k.size(), std::min(t, k.times[k.size() - 2]), seg);
-      const LD u = (static_cast<LD>(t) - k.times[seg]) / (static_cast<LD>(k.times[seg + 1]) -
-                                                           k.times[seg]);
+      seg = segment_of(k.times, t, seg);
+      const LD u =
+          (static_cast<LD>(t) - k.times[seg]) / (static_cast<LD>(k.times[seg + 1]) - k.times[seg]);
       inside += u > 0 && u < 1;
       const Q q = Eigen::Map<const Q>(&r.values[4 * s]);
       ASSERT_LE(angle_ld(q, slerp_ld(k.key(seg), k.key(seg + 1), u)), 1e-14L)
@@ -114,9 +129,7 @@ TEST(SegmentPath, InterpolateAndBakeGiveTheSameOrientations) {
 
 TEST(SegmentPath, SegmentsAreTheMethodsFormulas) {
   const RandomKeys k(6, 3);
-  std::vector<Q> keys(k.size());
-  for (std::size_t i = 0; i < k.size(); ++i) keys[i] = k.key(i);
-  make_continuous(keys.data(), keys.size());
+  const std::vector<Q> keys = k.continuous();
   std::vector<Q> a(keys.size()), b(keys.size());
   squad_controls<double>(k.times.data(), keys.data(), keys.size(), a.data(), b.data());
   const SegmentPath slerp_path(k.times.data(), keys, InterpolationMethod::slerp);
@@ -126,9 +139,9 @@ TEST(SegmentPath, SegmentsAreTheMethodsFormulas) {
     for (const double u : {0.0, 0.125, 0.5, 0.9, 1.0}) {
       const Q q0 = keys[seg], q1 = keys[seg + 1];
       EXPECT_TRUE(oktest::near(slerp_path(seg, u), slerp<double>(q0, q1, u), 0.0));
-      EXPECT_TRUE(oktest::near(
-          squad_path(seg, u), quat_normalize<double>(squad<double>(q0, a[seg], b[seg + 1], q1, u)),
-          0.0));
+      EXPECT_TRUE(oktest::near(squad_path(seg, u),
+                               quat_normalize<double>(squad<double>(q0, a[seg], b[seg + 1], q1, u)),
+                               0.0));
       EXPECT_TRUE(oktest::near(nlerp_path(seg, u), nlerp<double>(q0, q1, u), 0.0));
       // Closed form of nlerp on q0's side.
       const Q lin = ((1.0 - u) * q0 + u * q1).normalized();
@@ -142,8 +155,9 @@ TEST(SegmentPath, SegmentsAreTheMethodsFormulas) {
 TEST(SegmentPath, SpinningSegmentTurnsByItsRotationVector) {
   // Two keys 90° apart about z; the segment is told to spin 450° about z instead.
   const double times[2] = {0.0, 10.0};
-  const std::vector<Q> keys = {quat_identity<double>(),
-                               quat_from_axis_angle<double>(Vec3<double>::UnitZ(), kPi<double> / 2)};
+  const std::vector<Q> keys = {
+      quat_identity<double>(),
+      quat_from_axis_angle<double>(Vec3<double>::UnitZ(), kPi<double> / 2)};
   const std::uint8_t spinning[1] = {1};
   const Vec3<double> spin[1] = {Vec3<double>(0.0, 0.0, 2.5 * kPi<double>)};
   for (const auto method :
@@ -159,9 +173,7 @@ TEST(SegmentPath, SpinningSegmentTurnsByItsRotationVector) {
 
 TEST(SegmentPath, SamplePathTakesTheGivenProgress) {
   const RandomKeys k(5, 11);
-  std::vector<Q> keys(k.size());
-  for (std::size_t i = 0; i < k.size(); ++i) keys[i] = k.key(i);
-  make_continuous(keys.data(), keys.size());
+  const std::vector<Q> keys = k.continuous();
   const SegmentPath path(k.times.data(), keys, InterpolationMethod::slerp);
   // Before, at, inside (with a progress past the segment's end) and after the keys.
   const double x[5] = {k.times[0] - 2.0, k.times[1], (k.times[1] + k.times[2]) / 2, k.times[3],
@@ -172,17 +184,15 @@ TEST(SegmentPath, SamplePathTakesTheGivenProgress) {
   EXPECT_TRUE(oktest::near(Eigen::Map<const Q>(out), keys[0], 0.0));
   EXPECT_TRUE(oktest::near(Eigen::Map<const Q>(out + 4), keys[1], 0.0));
   EXPECT_TRUE(oktest::near(Eigen::Map<const Q>(out + 8), path(1, 1.25), 0.0));
-  EXPECT_TRUE(oktest::near(Eigen::Map<const Q>(out + 8), slerp<double>(keys[1], keys[2], 1.25),
-                           0.0));
+  EXPECT_TRUE(
+      oktest::near(Eigen::Map<const Q>(out + 8), slerp<double>(keys[1], keys[2], 1.25), 0.0));
   EXPECT_TRUE(oktest::near(Eigen::Map<const Q>(out + 12), keys[3], 0.0));
   EXPECT_TRUE(oktest::near(Eigen::Map<const Q>(out + 16), keys[4], 0.0));
 }
 
 TEST(SegmentPath, SampledRunsAgreeWithSlerpSegmentAndKeepSigns) {
   const RandomKeys k(12, 5);
-  std::vector<Q> keys(k.size());
-  for (std::size_t i = 0; i < k.size(); ++i) keys[i] = k.key(i);
-  make_continuous(keys.data(), keys.size());
+  const std::vector<Q> keys = k.continuous();
   const SegmentPath path(k.times.data(), keys, InterpolationMethod::slerp);
   std::vector<double> x;
   for (double t = k.times.front() - 1.0; t < k.times.back() + 1.0; t += 0.0913) x.push_back(t);
@@ -192,9 +202,11 @@ TEST(SegmentPath, SampledRunsAgreeWithSlerpSegmentAndKeepSigns) {
     std::size_t seg = 0;
     for (std::size_t s = 0; s < x.size(); ++s) {
       const Q q = Eigen::Map<const Q>(&out[4 * s]);
-      if (s > 0) EXPECT_GE(q.dot(Eigen::Map<const Q>(&out[4 * (s - 1)])), 0.0);
+      if (s > 0) {
+        EXPECT_GE(q.dot(Eigen::Map<const Q>(&out[4 * (s - 1)])), 0.0);
+      }
       const double t = std::clamp(x[s], k.times.front(), k.times.back());
-      seg = find_segment(k.times.data(), k.size(), std::min(t, k.times[k.size() - 2]), seg);
+      seg = segment_of(k.times, t, seg);
       const double u = segment_fraction(t, k.times[seg], k.times[seg + 1]);
       EXPECT_TRUE(oktest::same_rotation<double>(q, path(seg, u), 1e-15)) << "t " << x[s];
     }

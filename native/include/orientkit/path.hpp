@@ -95,7 +95,7 @@ class SegmentPath {
   }
 
   /// The slerp sampler of segment k where its samples strictly between its key times are
-  /// computed by SlerpSampler (within 1e-15 rad of SlerpSegment), else null: other methods,
+  /// computed by SlerpSampler (within 1e-14 rad of slerp), else null: other methods,
   /// spinning segments, the linear form, key times whose difference or its reciprocal overflows.
   const SlerpSampler<double>* sampler(std::size_t k) const {
     return !sampled_.empty() && sampled_[k] ? &samplers_[k] : nullptr;
