@@ -43,11 +43,10 @@
 #include <cstdint>
 #include <vector>
 
+#include "orientkit/names.hpp"
 #include "orientkit/values.hpp"
 
 namespace orientkit {
-
-enum class BakeMethod { slerp, squad, nlerp, euler, axis_angle, expmap };
 
 /// Limits of a bake (InputError beyond them). Sample count: (end - start) / step must stay below
 /// this (10^7 samples per call: a 1 048 574-frame Blender range at 4 checks per frame is 4.2e6).

@@ -9,10 +9,9 @@
 #include <vector>
 
 #include "orientkit/batch.hpp"
+#include "orientkit/names.hpp"
 
 namespace orientkit {
-
-enum class Representation { quaternion, axis_angle, fixed, euler };
 
 /// Number of values per row of a representation: 4, 4, 3, 3.
 std::size_t channel_count(Representation r);
