@@ -43,12 +43,13 @@ void interpolate(const double* key_times, const double* key_quats, std::size_t n
                  const double* sample_times, std::size_t n_samples, InterpolationMethod method,
                  double* out);
 
-/// How interpolate() computes slerp samples, four at a time. `vector`: GCC/Clang vector
-/// extensions (on x86-64 Linux built for AVX2/FMA and for the baseline, one picked when the
-/// module loads); `portable`: plain loops over arrays of four (any C++17 compiler, MSVC's only
-/// choice; asking for `vector` where the compiler has no vector extensions gets it). Both run the
-/// same operations per lane and agree to a few units in the last place (FMA contraction), well
-/// within slerp's stated error; a sample's value never depends on the other samples.
+/// How interpolate() and bake_rotation() (sample_path, path.hpp) compute slerp samples, four at
+/// a time. `vector`: GCC/Clang vector extensions (on x86-64 Linux built for AVX2/FMA and for the
+/// baseline, one picked when the module loads); `portable`: plain loops over arrays of four (any
+/// C++17 compiler, MSVC's only choice; asking for `vector` where the compiler has no vector
+/// extensions gets it). Both run the same operations per lane and agree to a few units in the last
+/// place (FMA contraction), well within slerp's stated error; a sample's value never depends on the
+/// other samples.
 enum class SlerpLanes { vector, portable };
 
 /// What the 7-argument interpolate() uses: `vector` where the compiler has vector extensions,
