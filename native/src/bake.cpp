@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -384,11 +385,11 @@ struct Place {
   std::size_t seg = 0, key = 0;
 };
 
-std::vector<Place> locate(const double* key_times, std::size_t n_keys,
-                          const std::vector<double>& times) {
-  std::vector<Place> places(times.size());
-  std::size_t seg = 0;
-  for (std::size_t si = 0; si < times.size(); ++si) {
+/// Places of the samples [begin, end) into `places`; `seg` carries the segment found last from
+/// one block to the next (0 before the first).
+void locate(const double* key_times, std::size_t n_keys, const std::vector<double>& times,
+            std::size_t begin, std::size_t end, std::size_t& seg, Place* places) {
+  for (std::size_t si = begin; si < end; ++si) {
     const double t = times[si];
     std::size_t key = n_keys;
     if (t <= key_times[0]) {
@@ -400,9 +401,8 @@ std::vector<Place> locate(const double* key_times, std::size_t n_keys,
       if (t == key_times[seg + 1]) ++seg;
       if (t == key_times[seg]) key = seg;
     }
-    places[si] = {seg, key};
+    places[si - begin] = {seg, key};
   }
-  return places;
 }
 
 /// Whether sample `p` at t lies strictly inside its segment (not at or outside the keys).
@@ -410,39 +410,40 @@ bool inside(const Place& p, double t, const double* key_times, std::size_t n_key
   return p.key == n_keys && t > key_times[0] && t < key_times[n_keys - 1];
 }
 
-/// Sample: the orientation at every sample time, 4 doubles each, on the path's own sign: the
-/// keys at and outside the key times, the path (slerp, squad, nlerp, spins: sample_path, with
-/// the slerp sampler on runs inside a segment) or the comparison scheme in between. With curve
-/// values a segment's parameter is its keyed progress instead of the fraction of its time.
-std::vector<double> sample_orientations(const double* key_times, const double* key_values,
-                                        const BakeKeys& keys, const BakeOptions& opt,
-                                        const std::vector<double>& times,
-                                        const std::vector<Place>& places,
-                                        const ComparisonPath& scheme, const double* curve_values) {
-  const std::size_t n_keys = keys.q.size(), n = times.size();
+/// Samples are sampled and written in blocks of this many (the orientations of a block are
+/// 16 KiB: no allocation that grows with the samples besides the result).
+constexpr std::size_t kBlock = 512;
+
+/// Sample: the orientations at the sample times [begin, end) (places from locate) to q, 4
+/// doubles each, on the path's own sign: the keys at and outside the key times, in between the
+/// segment path (`path`: sample_path, with the slerp sampler on runs inside a segment) or else
+/// the comparison scheme. With curve values a segment's parameter is its keyed progress instead
+/// of the fraction of its time.
+void sample_orientations(const double* key_times, const double* key_values, const BakeKeys& keys,
+                         const BakeOptions& opt, const std::vector<double>& times,
+                         std::size_t begin, std::size_t end, const Place* places,
+                         const SegmentPath* path, const ComparisonPath& scheme,
+                         const double* curve_values, double* q) {
+  const std::size_t n_keys = keys.q.size(), n = end - begin;
   const std::size_t width = channel_count(opt.representation);
-  std::vector<double> progress;
-  if (curve_values != nullptr) {
-    progress.resize(n);
-    for (std::size_t si = 0; si < n; ++si) {
-      const std::size_t k = places[si].seg;
-      if (!inside(places[si], times[si], key_times, n_keys)) continue;
-      progress[si] = keyed_progress(key_values + width * k, key_values + width * (k + 1),
-                                    curve_values + width * si, width,
-                                    segment_fraction(times[si], key_times[k], key_times[k + 1]));
-    }
+  double progress[kBlock];
+  for (std::size_t i = 0; i < n && curve_values != nullptr; ++i) {
+    const std::size_t k = places[i].seg, si = begin + i;
+    progress[i] = 0.0;
+    if (!inside(places[i], times[si], key_times, n_keys)) continue;
+    progress[i] = keyed_progress(key_values + width * k, key_values + width * (k + 1),
+                                 curve_values + width * si, width,
+                                 segment_fraction(times[si], key_times[k], key_times[k + 1]));
   }
-  std::vector<double> q(4 * n);
-  InterpolationMethod method{};
-  if (path_method(opt.method, method)) {
-    const SegmentPath path(key_times, keys.q, method, keys.spins.data(), keys.spin.data());
-    sample_path(path, key_times, times.data(), n, progress.empty() ? nullptr : progress.data(),
-                false, batch::default_slerp_lanes(), q.data());
-    return q;
+  if (path != nullptr) {
+    sample_path(*path, key_times, times.data() + begin, n,
+                curve_values != nullptr ? progress : nullptr, false, batch::default_slerp_lanes(),
+                q);
+    return;
   }
-  for (std::size_t si = 0; si < n; ++si) {
-    const Place& p = places[si];
-    const double t = times[si];
+  for (std::size_t i = 0; i < n; ++i) {
+    const Place& p = places[i];
+    const double t = times[begin + i];
     Q r;
     if (t <= key_times[0]) {
       r = keys.q[0];
@@ -451,32 +452,28 @@ std::vector<double> sample_orientations(const double* key_times, const double* k
     } else if (p.key < n_keys) {
       r = keys.q[p.key];
     } else {
-      r = scheme(p.seg, progress.empty()
+      r = scheme(p.seg, curve_values == nullptr
                             ? segment_fraction(t, key_times[p.seg], key_times[p.seg + 1])
-                            : progress[si]);
+                            : progress[i]);
     }
-    std::copy(r.data(), r.data() + 4, &q[4 * si]);
+    std::copy(r.data(), r.data() + 4, q + 4 * i);
   }
-  return q;
 }
 
-/// Post-pass: the channel values of every sample (write_values), each row the equivalent
-/// nearest the previous one, through keyed spins with the keyed values' pace as the reference;
-/// at key times the keyed values as their equivalent nearest the path (nearest_equivalent);
-/// method euler on the owner's own angles: the interpolated angles as they are; then angle rows
-/// continued through gimbal lock and axis–angle rows at the identity given the first turned
-/// axis.
-BakeResult write_samples(const double* key_times, const double* key_values, const BakeKeys& keys,
-                         const BakeOptions& opt, std::vector<double> times,
-                         const std::vector<Place>& places, const ComparisonPath& scheme,
-                         const std::vector<double>& q) {
+/// Post-pass: the channel values of the samples [begin, end) of res (res.times set, res.values
+/// and res.constant sized; the rows before `begin` written): each row the equivalent of its
+/// orientation q (write_values) nearest the previous row, through keyed spins with the keyed
+/// values' pace as the reference; at key times the keyed values as their equivalent nearest
+/// the path (nearest_equivalent); method euler on the owner's own angles: the interpolated
+/// angles as they are.
+void write_samples(const double* key_times, const double* key_values, const BakeKeys& keys,
+                   const BakeOptions& opt, std::size_t begin, std::size_t end, const Place* places,
+                   const ComparisonPath& scheme, const double* q, BakeResult& res) {
   const Representation rep = opt.representation;
   const AxisOrder o = opt.order;
   const std::size_t width = channel_count(rep), n_keys = keys.q.size(), n_seg = n_keys - 1;
   const bool direct = scheme.direct();
-  BakeResult res;
-  res.values.resize(times.size() * width);
-  res.constant.resize(times.size());
+  const std::vector<double>& times = res.times;
   double first_ref[4];
   std::copy(key_values, key_values + width, first_ref);
   if (rep == Representation::quaternion) {
@@ -485,10 +482,11 @@ BakeResult write_samples(const double* key_times, const double* key_values, cons
         Eigen::Map<const Q>(key_values).dot(keys.q[0]) < 0.0 ? Q(-keys.q[0]) : keys.q[0];
     std::copy(first.data(), first.data() + 4, first_ref);
   }
-  for (std::size_t si = 0; si < times.size(); ++si) {
+  for (std::size_t si = begin; si < end; ++si) {
     const double t = times[si];
-    const std::size_t seg = places[si].seg, key_at = places[si].key;
-    const bool in_segment = inside(places[si], t, key_times, n_keys);
+    const Place& place = places[si - begin];
+    const std::size_t seg = place.seg, key_at = place.key;
+    const bool in_segment = inside(place, t, key_times, n_keys);
     bool constant = false;
     if (t <= key_times[0]) {
       constant = n_seg > 0 && t == key_times[0] && keys.hold[0];
@@ -524,7 +522,8 @@ BakeResult write_samples(const double* key_times, const double* key_values, cons
     // Ties between Euler branches go to the keyed values the path is heading for.
     std::size_t heading = key_at < n_keys ? key_at : std::min(seg + 1, n_keys - 1);
     if (t <= key_times[0]) heading = 0;
-    write_values(Eigen::Map<const Q>(&q[4 * si]), rep, o, ref, row, key_values + width * heading);
+    write_values(Eigen::Map<const Q>(q + 4 * (si - begin)), rep, o, ref, row,
+                 key_values + width * heading);
     if (direct && in_segment && !constant) {
       // Direct interpolation of the owner's own angles: the interpolated values are the result.
       const V a = scheme.angles(seg, segment_fraction(t, key_times[seg], key_times[seg + 1]));
@@ -544,12 +543,16 @@ BakeResult write_samples(const double* key_times, const double* key_values, cons
     }
     res.constant[si] = constant ? 1 : 0;
   }
-  res.times = std::move(times);
+}
+
+/// Post-pass over the whole result: angle rows continued through gimbal lock, axis–angle rows
+/// at the identity given the first turned axis.
+void finish_rows(const BakeOptions& opt, bool direct, BakeResult& res) {
+  const Representation rep = opt.representation;
   if (rep == Representation::axis_angle) leading_identity_axes(res.values.data(), res.times.size());
   if (is_angles(rep) && !direct) {
-    continue_through_gimbal_lock(res.values.data(), res.times.size(), o, kind_of(rep));
+    continue_through_gimbal_lock(res.values.data(), res.times.size(), opt.order, kind_of(rep));
   }
-  return res;
 }
 
 }  // namespace
@@ -557,6 +560,7 @@ BakeResult write_samples(const double* key_times, const double* key_values, cons
 BakeResult bake_rotation(const double* key_times, const double* key_values, std::size_t n_keys,
                          const uint8_t* stepped, const BakeOptions& opt,
                          const double* curve_values) {
+  // Prepare: keys, spins, the sample times, the path between the keys.
   check_key_times(key_times, n_keys);
   check_range(opt);
   const BakeKeys keys = prepare_keys(key_times, key_values, n_keys, stepped, opt);
@@ -566,11 +570,30 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
     for (std::size_t si = 0; si < times.size(); ++si)
       require_finite("curve_values", curve_values, width, si);
   }
-  const std::vector<Place> places = locate(key_times, n_keys, times);
   const ComparisonPath scheme(keys.q, key_values, opt);
-  const std::vector<double> q =
-      sample_orientations(key_times, key_values, keys, opt, times, places, scheme, curve_values);
-  return write_samples(key_times, key_values, keys, opt, std::move(times), places, scheme, q);
+  InterpolationMethod method{};
+  std::optional<SegmentPath> path;
+  if (path_method(opt.method, method)) {
+    path.emplace(key_times, keys.q, method, keys.spins.data(), keys.spin.data());
+  }
+  // Sample, then the rows of the samples (post-pass), a block at a time; then the passes over
+  // the whole result.
+  BakeResult res;
+  res.values.resize(times.size() * channel_count(opt.representation));
+  res.constant.resize(times.size());
+  res.times = std::move(times);
+  Place places[kBlock];
+  double q[4 * kBlock];
+  std::size_t seg = 0;
+  for (std::size_t begin = 0; begin < res.times.size(); begin += kBlock) {
+    const std::size_t end = std::min(begin + kBlock, res.times.size());
+    locate(key_times, n_keys, res.times, begin, end, seg, places);
+    sample_orientations(key_times, key_values, keys, opt, res.times, begin, end, places,
+                        path ? &*path : nullptr, scheme, curve_values, q);
+    write_samples(key_times, key_values, keys, opt, begin, end, places, scheme, q, res);
+  }
+  finish_rows(opt, scheme.direct(), res);
+  return res;
 }
 
 }  // namespace orientkit
