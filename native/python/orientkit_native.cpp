@@ -382,23 +382,31 @@ struct SampleTimesOutput {
   py::object times, offsets;
 };
 
-/// "Name(field=<shape or value>, ...)" for the result classes' repr.
-std::string describe(const char* name,
-                     std::initializer_list<std::pair<const char*, py::handle>> f) {
-  std::string s = std::string(name) + "(";
-  bool first = true;
-  for (const auto& [field, value] : f) {
-    s += std::string(first ? "" : ", ") + field + "=";
-    first = false;
-    if (py::isinstance<py::array>(value)) {
-      const auto a = py::reinterpret_borrow<py::array>(value);
-      s += "array" + shape_str(Shape(a.shape(), a.shape() + a.ndim())) + " " +
-           std::string(py::str(a.dtype()));
-    } else {
-      s += std::string(py::repr(value));
+/// A result class: read-only fields `fields` (name, member) and a repr
+/// "Name(field=<shape and dtype, or value>, ...)" of the same fields.
+template <class T>
+void result_class(py::module_& m, const char* name, const char* doc,
+                  std::initializer_list<std::pair<const char*, py::object T::*>> fields) {
+  py::class_<T> cls(m, name, doc);
+  const std::vector<std::pair<const char*, py::object T::*>> list(fields);
+  for (const auto& [field, member] : list) cls.def_readonly(field, member);
+  cls.def("__repr__", [name, list](const T& r) {
+    std::string s = std::string(name) + "(";
+    bool first = true;
+    for (const auto& [field, member] : list) {
+      const py::handle value = r.*member;
+      s += std::string(first ? "" : ", ") + field + "=";
+      first = false;
+      if (py::isinstance<py::array>(value)) {
+        const auto a = py::reinterpret_borrow<py::array>(value);
+        s += "array" + shape_str(Shape(a.shape(), a.shape() + a.ndim())) + " " +
+             std::string(py::str(a.dtype()));
+      } else {
+        s += std::string(py::repr(value));
+      }
     }
-  }
-  return s + ")";
+    return s + ")";
+  });
 }
 
 // --- many owners in one call --------------------------------------------------------------------
@@ -651,62 +659,39 @@ PYBIND11_MODULE(_core, m) {
   m.attr("ORDERS") = names(ok::kAxisOrders);
   m.attr("ORTHO_METHODS") = names(ok::kOrthoMethods);
 
-  py::class_<BakeOutput>(
+  result_class<BakeOutput>(
       m, "BakeResult",
       "bake_rotation's samples: times (S,), values (S, C), constant (S,) bool, "
-      "offsets (O+1,) int64 (owner j's samples are rows offsets[j]:offsets[j+1]).")
-      .def_readonly("times", &BakeOutput::times)
-      .def_readonly("values", &BakeOutput::values)
-      .def_readonly("constant", &BakeOutput::constant)
-      .def_readonly("offsets", &BakeOutput::offsets)
-      .def("__repr__", [](const BakeOutput& r) {
-        return describe("BakeResult", {{"times", r.times},
-                                       {"values", r.values},
-                                       {"constant", r.constant},
-                                       {"offsets", r.offsets}});
-      });
-  py::class_<FitOutput>(m, "FitResult",
-                        "fit_keys' keys: times (N,), values (N, C), constant (N,) bool, "
-                        "handle_left and handle_right (N, C, 2), max_error (a float; (O,) with "
-                        "offsets=), offsets (O+1,) int64 (curve j's keys are rows "
-                        "offsets[j]:offsets[j+1]).")
-      .def_readonly("times", &FitOutput::times)
-      .def_readonly("values", &FitOutput::values)
-      .def_readonly("constant", &FitOutput::constant)
-      .def_readonly("handle_left", &FitOutput::handle_left)
-      .def_readonly("handle_right", &FitOutput::handle_right)
-      .def_readonly("max_error", &FitOutput::max_error)
-      .def_readonly("offsets", &FitOutput::offsets)
-      .def("__repr__", [](const FitOutput& r) {
-        return describe("FitResult", {{"times", r.times},
-                                      {"values", r.values},
-                                      {"constant", r.constant},
-                                      {"handle_left", r.handle_left},
-                                      {"handle_right", r.handle_right},
-                                      {"max_error", r.max_error},
-                                      {"offsets", r.offsets}});
-      });
-  py::class_<OrthonormalizeOutput>(m, "OrthonormalizeResult",
-                                   "orthonormalize_scaled's repair: matrices (..., 3, 3), "
-                                   "error_before and error_after (...), columns_reset (...) int32.")
-      .def_readonly("matrices", &OrthonormalizeOutput::matrices)
-      .def_readonly("error_before", &OrthonormalizeOutput::error_before)
-      .def_readonly("error_after", &OrthonormalizeOutput::error_after)
-      .def_readonly("columns_reset", &OrthonormalizeOutput::columns_reset)
-      .def("__repr__", [](const OrthonormalizeOutput& r) {
-        return describe("OrthonormalizeResult", {{"matrices", r.matrices},
-                                                 {"error_before", r.error_before},
-                                                 {"error_after", r.error_after},
-                                                 {"columns_reset", r.columns_reset}});
-      });
-  py::class_<SampleTimesOutput>(m, "SampleTimes",
-                                "bake_sample_times with offsets=: times (S,), offsets (O+1,) "
-                                "int64 (owner j's times are rows offsets[j]:offsets[j+1]).")
-      .def_readonly("times", &SampleTimesOutput::times)
-      .def_readonly("offsets", &SampleTimesOutput::offsets)
-      .def("__repr__", [](const SampleTimesOutput& r) {
-        return describe("SampleTimes", {{"times", r.times}, {"offsets", r.offsets}});
-      });
+      "offsets (O+1,) int64 (owner j's samples are rows offsets[j]:offsets[j+1]).",
+      {{"times", &BakeOutput::times},
+       {"values", &BakeOutput::values},
+       {"constant", &BakeOutput::constant},
+       {"offsets", &BakeOutput::offsets}});
+  result_class<FitOutput>(m, "FitResult",
+                          "fit_keys' keys: times (N,), values (N, C), constant (N,) bool, "
+                          "handle_left and handle_right (N, C, 2), max_error (a float; (O,) with "
+                          "offsets=), offsets (O+1,) int64 (curve j's keys are rows "
+                          "offsets[j]:offsets[j+1]).",
+                          {{"times", &FitOutput::times},
+                           {"values", &FitOutput::values},
+                           {"constant", &FitOutput::constant},
+                           {"handle_left", &FitOutput::handle_left},
+                           {"handle_right", &FitOutput::handle_right},
+                           {"max_error", &FitOutput::max_error},
+                           {"offsets", &FitOutput::offsets}});
+  result_class<OrthonormalizeOutput>(
+      m, "OrthonormalizeResult",
+      "orthonormalize_scaled's repair: matrices (..., 3, 3), error_before and error_after (...), "
+      "columns_reset (...) int32.",
+      {{"matrices", &OrthonormalizeOutput::matrices},
+       {"error_before", &OrthonormalizeOutput::error_before},
+       {"error_after", &OrthonormalizeOutput::error_after},
+       {"columns_reset", &OrthonormalizeOutput::columns_reset}});
+  result_class<SampleTimesOutput>(
+      m, "SampleTimes",
+      "bake_sample_times with offsets=: times (S,), offsets (O+1,) "
+      "int64 (owner j's times are rows offsets[j]:offsets[j+1]).",
+      {{"times", &SampleTimesOutput::times}, {"offsets", &SampleTimesOutput::offsets}});
 
   m.def(
       "quat_multiply",
