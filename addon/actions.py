@@ -289,12 +289,20 @@ class _Plan:
     buffers: list = None  # per channel: fcurves.key_buffers (then frames... are unused)
 
 
-def _readable(owner, summary):
+def _readable(owner, summary, states=None):
     """The owner's rotation channels and F-curves, or None (and a skip reason) when the owner
-    cannot be read or written."""
+    cannot be read or written. states: a dict of fcurves.IdState by ID name, filled as IDs are
+    read, shared by the owners of one plan (which reads every owner before writing any)."""
     channels = fcurves.rotation_channels(owner)
-    curves = fcurves.find_fcurves(channels)
-    reason = fcurves.skip_reason(channels, curves)
+    if states is None:
+        state = fcurves.IdState(channels.id)
+    else:
+        key = channels.id.name_full
+        state = states.get(key)
+        if state is None:
+            state = states[key] = fcurves.IdState(channels.id)
+    curves = fcurves.find_fcurves(channels, state.collection)
+    reason = fcurves.skip_reason(channels, curves, state)
     if reason is not None:
         summary.skipped.append(reason)
         return None
@@ -321,12 +329,15 @@ def _read_all(curves):
     return [None if curve is None else fcurves.read_keys(curve) for curve in curves]
 
 
-def _keyed_values(channels, curves, all_keys, frames):
+def _keyed_values(channels, curves, all_keys, frames, shared=False):
     """evaluate_channels at the union key frames, without evaluating the F-curves of channels
     keyed at every one of them: there Blender gives the keys' own values (CONSTANT, LINEAR and
-    BEZIER keys, in 3.4 and 5.0). Channels with modifiers are evaluated."""
+    BEZIER keys, in 3.4 and 5.0). Channels with modifiers are evaluated. shared: every F-curve
+    read keys exactly `frames` (`_UnionKeys.shared`), so their frames need no comparison."""
     direct = [
-        keys is not None and not len(curve.modifiers) and np.array_equal(keys.frames, frames)
+        keys is not None
+        and not len(curve.modifiers)
+        and (shared or np.array_equal(keys.frames, frames))
         for curve, keys in zip(curves, all_keys, strict=True)
     ]
     if not all(direct):
@@ -347,6 +358,7 @@ class _UnionKeys:
     keyed: np.ndarray  # (m,) how many F-curves key each frame
     constant: np.ndarray  # (m,) how many of those keys are CONSTANT
     interpolation: np.ndarray  # (m,) int32: the interpolation of the first F-curve keying it
+    shared: bool = False  # every F-curve read keys exactly `frames`
 
     @property
     def stepped(self):
@@ -371,7 +383,7 @@ def _union_keys(all_keys):
         # Every F-curve keys the same frames (what keying the rotation as a whole gives).
         constant = np.sum([k.interpolation == code for k in present], axis=0, dtype=int)
         keyed = np.full(len(first), len(present), dtype=int)
-        return _UnionKeys(first, keyed, constant, present[0].interpolation)
+        return _UnionKeys(first, keyed, constant, present[0].interpolation, shared=True)
     frames = np.unique(np.concatenate([k.frames for k in present])) if present else first
     keyed = np.zeros(len(frames), dtype=int)
     constant = np.zeros(len(frames), dtype=int)
@@ -515,7 +527,8 @@ def plan_bake(
     if tolerance > 0.0:
         step = 1.0 / SUBFRAMES
         summary.measures.setdefault("max_error_deg", 0.0)
-    reads = [_read_bake(owner, summary, frame_start, frame_end) for owner in owners]
+    states = {}
+    reads = [_read_bake(owner, summary, frame_start, frame_end, states) for owner in owners]
     reads = [read for read in reads if read is not None]
     if reads:
         summary.baked_range = (min(r.start for r in reads), max(r.end for r in reads))
@@ -523,19 +536,13 @@ def plan_bake(
     for read in reads:
         groups.setdefault((read.rep, read.order), []).append(read)
     for group in groups.values():
-        _bake_group(ok, group, method.lower(), float(step), keep_spins, timing)
-        for read in group:
-            keep = (
-                read.constant
-                | (read.times == read.start)
-                | (read.times == read.end)
-                | _clear_of_keys(read.times, read.union.frames)
-            )
-            read.times, read.values = read.times[keep], read.values[keep]
-            read.constant = read.constant[keep]
+        result = _bake_group(ok, group, method.lower(), float(step), keep_spins, timing)
+        _keep_samples(group, result)
         if tolerance > 0.0:
             error = _fit_group(ok, group, original_keys, np.radians(tolerance))
             summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
+        else:
+            _group_buffers(group)
     return [_bake_plan(read, summary) for read in reads], summary
 
 
@@ -559,18 +566,21 @@ class _BakeRead:
     constant: np.ndarray = None
     modes: np.ndarray = None  # interpolation codes of the keys
     handles: tuple = None  # (left, right) of fitted keys, or None
+    buffers: list = None  # the write buffers, where `_group_buffers` made them
 
 
-def _read_bake(owner, summary, frame_start, frame_end):
+def _read_bake(owner, summary, frame_start, frame_end, states=None):
     """A _BakeRead of the owner (RNA work only), or None (and a skip reason)."""
-    found = _readable(owner, summary)
+    found = _readable(owner, summary, states)
     if found is None:
         return None
     channels, curves = found
     all_keys = _read_all(curves)
     union = _union_keys(all_keys)
     frames = union.frames
-    keyed = to_native(channels.mode, _keyed_values(channels, curves, all_keys, frames))
+    keyed = to_native(
+        channels.mode, _keyed_values(channels, curves, all_keys, frames, union.shared)
+    )
     start = frames[0] if frame_start is None else float(frame_start)
     end = frames[-1] if frame_end is None else float(frame_end)
     if end < start:
@@ -633,10 +643,38 @@ def _bake_group(ok, group, method, step, keep_spins, timing):
         )
     except ValueError as ex:
         raise ValueError(_group_error(ex, group)) from None
+    return result
+
+
+def _keep_samples(group, result):
+    """The samples of the batched bake `result` each owner of `group` keeps, as views into
+    its _BakeRead: the CONSTANT ones, the range ends and those `_clear_of_keys` of the owner's
+    union key frames. One pass over all owners' samples; the same flags as `_clear_of_keys`
+    of each owner alone (the same numbers compared the same way)."""
+    times, offsets = result.times, result.offsets
+    counts = np.diff(offsets)
+    owner_of = np.repeat(np.arange(len(group)), counts)
+    key_counts = np.array([len(read.union.frames) for read in group])
+    key_offsets = _offsets(key_counts)
+    keys = np.concatenate([read.union.frames for read in group])
+    at = np.empty(len(times), dtype=np.int64)
     for j, read in enumerate(group):
-        rows = slice(result.offsets[j], result.offsets[j + 1])
-        read.times, read.values = result.times[rows], result.values[rows]
-        read.constant = result.constant[rows]
+        at[offsets[j] : offsets[j + 1]] = np.searchsorted(
+            read.union.frames, times[offsets[j] : offsets[j + 1]]
+        )
+    m = key_counts[owner_of]
+    at = np.minimum(np.maximum(at, 1), np.maximum(m - 1, 1)) + key_offsets[:-1][owner_of]
+    at = np.minimum(at, len(keys) - 1)  # owners of one key: any valid row, flagged below
+    gap = np.minimum(np.abs(times - keys[at - 1]), np.abs(times - keys[at]))
+    clear = (gap == 0.0) | (gap >= fcurves.KEY_MERGE_FRAMES) | (m < 2)
+    start = np.array([read.start for read in group])[owner_of]
+    end = np.array([read.end for read in group])[owner_of]
+    keep = result.constant | (times == start) | (times == end) | clear
+    kept = np.concatenate([[0], np.cumsum(keep)])[offsets]
+    times, values, constant = times[keep], result.values[keep], result.constant[keep]
+    for j, read in enumerate(group):
+        rows = slice(kept[j], kept[j + 1])
+        read.times, read.values, read.constant = times[rows], values[rows], constant[rows]
 
 
 def _fit_group(ok, group, original_keys, tolerance):
@@ -675,10 +713,44 @@ def _fit_group(ok, group, original_keys, tolerance):
     return float(np.degrees(np.max(fit.max_error)))
 
 
+def _group_buffers(group):
+    """The LINEAR/CONSTANT samples of every owner of `group` with no original key outside its
+    range as write buffers (`read.buffers`), made in one pass over the group's samples: the
+    buffers `fcurves.channel_buffers` makes of each owner alone (the same float32 numbers, its
+    checks done on all owners at once). Where a check fails no owner gets them, so that each
+    owner's own `channel_buffers` call raises its error."""
+    counts = np.array([len(read.times) for read in group])
+    if not counts.all():
+        return
+    offsets = _offsets(counts)
+    times = np.concatenate([read.times for read in group])
+    values = np.concatenate([read.values for read in group])
+    if not (np.isfinite(times).all() and np.isfinite(values).all()):
+        return
+    increasing = np.diff(times) > 0
+    increasing[offsets[1:-1] - 1] = True  # the steps from one owner to the next
+    if not increasing.all():
+        return
+    values = from_native(group[0].channels.mode, values)
+    modes = np.full(len(times), fcurves.INTERPOLATION["LINEAR"], dtype=np.int32)
+    modes[np.concatenate([read.constant for read in group])] = fcurves.INTERPOLATION["CONSTANT"]
+    co = np.empty((values.shape[1], len(times), 2), dtype=np.float32)
+    co[:, :, 0] = times
+    co[:, :, 1] = values.T
+    for j, read in enumerate(group):
+        frames = read.union.frames
+        if read.start <= frames[0] and frames[-1] <= read.end:  # no key outside the range
+            rows = slice(offsets[j], offsets[j + 1])
+            read.buffers = [(channel[rows].ravel(), modes[rows]) for channel in co]
+
+
 def _bake_plan(read, summary):
     """The _Plan writing one owner's baked keys (its original keys outside the range kept);
     counts the original keys it removes."""
     channels, times = read.channels, read.times
+    if read.buffers is not None:
+        summary.keys_removed += _removed_keys(read.union, times, read.start, read.end)
+        return _Plan(read.owner, channels, [], [], [], [], read.buffers)
     values = from_native(channels.mode, read.values)
     left = right = None
     if read.handles is not None:
@@ -773,9 +845,13 @@ def write_plans(plans, summary, keep_original, progress=None):
     where the assigned action is an earlier bake, the copy is made from that bake's original
     and replaces the earlier bake (see `remove_replaced_bakes`)."""
     copied = set()
+    # The F-curve container of the ID of the plans just written: consecutive plans of one ID
+    # (the pose bones of an armature) find it once, after the ID's action is made.
+    last_key = container = None
     for n, plan in enumerate(plans):
         id_ = plan.channels.id
-        if keep_original and id_.name_full not in copied:
+        key = id_.name_full
+        if keep_original and key not in copied:
             current = fcurves.assigned_action(id_)
             original = bake_original(current)
             earlier = None
@@ -787,11 +863,15 @@ def write_plans(plans, summary, keep_original, progress=None):
             bake[ORIGINAL_PROPERTY] = current
             if earlier is not None:
                 summary.replaced.append((*earlier, bake))
-            copied.add(id_.name_full)
-        action = fcurves.assigned_action(id_)
-        if action is not None and action.name not in summary.actions:
-            summary.actions.append(action.name)
-        curves = fcurves.ensure_fcurves(plan.channels)
+            copied.add(key)
+            last_key = None
+        if key != last_key:
+            action = fcurves.assigned_action(id_)
+            if action is not None and action.name not in summary.actions:
+                summary.actions.append(action.name)
+            container = fcurves.fcurve_container(id_, create=True)
+            last_key = key if action is not None else None
+        curves = fcurves.ensure_fcurves(plan.channels, container)
         if plan.buffers is not None:
             for curve, buffers in zip(curves, plan.buffers, strict=True):
                 fcurves.write_keys(curve, buffers=buffers)

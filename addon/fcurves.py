@@ -175,6 +175,11 @@ def _fcurve_container(id_, create=False):
     return _channelbag(action, slot, create)
 
 
+def fcurve_container(id_, create=False):
+    """The action or channelbag holding the F-curves of `id_` (see `fcurve_collection`)."""
+    return _fcurve_container(id_, create)
+
+
 def fcurve_collection(id_, create=False):
     """The F-curve collection animating `id_`, or None.
 
@@ -186,9 +191,14 @@ def fcurve_collection(id_, create=False):
     return container.fcurves if container is not None else None
 
 
-def find_fcurves(channels):
-    """The owner's rotation F-curves: a list of `channels.count` FCurve-or-None, by array index."""
-    collection = fcurve_collection(channels.id)
+_UNREAD = object()
+
+
+def find_fcurves(channels, collection=_UNREAD):
+    """The owner's rotation F-curves: a list of `channels.count` FCurve-or-None, by array index.
+    collection: `fcurve_collection(channels.id)` (may be None), if read already."""
+    if collection is _UNREAD:
+        collection = fcurve_collection(channels.id)
     if collection is None:
         return [None] * channels.count
     return [collection.find(channels.data_path, index=i) for i in range(channels.count)]
@@ -212,13 +222,16 @@ def _new_fcurve(container, data_path, index, group):
     return fcurve
 
 
-def ensure_fcurves(channels):
+def ensure_fcurves(channels, container=None):
     """Like `find_fcurves`, creating missing F-curves (and action, slot, channelbag) in Blender's
-    channel group for the owner; returns `channels.count` FCurves."""
-    container = _fcurve_container(channels.id, create=True)
+    channel group for the owner; returns `channels.count` FCurves. container: what
+    `fcurve_container(channels.id, create=True)` returns, if made already."""
+    if container is None:
+        container = _fcurve_container(channels.id, create=True)
+    collection = container.fcurves
     fcurves = []
     for i in range(channels.count):
-        fcurve = container.fcurves.find(channels.data_path, index=i)
+        fcurve = collection.find(channels.data_path, index=i)
         if fcurve is None:
             fcurve = _new_fcurve(container, channels.data_path, i, channels.group)
         fcurves.append(fcurve)
@@ -521,11 +534,14 @@ def driven_indices(channels):
     anim_data = channels.id.animation_data
     if anim_data is None:
         return []
-    return [
-        i
-        for i in range(channels.count)
-        if anim_data.drivers.find(channels.data_path, index=i) is not None
-    ]
+    return _driven(channels, anim_data.drivers)
+
+
+def _driven(channels, drivers):
+    if not len(drivers):
+        return []
+    path = channels.data_path
+    return [i for i in range(channels.count) if drivers.find(path, index=i) is not None]
 
 
 def is_linked_or_override(datablock):
@@ -533,24 +549,46 @@ def is_linked_or_override(datablock):
     return datablock.library is not None or datablock.override_library is not None
 
 
-def skip_reason(channels, curves=None):
+class IdState:
+    """What `skip_reason` and `find_fcurves` read of an ID, read once for all its owners: valid
+    while nothing changes the ID's data, its action or its animation data (a plan reads every
+    owner before anything is written)."""
+
+    __slots__ = ("linked", "action", "action_linked", "tweak", "drivers", "collection")
+
+    def __init__(self, id_):
+        self.linked = is_linked_or_override(id_)
+        anim_data = id_.animation_data
+        self.action = anim_data.action if anim_data is not None else None
+        self.action_linked = self.action is not None and is_linked_or_override(self.action)
+        self.tweak = anim_data is not None and anim_data.use_tweak_mode
+        self.drivers = anim_data.drivers if anim_data is not None else None
+        self.collection = fcurve_collection(id_)
+
+
+def skip_reason(channels, curves=None, state=None):
     """Why the owner's rotation keys must not be written, as a short sentence for the report,
     or None if they can be. Checks linked/override data (the ID and its action), NLA tweak
     mode, drivers on the rotation channels and locked F-curves (`curves`: the channels'
-    find_fcurves, if found already)."""
-    owner = _owner_label(channels)
-    if is_linked_or_override(channels.id):
-        return f"{owner}: linked or library-override data cannot be edited"
-    action = assigned_action(channels.id)
-    if action is not None and is_linked_or_override(action):
-        return f"{owner}: its action '{action.name}' is linked or a library override"
-    anim_data = channels.id.animation_data
-    if anim_data is not None and anim_data.use_tweak_mode:
-        return f"{owner}: the NLA is in tweak mode"
-    if driven := driven_indices(channels):
-        return f"{owner}: {channels.prop} {driven} is driven by drivers"
-    if locked := locked_fcurves(find_fcurves(channels) if curves is None else curves):
-        return f"{owner}: {channels.prop} {[f.array_index for f in locked]} is locked"
+    find_fcurves, if found already; `state`: the IdState of `channels.id`, if read already)."""
+    if state is None:
+        state = IdState(channels.id)
+    if state.linked:
+        return f"{_owner_label(channels)}: linked or library-override data cannot be edited"
+    if state.action_linked:
+        return (
+            f"{_owner_label(channels)}: its action '{state.action.name}' is linked or a "
+            "library override"
+        )
+    if state.tweak:
+        return f"{_owner_label(channels)}: the NLA is in tweak mode"
+    if state.drivers is not None and (driven := _driven(channels, state.drivers)):
+        return f"{_owner_label(channels)}: {channels.prop} {driven} is driven by drivers"
+    if curves is None:
+        curves = find_fcurves(channels, state.collection)
+    if locked := locked_fcurves(curves):
+        indices = [f.array_index for f in locked]
+        return f"{_owner_label(channels)}: {channels.prop} {indices} is locked"
     return None
 
 
