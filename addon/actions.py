@@ -377,11 +377,12 @@ def _union_keys(all_keys):
         bool(present)
         and all(len(k.frames) == len(first) for k in present)
         and (np.array([k.frames for k in present]) == first).all()
-        and (np.diff(first) > 0).all()
+        and (first[1:] > first[:-1]).all()
     )
     if same:
         # Every F-curve keys the same frames (what keying the rotation as a whole gives).
-        constant = np.sum([k.interpolation == code for k in present], axis=0, dtype=int)
+        modes = np.array([k.interpolation for k in present])
+        constant = (modes == code).sum(axis=0, dtype=int)
         keyed = np.full(len(first), len(present), dtype=int)
         return _UnionKeys(first, keyed, constant, present[0].interpolation, shared=True)
     frames = np.unique(np.concatenate([k.frames for k in present])) if present else first
