@@ -491,30 +491,18 @@ def _reading_originals(plan):
 
 
 @_reading_originals
-def plan_bake(
-    ok,
-    owners,
-    method="SLERP",
-    step=1,
-    frame_start=None,
-    frame_end=None,
-    keep_spins=True,
-    timing="UNIFORM",
-    summary=None,
-    tolerance=DEFAULT_TOLERANCE_DEG,
-    original_keys="AUTO",
-):
-    """Compute the baked keys of every owner; returns (plans, summary). Raises ValueError on
-    invalid options or keys, before anything is written. Rebakes read the originals
-    (`_reading_originals`).
+def plan_bake(ok, owners, options, summary=None):
+    """Compute the baked keys of every owner; returns (plans, summary). `options` is a
+    jobs.BakeOptions (validated when it was built); raises ValueError on invalid keys, before
+    anything is written. Rebakes read the originals (`_reading_originals`).
 
-    tolerance (degrees): 0 writes LINEAR keys every `step` frames plus every key, which follow
+    options.tolerance (radians): 0 writes LINEAR keys every `step` frames plus every key, which follow
     the exact motion at those samples only (Blender plays straight lines between them); > 0
     writes the fewest BEZIER keys whose curves, as Blender stores and evaluates them, stay within
     the tolerance of the exact motion (sampled every 1/SUBFRAMES frame, the slerp path between
     samples) at every time; `step` is then unused.
 
-    original_keys (with a tolerance; see ORIGINAL_KEYS): which original key frames stay keys.
+    options.original_keys (with a tolerance; see ORIGINAL_KEYS): which original key frames stay keys.
     With tolerance 0 every original key frame is always a key. The summary counts the original
     keys removed: those at frames where the written channel holds no key.
 
@@ -525,11 +513,15 @@ def plan_bake(
     summary = summary or Summary("bake_rotation")
     if summary.keys_removed is None:
         summary.keys_removed = 0
+    tolerance, step = options.tolerance, options.step
     if tolerance > 0.0:
         step = 1.0 / SUBFRAMES
         summary.measures.setdefault("max_error_deg", 0.0)
     states = {}
-    reads = [_read_bake(owner, summary, frame_start, frame_end, states) for owner in owners]
+    reads = [
+        _read_bake(owner, summary, options.frame_start, options.frame_end, states)
+        for owner in owners
+    ]
     reads = [read for read in reads if read is not None]
     if reads:
         summary.baked_range = (min(r.start for r in reads), max(r.end for r in reads))
@@ -537,10 +529,11 @@ def plan_bake(
     for read in reads:
         groups.setdefault((read.rep, read.order), []).append(read)
     for group in groups.values():
-        result = _bake_group(ok, group, method.lower(), float(step), keep_spins, timing)
+        method = options.method.lower()
+        result = _bake_group(ok, group, method, float(step), options.keep_spins, options.timing)
         _keep_samples(group, result)
         if tolerance > 0.0:
-            error = _fit_group(ok, group, original_keys, np.radians(tolerance))
+            error = _fit_group(ok, group, options.original_keys, tolerance)
             summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
         else:
             _group_buffers(group)

@@ -129,19 +129,7 @@ class BakeOptions:
         return not self.keep_original
 
     def plan(self, ok, owners, summary=None):
-        plans, summary = actions.plan_bake(
-            ok,
-            owners,
-            self.method,
-            self.step,
-            self.frame_start,
-            self.frame_end,
-            self.keep_spins,
-            self.timing,
-            summary or actions.Summary(self.job),
-            tolerance=math.degrees(self.tolerance),
-            original_keys=self.original_keys,
-        )
+        plans, summary = actions.plan_bake(ok, owners, self, summary or actions.Summary(self.job))
         return Plan(
             summary,
             lambda progress: actions.write_plans(plans, summary, self.keep_original, progress),

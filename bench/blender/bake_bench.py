@@ -215,10 +215,9 @@ def run_bake(scene):
 def run_bake_jobs(scene):
     """The same bake through the add-on's job functions, as its command line runs them: no
     operator, no undo step, no depsgraph update."""
-    actions = orientkit_suite.addon_module("actions")
+    jobs = orientkit_suite.addon_module("jobs")
     ok = orientkit_suite.addon_module("native").load()[0]
-    plans, summary = actions.plan_bake(ok, scene.owners, "SLERP", 1, tolerance=0.0)
-    actions.write_plans(plans, summary, keep_original=True)
+    jobs.BakeOptions(method="SLERP", step=1, tolerance=0.0).plan(ok, scene.owners).write()
     _evaluate()
 
 
@@ -451,10 +450,10 @@ def _operator_bake(tolerance):
 
 def _fit_error(make_scene, tolerance):
     """The largest error (degrees) the fit measured, through the add-on's job functions."""
-    actions = orientkit_suite.addon_module("actions")
+    jobs = orientkit_suite.addon_module("jobs")
     ok = orientkit_suite.addon_module("native").load()[0]
-    _, summary = actions.plan_bake(ok, make_scene().owners, "SLERP", 1, tolerance=tolerance)
-    return summary.measures["max_error_deg"]
+    options = jobs.BakeOptions(method="SLERP", step=1, tolerance=math.radians(tolerance))
+    return options.plan(ok, make_scene().owners).summary.measures["max_error_deg"]
 
 
 def bench_adaptive(repeat, quick=False):
