@@ -496,14 +496,14 @@ def plan_bake(ok, owners, options, summary=None):
     jobs.BakeOptions (validated when it was built); raises ValueError on invalid keys, before
     anything is written. Rebakes read the originals (`_reading_originals`).
 
-    options.tolerance (radians): 0 writes LINEAR keys every `step` frames plus every key, which follow
-    the exact motion at those samples only (Blender plays straight lines between them); > 0
-    writes the fewest BEZIER keys whose curves, as Blender stores and evaluates them, stay within
-    the tolerance of the exact motion (sampled every 1/SUBFRAMES frame, the slerp path between
-    samples) at every time; `step` is then unused.
+    options.tolerance (radians): 0 writes LINEAR keys every `step` frames plus every key, which
+    follow the exact motion at those samples only (Blender plays straight lines between them);
+    > 0 writes the fewest BEZIER keys whose curves, as Blender stores and evaluates them, stay
+    within the tolerance of the exact motion (sampled every 1/SUBFRAMES frame, the slerp path
+    between samples) at every time; `step` is then unused.
 
-    options.original_keys (with a tolerance; see ORIGINAL_KEYS): which original key frames stay keys.
-    With tolerance 0 every original key frame is always a key. The summary counts the original
+    options.original_keys (with a tolerance; see ORIGINAL_KEYS): which original key frames stay
+    keys. With tolerance 0 every original key frame is always a key. The summary counts the original
     keys removed: those at frames where the written channel holds no key.
 
     One pass over all owners: every owner's keys are read (`_read_bake`, the only RNA work
