@@ -10,7 +10,6 @@ tolerance samples every quarter frame). Bound: the tolerance plus FLOAT32_DEG fo
 float32 evaluation arithmetic.
 """
 
-import inspect
 import math
 import unittest
 
@@ -78,9 +77,9 @@ class TestDefaults(MocapTestCase):
             [item.identifier for item in props["original_keys"].enum_items],
             list(self.actions.ORIGINAL_KEYS),
         )
-        parameters = inspect.signature(self.actions.plan_bake).parameters
-        self.assertEqual(parameters["tolerance"].default, self.actions.DEFAULT_TOLERANCE_DEG)
-        self.assertEqual(parameters["original_keys"].default, "AUTO")
+        options = suite.addon_module("jobs").BakeOptions()  # the command line's defaults
+        self.assertEqual(options.tolerance, math.radians(self.actions.DEFAULT_TOLERANCE_DEG))
+        self.assertEqual(options.original_keys, "AUTO")
 
     def test_dense_keys_are_reduced_within_the_tolerance(self):
         obj = self.keyed_object("Capture", "XYZ", KEY_FRAMES, dense_motion(KEY_FRAMES))
