@@ -5,16 +5,20 @@ Run from the repository root after building the module:
 """
 
 import importlib.util
+import os
 import warnings
 
 import pytest
 from hypothesis import HealthCheck, settings
 
-# Moderate example counts and no deadlines: no test in this suite depends on timing.
+# Moderate example counts and no deadlines: no test in this suite depends on timing. The
+# examples are the same on every run (derandomize), so that a run's result depends on the code
+# alone; ORIENTKIT_HYPOTHESIS_EXPLORE=1 draws new random examples instead, to look for failures.
 settings.register_profile(
     "orientkit",
     max_examples=200,
     deadline=None,
+    derandomize=not os.environ.get("ORIENTKIT_HYPOTHESIS_EXPLORE"),
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
 )
 settings.load_profile("orientkit")

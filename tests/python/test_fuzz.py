@@ -355,6 +355,26 @@ def test_vector_functions(data):
     assert_unit(out)
 
 
+def assert_rotated_length(out, v, s):
+    """|out| = |v| to 1e-12, compared at the input's scale s (max |v|, 1 for zero vectors),
+    plus what rounding each component to a double can change: near the subnormals, half the
+    smallest subnormal per component, sqrt(3) of that in the length."""
+    got = np.linalg.norm(out / s[..., None], axis=-1)
+    want = np.linalg.norm(v / s[..., None], axis=-1)
+    rounding = np.sqrt(3.0) * np.finfo(float).smallest_subnormal / 2.0 / s
+    assert np.all(np.abs(got - want) <= 1e-12 * want + rounding), (got, want)
+
+
+def test_rotated_subnormal_vector_keeps_its_length_to_rounding():
+    # The rotated components of a vector at the smallest subnormal round to 0 or to it.
+    q = np.array([0.0, 0.0, 0.89442719, 0.4472136])
+    q /= np.linalg.norm(q)
+    v = np.array([0.0, 0.0, 5e-324])
+    out = ok.quat_rotate(q, v)
+    assert np.all(np.isin(np.abs(out), [0.0, 5e-324]))
+    assert_rotated_length(out, v, np.array(5e-324))
+
+
 @settings(max_examples=EXAMPLES)
 @given(st.data())
 def test_binary_functions(data):
@@ -398,12 +418,7 @@ def test_binary_functions(data):
         if name == "quat_rotate":  # a rotation keeps the length (compared at the input's scale)
             s = np.broadcast_to(np.abs(b).max(axis=-1, keepdims=True, initial=0.0), lead + (1,))
             s = np.where(s > 0, s, 1.0)
-            np.testing.assert_allclose(
-                np.linalg.norm(out / s, axis=-1),
-                np.linalg.norm(np.broadcast_to(b, lead + (3,)) / s, axis=-1),
-                rtol=1e-12,
-                atol=1e-300,
-            )
+            assert_rotated_length(out, np.broadcast_to(b, lead + (3,)), s[..., 0])
 
 
 @settings(max_examples=EXAMPLES)
