@@ -138,11 +138,13 @@ TEST(SegmentPath, SegmentsAreTheMethodsFormulas) {
   for (std::size_t seg = 0; seg + 1 < keys.size(); ++seg) {
     for (const double u : {0.0, 0.125, 0.5, 0.9, 1.0}) {
       const Q q0 = keys[seg], q1 = keys[seg + 1];
-      EXPECT_TRUE(oktest::near(slerp_path(seg, u), slerp<double>(q0, q1, u), 0.0));
+      // The same formulas, to the rounding of where a compiler contracts a * b + c into an FMA
+      // (which may differ between two call sites of one inline function).
+      EXPECT_TRUE(oktest::near(slerp_path(seg, u), slerp<double>(q0, q1, u), 4e-16));
       EXPECT_TRUE(oktest::near(squad_path(seg, u),
                                quat_normalize<double>(squad<double>(q0, a[seg], b[seg + 1], q1, u)),
-                               0.0));
-      EXPECT_TRUE(oktest::near(nlerp_path(seg, u), nlerp<double>(q0, q1, u), 0.0));
+                               4e-16));
+      EXPECT_TRUE(oktest::near(nlerp_path(seg, u), nlerp<double>(q0, q1, u), 4e-16));
       // Closed form of nlerp on q0's side.
       const Q lin = ((1.0 - u) * q0 + u * q1).normalized();
       EXPECT_TRUE(oktest::near(nlerp_path(seg, u), lin, 4e-16));
@@ -185,7 +187,7 @@ TEST(SegmentPath, SamplePathTakesTheGivenProgress) {
   EXPECT_TRUE(oktest::near(Eigen::Map<const Q>(out + 4), keys[1], 0.0));
   EXPECT_TRUE(oktest::near(Eigen::Map<const Q>(out + 8), path(1, 1.25), 0.0));
   EXPECT_TRUE(
-      oktest::near(Eigen::Map<const Q>(out + 8), slerp<double>(keys[1], keys[2], 1.25), 0.0));
+      oktest::near(Eigen::Map<const Q>(out + 8), slerp<double>(keys[1], keys[2], 1.25), 4e-16));
   EXPECT_TRUE(oktest::near(Eigen::Map<const Q>(out + 12), keys[3], 0.0));
   EXPECT_TRUE(oktest::near(Eigen::Map<const Q>(out + 16), keys[4], 0.0));
 }
