@@ -8,8 +8,10 @@ VPY    := $(VENV)/bin/python
 BUILD  := build
 JOBS   ?= 2
 
-# Debian packages the build and the tests need.
-APT_PACKAGES := g++ make cmake libeigen3-dev libgtest-dev clang-format
+# Debian packages the build and the tests need (python3-dev: the headers CMake's FindPython
+# needs for the module; python3-venv: the venvs).
+APT_PACKAGES := g++ make cmake libeigen3-dev libgtest-dev clang-format python3 python3-dev \
+  python3-venv
 
 # Installs those of the Debian packages $(1) that are not installed yet (one apt-get call for all
 # of them; nothing at all when every one is there). Used by `deps` and bench/bench.mk's bench-deps.
@@ -23,7 +25,11 @@ if [ -n "$$missing" ]; then \
 fi
 endef
 
-.PHONY: all deps venv configure build test test-cpp test-python lint demo clean
+.PHONY: all deps venv configure build test test-cpp test-python lint demo clean fresh-check
+
+# A recipe that fails removes the file it was making (a half-written CMakeCache.txt, a partial
+# wheel), so a re-run never takes a failed step for done.
+.DELETE_ON_ERROR:
 
 all: build
 
@@ -39,7 +45,7 @@ include tools/farm.mk
 deps:
 	@$(call apt_install,$(APT_PACKAGES))
 
-$(VENV)/.installed: requirements.txt
+$(VENV)/.installed: requirements.txt | deps
 	$(PYTHON) -m venv $(VENV)
 	$(VPY) -m pip install -q --upgrade pip
 	$(VPY) -m pip install -q -r requirements.txt
@@ -81,6 +87,12 @@ demo: build package blender-deps
 	$(call blender_user_env,demo) $(BLENDER) -b --factory-startup --python-exit-code 1 \
 	  --python tools/demo_report.py -- --addon-dir $(BUILD)/demo/addon --out-dir $(BUILD)/demo
 	$(VPY) tools/demo_plot.py --paths $(BUILD)/demo/paths.json --out $(BUILD)/demo/orientkit_demo.png
+
+# The README's two commands from nothing, in a minimal Debian 12 made with debootstrap (root;
+# not part of `make test`): FRESH_TARGETS="demo" checks one of them.
+FRESH_TARGETS ?= demo test
+fresh-check:
+	tools/fresh_check.sh $(FRESH_TARGETS)
 
 clean:
 	rm -rf $(BUILD)

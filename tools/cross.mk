@@ -104,13 +104,12 @@ $(call CROSS_WIN_DEPS,$(1))/.downloaded: | venv tools/cross/requirements-win.txt
 endef
 $(foreach v,$(CROSS_PYTHONS),$(eval $(call cross_win_deps_rule,$(v))))
 
-# macOS: the Linux interpreter's pyconfig.h of the same CPython version.
+# macOS: the Linux interpreter's pyconfig.h of the same CPython version (the real header where
+# Debian's is a multiarch wrapper: tools/pyconfig_h.py).
 $(CROSS_CACHE)/pyconfig-3.11/pyconfig.h: | venv
-	mkdir -p $(@D)
-	cp "$$($(PYTHON) -c 'import sysconfig; print(sysconfig.get_config_h_filename())')" $@
+	$(PYTHON) tools/pyconfig_h.py $(@D)
 $(CROSS_CACHE)/pyconfig-3.13/pyconfig.h: | venv
-	mkdir -p $(@D)
-	cp "$$($(PY313_CMD) -c 'import sysconfig; print(sysconfig.get_config_h_filename())')" $@
+	$(PY313_CMD) tools/pyconfig_h.py $(@D)
 
 # --- builds -------------------------------------------------------------------------------------
 # $(1): platform, $(2): CPython version. CMake in $(CROSS_BUILD)/<platform>-<version> (kept: the

@@ -7,7 +7,8 @@
 # 2. Else `python3.13` on PATH, if it runs.
 # 3. Else CACHE_DIR/python-3.13/bin/python3.13, built here once from the upstream source that
 #    Debian 13 (trixie) ships in its `python3.13` source package (the `.orig.tar.xz`): the source
-#    is fetched with apt-get from the Debian archive through a source list of its own under
+#    is fetched with apt-get from the machine's configured Debian mirror (tools/debian_mirror.sh)
+#    through a source list of its own under
 #    CACHE_DIR, so the system's apt sources and installed packages are never changed (no Debian 13
 #    binary is installed). Configured with --enable-shared and without PGO (about 6 minutes on
 #    2 cores); the Debian 12 -dev packages it compiles against are installed with apt-get.
@@ -54,8 +55,9 @@ work="$cache/python-3.13-src"
 rm -rf "$work"
 mkdir -p "$work/lists/partial"
 # A source list of trixie's sources only, read by these apt-get calls alone.
-cat >"$work/trixie.list" <<'EOF'
-deb-src [signed-by=/usr/share/keyrings/debian-archive-keyring.gpg] http://deb.debian.org/debian trixie main
+mirror=$("$(dirname "$0")/debian_mirror.sh")
+cat >"$work/trixie.list" <<EOF
+deb-src [signed-by=/usr/share/keyrings/debian-archive-keyring.gpg] $mirror trixie main
 EOF
 apt_opts=(-o "Dir::Etc::SourceList=$work/trixie.list" -o "Dir::Etc::SourceParts=/dev/null"
   -o "Dir::State::Lists=$work/lists")

@@ -46,17 +46,20 @@ endef
 
 # Order-only: the venv's name holds the hash of its requirements, so a new clone (whose files are
 # all newer than the cache) reuses it, and changed requirements make a new one.
-$(PY311_VENV)/.installed: | tools/requirements-wheel.txt
+$(PY311_VENV)/.installed: | tools/requirements-wheel.txt deps
 	$(call make_venv,$(PY311_VENV),$(PYTHON))
 
-$(PY313_VENV)/.installed: | tools/requirements-wheel.txt
+$(PY313_VENV)/.installed: | tools/requirements-wheel.txt deps
 	$(call make_venv,$(PY313_VENV),$(PY313_CMD))
 
 # $(1): the venv's python, $(2): its tag (cp311). Builds in $(BUILD)/wheel-<tag> (kept: the next
 # build is incremental), then auditwheel checks the module against the manylinux_2_28 policy
 # and names the wheel after it; a module needing a newer glibc or another library stops here.
+#   The interpreter's pyconfig.h goes to $(BUILD)/pyconfig-<tag> first, on zig's include path:
+# Debian's is a multiarch wrapper whose include zig's target does not search (tools/pyconfig_h.py).
 define build_wheel
 rm -rf $(WHEELS)/raw-$(2) $(WHEELS)/orientkit_native-*-$(2)-*.whl
+$(1) tools/pyconfig_h.py $(BUILD)/pyconfig-$(2) >/dev/null
 ORIENTKIT_ZIG="$$($(VPY) -c 'import os, ziglang; print(os.path.join(os.path.dirname(ziglang.__file__), "zig"))')" \
 ORIENTKIT_ZIG_TARGET=$(ZIG_TARGET) \
 $(1) -m pip wheel -q --no-build-isolation --no-deps -w $(WHEELS)/raw-$(2) \
@@ -64,6 +67,7 @@ $(1) -m pip wheel -q --no-build-isolation --no-deps -w $(WHEELS)/raw-$(2) \
   -C cmake.define.CMAKE_CXX_COMPILER=$(abspath tools/zig/c++) \
   -C cmake.define.CMAKE_AR=$(abspath tools/zig/ar) \
   -C cmake.define.CMAKE_RANLIB=$(abspath tools/zig/ranlib) \
+  -C cmake.define.CMAKE_CXX_FLAGS="-isystem $(abspath $(BUILD))/pyconfig-$(2)" \
   -C cmake.define.ORIENTKIT_CPU_DISPATCH=OFF .
 PATH="$(abspath $(VENV))/bin:$$PATH" $(VPY) -m auditwheel repair --plat $(WHEEL_PLATFORM) --only-plat \
   -w $(WHEELS) \

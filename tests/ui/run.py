@@ -53,11 +53,16 @@ def main():
     log = args.out / "blender.log"
     # Debian's Blender takes its Python home from the first python3 on PATH; an interpreter
     # running this script may have put its own directory first (pyenv does), whose Python has
-    # none of Debian's packages (numpy), so Blender gets PATH without it.
-    own = Path(sys.executable).parent.resolve()
-    path = [
-        p for p in os.environ.get("PATH", "").split(os.pathsep) if p and Path(p).resolve() != own
-    ]
+    # none of Debian's packages (numpy), so Blender gets PATH without the directories whose
+    # python3 is another interpreter than Debian's. The system's own directories stay (they
+    # hold xvfb-run and blender), also when Debian's python3 runs this script.
+    debian = Path("/usr/bin/python3").resolve()
+
+    def foreign_python(directory: str) -> bool:
+        candidate = Path(directory) / "python3"
+        return candidate.exists() and candidate.resolve() != debian
+
+    path = [p for p in os.environ.get("PATH", "").split(os.pathsep) if p and not foreign_python(p)]
     env = {**os.environ, "PATH": os.pathsep.join(path)}
     with log.open("w") as out:
         # A session of its own: on a timeout the whole group (xvfb-run, Xvfb, Blender) ends.

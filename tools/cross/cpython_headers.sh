@@ -7,8 +7,9 @@
 # the Windows configuration header (3.13's PC/pyconfig.h.in with its one substitution left
 # undefined: the default, GIL build). The upstream source is the `.orig.tar.*` of Debian's
 # `pythonVERSION` source package of SUITE (bookworm ships 3.11, trixie 3.13), fetched with
-# apt-get through a source list of its own under DEST, so the system's apt sources and installed
-# packages are never changed. Nothing is done when DEST/Include/Python.h is already there.
+# apt-get from the machine's configured Debian mirror (tools/debian_mirror.sh) through a source
+# list of its own under DEST, so the system's apt sources and installed packages are never
+# changed. Nothing is done when DEST/Include/Python.h is already there.
 set -euo pipefail
 
 dest=${1:?usage: tools/cross/cpython_headers.sh DEST VERSION SUITE}
@@ -21,7 +22,7 @@ work="$dest.download"
 rm -rf "$work"
 mkdir -p "$work/lists/partial"
 cat >"$work/sources.list" <<LIST
-deb-src [signed-by=/usr/share/keyrings/debian-archive-keyring.gpg] http://deb.debian.org/debian $suite main
+deb-src [signed-by=/usr/share/keyrings/debian-archive-keyring.gpg] $("$(dirname "$0")/../debian_mirror.sh") $suite main
 LIST
 apt_opts=(-o "Dir::Etc::SourceList=$work/sources.list" -o "Dir::Etc::SourceParts=/dev/null"
   -o "Dir::State::Lists=$work/lists")

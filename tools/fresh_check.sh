@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# The README's two commands on a new Debian 12 machine, from nothing (`make fresh-check`).
+#
+#     tools/fresh_check.sh [TARGET...]        (default: demo test; run as root)
+#
+# 1. A minimal Debian 12 (`debootstrap --variant=minbase bookworm`, from the machine's configured
+#    mirror: tools/debian_mirror.sh) is made once into $ORIENTKIT_CACHE/fresh/bookworm and kept
+#    untouched; every check copies it to $ORIENTKIT_CACHE/fresh/root, so each run starts from
+#    nothing but what debootstrap installs.
+# 2. Inside, as the README says a new user does: `apt-get install git make`, a clone of this
+#    checkout's HEAD, then `make TARGET` for each TARGET in turn, each timed. Nothing is cached
+#    between runs (no ~/.cache/orientkit, no pyenv, no venvs): every download and build happens.
+# 3. The chroot runs in a private mount namespace (`unshare -m`): /proc, /dev and the checkout
+#    (read-only) are bound in, and no mount outlives the check.
+#
+# Only what this machine's own set-up needs is added to the copy, never what the README would
+# have to say: the host's CA bundle (HTTPS here passes through the machine's own CA; pip and
+# git are pointed at it by environment), /etc/resolv.conf, and the /etc/mtab link a booted
+# system has. The times and each target's log go to $ORIENTKIT_CACHE/fresh/ (times.txt).
+set -euo pipefail
+
+repo=$(git -C "$(dirname "$0")/.." rev-parse --show-toplevel)
+cache=${ORIENTKIT_CACHE:-$HOME/.cache/orientkit}/fresh
+base=$cache/bookworm
+root=$cache/root
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(demo test)
+
+[ "$(id -u)" = 0 ] || { echo "tools/fresh_check.sh runs as root (debootstrap, chroot)" >&2; exit 1; }
+command -v debootstrap >/dev/null ||
+  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq debootstrap; }
+
+mkdir -p "$cache"
+if [ ! -f "$base/.complete" ]; then
+  rm -rf "$base"
+  debootstrap --variant=minbase bookworm "$base" "$("$repo/tools/debian_mirror.sh")" \
+    >"$cache/debootstrap.log" 2>&1 || { tail -n 20 "$cache/debootstrap.log" >&2; exit 1; }
+  touch "$base/.complete"
+fi
+
+rm -rf "$root"
+cp -a "$base" "$root"
+rm -f "$root/.complete"
+cp /etc/resolv.conf "$root/etc/resolv.conf"
+cp /etc/ssl/certs/ca-certificates.crt "$root/etc/host-ca.crt"
+ln -sf ../proc/self/mounts "$root/etc/mtab"
+mkdir -p "$root/src"
+
+# What a new user types after the README's "first" line, then each target, timed.
+cat >"$root/fresh.sh" <<'EOF'
+set -euo pipefail
+export HOME=/root DEBIAN_FRONTEND=noninteractive LANG=C.UTF-8
+export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+for v in SSL_CERT_FILE PIP_CERT REQUESTS_CA_BUNDLE CURL_CA_BUNDLE GIT_SSL_CAINFO; do
+  export "$v=/etc/host-ca.crt"
+done
+apt-get update -qq && apt-get install -y -qq git make >/dev/null
+git clone -q /src /root/orientkit
+cd /root/orientkit
+for target in "$@"; do
+  start=$(date +%s)
+  status=0
+  make "$target" >"/fresh-$target.log" 2>&1 || status=$?
+  echo "make $target: exit $status after $(( $(date +%s) - start )) s"
+  [ "$status" = 0 ] || { tail -n 40 "/fresh-$target.log"; exit "$status"; }
+done
+EOF
+
+status=0
+unshare -m --propagation private bash -c '
+  set -e
+  root=$1 repo=$2; shift 2
+  mount -t proc proc "$root/proc"
+  mount --rbind /dev "$root/dev"
+  mount --bind "$repo" "$root/src"
+  mount -o remount,bind,ro "$root/src"
+  exec chroot "$root" bash /fresh.sh "$@"
+' fresh "$root" "$repo" "${targets[@]}" | tee "$cache/times.txt" || status=$?
+for target in "${targets[@]}"; do
+  [ -f "$root/fresh-$target.log" ] && cp "$root/fresh-$target.log" "$cache/"
+done
+echo "logs: $cache" >&2
+exit "$status"
