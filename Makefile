@@ -1,6 +1,25 @@
-# orientkit — the two commands of README.md: `make demo` and `make test`.
-# Each installs what is missing (Debian packages via apt-get, pinned Python packages into
-# .venv), configures and builds with CMake, then runs.
+# orientkit's build. README.md names two commands, `make demo` and `make test`; each installs what
+# is missing (Debian packages via apt-get, pinned Python packages into .venv), configures and
+# builds with CMake, then runs. Every target:
+#
+#   demo          the textbook example, then the demo scene in Debian's Blender 3.4 (only what the
+#                 demo uses: the development module, no wheels, no other Blenders)
+#   check         the contributors' loop (about a minute warm): lint, the C++ unit tests, the
+#                 Python API tests against the development module in build/python
+#   test          everything below (what CI runs)
+#     lint          ruff (check, format) and clang-format
+#     test-cpp      the C++ unit tests (GoogleTest through CTest)
+#     test-python   the Python API tests against the shipped wheels, installed (tools/wheels.mk)
+#     test-cross    the Windows and macOS builds (tools/cross.mk)
+#     test-sanitize, test-fuzz     ASan + UBSan, a bounded libFuzzer run (tools/reliability.mk)
+#     test-blender  the Blender suite in every supported Blender (tools/blender.mk)
+#     test-ui       the add-on in Blender 3.4's real interface on Xvfb (tools/ui.mk)
+#     test-farm     the farm job descriptions (tools/farm.mk)
+#     test-realdata, test-sanitize-blender   the real captures (tools/realdata.mk)
+#   bench         the benchmarks, docs/performance.md (bench/bench.mk; not part of test)
+#   fresh-check   demo and test from nothing in a minimal Debian 12 (root; not part of test)
+#   build, wheels, package, cross   the development build, the wheels, the zips, the cross builds
+#   clean         removes build/ (the caches of ~/.cache/orientkit stay)
 
 PYTHON ?= python3
 VENV   := .venv
@@ -8,13 +27,14 @@ VPY    := $(VENV)/bin/python
 BUILD  := build
 JOBS   ?= 2
 
-# Debian packages the build and the tests need (python3-dev: the headers CMake's FindPython
-# needs for the module; python3-venv: the venvs).
-APT_PACKAGES := g++ make cmake libeigen3-dev libgtest-dev clang-format python3 python3-dev \
-  python3-venv
+# Debian packages of the development build (python3-dev: the headers CMake's FindPython needs
+# for the module; python3-venv: .venv), then those the tests add (the included files append).
+BUILD_APT_PACKAGES := g++ make cmake libeigen3-dev libgtest-dev python3 python3-dev python3-venv
+APT_PACKAGES := $(BUILD_APT_PACKAGES) clang-format
 
 # Installs those of the Debian packages $(1) that are not installed yet (one apt-get call for all
-# of them; nothing at all when every one is there). Used by `deps` and bench/bench.mk's bench-deps.
+# of them; nothing at all when every one is there). Used by `deps`, `build-deps`, `demo-deps` and
+# bench/bench.mk's bench-deps.
 define apt_install
 missing=""; for p in $(1); do \
   dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
@@ -25,7 +45,8 @@ if [ -n "$$missing" ]; then \
 fi
 endef
 
-.PHONY: all deps venv configure build test test-cpp test-python lint demo clean fresh-check
+.PHONY: all deps build-deps demo-deps venv configure build test test-cpp test-python \
+  test-dev-python check lint demo clean fresh-check
 
 # A recipe that fails removes the file it was making (a half-written CMakeCache.txt, a partial
 # wheel), so a re-run never takes a failed step for done.
@@ -45,20 +66,29 @@ include tools/farm.mk
 deps:
 	@$(call apt_install,$(APT_PACKAGES))
 
-$(VENV)/.installed: requirements.txt | deps
+build-deps:
+	@$(call apt_install,$(BUILD_APT_PACKAGES))
+
+# .venv in two steps: the demo's packages (tools/requirements-demo.txt), then the rest of
+# requirements.txt, so `make demo` downloads only what it uses.
+$(VENV)/.demo-installed: tools/requirements-demo.txt | build-deps
 	$(PYTHON) -m venv $(VENV)
 	$(VPY) -m pip install -q --upgrade pip
+	$(VPY) -m pip install -q -r tools/requirements-demo.txt
+	touch $@
+
+$(VENV)/.installed: requirements.txt $(VENV)/.demo-installed | deps
 	$(VPY) -m pip install -q -r requirements.txt
 	touch $@
 
 venv: $(VENV)/.installed
 
-$(BUILD)/CMakeCache.txt: | deps venv
+$(BUILD)/CMakeCache.txt: | build-deps $(VENV)/.demo-installed
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release \
 	  -DPython_EXECUTABLE=$(abspath $(VPY)) \
 	  -Dpybind11_DIR="$$($(VPY) -m pybind11 --cmakedir)"
 
-configure: deps venv $(BUILD)/CMakeCache.txt
+configure: $(BUILD)/CMakeCache.txt
 
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
@@ -69,6 +99,12 @@ test-cpp: build
 # The Python API suite runs against the shipped wheels, installed (tools/wheels.mk).
 test-python: test-wheels
 
+# The same suite against the development module (what `check` runs).
+test-dev-python: build venv
+	PYTHONPATH=$(BUILD)/python $(VPY) -m pytest tests/python -q -p no:cacheprovider
+
+check: lint test-cpp test-dev-python
+
 lint: venv deps
 	$(VPY) -m ruff check .
 	$(VPY) -m ruff format --check .
@@ -78,12 +114,21 @@ test: lint test-cpp test-python test-cross test-sanitize test-fuzz test-blender 
 
 # The textbook table, then the demo scene baked in Debian's Blender 3.4, the oldest supported,
 # so that build/demo/orientkit_demo.blend opens in every supported Blender (3.4 cannot read a
-# file saved by 5.x), from the legacy zip as unpacked by a user, and the picture of its paths
-# (tools/demo.py reads the module that `build` puts in $(BUILD)/python).
-demo: build package blender-deps
+# file saved by 5.x), with the add-on folder a legacy install has (addon/ as orientkit/, the
+# development module beside it: the demo runs on this machine only, so it needs no wheel), and
+# the picture of its paths.
+DEMO_APT_PACKAGES := $(BUILD_APT_PACKAGES) blender python3-numpy
+
+demo-deps:
+	@$(call apt_install,$(DEMO_APT_PACKAGES))
+
+demo: demo-deps configure
+	cmake --build $(BUILD) -j $(JOBS) --target orientkit_native
 	PYTHONPATH=$(BUILD)/python $(VPY) tools/demo.py
 	rm -rf $(BUILD)/demo/addon $(BLENDER_USER)/demo
-	$(VPY) -m zipfile -e $(DIST)/orientkit-$(ADDON_VERSION)-legacy.zip $(BUILD)/demo/addon
+	mkdir -p $(BUILD)/demo/addon
+	cp -r addon $(BUILD)/demo/addon/orientkit
+	cp -r $(BUILD)/python/orientkit_native $(BUILD)/demo/addon/orientkit/
 	$(call blender_user_env,demo) $(BLENDER) -b --factory-startup --python-exit-code 1 \
 	  --python tools/demo_report.py -- --addon-dir $(BUILD)/demo/addon --out-dir $(BUILD)/demo
 	$(VPY) tools/demo_plot.py --paths $(BUILD)/demo/paths.json --out $(BUILD)/demo/orientkit_demo.png

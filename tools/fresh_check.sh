@@ -49,7 +49,8 @@ mkdir -p "$root/src"
 # What a new user types after the README's "first" line, then each target, timed.
 cat >"$root/fresh.sh" <<'EOF'
 set -euo pipefail
-export HOME=/root DEBIAN_FRONTEND=noninteractive LANG=C.UTF-8
+# A login's environment: none of this machine's (pip's, pyenv's) comes in.
+export HOME=/root DEBIAN_FRONTEND=noninteractive LANG=C.UTF-8 TERM=dumb
 export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
 for v in SSL_CERT_FILE PIP_CERT REQUESTS_CA_BUNDLE CURL_CA_BUNDLE GIT_SSL_CAINFO; do
   export "$v=/etc/host-ca.crt"
@@ -74,7 +75,7 @@ unshare -m --propagation private bash -c '
   mount --rbind /dev "$root/dev"
   mount --bind "$repo" "$root/src"
   mount -o remount,bind,ro "$root/src"
-  exec chroot "$root" bash /fresh.sh "$@"
+  exec chroot "$root" env -i bash /fresh.sh "$@"
 ' fresh "$root" "$repo" "${targets[@]}" | tee "$cache/times.txt" || status=$?
 for target in "${targets[@]}"; do
   [ -f "$root/fresh-$target.log" ] && cp "$root/fresh-$target.log" "$cache/"
