@@ -67,6 +67,15 @@ for target in "$@"; do
 done
 EOF
 
+# No process of the copy outlives the check, also when it is interrupted.
+stop_chroot() {
+  for link in /proc/[0-9]*/root; do
+    [ "$(readlink "$link" 2>/dev/null)" = "$root" ] && kill -9 "${link//[^0-9]/}" 2>/dev/null
+  done
+  return 0
+}
+trap stop_chroot EXIT
+
 status=0
 unshare -m --propagation private bash -c '
   set -e
