@@ -17,6 +17,10 @@ CPython of NATIVE_PYTHONS (3.11: Blender 3.4-5.0; 3.13: Blender 5.1+), linux-x64
   in a folder `orientkit/` (Blender reads `bl_info` from its __init__.py) with the
   orientkit_native package of the 3.11 wheel beside them.
 
+Every zip carries LICENSE (GPL-3.0-or-later) and THIRD_PARTY_NOTICES.md (the licences of what
+the compiled module contains) from the repository root, beside the add-on's __init__.py: at the
+extension zip's root, in the legacy zip's `orientkit/`.
+
 The version comes from blender_manifest.toml; the script stops if bl_info["version"] or a wheel's
 version disagree with it. The zips are reproducible (sorted entries, fixed timestamps) and
 replaced atomically. Standard library only, Python 3.11+.
@@ -33,6 +37,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 ADDON_DIR = ROOT / "addon"
+# The licence and the third-party notices, shipped beside the add-on's files in every zip.
+LICENCE_FILES = ("LICENSE", "THIRD_PARTY_NOTICES.md")
 MANIFEST = ROOT / "blender_manifest.toml"
 NATIVE_PACKAGE = "orientkit_native"
 # The CPythons Blender runs: 3.11 (3.4 to 5.0) and 3.13 (5.1 and newer). The first one is the
@@ -148,7 +154,7 @@ def extension_manifest(platforms, wheels):
 
 
 def addon_files():
-    """The add-on's files as (path inside the package, source path), sorted."""
+    """The add-on's files and LICENCE_FILES as (path inside the package, source path), sorted."""
     files = []
     for path in sorted(ADDON_DIR.rglob("*")):
         relative = path.relative_to(ADDON_DIR)
@@ -157,7 +163,13 @@ def addon_files():
         if relative.parts[0] == NATIVE_PACKAGE or path.suffix == ".so":
             raise PackageError(f"{path} must not be in addon/: the package adds the built one")
         files.append((relative.as_posix(), path))
-    return files
+    for name in LICENCE_FILES:
+        if (ADDON_DIR / name).exists():
+            raise PackageError(f"addon/{name} must not exist: the package adds the root's {name}")
+        if not (ROOT / name).is_file():
+            raise PackageError(f"{name} is missing at the repository root")
+        files.append((name, ROOT / name))
+    return sorted(files)
 
 
 def write_zip(target, entries):

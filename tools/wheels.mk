@@ -27,7 +27,7 @@ WHEEL_311      := $(WHEELS)/orientkit_native-$(WHEEL_VERSION)-cp311-cp311-$(WHEE
 WHEEL_313      := $(WHEELS)/orientkit_native-$(WHEEL_VERSION)-cp313-cp313-$(WHEEL_PLATFORM).whl
 WHEEL_SOURCES  := $(wildcard native/src/* native/include/orientkit/* native/python/*.cpp \
                     native/python/orientkit_native/*) CMakeLists.txt pyproject.toml \
-                  blender_manifest.toml
+                  blender_manifest.toml LICENSE THIRD_PARTY_NOTICES.md
 
 requirements_hash = $(shell sha256sum $(1) | cut -c1-12)
 PY311_VENV := $(ORIENTKIT_CACHE)/py311-$(call requirements_hash,tools/requirements-wheel.txt)

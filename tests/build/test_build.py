@@ -7,6 +7,8 @@ the development build in $ORIENTKIT_DEV_MODULE_DIR.
   in manylinux_2_28 or older, and, read independently from their ELF files, they need glibc 2.28
   or older, no libstdc++ or libgcc, and only the system libraries of the manylinux policy.
 - One version everywhere: each wheel's metadata carries blender_manifest.toml's version.
+- Each wheel carries LICENSE and THIRD_PARTY_NOTICES.md, the repository's own, in its
+  .dist-info/licenses/ and named by License-File in its METADATA (PEP 639).
 
 Run with .venv's python (pyelftools and auditwheel come with requirements.txt).
 """
@@ -28,6 +30,7 @@ from elftools.elf.gnuversions import GNUVerNeedSection
 ROOT = Path(__file__).resolve().parent.parent.parent
 VERSION = tomllib.loads((ROOT / "blender_manifest.toml").read_text())["version"]
 PYTHON_TAGS = ("cp311", "cp313")
+LICENCE_FILES = ("LICENSE", "THIRD_PARTY_NOTICES.md")
 # The libraries the manylinux_2_28 policy lets a wheel link without bundling them.
 SYSTEM_LIBRARIES = {
     "libc.so.6",
@@ -122,6 +125,20 @@ def test_wheel_metadata_carries_the_manifest_version(shipped):
             metadata = archive.read(f"orientkit_native-{VERSION}.dist-info/METADATA").decode()
         assert re.search(rf"(?m)^Version: {re.escape(VERSION)}$", metadata)
         assert re.search(r"(?m)^Requires-Dist: numpy", metadata)
+
+
+def test_wheels_carry_the_licence_and_the_notices(shipped):
+    info = f"orientkit_native-{VERSION}.dist-info"
+    for wheel in shipped.values():
+        with zipfile.ZipFile(wheel) as archive:
+            metadata = archive.read(f"{info}/METADATA").decode()
+            for name in LICENCE_FILES:
+                assert archive.read(f"{info}/licenses/{name}") == (ROOT / name).read_bytes(), (
+                    wheel.name,
+                    name,
+                )
+                assert re.search(rf"(?m)^License-File: {re.escape(name)}$", metadata), name
+        assert re.search(r"(?m)^License-Expression: GPL-3\.0-or-later$", metadata)
 
 
 @pytest.mark.parametrize("source", ["wheels", "development build"])

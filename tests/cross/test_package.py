@@ -1,5 +1,6 @@
 """tools/package.py on the Linux and the cross-built wheels: the extension zip lists every
-platform it has wheels for, and --split-platforms writes one zip per platform with its own."""
+platform it has wheels for, and --split-platforms writes one zip per platform with its own. Every
+zip and every wheel carries LICENSE and THIRD_PARTY_NOTICES.md."""
 
 import importlib.util
 import os
@@ -20,6 +21,9 @@ PLATFORMS = {
     "macos-arm64": "macosx_11_0_arm64",
     "macos-x64": "macosx_10_15_x86_64",
 }
+
+LICENCE_FILES = ("LICENSE", "THIRD_PARTY_NOTICES.md")
+VERSION = tomllib.loads((ROOT / "blender_manifest.toml").read_text())["version"]
 
 
 def load_package_tool():
@@ -71,3 +75,28 @@ def test_every_platform_listed_and_one_zip_each(tmp_path):
     with zipfile.ZipFile(tmp_path / f"{package_id}-{version}-legacy.zip") as archive:
         modules = [n for n in archive.namelist() if re.search(r"/_core\.", n)]
     assert modules == [f"{package_id}/orientkit_native/_core.cpython-311-x86_64-linux-gnu.so"]
+
+
+def test_every_zip_carries_the_licence_and_the_notices(tmp_path):
+    package = load_package_tool()
+    written = package.package(WHEEL_DIRS, tmp_path, split_platforms=True)
+    assert len(written) == 2 + len(PLATFORMS)
+    for path in written:
+        # The extension zips beside blender_manifest.toml, the legacy zip beside bl_info.
+        folder = "orientkit/" if path.name.endswith("-legacy.zip") else ""
+        with zipfile.ZipFile(path) as archive:
+            for name in LICENCE_FILES:
+                assert archive.read(folder + name) == (ROOT / name).read_bytes(), (path.name, name)
+
+
+def test_every_wheel_carries_the_licence_and_the_notices():
+    wheels = sorted(w for d in WHEEL_DIRS for w in d.glob("orientkit_native-*.whl"))
+    assert len(wheels) == 2 * len(PLATFORMS), [w.name for w in wheels]
+    info = f"orientkit_native-{VERSION}.dist-info"
+    for wheel in wheels:
+        with zipfile.ZipFile(wheel) as archive:
+            metadata = archive.read(f"{info}/METADATA").decode()
+            for name in LICENCE_FILES:
+                data = archive.read(f"{info}/licenses/{name}")
+                assert data == (ROOT / name).read_bytes(), (wheel.name, name)
+                assert f"\nLicense-File: {name}\n" in metadata, (wheel.name, name)

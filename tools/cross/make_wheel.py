@@ -6,7 +6,8 @@
 The folder is what CMake builds into BUILD/python/orientkit_native: __init__.py, the stubs,
 py.typed and the compiled module (_core + the target's extension suffix). The wheel holds that
 package and the metadata `pip install .` writes (pyproject.toml's name, description, licence,
-Python and numpy requirements; the version from blender_manifest.toml), its RECORD with sha256
+Python and numpy requirements; the version from blender_manifest.toml), the licence files of
+pyproject.toml's `license-files` in .dist-info/licenses/ (PEP 639), its RECORD with sha256
 hashes, and reproducible entries (sorted, fixed timestamps).
 """
 
@@ -38,6 +39,7 @@ def metadata(meta, version):
         f"Version: {version}",
         f"Summary: {meta['description']}",
         f"License-Expression: {meta['license']}",
+        *(f"License-File: {name}" for name in meta["license-files"]),
         f"Requires-Python: {meta['requires-python']}",
         *(f"Requires-Dist: {d}" for d in meta["dependencies"]),
     ]
@@ -65,6 +67,8 @@ def build(package, tag, out):
         raise SystemExit(f"no compiled _core module in {package}")
     entries = [(f"orientkit_native/{p.name}", p.read_bytes()) for p in files]
     entries.append((f"{info}/METADATA", metadata(meta, version).encode()))
+    for name in meta["license-files"]:
+        entries.append((f"{info}/licenses/{name}", (ROOT / name).read_bytes()))
     entries.append((f"{info}/WHEEL", wheel_file(tag).encode()))
     record = [record_line(n, d) for n, d in entries] + [f"{info}/RECORD,,"]
     entries.append((f"{info}/RECORD", ("\n".join(record) + "\n").encode()))
