@@ -1,4 +1,5 @@
-"""The two zips in build/dist: their layout, and the extension zip passing Blender's own
+"""The two zips in build/dist: their layout (with LICENSE and THIRD_PARTY_NOTICES.md beside the
+add-on), the manifest's listing fields, and the extension zip passing Blender's own
 `extension validate` where this Blender has the extension system (4.2+)."""
 
 import ast
@@ -22,6 +23,16 @@ WHEELS = [
     f"orientkit_native-{MANIFEST['version']}-{tag}-{tag}-manylinux_2_28_x86_64.whl"
     for tag in ("cp311", "cp313")
 ]
+# The licence and the notices, the repository's own, beside the add-on's __init__.py in each zip.
+LICENCE_FILES = ("LICENSE", "THIRD_PARTY_NOTICES.md")
+# The add-on tags of the Blender Extensions Platform (Blender manual, Extensions Tags).
+PLATFORM_ADDON_TAGS = {
+    "3D View", "Add Curve", "Add Mesh", "Animation", "Bake", "Camera", "Compositing",
+    "Development", "Game Engine", "Geometry Nodes", "Grease Pencil", "Import-Export", "Lighting",
+    "Material", "Modeling", "Mesh", "Node", "Object", "Paint", "Pipeline", "Physics", "Render",
+    "Rigging", "Scene", "Sculpt", "Sequencer", "System", "Text Editor", "Tracking",
+    "User Interface", "UV",
+}  # fmt: skip
 # The orientkit_native package beside the add-on in the legacy zip (3.x-4.1 run CPython 3.11).
 NATIVE_PACKAGE_311 = [
     "__init__.py",
@@ -76,6 +87,17 @@ class TestZips(unittest.TestCase):
         self.assertEqual(info["blender"], (3, 4, 0))
         self.assertEqual(".".join(map(str, info["version"])), MANIFEST["version"])
 
+    def test_both_carry_the_licence_and_the_notices(self):
+        for path, folder in ((self.extension, ""), (self.legacy, "orientkit/")):
+            with zipfile.ZipFile(path) as archive:
+                for name in LICENCE_FILES:
+                    shipped = archive.read(folder + name)
+                    self.assertEqual(shipped, (suite.ROOT / name).read_bytes(), (path.name, name))
+        self.assertIn(b"GNU GENERAL PUBLIC LICENSE", (suite.ROOT / "LICENSE").read_bytes())
+        notices = (suite.ROOT / "THIRD_PARTY_NOTICES.md").read_text(encoding="utf-8")
+        for licence in ("Mozilla Public License", "pybind11", "LLVM Exceptions"):
+            self.assertIn(licence, notices)
+
     def test_manifest_contract(self):
         self.assertEqual(MANIFEST["schema_version"], "1.0.0")
         self.assertEqual(MANIFEST["id"], "orientkit")
@@ -83,6 +105,18 @@ class TestZips(unittest.TestCase):
         self.assertEqual(MANIFEST["blender_version_min"], "4.2.0")
         self.assertEqual(MANIFEST["license"], ["SPDX:GPL-3.0-or-later"])
         self.assertEqual(MANIFEST["platforms"], ["linux-x64"])
+
+    def test_listing_fields_follow_the_platform_rules(self):
+        # What Blender's strict validation checks, for every Blender (3.4 has no validator).
+        tagline = MANIFEST["tagline"]
+        self.assertLessEqual(len(tagline), 64)
+        self.assertEqual(tagline, tagline.strip())
+        self.assertTrue(tagline[-1].isalnum() or tagline[-1] in ")]}", tagline)
+        self.assertTrue(MANIFEST["tags"])
+        self.assertLessEqual(set(MANIFEST["tags"]), PLATFORM_ADDON_TAGS)
+        self.assertRegex(MANIFEST["maintainer"], r"^\S.* <\S+>$")  # a name and a contact
+        for entry in MANIFEST["copyright"]:
+            self.assertRegex(entry, r"^\d{4}(-\d{4})? \S")
 
 
 class TestInstalledAddon(unittest.TestCase):
