@@ -405,13 +405,29 @@ def exit_status(records):
     return 1 if any(record.get("retry", True) for record in failures) else 3
 
 
-try:
-    _LIBC = ctypes.CDLL(None)  # the C library Blender prints through
-except OSError:  # no such handle on Windows; there the C buffers are not flushed here
-    _LIBC = None
+def _c_runtime():
+    """The C library whose stdio buffers hold Blender's own printf output, or None.
+
+    POSIX: the process's C library, the handle of `dlopen(NULL)` (`ctypes.CDLL(None)`).
+    Windows has no such handle (`ctypes.CDLL(None)` raises TypeError there): Blender and CPython
+    are both built with MSVC against the one shared Universal CRT, ucrtbase.dll, so its
+    `fflush(NULL)` flushes Blender's streams too. (msvcrt.dll is another, older CRT with
+    buffers of its own that Blender never fills: flushing it would flush nothing of Blender's.)
+    None where the library cannot be loaded: then only Python's own buffers are flushed."""
+    try:
+        library = ctypes.CDLL("ucrtbase" if sys.platform == "win32" else None)
+        library.fflush.argtypes = [ctypes.c_void_p]
+        return library
+    except (OSError, AttributeError):
+        return None
+
+
+_LIBC = _c_runtime()
 
 
 def _flush_all():
+    """Write out whatever Python and the C runtime (_LIBC) hold in their buffers for standard
+    output and error, so that nothing printed before a redirection lands after it."""
     sys.stdout.flush()
     sys.stderr.flush()
     if _LIBC is not None:

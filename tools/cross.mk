@@ -9,7 +9,9 @@
 #   test-cross  Windows: the C++ unit tests under wine, and tests/python's API tests that need no
 #               scipy (test_errors.py) in the embeddable CPython 3.11 and 3.13 under wine, with
 #               the wheel, numpy's win_amd64 wheel and pytest unpacked beside it (scipy's Windows
-#               wheels stop at import under wine 8: crealf). tests/cross: the Mach-O checks of
+#               wheels stop at import under wine 8: crealf), and there too the CLI's parts that
+#               need no Blender (tests/cross/test_cli_runtime.py: its import, the C runtime it
+#               flushes, the launcher's exit status). tests/cross: the Mach-O checks of
 #               every macOS module (architecture, minimum OS, linked libraries, the symbols
 #               imported), the Windows modules' imported DLLs, tools/package.py's per-platform
 #               zips, and the hosted build's configuration (.github/workflows/wheels.yml).
@@ -182,7 +184,7 @@ set -o pipefail; $(WINE_ENV) $(WINE) $(CROSS_BUILD)/win-python-$(1)/python.exe -
    print('Windows CPython', sys.version.split()[0], 'numpy', numpy.__version__, 'orientkit_native', ok.__version__)" \
   2>&1 </dev/null | cat
 set -o pipefail; $(WINE_ENV) $(WINE) $(CROSS_BUILD)/win-python-$(1)/python.exe -m pytest \
-  tests/python/test_errors.py -q -p no:cacheprovider 2>&1 </dev/null | cat
+  tests/python/test_errors.py tests/cross/test_cli_runtime.py -q -p no:cacheprovider 2>&1 </dev/null | cat
 endef
 
 test-cross-windows: SHELL := /bin/bash
