@@ -5,6 +5,10 @@
 # Apple Clang, and one Blender extension zip per platform from Blender's own
 # `extension build --split-platforms`. The Linux machines that develop orientkit build and check
 # what they can without this (`make cross`, `make test-cross`; see README.md).
+#   Runners and actions: the macOS x86_64 wheels on the Intel runner macos-15-intel (macos-13 is
+# retired), every action at a major that runs on node24 (node20 is being removed), cibuildwheel at
+# the version requirements.txt pins for the local check. tests/cross/test_ci_config.py checks this
+# file with actionlint (no findings) and against GitHub's workflow schema (`make test-ci-config`).
 name: wheels
 
 on:
@@ -28,16 +32,16 @@ jobs:
           - { os: ubuntu-24.04-arm, platform: linux, archs: aarch64 }
           - { os: windows-2022, platform: windows, archs: AMD64 }
           - { os: macos-14, platform: macos, archs: arm64 }
-          - { os: macos-13, platform: macos, archs: x86_64 }
+          - { os: macos-15-intel, platform: macos, archs: x86_64 }
     steps:
-      - uses: actions/checkout@v4
-      - uses: pypa/cibuildwheel@v3.1.4
+      - uses: actions/checkout@v7
+      - uses: pypa/cibuildwheel@v4.3.5
         env:
           CIBW_PLATFORM: ${{ matrix.platform }}
           CIBW_ARCHS: ${{ matrix.archs }}
         with:
           output-dir: wheelhouse
-      - uses: actions/upload-artifact@v4
+      - uses: actions/upload-artifact@v7
         with:
           name: wheels-${{ matrix.platform }}-${{ matrix.archs }}
           path: wheelhouse/*.whl
@@ -50,7 +54,7 @@ jobs:
       matrix:
         os: [windows-2022, macos-14]
     steps:
-      - uses: actions/checkout@v4
+      - uses: actions/checkout@v7
       - name: Eigen and GoogleTest (vcpkg)
         if: runner.os == 'Windows'
         run: vcpkg install eigen3:x64-windows gtest:x64-windows
@@ -77,11 +81,11 @@ jobs:
     env:
       BLENDER: blender-4.2.9-linux-x64
     steps:
-      - uses: actions/checkout@v4
-      - uses: actions/setup-python@v5
+      - uses: actions/checkout@v7
+      - uses: actions/setup-python@v7
         with:
           python-version: "3.11"
-      - uses: actions/download-artifact@v4
+      - uses: actions/download-artifact@v8
         with:
           pattern: wheels-*
           path: wheels
@@ -102,7 +106,7 @@ jobs:
           for zip in dist/*.zip; do
             "$BLENDER/blender" --command extension validate "$zip"
           done
-      - uses: actions/upload-artifact@v4
+      - uses: actions/upload-artifact@v7
         with:
           name: extension-zips
           path: dist/*.zip

@@ -1,6 +1,8 @@
-"""The hosted release build's configuration, checked here where it cannot run: the workflow
-against GitHub's workflow schema (check-jsonschema's vendored copy), and the builds
-cibuildwheel selects from pyproject.toml for each platform."""
+"""The hosted release build's configuration, checked here where it cannot run: the workflows
+against GitHub's workflow schema (check-jsonschema's vendored copy) and through actionlint
+(runner labels GitHub still offers, actions at versions whose runtime is not deprecated, their
+inputs, expressions), and the builds cibuildwheel selects from pyproject.toml for each
+platform."""
 
 import subprocess
 import sys
@@ -40,6 +42,20 @@ def test_workflow_matches_the_github_workflow_schema():
         text=True,
     )
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_actionlint_finds_nothing():
+    # actionlint's own checks only: shellcheck and pyflakes, which it would run on the `run:`
+    # scripts when found on PATH, are off, so the result does not depend on what this machine
+    # happens to have installed.
+    result = subprocess.run(
+        [BIN / "actionlint", "-no-color", "-shellcheck=", "-pyflakes="],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert result.stdout == "", result.stdout
 
 
 @pytest.mark.parametrize("platform", sorted(IDENTIFIERS))
