@@ -29,6 +29,7 @@
 #include "orientkit/batch.hpp"
 #include "orientkit/fit.hpp"
 #include "orientkit/names.hpp"
+#include "orientkit/slerp_keys.hpp"
 
 namespace py = pybind11;
 namespace ok = orientkit;
@@ -373,6 +374,12 @@ struct FitOutput {
   py::object times, values, constant, handle_left, handle_right, max_error, offsets;
 };
 
+/// slerp_keys' result.
+struct SlerpKeysOutput {
+  py::object times, values, source, slerp, handle_left, handle_right, free_left, free_right,
+      flipped, segment_error;
+};
+
 struct OrthonormalizeOutput {
   py::object matrices, error_before, error_after, columns_reset;
 };
@@ -679,6 +686,21 @@ PYBIND11_MODULE(_core, m) {
                            {"handle_right", &FitOutput::handle_right},
                            {"max_error", &FitOutput::max_error},
                            {"offsets", &FitOutput::offsets}});
+  result_class<SlerpKeysOutput>(
+      m, "SlerpKeysResult",
+      "slerp_keys' keys: times (N,), values (N, 4), source (N,) int64 (the input key, -1 for an "
+      "inserted one), slerp (N,) bool, handle_left and handle_right (N, 4, 2), free_left and "
+      "free_right (N,) bool, flipped (K,) bool, segment_error (K - 1,).",
+      {{"times", &SlerpKeysOutput::times},
+       {"values", &SlerpKeysOutput::values},
+       {"source", &SlerpKeysOutput::source},
+       {"slerp", &SlerpKeysOutput::slerp},
+       {"handle_left", &SlerpKeysOutput::handle_left},
+       {"handle_right", &SlerpKeysOutput::handle_right},
+       {"free_left", &SlerpKeysOutput::free_left},
+       {"free_right", &SlerpKeysOutput::free_right},
+       {"flipped", &SlerpKeysOutput::flipped},
+       {"segment_error", &SlerpKeysOutput::segment_error}});
   result_class<OrthonormalizeOutput>(
       m, "OrthonormalizeResult",
       "orthonormalize_scaled's repair: matrices (..., 3, 3), error_before and error_after (...), "
@@ -1164,4 +1186,51 @@ PYBIND11_MODULE(_core, m) {
       "curve j's samples rows offsets[j]:offsets[j+1] of every per-sample input; its keys are "
       "rows result.offsets[j]:result.offsets[j+1] and max_error is then (O,), each exactly the "
       "one-curve fit.");
+  m.def(
+      "slerp_keys",
+      [](py::handle key_times, py::handle key_quats, py::handle slerp, py::handle keep_sign,
+         double tolerance, double min_spacing) {
+        const char* fn = "slerp_keys";
+        Arg t = take(fn, "key_times", key_times, {});
+        Arg q = take(fn, "key_quats", key_quats, {4});
+        check_keys(fn, t, q);
+        const size_t k = count(t.lead);
+        const std::string shape = "(" + std::to_string(k) + ",)";
+        const auto on = flags_arg(fn, "slerp", slerp, k, shape);
+        const auto keep = flags_arg(fn, "keep_sign", keep_sign, k, shape);
+        ok::SlerpKeysOptions opt;
+        opt.tolerance = tolerance;
+        opt.min_spacing = min_spacing;
+        ok::SlerpKeysResult r;
+        run(fn, t.lead, [&] {
+          r = ok::slerp_keys(t.data(), q.data(), k, on.empty() ? nullptr : on.data(),
+                             keep.empty() ? nullptr : keep.data(), opt);
+        });
+        const auto n = static_cast<py::ssize_t>(r.times.size());
+        const auto segments = static_cast<py::ssize_t>(r.segment_error.size());
+        return SlerpKeysOutput{adopt(std::move(r.times), {n}),
+                               adopt(std::move(r.values), {n, 4}),
+                               adopt(std::move(r.source), {n}),
+                               adopt(std::move(r.slerp), {n}),
+                               adopt(std::move(r.handle_left), {n, 4, 2}),
+                               adopt(std::move(r.handle_right), {n, 4, 2}),
+                               adopt(std::move(r.free_left), {n}),
+                               adopt(std::move(r.free_right), {n}),
+                               adopt(std::move(r.flipped), {static_cast<py::ssize_t>(k)}),
+                               adopt(std::move(r.segment_error), {segments})};
+      },
+      py::arg("key_times"), py::arg("key_quats"), py::arg("slerp") = py::none(),
+      py::arg("keep_sign") = py::none(), py::arg("tolerance") = 0.0, py::arg("min_spacing") = 0.0,
+      "Bezier keys whose per-channel curves play slerp between (K,) times and (K, 4) [w, x, y, "
+      "z] keys of any non-zero length: returns SlerpKeysResult. Keys are sign-aligned in order "
+      "(flipped), except across segments flagged keep_sign (K,); segments flagged slerp (K,; "
+      "default all) get FREE handles at a third of the segment in time with the slerp end "
+      "slopes d0 = theta/sin(theta) (u1 - cos(theta) u0), d1 = theta/sin(theta) (cos(theta) u1 - "
+      "u0), which keep the normalized curve on slerp's great circle (speed error 0.010 deg at "
+      "90 deg between keys, 0.30 deg at 179 deg); the curve's first left and last right handles "
+      "mirror their keys' other ones. free_left/free_right say which handles to write (the "
+      "others hold the key itself). tolerance > 0 (radians): a slerp segment whose error "
+      "exceeds it gets the fewest inserted keys (source -1, float32-rounded, at least "
+      "min_spacing apart) that bring each piece within it; segment_error (K - 1,) is each input "
+      "segment's largest error afterwards (0 where not slerp).");
 }

@@ -102,6 +102,42 @@ class FitResult:
     def offsets(self) -> Offsets:
         """(O+1,) the curves' first keys and N; [0, N] for one curve."""
 
+class SlerpKeysResult:
+    """slerp_keys' keys (read-only fields); N >= K keys, K the input keys."""
+
+    @property
+    def times(self) -> Array:
+        """(N,) key times: the input keys and the inserted ones, increasing."""
+    @property
+    def values(self) -> Array:
+        """(N, 4) [w, x, y, z] key values: the input keys sign-aligned, the inserted ones on
+        slerp (float32 numbers)."""
+    @property
+    def source(self) -> Offsets:
+        """(N,) the input key of each key, -1 for an inserted key."""
+    @property
+    def slerp(self) -> npt.NDArray[np.bool_]:
+        """(N,) True where the segment from the key plays slerp (the last key: False)."""
+    @property
+    def handle_left(self) -> Array:
+        """(N, 4, 2) left handles (time, value) per channel; the key itself where not free."""
+    @property
+    def handle_right(self) -> Array:
+        """(N, 4, 2) right handles (time, value) per channel; the key itself where not free."""
+    @property
+    def free_left(self) -> npt.NDArray[np.bool_]:
+        """(N,) True where handle_left is a FREE handle to write."""
+    @property
+    def free_right(self) -> npt.NDArray[np.bool_]:
+        """(N,) True where handle_right is a FREE handle to write."""
+    @property
+    def flipped(self) -> npt.NDArray[np.bool_]:
+        """(K,) True where an input key's values were negated."""
+    @property
+    def segment_error(self) -> Array:
+        """(K - 1,) radians: each input segment's largest rotation angle to slerp, after the
+        inserted keys (0 where it does not play slerp)."""
+
 class OrthonormalizeResult:
     """orthonormalize_scaled's repair (read-only fields)."""
 
@@ -325,4 +361,33 @@ def fit_keys(
     times, values, required, constant and candidate; all curves share tolerance and
     min_spacing. Curve j's keys are rows result.offsets[j]:offsets[j+1], exactly its one-curve
     fit, and max_error is (O,).
+    """
+
+def slerp_keys(
+    key_times: ArrayLike,
+    key_quats: ArrayLike,
+    slerp: ArrayLike | None = None,
+    keep_sign: ArrayLike | None = None,
+    tolerance: float = 0.0,
+    min_spacing: float = 0.0,
+) -> SlerpKeysResult:
+    """Bezier keys whose per-channel curves play slerp between (K,) strictly increasing times
+    and (K, 4) [w, x, y, z] keys of any non-zero length (their values are kept, up to sign).
+
+    Keys are sign-aligned in order (each key into the hemisphere of the one before; `flipped`),
+    except across segments flagged in keep_sign (K,), which keep their keys' relative sign (a
+    linear segment played as keyed). Segments flagged in slerp (K,; default: all; the last flag
+    is unused) get handles at a third of the segment in time with the slerp end slopes
+    d0 = theta/sin(theta) (u1 - cos(theta) u0) and d1 = theta/sin(theta) (cos(theta) u1 - u0)
+    (u the unit keys, cos(theta) = u0.u1; keys of other lengths add the change of length):
+    each channel is the cubic Hermite curve, which stays in span(u0, u1), so normalized it is
+    exactly on slerp's great circle and only its speed deviates (0.010 degrees at 90 degrees
+    between keys, 0.30 at 179). The curve's first left and last right handles mirror their
+    keys' other handles. free_left/free_right say which handles to write as FREE handles.
+
+    tolerance > 0 (radians): a slerp segment whose error exceeds it is cut into the fewest
+    equal-time pieces within it by inserted keys (source -1; times and values rounded to
+    float32, at least min_spacing apart). segment_error (K - 1,) is each input segment's error.
+    ValueError (InputError) names the argument and first index: non-finite or zero
+    quaternions, times not strictly increasing, no key, flags of another shape.
     """

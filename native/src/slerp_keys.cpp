@@ -1,0 +1,279 @@
+// orientkit — slerp keys: the Bezier handles that make per-channel quaternion curves play slerp
+// (see slerp_keys.hpp for the construction and its error).
+#include "orientkit/slerp_keys.hpp"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "checks.hpp"
+#include "orientkit/quaternion.hpp"
+
+namespace orientkit {
+namespace {
+using namespace orientkit::detail;
+
+using Q = Quat<double>;
+using MapQ = Eigen::Map<const Q>;
+
+/// A quaternion's length, scaled first (the squared norm of denormal components underflows).
+double length(const Q& q) {
+  const double scale = q.cwiseAbs().maxCoeff();
+  return scale * (q / scale).norm();
+}
+
+/// One segment between two keys of non-zero length, the second on the first's side: the unit
+/// keys, their lengths, the half-angle θ and the Hermite end slopes (per unit of t in [0, 1]).
+struct Segment {
+  Q m0 = Q::Zero(), m1 = Q::Zero();
+  double s0 = 1.0, s1 = 1.0, theta = 0.0;
+
+  Segment(const Q& q0, const Q& q1) : s0(length(q0)), s1(length(q1)) {
+    const Q u0 = q0 / s0, u1 = q1 / s1;
+    // atan2 of the chords is accurate at both ends of [0, π/2] (acos of the dot is not near 0).
+    theta = 2.0 * std::atan2((u1 - u0).norm(), (u1 + u0).norm());
+    // u1 − cos θ u0 and u0 − cos θ u1, formed from the chords (exact differences) as
+    // c − (c·u) u, so their error is relative to sin θ, not to 1 (see SlerpSegment).
+    const Q c0 = u1 - u0, c1 = u0 - u1;
+    const Q w0 = c0 - c0.dot(u0) * u0;
+    const Q w1 = c1 - c1.dot(u1) * u1;
+    const double sin_theta = w0.norm();
+    Q d0, d1;
+    if (sin_theta > 64.0 * std::numeric_limits<double>::epsilon()) {
+      const double factor = theta / sin_theta;
+      d0 = factor * w0;
+      d1 = -factor * w1;
+    } else {  // θ → 0: θ / sin θ → 1 and cos θ → 1, so d0 = d1 = u1 − u0 (to θ³)
+      d0 = d1 = u1 - u0;
+    }
+    m0 = (s1 - s0) * u0 + s0 * d0;
+    m1 = (s1 - s0) * u1 + s1 * d1;
+  }
+};
+
+/// Rotation error 2 |φ(t) − t θ| at t of the segment's curve, in the plane of its keys, where
+/// u0 = (1, 0), u1 = (cos θ, sin θ), d0 = θ (0, 1) and d1 = θ (−sin θ, cos θ).
+double plane_error(double theta, double s0, double s1, double t) {
+  const double c = std::cos(theta), s = std::sin(theta);
+  const double t2 = t * t, t3 = t2 * t;
+  const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t;
+  const double h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
+  const double m0x = s1 - s0, m0y = s0 * theta;
+  const double m1x = (s1 - s0) * c - s1 * theta * s, m1y = (s1 - s0) * s + s1 * theta * c;
+  const double x = h00 * s0 + h10 * m0x + h01 * s1 * c + h11 * m1x;
+  const double y = h10 * m0y + h01 * s1 * s + h11 * m1y;
+  return 2.0 * std::abs(std::atan2(y, x) - t * theta);
+}
+
+/// max over t in [0, 1] of plane_error: 32 samples, then golden-section search around the
+/// largest.
+double max_plane_error(double theta, double s0, double s1) {
+  if (!(theta > 0.0)) return 0.0;
+  constexpr int kSamples = 32;
+  int best = 0;
+  double best_error = -1.0;
+  for (int i = 1; i < kSamples; ++i) {
+    const double e = plane_error(theta, s0, s1, double(i) / kSamples);
+    if (e > best_error) {
+      best_error = e;
+      best = i;
+    }
+  }
+  double a = double(best - 1) / kSamples, b = double(best + 1) / kSamples;
+  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+  double x1 = b - g * (b - a), x2 = a + g * (b - a);
+  double e1 = plane_error(theta, s0, s1, x1), e2 = plane_error(theta, s0, s1, x2);
+  for (int it = 0; it < 40; ++it) {
+    if (e1 > e2) {
+      b = x2;
+      x2 = x1;
+      e2 = e1;
+      x1 = b - g * (b - a);
+      e1 = plane_error(theta, s0, s1, x1);
+    } else {
+      a = x1;
+      x1 = x2;
+      e1 = e2;
+      x2 = a + g * (b - a);
+      e2 = plane_error(theta, s0, s1, x2);
+    }
+  }
+  return std::max({best_error, e1, e2});
+}
+
+double as_float(double x) { return static_cast<double>(static_cast<float>(x)); }
+
+/// Slerp of unit keys u0, u1 (same side) at t, times the length s0 + (s1 − s0) t.
+Q scaled_slerp(const Q& u0, const Q& u1, double theta, double s0, double s1, double t) {
+  Q u;
+  const double sin_theta = std::sin(theta);
+  if (sin_theta > 1e-8) {
+    u = std::sin((1.0 - t) * theta) / sin_theta * u0 + std::sin(t * theta) / sin_theta * u1;
+  } else {
+    u = (1.0 - t) * u0 + t * u1;
+  }
+  return (s0 + (s1 - s0) * t) * quat_normalize<double>(u);
+}
+
+/// The fewest equal pieces (at most n_max) of a segment whose pieces' errors are within the
+/// tolerance: the error only grows with the piece's angle, so doubling then bisecting finds it.
+std::size_t pieces(const Segment& seg, double tolerance, std::size_t n_max) {
+  const auto fits = [&](std::size_t n) {
+    for (std::size_t j = 0; j < n; ++j) {
+      const double a = double(j) / double(n), b = double(j + 1) / double(n);
+      const double sa = seg.s0 + (seg.s1 - seg.s0) * a, sb = seg.s0 + (seg.s1 - seg.s0) * b;
+      if (max_plane_error(seg.theta / double(n), sa, sb) > tolerance) return false;
+      if (seg.s0 == seg.s1) return true;  // equal pieces: one stands for all
+    }
+    return true;
+  };
+  if (fits(1)) return 1;
+  std::size_t bad = 1, good = 2;
+  while (good < n_max && !fits(good)) {
+    bad = good;
+    good = std::min(2 * good, n_max);
+  }
+  if (good >= n_max && !fits(n_max)) return n_max;
+  while (good - bad > 1) {
+    const std::size_t mid = bad + (good - bad) / 2;
+    (fits(mid) ? good : bad) = mid;
+  }
+  return good;
+}
+
+}  // namespace
+
+double slerp_segment_error(const double* q0, const double* q1) {
+  const Q a = checked_quat("q0", q0, 0);
+  Q b = checked_quat("q1", q1, 0);
+  if (a.dot(b) < 0.0) b = -b;
+  const Segment seg(a, b);
+  return max_plane_error(seg.theta, seg.s0, seg.s1);
+}
+
+SlerpKeysResult slerp_keys(const double* times, const double* quats, std::size_t k,
+                           const uint8_t* slerp, const uint8_t* keep_sign,
+                           const SlerpKeysOptions& options) {
+  check_key_times(times, k);
+  for (std::size_t i = 0; i < k; ++i) checked_quat("key_quats", quats, i);
+  if (!(options.tolerance >= 0.0)) throw InputError("tolerance", "tolerance must be >= 0");
+  if (!(options.min_spacing >= 0.0) || !std::isfinite(options.min_spacing)) {
+    throw InputError("min_spacing", "min_spacing must be finite and >= 0");
+  }
+  const auto is_slerp = [&](std::size_t i) { return i + 1 < k && (!slerp || slerp[i]); };
+
+  SlerpKeysResult r;
+  r.flipped.assign(k, 0);
+  r.segment_error.assign(k > 0 ? k - 1 : 0, 0.0);
+  std::vector<Q> keys(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    keys[i] = MapQ(quats + 4 * i);
+    if (i == 0) continue;
+    // A slerp segment is always aligned (its handles assume it), whatever keep_sign says.
+    const bool keep = keep_sign && keep_sign[i - 1] && !is_slerp(i - 1);
+    const bool flip = keep ? r.flipped[i - 1] != 0 : keys[i - 1].dot(keys[i]) < 0.0;
+    if (flip) {
+      keys[i] = -keys[i];
+      r.flipped[i] = 1;
+    }
+  }
+
+  // The output keys: each input key, then the keys inserted into its segment.
+  std::vector<std::size_t> first_out(k, 0);  // output index of input key i
+  const auto add = [&](double t, const Q& v, std::int64_t source, bool slerp_from) {
+    r.times.push_back(t);
+    for (int c = 0; c < 4; ++c) r.values.push_back(v[c]);
+    r.source.push_back(source);
+    r.slerp.push_back(slerp_from ? 1 : 0);
+  };
+  for (std::size_t i = 0; i < k; ++i) {
+    first_out[i] = r.times.size();
+    add(times[i], keys[i], static_cast<std::int64_t>(i), is_slerp(i));
+    if (!is_slerp(i) || !(options.tolerance > 0.0)) continue;
+    const Segment seg(keys[i], keys[i + 1]);
+    const double span = times[i + 1] - times[i];
+    std::size_t n_max = 4096;
+    if (options.min_spacing > 0.0) {
+      n_max = static_cast<std::size_t>(std::clamp(span / options.min_spacing, 1.0, 4096.0));
+    }
+    std::size_t n = pieces(seg, options.tolerance, n_max);
+    // Inserted times must stay strictly increasing once stored as float32.
+    const auto increasing = [&](std::size_t m) {
+      double before = as_float(times[i]);
+      for (std::size_t j = 1; j <= m; ++j) {
+        const double t =
+            j < m ? as_float(times[i] + span * double(j) / double(m)) : as_float(times[i + 1]);
+        if (!(t > before)) return false;
+        before = t;
+      }
+      return true;
+    };
+    while (n > 1 && !increasing(n)) --n;
+    const Q u0 = keys[i] / seg.s0, u1 = keys[i + 1] / seg.s1;
+    for (std::size_t j = 1; j < n; ++j) {
+      const double f = double(j) / double(n);
+      Q v = scaled_slerp(u0, u1, seg.theta, seg.s0, seg.s1, f);
+      for (int c = 0; c < 4; ++c) v[c] = as_float(v[c]);
+      add(as_float(times[i] + span * f), v, -1, true);
+    }
+  }
+
+  const std::size_t n = r.times.size();
+  r.handle_left.assign(n * 8, 0.0);
+  r.handle_right.assign(n * 8, 0.0);
+  r.free_left.assign(n, 0);
+  r.free_right.assign(n, 0);
+  const auto value = [&](std::size_t i) { return MapQ(r.values.data() + 4 * i); };
+  for (std::size_t i = 0; i < n; ++i) {  // the keys themselves where nothing is written
+    for (int c = 0; c < 4; ++c) {
+      for (double* h : {&r.handle_left[8 * i + 2 * c], &r.handle_right[8 * i + 2 * c]}) {
+        h[0] = r.times[i];
+        h[1] = value(i)[c];
+      }
+    }
+  }
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    if (!r.slerp[i]) continue;
+    const Segment seg(value(i), value(i + 1));
+    const double third = (r.times[i + 1] - r.times[i]) / 3.0;
+    for (int c = 0; c < 4; ++c) {
+      double* right = &r.handle_right[8 * i + 2 * c];
+      double* left = &r.handle_left[8 * (i + 1) + 2 * c];
+      right[0] = r.times[i] + third;
+      right[1] = value(i)[c] + seg.m0[c] / 3.0;
+      left[0] = r.times[i + 1] - third;
+      left[1] = value(i + 1)[c] - seg.m1[c] / 3.0;
+    }
+    r.free_right[i] = r.free_left[i + 1] = 1;
+  }
+  // The curve's outer handles mirror the inner ones.
+  const auto mirror = [&](std::size_t i, std::vector<double>& to, const std::vector<double>& from) {
+    for (int c = 0; c < 4; ++c) {
+      to[8 * i + 2 * c] = 2.0 * r.times[i] - from[8 * i + 2 * c];
+      to[8 * i + 2 * c + 1] = 2.0 * value(i)[c] - from[8 * i + 2 * c + 1];
+    }
+  };
+  if (n > 1 && r.slerp[0]) {
+    mirror(0, r.handle_left, r.handle_right);
+    r.free_left[0] = 1;
+  }
+  if (n > 1 && r.slerp[n - 2]) {
+    mirror(n - 1, r.handle_right, r.handle_left);
+    r.free_right[n - 1] = 1;
+  }
+
+  // Each input segment's error: the largest of its pieces'.
+  for (std::size_t i = 0; i + 1 < k; ++i) {
+    if (!is_slerp(i)) continue;
+    double e = 0.0;
+    for (std::size_t j = first_out[i]; j < first_out[i + 1]; ++j) {
+      const Segment seg(value(j), value(j + 1));
+      e = std::max(e, max_plane_error(seg.theta, seg.s0, seg.s1));
+    }
+    r.segment_error[i] = e;
+  }
+  return r;
+}
+
+}  // namespace orientkit
