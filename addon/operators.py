@@ -8,7 +8,7 @@ import math
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
-from . import actions, jobs, native
+from . import actions, jobs, native, slerp_keys
 from .transaction import Transaction
 
 
@@ -104,6 +104,11 @@ TOLERANCE_DESCRIPTION = (
 CONVERT_TOLERANCE_DESCRIPTION = (
     "0: a LINEAR key every frame; above 0: the fewest BEZIER keys within this angle of the "
     "original motion at every frame and sub-frame"
+)
+SLERP_TOLERANCE_DESCRIPTION = (
+    "Largest angle between what the keys play and slerp at every time: a Bezier segment "
+    "further off gets the fewest Generated keys within it (none up to 179 degrees between keys "
+    "at 0.5 degrees); 0 adds no key"
 )
 SCALE_TOLERANCE_DESCRIPTION = (
     "Axis lengths within this of 1 are drift and are reset to 1; lengths further from 1 are an "
@@ -465,9 +470,41 @@ class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
         return self.execute(context)
 
 
+class ORIENTKIT_OT_slerp_keys(_Job, bpy.types.Operator):
+    """Make the quaternion keys of the selected objects or pose bones play slerp: signs made
+    continuous and Bezier handles set, the keys' frames and values kept"""
+
+    bl_idname = "orientkit.slerp_keys"
+    bl_label = "Slerp Keys"
+    bl_options = {"REGISTER", "UNDO"}
+    options_class = slerp_keys.SlerpKeysOptions
+    armature_bones = True
+
+    tolerance: _angle_tolerance(SLERP_TOLERANCE_DESCRIPTION, actions.DEFAULT_TOLERANCE_DEG, _ONCE)
+
+    @classmethod
+    def poll(cls, context):
+        owners = selected_owners(context)
+        # An armature object in Object Mode stands for its pose bones (armature_owners).
+        if any(o.rotation_mode == "QUATERNION" or getattr(o, "pose", None) for o in owners):
+            return True
+        if hasattr(cls, "poll_message_set"):
+            cls.poll_message_set(
+                "Select objects, or pose bones in Pose Mode, in Quaternion rotation mode"
+                if owners
+                else "Select objects, or pose bones in Pose Mode"
+            )
+        return False
+
+    def invoke(self, context, event):
+        _fill_unset(self, _settings(context), ("tolerance",))
+        return self.execute(context)
+
+
 classes = (
     ORIENTKIT_OT_bake_rotation,
     ORIENTKIT_OT_orthonormalize,
     ORIENTKIT_OT_clean_quaternions,
     ORIENTKIT_OT_convert_rotation_mode,
+    ORIENTKIT_OT_slerp_keys,
 )

@@ -123,6 +123,7 @@ class _Bake(_Sidebar):
         row.enabled = settings.tolerance == 0.0
         row.prop(settings, "step")
         layout.operator("orientkit.bake_rotation", icon="ACTION")
+        layout.operator("orientkit.slerp_keys", icon="IPO_BEZIER")
 
 
 class _BakeOptions(_Sidebar):
@@ -216,6 +217,7 @@ def _animation_entries(self, context):
     layout.separator()
     layout.operator("orientkit.bake_rotation")
     layout.menu("ORIENTKIT_MT_compare")
+    layout.operator("orientkit.slerp_keys")
     layout.operator("orientkit.clean_quaternions")
     layout.operator_menu_enum("orientkit.convert_rotation_mode", "mode")
 

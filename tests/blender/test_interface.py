@@ -19,7 +19,13 @@ import numpy as np
 import orientkit_suite as suite
 from blender_helpers import OperatorTestCase, action_snapshot, fcurve_keys, rotation_fcurves
 
-OPERATORS = ("bake_rotation", "orthonormalize", "clean_quaternions", "convert_rotation_mode")
+OPERATORS = (
+    "bake_rotation",
+    "orthonormalize",
+    "clean_quaternions",
+    "convert_rotation_mode",
+    "slerp_keys",
+)
 KEYS = [[0.0, 0.0, 0.0], [0.4, 1.1, -0.3], [1.2, -0.2, 0.9]]
 KEY_FRAMES = [1.0, 11.0, 25.0]
 

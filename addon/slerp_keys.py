@@ -1,0 +1,285 @@
+"""Slerp Keys, one shot: the animator's own quaternion keys edited in place so that Blender's
+playback of them is slerp (orientkit_native.slerp_keys does the mathematics).
+
+Blender interpolates each quaternion channel on its own. For every selected quaternion owner this
+job
+- keys the channels missing at a frame where another of the four is keyed (the value the channel
+  plays there now: on curves this job made already, the slerp of its neighbouring keys);
+- negates keys whose dot product with the key before is negative (the same rotation), except
+  across LINEAR (and other non-Bezier) segments, which keep their keys' relative sign and so
+  their path;
+- writes FREE handles on every BEZIER segment, at a third of the segment in time with slerp's end
+  slopes: each channel is then the cubic whose normalization stays on slerp's great circle (0.3°
+  of speed error at most up to 179° between keys). CONSTANT and LINEAR segments keep their
+  handles; where the error of a segment is above the tolerance, the fewest GENERATED keys
+  (JITTER where Blender has no GENERATED key type) split it.
+Key frames, values (up to sign, not normalized: Blender plays any length the same) and types stay
+the animator's. The result is plain F-curve data that plays the same without the add-on.
+
+Owners are skipped, with a reason, when they are not in quaternion mode (Euler and axis-angle
+owners are a later job), cannot be edited (fcurves.skip_reason), key only some of the four
+channels, have F-curve modifiers other than Cycles, or whose channels differ in interpolation at a
+key. Zero or non-finite key values raise ValueError while planning: nothing is written.
+"""
+
+import math
+from dataclasses import dataclass
+
+import bpy
+import numpy as np
+
+from . import fcurves
+from .actions import DEFAULT_TOLERANCE_DEG, Summary, _count_owners, _plural, owner_label
+from .jobs import Plan, _check_angle, _option
+
+_BEZIER = fcurves.INTERPOLATION["BEZIER"]
+_CONSTANT = fcurves.INTERPOLATION["CONSTANT"]
+_CHANNELS = "WXYZ"
+
+# The key type of inserted keys, by what this Blender's Keyframe.type offers.
+_KEY_TYPES = bpy.types.Keyframe.bl_rna.properties["type"].enum_items.keys()
+GENERATED_TYPE = "GENERATED" if "GENERATED" in _KEY_TYPES else "JITTER"
+
+
+@dataclass
+class SlerpSummary(Summary):
+    """What slerp_keys did: the Summary of every job, with its own numbers and sentence."""
+
+    segments: int = 0  # BEZIER segments now playing slerp
+    keys_added: int = 0  # GENERATED keys inserted (per owner, not per channel)
+    channel_keys: int = 0  # missing channel keys keyed
+    sign_flips_fixed: int = 0
+
+    def message(self):
+        if not self.done:
+            text = "No quaternion keys made to play slerp"
+        else:
+            counts = [f"{_plural(self.segments, 'segment')}"]
+            if self.keys_added:
+                counts.append(f"{_plural(self.keys_added, GENERATED_TYPE.title() + ' key')} added")
+            if self.channel_keys:
+                counts.append(f"{_plural(self.channel_keys, 'missing channel key')} keyed")
+            if self.sign_flips_fixed:
+                counts.append(f"{_plural(self.sign_flips_fixed, 'sign flip')} fixed")
+            owners = _count_owners(self.kinds)
+            text = f"Made the quaternion keys of {owners} play slerp ({', '.join(counts)})"
+            if "max_error_deg" in self.measures:
+                text += f"; largest error {self.measures['max_error_deg']:.2g}\u00b0"
+        if self.notes:
+            text += "; " + "; ".join(self.notes)
+        if self.skipped:
+            text += f"; {len(self.skipped)} skipped: " + "; ".join(self.skipped)
+        return text
+
+    def as_dict(self):
+        data = super().as_dict()
+        for name in ("segments", "keys_added", "channel_keys", "sign_flips_fixed"):
+            data[name] = getattr(self, name)
+        return data
+
+
+@dataclass(frozen=True)
+class SlerpKeysOptions:
+    """slerp_keys: the quaternion owners' keys play slerp through their Bezier handles."""
+
+    job = "slerp_keys"
+    command = "slerp-keys"
+    in_place = True
+
+    tolerance: float = _option(
+        math.radians(DEFAULT_TOLERANCE_DEG),
+        "largest angle in degrees between what the keys play and slerp at every time: a BEZIER "
+        "segment further off gets the fewest GENERATED keys within it (default "
+        f"{DEFAULT_TOLERANCE_DEG}: none up to 179 degrees between keys); 0: no key added",
+        angle=True,
+    )
+
+    def __post_init__(self):
+        _check_angle("tolerance", self.tolerance)
+
+    def plan(self, ok, owners, summary=None):
+        given = summary or Summary(self.job)
+        summary = SlerpSummary(self.job, skipped=list(given.skipped), notes=list(given.notes))
+        plans = plan_slerp_keys(ok, owners, self.tolerance, summary)
+        return Plan(summary, lambda progress: write_slerp_keys(plans, summary, progress))
+
+
+@dataclass
+class _OwnerPlan:
+    owner: object
+    curves: list  # the four F-curves, W X Y Z
+    result: object  # orientkit_native.SlerpKeysResult
+    keyed: list  # per channel: (n_c,) output index of each of its keys, in its key order
+    handles: list  # per channel: (left, right) (n_c, 2) as read
+    modes: np.ndarray  # (N, 4) interpolation per output key and channel
+
+
+def _readable(owner, summary, states):
+    """The owner's four quaternion F-curves, or None with a skip reason."""
+    label = owner_label(owner)
+    if owner.rotation_mode != "QUATERNION":
+        summary.skipped.append(f"{label}: rotation mode {owner.rotation_mode}")
+        return None
+    channels = fcurves.rotation_channels(owner)
+    key = channels.id.name_full
+    if key not in states:
+        states[key] = fcurves.IdState(channels.id)
+    state = states[key]
+    curves = fcurves.find_fcurves(channels, state.collection)
+    reason = fcurves.skip_reason(channels, curves, state)
+    if reason is not None:
+        summary.skipped.append(reason)
+        return None
+    keyed = [c is not None and len(c.keyframe_points) > 0 for c in curves]
+    if not any(keyed):
+        summary.skipped.append(f"{label}: no rotation keys")
+        return None
+    if not all(keyed):
+        names = ", ".join(_CHANNELS[i] for i, k in enumerate(keyed) if k)
+        summary.skipped.append(
+            f"{label}: only {names} of the quaternion channels keyed; key all four"
+        )
+        return None
+    modifiers = sorted({m.type for c in curves for m in c.modifiers} - {"CYCLES"})
+    if modifiers:
+        summary.skipped.append(
+            f"{label}: rotation_quaternion has F-curve modifiers ({', '.join(modifiers)}), "
+            "which would change what the keys play"
+        )
+        return None
+    return curves
+
+
+def _plan_owner(ok, owner, curves, tolerance, summary):
+    label = owner_label(owner)
+    keys = [fcurves.read_keys(c) for c in curves]
+    frames = np.unique(np.concatenate([k.frames for k in keys]))
+    m = len(frames)
+    values = np.empty((m, 4))
+    modes = np.empty((m, 4), dtype=np.int32)
+    at = []
+    missing = 0
+    for c, (curve, k) in enumerate(zip(curves, keys, strict=True)):
+        pos = np.searchsorted(frames, k.frames)
+        at.append(pos)
+        values[pos, c] = k.values
+        have = np.zeros(m, dtype=bool)
+        have[pos] = True
+        for i in np.flatnonzero(~have):
+            values[i, c] = curve.evaluate(frames[i])
+            missing += 1
+        # A missing key takes the interpolation of the segment it splits (before the
+        # channel's first key: the first key's).
+        before = np.maximum(np.searchsorted(k.frames, frames, side="right") - 1, 0)
+        modes[:, c] = k.interpolation[before]
+    mixed = np.flatnonzero((modes[:-1] != modes[:-1, :1]).any(axis=1))
+    if len(mixed):
+        i = mixed[0]
+        kinds = ", ".join(sorted({_mode_name(code) for code in modes[i]}))
+        summary.skipped.append(
+            f"{label}: the quaternion channels differ in interpolation ({kinds}) at frame "
+            f"{frames[i]:g}; give all four the same"
+        )
+        return None
+    segment = modes[:, 0]
+    try:
+        result = ok.slerp_keys(
+            frames,
+            values,
+            slerp=segment == _BEZIER,
+            keep_sign=(segment != _BEZIER) & (segment != _CONSTANT),
+            tolerance=tolerance,
+            min_spacing=fcurves.KEY_MERGE_FRAMES,
+        )
+    except ValueError as ex:
+        raise ValueError(f"{label}: {ex}") from None
+    union_out = np.flatnonzero(result.source >= 0)
+    # Inserted keys are BEZIER; a channel's own keys keep their interpolation (the last one's
+    # too, which no segment uses).
+    out_modes = np.full((len(result.times), 4), _BEZIER, dtype=np.int32)
+    out_modes[union_out] = modes
+    for c, (pos, k) in enumerate(zip(at, keys, strict=True)):
+        out_modes[union_out[pos], c] = k.interpolation
+    summary.segments += int(np.count_nonzero(segment[:-1] == _BEZIER))
+    summary.keys_added += int(np.count_nonzero(result.source < 0))
+    summary.channel_keys += missing
+    summary.sign_flips_fixed += int(np.count_nonzero(result.flipped))
+    if len(result.segment_error):
+        error = math.degrees(float(result.segment_error.max()))
+        summary.measures["max_error_deg"] = max(summary.measures.get("max_error_deg", 0.0), error)
+    handles = [fcurves.read_handles(c) for c in curves]
+    keyed = [union_out[pos] for pos in at]
+    return _OwnerPlan(owner, curves, result, keyed, handles, out_modes)
+
+
+def _mode_name(code):
+    return next(name for name, value in fcurves.INTERPOLATION.items() if value == code).title()
+
+
+def plan_slerp_keys(ok, owners, tolerance, summary):
+    """Read and compute every owner (nothing written); ValueError names the owner of bad keys."""
+    states = {}
+    plans = []
+    for owner in owners:
+        curves = _readable(owner, summary, states)
+        if curves is None:
+            continue
+        plan = _plan_owner(ok, owner, curves, tolerance, summary)
+        if plan is not None:
+            plans.append(plan)
+    return plans
+
+
+def write_slerp_keys(plans, summary, progress=None):
+    for n, plan in enumerate(plans):
+        for c, curve in enumerate(plan.curves):
+            _write_channel(curve, plan, c)
+        summary.keys_written += len(plan.result.times) * 4
+        summary.mark_done(plan.owner)
+        if progress is not None:
+            progress(n + 1)
+    return summary
+
+
+def _write_channel(curve, plan, c):
+    """Write channel c's keys in place: the existing keys keep their order until
+    `fcurve.update()` sorts in the added ones, which carry their handles with them."""
+    r = plan.result
+    n = len(r.times)
+    old = plan.keyed[c]
+    new = np.setdiff1d(np.arange(n), old)
+    order = np.concatenate([old, new])  # output index of each point, in point order
+
+    left = r.handle_left[:, c, :].copy()
+    right = r.handle_right[:, c, :].copy()
+    # The sides orientkit does not own keep what they had (a negated key: negated handles).
+    sign = np.ones(n)
+    source = r.source
+    sign[source >= 0] = np.where(r.flipped[source[source >= 0]], -1.0, 1.0)
+    old_left, old_right = plan.handles[c]
+    for side, read, free in ((left, old_left, r.free_left), (right, old_right, r.free_right)):
+        kept = ~free[old]
+        side[old[kept], 0] = read[kept, 0]
+        side[old[kept], 1] = read[kept, 1] * sign[old[kept]]
+
+    co = np.column_stack([r.times, r.values[:, c]])
+    points = curve.keyframe_points
+    if len(new):
+        points.add(len(new))
+    points.foreach_set("co", co[order].astype(np.float32).ravel())
+    points.foreach_set("interpolation", np.ascontiguousarray(plan.modes[order, c]))
+    generated = set(np.flatnonzero(source[order] < 0).tolist())
+    free_left, free_right = r.free_left[order], r.free_right[order]
+    for i, point in enumerate(points):
+        if free_left[i]:
+            point.handle_left_type = "FREE"
+        if free_right[i]:
+            point.handle_right_type = "FREE"
+        if i in generated:
+            point.type = GENERATED_TYPE
+    points.foreach_set("handle_left", left[order].astype(np.float32).ravel())
+    points.foreach_set("handle_right", right[order].astype(np.float32).ravel())
+    curve.update()
+    stored = fcurves.read_keys(curve).frames
+    if not np.array_equal(stored, r.times.astype(np.float32)):
+        raise RuntimeError(f"{curve.data_path}[{curve.array_index}]: keys merged while writing")

@@ -1,0 +1,290 @@
+"""Slerp Keys (bpy.ops.orientkit.slerp_keys) in a real Blender: the animator's quaternion keys,
+edited in place, play slerp as Blender evaluates them.
+
+Oracle: slerp of the keyed quaternions written out here in closed form (numpy, shortest path),
+at times the operator never sees (f + 0.1234567 and random sub-frames), against Blender's own
+F-curve evaluation (fcurve.evaluate) and the object's rotation after frame_set with sub-frames.
+Blender's float32 keys and handles add about 1e-5 degrees to the bounds of the mathematics
+(tests/cpp/slerp_keys_test.cpp: 0.010 degrees at 90 degrees between keys, 0.30 at 179).
+"""
+
+import math
+
+import blender_helpers as helpers
+import bpy
+import numpy as np
+import orientkit_suite as suite
+from blender_helpers import OperatorTestCase, captured_reports, qmul, qunit, rotation_fcurves
+
+# (step between keys in degrees, the largest angle to slerp allowed at any time, in degrees).
+STEPS = [(90.0, 0.0106), (170.0, 0.25), (179.0, 0.305)]
+SLACK = 2e-4  # degrees: float32 keys and handles, Blender's float32 evaluation
+
+
+def turn(q, axis, degrees):
+    axis = np.asarray(axis, dtype=np.float64) / np.linalg.norm(axis)
+    half = math.radians(degrees) / 2
+    return qmul(q, np.concatenate([[math.cos(half)], math.sin(half) * axis]))
+
+
+def slerp_oracle(frames, keys, times):
+    """Piecewise shortest-path slerp of unit `keys` at `frames`, closed form, at `times`."""
+    keys = qunit(keys)
+    out = []
+    for t in times:
+        i = min(max(np.searchsorted(frames, t, side="right") - 1, 0), len(frames) - 2)
+        u = (t - frames[i]) / (frames[i + 1] - frames[i])
+        q0, q1 = keys[i], keys[i + 1]
+        if np.dot(q0, q1) < 0:
+            q1 = -q1
+        theta = math.acos(min(1.0, float(np.dot(q0, q1))))
+        s = math.sin(theta)
+        q = (math.sin((1 - u) * theta) * q0 + math.sin(u * theta) * q1) / s if s > 1e-9 else q0
+        out.append(q)
+    return np.array(out)
+
+
+def probe_times(frames, rng):
+    """Times no code under test samples: f + 0.1234567 and random sub-frames inside the keys."""
+    whole = np.arange(frames[0], frames[-1]) + 0.1234567
+    random = rng.uniform(frames[0], frames[-1], size=300)
+    return np.sort(np.concatenate([whole, random]))
+
+
+def curve_state(owner):
+    """Every key's co, handles, handle types, interpolation and key type, per channel."""
+    state = []
+    for fcurve in rotation_fcurves(owner):
+        state.append(
+            [
+                (
+                    tuple(p.co),
+                    tuple(p.handle_left),
+                    tuple(p.handle_right),
+                    p.handle_left_type,
+                    p.handle_right_type,
+                    p.interpolation,
+                    p.type,
+                )
+                for p in fcurve.keyframe_points
+            ]
+        )
+    return state
+
+
+def stepped_keys(start, steps, axes, flip):
+    """Unit keys from `start` turning by each of `steps` degrees about `axes`, every key with
+    `flip` set stored in the other hemisphere."""
+    keys = [qunit(start)]
+    for step, axis in zip(steps, axes, strict=True):
+        keys.append(turn(keys[-1], axis, step))
+    return np.array([-q if f else q for q, f in zip(keys, flip, strict=True)])
+
+
+class TestSlerpKeys(OperatorTestCase):
+    FRAMES = [1.0, 11.0, 31.0, 44.0, 60.0]
+    STEP_DEGREES = [90.0, 170.0, 179.0, 90.0]
+
+    def keyed(self, name="Q", interpolation=None, owner=None):
+        keys = stepped_keys(
+            [0.8, 0.2, -0.4, 0.3],
+            self.STEP_DEGREES,
+            [[1, 2, -2], [0, 1, 0.3], [1, -1, 0.5], [0.2, 0.1, 1]],
+            [False, True, False, True, True],
+        )
+        if owner is None:
+            owner = self.keyed_object(name, "QUATERNION", self.FRAMES, keys, interpolation)
+        else:
+            helpers.key_rotation(owner, self.FRAMES, keys, interpolation)
+        return owner, keys
+
+    def slerp_keys(self, *args, **props):
+        return self.run_op(bpy.ops.orientkit.slerp_keys, *args, **props)
+
+    def assert_plays_slerp(self, owner, frames, keys, bounds):
+        """Blender's evaluation at probe times is within bounds[i] degrees (+ SLACK) of slerp
+        on segment i; returns the largest angle per segment in degrees."""
+        times = probe_times(frames, np.random.default_rng(21))
+        played = self.evaluated(owner, times)
+        angles = np.degrees(helpers.quat_angle(played, slerp_oracle(frames, keys, times)))
+        segment = np.clip(np.searchsorted(frames, times, side="right") - 1, 0, len(frames) - 2)
+        worst = [float(angles[segment == i].max()) for i in range(len(frames) - 1)]
+        for i, bound in enumerate(bounds):
+            self.assertLessEqual(worst[i], bound + SLACK, f"segment {i}: {worst}")
+        return worst
+
+    def assert_keys_kept(self, owner, frames, keys):
+        for c, fcurve in enumerate(rotation_fcurves(owner)):
+            stored, values, _ = helpers.fcurve_keys(fcurve)
+            np.testing.assert_array_equal(stored, np.float32(frames))
+            same = np.abs(np.abs(values) - np.abs(keys[:, c])).max()
+            self.assertLessEqual(same, 1e-6)
+
+    def test_large_steps_play_slerp(self):
+        obj, keys = self.keyed()
+        times = probe_times(self.FRAMES, np.random.default_rng(3))
+        before = self.evaluated(obj, times)
+        # Per-channel Bezier as keyed: degrees off slerp (the long way round where signs differ).
+        off = helpers.quat_angle(before, slerp_oracle(self.FRAMES, keys, times))
+        self.assertGreater(math.degrees(float(off.max())), 5.0)
+        result, reports = self.slerp_keys()
+        self.assertEqual(result, {"FINISHED"})
+        self.assert_report(
+            reports, "INFO", "Made the quaternion keys of 1 object play slerp (4 segments"
+        )
+        self.assert_report(reports, "INFO", "sign flip")
+        bounds = [dict(STEPS).get(step, 0.31) for step in self.STEP_DEGREES]
+        worst = self.assert_plays_slerp(obj, self.FRAMES, keys, bounds)
+        print(f"\nslerp_keys, largest angle to slerp per segment (degrees): {worst}")
+        self.assert_keys_kept(obj, self.FRAMES, keys)
+        # The same through the scene: the object's rotation at sub-frames.
+        scene = bpy.context.scene
+        for t in (5.1234567, 20.75, 37.3, 58.9):
+            scene.frame_set(int(t), subframe=t - int(t))
+            q = np.array(obj.matrix_basis.to_3x3().normalized().to_quaternion())
+            angle = math.degrees(helpers.quat_angle(q, slerp_oracle(self.FRAMES, keys, [t])[0]))
+            self.assertLess(angle, 0.31)
+        # FREE handles at a third of each segment.
+        for fcurve in rotation_fcurves(obj):
+            points = fcurve.keyframe_points
+            self.assertTrue(all(p.handle_left_type == "FREE" for p in points))
+            self.assertTrue(all(p.handle_right_type == "FREE" for p in points))
+            for a, b in zip(points[:-1], points[1:], strict=True):
+                third = (b.co[0] - a.co[0]) / 3
+                self.assertAlmostEqual(a.handle_right[0] - a.co[0], third, places=4)
+                self.assertAlmostEqual(b.co[0] - b.handle_left[0], third, places=4)
+
+    def test_second_run_changes_nothing(self):
+        obj, _ = self.keyed()
+        self.slerp_keys()
+        first = curve_state(obj)
+        result, reports = self.slerp_keys()
+        self.assertEqual(result, {"FINISHED"})
+        self.assertEqual(curve_state(obj), first)
+        self.assert_no_report(reports, "WARNING")
+
+    def test_linear_and_constant_segments_are_left_as_they_are(self):
+        modes = ["BEZIER", "LINEAR", "CONSTANT", "BEZIER", "BEZIER"]
+        obj, keys = self.keyed(interpolation=modes)
+        times = probe_times(self.FRAMES, np.random.default_rng(5))
+        kept = (times >= self.FRAMES[1]) & (times < self.FRAMES[3])
+        before = self.evaluated(obj, times[kept])
+        handles = [
+            [(p.handle_left_type, p.handle_right_type) for p in f.keyframe_points]
+            for f in rotation_fcurves(obj)
+        ]
+        self.slerp_keys()
+        after = self.evaluated(obj, times[kept])
+        # The same rotations (the linear segment keeps its keys' relative sign, so its path).
+        self.assertLess(float(helpers.quat_angle(before, after).max()), 1e-6)
+        for f, was in zip(rotation_fcurves(obj), handles, strict=True):
+            points = f.keyframe_points
+            self.assertEqual(points[1].interpolation, "LINEAR")
+            self.assertEqual(points[2].interpolation, "CONSTANT")
+            # Key 2 lies between the linear and the constant segment: its handles are not
+            # orientkit's and keep their types (Blender's automatic handles, recalculated).
+            self.assertEqual((points[2].handle_left_type, points[2].handle_right_type), was[2])
+            self.assertEqual(points[1].handle_right_type, was[1][1])
+        self.assert_plays_slerp(obj, self.FRAMES[:2], keys[:2], [0.0106])
+        self.assert_plays_slerp(obj, self.FRAMES[3:], keys[3:], [0.0106])
+
+    def test_missing_channel_keys_are_keyed(self):
+        obj, keys = self.keyed()
+        w = rotation_fcurves(obj)[0]
+        w.keyframe_points.remove(w.keyframe_points[2])
+        playing = w.evaluate(31.0)
+        result, reports = self.slerp_keys()
+        self.assertEqual(result, {"FINISHED"})
+        self.assert_report(reports, "INFO", "1 missing channel key keyed")
+        frames, values, _ = helpers.fcurve_keys(w)
+        np.testing.assert_array_equal(frames, self.FRAMES)
+        self.assertAlmostEqual(abs(values[2]), abs(playing), places=6)
+
+    def test_tight_tolerance_adds_generated_keys(self):
+        obj, keys = self.keyed()
+        result, reports = self.slerp_keys(tolerance=math.radians(0.005))
+        self.assertEqual(result, {"FINISHED"})
+        kind = suite.addon_module("slerp_keys").GENERATED_TYPE
+        self.assertIn(kind, bpy.types.Keyframe.bl_rna.properties["type"].enum_items.keys())
+        for fcurve in rotation_fcurves(obj):
+            points = list(fcurve.keyframe_points)
+            added = [p for p in points if p.type == kind]
+            originals = [p for p in points if p.type != kind]
+            self.assertEqual([p.co[0] for p in originals], self.FRAMES)
+            # 90 degrees (0.010 off): halved (45: 0.0003); 170 and 179 degrees: halves 0.0075
+            # and 0.0098 off, so thirds.
+            self.assertEqual(len(added), 1 + 2 + 2 + 1)
+        self.assert_report(reports, "INFO", f"6 {kind.title()} keys added")
+        self.assert_plays_slerp(obj, self.FRAMES, keys, [0.005] * 4)
+        first = curve_state(obj)
+        self.slerp_keys(tolerance=math.radians(0.005))
+        self.assertEqual(curve_state(obj), first)
+
+    def test_pose_bones(self):
+        rig = suite.new_armature("Rig", ["A", "B"])
+        for bone in rig.pose.bones:
+            bone.rotation_mode = "QUATERNION"
+        _, keys = self.keyed(owner=rig.pose.bones["A"])
+        self.keyed(owner=rig.pose.bones["B"])
+        untouched = curve_state(rig.pose.bones["B"])
+        self.pose_mode(rig, ["A"])
+        result, reports = self.slerp_keys()
+        self.assertEqual(result, {"FINISHED"})
+        self.assert_report(reports, "INFO", "Made the quaternion keys of 1 bone play slerp")
+        self.assert_plays_slerp(
+            rig.pose.bones["A"], self.FRAMES, keys, [0.0106, 0.25, 0.305, 0.0106]
+        )
+        self.assertEqual(curve_state(rig.pose.bones["B"]), untouched)
+        if self.fc.SLOTTED_ACTIONS:  # Blender 4.4+: the F-curves are in the slot's channelbag
+            anim = rig.animation_data
+            self.assertIsNotNone(anim.action_slot)
+            bag = self.fc.fcurve_container(rig)
+            self.assertIsNot(bag, anim.action)
+            self.assertEqual(len(bag.fcurves), 8)
+
+    def test_skips_other_modes_and_partial_channels(self):
+        self.keyed("Q")
+        self.keyed_object("Cube", "XYZ", [1, 10], [[0, 0, 0], [1, 0.5, 0]])
+        partial, _ = self.keyed("Partial")
+        self.fc.fcurve_collection(partial).remove(rotation_fcurves(partial)[3])
+        result, reports = self.slerp_keys()
+        self.assertEqual(result, {"FINISHED"})
+        self.assert_report(
+            reports,
+            "WARNING",
+            "Made the quaternion keys of 1 object play slerp",
+            "2 skipped: ",
+            "Cube: rotation mode XYZ",
+            "Partial: only W, X, Y of the quaternion channels keyed",
+        )
+
+    def test_bad_keys_write_nothing(self):
+        obj, _ = self.keyed()
+        good, _ = self.keyed("Good")
+        for fcurve in rotation_fcurves(obj):
+            fcurve.keyframe_points[1].co[1] = 0.0
+        before = helpers.scene_snapshot()
+        with self.assertRaises(RuntimeError):  # an ERROR report
+            with captured_reports() as reports:
+                bpy.ops.orientkit.slerp_keys()
+        self.assert_report(reports, "ERROR", "Q:", "zero quaternion", "nothing was changed")
+        self.assertEqual(helpers.scene_snapshot(), before)
+        del good
+
+    def test_poll_and_undo(self):
+        bpy.ops.ed.undo_push(message="orientkit test: start")
+        self.assertFalse(bpy.ops.orientkit.slerp_keys.poll())
+        self.keyed_object("Cube", "XYZ", [1, 10], [[0, 0, 0], [1, 0.5, 0]])
+        self.assertFalse(bpy.ops.orientkit.slerp_keys.poll())
+        obj, _ = self.keyed()
+        self.assertTrue(bpy.ops.orientkit.slerp_keys.poll())
+        bpy.ops.ed.undo_push(message="orientkit test: keyed")
+        before = curve_state(obj)
+        with captured_reports():
+            self.assertEqual(bpy.ops.orientkit.slerp_keys("EXEC_DEFAULT", True), {"FINISHED"})
+        after = curve_state(bpy.data.objects["Q"])
+        self.assertNotEqual(after, before)
+        self.assertEqual(bpy.ops.ed.undo(), {"FINISHED"})
+        self.assertEqual(curve_state(bpy.data.objects["Q"]), before)
+        self.assertEqual(bpy.ops.ed.redo(), {"FINISHED"})
+        self.assertEqual(curve_state(bpy.data.objects["Q"]), after)
