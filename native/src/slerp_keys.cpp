@@ -226,10 +226,10 @@ SlerpKeysResult slerp_keys(const double* times, const double* quats, std::size_t
   r.free_right.assign(n, 0);
   const auto value = [&](std::size_t i) { return MapQ(r.values.data() + 4 * i); };
   for (std::size_t i = 0; i < n; ++i) {  // the keys themselves where nothing is written
-    for (int c = 0; c < 4; ++c) {
+    for (std::size_t c = 0; c < 4; ++c) {
       for (double* h : {&r.handle_left[8 * i + 2 * c], &r.handle_right[8 * i + 2 * c]}) {
         h[0] = r.times[i];
-        h[1] = value(i)[c];
+        h[1] = r.values[4 * i + c];
       }
     }
   }
@@ -237,21 +237,22 @@ SlerpKeysResult slerp_keys(const double* times, const double* quats, std::size_t
     if (!r.slerp[i]) continue;
     const Segment seg(value(i), value(i + 1));
     const double third = (r.times[i + 1] - r.times[i]) / 3.0;
-    for (int c = 0; c < 4; ++c) {
+    for (std::size_t c = 0; c < 4; ++c) {
+      const auto e = static_cast<Eigen::Index>(c);
       double* right = &r.handle_right[8 * i + 2 * c];
       double* left = &r.handle_left[8 * (i + 1) + 2 * c];
       right[0] = r.times[i] + third;
-      right[1] = value(i)[c] + seg.m0[c] / 3.0;
+      right[1] = r.values[4 * i + c] + seg.m0[e] / 3.0;
       left[0] = r.times[i + 1] - third;
-      left[1] = value(i + 1)[c] - seg.m1[c] / 3.0;
+      left[1] = r.values[4 * (i + 1) + c] - seg.m1[e] / 3.0;
     }
     r.free_right[i] = r.free_left[i + 1] = 1;
   }
   // The curve's outer handles mirror the inner ones.
   const auto mirror = [&](std::size_t i, std::vector<double>& to, const std::vector<double>& from) {
-    for (int c = 0; c < 4; ++c) {
+    for (std::size_t c = 0; c < 4; ++c) {
       to[8 * i + 2 * c] = 2.0 * r.times[i] - from[8 * i + 2 * c];
-      to[8 * i + 2 * c + 1] = 2.0 * value(i)[c] - from[8 * i + 2 * c + 1];
+      to[8 * i + 2 * c + 1] = 2.0 * r.values[4 * i + c] - from[8 * i + 2 * c + 1];
     }
   };
   if (n > 1 && r.slerp[0]) {
