@@ -27,7 +27,7 @@ bl_info = {
     "category": "Animation",
 }
 
-from . import operators, ui  # noqa: E402 - after bl_info, which they read while importing
+from . import live, operators, ui  # noqa: E402 - after bl_info, which they read while importing
 
 # Modules that contribute Blender classes. Each one defines a `classes` tuple in the order its
 # classes must be registered (property groups before the classes that use them). Add a module
@@ -54,6 +54,7 @@ def register():
     for cls in classes:
         bpy.utils.register_class(cls)
     ui.register()
+    live.register()
     if hasattr(bpy.utils, "register_cli_command"):
         _cli_handle = bpy.utils.register_cli_command("orientkit", _cli_command)
 
@@ -63,6 +64,7 @@ def unregister():
     if _cli_handle is not None:
         bpy.utils.unregister_cli_command(_cli_handle)
         _cli_handle = None
+    live.unregister()
     ui.unregister()
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)

@@ -8,7 +8,7 @@ import math
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
-from . import actions, jobs, native, slerp_keys
+from . import actions, jobs, live, native, slerp_keys
 from .transaction import Transaction
 
 
@@ -501,10 +501,71 @@ class ORIENTKIT_OT_slerp_keys(_Job, bpy.types.Operator):
         return self.execute(context)
 
 
+class ORIENTKIT_OT_slerp_live(bpy.types.Operator):
+    """Switch Live slerp keys on or off for the selected quaternion objects or pose bones: while
+    on, every edit of their keys is refitted so that they keep playing slerp (on: their keys are
+    made to play slerp now; off: the curves stay as they are)"""
+
+    bl_idname = "orientkit.slerp_live"
+    bl_label = "Live Slerp Keys"
+    bl_options = {"REGISTER", "UNDO"}
+
+    enable: BoolProperty(
+        name="Live",
+        description="On: manage the selection's quaternion keys (refit after every edit); "
+        "off: stop managing them, the curves kept as they are",
+        default=True,
+        options=_ONCE,
+    )
+
+    poll = ORIENTKIT_OT_slerp_keys.poll
+
+    def execute(self, context):
+        ok, error = native.load()
+        if ok is None:
+            self.report({"ERROR"}, error)
+            return {"CANCELLED"}
+        owners = selected_owners(context)
+        summary = actions.Summary("slerp_keys")
+        if context.mode != "POSE":
+            owners = actions.armature_owners(owners, summary)
+        if not self.enable:
+            stopped = [o for o in owners if live.is_live(o) and live.set_live(o, False)]
+            self.report(
+                {"INFO"}, f"Live off for {_owner_count(stopped)}; the curves stay as they are"
+            )
+            return {"FINISHED"} if stopped else {"CANCELLED"}
+        fit = slerp_keys.SlerpSummary("slerp_keys", skipped=list(summary.skipped))
+        try:
+            plans = slerp_keys.plan_slerp_keys(ok, owners, live.TOLERANCE, fit)
+        except ValueError as ex:
+            self.report({"ERROR"}, f"{ex}; nothing was changed")
+            return {"CANCELLED"}
+        try:
+            with Transaction([p.owner for p in plans], in_place=True):
+                slerp_keys.write_slerp_keys(plans, fit)
+        except Exception as ex:  # noqa: BLE001 - any failure is reported, the scene restored
+            self.report({"ERROR"}, f"Writing failed ({ex}); nothing was changed")
+            return {"CANCELLED"}
+        started = [p.owner for p in plans if live.set_live(p.owner, True)]
+        text = f"Live on for {_owner_count(started)}"
+        if fit.skipped:
+            text += f"; {len(fit.skipped)} skipped: " + "; ".join(fit.skipped)
+        self.report({"WARNING"} if fit.skipped else {"INFO"}, text)
+        return {"FINISHED"} if started else {"CANCELLED"}
+
+
+def _owner_count(owners):
+    bones = sum(isinstance(o, bpy.types.PoseBone) for o in owners)
+    counts = {"bone": bones, "object": len(owners) - bones}
+    return actions._count_owners({k: v for k, v in counts.items() if v}) if owners else "nothing"
+
+
 classes = (
     ORIENTKIT_OT_bake_rotation,
     ORIENTKIT_OT_orthonormalize,
     ORIENTKIT_OT_clean_quaternions,
     ORIENTKIT_OT_convert_rotation_mode,
     ORIENTKIT_OT_slerp_keys,
+    ORIENTKIT_OT_slerp_live,
 )

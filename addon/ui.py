@@ -11,6 +11,7 @@ option carries over from one call to the next.
 import bpy
 from bpy.props import EnumProperty, IntProperty, PointerProperty
 
+from . import live
 from .operators import (
     COMPARISON_METHOD_ITEMS,
     MODE_ITEMS,
@@ -124,6 +125,28 @@ class _Bake(_Sidebar):
         row.prop(settings, "step")
         layout.operator("orientkit.bake_rotation", icon="ACTION")
         layout.operator("orientkit.slerp_keys", icon="IPO_BEZIER")
+        _live_rows(layout, context)
+
+
+def _active_owner(context):
+    if context.mode == "POSE":
+        return context.active_pose_bone
+    return context.active_object
+
+
+def _live_rows(layout, context):
+    """Live on/off for the selection, the active owner's state and the last problem found."""
+    row = layout.row(align=True)
+    row.operator("orientkit.slerp_live", text="Live On", icon="PLAY").enable = True
+    row.operator("orientkit.slerp_live", text="Live Off", icon="PAUSE").enable = False
+    owner = _active_owner(context)
+    if owner is not None and getattr(owner, "rotation_mode", None) == "QUATERNION":
+        state = "on" if live.is_live(owner) else "off"
+        layout.label(text=f"Live: {state} ({owner.name})")
+        if state == "on":
+            layout.label(text="Its handles belong to orientkit", icon="INFO")
+    if live.LAST_PROBLEM[0]:
+        layout.label(text=live.LAST_PROBLEM[0], icon="ERROR")
 
 
 class _BakeOptions(_Sidebar):
@@ -218,6 +241,8 @@ def _animation_entries(self, context):
     layout.operator("orientkit.bake_rotation")
     layout.menu("ORIENTKIT_MT_compare")
     layout.operator("orientkit.slerp_keys")
+    layout.operator("orientkit.slerp_live", text="Live Slerp Keys On").enable = True
+    layout.operator("orientkit.slerp_live", text="Live Slerp Keys Off").enable = False
     layout.operator("orientkit.clean_quaternions")
     layout.operator_menu_enum("orientkit.convert_rotation_mode", "mode")
 

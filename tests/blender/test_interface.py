@@ -25,6 +25,7 @@ OPERATORS = (
     "clean_quaternions",
     "convert_rotation_mode",
     "slerp_keys",
+    "slerp_live",
 )
 KEYS = [[0.0, 0.0, 0.0], [0.4, 1.1, -0.3], [1.2, -0.2, 0.9]]
 KEY_FRAMES = [1.0, 11.0, 25.0]
