@@ -274,8 +274,11 @@ def refit(force=False):
                 written += done
             except Exception as ex:  # noqa: BLE001 - one owner's failure never stops the rest
                 _problem(key, f"{key[0]}: {key[2]}: {ex}")
-        for key in [k for k in _cache if k not in live_keys]:
-            del _cache[key]
+        for table in (_cache, PROBLEMS):
+            for key in [k for k in table if k not in live_keys]:
+                del table[key]
+        if not PROBLEMS:
+            LAST_PROBLEM[0] = ""
     finally:
         _busy[0] = False
     return written

@@ -470,6 +470,21 @@ class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
         return self.execute(context)
 
 
+def _quaternion_poll(cls, context):
+    """Slerp Keys and Live: a selected owner in quaternion mode (or an armature object, which
+    stands for its pose bones in Object Mode: armature_owners)."""
+    owners = selected_owners(context)
+    if any(o.rotation_mode == "QUATERNION" or getattr(o, "pose", None) for o in owners):
+        return True
+    if hasattr(cls, "poll_message_set"):
+        cls.poll_message_set(
+            "Select objects, or pose bones in Pose Mode, in Quaternion rotation mode"
+            if owners
+            else "Select objects, or pose bones in Pose Mode"
+        )
+    return False
+
+
 class ORIENTKIT_OT_slerp_keys(_Job, bpy.types.Operator):
     """Make the quaternion keys of the selected objects or pose bones play slerp: signs made
     continuous and Bezier handles set, the keys' frames and values kept"""
@@ -482,19 +497,7 @@ class ORIENTKIT_OT_slerp_keys(_Job, bpy.types.Operator):
 
     tolerance: _angle_tolerance(SLERP_TOLERANCE_DESCRIPTION, actions.DEFAULT_TOLERANCE_DEG, _ONCE)
 
-    @classmethod
-    def poll(cls, context):
-        owners = selected_owners(context)
-        # An armature object in Object Mode stands for its pose bones (armature_owners).
-        if any(o.rotation_mode == "QUATERNION" or getattr(o, "pose", None) for o in owners):
-            return True
-        if hasattr(cls, "poll_message_set"):
-            cls.poll_message_set(
-                "Select objects, or pose bones in Pose Mode, in Quaternion rotation mode"
-                if owners
-                else "Select objects, or pose bones in Pose Mode"
-            )
-        return False
+    poll = classmethod(_quaternion_poll)
 
     def invoke(self, context, event):
         _fill_unset(self, _settings(context), ("tolerance",))
@@ -518,7 +521,7 @@ class ORIENTKIT_OT_slerp_live(bpy.types.Operator):
         options=_ONCE,
     )
 
-    poll = ORIENTKIT_OT_slerp_keys.poll
+    poll = classmethod(_quaternion_poll)
 
     def execute(self, context):
         ok, error = native.load()

@@ -234,6 +234,25 @@ class TestLiveHandler(LiveTestCase):
 
 
 class TestLiveSwitch(LiveTestCase):
+    def test_handlers_registered_once_and_persistent(self):
+        for handlers, handler in self.live._HANDLERS:
+            self.assertEqual([h for h in handlers if h is handler], [handler])
+            names = [getattr(h, "__module__", "") + "." + h.__name__ for h in handlers]
+            self.assertEqual(names.count(handler.__module__ + "." + handler.__name__), 1)
+            self.assertTrue(hasattr(handler, "_bpy_persistent"))  # @persistent
+
+    def test_enable_refits_every_managed_owner(self):
+        obj = self.live_object("Q")
+        self.live.unregister()
+        try:
+            set_key(obj, 2, turned_key(obj, 2))
+            expected = self.reference(obj)
+            self.assertEqual(self.update(), 0)  # no handler: nothing refitted
+        finally:
+            self.live.register()
+        self.assert_refit(obj, expected)
+        self.assertEqual(self.update(), 0)
+
     def test_on_fits_and_off_stops_managing(self):
         self.assertFalse(bpy.ops.orientkit.slerp_live.poll())
         obj = self.live_object("Q", on=False)
