@@ -138,37 +138,34 @@ def set_live(owner, on):
 
 
 def _state(curves):
-    """co, handles and interpolation of each F-curve (float32 / int32 buffers)."""
-    state = []
-    for curve in curves:
-        if curve is None:
-            state.append(None)
+    """co, handles and interpolation of the F-curves: (key counts, one float32 buffer of every
+    curve's co, handle_left and handle_right, one int32 buffer of their interpolations), each
+    curve read by foreach_get into its own slices."""
+    counts = tuple(-1 if c is None else len(c.keyframe_points) for c in curves)
+    keys = sum(max(n, 0) for n in counts)
+    floats = np.empty(6 * keys, dtype=np.float32)
+    modes = np.empty(keys, dtype=np.int32)
+    at = 0
+    for curve, n in zip(curves, counts, strict=True):
+        if n <= 0:
             continue
         points = curve.keyframe_points
-        n = len(points)
-        co = np.empty(2 * n, dtype=np.float32)
-        left = np.empty(2 * n, dtype=np.float32)
-        right = np.empty(2 * n, dtype=np.float32)
-        modes = np.empty(n, dtype=np.int32)
-        points.foreach_get("co", co)
-        points.foreach_get("handle_left", left)
-        points.foreach_get("handle_right", right)
-        points.foreach_get("interpolation", modes)
-        state.append((co, left, right, modes))
-    return tuple(state)
+        base = 6 * at
+        for k, name in enumerate(("co", "handle_left", "handle_right")):
+            points.foreach_get(name, floats[base + 2 * n * k : base + 2 * n * (k + 1)])
+        points.foreach_get("interpolation", modes[at : at + n])
+        at += n
+    return counts, floats, modes
 
 
 def _same(a, b):
-    if a is None or b is None or len(a) != len(b):
-        return False
-    for x, y in zip(a, b, strict=True):
-        if x is None or y is None:
-            if x is not y:
-                return False
-            continue
-        if not all(np.array_equal(u, v) for u, v in zip(x, y, strict=True)):
-            return False
-    return True
+    return (
+        a is not None
+        and b is not None
+        and a[0] == b[0]
+        and np.array_equal(a[1], b[1])
+        and np.array_equal(a[2], b[2])
+    )
 
 
 def _curves(action_id, path):
