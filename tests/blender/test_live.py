@@ -285,6 +285,25 @@ class TestLiveSwitch(LiveTestCase):
         self.assertEqual(bpy.ops.ed.redo(), {"FINISHED"})
         self.assertTrue(self.live.is_live(bpy.data.objects["Q"]))
 
+    def test_undo_and_redo_end_in_a_refit(self):
+        obj = self.live_object("Q")
+        bpy.ops.ed.undo_push(message="orientkit test: live")
+        start = curve_state(obj)
+        set_key(obj, 2, turned_key(obj, 2))
+        self.assertEqual(self.update(), 1)
+        fitted = curve_state(obj)
+        bpy.ops.ed.undo_push(message="orientkit test: edited")
+        self.assertEqual(bpy.ops.ed.undo(), {"FINISHED"})
+        self.update()
+        obj = bpy.data.objects["Q"]
+        self.assertTrue(self.live.is_live(obj))
+        self.assertEqual(curve_state(obj), start)
+        self.assertEqual(self.update(), 0)
+        self.assertEqual(bpy.ops.ed.redo(), {"FINISHED"})
+        self.update()
+        self.assertEqual(curve_state(bpy.data.objects["Q"]), fitted)
+        self.assertEqual(self.update(), 0)
+
     def test_saved_and_reopened(self):
         obj = self.live_object("Q")
         self.live_object("Off", 1, on=False)
