@@ -34,7 +34,7 @@ import bpy
 import numpy as np
 
 from . import fcurves, native, slerp_keys
-from .actions import DEFAULT_TOLERANCE_DEG, Summary, owner_label
+from .actions import DEFAULT_TOLERANCE_DEG, owner_label
 
 PROPERTY = "orientkit_live"
 DATA_PROP = "rotation_quaternion"
@@ -250,9 +250,14 @@ def refit(force=False):
     _busy[0] = True
     written = 0
     try:
+        try:
+            sets = managed_sets()
+        except Exception as ex:  # noqa: BLE001 - e.g. bpy.data not readable yet
+            print(f"orientkit live: the managed owners could not be read ({ex})")
+            return 0
         live_keys = set()
         modal = None
-        for key, owner, id_, action in managed_sets():
+        for key, owner, id_, action in sets:
             live_keys.add(key)
             try:
                 if owner is None:
@@ -283,7 +288,6 @@ def refit(force=False):
 
 def _refit_one(ok, key, owner, state, modal):
     label = owner_label(owner)
-    summary = Summary("slerp_keys")
     fit = slerp_keys.SlerpSummary("slerp_keys")
     try:
         plans = slerp_keys.plan_slerp_keys(ok, [owner], TOLERANCE, fit)
@@ -293,7 +297,7 @@ def _refit_one(ok, key, owner, state, modal):
         return 0
     if not plans:
         _cache[key] = state
-        reasons = "; ".join(fit.skipped + summary.skipped) or f"{label}: nothing to fit"
+        reasons = "; ".join(fit.skipped) or f"{label}: nothing to fit"
         _problem(key, reasons)
         return 0
     if modal and (fit.keys_added or fit.channel_keys):
@@ -364,9 +368,9 @@ def register():
             handlers.remove(old)
         handlers.append(handler)
     STATS.reset()
-    try:
+    if isinstance(bpy.data, bpy.types.BlendData):
         refit(force=True)
-    except AttributeError:  # bpy.data is not readable while Blender starts: after it
+    else:  # bpy.data is not readable while Blender starts and enables add-ons: just after
         bpy.app.timers.register(_refit_after_enable, first_interval=0.0)
 
 
