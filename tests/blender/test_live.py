@@ -329,6 +329,7 @@ class TestLiveSwitch(LiveTestCase):
                 "obj = bpy.data.objects['Q']\n"
                 "anim = obj.animation_data\n"
                 "print('ADDONS', json.dumps(sorted(bpy.context.preferences.addons.keys())))\n"
+                "print('SWITCH', json.dumps(anim.action.get('orientkit_live')))\n"
                 "curves = []\n"
                 "for i in range(4):\n"
                 "    bag = anim.action\n"
@@ -344,9 +345,11 @@ class TestLiveSwitch(LiveTestCase):
         lines = {
             ln.split(" ", 1)[0]: ln.split(" ", 1)[1]
             for ln in done.stdout.splitlines()
-            if ln.startswith(("ADDONS ", "SAMPLES "))
+            if ln.startswith(("ADDONS ", "SWITCH ", "SAMPLES "))
         }
         self.assertFalse(any("orientkit" in a for a in json.loads(lines["ADDONS"])))
+        # The switch is in the file, plain data any Blender reads.
+        self.assertTrue(json.loads(lines["SWITCH"]).endswith("\trotation_quaternion"))
         elsewhere = np.array(json.loads(lines["SAMPLES"]))
         angles = helpers.quat_angle(elsewhere, played)
         self.assertLess(float(np.degrees(angles).max()), 1e-6)
