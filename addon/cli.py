@@ -140,7 +140,7 @@ def _package():
     )
 
 
-def _owners(bpy, actions, args):
+def _owners(bpy, keys, args):
     """The job's owners in the open file (see the module docstring); LookupError names an
     object or bone that is not there."""
     if not args.objects:
@@ -166,11 +166,11 @@ def _owners(bpy, actions, args):
         if obj.type != "ARMATURE" or obj.pose is None:
             owners.append(obj)
             continue
-        if not keyframes or actions.has_rotation_keys(obj):
+        if not keyframes or keys.has_rotation_keys(obj):
             owners.append(obj)
         for bone in obj.pose.bones:
             if names is None:
-                if not keyframes or actions.has_rotation_keys(bone):
+                if not keyframes or keys.has_rotation_keys(bone):
                     owners.append(bone)
             elif bone.name in names:
                 owners.append(bone)
@@ -222,9 +222,9 @@ def plan_outputs(args):
     return plan
 
 
-def process_file(bpy, ok, actions, transaction, args, path, target):
+def process_file(bpy, args, path, target):
     """One input: open, plan and write the job (jobs), save atomically to `target`. Returns its
-    JSON record."""
+    JSON record. The native module is loaded already (`_load_error`)."""
     record = {"file": path, "ok": False, "output": target}
     try:
         bpy.ops.wm.open_mainfile(filepath=path, load_ui=False)
@@ -233,11 +233,11 @@ def process_file(bpy, ok, actions, transaction, args, path, target):
         record["retry"] = False
         return record
     try:
-        options = job_options(importlib.import_module(_package().__name__ + ".jobs"), args)
-        owners = _owners(bpy, actions, args)
-        with transaction.Transaction(owners, options.in_place):
-            summary = options.plan(ok, owners).write()
-        actions.remove_replaced_bakes(summary)
+        options = job_options(_module("jobs"), args)
+        owners = _owners(bpy, _module("keys"), args)
+        with _module("transaction").Transaction(owners, options.in_place):
+            summary = options.plan(owners).write()
+        _module("rebake").remove_replaced_bakes(summary)
     except (LookupError, ValueError) as ex:
         record["error"] = str(ex)
         record["retry"] = False
@@ -320,12 +320,14 @@ def _isolated(args, path, target):
     }
 
 
-def _load(package):
-    native = importlib.import_module(package + ".native")
-    actions = importlib.import_module(package + ".actions")
-    transaction = importlib.import_module(package + ".transaction")
-    ok, error = native.load()
-    return ok, error, actions, transaction
+def _module(name):
+    """One of the add-on's modules, by name ("jobs"): this file also runs as a script."""
+    return importlib.import_module(f"{_package().__name__}.{name}")
+
+
+def _load_error():
+    """None once the native module is loaded, else the message saying why it is not."""
+    return _module("native").load()[1]
 
 
 def _worker(spec_path):
@@ -335,8 +337,8 @@ def _worker(spec_path):
     with open(spec_path, encoding="utf-8") as src:
         spec = json.load(src)
     args = argparse.Namespace(**spec["args"])
-    ok, error, actions, transaction = _load(_package().__name__)
-    if ok is None:
+    error = _load_error()
+    if error is not None:
         record = {
             "file": spec["file"],
             "ok": False,
@@ -345,7 +347,7 @@ def _worker(spec_path):
             "retry": True,
         }
     else:
-        record = process_file(bpy, ok, actions, transaction, args, spec["file"], spec["output"])
+        record = process_file(bpy, args, spec["file"], spec["output"])
     with open(spec["record"], "w", encoding="utf-8") as out:
         json.dump(record, out)
     return 0 if record["ok"] else 1
@@ -368,8 +370,8 @@ def main(argv):
     if args.output and len(args.files) != 1:
         print("orientkit: --output takes exactly one input file", file=sys.stderr)
         return 2
-    ok, error, actions, transaction = _load(_package().__name__)
-    if ok is None:
+    error = _load_error()
+    if error is not None:
         print(error, file=sys.stderr)
         return 1
     records = []
@@ -380,7 +382,7 @@ def main(argv):
                     {"file": path, "ok": False, "output": target, "error": problem, "retry": retry}
                 )
             elif args.no_isolate:
-                records.append(process_file(bpy, ok, actions, transaction, args, path, target))
+                records.append(process_file(bpy, args, path, target))
             else:
                 records.append(_isolated(args, path, target))
             state = "ok" if records[-1]["ok"] else "FAILED: " + records[-1]["error"]

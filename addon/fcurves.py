@@ -1,8 +1,5 @@
-"""F-curve I/O: find, read and write the rotation keys of objects and pose bones.
-
-No mathematics here (the native module does that): this module only moves key values between
-Blender's F-curves and numpy arrays, in bulk (`foreach_get`/`foreach_set`, never per-key
-`keyframe_insert`).
+"""Where the rotation keys of objects and pose bones live: their F-curves, the actions and
+channel groups holding them, and whether they may be written (the keys themselves are `keys`).
 
 Where the F-curves live is chosen by feature, never by version number:
 
@@ -22,17 +19,11 @@ its current `rotation_mode`:
     XYZ ... ZYX  rotation_euler        3 channels [x, y, z] (by axis, whatever the order)
 
 Pose bones use `pose.bones["<name>"].<property>` on the armature object's action.
-
-Keys are written with Blender's default handles (AUTO_CLAMPED, what `keyframe_points.add` gives
-and `fcurve.update()` recalculates): handle types are not set through `foreach_set` because
-Blender 3.4 silently ignores `foreach_set("handle_left_type", ...)` (and `foreach_get` returns
-garbage), while `interpolation` works in both.
 """
 
 from dataclasses import dataclass
 
 import bpy
-import numpy as np
 
 
 def _has_slotted_actions():
@@ -48,26 +39,11 @@ def _has_slotted_actions():
 
 SLOTTED_ACTIONS = _has_slotted_actions()
 
-# Keyframe.interpolation identifiers -> the integers foreach_get/foreach_set use, read from RNA
-# (CONSTANT 0, LINEAR 1, BEZIER 2 in both 3.4 and 5.0).
-INTERPOLATION = {
-    item.identifier: item.value
-    for item in bpy.types.Keyframe.bl_rna.properties["interpolation"].enum_items
-}
-
-# Which integers are interpolation codes (a lookup table for checking code arrays).
-_VALID_CODE = np.zeros(max(INTERPOLATION.values()) + 1, dtype=bool)
-_VALID_CODE[list(INTERPOLATION.values())] = True
-_ALL_VALID = bool(_VALID_CODE.all())
-
-# Keys closer than this (frames) are merged into one when Blender updates an F-curve
-# (BEZT_BINARYSEARCH_THRESH): planned keys keep at least this far apart.
-KEY_MERGE_FRAMES = 0.01
-
 # Blender's own channel groups for keyed transforms.
 OBJECT_GROUP = "Object Transforms"
 
-_EULER_MODES = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
+EULER_MODES = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
+ROTATION_MODES = ("QUATERNION", "AXIS_ANGLE", *EULER_MODES)
 
 
 def rotation_property(mode):
@@ -80,7 +56,7 @@ def rotation_property(mode):
         return "rotation_quaternion", 4
     if mode == "AXIS_ANGLE":
         return "rotation_axis_angle", 4
-    if mode in _EULER_MODES:
+    if mode in EULER_MODES:
         return "rotation_euler", 3
     raise ValueError(f"unknown rotation_mode {mode!r}")
 
@@ -250,238 +226,6 @@ def remove_fcurves(channels):
     return removed
 
 
-@dataclass(frozen=True)
-class Keys:
-    """All keys of one F-curve, in key order (increasing frames after `fcurve.update()`).
-
-    frames, values: float64 arrays (n,), exactly the stored float32 numbers. interpolation: int
-    array (n,) of `INTERPOLATION` values; key i's interpolation applies from key i to key i+1.
-    """
-
-    frames: np.ndarray
-    values: np.ndarray
-    interpolation: np.ndarray
-
-
-def read_keys(fcurve):
-    """Read every key of `fcurve` in one `foreach_get` per attribute; returns Keys."""
-    points = fcurve.keyframe_points
-    n = len(points)
-    co = np.empty(2 * n, dtype=np.float64)
-    points.foreach_get("co", co)
-    interpolation = np.empty(n, dtype=np.int32)
-    points.foreach_get("interpolation", interpolation)
-    co = co.reshape(n, 2)
-    return Keys(co[:, 0].copy(), co[:, 1].copy(), interpolation)
-
-
-def read_handles(fcurve):
-    """(left, right) handle positions of every key, (n, 2) float64 arrays of (frame, value)."""
-    points = fcurve.keyframe_points
-    n = len(points)
-    left = np.empty(2 * n, dtype=np.float64)
-    right = np.empty(2 * n, dtype=np.float64)
-    points.foreach_get("handle_left", left)
-    points.foreach_get("handle_right", right)
-    return left.reshape(n, 2), right.reshape(n, 2)
-
-
-def key_frames(fcurves):
-    """Sorted union (float64 array) of the frames keyed on the given F-curves (None skipped)."""
-    frames = [read_keys(fcurve).frames for fcurve in fcurves if fcurve is not None]
-    return np.unique(np.concatenate(frames)) if frames else np.empty(0)
-
-
-def write_keys(
-    fcurve, frames=None, values=None, interpolation="LINEAR", handles=None, buffers=None
-):
-    """Replace every key of `fcurve` with keys at `frames` holding `values`.
-
-    buffers: instead of frames, values, interpolation and handles, a (co, interpolation) pair
-    or (co, interpolation, handle_left, handle_right) tuple made and checked beforehand by
-    `key_buffers` or `channel_buffers` (a bake makes them while it plans, so that writing is
-    Blender's work only).
-
-    handles: None (Blender's default AUTO_CLAMPED handles, recalculated), or a pair
-    (left, right) of (n, 2) arrays of (frame, value): the handles are then written as given with
-    FREE handle types, so Blender never recalculates them.
-
-    frames, values: array-likes of shape (n,), n >= 1; frames strictly increasing and finite,
-    values finite. Both are stored as float32 (Blender's key storage). interpolation: one
-    `Keyframe.interpolation` identifier for all keys ('LINEAR', 'CONSTANT', 'BEZIER', ...), or a
-    sequence of n identifiers or `INTERPOLATION` integers, one per key.
-
-    One `keyframe_points.add(n)`, one `foreach_set("co", ...)` and one
-    `foreach_set("interpolation", ...)`, then `fcurve.update()` (which recalculates the default
-    AUTO_CLAMPED handles). Raises ValueError, leaving the F-curve untouched, on bad input; the
-    caller checks `fcurve.lock` (see `skip_reason`).
-    """
-    if buffers is not None:
-        _write_buffers(fcurve, *buffers)
-        return
-    label = f"{fcurve.data_path}[{fcurve.array_index}]"
-    _write_buffers(fcurve, *_key_buffers(frames, values, interpolation, label, handles))
-
-
-def write_channels(channels, frames, values, interpolation="LINEAR"):
-    """Write all rotation channels of an owner: `values` is (n, channels.count), one column per
-    array index; frames and interpolation as in `write_keys`. Missing F-curves are created.
-    Everything is validated before the first write (ValueError). Returns the F-curves."""
-    values = np.asarray(values, dtype=np.float64)
-    if values.ndim != 2 or values.shape[1] != channels.count:
-        raise ValueError(
-            f"{channels.data_path}: values must have shape (n, {channels.count}), "
-            f"got {values.shape}"
-        )
-    buffers = [
-        _key_buffers(frames, column, interpolation, f"{channels.data_path}[{i}]")
-        for i, column in enumerate(values.T)
-    ]
-    fcurves = ensure_fcurves(channels)
-    for fcurve, (co, modes) in zip(fcurves, buffers, strict=True):
-        _write_buffers(fcurve, co, modes)
-    return fcurves
-
-
-def key_buffers(frames, values, interpolation="LINEAR", label="keys"):
-    """The checked foreach_set buffers of keys, for `write_keys(fcurve, buffers=...)`: float32
-    (n*2,) "co" and int32 (n,) "interpolation". Arguments and errors as in `write_keys` (no
-    handles); `label` names the keys in error messages."""
-    return _key_buffers(frames, values, interpolation, label)
-
-
-def channel_buffers(frames, values, interpolation="LINEAR", label="keys", handles=None):
-    """`key_buffers` of every channel of an owner at once, for keys at the same frames:
-    values (n, C) -> C tuples (co, interpolation), frames and interpolation checked once. The C
-    "co" buffers are rows of one float32 (C, n*2) block; the interpolation buffer is shared.
-
-    handles: None, or (left, right), each (n, C, 2) of (frame, value): each tuple then also
-    holds the channel's float32 "handle_left" and "handle_right" buffers, written with FREE
-    handle types (as `write_keys` does with handles)."""
-    frames = np.asarray(frames, dtype=np.float64)
-    values = np.asarray(values, dtype=np.float64)
-    n = len(frames) if frames.ndim == 1 else 0
-    if n == 0 or values.ndim != 2 or len(values) != n:
-        raise ValueError(
-            f"{label}: frames (n,) and values (n, C) with n >= 1 needed, "
-            f"got {frames.shape} and {values.shape}"
-        )
-    if not (np.isfinite(frames).all() and np.isfinite(values).all()):
-        raise ValueError(f"{label}: frames and values must be finite")
-    if not (np.diff(frames) > 0).all():
-        raise ValueError(f"{label}: frames must strictly increase")
-    modes = _interpolation_codes(interpolation, n, label)
-    co = np.empty((values.shape[1], n, 2), dtype=np.float32)
-    co[:, :, 0] = frames
-    co[:, :, 1] = values.T
-    if handles is None:
-        return [(row.ravel(), modes) for row in co]
-    shape = (n, values.shape[1], 2)
-    left, right = (np.asarray(h, dtype=np.float32) for h in handles)
-    if left.shape != shape or right.shape != shape:
-        raise ValueError(
-            f"{label}: handles must be two {shape} arrays, got {left.shape} and {right.shape}"
-        )
-    if not (np.isfinite(left).all() and np.isfinite(right).all()):
-        raise ValueError(f"{label}: handles must be finite")
-    # Per channel one contiguous (n*2,) buffer of each side.
-    left, right = (np.ascontiguousarray(h.transpose(1, 0, 2)) for h in (left, right))
-    return [
-        (row.ravel(), modes, hl.ravel(), hr.ravel())
-        for row, hl, hr in zip(co, left, right, strict=True)
-    ]
-
-
-def _key_buffers(frames, values, interpolation, label, handles=None):
-    """Validate keys; return the float32 (n*2,) "co" and int32 (n,) "interpolation" buffers,
-    and with handles ((n, 2) each) the "handle_left" and "handle_right" ones."""
-    frames = np.asarray(frames, dtype=np.float64)
-    values = np.asarray(values, dtype=np.float64)
-    n = len(frames) if frames.ndim == 1 else 0
-    if n == 0 or values.shape != frames.shape:
-        raise ValueError(
-            f"{label}: frames and values must have the same shape (n,) with n >= 1, "
-            f"got {frames.shape} and {values.shape}"
-        )
-    if handles is not None:  # one channel: (n, 1, 2) each, as channel_buffers takes them
-        handles = tuple(np.asarray(h, dtype=np.float64).reshape(-1, 1, 2) for h in handles)
-    return channel_buffers(frames, values[:, None], interpolation, label, handles)[0]
-
-
-def _interpolation_codes(interpolation, n, label):
-    """The int32 (n,) "interpolation" buffer of one identifier, or of n identifiers or integers
-    (an integer array is checked in one pass, without a Python loop over the keys)."""
-    if isinstance(interpolation, str):
-        if interpolation not in INTERPOLATION:
-            raise ValueError(f"{label}: unknown interpolation {interpolation!r}")
-        return np.full(n, INTERPOLATION[interpolation], dtype=np.int32)
-    if len(interpolation) != n:
-        raise ValueError(f"{label}: interpolation needs {n} entries, got {len(interpolation)}")
-    codes = np.asarray(interpolation)
-    if codes.dtype.kind in "iu":
-        # The codes are 0..12 in 3.4 and 5.0: a range check is enough there.
-        ok = codes.min() >= 0 and codes.max() < len(_VALID_CODE)
-        ok = ok and (_ALL_VALID or _VALID_CODE[codes].all())
-        if not ok:
-            inside = (codes >= 0) & (codes < len(_VALID_CODE))
-            bad = np.flatnonzero(~inside | ~_VALID_CODE[np.where(inside, codes, 0)])[0]
-            raise ValueError(f"{label}: unknown interpolation {interpolation[bad]!r}")
-        return codes.astype(np.int32, copy=False)
-    valid = set(INTERPOLATION.values())
-    modes = []
-    for mode in interpolation:
-        value = INTERPOLATION.get(mode) if isinstance(mode, str) else int(mode)
-        if value not in valid:
-            raise ValueError(f"{label}: unknown interpolation {mode!r}")
-        modes.append(value)
-    return np.asarray(modes, dtype=np.int32)
-
-
-def _write_buffers(fcurve, co, modes, left=None, right=None):
-    points = fcurve.keyframe_points
-    points.clear()
-    points.add(len(modes))
-    points.foreach_set("co", co)
-    points.foreach_set("interpolation", modes)
-    if left is not None:
-        _set_free_handles(points)
-        points.foreach_set("handle_left", left)
-        points.foreach_set("handle_right", right)
-    fcurve.update()
-
-
-_HANDLE_FREE = bpy.types.Keyframe.bl_rna.properties["handle_left_type"].enum_items["FREE"].value
-
-
-def _set_free_handles(points):
-    """FREE handle types on every key: one foreach_set each where Blender honours it (5.0);
-    Blender 3.4 silently ignores foreach_set on handle types, so there it is set key by key."""
-    free = np.full(len(points), _HANDLE_FREE, dtype=np.int32)
-    points.foreach_set("handle_left_type", free)
-    points.foreach_set("handle_right_type", free)
-    if len(points) and points[0].handle_left_type != "FREE":
-        for point in points:
-            point.handle_left_type = "FREE"
-            point.handle_right_type = "FREE"
-
-
-def evaluate_channels(channels, frames):
-    """What Blender's F-curves give for the owner's rotation at `frames`: (S, count) float64.
-
-    A channel without an F-curve holds the owner's current property value. Drivers, NLA and
-    constraints are not applied (this reads the action only).
-    """
-    frames = np.asarray(frames, dtype=np.float64).ravel()
-    current = np.asarray(getattr(channels.owner, channels.prop), dtype=np.float64)
-    result = np.empty((len(frames), channels.count))
-    for i, fcurve in enumerate(find_fcurves(channels)):
-        if fcurve is None:
-            result[:, i] = current[i]
-        else:
-            result[:, i] = [fcurve.evaluate(frame) for frame in frames]
-    return result
-
-
 # The name of an action orientkit makes for an ID: "<the previous action's name> (orientkit)".
 ACTION_SUFFIX = " (orientkit)"
 
@@ -574,25 +318,26 @@ def skip_reason(channels, curves=None, state=None):
     if state is None:
         state = IdState(channels.id)
     if state.linked:
-        return f"{_owner_label(channels)}: linked or library-override data cannot be edited"
+        return f"{owner_label(channels.owner)}: linked or library-override data cannot be edited"
     if state.action_linked:
         return (
-            f"{_owner_label(channels)}: its action '{state.action.name}' is linked or a "
+            f"{owner_label(channels.owner)}: its action '{state.action.name}' is linked or a "
             "library override"
         )
     if state.tweak:
-        return f"{_owner_label(channels)}: the NLA is in tweak mode"
+        return f"{owner_label(channels.owner)}: the NLA is in tweak mode"
     if state.drivers is not None and (driven := _driven(channels, state.drivers)):
-        return f"{_owner_label(channels)}: {channels.prop} {driven} is driven by drivers"
+        return f"{owner_label(channels.owner)}: {channels.prop} {driven} is driven by drivers"
     if curves is None:
         curves = find_fcurves(channels, state.collection)
     if locked := locked_fcurves(curves):
         indices = [f.array_index for f in locked]
-        return f"{_owner_label(channels)}: {channels.prop} {indices} is locked"
+        return f"{owner_label(channels.owner)}: {channels.prop} {indices} is locked"
     return None
 
 
-def _owner_label(channels):
-    if isinstance(channels.owner, bpy.types.PoseBone):
-        return f"{channels.id.name}: {channels.owner.name}"
-    return channels.id.name
+def owner_label(owner):
+    """How reports name an owner: the object's name, or "<armature object>: <bone>"."""
+    if isinstance(owner, bpy.types.PoseBone):
+        return f"{owner.id_data.name}: {owner.name}"
+    return owner.name

@@ -3,9 +3,10 @@
 Each job has one options dataclass: its field names are the operator's property names and the
 command line's flags (underscores as dashes), with the same defaults; angles are radians here as
 in the operators (the command line takes degrees and converts). Building the options validates
-them (ValueError says what is wrong). `options.plan(ok, owners, summary)` reads and computes
+them (ValueError says what is wrong). `options.plan(owners, summary)` reads and computes
 everything (nothing written; ValueError on invalid keys), and the plan's `write()` writes it,
-inside a transaction.Transaction(owners, options.in_place).
+inside a transaction.Transaction(owners, options.in_place). Each job's code is its own module
+(bake, repair, convert, clean); `summary_class` is the summary it reports in.
 
 The operators' properties that are not options are interface choices: `UI_ONLY` names them and
 says which options they fill.
@@ -14,15 +15,16 @@ says which options they fill.
 import math
 from dataclasses import MISSING, dataclass, field, fields
 
-from . import actions, native
+from . import bake, clean, convert, fcurves, keys, native, repair
+from .summary import Summary
 
 
 def _names(attribute, default):
     """The upper-case names (the add-on's spelling) of one of the native module's name dicts,
     e.g. METHODS; without the native module (every job then reports why it does not load) the
     default alone."""
-    ok, _ = native.load()
-    return tuple(name.upper() for name in getattr(ok, attribute)) if ok else (default,)
+    names = native.names(attribute)
+    return tuple(name.upper() for name in names) if names is not None else (default,)
 
 
 BAKE_METHODS = _names("METHODS", "SLERP")
@@ -68,10 +70,11 @@ class Plan:
 @dataclass(frozen=True)
 class BakeOptions:
     """bake_rotation: slerp/squad/... orientations between the rotation keys, baked onto the
-    owners' rotation channels (see actions.plan_bake)."""
+    owners' rotation channels (see bake.plan_bake)."""
 
     job = "bake_rotation"
     command = "bake"
+    summary_class = bake.BakeSummary
 
     method: str = _option(
         "SLERP",
@@ -86,9 +89,9 @@ class BakeOptions:
     )
     step: int = _option(1, "frames between the LINEAR keys of --tolerance 0")
     tolerance: float = _option(
-        math.radians(actions.DEFAULT_TOLERANCE_DEG),
+        math.radians(bake.DEFAULT_TOLERANCE_DEG),
         "largest angle in degrees to the exact motion at every time: the fewest BEZIER keys "
-        f"within it (default {actions.DEFAULT_TOLERANCE_DEG}); 0: LINEAR keys every --step "
+        f"within it (default {bake.DEFAULT_TOLERANCE_DEG}); 0: LINEAR keys every --step "
         "frames, exact at the samples only",
         angle=True,
     )
@@ -104,18 +107,18 @@ class BakeOptions:
         "AUTO",
         "with a tolerance: AUTO (default: release the keys of densely keyed owners), KEEP "
         "every original key, RELEASE all but the range ends and stepped segments",
-        choices=actions.ORIGINAL_KEYS,
+        choices=bake.ORIGINAL_KEYS,
     )
     timing: str = _option(
         "UNIFORM",
         "UNIFORM (default) angular speed per segment, or the KEYS' easing",
-        choices=actions.TIMINGS,
+        choices=bake.TIMINGS,
     )
 
     def __post_init__(self):
         _check_choice("method", self.method, BAKE_METHODS)
-        _check_choice("original_keys", self.original_keys, actions.ORIGINAL_KEYS)
-        _check_choice("timing", self.timing, actions.TIMINGS)
+        _check_choice("original_keys", self.original_keys, bake.ORIGINAL_KEYS)
+        _check_choice("timing", self.timing, bake.TIMINGS)
         _check_angle("tolerance", self.tolerance)
         if not self.step >= 1:  # also with a tolerance, which samples every quarter frame
             raise ValueError(f"step must be at least 1 frame, got {self.step}")
@@ -128,21 +131,22 @@ class BakeOptions:
         """The job edits the assigned actions (see transaction.Transaction)."""
         return not self.keep_original
 
-    def plan(self, ok, owners, summary=None):
-        plans, summary = actions.plan_bake(ok, owners, self, summary or actions.Summary(self.job))
+    def plan(self, owners, summary=None):
+        plans, summary = bake.plan_bake(owners, self, summary or self.summary_class())
         return Plan(
             summary,
-            lambda progress: actions.write_plans(plans, summary, self.keep_original, progress),
+            lambda progress: bake.write_bakes(plans, summary, self.keep_original, progress),
         )
 
 
 @dataclass(frozen=True)
 class OrthonormalizeOptions:
     """orthonormalize: the owners' drifted rotation matrices repaired (see
-    actions.orthonormalize_owners)."""
+    repair.orthonormalize_owners)."""
 
     job = "orthonormalize"
     command = "orthonormalize"
+    summary_class = repair.RepairSummary
 
     method: str = _option(
         "NEAREST",
@@ -155,9 +159,9 @@ class OrthonormalizeOptions:
         "default); --no-keep-scale gives every axis length 1",
     )
     scale_tolerance: float = _option(
-        actions.DEFAULT_SCALE_TOLERANCE,
+        repair.DEFAULT_SCALE_TOLERANCE,
         "axis lengths within this of 1 are drift and reset to 1 "
-        f"(default {actions.DEFAULT_SCALE_TOLERANCE}: 1 percent)",
+        f"(default {repair.DEFAULT_SCALE_TOLERANCE}: 1 percent)",
     )
     parent_inverse: bool = _option(
         True, "also repair the objects' parent inverse matrices (default; translation kept)"
@@ -176,27 +180,26 @@ class OrthonormalizeOptions:
 
     in_place = True
 
-    def plan(self, ok, owners, summary=None):
-        pairs, summary = actions.orthonormalize_owners(
-            ok,
+    def plan(self, owners, summary=None):
+        pairs, summary = repair.orthonormalize_owners(
             owners,
             self.method,
             self.keep_scale,
-            summary or actions.Summary(self.job),
+            summary or self.summary_class(),
             scale_tolerance=self.scale_tolerance,
             parent_inverse=self.parent_inverse,
             custom_matrices=self.custom_matrices,
         )
-        keys = []
+        cleaned = []
         if self.animated:
             quaternion_owners = [o for o in owners if o.rotation_mode == "QUATERNION"]
-            keys, _ = actions.plan_clean_quaternions(
-                ok, quaternion_owners, actions.Summary("keys"), continuous=False
+            cleaned, _ = clean.plan_clean_quaternions(
+                quaternion_owners, Summary("keys"), continuous=False
             )
 
         def write(progress):
-            actions.write_matrices(pairs, summary)
-            actions.write_plans(keys, summary, keep_original=False)
+            repair.write_matrices(pairs, summary)
+            keys.write_plans(cleaned, summary)
 
         return Plan(summary, write)
 
@@ -204,35 +207,32 @@ class OrthonormalizeOptions:
 @dataclass(frozen=True)
 class CleanOptions:
     """clean_quaternions: quaternion keys normalized and made sign-continuous (see
-    actions.plan_clean_quaternions). It has no options."""
+    clean.plan_clean_quaternions). It has no options."""
 
     job = "clean_quaternions"
     command = "clean"
+    summary_class = clean.CleanSummary
     in_place = True
 
-    def plan(self, ok, owners, summary=None):
-        plans, summary = actions.plan_clean_quaternions(
-            ok, owners, summary or actions.Summary(self.job)
-        )
-        return Plan(
-            summary,
-            lambda progress: actions.write_plans(plans, summary, False, progress),
-        )
+    def plan(self, owners, summary=None):
+        plans, summary = clean.plan_clean_quaternions(owners, summary or self.summary_class())
+        return Plan(summary, lambda progress: keys.write_plans(plans, summary, progress))
 
 
 @dataclass(frozen=True)
 class ConvertOptions:
     """convert_rotation_mode: the owners' keyed rotation converted to another rotation mode
-    without changing the motion (see actions.plan_convert_rotation_mode)."""
+    without changing the motion (see convert.plan_convert_rotation_mode)."""
 
     job = "convert_rotation_mode"
     command = "convert"
+    summary_class = convert.ConvertSummary
     in_place = True
 
     mode: str = _option(
         "QUATERNION",
-        "the rotation mode to convert to: " + ", ".join(actions.ROTATION_MODES),
-        choices=actions.ROTATION_MODES,
+        "the rotation mode to convert to: " + ", ".join(fcurves.ROTATION_MODES),
+        choices=fcurves.ROTATION_MODES,
     )
     tolerance: float = _option(
         0.0,
@@ -242,16 +242,16 @@ class ConvertOptions:
     )
 
     def __post_init__(self):
-        _check_choice("mode", self.mode, actions.ROTATION_MODES, "rotation mode")
+        _check_choice("mode", self.mode, fcurves.ROTATION_MODES, "rotation mode")
         _check_angle("tolerance", self.tolerance)
 
-    def plan(self, ok, owners, summary=None):
-        summary = summary or actions.Summary(self.job)
+    def plan(self, owners, summary=None):
+        summary = summary or self.summary_class()
         summary.mode = self.mode
-        plans, summary = actions.plan_convert_rotation_mode(
-            ok, owners, self.mode, summary, tolerance=math.degrees(self.tolerance)
+        plans, summary = convert.plan_convert_rotation_mode(
+            owners, self.mode, summary, tolerance=math.degrees(self.tolerance)
         )
-        return Plan(summary, lambda progress: actions.write_conversions(plans, self.mode, summary))
+        return Plan(summary, lambda progress: convert.write_conversions(plans, self.mode, summary))
 
 
 # Every job's options, in the command line's order of jobs.

@@ -10,6 +10,12 @@ The add-on registers even when the package cannot be imported (not built, built 
 Python, a zip for another platform) or is another version than the add-on; operators call
 `load()` in `execute` and report its error message with `self.report({'ERROR'}, message)` and
 return {'CANCELLED'} instead of a traceback.
+
+`load()` is the one place that imports the package and checks its version. The rest of the
+add-on calls it by its own name, `orientkit_native` from this module (`from .native import
+orientkit_native`): to an editor or type checker that is the package itself, whose stubs
+(native/python/orientkit_native/__init__.pyi) document every call; at run time it is the module
+`load()` gave, looked up on each use.
 """
 
 import importlib
@@ -17,6 +23,7 @@ import importlib.util
 import os
 import platform
 import sys
+from typing import TYPE_CHECKING
 
 _NATIVE_NAME = "orientkit_native"
 
@@ -48,6 +55,34 @@ def _import():
     if importlib.util.find_spec(f"{__package__}.{_NATIVE_NAME}") is not None:
         return importlib.import_module(f"{__package__}.{_NATIVE_NAME}")
     return importlib.import_module(_NATIVE_NAME)
+
+
+def names(attribute):
+    """One of the native module's name dicts (e.g. `METHODS`, name -> description), or None
+    where the module does not load (every job then reports why): what the operators' enums and
+    the jobs' choices are made of when the add-on is imported."""
+    module, _ = load()
+    return getattr(module, attribute) if module is not None else None
+
+
+class _Loaded:
+    """The module `load()` gives, attribute by attribute; ImportError with `load()`'s message
+    where it does not load (the operators and the command line call `load()` first and report
+    that message instead)."""
+
+    __slots__ = ()
+
+    def __getattr__(self, name):
+        module, error = load()
+        if module is None:
+            raise ImportError(error)
+        return getattr(module, name)
+
+
+if TYPE_CHECKING:
+    import orientkit_native as orientkit_native
+else:
+    orientkit_native = _Loaded()
 
 
 def _addon_version():

@@ -8,12 +8,12 @@ import math
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
-from . import actions, jobs, native
+from . import bake, convert, fcurves, jobs, keys, native, rebake, repair
 from .transaction import Transaction
 
 
 def _enum_items(names, default):
-    """EnumProperty items of one of the native module's name dicts (e.g. ok.METHODS): the
+    """EnumProperty items of one of the native module's name dicts (e.g. METHODS): the
     upper-case name, its title and its description. Without the native module (the operators
     then only report why it does not load) the default alone."""
     if names is None:
@@ -24,21 +24,11 @@ def _enum_items(names, default):
     )
 
 
-def _names_module():
-    """The native module, for its name dicts, or None where it does not import (the operators
-    then only report why; native.load also checks its version when a job runs)."""
-    try:
-        return native._import()
-    except ImportError:
-        return None
-
-
-_native = _names_module()
 # The production methods (the sidebar's Method: the quaternion methods, INTERPOLATION_METHODS)
 # and the textbook ones kept for comparison (a "Compare" section of their own in the sidebar and
 # the menus).
-_BAKE_ITEMS = _enum_items(_native and _native.METHODS, "SLERP")
-_QUATERNION_METHODS = _native.INTERPOLATION_METHODS if _native else {"slerp": ""}
+_BAKE_ITEMS = _enum_items(native.names("METHODS"), "SLERP")
+_QUATERNION_METHODS = native.names("INTERPOLATION_METHODS") or {"slerp": ""}
 PRODUCTION_METHOD_ITEMS = tuple(i for i in _BAKE_ITEMS if i[0].lower() in _QUATERNION_METHODS)
 COMPARISON_METHOD_ITEMS = tuple(
     (identifier, name, "Comparison: " + description)
@@ -65,10 +55,10 @@ _MODE_DESCRIPTIONS = {
 MODE_ITEMS = tuple(
     (
         mode,
-        actions._mode_name(mode),
+        convert.mode_name(mode),
         _MODE_DESCRIPTIONS.get(mode, f"Euler angles, applied in the order {', '.join(mode)}"),
     )
-    for mode in actions.ROTATION_MODES
+    for mode in fcurves.ROTATION_MODES
 )
 
 ORIGINAL_KEYS_ITEMS = (
@@ -90,7 +80,7 @@ TIMING_ITEMS = (
     ("UNIFORM", "Uniform", "Constant angular speed within each segment"),
     ("KEYS", "Keys", "Slerp path, paced by the easing of the original curves between the keys"),
 )
-ORTHONORMALIZE_METHOD_ITEMS = _enum_items(_native and _native.ORTHO_METHODS, "NEAREST")
+ORTHONORMALIZE_METHOD_ITEMS = _enum_items(native.names("ORTHO_METHODS"), "NEAREST")
 
 # Operator options that hold for one call only: a redo changes them for that call, and Blender
 # does not carry them over to the next call (which starts from the scene's settings).
@@ -128,7 +118,7 @@ def _angle_tolerance(description, degrees, options):
 
 
 def tolerance_property(options=frozenset()):
-    return _angle_tolerance(TOLERANCE_DESCRIPTION, actions.DEFAULT_TOLERANCE_DEG, options)
+    return _angle_tolerance(TOLERANCE_DESCRIPTION, bake.DEFAULT_TOLERANCE_DEG, options)
 
 
 def convert_tolerance_property(options=frozenset()):
@@ -139,7 +129,7 @@ def scale_tolerance_property(options=frozenset()):
     return FloatProperty(
         name="Scale Drift",
         description=SCALE_TOLERANCE_DESCRIPTION,
-        default=actions.DEFAULT_SCALE_TOLERANCE,
+        default=repair.DEFAULT_SCALE_TOLERANCE,
         min=0.0,
         soft_max=0.1,
         precision=3,
@@ -181,7 +171,7 @@ class _Job:
 
     options_class = None  # the job's options (a jobs dataclass)
     # The job reads rotation keys: in Object Mode an armature object without object rotation
-    # keys stands for its pose bones with rotation keys (actions.armature_owners).
+    # keys stands for its pose bones with rotation keys (keys.armature_owners).
     armature_bones = False
     keep_unanimated = False  # such an armature without animated bones stays an owner
 
@@ -198,20 +188,20 @@ class _Job:
         """Show what the plan chose in the operator's properties (the redo panel)."""
 
     def execute(self, context):
-        ok, error = native.load()
-        if ok is None:
+        _, error = native.load()
+        if error is not None:
             self.report({"ERROR"}, error)
             return {"CANCELLED"}
         owners = selected_owners(context)
         if not owners:
             self.report({"WARNING"}, "Nothing selected: select objects, or pose bones in Pose Mode")
             return {"CANCELLED"}
-        summary = actions.Summary(self.options_class.job)
+        summary = self.options_class.summary_class()
         if self.armature_bones and context.mode != "POSE":
-            owners = actions.armature_owners(owners, summary, self.keep_unanimated)
+            owners = keys.armature_owners(owners, summary, self.keep_unanimated)
         try:
             options = self.job_options(context, owners)
-            planned = options.plan(ok, owners, summary)
+            planned = options.plan(owners, summary)
         except ValueError as ex:
             self.report({"ERROR"}, f"{ex}; nothing was changed")
             return {"CANCELLED"}
@@ -226,7 +216,7 @@ class _Job:
             return {"CANCELLED"}
         finally:
             wm.progress_end()
-        actions.remove_replaced_bakes(summary)
+        rebake.remove_replaced_bakes(summary)
         for warning in summary.warnings:
             self.report({"WARNING"}, warning)
         level = {"WARNING"} if summary.skipped else {"INFO"}

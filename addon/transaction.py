@@ -9,6 +9,7 @@ custom properties. The exception then propagates.
 import bpy
 
 from . import fcurves
+from .repair import matrix_property
 
 _ROTATION_PROPS = ("rotation_quaternion", "rotation_axis_angle", "rotation_euler")
 
@@ -117,8 +118,6 @@ def _owner_state(owner):
 
 
 def _is_matrix(value):
-    from .actions import matrix_property
-
     return matrix_property(value) is not None
 
 

@@ -521,7 +521,7 @@ def markdown(results):
         "when the matrix is close to a rotation, the scaled Newton iteration otherwise "
         "(orthonormalize.hpp). The bake makes each owner's float32 foreach_set buffers while "
         "it plans, reading its keys once, and writes each F-curve with one foreach_set of "
-        '"co" and one of "interpolation" (addon/actions.py, addon/fcurves.py).',
+        '"co" and one of "interpolation" (addon/bake.py, addon/keys.py).',
     ]
     cpp = results.get("cpp")
     lines += ["", "## C++: orientkit against Eigen", ""]
@@ -787,7 +787,7 @@ def convert_section(convert):
         "owners' rotation F-curves afterwards. Time: median of "
         f"{convert['repeat']} interleaved rounds, wall clock, each call ending with the "
         "depsgraph update; × = the ratio to Blender's function with bake off / on in the same "
-        "run. The *planning only* rows time `actions.plan_convert_rotation_mode` alone "
+        "run. The *planning only* rows time `convert.plan_convert_rotation_mode` alone "
         "(reading the keys, sampling, converting, fitting; nothing written). Run on "
         f"{convert['date']}, load average {convert['load_average'][0]:.2f} at its start (other "
         "jobs share the machine). `make bench` writes this section with the others; `make "

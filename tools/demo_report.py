@@ -72,7 +72,7 @@ def rotation_keys(orientkit, owners):
     for owner in owners:
         for curve in fc.find_fcurves(fc.rotation_channels(owner)):
             if curve is not None:
-                keys = fc.read_keys(curve)
+                keys = orientkit.keys.read_keys(curve)
                 total += len(keys.frames)
                 frames.update(keys.frames.tolist())
     return total, len(frames)
@@ -393,7 +393,7 @@ def main(argv):
     # The spinner's raw channel values (Blender normalizes them before building the matrix).
     fc = orientkit.fcurves
     spinner = objects["spinner"]["ORIGINAL"]
-    channels = fc.evaluate_channels(fc.rotation_channels(spinner), times)
+    channels = orientkit.keys.evaluate_channels(fc.rotation_channels(spinner), times)
     norms = np.linalg.norm(channels, axis=1)
     keys_q = spinner_keys(ok)
     data["objects"]["spinner"].update(

@@ -116,6 +116,7 @@ class Scene:
         self.kind = kind
         orientkit_suite.fresh_file()
         fc = orientkit_suite.addon_module("fcurves")
+        keys = orientkit_suite.addon_module("keys")
         rng = np.random.default_rng(seed)
         self.key_frames = np.arange(0.0, frames + 0.5, key_step)
         self.frames = np.arange(0.0, frames + 0.5)
@@ -137,7 +138,7 @@ class Scene:
                 bone.rotation_mode = "QUATERNION"
         self.key_quats = [random_walk(rng, len(self.key_frames)) for _ in self.owners]
         for owner, quats in zip(self.owners, self.key_quats, strict=True):
-            fc.write_channels(fc.rotation_channels(owner), self.key_frames, quats, "BEZIER")
+            keys.write_channels(fc.rotation_channels(owner), self.key_frames, quats, "BEZIER")
         if kind == "armature":
             rig = self.owners[0].id_data
             rig.select_set(True)
@@ -173,9 +174,9 @@ def _segments(key_frames, frames):
 def _buffers(frames, values):
     """Per channel, the float32 "co" buffer [frame, value, ...] of LINEAR keys, and the int32
     "interpolation" buffer they share."""
-    fc = orientkit_suite.addon_module("fcurves")
+    keys = orientkit_suite.addon_module("keys")
     n = len(frames)
-    modes = np.full(n, fc.INTERPOLATION["LINEAR"], dtype=np.int32)
+    modes = np.full(n, keys.INTERPOLATION["LINEAR"], dtype=np.int32)
     out = []
     for i in range(values.shape[1]):
         co = np.empty((n, 2), dtype=np.float32)
@@ -216,8 +217,7 @@ def run_bake_jobs(scene):
     """The same bake through the add-on's job functions, as its command line runs them: no
     operator, no undo step, no depsgraph update."""
     jobs = orientkit_suite.addon_module("jobs")
-    ok = orientkit_suite.addon_module("native").load()[0]
-    jobs.BakeOptions(method="SLERP", step=1, tolerance=0.0).plan(ok, scene.owners).write()
+    jobs.BakeOptions(method="SLERP", step=1, tolerance=0.0).plan(scene.owners).write()
     _evaluate()
 
 
@@ -451,9 +451,8 @@ def _operator_bake(tolerance):
 def _fit_error(make_scene, tolerance):
     """The largest error (degrees) the fit measured, through the add-on's job functions."""
     jobs = orientkit_suite.addon_module("jobs")
-    ok = orientkit_suite.addon_module("native").load()[0]
     options = jobs.BakeOptions(method="SLERP", step=1, tolerance=math.radians(tolerance))
-    return options.plan(ok, make_scene().owners).summary.measures["max_error_deg"]
+    return options.plan(make_scene().owners).summary.measures["max_error_deg"]
 
 
 def bench_adaptive(repeat, quick=False):

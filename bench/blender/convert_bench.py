@@ -29,7 +29,7 @@ Contestants, each on a freshly built scene:
                      add-on fits, the key frames among them
 Every contestant ends with the depsgraph update an operator call does, so that each leaves the
 scene evaluated. Two more rows are only timed: orientkit_plan and orientkit_0.01_plan, the
-add-on's planning alone (actions.plan_convert_rotation_mode: reading the keys, sampling,
+add-on's planning alone (convert.plan_convert_rotation_mode: reading the keys, sampling,
 converting, fitting), to show where its time goes; the rest of its operator's time is writing
 the keys, the snapshot it takes to put everything back if writing fails, and the operator call.
 
@@ -290,9 +290,8 @@ def orientkit_plan(target, tolerance):
     reading the keys, sampling, converting and fitting; nothing is written."""
 
     def body(owners):
-        actions = orientkit_suite.addon_module("actions")
-        ok = orientkit_suite.addon_module("native").load()[0]
-        actions.plan_convert_rotation_mode(ok, owners, target, tolerance=tolerance)
+        convert = orientkit_suite.addon_module("convert")
+        convert.plan_convert_rotation_mode(owners, target, tolerance=tolerance)
 
     return body
 
@@ -405,7 +404,7 @@ def main(argv):
     orientkit_suite.INSTALLED = suite_run.install(zip_path, args.dist)
     # orientkit's fit checks the curves at SUBFRAMES times per frame; the measuring times avoid
     # them (and with them the frames, where Blender's bake keys).
-    sampled_per_frame = orientkit_suite.addon_module("actions").SUBFRAMES
+    sampled_per_frame = orientkit_suite.addon_module("sampling").SUBFRAMES
     load_average = os.getloadavg()
     print(f"orientkit convert benchmark: Blender {bpy.app.version_string}, {zip_path.name}")
     cases = dict(list(CASES.items())[:1]) if args.quick else CASES

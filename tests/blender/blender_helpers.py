@@ -274,6 +274,7 @@ class OperatorTestCase(unittest.TestCase):
     def setUp(self):
         suite.fresh_file()
         self.fc = suite.addon_module("fcurves")
+        self.keys = suite.addon_module("keys")
         self.ok = suite.addon_module("native").load()[0]
         self.assertIsNotNone(self.ok)
 
@@ -317,7 +318,7 @@ class OperatorTestCase(unittest.TestCase):
 
     def evaluated(self, owner, frames):
         """Blender's F-curve evaluation of the owner's rotation channels at `frames`."""
-        return self.fc.evaluate_channels(self.fc.rotation_channels(owner), frames)
+        return self.keys.evaluate_channels(self.fc.rotation_channels(owner), frames)
 
     def baked_frames(self, owner):
         """The key frames of each rotation F-curve of the owner; all channels must agree."""

@@ -841,7 +841,7 @@ class TestMocapOptions(CliTestCase):
         run = self.cli("bake", path)
         summary = self.record(run, path)["summary"]
         self.assertEqual(summary["owners"], ["Blocking", "Capture"])
-        tolerance = suite.addon_module("actions").DEFAULT_TOLERANCE_DEG
+        tolerance = suite.addon_module("bake").DEFAULT_TOLERANCE_DEG
         self.assertLessEqual(summary["max_error_deg"], tolerance)
         open_file(path.with_name("capture.orientkit.blend"))
         capture, blocking = bpy.data.objects["Capture"], bpy.data.objects["Blocking"]
@@ -932,7 +932,7 @@ class TestMocapOptions(CliTestCase):
 
     def test_every_bake_option_has_a_flag_with_its_default(self):
         cli = suite.addon_module("cli")
-        actions = suite.addon_module("actions")
+        bake = suite.addon_module("bake")
         parser = cli.build_parser()
         flags = parser._option_string_actions
         args = parser.parse_args(["bake", "shot.blend"])
@@ -955,7 +955,7 @@ class TestMocapOptions(CliTestCase):
         self.assertIsNone(args.tolerance)
         # The operator's tolerance is an angle property (radians), the flag's degrees.
         default = math.degrees(props["tolerance"].default)
-        self.assertAlmostEqual(default, actions.DEFAULT_TOLERANCE_DEG, 5)
+        self.assertAlmostEqual(default, bake.DEFAULT_TOLERANCE_DEG, 5)
 
 
 class TestRegistration(CliTestCase):

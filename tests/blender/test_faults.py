@@ -184,8 +184,8 @@ class TestFailureWhileWriting(base.OperatorTestCase):
     operator reports an ERROR and the scene is exactly as before."""
 
     def inject(self, after):
-        fc = base.suite.addon_module("fcurves")
-        real = fc.write_keys
+        keys = base.suite.addon_module("keys")
+        real = keys.write_keys
         calls = {"n": 0}
 
         def failing(*args, **kwargs):
@@ -194,8 +194,8 @@ class TestFailureWhileWriting(base.OperatorTestCase):
                 raise RuntimeError("injected failure")
             return real(*args, **kwargs)
 
-        fc.write_keys = failing
-        self.addCleanup(setattr, fc, "write_keys", real)
+        keys.write_keys = failing
+        self.addCleanup(setattr, keys, "write_keys", real)
 
     def two_owners(self, mode="XYZ"):
         values = Z_KEYS if mode == "XYZ" else [[1.0, 0, 0, 0], [0.0, 0.0, 0.0, 2.0]]

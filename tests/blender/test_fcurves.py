@@ -1,5 +1,6 @@
-"""The F-curve I/O layer (addon/fcurves.py) in a real Blender: every rotation mode, objects and
-pose bones, slotted (4.4+) and legacy actions, new actions, and the skip checks."""
+"""The F-curve I/O layer (addon/fcurves.py, addon/keys.py) in a real Blender: every rotation
+mode, objects and pose bones, slotted (4.4+) and legacy actions, new actions, and the skip
+checks."""
 
 import tempfile
 import unittest
@@ -48,6 +49,7 @@ class FCurveTestCase(unittest.TestCase):
     def setUp(self):
         suite.fresh_file()
         self.fc = suite.addon_module("fcurves")
+        self.keys = suite.addon_module("keys")
 
     def owners(self, mode):
         """An object and a pose bone, both in rotation `mode`."""
@@ -58,10 +60,10 @@ class FCurveTestCase(unittest.TestCase):
         return obj, bone
 
     def assert_keys(self, fcurve, values, interpolation):
-        keys = self.fc.read_keys(fcurve)
+        keys = self.keys.read_keys(fcurve)
         np.testing.assert_array_equal(keys.frames, FRAMES.astype(np.float32))
         np.testing.assert_array_equal(keys.values, values.astype(np.float32))
-        expected = [self.fc.INTERPOLATION[name] for name in interpolation]
+        expected = [self.keys.INTERPOLATION[name] for name in interpolation]
         np.testing.assert_array_equal(keys.interpolation, expected)
         self.assertEqual([k.interpolation for k in fcurve.keyframe_points], list(interpolation))
         # What Blender evaluates at a key is the key's value (float32).
@@ -74,7 +76,7 @@ class TestChannels(FCurveTestCase):
         # foreach_set("interpolation") takes these integers; they are read from RNA and must be
         # the same in every supported Blender.
         for name, value in {"CONSTANT": 0, "LINEAR": 1, "BEZIER": 2}.items():
-            self.assertEqual(self.fc.INTERPOLATION[name], value)
+            self.assertEqual(self.keys.INTERPOLATION[name], value)
 
     def test_rotation_property_per_mode(self):
         self.assertEqual(self.fc.rotation_property("QUATERNION"), ("rotation_quaternion", 4))
@@ -121,7 +123,7 @@ class TestWriteRead(FCurveTestCase):
                 for seed, owner in enumerate(self.owners(mode)):
                     channels = self.fc.rotation_channels(owner)
                     values = key_values(channels.count, seed)
-                    written = self.fc.write_channels(channels, FRAMES, values, KEY_INTERPOLATION)
+                    written = self.keys.write_channels(channels, FRAMES, values, KEY_INTERPOLATION)
                     found = self.fc.find_fcurves(channels)
                     self.assertEqual(len(found), channels.count)
                     for i, fcurve in enumerate(found):
@@ -131,7 +133,7 @@ class TestWriteRead(FCurveTestCase):
                         )
                         self.assertEqual(fcurve.group.name, channels.group)
                         self.assert_keys(fcurve, values[:, i], KEY_INTERPOLATION)
-                    evaluated = self.fc.evaluate_channels(channels, FRAMES)
+                    evaluated = self.keys.evaluate_channels(channels, FRAMES)
                     np.testing.assert_array_equal(evaluated, values.astype(np.float32))
 
     def test_scene_evaluation_uses_the_written_keys(self):
@@ -146,7 +148,7 @@ class TestWriteRead(FCurveTestCase):
                 for seed, owner in enumerate(owners):
                     channels = self.fc.rotation_channels(owner)
                     values[owner] = key_values(channels.count, seed + 7)
-                    self.fc.write_channels(channels, FRAMES.round(), values[owner], "LINEAR")
+                    self.keys.write_channels(channels, FRAMES.round(), values[owner], "LINEAR")
                 for row, frame in enumerate(FRAMES.round()):
                     scene.frame_set(int(frame))
                     for owner in owners:
@@ -161,9 +163,9 @@ class TestWriteRead(FCurveTestCase):
     def test_rewrite_replaces_all_keys(self):
         obj, _ = self.owners("XYZ")
         channels = self.fc.rotation_channels(obj)
-        self.fc.write_channels(channels, np.arange(1.0, 30.0), np.zeros((29, 3)))
+        self.keys.write_channels(channels, np.arange(1.0, 30.0), np.zeros((29, 3)))
         values = key_values(3, 3)
-        self.fc.write_channels(channels, FRAMES, values, KEY_INTERPOLATION)
+        self.keys.write_channels(channels, FRAMES, values, KEY_INTERPOLATION)
         for i, fcurve in enumerate(self.fc.find_fcurves(channels)):
             self.assertEqual(len(fcurve.keyframe_points), len(FRAMES))
             self.assert_keys(fcurve, values[:, i], KEY_INTERPOLATION)
@@ -171,7 +173,7 @@ class TestWriteRead(FCurveTestCase):
     def test_default_handles_are_auto_clamped(self):
         obj, _ = self.owners("XYZ")
         channels = self.fc.rotation_channels(obj)
-        fcurve = self.fc.write_channels(channels, FRAMES, key_values(3, 4), "BEZIER")[0]
+        fcurve = self.keys.write_channels(channels, FRAMES, key_values(3, 4), "BEZIER")[0]
         for key in fcurve.keyframe_points:
             self.assertEqual((key.handle_left_type, key.handle_right_type), ("AUTO_CLAMPED",) * 2)
             self.assertLess(key.handle_left[0], key.co[0])
@@ -188,10 +190,10 @@ class TestWriteRead(FCurveTestCase):
         third = np.array([1.0, 2.0, 2.0])[:, None]  # a third of the neighbouring segments
         left = np.stack([frames[:, None] - third + 0 * values, values - slopes * third], axis=2)
         right = np.stack([frames[:, None] + third + 0 * values, values + slopes * third], axis=2)
-        buffers = self.fc.channel_buffers(frames, values, "BEZIER", "q", (left, right))
+        buffers = self.keys.channel_buffers(frames, values, "BEZIER", "q", (left, right))
         curves = self.fc.ensure_fcurves(channels)
         for curve, b in zip(curves, buffers, strict=True):
-            self.fc.write_keys(curve, buffers=b)
+            self.keys.write_keys(curve, buffers=b)
         for i, curve in enumerate(curves):
             for k, key in enumerate(curve.keyframe_points):
                 self.assertEqual((key.handle_left_type, key.handle_right_type), ("FREE",) * 2)
@@ -203,26 +205,26 @@ class TestWriteRead(FCurveTestCase):
             self.assertAlmostEqual(curve.evaluate(7.0), want, delta=1e-5)
         # write_keys with the same handles, one channel at a time, writes the same curve.
         for i, curve in enumerate(curves):
-            self.fc.write_keys(curve, frames, values[:, i], "BEZIER", (left[:, i], right[:, i]))
+            self.keys.write_keys(curve, frames, values[:, i], "BEZIER", (left[:, i], right[:, i]))
             y0, y1, m0, m1 = values[1, i], values[2, i], slopes[1, i] * 6, slopes[2, i] * 6
             self.assertAlmostEqual(curve.evaluate(7.0), (y0 + y1) / 2 + (m0 - m1) / 8, delta=1e-5)
             with self.assertRaises(ValueError):
-                self.fc.write_keys(
+                self.keys.write_keys(
                     curve, frames, values[:, i], "BEZIER", (left[:2, i], right[:, i])
                 )
             self.assertEqual(len(curve.keyframe_points), len(frames))
         with self.assertRaises(ValueError):
-            self.fc.channel_buffers(frames, values, "BEZIER", "q", (left[:2], right))
+            self.keys.channel_buffers(frames, values, "BEZIER", "q", (left[:2], right))
         bad = left.copy()
         bad[1, 2, 1] = np.nan
         with self.assertRaises(ValueError):
-            self.fc.channel_buffers(frames, values, "BEZIER", "q", (bad, right))
+            self.keys.channel_buffers(frames, values, "BEZIER", "q", (bad, right))
 
     def test_one_interpolation_for_all_keys(self):
         obj, _ = self.owners("QUATERNION")
         channels = self.fc.rotation_channels(obj)
         values = key_values(4, 5)
-        fcurves = self.fc.write_channels(channels, FRAMES, values, "CONSTANT")
+        fcurves = self.keys.write_channels(channels, FRAMES, values, "CONSTANT")
         self.assert_keys(fcurves[2], values[:, 2], ["CONSTANT"] * len(FRAMES))
         self.assertEqual(fcurves[2].evaluate(9.9), np.float32(values[1, 2]))
 
@@ -230,7 +232,7 @@ class TestWriteRead(FCurveTestCase):
         obj, _ = self.owners("XYZ")
         channels = self.fc.rotation_channels(obj)
         values = key_values(3, 6)
-        self.fc.write_channels(channels, FRAMES, values, KEY_INTERPOLATION)
+        self.keys.write_channels(channels, FRAMES, values, KEY_INTERPOLATION)
         fcurve = self.fc.find_fcurves(channels)[0]
         bad = [
             ([1.0, 1.0, 2.0, 3.0], [0.0] * 4, "LINEAR"),  # repeated frame
@@ -245,13 +247,13 @@ class TestWriteRead(FCurveTestCase):
         for frames, column, interpolation in bad:
             with self.subTest(frames=frames, interpolation=interpolation):
                 with self.assertRaises(ValueError):
-                    self.fc.write_keys(fcurve, frames, column, interpolation)
+                    self.keys.write_keys(fcurve, frames, column, interpolation)
                 self.assert_keys(fcurve, values[:, 0], KEY_INTERPOLATION)
         # write_channels validates every column before writing any.
         broken = values.copy()
         broken[2, 2] = np.nan
         with self.assertRaises(ValueError):
-            self.fc.write_channels(channels, FRAMES + 1.0, broken)
+            self.keys.write_channels(channels, FRAMES + 1.0, broken)
         for i, fcurve in enumerate(self.fc.find_fcurves(channels)):
             self.assert_keys(fcurve, values[:, i], KEY_INTERPOLATION)
 
@@ -259,10 +261,10 @@ class TestWriteRead(FCurveTestCase):
         obj, _ = self.owners("XYZ")
         channels = self.fc.rotation_channels(obj)
         fcurves = self.fc.ensure_fcurves(channels)
-        self.fc.write_keys(fcurves[0], [1.0, 5.0], [0.0, 1.0])
-        self.fc.write_keys(fcurves[2], [3.0, 5.0, 8.0], [0.0, 1.0, 2.0])
-        np.testing.assert_array_equal(self.fc.key_frames([*fcurves, None]), [1.0, 3.0, 5.0, 8.0])
-        self.assertEqual(len(self.fc.key_frames([None])), 0)
+        self.keys.write_keys(fcurves[0], [1.0, 5.0], [0.0, 1.0])
+        self.keys.write_keys(fcurves[2], [3.0, 5.0, 8.0], [0.0, 1.0, 2.0])
+        np.testing.assert_array_equal(self.keys.key_frames([*fcurves, None]), [1.0, 3.0, 5.0, 8.0])
+        self.assertEqual(len(self.keys.key_frames([None])), 0)
 
     def test_unkeyed_owner_has_no_fcurves(self):
         obj, bone = self.owners("XYZ")
@@ -275,12 +277,12 @@ class TestWriteRead(FCurveTestCase):
         obj.rotation_quaternion = (0.5, 0.5, -0.5, 0.5)
         channels = self.fc.rotation_channels(obj)
         fcurves = self.fc.ensure_fcurves(channels)
-        self.fc.write_keys(fcurves[1], [1.0, 3.0], [0.25, 0.75])
+        self.keys.write_keys(fcurves[1], [1.0, 3.0], [0.25, 0.75])
         collection = self.fc.fcurve_collection(obj)
         for i in (0, 2, 3):
             collection.remove(fcurves[i])
         self.assertEqual(self.fc.find_fcurves(channels), [None, fcurves[1], None, None])
-        evaluated = self.fc.evaluate_channels(channels, [1.0, 2.0, 3.0])
+        evaluated = self.keys.evaluate_channels(channels, [1.0, 2.0, 3.0])
         np.testing.assert_allclose(evaluated[:, 1], [0.25, 0.5, 0.75])
         np.testing.assert_array_equal(evaluated[:, [0, 2, 3]], [[0.5, -0.5, 0.5]] * 3)
 
@@ -288,7 +290,7 @@ class TestWriteRead(FCurveTestCase):
         obj, bone = self.owners("AXIS_ANGLE")
         for owner in (obj, bone):
             channels = self.fc.rotation_channels(owner)
-            self.fc.write_channels(channels, FRAMES, key_values(4, 8))
+            self.keys.write_channels(channels, FRAMES, key_values(4, 8))
             self.assertEqual(self.fc.remove_fcurves(channels), 4)
             self.assertEqual(self.fc.find_fcurves(channels), [None] * 4)
             self.assertEqual(self.fc.remove_fcurves(channels), 0)
@@ -301,7 +303,7 @@ class TestPoseBonesShareTheArmatureAction(FCurveTestCase):
         for seed, bone in enumerate(rig.pose.bones):
             bone.rotation_mode = "QUATERNION"
             values[bone.name] = key_values(4, seed + 20)
-            self.fc.write_channels(self.fc.rotation_channels(bone), FRAMES, values[bone.name])
+            self.keys.write_channels(self.fc.rotation_channels(bone), FRAMES, values[bone.name])
         action = self.fc.assigned_action(rig)
         self.assertIsNotNone(action)
         self.assertEqual(len(bpy.data.actions), 1)
@@ -316,7 +318,7 @@ class TestActions(FCurveTestCase):
         obj = suite.new_object("Thing", "XYZ")
         channels = self.fc.rotation_channels(obj)
         values = key_values(3, 30)
-        self.fc.write_channels(channels, FRAMES, values, KEY_INTERPOLATION)
+        self.keys.write_channels(channels, FRAMES, values, KEY_INTERPOLATION)
         # A channel the add-on does not write, keyed by Blender itself.
         obj.location = (1.0, 2.0, 3.0)
         obj.keyframe_insert("location", index=0, frame=2.0)
@@ -324,7 +326,7 @@ class TestActions(FCurveTestCase):
 
     def test_first_write_creates_an_action_with_a_slot(self):
         obj = suite.new_object("Thing", "QUATERNION")
-        self.fc.write_channels(self.fc.rotation_channels(obj), FRAMES, key_values(4, 31))
+        self.keys.write_channels(self.fc.rotation_channels(obj), FRAMES, key_values(4, 31))
         action = obj.animation_data.action
         self.assertIsNotNone(action)
         if self.fc.SLOTTED_ACTIONS:
@@ -358,7 +360,7 @@ class TestActions(FCurveTestCase):
             self.assertEqual(len(old.slots), 1)
         # Writing now goes into the new action, the old keys stay.
         new_values = key_values(3, 32)
-        self.fc.write_channels(channels, FRAMES, new_values)
+        self.keys.write_channels(channels, FRAMES, new_values)
         self.assertEqual(len(assigned_fcurves(obj)), 3)
         old_rotation = [f for f in self._old_fcurves(old, obj) if f.data_path == "rotation_euler"]
         self.assertEqual(len(old_rotation), 3)
@@ -384,7 +386,7 @@ class TestActions(FCurveTestCase):
             self.assertEqual(obj.animation_data.action_slot.identifier, old.slots[0].identifier)
             self.assertIn(obj.animation_data.action_slot, list(new.slots))
         # The copy is independent of the original.
-        self.fc.write_channels(channels, FRAMES, key_values(3, 33))
+        self.keys.write_channels(channels, FRAMES, key_values(3, 33))
         for fcurve in self._old_fcurves(old, obj):
             if fcurve.data_path == "rotation_euler":
                 self.assert_keys(fcurve, values[:, fcurve.array_index], KEY_INTERPOLATION)
@@ -413,7 +415,7 @@ class TestActions(FCurveTestCase):
         second = suite.new_object("Second", "XYZ")
         a = self.fc.rotation_channels(first)
         b = self.fc.rotation_channels(second)
-        self.fc.write_channels(a, FRAMES, key_values(3, 40))
+        self.keys.write_channels(a, FRAMES, key_values(3, 40))
         action = first.animation_data.action
         second.animation_data_create().action = action
         if self.fc.SLOTTED_ACTIONS:
@@ -421,7 +423,7 @@ class TestActions(FCurveTestCase):
             second.animation_data.action_slot = slot
             self.assertEqual(self.fc.find_fcurves(b), [None] * 3)
             values = key_values(3, 41)
-            self.fc.write_channels(b, FRAMES, values)
+            self.keys.write_channels(b, FRAMES, values)
             for i, fcurve in enumerate(self.fc.find_fcurves(b)):
                 self.assert_keys(fcurve, values[:, i], ["LINEAR"] * len(FRAMES))
             first_curves = self.fc.find_fcurves(a)
@@ -437,14 +439,14 @@ class TestSkipReasons(FCurveTestCase):
         for owner in (obj, bone):
             channels = self.fc.rotation_channels(owner)
             self.assertIsNone(self.fc.skip_reason(channels))
-            self.fc.write_channels(channels, FRAMES, key_values(3, 50))
+            self.keys.write_channels(channels, FRAMES, key_values(3, 50))
             self.assertIsNone(self.fc.skip_reason(channels))
 
     def test_locked_fcurve(self):
         obj, bone = self.owners("QUATERNION")
         for owner in (obj, bone):
             channels = self.fc.rotation_channels(owner)
-            fcurves = self.fc.write_channels(channels, FRAMES, key_values(4, 51))
+            fcurves = self.keys.write_channels(channels, FRAMES, key_values(4, 51))
             fcurves[2].lock = True
             self.assertEqual(self.fc.locked_fcurves(fcurves), [fcurves[2]])
             self.assertIn("locked", self.fc.skip_reason(channels))
@@ -468,7 +470,7 @@ class TestSkipReasons(FCurveTestCase):
 
     def test_linked_and_override_data(self):
         obj = suite.new_object("Linked", "XYZ")
-        self.fc.write_channels(self.fc.rotation_channels(obj), FRAMES, key_values(3, 52))
+        self.keys.write_channels(self.fc.rotation_channels(obj), FRAMES, key_values(3, 52))
         with suite.saved_library() as library:
             linked = suite.linked_object(library, "Linked")
             self.assertIsNotNone(linked.library)
@@ -485,7 +487,7 @@ class TestSkipReasons(FCurveTestCase):
 
     def test_local_object_with_linked_action(self):
         obj = suite.new_object("Keyed", "XYZ")
-        self.fc.write_channels(self.fc.rotation_channels(obj), FRAMES, key_values(3, 53))
+        self.keys.write_channels(self.fc.rotation_channels(obj), FRAMES, key_values(3, 53))
         action_name = obj.animation_data.action.name
         with suite.saved_library("actions.blend") as library:
             (action,) = suite.linked_actions(library, [action_name])

@@ -279,13 +279,9 @@ class TestCommandLineIsTheOperator(unittest.TestCase):
 
     def via_cli(self, path, command, flags):
         """Run the command line's job on `path`; the output file opened."""
-        actions = suite.addon_module("actions")
-        transaction = suite.addon_module("transaction")
         target = self.tmp / f"{path.stem}.cli.blend"
         args = self.cli.build_parser().parse_args([command, str(path), *flags])
-        record = self.cli.process_file(
-            bpy, self.ok, actions, transaction, args, str(path), str(target)
-        )
+        record = self.cli.process_file(bpy, args, str(path), str(target))
         self.assertTrue(record["ok"], record)
         open_file(target)
         return record["summary"]
@@ -387,7 +383,7 @@ class TestCommandLineIsTheOperator(unittest.TestCase):
     def matrices(self):
         """matrix_basis, matrix_parent_inverse and the 'aim' property of every object, as
         nested lists of floats."""
-        matrix_property = suite.addon_module("actions").matrix_property
+        matrix_property = suite.addon_module("repair").matrix_property
         found = {}
         for obj in bpy.context.scene.objects:
             aim = obj.get("aim")

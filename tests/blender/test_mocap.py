@@ -1,5 +1,5 @@
 """Motion-capture-like data in a real Blender: the default bake (tolerance
-actions.DEFAULT_TOLERANCE_DEG, original_keys AUTO) reduces keys on every frame and keeps an
+bake.DEFAULT_TOLERANCE_DEG, original_keys AUTO) reduces keys on every frame and keeps an
 animator's sparse keys; an armature selected in Object Mode stands for its animated pose bones;
 clean_quaternions counts the sign flips it fixes; convert_rotation_mode warns about them.
 
@@ -50,8 +50,8 @@ def off_grid(frames):
 class MocapTestCase(OperatorTestCase):
     def setUp(self):
         super().setUp()
-        self.actions = suite.addon_module("actions")
-        self.tolerance = self.actions.DEFAULT_TOLERANCE_DEG
+        self.bake = suite.addon_module("bake")
+        self.tolerance = self.bake.DEFAULT_TOLERANCE_DEG
 
     def slerp_error_deg(self, owner, key_frames, keyed, times):
         """Largest angle (degrees) at `times` between what Blender plays for the owner and the
@@ -70,15 +70,15 @@ class TestDefaults(MocapTestCase):
     def test_one_default_everywhere(self):
         props = bpy.ops.orientkit.bake_rotation.get_rna_type().properties
         default = math.degrees(props["tolerance"].default)  # an angle property: radians
-        self.assertAlmostEqual(default, self.actions.DEFAULT_TOLERANCE_DEG, 5)
-        self.assertEqual(self.actions.DEFAULT_TOLERANCE_DEG, 0.5)
+        self.assertAlmostEqual(default, self.bake.DEFAULT_TOLERANCE_DEG, 5)
+        self.assertEqual(self.bake.DEFAULT_TOLERANCE_DEG, 0.5)
         self.assertEqual(props["original_keys"].default, "AUTO")
         self.assertEqual(
             [item.identifier for item in props["original_keys"].enum_items],
-            list(self.actions.ORIGINAL_KEYS),
+            list(self.bake.ORIGINAL_KEYS),
         )
         options = suite.addon_module("jobs").BakeOptions()  # the command line's defaults
-        self.assertEqual(options.tolerance, math.radians(self.actions.DEFAULT_TOLERANCE_DEG))
+        self.assertEqual(options.tolerance, math.radians(self.bake.DEFAULT_TOLERANCE_DEG))
         self.assertEqual(options.original_keys, "AUTO")
 
     def test_dense_keys_are_reduced_within_the_tolerance(self):
@@ -288,7 +288,7 @@ class TestSignFlips(MocapTestCase):
         )
         for obj, keyed in zip((first, second), before, strict=True):
             clean = self.evaluated(obj, frames[: len(keyed)])
-            self.assertEqual(self.actions.sign_flips(clean), 0)
+            self.assertEqual(suite.addon_module("sampling").sign_flips(clean), 0)
             self.assert_orientations(clean, keyed)
         result, reports = self.run_op(bpy.ops.orientkit.clean_quaternions)
         self.assert_report(reports, "INFO", "0 sign flips fixed")

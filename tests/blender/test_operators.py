@@ -836,7 +836,7 @@ class TestOrthonormalize(OperatorTestCase):
     def test_job_on_a_drifted_matrix(self):
         # The operator's job with a matrix Blender cannot hold (sheared, drifted): a stand-in
         # owner with a writable matrix_basis, the real object as its ID.
-        actions = suite.addon_module("actions")
+        repair = suite.addon_module("repair")
         real = suite.new_object("Holder", "QUATERNION")
         rng = np.random.default_rng(60)
         for method in ("NEAREST", "CROSS"):
@@ -857,10 +857,8 @@ class TestOrthonormalize(OperatorTestCase):
                         )
                         for i, m in enumerate(matrices)
                     ]
-                    pairs, summary = actions.orthonormalize_owners(
-                        self.ok, owners, method, keep_scale
-                    )
-                    actions.write_matrices(pairs, summary)
+                    pairs, summary = repair.orthonormalize_owners(owners, method, keep_scale)
+                    repair.write_matrices(pairs, summary)
                     self.assertEqual(summary.done, ["S0", "S1", "S2", "S3"])
                     self.assertGreater(summary.measures["error_before"], 1e-3)
                     self.assertLess(summary.measures["error_after"], 1e-12)

@@ -39,11 +39,11 @@ class TestTolerance(base.OperatorTestCase):
 
     def exact(self, owner, mode, method, key_values, times):
         """The exact orientation (quaternions) at `times`: the native dense bake."""
-        actions = base.suite.addon_module("actions")
-        rep, order, _ = actions.representation(mode)
+        sampling = base.suite.addon_module("sampling")
+        rep, order, _ = sampling.representation(mode)
         baked = self.ok.bake_rotation(
             KEY_FRAMES,
-            actions.to_native(mode, key_values),
+            sampling.to_native(mode, key_values),
             rep,
             order,
             method.lower(),
@@ -54,9 +54,9 @@ class TestTolerance(base.OperatorTestCase):
 
     def played(self, owner, mode, times):
         """What Blender plays at `times`, as quaternions."""
-        actions = base.suite.addon_module("actions")
-        rep, order, _ = actions.representation(mode)
-        values = actions.to_native(mode, self.evaluated(owner, times))
+        sampling = base.suite.addon_module("sampling")
+        rep, order, _ = sampling.representation(mode)
+        values = sampling.to_native(mode, self.evaluated(owner, times))
         return self.ok.convert_rotation(values, rep, "quaternion", order)
 
     def test_every_mode_and_method(self):

@@ -1,0 +1,363 @@
+"""bake_rotation: slerp/squad/... orientations between each owner's rotation keys, baked onto its
+rotation channels in its current rotation mode (the jobs' module `jobs` builds the options).
+
+Atomic as every job: `plan_bake` reads and computes everything first (native module), and
+`write_bakes` only writes. Owners that cannot be edited are skipped with a reason.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import fcurves, keys, rebake, sampling
+from .native import orientkit_native
+from .summary import Summary, plural
+
+# bake_rotation's tolerance (degrees) unless one is given: the operator, plan_bake and the CLI.
+# The fit holds it against the slerp path between samples at every time, where LINEAR keys
+# (tolerance 0) follow that path only at the samples themselves. 0.5 degree reduces every real
+# capture of tests/realdata (test2, turning up to 99 degrees a frame: 260 370 keys to 195 351;
+# 0.1 degree needs 460 833 there) and is far below what an eye sees on a turning limb.
+DEFAULT_TOLERANCE_DEG = 0.5
+
+# Which original key frames a bake with a tolerance must keep as keys (`original_keys`):
+# KEEP every one of them; RELEASE only the range ends and the ends of stepped (CONSTANT)
+# segments; AUTO releases the keys of an owner keyed densely (see `dense_keys`), keeps the rest.
+ORIGINAL_KEYS = ("AUTO", "KEEP", "RELEASE")
+
+# How fast a bake moves along the path between two keys (`timing`): UNIFORM angular speed per
+# segment, or paced by the easing of the original curves between the KEYS.
+TIMINGS = ("UNIFORM", "KEYS")
+
+
+@dataclass
+class BakeSummary(Summary):
+    """A bake's summary: also the original keys it released, the bakes it replaced (see
+    rebake) and the frames it baked."""
+
+    job: str = "bake_rotation"
+    keys_removed: int = None  # original keys at frames that hold no key afterwards
+    replaced: list = field(default_factory=list)  # (earlier bake, its name, new bake): rebakes
+    baked_range: tuple = None  # (first, last) frame baked over its owners
+
+    nothing = "Nothing baked"
+
+    def changed(self, owners):
+        text = f"Baked the rotation of {owners} ({plural(self.keys_written, 'key')})"
+        if self.actions:
+            text += " into " + ", ".join(f"'{name}'" for name in self.actions)
+        if self.keys_removed:
+            text += f"; {plural(self.keys_removed, 'original key')} released"
+        return text
+
+    def counts(self):
+        return {} if self.keys_removed is None else {"keys_removed": self.keys_removed}
+
+
+def plan_bake(owners, options, summary=None):
+    """Compute the baked keys of every owner; returns (plans, summary). `options` is a
+    jobs.BakeOptions (validated when it was built); raises ValueError on invalid keys, before
+    anything is written. An owner whose ID has an earlier bake assigned is planned from that
+    bake's original action (rebake.reading_originals), so a rebake bakes the animator's keys
+    again, not the earlier bake.
+
+    options.tolerance (radians): 0 writes LINEAR keys every `step` frames plus every key, which
+    follow the exact motion at those samples only (Blender plays straight lines between them);
+    > 0 writes the fewest BEZIER keys whose curves, as Blender stores and evaluates them, stay
+    within the tolerance of the exact motion (sampled every 1/sampling.SUBFRAMES frame, the
+    slerp path between samples) at every time; `step` is then unused.
+
+    options.original_keys (with a tolerance; see ORIGINAL_KEYS): which original key frames stay
+    keys. With tolerance 0 every original key frame is always a key. The summary counts the original
+    keys removed: those at frames where the written channel holds no key.
+
+    One pass over all owners: every owner's keys are read (`_read_bake`, the only RNA work
+    before writing), then the owners of one representation and axis order are sampled
+    together (`_bake_group`) and fitted together (`_fit_group`), then each owner's write
+    buffers are built (`_bake_plan`)."""
+    with rebake.reading_originals(owners):
+        return _plan_bake(owners, options, summary or BakeSummary())
+
+
+def _plan_bake(owners, options, summary):
+    if summary.keys_removed is None:
+        summary.keys_removed = 0
+    tolerance, step = options.tolerance, options.step
+    if tolerance > 0.0:
+        step = 1.0 / sampling.SUBFRAMES
+        summary.measures.setdefault("max_error_deg", 0.0)
+    states = {}
+    reads = [
+        _read_bake(owner, summary, options.frame_start, options.frame_end, states)
+        for owner in owners
+    ]
+    reads = [read for read in reads if read is not None]
+    if reads:
+        summary.baked_range = (min(r.start for r in reads), max(r.end for r in reads))
+    groups = {}
+    for read in reads:
+        groups.setdefault((read.rep, read.order), []).append(read)
+    for group in groups.values():
+        method = options.method.lower()
+        result = _bake_group(group, method, float(step), options.keep_spins, options.timing)
+        _keep_samples(group, result)
+        if tolerance > 0.0:
+            error = _fit_group(group, options.original_keys, tolerance)
+            summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
+        else:
+            _group_buffers(group)
+    return [_bake_plan(read, summary) for read in reads], summary
+
+
+@dataclass
+class _BakeRead:
+    """One owner's keys as a bake reads them, then (filled by the native pass) its samples and,
+    with a tolerance, its fitted keys, in the native representation's layout."""
+
+    owner: object
+    channels: fcurves.RotationChannels
+    curves: list
+    all_keys: list  # per F-curve: read_keys or None
+    union: sampling.UnionKeys
+    keyed: np.ndarray  # (m, C) the values at the union key frames
+    start: float
+    end: float
+    rep: str
+    order: str
+    times: np.ndarray = None  # the bake's samples (then its fitted keys)
+    values: np.ndarray = None
+    constant: np.ndarray = None
+    modes: np.ndarray = None  # interpolation codes of the keys
+    handles: tuple = None  # (left, right) of fitted keys, or None
+    buffers: list = None  # the write buffers, where `_group_buffers` made them
+
+
+def _read_bake(owner, summary, frame_start, frame_end, states=None):
+    """A _BakeRead of the owner (RNA work only), or None (and a skip reason)."""
+    found = sampling.readable(owner, summary, states)
+    if found is None:
+        return None
+    channels, curves = found
+    all_keys = sampling.read_all(curves)
+    union = sampling.union_keys(all_keys)
+    frames = union.frames
+    keyed = sampling.to_native(
+        channels.mode, sampling.keyed_values(channels, curves, all_keys, frames, union.shared)
+    )
+    start = frames[0] if frame_start is None else float(frame_start)
+    end = frames[-1] if frame_end is None else float(frame_end)
+    if end < start:
+        label = fcurves.owner_label(owner)
+        raise ValueError(f"{label}: frame_end {end} is before frame_start {start}")
+    rep, order, _ = sampling.representation(channels.mode)
+    return _BakeRead(owner, channels, curves, all_keys, union, keyed, start, end, rep, order)
+
+
+def _group_error(ex, group):
+    """A native error of a batched call over `group` as the user reads it: the owner it names
+    (`ex.owner`) leads the message."""
+    owner = getattr(ex, "owner", None)
+    if owner is None or not 0 <= owner < len(group):
+        return str(ex)
+    return f"{fcurves.owner_label(group[owner].owner)}: {ex}"
+
+
+def _bake_group(group, method, step, keep_spins, timing):
+    """The bake samples of every owner of `group` (one representation and order) into their
+    _BakeRead, in one native call. With timing KEYS the original curves are evaluated where
+    the bake samples them: their easing sets the pace."""
+    offsets = sampling.row_offsets([len(read.union.frames) for read in group])
+    key_times = np.concatenate([read.union.frames for read in group])
+    stepped = np.concatenate([read.union.stepped for read in group])
+    start = np.array([read.start for read in group])
+    end = np.array([read.end for read in group])
+    try:
+        curve_values = None
+        if timing == "KEYS":
+            at = orientkit_native.bake_sample_times(
+                key_times, step, start, end, stepped, offsets=offsets
+            )
+            curve_values = np.concatenate(
+                [
+                    sampling.to_native(
+                        read.channels.mode,
+                        keys.evaluate_channels(
+                            read.channels, at.times[at.offsets[j] : at.offsets[j + 1]]
+                        ),
+                    )
+                    for j, read in enumerate(group)
+                ]
+            )
+        result = orientkit_native.bake_rotation(
+            key_times,
+            np.concatenate([read.keyed for read in group]),
+            representation=group[0].rep,
+            order=group[0].order,
+            method=method,
+            step=step,
+            start=start,
+            end=end,
+            stepped=stepped,
+            keep_spins=keep_spins,
+            curve_values=curve_values,
+            offsets=offsets,
+        )
+    except ValueError as ex:
+        raise ValueError(_group_error(ex, group)) from None
+    return result
+
+
+def _keep_samples(group, result):
+    """The samples of the batched bake `result` each owner of `group` keeps, as views into
+    its _BakeRead: the CONSTANT ones, the range ends and those sampling.clear_of_keys of the
+    owner's union key frames, in one pass over all owners' samples."""
+    times, offsets = result.times, result.offsets
+    owner_of = np.repeat(np.arange(len(group)), np.diff(offsets))
+    clear = sampling.clear_of_keys(
+        times,
+        np.concatenate([read.union.frames for read in group]),
+        offsets,
+        sampling.row_offsets([len(read.union.frames) for read in group]),
+    )
+    start = np.array([read.start for read in group])[owner_of]
+    end = np.array([read.end for read in group])[owner_of]
+    keep = result.constant | (times == start) | (times == end) | clear
+    kept = np.concatenate([[0], np.cumsum(keep)])[offsets]
+    times, values, constant = times[keep], result.values[keep], result.constant[keep]
+    for j, read in enumerate(group):
+        rows = slice(kept[j], kept[j + 1])
+        read.times, read.values, read.constant = times[rows], values[rows], constant[rows]
+
+
+def _fit_group(group, original_keys, tolerance):
+    """The fewest BEZIER keys within `tolerance` (radians) of every owner's samples, into its
+    _BakeRead, in one native call (sampling.fit); returns the largest error in degrees. The
+    original key frames `original_keys` keeps and the range ends stay keys."""
+    required = [
+        sampling.at_times(
+            read.times,
+            np.concatenate(
+                [sampling.required_keys(read.union, original_keys), [read.start, read.end]]
+            ),
+        )
+        for read in group
+    ]
+    try:
+        fit, codes = sampling.fit(
+            np.concatenate([read.times for read in group]),
+            np.concatenate([read.values for read in group]),
+            group[0].rep,
+            group[0].order,
+            tolerance,
+            np.concatenate(required),
+            np.concatenate([read.constant for read in group]),
+            offsets=sampling.row_offsets([len(read.times) for read in group]),
+        )
+    except ValueError as ex:
+        raise ValueError(_group_error(ex, group)) from None
+    for j, read in enumerate(group):
+        rows = slice(fit.offsets[j], fit.offsets[j + 1])
+        read.times, read.values, read.modes = fit.times[rows], fit.values[rows], codes[rows]
+        read.handles = (fit.handle_left[rows], fit.handle_right[rows])
+    return float(np.degrees(np.max(fit.max_error)))
+
+
+def _group_buffers(group):
+    """The LINEAR/CONSTANT samples of every owner of `group` with no original key outside its
+    range as write buffers (`read.buffers`), made in one pass over the group's samples
+    (keys.owner_buffers). Where a check fails no owner gets them, so that each owner's own
+    keys.channel_buffers call raises its error."""
+    counts = np.array([len(read.times) for read in group])
+    if not counts.all():
+        return
+    times = np.concatenate([read.times for read in group])
+    values = np.concatenate([read.values for read in group])
+    values = sampling.from_native(group[0].channels.mode, values)
+    modes = np.full(len(times), keys.INTERPOLATION["LINEAR"], dtype=np.int32)
+    modes[np.concatenate([read.constant for read in group])] = keys.INTERPOLATION["CONSTANT"]
+    buffers = keys.owner_buffers(times, values, modes, sampling.row_offsets(counts))
+    if buffers is None:
+        return
+    for read, owner_buffers in zip(group, buffers, strict=True):
+        frames = read.union.frames
+        if read.start <= frames[0] and frames[-1] <= read.end:  # no key outside the range
+            read.buffers = owner_buffers
+
+
+def _bake_plan(read, summary):
+    """The keys.Plan writing one owner's baked keys (its original keys outside the range kept);
+    counts the original keys it removes."""
+    channels, times = read.channels, read.times
+    if read.buffers is not None:
+        summary.keys_removed += sampling.removed_keys(read.union, times, read.start, read.end)
+        return keys.Plan(read.owner, channels, [], [], [], [], read.buffers)
+    values = sampling.from_native(channels.mode, read.values)
+    left = right = None
+    if read.handles is not None:
+        left, right = (sampling.from_native(channels.mode, h) for h in read.handles)
+        modes = read.modes
+    else:
+        modes = np.full(len(times), keys.INTERPOLATION["LINEAR"], dtype=np.int32)
+        modes[read.constant] = keys.INTERPOLATION["CONSTANT"]
+    frames = read.union.frames
+    plan = keys.Plan(read.owner, channels, [], [], [], [])
+    handles = [None if left is None else (left[:, i], right[:, i]) for i in range(channels.count)]
+    if read.start <= frames[0] and frames[-1] <= read.end:  # no key outside the range
+        merged = [(times, values[:, i], modes, h) for i, h in enumerate(handles)]
+    else:
+        merged = [
+            _keep_outside(curve, read.start, read.end, times, values[:, i], modes, h, known)
+            for i, (curve, known, h) in enumerate(
+                zip(read.curves, read.all_keys, handles, strict=True)
+            )
+        ]
+    summary.keys_removed += sampling.removed_keys(read.union, times, read.start, read.end)
+    label = f"{fcurves.owner_label(read.owner)}: {channels.data_path}"
+    if all(f is times for f, _, _, _ in merged):
+        # The plan keeps only the foreach_set buffers (checked now, before anything is
+        # written; float32 like Blender's keys), not the float64 samples. With no original
+        # keys outside the range (the usual case) every channel has the baked frames, and one
+        # call makes the buffers of all of them.
+        plan.buffers = keys.channel_buffers(
+            times, values, modes, label, None if left is None else (left, right)
+        )
+    elif left is not None:
+        for f, v, m, h in merged:
+            plan.frames.append(f)
+            plan.values.append(v)
+            plan.interpolation.append(m)
+            plan.handles.append(h)
+    else:
+        plan.buffers = [
+            keys.key_buffers(f, v, m, f"{label}[{i}]") for i, (f, v, m, _) in enumerate(merged)
+        ]
+    return plan
+
+
+def _keep_outside(curve, start, end, frames, values, modes, handles=None, known=None):
+    """Merges one channel's baked keys with its original keys outside [start, end] (with their
+    handles where the baked keys have explicit ones). known: the curve's read_keys, if read."""
+    if curve is None:
+        return frames, values, modes, handles
+    known = known or keys.read_keys(curve)
+    outside = (known.frames < start) | (known.frames > end)
+    if not outside.any():
+        return frames, values, modes, handles
+    order = np.argsort(np.concatenate([known.frames[outside], frames]), kind="stable")
+    merged_frames = np.concatenate([known.frames[outside], frames])[order]
+    merged_values = np.concatenate([known.values[outside], values])[order]
+    merged_modes = np.concatenate([known.interpolation[outside], modes])[order]
+    if handles is not None:
+        left, right = keys.read_handles(curve)
+        handles = (
+            np.concatenate([left[outside], handles[0]])[order],
+            np.concatenate([right[outside], handles[1]])[order],
+        )
+    return merged_frames, merged_values, merged_modes, handles
+
+
+def write_bakes(plans, summary, keep_original, progress=None):
+    """Write planned bakes. keep_original: each owner's ID gets one new action before its first
+    write (rebake.new_bake_action), so the original action stays as it was."""
+    first_of_id = (lambda id_: rebake.new_bake_action(id_, summary)) if keep_original else None
+    return keys.write_plans(plans, summary, progress, first_of_id)

@@ -1,0 +1,245 @@
+"""What the jobs that resample keys (bake, convert, clean) share: an owner's keys read once on
+the union of their frames, Blender's channel values in the native module's layout, the sample
+times kept clear of the keys, and the fit of the fewest BEZIER keys.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import fcurves, keys
+from .native import orientkit_native
+
+SUBFRAMES = 4  # check times per frame of a bake or conversion with a tolerance
+
+
+def sign_flips(quats):
+    """How many consecutive quaternions (rows of an (n, 4) array) have a negative dot product:
+    the pairs Blender's per-channel curves play the long way round, and quat_make_continuous
+    fixes."""
+    quats = np.asarray(quats, dtype=np.float64)
+    return int(np.count_nonzero(np.einsum("ij,ij->i", quats[:-1], quats[1:]) < 0.0))
+
+
+def dense_keys(frames):
+    """True for keys (sorted union key frames) at least one per frame on average over their
+    range, (n - 1) >= last - first: motion capture (also 30 fps data in a 24 fps scene), not an
+    animator's blocking."""
+    return len(frames) - 1 >= frames[-1] - frames[0]
+
+
+def required_keys(union, original_keys):
+    """The union key frames a bake with a tolerance keeps as keys, for `original_keys` (see
+    ORIGINAL_KEYS): every key frame (KEEP), or only the first and last key frames and both ends
+    of every stepped segment (RELEASE). The bake range's ends are added by the caller."""
+    frames = union.frames
+    if original_keys == "AUTO":
+        original_keys = "RELEASE" if dense_keys(frames) else "KEEP"
+    if original_keys == "KEEP":
+        return frames
+    stepped = np.flatnonzero(union.stepped)
+    return np.unique(np.concatenate([frames[[0, -1]], frames[stepped], frames[stepped + 1]]))
+
+
+def removed_keys(union, times, start, end):
+    """Original keys (of every F-curve read) at frames where the written channels hold no key:
+    the union key frames inside [start, end] that are not among the written `times` (the keys
+    outside the range are kept), each counted once per F-curve keying it."""
+    frames = union.frames
+    kept = at_times(frames, times) | (frames < start) | (frames > end)
+    return int(union.keyed[~kept].sum())
+
+
+def representation(mode):
+    """The native representation and axis order of a Blender rotation_mode, and the columns
+    that take Blender's by-axis Euler storage (x, y, z) to the order's sequence."""
+    if mode == "QUATERNION":
+        return "quaternion", "xyz", None
+    if mode == "AXIS_ANGLE":
+        return "axis_angle", "xyz", None
+    order = mode.lower()
+    return "fixed", order, ["xyz".index(axis) for axis in order]
+
+
+def to_native(mode, values):
+    """Blender channel values (n, C) of `mode` to the native representation's layout."""
+    columns = representation(mode)[2]
+    return values if columns is None else values[:, columns]
+
+
+def from_native(mode, values):
+    """The inverse of `to_native`."""
+    columns = representation(mode)[2]
+    if columns is None:
+        return values
+    out = np.empty_like(values)
+    out[:, columns] = values
+    return out
+
+
+def readable(owner, summary, states=None):
+    """The owner's rotation channels and F-curves, or None (and a skip reason) when the owner
+    cannot be read or written. states: a dict of fcurves.IdState by ID name, filled as IDs are
+    read, shared by the owners of one plan (which reads every owner before writing any)."""
+    channels = fcurves.rotation_channels(owner)
+    if states is None:
+        state = fcurves.IdState(channels.id)
+    else:
+        key = channels.id.name_full
+        state = states.get(key)
+        if state is None:
+            state = states[key] = fcurves.IdState(channels.id)
+    curves = fcurves.find_fcurves(channels, state.collection)
+    reason = fcurves.skip_reason(channels, curves, state)
+    if reason is not None:
+        summary.skipped.append(reason)
+        return None
+    if all(curve is None for curve in curves):
+        summary.skipped.append(f"{fcurves.owner_label(owner)}: no rotation keys")
+        return None
+    # Blender evaluates keys through their modifiers. Cycles only repeats the keyed range, which
+    # the bake rewrites, so it stays; any other modifier (Noise, Generator, ...) would be baked
+    # into the keys and then applied again.
+    modifiers = sorted(
+        {m.type for curve in curves if curve is not None for m in curve.modifiers} - {"CYCLES"}
+    )
+    if modifiers:
+        summary.skipped.append(
+            f"{fcurves.owner_label(owner)}: {channels.prop} has F-curve modifiers "
+            f"({', '.join(modifiers)}) that a bake would apply twice; apply or remove them first"
+        )
+        return None
+    return channels, curves
+
+
+def read_all(curves):
+    """read_keys of every F-curve (None stays None): one read per F-curve for the whole plan."""
+    return [None if curve is None else keys.read_keys(curve) for curve in curves]
+
+
+def keyed_values(channels, curves, all_keys, frames, shared=False):
+    """evaluate_channels at the union key frames, without evaluating the F-curves of channels
+    keyed at every one of them: there Blender gives the keys' own values (CONSTANT, LINEAR and
+    BEZIER keys, in 3.4 and 5.0). Channels with modifiers are evaluated. shared: every F-curve
+    read keys exactly `frames` (`UnionKeys.shared`), so their frames need no comparison."""
+    direct = [
+        read is not None
+        and not len(curve.modifiers)
+        and (shared or np.array_equal(read.frames, frames))
+        for curve, read in zip(curves, all_keys, strict=True)
+    ]
+    if not all(direct):
+        values = keys.evaluate_channels(channels, frames)
+    else:
+        values = np.empty((len(frames), channels.count))
+    for i, read in enumerate(all_keys):
+        if direct[i]:
+            values[:, i] = read.values
+    return values
+
+
+@dataclass
+class UnionKeys:
+    """The keys of an owner's rotation F-curves on the sorted union of their key frames."""
+
+    frames: np.ndarray  # (m,) the union key frames
+    keyed: np.ndarray  # (m,) how many F-curves key each frame
+    constant: np.ndarray  # (m,) how many of those keys are CONSTANT
+    interpolation: np.ndarray  # (m,) int32: the interpolation of the first F-curve keying it
+    shared: bool = False  # every F-curve read keys exactly `frames`
+
+    @property
+    def stepped(self):
+        """(m - 1,) segments (between consecutive union key frames) that every channel keyed
+        at their first frame holds with CONSTANT interpolation."""
+        return ((self.keyed > 0) & (self.keyed == self.constant))[:-1]
+
+
+def union_keys(all_keys):
+    """UnionKeys of the curves' `read_all` (None skipped): every F-curve's keys are read once,
+    for the union frames, the stepped segments and the union interpolation alike."""
+    present = [read for read in all_keys if read is not None]
+    code = keys.INTERPOLATION["CONSTANT"]
+    first = present[0].frames if present else np.empty(0)
+    same = (
+        bool(present)
+        and all(len(k.frames) == len(first) for k in present)
+        and (np.array([k.frames for k in present]) == first).all()
+        and (first[1:] > first[:-1]).all()
+    )
+    if same:
+        # Every F-curve keys the same frames (what keying the rotation as a whole gives).
+        modes = np.array([k.interpolation for k in present])
+        constant = (modes == code).sum(axis=0, dtype=int)
+        keyed = np.full(len(first), len(present), dtype=int)
+        return UnionKeys(first, keyed, constant, present[0].interpolation, shared=True)
+    frames = np.unique(np.concatenate([k.frames for k in present])) if present else first
+    keyed = np.zeros(len(frames), dtype=int)
+    constant = np.zeros(len(frames), dtype=int)
+    interpolation = np.full(len(frames), -1, dtype=np.int32)
+    for read in present:
+        at = np.searchsorted(frames, read.frames)
+        keyed[at] += 1
+        constant[at] += read.interpolation == code
+        unset = interpolation[at] < 0
+        interpolation[at[unset]] = read.interpolation[unset]
+    return UnionKeys(frames, keyed, constant, interpolation)
+
+
+def at_times(times, wanted):
+    """Flags of the sorted `times` equal to one of `wanted` (np.isin without its sort: a
+    binary search of each wanted time)."""
+    flags = np.zeros(len(times), dtype=bool)
+    at = np.searchsorted(times, wanted)
+    inside = at < len(times)
+    at, wanted = at[inside], np.asarray(wanted)[inside]
+    flags[at[times[at] == wanted]] = True
+    return flags
+
+
+def clear_of_keys(times, keys_at, offsets=None, key_offsets=None):
+    """Flags of the sorted sample `times` to write or fit: the key frames `keys_at` themselves
+    and the times at least keys.KEY_MERGE_FRAMES from every key frame (Blender would merge a key
+    closer than that with the key frame's own; such a sample lies on the motion between the key
+    and the next sample anyway).
+
+    Many owners in one pass: owner j's times are rows offsets[j]:offsets[j+1] of `times`, its
+    key frames rows key_offsets[j]:key_offsets[j+1] of `keys_at` (default: one owner)."""
+    if offsets is None:
+        offsets, key_offsets = row_offsets([len(times)]), row_offsets([len(keys_at)])
+    counts = np.diff(offsets)
+    owner_of = np.repeat(np.arange(len(counts)), counts)
+    at = np.empty(len(times), dtype=np.int64)
+    for j in range(len(counts)):
+        rows = slice(offsets[j], offsets[j + 1])
+        at[rows] = np.searchsorted(keys_at[key_offsets[j] : key_offsets[j + 1]], times[rows])
+    m = np.diff(key_offsets)[owner_of]
+    at = np.minimum(np.maximum(at, 1), np.maximum(m - 1, 1)) + key_offsets[:-1][owner_of]
+    at = np.minimum(at, len(keys_at) - 1)  # owners of one key: any valid row, flagged below
+    gap = np.minimum(np.abs(times - keys_at[at - 1]), np.abs(times - keys_at[at]))
+    return (gap == 0.0) | (gap >= keys.KEY_MERGE_FRAMES) | (m < 2)
+
+
+def row_offsets(counts):
+    """(O+1,) int64 row offsets of owners with `counts` rows each (the native `offsets=`)."""
+    return np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+
+
+def fit(times, values, rep, order, tolerance, required, constant, offsets=None):
+    """orientkit_native.fit_keys of densely sampled curves: the fewest BEZIER keys within
+    `tolerance` (radians), no two closer than keys.KEY_MERGE_FRAMES unless both are required
+    (the samples come `clear_of_keys`, so required keys are that far apart too); offsets as
+    fit_keys takes them. Returns the FitResult and its keys' interpolation codes."""
+    result = orientkit_native.fit_keys(
+        times,
+        values,
+        rep,
+        order,
+        tolerance,
+        required=required,
+        constant=constant,
+        min_spacing=keys.KEY_MERGE_FRAMES,
+        offsets=offsets,
+    )
+    codes = np.where(result.constant, keys.INTERPOLATION["CONSTANT"], keys.INTERPOLATION["BEZIER"])
+    return result, codes
