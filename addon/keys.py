@@ -18,6 +18,7 @@ import numpy as np
 
 from . import fcurves
 
+# Keyframe.interpolation identifiers -> the integers foreach_get/foreach_set use, read from RNA
 # (CONSTANT 0, LINEAR 1, BEZIER 2 in both 3.4 and 5.0).
 INTERPOLATION = {
     item.identifier: item.value
