@@ -50,8 +50,8 @@ def off_grid(frames):
 class MocapTestCase(OperatorTestCase):
     def setUp(self):
         super().setUp()
-        self.bake = suite.addon_module("bake")
-        self.tolerance = self.bake.DEFAULT_TOLERANCE_DEG
+        self.bake_job = suite.addon_module("bake")
+        self.tolerance = self.bake_job.DEFAULT_TOLERANCE_DEG
 
     def slerp_error_deg(self, owner, key_frames, keyed, times):
         """Largest angle (degrees) at `times` between what Blender plays for the owner and the
@@ -70,15 +70,15 @@ class TestDefaults(MocapTestCase):
     def test_one_default_everywhere(self):
         props = bpy.ops.orientkit.bake_rotation.get_rna_type().properties
         default = math.degrees(props["tolerance"].default)  # an angle property: radians
-        self.assertAlmostEqual(default, self.bake.DEFAULT_TOLERANCE_DEG, 5)
-        self.assertEqual(self.bake.DEFAULT_TOLERANCE_DEG, 0.5)
+        self.assertAlmostEqual(default, self.bake_job.DEFAULT_TOLERANCE_DEG, 5)
+        self.assertEqual(self.bake_job.DEFAULT_TOLERANCE_DEG, 0.5)
         self.assertEqual(props["original_keys"].default, "AUTO")
         self.assertEqual(
             [item.identifier for item in props["original_keys"].enum_items],
-            list(self.bake.ORIGINAL_KEYS),
+            list(self.bake_job.ORIGINAL_KEYS),
         )
         options = suite.addon_module("jobs").BakeOptions()  # the command line's defaults
-        self.assertEqual(options.tolerance, math.radians(self.bake.DEFAULT_TOLERANCE_DEG))
+        self.assertEqual(options.tolerance, math.radians(self.bake_job.DEFAULT_TOLERANCE_DEG))
         self.assertEqual(options.original_keys, "AUTO")
 
     def test_dense_keys_are_reduced_within_the_tolerance(self):
