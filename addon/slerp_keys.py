@@ -28,12 +28,13 @@ from dataclasses import dataclass
 import bpy
 import numpy as np
 
-from . import fcurves
-from .actions import DEFAULT_TOLERANCE_DEG, Summary, _count_owners, _plural, owner_label
-from .jobs import Plan, _check_angle, _option
+from . import fcurves, keys
+from .fcurves import owner_label
+from .native import orientkit_native
+from .summary import Summary, plural
 
-_BEZIER = fcurves.INTERPOLATION["BEZIER"]
-_CONSTANT = fcurves.INTERPOLATION["CONSTANT"]
+_BEZIER = keys.INTERPOLATION["BEZIER"]
+_CONSTANT = keys.INTERPOLATION["CONSTANT"]
 _CHANNELS = "WXYZ"
 
 # The key type of inserted keys, by what this Blender's Keyframe.type offers.
@@ -43,65 +44,31 @@ GENERATED_TYPE = "GENERATED" if "GENERATED" in _KEY_TYPES else "JITTER"
 
 @dataclass
 class SlerpSummary(Summary):
-    """What slerp_keys did: the Summary of every job, with its own numbers and sentence."""
+    """What slerp_keys did: also the segments made slerp, the keys it added and the signs fixed."""
 
+    job: str = "slerp_keys"
     segments: int = 0  # BEZIER segments now playing slerp
     keys_added: int = 0  # GENERATED keys inserted (per owner, not per channel)
     channel_keys: int = 0  # missing channel keys keyed
     sign_flips_fixed: int = 0
 
-    def message(self):
-        if not self.done:
-            text = "No quaternion keys made to play slerp"
-        else:
-            counts = [f"{_plural(self.segments, 'segment')}"]
-            if self.keys_added:
-                counts.append(f"{_plural(self.keys_added, GENERATED_TYPE.title() + ' key')} added")
-            if self.channel_keys:
-                counts.append(f"{_plural(self.channel_keys, 'missing channel key')} keyed")
-            if self.sign_flips_fixed:
-                counts.append(f"{_plural(self.sign_flips_fixed, 'sign flip')} fixed")
-            owners = _count_owners(self.kinds)
-            text = f"Made the quaternion keys of {owners} play slerp ({', '.join(counts)})"
-            if "max_error_deg" in self.measures:
-                text += f"; largest error {self.measures['max_error_deg']:.2g}\u00b0"
-        if self.notes:
-            text += "; " + "; ".join(self.notes)
-        if self.skipped:
-            text += f"; {len(self.skipped)} skipped: " + "; ".join(self.skipped)
-        return text
+    nothing = "No quaternion keys made to play slerp"
 
-    def as_dict(self):
-        data = super().as_dict()
-        for name in ("segments", "keys_added", "channel_keys", "sign_flips_fixed"):
-            data[name] = getattr(self, name)
-        return data
+    def changed(self, owners):
+        counts = [plural(self.segments, "segment")]
+        if self.keys_added:
+            counts.append(f"{plural(self.keys_added, GENERATED_TYPE.title() + ' key')} added")
+        if self.channel_keys:
+            counts.append(f"{plural(self.channel_keys, 'missing channel key')} keyed")
+        if self.sign_flips_fixed:
+            counts.append(f"{plural(self.sign_flips_fixed, 'sign flip')} fixed")
+        return f"Made the quaternion keys of {owners} play slerp ({', '.join(counts)})"
 
-
-@dataclass(frozen=True)
-class SlerpKeysOptions:
-    """slerp_keys: the quaternion owners' keys play slerp through their Bezier handles."""
-
-    job = "slerp_keys"
-    command = "slerp-keys"
-    in_place = True
-
-    tolerance: float = _option(
-        math.radians(DEFAULT_TOLERANCE_DEG),
-        "largest angle in degrees between what the keys play and slerp at every time: a BEZIER "
-        "segment further off gets the fewest GENERATED keys within it (default "
-        f"{DEFAULT_TOLERANCE_DEG}: none up to 179 degrees between keys); 0: no key added",
-        angle=True,
-    )
-
-    def __post_init__(self):
-        _check_angle("tolerance", self.tolerance)
-
-    def plan(self, ok, owners, summary=None):
-        given = summary or Summary(self.job)
-        summary = SlerpSummary(self.job, skipped=list(given.skipped), notes=list(given.notes))
-        plans = plan_slerp_keys(ok, owners, self.tolerance, summary)
-        return Plan(summary, lambda progress: write_slerp_keys(plans, summary, progress))
+    def counts(self):
+        return {
+            name: getattr(self, name)
+            for name in ("segments", "keys_added", "channel_keys", "sign_flips_fixed")
+        }
 
 
 @dataclass
@@ -150,16 +117,16 @@ def _readable(owner, summary, states):
     return curves
 
 
-def _plan_owner(ok, owner, curves, tolerance, summary):
+def _plan_owner(owner, curves, tolerance, summary):
     label = owner_label(owner)
-    keys = [fcurves.read_keys(c) for c in curves]
-    frames = np.unique(np.concatenate([k.frames for k in keys]))
+    read = [keys.read_keys(c) for c in curves]
+    frames = np.unique(np.concatenate([k.frames for k in read]))
     m = len(frames)
     values = np.empty((m, 4))
     modes = np.empty((m, 4), dtype=np.int32)
     at = []
     missing = 0
-    for c, (curve, k) in enumerate(zip(curves, keys, strict=True)):
+    for c, (curve, k) in enumerate(zip(curves, read, strict=True)):
         pos = np.searchsorted(frames, k.frames)
         at.append(pos)
         values[pos, c] = k.values
@@ -183,13 +150,13 @@ def _plan_owner(ok, owner, curves, tolerance, summary):
         return None
     segment = modes[:, 0]
     try:
-        result = ok.slerp_keys(
+        result = orientkit_native.slerp_keys(
             frames,
             values,
             slerp=segment == _BEZIER,
             keep_sign=(segment != _BEZIER) & (segment != _CONSTANT),
             tolerance=tolerance,
-            min_spacing=fcurves.KEY_MERGE_FRAMES,
+            min_spacing=keys.KEY_MERGE_FRAMES,
         )
     except ValueError as ex:
         raise ValueError(f"{label}: {ex}") from None
@@ -198,7 +165,7 @@ def _plan_owner(ok, owner, curves, tolerance, summary):
     # too, which no segment uses).
     out_modes = np.full((len(result.times), 4), _BEZIER, dtype=np.int32)
     out_modes[union_out] = modes
-    for c, (pos, k) in enumerate(zip(at, keys, strict=True)):
+    for c, (pos, k) in enumerate(zip(at, read, strict=True)):
         out_modes[union_out[pos], c] = k.interpolation
     summary.segments += int(np.count_nonzero(segment[:-1] == _BEZIER))
     summary.keys_added += int(np.count_nonzero(result.source < 0))
@@ -207,16 +174,16 @@ def _plan_owner(ok, owner, curves, tolerance, summary):
     if len(result.segment_error):
         error = math.degrees(float(result.segment_error.max()))
         summary.measures["max_error_deg"] = max(summary.measures.get("max_error_deg", 0.0), error)
-    handles = [fcurves.read_handles(c) for c in curves]
+    handles = [keys.read_handles(c) for c in curves]
     keyed = [union_out[pos] for pos in at]
     return _OwnerPlan(owner, curves, result, keyed, handles, out_modes)
 
 
 def _mode_name(code):
-    return next(name for name, value in fcurves.INTERPOLATION.items() if value == code).title()
+    return next(name for name, value in keys.INTERPOLATION.items() if value == code).title()
 
 
-def plan_slerp_keys(ok, owners, tolerance, summary):
+def plan_slerp_keys(owners, tolerance, summary):
     """Read and compute every owner (nothing written); ValueError names the owner of bad keys."""
     states = {}
     plans = []
@@ -224,7 +191,7 @@ def plan_slerp_keys(ok, owners, tolerance, summary):
         curves = _readable(owner, summary, states)
         if curves is None:
             continue
-        plan = _plan_owner(ok, owner, curves, tolerance, summary)
+        plan = _plan_owner(owner, curves, tolerance, summary)
         if plan is not None:
             plans.append(plan)
     return plans
@@ -280,6 +247,6 @@ def _write_channel(curve, plan, c):
     points.foreach_set("handle_left", left[order].astype(np.float32).ravel())
     points.foreach_set("handle_right", right[order].astype(np.float32).ravel())
     curve.update()
-    stored = fcurves.read_keys(curve).frames
+    stored = keys.read_keys(curve).frames
     if not np.array_equal(stored, r.times.astype(np.float32)):
         raise RuntimeError(f"{curve.data_path}[{curve.array_index}]: keys merged while writing")
