@@ -34,7 +34,8 @@ import bpy
 import numpy as np
 
 from . import fcurves, native, slerp_keys
-from .actions import DEFAULT_TOLERANCE_DEG, owner_label
+from .bake import DEFAULT_TOLERANCE_DEG
+from .fcurves import owner_label
 
 PROPERTY = "orientkit_live"
 DATA_PROP = "rotation_quaternion"
@@ -243,8 +244,8 @@ def refit(force=False):
     the number written. Never raises."""
     if _busy[0]:
         return 0
-    ok, error = native.load()
-    if ok is None:
+    module, error = native.load()
+    if module is None:
         LAST_PROBLEM[0] = error
         return 0
     _busy[0] = True
@@ -272,7 +273,7 @@ def refit(force=False):
                     continue
                 if modal is None:
                     modal = modal_running()
-                done = _refit_one(ok, key, owner, state, modal)
+                done = _refit_one(key, owner, state, modal)
                 written += done
             except Exception as ex:  # noqa: BLE001 - one owner's failure never stops the rest
                 _problem(key, f"{key[0]}: {key[2]}: {ex}")
@@ -286,11 +287,11 @@ def refit(force=False):
     return written
 
 
-def _refit_one(ok, key, owner, state, modal):
+def _refit_one(key, owner, state, modal):
     label = owner_label(owner)
-    fit = slerp_keys.SlerpSummary("slerp_keys")
+    fit = slerp_keys.SlerpSummary()
     try:
-        plans = slerp_keys.plan_slerp_keys(ok, [owner], TOLERANCE, fit)
+        plans = slerp_keys.plan_slerp_keys([owner], TOLERANCE, fit)
     except ValueError as ex:
         _cache[key] = state  # printed once; a new edit is looked at again
         _problem(key, str(ex))

@@ -91,8 +91,8 @@ class LiveTestCase(OperatorTestCase):
             del action[self.live.PROPERTY]
         self.fc.assign_action(copy.animation_data, action)
         target = copy if owner is obj else copy.pose.bones[owner.name]
-        fit = self.sk.SlerpSummary("slerp_keys")
-        plans = self.sk.plan_slerp_keys(self.ok, [target], self.live.TOLERANCE, fit)
+        fit = self.sk.SlerpSummary()
+        plans = self.sk.plan_slerp_keys([target], self.live.TOLERANCE, fit)
         self.sk.write_slerp_keys(plans, fit)
         state = curve_state(target)
         bpy.data.objects.remove(copy)
