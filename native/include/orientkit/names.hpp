@@ -17,8 +17,10 @@
 namespace orientkit {
 
 /// Bad input: `argument` names the parameter, `index` the first offending element (none for an
-/// argument that is not an array, e.g. an unknown method name). `function` is the API function
-/// the error is reported from; the Python binding sets it, the library leaves it empty.
+/// argument that is not an array, e.g. an unknown method name). `owner` is set by the calls of
+/// many owners (owners.hpp): the owner whose one-owner call failed, `index` then counted in the
+/// argument's rows over all owners. `function` is the API function the error is reported from;
+/// the Python binding sets it, the library leaves it empty.
 class InputError : public std::invalid_argument {
  public:
   InputError(std::string argument, std::size_t index, const std::string& problem)
@@ -31,12 +33,17 @@ class InputError : public std::invalid_argument {
   /// The element index (0 when the error has none; see has_index()).
   std::size_t index() const { return index_.value_or(0); }
   bool has_index() const { return index_.has_value(); }
+  /// The owner of a call with many owners (0 when the error has none; see has_owner()).
+  std::size_t owner() const { return owner_.value_or(0); }
+  bool has_owner() const { return owner_.has_value(); }
+  void set_owner(std::size_t owner) { owner_ = owner; }
   const std::string& function() const { return function_; }
   void set_function(std::string function) { function_ = std::move(function); }
 
  private:
   std::string argument_;
   std::optional<std::size_t> index_;
+  std::optional<std::size_t> owner_;
   std::string function_;
 };
 

@@ -1,0 +1,111 @@
+// orientkit — many owners in one call: bake_sample_times, bake_rotation and fit_keys over the
+// keys (or samples) of many owners laid out back to back, each owner's result exactly its
+// one-owner call's, concatenated.
+//
+// Offsets split every argument that has a row per key (or per sample) into owners: O owners are
+// O + 1 offsets, 0 first, each at least 1 above the one before (every owner has a row), the row
+// count last; owner j's rows are offsets[j]:offsets[j+1]. Arguments with fewer rows per owner say
+// where owner j's rows start (stepped: one flag fewer per owner, so at offsets[j] - j). The
+// results carry the same kind of offsets for their rows (owner j's samples or keys).
+//
+// An owner's error is its one-owner call's InputError with the owner set and the index counted
+// in the argument's rows as the caller passed them (owner_error); an argument without rows (step,
+// tolerance) keeps no index. The loops run owner 0 first and stop at the first error.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "orientkit/bake.hpp"
+#include "orientkit/fit.hpp"
+#include "orientkit/names.hpp"
+
+namespace orientkit::owners {
+
+/// The offsets of `rows` rows (the rows of the argument `rows_name`, for the message), as sizes.
+/// Throws InputError("offsets") for fewer than two values (no owner: offsets_shape_error), and
+/// InputError("offsets", i) at the first value i that is not 0 (i = 0), not at least 1 above the
+/// one before, or (the last) not `rows`.
+std::vector<std::size_t> check_offsets(const std::int64_t* offsets, std::size_t n, std::size_t rows,
+                                       const char* rows_name);
+
+/// The InputError of offsets that are not an integer array of shape (O + 1,) with O >= 1 owners.
+InputError offsets_shape_error();
+
+/// Owner `owner`'s InputError `e` as the call of many owners reports it: the owner set, the
+/// index `row_base + e.index()` where the argument has rows (row_base: where the owner's rows of
+/// e.argument() start) and `e` has an index, no index otherwise.
+InputError owner_error(const InputError& e, std::size_t owner, std::optional<std::size_t> row_base);
+
+/// Runs body(j) for owners j = 0..owners-1; owner j's InputError is rethrown as owner_error with
+/// row_base(argument, j), where owner j's rows of that argument start (nothing if it has none).
+template <class Body, class RowBase>
+void for_each_owner(std::size_t owners, Body&& body, RowBase&& row_base) {
+  for (std::size_t j = 0; j < owners; ++j) {
+    try {
+      body(j);
+    } catch (const InputError& e) {
+      throw owner_error(e, j, row_base(e.argument(), j));
+    }
+  }
+}
+
+/// The owners of a bake of many owners: their key rows, ranges and stepped flags.
+struct BakeOwners {
+  /// O + 1 offsets into the key rows (key_times, key_values), as check_offsets returns them.
+  std::vector<std::size_t> offsets;
+  /// Owner j's range is [start[j], end[j]]; empty: each owner's first (start) or last (end) key.
+  std::vector<double> start, end;
+  /// start or end was given one value per owner: a range error (InputError of "start" or "end")
+  /// is at the owner's row j; otherwise it has no index.
+  bool range_per_owner = false;
+  /// K - O flags, owner j's K_j - 1 segments from row offsets[j] - j; empty: none stepped.
+  std::vector<uint8_t> stepped;
+
+  std::size_t count() const { return offsets.size() - 1; }
+};
+
+/// bake_sample_times of every owner: owner j's are rows offsets[j]:offsets[j+1] of times.
+struct SampleTimes {
+  std::vector<double> times;
+  std::vector<std::size_t> offsets;  // O + 1
+};
+
+/// bake_rotation of every owner: owner j's samples are rows offsets[j]:offsets[j+1].
+struct BakeResult : orientkit::BakeResult {
+  std::vector<std::size_t> offsets;  // O + 1
+};
+
+/// fit_keys of every curve: curve j's keys are rows offsets[j]:offsets[j+1], its bound
+/// max_errors[j] (max_error: the largest of them).
+struct FitResult : orientkit::FitResult {
+  std::vector<double> max_errors;    // O
+  std::vector<std::size_t> offsets;  // O + 1
+};
+
+/// orientkit::bake_sample_times for each owner, with `options`' start and end replaced by the
+/// owner's range. Throws owner_error (key_times and key_values at the key rows, stepped at its
+/// rows, start and end at the owner's row if range_per_owner).
+SampleTimes bake_sample_times(const double* key_times, const BakeOwners& owners,
+                              const BakeOptions& options);
+
+/// orientkit::bake_rotation for each owner, as bake_sample_times. `curve_values`, if not null,
+/// are the owners' curves at their bake_sample_times concatenated (SampleTimes::times.size() ×
+/// channel_count rows), owner j's from row curve_offsets[j] (the O + 1 SampleTimes::offsets;
+/// curve_values' errors are at those rows).
+BakeResult bake_rotation(const double* key_times, const double* key_values,
+                         const BakeOwners& owners, const BakeOptions& options,
+                         const double* curve_values = nullptr,
+                         const std::size_t* curve_offsets = nullptr);
+
+/// orientkit::fit_keys for each curve j, the rows offsets[j]:offsets[j+1] (check_offsets) of
+/// times, values and the flags (m flags each over all curves, or null). Throws owner_error at
+/// those rows.
+FitResult fit_keys(const double* times, const double* values,
+                   const std::vector<std::size_t>& offsets, const uint8_t* required,
+                   const uint8_t* constant, const uint8_t* candidate, const FitOptions& options);
+
+}  // namespace orientkit::owners

@@ -1,0 +1,184 @@
+// orientkit — many owners in one call: the offsets, the loops over owners and their errors.
+#include "orientkit/owners.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <utility>
+
+namespace orientkit::owners {
+namespace {
+
+template <class T>
+void append(std::vector<T>& to, const std::vector<T>& from) {
+  to.insert(to.end(), from.begin(), from.end());
+}
+
+/// The caller's layout of `o` (sizes of start, end and stepped), a programming error if wrong.
+void check_layout(const BakeOwners& o) {
+  if (o.offsets.size() < 2) throw std::invalid_argument("BakeOwners: no owner");
+  const std::size_t n = o.count();
+  const std::size_t k = o.offsets.back();
+  if ((!o.start.empty() && o.start.size() != n) || (!o.end.empty() && o.end.size() != n) ||
+      (!o.stepped.empty() && o.stepped.size() != k - n)) {
+    throw std::invalid_argument("BakeOwners: start, end or stepped of the wrong size");
+  }
+}
+
+std::size_t keys_of(const BakeOwners& o, std::size_t j) { return o.offsets[j + 1] - o.offsets[j]; }
+
+const uint8_t* stepped_of(const BakeOwners& o, std::size_t j) {
+  return o.stepped.empty() ? nullptr : o.stepped.data() + (o.offsets[j] - j);
+}
+
+/// `options` with owner j's range.
+BakeOptions options_of(const BakeOwners& o, const double* key_times, std::size_t j,
+                       BakeOptions options) {
+  options.start = o.start.empty() ? key_times[o.offsets[j]] : o.start[j];
+  options.end = o.end.empty() ? key_times[o.offsets[j + 1] - 1] : o.end[j];
+  return options;
+}
+
+/// Where owner j's rows of `argument` start (curve_offsets: of curve_values, if given).
+std::optional<std::size_t> bake_row_base(const BakeOwners& o, const std::string& argument,
+                                         std::size_t j, const std::size_t* curve_offsets) {
+  if (argument == "key_times" || argument == "key_values") return o.offsets[j];
+  if (argument == "stepped") return o.offsets[j] - j;
+  if (argument == "curve_values" && curve_offsets) return curve_offsets[j];
+  if ((argument == "start" || argument == "end") && o.range_per_owner) return j;
+  return std::nullopt;
+}
+
+}  // namespace
+
+InputError offsets_shape_error() {
+  return InputError("offsets",
+                    "offsets must be an integer array of shape (O + 1,) with O >= 1 owners");
+}
+
+std::vector<std::size_t> check_offsets(const std::int64_t* offsets, std::size_t n, std::size_t rows,
+                                       const char* rows_name) {
+  if (n < 2) throw offsets_shape_error();
+  std::vector<std::size_t> out(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::int64_t x = offsets[j];
+    const std::int64_t before = j ? offsets[j - 1] : 0;
+    if (j == 0 && x != 0) {
+      throw InputError("offsets", 0, "the first offset must be 0, got " + std::to_string(x));
+    }
+    if (j > 0 && x <= before) {
+      throw InputError("offsets", j,
+                       "offsets must increase by at least 1 (every owner has a row), got " +
+                           std::to_string(before) + " then " + std::to_string(x));
+    }
+    out[j] = static_cast<std::size_t>(x);
+  }
+  if (out.back() != rows) {
+    throw InputError("offsets", n - 1,
+                     "the last offset must be the " + std::to_string(rows) + " rows of " +
+                         rows_name + ", got " + std::to_string(out.back()));
+  }
+  return out;
+}
+
+InputError owner_error(const InputError& e, std::size_t owner,
+                       std::optional<std::size_t> row_base) {
+  InputError out = row_base && e.has_index()
+                       ? InputError(e.argument(), *row_base + e.index(), e.what())
+                       : InputError(e.argument(), e.what());
+  out.set_owner(owner);
+  out.set_function(e.function());
+  return out;
+}
+
+SampleTimes bake_sample_times(const double* key_times, const BakeOwners& owners,
+                              const BakeOptions& options) {
+  check_layout(owners);
+  SampleTimes all;
+  all.offsets.assign(1, 0);
+  for_each_owner(
+      owners.count(),
+      [&](std::size_t j) {
+        const std::vector<double> s = orientkit::bake_sample_times(
+            key_times + owners.offsets[j], keys_of(owners, j), stepped_of(owners, j),
+            options_of(owners, key_times, j, options));
+        append(all.times, s);
+        all.offsets.push_back(all.times.size());
+      },
+      [&](const std::string& argument, std::size_t j) {
+        return bake_row_base(owners, argument, j, nullptr);
+      });
+  return all;
+}
+
+BakeResult bake_rotation(const double* key_times, const double* key_values,
+                         const BakeOwners& owners, const BakeOptions& options,
+                         const double* curve_values, const std::size_t* curve_offsets) {
+  check_layout(owners);
+  if (curve_values && !curve_offsets) {
+    throw std::invalid_argument("bake_rotation: curve_values without curve_offsets");
+  }
+  const std::size_t w = channel_count(options.representation);
+  BakeResult all;
+  all.offsets.assign(1, 0);
+  for_each_owner(
+      owners.count(),
+      [&](std::size_t j) {
+        const double* curve = curve_values ? curve_values + curve_offsets[j] * w : nullptr;
+        orientkit::BakeResult r = orientkit::bake_rotation(
+            key_times + owners.offsets[j], key_values + owners.offsets[j] * w, keys_of(owners, j),
+            stepped_of(owners, j), options_of(owners, key_times, j, options), curve);
+        if (j == 0) {
+          static_cast<orientkit::BakeResult&>(all) = std::move(r);
+        } else {
+          append(all.times, r.times);
+          append(all.values, r.values);
+          append(all.constant, r.constant);
+        }
+        all.offsets.push_back(all.times.size());
+      },
+      [&](const std::string& argument, std::size_t j) {
+        return bake_row_base(owners, argument, j, curve_values ? curve_offsets : nullptr);
+      });
+  return all;
+}
+
+FitResult fit_keys(const double* times, const double* values,
+                   const std::vector<std::size_t>& offsets, const uint8_t* required,
+                   const uint8_t* constant, const uint8_t* candidate, const FitOptions& options) {
+  if (offsets.size() < 2) throw std::invalid_argument("fit_keys: no curve");
+  const std::size_t w = channel_count(options.representation);
+  const auto flags_of = [&](const uint8_t* f, std::size_t j) {
+    return f ? f + offsets[j] : nullptr;
+  };
+  FitResult all;
+  all.offsets.assign(1, 0);
+  for_each_owner(
+      offsets.size() - 1,
+      [&](std::size_t j) {
+        orientkit::FitResult r = orientkit::fit_keys(
+            times + offsets[j], values + offsets[j] * w, offsets[j + 1] - offsets[j],
+            flags_of(required, j), flags_of(constant, j), flags_of(candidate, j), options);
+        all.max_errors.push_back(r.max_error);
+        if (j == 0) {
+          static_cast<orientkit::FitResult&>(all) = std::move(r);
+        } else {
+          append(all.times, r.times);
+          append(all.values, r.values);
+          append(all.constant, r.constant);
+          append(all.handle_left, r.handle_left);
+          append(all.handle_right, r.handle_right);
+          all.max_error = std::max(all.max_error, r.max_error);
+        }
+        all.offsets.push_back(all.times.size());
+      },
+      [&](const std::string& argument, std::size_t j) -> std::optional<std::size_t> {
+        if (argument == "times" || argument == "values" || argument == "required" ||
+            argument == "constant" || argument == "candidate") {
+          return offsets[j];
+        }
+        return std::nullopt;
+      });
+  return all;
+}
+
+}  // namespace orientkit::owners
