@@ -6,8 +6,9 @@
 // the function, the argument, the problem and the first offending index, in its message and as
 // attributes. String choices are parsed by the tables of names.hpp, which the module also
 // publishes as dicts (METHODS, ...). bake_rotation, bake_sample_times and fit_keys take many
-// owners in one call (offsets=): a loop over the one-owner functions, each owner's result
-// exactly its one-owner call's.
+// owners in one call (offsets=): the library's loops over the one-owner functions (owners.hpp),
+// each owner's result exactly its one-owner call's. Nothing here computes: the binding converts
+// arrays, parses arguments into the library's types and raises the library's InputError.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -15,7 +16,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <functional>
 #include <initializer_list>
 #include <optional>
 #include <sstream>
@@ -29,6 +29,7 @@
 #include "orientkit/batch.hpp"
 #include "orientkit/fit.hpp"
 #include "orientkit/names.hpp"
+#include "orientkit/owners.hpp"
 
 namespace py = pybind11;
 namespace ok = orientkit;
@@ -202,9 +203,22 @@ bool is_number_argument(const std::string& argument) {
 }
 
 /// The ApiError of a library InputError: the problem, then where (when it has an index; the
-/// message keeps "at index 0" of a number argument, whose index attribute is None).
+/// message keeps "at index 0" of a number argument, whose index attribute is None). An owner's
+/// error in a call with offsets= (owners.hpp) names its row over all owners, or the argument
+/// alone where it has no rows, then the owner.
 ApiError api_error(const char* fn, const ok::InputError& e, const Shape& lead) {
   ApiError out{std::string(fn) + ": " + e.what(), fn, e.argument(), std::nullopt, std::nullopt};
+  if (e.has_owner()) {
+    out.owner = static_cast<long long>(e.owner());
+    if (e.has_index()) {
+      out.index = static_cast<long long>(e.index());
+      out.message += " in " + e.argument() + " at index " + std::to_string(e.index());
+    } else if (!e.argument().empty()) {
+      out.message += " in " + e.argument();
+    }
+    out.message += " (owner " + std::to_string(e.owner()) + ")";
+    return out;
+  }
   if (e.has_index()) {
     out.message += " in " + e.argument() + " at index " + index_str(e.index(), lead);
     if (!is_number_argument(e.argument())) out.index = static_cast<long long>(e.index());
@@ -224,13 +238,14 @@ void run(const char* fn, const Shape& lead, F&& body) {
   }
 }
 
-/// A name parsed by its table (names.hpp); an unknown name raises naming the function.
+/// A name parsed by its table (names.hpp), or an argument checked by the library (offsets=):
+/// its InputError raises naming the function.
 template <class Parse>
 auto parsed(const char* fn, Parse&& parse) {
   try {
     return parse();
   } catch (const ok::InputError& e) {
-    fail(fn, e.what(), e.argument().c_str());
+    throw api_error(fn, e, Shape{});
   }
 }
 
@@ -411,52 +426,28 @@ void result_class(py::module_& m, const char* name, const char* doc,
 
 // --- many owners in one call --------------------------------------------------------------------
 
-/// offsets=: (O+1,) integers, 0 first, each at least 1 above the one before, `rows` last (the
-/// rows of `rows_name`). Owner j's rows are offsets[j]:offsets[j+1].
+/// offsets=: (O+1,) integers, checked by the library (owners::check_offsets) against the `rows`
+/// rows of `rows_name`. Owner j's rows are offsets[j]:offsets[j+1].
 std::vector<std::size_t> offsets_arg(const char* fn, py::handle obj, std::size_t rows,
                                      const char* rows_name) {
   const py::array a = py::array::ensure(obj);
   const char kind = a ? a.dtype().kind() : '?';
-  if (!a || (kind != 'i' && kind != 'u') || a.ndim() != 1 || a.shape(0) < 2) {
+  if (!a || (kind != 'i' && kind != 'u') || a.ndim() != 1) {
     PyErr_Clear();
-    fail(fn, "offsets must be an integer array of shape (O + 1,) with O >= 1 owners", "offsets");
+    throw api_error(fn, ok::owners::offsets_shape_error(), Shape{});
   }
-  using Int = py::array_t<long long, py::array::c_style | py::array::forcecast>;
+  using Int = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
   const Int v = Int::ensure(a);
-  std::vector<std::size_t> out(static_cast<std::size_t>(v.shape(0)));
-  for (std::size_t j = 0; j < out.size(); ++j) {
-    const long long x = v.data()[j];
-    const long long before = j ? v.data()[j - 1] : 0;
-    if (j == 0 && x != 0) {
-      fail(fn, "the first offset must be 0, got " + std::to_string(x) + " in offsets at index 0",
-           "offsets", 0);
-    }
-    if (j > 0 && x <= before) {
-      fail(fn,
-           "offsets must increase by at least 1 (every owner has a row), got " +
-               std::to_string(before) + " then " + std::to_string(x) + " in offsets at index " +
-               std::to_string(j),
-           "offsets", static_cast<long long>(j));
-    }
-    out[j] = static_cast<std::size_t>(x);
-  }
-  if (out.back() != rows) {
-    fail(fn,
-         "the last offset must be the " + std::to_string(rows) + " rows of " + rows_name +
-             ", got " + std::to_string(out.back()) + " in offsets at index " +
-             std::to_string(out.size() - 1),
-         "offsets", static_cast<long long>(out.size() - 1));
-  }
-  return out;
+  const auto n = static_cast<std::size_t>(v.shape(0));
+  return parsed(fn, [&] { return ok::owners::check_offsets(v.data(), n, rows, rows_name); });
 }
 
-/// start or end in a call with offsets=: None (each owner's own key range: empty), a number (every
-/// owner) or an (O,) array, as O values.
+/// start or end in a call with offsets=: None (each owner's own key range: no values), a number
+/// (every owner) or an (O,) array (per_owner), as owners::BakeOwners takes them.
 std::vector<double> per_owner_number(const char* fn, const char* name, py::handle obj,
-                                     std::size_t owners, bool& given, bool& per_owner) {
-  given = !obj.is_none();
+                                     std::size_t owners, bool& per_owner) {
   per_owner = false;
-  if (!given) return {};
+  if (obj.is_none()) return {};
   const py::array a = py::array::ensure(obj);
   if (!a) PyErr_Clear();
   if (!a || a.ndim() == 0) {
@@ -474,85 +465,35 @@ std::vector<double> per_owner_number(const char* fn, const char* name, py::handl
   return std::vector<double>(v.data(), v.data() + owners);
 }
 
-/// Where owner j's rows start in each argument that has rows, to report a one-owner error at its
-/// row in the arrays as passed; nothing for arguments without rows (step, tolerance, ...).
-using RowBase = std::function<std::optional<std::size_t>(const std::string& argument)>;
-
-/// The error of owner j's one-owner call, as the batched call reports it.
-ApiError owner_error(const char* fn, const ok::InputError& e, std::size_t j, const RowBase& base) {
-  ApiError out{std::string(fn) + ": " + e.what(), fn, e.argument(), std::nullopt,
-               static_cast<long long>(j)};
-  const std::optional<std::size_t> first = base(e.argument());
-  if (first && e.has_index()) {
-    out.index = static_cast<long long>(*first + e.index());
-    out.message += " in " + e.argument() + " at index " + std::to_string(*out.index);
-  } else if (!e.argument().empty()) {
-    out.message += " in " + e.argument();
-  }
-  out.message += " (owner " + std::to_string(j) + ")";
-  return out;
-}
-
-/// Runs body(j) for owners 0..O-1 without the GIL; owner j's InputError is reported by
-/// owner_error with its row base.
-template <class Body, class Base>
-void run_owners(const char* fn, std::size_t owners, Body&& body, Base&& base_of) {
-  py::gil_scoped_release release;
-  for (std::size_t j = 0; j < owners; ++j) {
-    try {
-      body(j);
-    } catch (ok::InputError& e) {
-      e.set_function(fn);
-      throw owner_error(fn, e, j,
-                        [&](const std::string& argument) { return base_of(argument, j); });
-    }
-  }
-}
-
-template <class T>
-void append(std::vector<T>& to, const std::vector<T>& from) {
-  to.insert(to.end(), from.begin(), from.end());
-}
-
 py::array offsets_array(const std::vector<std::size_t>& offsets) {
   std::vector<std::int64_t> v(offsets.begin(), offsets.end());
   const auto n = static_cast<py::ssize_t>(v.size());
   return adopt(std::move(v), {n});
 }
 
-/// The owners of a bake_rotation or bake_sample_times call: their key rows, stepped flags and
-/// ranges (one owner, rows 0:K, without offsets=).
-struct BakeOwners {
-  std::vector<std::size_t> offsets;  // O + 1 key offsets
-  bool batched = false;
-  std::vector<uint8_t> stepped;  // K - O flags (K - 1 for one owner), or none
-  std::vector<double> start, end;
-  bool range_per_owner = false;  // start or end given as an (O,) array
+const uint8_t* flags_or_null(const std::vector<uint8_t>& flags) {
+  return flags.empty() ? nullptr : flags.data();
+}
 
-  std::size_t owners() const { return offsets.size() - 1; }
-  std::size_t keys(std::size_t j) const { return offsets[j + 1] - offsets[j]; }
-  const uint8_t* stepped_of(std::size_t j) const {
-    return stepped.empty() ? nullptr : stepped.data() + (offsets[j] - j);
-  }
-  ok::BakeOptions options_of(std::size_t j, ok::BakeOptions opt) const {
-    opt.start = start[j];
-    opt.end = end[j];
+/// The owners of a bake_rotation or bake_sample_times call: with offsets=, many (owners.hpp);
+/// without, one owner (rows 0:K, its range and K - 1 stepped flags), whose errors are the
+/// one-owner API's.
+struct BakeOwnersArg {
+  ok::owners::BakeOwners owners;
+  bool batched = false;
+
+  /// The one owner's options (without offsets=).
+  ok::BakeOptions one_owner(ok::BakeOptions opt) const {
+    opt.start = owners.start[0];
+    opt.end = owners.end[0];
     return opt;
-  }
-  /// Where owner j's rows start in `argument` (sample_offsets: of curve_values, if known).
-  std::optional<std::size_t> row_base(const std::string& argument, std::size_t j,
-                                      const std::vector<std::size_t>* sample_offsets) const {
-    if (argument == "key_times" || argument == "key_values") return offsets[j];
-    if (argument == "stepped") return offsets[j] - j;
-    if (argument == "curve_values" && sample_offsets) return (*sample_offsets)[j];
-    if ((argument == "start" || argument == "end") && range_per_owner) return j;
-    return std::nullopt;
   }
 };
 
-BakeOwners bake_owners(const char* fn, const Arg& times, py::handle offsets, py::handle start,
-                       py::handle end, py::handle stepped) {
-  BakeOwners o;
+BakeOwnersArg bake_owners(const char* fn, const Arg& times, py::handle offsets, py::handle start,
+                          py::handle end, py::handle stepped) {
+  BakeOwnersArg b;
+  ok::owners::BakeOwners& o = b.owners;
   const std::size_t k = count(times.lead);
   const double* t = times.data();
   if (offsets.is_none()) {
@@ -560,57 +501,34 @@ BakeOwners bake_owners(const char* fn, const Arg& times, py::handle offsets, py:
     o.start = {optional_number(fn, "start", start, t[0])};
     o.end = {optional_number(fn, "end", end, t[k - 1])};
     o.stepped = stepped_flags(fn, stepped, k);
-    return o;
+    return b;
   }
-  o.batched = true;
+  b.batched = true;
   o.offsets = offsets_arg(fn, offsets, k, "key_times");
-  const std::size_t n = o.owners();
-  bool start_given = false, end_given = false, start_array = false, end_array = false;
-  o.start = per_owner_number(fn, "start", start, n, start_given, start_array);
-  o.end = per_owner_number(fn, "end", end, n, end_given, end_array);
+  const std::size_t n = o.count();
+  bool start_array = false, end_array = false;
+  o.start = per_owner_number(fn, "start", start, n, start_array);
+  o.end = per_owner_number(fn, "end", end, n, end_array);
   o.range_per_owner = start_array || end_array;
-  if (!start_given) {
-    o.start.resize(n);
-    for (std::size_t j = 0; j < n; ++j) o.start[j] = t[o.offsets[j]];
-  }
-  if (!end_given) {
-    o.end.resize(n);
-    for (std::size_t j = 0; j < n; ++j) o.end[j] = t[o.offsets[j + 1] - 1];
-  }
   o.stepped =
       flags_arg(fn, "stepped", stepped, k - n, "(K - O,) = (" + std::to_string(k - n) + ",)");
-  return o;
+  return b;
 }
 
-/// Runs body(j) for every owner: as one call (errors as the one-owner API reports them) or, with
-/// offsets=, per owner (errors at their rows in the arrays as passed, with the owner).
-template <class Body>
-void for_owners(
-    const char* fn, const Shape& lead, std::size_t owners, bool batched,
-    const std::function<std::optional<std::size_t>(const std::string&, std::size_t)>& row_base,
-    Body&& body) {
-  if (!batched) {
-    run(fn, lead, [&] { body(std::size_t{0}); });
-    return;
-  }
-  run_owners(fn, owners, body, row_base);
-}
-
-/// The samples of every owner of a bake, owner j's first at sample_offsets[j].
-std::vector<double> owners_sample_times(const char* fn, const Arg& times, const BakeOwners& o,
-                                        const ok::BakeOptions& opt,
-                                        std::vector<std::size_t>& sample_offsets) {
-  std::vector<double> all;
-  sample_offsets.assign(1, 0);
-  for_owners(
-      fn, times.lead, o.owners(), o.batched,
-      [&](const std::string& a, std::size_t j) { return o.row_base(a, j, nullptr); },
-      [&](std::size_t j) {
-        const std::vector<double> s = ok::bake_sample_times(times.data() + o.offsets[j], o.keys(j),
-                                                            o.stepped_of(j), o.options_of(j, opt));
-        append(all, s);
-        sample_offsets.push_back(all.size());
-      });
+/// The samples of every owner of a bake (owners::bake_sample_times; one owner's own call
+/// without offsets=).
+ok::owners::SampleTimes owners_sample_times(const char* fn, const Arg& times,
+                                            const BakeOwnersArg& b, const ok::BakeOptions& opt) {
+  ok::owners::SampleTimes all;
+  run(fn, times.lead, [&] {
+    if (b.batched) {
+      all = ok::owners::bake_sample_times(times.data(), b.owners, opt);
+    } else {
+      all.times = ok::bake_sample_times(times.data(), count(times.lead),
+                                        flags_or_null(b.owners.stepped), b.one_owner(opt));
+      all.offsets = {0, all.times.size()};
+    }
+  });
   return all;
 }
 
@@ -977,11 +895,12 @@ PYBIND11_MODULE(_core, m) {
         Arg times = take(fn, "key_times", key_times, {});
         Arg values = take(fn, "key_values", key_values, {width});
         check_keys(fn, times, values);
-        const BakeOwners o = bake_owners(fn, times, offsets, start, end, stepped);
+        const BakeOwnersArg o = bake_owners(fn, times, offsets, start, end, stepped);
         std::optional<Arg> curves;
         std::vector<std::size_t> sample_offsets;
         if (!curve_values.is_none()) {
-          const std::size_t s = owners_sample_times(fn, times, o, opt, sample_offsets).size();
+          sample_offsets = owners_sample_times(fn, times, o, opt).offsets;
+          const std::size_t s = sample_offsets.back();
           curves = take(fn, "curve_values", curve_values, {width});
           if (curves->lead != Shape{static_cast<py::ssize_t>(s)}) {
             fail(fn,
@@ -990,32 +909,23 @@ PYBIND11_MODULE(_core, m) {
                  "curve_values");
           }
         }
-        ok::BakeResult all;
-        std::vector<std::size_t> out_offsets{0};
-        const std::size_t w = static_cast<std::size_t>(width);
-        for_owners(
-            fn, times.lead, o.owners(), o.batched,
-            [&](const std::string& a, std::size_t j) {
-              return o.row_base(a, j, curves ? &sample_offsets : nullptr);
-            },
-            [&](std::size_t j) {
-              const double* curve = curves ? curves->data() + sample_offsets[j] * w : nullptr;
-              ok::BakeResult r =
-                  ok::bake_rotation(times.data() + o.offsets[j], values.data() + o.offsets[j] * w,
-                                    o.keys(j), o.stepped_of(j), o.options_of(j, opt), curve);
-              if (j == 0) {
-                all = std::move(r);
-              } else {
-                append(all.times, r.times);
-                append(all.values, r.values);
-                append(all.constant, r.constant);
-              }
-              out_offsets.push_back(all.times.size());
-            });
+        ok::owners::BakeResult all;
+        const double* curve = curves ? curves->data() : nullptr;
+        run(fn, times.lead, [&] {
+          if (o.batched) {
+            all = ok::owners::bake_rotation(times.data(), values.data(), o.owners, opt, curve,
+                                            curve ? sample_offsets.data() : nullptr);
+            return;
+          }
+          static_cast<ok::BakeResult&>(all) =
+              ok::bake_rotation(times.data(), values.data(), count(times.lead),
+                                flags_or_null(o.owners.stepped), o.one_owner(opt), curve);
+          all.offsets = {0, all.times.size()};
+        });
         const auto s = static_cast<py::ssize_t>(all.times.size());
         return BakeOutput{adopt(std::move(all.times), {s}),
                           adopt(std::move(all.values), {s, width}),
-                          adopt(std::move(all.constant), {s}), offsets_array(out_offsets)};
+                          adopt(std::move(all.constant), {s}), offsets_array(all.offsets)};
       },
       py::arg("key_times"), py::arg("key_values"), py::arg("representation") = "quaternion",
       py::arg("order") = "xyz", py::arg("method") = "slerp", py::arg("step") = 1.0,
@@ -1044,13 +954,12 @@ PYBIND11_MODULE(_core, m) {
         }
         ok::BakeOptions opt;
         opt.step = step;
-        const BakeOwners o = bake_owners(fn, times, offsets, start, end, stepped);
-        std::vector<std::size_t> sample_offsets;
-        std::vector<double> out = owners_sample_times(fn, times, o, opt, sample_offsets);
-        const auto s = static_cast<py::ssize_t>(out.size());
-        py::array result = adopt(std::move(out), {s});
+        const BakeOwnersArg o = bake_owners(fn, times, offsets, start, end, stepped);
+        ok::owners::SampleTimes out = owners_sample_times(fn, times, o, opt);
+        const auto s = static_cast<py::ssize_t>(out.times.size());
+        py::array result = adopt(std::move(out.times), {s});
         if (!o.batched) return std::move(result);
-        return py::cast(SampleTimesOutput{result, offsets_array(sample_offsets)});
+        return py::cast(SampleTimesOutput{result, offsets_array(out.offsets)});
       },
       py::arg("key_times"), py::arg("step") = 1.0, py::arg("start") = py::none(),
       py::arg("end") = py::none(), py::arg("stepped") = py::none(), py::arg("offsets") = py::none(),
@@ -1103,41 +1012,21 @@ PYBIND11_MODULE(_core, m) {
         const auto req = flags_arg(fn, "required", required, n, shape);
         const auto con = flags_arg(fn, "constant", constant, n, shape);
         const auto cand = flags_arg(fn, "candidate", candidate, n, shape);
-        const auto flags_of = [&](const std::vector<uint8_t>& f, std::size_t j) {
-          return f.empty() ? nullptr : f.data() + off[j];
-        };
-        const std::size_t owners = off.size() - 1, w = static_cast<std::size_t>(width);
-        ok::FitResult all;
-        std::vector<double> max_error;
-        std::vector<std::size_t> out_offsets{0};
-        for_owners(
-            fn, t.lead, owners, batched,
-            [&](const std::string& a, std::size_t j) -> std::optional<std::size_t> {
-              if (a == "times" || a == "values" || a == "required" || a == "constant" ||
-                  a == "candidate") {
-                return off[j];
-              }
-              return std::nullopt;
-            },
-            [&](std::size_t j) {
-              ok::FitResult r =
-                  ok::fit_keys(t.data() + off[j], v.data() + off[j] * w, off[j + 1] - off[j],
-                               flags_of(req, j), flags_of(con, j), flags_of(cand, j), opt);
-              max_error.push_back(r.max_error);
-              if (j == 0) {
-                all = std::move(r);
-              } else {
-                append(all.times, r.times);
-                append(all.values, r.values);
-                append(all.constant, r.constant);
-                append(all.handle_left, r.handle_left);
-                append(all.handle_right, r.handle_right);
-              }
-              out_offsets.push_back(all.times.size());
-            });
+        ok::owners::FitResult all;
+        run(fn, t.lead, [&] {
+          if (batched) {
+            all = ok::owners::fit_keys(t.data(), v.data(), off, flags_or_null(req),
+                                       flags_or_null(con), flags_or_null(cand), opt);
+            return;
+          }
+          static_cast<ok::FitResult&>(all) =
+              ok::fit_keys(t.data(), v.data(), n, flags_or_null(req), flags_or_null(con),
+                           flags_or_null(cand), opt);
+          all.offsets = {0, all.times.size()};
+        });
         const auto k = static_cast<py::ssize_t>(all.times.size());
-        const auto o = static_cast<py::ssize_t>(owners);
-        py::object error = batched ? py::object(adopt(std::move(max_error), {o}))
+        const auto o = static_cast<py::ssize_t>(off.size() - 1);
+        py::object error = batched ? py::object(adopt(std::move(all.max_errors), {o}))
                                    : py::object(py::float_(all.max_error));
         return FitOutput{adopt(std::move(all.times), {k}),
                          adopt(std::move(all.values), {k, width}),
@@ -1145,7 +1034,7 @@ PYBIND11_MODULE(_core, m) {
                          adopt(std::move(all.handle_left), {k, width, 2}),
                          adopt(std::move(all.handle_right), {k, width, 2}),
                          error,
-                         offsets_array(out_offsets)};
+                         offsets_array(all.offsets)};
       },
       py::arg("times"), py::arg("values"), py::arg("representation") = "quaternion",
       py::arg("order") = "xyz", py::arg("tolerance") = 1e-4, py::arg("required") = py::none(),
