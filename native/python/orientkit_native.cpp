@@ -36,6 +36,10 @@ namespace ok = orientkit;
 
 namespace {
 
+/// fit_keys' tolerance unless one is given: 0.5 degree in radians (math.radians(0.5)), the
+/// add-on's default (addon/actions.py DEFAULT_TOLERANCE_DEG).
+constexpr double kDefaultTolerance = 0.5 * (ok::kPi<double> / 180.0);
+
 using Shape = std::vector<py::ssize_t>;
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
@@ -1037,11 +1041,13 @@ PYBIND11_MODULE(_core, m) {
                          offsets_array(all.offsets)};
       },
       py::arg("times"), py::arg("values"), py::arg("representation") = "quaternion",
-      py::arg("order") = "xyz", py::arg("tolerance") = 1e-4, py::arg("required") = py::none(),
-      py::arg("constant") = py::none(), py::arg("candidate") = py::none(),
-      py::arg("min_spacing") = 0.0, py::arg("offsets") = py::none(),
+      py::arg("order") = "xyz", py::arg("tolerance") = kDefaultTolerance,
+      py::arg("required") = py::none(), py::arg("constant") = py::none(),
+      py::arg("candidate") = py::none(), py::arg("min_spacing") = 0.0,
+      py::arg("offsets") = py::none(),
       "The fewest Bezier keys reproducing a densely sampled orientation curve (M,), (M, C) "
-      "within `tolerance` radians at every time: returns FitResult(times (N,), values (N, C), "
+      "within `tolerance` radians at every time (default 0.5 degree, the add-on's): returns "
+      "FitResult(times (N,), values (N, C), "
       "constant (N,), handle_left (N, C, 2), handle_right (N, C, 2), max_error, offsets (O+1,) "
       "int64). Handles are (time, value) at a third of each segment, so each channel is the "
       "cubic Hermite curve Blender evaluates for BEZIER keys with FREE handles. max_error bounds, "

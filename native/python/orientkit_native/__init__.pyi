@@ -292,7 +292,7 @@ def fit_keys(
     values: ArrayLike,
     representation: Representation = "quaternion",
     order: Order = "xyz",
-    tolerance: float = 1e-4,
+    tolerance: float = 0.008726646259971648,
     required: ArrayLike | None = None,
     constant: ArrayLike | None = None,
     candidate: ArrayLike | None = None,
@@ -300,10 +300,10 @@ def fit_keys(
     offsets: ArrayLike | None = None,
 ) -> FitResult:
     """The fewest Bezier keys reproducing a densely sampled orientation curve (M,), (M, C)
-    within `tolerance` radians at every time: FitResult(times (N,), values (N, C), constant
-    (N,), handle_left (N, C, 2), handle_right (N, C, 2), max_error, offsets (O+1,)). Handles
-    are (time, value) at a third of each segment (Blender's BEZIER keys with FREE handles).
-    required/constant/candidate:
+    within `tolerance` radians at every time (default math.radians(0.5), the add-on's 0.5
+    degree): FitResult(times (N,), values (N, C), constant (N,), handle_left (N, C, 2),
+    handle_right (N, C, 2), max_error, offsets (O+1,)). Handles are (time, value) at a third of
+    each segment (Blender's BEZIER keys with FREE handles). required/constant/candidate:
     (M,) boolean or integer flags (default: first and last / none / integer times). Keys other
     than required ones are at least `min_spacing` apart, and inserted samples never closer
     (Blender merges keys closer than 0.01 frame when an F-curve is updated).
