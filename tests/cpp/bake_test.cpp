@@ -4,7 +4,6 @@
 #include "orientkit/bake.hpp"
 
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <optional>
 
@@ -14,18 +13,9 @@
 namespace {
 
 using namespace orientkit;
+using oktest::error_of;
 
 constexpr double kMax = std::numeric_limits<double>::max();
-
-/// The InputError f throws, if any.
-std::optional<InputError> error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  }
-  return std::nullopt;
-}
 
 BakeOptions range(double start, double end, double step) {
   BakeOptions opt;

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <functional>
 #include <limits>
 #include <optional>
 #include <random>
@@ -15,15 +14,7 @@
 namespace {
 
 using namespace orientkit;
-
-std::optional<InputError> error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  }
-  return std::nullopt;
-}
+using oktest::error_of;
 
 /// Equal bit for bit (a -0.0 is not a 0.0).
 template <class T>

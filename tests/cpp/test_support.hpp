@@ -14,6 +14,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -223,6 +224,16 @@ Quat<S> to_quat(const Eigen::Vector4d& q) {
 
 // ---------------------------------------------------------------------------------------------
 // Batch validation
+
+/// The InputError f throws, if any.
+inline std::optional<orientkit::InputError> error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const orientkit::InputError& e) {
+    return e;
+  }
+  return std::nullopt;
+}
 
 /// Runs f and expects an InputError naming `argument` and `index`, whose message contains
 /// `problem`.
