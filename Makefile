@@ -4,7 +4,7 @@
 #
 #   demo          the textbook example, then the demo scene in Debian's Blender 3.4 (only what the
 #                 demo uses: the development module, no wheels, no other Blenders)
-#   check         the contributors' loop (about a minute warm): lint, the C++ unit tests, the
+#   check         the contributors' loop (90 s warm, README): lint, the C++ unit tests, the
 #                 Python API tests against the development module in build/python
 #   test          everything below (what CI runs)
 #     lint          ruff (check, format) and clang-format
@@ -117,7 +117,7 @@ test: lint test-cpp test-python test-cross test-sanitize test-fuzz test-blender 
 # file saved by 5.x), with the add-on folder a legacy install has (addon/ as orientkit/, the
 # development module beside it: the demo runs on this machine only, so it needs no wheel), and
 # the picture of its paths.
-DEMO_APT_PACKAGES := $(BUILD_APT_PACKAGES) blender python3-numpy
+DEMO_APT_PACKAGES := $(BUILD_APT_PACKAGES) $(BLENDER_APT_PACKAGES)
 
 demo-deps:
 	@$(call apt_install,$(DEMO_APT_PACKAGES))

@@ -23,8 +23,10 @@ BLENDER_USER := $(BUILD)/blender-user
 BPY_SUITES   := 4.2 4.5 5.0 5.3
 
 # Debian packages of the Blender side, installed by the root Makefile's `deps` with the others:
-# Debian's blender depends on libpython3.11 but not on numpy, which the add-on imports.
-APT_PACKAGES += blender python3-numpy
+# Debian's blender depends on libpython3.11 but not on numpy, which the add-on imports (the
+# root Makefile's demo-deps installs these too).
+BLENDER_APT_PACKAGES := blender python3-numpy
+APT_PACKAGES += $(BLENDER_APT_PACKAGES)
 
 # Environment of one suite run: every Blender user directory inside $(BLENDER_USER)/$(1).
 # Blender 3.4 reads BLENDER_USER_{RESOURCES,CONFIG,SCRIPTS,DATAFILES}; 4.2+ also
