@@ -29,6 +29,10 @@ the files are processed, everything Blender prints goes to standard error. Blend
 print lines on standard output before any script runs (3.x its version line; 5.x a colour
 management line when $OCIO is set): the summary is what follows them, from its first line `{`
 on. The launcher above (its standard output) and --json FILE give the summary alone.
+With --json-dir DIR, each file's own summary (the same format, that file's record alone) is
+written to DIR/<name>.orientkit.json as soon as the file is done (each removed when the run
+starts): a render farm's task over several files keeps every finished file's result even when a
+later file stops Blender.
 
 Exit status, which a render farm reads to decide whether to run a task again:
     0  every file written.
@@ -77,6 +81,11 @@ def build_parser(job_classes=None):
     out.add_argument("--output-dir", help="folder for the output files")
     out.add_argument("--in-place", action="store_true", help="overwrite each input file")
     parser.add_argument("--json", help="also write the JSON summary to this file")
+    parser.add_argument(
+        "--json-dir",
+        help="also write each file's own JSON summary (of that file alone) to "
+        "JSON_DIR/<name>.orientkit.json as soon as the file is done",
+    )
     # The launcher's copy of the summary (see `launch`), beside any --json of the user.
     parser.add_argument("--launcher-json", help=argparse.SUPPRESS)
     parser.add_argument(
@@ -322,9 +331,10 @@ def main(argv):
         args = parser.parse_args(argv)
     except SystemExit as ex:
         return int(ex.code or 0)
-    if args.json:
-        with contextlib.suppress(FileNotFoundError):
-            os.remove(args.json)
+    for path in [args.json] + [_file_json(args, path) for path in args.files]:
+        if path:
+            with contextlib.suppress(FileNotFoundError):
+                os.remove(path)
     if args.output and len(args.files) != 1:
         print("orientkit: --output takes exactly one input file", file=sys.stderr)
         return 2
@@ -343,6 +353,7 @@ def main(argv):
                 records.append(process_file(bpy, args, path, target))
             else:
                 records.append(_isolated(args, path, target))
+            _write_file_json(args, path, records[-1])
             state = "ok" if records[-1]["ok"] else "FAILED: " + records[-1]["error"]
             print(f"orientkit: {path}: {state}", file=sys.stderr)
         failed = sum(not record["ok"] for record in records)
@@ -354,6 +365,28 @@ def main(argv):
                     out.write(summary + "\n")
         os.write(stdout, (summary + "\n").encode())
     return exit_status(records)
+
+
+def _file_json(args, path):
+    """Where --json-dir puts the summary of the input `path` alone, or None without it."""
+    if not args.json_dir:
+        return None
+    stem = os.path.splitext(os.path.basename(path))[0]
+    return os.path.join(os.path.abspath(args.json_dir), f"{stem}.orientkit.json")
+
+
+def _write_file_json(args, path, record):
+    """With --json-dir, the summary of one file (`record` alone), written through a temporary
+    file renamed over it: a reader finds the whole summary or none."""
+    target = _file_json(args, path)
+    if target is None:
+        return
+    os.makedirs(os.path.dirname(target), exist_ok=True)
+    summary = {"job": args.job, "files": [record], "failed": int(not record["ok"])}
+    temporary = f"{target}.{os.getpid()}.tmp"
+    with open(temporary, "w", encoding="utf-8") as out:
+        out.write(json.dumps(summary, indent=2) + "\n")
+    os.replace(temporary, target)
 
 
 def exit_status(records):
