@@ -1,15 +1,19 @@
-// orientkit's batch CLI as a Flamenco job type: one task per .blend file, each running Blender
-// on the installed add-on's cli.py for that file. Put this file in the `scripts` folder beside
-// flamenco-manager (the job type is then "orientkit-batch").
+// orientkit's batch CLI as a Flamenco job type: one task per chunk of `chunk_size` .blend files
+// (like the frame chunks of Flamenco's own render job type), each running one Blender over its
+// files. Put this file in the `scripts` folder beside flamenco-manager (the job type is then
+// "orientkit-batch").
 //
 // Each task is one `exec` command (the Worker runs the executable directly; the task fails when
-// its exit status is not 0):
-//   {blender} -b --factory-startup --python-exit-code 1 --python <cli_script> --
-//     <operation> <file> --output-dir <output_dir> --json <output_dir>/<name>.orientkit.json
-//     --no-isolate <the operation's options>
-// writing <output_dir>/<name>.orientkit.blend and its result <name>.orientkit.json (the CLI's
-// summary of that one file). The input is never written; a task run again writes the same
-// output (the CLI saves through a temporary file renamed over it and removes the result first).
+// its exit status is not 0). `launcher` chooses the command:
+//   extension (Blender 4.2+, the add-on installed as an extension and enabled):
+//     {blender} -c orientkit <operation> <files...> --output-dir <output_dir>
+//       --json-dir <output_dir> --no-isolate <the operation's options>
+//   script (Blender 3.x-4.1, the legacy add-on):
+//     {blender} -b --factory-startup --python-exit-code 1 --python <cli_script> -- <the same>
+// writing, per file, <output_dir>/<name>.orientkit.blend and its result <name>.orientkit.json
+// (the CLI's summary of that one file, written as soon as the file is done). The input is never
+// written; a task run again writes the same outputs (the CLI saves through a temporary file
+// renamed over each output and removes its files' results first).
 //
 // Exit status (the CLI's contract, docs/farm.md): 0 done; 2 bad options, 3 bad input: the same
 // task fails again; anything else: failed, a retry may succeed. Flamenco retries every failed
@@ -29,8 +33,12 @@ const JOB_TYPE = {
           description: "The .blend files, separated by ';'" },
         { key: "output_dir", type: "string", subtype: "dir_path", required: true,
           description: "Folder of the outputs and their results (created if missing)" },
-        { key: "cli_script", type: "string", subtype: "file_path", required: true,
-          description: "cli.py of the installed add-on (<scripts>/addons/orientkit/cli.py)" },
+        { key: "launcher", type: "string", default: "extension", choices: ["extension", "script"],
+          description: "extension: `blender -c orientkit`, Blender 4.2+ with the extension installed and enabled; script: Blender 3.x-4.1 running the legacy add-on's cli_script" },
+        { key: "cli_script", type: "string", subtype: "file_path", default: "",
+          description: "script launcher only: cli.py of the installed legacy add-on (<scripts>/addons/orientkit/cli.py)" },
+        { key: "chunk_size", type: "int32", default: 1, visible: "submission",
+          description: "Files per task, run in one Blender process (one start for all of them)" },
         { key: "blender", type: "string", default: "{blender}", visible: "web",
           description: "The Blender that runs the CLI (default: the Manager's blender variable)" },
         { key: "operation", type: "string", default: "bake",
@@ -140,24 +148,49 @@ function cliOptions(settings) {
     return options;
 }
 
+// The command line that starts the CLI, before its job and files.
+function launcherArgs(settings) {
+    const launcher = setting(settings, "launcher");
+    if (launcher === "extension") {
+        return ["-c", "orientkit"];
+    }
+    if (launcher !== "script") {
+        throw `setting "launcher" is "${launcher}": extension or script`;
+    }
+    const script = String(setting(settings, "cli_script")).trim();
+    if (script === "") {
+        throw 'setting "cli_script" is required by the script launcher';
+    }
+    return ["-b", "--factory-startup", "--python-exit-code", "1", "--python", script, "--"];
+}
+
+function chunkSize(settings) {
+    const size = Number(setting(settings, "chunk_size"));
+    if (!Number.isInteger(size) || size < 1) {
+        throw `setting "chunk_size" is ${setting(settings, "chunk_size")}: a whole number, 1 or more`;
+    }
+    return size;
+}
+
 function compileJob(job) {
     const settings = job.settings;
     const operation = setting(settings, "operation");
     const outputDir = setting(settings, "output_dir");
+    const launcher = launcherArgs(settings);
+    const size = chunkSize(settings);
     const options = cliOptions(settings);
-    for (const file of inputFiles(settings)) {
-        const stem = path.stem(file);
-        const task = author.Task(`${operation} ${stem}`, "blender");
+    const files = inputFiles(settings);
+    for (let start = 0; start < files.length; start += size) {
+        const chunk = files.slice(start, start + size);
+        const first = path.stem(chunk[0]);
+        const last = path.stem(chunk[chunk.length - 1]);
+        const name = chunk.length === 1 ? `${operation} ${first}` : `${operation} ${first}..${last}`;
+        const task = author.Task(name, "blender");
         task.addCommand(author.Command("exec", {
             exe: setting(settings, "blender"),
-            args: [
-                "-b", "--factory-startup", "--python-exit-code", "1",
-                "--python", setting(settings, "cli_script"), "--",
-                operation, file,
-                "--output-dir", outputDir,
-                "--json", path.join(outputDir, `${stem}.orientkit.json`),
-                "--no-isolate",
-            ].concat(options),
+            args: launcher.concat([operation], chunk, [
+                "--output-dir", outputDir, "--json-dir", outputDir, "--no-isolate",
+            ], options),
         }));
         job.addTask(task);
     }

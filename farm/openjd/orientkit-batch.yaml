@@ -1,16 +1,20 @@
-# orientkit's batch CLI on a render farm: one task per .blend file, then one summary.
+# orientkit's batch CLI on a render farm: tasks of ChunkSize files each, then one summary.
 #
 #   openjd check farm/openjd/orientkit-batch.yaml
 #   openjd run farm/openjd/orientkit-batch.yaml --step Summary --run-dependencies \
-#     -p '{"Files": ["/shots/010.blend", "/shots/020.blend"], "OutputDir": "/shots/baked",
-#          "CliScript": "<scripts>/addons/orientkit/cli.py"}'
+#     -p '{"Files": ["/shots/010.blend", "/shots/020.blend"], "OutputDir": "/shots/baked"}'
 #
-# Step Process: a task per file of Files. Each runs Blender on the installed add-on's cli.py
-# (the CLI's script form) for that one file with --no-isolate (the task is the file's own
-# Blender process) and writes OutputDir/<name>.orientkit.blend and its result
-# OutputDir/<name>.orientkit.json (the CLI's --json summary of one file). The input is never
-# written. A retried task writes the same output again: the CLI saves through a temporary file
-# renamed over the output and removes the result before it starts.
+# Launcher: `extension` (Blender 4.2+, the add-on installed as an extension and enabled in the
+# worker's preferences) runs `blender -c orientkit ...`; `script` (Blender 3.x-4.1, the legacy
+# add-on) runs `blender -b --factory-startup --python <CliScript> -- ...`.
+#
+# Step Process: a task per chunk of ChunkSize files of Files (OpenJD's TASK_CHUNKING: the task
+# parameter is a range of indices into Files). Each runs one Blender over its files with
+# --no-isolate (the task is the files' own Blender process) and writes, per file,
+# OutputDir/<name>.orientkit.blend and its result OutputDir/<name>.orientkit.json (the CLI's
+# --json-dir: the summary of that one file, written as soon as the file is done). The input is
+# never written. A retried task writes the same outputs again: the CLI saves through a temporary
+# file renamed over each output and removes its files' results before it starts.
 #
 # Exit status of a task (the CLI's, documented in its docstring and docs/farm.md):
 #   0 done; 2 bad options and 3 bad input: do not retry, the same task fails again;
@@ -24,9 +28,9 @@
 # Files lists the .blend files; a template cannot list a folder (its tasks are fixed when the
 # job is created), so a submitter lists the folder: docs/farm.md.
 specificationVersion: jobtemplate-2023-09
-extensions: [EXPR]
+extensions: [EXPR, TASK_CHUNKING]
 name: "orientkit {{Param.Operation}}"
-description: orientkit's batch CLI over .blend files, one task per file.
+description: orientkit's batch CLI over .blend files, ChunkSize files per task.
 parameterDefinitions:
   - name: Files
     type: LIST[PATH]
@@ -39,11 +43,24 @@ parameterDefinitions:
     objectType: DIRECTORY
     dataFlow: OUT
     description: Folder of the outputs, the results and the summary (created if missing).
+  - name: Launcher
+    type: STRING
+    allowedValues: [extension, script]
+    default: extension
+    description: "extension: `blender -c orientkit`, Blender 4.2+ with the extension installed
+      and enabled; script: Blender 3.x-4.1 running the legacy add-on's CliScript."
   - name: CliScript
     type: PATH
     objectType: FILE
     dataFlow: IN
-    description: cli.py of the installed add-on (<scripts>/addons/orientkit/cli.py).
+    default: ""
+    description: "script launcher only: cli.py of the installed legacy add-on
+      (<scripts>/addons/orientkit/cli.py)."
+  - name: ChunkSize
+    type: INT
+    minValue: 1
+    default: 1
+    description: Files per task, run in one Blender process (one start for all of them).
   - name: BlenderExecutable
     type: STRING
     default: blender
@@ -129,27 +146,25 @@ steps:
   - name: Process
     parameterSpace:
       taskParameterDefinitions:
-        - name: File
-          type: PATH
-          range: "{{RawParam.Files}}"
+        - name: Index
+          type: CHUNK[INT]
+          range: "{{ range(len(RawParam.Files)) }}"
+          chunks:
+            defaultTaskCount: "{{Param.ChunkSize}}"
+            rangeConstraint: CONTIGUOUS
     script:
       actions:
         onRun:
           command: "{{Param.BlenderExecutable}}"
           args:
-            - -b
-            - --factory-startup
-            - --python-exit-code
-            - "1"
-            - --python
-            - "{{Param.CliScript}}"
-            - --
+            - "{{ ['-c', 'orientkit'] if Param.Launcher == 'extension' else ['-b',
+              '--factory-startup', '--python-exit-code', '1', '--python', Param.CliScript, '--'] }}"
             - "{{Param.Operation}}"
-            - "{{Task.Param.File}}"
+            - "{{ [Param.Files[i] for i in range_expr(Task.Param.Index)] }}"
             - --output-dir
             - "{{Param.OutputDir}}"
-            - --json
-            - "{{Param.OutputDir}}/{{Task.Param.File.stem}}.orientkit.json"
+            - --json-dir
+            - "{{Param.OutputDir}}"
             - --no-isolate
             - --bones
             - "{{Param.Bones}}"
@@ -178,12 +193,13 @@ steps:
           command: "{{Param.BlenderExecutable}}"
           args:
             - -b
-            - --factory-startup
+            - "{{ '--factory-startup' if Param.Launcher == 'script' else null }}"
             - --python-exit-code
             - "1"
             - --python
             - "{{Task.File.Summarize}}"
             - --
+            - "{{Param.Launcher}}"
             - "{{Param.CliScript}}"
             - "{{Param.Operation}}"
             - "{{Param.OutputDir}}"
@@ -193,19 +209,30 @@ steps:
           filename: summarize.py
           type: TEXT
           data: |
-            # Blender's Python: CLI_SCRIPT JOB OUTPUT_DIR FILE... after "--". Reads each
-            # file's result OUTPUT_DIR/<name>.orientkit.json, writes the CLI's summary of
+            # Blender's Python: LAUNCHER CLI_SCRIPT JOB OUTPUT_DIR FILE... after "--". Reads
+            # each file's result OUTPUT_DIR/<name>.orientkit.json, writes the CLI's summary of
             # them all to OUTPUT_DIR/orientkit-summary.json and exits with the CLI's status
-            # for those records (cli.exit_status).
+            # for those records (cli.exit_status of the installed add-on: the enabled
+            # extension's, or CLI_SCRIPT's).
+            import importlib
             import importlib.util
             import json
             import os
             import sys
 
-            cli_script, job, output_dir, *files = sys.argv[sys.argv.index("--") + 1 :]
-            spec = importlib.util.spec_from_file_location("orientkit_cli", cli_script)
-            cli = importlib.util.module_from_spec(spec)
-            spec.loader.exec_module(cli)
+            import bpy
+
+            launcher, cli_script, job, output_dir, *files = sys.argv[sys.argv.index("--") + 1 :]
+            if launcher == "extension":
+                found = [n for n in bpy.context.preferences.addons.keys() if n.endswith(".orientkit")]
+                if not found:
+                    print("openjd_fail: the orientkit extension is not enabled in this Blender")
+                    sys.exit(1)
+                cli = importlib.import_module(found[0] + ".cli")
+            else:
+                spec = importlib.util.spec_from_file_location("orientkit_cli", cli_script)
+                cli = importlib.util.module_from_spec(spec)
+                spec.loader.exec_module(cli)
             records = []
             for path in files:
                 path = os.path.realpath(path)
