@@ -13,18 +13,20 @@
 
 setup installs the legacy zip into the user's add-ons (bpy.ops.preferences.addon_install, as a
 user installs it; BLENDER_USER_SCRIPTS says where) and prints the installed cli.py's path on a
-line "cli.py: PATH"; then saves N shots DIR/shot_NN.blend, each with a quaternion object keyed
-in both hemispheres, an XYZ Euler object and an unkeyed one, as an animator keys them
-(keyframe_insert). dump writes, per file, each object's rotation mode and its rotation F-curves
-(data path, index, then (frame, value, interpolation) per key) to OUT as JSON. shots saves the
-shots alone (no install). rig saves a
-heavy shot for tools/farm_cost.py: an armature of B quaternion pose bones keyed at every frame
-1-F (a capture's density) with a smooth motion. options writes the installed add-on's
-command-line jobs and their option declarations (addon/jobs.py) to OUT as JSON: {"operations":
-[...], "options": {name: {"commands", "kind", "default", "choices"}}}.
+line "cli.py: PATH" (with --extension: the extension zip into the user repository, enabled and
+the preferences saved, and "cli.py: extension"); then saves N shots DIR/shot_NN.blend, each with
+a quaternion object keyed in both hemispheres, an XYZ Euler object and an unkeyed one, as an
+animator keys them (keyframe_insert). dump writes, per file, each object's rotation mode and its
+rotation F-curves (data path, index, then (frame, value, interpolation) per key) to OUT as JSON.
+shots saves the shots alone (no install). rig saves a heavy shot for tools/farm_cost.py: an
+armature of B quaternion pose bones keyed at every frame 1-F (a capture's density) with a smooth
+motion. options writes the installed add-on's command-line jobs and their option declarations
+(addon/jobs.py) to OUT as JSON: {"operations": [...], "options": {name: {"commands", "kind",
+"default", "choices"}}}.
 """
 
 import argparse
+import importlib
 import json
 import os
 import sys
@@ -77,6 +79,18 @@ def shots(args):
 
 
 def setup(args):
+    if args.extension:
+        # As a user installs an extension: into the user repository, enabled, the preferences
+        # saved (what `blender -c orientkit` reads to find the command).
+        result = bpy.ops.extensions.package_install_files(
+            filepath=os.path.abspath(args.zip), repo="user_default", enable_on_install=True
+        )
+        if result != {"FINISHED"} or "bl_ext.user_default.orientkit" not in sys.modules:
+            sys.exit(f"installing the extension {args.zip} returned {result}")
+        bpy.ops.wm.save_userpref()
+        shots(args)
+        print("cli.py: extension")
+        return
     bpy.ops.preferences.addon_install(filepath=os.path.abspath(args.zip), overwrite=True)
     addon_utils.modules_refresh()
     found = [m for m in addon_utils.modules() if m.__name__ == "orientkit"]
@@ -133,11 +147,16 @@ def rig(args):
 
 
 def options(args):
-    addon_utils.modules_refresh()
-    if addon_utils.enable("orientkit", default_set=False) is None:
-        sys.exit("orientkit is not installed (run setup first)")
-    import orientkit.jobs as jobs
-    import orientkit.options as declared
+    enabled = [n for n in bpy.context.preferences.addons.keys() if n.endswith(".orientkit")]
+    if enabled:  # the extension, enabled in the saved preferences
+        package = enabled[0]
+    else:
+        addon_utils.modules_refresh()
+        if addon_utils.enable("orientkit", default_set=False) is None:
+            sys.exit("orientkit is not installed (run setup first)")
+        package = "orientkit"
+    jobs = importlib.import_module(f"{package}.jobs")
+    declared = importlib.import_module(f"{package}.options")
 
     found = {}
     for options_class in jobs.OPTIONS:
@@ -159,6 +178,7 @@ def main():
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("setup")
     p.add_argument("--zip", required=True)
+    p.add_argument("--extension", action="store_true", help="the zip is the 4.2+ extension")
     p.add_argument("--shots", required=True)
     p.add_argument("--count", type=int, default=3)
     p = sub.add_parser("shots")

@@ -1,9 +1,11 @@
-"""Shared by the farm tests: Debian's Blender on this suite's Blender script, `openjd run` of
-the template, and the runs every test reads (the `farm` fixture).
+"""Shared by the farm tests: a Blender on this suite's Blender script, `openjd run` of the
+template, the CLI run directly, and the runs every test reads (the `farm` fixture, once per
+chunk size of CHUNKS).
 
-Environment (tools/farm.mk sets it): ORIENTKIT_FARM_ZIP, the legacy zip; ORIENTKIT_FARM_DIR, an
-empty work folder; BLENDER, the Blender executable; BLENDER_USER_*, Blender's user folders
-(where the zip is installed).
+Environment (tools/farm.mk sets it): ORIENTKIT_FARM_LAUNCHER, `script` (ORIENTKIT_FARM_ZIP is
+the legacy zip, run as cli.py) or `extension` (the extension zip, run as `blender -c
+orientkit`); ORIENTKIT_FARM_DIR, an empty work folder; BLENDER, the Blender executable;
+BLENDER_USER_*, Blender's user folders (where the zip is installed).
 """
 
 import hashlib
@@ -23,6 +25,7 @@ TEMPLATE = ROOT / "farm" / "openjd" / "orientkit-batch.yaml"
 OPENJD = Path(sys.executable).with_name("openjd")
 BLENDER_SIDE = Path(__file__).with_name("blender_side.py")
 SHOTS = 3
+CHUNKS = (1, 4)  # files per task: one each, and all four (three shots, the corrupt file) in one
 TOL = 1e-5  # radians: float32 storage plus float64 mathematics
 FRAMES = np.arange(1, 25)  # every frame of the shots' keyed range 1-24
 
@@ -34,9 +37,19 @@ def env(name):
     return value
 
 
+def launcher():
+    value = env("ORIENTKIT_FARM_LAUNCHER")
+    assert value in ("script", "extension"), value
+    return value
+
+
 def blender(*args):
-    """Run this suite's Blender script; returns its standard output."""
-    command = [env("BLENDER"), "-b", "--factory-startup", "--python-exit-code", "1"]
+    """Run this suite's Blender script; returns its standard output. The extension's Blender
+    reads the saved preferences (where the extension is enabled); the script's starts from the
+    factory settings, as the template runs it."""
+    command = [env("BLENDER"), "-b", "--python-exit-code", "1"]
+    if launcher() == "script":
+        command.insert(2, "--factory-startup")
     command += ["--python", str(BLENDER_SIDE), "--", *map(str, args)]
     done = subprocess.run(command, capture_output=True, text=True, timeout=600, check=False)
     assert done.returncode == 0, done.stdout + done.stderr
@@ -55,10 +68,28 @@ def openjd_run(params, *options):
     return done.returncode, done.stdout + done.stderr
 
 
+def cli_command(params):
+    """The CLI's command line as the template's launcher runs it, before the job."""
+    if params["Launcher"] == "extension":
+        return [params["BlenderExecutable"], "-c", "orientkit"]
+    return [params["BlenderExecutable"], "-b", "--factory-startup", "--python-exit-code", "1",
+            "--python", params["CliScript"], "--"]  # fmt: skip
+
+
 def task_statuses(log):
-    """{file: exit status} of the Process tasks in an `openjd run` log, in the order run."""
-    found = re.findall(r"File\(PATH\) = (.+?)\n.*?exited with code: (-?\d+)", log, flags=re.DOTALL)
-    return {path: int(status) for path, status in found}
+    """{the task's range of indices into Files: exit status} of the Process tasks in an
+    `openjd run` log, in the order run."""
+    found = re.findall(
+        r"Index\(CHUNK\[INT\]\) = (\S+?)\n.*?exited with code: (-?\d+)", log, flags=re.DOTALL
+    )
+    return {indices: int(status) for indices, status in found}
+
+
+def chunks(count, size):
+    """The contiguous ranges of `count` indices, `size` each, as OpenJD writes them."""
+    starts = range(0, count, size)
+    ends = [min(start + size, count) - 1 for start in starts]
+    return [f"{a}-{b}" if b > a else f"{a}" for a, b in zip(starts, ends, strict=True)]
 
 
 def digests(folder):
@@ -69,40 +100,66 @@ def digests(folder):
 
 
 @pytest.fixture(scope="session")
-def farm():
-    """The runs every test reads: Process over the shots and the corrupt file, Summary alone,
-    then the whole job again (Summary with its dependencies) over the good shots."""
+def installed():
+    """The add-on installed as the launcher needs it, and the shots: the generated ones and a
+    corrupt file (a .blend header, then cut off)."""
     work = Path(env("ORIENTKIT_FARM_DIR"))
     shutil.rmtree(work, ignore_errors=True)
-    shots, out = work / "shots", work / "out"
+    shots = work / "shots"
+    extension = ["--extension"] if launcher() == "extension" else []
     printed = blender(
-        "setup", "--zip", env("ORIENTKIT_FARM_ZIP"), "--shots", shots, "--count", SHOTS
+        "setup", "--zip", env("ORIENTKIT_FARM_ZIP"), *extension, "--shots", shots, "--count", SHOTS
     )
     cli_script = re.search(r"^cli\.py: (.+)$", printed, flags=re.MULTILINE).group(1)
     good = sorted(str(p) for p in shots.glob("*.blend"))
-    corrupt = shots / "zz_corrupt.blend"  # a .blend header, then cut off
+    corrupt = shots / "zz_corrupt.blend"
     corrupt.write_bytes(Path(good[0]).read_bytes()[:3000])
-    files = [*good, str(corrupt)]
-    before = digests(shots)
     params = {
-        "Files": files,
-        "OutputDir": str(out),
-        "CliScript": cli_script,
+        "OutputDir": None,
+        "Launcher": launcher(),
         "BlenderExecutable": env("BLENDER"),
         "Tolerance": "0",
     }
-    run = {"files": files, "good": good, "corrupt": str(corrupt), "out": out, "params": params}
+    if launcher() == "script":
+        params["CliScript"] = cli_script
+    run = {"work": work, "good": good, "corrupt": str(corrupt), "params": params}
+    run["files"] = [*good, str(corrupt)]
+    # The CLI run directly over the good shots, as a user runs it in one Blender: the oracle of
+    # every farm run's outputs and records.
+    direct = work / "direct"
+    command = cli_command(params) + ["bake", *good, "--output-dir", str(direct), "--no-isolate"]
+    command += ["--tolerance", "0", "--json", str(work / "direct.json")]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600, check=False)
+    assert done.returncode == 0, done.stdout + done.stderr
+    run["direct_records"] = json.loads((work / "direct.json").read_text())["files"]
+    outputs = [str(direct / f"{Path(p).stem}.orientkit.blend") for p in good]
+    run["direct_outputs"] = dump(outputs, work / "direct-outputs.json")
+    run["inputs"] = dump(good, work / "inputs.json")
+    return run
+
+
+@pytest.fixture(scope="session", params=CHUNKS, ids=lambda k: f"k{k}")
+def farm(request, installed):
+    """The runs every test reads, with ChunkSize k: Process over the shots and the corrupt file,
+    Summary alone, then the whole job again (Summary with its dependencies) over the good
+    shots."""
+    k = request.param
+    shots = Path(installed["good"][0]).parent
+    out = installed["work"] / f"out-k{k}"
+    files, good = installed["files"], installed["good"]
+    before = digests(shots)
+    params = {**installed["params"], "Files": files, "OutputDir": str(out), "ChunkSize": k}
+    run = {**installed, "k": k, "out": out, "params": params}
     run["process"] = openjd_run(params, "--step", "Process")
     run["summary"] = openjd_run(params, "--step", "Summary")
     run["summary_json"] = json.loads((out / "orientkit-summary.json").read_text())
     outputs = [str(out / f"{Path(p).stem}.orientkit.blend") for p in good]
     run["results"] = {p: (out / f"{Path(p).stem}.orientkit.json").read_text() for p in files}
-    run["inputs"] = dump(good, work / "inputs.json")
-    run["outputs"] = dump(outputs, work / "outputs.json")
+    run["outputs"] = dump(outputs, installed["work"] / f"outputs-k{k}.json")
     again = {**params, "Files": good}
     run["again"] = openjd_run(again, "--step", "Summary", "--run-dependencies")
     run["again_summary"] = json.loads((out / "orientkit-summary.json").read_text())
     run["again_results"] = {p: (out / f"{Path(p).stem}.orientkit.json").read_text() for p in good}
-    run["again_outputs"] = dump(outputs, work / "outputs-again.json")
+    run["again_outputs"] = dump(outputs, installed["work"] / f"outputs-again-k{k}.json")
     run["shots_before"], run["shots_after"] = before, digests(shots)
     return run

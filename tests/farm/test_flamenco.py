@@ -22,7 +22,9 @@ HARNESS = Path(__file__).with_name("flamenco_harness.js")
 SAME = {
     "Files": "files",
     "OutputDir": "output_dir",
+    "Launcher": "launcher",
     "CliScript": "cli_script",
+    "ChunkSize": "chunk_size",
     "BlenderExecutable": "blender",
     "Operation": "operation",
     "Objects": "objects",
@@ -66,13 +68,14 @@ def compile_job(tmp_path, settings):
     return done.returncode, json.loads(done.stdout)
 
 
-def base_args(cli_script, operation, path, out):
-    stem = Path(path).stem
-    return [
-        "-b", "--factory-startup", "--python-exit-code", "1", "--python", cli_script, "--",
-        operation, path, "--output-dir", out, "--json", f"{out}/{stem}.orientkit.json",
-        "--no-isolate",
-    ]  # fmt: skip
+SCRIPT = ["-b", "--factory-startup", "--python-exit-code", "1", "--python"]
+
+
+def base_args(launcher, operation, paths, out):
+    """The arguments of a task over `paths`: `launcher` is ["-c", "orientkit"] or the script's
+    path."""
+    start = launcher if isinstance(launcher, list) else [*SCRIPT, launcher, "--"]
+    return [*start, operation, *paths, "--output-dir", out, "--json-dir", out, "--no-isolate"]
 
 
 # Every option left at its default: no flag (the CLI holds the defaults).
@@ -106,6 +109,7 @@ def test_one_task_per_file_of_a_folder(farm, tmp_path):
     settings = {
         "files": ";".join(files),
         "output_dir": "/farm/out",
+        "launcher": "script",
         "cli_script": "/addons/orientkit/cli.py",
         "operation": "bake",
         "method": "SQUAD",
@@ -125,23 +129,54 @@ def test_one_task_per_file_of_a_folder(farm, tmp_path):
         command = task["commands"][0]
         assert command["name"] == "exec"
         assert command["parameters"]["exe"] == "{blender}"
-        expected = base_args("/addons/orientkit/cli.py", "bake", path, "/farm/out")
+        expected = base_args("/addons/orientkit/cli.py", "bake", [path], "/farm/out")
         expected += DEFAULT_OPTIONS + ["--method", "SQUAD", "--tolerance", "0"]
         expected += ["--frame-start", "3", "--no-keep-original"]
         assert command["parameters"]["args"] == expected
 
 
 def test_settings_left_out_take_their_defaults(tmp_path):
-    required = {"files": " /s/a.blend ; /s/b.blend ;", "output_dir": "/o", "cli_script": "/c"}
+    # The launcher's default is the extension; one file per task.
+    required = {"files": " /s/a.blend ; /s/b.blend ;", "output_dir": "/o"}
     status, compiled = compile_job(tmp_path, required)
     assert status == 0, compiled
     assert [t["commands"][0]["parameters"]["args"] for t in compiled["tasks"]] == [
-        base_args("/c", "bake", "/s/a.blend", "/o") + DEFAULT_OPTIONS,
-        base_args("/c", "bake", "/s/b.blend", "/o") + DEFAULT_OPTIONS,
+        base_args(["-c", "orientkit"], "bake", ["/s/a.blend"], "/o") + DEFAULT_OPTIONS,
+        base_args(["-c", "orientkit"], "bake", ["/s/b.blend"], "/o") + DEFAULT_OPTIONS,
     ]
     for key in required:
         status, compiled = compile_job(tmp_path, {k: v for k, v in required.items() if k != key})
         assert (status, compiled["error"]) == (1, f'setting "{key}" is required')
+    status, compiled = compile_job(tmp_path, {**required, "launcher": "script"})
+    assert (status, compiled["error"]) == (
+        1,
+        'setting "cli_script" is required by the script launcher',
+    )
+
+
+@pytest.mark.parametrize("size", [1, 2, 3, 4, 5])
+def test_chunks_of_files_per_task(tmp_path, size):
+    # Files in their order, `size` per task (the last one the rest), each chunk one command.
+    files = [f"/s/shot_{n}.blend" for n in range(4)]
+    settings = {"files": ";".join(files), "output_dir": "/o", "chunk_size": size}
+    status, compiled = compile_job(tmp_path, settings)
+    assert status == 0, compiled
+    groups = [files[i : i + size] for i in range(0, len(files), size)]
+    names = [
+        f"bake {Path(g[0]).stem}" + (f"..{Path(g[-1]).stem}" if len(g) > 1 else "") for g in groups
+    ]
+    assert [t["name"] for t in compiled["tasks"]] == names
+    assert [t["commands"][0]["parameters"]["args"] for t in compiled["tasks"]] == [
+        base_args(["-c", "orientkit"], "bake", g, "/o") + DEFAULT_OPTIONS for g in groups
+    ]
+
+
+@pytest.mark.parametrize("size", [0, -1, 1.5, "two"])
+def test_a_chunk_size_below_one_is_refused(tmp_path, size):
+    status, compiled = compile_job(
+        tmp_path, {"files": "/a.blend", "output_dir": "/o", "chunk_size": size}
+    )
+    assert status == 1 and compiled["error"].startswith('setting "chunk_size" is'), compiled
 
 
 @pytest.mark.parametrize(
@@ -161,14 +196,18 @@ def test_files_that_cannot_make_a_job_are_refused(tmp_path, files, error):
 
 
 def test_compiled_commands_run_as_the_openjd_tasks(farm, tmp_path):
-    # The settings of the OpenJD run, compiled and run as a Worker runs `exec`: the same exit
-    # statuses and the same baked keys.
+    # The settings of the OpenJD run, compiled and run as a Worker runs `exec`, over a shot and
+    # the corrupt file (at k 4 one task over both): the same exit statuses, and the shot's keys
+    # and result as the OpenJD run wrote them.
     out = tmp_path / "out"
     good, corrupt = farm["good"][0], farm["corrupt"]
+    params = farm["params"]
     settings = {
         "files": f"{good};{corrupt}",
         "output_dir": str(out),
-        "cli_script": farm["params"]["CliScript"],
+        "launcher": params["Launcher"],
+        "cli_script": params.get("CliScript", ""),
+        "chunk_size": farm["k"],
         "tolerance": "0",
     }
     status, compiled = compile_job(tmp_path, settings)
@@ -181,7 +220,7 @@ def test_compiled_commands_run_as_the_openjd_tasks(farm, tmp_path):
             [exe, *parameters["args"]], capture_output=True, timeout=600, check=False
         )
         statuses.append(done.returncode)
-    assert statuses == [0, 3]
+    assert statuses == ([0, 3] if farm["k"] == 1 else [3])
     output = str(out / f"{Path(good).stem}.orientkit.blend")
     openjd_output = str(farm["out"] / f"{Path(good).stem}.orientkit.blend")
     assert dump([output], tmp_path / "flamenco.json")[output] == farm["outputs"][openjd_output]

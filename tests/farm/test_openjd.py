@@ -1,7 +1,9 @@
 """farm/openjd/orientkit-batch.yaml run by openjd-cli (`openjd run`, a local session: what a
-farm's worker runs for each task) with Debian's Blender and the add-on installed from the legacy
-zip, over a folder of generated shots and one corrupt file (conftest.py's `farm` runs). The
-baked keys are checked against scipy's Slerp, an oracle independent of orientkit.
+farm's worker runs for each task) with the add-on installed as its launcher needs it, over a
+folder of generated shots and one corrupt file, one file per task and all four in one task
+(conftest.py's `farm` runs). The baked keys are checked against scipy's Slerp, an oracle
+independent of orientkit, and value for value against the CLI run directly; each file's result
+against the direct run's record.
 """
 
 import importlib.util
@@ -11,7 +13,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import FRAMES, OPENJD, ROOT, SHOTS, TEMPLATE, TOL, openjd_run, task_statuses
+from conftest import (
+    FRAMES,
+    OPENJD,
+    ROOT,
+    SHOTS,
+    TEMPLATE,
+    TOL,
+    chunks,
+    openjd_run,
+    task_statuses,
+)
 from scipy.spatial.transform import Rotation, Slerp
 
 
@@ -24,10 +36,12 @@ def test_template_passes_openjd_check():
 
 
 def test_the_corrupt_file_fails_alone_with_do_not_retry(farm):
+    # The corrupt file is the last of Files: its task (alone, or with the three shots) exits 3,
+    # do not retry; every other task exits 0; every shot is written either way.
     status, log = farm["process"]
     assert status != 0
-    statuses = task_statuses(log)
-    assert statuses == {**{p: 0 for p in farm["good"]}, farm["corrupt"]: 3}, log
+    ranges = chunks(len(farm["files"]), farm["k"])
+    assert task_statuses(log) == {r: 3 if r == ranges[-1] else 0 for r in ranges}, log
     record = json.loads(farm["results"][farm["corrupt"]])["files"]
     assert len(record) == 1
     assert record[0]["ok"] is False and record[0]["retry"] is False
@@ -95,10 +109,23 @@ def test_baked_keys_are_slerp_at_every_frame(farm):
         assert farm["outputs"][output]["Bare"]["fcurves"] == []
 
 
+def test_outputs_and_records_are_the_cli_run_directly(farm):
+    # Each shot's keys, value for value, and its result record, as the CLI run directly in one
+    # Blender over the three shots wrote them (only the output's folder differs).
+    for path, direct in zip(farm["good"], farm["direct_records"], strict=True):
+        stem = Path(path).stem
+        output = str(farm["out"] / f"{stem}.orientkit.blend")
+        direct_output = direct["output"]
+        assert Path(direct_output).name == f"{stem}.orientkit.blend"
+        assert farm["outputs"][output] == farm["direct_outputs"][direct_output], path
+        record = json.loads(farm["results"][path])
+        assert record == {"job": "bake", "files": [{**direct, "output": output}], "failed": 0}
+
+
 def test_a_rerun_writes_the_same_outputs_and_never_the_inputs(farm):
     status, log = farm["again"]
     assert status == 0, log
-    assert task_statuses(log) == {p: 0 for p in farm["good"]}
+    assert task_statuses(log) == {r: 0 for r in chunks(SHOTS, farm["k"])}
     assert farm["again_summary"]["failed"] == 0
     assert [r["file"] for r in farm["again_summary"]["files"]] == farm["good"]
     # The same records, and the same keys in the saved files (Blender's .blend bytes differ

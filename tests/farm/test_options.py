@@ -14,8 +14,8 @@ from conftest import TEMPLATE, blender
 from test_flamenco import JOB_TYPE_SCRIPT, SAME
 
 # Parameters that are not options of an operation: the files, the Blender, the owners.
-NOT_OPTIONS = {"Files", "OutputDir", "CliScript", "BlenderExecutable", "Operation", "Objects"}
-NOT_OPTIONS |= {"Bones"}
+NOT_OPTIONS = {"Files", "OutputDir", "Launcher", "CliScript", "ChunkSize", "BlenderExecutable"}
+NOT_OPTIONS |= {"Operation", "Objects", "Bones"}
 
 
 def camel(name):
@@ -35,7 +35,7 @@ def flags(name, option):
     return "--" + name.replace("_", "-")
 
 
-def test_templates_hold_every_declared_option(farm, tmp_path):
+def test_templates_hold_every_declared_option(installed, tmp_path):
     found = declared(tmp_path)
     options = found["options"]
     template = yaml.safe_load(TEMPLATE.read_text())
@@ -60,7 +60,7 @@ def test_templates_hold_every_declared_option(farm, tmp_path):
         assert f'"{flag}"' in script, (name, flag)
 
 
-def test_flamenco_settings_are_the_declared_options(farm, tmp_path):
+def test_flamenco_settings_are_the_declared_options(installed, tmp_path):
     options = declared(tmp_path)["options"]
     source = JOB_TYPE_SCRIPT.read_text()
     for name, option in options.items():
