@@ -11,7 +11,12 @@ session (what a worker adds around the task). Each command runs --repeat times; 
 the median wall time and the median CPU time (user + system of the process and its children,
 which a busy machine inflates less). A second table times the pieces inside one Blender
 process (perf_counter around the load, the save and the CLI's own run), below the noise of
-Blender's start. Prints Markdown tables; nothing here is a test.
+Blender's start. A third table is the cost per shot of a task of k shots (--chunks, default
+1,4,16: the template's ChunkSize), for each shot kind: 16 copies of the shot (names of their
+own) as 16/k tasks of the template's command line, one Blender over k files each; per shot is
+the task's wall and CPU time divided by k, the median over every task of --repeat rounds, the
+chunk sizes alternated within each round so that they share the machine's load. --only-chunks
+prints that table alone. Prints Markdown tables; nothing here is a test.
 """
 
 import argparse
@@ -83,13 +88,48 @@ def median_of(command, repeat):
     return statistics.median(r[0] for r in runs), statistics.median(r[1] for r in runs)
 
 
+SHOTS_PER_ROUND = 16
+
+
+def chunk_costs(blender, cli, shots, work, sizes, repeat):
+    """{(kind, k): (median wall s per shot, median CPU s per shot)}: see the module docstring."""
+    copies = {}
+    for kind, path in shots.items():
+        folder = work / f"copies-{kind}"
+        folder.mkdir(exist_ok=True)
+        copies[kind] = []
+        for n in range(SHOTS_PER_ROUND):
+            copy = folder / f"{kind}_{n:02d}.blend"
+            copy.write_bytes(path.read_bytes())
+            copies[kind].append(str(copy))
+    found = {(kind, k): [] for kind in shots for k in sizes}
+    for _ in range(repeat):
+        for kind, files in copies.items():
+            for k in sizes:
+                out = work / f"chunks-{kind}-{k}"
+                for start in range(0, len(files), k):
+                    chunk = files[start : start + k]
+                    task = [*blender, "--python", cli, "--", "bake", *chunk]
+                    task += ["--output-dir", str(out), "--json-dir", str(out), "--no-isolate"]
+                    wall, cpu = timed(task)
+                    found[kind, k].append((wall / len(chunk), cpu / len(chunk)))
+    return {
+        key: (statistics.median(r[0] for r in runs), statistics.median(r[1] for r in runs))
+        for key, runs in found.items()
+    }
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--blender", default="blender")
     parser.add_argument("--cli", required=True)
     parser.add_argument("--work", required=True)
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--chunks", default="1,4,16", help="the chunk sizes k, comma-separated")
+    parser.add_argument("--only-chunks", action="store_true", help="the chunk table alone")
     args = parser.parse_args()
+    sizes = [int(k) for k in args.chunks.split(",")]
+    load_before = os.getloadavg()
     work = Path(args.work).resolve()
     work.mkdir(parents=True, exist_ok=True)
     blender = [args.blender, "-b", "--factory-startup", "--python-exit-code", "1"]
@@ -101,6 +141,10 @@ def main():
         [*side, "shots", "--shots", str(light_src), "--count", "1"], check=True, capture_output=True
     )
     os.replace(light_src / "shot_00.blend", shots["light"])
+    if args.only_chunks:
+        costs = chunk_costs(blender, args.cli, shots, work, sizes, args.repeat)
+        print_chunks(costs, shots, sizes, args.repeat, load_before)
+        return
     rows = []
     start_only = median_of([*blender, "--python-expr", "pass"], args.repeat)
     rows.append(("Blender start and quit (no file)", "-", *start_only))
@@ -122,6 +166,7 @@ def main():
     params = {
         "Files": [str(shots["light"])],
         "OutputDir": str(work / "out"),
+        "Launcher": "script",
         "CliScript": args.cli,
         "BlenderExecutable": args.blender,
     }
@@ -134,7 +179,8 @@ def main():
         for label, options in (("default bake", []), ("--tolerance 0", ["--tolerance", "0"])):
             load, save, bake = inner(blender, script, args.cli, path, work, options, args.repeat)
             pieces.append((f"{kind}, {label}", load, save, bake))
-    print(f"load average before: {os.getloadavg()[0]:.2f}; {args.repeat} runs each, medians\n")
+    costs = chunk_costs(blender, args.cli, shots, work, sizes, args.repeat)
+    print(f"load average before: {load_before[0]:.2f}; {args.repeat} runs each, medians\n")
     print("| command | file | wall s | CPU s |")
     print("|---|---|---|---|")
     for label, size, wall, cpu in rows:
@@ -144,6 +190,23 @@ def main():
     print("|---|---|---|---|")
     for label, load, save, bake in pieces:
         print(f"| {label} | {load:.3f} | {save:.3f} | {bake:.3f} |")
+    print()
+    print_chunks(costs, shots, sizes, args.repeat, load_before)
+
+
+def print_chunks(costs, shots, sizes, repeat, load_before):
+    one, five, fifteen = load_before
+    print(f"Cost per shot of a task of k shots: load average at the start {one:.2f} (1 min),")
+    print(f"{five:.2f} (5 min), {fifteen:.2f} (15 min); {SHOTS_PER_ROUND} shots per round,")
+    print(f"{repeat} rounds, medians over the tasks of every round:\n")
+    print("| shot | k | tasks per round | wall s per shot | CPU s per shot | CPU vs k = 1 |")
+    print("|---|---|---|---|---|---|")
+    for kind in shots:
+        base = costs[kind, sizes[0]][1]
+        for k in sizes:
+            wall, cpu = costs[kind, k]
+            tasks = -(-SHOTS_PER_ROUND // k)
+            print(f"| {kind} | {k} | {tasks} | {wall:.2f} | {cpu:.2f} | {cpu / base:.2f} |")
     print(f"\nload average after: {os.getloadavg()[0]:.2f}")
 
 
