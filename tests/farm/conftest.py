@@ -86,10 +86,11 @@ def task_statuses(log):
 
 
 def chunks(count, size):
-    """The contiguous ranges of `count` indices, `size` each, as OpenJD writes them."""
+    """The contiguous ranges of `count` indices, `size` each, as OpenJD writes them ("2-2" for
+    the one index 2)."""
     starts = range(0, count, size)
     ends = [min(start + size, count) - 1 for start in starts]
-    return [f"{a}-{b}" if b > a else f"{a}" for a, b in zip(starts, ends, strict=True)]
+    return [f"{a}-{b}" for a, b in zip(starts, ends, strict=True)]
 
 
 def digests(folder):
