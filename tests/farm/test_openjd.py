@@ -45,7 +45,9 @@ def test_the_corrupt_file_fails_alone_with_do_not_retry(farm):
     record = json.loads(farm["results"][farm["corrupt"]])["files"]
     assert len(record) == 1
     assert record[0]["ok"] is False and record[0]["retry"] is False
-    assert record[0]["error"].startswith(f"cannot open: Error: Loading '{farm['corrupt']}'")
+    # Blender 3.4 quotes the path with ' and 4.3 with ".
+    assert record[0]["error"].startswith("cannot open: Error: Loading ")
+    assert farm["corrupt"] in record[0]["error"]
     assert "summary" not in record[0]
     written = sorted(p.name for p in farm["out"].glob("*.blend"))
     assert written == [f"shot_{n:02d}.orientkit.blend" for n in range(SHOTS)]
