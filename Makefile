@@ -21,7 +21,8 @@
 #   test-chroots-pending   not part of test yet, failing for known reasons
 #                 (docs/blender-chroots.md): the interface tests in both (test-ui-trixie,
 #                 test-ui-sid)
-#     test-farm     the farm job descriptions (tools/farm.mk)
+#     test-farm     the farm job descriptions in Debian's Blender 3.4 and the trixie root's 4.3.2
+#                   (test-farm-debian, test-farm-trixie; tools/farm.mk)
 #     test-repo     the extension repository: install from its URL, then upgrade (tools/repo.mk)
 #     test-realdata, test-sanitize-blender   the real captures (tools/realdata.mk)
 #   bench         the benchmarks, docs/performance.md (bench/bench.mk; not part of test)
