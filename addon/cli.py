@@ -331,7 +331,7 @@ def main(argv):
         args = parser.parse_args(argv)
     except SystemExit as ex:
         return int(ex.code or 0)
-    for path in [args.json] + [_file_json(args, path) for path in args.files]:
+    for path in [args.json] + [_file_json(args, os.path.realpath(p)) for p in args.files]:
         if path:
             with contextlib.suppress(FileNotFoundError):
                 os.remove(path)
@@ -368,7 +368,8 @@ def main(argv):
 
 
 def _file_json(args, path):
-    """Where --json-dir puts the summary of the input `path` alone, or None without it."""
+    """Where --json-dir puts the summary of the input `path` (its real path, which also names
+    its output) alone, or None without it."""
     if not args.json_dir:
         return None
     stem = os.path.splitext(os.path.basename(path))[0]
