@@ -17,6 +17,18 @@ using namespace orientkit::detail;
 using Q = Quat<double>;
 using MapQ = Eigen::Map<const Q>;
 
+/// The handle length of a segment of half-angle θ (in [0, π/2]), relative to the slerp end
+/// slopes: the slopes' direction keeps the path on the great circle, their length sets the speed
+/// along it. 1 + c1 θ² + c2 θ⁴ + c3 θ⁶ is the least-squares fit (weighted by the error at
+/// length 1) of the length that minimises the largest speed error of unit keys, over 80 angles in
+/// (0, π/2]: 1.00007 at 45° between the keys, 1.0009 at 90°, 1.0125 at 179°, where it takes the
+/// error from 0.30° to 0.075° (slerp_keys.hpp).
+double handle_scale(double theta) {
+  constexpr double c1 = 1.1355e-4, c2 = 2.36795e-3, c3 = -1.3075e-4;
+  const double x = theta * theta;
+  return 1.0 + x * (c1 + x * (c2 + x * c3));
+}
+
 /// A quaternion's length, scaled first (the squared norm of denormal components underflows).
 double length(const Q& q) {
   const double scale = q.cwiseAbs().maxCoeff();
@@ -41,10 +53,10 @@ struct Segment {
     const double sin_theta = w0.norm();
     Q d0, d1;
     if (sin_theta > 64.0 * std::numeric_limits<double>::epsilon()) {
-      const double factor = theta / sin_theta;
+      const double factor = handle_scale(theta) * theta / sin_theta;
       d0 = factor * w0;
       d1 = -factor * w1;
-    } else {  // θ → 0: θ / sin θ → 1 and cos θ → 1, so d0 = d1 = u1 − u0 (to θ³)
+    } else {  // θ → 0: θ / sin θ → 1, cos θ → 1 and the scale → 1, so d0 = d1 = u1 − u0 (to θ³)
       d0 = d1 = u1 - u0;
     }
     m0 = (s1 - s0) * u0 + s0 * d0;
@@ -53,19 +65,20 @@ struct Segment {
 };
 
 /// The segment's curve in the plane of its keys, where u0 = (1, 0), u1 = (cos θ, sin θ),
-/// d0 = θ (0, 1) and d1 = θ (−sin θ, cos θ): its Hermite coefficients, computed once.
+/// d0 = λ θ (0, 1) and d1 = λ θ (−sin θ, cos θ), λ = handle_scale(θ): its Hermite coefficients,
+/// computed once.
 struct PlaneCurve {
   double theta, p1x, p1y, m0x, m0y, m1x, m1y, s0;
 
-  PlaneCurve(double theta_, double s0_, double s1)
-      : theta(theta_),
-        p1x(s1 * std::cos(theta_)),
-        p1y(s1 * std::sin(theta_)),
-        m0x(s1 - s0_),
-        m0y(s0_ * theta_),
-        m1x((s1 - s0_) * std::cos(theta_) - s1 * theta_ * std::sin(theta_)),
-        m1y((s1 - s0_) * std::sin(theta_) + s1 * theta_ * std::cos(theta_)),
-        s0(s0_) {}
+  PlaneCurve(double theta_, double s0_, double s1) : theta(theta_), s0(s0_) {
+    const double arc = handle_scale(theta) * theta, c = std::cos(theta), s = std::sin(theta);
+    p1x = s1 * c;
+    p1y = s1 * s;
+    m0x = s1 - s0;
+    m0y = s0 * arc;
+    m1x = (s1 - s0) * c - s1 * arc * s;
+    m1y = (s1 - s0) * s + s1 * arc * c;
+  }
 
   /// Rotation error 2 |φ(t) − t θ| at t (φ the curve's angle from u0).
   double error(double t) const {
@@ -78,22 +91,9 @@ struct PlaneCurve {
   }
 };
 
-/// max over t in [0, 1] of the plane error: 32 samples, then golden-section search around the
-/// largest (to 1e-7 of t: the error is flat at its maximum, so far below its float32 storage).
-double max_plane_error(double theta, double s0, double s1) {
-  if (!(theta > 0.0)) return 0.0;
-  const PlaneCurve curve(theta, s0, s1);
-  constexpr int kSamples = 32;
-  int best = 0;
-  double best_error = -1.0;
-  for (int i = 1; i < kSamples; ++i) {
-    const double e = curve.error(double(i) / kSamples);
-    if (e > best_error) {
-      best_error = e;
-      best = i;
-    }
-  }
-  double a = double(best - 1) / kSamples, b = double(best + 1) / kSamples;
+/// The largest plane error in [a, b] around a sampled bump: golden-section search (to 1e-7 of t:
+/// the error is flat at its maximum, so far below its float32 storage).
+double bump_maximum(const PlaneCurve& curve, double a, double b, double sampled) {
   const double g = (std::sqrt(5.0) - 1.0) / 2.0;
   double x1 = b - g * (b - a), x2 = a + g * (b - a);
   double e1 = curve.error(x1), e2 = curve.error(x2);
@@ -112,7 +112,33 @@ double max_plane_error(double theta, double s0, double s1) {
       e2 = curve.error(x2);
     }
   }
-  return std::max({best_error, e1, e2});
+  return std::max({sampled, e1, e2});
+}
+
+/// max over t in [0, 1] of the plane error: 32 samples, then each sampled bump within 10 % of the
+/// largest refined. With the tuned handle length the error has up to four bumps of nearly equal
+/// height (near t = 0.08, 0.34, 0.66, 0.92), so refining only the largest sample's could report a
+/// lower bump.
+double max_plane_error(double theta, double s0, double s1) {
+  if (!(theta > 0.0)) return 0.0;
+  const PlaneCurve curve(theta, s0, s1);
+  constexpr int kSamples = 32;
+  double sampled[kSamples + 1];
+  sampled[0] = sampled[kSamples] = 0.0;  // the keys are exact
+  double best = 0.0;
+  for (int i = 1; i < kSamples; ++i) {
+    sampled[i] = curve.error(double(i) / kSamples);
+    best = std::max(best, sampled[i]);
+  }
+  double result = best;
+  for (int i = 1; i < kSamples; ++i) {
+    const bool bump = sampled[i] >= sampled[i - 1] && sampled[i] >= sampled[i + 1];
+    if (bump && sampled[i] >= 0.9 * best) {
+      result = std::max(result, bump_maximum(curve, double(i - 1) / kSamples,
+                                             double(i + 1) / kSamples, sampled[i]));
+    }
+  }
+  return result;
 }
 
 double as_float(double x) { return static_cast<double>(static_cast<float>(x)); }

@@ -21,7 +21,7 @@ from test_slerp_keys import curve_state, probe_times, slerp_oracle, stepped_keys
 
 FRAMES = [1.0, 11.0, 31.0, 44.0, 60.0]
 STEPS = [90.0, 150.0, 120.0, 90.0]
-BOUND = 0.31  # degrees: the largest angle to slerp for steps up to 179 degrees
+BOUND = 0.0772  # degrees: the largest angle to slerp for steps up to 179 degrees
 EDIT_DEGREES = 20.0  # edits turn a key by this much: every step stays below 179 degrees
 SLACK = 2e-4
 

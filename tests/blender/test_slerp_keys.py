@@ -5,7 +5,7 @@ Oracle: slerp of the keyed quaternions written out here in closed form (numpy, s
 at times the operator never sees (f + 0.1234567 and random sub-frames), against Blender's own
 F-curve evaluation (fcurve.evaluate) and the object's rotation after frame_set with sub-frames.
 Blender's float32 keys and handles add about 1e-5 degrees to the bounds of the mathematics
-(tests/cpp/slerp_keys_test.cpp: 0.010 degrees at 90 degrees between keys, 0.30 at 179).
+(tests/cpp/slerp_keys_test.cpp: 0.0028 degrees at 90 degrees between keys, 0.075 at 179).
 """
 
 import math
@@ -17,7 +17,7 @@ import orientkit_suite as suite
 from blender_helpers import OperatorTestCase, captured_reports, qmul, qunit, rotation_fcurves
 
 # (step between keys in degrees, the largest angle to slerp allowed at any time, in degrees).
-STEPS = [(90.0, 0.0106), (170.0, 0.25), (179.0, 0.305)]
+STEPS = [(90.0, 0.0029), (170.0, 0.0595), (179.0, 0.0755)]
 SLACK = 2e-4  # degrees: float32 keys and handles, Blender's float32 evaluation
 
 
@@ -185,8 +185,8 @@ class TestSlerpKeys(OperatorTestCase):
             # orientkit's and keep their types (Blender's automatic handles, recalculated).
             self.assertEqual((points[2].handle_left_type, points[2].handle_right_type), was[2])
             self.assertEqual(points[1].handle_right_type, was[1][1])
-        self.assert_plays_slerp(obj, self.FRAMES[:2], keys[:2], [0.0106])
-        self.assert_plays_slerp(obj, self.FRAMES[3:], keys[3:], [0.0106])
+        self.assert_plays_slerp(obj, self.FRAMES[:2], keys[:2], [0.0029])
+        self.assert_plays_slerp(obj, self.FRAMES[3:], keys[3:], [0.0029])
 
     def test_missing_channel_keys_are_keyed(self):
         obj, keys = self.keyed()
@@ -202,7 +202,7 @@ class TestSlerpKeys(OperatorTestCase):
 
     def test_tight_tolerance_adds_generated_keys(self):
         obj, keys = self.keyed()
-        result, reports = self.slerp_keys(tolerance=math.radians(0.005))
+        result, reports = self.slerp_keys(tolerance=math.radians(0.002))
         self.assertEqual(result, {"FINISHED"})
         kind = suite.addon_module("slerp_keys").GENERATED_TYPE
         self.assertIn(kind, bpy.types.Keyframe.bl_rna.properties["type"].enum_items.keys())
@@ -211,13 +211,13 @@ class TestSlerpKeys(OperatorTestCase):
             added = [p for p in points if p.type == kind]
             originals = [p for p in points if p.type != kind]
             self.assertEqual([p.co[0] for p in originals], self.FRAMES)
-            # 90 degrees (0.010 off): halved (45: 0.0003); 170 and 179 degrees: halves 0.0075
-            # and 0.0098 off, so thirds.
+            # 90 degrees (0.0028 off): halved (45: 0.00013); 170 and 179 degrees: halves
+            # 0.0022 and 0.0027 off, so thirds.
             self.assertEqual(len(added), 1 + 2 + 2 + 1)
         self.assert_report(reports, "INFO", f"6 {kind.title()} keys added")
-        self.assert_plays_slerp(obj, self.FRAMES, keys, [0.005] * 4)
+        self.assert_plays_slerp(obj, self.FRAMES, keys, [0.002] * 4)
         first = curve_state(obj)
-        self.slerp_keys(tolerance=math.radians(0.005))
+        self.slerp_keys(tolerance=math.radians(0.002))
         self.assertEqual(curve_state(obj), first)
 
     def test_pose_bones(self):
@@ -232,7 +232,7 @@ class TestSlerpKeys(OperatorTestCase):
         self.assertEqual(result, {"FINISHED"})
         self.assert_report(reports, "INFO", "Made the quaternion keys of 1 bone play slerp")
         self.assert_plays_slerp(
-            rig.pose.bones["A"], self.FRAMES, keys, [0.0106, 0.25, 0.305, 0.0106]
+            rig.pose.bones["A"], self.FRAMES, keys, [0.0029, 0.0595, 0.0755, 0.0029]
         )
         self.assertEqual(curve_state(rig.pose.bones["B"]), untouched)
         if self.fc.SLOTTED_ACTIONS:  # Blender 4.4+: the F-curves are in the slot's channelbag

@@ -71,12 +71,15 @@ SlerpKeysResult two_keys(double angle_deg, double s1 = 1.0, const SlerpKeysOptio
   return slerp_keys(times, quats, 2, nullptr, nullptr, opt);
 }
 
-// Issue 21's figures: the largest speed error per angle between the keys (the path exact).
+// The largest speed error per angle between the keys (the path exact), with the handle length
+// tuned to the arc: a quarter of issue 21's figures for slerp's own lengths (0.0003° at 45°,
+// 0.010° at 90°, 0.30° at 179°).
 TEST(SlerpKeys, ErrorPerStep) {
   const struct {
     double angle_deg, at_most_deg, at_least_deg;
-  } steps[] = {{10, 1e-5, 0},    {45, 0.0004, 0.0002}, {90, 0.0105, 0.009}, {135, 0.08, 0.07},
-               {170, 0.25, 0.2}, {179, 0.305, 0.28},   {179.9, 0.311, 0.30}};
+  } steps[] = {{10, 1e-5, 0},          {45, 0.00014, 0.00011}, {90, 0.0029, 0.0027},
+               {135, 0.0200, 0.0190},  {170, 0.0595, 0.0580},  {179, 0.0755, 0.0745},
+               {179.9, 0.0772, 0.0765}};
   for (const auto& step : steps) {
     SCOPED_TRACE(step.angle_deg);
     const SlerpKeysResult r = two_keys(step.angle_deg);
@@ -90,8 +93,9 @@ TEST(SlerpKeys, ErrorPerStep) {
   }
 }
 
-// Random pairs up to 179°: 0.31° at most; keys of other lengths (within 10% of 1) keep their
-// values and the path, their speed less exact (0.59° at 179° for lengths 1 and 1.1).
+// Random pairs up to 179°: 0.0772° at most; keys of other lengths (within 10% of 1) keep their
+// values and the path, their speed less exact (0.42° at 179° for lengths 1 and 1.1, 0.76° the
+// worst of 3000 random pairs of lengths in [0.9, 1.1]).
 TEST(SlerpKeys, RandomPairs) {
   std::mt19937 rng(21);
   std::uniform_real_distribution<double> unit(-1, 1), step(1, 179), scale(0.9, 1.1);
@@ -111,7 +115,7 @@ TEST(SlerpKeys, RandomPairs) {
     EXPECT_TRUE(value(r, 0) == q0);
     const auto [angle, plane] = measure(r, 0);
     EXPECT_LT(plane, 1e-13);
-    EXPECT_LE(angle, (unit_keys ? 0.31 : 0.7) * kDeg);
+    EXPECT_LE(angle, (unit_keys ? 0.0772 : 0.77) * kDeg);
     EXPECT_NEAR(r.segment_error[0], angle, 2e-3 * angle + 1e-12);
   }
 }
@@ -162,12 +166,12 @@ TEST(SlerpKeys, SegmentsAndSigns) {
 // stored keys) gives the same handles.
 TEST(SlerpKeys, InsertedKeys) {
   SlerpKeysOptions opt;
-  opt.tolerance = 0.005 * kDeg;
+  opt.tolerance = 0.002 * kDeg;
   opt.min_spacing = 0.01;
   const SlerpKeysResult r = two_keys(179, 1.0, opt);
   ASSERT_GT(r.times.size(), 2u);
   const std::size_t n = r.times.size() - 1;  // pieces
-  EXPECT_EQ(n, 3u);  // 179° / 2 = 89.5° is 0.0098° off, 179° / 3 0.0015°
+  EXPECT_EQ(n, 3u);  // 179° / 2 = 89.5° is 0.0027° off, 179° / 3 0.00042°
   EXPECT_LE(r.segment_error[0], opt.tolerance);
   EXPECT_GT(two_keys(179.0 / 2.0).segment_error[0], opt.tolerance);
   for (std::size_t i = 0; i < n; ++i) {

@@ -61,7 +61,7 @@ def random_pair(gen, step_deg):
     return q0, q1 * gen.choice([-1.0, 1.0])
 
 
-@pytest.mark.parametrize(("step", "bound"), [(45, 0.0004), (90, 0.0105), (179, 0.31)])
+@pytest.mark.parametrize(("step", "bound"), [(45, 0.00014), (90, 0.0029), (179, 0.0755)])
 def test_bezier_is_on_the_great_circle_within_the_speed_error(step, bound):
     gen = rng(step)
     for _ in range(100):

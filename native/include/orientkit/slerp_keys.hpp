@@ -5,14 +5,16 @@
 // is half the rotation angle between them, θ in [0, π/2]) give each key's outer handle the time
 // offset ±Δ/3 of the segment (Δ its length) and the value offset m/3 with the slerp end slopes
 //
-//   d0 = θ/sin θ · (u1 − cos θ · u0)      (slerp's derivative at t = 0, t in [0, 1])
-//   d1 = θ/sin θ · (cos θ · u1 − u0)      (at t = 1; both → u1 − u0 as θ → 0)
+//   d0 = λ(θ) θ/sin θ · (u1 − cos θ · u0)      (slerp's derivative at t = 0, t in [0, 1])
+//   d1 = λ(θ) θ/sin θ · (cos θ · u1 − u0)      (at t = 1; both → u1 − u0 as θ → 0)
 //
 // (for unit keys m0 = d0 and m1 = d1). Each channel is then the cubic Hermite curve through the
 // keys with these slopes; the slopes and keys lie in span(u0, u1), so the normalized 4-vector
-// stays exactly on slerp's great circle and only its speed along the circle deviates: the
-// rotation angle to slerp at the same time is at most 0.0003° for 45° between the keys, 0.010°
-// at 90°, 0.30° at 179° (issue 21's figures, which slerp_keys_test checks).
+// stays exactly on slerp's great circle and only its speed along the circle deviates. λ(θ), a
+// handle length 1.00007 at 45° between the keys, 1.0009 at 90° and 1.0125 at 179°, is tuned to
+// the arc so that the rotation angle to slerp at the same time is at most 0.00013° for 45°
+// between the keys, 0.0028° at 90° and 0.075° at 179° (with slerp's own lengths, λ = 1: 0.0003°,
+// 0.010° and 0.30°, issue 21's figures). slerp_keys_test checks these.
 //
 // Keys of any non-zero length keep their values: q_i = s_i u_i (s_i = |q_i|), and the curve
 // models s(t) · slerp(t) with s linear from s0 to s1, whose end slopes are
@@ -20,8 +22,9 @@
 //
 // The error of a segment is measured in the plane of u0, u1 (exact there): the angle φ(t) of the
 // Hermite curve from u0 against slerp's t θ, the rotation error being 2 |φ(t) − t θ|; its
-// maximum over t in [0, 1] is found by 32 samples and a golden-section refinement around the
-// largest (the error is a smooth function with few bumps). Blender's float32 storage of keys and
+// maximum over t in [0, 1] is found by 32 samples and a golden-section refinement around each
+// sampled bump within 10 % of the largest (the error is a smooth function with at most four
+// bumps). Blender's float32 storage of keys and
 // handles adds about 1e-5° to what Blender plays, outside this figure.
 #pragma once
 
