@@ -292,7 +292,7 @@ class LiveSession(ui.Session):
 def main():
     args = ui.parse_args()
     ui.install(args)
-    ui.run_steps(LiveSession(args.out))
+    ui.run_steps(LiveSession(args.out, args.fbdir))
 
 
 try:

@@ -3,7 +3,9 @@
     python3 tests/ui/run.py --blender blender --dist build/dist --out build/ui
 
 Xvfb (through xvfb-run, a free display number) with Mesa's software OpenGL, no window manager;
-the session drives the window with xdotool and reads screenshots with tesseract. Blender's user
+the session drives the window with xdotool and reads screenshots with tesseract. The screenshots
+are the X server's own image of the screen (Xvfb's -fbdir, tests/ui/xscreen.py), the same in
+every Blender (Blender 4.3's and 5.2's screenshot operator gives a black image here). Blender's user
 directories must be isolated as for tests/blender (BLENDER_USER_RESOURCES and the others set by
 tools/blender.mk). The last line printed is `N passed, N failed`; the exit status is 0 only if
 every check passed and the session ran to its end.
@@ -16,6 +18,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -39,10 +42,11 @@ def main():
     shutil.rmtree(args.out, ignore_errors=True)
     args.out.mkdir(parents=True)
     results = args.out / "results.json"
+    fbdir = Path(tempfile.mkdtemp(prefix="orientkit-xvfb-"))
     command = [
         "xvfb-run",
         "--auto-servernum",
-        "--server-args=-screen 0 1280x800x24",
+        f"--server-args=-screen 0 1280x800x24 -fbdir {fbdir}",
         args.blender,
         "--factory-startup",
         "--python",
@@ -52,6 +56,8 @@ def main():
         str(args.dist),
         "--out",
         str(args.out),
+        "--fbdir",
+        str(fbdir),
     ]
     log = args.out / "blender.log"
     # Debian's Blender takes its Python home from the first python3 on PATH; an interpreter
@@ -78,6 +84,8 @@ def main():
             os.killpg(process.pid, signal.SIGKILL)
             process.wait()
             status = "timeout"
+        finally:
+            shutil.rmtree(fbdir, ignore_errors=True)
     checks = json.loads(results.read_text()) if results.is_file() else []
     for check in checks:
         mark = "ok" if check["ok"] else "FAILED"

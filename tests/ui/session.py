@@ -34,10 +34,12 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "blender"))
+sys.path.append(str(HERE))  # after tests/blender: its run.py is the `run` imported below
 
 import blender_helpers  # noqa: E402  (tests/blender: action_fcurves)
 import orientkit_suite as suite  # noqa: E402
 import run as suite_run  # noqa: E402  (tests/blender/run.py: install, check_isolated)
+import xscreen  # noqa: E402  (tests/ui/xscreen.py: the X server's image of the screen)
 
 KEY_FRAMES = (1.0, 11.0, 25.0)
 KEY_EULERS = ((0.0, 0.0, 0.0), (0.4, 1.1, -0.3), (1.2, -0.2, 0.9))
@@ -58,8 +60,9 @@ def _enlarge(gray, scale):
 
 
 class Session:
-    def __init__(self, out):
+    def __init__(self, out, fbdir=None):
         self.out = out
+        self.fbdir = fbdir
         self.results = []
         self.window = bpy.context.window_manager.windows[0]
         self.tmp = tempfile.mkdtemp(prefix="orientkit-ui-")
@@ -157,10 +160,39 @@ class Session:
 
     # --- screenshots ---
 
+    def screen(self):
+        """The X server's image of the screen now (--fbdir), or None without it."""
+        return None if self.fbdir is None else xscreen.read(xscreen.screen_file(self.fbdir))
+
+    def drawn(self, before, box=None, limit=20.0):
+        """Wait (yielding to Blender) until the screen inside `box` (x0, y0, x1, y1; default
+        all of it) differs from `before` (a screen()) and then stays the same for 0.5 s: Blender
+        has drawn what the events sent caused, however long that takes on a loaded machine (4.3's
+        F3 search redraws for seconds after each typed letter there). Without --fbdir, 1.2 s."""
+        if self.fbdir is None:
+            yield 1.2
+            return
+        x0, y0, x1, y1 = box or (0, 0, before.shape[1], before.shape[0])
+        last, same, waited = before[y0:y1, x0:x1], 0, 0.0
+        while waited < limit and same < 2:
+            yield 0.25
+            waited += 0.25
+            now = self.screen()[y0:y1, x0:x1]
+            moved = not np.array_equal(now, last)
+            changed = not np.array_equal(now, before[y0:y1, x0:x1])
+            same = 0 if moved or not changed else same + 1
+            last = now
+
     def screenshot(self, name, area=None):
-        """The whole window as a (height, width, 3) float array, top row first (taken from the
-        3D Viewport, or from `area`)."""
+        """The whole window as a (height, width, 3) float array, top row first, also written to
+        <out>/<name>.png. With --fbdir, the X server's image of its screen (the window fills it:
+        no window manager, checked by "window size"); else Blender's screenshot operator (taken
+        from the 3D Viewport, or from `area`)."""
         path = self.out / f"{name}.png"
+        if self.fbdir is not None:
+            pixels = xscreen.read(xscreen.screen_file(self.fbdir))
+            self.save(pixels, path)
+            return pixels
         where = self.override() if area is None else self.area_override(area)
         with where:
             bpy.ops.screen.screenshot(filepath=str(path))
@@ -313,13 +345,15 @@ class Session:
 
     def f3_search(self, cx, cy, query, name):
         self.move(cx, cy)
-        self.key("F3")
-        yield 0.8
-        self.type(query)
-        yield 1.2
-        shot = self.screenshot(f"f3_{name}")
         # The search field opens at the mouse, its results below: that box only.
         box = (int(cx), int(cy) - 16, int(cx) + 520, int(cy) + 112)
+        before = self.screen()
+        self.key("F3")
+        yield from self.drawn(before, box)
+        before = self.screen()
+        self.type(query)
+        yield from self.drawn(before, box)
+        shot = self.screenshot(f"f3_{name}")
         words = self.ocr(shot, box)
         self.last_search = (shot, box, words)
 
@@ -370,8 +404,9 @@ class Session:
             x, y = self.to_image(hud, 40, hud.height // 2)
             self.click(x, y)
             yield 1.0
+            before = self.screen()
             self.move(x + 60, y - 60)
-            yield 0.5
+            yield from self.drawn(before)
             hud = self.region(area, "HUD")
             box = self.hud_box(hud)
             shot = self.screenshot("redo")
@@ -440,10 +475,12 @@ class Session:
     def sidebar(self, cx, cy):
         area = self.area("VIEW_3D")
         self.move(cx, cy)
+        before = self.screen()
         self.key("n")
-        yield 1.0
+        yield from self.drawn(before)
+        before = self.screen()
         self.move(cx - 20, cy)  # redraws the region once it has slid open
-        yield 1.0
+        yield from self.drawn(before)
         ui = self.region(area, "UI")
         self.check("sidebar open", ui.width > 100, ui.width)
         x0, y1 = self.to_image(ui, 0, 0)
@@ -458,13 +495,13 @@ class Session:
             tab = self.find(words, "Orient")
             if tab is not None:
                 break
-        self.check("sidebar tab 'Orient' found", tab is not None, self.text(words))
+        self.check("sidebar tab 'Orient' found", tab is not None, (self.text(words), tab))
         if tab is None:
             return
-        self.click(*tab)
-        yield 1.0
-        after = self.screenshot("sidebar")
         box = (int(x0), int(y0), int(x1) - 28, int(y1))
+        self.click(*tab)
+        yield from self.drawn(before, box)
+        after = self.screenshot("sidebar")
         changed = float(
             np.abs(
                 after[box[1] : box[3], box[0] : box[2]] - before[box[1] : box[3], box[0] : box[2]]
@@ -479,7 +516,7 @@ class Session:
         self.save(panel, self.out / "sidebar.png")
         # Its Bake Rotation button bakes with the scene's settings: Tolerance 0 there.
         bpy.context.scene.orientkit.tolerance = 0.0
-        yield 0.8
+        yield from self.drawn(after, box)
         after = self.screenshot("sidebar_tolerance_0")
         words = self.ocr(after, box)
         button = next(
@@ -517,6 +554,11 @@ def parse_args():
     parser = argparse.ArgumentParser(prog="tests/ui/session.py")
     parser.add_argument("--dist", type=lambda p: Path(p).resolve(), required=True)
     parser.add_argument("--out", type=lambda p: Path(p).resolve(), required=True)
+    parser.add_argument(
+        "--fbdir",
+        type=lambda p: Path(p).resolve(),
+        help="Xvfb's -fbdir: screenshots are read from the X server's image of the screen",
+    )
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     return args
@@ -551,7 +593,7 @@ def run_steps(session):
 def main():
     args = parse_args()
     install(args)
-    run_steps(Session(args.out))
+    run_steps(Session(args.out, args.fbdir))
 
 
 # tests/ui/live_session.py imports this module for its Session and helpers.
