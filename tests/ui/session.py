@@ -248,9 +248,11 @@ class Session:
             left, top, width, height = (int(v) for v in fields[6:10])
             r = (top + height / 2) / OCR_SCALE  # row and column in the rotated crop
             c = (left + width / 2) / OCR_SCALE
-            # Back to the crop before the rotation (np.rot90 by k: k counter-clockwise turns).
+            # Back to the crop before the rotation (np.rot90 by k: k counter-clockwise turns),
+            # one turn at a time, each with the height of the image it undoes.
+            rows = h
             for _ in range(rotate % 4):
-                r, c, h, w = c, h - 1 - r, w, h
+                r, c, rows = c, rows - 1 - r, w if rows == h else h
             words.append((fields[11].strip(), x0 + c, y0 + r))
         return words
 
