@@ -6,7 +6,8 @@
 #                    $(ORIENTKIT_CACHE)/chroots and reused: trixie (Blender 4.3.2, CPython 3.13)
 #                    and sid (Blender 5.2.2, CPython 3.14)
 #   test-blender-S   the Blender suite (tests/blender) in its Blender in background mode
-#   test-ui-S        the interface tests (tests/ui) in its Blender in a window on Xvfb
+#   test-ui-S        the interface tests (tests/ui: session.py, then live_session.py, as
+#                    test-ui) in its Blender in a window on Xvfb
 #   test-python-sid  the Python API tests (tests/python) against the cp314 wheel, installed with
 #                    pip into a venv of sid's CPython 3.14 (sid's numpy, scipy as the oracle)
 #   test-chroots     those of them that pass today (part of `make test`): test-blender-trixie,
@@ -45,9 +46,12 @@ test-blender-$(1): package
 	  --dist /src/build/dist
 
 test-ui-$(1): package
-	rm -rf $(BLENDER_USER)/ui-$(1)
+	rm -rf $(BLENDER_USER)/ui-$(1) $(BLENDER_USER)/ui-live-$(1)
 	tools/chroot/run.sh $$(call chroot_root,$(1)) . $(BUILD) env $(call chroot_user_env,ui-$(1)) \
 	  python3 tests/ui/run.py --blender blender --dist /src/build/dist --out /src/build/ui-$(1)
+	tools/chroot/run.sh $$(call chroot_root,$(1)) . $(BUILD) env $(call chroot_user_env,ui-live-$(1)) \
+	  python3 tests/ui/run.py --blender blender --dist /src/build/dist --out /src/build/ui-live-$(1) \
+	  --session live_session.py
 
 probe-abi3-$(1):
 	rm -rf $(BLENDER_USER)/probe-$(1)

@@ -83,7 +83,12 @@ class LiveSession(ui.Session):
 
     def curves(self):
         action = self.walker().animation_data.action
-        found = {c.array_index: c for c in action.fcurves if c.data_path == "rotation_quaternion"}
+        # Every slot's F-curves in Blender 4.4+ (5.x has no action.fcurves), else action.fcurves.
+        found = {
+            c.array_index: c
+            for c in ui.blender_helpers.action_fcurves(action)
+            if c.data_path == "rotation_quaternion"
+        }
         return [found[i] for i in range(4)]
 
     def keys(self):
