@@ -16,11 +16,11 @@
 #     test-ui       the add-on in Blender 3.4's real interface on Xvfb (tools/ui.mk)
 #     test-chroots  Debian's Blender 4.3.2 (trixie) and 5.2.2 (sid) in minimal chroots, made once
 #                   into ~/.cache/orientkit/chroots: the Blender suite in 4.3.2 and 5.2.2
-#                   (test-blender-trixie, test-blender-sid), tests/python on sid's CPython 3.14
+#                   (test-blender-trixie, test-blender-sid), the interface tests in both
+#                   (test-ui-trixie, test-ui-sid), tests/python on sid's CPython 3.14
 #                   (test-python-sid) (tools/chroot.mk)
-#   test-chroots-pending   not part of test yet, failing for known reasons
-#                 (docs/blender-chroots.md): the interface tests in both (test-ui-trixie,
-#                 test-ui-sid)
+#   test-chroots-pending   chroot targets not part of test yet, failing for known reasons
+#                 (docs/blender-chroots.md): none today
 #     test-farm     the farm job descriptions (tools/farm.mk)
 #     test-repo     the extension repository: install from its URL, then upgrade (tools/repo.mk)
 #     test-realdata, test-sanitize-blender   the real captures (tools/realdata.mk)

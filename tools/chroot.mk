@@ -10,11 +10,11 @@
 #                    test-ui) in its Blender in a window on Xvfb
 #   test-python-sid  the Python API tests (tests/python) against the cp314 wheel, installed with
 #                    pip into a venv of sid's CPython 3.14 (sid's numpy, scipy as the oracle)
-#   test-chroots     those of them that pass today (part of `make test`): test-blender-trixie,
-#                    test-blender-sid, test-python-sid
+#   test-chroots     those of them that pass today (part of `make test`): test-blender-S,
+#                    test-ui-S, test-python-sid
 #   test-chroots-pending   the rest, each failing for a known reason that is not this file's
 #                    (docs/blender-chroots.md, "What fails"): move each into test-chroots once
-#                    it passes
+#                    it passes; none today
 #   probe-abi3       tools/chroot/abi3_probe.py in both Blenders: does the installer take a
 #                    cp312-abi3 wheel (docs/blender-chroots.md; not part of `make test`)
 #
@@ -77,7 +77,6 @@ test-python-sid: $(WHEEL_314)
 	    print(\"installed\", ok.__version__, \"for Python\", sys.version.split()[0], \"at\", ok.__file__)"; \
 	  cd /src && $(PY314_CHROOT_VENV)/bin/python -m pytest tests/python -q -p no:cacheprovider'
 
-test-chroots: test-blender-trixie test-blender-sid test-python-sid
+test-chroots: test-blender-trixie test-blender-sid test-ui-trixie test-ui-sid test-python-sid
 
-# test-ui-*: Blender 4.3.2's and 5.2.2's screenshot operator gives a black image here.
-test-chroots-pending: test-ui-trixie test-ui-sid
+test-chroots-pending:

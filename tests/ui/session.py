@@ -23,6 +23,7 @@ import difflib
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -47,6 +48,7 @@ OCR_SCALE = 3  # Blender's interface text is ~11 px high; tesseract reads it wel
 # Grey levels of the dark theme: every background is at most OCR_BACKGROUND, text (also the
 # greyed-out text of a disabled field) at least OCR_TEXT.
 OCR_BACKGROUND, OCR_TEXT = 0.3, 0.6
+FUNCTION_KEY = re.compile(r"F\d+$")  # xdotool's names of the keys Session.key sends by keycode
 OCR_DISABLED = (0.22, 0.3)  # a disabled field: its background and its greyed-out text
 
 
@@ -63,6 +65,7 @@ class Session:
     def __init__(self, out, fbdir=None):
         self.out = out
         self.fbdir = fbdir
+        self.keycodes = {}
         self.results = []
         self.window = bpy.context.window_manager.windows[0]
         self.tmp = tempfile.mkdtemp(prefix="orientkit-ui-")
@@ -109,7 +112,30 @@ class Session:
         self.xdo("mousemove", int(x), int(y), "click", 1)
 
     def key(self, *keys):
-        self.xdo("key", "--delay", 60, *keys)
+        """Press and release each of `keys` (xdotool's names; function keys by their keycode)."""
+        self.xdo(
+            "key", "--delay", 60, *(self.keycode(k) if FUNCTION_KEY.match(k) else k for k in keys)
+        )
+
+    def keycode(self, keysym):
+        """The keycode of the X server's key whose first level is `keysym`, as xdotool takes it.
+        By name, xdotool may pick another level of the key and hold the modifier it needs:
+        sid's Xvfb (its keymap's function keys are of type CTRL+ALT) gets Alt+F3 for F3, which
+        is not Blender's search."""
+        if keysym not in self.keycodes:
+            keymap = subprocess.run(
+                ["xkbcomp", "-xkb", os.environ["DISPLAY"], "-"],
+                capture_output=True,
+                text=True,
+                timeout=20,
+                check=True,
+            ).stdout
+            name = re.search(rf"key <(\w+)> {{[^}}]*?\[\s*{keysym}\s*[,\]]", keymap)
+            code = name and re.search(rf"<{name[1]}> = (\d+);", keymap)
+            if code is None:
+                raise ValueError(f"no key of the X server's keymap has {keysym} at its first level")
+            self.keycodes[keysym] = code[1]
+        return self.keycodes[keysym]
 
     def type(self, text):
         self.xdo("type", "--delay", 80, text)
