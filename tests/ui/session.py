@@ -558,6 +558,10 @@ class Session:
         self.check("sidebar 'Bake Rotation' button found", button is not None, self.text(words))
         if button is None:
             return
+        # Hovered first: Blender 5.2 takes a press only on a button the pointer already made
+        # active (a move and a press in one batch of events did nothing there).
+        self.move(button[0] + 30, button[1])
+        yield 0.5
         self.click(button[0] + 30, button[1])
         yield from self.until(self.keys_are("LINEAR"))
         self.check_linear_bake("sidebar bake used the scene's Tolerance 0")
