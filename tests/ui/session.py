@@ -16,6 +16,11 @@ Known about Blender 3.4 here: without a window manager the status bar shows repo
 `xdotool windowfocus`; it has no `active_panel_category`, so the tab is found on the screen and
 clicked; a selection made by a script pushes an undo step, or a redo re-runs on the selection of
 the last undo step.
+
+Known about Blender 4.3.2 and 5.2.2 here (docs/blender-chroots.md): their screenshot operator
+gives a black image, so the screen is read from the X server (tests/ui/run.py's Xvfb -fbdir) in
+every Blender; 4.3.2 draws the F3 search seconds after the letters typed (Session.drawn waits
+for it); sid's keymap makes xdotool send Alt with a function key named (Session.keycode).
 """
 
 import argparse
