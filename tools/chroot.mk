@@ -6,14 +6,15 @@
 #                    $(ORIENTKIT_CACHE)/chroots and reused: trixie (Blender 4.3.2, CPython 3.13)
 #                    and sid (Blender 5.2.2, CPython 3.14)
 #   test-blender-S   the Blender suite (tests/blender) in its Blender in background mode
-#   test-ui-S        the interface tests (tests/ui) in its Blender in a window on Xvfb
+#   test-ui-S        the interface tests (tests/ui: session.py, then live_session.py, as
+#                    test-ui) in its Blender in a window on Xvfb
 #   test-python-sid  the Python API tests (tests/python) against the cp314 wheel, installed with
 #                    pip into a venv of sid's CPython 3.14 (sid's numpy, scipy as the oracle)
-#   test-chroots     those of them that pass today (part of `make test`): test-blender-trixie,
-#                    test-blender-sid, test-python-sid
+#   test-chroots     those of them that pass today (part of `make test`): test-blender-S,
+#                    test-ui-S, test-python-sid
 #   test-chroots-pending   the rest, each failing for a known reason that is not this file's
 #                    (docs/blender-chroots.md, "What fails"): move each into test-chroots once
-#                    it passes
+#                    it passes; none today
 #   probe-abi3       tools/chroot/abi3_probe.py in both Blenders: does the installer take a
 #                    cp312-abi3 wheel (docs/blender-chroots.md; not part of `make test`)
 #
@@ -45,9 +46,12 @@ test-blender-$(1): package
 	  --dist /src/build/dist
 
 test-ui-$(1): package
-	rm -rf $(BLENDER_USER)/ui-$(1)
+	rm -rf $(BLENDER_USER)/ui-$(1) $(BLENDER_USER)/ui-live-$(1)
 	tools/chroot/run.sh $$(call chroot_root,$(1)) . $(BUILD) env $(call chroot_user_env,ui-$(1)) \
 	  python3 tests/ui/run.py --blender blender --dist /src/build/dist --out /src/build/ui-$(1)
+	tools/chroot/run.sh $$(call chroot_root,$(1)) . $(BUILD) env $(call chroot_user_env,ui-live-$(1)) \
+	  python3 tests/ui/run.py --blender blender --dist /src/build/dist --out /src/build/ui-live-$(1) \
+	  --session live_session.py
 
 probe-abi3-$(1):
 	rm -rf $(BLENDER_USER)/probe-$(1)
@@ -73,7 +77,6 @@ test-python-sid: $(WHEEL_314)
 	    print(\"installed\", ok.__version__, \"for Python\", sys.version.split()[0], \"at\", ok.__file__)"; \
 	  cd /src && $(PY314_CHROOT_VENV)/bin/python -m pytest tests/python -q -p no:cacheprovider'
 
-test-chroots: test-blender-trixie test-blender-sid test-python-sid
+test-chroots: test-blender-trixie test-blender-sid test-ui-trixie test-ui-sid test-python-sid
 
-# test-ui-*: Blender 4.3.2's and 5.2.2's screenshot operator gives a black image here.
-test-chroots-pending: test-ui-trixie test-ui-sid
+test-chroots-pending:
