@@ -1,0 +1,191 @@
+"""Live's session state and change detection: what the handler did (STATS, PROBLEMS), the cache
+of what each managed channel set held when it was last fitted, and the windows of keys that
+differ from it (see live.py for the whole design).
+
+A set's state is read with foreach_get (co, handles, interpolation of its F-curves) and compared
+bit for bit with the cache, so an update that changed nothing is found without any fit.
+"""
+
+import math
+
+import bpy
+import numpy as np
+
+from . import fcurves
+from .bake import DEFAULT_TOLERANCE_DEG
+
+# The tolerance of live refits where a scene has no orientkit settings: slerp_keys' default (no
+# key added up to 179 degrees between keys). Otherwise the scene's Tolerance (`tolerance()`).
+DEFAULT_TOLERANCE = math.radians(DEFAULT_TOLERANCE_DEG)
+
+
+class Stats:
+    """What the handler did since the add-on was enabled (tests and the sidebar read it)."""
+
+    def __init__(self):
+        self.reset()
+
+    def reset(self):
+        self.calls = 0  # handler calls that touched an action
+        self.refits = 0  # channel sets refitted and written
+        self.deferred = 0  # structural refits postponed while a modal operator ran
+        self.skipped = 0  # channel sets left alone for bad input
+
+
+STATS = Stats()
+# (action name, slot, data path) -> the problem last found there (printed once).
+PROBLEMS = {}
+LAST_PROBLEM = [""]
+
+CACHE = {}  # (action name, slot, data path) -> tuple of per-F-curve state arrays
+PLAYERS = {}  # object name -> the managed action it played at the last refit
+BUSY = [False]
+_retry_pending = [False]
+
+
+ATTRS = ("co", "handle_left", "handle_right")
+
+
+def read_state(curves):
+    """co, handles and interpolation of the F-curves: (key counts, one float32 buffer of every
+    curve's co, handle_left and handle_right, one int8 buffer of their interpolations), each
+    curve read by foreach_get into its own slices (curve c's block of 6 n floats holds its co,
+    then handle_left, then handle_right, each n (frame, value) pairs)."""
+    points = [None if c is None else c.keyframe_points for c in curves]
+    counts = tuple(-1 if p is None else len(p) for p in points)
+    total = sum(n for n in counts if n > 0)
+    floats = np.empty(6 * total, dtype=np.float32)
+    modes = np.empty(total, dtype=np.int8)
+    at = 0
+    for p, n in zip(points, counts, strict=True):
+        if n <= 0:
+            continue
+        base = 6 * at
+        p.foreach_get("co", floats[base : base + 2 * n])
+        p.foreach_get("handle_left", floats[base + 2 * n : base + 4 * n])
+        p.foreach_get("handle_right", floats[base + 4 * n : base + 6 * n])
+        p.foreach_get("interpolation", modes[at : at + n])
+        at += n
+    return counts, floats, modes
+
+
+def same_state(a, b):
+    """The two states hold the same bits."""
+    return (
+        a is not None
+        and b is not None
+        and a[0] == b[0]
+        and a[1].tobytes() == b[1].tobytes()
+        and a[2].tobytes() == b[2].tobytes()
+    )
+
+
+def keys_of(state):
+    """(floats (4, 3, n, 2), modes (4, n)) of a state whose four channels hold keys at the same
+    frames with the same interpolation at every key but the last; None otherwise."""
+    counts, floats, modes = state
+    n = counts[0]
+    if n <= 0 or any(c != n for c in counts):
+        return None
+    f = floats.reshape(4, 3, n, 2)
+    m = modes.reshape(4, n)
+    if not (f[1:, 0, :, 0] == f[0, 0, :, 0]).all():
+        return None
+    if n > 1 and not (m[1:, :-1] == m[0, :-1]).all():
+        return None
+    return f, m
+
+
+def _rows(f, m):
+    """One row per key: the bits of its co and handles on the four channels and its modes."""
+    n = m.shape[1]
+    bits = np.ascontiguousarray(f.transpose(2, 0, 1, 3)).reshape(n, 24).view(np.int32)
+    return np.concatenate([bits, m.T.astype(np.int32)], axis=1)
+
+
+class Window:
+    """The keys [lo, hi) whose segments are refitted, the keys [first, end) that changed, and
+    which of those may have handle types that are not FREE (`check`: None for all of them)."""
+
+    __slots__ = ("lo", "hi", "first", "end", "check", "whole")
+
+    def __init__(self, lo, hi, first, end, check=None, whole=False):
+        self.lo, self.hi, self.first, self.end = lo, hi, first, end
+        self.check, self.whole = check, whole
+
+
+def whole(n):
+    return Window(0, n, 0, n, None, True)
+
+
+def window_of(old, f, m):
+    """The window of a set: the keys that differ from the cached state `old` (the longest equal
+    runs at both ends stay) and one key on either side, at least two keys; all keys when the
+    cache cannot be compared. A changed key keeps its handle types (FREE) where the key count
+    is the cache's and its handles keep their offsets from the key (what moving a key with its
+    handles does); the others are checked."""
+    n = m.shape[1]
+    known = keys_of(old) if old is not None else None
+    if known is None:
+        return whole(n)
+    of, om = known
+    check = None
+    if om.shape[1] == n:
+        differs = (f.view(np.int32) != of.view(np.int32)).any(axis=(0, 1, 3))
+        differs |= (m != om).any(axis=0)
+        changed = np.flatnonzero(differs)
+        if not len(changed):
+            return None
+        first, end = int(changed[0]), int(changed[-1]) + 1
+        offsets = f[:, 1:, first:end] - f[:, :1, first:end]
+        known_offsets = of[:, 1:, first:end] - of[:, :1, first:end]
+        moved = (offsets != known_offsets).any(axis=(0, 1, 3))
+        check = first + np.flatnonzero(moved)
+    else:
+        new_rows, old_rows = _rows(f, m), _rows(of, om)
+        k = min(n, len(old_rows))
+        differs = (new_rows[:k] != old_rows[:k]).any(axis=1)
+        first = int(np.argmax(differs)) if differs.any() else k
+        tail = (new_rows[::-1][: k - first] != old_rows[::-1][: k - first]).any(axis=1)
+        same_tail = int(np.argmax(tail)) if tail.any() else k - first
+        end = max(n - same_tail, first)
+        check = np.arange(first, end)
+    lo = max(first - 1, 0)
+    hi = min(end + 1, n)
+    if hi - lo < 2:
+        lo = max(min(lo, n - 2), 0)
+        hi = min(lo + 2, n)
+    return Window(lo, hi, first, end, check)
+
+
+def find_curves(action_id, path):
+    collection = fcurves.fcurve_collection(action_id)
+    if collection is None:
+        return [None] * 4
+    return [collection.find(path, index=i) for i in range(4)]
+
+
+def problem(key, message):
+    STATS.skipped += 1
+    if PROBLEMS.get(key) != message:
+        PROBLEMS[key] = message
+        LAST_PROBLEM[0] = message
+        print(f"orientkit live: {message}; nothing written")
+
+
+def modal_running():
+    """True while a modal operator (a transform drag) runs in any window; False where Blender
+    does not list them (Window.modal_operators is 4.2+)."""
+    wm = getattr(bpy.context, "window_manager", None)
+    if wm is None:
+        return False
+    return any(len(getattr(window, "modal_operators", ())) for window in wm.windows)
+
+
+def tolerance(scene=None):
+    """The tolerance of live refits: the scene's (the sidebar's Tolerance, radians), else the
+    add-on's default."""
+    scene = scene if scene is not None else getattr(bpy.context, "scene", None)
+    settings = getattr(scene, "orientkit", None) if scene is not None else None
+    value = getattr(settings, "tolerance", None)
+    return float(value) if value is not None else DEFAULT_TOLERANCE

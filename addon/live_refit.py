@@ -1,0 +1,279 @@
+"""Live's refit: the managed sets whose curves differ from the cache are refitted, in one
+batched native slerp_keys call where their four channels share key frames and interpolation, else
+through slerp_keys' plan (see live.py for the whole design)."""
+
+import bpy
+import numpy as np
+
+from . import fcurves, keys, native, slerp_keys
+from .fcurves import owner_label
+from .live_cache import (
+    BUSY,
+    CACHE,
+    LAST_PROBLEM,
+    PROBLEMS,
+    STATS,
+    find_curves,
+    keys_of,
+    modal_running,
+    problem,
+    read_state,
+    same_state,
+    tolerance,
+    whole,
+    window_of,
+)
+from .live_switch import managed_sets, owner_of_set
+from .live_write import write_fast
+
+_retry_pending = [False]
+
+
+class _Changed:
+    """One managed set to refit: its F-curves, what they hold now and the keys to refit."""
+
+    __slots__ = ("key", "owner", "id_", "action", "curves", "state", "keys", "window")
+
+    def __init__(self, key, owner, id_, action, curves, state):
+        self.key, self.owner, self.id_, self.action = key, owner, id_, action
+        self.curves, self.state = curves, state
+        self.keys = None  # (f, m) where the fast path applies
+        self.window = None
+
+
+def refit(force=False, scene=None, actions=None):
+    """Refit every managed set whose curves differ from the cache (force: every set; actions:
+    only the sets of the actions of these names); returns the number written. Never raises."""
+    if BUSY[0]:
+        return 0
+    module, error = native.load()
+    if module is None:
+        LAST_PROBLEM[0] = error
+        return 0
+    BUSY[0] = True
+    written = 0
+    try:
+        try:
+            sets = managed_sets(actions)
+        except Exception as ex:  # noqa: BLE001 - e.g. bpy.data not readable yet
+            print(f"orientkit live: the managed owners could not be read ({ex})")
+            return 0
+        live_keys = set()
+        changed = []
+        tables = {}
+        for key, owner, id_, action in sets:
+            live_keys.add(key)
+            try:
+                if owner is None:
+                    problem(
+                        key,
+                        f"{action.name_full}: no owner plays {key[2]} ({key[1] or 'the action'})",
+                    )
+                    continue
+                table_key = (key[0], key[1])
+                if table_key not in tables:
+                    tables[table_key] = fcurves.fcurve_collection(id_)
+                collection = tables[table_key]
+                if collection is None:
+                    curves = [None] * 4
+                else:
+                    curves = [collection.find(key[2], index=i) for i in range(4)]
+                state = read_state(curves)
+                if not force and same_state(state, CACHE.get(key)):
+                    continue
+                owner = owner_of_set(key, owner, id_)
+                if owner is None:
+                    problem(key, f"{action.name_full}: no owner plays {key[2]}")
+                    continue
+                changed.append(_Changed(key, owner, id_, action, curves, state))
+            except Exception as ex:  # noqa: BLE001 - one owner's failure never stops the rest
+                problem(key, f"{key[0]}: {key[2]}: {ex}")
+        if changed:
+            try:
+                written = _refit_changed(changed, force, tolerance(scene))
+            except Exception as ex:  # noqa: BLE001 - the handler never raises
+                LAST_PROBLEM[0] = f"orientkit live: the refit failed ({ex})"
+                print(LAST_PROBLEM[0])
+        if actions is None:
+            for table in (CACHE, PROBLEMS):
+                for key in [k for k in table if k not in live_keys]:
+                    del table[key]
+        if not PROBLEMS:
+            LAST_PROBLEM[0] = ""
+    finally:
+        BUSY[0] = False
+    return written
+
+
+def _refit_changed(changed, force, tol):
+    """Refit the changed sets: those whose four channels share their key frames and
+    interpolation in one batched native call over the keys next to their changes (the fast
+    path), the others one by one through slerp_keys' plan (missing channel keys, GENERATED
+    keys, bad input and its reports)."""
+    written = 0
+    slow = []
+    fast = []
+    states = {}
+    for item in changed:
+        try:
+            found = keys_of(item.state)
+            reason = None if found is None else _fast_skip_reason(item, states)
+        except Exception as ex:  # noqa: BLE001
+            problem(item.key, f"{item.key[0]}: {item.key[2]}: {ex}")
+            continue
+        if found is None or reason is not None:
+            slow.append(item)
+            continue
+        item.keys = found
+        n = found[1].shape[1]
+        item.window = whole(n) if force else window_of(CACHE.get(item.key), *found)
+        if item.window is None:  # only the key counts differ from the cache's
+            item.window = whole(n)
+        fast.append(item)
+    modal = None
+    done = []
+    if fast:
+        results, rejected = _fast_fit(fast, tol)
+        slow.extend(rejected)
+        extend = [item for item, fitted in results if fitted == _EXTEND]
+        done = [(item, fitted) for item, fitted in results if isinstance(fitted, tuple)]
+        for item in extend:
+            item.window = whole(item.keys[1].shape[1])
+        if extend:
+            results, rejected = _fast_fit(extend, tol)
+            slow.extend(rejected)
+            done += [(item, fitted) for item, fitted in results if isinstance(fitted, tuple)]
+    touched = {}
+    for item, fitted in done:
+        try:
+            if write_fast(item, fitted):
+                touched[item.action.name_full] = item.action
+                written += 1
+        except Exception as ex:  # noqa: BLE001 - one owner's failure never stops the rest
+            problem(item.key, f"{item.key[0]}: {item.key[2]}: {ex}")
+    for item in slow:
+        try:
+            if modal is None:
+                modal = modal_running()
+            written += _refit_one(item.key, item.owner, item.state, modal, tol)
+        except Exception as ex:  # noqa: BLE001 - one owner's failure never stops the rest
+            problem(item.key, f"{item.key[0]}: {item.key[2]}: {ex}")
+    for action in touched.values():
+        action.update_tag()
+    return written
+
+
+def _fast_skip_reason(item, states):
+    """Why a set whose keys the fast path could fit still goes through the plan (which
+    reports it): F-curve modifiers other than Cycles, or anything fcurves.skip_reason finds
+    (`states`: the IDs' fcurves.IdState, read once per ID)."""
+    for curve in item.curves:
+        if any(m.type != "CYCLES" for m in curve.modifiers):
+            return "modifiers"
+    channels = fcurves.rotation_channels(item.owner, "QUATERNION")
+    name = item.id_.name_full
+    if name not in states:
+        states[name] = fcurves.IdState(item.id_)
+    return fcurves.skip_reason(channels, item.curves, states[name])
+
+
+_BEZIER = keys.INTERPOLATION["BEZIER"]
+_CONSTANT = keys.INTERPOLATION["CONSTANT"]
+_EXTEND = "extend"
+
+
+def _fast_fit(items, tol):
+    """One native slerp_keys call over the windows of `items`: per item its result rows, None
+    (bad keys: reported) or "extend" (the window's last key was negated, which changes the
+    segment after it: refit the whole set); items whose fit inserts keys are returned to go
+    through the plan."""
+    ok = native.orientkit_native
+    bad_items = []
+    while True:
+        times, quats, slerp, keep, offsets = [], [], [], [], [0]
+        for item in items:
+            f, m = item.keys
+            lo, hi = item.window.lo, item.window.hi
+            times.append(f[0, 0, lo:hi, 0])
+            quats.append(f[:, 0, lo:hi, 1].T)
+            modes = m[0, lo:hi]
+            slerp.append(modes == _BEZIER)
+            keep.append((modes != _BEZIER) & (modes != _CONSTANT))
+            offsets.append(offsets[-1] + hi - lo)
+        if not items:
+            return [], bad_items
+        slerp_flags = np.concatenate(slerp)
+        try:
+            result = ok.slerp_keys(
+                np.concatenate(times).astype(np.float64),
+                np.concatenate(quats).astype(np.float64),
+                slerp=slerp_flags,
+                keep_sign=np.concatenate(keep),
+                tolerance=tol,
+                min_spacing=keys.KEY_MERGE_FRAMES,
+                offsets=np.asarray(offsets, dtype=np.int64),
+            )
+        except ValueError as ex:
+            owner = getattr(ex, "owner", None)
+            if owner is None:
+                raise
+            # Bad keys: the plan reads the owner again and reports them by its own keys.
+            bad_items.append(items[owner])
+            items = items[:owner] + items[owner + 1 :]
+            continue
+        break
+    out, rejected = [], bad_items
+    for j, item in enumerate(items):
+        a, b = int(result.offsets[j]), int(result.offsets[j + 1])
+        k0, k1 = offsets[j], offsets[j + 1]
+        lo, hi = item.window.lo, item.window.hi
+        n = item.keys[1].shape[1]
+        if (result.source[a:b] < 0).any():
+            rejected.append(item)
+            out.append((item, None))
+        elif hi < n and result.flipped[k1 - 1]:
+            out.append((item, _EXTEND))
+        else:
+            out.append((item, (result, a, b, k0, k1)))
+    return out, rejected
+
+
+def _refit_one(key, owner, state, modal, tol):
+    label = owner_label(owner)
+    fit = slerp_keys.SlerpSummary()
+    try:
+        plans = slerp_keys.plan_slerp_keys([owner], tol, fit, quaternion_only=True)
+    except ValueError as ex:
+        CACHE[key] = state  # printed once; a new edit is looked at again
+        problem(key, str(ex))
+        return 0
+    if not plans:
+        CACHE[key] = state
+        reasons = "; ".join(fit.skipped) or f"{label}: nothing to fit"
+        problem(key, reasons)
+        return 0
+    if modal and (fit.keys_added or fit.channel_keys):
+        STATS.deferred += 1
+        _schedule_retry()
+        return 0
+    slerp_keys.write_slerp_keys(plans, fit)
+    owner.id_data.animation_data.action.update_tag()
+    PROBLEMS.pop(key, None)
+    CACHE[key] = read_state(find_curves(owner.id_data, key[2]))
+    STATS.refits += 1
+    return 1
+
+
+def _schedule_retry():
+    if _retry_pending[0] or bpy.app.background:
+        return
+    _retry_pending[0] = True
+    bpy.app.timers.register(_retry, first_interval=0.2)
+
+
+def _retry():
+    if modal_running():
+        return 0.2
+    _retry_pending[0] = False
+    refit()
+    return None

@@ -1,0 +1,132 @@
+"""Live's switch, stored in the file: which channel sets of an action are managed, and who
+plays them (see live.py for the whole design)."""
+
+import bpy
+
+from . import fcurves
+from .live_cache import CACHE, PLAYERS, find_curves, read_state
+
+PROPERTY = "orientkit_live"
+DATA_PROP = "rotation_quaternion"
+
+
+def entries(action):
+    """The managed (slot identifier, data path) pairs of an action, in stored order."""
+    text = action.get(PROPERTY) if action is not None else None
+    if not isinstance(text, str) or not text:
+        return []
+    out = []
+    for line in text.split("\n"):
+        slot, _, path = line.rpartition("\t")
+        if path:
+            out.append((slot, path))
+    return out
+
+
+def _store(action, pairs):
+    if pairs:
+        action[PROPERTY] = "\n".join(f"{slot}\t{path}" for slot, path in pairs)
+    elif PROPERTY in action:
+        del action[PROPERTY]
+
+
+def slot_identifier(id_):
+    anim_data = id_.animation_data
+    slot = getattr(anim_data, "action_slot", None) if anim_data is not None else None
+    return slot.identifier if slot is not None else ""
+
+
+def owner_entry(owner):
+    """(action, slot identifier, data path) of the owner's quaternion channels, or None when
+    it has no action."""
+    action = fcurves.assigned_action(owner.id_data)
+    if action is None:
+        return None
+    path = fcurves.rotation_channels(owner, "QUATERNION").data_path
+    return action, slot_identifier(owner.id_data), path
+
+
+def matches(stored_slot, slot):
+    return stored_slot == slot or not stored_slot
+
+
+def is_live(owner):
+    entry = owner_entry(owner)
+    if entry is None:
+        return False
+    action, slot, path = entry
+    return any(p == path and matches(s, slot) for s, p in entries(action))
+
+
+def set_live(owner, on):
+    """Switch the owner on or off (the switch only: turning on does not fit)."""
+    entry = owner_entry(owner)
+    if entry is None:
+        return False
+    action, slot, path = entry
+    pairs = [(s, p) for s, p in entries(action) if not (p == path and matches(s, slot))]
+    if on:
+        pairs.append((slot, path))
+    _store(action, pairs)
+    for key in [k for k in CACHE if k[0] == action.name_full and k[2] == path]:
+        del CACHE[key]
+    if on:
+        remember(owner)
+    return True
+
+
+def _owner_of(id_, path):
+    if path == DATA_PROP:
+        return id_
+    prefix = path[: -len("." + DATA_PROP)]
+    try:
+        return id_.path_resolve(prefix)
+    except ValueError:
+        return None
+
+
+_LAZY = object()  # managed_sets' owner not resolved yet: owner_of_set resolves it
+
+
+def owner_of_set(key, owner, id_):
+    """The owner of a managed set as managed_sets gives it (resolved where it is _LAZY)."""
+    return _owner_of(id_, key[2]) if owner is _LAZY else owner
+
+
+def managed_sets(actions=None):
+    """Every managed channel set (of the actions named in `actions`, if given): (key, owner,
+    id or None, action), the owner being the first ID (or its pose bone) that plays the set,
+    None when nobody uses the action's slot, _LAZY until owner_of_set resolves it (pose bones
+    are looked up only for sets that are refitted)."""
+    users = {}
+    for id_ in bpy.data.objects:
+        action = fcurves.assigned_action(id_)
+        if action is not None and PROPERTY in action:
+            users.setdefault(action.name_full, []).append((id_, slot_identifier(id_)))
+            PLAYERS[id_.name_full] = action.name_full
+        else:
+            PLAYERS.pop(id_.name_full, None)
+    sets = []
+    for action in bpy.data.actions:
+        if actions is not None and action.name_full not in actions:
+            continue
+        for slot, path in entries(action):
+            found = None
+            for id_, used_slot in users.get(action.name_full, ()):
+                if matches(slot, used_slot):
+                    found = (id_, used_slot)
+                    break
+            if found is None:
+                sets.append(((action.name_full, slot, path), None, None, action))
+                continue
+            id_, used_slot = found
+            sets.append(((action.name_full, used_slot, path), _LAZY, id_, action))
+    return sets
+
+
+def remember(owner):
+    """Cache the owner's current curves as fitted (what the operator just wrote)."""
+    entry = owner_entry(owner)
+    if entry is not None:
+        action, slot, path = entry
+        CACHE[(action.name_full, slot, path)] = read_state(find_curves(owner.id_data, path))

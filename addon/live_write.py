@@ -1,0 +1,94 @@
+"""Live's writes of a refitted window: values and FREE handles through foreach_set, handle types
+key by key only where they may not be FREE (see live.py for the whole design)."""
+
+import numpy as np
+
+from .live_cache import ATTRS, CACHE, PROBLEMS, STATS, read_state
+
+
+def write_fast(item, fitted):
+    """Write one set's refitted window: values and FREE handles of the window's keys through
+    one foreach_set of co, handle_left and handle_right per F-curve; the sides not orientkit's
+    keep what they hold (negated with a negated key).
+
+    A window of changed keys (`window_of`): the changed keys whose handle types may not be FREE
+    (a new key, a type the animator changed) are read and set key by key; nothing else
+    recalculates handles, so the cache takes what was written. A whole refit (load, enable,
+    an owner first seen): the F-curves are updated and read back, and a FREE side that Blender
+    recalculated (its type was not FREE) gets the FREE type, key by key, and is written once
+    more; the cache takes what the F-curves hold in the end. A whole refit that would write
+    what the curves hold already writes nothing. Returns whether it wrote."""
+    result, a, b, k0, k1 = fitted
+    f, m = item.keys
+    w = item.window
+    lo, hi = w.lo, w.hi
+    n = f.shape[2]
+    new = f.copy()
+    free_left = result.free_left[a:b].copy()
+    free_right = result.free_right[a:b].copy()
+    if lo > 0:
+        free_left[0] = False
+    if hi < n:
+        free_right[-1] = False
+    sign = np.where(result.flipped[k0:k1], np.float32(-1.0), np.float32(1.0))
+    window = np.arange(lo, hi)
+    new[:, 0, lo:hi, 1] = result.values[a:b].T
+    for side, handles, free in (
+        (1, result.handle_left[a:b], free_left),
+        (2, result.handle_right[a:b], free_right),
+    ):
+        new[:, side, window[~free], 1] *= sign[~free]
+        new[:, side, window[free], :] = handles[free].transpose(1, 0, 2)
+    if w.whole and new.view(np.int32).tobytes() == f.view(np.int32).tobytes():
+        # The curves hold their refit already (a fitted file opened): nothing to write.
+        PROBLEMS.pop(item.key, None)
+        CACHE[item.key] = item.state
+        return False
+    if not w.whole:
+        check = w.check[(w.check >= lo) & (w.check < hi)]
+        if len(check):
+            _free_types(item.curves, check, free_left[check - lo], free_right[check - lo])
+        for c, curve in enumerate(item.curves):
+            points = curve.keyframe_points
+            for k, name in enumerate(ATTRS):
+                points.foreach_set(name, new[c, k].ravel())
+        state = (item.state[0], new.ravel(), item.state[2])
+    else:
+        free = np.zeros((3, n), dtype=bool)
+        free[1, lo:hi] = free_left
+        free[2, lo:hi] = free_right
+        free[0] = True
+        for attempt in range(2):
+            for c, curve in enumerate(item.curves):
+                points = curve.keyframe_points
+                for k, name in enumerate(ATTRS):
+                    points.foreach_set(name, new[c, k].ravel())
+                curve.update()
+            state = read_state(item.curves)
+            stored = state[1].reshape(4, 3, n, 2)
+            wrong = (stored != new).any(axis=3) & free[None]  # (4, 3, n)
+            if not wrong.any() or attempt == 1:
+                break
+            for c, curve in enumerate(item.curves):
+                points = curve.keyframe_points
+                for i in np.flatnonzero(wrong[c, 1]):
+                    points[int(i)].handle_left_type = "FREE"
+                for i in np.flatnonzero(wrong[c, 2]):
+                    points[int(i)].handle_right_type = "FREE"
+    PROBLEMS.pop(item.key, None)
+    CACHE[item.key] = state
+    STATS.refits += 1
+    return True
+
+
+def _free_types(curves, indices, left, right):
+    """FREE handle types on the keys `indices` of every curve, on the sides flagged in
+    `left` and `right` (one flag per index), each read first and set only where it is not."""
+    for curve in curves:
+        points = curve.keyframe_points
+        for i, on_left, on_right in zip(indices.tolist(), left, right, strict=True):
+            point = points[i]
+            if on_left and point.handle_left_type != "FREE":
+                point.handle_left_type = "FREE"
+            if on_right and point.handle_right_type != "FREE":
+                point.handle_right_type = "FREE"
