@@ -209,8 +209,9 @@ class TestLiveHandler(LiveTestCase):
         obj = self.live_object("Q")
         w = rotation_fcurves(obj)[0]
         running = [True]
-        original = self.live.modal_running
-        self.live.modal_running = lambda: running[0]
+        refit = suite.addon_module("live_refit")  # the module whose refit asks
+        original = refit.modal_running
+        refit.modal_running = lambda: running[0]
         try:
             # A value edit refits during the drag.
             set_key(obj, 1, turned_key(obj, 1))
@@ -230,7 +231,7 @@ class TestLiveHandler(LiveTestCase):
             self.assert_refit(obj, expected)
             self.assertEqual(len(stored_quats(obj)[0]), 6)
         finally:
-            self.live.modal_running = original
+            refit.modal_running = original
 
 
 class TestLiveSwitch(LiveTestCase):
