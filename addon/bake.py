@@ -45,7 +45,7 @@ class BakeSummary(Summary):
         return {} if self.keys_removed is None else {"keys_removed": self.keys_removed}
 
 
-def plan_bake(owners, options, summary=None):
+def plan_bake(owners, options, summary=None, *, left_out=None):
     """Compute the baked keys of every owner; returns (plans, summary). `options` is a
     jobs.BakeOptions (validated when it was built); raises ValueError on invalid keys, before
     anything is written. An owner whose ID has an earlier bake assigned is planned from that
@@ -66,12 +66,15 @@ def plan_bake(owners, options, summary=None):
     One pass over all owners: every owner's keys are read (`_read_bake`, the only RNA work
     before writing), then the owners of one representation and axis order are sampled
     together (`_bake_group`) and fitted together (`_fit_group`), then each owner's write
-    buffers are built (`_bake_plan`)."""
+    buffers are built (`_bake_plan`).
+
+    left_out: {owner label: per channel a boolean mask over its keys} of keys the bake reads as
+    if they were not there (Live's GENERATED keys: its own earlier fit, not the animator's)."""
     with rebake.reading_originals(owners):
-        return _plan_bake(owners, options, summary or BakeSummary())
+        return _plan_bake(owners, options, summary or BakeSummary(), left_out or {})
 
 
-def _plan_bake(owners, options, summary):
+def _plan_bake(owners, options, summary, left_out):
     if summary.keys_removed is None:
         summary.keys_removed = 0
     step = options.step
@@ -80,7 +83,7 @@ def _plan_bake(owners, options, summary):
         summary.measures.setdefault("max_error_deg", 0.0)
     states = {}
     reads = [
-        _read_bake(owner, summary, options.frame_start, options.frame_end, states)
+        _read_bake(owner, summary, options.frame_start, options.frame_end, states, left_out)
         for owner in owners
     ]
     reads = [read for read in reads if read is not None]
@@ -126,13 +129,25 @@ class _BakeRead:
     buffers: list = None  # the write buffers, where `_group_buffers` made them
 
 
-def _read_bake(owner, summary, frame_start, frame_end, states=None):
-    """A _BakeRead of the owner (RNA work only), or None (and a skip reason)."""
+def _read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None):
+    """A _BakeRead of the owner (RNA work only), or None (and a skip reason); the keys that
+    `left_out` (see plan_bake) masks for the owner are not read."""
     found = sampling.readable(owner, summary, states)
     if found is None:
         return None
     channels, curves = found
     all_keys = sampling.read_all(curves)
+    masks = (left_out or {}).get(fcurves.owner_label(owner))
+    if masks is not None:
+        all_keys = [
+            k
+            if k is None or mask is None or not mask.any()
+            else keys.Keys(k.frames[~mask], k.values[~mask], k.interpolation[~mask])
+            for k, mask in zip(all_keys, masks, strict=True)
+        ]
+        if not any(k is not None and len(k.frames) for k in all_keys):
+            summary.skipped.append(f"{fcurves.owner_label(owner)}: no rotation keys")
+            return None
     union = sampling.union_keys(all_keys)
     frames = union.frames
     keyed = sampling.to_native(

@@ -23,7 +23,8 @@ from .live_cache import (
     whole,
     window_of,
 )
-from .live_switch import managed_sets, owner_of_set
+from .live_fitted import refit_fitted
+from .live_switch import is_quaternion_path, managed_sets, owner_of_set
 from .live_write import write_fast
 
 _retry_pending = [False]
@@ -116,7 +117,7 @@ def _refit_changed(changed, force, tol):
     states = {}
     for item in changed:
         try:
-            found = keys_of(item.state)
+            found = keys_of(item.state) if is_quaternion_path(item.key[2]) else None
             reason = None if found is None else _fast_skip_reason(item, states)
         except Exception as ex:  # noqa: BLE001
             problem(item.key, f"{item.key[0]}: {item.key[2]}: {ex}")
@@ -239,6 +240,8 @@ def _fast_fit(items, tol):
 
 
 def _refit_one(key, owner, state, modal, tol):
+    if not is_quaternion_path(key[2]):
+        return refit_fitted(key, owner, state, modal, tol, _schedule_retry)
     label = owner_label(owner)
     fit = slerp_keys.SlerpSummary()
     try:

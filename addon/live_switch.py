@@ -7,7 +7,13 @@ from . import fcurves
 from .live_cache import CACHE, PLAYERS, find_curves, read_state
 
 PROPERTY = "orientkit_live"
-DATA_PROP = "rotation_quaternion"
+QUATERNION_PROP = "rotation_quaternion"
+
+
+def is_quaternion_path(path):
+    """The managed channels of `path` are quaternion channels (refitted with slerp handles);
+    the others (Euler, axis-angle) are fitted (live_fitted)."""
+    return path.rpartition(".")[2] == QUATERNION_PROP
 
 
 def entries(action):
@@ -37,12 +43,12 @@ def slot_identifier(id_):
 
 
 def owner_entry(owner):
-    """(action, slot identifier, data path) of the owner's quaternion channels, or None when
-    it has no action."""
+    """(action, slot identifier, data path) of the channels of the owner's rotation mode
+    (quaternion, Euler of any order, axis-angle), or None when it has no action."""
     action = fcurves.assigned_action(owner.id_data)
     if action is None:
         return None
-    path = fcurves.rotation_channels(owner, "QUATERNION").data_path
+    path = fcurves.rotation_channels(owner).data_path
     return action, slot_identifier(owner.id_data), path
 
 
@@ -76,9 +82,9 @@ def set_live(owner, on):
 
 
 def _owner_of(id_, path):
-    if path == DATA_PROP:
+    prefix, dot, _ = path.rpartition(".")
+    if not dot:
         return id_
-    prefix = path[: -len("." + DATA_PROP)]
     try:
         return id_.path_resolve(prefix)
     except ValueError:

@@ -222,8 +222,17 @@ class ORIENTKIT_OT_slerp_keys(_Job, bpy.types.Operator):
     __annotations__ = props.operator_properties(jobs.SlerpKeysOptions)
 
 
+def _live_poll(cls, context):
+    """Live: a selected object or pose bone (any rotation mode)."""
+    if selected_owners(context):
+        return True
+    if hasattr(cls, "poll_message_set"):
+        cls.poll_message_set("Select objects, or pose bones in Pose Mode")
+    return False
+
+
 class ORIENTKIT_OT_slerp_live(bpy.types.Operator):
-    """Switch Live slerp keys on or off for the selected quaternion objects or pose bones: while
+    """Switch Live slerp keys on or off for the selected objects or pose bones: while
     on, every edit of their keys is refitted so that they keep playing slerp (on: their keys are
     made to play slerp now; off: the curves stay as they are)"""
 
@@ -233,13 +242,13 @@ class ORIENTKIT_OT_slerp_live(bpy.types.Operator):
 
     enable: BoolProperty(
         name="Live",
-        description="On: manage the selection's quaternion keys (refit after every edit); "
+        description="On: manage the selection's rotation keys (refit after every edit); "
         "off: stop managing them, the curves kept as they are",
         default=True,
         options=set(props.ONCE),
     )
 
-    poll = classmethod(_quaternion_poll)
+    poll = classmethod(_live_poll)
 
     def execute(self, context):
         module, error = native.load()
@@ -258,19 +267,17 @@ class ORIENTKIT_OT_slerp_live(bpy.types.Operator):
             return {"FINISHED"} if stopped else {"CANCELLED"}
         fit = slerp_keys.SlerpSummary(skipped=list(summary.skipped))
         try:
-            plans = slerp_keys.plan_slerp_keys(
-                owners, live.tolerance(context.scene), fit, quaternion_only=True
-            )
+            plans = slerp_keys.plan_slerp_keys(owners, live.tolerance(context.scene), fit)
         except ValueError as ex:
             self.report({"ERROR"}, f"{ex}; nothing was changed")
             return {"CANCELLED"}
         try:
-            with Transaction([p.owner for p in plans], in_place=True):
+            with Transaction(slerp_keys.planned_owners(plans), in_place=True):
                 slerp_keys.write_slerp_keys(plans, fit)
         except Exception as ex:  # noqa: BLE001 - any failure is reported, the scene restored
             self.report({"ERROR"}, f"Writing failed ({ex}); nothing was changed")
             return {"CANCELLED"}
-        started = [p.owner for p in plans if live.set_live(p.owner, True)]
+        started = [o for o in slerp_keys.planned_owners(plans) if live.set_live(o, True)]
         text = f"Live on for {_owner_count(started)}"
         if fit.skipped:
             text += f"; {len(fit.skipped)} skipped: " + "; ".join(fit.skipped)

@@ -206,7 +206,7 @@ class _FitPlan:
     types: dict  # owner label -> per channel {frame: key type}
 
 
-def plan_slerp_keys(owners, tolerance, summary, quaternion_only=False):
+def plan_slerp_keys(owners, tolerance, summary, quaternion_only=False, left_out=None):
     """Read and compute every owner (nothing written); ValueError names the owner of bad keys.
 
     Quaternion owners get slerp handles (above). Euler and axis-angle owners (unless
@@ -230,13 +230,13 @@ def plan_slerp_keys(owners, tolerance, summary, quaternion_only=False):
         if plan is not None:
             plans.append(plan)
     if to_fit:
-        fit = _plan_fit(to_fit, tolerance, summary, states)
+        fit = _plan_fit(to_fit, tolerance, summary, states, left_out)
         if fit is not None:
             plans.append(fit)
     return plans
 
 
-def _plan_fit(owners, tolerance, summary, states):
+def _plan_fit(owners, tolerance, summary, states, left_out=None):
     if not fitted(tolerance):
         for owner in owners:
             summary.skipped.append(
@@ -272,12 +272,23 @@ def _plan_fit(owners, tolerance, summary, states):
         original_keys="KEEP",
         keep_spins=False,
     )
-    plans, bake_summary = bake.plan_bake(chosen, options)
+    plans, bake_summary = bake.plan_bake(chosen, options, left_out=left_out)
     summary.skipped.extend(bake_summary.skipped)
     if "max_error_deg" in bake_summary.measures:
         error = bake_summary.measures["max_error_deg"]
         summary.measures["max_error_deg"] = max(summary.measures.get("max_error_deg", 0.0), error)
     return _FitPlan(plans, bake_summary, types)
+
+
+def planned_owners(plans):
+    """The owners of plan_slerp_keys' plans, in plan order."""
+    out = []
+    for plan in plans:
+        if isinstance(plan, _FitPlan):
+            out.extend(p.owner for p in plan.plans)
+        else:
+            out.append(plan.owner)
+    return out
 
 
 def write_slerp_keys(plans, summary, progress=None):

@@ -327,7 +327,7 @@ class TestSlerpKeys(OperatorTestCase):
         self.assertFalse(bpy.ops.orientkit.slerp_keys.poll())
         self.keyed_object("Cube", "XYZ", [1, 10], [[0, 0, 0], [1, 0.5, 0]])
         self.assertTrue(bpy.ops.orientkit.slerp_keys.poll())  # Euler owners are fitted
-        self.assertFalse(bpy.ops.orientkit.slerp_live.poll())  # Live: quaternion owners only
+        self.assertTrue(bpy.ops.orientkit.slerp_live.poll())  # Live: every rotation mode
         obj, _ = self.keyed()
         self.assertTrue(bpy.ops.orientkit.slerp_keys.poll())
         bpy.ops.ed.undo_push(message="orientkit test: keyed")

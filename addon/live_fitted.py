@@ -1,0 +1,160 @@
+"""Live for Euler (every order) and axis-angle owners: a changed owner is fitted again with
+Slerp Keys' fit (slerp_keys.plan_slerp_keys: native fit_keys within the scene's Live tolerance
+at every time), from the animator's keys only.
+
+The keys of such an owner are of two kinds:
+- the animator's keys: every key that is not of the GENERATED type (JITTER where Blender lacks
+  it). The fit keeps their frames, values and key types; only their handles (and, where the fit
+  needs it, their interpolation) belong to orientkit;
+- GENERATED keys: Live's own earlier fit. A refit reads the owner as if they were not there and
+  writes the fewest GENERATED keys its tolerance needs now, so they are added and removed as the
+  animator's keys change. A GENERATED key whose frame or value is not what Live last wrote on
+  its channel (the animator moved it or typed a value) becomes one of the animator's keys: its
+  type turns KEYFRAME before the fit, which then keeps it. A GENERATED key the animator deletes
+  is simply gone; the fit adds what the tolerance needs.
+
+A refit whose key frames are those the curves hold already writes in place (co, handles and
+interpolation by foreach_set, no key added or removed), so it may run while a transform is modal.
+One that adds or removes keys waits while a modal operator runs (`modal_running`) and is retried
+by the caller's timer. A fit that equals what the curves hold writes nothing (a file opened, an
+undo to a fitted state), so refits are idempotent.
+"""
+
+import numpy as np
+
+from . import fcurves, keys, slerp_keys
+from .fcurves import owner_label
+from .live_cache import ATTRS, CACHE, PROBLEMS, STATS, find_curves, problem, read_state
+from .slerp_keys import GENERATED_TYPE
+
+
+def refit_fitted(key, owner, state, modal, tol, schedule_retry):
+    """Refit one changed Euler or axis-angle set (`state`: what its curves hold now, the
+    cache's last fit under `key`); returns 1 if it wrote, else 0. Problems are reported by
+    `problem` (nothing written for that set); a structural refit while `modal` is deferred."""
+    label = owner_label(owner)
+    channels = fcurves.rotation_channels(owner)
+    if channels.data_path != key[2]:
+        CACHE[key] = state
+        problem(key, f"{label}: rotation mode {owner.rotation_mode} does not play {key[2]}")
+        return 0
+    curves = fcurves.find_fcurves(channels)
+    if not all(c is not None and len(c.keyframe_points) for c in curves):
+        CACHE[key] = state
+        problem(key, f"{label}: key every channel of {channels.data_path}")
+        return 0
+    types = [[p.type for p in c.keyframe_points] for c in curves]
+    _promote_edited(curves, types, CACHE.get(key))
+    masks = [np.array([t == GENERATED_TYPE for t in kinds], dtype=bool) for kinds in types]
+    fit = slerp_keys.SlerpSummary()
+    try:
+        plans = slerp_keys.plan_slerp_keys([owner], tol, fit, left_out={label: masks})
+    except ValueError as ex:
+        CACHE[key] = state  # printed once; a new edit is looked at again
+        problem(key, str(ex))
+        return 0
+    if not plans:
+        CACHE[key] = state
+        problem(key, "; ".join(fit.skipped) or f"{label}: nothing to fit")
+        return 0
+    planned = _planned(plans[0].plans[0])
+    current = [_buffers(c) for c in curves]
+    same_frames = all(
+        len(p[0]) == len(c[0]) and (p[0][0::2] == c[0][0::2]).all()
+        for p, c in zip(planned, current, strict=True)
+    )
+    if same_frames:
+        if all(_same_bits(p, c) for p, c in zip(planned, current, strict=True)):
+            PROBLEMS.pop(key, None)
+            CACHE[key] = read_state(find_curves(owner.id_data, key[2]))
+            return 0
+        _write_in_place(curves, planned)
+    elif modal:
+        STATS.deferred += 1
+        schedule_retry()
+        return 0
+    else:
+        slerp_keys.write_slerp_keys(plans, fit)
+    owner.id_data.animation_data.action.update_tag()
+    PROBLEMS.pop(key, None)
+    CACHE[key] = read_state(find_curves(owner.id_data, key[2]))
+    STATS.refits += 1
+    return 1
+
+
+def _promote_edited(curves, types, old):
+    """GENERATED keys whose (frame, value) bits are not among the keys the cached state `old`
+    holds on their channel become KEYFRAME keys (in the curves and in `types`). Without a cached
+    state (a file just opened) no key is promoted."""
+    if old is None:
+        return
+    counts, floats, _ = old
+    at = 0
+    for c, curve in enumerate(curves):
+        n = counts[c] if c < len(counts) else -1
+        known = set()
+        if n > 0:
+            co = floats[6 * at : 6 * at + 2 * n].view(np.int32).reshape(n, 2)
+            known = set(map(tuple, co.tolist()))
+            at += n
+        kinds = types[c]
+        if GENERATED_TYPE not in kinds:
+            continue
+        now = _buffers(curve)[0].view(np.int32).reshape(-1, 2).tolist()
+        points = curve.keyframe_points
+        for i, kind in enumerate(kinds):
+            if kind == GENERATED_TYPE and tuple(now[i]) not in known:
+                points[i].type = "KEYFRAME"
+                kinds[i] = "KEYFRAME"
+
+
+def _planned(plan):
+    """Per channel of a keys.Plan: float32 co, int32 interpolation, float32 handle_left and
+    handle_right buffers (every fitted plan has explicit handles)."""
+    if plan.buffers is not None:
+        return [tuple(np.asarray(b) for b in buffers) for buffers in plan.buffers]
+    label = f"{owner_label(plan.owner)}: {plan.channels.data_path}"
+    return [
+        keys._key_buffers(f, v, m, label, h)
+        for f, v, m, h in zip(
+            plan.frames, plan.values, plan.interpolation, plan.handles, strict=True
+        )
+    ]
+
+
+def _buffers(curve):
+    """co, interpolation, handle_left, handle_right of the curve's keys, as _planned gives."""
+    points = curve.keyframe_points
+    n = len(points)
+    out = []
+    for name in ATTRS:
+        buffer = np.empty(2 * n, dtype=np.float32)
+        points.foreach_get(name, buffer)
+        out.append(buffer)
+    modes = np.empty(n, dtype=np.int32)
+    points.foreach_get("interpolation", modes)
+    return out[0], modes, out[1], out[2]
+
+
+def _same_bits(planned, current):
+    return all(
+        np.asarray(a).tobytes() == np.asarray(b, dtype=np.asarray(a).dtype).tobytes()
+        for a, b in zip(planned, current, strict=True)
+    )
+
+
+def _write_in_place(curves, planned):
+    """Write planned keys at the frames the curves hold: no key added, removed or reordered
+    (a transform in progress keeps its keys), FREE handle types where they are not."""
+    for curve, (co, modes, left, right) in zip(curves, planned, strict=True):
+        points = curve.keyframe_points
+        for point in points:
+            if point.handle_left_type != "FREE":
+                point.handle_left_type = "FREE"
+            if point.handle_right_type != "FREE":
+                point.handle_right_type = "FREE"
+        points.foreach_set("co", np.ascontiguousarray(co, dtype=np.float32))
+        points.foreach_set("interpolation", np.ascontiguousarray(modes, dtype=np.int32))
+        points.foreach_set("handle_left", np.ascontiguousarray(left, dtype=np.float32))
+        points.foreach_set("handle_right", np.ascontiguousarray(right, dtype=np.float32))
+        curve.update()

@@ -1,0 +1,260 @@
+"""Live for Euler (XYZ, ZXY) and axis-angle owners in a real Blender, headless: after an RNA edit
+of a managed owner's keys and `view_layer.update()` the owner plays the slerp of the animator's
+keys (closed-form oracle, test_slerp_keys.slerp_oracle) within the scene's Live tolerance at
+times no fit samples on; the animator's keys keep frame, value and type (GENERATED keys are
+added and removed as needed); owners not edited stay byte-identical; an update without an edit
+writes nothing; a GENERATED key the animator edits becomes one of the animator's keys; a refit
+that adds or removes keys waits while a modal operator runs; the saved file plays the same in a
+Blender without the add-on.
+"""
+
+import json
+import math
+import tempfile
+from pathlib import Path
+
+import blender_helpers as helpers
+import bpy
+import numpy as np
+import orientkit_suite as suite
+from mathutils import Euler, Quaternion
+from test_live import LiveTestCase
+from test_slerp_keys import SLACK, curve_state, probe_times, slerp_oracle
+
+FRAMES = [1.0, 11.0, 31.0, 44.0, 60.0]
+# Continuous keys (each within half a turn of the one before on every channel), away from
+# gimbal lock, with steps large enough that the default tolerance needs GENERATED keys.
+EULER = np.radians([[0, 60, 0], [90, 30, 80], [10, -50, 170], [-60, 20, 230], [20, 40, 150]])
+_AXES = np.array([[1, 0, 0], [0, 1, 0.2], [0.3, -1, 1], [1, 1, 0], [0.2, 0.4, 1]], dtype=float)
+AXIS_ANGLE = np.column_stack(
+    [[0.3, 2.5, 1.0, 2.0, 0.6], _AXES / np.linalg.norm(_AXES, axis=1)[:, None]]
+)
+KEY_TOLERANCE = 1e-6
+
+
+def quats(mode, values):
+    """(n, 4) w-first quaternions of rotation values of `mode`."""
+    if mode == "AXIS_ANGLE":
+        return np.array([tuple(Quaternion(v[1:], v[0])) for v in values])
+    return np.array([tuple(Euler(v, mode).to_quaternion()) for v in values])
+
+
+class LiveFittedCase(LiveTestCase):
+    def setUp(self):
+        super().setUp()
+        self.kind = self.sk.GENERATED_TYPE
+        self.refit_module = suite.addon_module("live_refit")
+
+    def fitted_object(self, name, mode, values=None, on=True):
+        if values is None:
+            values = AXIS_ANGLE if mode == "AXIS_ANGLE" else EULER
+            if mode in ("ZXY", "YXZ"):  # the middle axis X: away from its gimbal lock
+                values = EULER[:, [1, 0, 2]]
+        obj = self.keyed_object(name, mode, FRAMES, values)
+        if on:
+            self.switch(obj, True)
+        return obj
+
+    def channels(self, owner):
+        return helpers.rotation_fcurves(owner)
+
+    def animator_keys(self, owner):
+        """(frames (K,), values (K, C), types per channel) of the keys that are not GENERATED;
+        every channel must key the same frames."""
+        frames, values, types = None, [], []
+        for fcurve in self.channels(owner):
+            mine = [p for p in fcurve.keyframe_points if p.type != self.kind]
+            f = np.array([p.co[0] for p in mine])
+            if frames is None:
+                frames = f
+            np.testing.assert_array_equal(f, frames)
+            values.append([p.co[1] for p in mine])
+            types.append([p.type for p in mine])
+        return frames, np.array(values).T, types
+
+    def generated(self, owner):
+        return [p.co[0] for p in self.channels(owner)[0].keyframe_points if p.type == self.kind]
+
+    def assert_plays_slerp(self, owner, frames, keyed):
+        """The owner's animator keys are `frames`/`keyed` (within KEY_TOLERANCE) and it plays
+        their slerp within the Live tolerance at times no fit samples on; returns the worst
+        angle in degrees."""
+        have_frames, have_values, _ = self.animator_keys(owner)
+        np.testing.assert_array_equal(have_frames, np.float32(frames))
+        self.assertLessEqual(float(np.abs(have_values - keyed).max()), KEY_TOLERANCE)
+        mode = owner.rotation_mode
+        times = probe_times(np.asarray(frames, dtype=float), np.random.default_rng(17))
+        played = quats(mode, self.evaluated(owner, times))
+        oracle = slerp_oracle(np.asarray(frames, dtype=float), quats(mode, keyed), times)
+        worst = float(np.degrees(helpers.quat_angle(played, oracle)).max())
+        self.assertLessEqual(worst, math.degrees(self.live.tolerance()) + SLACK, owner.name)
+        return worst
+
+    def key_index(self, fcurve, frame):
+        return next(i for i, p in enumerate(fcurve.keyframe_points) if p.co[0] == frame)
+
+    def edits(self, mode):
+        """Every edit on one live owner of `mode`, a second live owner never touched."""
+        obj = self.fitted_object("E", mode)
+        other = self.fitted_object("Other", mode, on=True)
+        untouched = curve_state(other)
+        frames, keyed, _ = self.animator_keys(obj)
+        self.assertGreater(len(self.generated(obj)), 0)
+        self.assert_plays_slerp(obj, frames, keyed)
+        self.assertEqual(self.update(), 0)
+
+        def check(frames, keyed, label):
+            self.assertEqual(self.update(), 1, label)
+            worst = self.assert_plays_slerp(obj, frames, keyed)
+            self.assertEqual(curve_state(other), untouched, label)
+            after = curve_state(obj)
+            self.assertEqual(self.update(), 0, label)
+            self.assertEqual(curve_state(obj), after, label)
+            print(
+                f"\nlive {mode} {label}: {len(self.generated(obj))} {self.kind} keys, "
+                f"largest angle to slerp {worst:.4f} degrees"
+            )
+
+        # A key's value.
+        keyed = keyed.copy()
+        for c, fcurve in enumerate(self.channels(obj)):
+            point = fcurve.keyframe_points[self.key_index(fcurve, 31.0)]
+            point.co[1] += 0.2
+            keyed[2, c] = point.co[1]
+        check(frames, keyed, "value changed")
+        # A key moved in time (with its handles, as a transform moves it).
+        for fcurve in self.channels(obj):
+            point = fcurve.keyframe_points[self.key_index(fcurve, 44.0)]
+            for name in ("co", "handle_left", "handle_right"):
+                getattr(point, name)[0] += 4.0
+            fcurve.update()
+        frames = np.array([1.0, 11.0, 31.0, 48.0, 60.0])
+        check(frames, keyed, "key moved")
+        # A key inserted.
+        value = self.evaluated(obj, [20.0])[0] + 0.1
+        for c, fcurve in enumerate(self.channels(obj)):
+            fcurve.keyframe_points.insert(20.0, value[c])
+        frames = np.insert(frames, 2, 20.0)
+        keyed = np.insert(keyed, 2, np.float32(value), axis=0)
+        check(frames, keyed, "key inserted")
+        # A key deleted.
+        for fcurve in self.channels(obj):
+            points = fcurve.keyframe_points
+            points.remove(points[self.key_index(fcurve, 11.0)])
+        frames = np.delete(frames, 1)
+        keyed = np.delete(keyed, 1, axis=0)
+        check(frames, keyed, "key deleted")
+        # A GENERATED key the animator edits becomes theirs (KEYFRAME), kept by the refit.
+        frame = self.generated(obj)[0]
+        at = int(np.searchsorted(frames, frame))
+        for fcurve in self.channels(obj):
+            point = fcurve.keyframe_points[self.key_index(fcurve, frame)]
+            point.co[1] += 0.05
+        value = [f.keyframe_points[self.key_index(f, frame)].co[1] for f in self.channels(obj)]
+        frames = np.insert(frames, at, frame)
+        keyed = np.insert(keyed, at, value, axis=0)
+        check(frames, keyed, "generated key edited")
+        for fcurve in self.channels(obj):
+            self.assertEqual(fcurve.keyframe_points[self.key_index(fcurve, frame)].type, "KEYFRAME")
+        return obj
+
+    def test_euler_xyz_edits(self):
+        self.edits("XYZ")
+
+    def test_euler_zxy_edits(self):
+        self.edits("ZXY")
+
+    def test_axis_angle_edits(self):
+        self.edits("AXIS_ANGLE")
+
+    def test_animator_key_types_kept(self):
+        obj = self.fitted_object("E", "XYZ", on=False)
+        fcurve = self.channels(obj)[1]
+        fcurve.keyframe_points[2].type = "BREAKDOWN"
+        self.switch(obj, True)
+        for point in fcurve.keyframe_points:
+            point.co[1] += 0.0  # an edit that changes nothing: no refit
+        self.assertEqual(self.update(), 0)
+        points = self.channels(obj)[0].keyframe_points
+        points[self.key_index(self.channels(obj)[0], 31.0)].co[1] += 0.1
+        self.assertEqual(self.update(), 1)
+        kept = {p.co[0]: p.type for p in fcurve.keyframe_points}
+        self.assertEqual(kept[31.0], "BREAKDOWN")
+
+    def test_structural_refit_waits_while_modal(self):
+        obj = self.fitted_object("E", "XYZ")
+        module = self.refit_module
+        running = module.modal_running
+        module.modal_running = lambda: True
+        try:
+            counts = [len(f.keyframe_points) for f in self.channels(obj)]
+            deferred = self.live.STATS.deferred
+            for fcurve in self.channels(obj):
+                fcurve.keyframe_points.insert(21.0, fcurve.evaluate(21.0) + 0.4)
+            counts = [n + 1 for n in counts]
+            self.update()
+            # While modal no key is added or removed: the refit waits (or wrote in place).
+            self.assertEqual([len(f.keyframe_points) for f in self.channels(obj)], counts)
+            waited = self.live.STATS.deferred > deferred
+        finally:
+            module.modal_running = running
+        frames, keyed, _ = self.animator_keys(obj)
+        self.assertEqual(self.live.refit(), 1 if waited else 0)  # what the retry timer runs
+        self.assert_plays_slerp(obj, frames, keyed)
+        self.assertEqual(self.update(), 0)
+
+    def test_frame_change_does_not_refit(self):
+        obj = self.fitted_object("E", "XYZ")
+        before = curve_state(obj)
+        refits = self.live.STATS.refits
+        for frame in (5, 17, 40):
+            bpy.context.scene.frame_set(frame)
+        self.assertEqual(self.live.STATS.refits, refits)
+        self.assertEqual(curve_state(obj), before)
+
+    def test_saved_and_reopened(self):
+        obj = self.fitted_object("E", "XYZ")
+        arrow = self.fitted_object("A", "AXIS_ANGLE")
+        times = probe_times(np.array(FRAMES), np.random.default_rng(11))
+        played = {o.name: self.evaluated(o, times) for o in (obj, arrow)}
+        states = {o.name: curve_state(o) for o in (obj, arrow)}
+        with tempfile.TemporaryDirectory() as tmp:
+            path = str(Path(tmp) / "live.blend")
+            bpy.ops.wm.save_mainfile(filepath=path)
+            suite.fresh_file()
+            refits = self.live.STATS.refits
+            bpy.ops.wm.open_mainfile(filepath=path)
+            # load_post refitted every managed owner: the same curves, nothing written.
+            self.assertEqual(self.live.STATS.refits, refits)
+            for name in ("E", "A"):
+                self.assertTrue(self.live.is_live(bpy.data.objects[name]))
+                self.assertEqual(curve_state(bpy.data.objects[name]), states[name])
+            self.assertEqual(self.update(), 0)
+            code = (
+                "import bpy, json\n"
+                f"bpy.ops.wm.open_mainfile(filepath={path!r})\n"
+                "print('ADDONS', json.dumps(sorted(bpy.context.preferences.addons.keys())))\n"
+                f"times = {json.dumps([float(t) for t in times])}\n"
+                "for name, prop, n in (('E', 'rotation_euler', 3), "
+                "('A', 'rotation_axis_angle', 4)):\n"
+                "    anim = bpy.data.objects[name].animation_data\n"
+                "    bag = anim.action\n"
+                "    if hasattr(anim, 'action_slot') and anim.action_slot is not None:\n"
+                "        bag = next(s.channelbag(anim.action_slot) for l in anim.action.layers"
+                " for s in l.strips if s.channelbag(anim.action_slot))\n"
+                "    curves = [bag.fcurves.find(prop, index=i) for i in range(n)]\n"
+                "    print('SAMPLES', name, json.dumps([[c.evaluate(t) for c in curves]"
+                " for t in times]))\n"
+            )
+            done = suite.fresh_blender(code, user_dir=Path(tmp) / "user")
+        self.assertEqual(done.returncode, 0, done.stderr[-2000:])
+        samples = {}
+        for line in done.stdout.splitlines():
+            if line.startswith("ADDONS "):
+                self.assertFalse(any("orientkit" in a for a in json.loads(line[7:])))
+            elif line.startswith("SAMPLES "):
+                _, name, data = line.split(" ", 2)
+                samples[name] = np.array(json.loads(data))
+        for name, mode in (("E", "XYZ"), ("A", "AXIS_ANGLE")):
+            angles = helpers.quat_angle(quats(mode, samples[name]), quats(mode, played[name]))
+            self.assertLess(float(np.degrees(angles).max()), 1e-6, name)
