@@ -52,7 +52,15 @@ from .live_cache import (
     tolerance,
 )
 from .live_refit import refit
-from .live_switch import PROPERTY, entries, is_live, owner_entry, remember, set_live
+from .live_switch import (
+    PROPERTY,
+    entries,
+    is_live,
+    is_quaternion_path,
+    owner_entry,
+    remember,
+    set_live,
+)
 
 __all__ = [
     "LAST_PROBLEM",
@@ -117,7 +125,12 @@ def on_load(*_args):
 
 @bpy.app.handlers.persistent
 def on_undo(*_args):
-    """After undo and redo the restored keys are compared with the cache, set by set."""
+    """After undo and redo the restored keys are compared with the cache, set by set. The cache
+    of Euler and axis-angle sets is dropped first: it holds the keys before the undo, against
+    which the restored GENERATED keys would look edited by the animator (live_fitted); those
+    sets are refitted whole, which writes nothing where the restored keys are a fit already."""
+    for key in [k for k in CACHE if not is_quaternion_path(k[2])]:
+        del CACHE[key]
     refit()
 
 

@@ -196,12 +196,36 @@ class LiveFittedCase(LiveTestCase):
             # While modal no key is added or removed: the refit waits (or wrote in place).
             self.assertEqual([len(f.keyframe_points) for f in self.channels(obj)], counts)
             waited = self.live.STATS.deferred > deferred
+            done = "waited" if waited else "ran in place"
+            print(f"\nlive XYZ key inserted while modal: the refit {done}")
         finally:
             module.modal_running = running
         frames, keyed, _ = self.animator_keys(obj)
         self.assertEqual(self.live.refit(), 1 if waited else 0)  # what the retry timer runs
         self.assert_plays_slerp(obj, frames, keyed)
         self.assertEqual(self.update(), 0)
+
+    def test_undo_and_redo_end_in_a_refit(self):
+        obj = self.fitted_object("E", "XYZ")
+        bpy.ops.ed.undo_push(message="orientkit test: live")
+        start = curve_state(obj)
+        fcurve = self.channels(obj)[2]
+        fcurve.keyframe_points[self.key_index(fcurve, 31.0)].co[1] += 0.3
+        self.assertEqual(self.update(), 1)
+        fitted = curve_state(obj)
+        bpy.ops.ed.undo_push(message="orientkit test: edited")
+        for step, state in ((bpy.ops.ed.undo, start), (bpy.ops.ed.redo, fitted)):
+            refits = self.live.STATS.refits
+            self.assertEqual(step(), {"FINISHED"})
+            self.update()
+            obj = bpy.data.objects["E"]
+            self.assertTrue(self.live.is_live(obj))
+            # Both states are fits of their keys: the refit after undo and redo writes nothing.
+            self.assertEqual(curve_state(obj), state)
+            self.assertEqual(self.live.STATS.refits, refits)
+            self.assertEqual(self.update(), 0)
+        frames, keyed, _ = self.animator_keys(obj)
+        self.assert_plays_slerp(obj, frames, keyed)
 
     def test_frame_change_does_not_refit(self):
         obj = self.fitted_object("E", "XYZ")
