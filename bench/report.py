@@ -826,7 +826,9 @@ def live_section(live):
         "from its zip. Each edit row is the time of the one `view_layer.update()` after the "
         "edit (the handler and Blender's own evaluation, its second pass included; the edit "
         "itself is not timed), over that many edits of bones chosen at random; the load rows "
-        "time the load_post handler (its full refit) on the saved shot. Targets: issue 21's, "
+        "time the load_post handler (its full refit) on the saved shot. The XYZ Euler rows: "
+        "the same edits on the shot with XYZ Euler bones, each refit Slerp Keys' fit of the "
+        "bone's animator keys (GENERATED keys written as needed). Targets: issue 21's, "
         "on the 95th percentile of the wall time. These are absolute times on a shared "
         "machine: the load average during each run is given, and a loaded machine stretches "
         "every row; the CPU time of the Blender process (`time.process_time`) is given beside "
@@ -837,15 +839,16 @@ def live_section(live):
     ]
     for run in live["runs"]:
         label = _label(run)
-        for name, what, target in LIVE_ROWS:
-            r = run["edits"].get(name)
-            if r is None:
-                continue
-            lines.append(
-                f"| {label} | {what} | {r['median_ms']:.2f} | {r['p95_ms']:.2f} | ≤ {target:g} | "
-                f"{_mark(r['p95_ms'] <= target)} | {r['cpu_median_ms']:.2f} / "
-                f"{r['cpu_p95_ms']:.2f} | {r['refits_per_edit']:.1f} |"
-            )
+        for rows, kind in ((run["edits"], ""), (run.get("euler_edits", {}), "XYZ Euler: ")):
+            for name, what, target in LIVE_ROWS:
+                r = rows.get(name)
+                if r is None:
+                    continue
+                lines.append(
+                    f"| {label} | {kind}{what} | {r['median_ms']:.2f} | {r['p95_ms']:.2f} | "
+                    f"≤ {target:g} | {_mark(r['p95_ms'] <= target)} | {r['cpu_median_ms']:.2f} / "
+                    f"{r['cpu_p95_ms']:.2f} | {r['refits_per_edit']:.1f} |"
+                )
         for name, what, target in LIVE_LOADS:
             r = run["load"].get(name)
             if r is None:

@@ -27,9 +27,12 @@ other jobs on a shared machine stretch much less):
   nothing    an update after an object moved (no action touched)
   load       the load_post handler on the saved shot whose keys were edited by a Blender
              without the add-on (every bone refitted), and on the fitted shot (nothing to write)
-Euler keys: the same shot with XYZ Euler bones (the random walk's keys as continuous Euler
-angles), Slerp Keys at 0.5 and 0.1 degrees: the GENERATED keys it adds per bone (mean, fewest,
-most) and the time of the job (planning and writing, no operator).
+Euler edits: the same edit rows (but load) on the shot with XYZ Euler bones (the random walk's
+keys as continuous Euler angles), Live on for every bone: each edit refits the bone with Slerp
+Keys' fit, writing GENERATED keys (the value edit adds 20 degrees to each angle of the key); the
+edits choose the animator's keys, never GENERATED ones. --euler-repeat edits per row.
+Euler keys: the same XYZ shot, Slerp Keys at 0.5 and 0.1 degrees: the GENERATED keys it adds per
+bone (mean, fewest, most) and the time of the job (planning and writing, no operator).
 """
 
 import argparse
@@ -68,6 +71,7 @@ def parse_args(argv):
     )
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--repeat", type=int, default=40)
+    parser.add_argument("--euler-repeat", type=int, default=20)
     parser.add_argument("--bones", type=int, default=BONES)
     return parser.parse_args(argv)
 
@@ -106,9 +110,10 @@ def keyed_rig(bones, mode, seed):
     return rig, owners, rng
 
 
-def build_shot(bones, seed=1):
-    """The shot, Live on for every bone (its keys fitted); returns (rig, bones, other)."""
-    rig, owners, rng = keyed_rig(bones, "QUATERNION", seed)
+def build_shot(bones, seed=1, mode="QUATERNION"):
+    """The shot in `mode`, Live on for every bone (its keys fitted); returns (rig, bones,
+    other)."""
+    rig, owners, rng = keyed_rig(bones, mode, seed)
     fc = orientkit_suite.addon_module("fcurves")
     keys = orientkit_suite.addon_module("keys")
     frames = np.arange(0.0, LAST_FRAME + 0.5, KEY_STEP)
@@ -136,6 +141,16 @@ def curves_of(owner):
     return [c for c in fc.find_fcurves(fc.rotation_channels(owner)) if c is not None]
 
 
+def animator_indices(curve):
+    """The indices of the keys of `curve` that are not GENERATED (Live's own)."""
+    kind = orientkit_suite.addon_module("slerp_keys").GENERATED_TYPE
+    return [i for i, p in enumerate(curve.keyframe_points) if p.type != kind]
+
+
+def rotation_prop(owner):
+    return orientkit_suite.addon_module("fcurves").rotation_channels(owner).prop
+
+
 def timed_update():
     """(wall seconds, CPU seconds of this process) of one view_layer.update()."""
     start, cpu = time.perf_counter(), time.process_time()
@@ -153,10 +168,22 @@ class Edits:
     def bone(self):
         return self.owners[int(self.rng.integers(len(self.owners)))]
 
+    def key(self, curves):
+        """A random animator key of the bone (not its first or last): its index per curve."""
+        mine = [animator_indices(c) for c in curves]
+        k = int(self.rng.integers(1, len(mine[0]) - 1))
+        return [m[k] for m in mine]
+
     def value(self):
         bone = self.bone()
         curves = curves_of(bone)
-        i = int(self.rng.integers(1, len(curves[0].keyframe_points) - 1))
+        at = self.key(curves)
+        if bone.rotation_mode != "QUATERNION":
+            for curve, i in zip(curves, at, strict=True):
+                curve.keyframe_points[i].co[1] += math.radians(20.0) * self.flip
+            self.flip = -self.flip
+            return
+        i = at[0]
         q = Quaternion([c.keyframe_points[i].co[1] for c in curves])
         axis = self.rng.standard_normal(3)
         q = q @ Quaternion(axis / np.linalg.norm(axis), math.radians(20.0))
@@ -166,9 +193,9 @@ class Edits:
     def moved(self):
         bone = self.bone()
         curves = curves_of(bone)
-        i = int(self.rng.integers(1, len(curves[0].keyframe_points) - 1))
+        at = self.key(curves)
         shift = float(self.rng.integers(1, 4)) * (1 if self.rng.random() < 0.5 else -1)
-        for curve in curves:
+        for curve, i in zip(curves, at, strict=True):
             point = curve.keyframe_points[i]
             point.co[0] += shift
             point.handle_left[0] += shift
@@ -176,21 +203,24 @@ class Edits:
 
     def inserted(self):
         bone = self.bone()
-        frames = [p.co[0] for p in curves_of(bone)[0].keyframe_points]
-        i = int(self.rng.integers(len(frames) - 1))
-        frame = float(round((frames[i] + frames[i + 1]) / 2))
-        if frame in frames:
+        points = curves_of(bone)[0].keyframe_points
+        frames = [p.co[0] for p in points]
+        mine = [frames[i] for i in animator_indices(curves_of(bone)[0])]
+        i = int(self.rng.integers(len(mine) - 1))
+        frame = float(round((mine[i] + mine[i + 1]) / 2))
+        while frame in frames:
             frame += 0.5
         bpy.context.scene.frame_set(int(frame))
-        bone.keyframe_insert("rotation_quaternion", frame=frame)
+        bone.keyframe_insert(rotation_prop(bone), frame=frame)
 
     def deleted(self):
         bone = self.bone()
-        frames = [p.co[0] for p in curves_of(bone)[0].keyframe_points]
+        curve = curves_of(bone)[0]
+        frames = [curve.keyframe_points[i].co[0] for i in animator_indices(curve)]
         if len(frames) <= 4:  # keep a few keys
             return self.inserted()
         frame = frames[int(self.rng.integers(1, len(frames) - 1))]
-        bone.keyframe_delete("rotation_quaternion", frame=frame)
+        bone.keyframe_delete(rotation_prop(bone), frame=frame)
 
     def shift_all(self):
         shift = 3.0 * self.flip
@@ -215,7 +245,7 @@ class Edits:
         self.other.location.x += 0.01
 
 
-def bench_edits(owners, other, repeat, seed=3):
+def bench_edits(owners, other, repeat, seed=3, label="live"):
     rng = np.random.default_rng(seed)
     edits = Edits(owners, other, rng)
     live = orientkit_suite.addon_module("live")
@@ -233,7 +263,7 @@ def bench_edits(owners, other, repeat, seed=3):
         rows[name] = summarize(times)
         rows[name]["refits_per_edit"] = refits / repeat
         print(
-            f"live {name:10s} median {rows[name]['median_ms']:7.2f} ms  "
+            f"{label} {name:10s} median {rows[name]['median_ms']:7.2f} ms  "
             f"p95 {rows[name]['p95_ms']:7.2f} ms  (CPU {rows[name]['cpu_median_ms']:6.2f} / "
             f"{rows[name]['cpu_p95_ms']:6.2f} ms)  refits/edit {refits / repeat:.1f}",
             flush=True,
@@ -369,6 +399,8 @@ def main(argv):
     _rig, owners, other = build_shot(args.bones)
     edits = bench_edits(owners, other, args.repeat)
     load = bench_load(max(3, args.repeat // 8), args.bones)
+    _rig, owners, other = build_shot(args.bones, mode="XYZ")
+    euler_edits = bench_edits(owners, other, args.euler_repeat, label="live XYZ")
     euler = bench_euler_keys(args.bones)
     result = {
         "blender": bpy.app.version_string,
@@ -381,6 +413,7 @@ def main(argv):
         "nproc": len(os.sched_getaffinity(0)),
         "edits": edits,
         "load": load,
+        "euler_edits": euler_edits,
         "euler_keys": euler,
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
