@@ -20,6 +20,8 @@ by the caller's timer. A fit that equals what the curves hold writes nothing (a 
 undo to a fitted state), so refits are idempotent.
 """
 
+import dataclasses
+
 import numpy as np
 
 from . import fcurves, keys, slerp_keys
@@ -28,66 +30,126 @@ from .live_cache import ATTRS, CACHE, PROBLEMS, STATS, find_curves, problem, rea
 from .slerp_keys import GENERATED_TYPE
 
 
-def refit_fitted(key, owner, state, modal, tol, schedule_retry):
-    """Refit one changed Euler or axis-angle set (`state`: what its curves hold now, the
-    cache's last fit under `key`); returns 1 if it wrote, else 0. Problems are reported by
-    `problem` (nothing written for that set); a structural refit while `modal` is deferred."""
+def refit_fitted(items, modal, tol, schedule_retry):
+    """Refit changed Euler and axis-angle sets, `items` (key, owner, state: what its curves
+    hold now; the cache holds the last fit under key), in one plan where none has bad keys;
+    returns how many it wrote. Problems are reported by `problem` (nothing written for that
+    set); structural refits while `modal` are deferred (schedule_retry)."""
+    ready = []
+    for key, owner, state in items:
+        read = _read(key, owner, state)
+        if read is not None:
+            ready.append(read)
+    if not ready:
+        return 0
+    if len(ready) > 1:
+        try:
+            return _refit(ready, modal, tol, schedule_retry)
+        except ValueError:  # planning raises before any write
+            pass
+    # One set, or bad keys somewhere: each set on its own, only the bad ones reported.
+    written = 0
+    for read in ready:
+        try:
+            written += _refit([read], modal, tol, schedule_retry)
+        except ValueError as ex:
+            for point in read.promoted:  # nothing written for a set that failed
+                point.type = GENERATED_TYPE
+            CACHE[read.key] = read.state  # printed once; a new edit is looked at again
+            problem(read.key, str(ex))
+    return written
+
+
+class _Read:
+    __slots__ = ("key", "owner", "state", "label", "curves", "masks", "promoted")
+
+    def __init__(self, key, owner, state, label, curves, masks, promoted):
+        self.key, self.owner, self.state, self.label = key, owner, state, label
+        self.curves, self.masks, self.promoted = curves, masks, promoted
+
+
+def _read(key, owner, state):
+    """The set's F-curves and GENERATED masks (edited GENERATED keys promoted first), or None
+    with the problem reported."""
     label = owner_label(owner)
     channels = fcurves.rotation_channels(owner)
     if channels.data_path != key[2]:
         CACHE[key] = state
         problem(key, f"{label}: rotation mode {owner.rotation_mode} does not play {key[2]}")
-        return 0
+        return None
     curves = fcurves.find_fcurves(channels)
     if not all(c is not None and len(c.keyframe_points) for c in curves):
         CACHE[key] = state
         problem(key, f"{label}: key every channel of {channels.data_path}")
-        return 0
+        return None
     types = [[p.type for p in c.keyframe_points] for c in curves]
-    _promote_edited(curves, types, CACHE.get(key))
+    promoted = _promote_edited(curves, types, CACHE.get(key))
     masks = [np.array([t == GENERATED_TYPE for t in kinds], dtype=bool) for kinds in types]
+    return _Read(key, owner, state, label, curves, masks, promoted)
+
+
+def _refit(reads, modal, tol, schedule_retry):
+    """One plan of every read set, then per set: nothing (the fit is what it holds), an
+    in-place write (same key frames), a deferral (modal) or a structural write."""
     fit = slerp_keys.SlerpSummary()
-    try:
-        plans = slerp_keys.plan_slerp_keys([owner], tol, fit, left_out={label: masks})
-    except ValueError as ex:
-        CACHE[key] = state  # printed once; a new edit is looked at again
-        problem(key, str(ex))
-        return 0
-    if not plans:
-        CACHE[key] = state
-        problem(key, "; ".join(fit.skipped) or f"{label}: nothing to fit")
-        return 0
-    planned = _planned(plans[0].plans[0])
-    current = [_buffers(c) for c in curves]
-    same_frames = all(
-        len(p[0]) == len(c[0]) and (p[0][0::2] == c[0][0::2]).all()
-        for p, c in zip(planned, current, strict=True)
-    )
-    if same_frames:
-        if all(_same_bits(p, c) for p, c in zip(planned, current, strict=True)):
-            PROBLEMS.pop(key, None)
-            CACHE[key] = read_state(find_curves(owner.id_data, key[2]))
-            return 0
-        _write_in_place(curves, planned)
-    elif modal:
-        STATS.deferred += 1
-        schedule_retry()
-        return 0
-    else:
-        slerp_keys.write_slerp_keys(plans, fit)
-    owner.id_data.animation_data.action.update_tag()
-    PROBLEMS.pop(key, None)
-    CACHE[key] = read_state(find_curves(owner.id_data, key[2]))
-    STATS.refits += 1
-    return 1
+    left_out = {read.label: read.masks for read in reads}
+    plans = slerp_keys.plan_slerp_keys([read.owner for read in reads], tol, fit, left_out=left_out)
+    by_owner = {}
+    for fit_plan in plans:
+        for plan in fit_plan.plans:
+            by_owner[owner_label(plan.owner)] = (fit_plan, plan)
+    written = 0
+    structural = {}
+    done = []
+    for read in reads:
+        found = by_owner.get(read.label)
+        if found is None:
+            CACHE[read.key] = read.state
+            problem(read.key, "; ".join(fit.skipped) or f"{read.label}: nothing to fit")
+            continue
+        fit_plan, plan = found
+        planned = _planned(plan)
+        current = [_buffers(c) for c in read.curves]
+        same_frames = all(
+            len(p[0]) == len(c[0]) and (p[0][0::2] == c[0][0::2]).all()
+            for p, c in zip(planned, current, strict=True)
+        )
+        if same_frames:
+            if not all(_same_bits(p, c) for p, c in zip(planned, current, strict=True)):
+                _write_in_place(read.curves, planned)
+                done.append(read)
+            else:
+                PROBLEMS.pop(read.key, None)
+                CACHE[read.key] = read.state
+        elif modal:
+            STATS.deferred += 1
+            schedule_retry()
+        else:
+            structural.setdefault(id(fit_plan), (fit_plan, []))[1].append((plan, read))
+    for fit_plan, pairs in structural.values():
+        subset = dataclasses.replace(fit_plan, plans=[plan for plan, _ in pairs])
+        slerp_keys.write_slerp_keys([subset], fit)
+        done.extend(read for _, read in pairs)
+    actions = {}
+    for read in done:
+        action = read.owner.id_data.animation_data.action
+        actions[action.name_full] = action
+        PROBLEMS.pop(read.key, None)
+        CACHE[read.key] = read_state(find_curves(read.owner.id_data, read.key[2]))
+        STATS.refits += 1
+        written += 1
+    for action in actions.values():
+        action.update_tag()
+    return written
 
 
 def _promote_edited(curves, types, old):
     """GENERATED keys whose (frame, value) bits are not among the keys the cached state `old`
-    holds on their channel become KEYFRAME keys (in the curves and in `types`). Without a cached
-    state (a file just opened) no key is promoted."""
+    holds on their channel become KEYFRAME keys (in the curves and in `types`); returns those
+    keyframe points. Without a cached state (a file just opened) no key is promoted."""
+    promoted = []
     if old is None:
-        return
+        return promoted
     counts, floats, _ = old
     at = 0
     for c, curve in enumerate(curves):
@@ -106,6 +168,8 @@ def _promote_edited(curves, types, old):
             if kind == GENERATED_TYPE and tuple(now[i]) not in known:
                 points[i].type = "KEYFRAME"
                 kinds[i] = "KEYFRAME"
+                promoted.append(points[i])
+    return promoted
 
 
 def _planned(plan):

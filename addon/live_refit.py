@@ -152,7 +152,22 @@ def _refit_changed(changed, force, tol):
                 written += 1
         except Exception as ex:  # noqa: BLE001 - one owner's failure never stops the rest
             problem(item.key, f"{item.key[0]}: {item.key[2]}: {ex}")
+    fitted = [item for item in slow if not is_quaternion_path(item.key[2])]
+    if fitted:
+        modal = modal_running()
+        try:
+            written += refit_fitted(
+                [(item.key, item.owner, item.state) for item in fitted],
+                modal,
+                tol,
+                _schedule_retry,
+            )
+        except Exception as ex:  # noqa: BLE001 - one owner's failure never stops the rest
+            for item in fitted:
+                problem(item.key, f"{item.key[0]}: {item.key[2]}: {ex}")
     for item in slow:
+        if not is_quaternion_path(item.key[2]):
+            continue
         try:
             if modal is None:
                 modal = modal_running()
@@ -240,8 +255,6 @@ def _fast_fit(items, tol):
 
 
 def _refit_one(key, owner, state, modal, tol):
-    if not is_quaternion_path(key[2]):
-        return refit_fitted(key, owner, state, modal, tol, _schedule_retry)
     label = owner_label(owner)
     fit = slerp_keys.SlerpSummary()
     try:

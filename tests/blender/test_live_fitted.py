@@ -227,6 +227,23 @@ class LiveFittedCase(LiveTestCase):
         frames, keyed, _ = self.animator_keys(obj)
         self.assert_plays_slerp(obj, frames, keyed)
 
+    def test_bad_keys_leave_the_others_refitted(self):
+        bad = self.fitted_object("Bad", "XYZ")
+        good = self.fitted_object("Good", "AXIS_ANGLE")
+        for owner in (bad, good):
+            fcurve = self.channels(owner)[1]
+            fcurve.keyframe_points[self.key_index(fcurve, 31.0)].co[1] += 0.2
+        fcurve = self.channels(bad)[0]
+        fcurve.keyframe_points[self.key_index(fcurve, 11.0)].co[1] = float("nan")
+        held = curve_state(bad)
+        with helpers.captured_reports():
+            self.assertEqual(self.update(), 1)
+        self.assertIn("Bad", self.live.LAST_PROBLEM[0])
+        self.assertEqual(str(curve_state(bad)), str(held))  # nan != nan: compared as text
+        frames, keyed, _ = self.animator_keys(good)
+        self.assert_plays_slerp(good, frames, keyed)
+        self.assertEqual(self.update(), 0)
+
     def test_frame_change_does_not_refit(self):
         obj = self.fitted_object("E", "XYZ")
         before = curve_state(obj)
