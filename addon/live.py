@@ -1,41 +1,52 @@
-"""Live slerp keys: the managed quaternion owners are refitted (slerp_keys) whenever their keys
-change, so the animator's own keys keep playing slerp while they are edited.
+"""Live slerp keys: the managed owners are refitted (slerp_keys) whenever their keys change, so
+the animator's own keys keep playing slerp while they are edited. Quaternion owners get slerp
+handles (below); Euler (every order) and axis-angle owners are fitted with GENERATED keys
+(live_fitted, which states what happens to those keys).
+
+Modules: live (this one: the handlers and their registration), live_switch (the switch in the
+file), live_cache (session state, the cache and change detection), live_refit (the refit of
+changed sets), live_write (the quaternion fast path's writes), live_fitted (Euler, axis-angle).
 
 The switch is plain data in the file: an ID property on the action, `action["orientkit_live"]`,
 a string of one line per managed channel set, `<slot identifier>\\t<data path>` (the slot
 identifier is empty where actions have no slots, Blender 3.x-4.3; an empty one matches every
-slot). Objects are managed by `rotation_quaternion`, pose bones by
-`pose.bones["<name>"].rotation_quaternion`. A slotted action shared by several owners keeps one
-line per slot, so each slot is switched on its own. Undo, save and load carry the switch with
-the action; without the add-on the curves are ordinary F-curves that play what was last fitted.
+slot). Objects are managed by the data path of their rotation mode (`rotation_quaternion`,
+`rotation_euler`, `rotation_axis_angle`), pose bones by `pose.bones["<name>"].<that>`. A
+slotted action shared by several owners keeps one line per slot, so each slot is switched on
+its own. Undo, save and load carry the switch with the action; without the add-on the curves
+are ordinary F-curves that play what was last fitted.
 
 A persistent `depsgraph_update_post` handler does the work:
 - it returns at once unless the update touched a managed action (`depsgraph.id_type_updated`,
   then the actions among `depsgraph.updates`, and the managed actions an updated object stopped
   playing);
-- per managed channel set of those actions it reads co, handles and interpolation of its four
+- per managed channel set of those actions it reads co, handles and interpolation of its
   F-curves (`foreach_get`, one buffer per attribute and F-curve) and compares them with the
   cache; only sets that differ are refitted, and of those only the segments next to the keys
   that differ (one key more on either side);
-- sets whose four channels share key frames and interpolation are refitted together, in one
-  native slerp_keys call over their windows, and written with one foreach_set of co and of
-  each handle side per F-curve; a handle type is read and set key by key only on changed keys
-  whose handles did not move with them (a new key, a type changed), since Blender 3.4 ignores
-  foreach_set on handle types. Other sets (missing channel keys, GENERATED keys to add,
-  modifiers, locked or linked data, bad keys) go through slerp_keys' plan, which reports them;
+- quaternion sets whose four channels share key frames and interpolation are refitted
+  together, in one native slerp_keys call over their windows, and written with one
+  foreach_set of co and of each handle side per F-curve; a handle type is read and set key by
+  key only on changed keys whose handles did not move with them (a new key, a type changed),
+  since Blender 3.4 ignores foreach_set on handle types. Other quaternion sets (missing
+  channel keys, GENERATED keys to add, modifiers, locked or linked data, bad keys) go through
+  slerp_keys' plan, which reports them;
+  Euler and axis-angle sets are refitted whole, in one plan (live_fitted);
 - the cache then holds what was written (read back after a whole refit), so the update its
   own writes cause sees no change and writes nothing; a flag guards against re-entry besides;
 - a refit that adds keys (a missing channel key or a GENERATED key) waits while a modal
   operator runs (`Window.modal_operators`, where Blender has it) and is retried by a timer;
   value-only refits run during a drag;
-- bad input (zero or non-finite keys, a non-quaternion owner, a missing channel, a linked
-  action, an action nobody uses) writes nothing for that set: the problem is printed once and
-  kept in `PROBLEMS` (the sidebar shows the latest), and the other sets are still refitted.
+- bad input (zero or non-finite keys, a rotation mode that does not play the managed channels,
+  a missing channel, a linked action, an action nobody uses) writes nothing for that set: the
+  problem is printed once and kept in `PROBLEMS` (the sidebar shows the latest), and the other
+  sets are still refitted.
 Refits use the scene's Tolerance (`Scene.orientkit.tolerance`). It never calls
 `view_layer.update()`; it tags the actions it wrote (`ID.update_tag`) so the next evaluation
 plays them. After file load and add-on enable every managed set is refitted whole, after undo
-and redo every set is compared with the cache (the fit is a pure function of the keys:
-idempotent). The mathematics is slerp_keys' (native).
+and redo every quaternion set is compared with the cache and every Euler and axis-angle set
+refitted whole (the fit is a pure function of the animator's keys: idempotent). The mathematics
+is slerp_keys' (native).
 """
 
 import bpy

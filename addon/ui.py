@@ -90,7 +90,7 @@ def _live_rows(layout, context):
     row.operator("orientkit.slerp_live", text="Live On", icon="PLAY").enable = True
     row.operator("orientkit.slerp_live", text="Live Off", icon="PAUSE").enable = False
     owner = _active_owner(context)
-    if owner is not None and getattr(owner, "rotation_mode", None) == "QUATERNION":
+    if owner is not None and getattr(owner, "rotation_mode", None) is not None:
         state = "on" if live.is_live(owner) else "off"
         layout.label(text=f"Live: {state} ({owner.name})")
         if state == "on":
