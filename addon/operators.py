@@ -193,21 +193,6 @@ class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
     __annotations__ = props.operator_properties(jobs.ConvertOptions)
 
 
-def _quaternion_poll(cls, context):
-    """Slerp Keys and Live: a selected owner in quaternion mode (or an armature object, which
-    stands for its pose bones in Object Mode: armature_owners)."""
-    owners = selected_owners(context)
-    if any(o.rotation_mode == "QUATERNION" or getattr(o, "pose", None) for o in owners):
-        return True
-    if hasattr(cls, "poll_message_set"):
-        cls.poll_message_set(
-            "Select objects, or pose bones in Pose Mode, in Quaternion rotation mode"
-            if owners
-            else "Select objects, or pose bones in Pose Mode"
-        )
-    return False
-
-
 class ORIENTKIT_OT_slerp_keys(_Job, bpy.types.Operator):
     """Make the rotation keys of the selected objects or pose bones play slerp, their frames and
     values kept: quaternion keys get Bezier handles (signs made continuous), Euler and
