@@ -799,6 +799,8 @@ LIVE_ROWS = (
     ("unmanaged", "a key of an action that is not managed changed", 2.0),
     ("nothing", "an object moved (no action touched)", 2.0),
 )
+# The Euler rows' descriptions where they differ from the quaternion rows'.
+LIVE_EULER_WHAT = {"value": "one key of one bone turned (20° added to each of its three angles)"}
 LIVE_LOADS = (
     ("load_edited", "file load: every bone's keys edited without the add-on (all refitted)", 100.0),
     ("load_fitted", "file load: the fitted shot (nothing differs)", 100.0),
@@ -844,6 +846,8 @@ def live_section(live):
                 r = rows.get(name)
                 if r is None:
                     continue
+                if kind:
+                    what = LIVE_EULER_WHAT.get(name, what)
                 lines.append(
                     f"| {label} | {kind}{what} | {r['median_ms']:.2f} | {r['p95_ms']:.2f} | "
                     f"≤ {target:g} | {_mark(r['p95_ms'] <= target)} | {r['cpu_median_ms']:.2f} / "
