@@ -799,6 +799,8 @@ LIVE_ROWS = (
     ("unmanaged", "a key of an action that is not managed changed", 2.0),
     ("nothing", "an object moved (no action touched)", 2.0),
 )
+# The Euler rows' descriptions where they differ from the quaternion rows'.
+LIVE_EULER_WHAT = {"value": "one key of one bone turned (20° added to each of its three angles)"}
 LIVE_LOADS = (
     ("load_edited", "file load: every bone's keys edited without the add-on (all refitted)", 100.0),
     ("load_fitted", "file load: the fitted shot (nothing differs)", 100.0),
@@ -826,7 +828,9 @@ def live_section(live):
         "from its zip. Each edit row is the time of the one `view_layer.update()` after the "
         "edit (the handler and Blender's own evaluation, its second pass included; the edit "
         "itself is not timed), over that many edits of bones chosen at random; the load rows "
-        "time the load_post handler (its full refit) on the saved shot. Targets: issue 21's, "
+        "time the load_post handler (its full refit) on the saved shot. The XYZ Euler rows: "
+        "the same edits on the shot with XYZ Euler bones, each refit Slerp Keys' fit of the "
+        "bone's animator keys (GENERATED keys written as needed). Targets: issue 21's, "
         "on the 95th percentile of the wall time. These are absolute times on a shared "
         "machine: the load average during each run is given, and a loaded machine stretches "
         "every row; the CPU time of the Blender process (`time.process_time`) is given beside "
@@ -837,15 +841,18 @@ def live_section(live):
     ]
     for run in live["runs"]:
         label = _label(run)
-        for name, what, target in LIVE_ROWS:
-            r = run["edits"].get(name)
-            if r is None:
-                continue
-            lines.append(
-                f"| {label} | {what} | {r['median_ms']:.2f} | {r['p95_ms']:.2f} | ≤ {target:g} | "
-                f"{_mark(r['p95_ms'] <= target)} | {r['cpu_median_ms']:.2f} / "
-                f"{r['cpu_p95_ms']:.2f} | {r['refits_per_edit']:.1f} |"
-            )
+        for rows, kind in ((run["edits"], ""), (run.get("euler_edits", {}), "XYZ Euler: ")):
+            for name, what, target in LIVE_ROWS:
+                r = rows.get(name)
+                if r is None:
+                    continue
+                if kind:
+                    what = LIVE_EULER_WHAT.get(name, what)
+                lines.append(
+                    f"| {label} | {kind}{what} | {r['median_ms']:.2f} | {r['p95_ms']:.2f} | "
+                    f"≤ {target:g} | {_mark(r['p95_ms'] <= target)} | {r['cpu_median_ms']:.2f} / "
+                    f"{r['cpu_p95_ms']:.2f} | {r['refits_per_edit']:.1f} |"
+                )
         for name, what, target in LIVE_LOADS:
             r = run["load"].get(name)
             if r is None:
