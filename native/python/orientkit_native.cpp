@@ -409,6 +409,11 @@ struct SampleTimesOutput {
   py::object times, offsets;
 };
 
+/// refine_source_samples' result.
+struct SourceSamplesOutput {
+  py::object times, offsets, deviation;
+};
+
 /// A result class: read-only fields `fields` (name, member) and a repr
 /// "Name(field=<shape and dtype, or value>, ...)" of the same fields.
 template <class T>
@@ -640,6 +645,13 @@ PYBIND11_MODULE(_core, m) {
       "bake_sample_times with offsets=: times (S,), offsets (O+1,) "
       "int64 (owner j's times are rows offsets[j]:offsets[j+1]).",
       {{"times", &SampleTimesOutput::times}, {"offsets", &SampleTimesOutput::offsets}});
+  result_class<SourceSamplesOutput>(
+      m, "SourceSamples",
+      "refine_source_samples' result: times (S,), offsets (O+1,) int64 (owner j's refined times "
+      "rows offsets[j]:offsets[j+1]), deviation (O,) radians.",
+      {{"times", &SourceSamplesOutput::times},
+       {"offsets", &SourceSamplesOutput::offsets},
+       {"deviation", &SourceSamplesOutput::deviation}});
 
   m.def(
       "quat_multiply",
@@ -1044,6 +1056,68 @@ PYBIND11_MODULE(_core, m) {
       "float32 as Blender stores them) and interpolation (K,); its times rows "
       "time_offsets[c]:time_offsets[c+1] of times (S,). Returns (S,) float64 values (the "
       "float32 results).");
+  m.def(
+      "refine_source_samples",
+      [](py::handle co, py::handle handle_left, py::handle handle_right, py::handle interpolation,
+         py::handle offsets, py::handle times, py::handle time_offsets, const std::string& source,
+         const std::string& order, py::handle held, double budget, double min_interval) {
+        const char* fn = "refine_source_samples";
+        const ok::Representation rep = representation_arg(fn, source, "source");
+        const ok::AxisOrder o = order_arg(fn, order, "order");
+        using Float = py::array_t<float, py::array::c_style | py::array::forcecast>;
+        using Int = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>;
+        const auto points = [&](const char* name, py::handle obj) {
+          Float a = Float::ensure(obj);
+          if (!a || a.ndim() != 2 || a.shape(1) != 2) {
+            PyErr_Clear();
+            fail(fn, std::string(name) + " must be a (K, 2) array of numbers", name);
+          }
+          return a;
+        };
+        const Float c = points("co", co);
+        const Float hl = points("handle_left", handle_left);
+        const Float hr = points("handle_right", handle_right);
+        const Int modes = Int::ensure(interpolation);
+        const py::ssize_t k = c.shape(0);
+        if (!modes || modes.ndim() != 1 || hl.shape(0) != k || hr.shape(0) != k ||
+            modes.shape(0) != k) {
+          PyErr_Clear();
+          fail(fn,
+               "co, handle_left, handle_right (K, 2) and interpolation (K,) must have the "
+               "same K",
+               "interpolation");
+        }
+        Arg t = take(fn, "times", times, {});
+        if (t.lead.size() != 1) fail(fn, "times must have shape (S,)", "times");
+        const std::size_t n = count(t.lead);
+        ok::KeyedCurves curves{c.data(), hl.data(), hr.data(), modes.data(),
+                               offsets_arg(fn, offsets, static_cast<std::size_t>(k), "co")};
+        const std::vector<std::size_t> per_owner = offsets_arg(fn, time_offsets, n, "times");
+        const auto flags = flags_arg(fn, "held", held, n, "(" + std::to_string(n) + ",)");
+        ok::SourceSamples out;
+        run(fn, t.lead, [&] {
+          out = ok::refine_source_samples(curves, rep, o, t.data(), per_owner, flags_or_null(flags),
+                                          budget, min_interval);
+        });
+        const auto s = static_cast<py::ssize_t>(out.times.size());
+        const auto owners = static_cast<py::ssize_t>(out.deviation.size());
+        return SourceSamplesOutput{adopt(std::move(out.times), {s}), offsets_array(out.offsets),
+                                   adopt(std::move(out.deviation), {owners})};
+      },
+      py::arg("co"), py::arg("handle_left"), py::arg("handle_right"), py::arg("interpolation"),
+      py::arg("offsets"), py::arg("times"), py::arg("time_offsets"), py::arg("source"),
+      py::arg("order") = "xyz", py::arg("held") = py::none(), py::kw_only(), py::arg("budget"),
+      py::arg("min_interval"),
+      "The sample times of many owners' keyed rotations refined until the rotation the curves "
+      "play (as evaluate_keyed_curves evaluates them; quaternion channels and the axis-angle "
+      "axis normalised, angles composed) stays within `budget` radians of the shortest slerp "
+      "of consecutive samples at every time: owner j's channels are curves j*C..j*C+C-1 "
+      "(C channels of `source` in its native layout and `order`), its times (strictly "
+      "increasing) rows time_offsets[j]:time_offsets[j+1]. Intervals starting at a `held` "
+      "sample (S,) flags are kept as they are. Intervals are halved down to min_interval. "
+      "Returns SourceSamples(times, offsets (O+1,), deviation (O,)): deviation[j] a rigorous "
+      "bound of the angle between owner j's played rotation and that slerp over all its "
+      "intervals not held, above budget only where min_interval could not reach it.");
   m.def(
       "convert_rotation",
       [](py::handle values, const std::string& source, const std::string& target,

@@ -2,11 +2,15 @@
 // keyed_curves.hpp); the conversion of many owners in one call.
 #include "orientkit/keyed_curves.hpp"
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <limits>
 #include <string>
 
+#include "orientkit/angles.hpp"
 #include "orientkit/owners.hpp"
+#include "orientkit/quaternion.hpp"
 #include "orientkit/values.hpp"
 
 namespace orientkit {
@@ -232,6 +236,392 @@ std::vector<double> evaluate_keyed_curves(const KeyedCurves& curves, const doubl
       out[i] = static_cast<double>(evaluate_keyed_curve(curves, first, last, times[i]));
     }
   }
+  return out;
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
+constexpr std::size_t kMaxChannels = 4;
+
+/// What one channel plays on a piece [t0, t1] of one of its segments.
+struct ChannelPiece {
+  bool bounded = true;        // false: the piece crosses a key, or its Bezier has no root
+  double a = 0.0, b = 0.0;    // the values at t0 and (the limit from the left) at t1
+  double lo = 0.0, hi = 0.0;  // the value range on the piece
+  double d1 = 0.0, d2 = 0.0;  // sup |v'| and sup |v''| in time on the piece (may be infinite)
+};
+
+ChannelPiece constant_piece(double v) {
+  ChannelPiece p;
+  p.a = p.b = p.lo = p.hi = v;
+  return p;
+}
+
+/// The range of A + B u + C u² on [u0, u1] (ends and vertex).
+void quadratic_range(double A, double B, double C, double u0, double u1, double& lo, double& hi) {
+  const auto f = [&](double u) { return A + u * (B + u * C); };
+  lo = std::min(f(u0), f(u1));
+  hi = std::max(f(u0), f(u1));
+  if (C != 0.0) {
+    const double v = -B / (2.0 * C);
+    if (v > u0 && v < u1) {
+      lo = std::min(lo, f(v));
+      hi = std::max(hi, f(v));
+    }
+  }
+}
+
+/// The Bezier segment from key k to key k + 1 on [t0, t1], with its handles corrected and its
+/// coefficients rounded as bezier_value takes them.
+ChannelPiece bezier_piece(const KeyedCurves& c, std::size_t k, float f0, float f1) {
+  const float* v1 = c.co + 2 * k;
+  const float* v4 = c.co + 2 * (k + 1);
+  float v2[2] = {c.handle_right[2 * k], c.handle_right[2 * k + 1]};
+  float v3[2] = {c.handle_left[2 * (k + 1)], c.handle_left[2 * (k + 1) + 1]};
+  if (std::fabs(v1[1] - v4[1]) < FLT_EPSILON && std::fabs(v2[1] - v3[1]) < FLT_EPSILON &&
+      std::fabs(v3[1] - v4[1]) < FLT_EPSILON) {
+    return constant_piece(v1[1]);
+  }
+  const float h1[2] = {v1[0] - v2[0], v1[1] - v2[1]};
+  const float h2[2] = {v4[0] - v3[0], v4[1] - v3[1]};
+  const float len = v4[0] - v1[0];
+  const float len1 = std::fabs(h1[0]);
+  const float len2 = std::fabs(h2[0]);
+  if (len1 + len2 != 0.0f) {
+    if (len1 > len) {
+      const float fac = len / len1;
+      v2[0] = v1[0] - fac * h1[0];
+      v2[1] = v1[1] - fac * h1[1];
+    }
+    if (len2 > len) {
+      const float fac = len / len2;
+      v3[0] = v4[0] - fac * h2[0];
+      v3[1] = v4[1] - fac * h2[1];
+    }
+  }
+  const double c1 = static_cast<double>(3.0f * (v2[0] - v1[0]));
+  const double c2 = static_cast<double>(3.0f * (v1[0] - 2.0f * v2[0] + v3[0]));
+  const double c3 = static_cast<double>(v4[0] - v1[0] + 3.0f * (v2[0] - v3[0]));
+  float r0[3], r1[3];
+  ChannelPiece p;
+  if (!solve_cubic(static_cast<double>(v1[0] - f0), c1, c2, c3, r0) ||
+      !solve_cubic(static_cast<double>(v1[0] - f1), c1, c2, c3, r1)) {
+    p.bounded = false;
+    return p;
+  }
+  const double b0 = v1[1];
+  const double b1 = static_cast<double>(3.0f * (v2[1] - v1[1]));
+  const double b2 = static_cast<double>(3.0f * (v1[1] - 2.0f * v2[1] + v3[1]));
+  const double b3 = static_cast<double>(v4[1] - v1[1] + 3.0f * (v2[1] - v3[1]));
+  const auto y = [&](double u) { return b0 + u * (b1 + u * (b2 + u * b3)); };
+  // The parameters of t0 and t1 are float32 roots: widened by more than their rounding.
+  const double ua = std::max(0.0, std::min<double>(r0[0], r1[0]) - 1e-6);
+  const double ub = std::min(1.0, std::max<double>(r0[0], r1[0]) + 1e-6);
+  p.a = y(r0[0]);
+  p.b = y(r1[0]);
+  p.lo = std::min(y(ua), y(ub));
+  p.hi = std::max(y(ua), y(ub));
+  // Extremes of the value inside: the roots of y_u = b1 + 2 b2 u + 3 b3 u².
+  const double qa = 3.0 * b3, qb = 2.0 * b2, qc = b1;
+  double roots[2];
+  int n = 0;
+  if (qa != 0.0) {
+    const double disc = qb * qb - 4.0 * qa * qc;
+    if (disc >= 0.0) {
+      const double s = std::sqrt(disc);
+      roots[n++] = (-qb - s) / (2.0 * qa);
+      roots[n++] = (-qb + s) / (2.0 * qa);
+    }
+  } else if (qb != 0.0) {
+    roots[n++] = -qc / qb;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (roots[i] > ua && roots[i] < ub) {
+      p.lo = std::min(p.lo, y(roots[i]));
+      p.hi = std::max(p.hi, y(roots[i]));
+    }
+  }
+  double xu_lo, xu_hi, yu_lo, yu_hi;
+  quadratic_range(c1, 2.0 * c2, 3.0 * c3, ua, ub, xu_lo, xu_hi);
+  quadratic_range(b1, 2.0 * b2, 3.0 * b3, ua, ub, yu_lo, yu_hi);
+  const double yu = std::max(std::fabs(yu_lo), std::fabs(yu_hi));
+  const double yuu =
+      std::max(std::fabs(2.0 * b2 + 6.0 * b3 * ua), std::fabs(2.0 * b2 + 6.0 * b3 * ub));
+  const double xuu =
+      std::max(std::fabs(2.0 * c2 + 6.0 * c3 * ua), std::fabs(2.0 * c2 + 6.0 * c3 * ub));
+  if (!(xu_lo > 0.0)) {
+    p.d1 = p.d2 = kInf;  // time stands still at a handle of zero duration: no finite slope
+  } else {
+    p.d1 = yu / xu_lo;
+    p.d2 = (yuu * xu_hi + yu * xuu) / (xu_lo * xu_lo * xu_lo);
+  }
+  return p;
+}
+
+/// What curve rows first..last-1 play on [t0, t1] (t0 < t1).
+ChannelPiece channel_piece(const KeyedCurves& c, std::size_t first, std::size_t last, double t0,
+                           double t1) {
+  const float* co = c.co;
+  const float f0 = static_cast<float>(t0), f1 = static_cast<float>(t1);
+  if (f1 <= co[2 * first]) return constant_piece(co[2 * first + 1]);
+  if (f0 >= co[2 * (last - 1)]) return constant_piece(co[2 * (last - 1) + 1]);
+  ChannelPiece crossing;
+  crossing.bounded = false;
+  if (f0 < co[2 * first]) return crossing;
+  std::size_t lo = first, hi = last;  // the last key at or before f0: lo
+  while (hi - lo > 1) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if (co[2 * mid] <= f0) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  const std::size_t k = lo;
+  if (co[2 * (k + 1)] < f1) return crossing;
+  const float begin = co[2 * k + 1];
+  const float duration = co[2 * (k + 1)] - co[2 * k];
+  const int32_t mode = c.interpolation[k];
+  if (mode == 0 || duration == 0.0f) return constant_piece(begin);
+  if (mode == 1) {
+    const float change = co[2 * (k + 1) + 1] - begin;
+    ChannelPiece p;
+    p.a = change * (f0 - co[2 * k]) / duration + begin;
+    p.b = change * (f1 - co[2 * k]) / duration + begin;
+    p.lo = std::min(p.a, p.b);
+    p.hi = std::max(p.a, p.b);
+    p.d1 = std::fabs(static_cast<double>(change) / duration);
+    return p;
+  }
+  return bezier_piece(c, k, f0, f1);
+}
+
+/// The rotation channel values `v` (native layout) play, as Blender turns them into a rotation;
+/// continuous in the values (no sign choice). Zero: a zero quaternion or axis.
+Quat<double> played_quat(Representation r, AxisOrder o, const double* v) {
+  switch (r) {
+    case Representation::quaternion: {
+      const Quat<double> p(v[0], v[1], v[2], v[3]);
+      const double n = p.norm();
+      return n > 0.0 ? Quat<double>(p / n) : Quat<double>::Zero();
+    }
+    case Representation::axis_angle: {
+      const Vec3<double> axis(v[1], v[2], v[3]);
+      const double n = axis.norm();
+      if (!(n > 0.0)) return Quat<double>::Zero();
+      return quat_from_axis_angle<double>(axis / n, v[0]);
+    }
+    case Representation::fixed:
+    case Representation::euler:
+      return quat_from_angles<double>(
+          Vec3<double>(v[0], v[1], v[2]), o,
+          r == Representation::fixed ? AngleKind::fixed : AngleKind::euler);
+  }
+  return Quat<double>::Zero();
+}
+
+/// The distance from the origin to the box of the pieces' value ranges, channels from..to-1.
+double box_distance(const ChannelPiece* p, std::size_t from, std::size_t to) {
+  double s = 0.0;
+  for (std::size_t i = from; i < to; ++i) {
+    if (p[i].lo > 0.0) s += p[i].lo * p[i].lo;
+    if (p[i].hi < 0.0) s += p[i].hi * p[i].hi;
+  }
+  return std::sqrt(s);
+}
+
+/// sup over the piece of |v(t) − v(t0)| for the channels from..to-1 (Euclidean).
+double box_reach(const ChannelPiece* p, std::size_t from, std::size_t to) {
+  double s = 0.0;
+  for (std::size_t i = from; i < to; ++i) {
+    const double d = std::max(p[i].hi - p[i].a, p[i].a - p[i].lo);
+    s += d * d;
+  }
+  return std::sqrt(s);
+}
+
+double norm_of(const ChannelPiece* p, std::size_t from, std::size_t to, double ChannelPiece::*f) {
+  double s = 0.0;
+  for (std::size_t i = from; i < to; ++i) s += p[i].*f * (p[i].*f);
+  return std::sqrt(s);
+}
+
+/// The bound of the largest rotation angle between the rotation the pieces play on an interval
+/// of duration `delta` and the shortest slerp from s0 to s1 (unit quaternions, the samples at
+/// its ends), in [0, π].
+double interval_bound(Representation r, AxisOrder o, const ChannelPiece* p, std::size_t channels,
+                      const Quat<double>& s0, const Quat<double>& s1, double delta) {
+  for (std::size_t i = 0; i < channels; ++i) {
+    if (!p[i].bounded) return kPi;
+  }
+  double va[kMaxChannels], vb[kMaxChannels];
+  for (std::size_t i = 0; i < channels; ++i) {
+    va[i] = p[i].a;
+    vb[i] = p[i].b;
+  }
+  Quat<double> qa = played_quat(r, o, va), qb = played_quat(r, o, vb);
+  if (qa.squaredNorm() == 0.0 || qb.squaredNorm() == 0.0) return kPi;
+  if (qa.dot(s0) < 0.0) {
+    qa = -qa;
+    qb = -qb;
+  }
+  const double dot = s0.dot(s1);
+  const Quat<double> s1p = dot < 0.0 ? Quat<double>(-s1) : s1;
+  const double d0 = (qa - s0).norm(), d1 = (qb - s1p).norm();
+  const double phi = std::acos(std::min(1.0, std::fabs(dot)));  // the slerp's quaternion angle
+  const double omega = phi / delta;
+  // sup |q'|, sup |q''| of the played unit quaternion q(t) and sup |q(t) − q(t0)| (reach).
+  double q1 = kInf, q2 = kInf, reach = 2.0;
+  switch (r) {
+    case Representation::quaternion: {
+      const double n = box_distance(p, 0, 4);
+      const double p1 = norm_of(p, 0, 4, &ChannelPiece::d1);
+      const double p2 = norm_of(p, 0, 4, &ChannelPiece::d2);
+      if (n > 0.0) {
+        q1 = p1 / n;
+        q2 = p2 / n + 3.0 * p1 * p1 / (n * n);
+      }
+      const double na = std::sqrt(va[0] * va[0] + va[1] * va[1] + va[2] * va[2] + va[3] * va[3]);
+      reach = std::min(2.0, 2.0 * box_reach(p, 0, 4) / na);
+      break;
+    }
+    case Representation::axis_angle: {
+      const double n = box_distance(p, 1, 4);
+      const double a1 = norm_of(p, 1, 4, &ChannelPiece::d1);
+      const double a2 = norm_of(p, 1, 4, &ChannelPiece::d2);
+      if (n > 0.0) {
+        const double u1 = a1 / n, u2 = a2 / n + 3.0 * a1 * a1 / (n * n);
+        q1 = p[0].d1 / 2.0 + u1;
+        q2 = p[0].d2 / 2.0 + p[0].d1 * p[0].d1 / 4.0 + p[0].d1 * u1 + u2;
+      }
+      const double na = std::sqrt(va[1] * va[1] + va[2] * va[2] + va[3] * va[3]);
+      reach = std::min(2.0, box_reach(p, 0, 1) / 2.0 + 2.0 * box_reach(p, 1, 4) / na);
+      break;
+    }
+    case Representation::fixed:
+    case Representation::euler: {
+      // q = q3 q2 q1, each a unit quaternion about a unit axis: |qi'| = |ai'| / 2,
+      // |qi''| <= |ai''| / 2 + ai'² / 4, and the product rule.
+      double w1[3], sum1 = 0.0, sum2 = 0.0, cross = 0.0, turn = 0.0;
+      for (std::size_t i = 0; i < 3; ++i) {
+        w1[i] = p[i].d1 / 2.0;
+        sum1 += w1[i];
+        sum2 += p[i].d2 / 2.0 + p[i].d1 * p[i].d1 / 4.0;
+        turn += std::max(p[i].hi - p[i].a, p[i].a - p[i].lo);
+      }
+      cross = w1[0] * w1[1] + w1[0] * w1[2] + w1[1] * w1[2];
+      q1 = sum1;
+      q2 = sum2 + 2.0 * cross;
+      reach = std::min(2.0, turn / 2.0);
+      break;
+    }
+  }
+  // The chord |q(t) − slerp(t)|: zeroth order (reach of both), first order (speeds from either
+  // end), second order (end values and accelerations: δ²/8 sup|f''| off the chord of the ends).
+  const double b0 = reach + d0 + 2.0 * std::sin(phi / 2.0);
+  const double b1 = 0.5 * (d0 + d1 + delta * (q1 + omega));
+  const double b2 = std::max(d0, d1) + delta * delta / 8.0 * (q2 + omega * omega);
+  const double chord = std::min({b0, b1, b2});
+  if (!(chord < std::sqrt(2.0))) return kPi;
+  return std::min(kPi, 4.0 * std::asin(chord / 2.0));
+}
+
+}  // namespace
+
+SourceSamples refine_source_samples(const KeyedCurves& curves, Representation source,
+                                    AxisOrder order, const double* times,
+                                    const std::vector<std::size_t>& time_offsets,
+                                    const uint8_t* held, double budget, double min_interval) {
+  check_curves(curves);
+  if (!(budget > 0.0) || !std::isfinite(budget)) {
+    throw InputError("budget", "budget must be a finite angle > 0 (radians)");
+  }
+  if (!(min_interval > 0.0) || !std::isfinite(min_interval)) {
+    throw InputError("min_interval", "min_interval must be a finite time > 0");
+  }
+  const std::size_t channels = channel_count(source);
+  const std::size_t owners = time_offsets.size() - 1;
+  if (curves.offsets.size() - 1 != owners * channels) {
+    throw InputError("offsets", "the curves must be " + std::to_string(channels) +
+                                    " per owner (one per channel of the source)");
+  }
+  SourceSamples out;
+  out.offsets.push_back(0);
+  out.deviation.assign(owners, 0.0);
+  owners::for_each_owner(
+      owners,
+      [&](std::size_t j) {
+        const std::size_t begin = time_offsets[j], end = time_offsets[j + 1];
+        const std::size_t* rows = curves.offsets.data() + j * channels;
+        const auto played = [&](double t, std::size_t row) {
+          double v[kMaxChannels];
+          for (std::size_t c = 0; c < channels; ++c) {
+            v[c] = evaluate_keyed_curve(curves, rows[c], rows[c + 1], t);
+          }
+          const Quat<double> q = played_quat(source, order, v);
+          if (q.squaredNorm() == 0.0) {
+            throw InputError("times", row - begin, "the rotation played at this time is zero");
+          }
+          return q;
+        };
+        for (std::size_t i = begin; i < end; ++i) {
+          if (!std::isfinite(times[i])) {
+            throw InputError("times", i - begin, "times must be finite");
+          }
+          if (i > begin && !(times[i] > times[i - 1])) {
+            throw InputError("times", i - begin, "times must increase within an owner");
+          }
+        }
+        double& deviation = out.deviation[j];
+        ChannelPiece pieces[kMaxChannels];
+        // Depth-first halving of one interval: (t, q) at its ends on a stack.
+        struct End {
+          double t;
+          Quat<double> q;
+        };
+        std::vector<End> stack;
+        out.times.push_back(times[begin]);
+        Quat<double> q_prev = played(times[begin], begin);
+        for (std::size_t i = begin; i + 1 < end; ++i) {
+          const Quat<double> q_next = played(times[i + 1], i + 1);
+          if (held != nullptr && held[i]) {
+            out.times.push_back(times[i + 1]);
+            q_prev = q_next;
+            continue;
+          }
+          End left{times[i], q_prev};
+          stack.assign(1, End{times[i + 1], q_next});
+          while (!stack.empty()) {
+            const End right = stack.back();
+            const double delta = right.t - left.t;
+            for (std::size_t c = 0; c < channels; ++c) {
+              pieces[c] = channel_piece(curves, rows[c], rows[c + 1], left.t, right.t);
+            }
+            const double bound =
+                interval_bound(source, order, pieces, channels, left.q, right.q, delta);
+            const double mid = left.t + delta / 2.0;
+            const bool splittable = delta / 2.0 >= min_interval &&
+                                    static_cast<float>(mid) > static_cast<float>(left.t) &&
+                                    static_cast<float>(mid) < static_cast<float>(right.t);
+            if (bound <= budget || !splittable) {
+              deviation = std::max(deviation, bound);
+              out.times.push_back(right.t);
+              left = right;
+              stack.pop_back();
+            } else {
+              stack.push_back(End{mid, played(mid, i)});
+            }
+          }
+          q_prev = q_next;
+        }
+        out.offsets.push_back(out.times.size());
+      },
+      [&](const std::string& argument, std::size_t j) -> std::optional<std::size_t> {
+        if (argument == "times") return time_offsets[j];
+        return std::nullopt;
+      });
   return out;
 }
 

@@ -5,7 +5,7 @@ segments) and the one-owner calls. (Blender's own evaluation is the oracle in te
 import numpy as np
 import orientkit_native as ok
 import pytest
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, Slerp
 
 
 def bezier_thirds(t0, t1, y):
@@ -65,3 +65,137 @@ def test_convert_rotation_offsets_is_each_owner_alone():
     with pytest.raises(ok.InputError) as info:
         ok.convert_rotation(q, "quaternion", "fixed", offsets=offsets)
     assert (info.value.argument, info.value.index, info.value.owner) == ("values", 7, 2)
+
+
+def euler_scene(seed):
+    """Two owners of three fixed-xyz angle curves each, Bezier keys with general handles at
+    frames 1, 4, 9, 12 (turns up to ~170° between keys), times every quarter frame."""
+    rng = np.random.default_rng(seed)
+    frames = np.array([1.0, 4.0, 9.0, 12.0])
+    co, left, right = [], [], []
+    for _ in range(6):
+        values = rng.uniform(-2.5, 2.5, len(frames))
+        lt = rng.uniform(0.2, 0.9, len(frames))
+        rt = rng.uniform(0.2, 0.9, len(frames))
+        co.append(np.column_stack([frames, values]))
+        left.append(np.column_stack([frames - lt, values - rng.normal(size=len(frames)) * lt]))
+        right.append(np.column_stack([frames + rt, values + rng.normal(size=len(frames)) * rt]))
+    arrays = [np.concatenate(a).astype(np.float32) for a in (co, left, right)]
+    modes = np.full(6 * len(frames), 2, dtype=np.int32)
+    offsets = np.arange(0, 6 * len(frames) + 1, len(frames))
+    times = np.arange(1.0, 12.125, 0.25)
+    return arrays, modes, offsets, times
+
+
+def test_refine_source_samples_bounds_the_playback_against_scipy_slerp():
+    (co, left, right), modes, offsets, times = euler_scene(3)
+    budget = np.radians(0.01)
+    out = ok.refine_source_samples(
+        co,
+        left,
+        right,
+        modes,
+        offsets,
+        np.concatenate([times, times]),
+        [0, len(times), 2 * len(times)],
+        "fixed",
+        "xyz",
+        budget=budget,
+        min_interval=1.0 / 4096,
+    )
+    assert out.offsets.dtype == np.int64 and out.deviation.shape == (2,)
+    assert (out.deviation <= budget).all()
+    rng = np.random.default_rng(0)
+    for j in range(2):
+        refined = out.times[out.offsets[j] : out.offsets[j + 1]]
+        assert np.isin(times, refined).all() and (np.diff(refined) > 0).all()
+        probe = np.sort(rng.uniform(refined[0], refined[-1], 4000))
+
+        def played(t, j=j):
+            angles = np.column_stack(
+                [
+                    ok.evaluate_keyed_curves(
+                        co[offsets[c] : offsets[c + 1]],
+                        left[offsets[c] : offsets[c + 1]],
+                        right[offsets[c] : offsets[c + 1]],
+                        modes[offsets[c] : offsets[c + 1]],
+                        [0, offsets[c + 1] - offsets[c]],
+                        t,
+                        [0, len(t)],
+                    )
+                    for c in range(3 * j, 3 * j + 3)
+                ]
+            )
+            return Rotation.from_euler("xyz", angles)
+
+        reference = Slerp(refined, played(refined))(probe)
+        seen = (played(probe) * reference.inv()).magnitude().max()
+        assert seen <= out.deviation[j] + 1e-12
+        assert seen >= out.deviation[j] / 20  # the bound is not idle
+
+
+def test_refine_source_samples_errors_name_what_and_where():
+    (co, left, right), modes, offsets, times = euler_scene(1)
+    both = np.concatenate([times, times])
+    with pytest.raises(ok.InputError) as info:
+        ok.refine_source_samples(
+            co,
+            left,
+            right,
+            modes,
+            offsets,
+            both,
+            [0, len(both)],
+            "fixed",
+            budget=1e-3,
+            min_interval=0.01,
+        )
+    assert info.value.argument == "offsets" and "refine_source_samples" in str(info.value)
+    bad = both.copy()
+    bad[len(times) + 2] = bad[len(times) + 1]
+    with pytest.raises(ok.InputError) as info:
+        ok.refine_source_samples(
+            co,
+            left,
+            right,
+            modes,
+            offsets,
+            bad,
+            [0, len(times), len(bad)],
+            "fixed",
+            budget=1e-3,
+            min_interval=0.01,
+        )
+    assert (info.value.argument, info.value.index, info.value.owner) == (
+        "times",
+        len(times) + 2,
+        1,
+    )
+    with pytest.raises(ok.InputError) as info:
+        ok.refine_source_samples(
+            co,
+            left,
+            right,
+            modes,
+            offsets,
+            both,
+            [0, len(times), len(both)],
+            "fixed",
+            budget=0.0,
+            min_interval=0.01,
+        )
+    assert info.value.argument == "budget"
+    with pytest.raises(ok.InputError, match="held"):
+        ok.refine_source_samples(
+            co,
+            left,
+            right,
+            modes,
+            offsets,
+            both,
+            [0, len(times), len(both)],
+            "fixed",
+            held=[1, 0],
+            budget=1e-3,
+            min_interval=0.01,
+        )

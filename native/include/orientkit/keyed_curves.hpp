@@ -48,6 +48,43 @@ float evaluate_keyed_curve(const KeyedCurves& curves, std::size_t first, std::si
 std::vector<double> evaluate_keyed_curves(const KeyedCurves& curves, const double* times,
                                           const std::vector<std::size_t>& time_offsets);
 
+/// The sample times of many owners' keyed rotations, refined until the motion the curves play
+/// stays near the slerp of consecutive samples, and a bound of how far it departs.
+///
+/// Owner j's rotation is its C = channel_count(source) curves j·C .. j·C+C-1 of `curves` (its
+/// channels in the native layout of `source` and `order`, values.hpp), played as Blender plays
+/// them: every channel evaluated (evaluate_keyed_curve), quaternion channels normalised, the
+/// axis–angle axis normalised, Euler/fixed angles composed. Its sample times are rows
+/// time_offsets[j]:time_offsets[j+1] of `times` (strictly increasing). The reference between two
+/// consecutive samples is the shortest slerp of their orientations (fit.hpp's r(t)).
+///
+/// For every interval that does not start at a `held` sample (a stepped segment, which the fit
+/// does not measure), a rigorous bound (to double rounding; Blender's float32 arithmetic outside
+/// it, as in fit.hpp) of the largest rotation angle between the played rotation and the slerp
+/// over ALL times inside: from each channel's exact value range, first and second time
+/// derivative bounds on the piece of its segment (a Bezier segment's from its two cubics in the
+/// segment parameter: v' = y_u / x_u, v'' = (y_uu x_u − y_u x_uu) / x_u³), the three least of a
+/// zeroth-, first- and second-order bound of the chord between the two quaternions. Where the
+/// bound is above `budget` the interval is halved (the new sample the played rotation there),
+/// recursively down to `min_interval`. deviation[j] is the largest bound over owner j's
+/// intervals after refinement: at most `budget` unless an interval of min_interval could not
+/// reach it (the played rotation turns faster than that: a quaternion path through near-zero
+/// norm, a Bezier handle of zero duration). An interval that crosses a key of a channel is
+/// bounded by π; the times should include every key time in their range.
+struct SourceSamples {
+  std::vector<double> times;         // refined, strictly increasing per owner
+  std::vector<std::size_t> offsets;  // O + 1
+  std::vector<double> deviation;     // O: radians, <= π
+};
+
+/// Throws InputError: as evaluate_keyed_curves for the curves; "offsets" when the curves are not
+/// C per owner; "times" (at the row) for non-finite or non-increasing times or a zero quaternion
+/// played there; "budget" unless > 0; "min_interval" unless > 0 and finite.
+SourceSamples refine_source_samples(const KeyedCurves& curves, Representation source,
+                                    AxisOrder order, const double* times,
+                                    const std::vector<std::size_t>& time_offsets,
+                                    const uint8_t* held, double budget, double min_interval);
+
 /// convert_rotation (values.hpp) of many owners: owner j's rows are offsets[j]:offsets[j+1] of
 /// `values` (O + 1 offsets, as owners::check_offsets returns them), each owner continuous along
 /// its own rows only, exactly its one-owner call's; concatenated. Throws owners::owner_error.

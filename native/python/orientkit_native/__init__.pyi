@@ -341,7 +341,36 @@ def evaluate_keyed_curves(
     """Curve c's keys (rows offsets[c]:offsets[c+1]) evaluated as Blender's FCurve.evaluate at
     its times (rows time_offsets[c]:time_offsets[c+1]); (S,) float64."""
 
-def fit_keys(
+class SourceSamples:
+    """refine_source_samples' result: owner j's refined times are rows offsets[j]:offsets[j+1];
+    deviation (O,) radians."""
+
+    @property
+    def times(self) -> Array: ...
+    @property
+    def offsets(self) -> Array: ...
+    @property
+    def deviation(self) -> Array: ...
+
+def refine_source_samples(
+    co: ArrayLike,
+    handle_left: ArrayLike,
+    handle_right: ArrayLike,
+    interpolation: ArrayLike,
+    offsets: ArrayLike,
+    times: ArrayLike,
+    time_offsets: ArrayLike,
+    source: Representation,
+    order: Order = "xyz",
+    held: ArrayLike | None = None,
+    *,
+    budget: float,
+    min_interval: float,
+) -> SourceSamples:
+    """Owner j's sample times refined until the rotation its C curves play stays within
+    `budget` radians of the slerp of consecutive samples at every time; deviation (O,) bounds
+    that angle per owner."""
+
     times: ArrayLike,
     values: ArrayLike,
     representation: Representation = "quaternion",
