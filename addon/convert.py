@@ -37,6 +37,9 @@ class ConvertSummary(Summary):
 # the fewest BEZIER keys within it of the motion Blender plays, as the bake does
 # (bake.DEFAULT_TOLERANCE_DEG).
 DEFAULT_TOLERANCE_DEG = 0.1
+# The share of a conversion's tolerance the check times may depart from what Blender plays
+# (sampling.refine_samples); the fit gets the rest, so the two together stay within it.
+SOURCE_SHARE = 0.25
 
 
 @dataclass
@@ -51,6 +54,17 @@ class _ConvertRead:
     held: np.ndarray  # (S,) samples inside (or starting) a held segment
     samples_only: bool
     flips: bool  # quaternion keys checked for sign flips
+    deviation: float = 0.0  # radians: bound of the played motion's angle to the check times' slerp
+
+
+def _held(frames, union):
+    """Flags of the sample `frames` inside (or starting) a segment the keys hold: CONSTANT."""
+    keyed, stepped = union.frames, union.stepped
+    segment = np.clip(np.searchsorted(keyed, frames, side="right") - 1, 0, len(keyed) - 1)
+    held = np.zeros(len(frames), dtype=bool)
+    if len(stepped):
+        held = (segment < len(stepped)) & stepped[np.minimum(segment, len(stepped) - 1)]
+    return held
 
 
 def _read_convert(owner, fitted, summary, states):
@@ -77,7 +91,7 @@ def _read_convert(owner, fitted, summary, states):
         for i, (curve, read) in enumerate(zip(curves, reads, strict=True))
     ]
     union = sampling.union_keys([None if read is None else read.keys() for read in reads])
-    keyed, stepped = union.frames, union.stepped
+    keyed = union.frames
     samples_only = fitted and sampling.dense_keys(keyed)
     if samples_only:
         frames = keyed
@@ -86,13 +100,29 @@ def _read_convert(owner, fitted, summary, states):
         grid = np.arange(np.ceil(keyed[0]), np.floor(keyed[-1]) + spacing / 2, spacing)
         frames = np.union1d(grid, keyed)
         frames = frames[sampling.clear_of_keys(frames, keyed)]
-    # A sample inside (or starting) a held segment holds: CONSTANT.
-    segment = np.clip(np.searchsorted(keyed, frames, side="right") - 1, 0, len(keyed) - 1)
-    held = np.zeros(len(frames), dtype=bool)
-    if len(stepped):
-        held = (segment < len(stepped)) & stepped[np.minimum(segment, len(stepped) - 1)]
-    flips = channels.mode == "QUATERNION" and not samples_only
+    flips = channels.mode == "QUATERNION"
+    held = _held(frames, union)
     return _ConvertRead(owner, channels, triples, union, frames, held, samples_only, flips)
+
+
+def _refine(reads, tolerance):
+    """Each fitted owner's check times refined until Blender's playback of its keys stays within
+    SOURCE_SHARE of `tolerance` of their slerp (one native call per source mode); owners with
+    curves Blender evaluates itself (modifiers, other interpolations) keep theirs."""
+    by_source = {}
+    for read in reads:
+        if all(keys_ is None or keys_.native for _, keys_, _ in read.curves):
+            by_source.setdefault(read.channels.mode, []).append(read)
+    for source, group in by_source.items():
+        times, deviation = sampling.refine_samples(
+            source,
+            [read.curves for read in group],
+            [read.frames for read in group],
+            [read.held for read in group],
+            SOURCE_SHARE * tolerance,
+        )
+        for read, frames, bound in zip(group, times, deviation, strict=True):
+            read.frames, read.held, read.deviation = frames, _held(frames, read.union), float(bound)
 
 
 def plan_convert_rotation_mode(owners, options, summary=None):
@@ -101,15 +131,16 @@ def plan_convert_rotation_mode(owners, options, summary=None):
 
     Not options.fitted (tolerance 0): LINEAR keys at every frame of the keyed range and every
     key frame. Fitted (options.tolerance above 0, radians; default DEFAULT_TOLERANCE_DEG): the
-    fewest BEZIER keys within the tolerance of the original motion at every time: for keys an
-    animator set (sparse; original key frames kept) the motion Blender plays, sampled every
-    1/sampling.SUBFRAMES frame; for dense keys (sampling.dense_keys: motion capture, whose
-    per-channel in-betweens nobody keyed) the shortest path between the keys, as bake_rotation
-    takes it (only the range ends and stepped segments' ends stay keys). Segments the original
-    keys hold (CONSTANT) stay stepped. Owners without keys only change mode (Blender converts
-    the current value). Quaternion keys with sign flips (sampling.sign_flips) are converted as
-    Blender plays them, the long way round, with a warning in the summary, except dense keys
-    fitted, which take the shortest path.
+    fewest BEZIER keys within the tolerance, at every time, of the motion Blender plays (its
+    F-curves evaluated as it evaluates them, then normalised or composed): check times every
+    1/sampling.SUBFRAMES frame and at every key frame (for dense keys, sampling.dense_keys:
+    motion capture, the key frames), refined where the playback departs from their slerp by
+    more than SOURCE_SHARE of the tolerance (sampling.refine_samples), and fitted within the
+    rest. Original key frames stay keys (for dense keys only the range ends and stepped
+    segments' ends). Segments the original keys hold (CONSTANT) stay stepped. Owners without
+    keys only change mode (Blender converts the current value). Quaternion keys with sign
+    flips (sampling.sign_flips) are converted as Blender plays them, the long way round, with
+    a warning in the summary.
 
     One pass over all owners: every owner's keys are read (the only RNA work), every F-curve is
     sampled in one native call (sampling.sample_curves), the owners of one source mode are
@@ -121,6 +152,11 @@ def plan_convert_rotation_mode(owners, options, summary=None):
     states = {}
     found = [_read_convert(owner, fitted, summary, states) for owner in owners]
     reads = [read for read in found if isinstance(read, _ConvertRead)]
+    if fitted:
+        try:
+            _refine(reads, options.tolerance)
+        except ValueError as ex:
+            raise ValueError(sampling.owner_error(ex, reads)) from None
     # The samples, and for quaternion keys their values at the key frames (the sign flips).
     checked = [read for read in reads if read.flips]
     sampled = sampling.sample_curves(
@@ -199,20 +235,24 @@ def _target_plans(reads, converted, mode, dst, dst_order, options, summary):
             kept = sampling.at_times(read.frames, sampling.required_keys(read.union, "RELEASE"))
         required.append(kept)
         constant.append(read.held & on_key)
+    # The fit's share: the tolerance less the largest departure of the check times' slerp from
+    # the playback (at most SOURCE_SHARE of it where the refinement reached it).
+    deviation = np.array([read.deviation for read in reads])
+    spent = min(SOURCE_SHARE * options.tolerance, float(deviation.max()))
     try:
         fit, modes = sampling.fit(
             np.concatenate([read.frames for read in reads]),
             np.concatenate(converted),
             dst,
             dst_order,
-            options.tolerance,
+            options.tolerance - spent,
             np.concatenate(required),
             np.concatenate(constant),
             offsets=sampling.row_offsets([len(read.frames) for read in reads]),
         )
     except ValueError as ex:
         raise ValueError(sampling.owner_error(ex, reads)) from None
-    error = float(np.degrees(np.max(fit.max_error)))
+    error = float(np.degrees(np.max(fit.max_error + deviation)))
     summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
     values = sampling.from_native(mode, fit.values)
     left = sampling.from_native(mode, fit.handle_left)

@@ -11,6 +11,9 @@ from . import fcurves, keys
 from .native import orientkit_native
 
 SUBFRAMES = 4  # check times per frame of a bake or conversion with a tolerance
+# The shortest interval refine_samples halves the check times down to (frames; exact in float32
+# below frame 4096).
+MIN_SOURCE_INTERVAL = 1.0 / 4096
 
 
 def sign_flips(quats):
@@ -147,6 +150,43 @@ def sample_curves(owners_curves, owners_frames):
     for (j, i, _), start, end in zip(native, offsets[:-1], offsets[1:], strict=True):
         results[j][:, i] = values[start:end]
     return results
+
+
+def refine_samples(mode, owners_curves, owners_frames, owners_held, budget):
+    """The check times of many owners of one rotation mode refined until the rotation their
+    F-curves play stays within `budget` radians of the slerp of consecutive check times at
+    every time (orientkit_native.refine_source_samples, one call): owners_curves[j] as
+    sample_curves takes them (every curve CurveKeys.native), owners_frames[j] its sorted check
+    times (every key frame among them), owners_held[j] its flags of the samples that start a
+    held segment (not refined). Returns per owner the refined times and the bound of the angle
+    between the motion Blender plays and the slerp of those times (radians)."""
+    columns = representation(mode)[2] or range(len(owners_curves[0]))
+    curves = []
+    for channels, frames in zip(owners_curves, owners_frames, strict=True):
+        for i in columns:
+            fcurve, read, held = channels[i]
+            if read is None:  # no F-curve: the value it holds, one CONSTANT key
+                co = np.array([[frames[0], held]], dtype=np.float32)
+                read = keys.CurveKeys(co, co, co, np.zeros(1, dtype=np.int32), True)
+            curves.append(read)
+    rep, order, _ = representation(mode)
+    result = orientkit_native.refine_source_samples(
+        np.concatenate([r.co for r in curves]),
+        np.concatenate([r.handle_left for r in curves]),
+        np.concatenate([r.handle_right for r in curves]),
+        np.concatenate([r.interpolation for r in curves]),
+        row_offsets([len(r.interpolation) for r in curves]),
+        np.concatenate(owners_frames),
+        row_offsets([len(frames) for frames in owners_frames]),
+        rep,
+        order,
+        np.concatenate(owners_held),
+        budget=budget,
+        min_interval=MIN_SOURCE_INTERVAL,
+    )
+    off = result.offsets
+    times = [result.times[off[j] : off[j + 1]] for j in range(len(owners_frames))]
+    return times, result.deviation
 
 
 def owner_error(ex, reads):

@@ -1,0 +1,124 @@
+"""convert_rotation_mode's tolerance held at every time against the motion Blender played before
+the conversion: keyed scenes (an animator's BEZIER keys with large steps between them, fast
+random motion, quaternion sign flips, motion-capture keys at every frame) converted at 0.1° and
+0.01°, then the old and new F-curves, each evaluated by Blender, compared at 1500 random
+sub-frame times per owner that no code samples on (the conversion checks quarter frames and the
+midpoints it inserts, all dyadic fractions of a frame)."""
+
+import math
+import unittest
+
+import blender_helpers as base
+import bpy
+import numpy as np
+
+# What Blender plays may exceed the bound by its own float32 arithmetic, which the bound leaves
+# out (native/include/orientkit/fit.hpp): the cubics' evaluation (~1e-5°) and the Bezier
+# parameter solved to float32's time spacing (4e-6 frames below frame 64, times up to ~100° a
+# frame here: 4e-4°).
+FLOAT32_EVAL_DEG = 5e-4
+TOLERANCES_DEG = (0.1, 0.01)
+
+
+def random_times(rng, first, last, n=1500):
+    """Times between first and last: f + 0.1234567 at every frame f and random offsets."""
+    frames = np.arange(first, last)
+    return np.sort(np.concatenate([frames + 0.1234567, rng.uniform(first, last, n - len(frames))]))
+
+
+def animator_keys(rng, mode, n_keys=9):
+    """Key frames with steps of 1 to 9 frames and random values in Blender's layout for `mode`
+    (turns of up to 180° between keys; quaternion signs random, so some keys flip)."""
+    frames = np.cumsum(np.concatenate([[1.0], rng.integers(1, 10, n_keys - 1)]))
+    if mode == "QUATERNION":
+        q = rng.normal(size=(n_keys, 4))
+        return frames, q / np.linalg.norm(q, axis=1, keepdims=True)
+    return frames, rng.uniform(-3.0, 3.0, size=(n_keys, 3))
+
+
+def capture_keys(rng, n_keys=60):
+    """A key every frame: a quaternion walk of ~6° a frame with three sign flips."""
+    frames = np.arange(1.0, n_keys + 1.0)
+    q = np.cumsum(rng.normal(scale=0.05, size=(n_keys, 4)), axis=0) + [1.0, 0.0, 0.0, 0.0]
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    for at in (15, 31, 47):
+        q[at:] *= -1.0
+    return frames, q
+
+
+class TestConvertBetweenFrames(base.OperatorTestCase):
+    def convert_and_measure(self, owners, target, tolerance_deg, rng):
+        """Converts the selected owners ({name: (object, mode, first, last)}) to `target`;
+        returns the largest angle (degrees) to the old playback and the reported bound."""
+        times = {
+            name: random_times(rng, first, last) for name, (_, _, first, last) in owners.items()
+        }
+        before = {
+            name: base.blender_quats(mode, self.evaluated(obj, times[name]))
+            for name, (obj, mode, _, _) in owners.items()
+        }
+        result, reports = self.run_op(
+            bpy.ops.orientkit.convert_rotation_mode,
+            mode=target,
+            tolerance=math.radians(tolerance_deg),
+        )
+        self.assertEqual(result, {"FINISHED"}, reports)
+        worst = 0.0
+        for name, (obj, _, _, _) in owners.items():
+            self.assertEqual(obj.rotation_mode, target)
+            after = base.blender_quats(target, self.evaluated(obj, times[name]))
+            worst = max(worst, float(np.degrees(base.quat_angle(after, before[name]).max())))
+        return worst, reports
+
+    def check(self, make_owners, target):
+        for tolerance in TOLERANCES_DEG:
+            with self.subTest(tolerance=tolerance):
+                base.suite.fresh_file()
+                rng = np.random.default_rng(25)
+                owners = make_owners(rng)
+                worst, reports = self.convert_and_measure(owners, target, tolerance, rng)
+                print(f"test_convert_between: {target} at {tolerance}°: {worst:.6f}° off")
+                self.assertLessEqual(worst, tolerance + FLOAT32_EVAL_DEG)
+
+    def test_quaternion_keys_with_large_steps_and_flips_to_euler(self):
+        def owners(rng):
+            out = {}
+            for j in range(4):
+                frames, values = animator_keys(rng, "QUATERNION")
+                obj = self.keyed_object(f"Q{j}", "QUATERNION", frames, values)
+                out[obj.name] = (obj, "QUATERNION", frames[0], frames[-1])
+            return out
+
+        self.check(owners, "XYZ")
+
+    def test_euler_keys_with_fast_random_motion_to_quaternion(self):
+        def owners(rng):
+            out = {}
+            for j, mode in enumerate(("XYZ", "ZXY", "YZX")):
+                frames, values = animator_keys(rng, mode)
+                obj = self.keyed_object(f"E{j}", mode, frames, values)
+                out[obj.name] = (obj, mode, frames[0], frames[-1])
+            return out
+
+        self.check(owners, "QUATERNION")
+
+    def test_linear_and_constant_keys_to_axis_angle(self):
+        def owners(rng):
+            frames, values = animator_keys(rng, "QUATERNION")
+            modes = rng.choice(["LINEAR", "BEZIER", "CONSTANT"], size=len(frames))
+            obj = self.keyed_object("Mixed", "QUATERNION", frames, values, interpolation=modes)
+            return {obj.name: (obj, "QUATERNION", frames[0], frames[-1])}
+
+        self.check(owners, "AXIS_ANGLE")
+
+    def test_capture_keys_with_sign_flips_follow_the_playback(self):
+        def owners(rng):
+            frames, values = capture_keys(rng)
+            obj = self.keyed_object("Capture", "QUATERNION", frames, values)
+            return {obj.name: (obj, "QUATERNION", frames[0], frames[-1])}
+
+        self.check(owners, "XYZ")
+
+
+if __name__ == "__main__":
+    unittest.main()
