@@ -100,18 +100,21 @@ def _read_convert(owner, fitted, summary, states):
         grid = np.arange(np.ceil(keyed[0]), np.floor(keyed[-1]) + spacing / 2, spacing)
         frames = np.union1d(grid, keyed)
         frames = frames[sampling.clear_of_keys(frames, keyed)]
-    flips = channels.mode == "QUATERNION"
+    flips = channels.mode == "QUATERNION" and not samples_only
     held = _held(frames, union)
     return _ConvertRead(owner, channels, triples, union, frames, held, samples_only, flips)
 
 
 def _refine(reads, tolerance):
     """Each fitted owner's check times refined until Blender's playback of its keys stays within
-    SOURCE_SHARE of `tolerance` of their slerp (one native call per source mode); owners with
-    curves Blender evaluates itself (modifiers, other interpolations) keep theirs."""
+    SOURCE_SHARE of `tolerance` of their slerp (one native call per source mode). Dense keys
+    (their reference is the shortest path between the keys) and owners with curves Blender
+    evaluates itself (modifiers, other interpolations) keep theirs."""
     by_source = {}
     for read in reads:
-        if all(keys_ is None or keys_.native for _, keys_, _ in read.curves):
+        if not read.samples_only and all(
+            keys_ is None or keys_.native for _, keys_, _ in read.curves
+        ):
             by_source.setdefault(read.channels.mode, []).append(read)
     for source, group in by_source.items():
         times, deviation = sampling.refine_samples(
@@ -131,16 +134,18 @@ def plan_convert_rotation_mode(owners, options, summary=None):
 
     Not options.fitted (tolerance 0): LINEAR keys at every frame of the keyed range and every
     key frame. Fitted (options.tolerance above 0, radians; default DEFAULT_TOLERANCE_DEG): the
-    fewest BEZIER keys within the tolerance, at every time, of the motion Blender plays (its
-    F-curves evaluated as it evaluates them, then normalised or composed): check times every
-    1/sampling.SUBFRAMES frame and at every key frame (for dense keys, sampling.dense_keys:
-    motion capture, the key frames), refined where the playback departs from their slerp by
-    more than SOURCE_SHARE of the tolerance (sampling.refine_samples), and fitted within the
-    rest. Original key frames stay keys (for dense keys only the range ends and stepped
-    segments' ends). Segments the original keys hold (CONSTANT) stay stepped. Owners without
-    keys only change mode (Blender converts the current value). Quaternion keys with sign
-    flips (sampling.sign_flips) are converted as Blender plays them, the long way round, with
-    a warning in the summary.
+    fewest BEZIER keys within the tolerance, at every time, of the original motion: for keys an
+    animator set (sparse; original key frames kept) the motion Blender plays (its F-curves
+    evaluated as it evaluates them, then normalised or composed), checked every
+    1/sampling.SUBFRAMES frame and where the playback departs from the slerp of those check
+    times by more than SOURCE_SHARE of the tolerance in between (sampling.refine_samples), and
+    fitted within the rest; for dense keys (sampling.dense_keys: motion capture, whose
+    per-channel in-betweens nobody keyed) the shortest path between the keys, as bake_rotation
+    takes it (only the range ends and stepped segments' ends stay keys). Segments the original
+    keys hold (CONSTANT) stay stepped. Owners without keys only change mode (Blender converts
+    the current value). Quaternion keys with sign flips (sampling.sign_flips) are converted as
+    Blender plays them, the long way round, with a warning in the summary, except dense keys
+    fitted, which take the shortest path.
 
     One pass over all owners: every owner's keys are read (the only RNA work), every F-curve is
     sampled in one native call (sampling.sample_curves), the owners of one source mode are

@@ -448,32 +448,13 @@ double norm_of(const ChannelPiece* p, std::size_t from, std::size_t to, double C
   return std::sqrt(s);
 }
 
-/// The bound of the largest rotation angle between the rotation the pieces play on an interval
-/// of duration `delta` and the shortest slerp from s0 to s1 (unit quaternions, the samples at
-/// its ends), in [0, π].
-double interval_bound(Representation r, AxisOrder o, const ChannelPiece* p, std::size_t channels,
-                      const Quat<double>& s0, const Quat<double>& s1, double delta) {
-  for (std::size_t i = 0; i < channels; ++i) {
-    if (!p[i].bounded) return kPi;
-  }
-  double va[kMaxChannels], vb[kMaxChannels];
-  for (std::size_t i = 0; i < channels; ++i) {
-    va[i] = p[i].a;
-    vb[i] = p[i].b;
-  }
-  Quat<double> qa = played_quat(r, o, va), qb = played_quat(r, o, vb);
-  if (qa.squaredNorm() == 0.0 || qb.squaredNorm() == 0.0) return kPi;
-  if (qa.dot(s0) < 0.0) {
-    qa = -qa;
-    qb = -qb;
-  }
-  const double dot = s0.dot(s1);
-  const Quat<double> s1p = dot < 0.0 ? Quat<double>(-s1) : s1;
-  const double d0 = (qa - s0).norm(), d1 = (qb - s1p).norm();
-  const double phi = std::acos(std::min(1.0, std::fabs(dot)));  // the slerp's quaternion angle
-  const double omega = phi / delta;
-  // sup |q'|, sup |q''| of the played unit quaternion q(t) and sup |q(t) − q(t0)| (reach).
-  double q1 = kInf, q2 = kInf, reach = 2.0;
+/// sup |q'|, sup |q''| of the unit quaternion the pieces play (q1, q2) and sup |q(t) − q(t0)|
+/// (reach; va: the values at t0); infinite where a normalised norm may reach zero.
+void played_motion(Representation r, const ChannelPiece* p, const double* va, double& q1,
+                   double& q2, double& reach) {
+  q1 = kInf;
+  q2 = kInf;
+  reach = 2.0;
   switch (r) {
     case Representation::quaternion: {
       const double n = box_distance(p, 0, 4);
@@ -518,6 +499,34 @@ double interval_bound(Representation r, AxisOrder o, const ChannelPiece* p, std:
       break;
     }
   }
+}
+
+/// The bound of the largest rotation angle between the rotation the pieces play on an interval
+/// of duration `delta` and the shortest slerp from s0 to s1 (unit quaternions, the samples at
+/// its ends), in [0, π].
+double interval_bound(Representation r, AxisOrder o, const ChannelPiece* p, std::size_t channels,
+                      const Quat<double>& s0, const Quat<double>& s1, double delta) {
+  for (std::size_t i = 0; i < channels; ++i) {
+    if (!p[i].bounded) return kPi;
+  }
+  double va[kMaxChannels], vb[kMaxChannels];
+  for (std::size_t i = 0; i < channels; ++i) {
+    va[i] = p[i].a;
+    vb[i] = p[i].b;
+  }
+  Quat<double> qa = played_quat(r, o, va), qb = played_quat(r, o, vb);
+  if (qa.squaredNorm() == 0.0 || qb.squaredNorm() == 0.0) return kPi;
+  if (qa.dot(s0) < 0.0) {
+    qa = -qa;
+    qb = -qb;
+  }
+  const double dot = s0.dot(s1);
+  const Quat<double> s1p = dot < 0.0 ? Quat<double>(-s1) : s1;
+  const double d0 = (qa - s0).norm(), d1 = (qb - s1p).norm();
+  const double phi = std::acos(std::min(1.0, std::fabs(dot)));  // the slerp's quaternion angle
+  const double omega = phi / delta;
+  double q1, q2, reach;
+  played_motion(r, p, va, q1, q2, reach);
   // The chord |q(t) − slerp(t)|: zeroth order (reach of both), first order (speeds from either
   // end), second order (end values and accelerations: δ²/8 sup|f''| off the chord of the ends).
   const double b0 = reach + d0 + 2.0 * std::sin(phi / 2.0);
@@ -527,6 +536,58 @@ double interval_bound(Representation r, AxisOrder o, const ChannelPiece* p, std:
   if (!(chord < std::sqrt(2.0))) return kPi;
   return std::min(kPi, 4.0 * std::asin(chord / 2.0));
 }
+
+/// interval_bound from the pieces of whole segments containing the interval (looser: their
+/// speeds are over the whole segment) and the samples alone: the played rotation passes through
+/// the samples (to Blender's float32 evaluation, outside the bound as in fit.hpp), so only the
+/// second-order term remains. kPi when a piece is unbounded.
+double segment_bound(Representation r, const ChannelPiece* p, std::size_t channels,
+                     const Quat<double>& s0, const Quat<double>& s1, double delta) {
+  double va[kMaxChannels];
+  for (std::size_t i = 0; i < channels; ++i) {
+    if (!p[i].bounded) return kPi;
+    va[i] = p[i].a;
+  }
+  double q1, q2, reach;
+  played_motion(r, p, va, q1, q2, reach);
+  const double phi = std::acos(std::min(1.0, std::fabs(s0.dot(s1))));
+  const double omega = phi / delta;
+  const double chord = delta * delta / 8.0 * (q2 + omega * omega);
+  if (!(chord < std::sqrt(2.0))) return kPi;
+  return std::min(kPi, 4.0 * std::asin(chord / 2.0));
+}
+
+/// One channel's pieces over each of its whole segments, and a cursor to the segment of an
+/// interval (intervals visited in increasing time).
+struct SegmentCursor {
+  std::vector<ChannelPiece> pieces;  // segment k: keys first + k, first + k + 1
+  std::size_t first = 0, last = 0, k = 0;
+
+  void reset(const KeyedCurves& c, std::size_t first_row, std::size_t last_row) {
+    first = first_row;
+    last = last_row;
+    k = 0;
+    pieces.clear();
+    for (std::size_t i = first; i + 1 < last; ++i) {
+      const double t0 = c.co[2 * i], t1 = c.co[2 * (i + 1)];
+      pieces.push_back(t1 > t0 ? channel_piece(c, first, last, t0, t1)
+                               : constant_piece(c.co[2 * i + 1]));
+    }
+  }
+  /// The piece of the segment holding [t0, t1] (constant outside the keys; unbounded when the
+  /// interval crosses a key).
+  ChannelPiece at(const KeyedCurves& c, double t0, double t1) {
+    const float f0 = static_cast<float>(t0), f1 = static_cast<float>(t1);
+    if (f1 <= c.co[2 * first]) return constant_piece(c.co[2 * first + 1]);
+    if (f0 >= c.co[2 * (last - 1)]) return constant_piece(c.co[2 * (last - 1) + 1]);
+    ChannelPiece crossing;
+    crossing.bounded = false;
+    if (f0 < c.co[2 * first]) return crossing;
+    while (first + k + 2 < last && c.co[2 * (first + k + 1)] <= f0) ++k;
+    if (c.co[2 * (first + k + 1)] < f1) return crossing;
+    return pieces[k];
+  }
+};
 
 }  // namespace
 
@@ -549,6 +610,7 @@ SourceSamples refine_source_samples(const KeyedCurves& curves, Representation so
   }
   SourceSamples out;
   out.offsets.push_back(0);
+  std::vector<SegmentCursor> cursors(channels);
   out.deviation.assign(owners, 0.0);
   owners::for_each_owner(
       owners,
@@ -576,6 +638,7 @@ SourceSamples refine_source_samples(const KeyedCurves& curves, Representation so
         }
         double& deviation = out.deviation[j];
         ChannelPiece pieces[kMaxChannels];
+        for (std::size_t c = 0; c < channels; ++c) cursors[c].reset(curves, rows[c], rows[c + 1]);
         // Depth-first halving of one interval: (t, q) at its ends on a stack.
         struct End {
           double t;
@@ -587,6 +650,18 @@ SourceSamples refine_source_samples(const KeyedCurves& curves, Representation so
         for (std::size_t i = begin; i + 1 < end; ++i) {
           const Quat<double> q_next = played(times[i + 1], i + 1);
           if (held != nullptr && held[i]) {
+            out.times.push_back(times[i + 1]);
+            q_prev = q_next;
+            continue;
+          }
+          // Most intervals pass on their segments' bounds alone, without solving for them.
+          for (std::size_t c = 0; c < channels; ++c) {
+            pieces[c] = cursors[c].at(curves, times[i], times[i + 1]);
+          }
+          const double cheap =
+              segment_bound(source, pieces, channels, q_prev, q_next, times[i + 1] - times[i]);
+          if (cheap <= budget) {
+            deviation = std::max(deviation, cheap);
             out.times.push_back(times[i + 1]);
             q_prev = q_next;
             continue;

@@ -1,6 +1,7 @@
 """convert_rotation_mode's tolerance held at every time against the motion Blender played before
 the conversion: keyed scenes (an animator's BEZIER keys with large steps between them, fast
-random motion, quaternion sign flips, motion-capture keys at every frame) converted at 0.1° and
+random motion, quaternion sign flips, LINEAR capture-like keys at almost every frame) converted
+at 0.1° and
 0.01°, then the old and new F-curves, each evaluated by Blender, compared at 1500 random
 sub-frame times per owner that no code samples on (the conversion checks quarter frames and the
 midpoints it inserts, all dyadic fractions of a frame)."""
@@ -36,10 +37,12 @@ def animator_keys(rng, mode, n_keys=9):
     return frames, rng.uniform(-3.0, 3.0, size=(n_keys, 3))
 
 
-def capture_keys(rng, n_keys=60):
-    """A key every frame: a quaternion walk of ~6° a frame with three sign flips."""
-    frames = np.arange(1.0, n_keys + 1.0)
-    q = np.cumsum(rng.normal(scale=0.05, size=(n_keys, 4)), axis=0) + [1.0, 0.0, 0.0, 0.0]
+def capture_keys(rng, n_frames=60):
+    """LINEAR keys of a quaternion walk of ~6° a frame with three sign flips, at every frame but
+    three (sparse by sampling.dense_keys, as the capture fr2_desk_orb is: the conversion follows
+    Blender's playback, which passes near zero norm across a flip and turns fast there)."""
+    frames = np.delete(np.arange(1.0, n_frames + 1.0), [9, 26, 40])
+    q = np.cumsum(rng.normal(scale=0.05, size=(len(frames), 4)), axis=0) + [1.0, 0.0, 0.0, 0.0]
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     for at in (15, 31, 47):
         q[at:] *= -1.0
@@ -114,7 +117,8 @@ class TestConvertBetweenFrames(base.OperatorTestCase):
     def test_capture_keys_with_sign_flips_follow_the_playback(self):
         def owners(rng):
             frames, values = capture_keys(rng)
-            obj = self.keyed_object("Capture", "QUATERNION", frames, values)
+            linear = ["LINEAR"] * len(frames)
+            obj = self.keyed_object("Capture", "QUATERNION", frames, values, interpolation=linear)
             return {obj.name: (obj, "QUATERNION", frames[0], frames[-1])}
 
         self.check(owners, "XYZ")

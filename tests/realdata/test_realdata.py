@@ -161,6 +161,15 @@ def test_convert_tolerance_holds_at_every_time(clip):
     assert worst(m) <= 0.1 + FLOAT32_MARGIN_DEG, where(m)
 
 
+@pytest.mark.parametrize("clip", SPARSE_CLIPS)
+def test_convert_tolerance_holds_against_the_playback_at_every_time(clip):
+    # Keys less than once a frame are an animator's to the conversion: it keeps the motion
+    # Blender played before it ran ("to playback"), sign flips' fast turns near zero norm
+    # included, within its tolerance at every time measured.
+    m = variant(clip, "ok_convert_tol_0.1")
+    assert max(m["at_samples"], m["played_between"]) <= 0.1 + FLOAT32_MARGIN_DEG, where(m)
+
+
 @pytest.mark.parametrize("clip", CLIPS)
 def test_convert_keeps_the_samples(clip):
     # Tolerance 0 writes a key on every sample frame: exact there up to float32.
