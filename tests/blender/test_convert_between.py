@@ -7,6 +7,7 @@ sub-frame times per owner that no code samples on (the conversion checks quarter
 midpoints it inserts, all dyadic fractions of a frame)."""
 
 import math
+import re
 import unittest
 
 import blender_helpers as base
@@ -52,7 +53,7 @@ def capture_keys(rng, n_frames=60):
 class TestConvertBetweenFrames(base.OperatorTestCase):
     def convert_and_measure(self, owners, target, tolerance_deg, rng):
         """Converts the selected owners ({name: (object, mode, first, last)}) to `target`;
-        returns the largest angle (degrees) to the old playback and the reported bound."""
+        returns per owner (times, angles to the old playback in degrees) and the reports."""
         times = {
             name: random_times(rng, first, last) for name, (_, _, first, last) in owners.items()
         }
@@ -66,22 +67,46 @@ class TestConvertBetweenFrames(base.OperatorTestCase):
             tolerance=math.radians(tolerance_deg),
         )
         self.assertEqual(result, {"FINISHED"}, reports)
-        worst = 0.0
+        angles = {}
         for name, (obj, _, _, _) in owners.items():
             self.assertEqual(obj.rotation_mode, target)
             after = base.blender_quats(target, self.evaluated(obj, times[name]))
-            worst = max(worst, float(np.degrees(base.quat_angle(after, before[name]).max())))
-        return worst, reports
+            angles[name] = (times[name], np.degrees(base.quat_angle(after, before[name])))
+        return angles, reports
 
-    def check(self, make_owners, target):
+    def reported_bound(self, reports):
+        """The largest error (degrees) the conversion's report states."""
+        found = [re.search(r"largest error ([0-9.e+-]+)°", m) for _, m in reports]
+        found = [float(m.group(1)) for m in found if m]
+        self.assertTrue(found, reports)
+        return max(found)
+
+    def check(self, make_owners, target, flips=None):
+        """Every owner within the tolerance of the old playback at the random times; `flips`:
+        (start, end) frame intervals where the playback turns faster than keys 0.01 frame apart
+        can follow, held to the bound the report states instead."""
         for tolerance in TOLERANCES_DEG:
             with self.subTest(tolerance=tolerance):
                 base.suite.fresh_file()
                 rng = np.random.default_rng(25)
                 owners = make_owners(rng)
-                worst, reports = self.convert_and_measure(owners, target, tolerance, rng)
-                print(f"test_convert_between: {target} at {tolerance}°: {worst:.6f}° off")
+                angles, reports = self.convert_and_measure(owners, target, tolerance, rng)
+                bound = self.reported_bound(reports)
+                worst = worst_flip = 0.0
+                for times, angle in angles.values():
+                    inside = np.zeros(len(times), dtype=bool)
+                    for start, end in flips or ():
+                        inside |= (times > start) & (times < end)
+                    worst = max(worst, float(angle[~inside].max()))
+                    worst_flip = max(worst_flip, float(angle[inside].max(initial=0.0)))
+                print(
+                    f"test_convert_between: {target} at {tolerance}°: {worst:.6f}° off "
+                    f"(across flips {worst_flip:.4f}°, reported {bound:.4g}°)"
+                )
                 self.assertLessEqual(worst, tolerance + FLOAT32_EVAL_DEG)
+                self.assertLessEqual(max(worst, worst_flip), bound + FLOAT32_EVAL_DEG)
+                if not flips:
+                    self.assertLessEqual(bound, tolerance + FLOAT32_EVAL_DEG)
 
     def test_quaternion_keys_with_large_steps_and_flips_to_euler(self):
         def owners(rng):
@@ -121,7 +146,10 @@ class TestConvertBetweenFrames(base.OperatorTestCase):
             obj = self.keyed_object("Capture", "QUATERNION", frames, values, interpolation=linear)
             return {obj.name: (obj, "QUATERNION", frames[0], frames[-1])}
 
-        self.check(owners, "XYZ")
+        frames = capture_keys(np.random.default_rng(25))[0]
+        # Across a flip the channels pass near zero norm: Blender's normalised playback turns
+        # about 360° within a few hundredths of a frame there.
+        self.check(owners, "XYZ", flips=[(frames[at - 1], frames[at]) for at in (15, 31, 47)])
 
 
 if __name__ == "__main__":
