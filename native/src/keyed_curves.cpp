@@ -584,7 +584,13 @@ struct SegmentCursor {
     crossing.bounded = false;
     if (f0 < c.co[2 * first]) return crossing;
     while (first + k + 2 < last && c.co[2 * (first + k + 1)] <= f0) ++k;
-    if (c.co[2 * (first + k + 1)] < f1) return crossing;
+    const float end = c.co[2 * (first + k + 1)], next = c.co[2 * (first + k + 1) + 1];
+    if (end < f1) return crossing;
+    // An interval ending at the next key where the segment does not reach its value (a held
+    // segment that jumps): the sample there is off the segment, which only interval_bound sees.
+    if (end <= f1 && std::fabs(pieces[k].b - next) > 1e-6 * (1.0 + std::fabs(next))) {
+      return crossing;
+    }
     return pieces[k];
   }
 };

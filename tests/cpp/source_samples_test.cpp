@@ -213,6 +213,24 @@ TEST(RefineSourceSamples, HeldIntervalsAreKeptAsGiven) {
   EXPECT_EQ(out.deviation[0], 0.0);
 }
 
+TEST(RefineSourceSamples, AChannelThatJumpsAtAKeyIsBoundedByTheJump) {
+  // Channel x holds (CONSTANT) and jumps at frame 5 while y and z move on (LINEAR): the
+  // interval ending at frame 5 is not held, and its samples' slerp departs from the playback.
+  std::mt19937 rng(5);
+  Curves c;
+  c.add({1.0f, 5.0f, 9.0f}, {0.0f, 1.0f, 1.0f}, 0, rng);
+  c.add({1.0f, 5.0f, 9.0f}, {0.0f, 0.5f, 1.0f}, 1, rng);
+  c.add({1.0f, 5.0f, 9.0f}, {0.0f, -0.5f, 0.2f}, 1, rng);
+  std::vector<double> t;
+  for (double x = 1.0; x <= 9.0; x += 0.25) t.push_back(x);
+  const AxisOrder o{{0, 1, 2}};
+  const SourceSamples out = refine_source_samples(c.view(), Representation::fixed, o, t.data(),
+                                                  {0, t.size()}, nullptr, 1e-4, 1.0 / 4096);
+  const double seen = measured(c.view(), Representation::fixed, o, out, 0);
+  EXPECT_GT(seen, 0.1);  // the jump of 1 rad shows inside the last interval before frame 5
+  EXPECT_LE(seen, out.deviation[0]);
+}
+
 TEST(RefineSourceSamples, Errors) {
   std::mt19937 rng(3);
   Curves c;
