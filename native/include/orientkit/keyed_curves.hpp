@@ -61,7 +61,9 @@ std::vector<double> evaluate_keyed_curves(const KeyedCurves& curves, const doubl
 /// For every interval that does not start at a `held` sample (a stepped segment, which the fit
 /// does not measure), a rigorous bound (to double rounding; Blender's float32 arithmetic outside
 /// it, as in fit.hpp) of the largest rotation angle between the played rotation and the slerp
-/// over ALL times inside: from each channel's exact value range, first and second time
+/// over ALL times inside (but within 0.0001 of a key, where Blender gives the key's value: that
+/// much motion is outside the bound, as float32 time rounding is in fit.hpp): from each
+/// channel's exact value range, first and second time
 /// derivative bounds on the piece of its segment (a Bezier segment's from its two cubics in the
 /// segment parameter: v' = y_u / x_u, v'' = (y_uu x_u − y_u x_uu) / x_u³), the three least of a
 /// zeroth-, first- and second-order bound of the chord between the two quaternions. Where the
