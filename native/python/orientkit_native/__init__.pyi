@@ -371,6 +371,7 @@ def refine_source_samples(
     `budget` radians of the slerp of consecutive samples at every time; deviation (O,) bounds
     that angle per owner."""
 
+def fit_keys(
     times: ArrayLike,
     values: ArrayLike,
     representation: Representation = "quaternion",
