@@ -1,12 +1,22 @@
 cmake_minimum_required(VERSION 3.18)
-# The version has one source, blender_manifest.toml; bl_info in addon/__init__.py is checked
-# against it by tools/package.py, and the wheel's metadata reads it (pyproject.toml).
-file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/blender_manifest.toml" ORIENTKIT_VERSION_LINE
-     REGEX "^version *= *\"[0-9]+\\.[0-9]+\\.[0-9]+\"")
-string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" ORIENTKIT_VERSION "${ORIENTKIT_VERSION_LINE}")
-if(NOT ORIENTKIT_VERSION)
-  message(FATAL_ERROR "blender_manifest.toml has no version = \"X.Y.Z\" line")
+# The version has one source, blender_manifest.toml, and one reader, tools/version.py (any
+# Python 3: the one the build was given, Python_EXECUTABLE, else python3 on the PATH); bl_info in
+# addon/__init__.py is checked against it by tools/package.py.
+if(DEFINED Python_EXECUTABLE)
+  set(ORIENTKIT_VERSION_PYTHON "${Python_EXECUTABLE}")
+else()
+  find_program(ORIENTKIT_VERSION_PYTHON NAMES python3 python REQUIRED)
 endif()
+execute_process(
+  COMMAND "${ORIENTKIT_VERSION_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/tools/version.py"
+  OUTPUT_VARIABLE ORIENTKIT_VERSION
+  OUTPUT_STRIP_TRAILING_WHITESPACE
+  RESULT_VARIABLE ORIENTKIT_VERSION_RESULT)
+if(NOT ORIENTKIT_VERSION_RESULT EQUAL 0 OR NOT ORIENTKIT_VERSION MATCHES "^[0-9]+\\.[0-9]+\\.[0-9]+$")
+  message(FATAL_ERROR "tools/version.py gave no version X.Y.Z (${ORIENTKIT_VERSION})")
+endif()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             "${CMAKE_CURRENT_SOURCE_DIR}/blender_manifest.toml")
 project(orientkit VERSION ${ORIENTKIT_VERSION} LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)

@@ -28,13 +28,15 @@ replaced atomically. Standard library only, Python 3.11+.
 """
 
 import argparse
-import ast
 import os
 import re
 import sys
 import tomllib
 import zipfile
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # tools/version.py, the version's reader
+import version as VERSION  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 ADDON_DIR = ROOT / "addon"
@@ -73,17 +75,14 @@ class PackageError(Exception):
 
 def manifest_version_and_id():
     manifest = tomllib.loads(MANIFEST.read_text(encoding="utf-8"))
-    return manifest["version"], manifest["id"]
+    return VERSION.version(MANIFEST), manifest["id"]
 
 
 def bl_info_version():
-    tree = ast.parse((ADDON_DIR / "__init__.py").read_text(encoding="utf-8"))
-    for node in tree.body:
-        if isinstance(node, ast.Assign) and any(
-            isinstance(t, ast.Name) and t.id == "bl_info" for t in node.targets
-        ):
-            return ".".join(str(n) for n in ast.literal_eval(node.value)["version"])
-    raise PackageError("addon/__init__.py defines no bl_info")
+    found = VERSION.bl_info_version(ADDON_DIR / "__init__.py")
+    if found is None:
+        raise PackageError("addon/__init__.py defines no bl_info")
+    return found
 
 
 def check_versions(version):

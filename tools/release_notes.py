@@ -10,8 +10,10 @@ release cannot be published without notes.
 import argparse
 import re
 import sys
-import tomllib
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # tools/version.py, the version's reader
+import version as VERSION  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -26,7 +28,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("version", nargs="?")
     args = parser.parse_args(argv)
-    version = args.version or tomllib.loads((ROOT / "blender_manifest.toml").read_text())["version"]
+    version = args.version or VERSION.version()
     notes = section((ROOT / "CHANGELOG.md").read_text(encoding="utf-8"), version.lstrip("v"))
     if notes is None:
         print(

@@ -19,8 +19,10 @@ import re
 import shutil
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # tools/version.py, the version's reader
+import version as VERSION  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 EIGEN_LICENCE = "COPYING.MPL2"
@@ -72,8 +74,7 @@ def copy_eigen(eigen, src):
 
 def build_sdist(out, eigen, version=None):
     out = out.resolve()
-    manifest = tomllib.loads((ROOT / "blender_manifest.toml").read_text())
-    src = out / f"src-{version or manifest['version']}"
+    src = out / f"src-{version or VERSION.version()}"
     shutil.rmtree(src, ignore_errors=True)
     for relative in source_files(ROOT):
         (src / relative).parent.mkdir(parents=True, exist_ok=True)

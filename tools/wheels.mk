@@ -26,7 +26,7 @@ PY313_CMD = "$$(tools/python313.sh $(ORIENTKIT_CACHE) $(PYTHON313))"
 WHEELS         := $(BUILD)/wheels
 WHEEL_PLATFORM := manylinux_2_28_x86_64
 ZIG_TARGET     := x86_64-linux-gnu.2.28
-WHEEL_VERSION  := $(shell sed -n 's/^version *= *"\(.*\)"/\1/p' blender_manifest.toml)
+WHEEL_VERSION  := $(shell $(PYTHON) tools/version.py)
 WHEEL_311      := $(WHEELS)/orientkit_native-$(WHEEL_VERSION)-cp311-cp311-$(WHEEL_PLATFORM).whl
 WHEEL_313      := $(WHEELS)/orientkit_native-$(WHEEL_VERSION)-cp313-cp313-$(WHEEL_PLATFORM).whl
 WHEEL_314      := $(WHEELS)/orientkit_native-$(WHEEL_VERSION)-cp314-cp314-$(WHEEL_PLATFORM).whl

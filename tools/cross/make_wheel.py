@@ -15,9 +15,14 @@ import argparse
 import base64
 import hashlib
 import re
+import sys
 import tomllib
 import zipfile
 from pathlib import Path
+
+# tools/version.py, the version's reader
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+import version as VERSION  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 ZIP_TIME = (1980, 1, 1, 0, 0, 0)
@@ -27,9 +32,7 @@ SHIPPED = re.compile(r"__init__\.pyi?|py\.typed|_core\.[A-Za-z0-9_.-]+\.(pyd|so)
 def project():
     with open(ROOT / "pyproject.toml", "rb") as f:
         meta = tomllib.load(f)["project"]
-    with open(ROOT / "blender_manifest.toml", "rb") as f:
-        version = tomllib.load(f)["version"]
-    return meta, version
+    return meta, VERSION.version()
 
 
 def metadata(meta, version):
