@@ -16,7 +16,7 @@ repair, convert, clean, slerp_keys); `summary_class` is the summary it reports i
 """
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 from . import bake, clean, convert, fcurves, keys, native, repair, slerp_keys
 from .options import ANGLE, FRAMES, check, fitted, option
@@ -216,11 +216,16 @@ class BakeOptions:
         """The job edits the assigned actions (see transaction.Transaction)."""
         return not self.keep_original
 
-    def plan(self, owners, summary=None):
-        plans, summary = bake.plan_bake(owners, self, summary or self.summary_class())
+    def plan(self, owners, summary=None, span=None):
+        """span: (first, last) frame baked instead of frame_start and frame_end (the selected
+        keys in the animation editors); every key outside it is kept."""
+        options = self
+        if span is not None:
+            options = replace(self, frame_start=span[0], frame_end=span[1])
+        plans, summary = bake.plan_bake(owners, options, summary or self.summary_class())
         return Plan(
             summary,
-            lambda progress: bake.write_bakes(plans, summary, self.keep_original, progress),
+            lambda progress: bake.write_bakes(plans, summary, options.keep_original, progress),
         )
 
 
@@ -385,9 +390,11 @@ class SlerpKeysOptions:
     def __post_init__(self):
         check(self)
 
-    def plan(self, owners, summary=None):
+    def plan(self, owners, summary=None, span=None):
+        """span: (first, last) frame: only the keys from first to last change (the selected keys
+        in the animation editors), see slerp_keys.plan_slerp_keys."""
         summary = summary or self.summary_class()
-        plans = slerp_keys.plan_slerp_keys(owners, self.tolerance, summary)
+        plans = slerp_keys.plan_slerp_keys(owners, self.tolerance, summary, span=span)
         return Plan(summary, lambda progress: slerp_keys.write_slerp_keys(plans, summary, progress))
 
 

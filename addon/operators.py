@@ -1,15 +1,23 @@
 """orientkit's operators: thin wrappers that pick the owners from the context, build the job's
 options (`jobs`) from their properties, plan and write, and report what the job did. Errors are
 reports, never tracebacks. Each job's properties are made from its options' declarations
-(`props.operator_properties`)."""
+(`props.operator_properties`).
 
+Where they act: in the 3D viewport (and anywhere but the two animation editors) on the selected
+objects, or the selected pose bones in Pose Mode. In the Graph Editor and the Dope Sheet, as
+Blender's animation operators do, on the owners of the selected rotation channels
+(`channels.editor_selection`); Bake and Slerp Keys there change only the frames from the first
+to the last selected key on those channels (where keys are selected), every key outside that
+span kept as it was. Clean and Convert act on the whole channels of those owners."""
+
+import contextlib
 import dataclasses
 import math
 
 import bpy
 from bpy.props import BoolProperty
 
-from . import jobs, keys, live, native, props, rebake, slerp_keys
+from . import channels, jobs, keys, live, native, props, rebake, slerp_keys
 from .options import fitted
 from .summary import count_owners
 from .transaction import Transaction
@@ -22,14 +30,60 @@ def selected_owners(context):
     return list(context.selected_objects or ())
 
 
+def _poll_message(cls, text):
+    if hasattr(cls, "poll_message_set"):
+        cls.poll_message_set(text)
+
+
+def _editor_poll(cls, context):
+    """In the Graph Editor and the Dope Sheet: a selected channel (execute() reports when none
+    of them is a rotation channel)."""
+    if channels.selected_curves(context):
+        return True
+    _poll_message(cls, "Select the rotation channels to work on")
+    return False
+
+
 def _owner_poll(cls, context):
-    """Every job: a selected owner (objects, or pose bones in Pose Mode), in any rotation mode;
-    where there is none, menus and F3 grey the operator out with this reason."""
+    """Every job: a selected owner (objects, or pose bones in Pose Mode), in any rotation mode
+    (in the animation editors a selected channel, _editor_poll); where there is none, menus and
+    F3 grey the operator out with this reason."""
+    if channels.in_editor(context):
+        return _editor_poll(cls, context)
     if selected_owners(context):
         return True
-    if hasattr(cls, "poll_message_set"):
-        cls.poll_message_set("Select objects, or pose bones in Pose Mode")
+    _poll_message(cls, "Select objects, or pose bones in Pose Mode")
     return False
+
+
+def job_owners(context, armature_bones=False, keep_unanimated=False, summary=None):
+    """(owners, span, error) of a job started in `context`: in the animation editors the owners
+    of the selected rotation channels and the span of their selected keys (or None), elsewhere
+    the selected owners (an armature object in Object Mode standing for its pose bones where
+    `armature_bones`: keys.armature_owners) and no span; error: the report when the editor's
+    selection names no rotation channel, else None."""
+    selection = channels.editor_selection(context)
+    if selection is not None:
+        if not selection.owners:
+            return [], None, channels.no_channel_reason(context)
+        return selection.owners, selection.span, None
+    owners = selected_owners(context)
+    if armature_bones and context.mode != "POSE":
+        owners = keys.armature_owners(owners, summary, keep_unanimated)
+    return owners, None, None
+
+
+@contextlib.contextmanager
+def progress(wm, total):
+    """The window's progress bar from 0 to `total` (at least 1) while the block runs, ended
+    however the block ends; yields update(done). A job's bar runs over its planning (reading,
+    sampling, fitting: the first half, done when the plan is made) and its writing (the second
+    half, one step per owner written)."""
+    wm.progress_begin(0, max(total, 1))
+    try:
+        yield wm.progress_update
+    finally:
+        wm.progress_end()
 
 
 class _Job:
@@ -42,6 +96,7 @@ class _Job:
     # keys stands for its pose bones with rotation keys (keys.armature_owners).
     armature_bones = False
     keep_unanimated = False  # such an armature without animated bones stays an owner
+    span_keys = False  # the job's plan takes the span of the selected keys (job_owners)
     poll = classmethod(_owner_poll)
 
     def option_values(self, context, owners):
@@ -66,27 +121,30 @@ class _Job:
         if error is not None:
             self.report({"ERROR"}, error)
             return {"CANCELLED"}
-        owners = selected_owners(context)  # poll(): at least one
         summary = self.options_class.summary_class()
-        if self.armature_bones and context.mode != "POSE":
-            owners = keys.armature_owners(owners, summary, self.keep_unanimated)
-        try:
-            options = self.job_options(context, owners)
-            planned = options.plan(owners, summary)
-        except ValueError as ex:
-            self.report({"ERROR"}, f"{ex}; nothing was changed")
+        owners, span, error = job_owners(
+            context, self.armature_bones, self.keep_unanimated, summary
+        )
+        if error is not None:
+            self.report({"ERROR"}, error)
             return {"CANCELLED"}
-        self.show_plan(planned.summary)
-        wm = context.window_manager
-        wm.progress_begin(0, max(len(owners), 1))
-        try:
-            with Transaction(owners, in_place=options.in_place):
-                summary = planned.write(wm.progress_update)
-        except Exception as ex:  # noqa: BLE001 - any failure is reported, the scene restored
-            self.report({"ERROR"}, f"Writing failed ({ex}); nothing was changed")
-            return {"CANCELLED"}
-        finally:
-            wm.progress_end()
+        spanned = {"span": span} if self.span_keys and span is not None else {}
+        n = len(owners)
+        with progress(context.window_manager, 2 * n) as update:
+            try:
+                options = self.job_options(context, owners)
+                planned = options.plan(owners, summary, **spanned)
+            except ValueError as ex:
+                self.report({"ERROR"}, f"{ex}; nothing was changed")
+                return {"CANCELLED"}
+            update(n)
+            self.show_plan(planned.summary)
+            try:
+                with Transaction(owners, in_place=options.in_place):
+                    summary = planned.write(lambda written: update(n + written))
+            except Exception as ex:  # noqa: BLE001 - any failure is reported, the scene restored
+                self.report({"ERROR"}, f"Writing failed ({ex}); nothing was changed")
+                return {"CANCELLED"}
         rebake.remove_replaced_bakes(summary)
         for warning in summary.warnings:
             self.report({"WARNING"}, warning)
@@ -109,6 +167,7 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
     options_class = jobs.BakeOptions
     armature_bones = True
+    span_keys = True
     __annotations__ = props.operator_properties(jobs.BakeOptions)
 
     def option_values(self, context, owners):
@@ -196,15 +255,17 @@ class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
 def _quaternion_poll(cls, context):
     """Slerp Keys and Live: a selected owner in quaternion mode (or an armature object, which
     stands for its pose bones in Object Mode: armature_owners)."""
+    if channels.in_editor(context):
+        return _editor_poll(cls, context)
     owners = selected_owners(context)
     if any(o.rotation_mode == "QUATERNION" or getattr(o, "pose", None) for o in owners):
         return True
-    if hasattr(cls, "poll_message_set"):
-        cls.poll_message_set(
-            "Select objects, or pose bones in Pose Mode, in Quaternion rotation mode"
-            if owners
-            else "Select objects, or pose bones in Pose Mode"
-        )
+    _poll_message(
+        cls,
+        "Select objects, or pose bones in Pose Mode, in Quaternion rotation mode"
+        if owners
+        else "Select objects, or pose bones in Pose Mode",
+    )
     return False
 
 
@@ -218,6 +279,7 @@ class ORIENTKIT_OT_slerp_keys(_Job, bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
     options_class = jobs.SlerpKeysOptions
     armature_bones = True
+    span_keys = True
 
     __annotations__ = props.operator_properties(jobs.SlerpKeysOptions)
 
@@ -246,10 +308,11 @@ class ORIENTKIT_OT_slerp_live(bpy.types.Operator):
         if module is None:
             self.report({"ERROR"}, error)
             return {"CANCELLED"}
-        owners = selected_owners(context)
         summary = slerp_keys.SlerpSummary()
-        if context.mode != "POSE":
-            owners = keys.armature_owners(owners, summary)
+        owners, _, error = job_owners(context, armature_bones=True, summary=summary)
+        if error is not None:
+            self.report({"ERROR"}, error)
+            return {"CANCELLED"}
         if not self.enable:
             stopped = [o for o in owners if live.is_live(o) and live.set_live(o, False)]
             self.report(

@@ -127,7 +127,7 @@ def _readable(owner, summary, states, quaternion_only=True):
     return curves
 
 
-def _plan_owner(owner, curves, tolerance, summary):
+def _plan_owner(owner, curves, tolerance, summary, span=None):
     label = owner_label(owner)
     read = [keys.read_keys(c) for c in curves]
     frames = np.unique(np.concatenate([k.frames for k in read]))
@@ -149,7 +149,16 @@ def _plan_owner(owner, curves, tolerance, summary):
         # channel's first key: the first key's).
         before = np.maximum(np.searchsorted(k.frames, frames, side="right") - 1, 0)
         modes[:, c] = k.interpolation[before]
-    mixed = np.flatnonzero((modes[:-1] != modes[:-1, :1]).any(axis=1))
+    lo, hi = 0, m  # the keys this job changes: those within the span
+    if span is not None:
+        lo = int(np.searchsorted(frames, span[0], side="left"))
+        hi = int(np.searchsorted(frames, span[1], side="right"))
+        if hi - lo < 2:
+            summary.skipped.append(
+                f"{label}: fewer than two rotation keys from frame {span[0]:g} to {span[1]:g}"
+            )
+            return None
+    mixed = lo + np.flatnonzero((modes[lo : hi - 1] != modes[lo : hi - 1, :1]).any(axis=1))
     if len(mixed):
         i = mixed[0]
         kinds = ", ".join(sorted({_mode_name(code) for code in modes[i]}))
@@ -158,11 +167,11 @@ def _plan_owner(owner, curves, tolerance, summary):
             f"{frames[i]:g}; give all four the same"
         )
         return None
-    segment = modes[:, 0]
+    segment = modes[lo:hi, 0]
     try:
         result = orientkit_native.slerp_keys(
-            frames,
-            values,
+            frames[lo:hi],
+            values[lo:hi],
             slerp=segment == _BEZIER,
             keep_sign=(segment != _BEZIER) & (segment != _CONSTANT),
             tolerance=tolerance,
@@ -170,6 +179,8 @@ def _plan_owner(owner, curves, tolerance, summary):
         )
     except ValueError as ex:
         raise ValueError(f"{label}: {ex}") from None
+    if (lo, hi) != (0, m):
+        result = _Spanned(result, frames, values, lo, hi)
     union_out = np.flatnonzero(result.source >= 0)
     # Inserted keys are BEZIER; a channel's own keys keep their interpolation (the last one's
     # too, which no segment uses).
@@ -189,6 +200,32 @@ def _plan_owner(owner, curves, tolerance, summary):
     return _OwnerPlan(owner, curves, result, keyed, handles, out_modes)
 
 
+class _Spanned:
+    """A slerp_keys result over the union keys lo..hi-1 extended to all m union keys: those
+    outside keep their frames and values, are never flipped and own no handle side (so they
+    keep theirs, `_write_channel`)."""
+
+    def __init__(self, result, frames, values, lo, hi):
+        m = len(frames)
+
+        def around(inner, before, after):
+            return np.concatenate([before, inner, after])
+
+        def rows(inner):
+            inner = np.asarray(inner)
+            pad = [(lo, m - hi)] + [(0, 0)] * (inner.ndim - 1)
+            return np.pad(inner, pad)
+
+        self.times = around(result.times, frames[:lo], frames[hi:])
+        self.values = around(result.values, values[:lo], values[hi:])
+        self.handle_left, self.handle_right = rows(result.handle_left), rows(result.handle_right)
+        self.free_left, self.free_right = rows(result.free_left), rows(result.free_right)
+        source = np.where(result.source >= 0, result.source + lo, -1)
+        self.source = around(source, np.arange(lo), np.arange(hi, m))
+        self.flipped = rows(result.flipped)
+        self.segment_error = result.segment_error
+
+
 def _mode_name(code):
     return next(name for name, value in keys.INTERPOLATION.items() if value == code).title()
 
@@ -206,7 +243,7 @@ class _FitPlan:
     types: dict  # owner label -> per channel {frame: key type}
 
 
-def plan_slerp_keys(owners, tolerance, summary, quaternion_only=False):
+def plan_slerp_keys(owners, tolerance, summary, quaternion_only=False, span=None):
     """Read and compute every owner (nothing written); ValueError names the owner of bad keys.
 
     Quaternion owners get slerp handles (above). Euler and axis-angle owners (unless
@@ -215,7 +252,11 @@ def plan_slerp_keys(owners, tolerance, summary, quaternion_only=False):
     time within `tolerance`; the shortest turn between keys, as slerp) keeping every key they
     have as a key, plus the fewest others,
     which are written with the GENERATED key type; their keys keep frames, values (the bake
-    keeps keyed values) and key types. Tolerance 0 skips them (a fit needs a bound)."""
+    keeps keyed values) and key types. Tolerance 0 skips them (a fit needs a bound).
+
+    span: (first, last) frame, or None (every key): only the keys from first to last and the
+    segments between them change; every key outside keeps its frame, value, handles and type
+    (an owner with fewer than two keys in the span is skipped with a reason)."""
     states = {}
     plans = []
     to_fit = []
@@ -226,17 +267,17 @@ def plan_slerp_keys(owners, tolerance, summary, quaternion_only=False):
         if curves is _FIT:
             to_fit.append(owner)
             continue
-        plan = _plan_owner(owner, curves, tolerance, summary)
+        plan = _plan_owner(owner, curves, tolerance, summary, span)
         if plan is not None:
             plans.append(plan)
     if to_fit:
-        fit = _plan_fit(to_fit, tolerance, summary, states)
+        fit = _plan_fit(to_fit, tolerance, summary, states, span)
         if fit is not None:
             plans.append(fit)
     return plans
 
 
-def _plan_fit(owners, tolerance, summary, states):
+def _plan_fit(owners, tolerance, summary, states, span=None):
     if not fitted(tolerance):
         for owner in owners:
             summary.skipped.append(
@@ -271,6 +312,8 @@ def _plan_fit(owners, tolerance, summary, states):
         keep_original=False,
         original_keys="KEEP",
         keep_spins=False,
+        frame_start=None if span is None else span[0],
+        frame_end=None if span is None else span[1],
     )
     plans, bake_summary = bake.plan_bake(chosen, options)
     summary.skipped.extend(bake_summary.skipped)

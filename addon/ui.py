@@ -1,6 +1,6 @@
 """Where a user finds orientkit: the "Orient" sidebar tab (3D Viewport, Graph Editor, Dope Sheet)
 with its Bake, Repair and Convert panels, entries in Blender's own menus (so F3 finds every
-operator), and the links of the add-on preferences.
+operator, each once), and the links of the add-on preferences.
 
 The sidebar's settings live on the scene (`Scene.orientkit`, an OrientkitSettings): saved with
 the file and undoable like any scene data. An operator started from the sidebar, a menu or F3
@@ -175,21 +175,15 @@ def _panels():
     return tuple(panels)
 
 
-class ORIENTKIT_MT_compare(bpy.types.Menu):
-    """Bakes with the textbook methods, to compare with slerp and squad"""
-
-    bl_idname = "ORIENTKIT_MT_compare"
-    bl_label = "Compare Rotation Bakes"
-
-    def draw(self, context):
-        _comparison_buttons(self.layout)
+# F3 searches Blender's menus: each entry there is one search result. So the menus hold one Bake
+# Rotation entry (its Method option, in the redo panel, offers the textbook methods too); the
+# one-click textbook bakes are buttons of the sidebar's Compare panel only.
 
 
 def _animation_entries(self, context):
     layout = self.layout
     layout.separator()
     layout.operator("orientkit.bake_rotation")
-    layout.menu("ORIENTKIT_MT_compare")
     layout.operator("orientkit.slerp_keys")
     layout.operator("orientkit.slerp_live", text="Live Slerp Keys On").enable = True
     layout.operator("orientkit.slerp_live", text="Live Slerp Keys Off").enable = False
@@ -208,18 +202,32 @@ def _repair_entries(self, context):
     ).method = "CROSS"
 
 
-# Blender's menus that get orientkit's entries (each exists in 3.4 and in 5.x): Object ▸
-# Animation (Pose Mode shows the same menu as Pose ▸ Animation), the Graph Editor's and the Dope
-# Sheet's Key menus, and Object ▸ Apply / Pose ▸ Apply for the repairs.
+def _channel_entries(self, context):
+    """The jobs on the selected channels (the Graph Editor's and Dope Sheet's Channel menus)."""
+    layout = self.layout
+    layout.separator()
+    layout.operator("orientkit.bake_rotation")
+    layout.operator("orientkit.slerp_keys")
+    layout.operator("orientkit.clean_quaternions")
+    layout.operator_menu_enum("orientkit.convert_rotation_mode", "mode")
+
+
+# Blender's menus that get orientkit's entries (each exists under these names in 3.4, 4.2, 4.5,
+# 5.0 and 5.3: their bl_ui/space_graph.py and space_dopesheet.py): Object ▸ Animation (Pose
+# Mode shows the same menu as Pose ▸ Animation), the Graph Editor's and the Dope Sheet's Key
+# and Channel menus (there the operators act on the selected channels, channels.py), and
+# Object ▸ Apply / Pose ▸ Apply for the repairs.
 MENUS = (
     ("VIEW3D_MT_object_animation", _animation_entries),
     ("GRAPH_MT_key", _animation_entries),
     ("DOPESHEET_MT_key", _animation_entries),
+    ("GRAPH_MT_channel", _channel_entries),
+    ("DOPESHEET_MT_channel", _channel_entries),
     ("VIEW3D_MT_object_apply", _repair_entries),
     ("VIEW3D_MT_pose_apply", _repair_entries),
 )
 
-classes = (OrientkitSettings, OrientkitPreferences, ORIENTKIT_MT_compare, *_panels())
+classes = (OrientkitSettings, OrientkitPreferences, *_panels())
 
 
 def register():
