@@ -203,7 +203,9 @@ def _plan_owner(owner, curves, tolerance, summary, span=None):
 class _Spanned:
     """A slerp_keys result over the union keys lo..hi-1 extended to all m union keys: those
     outside keep their frames and values, are never flipped and own no handle side (so they
-    keep theirs, `_write_channel`)."""
+    keep theirs, `_write_channel`). The span's first key's left side and its last key's right
+    side (where a key lies beyond) are pinned: FREE where they are, so that no automatic handle
+    recalculation changes the segments outside the span."""
 
     def __init__(self, result, frames, values, lo, hi):
         m = len(frames)
@@ -224,6 +226,12 @@ class _Spanned:
         self.source = around(source, np.arange(lo), np.arange(hi, m))
         self.flipped = rows(result.flipped)
         self.segment_error = result.segment_error
+        n = len(self.times)
+        self.pin_left, self.pin_right = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+        last = lo + len(result.times) - 1
+        self.pin_left[lo], self.pin_right[last] = lo > 0, hi < m
+        # Those sides belong to the segments outside: never the native result's.
+        self.free_left[self.pin_left] = self.free_right[self.pin_right] = False
 
 
 def _mode_name(code):
@@ -400,6 +408,8 @@ def _write_channel(curve, plan, c):
     points.foreach_set("interpolation", np.ascontiguousarray(plan.modes[order, c]))
     generated = source[order] < 0
     free_left, free_right = r.free_left[order], r.free_right[order]
+    if isinstance(r, _Spanned):  # pinned sides: FREE types, their handles as read
+        free_left, free_right = free_left | r.pin_left[order], free_right | r.pin_right[order]
     # Handle types key by key (Blender 3.4 ignores foreach_set on them), each read first: a
     # set recalculates the curve's handles, a read does not, and fitted keys are FREE already.
     for i in np.flatnonzero(free_left | free_right | generated).tolist():
