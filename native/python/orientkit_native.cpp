@@ -459,6 +459,43 @@ std::vector<std::size_t> offsets_arg(const char* fn, py::handle obj, std::size_t
   return parsed(fn, [&] { return ok::owners::check_offsets(v.data(), n, rows, rows_name); });
 }
 
+/// Keyframed F-curves as evaluate_keyed_curves and refine_source_samples take them: co,
+/// handle_left, handle_right (K, 2) float32 and interpolation (K,) int32 (converted, kept alive
+/// here), curve c's keys rows offsets[c]:offsets[c+1]. Raises ValueError naming the argument.
+struct KeyedCurvesArg {
+  using Float = py::array_t<float, py::array::c_style | py::array::forcecast>;
+  using Int = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>;
+  Float co, handle_left, handle_right;
+  Int modes;
+  ok::KeyedCurves curves;
+
+  KeyedCurvesArg(const char* fn, py::handle co_, py::handle left, py::handle right,
+                 py::handle interpolation, py::handle offsets)
+      : co(points(fn, "co", co_)),
+        handle_left(points(fn, "handle_left", left)),
+        handle_right(points(fn, "handle_right", right)),
+        modes(Int::ensure(interpolation)) {
+    const py::ssize_t k = co.shape(0);
+    if (!modes || modes.ndim() != 1 || handle_left.shape(0) != k || handle_right.shape(0) != k ||
+        modes.shape(0) != k) {
+      PyErr_Clear();
+      fail(fn, "co, handle_left, handle_right (K, 2) and interpolation (K,) must have the same K",
+           "interpolation");
+    }
+    curves = ok::KeyedCurves{co.data(), handle_left.data(), handle_right.data(), modes.data(),
+                             offsets_arg(fn, offsets, static_cast<std::size_t>(k), "co")};
+  }
+
+  static Float points(const char* fn, const char* name, py::handle obj) {
+    Float a = Float::ensure(obj);
+    if (!a || a.ndim() != 2 || a.shape(1) != 2) {
+      PyErr_Clear();
+      fail(fn, std::string(name) + " must be a (K, 2) array of numbers", name);
+    }
+    return a;
+  }
+};
+
 /// start or end in a call with offsets=: None (each owner's own key range: no values), a number
 /// (every owner) or an (O,) array (per_owner), as owners::BakeOwners takes them.
 std::vector<double> per_owner_number(const char* fn, const char* name, py::handle obj,
@@ -1012,33 +1049,10 @@ PYBIND11_MODULE(_core, m) {
       [](py::handle co, py::handle handle_left, py::handle handle_right, py::handle interpolation,
          py::handle offsets, py::handle times, py::handle time_offsets) {
         const char* fn = "evaluate_keyed_curves";
-        using Float = py::array_t<float, py::array::c_style | py::array::forcecast>;
-        using Int = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>;
-        const auto points = [&](const char* name, py::handle obj) {
-          Float a = Float::ensure(obj);
-          if (!a || a.ndim() != 2 || a.shape(1) != 2) {
-            PyErr_Clear();
-            fail(fn, std::string(name) + " must be a (K, 2) array of numbers", name);
-          }
-          return a;
-        };
-        const Float c = points("co", co);
-        const Float hl = points("handle_left", handle_left);
-        const Float hr = points("handle_right", handle_right);
-        const Int modes = Int::ensure(interpolation);
-        const py::ssize_t k = c.shape(0);
-        if (!modes || modes.ndim() != 1 || hl.shape(0) != k || hr.shape(0) != k ||
-            modes.shape(0) != k) {
-          PyErr_Clear();
-          fail(fn,
-               "co, handle_left, handle_right (K, 2) and interpolation (K,) must have the "
-               "same K",
-               "interpolation");
-        }
+        const KeyedCurvesArg keyed(fn, co, handle_left, handle_right, interpolation, offsets);
+        const ok::KeyedCurves& curves = keyed.curves;
         Arg t = take(fn, "times", times, {});
         if (t.lead.size() != 1) fail(fn, "times must have shape (S,)", "times");
-        ok::KeyedCurves curves{c.data(), hl.data(), hr.data(), modes.data(),
-                               offsets_arg(fn, offsets, static_cast<std::size_t>(k), "co")};
         const std::vector<std::size_t> per_curve =
             offsets_arg(fn, time_offsets, count(t.lead), "times");
         if (per_curve.size() != curves.offsets.size()) {
@@ -1064,34 +1078,11 @@ PYBIND11_MODULE(_core, m) {
         const char* fn = "refine_source_samples";
         const ok::Representation rep = representation_arg(fn, source, "source");
         const ok::AxisOrder o = order_arg(fn, order, "order");
-        using Float = py::array_t<float, py::array::c_style | py::array::forcecast>;
-        using Int = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>;
-        const auto points = [&](const char* name, py::handle obj) {
-          Float a = Float::ensure(obj);
-          if (!a || a.ndim() != 2 || a.shape(1) != 2) {
-            PyErr_Clear();
-            fail(fn, std::string(name) + " must be a (K, 2) array of numbers", name);
-          }
-          return a;
-        };
-        const Float c = points("co", co);
-        const Float hl = points("handle_left", handle_left);
-        const Float hr = points("handle_right", handle_right);
-        const Int modes = Int::ensure(interpolation);
-        const py::ssize_t k = c.shape(0);
-        if (!modes || modes.ndim() != 1 || hl.shape(0) != k || hr.shape(0) != k ||
-            modes.shape(0) != k) {
-          PyErr_Clear();
-          fail(fn,
-               "co, handle_left, handle_right (K, 2) and interpolation (K,) must have the "
-               "same K",
-               "interpolation");
-        }
+        const KeyedCurvesArg keyed(fn, co, handle_left, handle_right, interpolation, offsets);
+        const ok::KeyedCurves& curves = keyed.curves;
         Arg t = take(fn, "times", times, {});
         if (t.lead.size() != 1) fail(fn, "times must have shape (S,)", "times");
         const std::size_t n = count(t.lead);
-        ok::KeyedCurves curves{c.data(), hl.data(), hr.data(), modes.data(),
-                               offsets_arg(fn, offsets, static_cast<std::size_t>(k), "co")};
         const std::vector<std::size_t> per_owner = offsets_arg(fn, time_offsets, n, "times");
         const auto flags = flags_arg(fn, "held", held, n, "(" + std::to_string(n) + ",)");
         ok::SourceSamples out;

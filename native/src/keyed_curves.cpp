@@ -95,14 +95,16 @@ int solve_cubic(double c0, double c1, double c2, double c3, float* o) {
   return 0;
 }
 
-/// The value at `time` of the Bezier segment v1 (key), v2 (its right handle), v3 (the next
-/// key's left handle), v4 (the next key), each (time, value).
-float bezier_value(const float* v1, float v2[2], float v3[2], const float* v4, float time) {
-  if (std::fabs(v1[1] - v4[1]) < FLT_EPSILON && std::fabs(v2[1] - v3[1]) < FLT_EPSILON &&
-      std::fabs(v3[1] - v4[1]) < FLT_EPSILON) {
-    return v1[1];  // flat: every point at one value
-  }
-  // Handles longer (in time) than the segment are shortened along their direction to it.
+/// The Bezier segment v1 (key), v2 (its right handle), v3 (the next key's left handle), v4 (the
+/// next key), each (time, value), is flat: every point at one value (Blender's test).
+bool flat_segment(const float* v1, const float* v2, const float* v3, const float* v4) {
+  return std::fabs(v1[1] - v4[1]) < FLT_EPSILON && std::fabs(v2[1] - v3[1]) < FLT_EPSILON &&
+         std::fabs(v3[1] - v4[1]) < FLT_EPSILON;
+}
+
+/// Handles longer (in time) than the segment shortened along their direction to it, as
+/// Blender does before it evaluates the segment.
+void shorten_handles(const float* v1, float v2[2], float v3[2], const float* v4) {
   const float h1[2] = {v1[0] - v2[0], v1[1] - v2[1]};
   const float h2[2] = {v4[0] - v3[0], v4[1] - v3[1]};
   const float len = v4[0] - v1[0];
@@ -120,6 +122,13 @@ float bezier_value(const float* v1, float v2[2], float v3[2], const float* v4, f
       v3[1] = v4[1] - fac * h2[1];
     }
   }
+}
+
+/// The value at `time` of the Bezier segment v1 (key), v2 (its right handle), v3 (the next
+/// key's left handle), v4 (the next key), each (time, value).
+float bezier_value(const float* v1, float v2[2], float v3[2], const float* v4, float time) {
+  if (flat_segment(v1, v2, v3, v4)) return v1[1];
+  shorten_handles(v1, v2, v3, v4);
   // The parameter where the time polynomial reaches `time` (float coefficients, double solve).
   float roots[3];
   const double c0 = static_cast<double>(v1[0] - time);
@@ -280,27 +289,8 @@ ChannelPiece bezier_piece(const KeyedCurves& c, std::size_t k, float f0, float f
   const float* v4 = c.co + 2 * (k + 1);
   float v2[2] = {c.handle_right[2 * k], c.handle_right[2 * k + 1]};
   float v3[2] = {c.handle_left[2 * (k + 1)], c.handle_left[2 * (k + 1) + 1]};
-  if (std::fabs(v1[1] - v4[1]) < FLT_EPSILON && std::fabs(v2[1] - v3[1]) < FLT_EPSILON &&
-      std::fabs(v3[1] - v4[1]) < FLT_EPSILON) {
-    return constant_piece(v1[1]);
-  }
-  const float h1[2] = {v1[0] - v2[0], v1[1] - v2[1]};
-  const float h2[2] = {v4[0] - v3[0], v4[1] - v3[1]};
-  const float len = v4[0] - v1[0];
-  const float len1 = std::fabs(h1[0]);
-  const float len2 = std::fabs(h2[0]);
-  if (len1 + len2 != 0.0f) {
-    if (len1 > len) {
-      const float fac = len / len1;
-      v2[0] = v1[0] - fac * h1[0];
-      v2[1] = v1[1] - fac * h1[1];
-    }
-    if (len2 > len) {
-      const float fac = len / len2;
-      v3[0] = v4[0] - fac * h2[0];
-      v3[1] = v4[1] - fac * h2[1];
-    }
-  }
+  if (flat_segment(v1, v2, v3, v4)) return constant_piece(v1[1]);
+  shorten_handles(v1, v2, v3, v4);
   const double c1 = static_cast<double>(3.0f * (v2[0] - v1[0]));
   const double c2 = static_cast<double>(3.0f * (v1[0] - 2.0f * v2[0] + v3[0]));
   const double c3 = static_cast<double>(v4[0] - v1[0] + 3.0f * (v2[0] - v3[0]));
