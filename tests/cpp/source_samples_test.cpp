@@ -162,7 +162,7 @@ void check_bound(Representation r, int mode, unsigned seed) {
     }
     const double seen = measured(s.curves.view(), r, o, out, j);
     EXPECT_LE(seen, out.deviation[j] + 1e-9) << "owner " << j << " seed " << seed;
-    EXPECT_LE(out.deviation[j], M_PI);
+    EXPECT_LE(out.deviation[j], orientkit::kPi<double>);
   }
 }
 
