@@ -5,6 +5,7 @@ Atomic as every job: `plan_bake` reads and computes everything first (native mod
 `write_bakes` only writes. Owners that cannot be edited are skipped with a reason.
 """
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -100,6 +101,8 @@ def _plan_bake(owners, options, summary, left_out):
         if options.fitted:
             del kept
             error = _fit_group(group, options.original_keys, options.tolerance)
+            if method == "slerp" and options.timing == "UNIFORM" and group[0].rep == "quaternion":
+                error = _slerp_handles(group, options.tolerance)
             summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
         else:
             _group_buffers(group, *kept)
@@ -126,6 +129,7 @@ class _BakeRead:
     constant: np.ndarray = None
     modes: np.ndarray = None  # interpolation codes of the keys
     handles: tuple = None  # (left, right) of fitted keys, or None
+    error: float = 0.0  # radians: the fitted keys' bound
     buffers: list = None  # the write buffers, where `_group_buffers` made them
 
 
@@ -265,7 +269,42 @@ def _fit_group(group, original_keys, tolerance):
         rows = slice(fit.offsets[j], fit.offsets[j + 1])
         read.times, read.values, read.modes = fit.times[rows], fit.values[rows], codes[rows]
         read.handles = (fit.handle_left[rows], fit.handle_right[rows])
+        read.error = float(np.atleast_1d(fit.max_error)[j])
     return float(np.degrees(np.max(fit.max_error)))
+
+
+# What Blender's float32 storage of keys and handles may add to slerp_keys' error (radians; the
+# fit's bound includes it, slerp_keys' does not): a slerp-keys bake stays this far inside the
+# tolerance.
+_STORAGE_SLACK = math.radians(2e-4)
+
+
+def _slerp_handles(group, tolerance):
+    """For the owners of a quaternion group baked by slerp at uniform speed over their own key
+    range (no stepped segment): where the animator's keys with Slerp Keys' geodesic handles
+    (slerp_keys.hpp: exactly on slerp's path, the handle lengths tuned to the arc) plus the
+    fewest inserted keys stay within `tolerance` with fewer keys than the fit wrote, those are
+    the owner's baked keys, so that such a bake writes no more keys than the animator set
+    wherever their steps allow it. Returns the group's largest error in degrees."""
+    for read in group:
+        frames = read.union.frames
+        if len(frames) < 2 or read.union.stepped.any():
+            continue
+        if read.start != frames[0] or read.end != frames[-1]:
+            continue
+        try:
+            result = orientkit_native.slerp_keys(
+                frames, read.keyed, tolerance=tolerance, min_spacing=keys.KEY_MERGE_FRAMES
+            )
+        except ValueError as ex:
+            raise ValueError(f"{fcurves.owner_label(read.owner)}: {ex}") from None
+        error = float(result.segment_error.max())
+        if len(result.times) >= len(read.times) or error > tolerance - _STORAGE_SLACK:
+            continue
+        read.times, read.values, read.error = result.times, result.values, error
+        read.modes = np.full(len(result.times), keys.INTERPOLATION["BEZIER"], dtype=np.int32)
+        read.handles = (result.handle_left, result.handle_right)
+    return math.degrees(max(read.error for read in group))
 
 
 def _group_buffers(group, times, values, constant, offsets):

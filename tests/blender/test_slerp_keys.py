@@ -120,6 +120,26 @@ class TestSlerpKeys(OperatorTestCase):
             same = np.abs(np.abs(values) - np.abs(keys[:, c])).max()
             self.assertLessEqual(same, 1e-6)
 
+    def test_a_tolerance_bake_writes_the_animators_keys(self):
+        """bake_rotation of keyed quaternion owners by slerp takes Slerp Keys' handles where they
+        need fewer keys than its fit: at 0.1 degree, steps up to 179 degrees need none added
+        (the fit wrote 7 keys per channel here), and at 0.01 the fewest added keep its bound."""
+        cases = ((0.1, 0, [0.0029, 0.0595, 0.0755, 0.0029]), (0.01, 2, [0.01] * 4))
+        for tolerance, added, bounds in cases:
+            with self.subTest(tolerance=tolerance):
+                obj, keys = self.keyed(f"B{tolerance}")
+                for other in bpy.context.scene.objects:
+                    other.select_set(other is obj)
+                result, reports = self.run_op(
+                    bpy.ops.orientkit.bake_rotation, tolerance=math.radians(tolerance)
+                )
+                self.assertEqual(result, {"FINISHED"})
+                for fcurve in rotation_fcurves(obj):
+                    frames, _, _ = helpers.fcurve_keys(fcurve)
+                    self.assertEqual(len(frames), len(self.FRAMES) + added)
+                    self.assertTrue(set(self.FRAMES) <= {float(f) for f in frames})
+                self.assert_plays_slerp(obj, self.FRAMES, keys, bounds)
+
     def test_large_steps_play_slerp(self):
         obj, keys = self.keyed()
         times = probe_times(self.FRAMES, np.random.default_rng(3))
