@@ -58,7 +58,9 @@ def plan_bake(owners, options, summary=None, *, left_out=None):
     those samples only (Blender plays straight lines between them); fitted writes the fewest
     BEZIER keys whose curves, as Blender stores and evaluates them, stay within the tolerance
     of the exact motion (sampled every 1/sampling.SUBFRAMES frame, the slerp path between
-    samples) at every time; `step` is then unused.
+    samples) at every time; `step` is then unused. Quaternion keys baked by slerp at uniform
+    speed over their own key range take the animator's keys with Slerp Keys' handles instead
+    where those need fewer keys (`_slerp_handles`).
 
     options.original_keys (fitted; see jobs.ORIGINAL_KEYS): which original key frames stay
     keys. Not fitted, every original key frame is always a key. The summary counts the original
