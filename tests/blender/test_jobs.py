@@ -27,6 +27,7 @@ NOT_OPTIONS = {
     "output_dir",
     "in_place",
     "json",
+    "json_dir",
     "launcher_json",
     "no_isolate",
 }
