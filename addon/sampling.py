@@ -139,17 +139,26 @@ def sample_curves(owners_curves, owners_frames):
     reads = [read for _, _, read in native]
     offsets = row_offsets([len(owners_frames[j]) for j, _, _ in native])
     values = orientkit_native.evaluate_keyed_curves(
-        np.concatenate([r.co for r in reads]),
-        np.concatenate([r.handle_left for r in reads]),
-        np.concatenate([r.handle_right for r in reads]),
-        np.concatenate([r.interpolation for r in reads]),
-        row_offsets([len(r.interpolation) for r in reads]),
+        *_packed(reads),
         np.concatenate([owners_frames[j] for j, _, _ in native]),
         offsets,
     )
     for (j, i, _), start, end in zip(native, offsets[:-1], offsets[1:], strict=True):
         results[j][:, i] = values[start:end]
     return results
+
+
+def _packed(reads):
+    """CurveKeys `reads` as the native keyed-curve calls take them: co, handle_left,
+    handle_right, interpolation (one array each, the curves' rows one after another) and the
+    offsets of each curve's rows."""
+    return (
+        np.concatenate([r.co for r in reads]),
+        np.concatenate([r.handle_left for r in reads]),
+        np.concatenate([r.handle_right for r in reads]),
+        np.concatenate([r.interpolation for r in reads]),
+        row_offsets([len(r.interpolation) for r in reads]),
+    )
 
 
 def refine_samples(mode, owners_curves, owners_frames, owners_held, budget):
@@ -171,11 +180,7 @@ def refine_samples(mode, owners_curves, owners_frames, owners_held, budget):
             curves.append(read)
     rep, order, _ = representation(mode)
     result = orientkit_native.refine_source_samples(
-        np.concatenate([r.co for r in curves]),
-        np.concatenate([r.handle_left for r in curves]),
-        np.concatenate([r.handle_right for r in curves]),
-        np.concatenate([r.interpolation for r in curves]),
-        row_offsets([len(r.interpolation) for r in curves]),
+        *_packed(curves),
         np.concatenate(owners_frames),
         row_offsets([len(frames) for frames in owners_frames]),
         rep,
