@@ -5,6 +5,7 @@ from dataclasses import dataclass
 
 from . import fcurves, keys, sampling
 from .native import orientkit_native
+from .options import Plan
 from .summary import Summary, plural
 
 
@@ -57,3 +58,19 @@ def plan_clean_quaternions(owners, summary=None, continuous=True):
         modes = union.interpolation
         plans.append(keys.Plan(owner, channels, [frames] * 4, list(clean.T), [modes] * 4))
     return plans, summary
+
+
+@dataclass(frozen=True)
+class CleanOptions:
+    """clean_quaternions: quaternion keys normalized and made sign-continuous (see
+    plan_clean_quaternions). It has no options."""
+
+    job = "clean_quaternions"
+    command = "clean"
+    summary_class = CleanSummary
+    sidebar, sidebar_prefix = (), ""
+    in_place = True
+
+    def plan(self, owners, summary=None):
+        plans, summary = plan_clean_quaternions(owners, summary or self.summary_class())
+        return Plan(summary, lambda progress: keys.write_plans(plans, summary, progress))

@@ -143,51 +143,6 @@ def _owners(bpy, keys, args):
     return owners
 
 
-def _output_path(args, path):
-    if args.in_place:
-        return path
-    if args.output:
-        return os.path.abspath(args.output)
-    stem = os.path.splitext(os.path.basename(path))[0]
-    folder = os.path.abspath(args.output_dir) if args.output_dir else os.path.dirname(path)
-    return os.path.join(folder, f"{stem}.orientkit.blend")
-
-
-def unwritable(target):
-    """Why `target` cannot be saved (its folder, or the nearest existing folder above one to be
-    created, is not a writable folder), or None."""
-    folder = os.path.dirname(target)
-    existing = folder
-    while not os.path.exists(existing):
-        existing = os.path.dirname(existing)
-    # access(2) also refuses writes to a read-only mount and to an immutable folder, for root.
-    if not os.path.isdir(existing) or not os.access(existing, os.W_OK | os.X_OK):
-        return f"cannot write to {folder}"
-    return None
-
-
-def plan_outputs(args):
-    """(input, output, error, retry) per input file, paths absolute. An output that is another
-    input (or the input itself, without --in-place), that two inputs share, or whose folder
-    cannot be written is an error for those inputs: found before any file is opened, so nothing
-    is overwritten by surprise and no bake runs for an output that cannot be saved. Only the
-    folder may be writable when the file runs again (retry True); the others are options."""
-    inputs = [os.path.realpath(path) for path in args.files]
-    targets = [os.path.realpath(_output_path(args, path)) for path in inputs]
-    plan = []
-    for path, target in zip(inputs, targets, strict=True):
-        error, retry = None, False
-        if not args.in_place and target in inputs:
-            error = f"the output {target} is an input file (use --in-place to overwrite inputs)"
-        elif targets.count(target) > 1 or inputs.count(path) > 1:
-            error = f"several inputs would write the same output {target}"
-        else:
-            error = unwritable(target)
-            retry = error is not None
-        plan.append((path, target, error, retry))
-    return plan
-
-
 def process_file(bpy, args, path, target):
     """One input: open, plan and write the job (jobs), save atomically to `target`. Returns its
     JSON record. The native module is loaded already (`_load_error`)."""
@@ -326,12 +281,13 @@ def main(argv):
 
     if len(argv) == 2 and argv[0] == "--worker":
         return _worker(argv[1])
+    outputs = _module("outputs")
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as ex:
         return int(ex.code or 0)
-    for path in [args.json] + [_file_json(args, os.path.realpath(p)) for p in args.files]:
+    for path in [args.json] + [outputs.file_json(args, os.path.realpath(p)) for p in args.files]:
         if path:
             with contextlib.suppress(FileNotFoundError):
                 os.remove(path)
@@ -344,7 +300,7 @@ def main(argv):
         return 1
     records = []
     with _stdout_to_stderr() as stdout:
-        for path, target, problem, retry in plan_outputs(args):
+        for path, target, problem, retry in outputs.plan_outputs(args):
             if problem is not None:
                 records.append(
                     {"file": path, "ok": False, "output": target, "error": problem, "retry": retry}
@@ -353,7 +309,7 @@ def main(argv):
                 records.append(process_file(bpy, args, path, target))
             else:
                 records.append(_isolated(args, path, target))
-            _write_file_json(args, path, records[-1])
+            outputs.write_file_json(args, path, records[-1])
             state = "ok" if records[-1]["ok"] else "FAILED: " + records[-1]["error"]
             print(f"orientkit: {path}: {state}", file=sys.stderr)
         failed = sum(not record["ok"] for record in records)
@@ -365,29 +321,6 @@ def main(argv):
                     out.write(summary + "\n")
         os.write(stdout, (summary + "\n").encode())
     return exit_status(records)
-
-
-def _file_json(args, path):
-    """Where --json-dir puts the summary of the input `path` (its real path, which also names
-    its output) alone, or None without it."""
-    if not args.json_dir:
-        return None
-    stem = os.path.splitext(os.path.basename(path))[0]
-    return os.path.join(os.path.abspath(args.json_dir), f"{stem}.orientkit.json")
-
-
-def _write_file_json(args, path, record):
-    """With --json-dir, the summary of one file (`record` alone), written through a temporary
-    file renamed over it: a reader finds the whole summary or none."""
-    target = _file_json(args, path)
-    if target is None:
-        return
-    os.makedirs(os.path.dirname(target), exist_ok=True)
-    summary = {"job": args.job, "files": [record], "failed": int(not record["ok"])}
-    temporary = f"{target}.{os.getpid()}.tmp"
-    with open(temporary, "w", encoding="utf-8") as out:
-        out.write(json.dumps(summary, indent=2) + "\n")
-    os.replace(temporary, target)
 
 
 def exit_status(records):

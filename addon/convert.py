@@ -1,12 +1,14 @@
 """convert_rotation_mode: each owner's keyed rotation converted to another rotation mode without
 changing the motion."""
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import fcurves, keys, sampling
 from .native import orientkit_native
+from .options import TOLERANCE, Plan, check, fitted, option
 from .summary import Summary, plural
 
 
@@ -287,3 +289,60 @@ def write_conversions(plans, mode, summary):
         plan.owner.rotation_mode = mode
         summary.mark_done(plan.owner)
     return summary
+
+
+_MODE_DESCRIPTIONS = {
+    "QUATERNION": "Quaternion (W, X, Y, Z): no gimbal lock",
+    "AXIS_ANGLE": "Axis Angle (W: angle, X, Y, Z: axis)",
+}
+ROTATION_MODES = tuple(
+    (
+        mode,
+        mode_name(mode),
+        _MODE_DESCRIPTIONS.get(mode, f"Euler angles, applied in the order {', '.join(mode)}"),
+    )
+    for mode in fcurves.ROTATION_MODES
+)
+
+
+@dataclass(frozen=True)
+class ConvertOptions:
+    """convert_rotation_mode: the owners' keyed rotation converted to another rotation mode
+    without changing the motion (see convert.plan_convert_rotation_mode)."""
+
+    job = "convert_rotation_mode"
+    command = "convert"
+    summary_class = ConvertSummary
+    sidebar, sidebar_prefix = None, "convert_"
+    in_place = True
+
+    mode: str = option(
+        "QUATERNION",
+        "Mode",
+        "The rotation mode to convert to",
+        choices=ROTATION_MODES,
+        noun="rotation mode",
+    )
+    tolerance: float = option(
+        math.radians(DEFAULT_TOLERANCE_DEG),
+        "Tolerance",
+        "Largest angle to the original motion at every frame and sub-frame: the fewest BEZIER "
+        f"keys within it (default {DEFAULT_TOLERANCE_DEG:g} degrees); 0: a LINEAR key "
+        "every frame",
+        **TOLERANCE,
+    )
+
+    def __post_init__(self):
+        check(self)
+
+    @property
+    def fitted(self):
+        """The fewest BEZIER keys within the tolerance (True), or LINEAR keys every frame
+        (False: tolerance 0); see options.fitted."""
+        return fitted(self.tolerance)
+
+    def plan(self, owners, summary=None):
+        summary = summary or self.summary_class()
+        summary.mode = self.mode
+        plans, summary = plan_convert_rotation_mode(owners, self, summary)
+        return Plan(summary, lambda progress: write_conversions(plans, self.mode, summary))

@@ -1,7 +1,8 @@
-"""How a job option is declared, once: its dataclass field in `jobs` carries an `Option` (label,
-description, choices with their descriptions, unit, bounds), and everything else is made from it:
-the operators' properties and the scene's settings (`props`), the command line's flags
-(`add_flags`, `from_flags`) and the check of every value (`check`).
+"""How a job option is declared, once: its field in the job's options dataclass (each job's module
+declares one; `jobs` lists them) carries an `Option` (label, description, choices with their
+descriptions, unit, bounds), and everything else is made from it: the operators' properties and
+the scene's settings (`props`), the command line's flags (`add_flags`, `from_flags`) and the
+check of every value (`check`). A job's `plan(owners)` returns a `Plan`.
 
 Units change at the edge only: an ANGLE option holds radians in the dataclass, the operators and
 the settings (Blender's ANGLE properties show degrees) and takes degrees on the command line.
@@ -16,6 +17,8 @@ from dataclasses import MISSING, dataclass, field, fields
 
 ANGLE = "ANGLE"  # radians inside, degrees where a person reads or types them
 FRAMES = "FRAMES"  # a frame count or frame number
+# A tolerance option's declaration: radians, shown in degrees, up to 5 degrees dragged.
+TOLERANCE = {"unit": ANGLE, "min": 0.0, "soft_max": math.radians(5.0), "precision": 3}
 
 
 @dataclass(frozen=True)
@@ -178,3 +181,25 @@ def from_flags(options_class, values):
             math.radians(value) if declaration(option_field).unit == ANGLE else value
         )
     return options_class(**given)
+
+
+def choices(names, prefix=""):
+    """An option's choices from a name -> description dict (e.g. one of the native module's,
+    METHODS): the upper-case name, its title and its description (after `prefix`)."""
+    return tuple(
+        (name.upper(), name.replace("_", " ").title(), prefix + description)
+        for name, description in names.items()
+    )
+
+
+class Plan:
+    """A job's computed result (every job's `options.plan(owners)` returns one): `write(progress=
+    None)` writes it and returns the summary. progress(n) is called after each owner written."""
+
+    def __init__(self, summary, write):
+        self.summary = summary
+        self._write = write
+
+    def write(self, progress=None):
+        self._write(progress)
+        return self.summary

@@ -6,8 +6,9 @@ from dataclasses import dataclass, field
 import bpy
 import numpy as np
 
-from . import fcurves
+from . import clean, fcurves, keys, native
 from .native import orientkit_native
+from .options import Plan, check, choices, option
 from .summary import Summary, count_owners, plural
 
 
@@ -241,3 +242,81 @@ def write_matrices(pairs, summary):
         summary.repairs[kind] = summary.repairs.get(kind, 0) + 1
         summary.mark_done(owner)
     return summary
+
+
+@dataclass(frozen=True)
+class OrthonormalizeOptions:
+    """orthonormalize: the owners' drifted rotation matrices repaired (see
+    orthonormalize_owners)."""
+
+    job = "orthonormalize"
+    command = "orthonormalize"
+    summary_class = RepairSummary
+    sidebar, sidebar_prefix = ("scale_tolerance",), ""
+    in_place = True
+
+    method: str = option(
+        "NEAREST",
+        "Method",
+        "How a drifted matrix becomes a rotation again",
+        choices=choices(native.names("ORTHO_METHODS") or {"nearest": ""}),
+    )
+    keep_scale: bool = option(
+        True,
+        "Keep Scale",
+        "Keep the transform's intended scale (lengths off 1 by more than Scale Drift); off: "
+        "every axis of the transform gets length 1",
+    )
+    scale_tolerance: float = option(
+        DEFAULT_SCALE_TOLERANCE,
+        "Scale Drift",
+        "Axis lengths within this of 1 are drift and are reset to 1; lengths further from 1 are "
+        "an intended scale and are kept (0.01: 1 percent)",
+        min=0.0,
+        soft_max=0.1,
+        precision=3,
+        step=0.1,
+    )
+    parent_inverse: bool = option(
+        True,
+        "Parent Inverse",
+        "Also repair the parent inverse matrix of the selected objects (its translation kept)",
+    )
+    custom_matrices: bool = option(
+        True,
+        "Matrix Properties",
+        "Also repair custom properties holding a 3x3 or 4x4 matrix (the 3x3 part; the "
+        "translation kept)",
+    )
+    animated: bool = option(
+        False,
+        "Animated",
+        "Also repair every keyed frame of the rotation channels (quaternion keys are "
+        "normalized; Euler and axis-angle keys are always rotations)",
+    )
+
+    def __post_init__(self):
+        check(self)
+
+    def plan(self, owners, summary=None):
+        pairs, summary = orthonormalize_owners(
+            owners,
+            self.method,
+            self.keep_scale,
+            summary or self.summary_class(),
+            scale_tolerance=self.scale_tolerance,
+            parent_inverse=self.parent_inverse,
+            custom_matrices=self.custom_matrices,
+        )
+        cleaned = []
+        if self.animated:
+            quaternion_owners = [o for o in owners if o.rotation_mode == "QUATERNION"]
+            cleaned, _ = clean.plan_clean_quaternions(
+                quaternion_owners, Summary("keys"), continuous=False
+            )
+
+        def write(progress):
+            write_matrices(pairs, summary)
+            keys.write_plans(cleaned, summary)
+
+        return Plan(summary, write)

@@ -9,15 +9,15 @@ job
   across LINEAR (and other non-Bezier) segments, which keep their keys' relative sign and so
   their path;
 - writes FREE handles on every BEZIER segment, at a third of the segment in time with slerp's end
-  slopes: each channel is then the cubic whose normalization stays on slerp's great circle (0.3°
-  of speed error at most up to 179° between keys). CONSTANT and LINEAR segments keep their
-  handles; where the error of a segment is above the tolerance, the fewest GENERATED keys
-  (JITTER where Blender has no GENERATED key type) split it.
+  slopes, lengthened by the arc: each channel is then the cubic whose normalization stays on
+  slerp's great circle (0.08° of speed error at most up to 179.9° between keys). CONSTANT and
+  LINEAR segments keep their handles; where the error of a segment is above the tolerance, the
+  fewest GENERATED keys (JITTER where Blender has no GENERATED key type) split it.
 Key frames, values (up to sign, not normalized: Blender plays any length the same) and types stay
 the animator's. The result is plain F-curve data that plays the same without the add-on.
 
-Euler and axis-angle owners are fitted instead (plan_slerp_keys): their keys plus the fewest
-GENERATED keys, each channel a Bezier curve within the tolerance of the slerp between their keys'
+Euler and axis-angle owners are fitted instead (slerp_fit): their keys plus the fewest GENERATED
+keys, each channel a Bezier curve within the tolerance of the slerp between their keys'
 orientations at every time (the bake's adaptive path, native fit_keys' bound).
 
 Quaternion owners are skipped, with a reason, when they cannot be edited (fcurves.skip_reason),
@@ -29,22 +29,18 @@ nothing is written.
 import math
 from dataclasses import dataclass
 
-import bpy
 import numpy as np
 
-from . import bake, fcurves, keys
+from . import bake, fcurves, keys, slerp_fit
 from .fcurves import owner_label
 from .native import orientkit_native
-from .options import fitted
+from .options import TOLERANCE, Plan, check, option
+from .slerp_fit import GENERATED_TYPE
 from .summary import Summary, plural
 
 _BEZIER = keys.INTERPOLATION["BEZIER"]
 _CONSTANT = keys.INTERPOLATION["CONSTANT"]
 _CHANNELS = "WXYZ"
-
-# The key type of inserted keys, by what this Blender's Keyframe.type offers.
-_KEY_TYPES = bpy.types.Keyframe.bl_rna.properties["type"].enum_items.keys()
-GENERATED_TYPE = "GENERATED" if "GENERATED" in _KEY_TYPES else "JITTER"
 
 
 @dataclass
@@ -241,16 +237,6 @@ def _mode_name(code):
 _FIT = object()  # _readable's answer for an owner whose keys the bake's fit makes play slerp
 
 
-@dataclass
-class _FitPlan:
-    """Euler and axis-angle owners: the bake's plans (in place, every original key kept) and
-    per owner and channel the key types of its keys, by frame."""
-
-    plans: list
-    summary: object  # the bake's BakeSummary
-    types: dict  # owner label -> per channel {frame: key type}
-
-
 def plan_slerp_keys(owners, tolerance, summary, quaternion_only=False, span=None, left_out=None):
     """Read and compute every owner (nothing written); ValueError names the owner of bad keys.
 
@@ -281,63 +267,17 @@ def plan_slerp_keys(owners, tolerance, summary, quaternion_only=False, span=None
         if plan is not None:
             plans.append(plan)
     if to_fit:
-        fit = _plan_fit(to_fit, tolerance, summary, states, span, left_out)
+        fit = slerp_fit.plan_fit(to_fit, tolerance, summary, states, span, left_out)
         if fit is not None:
             plans.append(fit)
     return plans
-
-
-def _plan_fit(owners, tolerance, summary, states, span=None, left_out=None):
-    if not fitted(tolerance):
-        for owner in owners:
-            summary.skipped.append(
-                f"{owner_label(owner)}: rotation mode {owner.rotation_mode} needs a tolerance "
-                "above 0 to be fitted"
-            )
-        return None
-    chosen, types = [], {}
-    for owner in owners:
-        channels = fcurves.rotation_channels(owner)
-        key = channels.id.name_full
-        if key not in states:
-            states[key] = fcurves.IdState(channels.id)
-        curves = fcurves.find_fcurves(channels, states[key].collection)
-        reason = fcurves.skip_reason(channels, curves, states[key])
-        if reason is None and not any(c is not None and len(c.keyframe_points) for c in curves):
-            reason = f"{owner_label(owner)}: no rotation keys"
-        if reason is not None:
-            summary.skipped.append(reason)
-            continue
-        chosen.append(owner)
-        types[owner_label(owner)] = [
-            {} if c is None else {p.co[0]: p.type for p in c.keyframe_points} for c in curves
-        ]
-    if not chosen:
-        return None
-    from .jobs import BakeOptions  # jobs imports this module
-
-    options = BakeOptions(
-        method="SLERP",
-        tolerance=tolerance,
-        keep_original=False,
-        original_keys="KEEP",
-        keep_spins=False,
-        frame_start=None if span is None else span[0],
-        frame_end=None if span is None else span[1],
-    )
-    plans, bake_summary = bake.plan_bake(chosen, options, left_out=left_out)
-    summary.skipped.extend(bake_summary.skipped)
-    if "max_error_deg" in bake_summary.measures:
-        error = bake_summary.measures["max_error_deg"]
-        summary.measures["max_error_deg"] = max(summary.measures.get("max_error_deg", 0.0), error)
-    return _FitPlan(plans, bake_summary, types)
 
 
 def planned_owners(plans):
     """The owners of plan_slerp_keys' plans, in plan order."""
     out = []
     for plan in plans:
-        if isinstance(plan, _FitPlan):
+        if isinstance(plan, slerp_fit.FitPlan):
             out.extend(p.owner for p in plan.plans)
         else:
             out.append(plan.owner)
@@ -347,8 +287,8 @@ def planned_owners(plans):
 def write_slerp_keys(plans, summary, progress=None):
     n = 0
     for plan in plans:
-        if isinstance(plan, _FitPlan):
-            _write_fit(plan, summary)
+        if isinstance(plan, slerp_fit.FitPlan):
+            slerp_fit.write_fit(plan, summary)
             n += len(plan.plans)
             if progress is not None:
                 progress(n)
@@ -361,35 +301,6 @@ def write_slerp_keys(plans, summary, progress=None):
         if progress is not None:
             progress(n)
     return summary
-
-
-def _write_fit(fit, summary):
-    """Write the bake's plans in place, then give every key the type it had (by frame) and the
-    keys at frames no channel had the GENERATED type."""
-    before = fit.summary.keys_written
-    bake.write_bakes(fit.plans, fit.summary, keep_original=False)
-    summary.keys_written += fit.summary.keys_written - before
-    for plan in fit.plans:
-        owner = plan.owner
-        kept = fit.types[owner_label(owner)]
-        frames = set().union(*(set(t) for t in kept))
-        added = 0
-        for c, curve in enumerate(fcurves.find_fcurves(fcurves.rotation_channels(owner))):
-            if curve is None:
-                continue
-            points = curve.keyframe_points
-            co = np.empty(2 * len(points), dtype=np.float32)
-            points.foreach_get("co", co)
-            for i, frame in enumerate(co[0::2].tolist()):
-                kind = kept[c].get(frame) if c < len(kept) else None
-                if kind is None and frame not in frames:
-                    points[i].type = GENERATED_TYPE
-                    added += c == 0
-                elif kind is not None and kind != "KEYFRAME":
-                    points[i].type = kind
-        summary.keys_added += added
-        summary.fitted += 1
-        summary.mark_done(owner)
 
 
 def _write_channel(curve, plan, c):
@@ -439,3 +350,35 @@ def _write_channel(curve, plan, c):
     stored = keys.read_keys(curve).frames
     if not np.array_equal(stored, r.times.astype(np.float32)):
         raise RuntimeError(f"{curve.data_path}[{curve.array_index}]: keys merged while writing")
+
+
+@dataclass(frozen=True)
+class SlerpKeysOptions:
+    """slerp_keys: the quaternion owners' own keys play slerp through their Bezier handles (see
+    plan_slerp_keys). An operator only: the command line does not offer it yet. Its
+    tolerance in the sidebar is the bake's (the Bake panel's Tolerance)."""
+
+    job = "slerp_keys"
+    command = "slerp-keys"
+    in_place = True
+    summary_class = SlerpSummary
+    sidebar, sidebar_prefix = ("tolerance",), ""
+
+    tolerance: float = option(
+        math.radians(bake.DEFAULT_TOLERANCE_DEG),
+        "Tolerance",
+        "Largest angle between what the keys play and slerp at every time: a Bezier segment "
+        "further off gets the fewest Generated keys within it (none up to 179 degrees between "
+        f"keys at {bake.DEFAULT_TOLERANCE_DEG:g} degrees); 0 adds no key",
+        **TOLERANCE,
+    )
+
+    def __post_init__(self):
+        check(self)
+
+    def plan(self, owners, summary=None, span=None):
+        """span: (first, last) frame: only the keys from first to last change (the selected keys
+        in the animation editors), see plan_slerp_keys."""
+        summary = summary or self.summary_class()
+        plans = plan_slerp_keys(owners, self.tolerance, summary, span=span)
+        return Plan(summary, lambda progress: write_slerp_keys(plans, summary, progress))

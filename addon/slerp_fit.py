@@ -1,0 +1,106 @@
+"""Slerp Keys for Euler and axis-angle owners (slerp_keys.plan_slerp_keys hands them here): the
+bake's adaptive path in place, every key the owner has kept as a key (frame, value, type), plus
+the fewest others within the tolerance, which get the GENERATED key type (JITTER where Blender
+has no GENERATED key type).
+"""
+
+from dataclasses import dataclass
+
+import bpy
+import numpy as np
+
+from . import bake, fcurves
+from .fcurves import owner_label
+from .options import fitted
+
+# The key type of inserted keys, by what this Blender's Keyframe.type offers.
+_KEY_TYPES = bpy.types.Keyframe.bl_rna.properties["type"].enum_items.keys()
+GENERATED_TYPE = "GENERATED" if "GENERATED" in _KEY_TYPES else "JITTER"
+
+
+@dataclass
+class FitPlan:
+    """Euler and axis-angle owners: the bake's plans (in place, every original key kept) and
+    per owner and channel the key types of its keys, by frame."""
+
+    plans: list
+    summary: object  # the bake's BakeSummary
+    types: dict  # owner label -> per channel {frame: key type}
+
+
+def plan_fit(owners, tolerance, summary, states, span=None, left_out=None):
+    """The FitPlan of these owners (None when none can be fitted, each with a skip reason in
+    `summary`); `states` as slerp_keys' (IdState by ID name), span and left_out as
+    slerp_keys.plan_slerp_keys'."""
+    if not fitted(tolerance):
+        for owner in owners:
+            summary.skipped.append(
+                f"{owner_label(owner)}: rotation mode {owner.rotation_mode} needs a tolerance "
+                "above 0 to be fitted"
+            )
+        return None
+    chosen, types = [], {}
+    for owner in owners:
+        channels = fcurves.rotation_channels(owner)
+        key = channels.id.name_full
+        if key not in states:
+            states[key] = fcurves.IdState(channels.id)
+        curves = fcurves.find_fcurves(channels, states[key].collection)
+        reason = fcurves.skip_reason(channels, curves, states[key])
+        if reason is None and not any(c is not None and len(c.keyframe_points) for c in curves):
+            reason = f"{owner_label(owner)}: no rotation keys"
+        if reason is not None:
+            summary.skipped.append(reason)
+            continue
+        chosen.append(owner)
+        types[owner_label(owner)] = [
+            {} if c is None else {p.co[0]: p.type for p in c.keyframe_points} for c in curves
+        ]
+    if not chosen:
+        return None
+    from .jobs import BakeOptions  # jobs imports this module
+
+    options = BakeOptions(
+        method="SLERP",
+        tolerance=tolerance,
+        keep_original=False,
+        original_keys="KEEP",
+        keep_spins=False,
+        frame_start=None if span is None else span[0],
+        frame_end=None if span is None else span[1],
+    )
+    plans, bake_summary = bake.plan_bake(chosen, options, left_out=left_out)
+    summary.skipped.extend(bake_summary.skipped)
+    if "max_error_deg" in bake_summary.measures:
+        error = bake_summary.measures["max_error_deg"]
+        summary.measures["max_error_deg"] = max(summary.measures.get("max_error_deg", 0.0), error)
+    return FitPlan(plans, bake_summary, types)
+
+
+def write_fit(fit, summary):
+    """Write the bake's plans in place, then give every key the type it had (by frame) and the
+    keys at frames no channel had the GENERATED type."""
+    before = fit.summary.keys_written
+    bake.write_bakes(fit.plans, fit.summary, keep_original=False)
+    summary.keys_written += fit.summary.keys_written - before
+    for plan in fit.plans:
+        owner = plan.owner
+        kept = fit.types[owner_label(owner)]
+        frames = set().union(*(set(t) for t in kept))
+        added = 0
+        for c, curve in enumerate(fcurves.find_fcurves(fcurves.rotation_channels(owner))):
+            if curve is None:
+                continue
+            points = curve.keyframe_points
+            co = np.empty(2 * len(points), dtype=np.float32)
+            points.foreach_get("co", co)
+            for i, frame in enumerate(co[0::2].tolist()):
+                kind = kept[c].get(frame) if c < len(kept) else None
+                if kind is None and frame not in frames:
+                    points[i].type = GENERATED_TYPE
+                    added += c == 0
+                elif kind is not None and kind != "KEYFRAME":
+                    points[i].type = kind
+        summary.keys_added += added
+        summary.fitted += 1
+        summary.mark_done(owner)
