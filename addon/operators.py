@@ -17,8 +17,7 @@ import math
 import bpy
 from bpy.props import BoolProperty
 
-from . import channels, jobs, keys, live, native, props, rebake, slerp_keys
-from .options import fitted
+from . import channels, jobs, keys, live, native, props, rebake, slerp_keys, ui
 from .summary import count_owners
 from .transaction import Transaction
 
@@ -99,6 +98,13 @@ class _Job:
     span_keys = False  # the job's plan takes the span of the selected keys (job_owners)
     poll = classmethod(_owner_poll)
 
+    def __init_subclass__(cls, **kwargs):
+        """A job's operator has one property per option of its options_class, made from the
+        option's declaration (props.operator_properties), beside any of its own."""
+        super().__init_subclass__(**kwargs)
+        own = cls.__dict__.get("__annotations__", {})
+        cls.__annotations__ = {**props.operator_properties(cls.options_class), **own}
+
     def option_values(self, context, owners):
         """The job's options by name: the operator's properties of the same names."""
         names = [option.name for option in dataclasses.fields(self.options_class)]
@@ -168,7 +174,6 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
     options_class = jobs.BakeOptions
     armature_bones = True
     span_keys = True
-    __annotations__ = props.operator_properties(jobs.BakeOptions)
 
     def option_values(self, context, owners):
         """The options, frame_start and frame_end from the range chosen (jobs.UI_ONLY): None
@@ -194,25 +199,8 @@ class ORIENTKIT_OT_bake_rotation(_Job, bpy.types.Operator):
             self.frame_start, self.frame_end = math.floor(first), math.ceil(last)
 
     def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
-        layout.prop(self, "method")
-        layout.prop(self, "frame_range")
-        col = layout.column(align=True)
-        col.enabled = self.frame_range == "CUSTOM"
-        col.prop(self, "frame_start")
-        col.prop(self, "frame_end")
-        layout.prop(self, "tolerance")
-        row = layout.row()
-        row.enabled = not fitted(self.tolerance)
-        row.prop(self, "step")
-        row = layout.row()
-        row.enabled = fitted(self.tolerance)
-        row.prop(self, "original_keys")
-        layout.prop(self, "timing")
-        layout.prop(self, "keep_original")
-        layout.prop(self, "keep_spins")
+        ui.draw_bake_range(self.layout, self)
+        ui.draw_bake_options(self.layout, self)
 
 
 class ORIENTKIT_OT_orthonormalize(_Job, bpy.types.Operator):
@@ -223,8 +211,6 @@ class ORIENTKIT_OT_orthonormalize(_Job, bpy.types.Operator):
     bl_label = "Orthonormalize"
     bl_options = {"REGISTER", "UNDO"}
     options_class = jobs.OrthonormalizeOptions
-
-    __annotations__ = props.operator_properties(jobs.OrthonormalizeOptions)
 
 
 class ORIENTKIT_OT_clean_quaternions(_Job, bpy.types.Operator):
@@ -249,8 +235,6 @@ class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
     armature_bones = True
     keep_unanimated = True  # an unkeyed owner only changes mode
 
-    __annotations__ = props.operator_properties(jobs.ConvertOptions)
-
 
 class ORIENTKIT_OT_slerp_keys(_Job, bpy.types.Operator):
     """Make the rotation keys of the selected objects or pose bones play slerp, their frames and
@@ -263,8 +247,6 @@ class ORIENTKIT_OT_slerp_keys(_Job, bpy.types.Operator):
     options_class = jobs.SlerpKeysOptions
     armature_bones = True
     span_keys = True
-
-    __annotations__ = props.operator_properties(jobs.SlerpKeysOptions)
 
 
 class ORIENTKIT_OT_slerp_live(bpy.types.Operator):

@@ -48,6 +48,43 @@ class _Sidebar:
     bl_category = "Orient"
 
 
+def _split(layout):
+    """`layout` with labels beside their values, as Blender's own property panels."""
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    return layout
+
+
+def draw_bake_range(layout, holder, custom_only=False):
+    """The bake's method, range, tolerance and step of `holder` (the scene's settings or the
+    operator: the same names); Start and End shown only for a Custom range where `custom_only`,
+    else greyed out for the others."""
+    _split(layout)
+    layout.prop(holder, "method")
+    layout.prop(holder, "frame_range")
+    custom = holder.frame_range == "CUSTOM"
+    if custom or not custom_only:
+        col = layout.column(align=True)
+        col.enabled = custom
+        col.prop(holder, "frame_start")
+        col.prop(holder, "frame_end")
+    layout.prop(holder, "tolerance")
+    row = layout.row()
+    row.enabled = not fitted(holder.tolerance)
+    row.prop(holder, "step")
+
+
+def draw_bake_options(layout, holder):
+    """The bake's other options of `holder` (as draw_bake_range's)."""
+    _split(layout)
+    layout.prop(holder, "timing")
+    row = layout.row()
+    row.enabled = fitted(holder.tolerance)
+    row.prop(holder, "original_keys")
+    layout.prop(holder, "keep_original")
+    layout.prop(holder, "keep_spins")
+
+
 class _Main(_Sidebar):
     bl_label = "Orientkit"
 
@@ -59,20 +96,8 @@ class _Bake(_Sidebar):
     bl_label = "Bake"
 
     def draw(self, context):
-        settings = context.scene.orientkit
         layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
-        layout.prop(settings, "method")
-        layout.prop(settings, "frame_range")
-        if settings.frame_range == "CUSTOM":
-            col = layout.column(align=True)
-            col.prop(settings, "frame_start")
-            col.prop(settings, "frame_end")
-        layout.prop(settings, "tolerance")
-        row = layout.row()
-        row.enabled = not fitted(settings.tolerance)
-        row.prop(settings, "step")
+        draw_bake_range(layout, context.scene.orientkit, custom_only=True)
         layout.operator("orientkit.bake_rotation", icon="ACTION")
         layout.operator("orientkit.slerp_keys", icon="IPO_BEZIER")
         _live_rows(layout, context)
@@ -104,16 +129,7 @@ class _BakeOptions(_Sidebar):
     bl_options = {"DEFAULT_CLOSED"}
 
     def draw(self, context):
-        settings = context.scene.orientkit
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
-        layout.prop(settings, "timing")
-        row = layout.row()
-        row.enabled = fitted(settings.tolerance)
-        row.prop(settings, "original_keys")
-        layout.prop(settings, "keep_original")
-        layout.prop(settings, "keep_spins")
+        draw_bake_options(self.layout, context.scene.orientkit)
 
 
 class _Compare(_Sidebar):
@@ -131,9 +147,7 @@ class _Repair(_Sidebar):
 
     def draw(self, context):
         settings = context.scene.orientkit
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         layout.prop(settings, "scale_tolerance")
         col = layout.column(align=True)
         col.operator("orientkit.orthonormalize", text="Orthonormalize (Nearest)").method = "NEAREST"
@@ -146,9 +160,7 @@ class _Convert(_Sidebar):
 
     def draw(self, context):
         settings = context.scene.orientkit
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         layout.prop(settings, "convert_mode")
         layout.prop(settings, "convert_tolerance")
         layout.operator("orientkit.convert_rotation_mode").mode = settings.convert_mode

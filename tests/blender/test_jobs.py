@@ -303,7 +303,6 @@ class TestOneDeclaration(unittest.TestCase):
                 "bl_idname": "orientkit.test_extended_bake",
                 "bl_label": "Extended Bake (test)",
                 "options_class": extended,
-                "__annotations__": self.props.operator_properties(extended),
             },
         )
         self.register(operator_class)
