@@ -1,17 +1,15 @@
 """bake_rotation: slerp/squad/... orientations between each owner's rotation keys, baked onto its
-rotation channels in its current rotation mode (the jobs' module `jobs` builds the options).
+rotation channels in its current rotation mode; its options are BakeOptions.
 
 Atomic as every job: `plan_bake` reads and computes everything first (native module), and
 `write_bakes` only writes. Owners that cannot be edited are skipped with a reason.
 """
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
-import numpy as np
-
-from . import fcurves, keys, rebake, sampling
-from .native import orientkit_native
+from . import bake_groups, keys, native, rebake, sampling
+from .options import FRAMES, TOLERANCE, Plan, check, choices, fitted, option
 from .summary import Summary, plural
 
 # bake_rotation's tolerance (degrees) unless one is given: the operator, plan_bake and the CLI.
@@ -46,9 +44,152 @@ class BakeSummary(Summary):
         return {} if self.keys_removed is None else {"keys_removed": self.keys_removed}
 
 
+# The production methods (the quaternion methods, INTERPOLATION_METHODS: the sidebar's) first,
+# then the textbook ones kept for comparison.
+_METHODS = native.names("METHODS") or {"slerp": ""}
+
+_QUATERNION_METHODS = native.names("INTERPOLATION_METHODS") or {"slerp": ""}
+
+PRODUCTION_METHODS = choices({k: v for k, v in _METHODS.items() if k in _QUATERNION_METHODS})
+
+COMPARISON_METHODS = choices(
+    {k: v for k, v in _METHODS.items() if k not in _QUATERNION_METHODS}, "Comparison: "
+)
+
+# Which original key frames a bake with a tolerance keeps as keys (sampling.required_keys).
+ORIGINAL_KEYS = (
+    (
+        "AUTO",
+        "Auto",
+        "Release the keys of an owner keyed densely (at least one key per frame on average "
+        "over its keyed range: motion capture), keep an animator's sparser keys",
+    ),
+    ("KEEP", "Keep", "Every original key frame stays a key"),
+    (
+        "RELEASE",
+        "Release",
+        "Only the range ends and the ends of stepped (Constant) segments stay keys; the "
+        "tolerance bounds the angle to the original motion at every time",
+    ),
+)
+
+# How fast a bake moves along the path between two keys.
+TIMINGS = (
+    ("UNIFORM", "Uniform", "Constant angular speed within each segment"),
+    ("KEYS", "Keys", "Slerp path, paced by the easing of the original curves between the keys"),
+)
+
+
+@dataclass(frozen=True)
+class BakeOptions:
+    """bake_rotation: slerp/squad/... orientations between the rotation keys, baked onto the
+    owners' rotation channels (see plan_bake)."""
+
+    job = "bake_rotation"
+    command = "bake"
+    summary_class = BakeSummary
+    sidebar, sidebar_prefix = None, ""
+
+    method: str = option(
+        "SLERP",
+        "Method",
+        "How the orientation moves from one key to the next",
+        choices=PRODUCTION_METHODS + COMPARISON_METHODS,
+        sidebar=tuple(item[0] for item in PRODUCTION_METHODS),
+    )
+    frame_start: int = option(
+        None,
+        "Start",
+        "First frame baked (a Custom range; without it each owner's first key, and the "
+        "operator shows the frames it baked here)",
+        kind=int,
+        unit=FRAMES,
+        shown=1,
+    )
+    frame_end: int = option(
+        None,
+        "End",
+        "Last frame baked (a Custom range; without it each owner's last key, and the "
+        "operator shows the frames it baked here)",
+        kind=int,
+        unit=FRAMES,
+        shown=250,
+    )
+    step: int = option(
+        1,
+        "Step",
+        "Frames between the LINEAR keys of a bake with Tolerance 0 (a bake with a tolerance "
+        "samples every quarter frame)",
+        unit=FRAMES,
+        min=1,
+    )
+    tolerance: float = option(
+        math.radians(DEFAULT_TOLERANCE_DEG),
+        "Tolerance",
+        "Largest angle between the written curves, as Blender plays them, and the exact motion "
+        "(the slerp path between its samples) at every time: the fewest BEZIER keys that stay "
+        "within it. 0 writes a LINEAR key every Step frames and keeps every original key",
+        **TOLERANCE,
+    )
+    keep_original: bool = option(
+        True,
+        "Keep Original",
+        "Bake into the action '<original> (orientkit)' and keep the original action (with a "
+        "fake user); a rebake replaces its earlier bake. Off: the rotation keys are replaced in "
+        "place",
+    )
+    keep_spins: bool = option(
+        True,
+        "Keep Spins",
+        "Keep keyed turns of more than half a turn instead of the shortest path",
+    )
+    original_keys: str = option(
+        "AUTO",
+        "Original Keys",
+        "Which original key frames stay keys of a bake with a tolerance (with Tolerance 0 "
+        "every original key is kept)",
+        choices=ORIGINAL_KEYS,
+    )
+    timing: str = option(
+        "UNIFORM",
+        "Timing",
+        "How fast the orientation moves along the path between two keys",
+        choices=TIMINGS,
+    )
+
+    def __post_init__(self):
+        check(self)
+        start, end = self.frame_start, self.frame_end
+        if start is not None and end is not None and end < start:
+            raise ValueError(f"frame_end {float(end)} is before frame_start {float(start)}")
+
+    @property
+    def fitted(self):
+        """The fewest BEZIER keys within the tolerance (True), or LINEAR keys every step frames
+        (False: tolerance 0); see options.fitted."""
+        return fitted(self.tolerance)
+
+    @property
+    def in_place(self):
+        """The job edits the assigned actions (see transaction.Transaction)."""
+        return not self.keep_original
+
+    def plan(self, owners, summary=None, span=None):
+        """span: (first, last) frame baked instead of frame_start and frame_end (the selected
+        keys in the animation editors); every key outside it is kept."""
+        options = self
+        if span is not None:
+            options = replace(self, frame_start=span[0], frame_end=span[1])
+        plans, summary = plan_bake(owners, options, summary or self.summary_class())
+        return Plan(
+            summary,
+            lambda progress: write_bakes(plans, summary, options.keep_original, progress),
+        )
+
+
 def plan_bake(owners, options, summary=None, *, left_out=None):
     """Compute the baked keys of every owner; returns (plans, summary). `options` is a
-    jobs.BakeOptions (validated when it was built); raises ValueError on invalid keys, before
+    BakeOptions (validated when it was built); raises ValueError on invalid keys, before
     anything is written. An owner whose ID has an earlier bake assigned is planned from that
     bake's original action (rebake.reading_originals), so a rebake bakes the animator's keys
     again, not the earlier bake.
@@ -60,16 +201,15 @@ def plan_bake(owners, options, summary=None, *, left_out=None):
     of the exact motion (sampled every 1/sampling.SUBFRAMES frame, the slerp path between
     samples) at every time; `step` is then unused. Quaternion keys baked by slerp at uniform
     speed over their own key range take the animator's keys with Slerp Keys' handles instead
-    where those need fewer keys (`_slerp_handles`).
+    where those need fewer keys (`bake_groups.slerp_handles`).
 
-    options.original_keys (fitted; see jobs.ORIGINAL_KEYS): which original key frames stay
+    options.original_keys (fitted; see ORIGINAL_KEYS): which original key frames stay
     keys. Not fitted, every original key frame is always a key. The summary counts the original
     keys removed: those at frames where the written channel holds no key.
 
-    One pass over all owners: every owner's keys are read (`_read_bake`, the only RNA work
-    before writing), then the owners of one representation and axis order are sampled
-    together (`_bake_group`) and fitted together (`_fit_group`), then each owner's write
-    buffers are built (`_bake_plan`).
+    One pass over all owners (bake_groups): every owner's keys are read, then the owners of one
+    representation and axis order are sampled together and fitted together, then each owner's
+    write buffers are built.
 
     left_out: {owner label: per channel a boolean mask over its keys} of keys the bake reads as
     if they were not there (Live's GENERATED keys: its own earlier fit, not the animator's)."""
@@ -86,7 +226,9 @@ def _plan_bake(owners, options, summary, left_out):
         summary.measures.setdefault("max_error_deg", 0.0)
     states = {}
     reads = [
-        _read_bake(owner, summary, options.frame_start, options.frame_end, states, left_out)
+        bake_groups.read_bake(
+            owner, summary, options.frame_start, options.frame_end, states, left_out
+        )
         for owner in owners
     ]
     reads = [read for read in reads if read is not None]
@@ -97,309 +239,20 @@ def _plan_bake(owners, options, summary, left_out):
         groups.setdefault((read.rep, read.order), []).append(read)
     for group in groups.values():
         method = options.method.lower()
-        result = _bake_group(group, method, float(step), options.keep_spins, options.timing)
-        kept = _keep_samples(group, result)
+        result = bake_groups.bake_group(
+            group, method, float(step), options.keep_spins, options.timing
+        )
+        kept = bake_groups.keep_samples(group, result)
         del result  # the group's samples live on in `kept` (views where every sample is kept)
         if options.fitted:
             del kept
-            error = _fit_group(group, options.original_keys, options.tolerance)
+            error = bake_groups.fit_group(group, options.original_keys, options.tolerance)
             if method == "slerp" and options.timing == "UNIFORM" and group[0].rep == "quaternion":
-                error = _slerp_handles(group, options.tolerance)
+                error = bake_groups.slerp_handles(group, options.tolerance)
             summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
         else:
-            _group_buffers(group, *kept)
-    return [_bake_plan(read, summary) for read in reads], summary
-
-
-@dataclass
-class _BakeRead:
-    """One owner's keys as a bake reads them, then (filled by the native pass) its samples and,
-    with a tolerance, its fitted keys, in the native representation's layout."""
-
-    owner: object
-    channels: fcurves.RotationChannels
-    curves: list
-    all_keys: list  # per F-curve: read_keys or None
-    union: sampling.UnionKeys
-    keyed: np.ndarray  # (m, C) the values at the union key frames
-    start: float
-    end: float
-    rep: str
-    order: str
-    times: np.ndarray = None  # the bake's samples (then its fitted keys)
-    values: np.ndarray = None
-    constant: np.ndarray = None
-    modes: np.ndarray = None  # interpolation codes of the keys
-    handles: tuple = None  # (left, right) of fitted keys, or None
-    error: float = 0.0  # radians: the fitted keys' bound
-    buffers: list = None  # the write buffers, where `_group_buffers` made them
-
-
-def _read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None):
-    """A _BakeRead of the owner (RNA work only), or None (and a skip reason); the keys that
-    `left_out` (see plan_bake) masks for the owner are not read."""
-    found = sampling.readable(owner, summary, states)
-    if found is None:
-        return None
-    channels, curves = found
-    all_keys = sampling.read_all(curves)
-    masks = (left_out or {}).get(fcurves.owner_label(owner))
-    if masks is not None:
-        all_keys = [
-            k
-            if k is None or mask is None or not mask.any()
-            else keys.Keys(k.frames[~mask], k.values[~mask], k.interpolation[~mask])
-            for k, mask in zip(all_keys, masks, strict=True)
-        ]
-        if not any(k is not None and len(k.frames) for k in all_keys):
-            summary.skipped.append(f"{fcurves.owner_label(owner)}: no rotation keys")
-            return None
-    union = sampling.union_keys(all_keys)
-    frames = union.frames
-    keyed = sampling.to_native(
-        channels.mode, sampling.keyed_values(channels, curves, all_keys, frames, union.shared)
-    )
-    start = frames[0] if frame_start is None else float(frame_start)
-    end = frames[-1] if frame_end is None else float(frame_end)
-    if end < start:
-        label = fcurves.owner_label(owner)
-        raise ValueError(f"{label}: frame_end {end} is before frame_start {start}")
-    rep, order, _ = sampling.representation(channels.mode)
-    return _BakeRead(owner, channels, curves, all_keys, union, keyed, start, end, rep, order)
-
-
-def _bake_group(group, method, step, keep_spins, timing):
-    """The bake samples of every owner of `group` (one representation and order) into their
-    _BakeRead, in one native call. With timing KEYS the original curves are evaluated where
-    the bake samples them: their easing sets the pace."""
-    offsets = sampling.row_offsets([len(read.union.frames) for read in group])
-    key_times = np.concatenate([read.union.frames for read in group])
-    stepped = np.concatenate([read.union.stepped for read in group])
-    start = np.array([read.start for read in group])
-    end = np.array([read.end for read in group])
-    try:
-        curve_values = None
-        if timing == "KEYS":
-            at = orientkit_native.bake_sample_times(
-                key_times, step, start, end, stepped, offsets=offsets
-            )
-            curve_values = np.concatenate(
-                [
-                    sampling.to_native(
-                        read.channels.mode,
-                        keys.evaluate_channels(
-                            read.channels, at.times[at.offsets[j] : at.offsets[j + 1]]
-                        ),
-                    )
-                    for j, read in enumerate(group)
-                ]
-            )
-        result = orientkit_native.bake_rotation(
-            key_times,
-            np.concatenate([read.keyed for read in group]),
-            representation=group[0].rep,
-            order=group[0].order,
-            method=method,
-            step=step,
-            start=start,
-            end=end,
-            stepped=stepped,
-            keep_spins=keep_spins,
-            curve_values=curve_values,
-            offsets=offsets,
-        )
-    except ValueError as ex:
-        raise ValueError(sampling.owner_error(ex, group)) from None
-    return result
-
-
-def _keep_samples(group, result):
-    """The samples of the batched bake `result` each owner of `group` keeps, as views into
-    its _BakeRead: the CONSTANT ones, the range ends and those sampling.clear_of_keys of the
-    owner's union key frames, in one pass over all owners' samples. Returns the group's kept
-    (times, values, constant, offsets), of which the owners' rows are views."""
-    times, offsets = result.times, result.offsets
-    owner_of = np.repeat(np.arange(len(group)), np.diff(offsets))
-    clear = sampling.clear_of_keys(
-        times,
-        np.concatenate([read.union.frames for read in group]),
-        offsets,
-        sampling.row_offsets([len(read.union.frames) for read in group]),
-    )
-    start = np.array([read.start for read in group])[owner_of]
-    end = np.array([read.end for read in group])[owner_of]
-    keep = result.constant | (times == start) | (times == end) | clear
-    values, constant = result.values, result.constant
-    if keep.all():  # no copies: the owners' rows are views of the native result
-        kept = offsets
-    else:
-        kept = np.concatenate([[0], np.cumsum(keep)])[offsets]
-        times, values, constant = times[keep], values[keep], constant[keep]
-    for j, read in enumerate(group):
-        rows = slice(kept[j], kept[j + 1])
-        read.times, read.values, read.constant = times[rows], values[rows], constant[rows]
-    return times, values, constant, kept
-
-
-def _fit_group(group, original_keys, tolerance):
-    """The fewest BEZIER keys within `tolerance` (radians) of every owner's samples, into its
-    _BakeRead, in one native call (sampling.fit); returns the largest error in degrees. The
-    original key frames `original_keys` keeps and the range ends stay keys."""
-    required = [
-        sampling.at_times(
-            read.times,
-            np.concatenate(
-                [sampling.required_keys(read.union, original_keys), [read.start, read.end]]
-            ),
-        )
-        for read in group
-    ]
-    try:
-        fit, codes = sampling.fit(
-            np.concatenate([read.times for read in group]),
-            np.concatenate([read.values for read in group]),
-            group[0].rep,
-            group[0].order,
-            tolerance,
-            np.concatenate(required),
-            np.concatenate([read.constant for read in group]),
-            offsets=sampling.row_offsets([len(read.times) for read in group]),
-        )
-    except ValueError as ex:
-        raise ValueError(sampling.owner_error(ex, group)) from None
-    for j, read in enumerate(group):
-        rows = slice(fit.offsets[j], fit.offsets[j + 1])
-        read.times, read.values, read.modes = fit.times[rows], fit.values[rows], codes[rows]
-        read.handles = (fit.handle_left[rows], fit.handle_right[rows])
-        read.error = float(np.atleast_1d(fit.max_error)[j])
-    return float(np.degrees(np.max(fit.max_error)))
-
-
-# What Blender's float32 storage of keys and handles may add to slerp_keys' error (radians; the
-# fit's bound includes it, slerp_keys' does not): a slerp-keys bake stays this far inside the
-# tolerance.
-_STORAGE_SLACK = math.radians(2e-4)
-
-
-def _slerp_handles(group, tolerance):
-    """For the owners of a quaternion group baked by slerp at uniform speed over their own key
-    range (no stepped segment): where the animator's keys with Slerp Keys' geodesic handles
-    (slerp_keys.hpp: exactly on slerp's path, the handle lengths tuned to the arc) plus the
-    fewest inserted keys stay within `tolerance` with fewer keys than the fit wrote, those are
-    the owner's baked keys, so that such a bake writes no more keys than the animator set
-    wherever their steps allow it. Returns the group's largest error in degrees."""
-    for read in group:
-        frames = read.union.frames
-        if len(frames) < 2 or read.union.stepped.any():
-            continue
-        if read.start != frames[0] or read.end != frames[-1]:
-            continue
-        try:
-            result = orientkit_native.slerp_keys(
-                frames, read.keyed, tolerance=tolerance, min_spacing=keys.KEY_MERGE_FRAMES
-            )
-        except ValueError as ex:
-            raise ValueError(f"{fcurves.owner_label(read.owner)}: {ex}") from None
-        error = float(result.segment_error.max())
-        if len(result.times) >= len(read.times) or error > tolerance - _STORAGE_SLACK:
-            continue
-        read.times, read.values, read.error = result.times, result.values, error
-        read.modes = np.full(len(result.times), keys.INTERPOLATION["BEZIER"], dtype=np.int32)
-        read.handles = (result.handle_left, result.handle_right)
-    return math.degrees(max(read.error for read in group))
-
-
-def _group_buffers(group, times, values, constant, offsets):
-    """The LINEAR/CONSTANT samples of every owner of `group` with no original key outside its
-    range as write buffers (`read.buffers`), made in one pass over the group's kept samples
-    (times, values, constant, offsets, as `_keep_samples` returns them; keys.owner_buffers).
-    Where a check fails no owner gets them, so that each owner's own keys.channel_buffers call
-    raises its error. An owner with buffers lets go of its float64 values."""
-    if not np.diff(offsets).all():
-        return
-    modes = np.full(len(times), keys.INTERPOLATION["LINEAR"], dtype=np.int32)
-    modes[constant] = keys.INTERPOLATION["CONSTANT"]
-    columns = sampling.representation(group[0].channels.mode)[2]
-    buffers = keys.owner_buffers(times, values, modes, offsets, columns)
-    if buffers is None:
-        return
-    for read, owner_buffers in zip(group, buffers, strict=True):
-        frames = read.union.frames
-        if read.start <= frames[0] and frames[-1] <= read.end:  # no key outside the range
-            read.buffers = owner_buffers
-            read.values = read.constant = None
-
-
-def _bake_plan(read, summary):
-    """The keys.Plan writing one owner's baked keys (its original keys outside the range kept);
-    counts the original keys it removes."""
-    channels, times = read.channels, read.times
-    if read.buffers is not None:
-        summary.keys_removed += sampling.removed_keys(read.union, times, read.start, read.end)
-        return keys.Plan(read.owner, channels, [], [], [], [], read.buffers)
-    values = sampling.from_native(channels.mode, read.values)
-    left = right = None
-    if read.handles is not None:
-        left, right = (sampling.from_native(channels.mode, h) for h in read.handles)
-        modes = read.modes
-    else:
-        modes = np.full(len(times), keys.INTERPOLATION["LINEAR"], dtype=np.int32)
-        modes[read.constant] = keys.INTERPOLATION["CONSTANT"]
-    frames = read.union.frames
-    plan = keys.Plan(read.owner, channels, [], [], [], [])
-    handles = [None if left is None else (left[:, i], right[:, i]) for i in range(channels.count)]
-    if read.start <= frames[0] and frames[-1] <= read.end:  # no key outside the range
-        merged = [(times, values[:, i], modes, h) for i, h in enumerate(handles)]
-    else:
-        merged = [
-            _keep_outside(curve, read.start, read.end, times, values[:, i], modes, h, known)
-            for i, (curve, known, h) in enumerate(
-                zip(read.curves, read.all_keys, handles, strict=True)
-            )
-        ]
-    summary.keys_removed += sampling.removed_keys(read.union, times, read.start, read.end)
-    label = f"{fcurves.owner_label(read.owner)}: {channels.data_path}"
-    if all(f is times for f, _, _, _ in merged):
-        # The plan keeps only the foreach_set buffers (checked now, before anything is
-        # written; float32 like Blender's keys), not the float64 samples. With no original
-        # keys outside the range (the usual case) every channel has the baked frames, and one
-        # call makes the buffers of all of them.
-        plan.buffers = keys.channel_buffers(
-            times, values, modes, label, None if left is None else (left, right)
-        )
-    elif left is not None:
-        for f, v, m, h in merged:
-            plan.frames.append(f)
-            plan.values.append(v)
-            plan.interpolation.append(m)
-            plan.handles.append(h)
-    else:
-        plan.buffers = [
-            keys.key_buffers(f, v, m, f"{label}[{i}]") for i, (f, v, m, _) in enumerate(merged)
-        ]
-    return plan
-
-
-def _keep_outside(curve, start, end, frames, values, modes, handles=None, known=None):
-    """Merges one channel's baked keys with its original keys outside [start, end] (with their
-    handles where the baked keys have explicit ones). known: the curve's read_keys, if read."""
-    if curve is None:
-        return frames, values, modes, handles
-    known = known or keys.read_keys(curve)
-    outside = (known.frames < start) | (known.frames > end)
-    if not outside.any():
-        return frames, values, modes, handles
-    order = np.argsort(np.concatenate([known.frames[outside], frames]), kind="stable")
-    merged_frames = np.concatenate([known.frames[outside], frames])[order]
-    merged_values = np.concatenate([known.values[outside], values])[order]
-    merged_modes = np.concatenate([known.interpolation[outside], modes])[order]
-    if handles is not None:
-        left, right = keys.read_handles(curve)
-        handles = (
-            np.concatenate([left[outside], handles[0]])[order],
-            np.concatenate([right[outside], handles[1]])[order],
-        )
-    return merged_frames, merged_values, merged_modes, handles
+            bake_groups.group_buffers(group, *kept)
+    return [bake_groups.bake_plan(read, summary) for read in reads], summary
 
 
 def write_bakes(plans, summary, keep_original, progress=None):

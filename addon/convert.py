@@ -35,7 +35,7 @@ class ConvertSummary(Summary):
         return text
 
 
-# convert_rotation_mode's default tolerance (degrees; jobs.ConvertOptions holds it in radians):
+# convert_rotation_mode's default tolerance (degrees; ConvertOptions holds it in radians):
 # the fewest BEZIER keys within it of the motion Blender plays, as the bake does
 # (bake.DEFAULT_TOLERANCE_DEG).
 DEFAULT_TOLERANCE_DEG = 0.1
@@ -131,7 +131,7 @@ def _refine(reads, tolerance):
 
 
 def plan_convert_rotation_mode(owners, options, summary=None):
-    """Each owner's keyed rotation resampled in options.mode (`options` a jobs.ConvertOptions),
+    """Each owner's keyed rotation resampled in options.mode (`options` a ConvertOptions),
     same orientation, continuous values.
 
     Not options.fitted (tolerance 0): LINEAR keys at every frame of the keyed range and every

@@ -33,7 +33,7 @@ def dense_keys(frames):
 
 def required_keys(union, original_keys):
     """The union key frames a bake with a tolerance keeps as keys, for `original_keys` (see
-    jobs.ORIGINAL_KEYS): every key frame (KEEP), or only the first and last key frames and both
+    bake.ORIGINAL_KEYS): every key frame (KEEP), or only the first and last key frames and both
     ends of every stepped segment (RELEASE). The bake range's ends are added by the caller."""
     frames = union.frames
     if original_keys == "AUTO":

@@ -58,9 +58,7 @@ def plan_fit(owners, tolerance, summary, states, span=None, left_out=None):
         ]
     if not chosen:
         return None
-    from .jobs import BakeOptions  # jobs imports this module
-
-    options = BakeOptions(
+    options = bake.BakeOptions(
         method="SLERP",
         tolerance=tolerance,
         keep_original=False,

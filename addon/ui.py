@@ -11,7 +11,7 @@ option carries over from one call to the next.
 import bpy
 from bpy.props import PointerProperty
 
-from . import jobs, live, props
+from . import bake, live, props
 from .options import fitted
 
 # The project's pages, shown in the add-on preferences (bl_info and blender_manifest.toml name
@@ -39,7 +39,7 @@ class OrientkitPreferences(bpy.types.AddonPreferences):
 
 
 def _comparison_buttons(layout):
-    for identifier, name, _ in jobs.COMPARISON_METHODS:
+    for identifier, name, _ in bake.COMPARISON_METHODS:
         layout.operator("orientkit.bake_rotation", text=f"Bake {name}").method = identifier
 
 
