@@ -75,7 +75,7 @@ class TestDefaults(MocapTestCase):
         self.assertEqual(props["original_keys"].default, "AUTO")
         self.assertEqual(
             [item.identifier for item in props["original_keys"].enum_items],
-            [item[0] for item in suite.addon_module("jobs").ORIGINAL_KEYS],
+            [item[0] for item in suite.addon_module("bake").ORIGINAL_KEYS],
         )
         options = suite.addon_module("jobs").BakeOptions()  # the command line's defaults
         self.assertEqual(options.tolerance, math.radians(self.bake_job.DEFAULT_TOLERANCE_DEG))
