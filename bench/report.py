@@ -834,10 +834,14 @@ def live_section(live):
         "on the 95th percentile of the wall time. These are absolute times on a shared "
         "machine: the load average during each run is given, and a loaded machine stretches "
         "every row; the CPU time of the Blender process (`time.process_time`) is given beside "
-        "them, which other jobs stretch much less.",
+        "them, which other jobs stretch much less. Live off: the same edits on the same shot "
+        "with Live's handler out of the handlers, the time of Blender's own evaluation of the "
+        "edit (the floor of the row); ours: the row's CPU median less that floor's, the "
+        "handler's own work and the second evaluation pass its writes cause.",
         "",
-        "| Blender | measure | median ms | p95 ms | target p95 | | CPU median / p95 ms | refits |",
-        "|---|---|---|---|---|---|---|---|",
+        "| Blender | measure | median ms | p95 ms | target p95 | | CPU median / p95 ms | "
+        "Live off: median / p95 ms (CPU median) | ours: CPU ms | refits |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for run in live["runs"]:
         label = _label(run)
@@ -848,10 +852,18 @@ def live_section(live):
                     continue
                 if kind:
                     what = LIVE_EULER_WHAT.get(name, what)
+                floor = r.get("floor")
+                off, ours = "—", "—"
+                if floor:
+                    off = (
+                        f"{floor['median_ms']:.2f} / {floor['p95_ms']:.2f} "
+                        f"({floor['cpu_median_ms']:.2f})"
+                    )
+                    ours = f"{r['cpu_median_ms'] - floor['cpu_median_ms']:.2f}"
                 lines.append(
                     f"| {label} | {kind}{what} | {r['median_ms']:.2f} | {r['p95_ms']:.2f} | "
                     f"≤ {target:g} | {_mark(r['p95_ms'] <= target)} | {r['cpu_median_ms']:.2f} / "
-                    f"{r['cpu_p95_ms']:.2f} | {r['refits_per_edit']:.1f} |"
+                    f"{r['cpu_p95_ms']:.2f} | {off} | {ours} | {r['refits_per_edit']:.1f} |"
                 )
         for name, what, target in LIVE_LOADS:
             r = run["load"].get(name)
@@ -860,7 +872,7 @@ def live_section(live):
             lines.append(
                 f"| {label} | {what} | {r['median_ms']:.2f} | {r['p95_ms']:.2f} | ≤ {target:g} | "
                 f"{_mark(r['p95_ms'] <= target)} | {r['cpu_median_ms']:.2f} / "
-                f"{r['cpu_p95_ms']:.2f} | {r['refits']:.0f} |"
+                f"{r['cpu_p95_ms']:.2f} | — | — | {r['refits']:.0f} |"
             )
     lines += [
         "",

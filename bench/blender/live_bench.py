@@ -27,6 +27,12 @@ other jobs on a shared machine stretch much less):
   nothing    an update after an object moved (no action touched)
   load       the load_post handler on the saved shot whose keys were edited by a Blender
              without the add-on (every bone refitted), and on the fitted shot (nothing to write)
+Each edit row has its floor ("floor" in its results): the same edits, as many, on the same
+shot with Live's depsgraph handler out of the handlers, timed the same way (Blender's own
+evaluation of the edit, against which the handler's cost is judged).
+--profile N prints a cProfile (CPU time) of N more value and shift_all updates per shot;
+--keys-out FILE writes the digest of every F-curve after each edit instead of the timings' rows
+(two versions of the add-on write the same keys when their digests are the same).
 Euler edits: the same edit rows (but load) on the shot with XYZ Euler bones (the random walk's
 keys as continuous Euler angles), Live on for every bone: each edit refits the bone with Slerp
 Keys' fit, writing GENERATED keys (the value edit adds 20 degrees to each angle of the key); the
@@ -36,9 +42,13 @@ bone (mean, fewest, most) and the time of the job (planning and writing, no oper
 """
 
 import argparse
+import cProfile
+import hashlib
+import io
 import json
 import math
 import os
+import pstats
 import sys
 import tempfile
 import time
@@ -73,6 +83,20 @@ def parse_args(argv):
     parser.add_argument("--repeat", type=int, default=40)
     parser.add_argument("--euler-repeat", type=int, default=20)
     parser.add_argument("--bones", type=int, default=BONES)
+    parser.add_argument(
+        "--profile",
+        type=int,
+        default=0,
+        help="after the timed rows, profile this many more value and shift_all edits (cProfile "
+        "of CPU time around view_layer.update(), printed; not in the results)",
+    )
+    parser.add_argument(
+        "--keys-out",
+        type=Path,
+        help="write the digest of every F-curve of the shot (co, handles, interpolation, handle "
+        "and key types) after each edit to this JSON file, to compare the keys two versions "
+        "of the add-on write",
+    )
     return parser.parse_args(argv)
 
 
@@ -245,7 +269,53 @@ class Edits:
         self.other.location.x += 0.01
 
 
-def bench_edits(owners, other, repeat, seed=3, label="live"):
+class live_off:
+    """Live's depsgraph handler out of the handlers for the block: an update runs Blender's own
+    evaluation of the edit only (the floor of an edit row)."""
+
+    def __enter__(self):
+        self.handler = orientkit_suite.addon_module("live").on_depsgraph_update
+        handlers = bpy.app.handlers.depsgraph_update_post
+        self.position = list(handlers).index(self.handler)
+        handlers.remove(self.handler)
+
+    def __exit__(self, *_exc):
+        bpy.app.handlers.depsgraph_update_post.insert(self.position, self.handler)
+
+
+def keys_digest():
+    """sha256 of every F-curve of every action: data path, index and, per key, co, handles,
+    interpolation, handle types and key type."""
+    digest = hashlib.sha256()
+    for action in sorted(bpy.data.actions, key=lambda a: a.name_full):
+        for curve in sorted(_action_fcurves(action), key=lambda c: (c.data_path, c.array_index)):
+            points = curve.keyframe_points
+            n = len(points)
+            digest.update(f"{action.name_full}/{curve.data_path}/{curve.array_index}/{n}".encode())
+            for name in ("co", "handle_left", "handle_right"):
+                buffer = np.empty(2 * n, dtype=np.float32)
+                points.foreach_get(name, buffer)
+                digest.update(buffer.tobytes())
+            for name in ("interpolation", "handle_left_type", "handle_right_type", "type"):
+                digest.update("".join(getattr(p, name)[0] for p in points).encode())
+    return digest.hexdigest()
+
+
+def _action_fcurves(action):
+    """Every F-curve of the action (of every layer, strip and channelbag of a slotted one)."""
+    if hasattr(action, "fcurves") and not getattr(action, "layers", None):
+        return list(action.fcurves)
+    out = []
+    for layer in action.layers:
+        for strip in layer.strips:
+            for bag in strip.channelbags:
+                out.extend(bag.fcurves)
+    return out
+
+
+def bench_edits(owners, other, repeat, seed=3, label="live", digests=None, profile=0):
+    """The edit rows, each with its floor: the same edits on the same shot with Live's handler
+    out (Blender's own evaluation of the edit, what the handler's cost is judged against)."""
     rng = np.random.default_rng(seed)
     edits = Edits(owners, other, rng)
     live = orientkit_suite.addon_module("live")
@@ -260,12 +330,37 @@ def bench_edits(owners, other, repeat, seed=3, label="live"):
             refits += live.STATS.refits - before
             # The scene settles: nothing more to write.
             timed_update()
+            if digests is not None:
+                digests.append(f"{label} {name} {keys_digest()}")
         rows[name] = summarize(times)
         rows[name]["refits_per_edit"] = refits / repeat
+    for name in ("value", "shift_all") if profile else ():
+        profiler = cProfile.Profile(time.process_time)
+        for _ in range(profile):
+            getattr(edits, name)()
+            profiler.enable()
+            bpy.context.view_layer.update()
+            profiler.disable()
+            timed_update()
+        text = io.StringIO()
+        stats = pstats.Stats(profiler, stream=text)
+        stats.sort_stats("cumulative").print_stats(40)
+        stats.sort_stats("tottime").print_stats(25)
+        print(f"{label} {name}: profile of {profile} updates\n{text.getvalue()}", flush=True)
+    with live_off():
+        for name in EDITS:
+            times = []
+            for _ in range(repeat):
+                getattr(edits, name)()
+                times.append(timed_update())
+            rows[name]["floor"] = summarize(times)
+    for name in EDITS:
+        r, floor = rows[name], rows[name]["floor"]
         print(
-            f"{label} {name:10s} median {rows[name]['median_ms']:7.2f} ms  "
-            f"p95 {rows[name]['p95_ms']:7.2f} ms  (CPU {rows[name]['cpu_median_ms']:6.2f} / "
-            f"{rows[name]['cpu_p95_ms']:6.2f} ms)  refits/edit {refits / repeat:.1f}",
+            f"{label} {name:10s} median {r['median_ms']:7.2f} ms  p95 {r['p95_ms']:7.2f} ms  "
+            f"(CPU {r['cpu_median_ms']:6.2f} / {r['cpu_p95_ms']:6.2f} ms)  "
+            f"refits/edit {r['refits_per_edit']:.1f}  Live off: median {floor['median_ms']:6.2f} "
+            f"p95 {floor['p95_ms']:6.2f} (CPU {floor['cpu_median_ms']:6.2f})",
             flush=True,
         )
     return rows
@@ -397,10 +492,19 @@ def main(argv):
     print(f"orientkit live benchmark: Blender {bpy.app.version_string}, {source}", flush=True)
     load_start = list(os.getloadavg())
     _rig, owners, other = build_shot(args.bones)
-    edits = bench_edits(owners, other, args.repeat)
-    load = bench_load(max(3, args.repeat // 8), args.bones)
+    digests = [] if args.keys_out else None
+    edits = bench_edits(owners, other, args.repeat, digests=digests, profile=args.profile)
+    if digests is None:
+        load = bench_load(max(3, args.repeat // 8), args.bones)
     _rig, owners, other = build_shot(args.bones, mode="XYZ")
-    euler_edits = bench_edits(owners, other, args.euler_repeat, label="live XYZ")
+    euler_edits = bench_edits(
+        owners, other, args.euler_repeat, label="live XYZ", digests=digests, profile=args.profile
+    )
+    if digests is not None:
+        args.keys_out.parent.mkdir(parents=True, exist_ok=True)
+        args.keys_out.write_text(json.dumps(digests, indent=0))
+        print(f"wrote {args.keys_out}", flush=True)
+        return 0
     euler = bench_euler_keys(args.bones)
     result = {
         "blender": bpy.app.version_string,
