@@ -53,18 +53,22 @@ def read_state(curves):
     then handle_left, then handle_right, each n (frame, value) pairs)."""
     points = [None if c is None else c.keyframe_points for c in curves]
     counts = tuple(-1 if p is None else len(p) for p in points)
-    total = sum(n for n in counts if n > 0)
+    total = 0
+    for n in counts:
+        if n > 0:
+            total += n
     floats = np.empty(6 * total, dtype=np.float32)
     modes = np.empty(total, dtype=np.int8)
     at = 0
     for p, n in zip(points, counts, strict=True):
         if n <= 0:
             continue
-        base = 6 * at
-        p.foreach_get("co", floats[base : base + 2 * n])
-        p.foreach_get("handle_left", floats[base + 2 * n : base + 4 * n])
-        p.foreach_get("handle_right", floats[base + 4 * n : base + 6 * n])
-        p.foreach_get("interpolation", modes[at : at + n])
+        base, two = 6 * at, 2 * n
+        get = p.foreach_get
+        get("co", floats[base : base + two])
+        get("handle_left", floats[base + two : base + 2 * two])
+        get("handle_right", floats[base + 2 * two : base + 3 * two])
+        get("interpolation", modes[at : at + n])
         at += n
     return counts, floats, modes
 
@@ -163,6 +167,25 @@ def find_curves(action_id, path):
     if collection is None:
         return [None] * 4
     return [collection.find(path, index=i) for i in range(4)]
+
+
+def channel_curves(collection, paths):
+    """{data path: its F-curves of array index 0 to 3 (None where missing)} for every path of
+    `paths` in `collection`: the curves collection.find gives (the first of a path and index).
+    Where the paths are many beside the collection's length, one pass over the collection
+    reads them, instead of four searches of it per path."""
+    if collection is None:
+        return {path: [None] * 4 for path in paths}
+    if len(collection) > 16 * len(paths):
+        return {path: [collection.find(path, index=i) for i in range(4)] for path in paths}
+    found = {path: [None] * 4 for path in paths}
+    for curve in collection:
+        slots = found.get(curve.data_path)
+        if slots is not None:
+            index = curve.array_index
+            if 0 <= index < 4 and slots[index] is None:
+                slots[index] = curve
+    return found
 
 
 def problem(key, message):

@@ -13,6 +13,7 @@ from .live_cache import (
     LAST_PROBLEM,
     PROBLEMS,
     STATS,
+    channel_curves,
     find_curves,
     keys_of,
     modal_running,
@@ -61,7 +62,7 @@ def refit(force=False, scene=None, actions=None):
             return 0
         live_keys = set()
         changed = []
-        tables = {}
+        tables = _channel_tables(sets)
         for key, owner, id_, action in sets:
             live_keys.add(key)
             try:
@@ -71,14 +72,10 @@ def refit(force=False, scene=None, actions=None):
                         f"{action.name_full}: no owner plays {key[2]} ({key[1] or 'the action'})",
                     )
                     continue
-                table_key = (key[0], key[1])
-                if table_key not in tables:
-                    tables[table_key] = fcurves.fcurve_collection(id_)
-                collection = tables[table_key]
-                if collection is None:
-                    curves = [None] * 4
-                else:
-                    curves = [collection.find(key[2], index=i) for i in range(4)]
+                table = tables[(key[0], key[1])]
+                if isinstance(table, Exception):
+                    raise table
+                curves = table[key[2]]
                 state = read_state(curves)
                 if not force and same_state(state, CACHE.get(key)):
                     continue
@@ -104,6 +101,22 @@ def refit(force=False, scene=None, actions=None):
     finally:
         BUSY[0] = False
     return written
+
+
+def _channel_tables(sets):
+    """Per (action, slot) of the sets that have an owner: live_cache.channel_curves of their
+    paths in the F-curves their ID plays, or the exception reading them raised."""
+    paths = {}
+    for key, owner, id_, _action in sets:
+        if owner is not None:
+            paths.setdefault((key[0], key[1]), (id_, []))[1].append(key[2])
+    tables = {}
+    for table_key, (id_, wanted) in paths.items():
+        try:
+            tables[table_key] = channel_curves(fcurves.fcurve_collection(id_), wanted)
+        except Exception as ex:  # noqa: BLE001 - reported per set by the caller
+            tables[table_key] = ex
+    return tables
 
 
 def _refit_changed(changed, force, tol):

@@ -31,14 +31,17 @@ def write_fast(item, fitted):
     if hi < n:
         free_right[-1] = False
     sign = np.where(result.flipped[k0:k1], np.float32(-1.0), np.float32(1.0))
-    window = np.arange(lo, hi)
     new[:, 0, lo:hi, 1] = result.values[a:b].T
     for side, handles, free in (
         (1, result.handle_left[a:b], free_left),
         (2, result.handle_right[a:b], free_right),
     ):
-        new[:, side, window[~free], 1] *= sign[~free]
-        new[:, side, window[free], :] = handles[free].transpose(1, 0, 2)
+        part = new[:, side, lo:hi]  # (4, keys, 2): a view of the window's handles of this side
+        part[:, :, 1] *= sign  # every side negated with its key; the FREE ones are set next
+        if free.all():
+            part[...] = handles.transpose(1, 0, 2)
+        elif free.any():
+            part[:, free] = handles[free].transpose(1, 0, 2)
     if w.whole and new.view(np.int32).tobytes() == f.view(np.int32).tobytes():
         # The curves hold their refit already (a fitted file opened): nothing to write.
         PROBLEMS.pop(item.key, None)
@@ -48,10 +51,14 @@ def write_fast(item, fitted):
         check = w.check[(w.check >= lo) & (w.check < hi)]
         if len(check):
             _free_types(item.curves, check, free_left[check - lo], free_right[check - lo])
+        # Only the attributes whose bits change are set (foreach_set runs no update of its own,
+        # so leaving the same bits alone writes the same curves).
+        same = (new.view(np.int32) == f.view(np.int32)).all(axis=(2, 3))  # (4 curves, 3 attrs)
         for c, curve in enumerate(item.curves):
             points = curve.keyframe_points
             for k, name in enumerate(ATTRS):
-                points.foreach_set(name, new[c, k].ravel())
+                if not same[c, k]:
+                    points.foreach_set(name, new[c, k].ravel())
         state = (item.state[0], new.ravel(), item.state[2])
     else:
         free = np.zeros((3, n), dtype=bool)
