@@ -89,11 +89,12 @@ def keys_of(state):
     frames with the same interpolation at every key but the last; None otherwise."""
     counts, floats, modes = state
     n = counts[0]
-    if n <= 0 or any(c != n for c in counts):
+    if n <= 0 or counts.count(n) != len(counts):
         return None
     f = floats.reshape(4, 3, n, 2)
     m = modes.reshape(4, n)
-    if not (f[1:, 0, :, 0] == f[0, 0, :, 0]).all():
+    frames = f[:, 0, :, 0]
+    if not (frames[1:] == frames[0]).all():
         return None
     if n > 1 and not (m[1:, :-1] == m[0, :-1]).all():
         return None
@@ -137,14 +138,14 @@ def window_of(old, f, m):
     if om.shape[1] == n:
         differs = (f.view(np.int32) != of.view(np.int32)).any(axis=(0, 1, 3))
         differs |= (m != om).any(axis=0)
-        changed = np.flatnonzero(differs)
+        changed = differs.nonzero()[0]
         if not len(changed):
             return None
         first, end = int(changed[0]), int(changed[-1]) + 1
         offsets = f[:, 1:, first:end] - f[:, :1, first:end]
         known_offsets = of[:, 1:, first:end] - of[:, :1, first:end]
         moved = (offsets != known_offsets).any(axis=(0, 1, 3))
-        check = first + np.flatnonzero(moved)
+        check = first + moved.nonzero()[0]
     else:
         new_rows, old_rows = _rows(f, m), _rows(of, om)
         k = min(n, len(old_rows))
