@@ -52,7 +52,7 @@ def read_state(curves):
     curve read by foreach_get into its own slices (curve c's block of 6 n floats holds its co,
     then handle_left, then handle_right, each n (frame, value) pairs)."""
     points = [None if c is None else c.keyframe_points for c in curves]
-    counts = tuple(-1 if p is None else len(p) for p in points)
+    counts = tuple([-1 if p is None else len(p) for p in points])
     total = 0
     for n in counts:
         if n > 0:

@@ -18,6 +18,7 @@ and entry stays as it was (the targets table included: `make bench` rewrites it)
 
 import argparse
 import datetime
+import functools
 import json
 import os
 import platform
@@ -807,6 +808,10 @@ LIVE_LOADS = (
 )
 
 
+def _cell(values, part):
+    return f"{values[part]:.2f}" if part in values else "—"
+
+
 def load_live(directory):
     """bench/blender/live_bench.py's runs: live-blender.json (3.4) and live-bpy.json (5.3)."""
     runs = [load(directory / name) for name in ("live-blender.json", "live-bpy.json")]
@@ -873,6 +878,43 @@ def live_section(live):
                 f"| {label} | {what} | {r['median_ms']:.2f} | {r['p95_ms']:.2f} | ≤ {target:g} | "
                 f"{_mark(r['p95_ms'] <= target)} | {r['cpu_median_ms']:.2f} / "
                 f"{r['cpu_p95_ms']:.2f} | — | — | {r['refits']:.0f} |"
+            )
+    breakdown = [
+        (run, kind, name, r["breakdown"])
+        for run in live["runs"]
+        for rows, kind in ((run["edits"], ""), (run.get("euler_edits", {}), "XYZ Euler: "))
+        for name, r in rows.items()
+        if r.get("breakdown")
+    ]
+    if breakdown:
+        lines += [
+            "",
+            "Where the CPU time of an update goes (ms, mean over more edits of the row, timed "
+            "by wrapping the add-on's functions for those edits only): Blender's own evaluation "
+            "(the update less the handler: its first pass and the second one the handler's "
+            "writes cause), and of the handler: the managed owners and their F-curves found, "
+            "the reads of every managed set's keys (foreach_get of co, handles and "
+            "interpolation per F-curve: Blender has no call that reads the keys of several "
+            "F-curves), the diff against the cache, the quaternion fit (packing and the one "
+            "batched native slerp_keys call) and its writes, the Euler refit (its plan: the "
+            "bake's sampling and the one batched native fit) and, of all of them, the native "
+            "calls.",
+            "",
+            "| Blender | edit | update | Blender's evaluation | handler | owners | reads | diff "
+            "| quaternion fit | writes | Euler refit (plan) | native |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        what = {name: w for name, w, _target in LIVE_ROWS}
+        for run, kind, name, b in breakdown:
+            cell = functools.partial(_cell, b)
+            fitted = "—"
+            if "fitted" in b:
+                fitted = f"{b['fitted']:.2f} ({b.get('fitted plan', 0.0):.2f})"
+            lines.append(
+                f"| {_label(run)} | {kind}{what.get(name, name)} | {b['update']:.2f} | "
+                f"{b['blender']:.2f} | {cell('handler')} | {cell('owners')} | {cell('reads')} | "
+                f"{cell('diff')} | {cell('fit')} | {cell('writes')} | {fitted} | "
+                f"{cell('native')} |"
             )
     lines += [
         "",

@@ -30,6 +30,11 @@ other jobs on a shared machine stretch much less):
 Each edit row has its floor ("floor" in its results): the same edits, as many, on the same
 shot with Live's depsgraph handler out of the handlers, timed the same way (Blender's own
 evaluation of the edit, against which the handler's cost is judged).
+The value and shift_all rows have a breakdown besides (repeat / 4 more edits, at least 3): the
+mean CPU time per update of the handler and of its parts (the owners found, the reads, the
+diff, the fit, the writes, the Euler and axis-angle refit and its plan, the native calls), by
+wrapping those functions of the add-on for these edits only, and Blender's own evaluation (the
+update less the handler).
 --profile N prints a cProfile (CPU time) of N more value and shift_all updates per shot;
 --keys-out FILE writes the digest of every F-curve after each edit instead of the timings' rows
 (two versions of the add-on write the same keys when their digests are the same).
@@ -313,6 +318,75 @@ def _action_fcurves(action):
     return out
 
 
+class Spans:
+    """CPU seconds spent in named add-on functions (wrapped while the block runs), per part of
+    the handler's work: the spans of a breakdown, measured in the bench only."""
+
+    # (part, module, function): every function is looked up by its module at each call, so
+    # wrapping the module's attribute times each call. Parts may nest (handler holds them all).
+    PARTS = (
+        ("handler", "live", "refit"),
+        ("owners", "live_refit", "managed_sets"),
+        ("owners", "live_refit", "_channel_tables"),
+        ("reads", "live_refit", "read_state"),
+        ("diff", "live_refit", "keys_of"),
+        ("diff", "live_refit", "window_of"),
+        ("diff", "live_refit", "_fast_skip_reason"),
+        ("fit", "live_refit", "_fast_fit"),
+        ("writes", "live_refit", "write_fast"),
+        ("fitted", "live_refit", "refit_fitted"),
+        ("fitted plan", "slerp_keys", "plan_slerp_keys"),
+    )
+    NATIVE = ("slerp_keys", "fit_keys", "bake_rotation")
+
+    def __init__(self):
+        self.seconds = {}
+
+    def _wrap(self, part, function):
+        seconds = self.seconds
+
+        def timed(*args, **kwargs):
+            start = time.process_time()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                seconds[part] = seconds.get(part, 0.0) + time.process_time() - start
+
+        return timed
+
+    def __enter__(self):
+        self.saved = []
+        targets = [
+            (part, orientkit_suite.addon_module(module), name) for part, module, name in self.PARTS
+        ]
+        native = orientkit_suite.addon_module("native").load()[0]
+        targets += [("native", native, name) for name in self.NATIVE]
+        for part, module, name in targets:
+            function = getattr(module, name)
+            self.saved.append((module, name, function))
+            setattr(module, name, self._wrap(part, function))
+        return self
+
+    def __exit__(self, *_exc):
+        for module, name, function in reversed(self.saved):
+            setattr(module, name, function)
+
+
+def bench_breakdown(edits, name, count):
+    """Mean CPU ms per update of `count` more `name` edits: the whole update, the handler
+    and its parts (Spans), and Blender's own evaluation (the update less the handler)."""
+    total = 0.0
+    with Spans() as spans:
+        for _ in range(count):
+            getattr(edits, name)()
+            total += timed_update()[1]
+            timed_update()
+    out = {part: seconds / count * 1e3 for part, seconds in spans.seconds.items()}
+    out["update"] = total / count * 1e3
+    out["blender"] = out["update"] - out.get("handler", 0.0)
+    return out
+
+
 def bench_edits(owners, other, repeat, seed=3, label="live", digests=None, profile=0):
     """The edit rows, each with its floor: the same edits on the same shot with Live's handler
     out (Blender's own evaluation of the edit, what the handler's cost is judged against)."""
@@ -334,6 +408,13 @@ def bench_edits(owners, other, repeat, seed=3, label="live", digests=None, profi
                 digests.append(f"{label} {name} {keys_digest()}")
         rows[name] = summarize(times)
         rows[name]["refits_per_edit"] = refits / repeat
+    for name in ("value", "shift_all"):
+        rows[name]["breakdown"] = bench_breakdown(edits, name, max(3, repeat // 4))
+        print(
+            f"{label} {name} breakdown (CPU ms per update): "
+            + ", ".join(f"{k} {v:.2f}" for k, v in rows[name]["breakdown"].items()),
+            flush=True,
+        )
     for name in ("value", "shift_all") if profile else ():
         profiler = cProfile.Profile(time.process_time)
         for _ in range(profile):
