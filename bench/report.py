@@ -911,7 +911,9 @@ def live_section(live):
             if "fitted" in b:
                 fitted = f"{b['fitted']:.2f} ({b.get('fitted plan', 0.0):.2f})"
             lines.append(
-                f"| {_label(run)} | {kind}{what.get(name, name)} | {b['update']:.2f} | "
+                f"| {_label(run)} | {kind}"
+                f"{(LIVE_EULER_WHAT.get(name) if kind else None) or what.get(name, name)} | "
+                f"{b['update']:.2f} | "
                 f"{b['blender']:.2f} | {cell('handler')} | {cell('owners')} | {cell('reads')} | "
                 f"{cell('diff')} | {cell('fit')} | {cell('writes')} | {fitted} | "
                 f"{cell('native')} |"
