@@ -953,8 +953,33 @@ def live_section(live):
                 f"- {_label(run)}: load average {start[0]:.1f} at the start, "
                 + (f"{end[0]:.1f} at the end " if end else "")
                 + f"({run.get('nproc', '?')} CPUs){stretch}."
+                + _live_misses(run)
             )
     return [*lines, ""]
+
+
+def _live_misses(run):
+    """Why the run's missed edit rows missed: the rows whose CPU p95 (the process's own work)
+    is within the target, missed by the wait for a CPU, and those whose CPU p95 is not."""
+    waited, over = [], []
+    for rows, kind in ((run["edits"], ""), (run.get("euler_edits", {}), "XYZ ")):
+        for name, _what, target in LIVE_ROWS:
+            r = rows.get(name)
+            if r is None or r["p95_ms"] <= target:
+                continue
+            (waited if r["cpu_p95_ms"] <= target else over).append(
+                f"{kind}{name} {r['cpu_p95_ms']:.1f}"
+            )
+    text = ""
+    if waited:
+        text += (
+            " Missed on the wall time only (their CPU p95 in ms within the target): "
+            + ", ".join(waited)
+            + "."
+        )
+    if over:
+        text += " Missed on the CPU time too (CPU p95 ms): " + ", ".join(over) + "."
+    return text
 
 
 def _adaptive_section(blender):
