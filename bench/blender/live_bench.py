@@ -362,7 +362,9 @@ class Spans:
         native = orientkit_suite.addon_module("native").load()[0]
         targets += [("native", native, name) for name in self.NATIVE]
         for part, module, name in targets:
-            function = getattr(module, name)
+            function = getattr(module, name, None)
+            if function is None:  # another version of the add-on: a part it does not have
+                continue
             self.saved.append((module, name, function))
             setattr(module, name, self._wrap(part, function))
         return self
