@@ -52,19 +52,23 @@ def read_state(curves):
     curve read by foreach_get into its own slices (curve c's block of 6 n floats holds its co,
     then handle_left, then handle_right, each n (frame, value) pairs)."""
     points = [None if c is None else c.keyframe_points for c in curves]
-    counts = tuple(-1 if p is None else len(p) for p in points)
-    total = sum(n for n in counts if n > 0)
+    counts = tuple([-1 if p is None else len(p) for p in points])
+    total = 0
+    for n in counts:
+        if n > 0:
+            total += n
     floats = np.empty(6 * total, dtype=np.float32)
     modes = np.empty(total, dtype=np.int8)
     at = 0
     for p, n in zip(points, counts, strict=True):
         if n <= 0:
             continue
-        base = 6 * at
-        p.foreach_get("co", floats[base : base + 2 * n])
-        p.foreach_get("handle_left", floats[base + 2 * n : base + 4 * n])
-        p.foreach_get("handle_right", floats[base + 4 * n : base + 6 * n])
-        p.foreach_get("interpolation", modes[at : at + n])
+        base, two = 6 * at, 2 * n
+        get = p.foreach_get
+        get("co", floats[base : base + two])
+        get("handle_left", floats[base + two : base + 2 * two])
+        get("handle_right", floats[base + 2 * two : base + 3 * two])
+        get("interpolation", modes[at : at + n])
         at += n
     return counts, floats, modes
 
@@ -85,11 +89,12 @@ def keys_of(state):
     frames with the same interpolation at every key but the last; None otherwise."""
     counts, floats, modes = state
     n = counts[0]
-    if n <= 0 or any(c != n for c in counts):
+    if n <= 0 or counts.count(n) != len(counts):
         return None
     f = floats.reshape(4, 3, n, 2)
     m = modes.reshape(4, n)
-    if not (f[1:, 0, :, 0] == f[0, 0, :, 0]).all():
+    frames = f[:, 0, :, 0]
+    if not (frames[1:] == frames[0]).all():
         return None
     if n > 1 and not (m[1:, :-1] == m[0, :-1]).all():
         return None
@@ -133,14 +138,14 @@ def window_of(old, f, m):
     if om.shape[1] == n:
         differs = (f.view(np.int32) != of.view(np.int32)).any(axis=(0, 1, 3))
         differs |= (m != om).any(axis=0)
-        changed = np.flatnonzero(differs)
+        changed = differs.nonzero()[0]
         if not len(changed):
             return None
         first, end = int(changed[0]), int(changed[-1]) + 1
         offsets = f[:, 1:, first:end] - f[:, :1, first:end]
         known_offsets = of[:, 1:, first:end] - of[:, :1, first:end]
         moved = (offsets != known_offsets).any(axis=(0, 1, 3))
-        check = first + np.flatnonzero(moved)
+        check = first + moved.nonzero()[0]
     else:
         new_rows, old_rows = _rows(f, m), _rows(of, om)
         k = min(n, len(old_rows))
@@ -163,6 +168,25 @@ def find_curves(action_id, path):
     if collection is None:
         return [None] * 4
     return [collection.find(path, index=i) for i in range(4)]
+
+
+def channel_curves(collection, paths):
+    """{data path: its F-curves of array index 0 to 3 (None where missing)} for every path of
+    `paths` in `collection`: the curves collection.find gives (the first of a path and index).
+    Where the paths are many beside the collection's length, one pass over the collection
+    reads them, instead of four searches of it per path."""
+    if collection is None:
+        return {path: [None] * 4 for path in paths}
+    if len(collection) > 16 * len(paths):
+        return {path: [collection.find(path, index=i) for i in range(4)] for path in paths}
+    found = {path: [None] * 4 for path in paths}
+    for curve in collection:
+        slots = found.get(curve.data_path)
+        if slots is not None:
+            index = curve.array_index
+            if 0 <= index < 4 and slots[index] is None:
+                slots[index] = curve
+    return found
 
 
 def problem(key, message):

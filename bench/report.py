@@ -18,6 +18,7 @@ and entry stays as it was (the targets table included: `make bench` rewrites it)
 
 import argparse
 import datetime
+import functools
 import json
 import os
 import platform
@@ -807,6 +808,10 @@ LIVE_LOADS = (
 )
 
 
+def _cell(values, part):
+    return f"{values[part]:.2f}" if part in values else "—"
+
+
 def load_live(directory):
     """bench/blender/live_bench.py's runs: live-blender.json (3.4) and live-bpy.json (5.3)."""
     runs = [load(directory / name) for name in ("live-blender.json", "live-bpy.json")]
@@ -834,10 +839,14 @@ def live_section(live):
         "on the 95th percentile of the wall time. These are absolute times on a shared "
         "machine: the load average during each run is given, and a loaded machine stretches "
         "every row; the CPU time of the Blender process (`time.process_time`) is given beside "
-        "them, which other jobs stretch much less.",
+        "them, which other jobs stretch much less. Live off: the same edits on the same shot "
+        "with Live's handler out of the handlers, the time of Blender's own evaluation of the "
+        "edit (the floor of the row); ours: the row's CPU median less that floor's, the "
+        "handler's own work and the second evaluation pass its writes cause.",
         "",
-        "| Blender | measure | median ms | p95 ms | target p95 | | CPU median / p95 ms | refits |",
-        "|---|---|---|---|---|---|---|---|",
+        "| Blender | measure | median ms | p95 ms | target p95 | | CPU median / p95 ms | "
+        "Live off: median / p95 ms (CPU median) | ours: CPU ms | refits |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for run in live["runs"]:
         label = _label(run)
@@ -848,10 +857,18 @@ def live_section(live):
                     continue
                 if kind:
                     what = LIVE_EULER_WHAT.get(name, what)
+                floor = r.get("floor")
+                off, ours = "—", "—"
+                if floor:
+                    off = (
+                        f"{floor['median_ms']:.2f} / {floor['p95_ms']:.2f} "
+                        f"({floor['cpu_median_ms']:.2f})"
+                    )
+                    ours = f"{r['cpu_median_ms'] - floor['cpu_median_ms']:.2f}"
                 lines.append(
                     f"| {label} | {kind}{what} | {r['median_ms']:.2f} | {r['p95_ms']:.2f} | "
                     f"≤ {target:g} | {_mark(r['p95_ms'] <= target)} | {r['cpu_median_ms']:.2f} / "
-                    f"{r['cpu_p95_ms']:.2f} | {r['refits_per_edit']:.1f} |"
+                    f"{r['cpu_p95_ms']:.2f} | {off} | {ours} | {r['refits_per_edit']:.1f} |"
                 )
         for name, what, target in LIVE_LOADS:
             r = run["load"].get(name)
@@ -860,7 +877,46 @@ def live_section(live):
             lines.append(
                 f"| {label} | {what} | {r['median_ms']:.2f} | {r['p95_ms']:.2f} | ≤ {target:g} | "
                 f"{_mark(r['p95_ms'] <= target)} | {r['cpu_median_ms']:.2f} / "
-                f"{r['cpu_p95_ms']:.2f} | {r['refits']:.0f} |"
+                f"{r['cpu_p95_ms']:.2f} | — | — | {r['refits']:.0f} |"
+            )
+    breakdown = [
+        (run, kind, name, r["breakdown"])
+        for run in live["runs"]
+        for rows, kind in ((run["edits"], ""), (run.get("euler_edits", {}), "XYZ Euler: "))
+        for name, r in rows.items()
+        if r.get("breakdown")
+    ]
+    if breakdown:
+        lines += [
+            "",
+            "Where the CPU time of an update goes (ms, mean over more edits of the row, timed "
+            "by wrapping the add-on's functions for those edits only): Blender's own evaluation "
+            "(the update less the handler: its first pass and the second one the handler's "
+            "writes cause), and of the handler: the managed owners and their F-curves found, "
+            "the reads of every managed set's keys (foreach_get of co, handles and "
+            "interpolation per F-curve: Blender has no call that reads the keys of several "
+            "F-curves), the diff against the cache, the quaternion fit (packing and the one "
+            "batched native slerp_keys call) and its writes, the Euler refit (its plan: the "
+            "bake's sampling and the one batched native fit) and, of all of them, the native "
+            "calls.",
+            "",
+            "| Blender | edit | update | Blender's evaluation | handler | owners | reads | diff "
+            "| quaternion fit | writes | Euler refit (plan) | native |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        what = {name: w for name, w, _target in LIVE_ROWS}
+        for run, kind, name, b in breakdown:
+            cell = functools.partial(_cell, b)
+            fitted = "—"
+            if "fitted" in b:
+                fitted = f"{b['fitted']:.2f} ({b.get('fitted plan', 0.0):.2f})"
+            lines.append(
+                f"| {_label(run)} | {kind}"
+                f"{(LIVE_EULER_WHAT.get(name) if kind else None) or what.get(name, name)} | "
+                f"{b['update']:.2f} | "
+                f"{b['blender']:.2f} | {cell('handler')} | {cell('owners')} | {cell('reads')} | "
+                f"{cell('diff')} | {cell('fit')} | {cell('writes')} | {fitted} | "
+                f"{cell('native')} |"
             )
     lines += [
         "",
@@ -897,8 +953,33 @@ def live_section(live):
                 f"- {_label(run)}: load average {start[0]:.1f} at the start, "
                 + (f"{end[0]:.1f} at the end " if end else "")
                 + f"({run.get('nproc', '?')} CPUs){stretch}."
+                + _live_misses(run)
             )
     return [*lines, ""]
+
+
+def _live_misses(run):
+    """Why the run's missed edit rows missed: the rows whose CPU p95 (the process's own work)
+    is within the target, missed by the wait for a CPU, and those whose CPU p95 is not."""
+    waited, over = [], []
+    for rows, kind in ((run["edits"], ""), (run.get("euler_edits", {}), "XYZ ")):
+        for name, _what, target in LIVE_ROWS:
+            r = rows.get(name)
+            if r is None or r["p95_ms"] <= target:
+                continue
+            (waited if r["cpu_p95_ms"] <= target else over).append(
+                f"{kind}{name} {r['cpu_p95_ms']:.1f}"
+            )
+    text = ""
+    if waited:
+        text += (
+            " Missed on the wall time only (their CPU p95 in ms within the target): "
+            + ", ".join(waited)
+            + "."
+        )
+    if over:
+        text += " Missed on the CPU time too (CPU p95 ms): " + ", ".join(over) + "."
+    return text
 
 
 def _adaptive_section(blender):
