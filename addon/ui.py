@@ -84,17 +84,22 @@ def _active_owner(context):
     return context.active_object
 
 
+# Shown under the Live buttons: every tool that edits a live owner's curves (a handle drag,
+# Smooth, Handle Type, ...) ends in a refit, which writes the handles again.
+LIVE_HANDLES_NOTE = "Handles of live curves belong to orientkit"
+
+
 def _live_rows(layout, context):
-    """Live on/off for the selection, the active owner's state and the last problem found."""
+    """Live on/off for the selection, who owns the handles of live curves, the active owner's
+    state and the last problem found."""
     row = layout.row(align=True)
     row.operator("orientkit.slerp_live", text="Live On", icon="PLAY").enable = True
     row.operator("orientkit.slerp_live", text="Live Off", icon="PAUSE").enable = False
+    layout.label(text=LIVE_HANDLES_NOTE, icon="INFO")
     owner = _active_owner(context)
     if owner is not None and getattr(owner, "rotation_mode", None) is not None:
         state = "on" if live.is_live(owner) else "off"
         layout.label(text=f"Live: {state} ({owner.name})")
-        if state == "on":
-            layout.label(text="Its handles belong to orientkit", icon="INFO")
     if live.LAST_PROBLEM[0]:
         layout.label(text=live.LAST_PROBLEM[0], icon="ERROR")
 
