@@ -21,6 +21,7 @@ its current `rotation_mode`:
 Pose bones use `pose.bones["<name>"].<property>` on the armature object's action.
 """
 
+import contextlib
 from dataclasses import dataclass
 
 import bpy
@@ -293,6 +294,23 @@ def is_linked_or_override(datablock):
     return datablock.library is not None or datablock.override_library is not None
 
 
+# While set (`keys_in_action_time`), NLA tweak mode is no reason to skip an owner.
+_TWEAK_EDITABLE = [False]
+
+
+@contextlib.contextmanager
+def keys_in_action_time():
+    """Within it, jobs read and write the keys of the tweaked action in its own time only, as
+    Live's refit does (a fit of the keys, no scene frame sampled): NLA tweak mode on the action
+    is no skip reason there. Elsewhere it is (a bake samples scene frames, which the NLA maps)."""
+    saved = _TWEAK_EDITABLE[0]
+    _TWEAK_EDITABLE[0] = True
+    try:
+        yield
+    finally:
+        _TWEAK_EDITABLE[0] = saved
+
+
 class IdState:
     """What `skip_reason` and `find_fcurves` read of an ID, read once for all its owners: valid
     while nothing changes the ID's data, its action or its animation data (a plan reads every
@@ -305,7 +323,8 @@ class IdState:
         anim_data = id_.animation_data
         self.action = anim_data.action if anim_data is not None else None
         self.action_linked = self.action is not None and is_linked_or_override(self.action)
-        self.tweak = anim_data is not None and anim_data.use_tweak_mode
+        in_tweak = anim_data is not None and anim_data.use_tweak_mode
+        self.tweak = in_tweak and not _TWEAK_EDITABLE[0]
         self.drivers = anim_data.drivers if anim_data is not None else None
         self.collection = fcurve_collection(id_)
 

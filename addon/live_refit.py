@@ -44,7 +44,14 @@ class _Changed:
 
 def refit(force=False, scene=None, actions=None):
     """Refit every managed set whose curves differ from the cache (force: every set; actions:
-    only the sets of the actions of these names); returns the number written. Never raises."""
+    only the sets of the actions of these names); returns the number written. Never raises.
+    A refit fits keys in their action's own time, so an action in NLA tweak mode is refitted
+    too (fcurves.keys_in_action_time)."""
+    with fcurves.keys_in_action_time():
+        return _refit(force, scene, actions)
+
+
+def _refit(force, scene, actions):
     if BUSY[0]:
         return 0
     module, error = native.load()
