@@ -144,8 +144,9 @@ def _refit(reads, modal, tol, schedule_retry):
 
 
 def _promote_edited(curves, types, old):
-    """GENERATED keys whose (frame, value) bits are not among the keys the cached state `old`
-    holds on their channel become KEYFRAME keys (in the curves and in `types`); returns those
+    """GENERATED keys whose frame (its bits) is not a key frame of the cached state `old` on
+    their channel, or whose value differs from the cached one there (beyond float32 rounding,
+    _same_key), become KEYFRAME keys (in the curves and in `types`); returns those
     keyframe points. Without a cached state (a file just opened) no key is promoted."""
     promoted = []
     if old is None:
@@ -154,22 +155,36 @@ def _promote_edited(curves, types, old):
     at = 0
     for c, curve in enumerate(curves):
         n = counts[c] if c < len(counts) else -1
-        known = set()
+        known = {}
         if n > 0:
-            co = floats[6 * at : 6 * at + 2 * n].view(np.int32).reshape(n, 2)
-            known = set(map(tuple, co.tolist()))
+            co = floats[6 * at : 6 * at + 2 * n].reshape(n, 2)
+            known = dict(zip(co[:, 0].view(np.int32).tolist(), co[:, 1].tolist(), strict=True))
             at += n
         kinds = types[c]
         if GENERATED_TYPE not in kinds:
             continue
-        now = _buffers(curve)[0].view(np.int32).reshape(-1, 2).tolist()
+        now = _buffers(curve)[0].reshape(-1, 2)
+        frames = now[:, 0].view(np.int32).tolist()
         points = curve.keyframe_points
         for i, kind in enumerate(kinds):
-            if kind == GENERATED_TYPE and tuple(now[i]) not in known:
+            if kind == GENERATED_TYPE and not _same_key(known.get(frames[i]), now[i, 1]):
                 points[i].type = "KEYFRAME"
                 kinds[i] = "KEYFRAME"
                 promoted.append(points[i])
     return promoted
+
+
+# A GENERATED key's value read again within this (relative, at least 1e-6 absolute) is the one
+# Live wrote: tools that rewrite every key (the Euler filter, in float32) leave it a few float32
+# steps off, which no animator's edit is.
+_SAME_VALUE = 1e-6
+
+
+def _same_key(written, value):
+    """The value `value` is the value `written` at the same frame (None: no key there)."""
+    if written is None:
+        return False
+    return abs(float(value) - written) <= _SAME_VALUE * max(1.0, abs(written))
 
 
 def _planned(plan):

@@ -13,6 +13,7 @@ from .live_cache import (
     LAST_PROBLEM,
     PROBLEMS,
     STATS,
+    Window,
     find_curves,
     keys_of,
     modal_running,
@@ -146,7 +147,9 @@ def _refit_changed(changed, force, tol):
         extend = [item for item, fitted in results if fitted == _EXTEND]
         done = [(item, fitted) for item, fitted in results if isinstance(fitted, tuple)]
         for item in extend:
-            item.window = whole(item.keys[1].shape[1])
+            # The whole set, its changed keys' handle types still checked (write_fast).
+            w = item.window
+            item.window = Window(0, item.keys[1].shape[1], w.first, w.end, w.check, whole=True)
         if extend:
             results, rejected = _fast_fit(extend, tol)
             slow.extend(rejected)

@@ -58,6 +58,8 @@ def write_fast(item, fitted):
         free[1, lo:hi] = free_left
         free[2, lo:hi] = free_right
         free[0] = True
+        if w.check is not None and len(w.check):  # changed keys: a type Blender may not recalc
+            _free_types(item.curves, w.check, free[1, w.check], free[2, w.check])
         for attempt in range(2):
             for c, curve in enumerate(item.curves):
                 points = curve.keyframe_points

@@ -20,11 +20,12 @@ import math
 
 import blender_helpers as helpers
 import bpy
+import numpy as np
 import orientkit_suite as suite
+import test_live_fitted
 from blender_helpers import captured_reports, rotation_fcurves
-from test_live import FRAMES, LiveTestCase, stored_quats, turned_key
-from test_live_fitted import LiveFittedCase
-from test_slerp_keys import curve_state
+from test_live import BOUND, FRAMES, SLACK, LiveTestCase, set_key, stored_quats, turned_key
+from test_slerp_keys import curve_state, probe_times, slerp_oracle
 
 KEY_TOLERANCE = 1e-6
 
@@ -62,6 +63,53 @@ def tool_keys(owner):
 
 
 class ToolCase(LiveTestCase):
+    def reference(self, owner):
+        """The curves a fresh slerp_keys run writes for the object's keys as they are now: run on
+        a new object playing a copy of its action that is not live (a new object: a copy of
+        one in NLA tweak mode could not be given another action)."""
+        anim_data = owner.animation_data
+        action = anim_data.action.copy()
+        if self.live.PROPERTY in action:
+            del action[self.live.PROPERTY]
+        copy = suite.new_object("Reference", owner.rotation_mode)
+        copy.animation_data_create()
+        copy.animation_data.action = action
+        if self.fc.SLOTTED_ACTIONS and anim_data.action_slot is not None:
+            copy.animation_data.action_slot = action.slots.get(anim_data.action_slot.identifier)
+        fit = self.sk.SlerpSummary()
+        plans = self.sk.plan_slerp_keys([copy], self.live.tolerance(), fit, quaternion_only=True)
+        self.sk.write_slerp_keys(plans, fit)
+        state = curve_state(copy)
+        bpy.data.objects.remove(copy)
+        bpy.data.actions.remove(action)
+        return state
+
+    def assert_refit(self, owner, expected_state):
+        """The owner holds `expected_state`; its BEZIER segments play the slerp of its keys at
+        times no fit samples on (test_live's bound for unit keys; keys of other lengths, which a
+        tool such as Smooth leaves, within the Live tolerance), its LINEAR segments Blender's
+        per-channel line between the keys; returns the largest angle to slerp in degrees."""
+        self.assertEqual(curve_state(owner), expected_state)
+        frames, quats = stored_quats(owner)
+        modes = [p.interpolation for p in rotation_fcurves(owner)[0].keyframe_points]
+        times = probe_times(frames, np.random.default_rng(7))
+        segment = np.clip(np.searchsorted(frames, times, side="right") - 1, 0, len(frames) - 2)
+        bezier = np.array([modes[i] == "BEZIER" for i in segment])
+        linear = np.array([modes[i] == "LINEAR" for i in segment])
+        played = self.evaluated(owner, times)
+        oracle = slerp_oracle(frames, quats, times[bezier])
+        angles = np.degrees(helpers.quat_angle(played[bezier], oracle))
+        unit = float(np.abs(np.linalg.norm(quats, axis=1) - 1.0).max()) < 1e-5
+        bound = BOUND if unit else math.degrees(self.live.tolerance())
+        worst = float(angles.max())
+        self.assertLessEqual(worst, bound + SLACK)
+        if linear.any():
+            i = segment[linear]
+            u = ((times[linear] - frames[i]) / (frames[i + 1] - frames[i]))[:, None]
+            line = quats[i] + u * (quats[i + 1] - quats[i])
+            np.testing.assert_allclose(played[linear], line, rtol=0, atol=1e-5)
+        return worst
+
     def assert_keys_kept(self, owner, left, signed=True):
         """Every key the tool left (`left`, tool_keys) is a key of the same channel with the
         same frame and value (a quaternion key's value may be negated as a whole: the same
@@ -76,24 +124,52 @@ class ToolCase(LiveTestCase):
                     off = min(off, abs(found[frame] + value))
                 self.assertLessEqual(off, KEY_TOLERANCE, f"channel {channel} at {frame}")
 
-    def tooled(self, run, label, structural=False):
-        """Two live quaternion objects, the first alone selected; `run(obj)` (a tool) then one
-        update: the first holds the refit of the keys the tool left, the other byte-identical,
-        a second update writes nothing. Returns the first."""
+    @contextlib.contextmanager
+    def first_change(self, owner):
+        """Records what the owner's curves hold at the first depsgraph update from here on
+        that finds them changed, before Live's handler sees it (a handler ahead of Live's):
+        what a tool left, whether the update comes from the operator's own undo push or from
+        view_layer.update(). Yields a dict that gets "keys" (tool_keys) and "state"
+        (curve_state)."""
+        seen = {}
+        start = curve_state(owner)
+
+        def spy(scene, depsgraph):
+            if not seen:
+                state = curve_state(owner)
+                if state != start:
+                    seen["keys"] = tool_keys(owner)
+                    seen["state"] = state
+
+        handlers = bpy.app.handlers.depsgraph_update_post
+        handlers.insert(0, spy)
+        try:
+            yield seen
+        finally:
+            handlers.remove(spy)
+
+    def tooled(self, run, label, prepare=None):
+        """Two live quaternion objects, the first alone selected (and `prepare(obj)`, refitted
+        first); `run(obj)` (a tool) then one update: the tool's edit ends in one refit; the
+        first then holds the refit of the keys the tool left, the other byte-identical, and a
+        second update writes nothing. Returns the first."""
         obj = self.live_object("Q", 0)
         other = self.live_object("Other", 1)
         select_only(obj)
+        if prepare is not None:
+            prepare(obj)
+            self.update()
         untouched = curve_state(other)
         self.assertEqual(self.update(), 0)
-        before = curve_state(obj)
-        with captured_reports() as reports:
+        refits = self.live.STATS.refits
+        with self.first_change(obj) as left, captured_reports() as reports:
             run(obj)
-        self.assertNotEqual(curve_state(obj), before, f"{label}: the tool changed nothing")
-        left = tool_keys(obj)
-        expected = self.reference(obj)
-        self.assertEqual(self.update(), 1, (label, reports, self.live.LAST_PROBLEM[0]))
-        worst = self.assert_refit(obj, expected)
-        self.assert_keys_kept(obj, left)
+            bpy.context.view_layer.update()
+        self.assertIn("state", left, f"{label}: the tool changed nothing")
+        problem = self.live.LAST_PROBLEM[0]
+        self.assertEqual(self.live.STATS.refits - refits, 1, (label, reports, problem))
+        worst = self.assert_refit(obj, self.reference(obj))
+        self.assert_keys_kept(obj, left["keys"])
         self.assertEqual(curve_state(other), untouched, label)
         after = curve_state(obj)
         self.assertEqual(self.update(), 0, label)
@@ -147,19 +223,22 @@ class TestGraphEditorTools(ToolCase):
         self.tooled(run, "Decimate")
 
     def test_clean(self):
+        def prepare(obj):
+            # Keys 31, 44 and 60 the same rotation: Clean removes the ones in the middle.
+            for fcurve in rotation_fcurves(obj):
+                points = fcurve.keyframe_points
+                for i in (3, 4):
+                    points[i].co[1] = points[2].co[1]
+                fcurve.update()
+
         def run(obj):
-            # Two keys of W at the value of the key before: Clean removes the middle one.
-            w = rotation_fcurves(obj)[0]
-            for i in (2, 3):
-                w.keyframe_points[i].co[1] = w.keyframe_points[1].co[1]
-            w.update()
             self.select_keys(obj)
             counts = [len(f.keyframe_points) for f in rotation_fcurves(obj)]
             self.graph_op("clean", threshold=0.001)
             after = [len(f.keyframe_points) for f in rotation_fcurves(obj)]
             self.assertLess(sum(after), sum(counts))
 
-        self.tooled(run, "Clean")
+        self.tooled(run, "Clean", prepare)
 
     def test_handle_type(self):
         for kind in ("AUTO_CLAMPED", "VECTOR", "ALIGNED"):
@@ -197,20 +276,35 @@ class TestKeying(ToolCase):
         obj = self.tooled(run, "a key inserted through the Rotation keying set")
         self.assertEqual(list(stored_quats(obj)[0]), [1.0, 11.0, 31.0, 37.0, 44.0, 60.0])
 
-    def test_auto_keying(self):
+    def auto_keyed(self, operator, label):
+        """`operator()` with auto-keying on, at frame 20: a key inserted there."""
+
         def run(obj):
             settings = bpy.context.scene.tool_settings
             settings.use_keyframe_insert_auto = True
             try:
                 bpy.context.scene.frame_set(20)
                 with editor("VIEW_3D"):
-                    result = bpy.ops.transform.rotate(value=0.6, orient_axis="Z")
-                self.assertEqual(result, {"FINISHED"})
+                    self.assertEqual(operator(), {"FINISHED"})
             finally:
                 settings.use_keyframe_insert_auto = False
 
-        obj = self.tooled(run, "auto-keying a rotation")
+        obj = self.tooled(run, label)
         self.assertEqual(list(stored_quats(obj)[0]), [1.0, 11.0, 20.0, 31.0, 44.0, 60.0])
+
+    def test_auto_keying_clear_rotation(self):
+        self.auto_keyed(bpy.ops.object.rotation_clear, "auto-keying Clear Rotation")
+
+    # transform.rotate headless (no window event) crashes Blender 3.4 and 4.2 (segmentation
+    # fault in both, checked by hand); from 4.5 on it runs. Those Blenders auto-key through
+    # Clear Rotation above, and tests/ui drives a real rotation in 3.4's window.
+    if bpy.app.version >= (4, 5, 0):
+
+        def test_auto_keying_rotate(self):
+            def rotate():
+                return bpy.ops.transform.rotate(value=0.6, orient_axis="Z")
+
+            self.auto_keyed(rotate, "auto-keying a rotation")
 
 
 class TestNlaTweakMode(ToolCase):
@@ -219,7 +313,7 @@ class TestNlaTweakMode(ToolCase):
         in tweak mode (Tab in the NLA): the edit ends in the refit of the action's keys (its own
         time), and leaving tweak mode keeps them."""
 
-        def run(obj):
+        def prepare(obj):
             anim_data = obj.animation_data
             action = anim_data.action
             track = anim_data.nla_tracks.new()
@@ -234,11 +328,11 @@ class TestNlaTweakMode(ToolCase):
                 self.assertEqual(bpy.ops.nla.tweakmode_enter(), {"FINISHED"})
             self.assertTrue(anim_data.use_tweak_mode)
             self.assertEqual(anim_data.action, action)
-            bpy.context.view_layer.update()
-            for c, fcurve in enumerate(rotation_fcurves(obj)):
-                fcurve.keyframe_points[2].co[1] = float(turned_key(obj, 2)[c])
 
-        obj = self.tooled(run, "an edit in NLA tweak mode")
+        def run(obj):
+            set_key(obj, 2, turned_key(obj, 2))
+
+        obj = self.tooled(run, "an edit in NLA tweak mode", prepare)
         fitted = curve_state(obj)
         with editor("NLA_EDITOR"):
             self.assertEqual(bpy.ops.nla.tweakmode_exit(), {"FINISHED"})
@@ -251,38 +345,57 @@ class TestNlaTweakMode(ToolCase):
         self.assertEqual(curve_state(obj), fitted)
 
 
-class TestEulerFilter(LiveFittedCase):
+class FittedCase(LiveTestCase):
+    """test_live_fitted's helpers of Euler and axis-angle owners, without its tests."""
+
+    def setUp(self):
+        super().setUp()
+        self.kind = self.sk.GENERATED_TYPE
+
+    _helpers = test_live_fitted.LiveFittedCase
+    fitted_object = _helpers.fitted_object
+    channels = _helpers.channels
+    animator_keys = _helpers.animator_keys
+    generated = _helpers.generated
+    assert_plays_slerp = _helpers.assert_plays_slerp
+    key_index = _helpers.key_index
+
+
+class TestEulerFilter(FittedCase):
     def test_euler_filter(self):
-        """An XYZ owner whose keys from frame 44 on turn a full turn more about Z (the same
-        rotations): the Euler filter brings them back; the refit plays the slerp of the keys it
-        left within the tolerance, those keys keep their values."""
+        """The Euler filter on a live XYZ owner rewrites every key of its three channels (the
+        same values here, up to float32 rounding, GENERATED keys included): those stay Live's
+        (GENERATED), the animator's keep the values the filter left, and the owner plays the
+        slerp of them within the tolerance."""
         obj = self.fitted_object("E", "XYZ")
         other = self.fitted_object("Other", "AXIS_ANGLE")
         untouched = curve_state(other)
-        z = self.channels(obj)[2]
-        for point in z.keyframe_points:
-            if point.co[0] >= 44.0:
-                point.co[1] += 2 * math.pi
-                point.handle_left[1] += 2 * math.pi
-                point.handle_right[1] += 2 * math.pi
-        z.update()
-        self.update()
+        frames, keyed, _ = self.animator_keys(obj)
+        generated = self.generated(obj)
+        self.assertGreater(len(generated), 0)
         select_only(obj)
-        with editor("GRAPH_EDITOR"):
+        refits = self.live.STATS.refits
+        with captured_reports() as reports, editor("GRAPH_EDITOR"):
             for fcurve in self.channels(obj):
                 fcurve.select = True
                 for point in fcurve.keyframe_points:
                     point.select_control_point = True
             self.assertEqual(bpy.ops.graph.euler_filter(), {"FINISHED"})
-        frames, left, _ = self.animator_keys(obj)
-        self.assertEqual(self.update(), 1, self.live.LAST_PROBLEM[0])
-        worst = self.assert_plays_slerp(obj, frames, left)
+        self.assert_report(reports, "INFO", "filtered")
+        left, left_values, _ = self.animator_keys(obj)
+        np.testing.assert_array_equal(left, frames)
+        self.assertLessEqual(float(np.abs(left_values - keyed).max()), KEY_TOLERANCE)
+        self.update()
+        # A fit of keys equal up to rounding: written again, or nothing where it is the same.
+        self.assertLessEqual(self.live.STATS.refits - refits, 1)
+        self.assertEqual(self.generated(obj), generated)
+        worst = self.assert_plays_slerp(obj, left, left_values)
         self.assertEqual(curve_state(other), untouched)
         self.assertEqual(self.update(), 0)
         print(f"\nlive XYZ after the Euler filter: largest angle to slerp {worst:.4f} degrees")
 
 
-class TestFittedBadInput(LiveFittedCase):
+class TestFittedBadInput(FittedCase):
     def edit_good(self, good):
         fcurve = self.channels(good)[1]
         fcurve.keyframe_points[self.key_index(fcurve, 31.0)].co[1] += 0.2
@@ -308,15 +421,15 @@ class TestFittedBadInput(LiveFittedCase):
                 self.edit_good(good)  # the handler keeps running
                 self.assertEqual(curve_state(single), held)
 
-    def test_zero_axis(self):
-        bad = self.fitted_object("Zero", "AXIS_ANGLE")
+    def test_non_finite_axis(self):
+        bad = self.fitted_object("Bad", "AXIS_ANGLE")
         good = self.fitted_object("Good", "XYZ")
-        for fcurve in self.channels(bad)[1:]:
-            fcurve.keyframe_points[self.key_index(fcurve, 31.0)].co[1] = 0.0
+        fcurve = self.channels(bad)[2]
+        fcurve.keyframe_points[self.key_index(fcurve, 31.0)].co[1] = math.inf
         held = curve_state(bad)
         self.edit_good(good)
         self.assertEqual(curve_state(bad), held)
-        self.assertIn("Zero", self.live.LAST_PROBLEM[0])
+        self.assertIn("Bad", self.live.LAST_PROBLEM[0])
 
     def test_deleted_and_unlinked_actions(self):
         gone = self.fitted_object("Gone", "XYZ")
