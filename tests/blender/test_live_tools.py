@@ -421,15 +421,19 @@ class TestFittedBadInput(FittedCase):
                 self.edit_good(good)  # the handler keeps running
                 self.assertEqual(curve_state(single), held)
 
-    def test_non_finite_axis(self):
+    def test_nan_axis(self):
+        # NaN: Blender stores it (math.inf it clamps to the largest float, a finite value).
         bad = self.fitted_object("Bad", "AXIS_ANGLE")
         good = self.fitted_object("Good", "XYZ")
         fcurve = self.channels(bad)[2]
-        fcurve.keyframe_points[self.key_index(fcurve, 31.0)].co[1] = math.inf
-        held = curve_state(bad)
-        self.edit_good(good)
-        self.assertEqual(curve_state(bad), held)
+        fcurve.keyframe_points[self.key_index(fcurve, 31.0)].co[1] = math.nan
+        held = str(curve_state(bad))  # nan != nan: compared as text
+        with captured_reports():
+            self.edit_good(good)
+        self.assertEqual(str(curve_state(bad)), held)
         self.assertIn("Bad", self.live.LAST_PROBLEM[0])
+        self.edit_good(good)  # the handler keeps running
+        self.assertEqual(str(curve_state(bad)), held)
 
     def test_deleted_and_unlinked_actions(self):
         gone = self.fitted_object("Gone", "XYZ")
