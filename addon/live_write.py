@@ -17,8 +17,8 @@ def write_fast(item, fitted):
     an owner first seen, a window a negated key extended): the changed keys it knows of
     (`check`) get FREE types as above; then the F-curves are updated and read back, and a FREE
     side that Blender recalculated (its type was not FREE) gets the FREE type, key by key, and
-    is written once more; the cache takes what the F-curves hold in the end. A whole refit that would write
-    what the curves hold already writes nothing. Returns whether it wrote."""
+    is written once more; the cache takes what the F-curves hold in the end. A whole refit that
+    would write what the curves hold already writes nothing. Returns whether it wrote."""
     result, a, b, k0, k1 = fitted
     f, m = item.keys
     w = item.window
