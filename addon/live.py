@@ -41,6 +41,11 @@ A persistent `depsgraph_update_post` handler does the work:
   a missing channel, a linked action, an action nobody uses) writes nothing for that set: the
   problem is printed once and kept in `PROBLEMS` (the sidebar shows the latest), and the other
   sets are still refitted.
+Edits by Blender's own tools (handle drags, Smooth, Decimate, Clean, Handle Type, Interpolation
+Mode, the Euler filter, keying sets, auto-keying) are edits like any other: the refit that
+follows writes the handles of managed curves again (the sidebar says they belong to orientkit).
+An action in NLA tweak mode is refitted too: the fit reads and writes its keys in the action's
+own time (fcurves.keys_in_action_time).
 Refits use the scene's Tolerance (`Scene.orientkit.tolerance`). It never calls
 `view_layer.update()`; it tags the actions it wrote (`ID.update_tag`) so the next evaluation
 plays them. After file load and add-on enable every managed set is refitted whole, after undo
