@@ -1,17 +1,20 @@
 """Live slerp keys after edits by Blender's own tools, in a real Blender, headless: the Graph
 Editor's operators (a handle dragged with transform.translate, Smooth, Decimate, Clean, Handle
 Type, Interpolation Mode, the Euler filter), a key inserted through a keying set, auto-keying
-during a rotation in the 3D Viewport, and an edit of the action in NLA tweak mode. Each runs
-Blender's real operator on a live owner (a context override of a real area turned into the
-editor the operator belongs to), then `view_layer.update()`: the owner's curves are the refit of
-the keys the tool left (the curves a fresh slerp_keys run on a copy writes, and the slerp of
-those keys, closed form, at times no fit samples on, within test_live's bound), the keys the tool
-left keep their frames and values (1e-6), another live owner stays byte-identical and a second
-update writes nothing.
+(Clear Rotation everywhere; a rotation with transform.rotate from Blender 4.5 on, which 3.4 and
+4.2 cannot run headless), and an edit of the action in NLA tweak mode. Each runs Blender's real
+operator on a live owner (a context override of a real area turned into the editor the operator
+belongs to), then `view_layer.update()`. The tool's edit ends in one refit (in the update the
+operator's own undo push makes, or in view_layer.update()); the owner's curves are then the
+refit of the keys the tool left (the curves a fresh slerp_keys run on a copy writes; its BEZIER
+segments the closed-form slerp of those keys at times no fit samples on, within test_live's
+bound for unit keys and the Live tolerance for keys of other lengths; its LINEAR segments
+Blender's line), the keys the tool left keep their frames and values (1e-6, as a handler ahead
+of Live's saw them), another live owner stays byte-identical and a second update writes nothing.
 
 Bad input of Euler and axis-angle owners (test_live.TestLiveBadInput has the quaternion cases):
-keys of a single channel, a managed action deleted or unlinked, a library-linked action: a
-problem naming the owner, nothing written, the other owners still refitted.
+keys of a single channel, a NaN key, a managed action deleted or unlinked, a library-linked
+action: a problem naming the owner, nothing written, the other owners still refitted.
 """
 
 import contextlib
