@@ -13,6 +13,7 @@ from .live_cache import (
     LAST_PROBLEM,
     PROBLEMS,
     STATS,
+    Window,
     channel_curves,
     find_curves,
     keys_of,
@@ -45,7 +46,14 @@ class _Changed:
 
 def refit(force=False, scene=None, actions=None):
     """Refit every managed set whose curves differ from the cache (force: every set; actions:
-    only the sets of the actions of these names); returns the number written. Never raises."""
+    only the sets of the actions of these names); returns the number written. Never raises.
+    A refit fits keys in their action's own time, so an action in NLA tweak mode is refitted
+    too (fcurves.keys_in_action_time)."""
+    with fcurves.keys_in_action_time():
+        return _refit(force, scene, actions)
+
+
+def _refit(force, scene, actions):
     if BUSY[0]:
         return 0
     module, error = native.load()
@@ -152,7 +160,9 @@ def _refit_changed(changed, force, tol):
         extend = [item for item, fitted in results if fitted == _EXTEND]
         done = [(item, fitted) for item, fitted in results if isinstance(fitted, tuple)]
         for item in extend:
-            item.window = whole(item.keys[1].shape[1])
+            # The whole set, its changed keys' handle types still checked (write_fast).
+            w = item.window
+            item.window = Window(0, item.keys[1].shape[1], w.first, w.end, w.check, whole=True)
         if extend:
             results, rejected = _fast_fit(extend, tol)
             slow.extend(rejected)
