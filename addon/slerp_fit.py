@@ -63,7 +63,7 @@ def plan_fit(owners, tolerance, summary, states, span=None, left_out=None):
         tolerance=tolerance,
         keep_original=False,
         original_keys="KEEP",
-        keep_spins=False,
+        keep_spins=True,
         frame_start=None if span is None else span[0],
         frame_end=None if span is None else span[1],
     )

@@ -243,8 +243,8 @@ def plan_slerp_keys(owners, tolerance, summary, quaternion_only=False, span=None
     Quaternion owners get slerp handles (above). Euler and axis-angle owners (unless
     `quaternion_only`) are fitted by the bake's adaptive path: the slerp between their keys'
     orientations sampled every quarter frame, fitted with native fit_keys (its bound at every
-    time within `tolerance`; the shortest turn between keys, as slerp) keeping every key they
-    have as a key, plus the fewest others,
+    time within `tolerance`; the keyed turn between keys, more than half a turn kept as the
+    bake's Keep Spins keeps it) keeping every key they have as a key, plus the fewest others,
     which are written with the GENERATED key type; their keys keep frames, values (the bake
     keeps keyed values) and key types. Tolerance 0 skips them (a fit needs a bound).
 

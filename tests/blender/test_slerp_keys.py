@@ -314,6 +314,29 @@ class TestSlerpKeys(OperatorTestCase):
                         if point.type == kind:
                             fcurve.keyframe_points.remove(point)
 
+    def test_euler_spins_keep_their_keyed_values(self):
+        """Keys more than half a turn apart on one Euler axis (200 and 300 degrees): the keyed
+        turn is what plays (the bake's Keep Spins), not the shorter one the other way round, at
+        uniform speed, and every key keeps its value."""
+        frames = [1.0, 21.0, 41.0]
+        z = np.radians([0.0, 200.0, 500.0])
+        euler = np.column_stack([np.zeros(3), np.zeros(3), z])
+        cube = self.keyed_object("Spin", "ZXY", frames, euler)
+        kind = suite.addon_module("slerp_keys").GENERATED_TYPE
+        degrees = 0.1
+        result, _ = self.slerp_keys(tolerance=math.radians(degrees))
+        self.assertEqual(result, {"FINISHED"})
+        times = probe_times(frames, np.random.default_rng(5))
+        played = np.array(self.evaluated(cube, times))
+        # About one fixed axis, slerp with the keyed turn kept is the angle linear in time.
+        oracle = np.interp(times, frames, z)
+        self.assertLessEqual(float(np.degrees(np.abs(played[:, 2] - oracle)).max()), degrees)
+        self.assertLessEqual(float(np.abs(played[:, :2]).max()), 1e-6)
+        for c, fcurve in enumerate(rotation_fcurves(cube)):
+            mine = [p for p in fcurve.keyframe_points if p.type != kind]
+            values = np.array([p.co[1] for p in mine])
+            self.assertLessEqual(float(np.abs(values - euler[:, c]).max()), 1e-6)
+
     def test_skips_other_modes_and_partial_channels(self):
         self.keyed("Q")
         self.keyed_object("Cube", "XYZ", [1, 10], [[0, 0, 0], [1, 0.5, 0]])
