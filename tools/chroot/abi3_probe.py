@@ -1,18 +1,22 @@
 """Does this Blender's extension installer take a stable-ABI (`cp312-abi3`) wheel?
 
-    blender -b --factory-startup --python tools/chroot/abi3_probe.py      (Blender 4.2+)
+    blender -b --factory-startup --python tools/chroot/abi3_probe.py -- MODULE   (Blender 4.2+)
 
-Run with Blender's user directories isolated (tools/chroot.mk's probe-abi3 sets them). Builds
-two throw-away extensions in a temporary folder, each carrying pure-Python wheels named as
-compiled ones for linux x86-64, and installs each with the operator a user's *Install from
-Disk* runs (`bpy.ops.extensions.package_install_files`):
+MODULE is tools/chroot/abi3_probe.c compiled with Py_LIMITED_API = 3.12 (`_native.abi3.so`;
+tools/chroot.mk's probe-abi3 builds it and sets Blender's user directories apart). Builds two
+throw-away extensions in a temporary folder and installs each with the operator a user's
+*Install from Disk* runs (`bpy.ops.extensions.package_install_files`):
 
-- `abi3_alone`:   one wheel, `probe_abi3-1.0-cp312-abi3-manylinux_2_28_x86_64.whl`;
-- `abi3_beside_cp311`: that wheel and `probe_cp311-1.0-cp311-cp311-manylinux_2_28_x86_64.whl`,
-  the pair an add-on supporting Blender 4.2-5.0 (CPython 3.11) and newer would ship.
+- `abi3_alone`: one wheel, `abi3_alone_abi3-1.0-cp312-abi3-manylinux_2_28_x86_64.whl`, its
+  package holding MODULE as `_native.abi3.so`;
+- `abi3_beside_cp311`: such a wheel and a `cp311-cp311` one (a pure-Python package named as a
+  compiled one), the pair an add-on supporting Blender 4.2-5.0 (CPython 3.11) and newer would
+  ship.
 
-For each it prints one line `abi3-probe: <case> installed=<bool> <module>_imports=<bool>...
-message=<what Blender reported>` and, last, `abi3-probe: Python X.Y done`.
+Each zip is first checked by `blender --command extension validate`. For each case it prints
+one line `abi3-probe: <case> validate=<exit status> installed=<bool> <module>_imports=<bool>
+... message=<what Blender reported>`, where an abi3 package imports only when its compiled
+module loads and answers `add(2, 3) == 5`, then, last, `abi3-probe: Python X.Y done`.
 It asserts nothing: the findings are written up in docs/blender-chroots.md.
 """
 
@@ -21,6 +25,7 @@ import hashlib
 import importlib
 import io
 import os
+import subprocess
 import sys
 import tempfile
 import zipfile
@@ -36,23 +41,33 @@ CASES = {
 }
 
 
-def wheel(folder, name, tag):
-    """A pure-Python wheel `name`-1.0-`tag`-PLATFORM.whl whose module `name` holds TAG."""
+def wheel(folder, name, tag, module):
+    """The wheel `name`-1.0-`tag`-PLATFORM.whl of package `name`, which holds TAG; an abi3 one
+    also holds the compiled `module` (bytes) as `_native.abi3.so` and imports it."""
     info = f"{name}-1.0.dist-info"
-    files = {
-        f"{name}/__init__.py": f"TAG = {tag!r}\n",
-        f"{info}/METADATA": f"Metadata-Version: 2.1\nName: {name}\nVersion: 1.0\n",
-        f"{info}/WHEEL": f"Wheel-Version: 1.0\nRoot-Is-Purelib: false\nTag: {tag}-{PLATFORM}\n",
-    }
+    init = f"TAG = {tag!r}\n"
+    files = {}
+    if tag.endswith("-abi3"):
+        init += "from ._native import add, limited_api  # noqa: F401\n"
+        files[f"{name}/_native.abi3.so"] = module
+    files.update(
+        {
+            f"{name}/__init__.py": init.encode(),
+            f"{info}/METADATA": f"Metadata-Version: 2.1\nName: {name}\nVersion: 1.0\n".encode(),
+            f"{info}/WHEEL": (
+                f"Wheel-Version: 1.0\nRoot-Is-Purelib: false\nTag: {tag}-{PLATFORM}\n"
+            ).encode(),
+        }
+    )
     record = []
-    for path, text in files.items():
-        digest = base64.urlsafe_b64encode(hashlib.sha256(text.encode()).digest()).rstrip(b"=")
-        record.append(f"{path},sha256={digest.decode()},{len(text.encode())}")
-    files[f"{info}/RECORD"] = "\n".join(record + [f"{info}/RECORD,,"]) + "\n"
+    for path, data in files.items():
+        digest = base64.urlsafe_b64encode(hashlib.sha256(data).digest()).rstrip(b"=")
+        record.append(f"{path},sha256={digest.decode()},{len(data)}")
+    files[f"{info}/RECORD"] = ("\n".join(record + [f"{info}/RECORD,,"]) + "\n").encode()
     target = os.path.join(folder, f"{name}-1.0-{tag}-{PLATFORM}.whl")
     with zipfile.ZipFile(target, "w") as archive:
-        for path, text in files.items():
-            archive.writestr(path, text)
+        for path, data in files.items():
+            archive.writestr(path, data)
     return target
 
 
@@ -79,23 +94,39 @@ wheels = [{", ".join(f'"./wheels/{os.path.basename(w)}"' for w in wheels)}]
 
 
 def imports(module):
+    """Whether package `module` imports (and, for an abi3 one, its compiled module answers)."""
     sys.modules.pop(module, None)
     importlib.invalidate_caches()
     try:
-        importlib.import_module(module)
+        package = importlib.import_module(module)
     except ImportError:
         return False
+    if hasattr(package, "add"):
+        return package.add(2, 3) == 5 and package.limited_api() == 0x030C0000
     return True
 
 
+def validate(path):
+    """`blender --command extension validate` on the zip `path`: its exit status."""
+    done = subprocess.run(
+        [bpy.app.binary_path, "--command", "extension", "validate", path],
+        capture_output=True,
+        text=True,
+    )
+    return done.returncode
+
+
 def main():
+    with open(sys.argv[sys.argv.index("--") + 1], "rb") as source:
+        module = source.read()
     with tempfile.TemporaryDirectory(prefix="abi3-probe-") as folder:
         # Module names of their own per case: a module one case installed never answers for
         # another.
         for case, tags in CASES.items():
             modules = {tag: f"{case}_{tag.split('-')[1]}" for tag in tags}
-            wheels = [wheel(folder, modules[tag], tag) for tag in tags]
+            wheels = [wheel(folder, modules[tag], tag, module) for tag in tags]
             path = extension(folder, case, wheels)
+            status = validate(path)
             # The operator reports a refusal with an error (RuntimeError in background mode);
             # what it prints is kept too.
             out = io.StringIO()
@@ -112,7 +143,7 @@ def main():
             printed = " | ".join(line for line in out.getvalue().splitlines() if line.strip())
             found = " ".join(f"{m}_imports={imports(m)}" for m in modules.values())
             print(
-                f"abi3-probe: {case} installed={result == {'FINISHED'}} {found} "
+                f"abi3-probe: {case} validate={status} installed={result == {'FINISHED'}} {found} "
                 f"message={(message or printed)!r}"
             )
     print(f"abi3-probe: Python {sys.version_info[0]}.{sys.version_info[1]} done", flush=True)
