@@ -16,13 +16,21 @@
 #                    (docs/blender-chroots.md, "What fails"): move each into test-chroots once
 #                    it passes; none today
 #   probe-abi3       tools/chroot/abi3_probe.py in both Blenders: does the installer take a
-#                    cp312-abi3 wheel (docs/blender-chroots.md; not part of `make test`)
+#                    cp312-abi3 wheel of a compiled module (tools/chroot/abi3_probe.c, built here
+#                    with the host's gcc against CPython 3.14's headers, Py_LIMITED_API = 3.12)
+#                    (docs/blender-chroots.md; not part of `make test`)
 #
 # Each installs the extension zip from build/dist into an empty user directory under
 # build/blender-user/, as a user does. Every run is tools/chroot/run.sh: the checkout read-only
 # and build/ writable at /src, in a private mount and PID namespace that nothing outlives.
 
 CHROOT_SUITES := trixie sid
+# The probe's stable-ABI module: any CPython headers of 3.12 or newer serve, as Py_LIMITED_API
+# hides what 3.12's stable ABI lacks (tools/wheels.mk's PY314_HEADERS are fetched once).
+ABI3_PROBE_MODULE := $(BUILD)/abi3-probe/_native.abi3.so
+$(ABI3_PROBE_MODULE): tools/chroot/abi3_probe.c $(PY314_HEADERS)/include/Python.h
+	mkdir -p $(dir $@)
+	gcc -shared -fPIC -O2 -Wall -Wextra -Werror -I$(PY314_HEADERS)/include $< -o $@
 # A shell word naming suite $(1)'s root, made first if it is not there yet (when a recipe runs).
 chroot_root = "$$(tools/chroot/make_root.sh $(ORIENTKIT_CACHE) $(1))"
 # blender_user_env's directories as the root sees them (/src/build is $(BUILD)).
@@ -53,10 +61,11 @@ test-ui-$(1): package
 	  python3 tests/ui/run.py --blender blender --dist /src/build/dist --out /src/build/ui-live-$(1) \
 	  --session live_session.py
 
-probe-abi3-$(1):
+probe-abi3-$(1): $(ABI3_PROBE_MODULE)
 	rm -rf $(BLENDER_USER)/probe-$(1)
 	tools/chroot/run.sh $$(call chroot_root,$(1)) . $(BUILD) env $(call chroot_user_env,probe-$(1)) \
-	  blender -b --factory-startup --python-exit-code 1 --python tools/chroot/abi3_probe.py
+	  blender -b --factory-startup --python-exit-code 1 --python tools/chroot/abi3_probe.py -- \
+	  /src/build/abi3-probe/_native.abi3.so
 endef
 $(foreach s,$(CHROOT_SUITES),$(eval $(call chroot_suite,$(s))))
 
