@@ -48,7 +48,7 @@ NATIVE_PACKAGE = "orientkit_native"
 # platform. The first one is the legacy zip's.
 NATIVE_PYTHONS = ("cp311", "cp313")
 # Shipped where a wheel is found, never required: 3.14 (distribution builds such as Debian
-# sid's Blender 5.2.2; `make wheels` builds it for linux-x64, the hosted build does not yet).
+# sid's Blender 5.2.2; `make wheels` builds it for linux-x64, the hosted build for every platform).
 OPTIONAL_PYTHONS = ("cp314",)
 # {distribution}-{version}-{python tag}-{abi tag}-{platform tag}.whl
 WHEEL_NAME = re.compile(

@@ -1,7 +1,7 @@
 # The release build of orientkit: the orientkit_native wheels for every platform Blender ships
 # for, built by cibuildwheel with each platform's own compiler (MSVC on Windows, Apple Clang on
 # macOS, GCC in the manylinux_2_28 images) from pyproject.toml's [tool.cibuildwheel] (CPython
-# 3.11 and 3.13), tests/python run against each wheel, the C++ unit tests built with MSVC and
+# 3.11, 3.13 and 3.14), tests/python run against each wheel, the C++ unit tests built with MSVC and
 # Apple Clang, and one Blender extension zip per platform from Blender's own
 # `extension build --split-platforms`. The Linux machines that develop orientkit build and check
 # what they can without this (`make cross`, `make test-cross`; see README.md).

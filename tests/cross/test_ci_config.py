@@ -15,20 +15,15 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(sys.executable).parent
 
+PYTHONS = ["cp311", "cp313", "cp314"]
+PLATFORMS = {
+    "linux": ["manylinux_x86_64", "manylinux_aarch64"],
+    "macos": ["macosx_x86_64", "macosx_arm64"],
+    "windows": ["win_amd64"],
+}
 IDENTIFIERS = {
-    "linux": [
-        "cp311-manylinux_x86_64",
-        "cp313-manylinux_x86_64",
-        "cp311-manylinux_aarch64",
-        "cp313-manylinux_aarch64",
-    ],
-    "macos": [
-        "cp311-macosx_x86_64",
-        "cp311-macosx_arm64",
-        "cp313-macosx_x86_64",
-        "cp313-macosx_arm64",
-    ],
-    "windows": ["cp311-win_amd64", "cp313-win_amd64"],
+    system: [f"{py}-{arch}" for py in PYTHONS for arch in archs]
+    for system, archs in PLATFORMS.items()
 }
 
 
@@ -89,7 +84,7 @@ def test_release_notes_take_one_section():
 
 
 @pytest.mark.parametrize("platform", sorted(IDENTIFIERS))
-def test_cibuildwheel_builds_cpython_311_and_313(platform):
+def test_cibuildwheel_builds_cpython_311_313_and_314(platform):
     out = subprocess.run(
         [BIN / "cibuildwheel", "--print-build-identifiers", "--platform", platform],
         cwd=ROOT,
