@@ -208,8 +208,8 @@ def plan_bake(owners, options, summary=None, *, left_out=None):
     keys removed: those at frames where the written channel holds no key.
 
     One pass over all owners (bake_groups): every owner's keys are read, then the owners of one
-    representation and axis order are sampled together and fitted together, then each owner's
-    write buffers are built.
+    representation and axis order are sampled together and fitted together (in batches of
+    about bake_groups.BATCH_SAMPLES samples), then each owner's write buffers are built.
 
     left_out: {owner label: per channel a boolean mask over its keys} of keys the bake reads as
     if they were not there (Live's GENERATED keys: its own earlier fit, not the animator's)."""
@@ -237,21 +237,26 @@ def _plan_bake(owners, options, summary, left_out):
     groups = {}
     for read in reads:
         groups.setdefault((read.rep, read.order), []).append(read)
+    method = options.method.lower()
+    uniform_slerp = method == "slerp" and options.timing == "UNIFORM"
     for group in groups.values():
-        method = options.method.lower()
-        result = bake_groups.bake_group(
-            group, method, float(step), options.keep_spins, options.timing
-        )
-        kept = bake_groups.keep_samples(group, result)
-        del result  # the group's samples live on in `kept` (views where every sample is kept)
-        if options.fitted:
-            del kept
-            error = bake_groups.fit_group(group, options.original_keys, options.tolerance)
-            if method == "slerp" and options.timing == "UNIFORM" and group[0].rep == "quaternion":
-                error = bake_groups.slerp_handles(group, options.tolerance)
-            summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
-        else:
-            bake_groups.group_buffers(group, *kept)
+        for batch in bake_groups.batches(group, step):
+            result = bake_groups.bake_group(
+                batch, method, float(step), options.keep_spins, options.timing
+            )
+            kept = bake_groups.keep_samples(batch, result)
+            del result  # the samples live on in `kept` (views where every sample is kept)
+            if options.fitted:
+                error = bake_groups.fit_group(
+                    batch, options.original_keys, options.tolerance, *kept
+                )
+                del kept
+                if uniform_slerp and batch[0].rep == "quaternion":
+                    error = bake_groups.slerp_handles(batch, options.tolerance)
+                summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
+            else:
+                bake_groups.group_buffers(batch, *kept)
+                del kept  # the batch's float64 samples go before the next batch is baked
     return [bake_groups.bake_plan(read, summary) for read in reads], summary
 
 

@@ -1,7 +1,8 @@
 """The bake's passes (bake.plan_bake runs them): each owner's keys read (`read_bake`, the only RNA
 work before writing), each group of owners of one representation and axis order sampled
 (`bake_group`) and fitted (`fit_group`, or `slerp_handles` for the animator's quaternion keys)
-together in one native call, then each owner's write plan built (`bake_plan`).
+together in one native call per batch of about BATCH_SAMPLES samples (`batches`), then each
+owner's write plan built (`bake_plan`).
 """
 
 import math
@@ -11,6 +12,28 @@ import numpy as np
 
 from . import fcurves, keys, sampling
 from .native import orientkit_native
+
+# The samples one native bake call computes at most, about (float64 samples, then the checks and
+# the write buffers made of them): the owners of a group are baked in batches of this many
+# samples, so that a bake's Python memory holds its write buffers plus one batch's samples
+# however many owners it bakes. Each owner is baked on its own, so the batches give the keys of
+# one call over all owners.
+BATCH_SAMPLES = 1 << 13
+
+
+def batches(group, step):
+    """The owners of `group` in consecutive batches of about BATCH_SAMPLES samples (at least
+    one owner each): an owner samples its range every `step` frames plus its key frames."""
+    batch, samples = [], 0.0
+    for read in group:
+        count = (read.end - read.start) / step + len(read.union.frames)
+        if batch and samples + count > BATCH_SAMPLES:
+            yield batch
+            batch, samples = [], 0.0
+        batch.append(read)
+        samples += count
+    if batch:
+        yield batch
 
 
 @dataclass
@@ -35,6 +58,7 @@ class BakeRead:
     handles: tuple = None  # (left, right) of fitted keys, or None
     error: float = 0.0  # radians: the fitted keys' bound
     buffers: list = None  # the write buffers, where `group_buffers` made them
+    removed: int = 0  # with buffers: the original keys they remove (sampling.removed_keys)
 
 
 def read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None):
@@ -143,10 +167,12 @@ def keep_samples(group, result):
     return times, values, constant, kept
 
 
-def fit_group(group, original_keys, tolerance):
+def fit_group(group, original_keys, tolerance, times, values, constant, offsets):
     """The fewest BEZIER keys within `tolerance` (radians) of every owner's samples, into its
-    BakeRead, in one native call (sampling.fit); returns the largest error in degrees. The
-    original key frames `original_keys` keeps and the range ends stay keys."""
+    BakeRead, in one native call (sampling.fit) on the group's kept samples (times, values,
+    constant, offsets, as `keep_samples` returns them: the owners' rows one after another, no
+    copy made); returns the largest error in degrees. The original key frames `original_keys`
+    keeps and the range ends stay keys."""
     required = [
         sampling.at_times(
             read.times,
@@ -158,14 +184,14 @@ def fit_group(group, original_keys, tolerance):
     ]
     try:
         fit, codes = sampling.fit(
-            np.concatenate([read.times for read in group]),
-            np.concatenate([read.values for read in group]),
+            times,
+            values,
             group[0].rep,
             group[0].order,
             tolerance,
             np.concatenate(required),
-            np.concatenate([read.constant for read in group]),
-            offsets=sampling.row_offsets([len(read.times) for read in group]),
+            constant,
+            offsets=offsets,
         )
     except ValueError as ex:
         raise ValueError(sampling.owner_error(ex, group)) from None
@@ -196,6 +222,8 @@ def slerp_handles(group, tolerance):
             continue
         if read.start != frames[0] or read.end != frames[-1]:
             continue
+        if len(read.times) <= len(frames):
+            continue  # slerp_keys keeps every key frame: never fewer keys than this fit
         try:
             result = orientkit_native.slerp_keys(
                 frames, read.keyed, tolerance=tolerance, min_spacing=keys.KEY_MERGE_FRAMES
@@ -216,7 +244,8 @@ def group_buffers(group, times, values, constant, offsets):
     range as write buffers (`read.buffers`), made in one pass over the group's kept samples
     (times, values, constant, offsets, as `keep_samples` returns them; keys.owner_buffers).
     Where a check fails no owner gets them, so that each owner's own keys.channel_buffers call
-    raises its error. An owner with buffers lets go of its float64 values."""
+    raises its error. An owner with buffers lets go of its samples and of the keys it read
+    (the plan needs only the buffers and the count of original keys they remove)."""
     if not np.diff(offsets).all():
         return
     modes = np.full(len(times), keys.INTERPOLATION["LINEAR"], dtype=np.int32)
@@ -229,7 +258,9 @@ def group_buffers(group, times, values, constant, offsets):
         frames = read.union.frames
         if read.start <= frames[0] and frames[-1] <= read.end:  # no key outside the range
             read.buffers = owner_buffers
-            read.values = read.constant = None
+            read.removed = sampling.removed_keys(read.union, read.times, read.start, read.end)
+            read.times = read.values = read.constant = None
+            read.all_keys = read.union = read.keyed = None
 
 
 def bake_plan(read, summary):
@@ -237,7 +268,7 @@ def bake_plan(read, summary):
     counts the original keys it removes."""
     channels, times = read.channels, read.times
     if read.buffers is not None:
-        summary.keys_removed += sampling.removed_keys(read.union, times, read.start, read.end)
+        summary.keys_removed += read.removed
         return keys.Plan(read.owner, channels, [], [], [], [], read.buffers)
     values = sampling.from_native(channels.mode, read.values)
     left = right = None
