@@ -10,6 +10,7 @@ a separate process.
 import dataclasses
 import math
 import tempfile
+import tracemalloc
 import unittest
 from pathlib import Path
 
@@ -645,6 +646,81 @@ class TestOnePass(unittest.TestCase):
         with self.assertRaisesRegex(RuntimeError, r"Zero: .*zero quaternion.*nothing was changed"):
             operator("bake_rotation")("EXEC_DEFAULT", tolerance=0.0)
         self.assertEqual(len(bpy.data.actions), actions)
+
+
+class TestBatches(unittest.TestCase):
+    """The owners of one representation are baked in batches of about bake.BATCH_SAMPLES
+    samples: each owner's keys are those of a bake of that owner alone, an error names its owner
+    in whichever batch it is, and the bake's Python allocations (tracemalloc: numpy buffers and
+    Python objects) stay within twice the bytes of the keys it writes (8 a key: the float32
+    frame and value of foreach_set's buffer) in a dense bake."""
+
+    OWNERS = 8
+    LAST_FRAME = 3001  # 3001 samples an owner, 12001 with a tolerance: several batches
+
+    def setUp(self):
+        self.tmp = Path(tempfile.mkdtemp(prefix="orientkit-batches-"))
+        suite.fresh_file()
+        rng = np.random.default_rng(11)
+        frames = np.arange(1.0, self.LAST_FRAME + 1.0, 100.0)
+        for i in range(self.OWNERS):
+            quats = [unit_quat(rng.normal(size=4)) for _ in frames]
+            key_quaternions(suite.new_object(f"O{i}"), frames, quats)
+        self.path = self.tmp / "batches.blend"
+        bpy.ops.wm.save_as_mainfile(filepath=str(self.path))
+        self.jobs = suite.addon_module("jobs")
+        self.assertGreater(
+            self.OWNERS * self.LAST_FRAME, 2 * suite.addon_module("bake").BATCH_SAMPLES
+        )
+
+    def tearDown(self):
+        suite.fresh_file()
+
+    def bake(self, names, tolerance):
+        """The keys of the objects `names` baked together in a fresh open of the file."""
+        open_file(self.path)
+        owners = [bpy.data.objects[name] for name in names]
+        self.jobs.BakeOptions(method="SLERP", tolerance=tolerance).plan(owners).write()
+        return {name: rotation_keys(bpy.data.objects[name]) for name in names}
+
+    def test_each_owner_as_if_baked_alone(self):
+        names = [f"O{i}" for i in range(self.OWNERS)]
+        for tolerance in (0.0, math.radians(0.1)):
+            together = self.bake(names, tolerance)
+            for name in names:
+                alone = self.bake([name], tolerance)[name]
+                self.assertEqual(len(together[name]), 4, name)
+                for (co, left, right, modes), (co2, left2, right2, modes2) in zip(
+                    together[name], alone, strict=True
+                ):
+                    self.assertEqual(modes, modes2, name)
+                    np.testing.assert_array_equal(co, co2, err_msg=name)
+                    np.testing.assert_array_equal(left, left2, err_msg=name)
+                    np.testing.assert_array_equal(right, right2, err_msg=name)
+
+    def test_the_failing_owner_of_a_later_batch_is_named(self):
+        open_file(self.path)
+        last = bpy.data.objects[f"O{self.OWNERS - 1}"]
+        last.rotation_quaternion = (0.0, 0.0, 0.0, 0.0)
+        last.keyframe_insert("rotation_quaternion", frame=1.0)
+        owners = [bpy.data.objects[f"O{i}"] for i in range(self.OWNERS)]
+        with self.assertRaisesRegex(ValueError, rf"^{last.name}: .*zero quaternion"):
+            self.jobs.BakeOptions(method="SLERP", tolerance=0.0).plan(owners)
+
+    def test_python_memory_within_twice_the_keys(self):
+        # The dense bake (tolerance 0: a key at every sample); a fitted one writes far fewer keys
+        # than it samples, and holds one batch's samples at a time.
+        open_file(self.path)
+        owners = [bpy.data.objects[f"O{i}"] for i in range(self.OWNERS)]
+        plan = self.jobs.BakeOptions(method="SLERP", tolerance=0.0)
+        tracemalloc.start()
+        try:
+            summary = plan.plan(owners).write()
+            peak = tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+        self.assertEqual(summary.keys_written, 4 * self.OWNERS * self.LAST_FRAME)
+        self.assertLessEqual(peak, 2 * 8 * summary.keys_written)
 
 
 if __name__ == "__main__":
