@@ -649,7 +649,7 @@ class TestOnePass(unittest.TestCase):
 
 
 class TestBatches(unittest.TestCase):
-    """The owners of one representation are baked in batches of about bake.BATCH_SAMPLES
+    """The owners of one representation are baked in batches of about bake_groups.BATCH_SAMPLES
     samples: each owner's keys are those of a bake of that owner alone, an error names its owner
     in whichever batch it is, and the bake's Python allocations (tracemalloc: numpy buffers and
     Python objects) stay within twice the bytes of the keys it writes (8 a key: the float32
@@ -670,7 +670,7 @@ class TestBatches(unittest.TestCase):
         bpy.ops.wm.save_as_mainfile(filepath=str(self.path))
         self.jobs = suite.addon_module("jobs")
         self.assertGreater(
-            self.OWNERS * self.LAST_FRAME, 2 * suite.addon_module("bake").BATCH_SAMPLES
+            self.OWNERS * self.LAST_FRAME, 2 * suite.addon_module("bake_groups").BATCH_SAMPLES
         )
 
     def tearDown(self):
