@@ -91,6 +91,11 @@ class LiveTestCase(OperatorTestCase):
             del action[self.live.PROPERTY]
         self.fc.assign_action(copy.animation_data, action)
         target = copy if owner is obj else copy.pose.bones[owner.name]
+        return self.refit_state(target, copy, action)
+
+    def refit_state(self, target, copy, action):
+        """Slerp Keys' curves for `target` (an owner of the object `copy`, which plays `action`,
+        a copy that is not live); `copy` and `action` are removed afterwards."""
         fit = self.sk.SlerpSummary()
         plans = self.sk.plan_slerp_keys([target], self.live.tolerance(), fit, quaternion_only=True)
         self.sk.write_slerp_keys(plans, fit)

@@ -79,13 +79,7 @@ class ToolCase(LiveTestCase):
         copy.animation_data.action = action
         if self.fc.SLOTTED_ACTIONS and anim_data.action_slot is not None:
             copy.animation_data.action_slot = action.slots.get(anim_data.action_slot.identifier)
-        fit = self.sk.SlerpSummary()
-        plans = self.sk.plan_slerp_keys([copy], self.live.tolerance(), fit, quaternion_only=True)
-        self.sk.write_slerp_keys(plans, fit)
-        state = curve_state(copy)
-        bpy.data.objects.remove(copy)
-        bpy.data.actions.remove(action)
-        return state
+        return self.refit_state(copy, copy, action)
 
     def assert_refit(self, owner, expected_state):
         """The owner holds `expected_state`; its BEZIER segments play the slerp of its keys at
