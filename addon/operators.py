@@ -239,7 +239,8 @@ class ORIENTKIT_OT_convert_rotation_mode(_Job, bpy.types.Operator):
 class ORIENTKIT_OT_slerp_keys(_Job, bpy.types.Operator):
     """Make the rotation keys of the selected objects or pose bones play slerp, their frames and
     values kept: quaternion keys get Bezier handles (signs made continuous), Euler and
-    axis-angle keys the fewest Generated keys within the tolerance"""
+    axis-angle keys the fewest Generated keys within the tolerance (Method Squad or Nlerp:
+    every owner fitted so)"""
 
     bl_idname = "orientkit.slerp_keys"
     bl_label = "Slerp Keys"

@@ -1,7 +1,7 @@
-"""Slerp Keys for Euler and axis-angle owners (slerp_keys.plan_slerp_keys hands them here): the
-bake's adaptive path in place, every key the owner has kept as a key (frame, value, type), plus
-the fewest others within the tolerance, which get the GENERATED key type (JITTER where Blender
-has no GENERATED key type).
+"""Slerp Keys for Euler and axis-angle owners, and for every owner by a method other than slerp
+(slerp_keys.plan_slerp_keys hands them here): the bake's adaptive path in place, every key the
+owner has kept as a key (frame, value, type), plus the fewest others within the tolerance, which
+get the GENERATED key type (JITTER where Blender has no GENERATED key type).
 """
 
 from dataclasses import dataclass
@@ -28,15 +28,17 @@ class FitPlan:
     types: dict  # owner label -> per channel {frame: key type}
 
 
-def plan_fit(owners, tolerance, summary, states, span=None, left_out=None):
+def plan_fit(owners, tolerance, summary, states, span=None, left_out=None, method="SLERP"):
     """The FitPlan of these owners (None when none can be fitted, each with a skip reason in
-    `summary`); `states` as slerp_keys' (IdState by ID name), span and left_out as
-    slerp_keys.plan_slerp_keys'."""
+    `summary`); `states` as slerp_keys' (IdState by ID name), span, left_out and method (the
+    bake's) as slerp_keys.plan_slerp_keys'."""
     if not fitted(tolerance):
         for owner in owners:
+            what = f"rotation mode {owner.rotation_mode}"
+            if method != "SLERP":
+                what = f"{method.title()} by rotation mode {owner.rotation_mode}"
             summary.skipped.append(
-                f"{owner_label(owner)}: rotation mode {owner.rotation_mode} needs a tolerance "
-                "above 0 to be fitted"
+                f"{owner_label(owner)}: {what} needs a tolerance above 0 to be fitted"
             )
         return None
     chosen, types = [], {}
@@ -59,7 +61,7 @@ def plan_fit(owners, tolerance, summary, states, span=None, left_out=None):
     if not chosen:
         return None
     options = bake.BakeOptions(
-        method="SLERP",
+        method=method,
         tolerance=tolerance,
         keep_original=False,
         original_keys="KEEP",

@@ -53,6 +53,7 @@ class SlerpSummary(Summary):
     fitted: int = 0  # Euler and axis-angle owners fitted to slerp
     channel_keys: int = 0  # missing channel keys keyed
     sign_flips_fixed: int = 0
+    method: str = "SLERP"  # what the keys play (SlerpKeysOptions.method)
 
     nothing = "No quaternion keys made to play slerp"
 
@@ -65,7 +66,8 @@ class SlerpSummary(Summary):
         if self.sign_flips_fixed:
             counts.append(f"{plural(self.sign_flips_fixed, 'sign flip')} fixed")
         kind = "rotation" if self.fitted else "quaternion"
-        return f"Made the {kind} keys of {owners} play slerp ({', '.join(counts)})"
+        method = self.method.lower()
+        return f"Made the {kind} keys of {owners} play {method} ({', '.join(counts)})"
 
     def counts(self):
         return {
@@ -237,7 +239,9 @@ def _mode_name(code):
 _FIT = object()  # _readable's answer for an owner whose keys the bake's fit makes play slerp
 
 
-def plan_slerp_keys(owners, tolerance, summary, quaternion_only=False, span=None, left_out=None):
+def plan_slerp_keys(
+    owners, tolerance, summary, quaternion_only=False, span=None, left_out=None, method="SLERP"
+):
     """Read and compute every owner (nothing written); ValueError names the owner of bad keys.
 
     Quaternion owners get slerp handles (above). Euler and axis-angle owners (unless
@@ -252,11 +256,18 @@ def plan_slerp_keys(owners, tolerance, summary, quaternion_only=False, span=None
     segments between them change; every key outside keeps its frame, value, handles and type
     (an owner with fewer than two keys in the span is skipped with a reason).
 
-    left_out: as bake.plan_bake's, for the fitted owners (Live's GENERATED keys, read as absent)."""
+    left_out: as bake.plan_bake's, for the fitted owners (Live's GENERATED keys, read as absent).
+
+    method: one of the bake's production methods (bake.PRODUCTION_METHODS). Any other than
+    SLERP fits every owner, quaternion ones too, to that method's motion through the keys (the
+    bake's path as for Euler owners above); `quaternion_only` then skips the others."""
     states = {}
     plans = []
     to_fit = []
     for owner in owners:
+        if method != "SLERP" and (owner.rotation_mode == "QUATERNION" or not quaternion_only):
+            to_fit.append(owner)
+            continue
         curves = _readable(owner, summary, states, quaternion_only)
         if curves is None:
             continue
@@ -267,7 +278,7 @@ def plan_slerp_keys(owners, tolerance, summary, quaternion_only=False, span=None
         if plan is not None:
             plans.append(plan)
     if to_fit:
-        fit = slerp_fit.plan_fit(to_fit, tolerance, summary, states, span, left_out)
+        fit = slerp_fit.plan_fit(to_fit, tolerance, summary, states, span, left_out, method)
         if fit is not None:
             plans.append(fit)
     return plans
@@ -373,6 +384,15 @@ class SlerpKeysOptions:
         **TOLERANCE,
     )
 
+    method: str = option(
+        "SLERP",
+        "Method",
+        "How the orientation moves from one key to the next: Slerp through Bezier handles "
+        "(quaternion keys, no key added up to 179 degrees), or any of the bake's methods fitted "
+        "within the tolerance with the fewest Generated keys",
+        choices=bake.PRODUCTION_METHODS,
+    )
+
     def __post_init__(self):
         check(self)
 
@@ -380,5 +400,6 @@ class SlerpKeysOptions:
         """span: (first, last) frame: only the keys from first to last change (the selected keys
         in the animation editors), see plan_slerp_keys."""
         summary = summary or self.summary_class()
-        plans = plan_slerp_keys(owners, self.tolerance, summary, span=span)
+        summary.method = self.method
+        plans = plan_slerp_keys(owners, self.tolerance, summary, span=span, method=self.method)
         return Plan(summary, lambda progress: write_slerp_keys(plans, summary, progress))

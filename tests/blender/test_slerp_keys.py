@@ -337,6 +337,60 @@ class TestSlerpKeys(OperatorTestCase):
             values = np.array([p.co[1] for p in mine])
             self.assertLessEqual(float(np.abs(values - euler[:, c]).max()), 1e-6)
 
+    def test_squad_method_fits_every_owner(self):
+        """Method Squad: quaternion and Euler keys play orientkit's squad through them (the
+        native interpolate, tested against its closed form in tests/python) within the tolerance
+        at times the fit never samples, every key keeps its frame, value and type, and the
+        added keys are GENERATED. Squad is more than the tolerance away from slerp here, so
+        the method is what plays."""
+        from mathutils import Euler
+
+        q, keys = self.keyed("Q")
+        frames = [1.0, 13.0, 30.0, 41.0, 55.0]
+        euler = np.radians(
+            [[0, 80, 0], [90, 45, 90], [10, -60, 170], [-60, 20, 230], [-30, 40, 200]]
+        )
+        cube = self.keyed_object("Cube", "XYZ", frames, euler)
+        cube_keys = np.array([tuple(Euler(v, "XYZ").to_quaternion()) for v in euler])
+        kind = suite.addon_module("slerp_keys").GENERATED_TYPE
+        degrees = 0.1
+        result, reports = self.slerp_keys(tolerance=math.radians(degrees), method="SQUAD")
+        self.assertEqual(result, {"FINISHED"})
+        self.assert_report(reports, "INFO", "Made the rotation keys of 2 objects play squad")
+        for owner, key_frames, keyed in ((q, self.FRAMES, keys), (cube, frames, cube_keys)):
+            times = probe_times(key_frames, np.random.default_rng(17))
+            played = self.evaluated(owner, times)
+            if owner.rotation_mode != "QUATERNION":
+                played = np.array([tuple(Euler(v, "XYZ").to_quaternion()) for v in played])
+            squad = self.ok.interpolate(key_frames, qunit(keyed), times, method="squad")
+            slerp = slerp_oracle(key_frames, keyed, times)
+            worst = float(np.degrees(helpers.quat_angle(played, squad)).max())
+            self.assertLessEqual(worst, degrees + SLACK, owner.name)
+            apart = float(np.degrees(helpers.quat_angle(squad, slerp)).max())
+            self.assertGreater(apart, 10 * degrees, owner.name)
+            for c, fcurve in enumerate(rotation_fcurves(owner)):
+                mine = [p for p in fcurve.keyframe_points if p.type != kind]
+                np.testing.assert_array_equal([p.co[0] for p in mine], np.float32(key_frames))
+                values = np.array([p.co[1] for p in mine])
+                expected = keyed[:, c] if owner is q else euler[:, c]
+                self.assertLessEqual(float(np.abs(np.abs(values) - np.abs(expected)).max()), 1e-6)
+            added = len(rotation_fcurves(owner)[0].keyframe_points) - len(key_frames)
+            self.assertGreater(added, 0)
+            print(
+                f"\nslerp_keys SQUAD {owner.rotation_mode} at {degrees} degrees: {added} {kind} "
+                f"keys, largest angle to squad {worst:.4f}, squad to slerp {apart:.2f} degrees"
+            )
+
+    def test_squad_needs_a_tolerance(self):
+        q, _ = self.keyed("Q")
+        before = curve_state(q)
+        result, reports = self.slerp_keys(tolerance=0.0, method="SQUAD")
+        self.assertEqual(result, {"CANCELLED"})
+        self.assert_report(
+            reports, "WARNING", "Q: Squad by rotation mode QUATERNION needs a tolerance above 0"
+        )
+        self.assertEqual(curve_state(q), before)
+
     def test_skips_other_modes_and_partial_channels(self):
         self.keyed("Q")
         self.keyed_object("Cube", "XYZ", [1, 10], [[0, 0, 0], [1, 0.5, 0]])
