@@ -337,12 +337,18 @@ class TestSlerpKeys(OperatorTestCase):
             values = np.array([p.co[1] for p in mine])
             self.assertLessEqual(float(np.abs(values - euler[:, c]).max()), 1e-6)
 
-    def test_squad_method_fits_every_owner(self):
-        """Method Squad: quaternion and Euler keys play orientkit's squad through them (the
-        native interpolate, tested against its closed form in tests/python) within the tolerance
-        at times the fit never samples, every key keeps its frame, value and type, and the
-        added keys are GENERATED. Squad is more than the tolerance away from slerp here, so
-        the method is what plays."""
+    def test_squad_and_nlerp_fit_every_owner(self):
+        """Method Squad or Nlerp: quaternion and Euler keys play orientkit's squad or nlerp
+        through them (the native interpolate, tested against closed forms in tests/python)
+        within the tolerance at times the fit never samples, every key keeps its frame, value
+        and type, and the added keys are GENERATED. Each method is more than ten times the
+        tolerance away from slerp here, so the method is what plays."""
+        for method in ("SQUAD", "NLERP"):
+            with self.subTest(method=method):
+                self.check_fitted_method(method)
+                suite.fresh_file()
+
+    def check_fitted_method(self, method):
         from mathutils import Euler
 
         q, keys = self.keyed("Q")
@@ -354,15 +360,17 @@ class TestSlerpKeys(OperatorTestCase):
         cube_keys = np.array([tuple(Euler(v, "XYZ").to_quaternion()) for v in euler])
         kind = suite.addon_module("slerp_keys").GENERATED_TYPE
         degrees = 0.1
-        result, reports = self.slerp_keys(tolerance=math.radians(degrees), method="SQUAD")
+        result, reports = self.slerp_keys(tolerance=math.radians(degrees), method=method)
         self.assertEqual(result, {"FINISHED"})
-        self.assert_report(reports, "INFO", "Made the rotation keys of 2 objects play squad")
+        self.assert_report(
+            reports, "INFO", f"Made the rotation keys of 2 objects play {method.lower()}"
+        )
         for owner, key_frames, keyed in ((q, self.FRAMES, keys), (cube, frames, cube_keys)):
             times = probe_times(key_frames, np.random.default_rng(17))
             played = self.evaluated(owner, times)
             if owner.rotation_mode != "QUATERNION":
                 played = np.array([tuple(Euler(v, "XYZ").to_quaternion()) for v in played])
-            squad = self.ok.interpolate(key_frames, qunit(keyed), times, method="squad")
+            squad = self.ok.interpolate(key_frames, qunit(keyed), times, method=method.lower())
             slerp = slerp_oracle(key_frames, keyed, times)
             worst = float(np.degrees(helpers.quat_angle(played, squad)).max())
             self.assertLessEqual(worst, degrees + SLACK, owner.name)
@@ -377,8 +385,8 @@ class TestSlerpKeys(OperatorTestCase):
             added = len(rotation_fcurves(owner)[0].keyframe_points) - len(key_frames)
             self.assertGreater(added, 0)
             print(
-                f"\nslerp_keys SQUAD {owner.rotation_mode} at {degrees} degrees: {added} {kind} "
-                f"keys, largest angle to squad {worst:.4f}, squad to slerp {apart:.2f} degrees"
+                f"\nslerp_keys {method} {owner.rotation_mode} at {degrees} degrees: {added} {kind} "
+                f"keys, largest angle to it {worst:.4f}, it to slerp {apart:.2f} degrees"
             )
 
     def test_squad_needs_a_tolerance(self):
