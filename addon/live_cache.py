@@ -3,7 +3,8 @@ of what each managed channel set held when it was last fitted, and the windows o
 differ from it (see live.py for the whole design).
 
 A set's state is read with foreach_get (co, handles, interpolation of its F-curves) and compared
-bit for bit with the cache, so an update that changed nothing is found without any fit.
+bit for bit with the cache, so an update that changed nothing is found without any fit. The sets
+of one action's slot are read together into buffers kept between updates (read_changed).
 """
 
 import math
@@ -73,15 +74,77 @@ def read_state(curves):
     return counts, floats, modes
 
 
-def same_state(a, b):
-    """The two states hold the same bits."""
-    return (
-        a is not None
-        and b is not None
-        and a[0] == b[0]
-        and a[1].tobytes() == b[1].tobytes()
-        and a[2].tobytes() == b[2].tobytes()
-    )
+class _Layout:
+    """The buffers one table of sets (an action's slot) is read into, and their per-curve views,
+    for one tuple of key counts; kept between updates so that a read allocates and slices
+    nothing while the counts stay."""
+
+    __slots__ = ("counts", "floats", "modes", "views", "spans")
+
+    def __init__(self, counts, per_set):
+        self.counts = counts
+        total = sum(n for n in counts if n > 0)
+        self.floats = np.empty(6 * total, dtype=np.float32)
+        self.modes = np.empty(total, dtype=np.int8)
+        self.views = []
+        self.spans = []  # per set: (its counts, start and end in floats, in modes)
+        at = 0
+        c = 0
+        for size in per_set:
+            start = at
+            for n in counts[c : c + size]:
+                if n <= 0:
+                    self.views.append(None)
+                    continue
+                base, two = 6 * at, 2 * n
+                self.views.append(
+                    (
+                        self.floats[base : base + two],
+                        self.floats[base + two : base + 2 * two],
+                        self.floats[base + 2 * two : base + 3 * two],
+                        self.modes[at : at + n],
+                    )
+                )
+                at += n
+            self.spans.append((counts[c : c + size], 6 * start, 6 * at, start, at))
+            c += size
+
+
+# (action name, slot) -> the _Layout its sets were last read into.
+LAYOUTS = {}
+
+
+def read_changed(table, curve_sets, cached):
+    """read_state of several sets (`curve_sets`, each a list of F-curves) in one pass into the
+    buffers of `table` (one foreach_get per attribute and F-curve, no allocation while the key
+    counts stay): per set its state where it differs from `cached` (the states to compare
+    with, None where there is none), None where it holds the same bits."""
+    points = [None if c is None else c.keyframe_points for curves in curve_sets for c in curves]
+    counts = tuple([-1 if p is None else len(p) for p in points])
+    layout = LAYOUTS.get(table)
+    if layout is None or layout.counts != counts:
+        layout = LAYOUTS[table] = _Layout(counts, [len(curves) for curves in curve_sets])
+    for p, view in zip(points, layout.views, strict=True):
+        if view is not None:
+            get = p.foreach_get
+            get("co", view[0])
+            get("handle_left", view[1])
+            get("handle_right", view[2])
+            get("interpolation", view[3])
+    floats, modes = layout.floats, layout.modes
+    out = []
+    for (set_counts, fa, fb, ma, mb), old in zip(layout.spans, cached, strict=True):
+        f, m = floats[fa:fb], modes[ma:mb]
+        if (
+            old is not None
+            and old[0] == set_counts
+            and old[1].tobytes() == f.tobytes()
+            and old[2].tobytes() == m.tobytes()
+        ):
+            out.append(None)
+        else:
+            out.append((set_counts, f.copy(), m.copy()))
+    return out
 
 
 def keys_of(state):

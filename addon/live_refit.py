@@ -11,6 +11,7 @@ from .live_cache import (
     BUSY,
     CACHE,
     LAST_PROBLEM,
+    LAYOUTS,
     PROBLEMS,
     STATS,
     Window,
@@ -19,8 +20,8 @@ from .live_cache import (
     keys_of,
     modal_running,
     problem,
+    read_changed,
     read_state,
-    same_state,
     tolerance,
     whole,
     window_of,
@@ -70,23 +71,11 @@ def _refit(force, scene, actions):
             return 0
         live_keys = set()
         changed = []
-        tables = _channel_tables(sets)
-        for key, owner, id_, action in sets:
+        for key, owner, id_, action, curves, state in _read_sets(sets, force):
             live_keys.add(key)
+            if curves is None:
+                continue
             try:
-                if owner is None:
-                    problem(
-                        key,
-                        f"{action.name_full}: no owner plays {key[2]} ({key[1] or 'the action'})",
-                    )
-                    continue
-                table = tables[(key[0], key[1])]
-                if isinstance(table, Exception):
-                    raise table
-                curves = table[key[2]]
-                state = read_state(curves)
-                if not force and same_state(state, CACHE.get(key)):
-                    continue
                 owner = owner_of_set(key, owner, id_)
                 if owner is None:
                     problem(key, f"{action.name_full}: no owner plays {key[2]}")
@@ -104,11 +93,47 @@ def _refit(force, scene, actions):
             for table in (CACHE, PROBLEMS):
                 for key in [k for k in table if k not in live_keys]:
                     del table[key]
+            tables = {(k[0], k[1]) for k in live_keys}
+            for table in [t for t in LAYOUTS if t not in tables]:
+                del LAYOUTS[table]
         if not PROBLEMS:
             LAST_PROBLEM[0] = ""
     finally:
         BUSY[0] = False
     return written
+
+
+def _read_sets(sets, force):
+    """Per managed set: (key, owner, id, action, curves, state), curves and state None where
+    the set is left alone (it holds what the cache holds, or a problem was reported). The sets
+    of one action's slot are read in one pass (live_cache.read_changed)."""
+    tables = _channel_tables(sets)
+    out = []
+    groups = {}
+    for key, owner, id_, action in sets:
+        row = [key, owner, id_, action, None, None]
+        out.append(row)
+        if owner is None:
+            problem(key, f"{action.name_full}: no owner plays {key[2]} ({key[1] or 'the action'})")
+            continue
+        table = tables[(key[0], key[1])]
+        if isinstance(table, Exception):
+            problem(key, f"{key[0]}: {key[2]}: {table}")
+            continue
+        groups.setdefault((key[0], key[1]), []).append((row, table[key[2]]))
+    for table_key, group in groups.items():
+        curve_sets = [curves for _row, curves in group]
+        cached = [None] * len(group) if force else [CACHE.get(row[0]) for row, _ in group]
+        try:
+            states = read_changed(table_key, curve_sets, cached)
+        except Exception as ex:  # noqa: BLE001 - one owner's failure never stops the rest
+            for row, _curves in group:
+                problem(row[0], f"{row[0][0]}: {row[0][2]}: {ex}")
+            continue
+        for (row, curves), state in zip(group, states, strict=True):
+            if state is not None:
+                row[4], row[5] = curves, state
+    return out
 
 
 def _channel_tables(sets):

@@ -329,6 +329,7 @@ class Spans:
         ("owners", "live_refit", "managed_sets"),
         ("owners", "live_refit", "_channel_tables"),
         ("reads", "live_refit", "read_state"),
+        ("reads", "live_refit", "read_changed"),
         ("diff", "live_refit", "keys_of"),
         ("diff", "live_refit", "window_of"),
         ("diff", "live_refit", "_fast_skip_reason"),
