@@ -164,6 +164,72 @@ def keys_of(state):
     return f, m
 
 
+def keys_of_many(states):
+    """keys_of of each state (None where a state is None); the states of one key count are
+    checked together (the keys returned are views of one stacked copy)."""
+    out = [None] * len(states)
+    groups = {}
+    for i, state in enumerate(states):
+        if state is None:
+            continue
+        counts = state[0]
+        n = counts[0]
+        if len(counts) == 4 and n > 0 and counts.count(n) == 4:
+            groups.setdefault(n, []).append(i)
+    for n, members in groups.items():
+        f = np.stack([states[i][1] for i in members]).reshape(len(members), 4, 3, n, 2)
+        m = np.stack([states[i][2] for i in members]).reshape(len(members), 4, n)
+        frames = f[:, :, 0, :, 0]
+        ok = (frames[:, 1:] == frames[:, :1]).all(axis=(1, 2))
+        if n > 1:
+            ok &= (m[:, 1:, :-1] == m[:, :1, :-1]).all(axis=(1, 2))
+        for j in np.flatnonzero(ok).tolist():
+            out[members[j]] = (f[j], m[j])
+    return out
+
+
+def windows_of(olds, found):
+    """window_of(old, f, m) of each pair of `olds` and `found` ((f, m) pairs); the pairs whose
+    cached keys have the key count of the current ones are compared together."""
+    out = [None] * len(found)
+    known = keys_of_many(olds)
+    groups = {}
+    for i, (old, k, (f, m)) in enumerate(zip(olds, known, found, strict=True)):
+        if k is not None and k[1].shape[1] == m.shape[1]:
+            groups.setdefault(m.shape[1], []).append(i)
+        else:
+            out[i] = window_of(old, f, m)
+    for n, members in groups.items():
+        f = np.stack([found[i][0] for i in members])
+        m = np.stack([found[i][1] for i in members])
+        of = np.stack([known[i][0] for i in members])
+        om = np.stack([known[i][1] for i in members])
+        differs = (f.view(np.int32) != of.view(np.int32)).any(axis=(1, 2, 4))
+        differs |= (m != om).any(axis=1)
+        offsets = f[:, :, 1:] - f[:, :, :1]
+        known_offsets = of[:, :, 1:] - of[:, :, :1]
+        moved = (offsets != known_offsets).any(axis=(1, 2, 4))
+        for j, i in enumerate(members):
+            changed = differs[j].nonzero()[0]
+            if not len(changed):
+                continue
+            first, end = int(changed[0]), int(changed[-1]) + 1
+            check = first + moved[j, first:end].nonzero()[0]
+            out[i] = _window(first, end, n, check)
+    return out
+
+
+def _window(first, end, n, check):
+    """The window of the changed keys [first, end) of n: one key more on either side, at least
+    two keys."""
+    lo = max(first - 1, 0)
+    hi = min(end + 1, n)
+    if hi - lo < 2:
+        lo = max(min(lo, n - 2), 0)
+        hi = min(lo + 2, n)
+    return Window(lo, hi, first, end, check)
+
+
 def _rows(f, m):
     """One row per key: the bits of its co and handles on the four channels and its modes."""
     n = m.shape[1]
@@ -218,12 +284,7 @@ def window_of(old, f, m):
         same_tail = int(np.argmax(tail)) if tail.any() else k - first
         end = max(n - same_tail, first)
         check = np.arange(first, end)
-    lo = max(first - 1, 0)
-    hi = min(end + 1, n)
-    if hi - lo < 2:
-        lo = max(min(lo, n - 2), 0)
-        hi = min(lo + 2, n)
-    return Window(lo, hi, first, end, check)
+    return _window(first, end, n, check)
 
 
 def find_curves(action_id, path):

@@ -17,14 +17,14 @@ from .live_cache import (
     Window,
     channel_curves,
     find_curves,
-    keys_of,
+    keys_of_many,
     modal_running,
     problem,
     read_changed,
     read_state,
     tolerance,
     whole,
-    window_of,
+    windows_of,
 )
 from .live_fitted import refit_fitted
 from .live_switch import is_quaternion_path, managed_sets, owner_of_set
@@ -161,9 +161,11 @@ def _refit_changed(changed, force, tol):
     slow = []
     fast = []
     states = {}
-    for item in changed:
+    found_all = keys_of_many(
+        [item.state if is_quaternion_path(item.key[2]) else None for item in changed]
+    )
+    for item, found in zip(changed, found_all, strict=True):
         try:
-            found = keys_of(item.state) if is_quaternion_path(item.key[2]) else None
             reason = None if found is None else _fast_skip_reason(item, states)
         except Exception as ex:  # noqa: BLE001
             problem(item.key, f"{item.key[0]}: {item.key[2]}: {ex}")
@@ -172,11 +174,14 @@ def _refit_changed(changed, force, tol):
             slow.append(item)
             continue
         item.keys = found
-        n = found[1].shape[1]
-        item.window = whole(n) if force else window_of(CACHE.get(item.key), *found)
-        if item.window is None:  # only the key counts differ from the cache's
-            item.window = whole(n)
         fast.append(item)
+    if force:
+        windows = [None] * len(fast)
+    else:
+        windows = windows_of([CACHE.get(item.key) for item in fast], [item.keys for item in fast])
+    for item, window in zip(fast, windows, strict=True):
+        # None: refitted whole (forced, no comparable cache, or only key counts differ)
+        item.window = whole(item.keys[1].shape[1]) if window is None else window
     modal = None
     done = []
     if fast:
