@@ -28,7 +28,7 @@ from .live_cache import (
 )
 from .live_fitted import refit_fitted
 from .live_switch import is_quaternion_path, managed_sets, owner_of_set
-from .live_write import write_fast
+from .live_write import write_fast_many
 
 _retry_pending = [False]
 
@@ -198,13 +198,9 @@ def _refit_changed(changed, force, tol):
             slow.extend(rejected)
             done += [(item, fitted) for item, fitted in results if isinstance(fitted, tuple)]
     touched = {}
-    for item, fitted in done:
-        try:
-            if write_fast(item, fitted):
-                touched[item.action.name_full] = item.action
-                written += 1
-        except Exception as ex:  # noqa: BLE001 - one owner's failure never stops the rest
-            problem(item.key, f"{item.key[0]}: {item.key[2]}: {ex}")
+    for item in write_fast_many(done):
+        touched[item.action.name_full] = item.action
+        written += 1
     fitted = [item for item in slow if not is_quaternion_path(item.key[2])]
     if fitted:
         modal = modal_running()

@@ -3,7 +3,7 @@ key by key only where they may not be FREE (see live.py for the whole design).""
 
 import numpy as np
 
-from .live_cache import ATTRS, CACHE, PROBLEMS, STATS, read_state
+from .live_cache import ATTRS, CACHE, PROBLEMS, STATS, problem, read_state
 
 
 def write_fast(item, fitted):
@@ -89,6 +89,79 @@ def write_fast(item, fitted):
     CACHE[item.key] = state
     STATS.refits += 1
     return True
+
+
+def write_fast_many(done):
+    """write_fast of each (item, fitted) pair of `done`; the windows of changed keys that span
+    the same keys [lo, hi) of the same key count are computed together in stacked arrays (what
+    write_fast computes for each, and written as it writes them). Returns the items written."""
+    written = []
+    groups = {}
+    for item, fitted in done:
+        w = item.window
+        if w.whole:
+            _write_one(item, fitted, written)
+        else:
+            n = item.keys[1].shape[1]
+            groups.setdefault((n, w.lo, w.hi, id(fitted[0])), []).append((item, fitted))
+    for (n, lo, hi, _result), group in groups.items():
+        if len(group) == 1:
+            _write_one(*group[0], written)
+        else:
+            _write_windows(group, n, lo, hi, written)
+    return written
+
+
+def _write_one(item, fitted, written):
+    try:
+        if write_fast(item, fitted):
+            written.append(item)
+    except Exception as ex:  # noqa: BLE001 - one owner's failure never stops the rest
+        problem(item.key, f"{item.key[0]}: {item.key[2]}: {ex}")
+
+
+def _write_windows(group, n, lo, hi, written):
+    """write_fast of windows [lo, hi) of changed keys of sets of n keys, with one native result."""
+    result = group[0][1][0]
+    size = hi - lo
+    rows = np.stack([np.arange(a, a + size) for _, (_, a, _b, _, _) in group])
+    keys_in = np.stack([np.arange(k0, k0 + size) for _, (_, _, _, k0, _) in group])
+    f = np.stack([item.keys[0] for item, _ in group])  # (sets, 4, 3, n, 2)
+    new = f.copy()
+    free_left = result.free_left[rows]
+    free_right = result.free_right[rows]
+    if lo > 0:
+        free_left[:, 0] = False
+    if hi < n:
+        free_right[:, -1] = False
+    sign = np.where(result.flipped[keys_in], np.float32(-1.0), np.float32(1.0))
+    new[:, :, 0, lo:hi, 1] = result.values[rows].transpose(0, 2, 1)
+    for side, handles, free in (
+        (1, result.handle_left[rows], free_left),
+        (2, result.handle_right[rows], free_right),
+    ):
+        part = new[:, :, side, lo:hi]  # (sets, 4, keys, 2)
+        part[..., 1] *= sign[:, None, :]
+        part[...] = np.where(free[:, None, :, None], handles.transpose(0, 2, 1, 3), part)
+    same = (new.view(np.int32) == f.view(np.int32)).all(axis=(3, 4))  # (sets, 4 curves, 3 attrs)
+    for j, (item, _fitted) in enumerate(group):
+        try:
+            check = item.window.check
+            check = check[(check >= lo) & (check < hi)]
+            if len(check):
+                _free_types(item.curves, check, free_left[j, check - lo], free_right[j, check - lo])
+            for c, curve in enumerate(item.curves):
+                points = curve.keyframe_points
+                for k, name in enumerate(ATTRS):
+                    if not same[j, c, k]:
+                        points.foreach_set(name, new[j, c, k].ravel())
+        except Exception as ex:  # noqa: BLE001 - one owner's failure never stops the rest
+            problem(item.key, f"{item.key[0]}: {item.key[2]}: {ex}")
+            continue
+        PROBLEMS.pop(item.key, None)
+        CACHE[item.key] = (item.state[0], new[j].ravel(), item.state[2])
+        STATS.refits += 1
+        written.append(item)
 
 
 def _free_types(curves, indices, left, right):

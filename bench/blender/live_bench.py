@@ -337,6 +337,7 @@ class Spans:
         ("diff", "live_refit", "_fast_skip_reason"),
         ("fit", "live_refit", "_fast_fit"),
         ("writes", "live_refit", "write_fast"),
+        ("writes", "live_refit", "write_fast_many"),
         ("fitted", "live_refit", "refit_fitted"),
         ("fitted plan", "slerp_keys", "plan_slerp_keys"),
     )
