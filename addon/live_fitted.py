@@ -10,8 +10,10 @@ The keys of such an owner are of two kinds:
   writes the fewest GENERATED keys its tolerance needs now, so they are added and removed as the
   animator's keys change. A GENERATED key whose frame or value is not what Live last wrote on
   its channel (the animator moved it or typed a value) becomes one of the animator's keys: its
-  type turns KEYFRAME before the fit, which then keeps it. A GENERATED key the animator deletes
-  is simply gone; the fit adds what the tolerance needs.
+  type turns KEYFRAME before the fit, which then keeps it. Where every key of a channel moved
+  by one time offset (all keys shifted together), a GENERATED key is compared with the key it
+  was before the shift: moved with every other key, it stays GENERATED. A GENERATED key the
+  animator deletes is simply gone; the fit adds what the tolerance needs.
 
 A refit whose key frames are those the curves hold already writes in place (co, handles and
 interpolation by foreach_set, no key added or removed), so it may run while a transform is modal.
@@ -165,6 +167,10 @@ def _promote_edited(curves, types, old):
             continue
         now = _buffers(curve)[0].reshape(-1, 2)
         frames = now[:, 0].view(np.int32).tolist()
+        if n == len(now) and n > 0 and _moved_together(co[:, 0], now[:, 0]):
+            # Every key of the channel moved by one time offset (a shift of all keys): each key
+            # is compared with the one it was, by index.
+            frames = co[:, 0].view(np.int32).tolist()
         points = curve.keyframe_points
         for i, kind in enumerate(kinds):
             if kind == GENERATED_TYPE and not _same_key(known.get(frames[i]), now[i, 1]):
@@ -172,6 +178,13 @@ def _promote_edited(curves, types, old):
                 kinds[i] = "KEYFRAME"
                 promoted.append(points[i])
     return promoted
+
+
+def _moved_together(old_frames, frames):
+    """Every key frame of `frames` is the one of `old_frames` at its index moved by one and the
+    same non-zero offset (float32, as Blender stores them)."""
+    offsets = frames - old_frames
+    return bool(offsets[0] != 0 and (offsets == offsets[0]).all())
 
 
 # A GENERATED key's value read again within this (relative, at least 1e-6 absolute) is the one

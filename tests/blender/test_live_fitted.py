@@ -167,6 +167,27 @@ class LiveFittedCase(LiveTestCase):
     def test_axis_angle_edits(self):
         self.edits("AXIS_ANGLE")
 
+    def test_shift_of_every_key_keeps_generated_keys(self):
+        """Every key of every channel moved by 3 frames (co and handles, as a Graph Editor
+        G-drag of all keys writes them): the GENERATED keys moved with the animator's are not
+        edits of them, so the animator's keys are the same ones 3 frames later."""
+        obj = self.fitted_object("E", "XYZ")
+        frames, keyed, types = self.animator_keys(obj)
+        self.assertGreater(len(self.generated(obj)), 0)
+        for fcurve in self.channels(obj):
+            points = fcurve.keyframe_points
+            for name in ("co", "handle_left", "handle_right"):
+                buffer = np.empty(2 * len(points), dtype=np.float32)
+                points.foreach_get(name, buffer)
+                buffer[0::2] += 3.0
+                points.foreach_set(name, buffer)
+            fcurve.update()
+        self.assertEqual(self.update(), 1)
+        self.assertEqual(self.animator_keys(obj)[2], types)
+        self.assert_plays_slerp(obj, frames + 3.0, keyed)
+        self.assertGreater(len(self.generated(obj)), 0)
+        self.assertEqual(self.update(), 0)
+
     def test_animator_key_types_kept(self):
         obj = self.fitted_object("E", "XYZ", on=False)
         fcurve = self.channels(obj)[1]
