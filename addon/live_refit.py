@@ -247,6 +247,10 @@ _CONSTANT = keys.INTERPOLATION["CONSTANT"]
 _EXTEND = "extend"
 
 
+def _span(item):
+    return item.keys[1].shape[1], item.window.lo, item.window.hi
+
+
 def _fast_fit(items, tol):
     """One native slerp_keys call over the windows of `items`: per item its result rows, None
     (bad keys: reported) or "extend" (the window's last key was negated, which changes the
@@ -254,26 +258,34 @@ def _fast_fit(items, tol):
     through the plan."""
     ok = native.orientkit_native
     bad_items = []
+    # The windows of one span [lo, hi) of one key count are packed together (stacked arrays).
+    items = sorted(items, key=_span)
     while True:
-        times, quats, slerp, keep, offsets = [], [], [], [], [0]
-        for item in items:
-            f, m = item.keys
-            lo, hi = item.window.lo, item.window.hi
-            times.append(f[0, 0, lo:hi, 0])
-            quats.append(f[:, 0, lo:hi, 1].T)
-            modes = m[0, lo:hi]
-            slerp.append(modes == _BEZIER)
-            keep.append((modes != _BEZIER) & (modes != _CONSTANT))
-            offsets.append(offsets[-1] + hi - lo)
+        times, quats, modes, offsets = [], [], [], [0]
+        at = 0
+        while at < len(items):
+            span = _span(items[at])
+            end = at + 1
+            while end < len(items) and _span(items[end]) == span:
+                end += 1
+            _n, lo, hi = span
+            run = items[at:end]
+            f = np.stack([item.keys[0][:, 0, lo:hi] for item in run])  # (sets, 4, keys, 2) co
+            times.append(f[:, 0, :, 0].ravel())
+            quats.append(f[:, :, :, 1].transpose(0, 2, 1).reshape(-1, 4))
+            modes.append(np.stack([item.keys[1][0, lo:hi] for item in run]).ravel())
+            offsets.extend((offsets[-1] + (hi - lo) * np.arange(1, len(run) + 1)).tolist())
+            at = end
         if not items:
             return [], bad_items
-        slerp_flags = np.concatenate(slerp)
+        modes = np.concatenate(modes)
+        slerp_flags = modes == _BEZIER
         try:
             result = ok.slerp_keys(
                 np.concatenate(times).astype(np.float64),
                 np.concatenate(quats).astype(np.float64),
                 slerp=slerp_flags,
-                keep_sign=np.concatenate(keep),
+                keep_sign=(modes != _BEZIER) & (modes != _CONSTANT),
                 tolerance=tol,
                 min_spacing=keys.KEY_MERGE_FRAMES,
                 offsets=np.asarray(offsets, dtype=np.int64),
