@@ -21,9 +21,10 @@ A persistent `depsgraph_update_post` handler does the work:
   then the actions among `depsgraph.updates`, and the managed actions an updated object stopped
   playing);
 - per managed channel set of those actions it reads co, handles and interpolation of its
-  F-curves (`foreach_get`, one buffer per attribute and F-curve) and compares them with the
-  cache; only sets that differ are refitted, and of those only the segments next to the keys
-  that differ (one key more on either side);
+  F-curves (`foreach_get`, one call per attribute and F-curve, every set of an action's slot in
+  one pass into buffers kept between updates) and compares them with the cache; only sets that
+  differ are refitted, and of those only the segments next to the keys that differ (one key
+  more on either side), the sets of one key count compared together;
 - quaternion sets whose four channels share key frames and interpolation are refitted
   together, in one native slerp_keys call over their windows, and written with one
   foreach_set of co and of each handle side per F-curve; a handle type is read and set key by

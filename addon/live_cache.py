@@ -4,7 +4,10 @@ differ from it (see live.py for the whole design).
 
 A set's state is read with foreach_get (co, handles, interpolation of its F-curves) and compared
 bit for bit with the cache, so an update that changed nothing is found without any fit. The sets
-of one action's slot are read together into buffers kept between updates (read_changed).
+of one action's slot are read together into buffers kept between updates (read_changed). Each
+of the four attributes is read on every F-curve because each can change alone (a handle drag
+leaves co as it was, an Interpolation Mode change co and handles) and Blender names only the
+action in an update, not its F-curves.
 """
 
 import math
