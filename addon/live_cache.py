@@ -180,6 +180,9 @@ def keys_of_many(states):
         if len(counts) == 4 and n > 0 and counts.count(n) == 4:
             groups.setdefault(n, []).append(i)
     for n, members in groups.items():
+        if len(members) == 1:  # one set: no stacked copy
+            out[members[0]] = keys_of(states[members[0]])
+            continue
         f = np.stack([states[i][1] for i in members]).reshape(len(members), 4, 3, n, 2)
         m = np.stack([states[i][2] for i in members]).reshape(len(members), 4, n)
         frames = f[:, :, 0, :, 0]
@@ -203,6 +206,10 @@ def windows_of(olds, found):
         else:
             out[i] = window_of(old, f, m)
     for n, members in groups.items():
+        if len(members) == 1:  # one set: no stacked copy
+            i = members[0]
+            out[i] = window_of(olds[i], *found[i])
+            continue
         f = np.stack([found[i][0] for i in members])
         m = np.stack([found[i][1] for i in members])
         of = np.stack([known[i][0] for i in members])
