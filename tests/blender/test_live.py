@@ -197,6 +197,44 @@ class TestLiveHandler(LiveTestCase):
         self.assertEqual(curve_state(b), untouched)
         self.assertEqual(self.update(), 0)
 
+    def test_bones_edited_together(self):
+        """Edits of several bones of one action in one update (the sets compared and written
+        together): the same key turned on two bones, then every key of every bone moved by 3
+        frames; each edited bone is the refit of its new keys, the bone not edited
+        byte-identical."""
+        names = ["A", "B", "C"]
+        rig = suite.new_armature("Rig", names)
+        for i, bone in enumerate(rig.pose.bones):
+            bone.rotation_mode = "QUATERNION"
+            helpers.key_rotation(bone, FRAMES, keys(i))
+        self.pose_mode(rig, names)
+        self.assertEqual(bpy.ops.orientkit.slerp_live(enable=True), {"FINISHED"})
+        self.assertEqual(self.update(), 0)
+        a, b, c = (rig.pose.bones[name] for name in names)
+        untouched = curve_state(c)
+        for bone in (a, b):
+            set_key(bone, 2, turned_key(bone, 2))
+        expected = [self.reference(bone) for bone in (a, b)]
+        self.assertEqual(self.update(), 2)
+        for bone, state in zip((a, b), expected, strict=True):
+            self.assert_refit(bone, state)
+        self.assertEqual(curve_state(c), untouched)
+        self.assertEqual(self.update(), 0)
+        for bone in (a, b, c):
+            for fcurve in rotation_fcurves(bone):
+                points = fcurve.keyframe_points
+                for name in ("co", "handle_left", "handle_right"):
+                    buffer = np.empty(2 * len(points), dtype=np.float32)
+                    points.foreach_get(name, buffer)
+                    buffer[0::2] += 3.0
+                    points.foreach_set(name, buffer)
+                fcurve.update()
+        expected = [self.reference(bone) for bone in (a, b, c)]
+        self.assertEqual(self.update(), 3)
+        for bone, state in zip((a, b, c), expected, strict=True):
+            self.assert_refit(bone, state)
+        self.assertEqual(self.update(), 0)
+
     def test_slotted_action_shared_by_two_objects(self):
         first = self.live_object("First")
         second = suite.new_object("Second", "QUATERNION")
