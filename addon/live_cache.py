@@ -3,7 +3,11 @@ of what each managed channel set held when it was last fitted, and the windows o
 differ from it (see live.py for the whole design).
 
 A set's state is read with foreach_get (co, handles, interpolation of its F-curves) and compared
-bit for bit with the cache, so an update that changed nothing is found without any fit.
+bit for bit with the cache, so an update that changed nothing is found without any fit. The sets
+of one action's slot are read together into buffers kept between updates (read_changed). Each
+of the four attributes is read on every F-curve because each can change alone (a handle drag
+leaves co as it was, an Interpolation Mode change co and handles) and Blender names only the
+action in an update, not its F-curves.
 """
 
 import math
@@ -73,15 +77,77 @@ def read_state(curves):
     return counts, floats, modes
 
 
-def same_state(a, b):
-    """The two states hold the same bits."""
-    return (
-        a is not None
-        and b is not None
-        and a[0] == b[0]
-        and a[1].tobytes() == b[1].tobytes()
-        and a[2].tobytes() == b[2].tobytes()
-    )
+class _Layout:
+    """The buffers one table of sets (an action's slot) is read into, and their per-curve views,
+    for one tuple of key counts; kept between updates so that a read allocates and slices
+    nothing while the counts stay."""
+
+    __slots__ = ("counts", "floats", "modes", "views", "spans")
+
+    def __init__(self, counts, per_set):
+        self.counts = counts
+        total = sum(n for n in counts if n > 0)
+        self.floats = np.empty(6 * total, dtype=np.float32)
+        self.modes = np.empty(total, dtype=np.int8)
+        self.views = []
+        self.spans = []  # per set: (its counts, start and end in floats, in modes)
+        at = 0
+        c = 0
+        for size in per_set:
+            start = at
+            for n in counts[c : c + size]:
+                if n <= 0:
+                    self.views.append(None)
+                    continue
+                base, two = 6 * at, 2 * n
+                self.views.append(
+                    (
+                        self.floats[base : base + two],
+                        self.floats[base + two : base + 2 * two],
+                        self.floats[base + 2 * two : base + 3 * two],
+                        self.modes[at : at + n],
+                    )
+                )
+                at += n
+            self.spans.append((counts[c : c + size], 6 * start, 6 * at, start, at))
+            c += size
+
+
+# (action name, slot) -> the _Layout its sets were last read into.
+LAYOUTS = {}
+
+
+def read_changed(table, curve_sets, cached):
+    """read_state of several sets (`curve_sets`, each a list of F-curves) in one pass into the
+    buffers of `table` (one foreach_get per attribute and F-curve, no allocation while the key
+    counts stay): per set its state where it differs from `cached` (the states to compare
+    with, None where there is none), None where it holds the same bits."""
+    points = [None if c is None else c.keyframe_points for curves in curve_sets for c in curves]
+    counts = tuple([-1 if p is None else len(p) for p in points])
+    layout = LAYOUTS.get(table)
+    if layout is None or layout.counts != counts:
+        layout = LAYOUTS[table] = _Layout(counts, [len(curves) for curves in curve_sets])
+    for p, view in zip(points, layout.views, strict=True):
+        if view is not None:
+            get = p.foreach_get
+            get("co", view[0])
+            get("handle_left", view[1])
+            get("handle_right", view[2])
+            get("interpolation", view[3])
+    floats, modes = layout.floats, layout.modes
+    out = []
+    for (set_counts, fa, fb, ma, mb), old in zip(layout.spans, cached, strict=True):
+        f, m = floats[fa:fb], modes[ma:mb]
+        if (
+            old is not None
+            and old[0] == set_counts
+            and old[1].tobytes() == f.tobytes()
+            and old[2].tobytes() == m.tobytes()
+        ):
+            out.append(None)
+        else:
+            out.append((set_counts, f.copy(), m.copy()))
+    return out
 
 
 def keys_of(state):
@@ -99,6 +165,79 @@ def keys_of(state):
     if n > 1 and not (m[1:, :-1] == m[0, :-1]).all():
         return None
     return f, m
+
+
+def keys_of_many(states):
+    """keys_of of each state (None where a state is None); the states of one key count are
+    checked together (the keys returned are views of one stacked copy)."""
+    out = [None] * len(states)
+    groups = {}
+    for i, state in enumerate(states):
+        if state is None:
+            continue
+        counts = state[0]
+        n = counts[0]
+        if len(counts) == 4 and n > 0 and counts.count(n) == 4:
+            groups.setdefault(n, []).append(i)
+    for n, members in groups.items():
+        if len(members) == 1:  # one set: no stacked copy
+            out[members[0]] = keys_of(states[members[0]])
+            continue
+        f = np.stack([states[i][1] for i in members]).reshape(len(members), 4, 3, n, 2)
+        m = np.stack([states[i][2] for i in members]).reshape(len(members), 4, n)
+        frames = f[:, :, 0, :, 0]
+        ok = (frames[:, 1:] == frames[:, :1]).all(axis=(1, 2))
+        if n > 1:
+            ok &= (m[:, 1:, :-1] == m[:, :1, :-1]).all(axis=(1, 2))
+        for j in np.flatnonzero(ok).tolist():
+            out[members[j]] = (f[j], m[j])
+    return out
+
+
+def windows_of(olds, found):
+    """window_of(old, f, m) of each pair of `olds` and `found` ((f, m) pairs); the pairs whose
+    cached keys have the key count of the current ones are compared together."""
+    out = [None] * len(found)
+    known = keys_of_many(olds)
+    groups = {}
+    for i, (old, k, (f, m)) in enumerate(zip(olds, known, found, strict=True)):
+        if k is not None and k[1].shape[1] == m.shape[1]:
+            groups.setdefault(m.shape[1], []).append(i)
+        else:
+            out[i] = window_of(old, f, m)
+    for n, members in groups.items():
+        if len(members) == 1:  # one set: no stacked copy
+            i = members[0]
+            out[i] = window_of(olds[i], *found[i])
+            continue
+        f = np.stack([found[i][0] for i in members])
+        m = np.stack([found[i][1] for i in members])
+        of = np.stack([known[i][0] for i in members])
+        om = np.stack([known[i][1] for i in members])
+        differs = (f.view(np.int32) != of.view(np.int32)).any(axis=(1, 2, 4))
+        differs |= (m != om).any(axis=1)
+        offsets = f[:, :, 1:] - f[:, :, :1]
+        known_offsets = of[:, :, 1:] - of[:, :, :1]
+        moved = (offsets != known_offsets).any(axis=(1, 2, 4))
+        for j, i in enumerate(members):
+            changed = differs[j].nonzero()[0]
+            if not len(changed):
+                continue
+            first, end = int(changed[0]), int(changed[-1]) + 1
+            check = first + moved[j, first:end].nonzero()[0]
+            out[i] = _window(first, end, n, check)
+    return out
+
+
+def _window(first, end, n, check):
+    """The window of the changed keys [first, end) of n: one key more on either side, at least
+    two keys."""
+    lo = max(first - 1, 0)
+    hi = min(end + 1, n)
+    if hi - lo < 2:
+        lo = max(min(lo, n - 2), 0)
+        hi = min(lo + 2, n)
+    return Window(lo, hi, first, end, check)
 
 
 def _rows(f, m):
@@ -155,12 +294,7 @@ def window_of(old, f, m):
         same_tail = int(np.argmax(tail)) if tail.any() else k - first
         end = max(n - same_tail, first)
         check = np.arange(first, end)
-    lo = max(first - 1, 0)
-    hi = min(end + 1, n)
-    if hi - lo < 2:
-        lo = max(min(lo, n - 2), 0)
-        hi = min(lo + 2, n)
-    return Window(lo, hi, first, end, check)
+    return _window(first, end, n, check)
 
 
 def find_curves(action_id, path):

@@ -11,23 +11,24 @@ from .live_cache import (
     BUSY,
     CACHE,
     LAST_PROBLEM,
+    LAYOUTS,
     PROBLEMS,
     STATS,
     Window,
     channel_curves,
     find_curves,
-    keys_of,
+    keys_of_many,
     modal_running,
     problem,
+    read_changed,
     read_state,
-    same_state,
     tolerance,
     whole,
-    window_of,
+    windows_of,
 )
 from .live_fitted import refit_fitted
 from .live_switch import is_quaternion_path, managed_sets, owner_of_set
-from .live_write import write_fast
+from .live_write import write_fast_many
 
 _retry_pending = [False]
 
@@ -70,23 +71,11 @@ def _refit(force, scene, actions):
             return 0
         live_keys = set()
         changed = []
-        tables = _channel_tables(sets)
-        for key, owner, id_, action in sets:
+        for key, owner, id_, action, curves, state in _read_sets(sets, force):
             live_keys.add(key)
+            if curves is None:
+                continue
             try:
-                if owner is None:
-                    problem(
-                        key,
-                        f"{action.name_full}: no owner plays {key[2]} ({key[1] or 'the action'})",
-                    )
-                    continue
-                table = tables[(key[0], key[1])]
-                if isinstance(table, Exception):
-                    raise table
-                curves = table[key[2]]
-                state = read_state(curves)
-                if not force and same_state(state, CACHE.get(key)):
-                    continue
                 owner = owner_of_set(key, owner, id_)
                 if owner is None:
                     problem(key, f"{action.name_full}: no owner plays {key[2]}")
@@ -104,11 +93,47 @@ def _refit(force, scene, actions):
             for table in (CACHE, PROBLEMS):
                 for key in [k for k in table if k not in live_keys]:
                     del table[key]
+            tables = {(k[0], k[1]) for k in live_keys}
+            for table in [t for t in LAYOUTS if t not in tables]:
+                del LAYOUTS[table]
         if not PROBLEMS:
             LAST_PROBLEM[0] = ""
     finally:
         BUSY[0] = False
     return written
+
+
+def _read_sets(sets, force):
+    """Per managed set: (key, owner, id, action, curves, state), curves and state None where
+    the set is left alone (it holds what the cache holds, or a problem was reported). The sets
+    of one action's slot are read in one pass (live_cache.read_changed)."""
+    tables = _channel_tables(sets)
+    out = []
+    groups = {}
+    for key, owner, id_, action in sets:
+        row = [key, owner, id_, action, None, None]
+        out.append(row)
+        if owner is None:
+            problem(key, f"{action.name_full}: no owner plays {key[2]} ({key[1] or 'the action'})")
+            continue
+        table = tables[(key[0], key[1])]
+        if isinstance(table, Exception):
+            problem(key, f"{key[0]}: {key[2]}: {table}")
+            continue
+        groups.setdefault((key[0], key[1]), []).append((row, table[key[2]]))
+    for table_key, group in groups.items():
+        curve_sets = [curves for _row, curves in group]
+        cached = [None] * len(group) if force else [CACHE.get(row[0]) for row, _ in group]
+        try:
+            states = read_changed(table_key, curve_sets, cached)
+        except Exception as ex:  # noqa: BLE001 - one owner's failure never stops the rest
+            for row, _curves in group:
+                problem(row[0], f"{row[0][0]}: {row[0][2]}: {ex}")
+            continue
+        for (row, curves), state in zip(group, states, strict=True):
+            if state is not None:
+                row[4], row[5] = curves, state
+    return out
 
 
 def _channel_tables(sets):
@@ -136,9 +161,11 @@ def _refit_changed(changed, force, tol):
     slow = []
     fast = []
     states = {}
-    for item in changed:
+    found_all = keys_of_many(
+        [item.state if is_quaternion_path(item.key[2]) else None for item in changed]
+    )
+    for item, found in zip(changed, found_all, strict=True):
         try:
-            found = keys_of(item.state) if is_quaternion_path(item.key[2]) else None
             reason = None if found is None else _fast_skip_reason(item, states)
         except Exception as ex:  # noqa: BLE001
             problem(item.key, f"{item.key[0]}: {item.key[2]}: {ex}")
@@ -147,11 +174,14 @@ def _refit_changed(changed, force, tol):
             slow.append(item)
             continue
         item.keys = found
-        n = found[1].shape[1]
-        item.window = whole(n) if force else window_of(CACHE.get(item.key), *found)
-        if item.window is None:  # only the key counts differ from the cache's
-            item.window = whole(n)
         fast.append(item)
+    if force:
+        windows = [None] * len(fast)
+    else:
+        windows = windows_of([CACHE.get(item.key) for item in fast], [item.keys for item in fast])
+    for item, window in zip(fast, windows, strict=True):
+        # None: refitted whole (forced, no comparable cache, or only key counts differ)
+        item.window = whole(item.keys[1].shape[1]) if window is None else window
     modal = None
     done = []
     if fast:
@@ -168,13 +198,9 @@ def _refit_changed(changed, force, tol):
             slow.extend(rejected)
             done += [(item, fitted) for item, fitted in results if isinstance(fitted, tuple)]
     touched = {}
-    for item, fitted in done:
-        try:
-            if write_fast(item, fitted):
-                touched[item.action.name_full] = item.action
-                written += 1
-        except Exception as ex:  # noqa: BLE001 - one owner's failure never stops the rest
-            problem(item.key, f"{item.key[0]}: {item.key[2]}: {ex}")
+    for item in write_fast_many(done):
+        touched[item.action.name_full] = item.action
+        written += 1
     fitted = [item for item in slow if not is_quaternion_path(item.key[2])]
     if fitted:
         modal = modal_running()
@@ -221,6 +247,10 @@ _CONSTANT = keys.INTERPOLATION["CONSTANT"]
 _EXTEND = "extend"
 
 
+def _span(item):
+    return item.keys[1].shape[1], item.window.lo, item.window.hi
+
+
 def _fast_fit(items, tol):
     """One native slerp_keys call over the windows of `items`: per item its result rows, None
     (bad keys: reported) or "extend" (the window's last key was negated, which changes the
@@ -228,26 +258,34 @@ def _fast_fit(items, tol):
     through the plan."""
     ok = native.orientkit_native
     bad_items = []
+    # The windows of one span [lo, hi) of one key count are packed together (stacked arrays).
+    items = sorted(items, key=_span)
     while True:
-        times, quats, slerp, keep, offsets = [], [], [], [], [0]
-        for item in items:
-            f, m = item.keys
-            lo, hi = item.window.lo, item.window.hi
-            times.append(f[0, 0, lo:hi, 0])
-            quats.append(f[:, 0, lo:hi, 1].T)
-            modes = m[0, lo:hi]
-            slerp.append(modes == _BEZIER)
-            keep.append((modes != _BEZIER) & (modes != _CONSTANT))
-            offsets.append(offsets[-1] + hi - lo)
+        times, quats, modes, offsets = [], [], [], [0]
+        at = 0
+        while at < len(items):
+            span = _span(items[at])
+            end = at + 1
+            while end < len(items) and _span(items[end]) == span:
+                end += 1
+            _n, lo, hi = span
+            run = items[at:end]
+            f = np.stack([item.keys[0][:, 0, lo:hi] for item in run])  # (sets, 4, keys, 2) co
+            times.append(f[:, 0, :, 0].ravel())
+            quats.append(f[:, :, :, 1].transpose(0, 2, 1).reshape(-1, 4))
+            modes.append(np.stack([item.keys[1][0, lo:hi] for item in run]).ravel())
+            offsets.extend((offsets[-1] + (hi - lo) * np.arange(1, len(run) + 1)).tolist())
+            at = end
         if not items:
             return [], bad_items
-        slerp_flags = np.concatenate(slerp)
+        modes = np.concatenate(modes)
+        slerp_flags = modes == _BEZIER
         try:
             result = ok.slerp_keys(
                 np.concatenate(times).astype(np.float64),
                 np.concatenate(quats).astype(np.float64),
                 slerp=slerp_flags,
-                keep_sign=np.concatenate(keep),
+                keep_sign=(modes != _BEZIER) & (modes != _CONSTANT),
                 tolerance=tol,
                 min_spacing=keys.KEY_MERGE_FRAMES,
                 offsets=np.asarray(offsets, dtype=np.int64),
