@@ -76,6 +76,16 @@ CLIPS = (
         "bvh",
         "MIT",
     ),
+    # The longest capture bvhTools ships (7 184 frames at 30 fps, 21 joints): a full-body
+    # take the tests above had not seen, held out from the work on the fit.
+    Clip(
+        "test1",
+        "bvhTools",
+        "bvhtools-1.6.0/testBvhFiles/test.bvh",
+        "53c90d858221d02a623776b6bca9d4cfed17ea832fc7bd641b35549055af912c",
+        "bvh",
+        "MIT",
+    ),
     Clip(
         "mocapbank",
         "bvhtoolbox",

@@ -197,7 +197,7 @@ def matched(clip):
     return within[-1]["keys"], theirs["keys"]
 
 
-@pytest.mark.parametrize("clip", ["test2", "test3", "mocapbank", "fr2_desk", "V102"])
+@pytest.mark.parametrize("clip", ["test1", "test2", "test3", "mocapbank", "fr2_desk", "V102"])
 def test_fewer_keys_than_decimate_at_no_larger_error(clip):
     # Since each segment takes its own least-squares slopes (issue 22) also on the smooth clips,
     # where decimate's margin 1° had needed fewer keys than handles fixed by finite differences
