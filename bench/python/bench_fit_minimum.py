@@ -35,7 +35,7 @@ import orientkit_native as ok
 FRAMES = 100
 GAP = 8
 # (clip, curves taken: every k-th of the clip's curves, at most this many)
-CLIPS = (("test3", 9, 2), ("mocapbank", 9, 2), ("V102", 1, 1), ("fr2_desk", 1, 1))
+CLIPS = (("test3", 9, 2), ("mocapbank", 9, 2), ("test1", 9, 2), ("V102", 1, 1), ("fr2_desk", 1, 1))
 
 
 def window(times, values, rep, order, start, end):
