@@ -76,8 +76,8 @@ CLIPS = (
         "bvh",
         "MIT",
     ),
-    # The longest capture bvhTools ships (7 184 frames at 30 fps, 21 joints): a full-body
-    # take the tests above had not seen, held out from the work on the fit.
+    # The longest capture bvhTools ships (7 184 frames at 30 fps, 21 joints, a full-body take;
+    # the same bytes as its tutorials/test1.bvh).
     Clip(
         "test1",
         "bvhTools",
