@@ -46,6 +46,7 @@ class Clip:
     sha256: str
     kind: str
     license: str
+    frames: int = 0  # a BVH's first `frames` frames only (its MOTION block cut); 0: every frame
 
 
 # graph.decimate(mode='ERROR') margins (degrees) the comparison at equal measured error tries
@@ -77,7 +78,8 @@ CLIPS = (
         "MIT",
     ),
     # The longest capture bvhTools ships (7 184 frames at 30 fps, 21 joints, a full-body take;
-    # the same bytes as its tutorials/test1.bvh).
+    # the same bytes as its tutorials/test1.bvh): its first 2 400 frames (80 s), which keep the
+    # suite's time bounded.
     Clip(
         "test1",
         "bvhTools",
@@ -85,6 +87,7 @@ CLIPS = (
         "53c90d858221d02a623776b6bca9d4cfed17ea832fc7bd641b35549055af912c",
         "bvh",
         "MIT",
+        frames=2400,
     ),
     Clip(
         "mocapbank",
@@ -141,6 +144,20 @@ CLIPS = (
 )
 
 BY_NAME = {clip.name: clip for clip in CLIPS}
+
+
+def capture(clip, data):
+    """The bytes of the capture as the harness reads them: the member's `data` (already checked
+    against clip.sha256), a BVH cut to its first clip.frames frames where that is set."""
+    if not clip.frames:
+        return data
+    lines = data.decode().splitlines(keepends=True)
+    head = next(i for i, line in enumerate(lines) if line.startswith("Frame Time:")) + 1
+    total = int(lines[head - 2].split(":")[1])
+    if not lines[head - 2].startswith("Frames:") or total < clip.frames:
+        raise ValueError(f"{clip.name}: no MOTION block of at least {clip.frames} frames")
+    lines[head - 2] = f"Frames: {clip.frames}\n"
+    return "".join(lines[: head + clip.frames]).encode()
 
 
 def local_name(clip):

@@ -3,8 +3,9 @@
     python tests/realdata/fetch.py --cache DIR
 
 DIR/sdists/ holds the sdists as pip saved them, DIR/files/ the extracted captures (named by
-clips.local_name). An sdist already in the cache with the right SHA-256 is not downloaded again;
-a mismatch (a changed upload, a broken download) stops the run with both digests.
+clips.local_name; a clip with `frames` set cut to them, clips.capture). An sdist already in the
+cache with the right SHA-256 is not downloaded again; a mismatch (a changed upload, a broken
+download) stops the run with both digests.
 """
 
 import argparse
@@ -49,11 +50,14 @@ def main(argv):
     files.mkdir(parents=True, exist_ok=True)
     for clip in clips.CLIPS:
         target = files / clips.local_name(clip)
-        if target.is_file() and sha256(target.read_bytes()) == clip.sha256:
+        if not clip.frames and target.is_file() and sha256(target.read_bytes()) == clip.sha256:
             continue
         with tarfile.open(ensure_sdist(args.cache, clip.sdist)) as tar:
             data = tar.extractfile(clip.member).read()
         check(f"{clip.sdist}:{clip.member}", data, clip.sha256)
+        data = clips.capture(clip, data)
+        if target.is_file() and target.read_bytes() == data:
+            continue
         target.write_bytes(data)
         print(f"fetch.py: {clip.name} <- {clips.SDISTS[clip.sdist][0]} {clip.member}")
 
