@@ -395,7 +395,9 @@ def markdown(results):
         "",
         "Captures (downloaded from PyPI sdists, never committed): "
         + "; ".join(
-            f"`{c.name}` = {clips.SDISTS[c.sdist][0]} `{c.member.split('/', 1)[1]}` ({c.license})"
+            f"`{c.name}` = {clips.SDISTS[c.sdist][0]} `{c.member.split('/', 1)[1]}`"
+            + (f", its first {c.frames} frames" if c.frames else "")
+            + f" ({c.license})"
             for c in clips.CLIPS
         )
         + f". Trajectories are keyed at frame 1 + (t − t0) × {clips.TRAJECTORY_FPS} "
