@@ -122,6 +122,11 @@ def parse_args(argv):
     parser.add_argument("--repeat", type=int, default=7)
     parser.add_argument("--quick", action="store_true", help="one case, one round (a smoke test)")
     parser.add_argument("--targets-only", action="store_true", help="only TARGET_CASES")
+    parser.add_argument(
+        "--profile",
+        action="store_true",
+        help="only the per-owner breakdown of orientkit_default on TARGET_CASES (cProfile)",
+    )
     return parser.parse_args(argv)
 
 
@@ -408,6 +413,57 @@ def bench_case(name, case, seed, repeat, sampled_per_frame):
     }
 
 
+# Where orientkit_default's operator spends its time (--profile): cProfile's cumulative time of
+# each of these functions (matched by name), the operator call itself the rest.
+PROFILE_SPANS = (
+    ("RNA reads (_read_convert)", "_read_convert"),
+    ("sampling (evaluate_keyed_curves)", "evaluate_keyed_curves"),
+    ("native refine (refine_source_samples)", "refine_source_samples"),
+    ("native convert (convert_rotation)", "convert_rotation"),
+    ("native fit (fit_keys)", "fit_keys"),
+    ("plan (plan_convert_rotation_mode)", "plan_convert_rotation_mode"),
+    ("undo snapshot (Transaction.__enter__)", "__enter__"),
+    ("writes (write_conversions)", "write_conversions"),
+)
+
+
+def profile_case(name, case, seed, repeat):
+    """{span: seconds per owner} of orientkit_default on `case`, the median of `repeat` runs."""
+    import cProfile
+    import pstats
+
+    kind, source, keys, target, owners_count, count = case
+    body = contestants(target)["orientkit_default"]
+    runs = {label: [] for label, _ in PROFILE_SPANS}
+    runs["operator (wall, no profiler)"] = []
+    runs["operator (profiled total)"] = []
+    for _ in range(repeat):
+        owners = build_scene(kind, source, keys, seed, owners_count, count)
+        gc.collect()
+        start = time.perf_counter()
+        body(owners)
+        runs["operator (wall, no profiler)"].append(time.perf_counter() - start)
+        owners = build_scene(kind, source, keys, seed, owners_count, count)
+        gc.collect()
+        profiler = cProfile.Profile()
+        start = time.perf_counter()
+        profiler.runcall(body, owners)
+        runs["operator (profiled total)"].append(time.perf_counter() - start)
+        stats = pstats.Stats(profiler).stats
+        for label, func in PROFILE_SPANS:
+            total = 0.0
+            for (filename, _, funcname), (_, _, _, cumulative, _) in stats.items():
+                named = funcname == func or funcname.endswith(f".{func}>") or f"'{func}'" in funcname
+                if named and (func != "__enter__" or "transaction" in filename):
+                    total += cumulative
+            runs[label].append(total)
+    per_owner = {label: statistics.median(v) / owners_count for label, v in runs.items()}
+    print(f"{name} ({owners_count} owners): per owner, median of {repeat}", flush=True)
+    for label, seconds in per_owner.items():
+        print(f"  {label:42s} {seconds * 1e6:9.1f} µs", flush=True)
+    return per_owner
+
+
 def main(argv):
     args = parse_args(suite_run.script_args(argv))
     suite_run.check_isolated()
@@ -423,6 +479,16 @@ def main(argv):
     sampled_per_frame = orientkit_suite.addon_module("sampling").SUBFRAMES
     load_average = os.getloadavg()
     print(f"orientkit convert benchmark: Blender {bpy.app.version_string}, {zip_path.name}")
+    if args.profile:
+        print(f"load average {load_average}")
+        out = {
+            name: profile_case(name, case, SEEDS[case[2]], args.repeat)
+            for name, case in TARGET_CASES.items()
+        }
+        out["load_average"] = load_average
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(out, indent=1))
+        return 0
     cases = dict(list(CASES.items())[:1]) if args.quick else CASES
     repeat = 1 if args.quick else args.repeat
     results, targets = {}, {}
