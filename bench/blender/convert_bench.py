@@ -453,7 +453,9 @@ def profile_case(name, case, seed, repeat):
         for label, func in PROFILE_SPANS:
             total = 0.0
             for (filename, _, funcname), (_, _, _, cumulative, _) in stats.items():
-                named = funcname == func or funcname.endswith(f".{func}>") or f"'{func}'" in funcname
+                named = funcname in (func, f"<built-in method {func}>") or (
+                    funcname.endswith(f".{func}>") or f"'{func}'" in funcname
+                )
                 if named and (func != "__enter__" or "transaction" in filename):
                     total += cumulative
             runs[label].append(total)
