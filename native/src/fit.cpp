@@ -116,6 +116,8 @@ struct Point {
   double u;
   double y[4];
   Q m, r;
+  /// axis_cosine(y[1]) once computed (angle representations), NaN before.
+  mutable double s0 = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Sub-checks halve a check interval at most this often (64 pieces) in the bound of a segment.
@@ -127,6 +129,9 @@ struct Fitter {
   Representation rep;
   AxisOrder order;
   double span;  // time unit of the slopes: t[m - 1] - t[0] (1 for a single sample)
+  /// segment_bound's points at the samples inside the segment, from its check pass, reused by
+  /// its bound (the same values: computed once).
+  mutable std::vector<Point> inside{};
 
   const double* row(std::size_t i) const { return s.v.data() + width * i; }
 
@@ -308,7 +313,8 @@ struct Fitter {
         // channels' speeds cancel rather than add. s moves by at most the change of a2 on the
         // piece; its derivative has the same form in a'' plus the turning of v2 and v1
         // (|v2'| ≤ |a3'|, |v1'| ≤ |a3'| √(1 − s²) + |a2'|); |m''| ≤ |ω'|/2 + |ω|²/4.
-        const double s0 = axis_cosine(p0.y[1]), ds = d1[1] * (ue1 - ue0);
+        if (std::isnan(p0.s0)) p0.s0 = axis_cosine(p0.y[1]);
+        const double s0 = p0.s0, ds = d1[1] * (ue1 - ue0);
         const double lo = std::max(-1.0, s0 - ds), hi = std::min(1.0, s0 + ds);
         const double min_s2 = lo <= 0.0 && hi >= 0.0 ? 0.0 : std::min(lo * lo, hi * hi);
         const double off = 1.0 - min_s2;  // sup (1 − s²)
@@ -381,24 +387,33 @@ struct Fitter {
     Curve cv;
     if (!make_curve(a, b, sa, sb, cv)) return kPi<double>;
     const double ta = s.t[a];
-    if (!full) {
+    // inside[k - a - 1]: the point at sample k (a < k < b), its reference set in the bound.
+    const bool checked = !full;
+    if (checked) {
       // A segment above the limit at a check time is above it: found without the bound's
       // derivative terms, comparing sin²(θ/2) = |m ∧ q|² / |m|².
       const double s_limit = limit >= kPi<double> ? kInf : std::pow(std::sin(limit / 2.0), 2);
-      double y[4];
+      inside.resize(b - a - 1);
       for (std::size_t k = a + 1; k < b; ++k) {
-        const double u = (s.t[k] - ta) / cv.len;
-        for (std::size_t c = 0; c < width; ++c) y[c] = cv.y(c, u);
-        const Q m = model_quat(y);
-        if (wedge2(m, s.q[k]) > s_limit * m.squaredNorm()) return kPi<double>;
+        Point& p = inside[k - a - 1];
+        p = point(cv, (s.t[k] - ta) / cv.len, s.q[k]);
+        if (wedge2(p.m, s.q[k]) > s_limit * p.m.squaredNorm()) return kPi<double>;
       }
     }
     Point prev = point(cv, 0.0, s.q[a]);
     double worst = 0.0;
     for (std::size_t k = a; k < b; ++k) {
       const Q& r = s.q[k + 1];
-      const double u = k + 1 == b ? 1.0 : (s.t[k + 1] - ta) / cv.len;
-      Point next = point(cv, u, prev.r.dot(r) < 0.0 ? Q(-r) : r);
+      const Q ref = prev.r.dot(r) < 0.0 ? Q(-r) : r;
+      Point next;
+      if (k + 1 == b) {
+        next = point(cv, 1.0, ref);
+      } else if (checked) {
+        next = inside[k - a];
+        next.r = ref;
+      } else {
+        next = point(cv, (s.t[k + 1] - ta) / cv.len, ref);
+      }
       worst = std::max(worst, interval_bound(cv, prev, next, s.omega[k], limit, full, 0));
       if (!full && worst > limit) return worst;
       prev = next;
