@@ -122,6 +122,8 @@ struct Point {
 
 /// Sub-checks halve a check interval at most this often (64 pieces) in the bound of a segment.
 constexpr int kMaxDepth = 6;
+/// segment_bound's check pass tries every kCheckStride-th sample first.
+constexpr std::size_t kCheckStride = 4;
 
 struct Fitter {
   const Samples& s;
@@ -393,11 +395,22 @@ struct Fitter {
       // A segment above the limit at a check time is above it: found without the bound's
       // derivative terms, comparing sin²(θ/2) = |m ∧ q|² / |m|².
       const double s_limit = limit >= kPi<double> ? kInf : std::pow(std::sin(limit / 2.0), 2);
-      inside.resize(b - a - 1);
-      for (std::size_t k = a + 1; k < b; ++k) {
-        Point& p = inside[k - a - 1];
+      const std::size_t n = b - a - 1;
+      inside.resize(n);
+      auto above = [&](std::size_t j) {
+        const std::size_t k = a + 1 + j;
+        Point& p = inside[j];
         p = point(cv, (s.t[k] - ta) / cv.len, s.q[k]);
-        if (wedge2(p.m, s.q[k]) > s_limit * p.m.squaredNorm()) return kPi<double>;
+        return wedge2(p.m, s.q[k]) > s_limit * p.m.squaredNorm();
+      };
+      // Whether any check time is above does not depend on the order they are tried in: every
+      // kCheckStride-th first (a segment that does not fit is mostly above over a stretch of
+      // samples), then the others.
+      for (std::size_t j = kCheckStride - 1; j < n; j += kCheckStride) {
+        if (above(j)) return kPi<double>;
+      }
+      for (std::size_t j = 0; j < n; ++j) {
+        if (j % kCheckStride != kCheckStride - 1 && above(j)) return kPi<double>;
       }
     }
     Point prev = point(cv, 0.0, s.q[a]);
