@@ -1104,9 +1104,32 @@ def convert_section(convert):
     for name, case in (convert.get("target_cases") or {}).items():
         frames = ", ".join(f"{f:g}" for f in case["key_frames"])
         lines += _convert_table(f"Target case, {name}", case, f" at frames {frames}")
+    if convert.get("profile"):
+        lines += _convert_profile(convert["profile"])
     if convert["cases"]:
         lines += ["### Where orientkit loses, and why", ""]
         lines += [f"- {text}" for text in convert_losses(convert, tol)]
+    return [*lines, ""]
+
+
+def _convert_profile(profile):
+    """The per-owner breakdown of orientkit_default on the target cases (convert_bench.py's
+    profile_case: cProfile's cumulative time of each span, one profiled round)."""
+    names = list(profile)
+    spans = list(profile[names[0]])
+    lines = [
+        "### Where orientkit_default's time goes, per owner (target cases)",
+        "",
+        "One round of the operator under cProfile (its cumulative time of each function, "
+        "µs per owner; the spans nest: the native calls are inside the plan) and one without "
+        "it, on freshly built scenes.",
+        "",
+        "| span | " + " | ".join(names) + " |",
+        "|---|" + "---|" * len(names),
+    ]
+    for span in spans:
+        cells = " | ".join(f"{profile[n][span] * 1e6:.0f}" for n in names)
+        lines.append(f"| {span} | {cells} |")
     return [*lines, ""]
 
 

@@ -515,6 +515,10 @@ def main(argv):
         "sampled_per_frame": sampled_per_frame,
         "cases": results,
         "target_cases": targets,
+        # One profiled round per target case: where orientkit_default's time goes, per owner.
+        "profile": {
+            name: profile_case(name, case, SEEDS[case[2]], 1) for name, case in TARGET_CASES.items()
+        },
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(out, indent=1))
