@@ -34,8 +34,9 @@
 #   bench          all of them, then build/bench/results.json, docs/performance.md and
 #                  docs/performance.png (bench/report.py)
 #   bench-convert-report
-#                  bench-convert alone, then only its section of docs/performance.md and its
-#                  entry in results.json (the other sections stay as the last full run wrote them)
+#                  bench-convert alone, then only its section of docs/performance.md, its row
+#                  of the targets table and its entry in results.json (the other sections stay
+#                  as the last full run wrote them)
 #
 # Every comparison is a ratio of two measurements made in the same run (the machines are shared
 # and noisy); nothing here is a pass/fail test.

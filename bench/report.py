@@ -773,6 +773,18 @@ def fit_minimum_rows(minimum):
     return lines
 
 
+def replace_target_rows(text, rows):
+    """`text` (markdown) with each targets-table row of the same measure as one of `rows`
+    replaced by that row (rows without such a line are left out)."""
+    lines = text.split("\n")
+    for t in rows:
+        start = f"| {t['measure']} |"
+        cells = (t["measure"], t["measured"], t["target"], _mark(t["met"]), t["why"])
+        row = "| " + " | ".join(cells) + " |"
+        lines = [row if line.startswith(start) else line for line in lines]
+    return "\n".join(lines)
+
+
 def replace_section(text, heading, section):
     """`text` (markdown) with the section under `heading` (up to the next "## " heading)
     replaced by the lines `section`, or with them appended where there is no such section."""
@@ -1341,7 +1353,10 @@ def main():
         results[args.only] = data
         args.results.write_text(json.dumps(results, indent=1))
         text = args.markdown.read_text() if args.markdown.is_file() else ""
-        args.markdown.write_text(replace_section(text, heading, render(data)))
+        text = replace_section(text, heading, render(data))
+        if args.only == "convert":
+            text = replace_target_rows(text, convert_targets(data))
+        args.markdown.write_text(text)
         print(f"wrote the {args.only} rows into {args.results} and {args.markdown}")
         return
     if args.plot is None:
