@@ -416,7 +416,7 @@ def bench_case(name, case, seed, repeat, sampled_per_frame):
 # Where orientkit_default's operator spends its time (--profile): cProfile's cumulative time of
 # each of these functions (matched by name), the operator call itself the rest.
 PROFILE_SPANS = (
-    ("RNA reads (_read_convert)", "_read_convert"),
+    ("keys read, sample grid (_read_convert)", "_read_convert"),
     ("sampling (evaluate_keyed_curves)", "evaluate_keyed_curves"),
     ("native refine (refine_source_samples)", "refine_source_samples"),
     ("native convert (convert_rotation)", "convert_rotation"),
