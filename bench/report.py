@@ -773,6 +773,18 @@ def fit_minimum_rows(minimum):
     return lines
 
 
+def replace_target_rows(text, rows):
+    """`text` (markdown) with each targets-table row of the same measure as one of `rows`
+    replaced by that row (rows without such a line are left out)."""
+    lines = text.split("\n")
+    for t in rows:
+        start = f"| {t['measure']} |"
+        cells = (t["measure"], t["measured"], t["target"], _mark(t["met"]), t["why"])
+        row = "| " + " | ".join(cells) + " |"
+        lines = [row if line.startswith(start) else line for line in lines]
+    return "\n".join(lines)
+
+
 def replace_section(text, heading, section):
     """`text` (markdown) with the section under `heading` (up to the next "## " heading)
     replaced by the lines `section`, or with them appended where there is no such section."""
@@ -1104,9 +1116,32 @@ def convert_section(convert):
     for name, case in (convert.get("target_cases") or {}).items():
         frames = ", ".join(f"{f:g}" for f in case["key_frames"])
         lines += _convert_table(f"Target case, {name}", case, f" at frames {frames}")
+    if convert.get("profile"):
+        lines += _convert_profile(convert["profile"])
     if convert["cases"]:
         lines += ["### Where orientkit loses, and why", ""]
         lines += [f"- {text}" for text in convert_losses(convert, tol)]
+    return [*lines, ""]
+
+
+def _convert_profile(profile):
+    """The per-owner breakdown of orientkit_default on the target cases (convert_bench.py's
+    profile_case: cProfile's cumulative time of each span, one profiled round)."""
+    names = list(profile)
+    spans = list(profile[names[0]])
+    lines = [
+        "### Where orientkit_default's time goes, per owner (target cases)",
+        "",
+        "One round of the operator under cProfile (its cumulative time of each function, "
+        "µs per owner; the spans nest: the native calls are inside the plan) and one without "
+        "it, on freshly built scenes.",
+        "",
+        "| span | " + " | ".join(names) + " |",
+        "|---|" + "---|" * len(names),
+    ]
+    for span in spans:
+        cells = " | ".join(f"{profile[n][span] * 1e6:.0f}" for n in names)
+        lines.append(f"| {span} | {cells} |")
     return [*lines, ""]
 
 
@@ -1318,7 +1353,10 @@ def main():
         results[args.only] = data
         args.results.write_text(json.dumps(results, indent=1))
         text = args.markdown.read_text() if args.markdown.is_file() else ""
-        args.markdown.write_text(replace_section(text, heading, render(data)))
+        text = replace_section(text, heading, render(data))
+        if args.only == "convert":
+            text = replace_target_rows(text, convert_targets(data))
+        args.markdown.write_text(text)
         print(f"wrote the {args.only} rows into {args.results} and {args.markdown}")
         return
     if args.plot is None:
