@@ -26,7 +26,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-# NDEBUG: Eigen's and pybind11's asserts are off in what ships (a failing assert would abort the
+# NDEBUG: Eigen's and nanobind's asserts are off in what ships (a failing assert would abort the
 # host Blender instead of raising ValueError); tests/build/test_build.py checks the built modules.
 if(MSVC)
   set(CMAKE_CXX_FLAGS_RELEASE "/O2 /DNDEBUG")
@@ -89,8 +89,8 @@ if(ORIENTKIT_BUILD_PYTHON)
   # orientkit_native._core, its type stubs and py.typed. Built into build/python/orientkit_native
   # (PYTHONPATH=build/python imports it); `pip install .` (scikit-build-core) installs the same.
   # Cross builds (tools/cross.mk) name the target CPython's headers (and, for Windows, its
-  # import library) instead of an interpreter to ask: the module is then built from pybind11's
-  # headers alone, with the target platform's extension suffix.
+  # import library) instead of an interpreter to ask: the module is then built with nanobind's
+  # sources alone, with the target platform's extension suffix.
   set(ORIENTKIT_PYTHON_INCLUDE_DIRS "" CACHE STRING "Cross builds: the target CPython's include directories")
   set(ORIENTKIT_PYTHON_LIBRARY "" CACHE FILEPATH "Cross builds to Windows: python3XX's import library")
   set(ORIENTKIT_PYTHON_EXT_SUFFIX "" CACHE STRING "Cross builds: the target's extension suffix")
@@ -99,11 +99,24 @@ if(ORIENTKIT_BUILD_PYTHON)
                          native/python/orientkit_native/__init__.pyi
                          native/python/orientkit_native/py.typed)
   if(ORIENTKIT_PYTHON_INCLUDE_DIRS)
-    set(PYBIND11_NOPYTHON ON)
-    find_package(pybind11 CONFIG REQUIRED)
+    # nanobind's own library, compiled here from the sources its package carries (nanobind_DIR
+    # is its cmake/ folder), for the stable ABI when ORIENTKIT_PYTHON_STABLE_ABI is on.
+    option(ORIENTKIT_PYTHON_STABLE_ABI "Cross builds: the stable ABI of CPython 3.12+ (abi3)" OFF)
+    get_filename_component(ORIENTKIT_NB_DIR "${nanobind_DIR}" DIRECTORY)
+    add_library(orientkit_nanobind STATIC "${ORIENTKIT_NB_DIR}/src/nb_combined.cpp")
+    target_include_directories(orientkit_nanobind SYSTEM PUBLIC ${ORIENTKIT_PYTHON_INCLUDE_DIRS}
+                               "${ORIENTKIT_NB_DIR}/include" "${ORIENTKIT_NB_DIR}/ext/robin_map/include")
+    target_compile_definitions(orientkit_nanobind PRIVATE NB_BUILD NB_COMPACT_ASSERTIONS)
+    if(ORIENTKIT_PYTHON_STABLE_ABI)
+      target_compile_definitions(orientkit_nanobind PUBLIC Py_LIMITED_API=0x030C0000)
+    endif()
+    if(NOT MSVC)
+      target_compile_options(orientkit_nanobind PRIVATE -fno-strict-aliasing)
+    endif()
+    set_target_properties(orientkit_nanobind PROPERTIES CXX_VISIBILITY_PRESET hidden
+                          VISIBILITY_INLINES_HIDDEN ON)
     add_library(orientkit_native MODULE native/python/orientkit_native.cpp)
-    target_include_directories(orientkit_native SYSTEM PRIVATE ${ORIENTKIT_PYTHON_INCLUDE_DIRS})
-    target_link_libraries(orientkit_native PRIVATE pybind11::headers)
+    target_link_libraries(orientkit_native PRIVATE orientkit_nanobind)
     set_target_properties(orientkit_native PROPERTIES PREFIX "" SUFFIX "${ORIENTKIT_PYTHON_EXT_SUFFIX}"
                           CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
     if(WIN32)
@@ -113,9 +126,12 @@ if(ORIENTKIT_BUILD_PYTHON)
       target_link_options(orientkit_native PRIVATE -undefined dynamic_lookup)
     endif()
   else()
-    find_package(Python 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
-    find_package(pybind11 CONFIG REQUIRED)
-    pybind11_add_module(orientkit_native MODULE native/python/orientkit_native.cpp)
+    # STABLE_ABI: on CPython 3.12 and newer the module uses only the stable ABI (abi3: one
+    # binary for every later CPython); on 3.11 it is a version-specific build.
+    find_package(Python 3.8 REQUIRED COMPONENTS Interpreter Development.Module
+                 OPTIONAL_COMPONENTS Development.SABIModule)
+    find_package(nanobind CONFIG REQUIRED)
+    nanobind_add_module(orientkit_native STABLE_ABI NB_STATIC NOMINSIZE native/python/orientkit_native.cpp)
   endif()
   target_link_libraries(orientkit_native PRIVATE orientkit)
   target_compile_definitions(orientkit_native PRIVATE ORIENTKIT_VERSION="${PROJECT_VERSION}")

@@ -100,7 +100,7 @@ venv: $(VENV)/.installed
 $(BUILD)/CMakeCache.txt: | build-deps $(VENV)/.demo-installed
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release \
 	  -DPython_EXECUTABLE=$(abspath $(VPY)) \
-	  -Dpybind11_DIR="$$($(VPY) -m pybind11 --cmakedir)"
+	  -Dnanobind_DIR="$$($(VPY) -m nanobind --cmake_dir)"
 
 configure: $(BUILD)/CMakeCache.txt
 

@@ -127,7 +127,7 @@ $(CROSS_WHEELS)/orientkit_native-$(WHEEL_VERSION)-cp$(call nodot,$(2))-cp$(call 
 	ORIENTKIT_ZIG=$$(ZIG_PATH) ORIENTKIT_ZIG_TARGET=$(CROSS_TARGET_$(1)) \
 	cmake -S . -B $$(CROSS_DIR_$(1)_$(2)) -DCMAKE_BUILD_TYPE=Release \
 	  -DCMAKE_TOOLCHAIN_FILE=$(abspath tools/cross/toolchain.cmake) \
-	  -Dpybind11_DIR="$$$$($(VPY) -m pybind11 --cmakedir)" -DEigen3_DIR=/usr/share/eigen3/cmake \
+	  -Dnanobind_DIR="$$$$($(VPY) -m nanobind --cmake_dir)" -DEigen3_DIR=/usr/share/eigen3/cmake \
 	  -DORIENTKIT_PYTHON_INCLUDE_DIRS="$$(CROSS_INCLUDES_$(1)_$(2))" \
 	  -DORIENTKIT_PYTHON_LIBRARY=$(if $(findstring windows,$(1)),$(abspath $(CROSS_CACHE))/embed-$(2)/libpython$(call nodot,$(2)).dll.a) \
 	  -DORIENTKIT_PYTHON_EXT_SUFFIX=$(call cross_suffix,$(1),$(call nodot,$(2))) \

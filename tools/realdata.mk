@@ -54,7 +54,7 @@ $(ASAN_PY_BUILD)/CMakeCache.txt: | deps venv
 	cmake -S . -B $(ASAN_PY_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DORIENTKIT_BUILD_TESTS=OFF \
 	  -DCMAKE_CXX_FLAGS="-fsanitize=address -fno-omit-frame-pointer -Wno-maybe-uninitialized" \
 	  -DCMAKE_MODULE_LINKER_FLAGS="-fsanitize=address" \
-	  -DPython_EXECUTABLE=$(abspath $(VPY)) -Dpybind11_DIR="$$($(VPY) -m pybind11 --cmakedir)"
+	  -DPython_EXECUTABLE=$(abspath $(VPY)) -Dnanobind_DIR="$$($(VPY) -m nanobind --cmake_dir)"
 
 test-sanitize-blender: realdata-fetch package $(BPY_VENV)/.installed $(ASAN_PY_BUILD)/CMakeCache.txt
 	cmake --build $(ASAN_PY_BUILD) -j $(JOBS) --target orientkit_native

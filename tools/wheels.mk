@@ -103,7 +103,7 @@ $(WHEEL_314): $(WHEEL_SOURCES) tools/cross/make_wheel.py $(PY314_HEADERS)/includ
 	cmake -S . -B $(BUILD)/wheel-cp314 -DCMAKE_BUILD_TYPE=Release \
 	  -DCMAKE_CXX_COMPILER=$(abspath tools/zig/c++) -DCMAKE_AR=$(abspath tools/zig/ar) \
 	  -DCMAKE_RANLIB=$(abspath tools/zig/ranlib) \
-	  -Dpybind11_DIR="$$($(VPY) -m pybind11 --cmakedir)" \
+	  -Dnanobind_DIR="$$($(VPY) -m nanobind --cmake_dir)" \
 	  -DORIENTKIT_PYTHON_INCLUDE_DIRS=$(PY314_HEADERS)/include \
 	  -DORIENTKIT_PYTHON_EXT_SUFFIX=.cpython-314-x86_64-linux-gnu.so \
 	  -DORIENTKIT_BUILD_TESTS=OFF -DORIENTKIT_CPU_DISPATCH=OFF -DCMAKE_MODULE_LINKER_FLAGS=-s

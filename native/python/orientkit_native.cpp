@@ -1,4 +1,4 @@
-// orientkit_native — the numpy batch API of orientkit (the one pybind11 binding file).
+// orientkit_native — the numpy batch API of orientkit (the one nanobind binding file).
 //
 // Each function takes array-likes of real numbers (float64, float32, integers, booleans),
 // broadcasts their leading dimensions as numpy does, releases the GIL for the batch loop and
@@ -9,9 +9,10 @@
 // owners in one call (offsets=): the library's loops over the one-owner functions (owners.hpp),
 // each owner's result exactly its one-owner call's. Nothing here computes: the binding converts
 // arrays, parses arguments into the library's types and raises the library's InputError.
-#include <pybind11/numpy.h>
-#include <pybind11/pybind11.h>
-#include <pybind11/stl.h>
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
 
 #include <algorithm>
 #include <cmath>
@@ -33,7 +34,7 @@
 #include "orientkit/owners.hpp"
 #include "orientkit/slerp_keys.hpp"
 
-namespace py = pybind11;
+namespace nb = nanobind;
 namespace ok = orientkit;
 
 namespace {
@@ -42,8 +43,111 @@ namespace {
 /// (math.radians(0.5)), the add-on's default (addon/bake.py DEFAULT_TOLERANCE_DEG).
 constexpr double kDefaultTolerance = 0.5 * (ok::kPi<double> / 180.0);
 
-using Shape = std::vector<py::ssize_t>;
-using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using Shape = std::vector<Py_ssize_t>;
+
+/// numpy's functions and types the binding calls, looked up once when the module loads (kept
+/// for the process' life: the module never unloads).
+struct Numpy {
+  nb::object asarray, broadcast_to, empty, ndarray;
+  nb::object float64, float32, int64, int32, bool_;
+};
+Numpy* numpy = nullptr;
+
+template <class T>
+nb::handle dtype_of() {
+  if constexpr (std::is_same_v<T, double>) return numpy->float64;
+  if constexpr (std::is_same_v<T, float>) return numpy->float32;
+  if constexpr (std::is_same_v<T, std::int64_t>) return numpy->int64;
+  if constexpr (std::is_same_v<T, std::int32_t>) return numpy->int32;
+  if constexpr (std::is_same_v<T, bool>) return numpy->bool_;
+}
+
+/// The data, shape and dimensions of numpy array `obj` (C-contiguous, of the element type the
+/// caller made it with); false, with no Python error set, if it exposes no buffer.
+bool view_of(nb::handle obj, void*& data, Shape& shape) {
+  nb::ndarray<nb::ro, nb::c_contig, nb::device::cpu> view;
+  if (!nb::try_cast(obj, view, false)) {
+    PyErr_Clear();
+    return false;
+  }
+  data = const_cast<void*>(view.data());
+  shape.resize(view.ndim());
+  for (size_t k = 0; k < view.ndim(); ++k) shape[k] = static_cast<Py_ssize_t>(view.shape(k));
+  return true;
+}
+
+/// Any numpy array, of its own dtype: empty (false) if `obj` is not readable as one.
+struct AnyArray {
+  nb::object obj;
+  Shape shape;
+
+  static AnyArray ensure(nb::handle obj) {
+    AnyArray a;
+    try {
+      a.obj = numpy->asarray(obj);
+      a.shape = nb::cast<Shape>(a.obj.attr("shape"));
+    } catch (nb::python_error&) {
+      return AnyArray{};
+    }
+    return a;
+  }
+  explicit operator bool() const { return obj.is_valid(); }
+  char kind() const { return nb::cast<std::string>(obj.attr("dtype").attr("kind"))[0]; }
+  Py_ssize_t ndim() const { return static_cast<Py_ssize_t>(shape.size()); }
+};
+
+/// A C-contiguous numpy array of T and its data (cast from any array-like as numpy casts).
+template <class T>
+class NdArray {
+ public:
+  NdArray() = default;
+  /// A new array of `shape`, uninitialized.
+  explicit NdArray(const Shape& shape) {
+    nb::tuple dims = nb::steal<nb::tuple>(PyTuple_New(static_cast<Py_ssize_t>(shape.size())));
+    for (size_t k = 0; k < shape.size(); ++k) {
+      PyTuple_SetItem(dims.ptr(), static_cast<Py_ssize_t>(k), PyLong_FromSsize_t(shape[k]));
+    }
+    set(numpy->empty(dims, dtype_of<T>()));
+  }
+  /// `obj` as a C-contiguous array of T (cast as numpy casts, unsafe casts included); empty
+  /// (false), with no Python error set, if it cannot be one.
+  static NdArray ensure(nb::handle obj) {
+    NdArray a;
+    try {
+      a.set(numpy->asarray(obj, dtype_of<T>(), "C"));  // (ascontiguousarray makes 0-d 1-d)
+    } catch (nb::python_error&) {
+      return NdArray{};
+    }
+    return a;
+  }
+
+  explicit operator bool() const { return obj_.is_valid(); }
+  operator nb::object() const { return obj_; }
+  const nb::object& object() const { return obj_; }
+  const T* data() const { return data_; }
+  T* mutable_data() { return data_; }
+  Py_ssize_t ndim() const { return static_cast<Py_ssize_t>(shape_.size()); }
+  const Py_ssize_t* shape() const { return shape_.data(); }
+  Py_ssize_t shape(size_t k) const { return shape_[k]; }
+  Py_ssize_t size() const {
+    Py_ssize_t n = 1;
+    for (auto d : shape_) n *= d;
+    return n;
+  }
+
+ private:
+  void set(nb::object obj) {
+    void* data = nullptr;
+    if (!view_of(obj, data, shape_)) throw nb::type_error("numpy array without a buffer");
+    obj_ = std::move(obj);
+    data_ = static_cast<T*>(data);
+  }
+  nb::object obj_;
+  T* data_ = nullptr;
+  Shape shape_;
+};
+
+using Array = NdArray<double>;
 
 std::string shape_str(const Shape& s) {
   std::ostringstream os;
@@ -75,11 +179,11 @@ struct ApiError {
 PyObject* input_error_type = nullptr;
 
 void raise_input_error(const ApiError& e) {
-  py::object ex = py::handle(input_error_type)(py::str(e.message));
+  nb::object ex = nb::handle(input_error_type)(nb::str(e.message.c_str()));
   ex.attr("function") = e.function;
-  ex.attr("argument") = e.argument ? py::object(py::str(*e.argument)) : py::none();
-  ex.attr("index") = e.index ? py::object(py::int_(*e.index)) : py::none();
-  ex.attr("owner") = e.owner ? py::object(py::int_(*e.owner)) : py::none();
+  ex.attr("argument") = e.argument ? nb::object(nb::str(e.argument->c_str())) : nb::none();
+  ex.attr("index") = e.index ? nb::object(nb::int_(*e.index)) : nb::none();
+  ex.attr("owner") = e.owner ? nb::object(nb::int_(*e.owner)) : nb::none();
   PyErr_SetObject(input_error_type, ex.ptr());
 }
 
@@ -95,23 +199,23 @@ struct Arg {
 
 /// Real numbers: numpy would also cast numeric strings, complex values (dropping the imaginary
 /// part), datetimes and objects to float64; those are refused. Booleans and integers are numbers.
-bool is_real(const py::array& a) {
-  const char kind = a.dtype().kind();
+bool is_real(const AnyArray& a) {
+  const char kind = a.kind();
   return kind == 'f' || kind == 'i' || kind == 'u' || kind == 'b';
 }
 
 /// `obj` as a C-contiguous float64 array, if it holds real numbers.
-Array numbers(const char* fn, const char* name, py::handle obj) {
-  const py::array a = py::array::ensure(obj);  // its own dtype; null if unreadable
+Array numbers(const char* fn, const char* name, nb::handle obj) {
+  const AnyArray a = AnyArray::ensure(obj);  // its own dtype; empty if unreadable
   if (a && is_real(a)) {
-    Array arr = Array::ensure(a);  // a real dtype always casts to float64
+    Array arr = Array::ensure(a.obj);  // a real dtype always casts to float64
     if (arr) return arr;
   }
   PyErr_Clear();
   fail(fn, std::string(name) + " must be an array of numbers", name);
 }
 
-Arg take(const char* fn, const char* name, py::handle obj, Shape tail) {
+Arg take(const char* fn, const char* name, nb::handle obj, Shape tail) {
   Array arr = numbers(fn, name, obj);
   Shape shape(arr.shape(), arr.shape() + arr.ndim());
   bool ok_tail = shape.size() >= tail.size();
@@ -139,8 +243,8 @@ Shape broadcast(const char* fn, std::vector<Arg*> args) {
   for (const Arg* a : args) {
     const size_t off = out.size() - a->lead.size();
     for (size_t k = 0; k < a->lead.size(); ++k) {
-      const py::ssize_t d = a->lead[k];
-      py::ssize_t& o = out[off + k];
+      const Py_ssize_t d = a->lead[k];
+      Py_ssize_t& o = out[off + k];
       if (d == o || d == 1) continue;
       if (o == 1) {
         o = d;
@@ -153,12 +257,11 @@ Shape broadcast(const char* fn, std::vector<Arg*> args) {
       fail(fn, "shapes do not broadcast: leading dimensions " + names);
     }
   }
-  py::module_ np = py::module_::import("numpy");
   for (Arg* a : args) {
     if (a->lead == out) continue;
     Shape full = out;
     full.insert(full.end(), a->tail.begin(), a->tail.end());
-    a->arr = Array::ensure(np.attr("ascontiguousarray")(np.attr("broadcast_to")(a->arr, full)));
+    a->arr = Array::ensure(numpy->broadcast_to(a->arr.object(), nb::cast(full)));
     a->lead = out;
   }
   return out;
@@ -180,12 +283,15 @@ Array make(const Shape& lead, const Shape& tail) {
 /// lives on the heap until the array is collected): results of many samples skip a copy and
 /// the page faults of a second buffer. uint8_t vectors become bool arrays.
 template <class T>
-py::array adopt(std::vector<T>&& v, const Shape& shape) {
+nb::object adopt(std::vector<T>&& v, const Shape& shape) {
   using Elem = std::conditional_t<std::is_same_v<T, uint8_t>, bool, T>;
   static_assert(sizeof(Elem) == sizeof(T));
   auto* owner = new std::vector<T>(std::move(v));
-  py::capsule release(owner, [](void* p) { delete static_cast<std::vector<T>*>(p); });
-  return py::array_t<Elem>(shape, reinterpret_cast<const Elem*>(owner->data()), release);
+  nb::capsule release(owner, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
+  std::vector<size_t> dims(shape.begin(), shape.end());
+  return nb::ndarray<nb::numpy, Elem>(reinterpret_cast<Elem*>(owner->data()), dims.size(),
+                                      dims.data(), release)
+      .cast();
 }
 
 std::string index_str(size_t flat, const Shape& lead) {
@@ -236,7 +342,7 @@ ApiError api_error(const char* fn, const ok::InputError& e, const Shape& lead) {
 template <class F>
 void run(const char* fn, const Shape& lead, F&& body) {
   try {
-    py::gil_scoped_release release;
+    nb::gil_scoped_release release;
     body();
   } catch (ok::InputError& e) {
     e.set_function(fn);
@@ -267,7 +373,7 @@ ok::AngleKind kind_arg(const char* fn, const std::string& s) {
 
 using Unary = void (*)(const double*, double*, size_t);
 
-Array unary(const char* fn, const char* name, py::handle x, Shape in_tail, Shape out_tail,
+Array unary(const char* fn, const char* name, nb::handle x, Shape in_tail, Shape out_tail,
             Unary f) {
   Arg a = take(fn, name, x, std::move(in_tail));
   Array out = make(a.lead, out_tail);
@@ -277,7 +383,7 @@ Array unary(const char* fn, const char* name, py::handle x, Shape in_tail, Shape
   return out;
 }
 
-Array binary(const char* fn, const char* na, py::handle a, Shape ta, const char* nb, py::handle b,
+Array binary(const char* fn, const char* na, nb::handle a, Shape ta, const char* nb, nb::handle b,
              Shape tb, Shape out_tail, void (*f)(const double*, const double*, double*, size_t)) {
   Arg x = take(fn, na, a, std::move(ta));
   Arg y = take(fn, nb, b, std::move(tb));
@@ -338,18 +444,18 @@ ok::OrthoMethod ortho_method_arg(const char* fn, const std::string& s) {
 
 /// Optional (m,) boolean flags; empty when None. Booleans and integers (0 is false) are flags,
 /// and so are numbers whose truth is known (not NaN); strings and other objects are not.
-std::vector<uint8_t> flags_arg(const char* fn, const char* name, py::handle obj, size_t m,
+std::vector<uint8_t> flags_arg(const char* fn, const char* name, nb::handle obj, size_t m,
                                const std::string& shape) {
   std::vector<uint8_t> flags;
   if (obj.is_none()) return flags;
   const std::string want = std::string(name) + " must be a boolean array of shape " + shape;
-  const py::array a = py::array::ensure(obj);  // its own dtype; null if unreadable
-  using Flags = py::array_t<bool, py::array::c_style | py::array::forcecast>;
+  const AnyArray a = AnyArray::ensure(obj);  // its own dtype; empty if unreadable
+  using Flags = NdArray<bool>;
   const bool numeric = a && is_real(a);
   if (numeric) {
-    if (a.dtype().kind() == 'f') {
-      const Array values = numbers(fn, name, a);
-      for (py::ssize_t i = 0; i < values.size(); ++i) {
+    if (a.kind() == 'f') {
+      const Array values = numbers(fn, name, a.obj);
+      for (Py_ssize_t i = 0; i < values.size(); ++i) {
         if (std::isnan(values.data()[i])) {
           fail(fn,
                std::string("flag is NaN (neither true nor false) in ") + name + " at index " +
@@ -359,7 +465,7 @@ std::vector<uint8_t> flags_arg(const char* fn, const char* name, py::handle obj,
       }
     }
   }
-  const Flags arr = numeric ? Flags::ensure(a) : Flags();
+  const Flags arr = numeric ? Flags::ensure(a.obj) : Flags();
   if (!numeric || !arr || arr.ndim() != 1 || static_cast<size_t>(arr.shape(0)) != m) {
     fail(fn, want, name);
   }
@@ -367,74 +473,92 @@ std::vector<uint8_t> flags_arg(const char* fn, const char* name, py::handle obj,
   return flags;
 }
 
-std::vector<uint8_t> stepped_flags(const char* fn, py::handle stepped, size_t k) {
+std::vector<uint8_t> stepped_flags(const char* fn, nb::handle stepped, size_t k) {
   return flags_arg(fn, "stepped", stepped, k - 1, "(K - 1,) = (" + std::to_string(k - 1) + ",)");
 }
 
 /// A number argument that may be None (start, end): None gives `otherwise`.
-double optional_number(const char* fn, const char* name, py::handle obj, double otherwise) {
+double optional_number(const char* fn, const char* name, nb::handle obj, double otherwise) {
   if (obj.is_none()) return otherwise;
-  try {
-    return obj.cast<double>();
-  } catch (const py::cast_error&) {
-    throw py::type_error(std::string(fn) + ": " + name + " must be a number or None, got " +
-                         std::string(py::str(py::type::handle_of(obj).attr("__name__"))));
+  double value = 0.0;
+  if (!nb::try_cast(obj, value)) {
+    PyErr_Clear();
+    throw nb::type_error((std::string(fn) + ": " + name + " must be a number or None, got " +
+                          nb::cast<std::string>(obj.type().attr("__name__")))
+                             .c_str());
   }
+  return value;
+}
+
+/// A bool argument: True, False, None (false), numpy.bool_ or any object
+/// with a truth value of its number protocol (ints, floats); strings and other objects raise
+/// TypeError naming the argument.
+bool flag(const char* fn, const char* name, nb::handle obj) {
+  if (obj.is(Py_True)) return true;
+  if (obj.is(Py_False) || obj.is_none()) return false;
+  PyTypeObject* type = Py_TYPE(obj.ptr());
+  if (PyType_GetSlot(type, Py_nb_bool) != nullptr) {
+    const int truth = PyObject_IsTrue(obj.ptr());
+    if (truth < 0) throw nb::python_error();
+    return truth != 0;
+  }
+  throw nb::type_error((std::string(fn) + ": " + name + " must be a bool, got " +
+                        nb::cast<std::string>(obj.type().attr("__name__")))
+                           .c_str());
 }
 
 // --- named results ------------------------------------------------------------------------------
 
 /// bake_rotation's result: the samples of every owner, owner j's rows offsets[j]:offsets[j+1].
 struct BakeOutput {
-  py::object times, values, constant, offsets;
+  nb::object times, values, constant, offsets;
 };
 
 /// fit_keys' result: the keys of every owner, owner j's rows offsets[j]:offsets[j+1].
 struct FitOutput {
-  py::object times, values, constant, handle_left, handle_right, max_error, offsets;
+  nb::object times, values, constant, handle_left, handle_right, max_error, offsets;
 };
 
 /// slerp_keys' result: the keys of every owner, owner j's rows offsets[j]:offsets[j+1].
 struct SlerpKeysOutput {
-  py::object times, values, source, slerp, handle_left, handle_right, free_left, free_right,
+  nb::object times, values, source, slerp, handle_left, handle_right, free_left, free_right,
       flipped, segment_error, offsets;
 };
 
 struct OrthonormalizeOutput {
-  py::object matrices, error_before, error_after, columns_reset;
+  nb::object matrices, error_before, error_after, columns_reset;
 };
 
 /// bake_sample_times' result with offsets=.
 struct SampleTimesOutput {
-  py::object times, offsets;
+  nb::object times, offsets;
 };
 
 /// refine_source_samples' result.
 struct SourceSamplesOutput {
-  py::object times, offsets, deviation;
+  nb::object times, offsets, deviation;
 };
 
 /// A result class: read-only fields `fields` (name, member) and a repr
 /// "Name(field=<shape and dtype, or value>, ...)" of the same fields.
 template <class T>
-void result_class(py::module_& m, const char* name, const char* doc,
-                  std::initializer_list<std::pair<const char*, py::object T::*>> fields) {
-  py::class_<T> cls(m, name, doc);
-  const std::vector<std::pair<const char*, py::object T::*>> list(fields);
-  for (const auto& [field, member] : list) cls.def_readonly(field, member);
+void result_class(nb::module_& m, const char* name, const char* doc,
+                  std::initializer_list<std::pair<const char*, nb::object T::*>> fields) {
+  nb::class_<T> cls(m, name, doc);
+  const std::vector<std::pair<const char*, nb::object T::*>> list(fields);
+  for (const auto& [field, member] : list) cls.def_ro(field, member);
   cls.def("__repr__", [name, list](const T& r) {
     std::string s = std::string(name) + "(";
     bool first = true;
     for (const auto& [field, member] : list) {
-      const py::handle value = r.*member;
+      const nb::handle value = r.*member;
       s += std::string(first ? "" : ", ") + field + "=";
       first = false;
-      if (py::isinstance<py::array>(value)) {
-        const auto a = py::reinterpret_borrow<py::array>(value);
-        s += "array" + shape_str(Shape(a.shape(), a.shape() + a.ndim())) + " " +
-             std::string(py::str(a.dtype()));
+      if (nb::isinstance(value, numpy->ndarray)) {
+        s += "array" + shape_str(nb::cast<Shape>(value.attr("shape"))) + " " +
+             nb::cast<std::string>(nb::steal<nb::str>(PyObject_Str(value.attr("dtype").ptr())));
       } else {
-        s += std::string(py::repr(value));
+        s += nb::cast<std::string>(nb::repr(value));
       }
     }
     return s + ")";
@@ -445,16 +569,16 @@ void result_class(py::module_& m, const char* name, const char* doc,
 
 /// offsets=: (O+1,) integers, checked by the library (owners::check_offsets) against the `rows`
 /// rows of `rows_name`. Owner j's rows are offsets[j]:offsets[j+1].
-std::vector<std::size_t> offsets_arg(const char* fn, py::handle obj, std::size_t rows,
+std::vector<std::size_t> offsets_arg(const char* fn, nb::handle obj, std::size_t rows,
                                      const char* rows_name) {
-  const py::array a = py::array::ensure(obj);
-  const char kind = a ? a.dtype().kind() : '?';
+  const AnyArray a = AnyArray::ensure(obj);
+  const char kind = a ? a.kind() : '?';
   if (!a || (kind != 'i' && kind != 'u') || a.ndim() != 1) {
     PyErr_Clear();
     throw api_error(fn, ok::owners::offsets_shape_error(), Shape{});
   }
-  using Int = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
-  const Int v = Int::ensure(a);
+  using Int = NdArray<std::int64_t>;
+  const Int v = Int::ensure(a.obj);
   const auto n = static_cast<std::size_t>(v.shape(0));
   return parsed(fn, [&] { return ok::owners::check_offsets(v.data(), n, rows, rows_name); });
 }
@@ -463,19 +587,19 @@ std::vector<std::size_t> offsets_arg(const char* fn, py::handle obj, std::size_t
 /// handle_left, handle_right (K, 2) float32 and interpolation (K,) int32 (converted, kept alive
 /// here), curve c's keys rows offsets[c]:offsets[c+1]. Raises ValueError naming the argument.
 struct KeyedCurvesArg {
-  using Float = py::array_t<float, py::array::c_style | py::array::forcecast>;
-  using Int = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>;
+  using Float = NdArray<float>;
+  using Int = NdArray<std::int32_t>;
   Float co, handle_left, handle_right;
   Int modes;
   ok::KeyedCurves curves;
 
-  KeyedCurvesArg(const char* fn, py::handle co_, py::handle left, py::handle right,
-                 py::handle interpolation, py::handle offsets)
+  KeyedCurvesArg(const char* fn, nb::handle co_, nb::handle left, nb::handle right,
+                 nb::handle interpolation, nb::handle offsets)
       : co(points(fn, "co", co_)),
         handle_left(points(fn, "handle_left", left)),
         handle_right(points(fn, "handle_right", right)),
         modes(Int::ensure(interpolation)) {
-    const py::ssize_t k = co.shape(0);
+    const Py_ssize_t k = co.shape(0);
     if (!modes || modes.ndim() != 1 || handle_left.shape(0) != k || handle_right.shape(0) != k ||
         modes.shape(0) != k) {
       PyErr_Clear();
@@ -486,7 +610,7 @@ struct KeyedCurvesArg {
                              offsets_arg(fn, offsets, static_cast<std::size_t>(k), "co")};
   }
 
-  static Float points(const char* fn, const char* name, py::handle obj) {
+  static Float points(const char* fn, const char* name, nb::handle obj) {
     Float a = Float::ensure(obj);
     if (!a || a.ndim() != 2 || a.shape(1) != 2) {
       PyErr_Clear();
@@ -498,16 +622,16 @@ struct KeyedCurvesArg {
 
 /// start or end in a call with offsets=: None (each owner's own key range: no values), a number
 /// (every owner) or an (O,) array (per_owner), as owners::BakeOwners takes them.
-std::vector<double> per_owner_number(const char* fn, const char* name, py::handle obj,
+std::vector<double> per_owner_number(const char* fn, const char* name, nb::handle obj,
                                      std::size_t owners, bool& per_owner) {
   per_owner = false;
   if (obj.is_none()) return {};
-  const py::array a = py::array::ensure(obj);
+  const AnyArray a = AnyArray::ensure(obj);
   if (!a) PyErr_Clear();
   if (!a || a.ndim() == 0) {
     return std::vector<double>(owners, optional_number(fn, name, obj, 0.0));
   }
-  const Array v = numbers(fn, name, a);
+  const Array v = numbers(fn, name, a.obj);
   if (v.ndim() != 1 || static_cast<std::size_t>(v.shape(0)) != owners) {
     fail(fn,
          std::string(name) + " must be a number, None or an array of shape (O,) = (" +
@@ -519,9 +643,9 @@ std::vector<double> per_owner_number(const char* fn, const char* name, py::handl
   return std::vector<double>(v.data(), v.data() + owners);
 }
 
-py::array offsets_array(const std::vector<std::size_t>& offsets) {
+nb::object offsets_array(const std::vector<std::size_t>& offsets) {
   std::vector<std::int64_t> v(offsets.begin(), offsets.end());
-  const auto n = static_cast<py::ssize_t>(v.size());
+  const auto n = static_cast<Py_ssize_t>(v.size());
   return adopt(std::move(v), {n});
 }
 
@@ -544,8 +668,8 @@ struct BakeOwnersArg {
   }
 };
 
-BakeOwnersArg bake_owners(const char* fn, const Arg& times, py::handle offsets, py::handle start,
-                          py::handle end, py::handle stepped) {
+BakeOwnersArg bake_owners(const char* fn, const Arg& times, nb::handle offsets, nb::handle start,
+                          nb::handle end, nb::handle stepped) {
   BakeOwnersArg b;
   ok::owners::BakeOwners& o = b.owners;
   const std::size_t k = count(times.lead);
@@ -588,7 +712,19 @@ ok::owners::SampleTimes owners_sample_times(const char* fn, const Arg& times,
 
 }  // namespace
 
-PYBIND11_MODULE(_core, m) {
+namespace nanobind::detail {
+/// NdArray results return their numpy array.
+template <class T>
+struct type_caster<NdArray<T>> {
+  NB_TYPE_CASTER(NdArray<T>, const_name("numpy.ndarray"))
+  bool from_python(handle, uint8_t, cleanup_list*) noexcept { return false; }
+  static handle from_cpp(const NdArray<T>& a, rv_policy, cleanup_list*) noexcept {
+    return a.object().inc_ref();
+  }
+};
+}  // namespace nanobind::detail
+
+NB_MODULE(_core, m) {
   m.doc() =
       "orientkit's native core: batch orientation mathematics on numpy arrays.\n\n"
       "Quaternions are [w, x, y, z]; angles are radians; column vectors, v' = R v; "
@@ -598,8 +734,15 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = ORIENTKIT_VERSION;
 
   {
-    py::dict fields;
-    for (const char* f : {"function", "argument", "index", "owner"}) fields[f] = py::none();
+    nb::module_ np = nb::module_::import_("numpy");
+    numpy = new Numpy{np.attr("asarray"), np.attr("broadcast_to"), np.attr("empty"),
+                      np.attr("ndarray"), np.attr("float64"),      np.attr("float32"),
+                      np.attr("int64"),   np.attr("int32"),        np.attr("bool_")};
+  }
+
+  {
+    nb::dict fields;
+    for (const char* f : {"function", "argument", "index", "owner"}) fields[f] = nb::none();
     input_error_type = PyErr_NewExceptionWithDoc(
         "orientkit_native.InputError",
         "Bad input to an orientkit_native function (a ValueError). function: the function's "
@@ -608,10 +751,10 @@ PYBIND11_MODULE(_core, m) {
         "the row over all owners), or None; owner: in a call with offsets=, the owner of that "
         "element, or None.",
         PyExc_ValueError, fields.ptr());
-    if (!input_error_type) throw py::error_already_set();
-    m.attr("InputError") = py::handle(input_error_type);  // the module keeps a reference too
+    if (!input_error_type) throw nb::python_error();
+    m.attr("InputError") = nb::handle(input_error_type);  // the module keeps a reference too
   }
-  py::register_exception_translator([](std::exception_ptr p) {
+  nb::register_exception_translator([](const std::exception_ptr& p, void*) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const ApiError& e) {
@@ -621,7 +764,7 @@ PYBIND11_MODULE(_core, m) {
 
   // The names each string argument accepts, name -> description, in the tables' order.
   const auto names = [](const auto& table) {
-    py::dict d;
+    nb::dict d;
     for (const auto& row : table) d[row.name] = row.description;
     return d;
   };
@@ -692,43 +835,43 @@ PYBIND11_MODULE(_core, m) {
 
   m.def(
       "quat_multiply",
-      [](py::handle a, py::handle b) {
+      [](nb::handle a, nb::handle b) {
         return binary("quat_multiply", "a", a, {4}, "b", b, {4}, {4}, ok::batch::quat_multiply);
       },
-      py::arg("a"), py::arg("b"),
+      nb::arg("a").none(), nb::arg("b").none(),
       "Hamilton product a b of (..., 4) quaternions (textbook Eq. 2.24); b is applied first.");
   m.def(
       "quat_inverse",
-      [](py::handle q) { return unary("quat_inverse", "q", q, {4}, {4}, ok::batch::quat_inverse); },
-      py::arg("q"), "Inverse [w, -x, -y, -z] / |q|^2 of (..., 4) quaternions (Eq. 2.27).");
+      [](nb::handle q) { return unary("quat_inverse", "q", q, {4}, {4}, ok::batch::quat_inverse); },
+      nb::arg("q").none(), "Inverse [w, -x, -y, -z] / |q|^2 of (..., 4) quaternions (Eq. 2.27).");
   m.def(
       "quat_normalize",
-      [](py::handle q) {
+      [](nb::handle q) {
         return unary("quat_normalize", "q", q, {4}, {4}, ok::batch::quat_normalize);
       },
-      py::arg("q"), "q / |q| of (..., 4) quaternions (Eq. 2.28).");
+      nb::arg("q").none(), "q / |q| of (..., 4) quaternions (Eq. 2.28).");
   m.def(
       "quat_rotate",
-      [](py::handle q, py::handle v) {
+      [](nb::handle q, nb::handle v) {
         return binary("quat_rotate", "q", q, {4}, "v", v, {3}, {3}, ok::batch::quat_rotate);
       },
-      py::arg("q"), py::arg("v"), "Rotates (..., 3) vectors by q v q^-1 (Eq. 2.31).");
+      nb::arg("q").none(), nb::arg("v").none(), "Rotates (..., 3) vectors by q v q^-1 (Eq. 2.31).");
   m.def(
       "quat_from_matrix",
-      [](py::handle mat) {
+      [](nb::handle mat) {
         return unary("quat_from_matrix", "m", mat, {3, 3}, {4}, ok::batch::quat_from_matrix);
       },
-      py::arg("m"),
+      nb::arg("m").none(),
       "Unit quaternions (w >= 0) of (..., 3, 3) rotation matrices, by Shepperd's method.");
   m.def(
       "matrix_from_quat",
-      [](py::handle q) {
+      [](nb::handle q) {
         return unary("matrix_from_quat", "q", q, {4}, {3, 3}, ok::batch::matrix_from_quat);
       },
-      py::arg("q"), "(..., 3, 3) rotation matrices of (..., 4) quaternions.");
+      nb::arg("q").none(), "(..., 3, 3) rotation matrices of (..., 4) quaternions.");
   m.def(
       "quat_from_angles",
-      [](py::handle angles, const std::string& order, const std::string& kind) {
+      [](nb::handle angles, const std::string& order, const std::string& kind) {
         const char* fn = "quat_from_angles";
         const ok::AxisOrder o = order_arg(fn, order);
         const ok::AngleKind k = kind_arg(fn, kind);
@@ -739,12 +882,12 @@ PYBIND11_MODULE(_core, m) {
         run(fn, a.lead, [&] { ok::batch::quat_from_angles(a.data(), o, k, p, n); });
         return out;
       },
-      py::arg("angles"), py::arg("order") = "xyz", py::arg("kind") = "fixed",
+      nb::arg("angles").none(), nb::arg("order") = "xyz", nb::arg("kind") = "fixed",
       "Quaternions of (..., 3) angles. kind='fixed': R = R_o3(a3) R_o2(a2) R_o1(a1); "
       "kind='euler': R = R_o1(a1) R_o2(a2) R_o3(a3).");
   m.def(
       "angles_from_quat",
-      [](py::handle q, const std::string& order, const std::string& kind) {
+      [](nb::handle q, const std::string& order, const std::string& kind) {
         const char* fn = "angles_from_quat";
         const ok::AxisOrder o = order_arg(fn, order);
         const ok::AngleKind k = kind_arg(fn, kind);
@@ -755,20 +898,20 @@ PYBIND11_MODULE(_core, m) {
         run(fn, a.lead, [&] { ok::batch::angles_from_quat(a.data(), o, k, p, n); });
         return out;
       },
-      py::arg("q"), py::arg("order") = "xyz", py::arg("kind") = "fixed",
+      nb::arg("q").none(), nb::arg("order") = "xyz", nb::arg("kind") = "fixed",
       "(..., 3) angles of quaternions: Tait-Bryan middle angle in [-pi/2, pi/2], proper-Euler "
       "middle angle in [0, pi], outer angles in (-pi, pi]; third angle 0 at gimbal lock.");
   m.def(
       "quat_from_axis_angle",
-      [](py::handle axis, py::handle angle) {
+      [](nb::handle axis, nb::handle angle) {
         return binary("quat_from_axis_angle", "axis", axis, {3}, "angle", angle, {}, {4},
                       ok::batch::quat_from_axis_angle);
       },
-      py::arg("axis"), py::arg("angle"),
+      nb::arg("axis").none(), nb::arg("angle").none(),
       "Quaternions of rotations by angle (...) about axis (..., 3) (Eq. 2.29).");
   m.def(
       "axis_angle_from_quat",
-      [](py::handle q) {
+      [](nb::handle q) {
         const char* fn = "axis_angle_from_quat";
         Arg a = take(fn, "q", q, {4});
         Array axis = make(a.lead, {3});
@@ -777,26 +920,28 @@ PYBIND11_MODULE(_core, m) {
         double* pa = axis.mutable_data();
         double* pt = angle.mutable_data();
         run(fn, a.lead, [&] { ok::batch::axis_angle_from_quat(a.data(), pa, pt, n); });
-        return py::make_tuple(axis, angle);
+        return nb::make_tuple(axis, angle);
       },
-      py::arg("q"),
+      nb::arg("q").none(),
       "(unit axis (..., 3), angle (...) in [0, pi]); the identity gives axis (1, 0, 0).");
   m.def(
       "quat_from_expmap",
-      [](py::handle v) {
+      [](nb::handle v) {
         return unary("quat_from_expmap", "v", v, {3}, {4}, ok::batch::quat_from_expmap);
       },
-      py::arg("v"), "Quaternions of (..., 3) exponential-map rotation vectors (Grassia 1998).");
+      nb::arg("v").none(),
+      "Quaternions of (..., 3) exponential-map rotation vectors (Grassia 1998).");
   m.def(
       "expmap_from_quat",
-      [](py::handle q) {
+      [](nb::handle q) {
         return unary("expmap_from_quat", "q", q, {4}, {3}, ok::batch::expmap_from_quat);
       },
-      py::arg("q"), "(..., 3) rotation vectors with |v| <= pi.");
+      nb::arg("q").none(), "(..., 3) rotation vectors with |v| <= pi.");
   m.def(
       "slerp",
-      [](py::handle q0, py::handle q1, py::handle t, bool shortest) {
+      [](nb::handle q0, nb::handle q1, nb::handle t, nb::handle shortest_) {
         const char* fn = "slerp";
+        const bool shortest = flag(fn, "shortest", shortest_);
         Arg a = take(fn, "q0", q0, {4});
         Arg b = take(fn, "q1", q1, {4});
         Arg c = take(fn, "t", t, {});
@@ -807,11 +952,12 @@ PYBIND11_MODULE(_core, m) {
         run(fn, lead, [&] { ok::batch::slerp(a.data(), b.data(), c.data(), shortest, p, n); });
         return out;
       },
-      py::arg("q0"), py::arg("q1"), py::arg("t"), py::arg("shortest") = true,
+      nb::arg("q0").none(), nb::arg("q1").none(), nb::arg("t").none(),
+      nb::arg("shortest").none() = true,
       "Spherical linear interpolation; shortest=True flips q1 when q0.q1 < 0.");
   m.def(
       "nlerp",
-      [](py::handle q0, py::handle q1, py::handle t) {
+      [](nb::handle q0, nb::handle q1, nb::handle t) {
         const char* fn = "nlerp";
         Arg a = take(fn, "q0", q0, {4});
         Arg b = take(fn, "q1", q1, {4});
@@ -823,11 +969,11 @@ PYBIND11_MODULE(_core, m) {
         run(fn, lead, [&] { ok::batch::nlerp(a.data(), b.data(), c.data(), p, n); });
         return out;
       },
-      py::arg("q0"), py::arg("q1"), py::arg("t"),
+      nb::arg("q0").none(), nb::arg("q1").none(), nb::arg("t").none(),
       "Normalized linear interpolation along the shorter arc.");
   m.def(
       "quat_make_continuous",
-      [](py::handle q) {
+      [](nb::handle q) {
         const char* fn = "quat_make_continuous";
         Arg a = take(fn, "q", q, {4});
         if (a.lead.size() != 1) fail(fn, "q must have shape (N, 4), got " + shape_str(a.lead), "q");
@@ -837,10 +983,10 @@ PYBIND11_MODULE(_core, m) {
         run(fn, a.lead, [&] { ok::batch::quat_make_continuous(a.data(), p, n); });
         return out;
       },
-      py::arg("q"), "Flips signs along an (N, 4) sequence so consecutive dots are >= 0.");
+      nb::arg("q").none(), "Flips signs along an (N, 4) sequence so consecutive dots are >= 0.");
   m.def(
       "interpolate",
-      [](py::handle key_times, py::handle key_quats, py::handle sample_times,
+      [](nb::handle key_times, nb::handle key_quats, nb::handle sample_times,
          const std::string& method) {
         const char* fn = "interpolate";
         const ok::InterpolationMethod meth = interpolation_method_arg(fn, method);
@@ -851,13 +997,13 @@ PYBIND11_MODULE(_core, m) {
         check_samples(fn, samples);
         return interpolate_quats(fn, keys, times, samples, meth);
       },
-      py::arg("key_times"), py::arg("key_quats"), py::arg("sample_times"),
-      py::arg("method") = "slerp",
+      nb::arg("key_times").none(), nb::arg("key_quats").none(), nb::arg("sample_times").none(),
+      nb::arg("method") = "slerp",
       "Piecewise interpolation (K,), (K, 4), (S,) -> (S, 4): 'slerp', 'squad' (C1, passes "
       "through the keys) or 'nlerp'; samples outside the keys hold the first/last key.");
   m.def(
       "interpolate_linear",
-      [](py::handle key_times, py::handle key_values, py::handle sample_times) {
+      [](nb::handle key_times, nb::handle key_values, nb::handle sample_times) {
         const char* fn = "interpolate_linear";
         Arg times = take(fn, "key_times", key_times, {});
         Arg samples = take(fn, "sample_times", sample_times, {});
@@ -877,13 +1023,13 @@ PYBIND11_MODULE(_core, m) {
         });
         return out;
       },
-      py::arg("key_times"), py::arg("key_values"), py::arg("sample_times"),
+      nb::arg("key_times").none(), nb::arg("key_values").none(), nb::arg("sample_times").none(),
       "Piecewise linear interpolation of (K, ...) values: the textbook's direct interpolation "
       "of angles, exponential maps or matrices.");
   m.def(
       "interpolate_axis_angle",
-      [](py::handle key_times, py::handle key_axes, py::handle key_angles,
-         py::handle sample_times) {
+      [](nb::handle key_times, nb::handle key_axes, nb::handle key_angles,
+         nb::handle sample_times) {
         const char* fn = "interpolate_axis_angle";
         Arg times = take(fn, "key_times", key_times, {});
         Arg axes = take(fn, "key_axes", key_axes, {3});
@@ -901,13 +1047,14 @@ PYBIND11_MODULE(_core, m) {
           ok::batch::interpolate_axis_angle(times.data(), axes.data(), angles.data(), k,
                                             samples.data(), s, pa, pt);
         });
-        return py::make_tuple(axis, angle);
+        return nb::make_tuple(axis, angle);
       },
-      py::arg("key_times"), py::arg("key_axes"), py::arg("key_angles"), py::arg("sample_times"),
+      nb::arg("key_times").none(), nb::arg("key_axes").none(), nb::arg("key_angles").none(),
+      nb::arg("sample_times").none(),
       "Axis-angle interpolation of textbook Fig. 2.22 -> (axes (S, 3), angles (S,)).");
   m.def(
       "orthonormalize",
-      [](py::handle mat, const std::string& method) {
+      [](nb::handle mat, const std::string& method) {
         const char* fn = "orthonormalize";
         const ok::OrthoMethod meth = ortho_method_arg(fn, method);
         Arg a = take(fn, "m", mat, {3, 3});
@@ -917,23 +1064,25 @@ PYBIND11_MODULE(_core, m) {
         run(fn, a.lead, [&] { ok::batch::orthonormalize(a.data(), meth, p, n); });
         return out;
       },
-      py::arg("m"), py::arg("method") = "nearest",
+      nb::arg("m").none(), nb::arg("method") = "nearest",
       "Repairs (..., 3, 3) matrices: 'cross' is textbook Fig. 2.14 on the columns (column 0 "
       "keeps its direction); 'nearest' is the closest rotation in the Frobenius norm.");
   m.def(
       "orthonormalize_scaled",
-      [](py::handle mat, const std::string& method, bool keep_scale, py::object scale_tolerance) {
+      [](nb::handle mat, const std::string& method, nb::handle keep_scale_,
+         nb::object scale_tolerance) {
         const char* fn = "orthonormalize_scaled";
+        const bool keep_scale = flag(fn, "keep_scale", keep_scale_);
         const ok::OrthoMethod meth = ortho_method_arg(fn, method);
         const bool drift = !scale_tolerance.is_none();
-        const double tol = drift ? scale_tolerance.cast<double>() : 0.0;
+        const double tol = drift ? nb::cast<double>(scale_tolerance) : 0.0;
         if (!(tol >= 0.0)) fail(fn, "scale_tolerance must be >= 0 (or inf)", "scale_tolerance");
         Arg a = take(fn, "m", mat, {3, 3});
         Array out = make(a.lead, {3, 3});
         Array before = make(a.lead, {});
         Array after = make(a.lead, {});
         const size_t n = count(a.lead);
-        py::array_t<std::int32_t> reset(std::vector<py::ssize_t>(a.lead.begin(), a.lead.end()));
+        NdArray<std::int32_t> reset(a.lead);
         double* p = out.mutable_data();
         double* pb = before.mutable_data();
         double* pa = after.mutable_data();
@@ -945,8 +1094,8 @@ PYBIND11_MODULE(_core, m) {
         });
         return OrthonormalizeOutput{out, before, after, reset};
       },
-      py::arg("m"), py::arg("method") = "nearest", py::arg("keep_scale") = true,
-      py::arg("scale_tolerance") = py::none(),
+      nb::arg("m").none(), nb::arg("method") = "nearest", nb::arg("keep_scale").none() = true,
+      nb::arg("scale_tolerance").none() = nb::none(),
       "Repairs the rotation part of (..., 3, 3) scaled matrices (rotation times column scale) "
       "with orthonormalize(method) -> OrthonormalizeResult(matrices (..., 3, 3), error_before "
       "(...), error_after (...), columns_reset (...) int32). Column lengths are the scale, all "
@@ -959,18 +1108,18 @@ PYBIND11_MODULE(_core, m) {
 
   m.def(
       "bake_rotation",
-      [](py::handle key_times, py::handle key_values, const std::string& representation,
-         const std::string& order, const std::string& method, double step, py::object start,
-         py::object end, py::object stepped, bool keep_spins, py::object curve_values,
-         py::object offsets) {
+      [](nb::handle key_times, nb::handle key_values, const std::string& representation,
+         const std::string& order, const std::string& method, double step, nb::object start,
+         nb::object end, nb::object stepped, nb::handle keep_spins, nb::object curve_values,
+         nb::object offsets) {
         const char* fn = "bake_rotation";
         ok::BakeOptions opt;
         opt.representation = representation_arg(fn, representation);
         opt.order = order_arg(fn, order);
         opt.method = bake_method_arg(fn, method);
         opt.step = step;
-        opt.keep_spins = keep_spins;
-        const py::ssize_t width = static_cast<py::ssize_t>(ok::channel_count(opt.representation));
+        opt.keep_spins = flag(fn, "keep_spins", keep_spins);
+        const Py_ssize_t width = static_cast<Py_ssize_t>(ok::channel_count(opt.representation));
         Arg times = take(fn, "key_times", key_times, {});
         Arg values = take(fn, "key_values", key_values, {width});
         check_keys(fn, times, values);
@@ -981,7 +1130,7 @@ PYBIND11_MODULE(_core, m) {
           sample_offsets = owners_sample_times(fn, times, o, opt).offsets;
           const std::size_t s = sample_offsets.back();
           curves = take(fn, "curve_values", curve_values, {width});
-          if (curves->lead != Shape{static_cast<py::ssize_t>(s)}) {
+          if (curves->lead != Shape{static_cast<Py_ssize_t>(s)}) {
             fail(fn,
                  "curve_values must hold the curves at the " + std::to_string(s) +
                      " bake_sample_times, got leading shape " + shape_str(curves->lead),
@@ -1001,16 +1150,17 @@ PYBIND11_MODULE(_core, m) {
                                 flags_or_null(o.owners.stepped), o.one_owner(opt), curve);
           all.offsets = {0, all.times.size()};
         });
-        const auto s = static_cast<py::ssize_t>(all.times.size());
+        const auto s = static_cast<Py_ssize_t>(all.times.size());
         return BakeOutput{adopt(std::move(all.times), {s}),
                           adopt(std::move(all.values), {s, width}),
                           adopt(std::move(all.constant), {s}), offsets_array(all.offsets)};
       },
-      py::arg("key_times"), py::arg("key_values"), py::arg("representation") = "quaternion",
-      py::arg("order") = "xyz", py::arg("method") = "slerp", py::arg("step") = 1.0,
-      py::arg("start") = py::none(), py::arg("end") = py::none(), py::arg("stepped") = py::none(),
-      py::arg("keep_spins") = true, py::arg("curve_values") = py::none(),
-      py::arg("offsets") = py::none(),
+      nb::arg("key_times").none(), nb::arg("key_values").none(),
+      nb::arg("representation") = "quaternion", nb::arg("order") = "xyz",
+      nb::arg("method") = "slerp", nb::arg("step") = 1.0, nb::arg("start").none() = nb::none(),
+      nb::arg("end").none() = nb::none(), nb::arg("stepped").none() = nb::none(),
+      nb::arg("keep_spins").none() = true, nb::arg("curve_values").none() = nb::none(),
+      nb::arg("offsets").none() = nb::none(),
       "Bakes keys (K,), (K, C) in a representation ('quaternion' [w,x,y,z], 'axis_angle' "
       "[angle,x,y,z], 'fixed' or 'euler' angles in `order`) into samples every `step` over "
       "[start, end] plus every key: returns BakeResult(times (S,), values (S, C), constant (S,) "
@@ -1023,8 +1173,8 @@ PYBIND11_MODULE(_core, m) {
       "samples are rows result.offsets[j]:result.offsets[j+1], exactly its one-owner bake.");
   m.def(
       "bake_sample_times",
-      [](py::handle key_times, double step, py::object start, py::object end, py::object stepped,
-         py::object offsets) -> py::object {
+      [](nb::handle key_times, double step, nb::object start, nb::object end, nb::object stepped,
+         nb::object offsets) -> nb::object {
         const char* fn = "bake_sample_times";
         Arg times = take(fn, "key_times", key_times, {});
         if (times.lead.size() != 1 || times.lead[0] == 0) {
@@ -1035,19 +1185,20 @@ PYBIND11_MODULE(_core, m) {
         opt.step = step;
         const BakeOwnersArg o = bake_owners(fn, times, offsets, start, end, stepped);
         ok::owners::SampleTimes out = owners_sample_times(fn, times, o, opt);
-        const auto s = static_cast<py::ssize_t>(out.times.size());
-        py::array result = adopt(std::move(out.times), {s});
-        if (!o.batched) return std::move(result);
-        return py::cast(SampleTimesOutput{result, offsets_array(out.offsets)});
+        const auto s = static_cast<Py_ssize_t>(out.times.size());
+        nb::object result = adopt(std::move(out.times), {s});
+        if (!o.batched) return result;
+        return nb::cast(SampleTimesOutput{result, offsets_array(out.offsets)}, nb::rv_policy::move);
       },
-      py::arg("key_times"), py::arg("step") = 1.0, py::arg("start") = py::none(),
-      py::arg("end") = py::none(), py::arg("stepped") = py::none(), py::arg("offsets") = py::none(),
+      nb::arg("key_times").none(), nb::arg("step") = 1.0, nb::arg("start").none() = nb::none(),
+      nb::arg("end").none() = nb::none(), nb::arg("stepped").none() = nb::none(),
+      nb::arg("offsets").none() = nb::none(),
       "The sample times bake_rotation uses for these keys and options: an (S,) array, or with "
       "offsets= (as bake_rotation takes it) SampleTimes(times (S,), offsets (O+1,) int64).");
   m.def(
       "evaluate_keyed_curves",
-      [](py::handle co, py::handle handle_left, py::handle handle_right, py::handle interpolation,
-         py::handle offsets, py::handle times, py::handle time_offsets) {
+      [](nb::handle co, nb::handle handle_left, nb::handle handle_right, nb::handle interpolation,
+         nb::handle offsets, nb::handle times, nb::handle time_offsets) {
         const char* fn = "evaluate_keyed_curves";
         const KeyedCurvesArg keyed(fn, co, handle_left, handle_right, interpolation, offsets);
         const ok::KeyedCurves& curves = keyed.curves;
@@ -1062,8 +1213,9 @@ PYBIND11_MODULE(_core, m) {
         run(fn, t.lead, [&] { out = ok::evaluate_keyed_curves(curves, t.data(), per_curve); });
         return adopt(std::move(out), {t.lead[0]});
       },
-      py::arg("co"), py::arg("handle_left"), py::arg("handle_right"), py::arg("interpolation"),
-      py::arg("offsets"), py::arg("times"), py::arg("time_offsets"),
+      nb::arg("co").none(), nb::arg("handle_left").none(), nb::arg("handle_right").none(),
+      nb::arg("interpolation").none(), nb::arg("offsets").none(), nb::arg("times").none(),
+      nb::arg("time_offsets").none(),
       "Keyframed curves evaluated as Blender's FCurve.evaluate does (constant extrapolation; "
       "interpolation 0 constant, 1 linear, 2 bezier, Blender's Keyframe codes): curve c's keys "
       "are rows offsets[c]:offsets[c+1] of co, handle_left, handle_right ((K, 2) (time, value), "
@@ -1072,9 +1224,9 @@ PYBIND11_MODULE(_core, m) {
       "float32 results).");
   m.def(
       "refine_source_samples",
-      [](py::handle co, py::handle handle_left, py::handle handle_right, py::handle interpolation,
-         py::handle offsets, py::handle times, py::handle time_offsets, const std::string& source,
-         const std::string& order, py::handle held, double budget, double min_interval) {
+      [](nb::handle co, nb::handle handle_left, nb::handle handle_right, nb::handle interpolation,
+         nb::handle offsets, nb::handle times, nb::handle time_offsets, const std::string& source,
+         const std::string& order, nb::handle held, double budget, double min_interval) {
         const char* fn = "refine_source_samples";
         const ok::Representation rep = representation_arg(fn, source, "source");
         const ok::AxisOrder o = order_arg(fn, order, "order");
@@ -1090,15 +1242,16 @@ PYBIND11_MODULE(_core, m) {
           out = ok::refine_source_samples(curves, rep, o, t.data(), per_owner, flags_or_null(flags),
                                           budget, min_interval);
         });
-        const auto s = static_cast<py::ssize_t>(out.times.size());
-        const auto owners = static_cast<py::ssize_t>(out.deviation.size());
+        const auto s = static_cast<Py_ssize_t>(out.times.size());
+        const auto owners = static_cast<Py_ssize_t>(out.deviation.size());
         return SourceSamplesOutput{adopt(std::move(out.times), {s}), offsets_array(out.offsets),
                                    adopt(std::move(out.deviation), {owners})};
       },
-      py::arg("co"), py::arg("handle_left"), py::arg("handle_right"), py::arg("interpolation"),
-      py::arg("offsets"), py::arg("times"), py::arg("time_offsets"), py::arg("source"),
-      py::arg("order") = "xyz", py::arg("held") = py::none(), py::kw_only(), py::arg("budget"),
-      py::arg("min_interval"),
+      nb::arg("co").none(), nb::arg("handle_left").none(), nb::arg("handle_right").none(),
+      nb::arg("interpolation").none(), nb::arg("offsets").none(), nb::arg("times").none(),
+      nb::arg("time_offsets").none(), nb::arg("source"), nb::arg("order") = "xyz",
+      nb::arg("held").none() = nb::none(), nb::kw_only(), nb::arg("budget"),
+      nb::arg("min_interval"),
       "The sample times of many owners' keyed rotations refined until the rotation the curves "
       "play (as evaluate_keyed_curves evaluates them; quaternion channels and the axis-angle "
       "axis normalised, angles composed) stays within `budget` radians of the shortest slerp "
@@ -1111,14 +1264,14 @@ PYBIND11_MODULE(_core, m) {
       "intervals not held, above budget only where min_interval could not reach it.");
   m.def(
       "convert_rotation",
-      [](py::handle values, const std::string& source, const std::string& target,
-         const std::string& source_order, const std::string& target_order, py::object offsets) {
+      [](nb::handle values, const std::string& source, const std::string& target,
+         const std::string& source_order, const std::string& target_order, nb::object offsets) {
         const char* fn = "convert_rotation";
         const ok::Representation from = representation_arg(fn, source, "source");
         const ok::Representation to = representation_arg(fn, target, "target");
         const ok::AxisOrder fo = order_arg(fn, source_order, "source_order");
         const ok::AxisOrder to_o = order_arg(fn, target_order, "target_order");
-        Arg v = take(fn, "values", values, {static_cast<py::ssize_t>(ok::channel_count(from))});
+        Arg v = take(fn, "values", values, {static_cast<Py_ssize_t>(ok::channel_count(from))});
         if (v.lead.size() != 1) fail(fn, "values must be a (N, C) sequence", "values");
         const size_t n = count(v.lead);
         std::vector<double> out;
@@ -1129,19 +1282,20 @@ PYBIND11_MODULE(_core, m) {
           run(fn, v.lead,
               [&] { out = ok::convert_rotation_owners(v.data(), off, from, fo, to, to_o); });
         }
-        return adopt(std::move(out), {v.lead[0], static_cast<py::ssize_t>(ok::channel_count(to))});
+        return adopt(std::move(out), {v.lead[0], static_cast<Py_ssize_t>(ok::channel_count(to))});
       },
-      py::arg("values"), py::arg("source"), py::arg("target"), py::arg("source_order") = "xyz",
-      py::arg("target_order") = "xyz", py::arg("offsets") = py::none(),
+      nb::arg("values").none(), nb::arg("source"), nb::arg("target"),
+      nb::arg("source_order") = "xyz", nb::arg("target_order") = "xyz",
+      nb::arg("offsets").none() = nb::none(),
       "Converts an (N, C) sequence between representations ('quaternion', 'axis_angle', "
       "'fixed', 'euler'), same orientations, values continuous along the sequence. offsets "
       "(O+1,): many owners in one call, owner j's rows offsets[j]:offsets[j+1], each continuous "
       "along its own rows, exactly its one-owner call's.");
   m.def(
       "fit_keys",
-      [](py::handle times, py::handle values, const std::string& representation,
-         const std::string& order, double tolerance, py::handle required, py::handle constant,
-         py::handle candidate, double min_spacing, py::object offsets) {
+      [](nb::handle times, nb::handle values, const std::string& representation,
+         const std::string& order, double tolerance, nb::handle required, nb::handle constant,
+         nb::handle candidate, double min_spacing, nb::object offsets) {
         const char* fn = "fit_keys";
         if (!(min_spacing >= 0.0 && min_spacing <= 1e300)) {
           fail(fn, "min_spacing must be a finite time >= 0, got " + std::to_string(min_spacing),
@@ -1152,7 +1306,7 @@ PYBIND11_MODULE(_core, m) {
         opt.order = order_arg(fn, order);
         opt.tolerance = tolerance;
         opt.min_spacing = min_spacing;
-        const auto width = static_cast<py::ssize_t>(ok::channel_count(opt.representation));
+        const auto width = static_cast<Py_ssize_t>(ok::channel_count(opt.representation));
         Arg t = take(fn, "times", times, {});
         Arg v = take(fn, "values", values, {width});
         check_keys(fn, t, v);
@@ -1176,10 +1330,10 @@ PYBIND11_MODULE(_core, m) {
                            flags_or_null(cand), opt);
           all.offsets = {0, all.times.size()};
         });
-        const auto k = static_cast<py::ssize_t>(all.times.size());
-        const auto o = static_cast<py::ssize_t>(off.size() - 1);
-        py::object error = batched ? py::object(adopt(std::move(all.max_errors), {o}))
-                                   : py::object(py::float_(all.max_error));
+        const auto k = static_cast<Py_ssize_t>(all.times.size());
+        const auto o = static_cast<Py_ssize_t>(off.size() - 1);
+        nb::object error =
+            batched ? adopt(std::move(all.max_errors), {o}) : nb::object(nb::float_(all.max_error));
         return FitOutput{adopt(std::move(all.times), {k}),
                          adopt(std::move(all.values), {k, width}),
                          adopt(std::move(all.constant), {k}),
@@ -1188,11 +1342,11 @@ PYBIND11_MODULE(_core, m) {
                          error,
                          offsets_array(all.offsets)};
       },
-      py::arg("times"), py::arg("values"), py::arg("representation") = "quaternion",
-      py::arg("order") = "xyz", py::arg("tolerance") = kDefaultTolerance,
-      py::arg("required") = py::none(), py::arg("constant") = py::none(),
-      py::arg("candidate") = py::none(), py::arg("min_spacing") = 0.0,
-      py::arg("offsets") = py::none(),
+      nb::arg("times").none(), nb::arg("values").none(), nb::arg("representation") = "quaternion",
+      nb::arg("order") = "xyz", nb::arg("tolerance") = kDefaultTolerance,
+      nb::arg("required").none() = nb::none(), nb::arg("constant").none() = nb::none(),
+      nb::arg("candidate").none() = nb::none(), nb::arg("min_spacing") = 0.0,
+      nb::arg("offsets").none() = nb::none(),
       "The fewest Bezier keys reproducing a densely sampled orientation curve (M,), (M, C) "
       "within `tolerance` radians at every time (default 0.5 degree, the add-on's): returns "
       "FitResult(times (N,), values (N, C), "
@@ -1209,8 +1363,8 @@ PYBIND11_MODULE(_core, m) {
       "one-curve fit.");
   m.def(
       "slerp_keys",
-      [](py::handle key_times, py::handle key_quats, py::handle slerp, py::handle keep_sign,
-         double tolerance, double min_spacing, py::object offsets) {
+      [](nb::handle key_times, nb::handle key_quats, nb::handle slerp, nb::handle keep_sign,
+         double tolerance, double min_spacing, nb::object offsets) {
         const char* fn = "slerp_keys";
         Arg t = take(fn, "key_times", key_times, {});
         Arg q = take(fn, "key_quats", key_quats, {4});
@@ -1236,8 +1390,8 @@ PYBIND11_MODULE(_core, m) {
               ok::slerp_keys(t.data(), q.data(), k, flags_or_null(on), flags_or_null(keep), opt);
           r.offsets = {0, r.times.size()};
         });
-        const auto n = static_cast<py::ssize_t>(r.times.size());
-        const auto segments = static_cast<py::ssize_t>(r.segment_error.size());
+        const auto n = static_cast<Py_ssize_t>(r.times.size());
+        const auto segments = static_cast<Py_ssize_t>(r.segment_error.size());
         return SlerpKeysOutput{adopt(std::move(r.times), {n}),
                                adopt(std::move(r.values), {n, 4}),
                                adopt(std::move(r.source), {n}),
@@ -1246,13 +1400,14 @@ PYBIND11_MODULE(_core, m) {
                                adopt(std::move(r.handle_right), {n, 4, 2}),
                                adopt(std::move(r.free_left), {n}),
                                adopt(std::move(r.free_right), {n}),
-                               adopt(std::move(r.flipped), {static_cast<py::ssize_t>(k)}),
+                               adopt(std::move(r.flipped), {static_cast<Py_ssize_t>(k)}),
                                adopt(std::move(r.segment_error), {segments}),
                                offsets_array(r.offsets)};
       },
-      py::arg("key_times"), py::arg("key_quats"), py::arg("slerp") = py::none(),
-      py::arg("keep_sign") = py::none(), py::arg("tolerance") = kDefaultTolerance,
-      py::arg("min_spacing") = 0.0, py::arg("offsets") = py::none(),
+      nb::arg("key_times").none(), nb::arg("key_quats").none(),
+      nb::arg("slerp").none() = nb::none(), nb::arg("keep_sign").none() = nb::none(),
+      nb::arg("tolerance") = kDefaultTolerance, nb::arg("min_spacing") = 0.0,
+      nb::arg("offsets").none() = nb::none(),
       "Bezier keys whose per-channel curves play slerp between (K,) times and (K, 4) [w, x, y, "
       "z] keys of any non-zero length: returns SlerpKeysResult. Keys are sign-aligned in order "
       "(flipped), except across segments flagged keep_sign (K,); segments flagged slerp (K,; "
