@@ -94,8 +94,7 @@ $(PY314_HEADERS)/include/Python.h:
 
 # CMake's headers-only build of the module (CMakeLists.txt's ORIENTKIT_PYTHON_INCLUDE_DIRS, as
 # the cross builds) with the options pip's build gets: Release, no C++ tests, no CPU dispatch,
-# and stripped as pybind11_add_module strips a Release module (no link-time optimization: that
-# pybind11 adds for the others only).
+# and stripped as nanobind_add_module strips a Release module.
 # In $(BUILD)/wheel-cp314 (kept: incremental); auditwheel checks and names it as the others.
 $(WHEEL_314): $(WHEEL_SOURCES) tools/cross/make_wheel.py $(PY314_HEADERS)/include/Python.h | venv deps
 	rm -rf $(WHEELS)/raw-cp314 $(WHEELS)/orientkit_native-*-cp314-*.whl

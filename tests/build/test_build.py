@@ -1,7 +1,7 @@
 """What ships: the orientkit_native wheels in $ORIENTKIT_WHEELS (tools/wheels.mk) and the module of
 the development build in $ORIENTKIT_DEV_MODULE_DIR.
 
-- Release builds define NDEBUG: no module calls glibc's `__assert_fail`, so no Eigen or pybind11
+- Release builds define NDEBUG: no module calls glibc's `__assert_fail`, so no Eigen or nanobind
   assert can abort the Blender that loaded it instead of raising ValueError.
 - The wheels load on every Linux that Blender's own builds support: `auditwheel show` places them
   in manylinux_2_28 or older, and, read independently from their ELF files, they need glibc 2.28

@@ -86,7 +86,7 @@ def test_macos_module(tmp_path, python, platform):
     )
     binds = macho_binds(path)
     python_api = [s for s in undefined if re.match(r"__?Py", s)]
-    assert len(python_api) > 100  # pybind11 uses over a hundred of them
+    assert len(python_api) > 100  # nanobind uses over a hundred of them
     for symbol in python_api:
         assert binds.get(symbol) == {"flat-namespace"}, (symbol, binds.get(symbol))
     others = [s for s in undefined if s not in python_api]
