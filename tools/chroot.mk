@@ -10,6 +10,8 @@
 #                    test-ui) in its Blender in a window on Xvfb
 #   test-python-sid  the Python API tests (tests/python) against the cp314 wheel, installed with
 #                    pip into a venv of sid's CPython 3.14 (sid's numpy, scipy as the oracle)
+#   test-python-abi3-sid  tests/python in sid's CPython 3.14 against the cp313 wheel's module
+#                    unchanged (built for the stable ABI of 3.12: abi3)
 #   test-chroots     those of them that pass today (part of `make test`): test-blender-S,
 #                    test-ui-S, test-python-sid
 #   test-chroots-pending   the rest, each failing for a known reason that is not this file's
@@ -40,7 +42,7 @@ chroot_user_env = BLENDER_USER_RESOURCES=/src/build/blender-user/$(1) \
   BLENDER_USER_DATAFILES=/src/build/blender-user/$(1)/datafiles \
   BLENDER_USER_EXTENSIONS=/src/build/blender-user/$(1)/extensions
 
-.PHONY: test-chroots test-chroots-pending test-python-sid probe-abi3 \
+.PHONY: test-chroots test-chroots-pending test-python-sid test-python-abi3-sid probe-abi3 \
   $(foreach s,$(CHROOT_SUITES),chroot-root-$(s) test-blender-$(s) test-ui-$(s) probe-abi3-$(s))
 
 define chroot_suite
@@ -85,6 +87,20 @@ test-python-sid: $(WHEEL_314)
 	    assert \"-packages\" in ok.__file__, ok.__file__; \
 	    print(\"installed\", ok.__version__, \"for Python\", sys.version.split()[0], \"at\", ok.__file__)"; \
 	  cd /src && $(PY314_CHROOT_VENV)/bin/python -m pytest tests/python -q -p no:cacheprovider'
+
+# The cp313 wheel's module is built for CPython 3.12's stable ABI (`_core.abi3.so`,
+# CMakeLists.txt's STABLE_ABI): the same binary, unpacked (pip takes a cp313 wheel for 3.13
+# only), answers tests/python in sid's CPython 3.14.
+ABI3_CHROOT_DIR := /src/build/abi3-cp313-on-sid
+test-python-abi3-sid: $(WHEEL_313)
+	rm -rf $(BUILD)/abi3-cp313-on-sid
+	$(VPY) -c "import sys, zipfile; zipfile.ZipFile(sys.argv[1]).extractall(sys.argv[2])" \
+	  $(WHEEL_313) $(BUILD)/abi3-cp313-on-sid
+	tools/chroot/run.sh $(call chroot_root,sid) . $(BUILD) sh -ec '\
+	  cd / && PYTHONPATH=$(ABI3_CHROOT_DIR) python3 -c "import orientkit_native as ok, sys; \
+	    assert ok._core.__file__.endswith(\".abi3.so\"), ok._core.__file__; \
+	    print(\"the cp313 wheel module\", ok._core.__file__, \"in Python\", sys.version.split()[0])"; \
+	  cd /src && PYTHONPATH=$(ABI3_CHROOT_DIR) python3 -m pytest tests/python -q -p no:cacheprovider'
 
 test-chroots: test-blender-trixie test-blender-sid test-ui-trixie test-ui-sid test-python-sid
 
