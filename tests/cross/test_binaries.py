@@ -86,9 +86,12 @@ def test_macos_module(tmp_path, python, platform):
     )
     binds = macho_binds(path)
     python_api = [s for s in undefined if re.match(r"__?Py", s)]
-    assert len(python_api) > 100  # nanobind uses over a hundred of them
-    for symbol in python_api:
-        assert binds.get(symbol) == {"flat-namespace"}, (symbol, binds.get(symbol))
+    # An undefined symbol without a bind is one no code the linker kept refers to (dyld never
+    # looks it up): nanobind's enum support, stripped as dead code, leaves _PyBaseObject_Type so.
+    bound = [s for s in python_api if s in binds]
+    assert len(bound) > 100  # nanobind uses over a hundred of them
+    for symbol in bound:
+        assert binds[symbol] == {"flat-namespace"}, (symbol, binds[symbol])
     others = [s for s in undefined if s not in python_api]
     assert others
     for symbol in others:
