@@ -121,6 +121,23 @@ class NdArray {
     return a;
   }
 
+  /// `obj` itself when it is already a C-contiguous numpy array of T (no Python call: the
+  /// common case of the add-on's calls); else empty (false), with no Python error set.
+  static NdArray exact(nb::handle obj) {
+    NdArray a;
+    if (!nb::isinstance(obj, numpy->ndarray)) return a;
+    nb::ndarray<nb::ro, T, nb::c_contig, nb::device::cpu> view;
+    if (!nb::try_cast(obj, view, false)) {
+      PyErr_Clear();
+      return a;
+    }
+    a.obj_ = nb::borrow(obj);
+    a.data_ = const_cast<T*>(view.data());
+    a.shape_.resize(view.ndim());
+    for (size_t k = 0; k < view.ndim(); ++k) a.shape_[k] = static_cast<Py_ssize_t>(view.shape(k));
+    return a;
+  }
+
   explicit operator bool() const { return obj_.is_valid(); }
   operator nb::object() const { return obj_; }
   const nb::object& object() const { return obj_; }
@@ -206,6 +223,7 @@ bool is_real(const AnyArray& a) {
 
 /// `obj` as a C-contiguous float64 array, if it holds real numbers.
 Array numbers(const char* fn, const char* name, nb::handle obj) {
+  if (Array arr = Array::exact(obj)) return arr;
   const AnyArray a = AnyArray::ensure(obj);  // its own dtype; empty if unreadable
   if (a && is_real(a)) {
     Array arr = Array::ensure(a.obj);  // a real dtype always casts to float64
