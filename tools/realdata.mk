@@ -42,8 +42,9 @@ realdata-docs:
 # The real-capture workflow of tests/realdata/asan_workflow.py in the bpy 5.0 module, with the
 # add-on's native module built under AddressSanitizer (Blender itself is not instrumented: the
 # ASan runtime is preloaded, leak checks are off). The legacy zip is unpacked and its compiled
-# module replaced by the ASan build for the same CPython (3.11). g++ 12 warns maybe-uninitialized
-# inside pybind11 only when ASan instruments it (the module builds with -Werror).
+# module replaced by the ASan build for the same CPython (3.11). g++ 12's maybe-uninitialized
+# warnings are off: ASan's instrumentation gives false ones in binding templates (the module
+# builds with -Werror).
 ASAN_PY_BUILD := $(BUILD)/asan-python
 ASAN_ADDON    := $(BUILD)/asan-addon
 ASAN_BLENDER_OPTS := halt_on_error=1:abort_on_error=1:detect_leaks=0:detect_stack_use_after_return=1

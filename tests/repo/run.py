@@ -1,7 +1,7 @@
 """The extension repository a user adds by URL: install from it, then receive the next version.
 
     <bpy 5.3 venv>/bin/python tests/repo/run.py --dist build/dist --work build/repo \
-        --sdist-python <a Python with scikit-build-core and pybind11>
+        --sdist-python <a Python with scikit-build-core and nanobind>
 
 What a release publishes, rebuilt here from this tree:
 - version V is build/dist/orientkit-V.zip (`make package`);
