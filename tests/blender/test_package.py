@@ -96,7 +96,7 @@ class TestZips(unittest.TestCase):
                     self.assertEqual(shipped, (suite.ROOT / name).read_bytes(), (path.name, name))
         self.assertIn(b"GNU GENERAL PUBLIC LICENSE", (suite.ROOT / "LICENSE").read_bytes())
         notices = (suite.ROOT / "THIRD_PARTY_NOTICES.md").read_text(encoding="utf-8")
-        for licence in ("Mozilla Public License", "pybind11", "LLVM Exceptions"):
+        for licence in ("Mozilla Public License", "nanobind", "robin-map", "LLVM Exceptions"):
             self.assertIn(licence, notices)
 
     def test_manifest_contract(self):
