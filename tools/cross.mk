@@ -6,6 +6,9 @@
 #               .venv) is the C++ compiler of every target (tools/cross/toolchain.cmake). Each
 #               module becomes a wheel in build/cross/wheels (win_amd64, macosx_11_0_arm64,
 #               macosx_10_15_x86_64), which tools/package.py puts into per-platform zips.
+#               Every one is a version-specific module (cp311-cp311, cp313-cp313; no abi3): the
+#               Windows Blenders 4.2-5.0 run CPython 3.11, 5.1+ 3.13, and a Windows abi3 module
+#               would link python3.dll's import library instead of python3XX's.
 #   test-cross  Windows: the C++ unit tests under wine, and tests/python's API tests that need no
 #               scipy (test_errors.py) in the embeddable CPython 3.11 and 3.13 under wine, with
 #               the wheel, numpy's win_amd64 wheel and pytest unpacked beside it (scipy's Windows
