@@ -379,11 +379,27 @@ auto parsed(const char* fn, Parse&& parse) {
   }
 }
 
-ok::AxisOrder order_arg(const char* fn, const std::string& s, const char* argument = "order") {
+/// A name argument (an order, a kind, a method, a representation) is a str: anything else (bytes
+/// too) raises TypeError naming the function and the argument.
+std::string name_text(const char* fn, const char* argument, nb::handle obj) {
+  if (!PyUnicode_Check(obj.ptr())) {
+    throw nb::type_error((std::string(fn) + ": " + argument + " must be a str, got " +
+                          nb::cast<std::string>(obj.type().attr("__name__")))
+                             .c_str());
+  }
+  Py_ssize_t size = 0;
+  const char* text = PyUnicode_AsUTF8AndSize(obj.ptr(), &size);
+  if (text == nullptr) throw nb::python_error();
+  return std::string(text, static_cast<size_t>(size));
+}
+
+ok::AxisOrder order_arg(const char* fn, nb::handle obj, const char* argument = "order") {
+  const std::string s = name_text(fn, argument, obj);
   return parsed(fn, [&] { return ok::parse_axis_order(s, argument); });
 }
 
-ok::AngleKind kind_arg(const char* fn, const std::string& s) {
+ok::AngleKind kind_arg(const char* fn, nb::handle obj) {
+  const std::string s = name_text(fn, "kind", obj);
   return parsed(fn, [&] { return ok::parse_angle_kind(s, "kind"); });
 }
 
@@ -443,20 +459,24 @@ void check_samples(const char* fn, const Arg& samples) {
   }
 }
 
-ok::Representation representation_arg(const char* fn, const std::string& s,
+ok::Representation representation_arg(const char* fn, nb::handle obj,
                                       const char* argument = "representation") {
+  const std::string s = name_text(fn, argument, obj);
   return parsed(fn, [&] { return ok::parse_representation(s, argument); });
 }
 
-ok::BakeMethod bake_method_arg(const char* fn, const std::string& s) {
+ok::BakeMethod bake_method_arg(const char* fn, nb::handle obj) {
+  const std::string s = name_text(fn, "method", obj);
   return parsed(fn, [&] { return ok::parse_bake_method(s); });
 }
 
-ok::InterpolationMethod interpolation_method_arg(const char* fn, const std::string& s) {
+ok::InterpolationMethod interpolation_method_arg(const char* fn, nb::handle obj) {
+  const std::string s = name_text(fn, "method", obj);
   return parsed(fn, [&] { return ok::parse_interpolation_method(s); });
 }
 
-ok::OrthoMethod ortho_method_arg(const char* fn, const std::string& s) {
+ok::OrthoMethod ortho_method_arg(const char* fn, nb::handle obj) {
+  const std::string s = name_text(fn, "method", obj);
   return parsed(fn, [&] { return ok::parse_ortho_method(s); });
 }
 
@@ -889,7 +909,7 @@ NB_MODULE(_core, m) {
       nb::arg("q").none(), "(..., 3, 3) rotation matrices of (..., 4) quaternions.");
   m.def(
       "quat_from_angles",
-      [](nb::handle angles, const std::string& order, const std::string& kind) {
+      [](nb::handle angles, nb::handle order, nb::handle kind) {
         const char* fn = "quat_from_angles";
         const ok::AxisOrder o = order_arg(fn, order);
         const ok::AngleKind k = kind_arg(fn, kind);
@@ -900,12 +920,12 @@ NB_MODULE(_core, m) {
         run(fn, a.lead, [&] { ok::batch::quat_from_angles(a.data(), o, k, p, n); });
         return out;
       },
-      nb::arg("angles").none(), nb::arg("order") = "xyz", nb::arg("kind") = "fixed",
+      nb::arg("angles").none(), nb::arg("order").none() = "xyz", nb::arg("kind").none() = "fixed",
       "Quaternions of (..., 3) angles. kind='fixed': R = R_o3(a3) R_o2(a2) R_o1(a1); "
       "kind='euler': R = R_o1(a1) R_o2(a2) R_o3(a3).");
   m.def(
       "angles_from_quat",
-      [](nb::handle q, const std::string& order, const std::string& kind) {
+      [](nb::handle q, nb::handle order, nb::handle kind) {
         const char* fn = "angles_from_quat";
         const ok::AxisOrder o = order_arg(fn, order);
         const ok::AngleKind k = kind_arg(fn, kind);
@@ -916,7 +936,7 @@ NB_MODULE(_core, m) {
         run(fn, a.lead, [&] { ok::batch::angles_from_quat(a.data(), o, k, p, n); });
         return out;
       },
-      nb::arg("q").none(), nb::arg("order") = "xyz", nb::arg("kind") = "fixed",
+      nb::arg("q").none(), nb::arg("order").none() = "xyz", nb::arg("kind").none() = "fixed",
       "(..., 3) angles of quaternions: Tait-Bryan middle angle in [-pi/2, pi/2], proper-Euler "
       "middle angle in [0, pi], outer angles in (-pi, pi]; third angle 0 at gimbal lock.");
   m.def(
@@ -1004,8 +1024,7 @@ NB_MODULE(_core, m) {
       nb::arg("q").none(), "Flips signs along an (N, 4) sequence so consecutive dots are >= 0.");
   m.def(
       "interpolate",
-      [](nb::handle key_times, nb::handle key_quats, nb::handle sample_times,
-         const std::string& method) {
+      [](nb::handle key_times, nb::handle key_quats, nb::handle sample_times, nb::handle method) {
         const char* fn = "interpolate";
         const ok::InterpolationMethod meth = interpolation_method_arg(fn, method);
         Arg times = take(fn, "key_times", key_times, {});
@@ -1016,7 +1035,7 @@ NB_MODULE(_core, m) {
         return interpolate_quats(fn, keys, times, samples, meth);
       },
       nb::arg("key_times").none(), nb::arg("key_quats").none(), nb::arg("sample_times").none(),
-      nb::arg("method") = "slerp",
+      nb::arg("method").none() = "slerp",
       "Piecewise interpolation (K,), (K, 4), (S,) -> (S, 4): 'slerp', 'squad' (C1, passes "
       "through the keys) or 'nlerp'; samples outside the keys hold the first/last key.");
   m.def(
@@ -1072,7 +1091,7 @@ NB_MODULE(_core, m) {
       "Axis-angle interpolation of textbook Fig. 2.22 -> (axes (S, 3), angles (S,)).");
   m.def(
       "orthonormalize",
-      [](nb::handle mat, const std::string& method) {
+      [](nb::handle mat, nb::handle method) {
         const char* fn = "orthonormalize";
         const ok::OrthoMethod meth = ortho_method_arg(fn, method);
         Arg a = take(fn, "m", mat, {3, 3});
@@ -1082,13 +1101,12 @@ NB_MODULE(_core, m) {
         run(fn, a.lead, [&] { ok::batch::orthonormalize(a.data(), meth, p, n); });
         return out;
       },
-      nb::arg("m").none(), nb::arg("method") = "nearest",
+      nb::arg("m").none(), nb::arg("method").none() = "nearest",
       "Repairs (..., 3, 3) matrices: 'cross' is textbook Fig. 2.14 on the columns (column 0 "
       "keeps its direction); 'nearest' is the closest rotation in the Frobenius norm.");
   m.def(
       "orthonormalize_scaled",
-      [](nb::handle mat, const std::string& method, nb::handle keep_scale_,
-         nb::object scale_tolerance) {
+      [](nb::handle mat, nb::handle method, nb::handle keep_scale_, nb::object scale_tolerance) {
         const char* fn = "orthonormalize_scaled";
         const bool keep_scale = flag(fn, "keep_scale", keep_scale_);
         const ok::OrthoMethod meth = ortho_method_arg(fn, method);
@@ -1112,8 +1130,8 @@ NB_MODULE(_core, m) {
         });
         return OrthonormalizeOutput{out, before, after, reset};
       },
-      nb::arg("m").none(), nb::arg("method") = "nearest", nb::arg("keep_scale").none() = true,
-      nb::arg("scale_tolerance").none() = nb::none(),
+      nb::arg("m").none(), nb::arg("method").none() = "nearest",
+      nb::arg("keep_scale").none() = true, nb::arg("scale_tolerance").none() = nb::none(),
       "Repairs the rotation part of (..., 3, 3) scaled matrices (rotation times column scale) "
       "with orthonormalize(method) -> OrthonormalizeResult(matrices (..., 3, 3), error_before "
       "(...), error_after (...), columns_reset (...) int32). Column lengths are the scale, all "
@@ -1126,10 +1144,9 @@ NB_MODULE(_core, m) {
 
   m.def(
       "bake_rotation",
-      [](nb::handle key_times, nb::handle key_values, const std::string& representation,
-         const std::string& order, const std::string& method, double step, nb::object start,
-         nb::object end, nb::object stepped, nb::handle keep_spins, nb::object curve_values,
-         nb::object offsets) {
+      [](nb::handle key_times, nb::handle key_values, nb::handle representation, nb::handle order,
+         nb::handle method, double step, nb::object start, nb::object end, nb::object stepped,
+         nb::handle keep_spins, nb::object curve_values, nb::object offsets) {
         const char* fn = "bake_rotation";
         ok::BakeOptions opt;
         opt.representation = representation_arg(fn, representation);
@@ -1174,11 +1191,11 @@ NB_MODULE(_core, m) {
                           adopt(std::move(all.constant), {s}), offsets_array(all.offsets)};
       },
       nb::arg("key_times").none(), nb::arg("key_values").none(),
-      nb::arg("representation") = "quaternion", nb::arg("order") = "xyz",
-      nb::arg("method") = "slerp", nb::arg("step") = 1.0, nb::arg("start").none() = nb::none(),
-      nb::arg("end").none() = nb::none(), nb::arg("stepped").none() = nb::none(),
-      nb::arg("keep_spins").none() = true, nb::arg("curve_values").none() = nb::none(),
-      nb::arg("offsets").none() = nb::none(),
+      nb::arg("representation").none() = "quaternion", nb::arg("order").none() = "xyz",
+      nb::arg("method").none() = "slerp", nb::arg("step") = 1.0,
+      nb::arg("start").none() = nb::none(), nb::arg("end").none() = nb::none(),
+      nb::arg("stepped").none() = nb::none(), nb::arg("keep_spins").none() = true,
+      nb::arg("curve_values").none() = nb::none(), nb::arg("offsets").none() = nb::none(),
       "Bakes keys (K,), (K, C) in a representation ('quaternion' [w,x,y,z], 'axis_angle' "
       "[angle,x,y,z], 'fixed' or 'euler' angles in `order`) into samples every `step` over "
       "[start, end] plus every key: returns BakeResult(times (S,), values (S, C), constant (S,) "
@@ -1243,8 +1260,8 @@ NB_MODULE(_core, m) {
   m.def(
       "refine_source_samples",
       [](nb::handle co, nb::handle handle_left, nb::handle handle_right, nb::handle interpolation,
-         nb::handle offsets, nb::handle times, nb::handle time_offsets, const std::string& source,
-         const std::string& order, nb::handle held, double budget, double min_interval) {
+         nb::handle offsets, nb::handle times, nb::handle time_offsets, nb::handle source,
+         nb::handle order, nb::handle held, double budget, double min_interval) {
         const char* fn = "refine_source_samples";
         const ok::Representation rep = representation_arg(fn, source, "source");
         const ok::AxisOrder o = order_arg(fn, order, "order");
@@ -1267,7 +1284,7 @@ NB_MODULE(_core, m) {
       },
       nb::arg("co").none(), nb::arg("handle_left").none(), nb::arg("handle_right").none(),
       nb::arg("interpolation").none(), nb::arg("offsets").none(), nb::arg("times").none(),
-      nb::arg("time_offsets").none(), nb::arg("source"), nb::arg("order") = "xyz",
+      nb::arg("time_offsets").none(), nb::arg("source").none(), nb::arg("order").none() = "xyz",
       nb::arg("held").none() = nb::none(), nb::kw_only(), nb::arg("budget"),
       nb::arg("min_interval"),
       "The sample times of many owners' keyed rotations refined until the rotation the curves "
@@ -1282,8 +1299,8 @@ NB_MODULE(_core, m) {
       "intervals not held, above budget only where min_interval could not reach it.");
   m.def(
       "convert_rotation",
-      [](nb::handle values, const std::string& source, const std::string& target,
-         const std::string& source_order, const std::string& target_order, nb::object offsets) {
+      [](nb::handle values, nb::handle source, nb::handle target, nb::handle source_order,
+         nb::handle target_order, nb::object offsets) {
         const char* fn = "convert_rotation";
         const ok::Representation from = representation_arg(fn, source, "source");
         const ok::Representation to = representation_arg(fn, target, "target");
@@ -1302,8 +1319,8 @@ NB_MODULE(_core, m) {
         }
         return adopt(std::move(out), {v.lead[0], static_cast<Py_ssize_t>(ok::channel_count(to))});
       },
-      nb::arg("values").none(), nb::arg("source"), nb::arg("target"),
-      nb::arg("source_order") = "xyz", nb::arg("target_order") = "xyz",
+      nb::arg("values").none(), nb::arg("source").none(), nb::arg("target").none(),
+      nb::arg("source_order").none() = "xyz", nb::arg("target_order").none() = "xyz",
       nb::arg("offsets").none() = nb::none(),
       "Converts an (N, C) sequence between representations ('quaternion', 'axis_angle', "
       "'fixed', 'euler'), same orientations, values continuous along the sequence. offsets "
@@ -1311,9 +1328,9 @@ NB_MODULE(_core, m) {
       "along its own rows, exactly its one-owner call's.");
   m.def(
       "fit_keys",
-      [](nb::handle times, nb::handle values, const std::string& representation,
-         const std::string& order, double tolerance, nb::handle required, nb::handle constant,
-         nb::handle candidate, double min_spacing, nb::object offsets) {
+      [](nb::handle times, nb::handle values, nb::handle representation, nb::handle order,
+         double tolerance, nb::handle required, nb::handle constant, nb::handle candidate,
+         double min_spacing, nb::object offsets) {
         const char* fn = "fit_keys";
         if (!(min_spacing >= 0.0 && min_spacing <= 1e300)) {
           fail(fn, "min_spacing must be a finite time >= 0, got " + std::to_string(min_spacing),
@@ -1360,11 +1377,11 @@ NB_MODULE(_core, m) {
                          error,
                          offsets_array(all.offsets)};
       },
-      nb::arg("times").none(), nb::arg("values").none(), nb::arg("representation") = "quaternion",
-      nb::arg("order") = "xyz", nb::arg("tolerance") = kDefaultTolerance,
-      nb::arg("required").none() = nb::none(), nb::arg("constant").none() = nb::none(),
-      nb::arg("candidate").none() = nb::none(), nb::arg("min_spacing") = 0.0,
-      nb::arg("offsets").none() = nb::none(),
+      nb::arg("times").none(), nb::arg("values").none(),
+      nb::arg("representation").none() = "quaternion", nb::arg("order").none() = "xyz",
+      nb::arg("tolerance") = kDefaultTolerance, nb::arg("required").none() = nb::none(),
+      nb::arg("constant").none() = nb::none(), nb::arg("candidate").none() = nb::none(),
+      nb::arg("min_spacing") = 0.0, nb::arg("offsets").none() = nb::none(),
       "The fewest Bezier keys reproducing a densely sampled orientation curve (M,), (M, C) "
       "within `tolerance` radians at every time (default 0.5 degree, the add-on's): returns "
       "FitResult(times (N,), values (N, C), "

@@ -314,6 +314,101 @@ def test_invalid_kind(kind):
         ok.angles_from_quat(quats(), "xyz", kind)
 
 
+# Every name argument (an order, a kind, a method, a representation) with a valid value, as
+# (function, argument, call taking that argument's value).
+NAME_ARGUMENTS = [
+    ("quat_from_angles", "order", lambda v: ok.quat_from_angles(vecs(), order=v)),
+    ("quat_from_angles", "kind", lambda v: ok.quat_from_angles(vecs(), kind=v)),
+    ("angles_from_quat", "order", lambda v: ok.angles_from_quat(quats(), order=v)),
+    ("angles_from_quat", "kind", lambda v: ok.angles_from_quat(quats(), kind=v)),
+    ("interpolate", "method", lambda v: ok.interpolate(times(), quats(), scalars(), method=v)),
+    ("orthonormalize", "method", lambda v: ok.orthonormalize(mats(), method=v)),
+    ("orthonormalize_scaled", "method", lambda v: ok.orthonormalize_scaled(mats(), method=v)),
+    *(
+        ("bake_rotation", arg, lambda v, a=arg: ok.bake_rotation(times(), quats(), **{a: v}))
+        for arg in ("representation", "order", "method")
+    ),
+    *(
+        (
+            "convert_rotation",
+            arg,
+            lambda v, a=arg: ok.convert_rotation(
+                quats(), **{"source": "quaternion", "target": "euler", a: v}
+            ),
+        )
+        for arg in ("source", "target", "source_order", "target_order")
+    ),
+    *(
+        (
+            "refine_source_samples",
+            arg,
+            # One owner: three curves of one key each, sampled at time 0.
+            lambda v, a=arg: ok.refine_source_samples(
+                [[0.0, 0.5]] * 3,
+                [[-1.0, 0.5]] * 3,
+                [[1.0, 0.5]] * 3,
+                [1] * 3,
+                [0, 1, 2, 3],
+                [0.0],
+                [0, 1],
+                **{"source": "euler", a: v},
+                budget=0.01,
+                min_interval=0.01,
+            ),
+        )
+        for arg in ("source", "order")
+    ),
+    *(
+        ("fit_keys", arg, lambda v, a=arg: ok.fit_keys(times(), quats(), **{a: v}))
+        for arg in ("representation", "order")
+    ),
+]
+VALID_NAMES = {
+    "order": "xyz",
+    "kind": "fixed",
+    "method": "nearest",
+    "representation": "quaternion",
+    "source": "quaternion",
+    "target": "euler",
+    "source_order": "xyz",
+    "target_order": "zyx",
+}
+
+
+@pytest.mark.parametrize(
+    ("name", "arg", "call"), NAME_ARGUMENTS, ids=[f"{n}-{a}" for n, a, _ in NAME_ARGUMENTS]
+)
+@pytest.mark.parametrize("bad", [b"xyz", b"quaternion", None, 1, ["x", "y", "z"]])
+def test_name_arguments_must_be_str(name, arg, call, bad):
+    # The names are str (DESIGN's API table): bytes are refused as any other type is, with a
+    # TypeError naming the function, the argument and the type given.
+    with pytest.raises(
+        TypeError, match=rf"^{name}: {arg} must be a str, got {type(bad).__name__}$"
+    ):
+        call(bad)
+
+
+@pytest.mark.parametrize(
+    ("name", "arg", "call"), NAME_ARGUMENTS, ids=[f"{n}-{a}" for n, a, _ in NAME_ARGUMENTS]
+)
+def test_name_arguments_take_str_and_its_subclasses(name, arg, call):
+    valid = VALID_NAMES[arg]
+    if name == "interpolate":
+        valid = "slerp"
+    elif name == "bake_rotation" and arg == "method":
+        valid = "slerp"
+    elif name == "refine_source_samples" and arg == "source":
+        valid = "euler"
+    np.testing.assert_equal(fields(call(np.str_(valid))), fields(call(valid)))
+
+
+def fields(result):
+    """An array, or a named result's public fields."""
+    if isinstance(result, np.ndarray):
+        return result
+    return {f: getattr(result, f) for f in dir(result) if not f.startswith("_")}
+
+
 KEYED = [
     ("interpolate", lambda kt, n: ok.interpolate(kt, quats()[:n], [0.5], "slerp")),
     ("interpolate", lambda kt, n: ok.interpolate(kt, quats()[:n], [0.5], "squad")),
