@@ -115,7 +115,14 @@ def test_one_wheel_per_blender_python(shipped):
         with zipfile.ZipFile(wheel) as archive:
             names = set(archive.namelist())
         python = f"{tag[2]}{tag[3:]}"
-        assert f"orientkit_native/_core.cpython-{python}-x86_64-linux-gnu.so" in names
+        # pip's build on CPython 3.12+ (cp313) is the stable-ABI module; the cp311 build and the
+        # headers-only cp314 build are version-specific (CMakeLists.txt, tools/wheels.mk).
+        module = (
+            "_core.abi3.so" if tag == "cp313" else f"_core.cpython-{python}-x86_64-linux-gnu.so"
+        )
+        assert [n for n in names if n.startswith("orientkit_native/_core")] == [
+            f"orientkit_native/{module}"
+        ]
         for typed in ("__init__.py", "__init__.pyi", "py.typed"):
             assert f"orientkit_native/{typed}" in names
 
