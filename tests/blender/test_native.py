@@ -19,7 +19,11 @@ class TestNativeModule(unittest.TestCase):
         # Only the compiled module of this Python is there: Blender picked the matching wheel.
         python = f"{sys.version_info[0]}{sys.version_info[1]}"
         compiled = sorted(n for n in os.listdir(here) if n.startswith("_core"))
-        self.assertEqual(compiled, [f"_core.cpython-{python}-x86_64-linux-gnu.so"])
+        # The cp313 wheel's module is the stable-ABI one; cp311's and cp314's are version-specific.
+        expected = (
+            "_core.abi3.so" if python == "313" else f"_core.cpython-{python}-x86_64-linux-gnu.so"
+        )
+        self.assertEqual(compiled, [expected])
         if suite.INSTALLED.method == "legacy":
             # Imported from the add-on's own directory, not from a build tree on sys.path.
             package_dir = os.path.dirname(suite.addon_module().__file__)
