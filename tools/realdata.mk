@@ -42,8 +42,9 @@ realdata-docs:
 # The real-capture workflow of tests/realdata/asan_workflow.py in the bpy 5.0 module, with the
 # add-on's native module built under AddressSanitizer (Blender itself is not instrumented: the
 # ASan runtime is preloaded, leak checks are off). The legacy zip is unpacked and its compiled
-# module replaced by the ASan build for the same CPython (3.11). g++ 12 warns maybe-uninitialized
-# inside pybind11 only when ASan instruments it (the module builds with -Werror).
+# module replaced by the ASan build for the same CPython (3.11). g++ 12's maybe-uninitialized
+# warnings are off: ASan's instrumentation gives false ones in binding templates (the module
+# builds with -Werror).
 ASAN_PY_BUILD := $(BUILD)/asan-python
 ASAN_ADDON    := $(BUILD)/asan-addon
 ASAN_BLENDER_OPTS := halt_on_error=1:abort_on_error=1:detect_leaks=0:detect_stack_use_after_return=1
@@ -54,7 +55,7 @@ $(ASAN_PY_BUILD)/CMakeCache.txt: | deps venv
 	cmake -S . -B $(ASAN_PY_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DORIENTKIT_BUILD_TESTS=OFF \
 	  -DCMAKE_CXX_FLAGS="-fsanitize=address -fno-omit-frame-pointer -Wno-maybe-uninitialized" \
 	  -DCMAKE_MODULE_LINKER_FLAGS="-fsanitize=address" \
-	  -DPython_EXECUTABLE=$(abspath $(VPY)) -Dpybind11_DIR="$$($(VPY) -m pybind11 --cmakedir)"
+	  -DPython_EXECUTABLE=$(abspath $(VPY)) -Dnanobind_DIR="$$($(VPY) -m nanobind --cmake_dir)"
 
 test-sanitize-blender: realdata-fetch package $(BPY_VENV)/.installed $(ASAN_PY_BUILD)/CMakeCache.txt
 	cmake --build $(ASAN_PY_BUILD) -j $(JOBS) --target orientkit_native

@@ -94,8 +94,7 @@ $(PY314_HEADERS)/include/Python.h:
 
 # CMake's headers-only build of the module (CMakeLists.txt's ORIENTKIT_PYTHON_INCLUDE_DIRS, as
 # the cross builds) with the options pip's build gets: Release, no C++ tests, no CPU dispatch,
-# and stripped as pybind11_add_module strips a Release module (no link-time optimization: that
-# pybind11 adds for the others only).
+# and stripped as nanobind_add_module strips a Release module.
 # In $(BUILD)/wheel-cp314 (kept: incremental); auditwheel checks and names it as the others.
 $(WHEEL_314): $(WHEEL_SOURCES) tools/cross/make_wheel.py $(PY314_HEADERS)/include/Python.h | venv deps
 	rm -rf $(WHEELS)/raw-cp314 $(WHEELS)/orientkit_native-*-cp314-*.whl
@@ -103,7 +102,7 @@ $(WHEEL_314): $(WHEEL_SOURCES) tools/cross/make_wheel.py $(PY314_HEADERS)/includ
 	cmake -S . -B $(BUILD)/wheel-cp314 -DCMAKE_BUILD_TYPE=Release \
 	  -DCMAKE_CXX_COMPILER=$(abspath tools/zig/c++) -DCMAKE_AR=$(abspath tools/zig/ar) \
 	  -DCMAKE_RANLIB=$(abspath tools/zig/ranlib) \
-	  -Dpybind11_DIR="$$($(VPY) -m pybind11 --cmakedir)" \
+	  -Dnanobind_DIR="$$($(VPY) -m nanobind --cmake_dir)" \
 	  -DORIENTKIT_PYTHON_INCLUDE_DIRS=$(PY314_HEADERS)/include \
 	  -DORIENTKIT_PYTHON_EXT_SUFFIX=.cpython-314-x86_64-linux-gnu.so \
 	  -DORIENTKIT_BUILD_TESTS=OFF -DORIENTKIT_CPU_DISPATCH=OFF -DCMAKE_MODULE_LINKER_FLAGS=-s
