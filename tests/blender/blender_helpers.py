@@ -169,6 +169,18 @@ def fcurve_keys(fcurve):
     return frames, values, [p.interpolation for p in points]
 
 
+def shift_keys(fcurve, frames):
+    """Move every key of `fcurve` (co and both handles) by `frames`, as a Graph Editor G-drag of
+    all its keys writes them."""
+    points = fcurve.keyframe_points
+    for name in ("co", "handle_left", "handle_right"):
+        buffer = np.empty(2 * len(points), dtype=np.float32)
+        points.foreach_get(name, buffer)
+        buffer[0::2] += frames
+        points.foreach_set(name, buffer)
+    fcurve.update()
+
+
 def action_fcurves(action):
     """Every F-curve of an action, of every slot (Blender 4.4+) or action.fcurves (before)."""
     if "layers" in action.bl_rna.properties and "slots" in action.bl_rna.properties:

@@ -222,13 +222,7 @@ class TestLiveHandler(LiveTestCase):
         self.assertEqual(self.update(), 0)
         for bone in (a, b, c):
             for fcurve in rotation_fcurves(bone):
-                points = fcurve.keyframe_points
-                for name in ("co", "handle_left", "handle_right"):
-                    buffer = np.empty(2 * len(points), dtype=np.float32)
-                    points.foreach_get(name, buffer)
-                    buffer[0::2] += 3.0
-                    points.foreach_set(name, buffer)
-                fcurve.update()
+                helpers.shift_keys(fcurve, 3.0)
         expected = [self.reference(bone) for bone in (a, b, c)]
         self.assertEqual(self.update(), 3)
         for bone, state in zip((a, b, c), expected, strict=True):

@@ -175,13 +175,7 @@ class LiveFittedCase(LiveTestCase):
         frames, keyed, types = self.animator_keys(obj)
         self.assertGreater(len(self.generated(obj)), 0)
         for fcurve in self.channels(obj):
-            points = fcurve.keyframe_points
-            for name in ("co", "handle_left", "handle_right"):
-                buffer = np.empty(2 * len(points), dtype=np.float32)
-                points.foreach_get(name, buffer)
-                buffer[0::2] += 3.0
-                points.foreach_set(name, buffer)
-            fcurve.update()
+            helpers.shift_keys(fcurve, 3.0)
         self.assertEqual(self.update(), 1)
         self.assertEqual(self.animator_keys(obj)[2], types)
         self.assert_plays_slerp(obj, frames + 3.0, keyed)
