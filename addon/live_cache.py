@@ -150,21 +150,33 @@ def read_changed(table, curve_sets, cached):
     return out
 
 
+def _key_count(state):
+    """The key count of a state whose four channels hold the same number of keys (above 0),
+    else None."""
+    counts = state[0]
+    n = counts[0]
+    return n if len(counts) == 4 and n > 0 and counts.count(n) == 4 else None
+
+
+def _aligned(f, m):
+    """Per set of stacked keys f (sets, 4, 3, n, 2) and modes m (sets, 4, n): whether its four
+    channels hold keys at the same frames with the same interpolation at every key but the last."""
+    frames = f[:, :, 0, :, 0]
+    ok = (frames[:, 1:] == frames[:, :1]).all(axis=(1, 2))
+    if m.shape[2] > 1:
+        ok &= (m[:, 1:, :-1] == m[:, :1, :-1]).all(axis=(1, 2))
+    return ok
+
+
 def keys_of(state):
     """(floats (4, 3, n, 2), modes (4, n)) of a state whose four channels hold keys at the same
     frames with the same interpolation at every key but the last; None otherwise."""
-    counts, floats, modes = state
-    n = counts[0]
-    if n <= 0 or counts.count(n) != len(counts):
+    n = _key_count(state)
+    if n is None:
         return None
-    f = floats.reshape(4, 3, n, 2)
-    m = modes.reshape(4, n)
-    frames = f[:, 0, :, 0]
-    if not (frames[1:] == frames[0]).all():
-        return None
-    if n > 1 and not (m[1:, :-1] == m[0, :-1]).all():
-        return None
-    return f, m
+    f = state[1].reshape(1, 4, 3, n, 2)
+    m = state[2].reshape(1, 4, n)
+    return (f[0], m[0]) if _aligned(f, m)[0] else None
 
 
 def keys_of_many(states):
@@ -173,11 +185,8 @@ def keys_of_many(states):
     out = [None] * len(states)
     groups = {}
     for i, state in enumerate(states):
-        if state is None:
-            continue
-        counts = state[0]
-        n = counts[0]
-        if len(counts) == 4 and n > 0 and counts.count(n) == 4:
+        n = None if state is None else _key_count(state)
+        if n is not None:
             groups.setdefault(n, []).append(i)
     for n, members in groups.items():
         if len(members) == 1:  # one set: no stacked copy
@@ -185,11 +194,7 @@ def keys_of_many(states):
             continue
         f = np.stack([states[i][1] for i in members]).reshape(len(members), 4, 3, n, 2)
         m = np.stack([states[i][2] for i in members]).reshape(len(members), 4, n)
-        frames = f[:, :, 0, :, 0]
-        ok = (frames[:, 1:] == frames[:, :1]).all(axis=(1, 2))
-        if n > 1:
-            ok &= (m[:, 1:, :-1] == m[:, :1, :-1]).all(axis=(1, 2))
-        for j in np.flatnonzero(ok).tolist():
+        for j in np.flatnonzero(_aligned(f, m)).tolist():
             out[members[j]] = (f[j], m[j])
     return out
 
@@ -205,7 +210,7 @@ def windows_of(olds, found):
             groups.setdefault(m.shape[1], []).append(i)
         else:
             out[i] = window_of(old, f, m)
-    for n, members in groups.items():
+    for members in groups.values():
         if len(members) == 1:  # one set: no stacked copy
             i = members[0]
             out[i] = window_of(olds[i], *found[i])
@@ -214,18 +219,30 @@ def windows_of(olds, found):
         m = np.stack([found[i][1] for i in members])
         of = np.stack([known[i][0] for i in members])
         om = np.stack([known[i][1] for i in members])
-        differs = (f.view(np.int32) != of.view(np.int32)).any(axis=(1, 2, 4))
-        differs |= (m != om).any(axis=1)
-        offsets = f[:, :, 1:] - f[:, :, :1]
-        known_offsets = of[:, :, 1:] - of[:, :, :1]
-        moved = (offsets != known_offsets).any(axis=(1, 2, 4))
-        for j, i in enumerate(members):
-            changed = differs[j].nonzero()[0]
-            if not len(changed):
-                continue
-            first, end = int(changed[0]), int(changed[-1]) + 1
-            check = first + moved[j, first:end].nonzero()[0]
-            out[i] = _window(first, end, n, check)
+        for i, window in zip(members, _changed_windows(f, m, of, om), strict=True):
+            out[i] = window
+    return out
+
+
+def _changed_windows(f, m, of, om):
+    """Per set of stacked keys f (sets, 4, 3, n, 2) and modes m (sets, 4, n) against its cached
+    ones of the same key count, of and om: the window of the keys that differ (None where none
+    does); a changed key whose handles kept their offsets from it is not checked (window_of)."""
+    n = m.shape[2]
+    differs = (f.view(np.int32) != of.view(np.int32)).any(axis=(1, 2, 4))
+    differs |= (m != om).any(axis=1)
+    offsets = f[:, :, 1:] - f[:, :, :1]
+    known_offsets = of[:, :, 1:] - of[:, :, :1]
+    moved = (offsets != known_offsets).any(axis=(1, 2, 4))
+    out = []
+    for j in range(len(f)):
+        changed = differs[j].nonzero()[0]
+        if not len(changed):
+            out.append(None)
+            continue
+        first, end = int(changed[0]), int(changed[-1]) + 1
+        check = first + moved[j, first:end].nonzero()[0]
+        out.append(_window(first, end, n, check))
     return out
 
 
@@ -273,28 +290,16 @@ def window_of(old, f, m):
     if known is None:
         return whole(n)
     of, om = known
-    check = None
     if om.shape[1] == n:
-        differs = (f.view(np.int32) != of.view(np.int32)).any(axis=(0, 1, 3))
-        differs |= (m != om).any(axis=0)
-        changed = differs.nonzero()[0]
-        if not len(changed):
-            return None
-        first, end = int(changed[0]), int(changed[-1]) + 1
-        offsets = f[:, 1:, first:end] - f[:, :1, first:end]
-        known_offsets = of[:, 1:, first:end] - of[:, :1, first:end]
-        moved = (offsets != known_offsets).any(axis=(0, 1, 3))
-        check = first + moved.nonzero()[0]
-    else:
-        new_rows, old_rows = _rows(f, m), _rows(of, om)
-        k = min(n, len(old_rows))
-        differs = (new_rows[:k] != old_rows[:k]).any(axis=1)
-        first = int(np.argmax(differs)) if differs.any() else k
-        tail = (new_rows[::-1][: k - first] != old_rows[::-1][: k - first]).any(axis=1)
-        same_tail = int(np.argmax(tail)) if tail.any() else k - first
-        end = max(n - same_tail, first)
-        check = np.arange(first, end)
-    return _window(first, end, n, check)
+        return _changed_windows(f[None], m[None], of[None], om[None])[0]
+    new_rows, old_rows = _rows(f, m), _rows(of, om)
+    k = min(n, len(old_rows))
+    differs = (new_rows[:k] != old_rows[:k]).any(axis=1)
+    first = int(np.argmax(differs)) if differs.any() else k
+    tail = (new_rows[::-1][: k - first] != old_rows[::-1][: k - first]).any(axis=1)
+    same_tail = int(np.argmax(tail)) if tail.any() else k - first
+    end = max(n - same_tail, first)
+    return _window(first, end, n, np.arange(first, end))
 
 
 def find_curves(action_id, path):
