@@ -501,6 +501,11 @@ def _mark(met):
     return {True: "met", False: "**missed**", None: "not measured"}[met]
 
 
+def _target_row(t):
+    """One row of a targets table."""
+    return f"| {t['measure']} | {t['measured']} | {t['target']} | {_mark(t['met'])} | {t['why']} |"
+
+
 def markdown(results):
     m = results["machine"]
     lines = [
@@ -520,10 +525,7 @@ def markdown(results):
         "| measure | measured | target | | why |",
         "|---|---|---|---|---|",
     ]
-    for t in results["targets"]:
-        lines.append(
-            f"| {t['measure']} | {t['measured']} | {t['target']} | {_mark(t['met'])} | {t['why']} |"
-        )
+    lines += [_target_row(t) for t in results["targets"]]
     lines += [
         "",
         "## Targets: adaptive bake",
@@ -531,10 +533,7 @@ def markdown(results):
         "| measure | measured | target | | why |",
         "|---|---|---|---|---|",
     ]
-    for t in results.get("adaptive_targets", []):
-        lines.append(
-            f"| {t['measure']} | {t['measured']} | {t['target']} | {_mark(t['met'])} | {t['why']} |"
-        )
+    lines += [_target_row(t) for t in results.get("adaptive_targets", [])]
     lines += [
         "",
         "How the fast rows get there: slerp sampling computes no sine or cosine per sample; "
@@ -779,9 +778,7 @@ def replace_target_rows(text, rows):
     lines = text.split("\n")
     for t in rows:
         start = f"| {t['measure']} |"
-        cells = (t["measure"], t["measured"], t["target"], _mark(t["met"]), t["why"])
-        row = "| " + " | ".join(cells) + " |"
-        lines = [row if line.startswith(start) else line for line in lines]
+        lines = [_target_row(t) if line.startswith(start) else line for line in lines]
     return "\n".join(lines)
 
 
