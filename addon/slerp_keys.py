@@ -50,7 +50,7 @@ class SlerpSummary(Summary):
     job: str = "slerp_keys"
     segments: int = 0  # BEZIER segments now playing slerp
     keys_added: int = 0  # GENERATED keys inserted (per owner, not per channel)
-    fitted: int = 0  # Euler and axis-angle owners fitted to slerp
+    fitted: int = 0  # owners fitted by the bake's path (Euler, axis-angle; any by another method)
     channel_keys: int = 0  # missing channel keys keyed
     sign_flips_fixed: int = 0
     method: str = "SLERP"  # what the keys play (SlerpKeysOptions.method)
