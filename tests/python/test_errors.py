@@ -314,34 +314,56 @@ def test_invalid_kind(kind):
         ok.angles_from_quat(quats(), "xyz", kind)
 
 
-# Every name argument (an order, a kind, a method, a representation) with a valid value, as
-# (function, argument, call taking that argument's value).
+# Every name argument (an order, a kind, a method, a representation), as (function, argument,
+# a valid value of it there, call taking that argument's value).
 NAME_ARGUMENTS = [
-    ("quat_from_angles", "order", lambda v: ok.quat_from_angles(vecs(), order=v)),
-    ("quat_from_angles", "kind", lambda v: ok.quat_from_angles(vecs(), kind=v)),
-    ("angles_from_quat", "order", lambda v: ok.angles_from_quat(quats(), order=v)),
-    ("angles_from_quat", "kind", lambda v: ok.angles_from_quat(quats(), kind=v)),
-    ("interpolate", "method", lambda v: ok.interpolate(times(), quats(), scalars(), method=v)),
-    ("orthonormalize", "method", lambda v: ok.orthonormalize(mats(), method=v)),
-    ("orthonormalize_scaled", "method", lambda v: ok.orthonormalize_scaled(mats(), method=v)),
+    ("quat_from_angles", "order", "xyz", lambda v: ok.quat_from_angles(vecs(), order=v)),
+    ("quat_from_angles", "kind", "fixed", lambda v: ok.quat_from_angles(vecs(), kind=v)),
+    ("angles_from_quat", "order", "xyz", lambda v: ok.angles_from_quat(quats(), order=v)),
+    ("angles_from_quat", "kind", "fixed", lambda v: ok.angles_from_quat(quats(), kind=v)),
+    (
+        "interpolate",
+        "method",
+        "slerp",
+        lambda v: ok.interpolate(times(), quats(), scalars(), method=v),
+    ),
+    ("orthonormalize", "method", "nearest", lambda v: ok.orthonormalize(mats(), method=v)),
+    (
+        "orthonormalize_scaled",
+        "method",
+        "nearest",
+        lambda v: ok.orthonormalize_scaled(mats(), method=v),
+    ),
     *(
-        ("bake_rotation", arg, lambda v, a=arg: ok.bake_rotation(times(), quats(), **{a: v}))
-        for arg in ("representation", "order", "method")
+        (
+            "bake_rotation",
+            arg,
+            valid,
+            lambda v, a=arg: ok.bake_rotation(times(), quats(), **{a: v}),
+        )
+        for arg, valid in (("representation", "quaternion"), ("order", "xyz"), ("method", "slerp"))
     ),
     *(
         (
             "convert_rotation",
             arg,
+            valid,
             lambda v, a=arg: ok.convert_rotation(
                 quats(), **{"source": "quaternion", "target": "euler", a: v}
             ),
         )
-        for arg in ("source", "target", "source_order", "target_order")
+        for arg, valid in (
+            ("source", "quaternion"),
+            ("target", "euler"),
+            ("source_order", "xyz"),
+            ("target_order", "zyx"),
+        )
     ),
     *(
         (
             "refine_source_samples",
             arg,
+            valid,
             # One owner: three curves of one key each, sampled at time 0.
             lambda v, a=arg: ok.refine_source_samples(
                 [[0.0, 0.5]] * 3,
@@ -356,30 +378,19 @@ NAME_ARGUMENTS = [
                 min_interval=0.01,
             ),
         )
-        for arg in ("source", "order")
+        for arg, valid in (("source", "euler"), ("order", "xyz"))
     ),
     *(
-        ("fit_keys", arg, lambda v, a=arg: ok.fit_keys(times(), quats(), **{a: v}))
-        for arg in ("representation", "order")
+        ("fit_keys", arg, valid, lambda v, a=arg: ok.fit_keys(times(), quats(), **{a: v}))
+        for arg, valid in (("representation", "quaternion"), ("order", "xyz"))
     ),
 ]
-VALID_NAMES = {
-    "order": "xyz",
-    "kind": "fixed",
-    "method": "nearest",
-    "representation": "quaternion",
-    "source": "quaternion",
-    "target": "euler",
-    "source_order": "xyz",
-    "target_order": "zyx",
-}
+NAME_IDS = [f"{n}-{a}" for n, a, _, _ in NAME_ARGUMENTS]
 
 
-@pytest.mark.parametrize(
-    ("name", "arg", "call"), NAME_ARGUMENTS, ids=[f"{n}-{a}" for n, a, _ in NAME_ARGUMENTS]
-)
+@pytest.mark.parametrize(("name", "arg", "_valid", "call"), NAME_ARGUMENTS, ids=NAME_IDS)
 @pytest.mark.parametrize("bad", [b"xyz", b"quaternion", None, 1, ["x", "y", "z"]])
-def test_name_arguments_must_be_str(name, arg, call, bad):
+def test_name_arguments_must_be_str(name, arg, _valid, call, bad):
     # The names are str (DESIGN's API table): bytes are refused as any other type is, with a
     # TypeError naming the function, the argument and the type given.
     with pytest.raises(
@@ -388,17 +399,8 @@ def test_name_arguments_must_be_str(name, arg, call, bad):
         call(bad)
 
 
-@pytest.mark.parametrize(
-    ("name", "arg", "call"), NAME_ARGUMENTS, ids=[f"{n}-{a}" for n, a, _ in NAME_ARGUMENTS]
-)
-def test_name_arguments_take_str_and_its_subclasses(name, arg, call):
-    valid = VALID_NAMES[arg]
-    if name == "interpolate":
-        valid = "slerp"
-    elif name == "bake_rotation" and arg == "method":
-        valid = "slerp"
-    elif name == "refine_source_samples" and arg == "source":
-        valid = "euler"
+@pytest.mark.parametrize(("name", "arg", "valid", "call"), NAME_ARGUMENTS, ids=NAME_IDS)
+def test_name_arguments_take_str_and_its_subclasses(name, arg, valid, call):
     np.testing.assert_equal(fields(call(np.str_(valid))), fields(call(valid)))
 
 
