@@ -152,9 +152,9 @@ def capture(clip, data):
     if not clip.frames:
         return data
     lines = data.decode().splitlines(keepends=True)
-    head = next(i for i, line in enumerate(lines) if line.startswith("Frame Time:")) + 1
-    total = int(lines[head - 2].split(":")[1])
-    if not lines[head - 2].startswith("Frames:") or total < clip.frames:
+    head = next((i for i, line in enumerate(lines) if line.startswith("Frame Time:")), 0) + 1
+    count = lines[head - 2] if head >= 2 else ""
+    if not count.startswith("Frames:") or int(count.split(":")[1]) < clip.frames:
         raise ValueError(f"{clip.name}: no MOTION block of at least {clip.frames} frames")
     lines[head - 2] = f"Frames: {clip.frames}\n"
     return "".join(lines[: head + clip.frames]).encode()
