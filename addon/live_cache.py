@@ -55,32 +55,36 @@ def read_state(curves):
     curve's co, handle_left and handle_right, one int8 buffer of their interpolations), each
     curve read by foreach_get into its own slices (curve c's block of 6 n floats holds its co,
     then handle_left, then handle_right, each n (frame, value) pairs)."""
-    points = [None if c is None else c.keyframe_points for c in curves]
-    counts = tuple([-1 if p is None else len(p) for p in points])
-    total = 0
-    for n in counts:
-        if n > 0:
-            total += n
-    floats = np.empty(6 * total, dtype=np.float32)
-    modes = np.empty(total, dtype=np.int8)
-    at = 0
-    for p, n in zip(points, counts, strict=True):
-        if n <= 0:
-            continue
-        base, two = 6 * at, 2 * n
-        get = p.foreach_get
-        get("co", floats[base : base + two])
-        get("handle_left", floats[base + two : base + 2 * two])
-        get("handle_right", floats[base + 2 * two : base + 3 * two])
-        get("interpolation", modes[at : at + n])
-        at += n
-    return counts, floats, modes
+    points = _points([curves])
+    counts = _counts(points)
+    layout = _Layout(counts, [len(curves)])
+    _read(points, layout)
+    return counts, layout.floats, layout.modes
+
+
+def _points(curve_sets):
+    return [None if c is None else c.keyframe_points for curves in curve_sets for c in curves]
+
+
+def _counts(points):
+    return tuple([-1 if p is None else len(p) for p in points])
+
+
+def _read(points, layout):
+    """foreach_get of co, handles and interpolation of every curve's points into its views."""
+    for p, view in zip(points, layout.views, strict=True):
+        if view is not None:
+            get = p.foreach_get
+            get("co", view[0])
+            get("handle_left", view[1])
+            get("handle_right", view[2])
+            get("interpolation", view[3])
 
 
 class _Layout:
-    """The buffers one table of sets (an action's slot) is read into, and their per-curve views,
-    for one tuple of key counts; kept between updates so that a read allocates and slices
-    nothing while the counts stay."""
+    """The buffers sets of F-curves are read into, and their per-curve views, for one tuple of
+    key counts: one set's (read_state), or a table's (an action's slot, read_changed: kept
+    between updates so that a read allocates and slices nothing while the counts stay)."""
 
     __slots__ = ("counts", "floats", "modes", "views", "spans")
 
@@ -122,18 +126,12 @@ def read_changed(table, curve_sets, cached):
     buffers of `table` (one foreach_get per attribute and F-curve, no allocation while the key
     counts stay): per set its state where it differs from `cached` (the states to compare
     with, None where there is none), None where it holds the same bits."""
-    points = [None if c is None else c.keyframe_points for curves in curve_sets for c in curves]
-    counts = tuple([-1 if p is None else len(p) for p in points])
+    points = _points(curve_sets)
+    counts = _counts(points)
     layout = LAYOUTS.get(table)
     if layout is None or layout.counts != counts:
         layout = LAYOUTS[table] = _Layout(counts, [len(curves) for curves in curve_sets])
-    for p, view in zip(points, layout.views, strict=True):
-        if view is not None:
-            get = p.foreach_get
-            get("co", view[0])
-            get("handle_left", view[1])
-            get("handle_right", view[2])
-            get("interpolation", view[3])
+    _read(points, layout)
     floats, modes = layout.floats, layout.modes
     out = []
     for (set_counts, fa, fb, ma, mb), old in zip(layout.spans, cached, strict=True):
