@@ -34,6 +34,7 @@ class Stats:
         self.refits = 0  # channel sets refitted and written
         self.deferred = 0  # structural refits postponed while a modal operator ran
         self.skipped = 0  # channel sets left alone for bad input
+        self.shifted = 0  # channel sets whose keys all moved by one time offset: nothing written
 
 
 STATS = Stats()
@@ -146,6 +147,29 @@ def read_changed(table, curve_sets, cached):
         else:
             out.append((set_counts, f.copy(), m.copy()))
     return out
+
+
+def shifted(old, state):
+    """Whether `state` is the cached state `old` with every key and handle moved by one and the
+    same non-zero time offset (values, key counts and interpolations the same bits; times
+    within float32 rounding of the offset, as Blender stores a moved key). A fit plays the
+    keys' slerp at every time by the keys' time differences alone, so such a state is the fit
+    of its keys shifted in time: every bound of the fit holds for it."""
+    if old is None or old[0] != state[0] or old[2].tobytes() != state[2].tobytes():
+        return False
+    old_floats, floats = old[1], state[1]
+    if not len(floats) or old_floats[1::2].tobytes() != floats[1::2].tobytes():
+        return False
+    before = old_floats[0::2].astype(np.float64)
+    after = floats[0::2].astype(np.float64)
+    offsets = after - before
+    offset = offsets[0]
+    if offset == 0:
+        return False
+    # float32 rounding of a moved time: half a float32 step at the larger magnitude, twice
+    # over (the offset is itself read from a rounded time).
+    step = float(np.spacing(np.float32(max(np.abs(before).max(), np.abs(after).max()))))
+    return bool(np.abs(offsets - offset).max() <= step)
 
 
 def _key_count(state):

@@ -22,6 +22,7 @@ from .live_cache import (
     problem,
     read_changed,
     read_state,
+    shifted,
     tolerance,
     whole,
     windows_of,
@@ -74,6 +75,11 @@ def _refit(force, scene, actions):
         for key, owner, id_, action, curves, state in _read_sets(sets, force):
             live_keys.add(key)
             if curves is None:
+                continue
+            if not force and key not in PROBLEMS and shifted(CACHE.get(key), state):
+                # Every key moved by one time offset: the curves hold the shifted fit already.
+                CACHE[key] = state
+                STATS.shifted += 1
                 continue
             try:
                 owner = owner_of_set(key, owner, id_)

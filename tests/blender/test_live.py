@@ -106,6 +106,24 @@ class LiveTestCase(OperatorTestCase):
 
     def assert_refit(self, owner, expected_state):
         self.assertEqual(curve_state(owner), expected_state)
+        return self.assert_plays_keys_slerp(owner)
+
+    def assert_shifted_fit(self, actual, expected):
+        """curve_state `actual` is `expected` but for key and handle times within one float32
+        step (what a time shift of every key leaves against a refit of the shifted keys)."""
+        self.assertEqual(len(actual), len(expected))
+        for have, want in zip(actual, expected, strict=True):
+            self.assertEqual(len(have), len(want))
+            for key, wanted in zip(have, want, strict=True):
+                self.assertEqual(key[3:], wanted[3:])  # handle types, interpolation, key type
+                for point, wanted_point in zip(key[:3], wanted[:3], strict=True):
+                    self.assertEqual(point[1], wanted_point[1])
+                    step = np.spacing(np.float32(max(abs(point[0]), abs(wanted_point[0]))))
+                    self.assertLessEqual(abs(point[0] - wanted_point[0]), step)
+
+    def assert_plays_keys_slerp(self, owner):
+        """The owner plays the slerp of its keys within BOUND at times no fit samples on;
+        returns the largest angle in degrees."""
         frames, quats = stored_quats(owner)
         times = probe_times(frames, np.random.default_rng(7))
         played = self.evaluated(owner, times)
@@ -220,14 +238,27 @@ class TestLiveHandler(LiveTestCase):
             self.assert_refit(bone, state)
         self.assertEqual(curve_state(c), untouched)
         self.assertEqual(self.update(), 0)
+        # Every key of every bone moved by 3 frames: the curves hold the shifted fit, so
+        # nothing is written, and they are a refit of the shifted keys.
         for bone in (a, b, c):
             for fcurve in rotation_fcurves(bone):
                 helpers.shift_keys(fcurve, 3.0)
         expected = [self.reference(bone) for bone in (a, b, c)]
-        self.assertEqual(self.update(), 3)
-        for bone, state in zip((a, b, c), expected, strict=True):
-            self.assert_refit(bone, state)
+        shifted = self.live.STATS.shifted
         self.assertEqual(self.update(), 0)
+        self.assertEqual(self.live.STATS.shifted - shifted, 3)
+        for bone, state in zip((a, b, c), expected, strict=True):
+            self.assert_shifted_fit(curve_state(bone), state)
+            self.assert_plays_keys_slerp(bone)
+        self.assertEqual(self.update(), 0)
+        # The same shift with one value changed is an edit: refitted.
+        for bone in (a, b, c):
+            for fcurve in rotation_fcurves(bone):
+                helpers.shift_keys(fcurve, 3.0)
+        set_key(b, 3, turned_key(b, 3))
+        expected = self.reference(b)
+        self.assertEqual(self.update(), 1)
+        self.assert_refit(b, expected)
 
     def test_slotted_action_shared_by_two_objects(self):
         first = self.live_object("First")

@@ -176,11 +176,17 @@ class LiveFittedCase(LiveTestCase):
         self.assertGreater(len(self.generated(obj)), 0)
         for fcurve in self.channels(obj):
             helpers.shift_keys(fcurve, 3.0)
-        self.assertEqual(self.update(), 1)
+        shifted = self.live.STATS.shifted
+        self.assertEqual(self.update(), 0)  # the curves hold the shifted fit: nothing written
+        self.assertEqual(self.live.STATS.shifted - shifted, 1)
         self.assertEqual(self.animator_keys(obj)[2], types)
         self.assert_plays_slerp(obj, frames + 3.0, keyed)
         self.assertGreater(len(self.generated(obj)), 0)
         self.assertEqual(self.update(), 0)
+        # A whole refit of the shifted keys (what a file load runs) is what the curves hold.
+        state = curve_state(obj)
+        self.refit_module.refit(force=True)
+        self.assert_shifted_fit(curve_state(obj), state)
 
     def test_animator_key_types_kept(self):
         obj = self.fitted_object("E", "XYZ", on=False)
