@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import bpy
 import numpy as np
 
-from . import bake, fcurves
+from . import bake, fcurves, keys
 from .fcurves import owner_label
 from .options import fitted
 
@@ -41,7 +41,7 @@ def plan_fit(owners, tolerance, summary, states, span=None, left_out=None, metho
                 f"{owner_label(owner)}: {what} needs a tolerance above 0 to be fitted"
             )
         return None
-    chosen, types = [], {}
+    chosen, types, kept = [], {}, {}
     for owner in owners:
         channels = fcurves.rotation_channels(owner)
         key = channels.id.name_full
@@ -55,9 +55,11 @@ def plan_fit(owners, tolerance, summary, states, span=None, left_out=None, metho
             summary.skipped.append(reason)
             continue
         chosen.append(owner)
-        types[owner_label(owner)] = [
+        label = owner_label(owner)
+        types[label] = [
             {} if c is None else {p.co[0]: p.type for p in c.keyframe_points} for c in curves
         ]
+        kept[label] = _kept_keys(curves, (left_out or {}).get(label))
     if not chosen:
         return None
     options = bake.BakeOptions(
@@ -71,10 +73,73 @@ def plan_fit(owners, tolerance, summary, states, span=None, left_out=None, metho
     )
     plans, bake_summary = bake.plan_bake(chosen, options, left_out=left_out)
     summary.skipped.extend(bake_summary.skipped)
+    keeping = []
+    for plan in plans:
+        reason = _changed_key(plan, kept[owner_label(plan.owner)], method.lower())
+        if reason is None:
+            keeping.append(plan)
+        else:
+            summary.skipped.append(reason)
+    plans = keeping
+    if not plans:
+        return None
     if "max_error_deg" in bake_summary.measures:
         error = bake_summary.measures["max_error_deg"]
         summary.measures["max_error_deg"] = max(summary.measures.get("max_error_deg", 0.0), error)
     return FitPlan(plans, bake_summary, types)
+
+
+def _kept_keys(curves, masks):
+    """Per channel: (frames, values) of the keys the fit keeps (those `masks` leaves in)."""
+    out = []
+    for c, curve in enumerate(curves):
+        if curve is None:
+            out.append(None)
+            continue
+        found = keys.read_keys(curve)
+        mask = None if masks is None or c >= len(masks) else masks[c]
+        if mask is not None and mask.any():
+            out.append((found.frames[~mask], found.values[~mask]))
+        else:
+            out.append((found.frames, found.values))
+    return out
+
+
+# A kept key's written value within this (relative, at least absolute) is its keyed value:
+# float32 as Blender stores it.
+_SAME_VALUE = 1e-6
+
+
+def _changed_key(plan, kept, path):
+    """Why the plan cannot be written (a key it keeps would get other values than keyed), or
+    None; `path` names the method. Between two Euler or axis-angle keys whose rotations the
+    path joins along angles that end elsewhere than keyed (whole turns away, the other Euler
+    branch), no curve plays the path and keeps both keys' angles; a quaternion key may change
+    its sign (the same rotation, as Slerp Keys aligns keys)."""
+    quaternion = plan.channels.mode == "QUATERNION"
+    for c, ((frames, values), known) in enumerate(zip(keys.planned_keys(plan), kept, strict=True)):
+        if known is None or not len(known[0]):
+            continue
+        at = np.clip(np.searchsorted(frames, known[0]), 0, len(frames) - 1)
+        written = values[at]
+        keyed = known[1]
+        if quaternion:
+            written, keyed = np.abs(written), np.abs(keyed)
+        off = (frames[at] != known[0]) | (
+            np.abs(written - keyed) > _SAME_VALUE * np.maximum(1.0, np.abs(keyed))
+        )
+        if off.any():
+            i = int(np.argmax(off))
+            frame = float(known[0][i])
+            before = known[0][known[0] < frame]
+            start = f" from frame {float(before[-1]):g}" if len(before) else ""
+            return (
+                f"{owner_label(plan.owner)}: the {path}{start} arrives at the key at frame "
+                f"{frame:g} with {plan.channels.data_path}[{c}] = {float(values[at[i]]):.6g}, "
+                f"not the keyed {float(known[1][i]):.6g} (the same rotation by other angles): "
+                f"no {path} keeps that key as keyed; key the turn in smaller steps"
+            )
+    return None
 
 
 def write_fit(fit, summary):

@@ -51,6 +51,34 @@ def probe_times(frames, rng):
     return np.sort(np.concatenate([whole, random]))
 
 
+def spin_or_slerp_error(frames, keyed, times, played):
+    """Largest angle in degrees from the mathutils quaternions `played` at `times` to the
+    constant-speed turn about the slerp axis of each segment of the keys `keyed` at `frames` by
+    its shortest angle or a whole turn more either way (Keep Spins' keyed turns), whichever of
+    the three is closest on that segment."""
+    from mathutils import Quaternion
+
+    segment = np.clip(np.searchsorted(frames, times, side="right") - 1, 0, len(frames) - 2)
+    worst = 0.0
+    for i in range(len(frames) - 1):
+        q0, q1 = keyed[i], keyed[i + 1]
+        if q0.dot(q1) < 0.0:
+            q1 = -q1
+        axis, angle = (q0.inverted() @ q1).to_axis_angle()
+        at = np.flatnonzero(segment == i)
+        u = (times[at] - frames[i]) / (frames[i + 1] - frames[i])
+        best = math.inf
+        for phi in (angle, angle - 2 * math.pi, angle + 2 * math.pi):
+            angles = [
+                (q0 @ Quaternion(axis, float(f) * phi)).rotation_difference(played[j]).angle
+                for f, j in zip(u, at, strict=True)
+            ]
+            error = max(min(a, 2 * math.pi - a) for a in angles)  # q and -q: one rotation
+            best = min(best, error)
+        worst = max(worst, math.degrees(best))
+    return worst
+
+
 def curve_state(owner):
     """Every key's co, handles, handle types, interpolation and key type, per channel."""
     state = []
@@ -336,6 +364,52 @@ class TestSlerpKeys(OperatorTestCase):
             mine = [p for p in fcurve.keyframe_points if p.type != kind]
             values = np.array([p.co[1] for p in mine])
             self.assertLessEqual(float(np.abs(values - euler[:, c]).max()), 1e-6)
+
+    def test_euler_keys_keep_their_angles_or_are_skipped(self):
+        """Random continuous Euler keys up to 135 degrees apart on each axis (inputs no fit was
+        written for): each owner is either fitted, every key keeping its frame and angles
+        (within 1e-6) and the owner playing slerp within the tolerance at unsampled times, or
+        skipped with a reason naming it and its curves untouched: where the slerp between two
+        keys arrives at other angles for the same rotation, no curve plays it and keeps both.
+        Keys keyed to turn more than half a turn play that turn (Keep Spins): the oracle is the
+        turn about the slerp axis, by the shortest angle or a whole turn more."""
+        from mathutils import Euler
+
+        rng = np.random.default_rng(11)
+        owners = []
+        for i in range(12):
+            steps = rng.uniform(-135.0, 135.0, (6, 3))
+            euler = np.cumsum(steps, axis=0)
+            euler[:, 1] = np.clip(euler[:, 1], -80.0, 80.0)  # away from gimbal lock
+            frames = np.cumsum(rng.uniform(6.0, 30.0, 6)).round()
+            values = np.radians(euler)
+            owner = self.keyed_object(f"E{i:02d}", "XYZ", frames, values)
+            owners.append((owner, frames, values, curve_state(owner)))
+        degrees = 0.5
+        result, reports = self.slerp_keys(tolerance=math.radians(degrees))
+        self.assertEqual(result, {"FINISHED"})
+        text = " ".join(message for _, message in reports)
+        kind = suite.addon_module("slerp_keys").GENERATED_TYPE
+        fitted = skipped = 0
+        for owner, frames, values, before in owners:
+            if curve_state(owner) == before:
+                skipped += 1
+                self.assertIn(f"{owner.name}: the slerp from frame ", text)
+                continue
+            fitted += 1
+            for c, fcurve in enumerate(rotation_fcurves(owner)):
+                mine = [p for p in fcurve.keyframe_points if p.type != kind]
+                np.testing.assert_array_equal([p.co[0] for p in mine], np.float32(frames))
+                kept = np.array([p.co[1] for p in mine])
+                self.assertLessEqual(float(np.abs(kept - values[:, c]).max()), 1e-6, owner.name)
+            times = probe_times(frames, np.random.default_rng(3))
+            played = [Euler(v, "XYZ").to_quaternion() for v in self.evaluated(owner, times)]
+            keyed = [Euler(v, "XYZ").to_quaternion() for v in values]
+            worst = spin_or_slerp_error(frames, keyed, times, played)
+            self.assertLessEqual(worst, degrees + SLACK, owner.name)
+        print(f"\nslerp_keys random Euler keys: {fitted} fitted, {skipped} skipped")
+        self.assertGreater(fitted, 0)
+        self.assertGreater(skipped, 0)
 
     def test_squad_and_nlerp_fit_every_owner(self):
         """Method Squad or Nlerp: quaternion and Euler keys play orientkit's squad or nlerp
