@@ -28,7 +28,7 @@ from .live_cache import (
     windows_of,
 )
 from .live_fitted import refit_fitted
-from .live_switch import is_quaternion_path, managed_sets, owner_of_set
+from .live_switch import IDLE, is_quaternion_path, managed_sets, owner_of_set
 from .live_write import write_fast_many
 
 _retry_pending = [False]
@@ -111,7 +111,8 @@ def _refit(force, scene, actions):
 
 def _read_sets(sets, force):
     """Per managed set: (key, owner, id, action, curves, state), curves and state None where
-    the set is left alone (it holds what the cache holds, or a problem was reported). The sets
+    the set is left alone (it holds what the cache holds, only NLA strips play it, or a problem
+    was reported). The sets
     of one action's slot are read in one pass (live_cache.read_changed)."""
     tables = _channel_tables(sets)
     out = []
@@ -119,6 +120,8 @@ def _read_sets(sets, force):
     for key, owner, id_, action in sets:
         row = [key, owner, id_, action, None, None]
         out.append(row)
+        if owner is IDLE:
+            continue
         if owner is None:
             problem(key, f"{action.name_full}: no owner plays {key[2]} ({key[1] or 'the action'})")
             continue
@@ -147,7 +150,7 @@ def _channel_tables(sets):
     paths in the F-curves their ID plays, or the exception reading them raised."""
     paths = {}
     for key, owner, id_, _action in sets:
-        if owner is not None:
+        if owner is not None and owner is not IDLE:
             paths.setdefault((key[0], key[1]), (id_, []))[1].append(key[2])
     tables = {}
     for table_key, (id_, wanted) in paths.items():

@@ -92,6 +92,7 @@ def _owner_of(id_, path):
 
 
 _LAZY = object()  # managed_sets' owner not resolved yet: owner_of_set resolves it
+IDLE = object()  # managed_sets' owner of a set only NLA strips play: nothing to refit or report
 
 
 def owner_of_set(key, owner, id_):
@@ -102,8 +103,9 @@ def owner_of_set(key, owner, id_):
 def managed_sets(actions=None):
     """Every managed channel set (of the actions named in `actions`, if given): (key, owner,
     id or None, action), the owner being the first ID (or its pose bone) that plays the set,
-    None when nobody uses the action's slot, _LAZY until owner_of_set resolves it (pose bones
-    are looked up only for sets that are refitted)."""
+    IDLE when only NLA strips play its action (pushed down: Live refits it when it is edited in
+    tweak mode, where it is the ID's action), None when nobody uses the action's slot, _LAZY
+    until owner_of_set resolves it (pose bones are looked up only for sets that are refitted)."""
     users = {}
     for id_ in bpy.data.objects:
         action = fcurves.assigned_action(id_)
@@ -113,6 +115,7 @@ def managed_sets(actions=None):
         else:
             PLAYERS.pop(id_.name_full, None)
     sets = []
+    in_strips = None
     for action in bpy.data.actions:
         if actions is not None and action.name_full not in actions:
             continue
@@ -123,11 +126,30 @@ def managed_sets(actions=None):
                     found = (id_, used_slot)
                     break
             if found is None:
-                sets.append(((action.name_full, slot, path), None, None, action))
+                if in_strips is None:
+                    in_strips = _strip_actions()
+                idle = IDLE if action.name_full in in_strips else None
+                sets.append(((action.name_full, slot, path), idle, None, action))
                 continue
             id_, used_slot = found
             sets.append(((action.name_full, used_slot, path), _LAZY, id_, action))
     return sets
+
+
+def _strip_actions():
+    """The names of the actions NLA strips of objects play (meta strips' inner strips too)."""
+    names = set()
+    for id_ in bpy.data.objects:
+        data = id_.animation_data
+        if data is None:
+            continue
+        strips = [strip for track in data.nla_tracks for strip in track.strips]
+        while strips:
+            strip = strips.pop()
+            strips.extend(strip.strips)
+            if strip.action is not None:
+                names.add(strip.action.name_full)
+    return names
 
 
 def remember(owner):

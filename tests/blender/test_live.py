@@ -459,6 +459,32 @@ class TestLiveBadInput(LiveTestCase):
         self.edit_good(good)
         self.assertIn(action.name, self.live.LAST_PROBLEM[0])
 
+    def test_action_pushed_down_to_the_nla(self):
+        """A live action that only an NLA strip plays (pushed down) is no problem: nothing is
+        reported or written for it while other owners are refitted, and it plays as before."""
+        pushed = self.live_object("Pushed")
+        good = self.live_object("Good", 1)
+        data = pushed.animation_data
+        action = data.action
+        track = data.nla_tracks.new()
+        track.strips.new(action.name, int(FRAMES[0]), action)
+        data.action = None
+
+        def state():
+            return [
+                (tuple(p.co), tuple(p.handle_left), tuple(p.handle_right))
+                for fcurve in helpers.action_fcurves(action)
+                for p in fcurve.keyframe_points
+            ]
+
+        held = state()
+        skipped = self.live.STATS.skipped
+        self.edit_good(good)
+        self.assertNotIn(action.name, self.live.LAST_PROBLEM[0])
+        self.assertEqual(self.live.STATS.skipped, skipped)
+        self.assertEqual(state(), held)
+        self.assertGreater(len(held), 0)
+
     def test_linked_action(self):
         self.live_object("Linked")
         with suite.saved_library() as library:
