@@ -187,7 +187,7 @@ class BakeOptions:
         )
 
 
-def plan_bake(owners, options, summary=None, *, left_out=None):
+def plan_bake(owners, options, summary=None, *, left_out=None, wraps=True):
     """Compute the baked keys of every owner; returns (plans, summary). `options` is a
     BakeOptions (validated when it was built); raises ValueError on invalid keys, before
     anything is written. An owner whose ID has an earlier bake assigned is planned from that
@@ -212,12 +212,16 @@ def plan_bake(owners, options, summary=None, *, left_out=None):
     about bake_groups.BATCH_SAMPLES samples), then each owner's write buffers are built.
 
     left_out: {owner label: per channel a boolean mask over its keys} of keys the bake reads as
-    if they were not there (Live's GENERATED keys: its own earlier fit, not the animator's)."""
+    if they were not there (Live's GENERATED keys: its own earlier fit, not the animator's).
+
+    wraps: with Keep Spins, whether a keyed turn of more than half a turn may be a wrap of dense
+    samples, baked the shortest way (native bake_rotation's); off for keys whose angles must
+    stay as keyed (Slerp Keys)."""
     with rebake.reading_originals(owners):
-        return _plan_bake(owners, options, summary or BakeSummary(), left_out or {})
+        return _plan_bake(owners, options, summary or BakeSummary(), left_out or {}, wraps)
 
 
-def _plan_bake(owners, options, summary, left_out):
+def _plan_bake(owners, options, summary, left_out, wraps):
     if summary.keys_removed is None:
         summary.keys_removed = 0
     step = options.step
@@ -242,7 +246,7 @@ def _plan_bake(owners, options, summary, left_out):
     for group in groups.values():
         for batch in bake_groups.batches(group, step):
             result = bake_groups.bake_group(
-                batch, method, float(step), options.keep_spins, options.timing
+                batch, method, float(step), options.keep_spins, options.timing, wraps
             )
             kept = bake_groups.keep_samples(batch, result)
             del result  # the samples live on in `kept` (views where every sample is kept)

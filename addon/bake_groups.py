@@ -94,10 +94,10 @@ def read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None
     return BakeRead(owner, channels, curves, all_keys, union, keyed, start, end, rep, order)
 
 
-def bake_group(group, method, step, keep_spins, timing):
+def bake_group(group, method, step, keep_spins, timing, wraps):
     """The bake samples of every owner of `group` (one representation and order) into their
     BakeRead, in one native call. With timing KEYS the original curves are evaluated where
-    the bake samples them: their easing sets the pace."""
+    the bake samples them: their easing sets the pace. wraps: as bake.plan_bake's."""
     offsets = sampling.row_offsets([len(read.union.frames) for read in group])
     key_times = np.concatenate([read.union.frames for read in group])
     stepped = np.concatenate([read.union.stepped for read in group])
@@ -131,6 +131,7 @@ def bake_group(group, method, step, keep_spins, timing):
             end=end,
             stepped=stepped,
             keep_spins=keep_spins,
+            wraps=wraps,
             curve_values=curve_values,
             offsets=offsets,
         )

@@ -71,7 +71,8 @@ def plan_fit(owners, tolerance, summary, states, span=None, left_out=None, metho
         frame_start=None if span is None else span[0],
         frame_end=None if span is None else span[1],
     )
-    plans, bake_summary = bake.plan_bake(chosen, options, left_out=left_out)
+    # No keyed turn is a wrap: the shortest way would give kept keys other angles.
+    plans, bake_summary = bake.plan_bake(chosen, options, left_out=left_out, wraps=False)
     summary.skipped.extend(bake_summary.skipped)
     keeping = []
     for plan in plans:

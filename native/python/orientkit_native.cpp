@@ -1146,7 +1146,7 @@ NB_MODULE(_core, m) {
       "bake_rotation",
       [](nb::handle key_times, nb::handle key_values, nb::handle representation, nb::handle order,
          nb::handle method, double step, nb::object start, nb::object end, nb::object stepped,
-         nb::handle keep_spins, nb::object curve_values, nb::object offsets) {
+         nb::handle keep_spins, nb::handle wraps, nb::object curve_values, nb::object offsets) {
         const char* fn = "bake_rotation";
         ok::BakeOptions opt;
         opt.representation = representation_arg(fn, representation);
@@ -1154,6 +1154,7 @@ NB_MODULE(_core, m) {
         opt.method = bake_method_arg(fn, method);
         opt.step = step;
         opt.keep_spins = flag(fn, "keep_spins", keep_spins);
+        opt.wraps = flag(fn, "wraps", wraps);
         const Py_ssize_t width = static_cast<Py_ssize_t>(ok::channel_count(opt.representation));
         Arg times = take(fn, "key_times", key_times, {});
         Arg values = take(fn, "key_values", key_values, {width});
@@ -1195,12 +1196,15 @@ NB_MODULE(_core, m) {
       nb::arg("method").none() = "slerp", nb::arg("step") = 1.0,
       nb::arg("start").none() = nb::none(), nb::arg("end").none() = nb::none(),
       nb::arg("stepped").none() = nb::none(), nb::arg("keep_spins").none() = true,
-      nb::arg("curve_values").none() = nb::none(), nb::arg("offsets").none() = nb::none(),
+      nb::arg("wraps").none() = true, nb::arg("curve_values").none() = nb::none(),
+      nb::arg("offsets").none() = nb::none(),
       "Bakes keys (K,), (K, C) in a representation ('quaternion' [w,x,y,z], 'axis_angle' "
       "[angle,x,y,z], 'fixed' or 'euler' angles in `order`) into samples every `step` over "
       "[start, end] plus every key: returns BakeResult(times (S,), values (S, C), constant (S,) "
       "bool, offsets (O+1,) int64). Values are continuous; stepped segments (K-1 flags) hold "
-      "their first key, marked constant; keep_spins keeps keyed turns of more than half a turn. "
+      "their first key, marked constant; keep_spins keeps keyed turns of more than half a turn "
+      "(wraps=False: every such turn, none taken for a wrap of dense samples, so the keys keep "
+      "their angles). "
       "curve_values (S, C), the original curves at bake_sample_times, makes each segment's "
       "progress follow their easing (timing 'keys'). offsets (O+1,): many owners in one call, "
       "owner j's keys rows offsets[j]:offsets[j+1]; start/end a number or (O,), stepped (K-O,) "

@@ -225,7 +225,8 @@ struct BakeKeys {
 
 /// Prepare: the keys' orientations (InputError for bad rows or angles beyond kMaxBakeAngle),
 /// the stepped segments and the spins, each spin the keyed turn of a segment keyed to turn more
-/// than half a turn that is no wrap (is_wrap; a stepped segment counts as a hold).
+/// than half a turn that is no wrap (is_wrap where opt.wraps; a stepped segment counts as a
+/// hold).
 BakeKeys prepare_keys(const double* key_times, const double* key_values, std::size_t n_keys,
                       const uint8_t* stepped, const BakeOptions& opt) {
   const Representation rep = opt.representation;
@@ -256,7 +257,7 @@ BakeKeys prepare_keys(const double* key_times, const double* key_values, std::si
     turn[k] = keys.hold[k] ? 0.0 : keyed[k].norm();
   }
   for (std::size_t k = 0; k < n_seg; ++k) {
-    if (turn[k] > kPi<double> && !is_wrap(key_times, turn.data(), n_seg, k)) {
+    if (turn[k] > kPi<double> && !(opt.wraps && is_wrap(key_times, turn.data(), n_seg, k))) {
       keys.spins[k] = spin_rotation_vector(keys.q[k], keys.q[k + 1], keyed[k], keys.spin[k]);
     }
   }

@@ -31,8 +31,9 @@ double line(const std::vector<double>& frames, const std::vector<double>& z, dou
 
 /// Largest difference between the bake's Z channel and the line through `want_degrees`.
 double z_error(const std::vector<double>& frames, const std::vector<double>& keyed_degrees,
-               const std::vector<double>& want_degrees, double step) {
+               const std::vector<double>& want_degrees, double step, bool wraps = true) {
   BakeOptions opt;
+  opt.wraps = wraps;
   opt.representation = Representation::fixed;
   opt.step = step;
   opt.start = frames.front();
@@ -73,6 +74,16 @@ TEST(KeepSpins, WrapsOfDenseSamplesAreNotSpins) {
     std::vector<double> frames, keyed, unwrapped;
     wrapped(spacing, frames, keyed, unwrapped);
     EXPECT_LT(z_error(frames, keyed, unwrapped, 0.25), 1e-9) << spacing;
+  }
+}
+
+TEST(KeepSpins, WithoutWrapsEveryKeyedTurnIsKept) {
+  // The same dense samples with wraps off: each jump of nearly a turn is a keyed turn, so the
+  // bake is the line through the keyed angles as they are.
+  for (double spacing : {1.0, 2.0, 0.8}) {
+    std::vector<double> frames, keyed, unwrapped;
+    wrapped(spacing, frames, keyed, unwrapped);
+    EXPECT_LT(z_error(frames, keyed, keyed, 0.25, false), 1e-9) << spacing;
   }
 }
 

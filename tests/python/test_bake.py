@@ -273,6 +273,51 @@ def test_wrapped_dense_samples_are_not_spins(spacing):
     assert np.abs(np.diff(values, axis=0)).max() < np.radians(15)
 
 
+def test_without_wraps_every_keyed_turn_is_kept():
+    # The dense wrapped samples above with wraps=False: every jump of nearly a turn is a keyed
+    # turn, so the keys keep their angles as keyed (the shortest way would arrive at them whole
+    # turns away), and Z plays the keyed angles interpolated linearly (closed form: a turn about
+    # one axis at constant speed).
+    frames = np.arange(4.0)
+    degrees = [170, 179, -179, -170]
+    baked = ok.bake_rotation(frames, z_keys(degrees), "fixed", step=0.25, wraps=False)
+    want = np.interp(baked.times, frames, np.radians(degrees))
+    np.testing.assert_allclose(baked.values[:, 2], want, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(baked.values[:, :2], 0.0, atol=1e-12)
+
+
+def test_sparse_keys_without_wraps_keep_their_angles():
+    # Keys 10 to 20 frames apart whose one segment turns 225 degrees about Z while its neighbours
+    # move less than half of that: with wraps (the default) a wrap, baked the shortest way, so
+    # the later keys arrive a turn away; wraps=False plays the keyed turn and every key keeps
+    # its angles.
+    frames = np.array([1.0, 11.0, 31.0, 44.0, 60.0])
+    keys = np.radians([[0, 60, 0], [90, 30, 80], [5, 5, 5], [-60, 20, 230], [20, 40, 150]])
+    for wraps, turns in ((True, -1.0), (False, 0.0)):
+        baked = ok.bake_rotation(frames, keys, "fixed", "xyz", wraps=wraps)
+        at_keys = baked.values[np.searchsorted(baked.times, frames)]
+        np.testing.assert_allclose(at_keys[:3], keys[:3], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(at_keys[3:, 2] - keys[3:, 2], 2 * np.pi * turns, atol=1e-9)
+        np.testing.assert_allclose(at_keys[3:, :2], keys[3:, :2], rtol=0, atol=1e-9)
+        # Every sample is the rotation of scipy's slerp or of the keyed spin between its keys.
+        got = Rotation.from_euler("xyz", baked.values)
+        seg = np.clip(np.searchsorted(frames, baked.times, side="right") - 1, 0, 3)
+        q = Rotation.from_euler("xyz", keys)
+        for i in range(4):
+            rel = q[i].inv() * q[i + 1]
+            axis_angle = rel.as_rotvec()
+            angle = np.linalg.norm(axis_angle)
+            axis = axis_angle / angle
+            u = (baked.times[seg == i] - frames[i]) / (frames[i + 1] - frames[i])
+            best = min(
+                (got[seg == i].inv() * q[i] * Rotation.from_rotvec(np.outer(u * phi, axis)))
+                .magnitude()
+                .max()
+                for phi in (angle, angle - 2 * np.pi, angle + 2 * np.pi)
+            )
+            assert best < 1e-6
+
+
 def test_wrapped_key_is_written_unwrapped():
     # 170, 179, -179 (= 181), -170 (= 190) degrees every frame: the key at -179 is written as 181,
     # the curve never jumps between the sample before a key and the key.

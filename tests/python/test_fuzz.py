@@ -667,13 +667,16 @@ def test_bake_rotation(data):
     start, end, step = bake_range(data, times)
     stepped = data.draw(st.one_of(st.none(), st.lists(st.booleans(), min_size=max(k - 1, 0))))
     keep_spins = data.draw(st.booleans())
-    kwargs = dict(step=step, start=start, end=end, stepped=stepped, keep_spins=keep_spins)
+    wraps = data.draw(st.booleans())
+    kwargs = dict(
+        step=step, start=start, end=end, stepped=stepped, keep_spins=keep_spins, wraps=wraps
+    )
     curves = None
     if data.draw(st.booleans()) and k and bounded(times[0], times[-1], step):
         passed, sample_times = call("bake_sample_times", lambda: ok.bake_sample_times(times, step))
         if passed:
             curves = stack(data, numbers(), (len(sample_times), width), ())
-            kwargs = dict(step=step, curve_values=curves, keep_spins=keep_spins)
+            kwargs = dict(step=step, curve_values=curves, keep_spins=keep_spins, wraps=wraps)
     passed, out = call(
         "bake_rotation",
         lambda: ok.bake_rotation(times, values, representation, order, method, **kwargs),

@@ -36,7 +36,9 @@
 //     0.8 frames apart) whose one segment jumps by a turn while its neighbours move a little.
 // Otherwise it is an animator's spin: a single segment (0° to 720° over 48 frames), evenly spaced
 // spins (0°, 360°, 720°, 1080° every 12 frames), a spin between holds. Stepped segments count as
-// holds (no turn).
+// holds (no turn). With `wraps` off no segment is a wrap: every keyed turn of more than half a
+// turn is a spin, for keys whose angles must stay as keyed (the shortest way arrives at them
+// whole turns away).
 
 #pragma once
 
@@ -63,6 +65,7 @@ struct BakeOptions {
   double step = 1.0;
   double start = 0.0, end = 0.0;
   bool keep_spins = true;
+  bool wraps = true;  // keep_spins: a segment may be a wrap (see above)
 };
 
 struct BakeResult {
