@@ -287,20 +287,20 @@ def test_without_wraps_every_keyed_turn_is_kept():
 
 
 def test_sparse_keys_without_wraps_keep_their_angles():
-    # Keys 10 to 20 frames apart whose one segment turns 225 degrees about Z while its neighbours
-    # move less than half of that: with wraps (the default) a wrap, baked the shortest way, so
-    # the later keys arrive a turn away; wraps=False plays the keyed turn and every key keeps
-    # its angles.
+    # Keys 11 to 20 frames apart whose last segment turns 225 degrees about Z while its
+    # neighbour moves less than half of that: with wraps (the default) a wrap, baked the
+    # shortest way, so the last key arrives a turn away (365 degrees for the keyed 5);
+    # wraps=False plays the keyed turn and every key keeps its angles.
     frames = np.array([1.0, 11.0, 31.0, 44.0, 60.0])
-    keys = np.radians([[0, 60, 0], [90, 30, 80], [5, 5, 5], [-60, 20, 230], [20, 40, 150]])
-    for wraps, turns in ((True, -1.0), (False, 0.0)):
+    keys = np.radians([[0, 60, 0], [90, 30, 80], [10, -50, 170], [-60, 20, 230], [5, 5, 5]])
+    for wraps, turns in ((True, 1.0), (False, 0.0)):
         baked = ok.bake_rotation(frames, keys, "fixed", "xyz", wraps=wraps)
         at_keys = baked.values[np.searchsorted(baked.times, frames)]
-        np.testing.assert_allclose(at_keys[:3], keys[:3], rtol=0, atol=1e-12)
-        np.testing.assert_allclose(at_keys[3:, 2] - keys[3:, 2], 2 * np.pi * turns, atol=1e-9)
-        np.testing.assert_allclose(at_keys[3:, :2], keys[3:, :2], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(at_keys[:4], keys[:4], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(at_keys[4, 2] - keys[4, 2], 2 * np.pi * turns, atol=1e-9)
+        np.testing.assert_allclose(at_keys[4, :2], keys[4, :2], rtol=0, atol=1e-9)
         # Every sample is the rotation of scipy's slerp or of the keyed spin between its keys.
-        got = Rotation.from_euler("xyz", baked.values)
+        got = Rotation.from_euler("xyz", baked.values)  # fixed xyz: scipy's extrinsic "xyz"
         seg = np.clip(np.searchsorted(frames, baked.times, side="right") - 1, 0, 3)
         q = Rotation.from_euler("xyz", keys)
         for i in range(4):
