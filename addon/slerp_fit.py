@@ -71,17 +71,21 @@ def plan_fit(owners, tolerance, summary, states, span=None, left_out=None, metho
         frame_start=None if span is None else span[0],
         frame_end=None if span is None else span[1],
     )
-    # No keyed turn is a wrap: the shortest way would give kept keys other angles.
-    plans, bake_summary = bake.plan_bake(chosen, options, left_out=left_out, wraps=False)
+    plans, bake_summary = bake.plan_bake(chosen, options, left_out=left_out)
     summary.skipped.extend(bake_summary.skipped)
-    keeping = []
-    for plan in plans:
-        reason = _changed_key(plan, kept[owner_label(plan.owner)], method.lower())
-        if reason is None:
-            keeping.append(plan)
-        else:
-            summary.skipped.append(reason)
-    plans = keeping
+    path = method.lower()
+    plans, changed = _keeping_angles(plans, kept, path)
+    if changed:
+        # A keyed turn of more than half a turn taken for a wrap gives the keys after it other
+        # angles (whole turns away): those owners again with every such turn kept.
+        owners_again = [plan.owner for plan, _ in changed]
+        again, _ = bake.plan_bake(
+            owners_again, options, bake_summary, left_out=left_out, wraps=False
+        )
+        again, still = _keeping_angles(again, kept, path)
+        summary.skipped.extend(reason for _, reason in still)
+        order = {owner_label(owner): i for i, owner in enumerate(chosen)}
+        plans = sorted(plans + again, key=lambda plan: order[owner_label(plan.owner)])
     if not plans:
         return None
     if "max_error_deg" in bake_summary.measures:
@@ -104,6 +108,19 @@ def _kept_keys(curves, masks):
         else:
             out.append((found.frames, found.values))
     return out
+
+
+def _keeping_angles(plans, kept, path):
+    """The plans whose kept keys keep their values, and (plan, reason) of the others (`path`
+    names the method)."""
+    keeping, changed = [], []
+    for plan in plans:
+        reason = _changed_key(plan, kept[owner_label(plan.owner)], path)
+        if reason is None:
+            keeping.append(plan)
+        else:
+            changed.append((plan, reason))
+    return keeping, changed
 
 
 # A kept key's written value within this (relative, at least absolute) is its keyed value:

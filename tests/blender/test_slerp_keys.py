@@ -366,7 +366,7 @@ class TestSlerpKeys(OperatorTestCase):
             self.assertLessEqual(float(np.abs(values - euler[:, c]).max()), 1e-6)
 
     def test_euler_keys_keep_their_angles_or_are_skipped(self):
-        """Random continuous Euler keys up to 135 degrees apart on each axis (inputs no fit was
+        """Random continuous Euler keys up to 170 degrees apart on each axis (inputs no fit was
         written for): each owner is either fitted, every key keeping its frame and angles
         (within 1e-6) and the owner playing slerp within the tolerance at unsampled times, or
         skipped with a reason naming it and its curves untouched: where the slerp between two
@@ -377,8 +377,8 @@ class TestSlerpKeys(OperatorTestCase):
 
         rng = np.random.default_rng(11)
         owners = []
-        for i in range(12):
-            steps = rng.uniform(-135.0, 135.0, (6, 3))
+        for i in range(40):
+            steps = rng.uniform(-170.0, 170.0, (6, 3))
             euler = np.cumsum(steps, axis=0)
             euler[:, 1] = np.clip(euler[:, 1], -80.0, 80.0)  # away from gimbal lock
             frames = np.cumsum(rng.uniform(6.0, 30.0, 6)).round()
