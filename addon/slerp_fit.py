@@ -4,6 +4,7 @@ owner has kept as a key (frame, value, type), plus the fewest others within the 
 get the GENERATED key type (JITTER where Blender has no GENERATED key type).
 """
 
+import math
 from dataclasses import dataclass
 
 import bpy
@@ -151,13 +152,27 @@ def _changed_key(plan, kept, path):
             frame = float(known[0][i])
             before = known[0][known[0] < frame]
             start = f" from frame {float(before[-1]):g}" if len(before) else ""
+            mode = plan.channels.mode
+            name, written = _shown(mode, c, float(values[at[i]]))
+            _, wanted = _shown(mode, c, float(known[1][i]))
             return (
                 f"{owner_label(plan.owner)}: the {path}{start} arrives at the key at frame "
-                f"{frame:g} with {plan.channels.data_path}[{c}] = {float(values[at[i]]):.6g}, "
-                f"not the keyed {float(known[1][i]):.6g} (the same rotation by other angles): "
-                f"no {path} keeps that key as keyed; key the turn in smaller steps"
+                f"{frame:g} with {name} = {written}, not the keyed {wanted} (the same rotation "
+                f"by other angles): no {path} keeps that key as keyed; key the turn in smaller "
+                "steps"
             )
     return None
+
+
+_CHANNEL_NAMES = {"QUATERNION": "W X Y Z", "AXIS_ANGLE": "angle axis-X axis-Y axis-Z"}
+
+
+def _shown(mode, c, value):
+    """Channel c's name and `value` as Blender's sidebar shows them (angles in degrees)."""
+    name = _CHANNEL_NAMES.get(mode, "X Y Z").split()[c]
+    if mode == "QUATERNION" or (mode == "AXIS_ANGLE" and c > 0):
+        return name, f"{value:.4g}"
+    return name, f"{math.degrees(value):.4g}°"
 
 
 def write_fit(fit, summary):

@@ -202,6 +202,28 @@ class LiveFittedCase(LiveTestCase):
         kept = {p.co[0]: p.type for p in fcurve.keyframe_points}
         self.assertEqual(kept[31.0], "BREAKDOWN")
 
+    def test_key_no_slerp_keeps_is_reported(self):
+        """A key edited to angles that no slerp from the key before reaches (the same rotation
+        arrives at other angles, with or without the keyed turn kept): a problem naming the
+        owner and the frame, nothing written for it, while another owner edited in the same
+        update is refitted."""
+        obj = self.fitted_object("E", "XYZ")
+        other = self.fitted_object("Other", "XYZ")
+        for c, fcurve in enumerate(self.channels(obj)):
+            point = fcurve.keyframe_points[self.key_index(fcurve, 31.0)]
+            point.co[1] = math.radians((158.0, 57.0, 1.0)[c])
+        frames, keyed, _ = self.animator_keys(other)
+        for fcurve in self.channels(other):
+            fcurve.keyframe_points[self.key_index(fcurve, 31.0)].co[1] += 0.1
+        keyed[2] += 0.1
+        edited = curve_state(obj)
+        self.assertEqual(self.update(), 1)
+        self.assertEqual(curve_state(obj), edited)
+        self.assertIn("E: the slerp from frame ", self.live.LAST_PROBLEM[0])
+        self.assertIn("no slerp keeps that key as keyed", self.live.LAST_PROBLEM[0])
+        self.assert_plays_slerp(other, frames, np.float32(keyed))
+        self.assertEqual(self.update(), 0)
+
     def test_structural_refit_waits_while_modal(self):
         obj = self.fitted_object("E", "XYZ")
         module = self.refit_module
