@@ -200,8 +200,10 @@ def plan_bake(owners, options, summary=None, *, left_out=None, wraps=True):
     BEZIER keys whose curves, as Blender stores and evaluates them, stay within the tolerance
     of the exact motion (sampled every 1/sampling.SUBFRAMES frame, the slerp path between
     samples) at every time; `step` is then unused. Quaternion keys baked by slerp at uniform
-    speed over their own key range take the animator's keys with Slerp Keys' handles instead
-    where those need fewer keys (`bake_groups.slerp_handles`).
+    speed over their own key range take the animator's keys with Slerp Keys' handles instead:
+    unsampled where those alone stay within the tolerance and every key frame stays a key
+    (`bake_groups.keyed_slerp`), else where those with inserted keys need fewer keys than the
+    fit (`bake_groups.slerp_handles`).
 
     options.original_keys (fitted; see ORIGINAL_KEYS): which original key frames stay
     keys. Not fitted, every original key frame is always a key. The summary counts the original
@@ -238,11 +240,21 @@ def _plan_bake(owners, options, summary, left_out, wraps):
     reads = [read for read in reads if read is not None]
     if reads:
         summary.baked_range = (min(r.start for r in reads), max(r.end for r in reads))
-    groups = {}
-    for read in reads:
-        groups.setdefault((read.rep, read.order), []).append(read)
     method = options.method.lower()
     uniform_slerp = method == "slerp" and options.timing == "UNIFORM"
+    pending = reads
+    if options.fitted and uniform_slerp:
+        # Keyed quaternion owners whose keys with slerp handles need no other key: no samples.
+        pending = []
+        for read in reads:
+            if bake_groups.keyed_slerp(read, options.original_keys, options.tolerance):
+                error = math.degrees(read.error)
+                summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
+            else:
+                pending.append(read)
+    groups = {}
+    for read in pending:
+        groups.setdefault((read.rep, read.order), []).append(read)
     for group in groups.values():
         for batch in bake_groups.batches(group, step):
             result = bake_groups.bake_group(

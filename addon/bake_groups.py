@@ -210,6 +210,42 @@ def fit_group(group, original_keys, tolerance, times, values, constant, offsets)
 _STORAGE_SLACK = math.radians(2e-4)
 
 
+def keyed_slerp(read, original_keys, tolerance):
+    """A quaternion owner baked by slerp at uniform speed over its own key range (no stepped
+    segment) whose every key frame stays a key (`original_keys`): where its keys with Slerp
+    Keys' geodesic handles alone stay within `tolerance`, no key inserted, they are the owner's
+    baked keys (the fewest a fit that keeps every key frame can write), put into its BakeRead
+    without sampling or fitting; returns whether they were."""
+    frames = read.union.frames
+    if read.rep != "quaternion" or len(frames) < 2 or read.union.stepped.any():
+        return False
+    if read.start != frames[0] or read.end != frames[-1]:
+        return False
+    if len(sampling.required_keys(read.union, original_keys)) != len(frames):
+        return False
+    result = _slerp_keys(read, tolerance)
+    error = float(result.segment_error.max())
+    if len(result.times) != len(frames) or error > tolerance - _STORAGE_SLACK:
+        return False
+    _take_slerp_keys(read, result, error)
+    return True
+
+
+def _slerp_keys(read, tolerance):
+    try:
+        return orientkit_native.slerp_keys(
+            read.union.frames, read.keyed, tolerance=tolerance, min_spacing=keys.KEY_MERGE_FRAMES
+        )
+    except ValueError as ex:
+        raise ValueError(f"{fcurves.owner_label(read.owner)}: {ex}") from None
+
+
+def _take_slerp_keys(read, result, error):
+    read.times, read.values, read.error = result.times, result.values, error
+    read.modes = np.full(len(result.times), keys.INTERPOLATION["BEZIER"], dtype=np.int32)
+    read.handles = (result.handle_left, result.handle_right)
+
+
 def slerp_handles(group, tolerance):
     """For the owners of a quaternion group baked by slerp at uniform speed over their own key
     range (no stepped segment): where the animator's keys with Slerp Keys' geodesic handles
@@ -225,18 +261,11 @@ def slerp_handles(group, tolerance):
             continue
         if len(read.times) <= len(frames):
             continue  # slerp_keys keeps every key frame: never fewer keys than this fit
-        try:
-            result = orientkit_native.slerp_keys(
-                frames, read.keyed, tolerance=tolerance, min_spacing=keys.KEY_MERGE_FRAMES
-            )
-        except ValueError as ex:
-            raise ValueError(f"{fcurves.owner_label(read.owner)}: {ex}") from None
+        result = _slerp_keys(read, tolerance)
         error = float(result.segment_error.max())
         if len(result.times) >= len(read.times) or error > tolerance - _STORAGE_SLACK:
             continue
-        read.times, read.values, read.error = result.times, result.values, error
-        read.modes = np.full(len(result.times), keys.INTERPOLATION["BEZIER"], dtype=np.int32)
-        read.handles = (result.handle_left, result.handle_right)
+        _take_slerp_keys(read, result, error)
     return math.degrees(max(read.error for read in group))
 
 
