@@ -393,9 +393,9 @@ def markdown(results):
         "- **time**: wall time of the operator call in seconds (one run on a shared 2-core "
         "machine; reported, never asserted).",
         "",
-        "Captures (downloaded from PyPI sdists, never committed): "
+        "Captures (downloaded from PyPI sdists and Debian packages, never committed): "
         + "; ".join(
-            f"`{c.name}` = {clips.SDISTS[c.sdist][0]} `{c.member.split('/', 1)[1]}`"
+            f"`{c.name}` = {clips.origin(c)}"
             + (f", its first {c.frames} frames" if c.frames else "")
             + f" ({c.license})"
             for c in clips.CLIPS
