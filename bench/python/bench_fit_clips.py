@@ -15,12 +15,24 @@ counts are of the same kind as docs/realdata.md's but not the same numbers.
 Rows: keys (all channels, as Blender counts keyframe points), the largest max_error, and the
 median over --repeat runs of the fit time per curve. --baseline keeps another build's rows
 beside (run each build with its own PYTHONPATH).
+
+    PYTHONPATH=NEW .venv/bin/python bench/python/bench_fit_clips.py --cache DIR --alternate OLD NEW
+        [--rounds 3] [--clips ...] --out compare.json [--markdown]
+
+compares two builds in one run: OLD and NEW are the PYTHONPATHs of their modules; each round
+runs every clip once in each build (a process per clip and build, the two builds one after the
+other, their order swapped every round), so both builds' times of a clip are taken minutes
+apart at most. Per row: each build's median over the rounds and the ratio NEW / OLD; per clip
+the median and the largest ratio of its tolerances; the load average at each round's start.
 """
 
 import argparse
 import json
+import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -101,6 +113,78 @@ def run(cache, names=None, repeat=3):
     return rows
 
 
+def one_build(cache, name, pythonpath, repeat):
+    """run() of one clip in a process of its own with the module at `pythonpath`."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "rows.json"
+        command = [sys.executable, __file__, "--cache", str(cache), "--clips", name]
+        command += ["--repeat", str(repeat), "--out", str(out)]
+        env = {**os.environ, "PYTHONPATH": pythonpath}
+        subprocess.run(command, env=env, check=True, stdout=subprocess.DEVNULL)
+        return json.loads(out.read_text())["rows"]
+
+
+def alternate(cache, names, paths, rounds, repeat):
+    """Two builds' rows, alternated as the module docstring says. paths: {"old": PYTHONPATH,
+    "new": PYTHONPATH}."""
+    times = {label: {} for label in paths}
+    last = {}
+    loads = []
+    for r in range(rounds):
+        loads.append(os.getloadavg())
+        order = list(paths) if r % 2 == 0 else list(paths)[::-1]
+        for name in names:
+            for label in order:
+                for row, m in one_build(cache, name, paths[label], repeat).items():
+                    times[label].setdefault(row, []).append(m["seconds_per_curve"])
+                    last[label, row] = m
+            print(f"round {r + 1}: {name}", flush=True)
+    loads.append(os.getloadavg())
+    rows = {}
+    for row, new_runs in times["new"].items():
+        old, new = statistics.median(times["old"][row]), statistics.median(new_runs)
+        rows[row] = {
+            "old_seconds_per_curve": old,
+            "new_seconds_per_curve": new,
+            "ratio": new / old,
+            "old_runs": times["old"][row],
+            "new_runs": new_runs,
+            "old_keys": last["old", row]["keys"],
+            "new_keys": last["new", row]["keys"],
+            "curves": last["new", row]["curves"],
+        }
+    return {"rows": rows, "paths": paths, "rounds": rounds, "repeat": repeat, "loads": loads}
+
+
+def compare_markdown(compare):
+    """The comparison's table and summary lines (docs/performance.md)."""
+    lines = [
+        "| capture @ tolerance ° | curves | old keys | new keys | old ms per curve "
+        "| new ms per curve | new / old |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    per_clip = {}
+    for row, r in compare["rows"].items():
+        per_clip.setdefault(row.split("@")[0], []).append(r["ratio"])
+        lines.append(
+            f"| {row} | {r['curves']} | {r['old_keys']} | {r['new_keys']} "
+            f"| {r['old_seconds_per_curve'] * 1e3:.2f} | {r['new_seconds_per_curve'] * 1e3:.2f} "
+            f"| {r['ratio']:.2f}× |"
+        )
+    lines += ["", "| capture | median new / old | largest new / old |", "|---|---|---|"]
+    for clip, ratios in per_clip.items():
+        lines.append(f"| {clip} | {statistics.median(ratios):.2f}× | {max(ratios):.2f}× |")
+    ratios = [r["ratio"] for r in compare["rows"].values()]
+    loads = ", ".join(f"{load[0]:.1f}" for load in compare["loads"])
+    lines += [
+        "",
+        f"All rows: median {statistics.median(ratios):.2f}×, largest {max(ratios):.2f}× "
+        f"(target: at most 1.5×); {compare['rounds']} rounds of {compare['repeat']} run(s) "
+        f"each; load average (1 min) at each round's start and at the end: {loads}.",
+    ]
+    return lines
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--cache", type=Path, required=True)
@@ -108,7 +192,20 @@ def main():
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--out", type=Path)
     parser.add_argument("--baseline", type=Path)
+    parser.add_argument("--alternate", nargs=2, metavar=("OLD", "NEW"))
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--markdown", action="store_true", help="print --out's comparison")
     args = parser.parse_args()
+    if args.markdown:
+        print("\n".join(compare_markdown(json.loads(args.out.read_text()))))
+        return
+    if args.alternate is not None:
+        names = args.clips or [c.name for c in clips.CLIPS]
+        paths = dict(zip(("old", "new"), args.alternate, strict=True))
+        compare = alternate(args.cache, names, paths, args.rounds, args.repeat)
+        args.out.write_text(json.dumps(compare, indent=1))
+        print("\n".join(compare_markdown(compare)))
+        return
     out = {"rows": run(args.cache, args.clips, args.repeat)}
     if args.baseline is not None:
         out["baseline"] = json.loads(args.baseline.read_text())["rows"]

@@ -197,11 +197,16 @@ def matched(clip):
     return within[-1]["keys"], theirs["keys"]
 
 
-@pytest.mark.parametrize("clip", ["test1", "test2", "test3", "mocapbank", "fr2_desk", "V102"])
+@pytest.mark.parametrize(
+    "clip",
+    ["test1", "test2", "test3", "mocapbank", "fr2_desk", "V102"]
+    + ["cmu_01_01", "cmu_01_03", "boxing_toes"],
+)
 def test_fewer_keys_than_decimate_at_no_larger_error(clip):
     # Since each segment takes its own least-squares slopes (issue 22) also on the smooth clips,
     # where decimate's margin 1° had needed fewer keys than handles fixed by finite differences
-    # (7878 against 6011 on test3, 496 against 418 on V102).
+    # (7878 against 6011 on test3, 496 against 418 on V102); on the captures of other sources
+    # (Debian's assimp-testmodels) as on those.
     ours, theirs = matched(clip)
     assert ours < theirs
 
