@@ -72,13 +72,26 @@ def clip_curves(clip, cache):
     return [(np.asarray(frames, dtype=np.float32).astype(np.float64), quats, "quaternion", "xyz")]
 
 
+# Builds from before the module's result objects (the old build of --alternate) return plain
+# tuples: bake_rotation (times, values), fit_keys (times, values, constant, handle_left,
+# handle_right, max_error).
+def bake_times_values(result):
+    return (result.times, result.values) if hasattr(result, "times") else result[:2]
+
+
+def fit_times_error(result):
+    return (result.times, result.max_error) if hasattr(result, "times") else (result[0], result[5])
+
+
 def baked(curves):
     out = []
     for frames, values, rep, order in curves:
-        b = ok.bake_rotation(frames, values, rep, order, step=0.25)
-        required = np.zeros(len(b.times), dtype=bool)
+        times, baked_values = bake_times_values(
+            ok.bake_rotation(frames, values, rep, order, step=0.25)
+        )
+        required = np.zeros(len(times), dtype=bool)
         required[[0, -1]] = True
-        out.append((np.asarray(b.times), np.asarray(b.values), rep, order, required))
+        out.append((np.asarray(times), np.asarray(baked_values), rep, order, required))
     return out
 
 
@@ -100,8 +113,9 @@ def run(cache, names=None, repeat=3):
                 ]
                 runs.append((time.perf_counter() - start) / len(curves))
                 if r == 0:
-                    keys = sum(len(f.times) for f in fits) * width
-                    bound = max(float(np.degrees(f.max_error)) for f in fits)
+                    fits = [fit_times_error(f) for f in fits]
+                    keys = sum(len(times) for times, _ in fits) * width
+                    bound = max(float(np.degrees(error)) for _, error in fits)
             row = {
                 "keys": keys,
                 "max_error_deg": bound,
