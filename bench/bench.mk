@@ -37,6 +37,11 @@
 #                  bench-convert alone, then only its section of docs/performance.md, its row
 #                  of the targets table and its entry in results.json (the other sections stay
 #                  as the last full run wrote them)
+#   bench-blender-report
+#                  bench-blender alone, then only its sections of docs/performance.md (the
+#                  bake against the scripts, the adaptive bake, the cost against frame count),
+#                  its rows of both targets tables, docs/performance.png and its entry in
+#                  results.json
 #
 # Every comparison is a ratio of two measurements made in the same run (the machines are shared
 # and noisy); nothing here is a pass/fail test.
@@ -46,7 +51,7 @@ BENCH_OUT   := $(BUILD)/bench
 BENCH_APT   := libbenchmark-dev
 
 .PHONY: bench bench-fit bench-deps bench-cpp bench-python bench-blender bench-blender-scenes \
-  bench-convert bench-convert-report bench-live bench-live-report
+  bench-blender-report bench-convert bench-convert-report bench-live bench-live-report
 
 bench-deps: deps
 	@$(call apt_install,$(BENCH_APT))
@@ -95,6 +100,10 @@ bench-blender: package blender-deps $(BPY_VENV_5.3)/.installed
 
 bench-blender-scenes: package blender-deps $(BPY_VENV_5.3)/.installed
 	$(call bench_blender_runs,-scenes,$(foreach s,$(BENCH_SCENES),--scene $(s)))
+
+bench-blender-report: bench-blender venv
+	$(VPY) bench/report.py --dir $(BENCH_OUT) --results $(BENCH_OUT)/results.json \
+	  --markdown docs/performance.md --plot docs/performance.png --only blender
 
 bench-convert: package $(BPY_VENV_5.3)/.installed
 	mkdir -p $(BENCH_OUT)

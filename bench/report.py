@@ -5,15 +5,16 @@ docs/performance.md (the targets, measured, and every row) and docs/performance.
     .venv/bin/python bench/report.py --dir build/bench --results build/bench/results.json \\
         --markdown docs/performance.md --plot docs/performance.png
     .venv/bin/python bench/report.py --dir build/bench --results build/bench/results.json \\
-        --markdown docs/performance.md --only convert   (or --only fit, --only live)
+        --markdown docs/performance.md --only convert   (or --only blender, fit, live)
 
 Inputs in --dir: cpp.json (Google Benchmark), python.json (bench/python/bench_native.py),
 fit.json (bench/python/bench_fit.py), blender.json and bpy.json (bench/blender/bake_bench.py),
 convert.json (bench/blender/convert_bench.py, its target cases included), live-blender.json and
 live-bpy.json (bench/blender/live_bench.py, `--only live`); a missing one is
-reported as missing. With `--only convert` only convert.json is read: its section of the
-markdown is replaced (or appended) and its entry of results.json set, and every other section
-and entry stays as it was (the targets table included: `make bench` rewrites it).
+reported as missing. With `--only NAME` only NAME's inputs are read (convert: convert.json;
+blender: blender.json and bpy.json, and --plot redraws the frame-count plot): its sections of
+the markdown are replaced (or appended), its rows of the targets tables rewritten and its entry
+of results.json set; every other section and entry stays as it was.
 """
 
 import argparse
@@ -153,13 +154,22 @@ def _label(run):
 
 
 def targets(cpp, py, blender, convert=None):
-    out = []
+    return native_targets(cpp, py) + blender_targets(blender) + convert_targets(convert)
 
+
+def _adder(out):
     def add(measure, target, measured, met, why=""):
         out.append(
             {"measure": measure, "target": target, "measured": measured, "met": met, "why": why}
         )
 
+    return add
+
+
+def native_targets(cpp, py):
+    """The targets rows of the C++ and Python API benchmarks."""
+    out = []
+    add = _adder(out)
     rows = cpp["rows"] if cpp else []
     for name, measure, limit in (
         ("slerp_uniform", "C++ slerp sampling vs Eigen `slerp` per sample", 1e-12),
@@ -197,6 +207,13 @@ def targets(cpp, py, blender, convert=None):
             f"{r['ratio']:.0f}× ({r['orientkit'] * 1e9:.1f} vs {r['peer'] * 1e9:.0f} ns per item)",
             r["ratio"] >= want,
         )
+    return out
+
+
+def blender_targets(blender):
+    """The targets rows of the Blender bake benchmark's scenes (`blender_runs`)."""
+    out = []
+    add = _adder(out)
 
     def per_scene(fn, names=None):
         """(measured text, all met, the cases missed) of fn over every Blender run and its
@@ -261,7 +278,6 @@ def targets(cpp, py, blender, convert=None):
         text,
         met,
     )
-    out += convert_targets(convert)
     return out
 
 
@@ -592,66 +608,81 @@ def markdown(results):
     else:
         lines.append("not measured (build/bench/python.json is missing)")
     lines += ["", *fit_section(results.get("fit"))]
-    lines += ["", "## Blender: the bake against the scripts users write", ""]
-    if results["blender"]:
-        lines += [
-            "bench/blender, in Debian's Blender binary and in the bpy module, the add-on "
-            "installed from its zip. Quaternion keys (random turns of 0.2 to 1.5 rad), every "
-            "contestant writes LINEAR keys at every frame of every owner and leaves the scene "
-            "evaluated (the scripts end with the depsgraph update the operator call does). "
-            "Times: median of interleaved rounds, each on a freshly built scene; keyframe_insert "
-            "runs once on a few owners. Memory, in separate runs: Python peak = tracemalloc peak "
-            "(Python objects and numpy buffers; Blender's own key storage is C memory, not "
-            "traced); RSS peak = growth of the resident set's high-water mark (reset through "
-            "/proc/self/clear_refs), all of Blender included; maxrss = growth of "
-            "getrusage(RUSAGE_SELF).ru_maxrss (0 when the process had been bigger before). The "
-            "two RSS figures are only indicative: memory freed by the previous scene is reused "
-            "without growing the resident set.",
-            "",
-        ]
-        for run in results["blender"]:
-            for name, scene in run["scenes"].items():
-                lines += [
-                    f"### Blender {_label(run)}: {name}, {scene['owners']} owners × "
-                    f"{scene['frames']} frames, {scene['keys_written']} keys",
-                    "",
-                    "| contestant | µs per owner-frame | × bake | Python peak MB | RSS peak MB | "
-                    "maxrss MB |",
-                    "|---|---|---|---|---|---|",
-                ]
-                for key, r in scene["rows"].items():
-                    rss = "—" if r["rss_peak"] is None else f"{r['rss_peak'] / 1e6:.1f}"
-                    note = f" ({r['note']})" if r.get("note") else ""
-                    lines.append(
-                        f"| {BLENDER_ROWS.get(key, key)}{note} | {r['per_owner_frame'] * 1e6:.3f} "
-                        f"| {r['ratio_to_bake']:.2f} | {r['python_peak'] / 1e6:.2f} | {rss} | "
-                        f"{r['maxrss_delta'] / 1e6:.1f} |"
-                    )
-                lines.append("")
-        lines += _adaptive_section(results["blender"])
-        lines += [
-            "## Cost against frame count",
-            "",
-            "![bake time against frame count](performance.png)",
-            "",
-            "50 objects, keys every 50 frames; total seconds of each contestant (median of "
-            "interleaved rounds). Every curve is a straight line through the origin plus a "
-            "fixed cost: the cost per frame does not grow with the frame count.",
-            "",
-            "| Blender | frames | bake s | mathutils s | floor s |",
-            "|---|---|---|---|---|",
-        ]
-        for run in results["blender"]:
-            for row in run.get("sweep", []):
-                lines.append(
-                    f"| {_label(run)} | {row['frames']} | {row['bake']:.3f} | "
-                    f"{row['mathutils']:.3f} | {row['floor']:.3f} |"
-                )
-    else:
-        lines.append("not measured (build/bench/blender.json and bpy.json are missing)")
+    lines += ["", *blender_section(results["blender"])]
+    lines += ["", *sweep_section(results["blender"])]
     lines += ["", *convert_section(results.get("convert"))]
     lines += ["", *live_section(results.get("live"))]
     return "\n".join(lines).rstrip("\n") + "\n"
+
+
+BLENDER_HEADING = "## Blender: the bake against the scripts users write"
+SWEEP_HEADING = "## Cost against frame count"
+
+
+def blender_section(blender):
+    """The section of the Blender bake benchmark (`blender_runs`): each scene's contestants,
+    then the adaptive bake."""
+    lines = [BLENDER_HEADING, ""]
+    if not blender:
+        return [*lines, "not measured (build/bench/blender.json and bpy.json are missing)", ""]
+    lines += [
+        "bench/blender, in Debian's Blender binary and in the bpy module, the add-on "
+        "installed from its zip. Quaternion keys (random turns of 0.2 to 1.5 rad), every "
+        "contestant writes LINEAR keys at every frame of every owner and leaves the scene "
+        "evaluated (the scripts end with the depsgraph update the operator call does). "
+        "Times: median of interleaved rounds, each on a freshly built scene; keyframe_insert "
+        "runs once on a few owners. Memory, in separate runs: Python peak = tracemalloc peak "
+        "(Python objects and numpy buffers; Blender's own key storage is C memory, not "
+        "traced); RSS peak = growth of the resident set's high-water mark (reset through "
+        "/proc/self/clear_refs), all of Blender included; maxrss = growth of "
+        "getrusage(RUSAGE_SELF).ru_maxrss (0 when the process had been bigger before). The "
+        "two RSS figures are only indicative: memory freed by the previous scene is reused "
+        "without growing the resident set.",
+        "",
+    ]
+    for run in blender:
+        for name, scene in run["scenes"].items():
+            lines += [
+                f"### Blender {_label(run)}: {name}, {scene['owners']} owners × "
+                f"{scene['frames']} frames, {scene['keys_written']} keys",
+                "",
+                "| contestant | µs per owner-frame | × bake | Python peak MB | RSS peak MB | "
+                "maxrss MB |",
+                "|---|---|---|---|---|---|",
+            ]
+            for key, r in scene["rows"].items():
+                rss = "—" if r["rss_peak"] is None else f"{r['rss_peak'] / 1e6:.1f}"
+                note = f" ({r['note']})" if r.get("note") else ""
+                lines.append(
+                    f"| {BLENDER_ROWS.get(key, key)}{note} | {r['per_owner_frame'] * 1e6:.3f} "
+                    f"| {r['ratio_to_bake']:.2f} | {r['python_peak'] / 1e6:.2f} | {rss} | "
+                    f"{r['maxrss_delta'] / 1e6:.1f} |"
+                )
+            lines.append("")
+    return lines + _adaptive_section(blender)
+
+
+def sweep_section(blender):
+    """The bake's cost against the frame count (the sweep of the Blender bake benchmark)."""
+    lines = [
+        SWEEP_HEADING,
+        "",
+        "![bake time against frame count](performance.png)",
+        "",
+        "50 objects, keys every 50 frames; total seconds of each contestant (median of "
+        "interleaved rounds). Every curve is a straight line through the origin plus a "
+        "fixed cost: the cost per frame does not grow with the frame count.",
+        "",
+        "| Blender | frames | bake s | mathutils s | floor s |",
+        "|---|---|---|---|---|",
+    ]
+    for run in blender:
+        for row in run.get("sweep", []):
+            lines.append(
+                f"| {_label(run)} | {row['frames']} | {row['bake']:.3f} | "
+                f"{row['mathutils']:.3f} | {row['floor']:.3f} |"
+            )
+    return [*lines, ""]
 
 
 FIT_HEADING = "## fit_keys: keys, bound and time per call"
@@ -1318,14 +1349,21 @@ def plot(results, path):
     fig.savefig(path, dpi=110)
 
 
-# --only: the input (NAME.json in --dir, results.json's entry) -> its heading and section.
+# --only: the input (NAME.json in --dir, results.json's entry) -> its sections' headings and
+# renderers.
 ONLY = {
-    "convert": (CONVERT_HEADING, convert_section),
-    "fit": (FIT_HEADING, fit_section),
-    "live": (LIVE_HEADING, live_section),
+    "blender": ((BLENDER_HEADING, blender_section), (SWEEP_HEADING, sweep_section)),
+    "convert": ((CONVERT_HEADING, convert_section),),
+    "fit": ((FIT_HEADING, fit_section),),
+    "live": ((LIVE_HEADING, live_section),),
 }
 # Inputs read by a function of their own (several files): NAME -> loader(directory).
-LOADERS = {"live": load_live}
+LOADERS = {"blender": blender_runs, "live": load_live}
+# Inputs with rows in the targets tables: NAME -> the rows (replace_target_rows).
+TARGET_ROWS = {
+    "blender": lambda runs: blender_targets(runs) + adaptive_targets(runs),
+    "convert": convert_targets,
+}
 
 
 def main():
@@ -1333,7 +1371,9 @@ def main():
     parser.add_argument("--dir", type=Path, default=Path("build/bench"))
     parser.add_argument("--results", type=Path, required=True)
     parser.add_argument("--markdown", type=Path, required=True)
-    parser.add_argument("--plot", type=Path, help="required unless --only is given")
+    parser.add_argument(
+        "--plot", type=Path, help="required unless --only is given (then read with blender only)"
+    )
     parser.add_argument(
         "--only",
         choices=sorted(ONLY),
@@ -1341,19 +1381,21 @@ def main():
     )
     args = parser.parse_args()
     if args.only is not None:
-        heading, render = ONLY[args.only]
         loader = LOADERS.get(args.only, lambda d: load(d / f"{args.only}.json"))
         data = loader(args.dir)
-        if data is None:
+        if not data:
             parser.error(f"the inputs of {args.only} in {args.dir} are missing")
         results = load(args.results) or {}
         results[args.only] = data
         args.results.write_text(json.dumps(results, indent=1))
         text = args.markdown.read_text() if args.markdown.is_file() else ""
-        text = replace_section(text, heading, render(data))
-        if args.only == "convert":
-            text = replace_target_rows(text, convert_targets(data))
+        for heading, render in ONLY[args.only]:
+            text = replace_section(text, heading, render(data))
+        if args.only in TARGET_ROWS:
+            text = replace_target_rows(text, TARGET_ROWS[args.only](data))
         args.markdown.write_text(text)
+        if args.only == "blender" and args.plot is not None:
+            plot({"blender": data}, args.plot)
         print(f"wrote the {args.only} rows into {args.results} and {args.markdown}")
         return
     if args.plot is None:
