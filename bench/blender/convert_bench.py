@@ -53,6 +53,7 @@ frame_set) at every frame. Reported per contestant:
 """
 
 import argparse
+import contextlib
 import datetime
 import gc
 import json
@@ -427,6 +428,33 @@ PROFILE_SPANS = (
 )
 
 
+# The native functions among PROFILE_SPANS: cProfile sees only CPython's own built-in function
+# type, not nanobind's, so profile_case calls them through Python wrappers of the same name.
+NATIVE_SPANS = ("evaluate_keyed_curves", "refine_source_samples", "convert_rotation", "fit_keys")
+
+
+@contextlib.contextmanager
+def profiled_natives():
+    """The native module's NATIVE_SPANS functions wrapped by Python functions while inside."""
+    module = orientkit_suite.addon_module("native").load()[0]
+    originals = {name: getattr(module, name) for name in NATIVE_SPANS}
+
+    def wrapped(function):
+        def call(*args, **kwargs):
+            return function(*args, **kwargs)
+
+        call.__name__ = call.__qualname__ = function.__name__
+        return call
+
+    try:
+        for name, function in originals.items():
+            setattr(module, name, wrapped(function))
+        yield
+    finally:
+        for name, function in originals.items():
+            setattr(module, name, function)
+
+
 def profile_case(name, case, seed, repeat):
     """{span: seconds per owner} of orientkit_default on `case`, the median of `repeat` runs."""
     import cProfile
@@ -446,9 +474,10 @@ def profile_case(name, case, seed, repeat):
         owners = build_scene(kind, source, keys, seed, owners_count, count)
         gc.collect()
         profiler = cProfile.Profile()
-        start = time.perf_counter()
-        profiler.runcall(body, owners)
-        runs["operator (profiled total)"].append(time.perf_counter() - start)
+        with profiled_natives():
+            start = time.perf_counter()
+            profiler.runcall(body, owners)
+            runs["operator (profiled total)"].append(time.perf_counter() - start)
         stats = pstats.Stats(profiler).stats
         for label, func in PROFILE_SPANS:
             total = 0.0
