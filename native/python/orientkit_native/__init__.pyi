@@ -305,8 +305,9 @@ def bake_rotation(
     `order`; continuous from sample to sample, keyed values kept at key times. stepped (K-1,)
     segments hold their first key (marked constant). keep_spins keeps keyed turns of more than
     half a turn, except wraps of dense samples; wraps=False keeps every such turn (no wrap), so
-    keys keep their angles as keyed. curve_values (S, C): the original curves at bake_sample_times (finite); each
-    segment's progress then follows their easing, held within 1000 key changes either way.
+    keys keep their angles as keyed. curve_values (S, C): the original curves at
+    bake_sample_times (finite); each segment's progress then follows their easing, held within
+    1000 key changes either way.
 
     Limits: the sample count of bake_sample_times; angle keys (fixed/euler angles, the
     axis-angle angle) at most 1e9 rad in magnitude, beyond which a double keeps too few digits
@@ -314,9 +315,9 @@ def bake_rotation(
 
     Many owners in one call: offsets (O+1,) int64, 0 first, increasing by at least 1, K last;
     owner j's keys are rows offsets[j]:offsets[j+1]. All owners share representation, order,
-    method, step, keep_spins and wraps; start and end are a number or (O,) (None: each owner's own key
-    range), stepped is (K - O,) (each owner's K_j - 1 flags in turn), curve_values the owners'
-    bake_sample_times rows in turn. Owner j's samples are rows result.offsets[j]:offsets[j+1],
+    method, step, keep_spins and wraps; start and end are a number or (O,) (None: each owner's
+    own key range), stepped is (K - O,) (each owner's K_j - 1 flags in turn), curve_values the
+    owners' bake_sample_times rows in turn. Owner j's samples are rows result.offsets[j]:offsets[j+1],
     exactly its one-owner bake. An error's index is the row over all owners, owner its owner.
     """
 
