@@ -317,8 +317,9 @@ def bake_rotation(
     owner j's keys are rows offsets[j]:offsets[j+1]. All owners share representation, order,
     method, step, keep_spins and wraps; start and end are a number or (O,) (None: each owner's
     own key range), stepped is (K - O,) (each owner's K_j - 1 flags in turn), curve_values the
-    owners' bake_sample_times rows in turn. Owner j's samples are rows result.offsets[j]:offsets[j+1],
-    exactly its one-owner bake. An error's index is the row over all owners, owner its owner.
+    owners' bake_sample_times rows in turn. Owner j's samples are rows
+    result.offsets[j]:offsets[j+1], exactly its one-owner bake. An error's index is the row over
+    all owners, owner its owner.
     """
 
 def convert_rotation(
