@@ -10,10 +10,10 @@
 #                    test-ui) in its Blender in a window on Xvfb
 #   test-python-sid  the Python API tests (tests/python) against the cp314 wheel, installed with
 #                    pip into a venv of sid's CPython 3.14 (sid's numpy, scipy as the oracle)
-#   test-python-abi3-sid  tests/python in sid's CPython 3.14 against the cp313 wheel's module
-#                    unchanged (built for the stable ABI of 3.12: abi3)
+#   test-python-abi3-sid  the same against the cp312-abi3 wheel (the stable ABI of 3.12, built
+#                    on 3.13), installed with pip as test-python-sid installs the cp314 one
 #   test-chroots     those of them that pass today (part of `make test`): test-blender-S,
-#                    test-ui-S, test-python-sid
+#                    test-ui-S, test-python-sid, test-python-abi3-sid
 #   test-chroots-pending   the rest, each failing for a known reason that is not this file's
 #                    (docs/blender-chroots.md, "What fails"): move each into test-chroots once
 #                    it passes; none today
@@ -74,34 +74,30 @@ $(foreach s,$(CHROOT_SUITES),$(eval $(call chroot_suite,$(s))))
 probe-abi3: $(foreach s,$(CHROOT_SUITES),probe-abi3-$(s))
 
 # The venv is made anew each run in build/ (a minute's work: nothing is downloaded), with sid's
-# packages visible; the wheel is imported from outside the checkout first, as tools/wheels.mk's
-# test_wheel does, so only the installed package can answer.
-PY314_CHROOT_VENV := /src/build/py314-sid-venv
+# packages visible (one per wheel, so that both targets can run at once); the wheel $(1) is
+# imported from outside the checkout first, as tools/wheels.mk's test_wheel does, so only the
+# installed package can answer.
+PY314_CHROOT_VENV = /src/build/py314-sid-venv-$(word 3,$(subst -, ,$(notdir $(1))))
+define sid_wheel_test
+tools/chroot/run.sh $(call chroot_root,sid) . $(BUILD) sh -ec '\
+  rm -rf $(PY314_CHROOT_VENV); \
+  python3 -m venv --system-site-packages $(PY314_CHROOT_VENV); \
+  $(PY314_CHROOT_VENV)/bin/python -m pip install -q --no-index --no-deps \
+    /src/build/wheels/$(notdir $(1)); \
+  cd / && $(PY314_CHROOT_VENV)/bin/python -c "import orientkit_native as ok, sys; \
+    assert \"-packages\" in ok.__file__, ok.__file__; \
+    print(\"installed\", ok.__version__, \"for Python\", sys.version.split()[0], \"at\", ok._core.__file__)"; \
+  cd /src && $(PY314_CHROOT_VENV)/bin/python -m pytest tests/python -q -p no:cacheprovider'
+endef
+
 test-python-sid: $(WHEEL_314)
-	tools/chroot/run.sh $(call chroot_root,sid) . $(BUILD) sh -ec '\
-	  rm -rf $(PY314_CHROOT_VENV); \
-	  python3 -m venv --system-site-packages $(PY314_CHROOT_VENV); \
-	  $(PY314_CHROOT_VENV)/bin/python -m pip install -q --no-index --no-deps \
-	    /src/build/wheels/$(notdir $(WHEEL_314)); \
-	  cd / && $(PY314_CHROOT_VENV)/bin/python -c "import orientkit_native as ok, sys; \
-	    assert \"-packages\" in ok.__file__, ok.__file__; \
-	    print(\"installed\", ok.__version__, \"for Python\", sys.version.split()[0], \"at\", ok.__file__)"; \
-	  cd /src && $(PY314_CHROOT_VENV)/bin/python -m pytest tests/python -q -p no:cacheprovider'
+	$(call sid_wheel_test,$(WHEEL_314))
 
-# The cp313 wheel's module is built for CPython 3.12's stable ABI (`_core.abi3.so`,
-# CMakeLists.txt's STABLE_ABI): the same binary, unpacked (pip takes a cp313 wheel for 3.13
-# only), answers tests/python in sid's CPython 3.14.
-ABI3_CHROOT_DIR := /src/build/abi3-cp313-on-sid
-test-python-abi3-sid: $(WHEEL_313)
-	rm -rf $(BUILD)/abi3-cp313-on-sid
-	$(VPY) -c "import sys, zipfile; zipfile.ZipFile(sys.argv[1]).extractall(sys.argv[2])" \
-	  $(WHEEL_313) $(BUILD)/abi3-cp313-on-sid
-	tools/chroot/run.sh $(call chroot_root,sid) . $(BUILD) sh -ec '\
-	  cd / && PYTHONPATH=$(ABI3_CHROOT_DIR) python3 -c "import orientkit_native as ok, sys; \
-	    assert ok._core.__file__.endswith(\".abi3.so\"), ok._core.__file__; \
-	    print(\"the cp313 wheel module\", ok._core.__file__, \"in Python\", sys.version.split()[0])"; \
-	  cd /src && PYTHONPATH=$(ABI3_CHROOT_DIR) python3 -m pytest tests/python -q -p no:cacheprovider'
+# pip takes the cp312-abi3 wheel for 3.14 by its tag; its one binary, `_core.abi3.so`, answers.
+test-python-abi3-sid: $(WHEEL_ABI3)
+	$(call sid_wheel_test,$(WHEEL_ABI3))
 
-test-chroots: test-blender-trixie test-blender-sid test-ui-trixie test-ui-sid test-python-sid
+test-chroots: test-blender-trixie test-blender-sid test-ui-trixie test-ui-sid test-python-sid \
+  test-python-abi3-sid
 
 test-chroots-pending:

@@ -6,7 +6,8 @@
 The --wheels folders hold the orientkit_native wheels: for every platform (manylinux x86-64 from
 tools/wheels.mk; Windows and macOS from tools/cross.mk or the hosted build) exactly one per
 CPython of NATIVE_PYTHONS (3.11: Blender 3.4-5.0; 3.13: Blender 5.1+), and at most one of
-OPTIONAL_PYTHONS (3.14: Debian sid's Blender 5.2.2), linux-x64 always. Writes
+OPTIONAL_PYTHONS (3.14: Debian sid's Blender 5.2.2), linux-x64 always; a cp312-abi3 wheel among
+them is left out of every zip (STABLE_ABI). Writes
 - `orientkit-<version>.zip`, the Blender 4.2+ extension as Blender's manual documents compiled
   code: blender_manifest.toml at the zip root with `platforms` listing every platform it has
   wheels for and `wheels = [...]` listing `./wheels/*.whl`, the add-on's files, and the wheels
@@ -50,6 +51,10 @@ NATIVE_PYTHONS = ("cp311", "cp313")
 # Shipped where a wheel is found, never required: 3.14 (distribution builds such as Debian
 # sid's Blender 5.2.2; `make wheels` builds it for linux-x64, the hosted build for every platform).
 OPTIONAL_PYTHONS = ("cp314",)
+# The abi tag of the stable-ABI wheel (cp312-abi3), published for pip beside the per-version
+# wheels and never put into a zip: Blender's installer refuses an extension that holds it beside
+# the cp311 wheel (docs/blender-chroots.md).
+STABLE_ABI = "abi3"
 # {distribution}-{version}-{python tag}-{abi tag}-{platform tag}.whl
 WHEEL_NAME = re.compile(
     r"^(?P<name>[A-Za-z0-9_]+)-(?P<version>[^-]+)-(?P<python>[^-]+)-(?P<abi>[^-]+)-"
@@ -107,7 +112,7 @@ def find_wheels(wheel_dirs, version):
     for wheel_dir in wheel_dirs:
         for path in sorted(wheel_dir.glob("*.whl")):
             match = WHEEL_NAME.match(path.name)
-            if match is None or match["name"] != NATIVE_PACKAGE:
+            if match is None or match["name"] != NATIVE_PACKAGE or match["abi"] == STABLE_ABI:
                 continue
             if match["version"] != version:
                 raise PackageError(f"{path.name} is not version {version} (rebuild: make wheels)")

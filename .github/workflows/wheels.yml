@@ -5,6 +5,13 @@
 # Apple Clang, and one Blender extension zip per platform from Blender's own
 # `extension build --split-platforms`. The Linux machines that develop orientkit build and check
 # what they can without this (`make cross`, `make test-cross`; see README.md).
+#   On Linux a second cibuildwheel run adds the cp312-abi3 wheel (scikit-build-core's
+# wheel.py-api=cp312; nanobind's STABLE_ABI module), which pip takes on CPython 3.12 and every
+# later one, and tests it in 3.12, 3.13 and 3.14 (cibuildwheel builds cp312 and reuses that wheel
+# for the later ones). It is a run of its own because within one run cibuildwheel would skip the
+# cp313 and cp314 builds the abi3 wheel covers, and the package index keeps those per-version
+# wheels: the extension zips are made from the published wheels, and Blender's installer refuses
+# an extension holding an abi3 wheel beside the cp311 one (docs/blender-chroots.md).
 #   Runners and actions: the macOS x86_64 wheels on the Intel runner macos-15-intel (macos-13 is
 # retired), every action at a major that runs on node24 (node20 is being removed), cibuildwheel at
 # the version requirements.txt pins for the local check. tests/cross/test_ci_config.py checks this
@@ -39,6 +46,16 @@ jobs:
         env:
           CIBW_PLATFORM: ${{ matrix.platform }}
           CIBW_ARCHS: ${{ matrix.archs }}
+        with:
+          output-dir: wheelhouse
+      - name: the cp312-abi3 wheel
+        if: matrix.platform == 'linux'
+        uses: pypa/cibuildwheel@v4.3.5
+        env:
+          CIBW_PLATFORM: ${{ matrix.platform }}
+          CIBW_ARCHS: ${{ matrix.archs }}
+          CIBW_BUILD: "cp312-* cp313-* cp314-*"
+          CIBW_CONFIG_SETTINGS: "wheel.py-api=cp312"
         with:
           output-dir: wheelhouse
       - uses: actions/upload-artifact@v7

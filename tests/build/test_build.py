@@ -9,6 +9,11 @@ the development build in $ORIENTKIT_DEV_MODULE_DIR.
 - One version everywhere: each wheel's metadata carries blender_manifest.toml's version.
 - Each wheel carries LICENSE and THIRD_PARTY_NOTICES.md, the repository's own, in its
   .dist-info/licenses/ and named by License-File in its METADATA (PEP 639).
+- The cp312-abi3 wheel installs on CPython 3.12 and every later one (its tag, as pip's own tag
+  logic in `packaging` reads it), and its module imports only CPython 3.12's limited API: every
+  Python symbol it needs is declared by CPython's headers under Py_LIMITED_API 0x030C0000
+  (the headers of $ORIENTKIT_LIMITED_API_HEADERS, 3.12 or newer, preprocessed by the C compiler).
+  The cp313 wheel holds that same module byte for byte.
 
 Run with .venv's python (pyelftools and auditwheel come with requirements.txt).
 """
@@ -29,8 +34,20 @@ from elftools.elf.gnuversions import GNUVerNeedSection
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 VERSION = tomllib.loads((ROOT / "blender_manifest.toml").read_text())["version"]
-# cp314: Debian sid's Blender 5.2.2 (tools/wheels.mk builds it from sid's headers).
-PYTHON_TAGS = ("cp311", "cp313", "cp314")
+# The wheels' python-abi tags. cp314: Debian sid's Blender 5.2.2 (tools/wheels.mk builds it from
+# sid's headers); cp312-abi3: pip on CPython 3.12 and later (never in Blender's zips).
+WHEEL_TAGS = ("cp311-cp311", "cp312-abi3", "cp313-cp313", "cp314-cp314")
+ABI3_TAG = "cp312-abi3"
+PLATFORM = "manylinux_2_28_x86_64"
+# The extension module of each wheel: pip's build on CPython 3.12+ (cp313, cp312-abi3) is the
+# stable-ABI module; the cp311 build and the headers-only cp314 build are version-specific
+# (CMakeLists.txt, tools/wheels.mk).
+MODULES = {
+    "cp311-cp311": "_core.cpython-311-x86_64-linux-gnu.so",
+    "cp312-abi3": "_core.abi3.so",
+    "cp313-cp313": "_core.abi3.so",
+    "cp314-cp314": "_core.cpython-314-x86_64-linux-gnu.so",
+}
 LICENCE_FILES = ("LICENSE", "THIRD_PARTY_NOTICES.md")
 # The libraries the manylinux_2_28 policy lets a wheel link without bundling them.
 SYSTEM_LIBRARIES = {
@@ -52,13 +69,13 @@ def _env_dir(name):
 
 
 def wheels():
-    """{python tag: wheel path}, exactly one per tag."""
+    """{python-abi tag: wheel path}, exactly one per tag."""
     found = {}
     for path in sorted(_env_dir("ORIENTKIT_WHEELS").glob("orientkit_native-*.whl")):
-        tag = path.name.split("-")[2]
+        tag = "-".join(path.name.split("-")[2:4])
         assert tag not in found, f"two {tag} wheels: {found[tag].name}, {path.name}"
         found[tag] = path
-    assert sorted(found) == sorted(PYTHON_TAGS), f"wheels found: {sorted(found)}"
+    assert sorted(found) == sorted(WHEEL_TAGS), f"wheels found: {sorted(found)}"
     return found
 
 
@@ -109,22 +126,79 @@ def shipped():
     return wheels()
 
 
-def test_one_wheel_per_blender_python(shipped):
+def test_one_wheel_per_blender_python_and_the_abi3_one(shipped):
     for tag, wheel in shipped.items():
-        assert wheel.name == f"orientkit_native-{VERSION}-{tag}-{tag}-manylinux_2_28_x86_64.whl"
+        assert wheel.name == f"orientkit_native-{VERSION}-{tag}-{PLATFORM}.whl"
         with zipfile.ZipFile(wheel) as archive:
             names = set(archive.namelist())
-        python = f"{tag[2]}{tag[3:]}"
-        # pip's build on CPython 3.12+ (cp313) is the stable-ABI module; the cp311 build and the
-        # headers-only cp314 build are version-specific (CMakeLists.txt, tools/wheels.mk).
-        module = (
-            "_core.abi3.so" if tag == "cp313" else f"_core.cpython-{python}-x86_64-linux-gnu.so"
-        )
+            wheel_file = archive.read(f"orientkit_native-{VERSION}.dist-info/WHEEL").decode()
+        assert re.findall(r"(?m)^Tag: (.+)$", wheel_file) == [f"{tag}-{PLATFORM}"], wheel_file
         assert [n for n in names if n.startswith("orientkit_native/_core")] == [
-            f"orientkit_native/{module}"
+            f"orientkit_native/{MODULES[tag]}"
         ]
         for typed in ("__init__.py", "__init__.pyi", "py.typed"):
             assert f"orientkit_native/{typed}" in names
+
+
+@pytest.mark.parametrize("minor", [11, 12, 13, 14, 15, 20])
+def test_the_abi3_wheel_installs_on_cpython_3_12_and_later(shipped, minor):
+    # pip's own tag logic: the tags CPython 3.<minor> on this platform accepts.
+    from packaging.tags import Tag, cpython_tags
+    from packaging.utils import parse_wheel_filename
+
+    (tag,) = parse_wheel_filename(shipped[ABI3_TAG].name)[3]
+    assert tag == Tag("cp312", "abi3", PLATFORM)
+    accepted = set(cpython_tags((3, minor), abis=[f"cp3{minor}"], platforms=[PLATFORM]))
+    assert (tag in accepted) == (minor >= 12)
+    # And a per-version wheel only on its own CPython (so 3.15 needs the abi3 one).
+    (own,) = parse_wheel_filename(shipped["cp313-cp313"].name)[3]
+    assert (own in accepted) == (minor == 13)
+
+
+def limited_api_names():
+    """The functions and data CPython's headers declare under Py_LIMITED_API 0x030C0000 (the
+    stable ABI of 3.12): Python.h preprocessed by the C compiler, each exported declaration's
+    name."""
+    headers = _env_dir("ORIENTKIT_LIMITED_API_HEADERS")
+    text = subprocess.run(
+        ["cc", "-E", "-P", "-DPy_LIMITED_API=0x030C0000", f"-I{headers}", "-x", "c", "-"],
+        input="#include <Python.h>\n",
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    exported = '__attribute__ ((visibility ("default")))'
+    attribute = re.compile(r"__attribute__\s*\(\((?:[^()]|\((?:[^()]|\([^()]*\))*\))*\)\)")
+    names = set()
+    for statement in text.split(";"):
+        if exported not in statement:
+            continue
+        declaration = attribute.sub(" ", statement.split(exported, 1)[1])
+        pointer = re.search(r"\(\s*\*\s*(\w+)\s*\)", declaration)  # int (*PyOS_InputHook)(void)
+        function = re.search(r"(\w+)\s*\(", declaration)
+        names.add(
+            pointer[1] if pointer else function[1] if function else re.findall(r"\w+", declaration)[-1]
+        )
+    return names
+
+
+def python_imports(data):
+    return {s for s in undefined_symbols(ELFFile(io.BytesIO(data))) if s.startswith(("Py", "_Py"))}
+
+
+def test_the_abi3_module_imports_the_limited_api_of_3_12_only(shipped):
+    limited = limited_api_names()
+    # The oracle itself: 3.12's stable ABI has these, not 3.13's additions nor the full API's.
+    assert {"PyType_FromMetaclass", "PyObject_Vectorcall", "PyUnicode_AsUTF8AndSize"} <= limited
+    assert not {"PyLong_AsInt", "PyDict_GetItemRef", "_PyObject_MakeTpCall"} & limited
+    name, module = wheel_module(shipped[ABI3_TAG])
+    imports = python_imports(module)
+    assert "PyModule_Create2" in imports or "PyModuleDef_Init" in imports, sorted(imports)
+    assert imports <= limited, sorted(imports - limited)
+    # The check has teeth: the version-specific cp311 module needs more than the limited API.
+    assert python_imports(wheel_module(shipped["cp311-cp311"])[1]) - limited
+    # The cp313 wheel (Blender's) carries the very same module.
+    assert wheel_module(shipped["cp313-cp313"]) == (name, module)
 
 
 def test_wheel_metadata_carries_the_manifest_version(shipped):
