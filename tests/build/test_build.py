@@ -174,11 +174,11 @@ def limited_api_names():
         if exported not in statement:
             continue
         declaration = attribute.sub(" ", statement.split(exported, 1)[1])
-        pointer = re.search(r"\(\s*\*\s*(\w+)\s*\)", declaration)  # int (*PyOS_InputHook)(void)
+        # A pointer (int (*PyOS_InputHook)(void)), a function, else data: the last word.
+        pointer = re.search(r"\(\s*\*\s*(\w+)\s*\)", declaration)
         function = re.search(r"(\w+)\s*\(", declaration)
-        names.add(
-            pointer[1] if pointer else function[1] if function else re.findall(r"\w+", declaration)[-1]
-        )
+        last = re.findall(r"\w+", declaration)[-1]
+        names.add(pointer[1] if pointer else function[1] if function else last)
     return names
 
 
