@@ -175,7 +175,7 @@ def limited_api_names():
             continue
         declaration = attribute.sub(" ", statement.split(exported, 1)[1])
         # A pointer (int (*PyOS_InputHook)(void)), a function, else data: the last word.
-        pointer = re.search(r"\(\s*\*\s*(\w+)\s*\)", declaration)
+        pointer = re.match(r"[^(]*\(\s*\*\s*(\w+)\s*\)", declaration)
         function = re.search(r"(\w+)\s*\(", declaration)
         last = re.findall(r"\w+", declaration)[-1]
         names.add(pointer[1] if pointer else function[1] if function else last)
