@@ -2,15 +2,17 @@
 against GitHub's workflow schema (check-jsonschema's vendored copy) and through actionlint
 (runner labels GitHub still offers, actions at versions whose runtime is not deprecated, their
 inputs, expressions), and the builds cibuildwheel selects from pyproject.toml for each
-platform."""
+platform, and in wheels.yml's second, Linux-only run for the cp312-abi3 wheel."""
 
 import importlib.util
+import os
 import subprocess
 import sys
 import tomllib
 from pathlib import Path
 
 import pytest
+import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(sys.executable).parent
@@ -93,3 +95,29 @@ def test_cibuildwheel_builds_cpython_311_313_and_314(platform):
         text=True,
     ).stdout
     assert sorted(out.split()) == sorted(IDENTIFIERS[platform])
+
+
+def wheel_steps():
+    workflow = yaml.safe_load((ROOT / ".github" / "workflows" / "wheels.yml").read_text())
+    return [s for s in workflow["jobs"]["wheels"]["steps"] if "cibuildwheel" in s.get("uses", "")]
+
+
+def test_the_abi3_run_is_a_linux_run_of_its_own():
+    # The per-version run takes pyproject.toml's selection; the second one, on Linux only,
+    # builds cp312 with scikit-build-core's wheel.py-api=cp312 (the cp312-abi3 wheel) and selects
+    # 3.13 and 3.14 too, where cibuildwheel tests that wheel instead of building.
+    per_version, abi3 = wheel_steps()
+    assert not {"CIBW_BUILD", "CIBW_CONFIG_SETTINGS"} & set(per_version["env"])
+    assert abi3["if"] == "matrix.platform == 'linux'"
+    assert abi3["env"]["CIBW_CONFIG_SETTINGS"] == "wheel.py-api=cp312"
+    out = subprocess.run(
+        [BIN / "cibuildwheel", "--print-build-identifiers", "--platform", "linux"],
+        cwd=ROOT,
+        env=os.environ | {"CIBW_BUILD": abi3["env"]["CIBW_BUILD"]},
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
+    assert sorted(out.split()) == sorted(
+        f"{py}-{arch}" for py in ("cp312", "cp313", "cp314") for arch in PLATFORMS["linux"]
+    )
