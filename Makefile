@@ -18,7 +18,8 @@
 #                   into ~/.cache/orientkit/chroots: the Blender suite in 4.3.2 and 5.2.2
 #                   (test-blender-trixie, test-blender-sid), the interface tests in both
 #                   (test-ui-trixie, test-ui-sid), tests/python on sid's CPython 3.14
-#                   (test-python-sid) (tools/chroot.mk)
+#                   against the cp314 and the cp312-abi3 wheel (test-python-sid,
+#                   test-python-abi3-sid) (tools/chroot.mk)
 #   test-chroots-pending   chroot targets not part of test yet, failing for known reasons
 #                 (docs/blender-chroots.md): none today
 #     test-farm     the farm job descriptions in Debian's Blender 3.4 and the trixie root's 4.3.2
