@@ -1,6 +1,7 @@
 """tools/package.py on the Linux and the cross-built wheels: the extension zip lists every
-platform it has wheels for, and --split-platforms writes one zip per platform with its own. Every
-zip and every wheel carries LICENSE and THIRD_PARTY_NOTICES.md."""
+platform it has wheels for, and --split-platforms writes one zip per platform with its own; none
+takes the cp312-abi3 wheel. Every zip and every wheel carries LICENSE and
+THIRD_PARTY_NOTICES.md."""
 
 import importlib.util
 import os
@@ -64,6 +65,7 @@ def test_every_platform_listed_and_one_zip_each(tmp_path):
         + [f"{package_id}-{version}-{p.replace('-', '_')}.zip" for p in PLATFORMS]
     )
 
+    # The wheel folders hold Linux's cp312-abi3 wheel too; no zip takes it (expected_wheels).
     manifest, wheels = manifest_and_wheels(tmp_path / f"{package_id}-{version}.zip")
     assert manifest["platforms"] == sorted(PLATFORMS)
     assert wheels == expected_wheels(version, PLATFORMS)
@@ -97,7 +99,10 @@ def test_every_zip_carries_the_licence_and_the_notices(tmp_path):
 
 def test_every_wheel_carries_the_licence_and_the_notices():
     wheels = sorted(w for d in WHEEL_DIRS for w in d.glob("orientkit_native-*.whl"))
-    assert len(wheels) == sum(map(len, PYTHONS.values())), [w.name for w in wheels]
+    # The zips' wheels and Linux's cp312-abi3 one, which no zip takes (tools/package.py).
+    abi3 = [w for w in wheels if w.name.endswith(f"-cp312-abi3-{PLATFORMS['linux-x64']}.whl")]
+    assert len(abi3) == 1, [w.name for w in wheels]
+    assert len(wheels) == sum(map(len, PYTHONS.values())) + 1, [w.name for w in wheels]
     info = f"orientkit_native-{VERSION}.dist-info"
     for wheel in wheels:
         with zipfile.ZipFile(wheel) as archive:
