@@ -13,7 +13,8 @@ the development build in $ORIENTKIT_DEV_MODULE_DIR.
   logic in `packaging` reads it), and its module imports only CPython 3.12's limited API: every
   Python symbol it needs is declared by CPython's headers under Py_LIMITED_API 0x030C0000
   (the headers of $ORIENTKIT_LIMITED_API_HEADERS, 3.12 or newer, preprocessed by the C compiler).
-  The cp313 wheel holds that same module byte for byte.
+  The cp313 wheel holds that same package byte for byte (so tools/wheels.mk runs tests/python
+  against one of the two only).
 
 Run with .venv's python (pyelftools and auditwheel come with requirements.txt).
 """
@@ -85,6 +86,14 @@ def wheel_module(wheel):
         names = [n for n in archive.namelist() if n.endswith(".so")]
         assert len(names) == 1, names
         return names[0], archive.read(names[0])
+
+
+def package_files(wheel):
+    """{name: bytes} of the package orientkit_native/ in a wheel."""
+    with zipfile.ZipFile(wheel) as archive:
+        return {
+            n: archive.read(n) for n in archive.namelist() if n.startswith("orientkit_native/")
+        }
 
 
 def dev_modules():
@@ -197,8 +206,8 @@ def test_the_abi3_module_imports_the_limited_api_of_3_12_only(shipped):
     assert imports <= limited, sorted(imports - limited)
     # The check has teeth: the version-specific cp311 module needs more than the limited API.
     assert python_imports(wheel_module(shipped["cp311-cp311"])[1]) - limited
-    # The cp313 wheel (Blender's) carries the very same module.
-    assert wheel_module(shipped["cp313-cp313"]) == (name, module)
+    # The cp313 wheel (Blender's) carries the very same package.
+    assert package_files(shipped["cp313-cp313"]) == package_files(shipped[ABI3_TAG])
 
 
 def test_wheel_metadata_carries_the_manifest_version(shipped):
