@@ -200,7 +200,7 @@ def test_the_abi3_module_imports_the_limited_api_of_3_12_only(shipped):
     # The oracle itself: 3.12's stable ABI has these, not 3.13's additions nor the full API's.
     assert {"PyType_FromMetaclass", "PyObject_Vectorcall", "PyUnicode_AsUTF8AndSize"} <= limited
     assert not {"PyLong_AsInt", "PyDict_GetItemRef", "_PyObject_MakeTpCall"} & limited
-    name, module = wheel_module(shipped[ABI3_TAG])
+    _, module = wheel_module(shipped[ABI3_TAG])
     imports = python_imports(module)
     assert "PyModule_Create2" in imports or "PyModuleDef_Init" in imports, sorted(imports)
     assert imports <= limited, sorted(imports - limited)
