@@ -18,11 +18,10 @@
 #                that holds an abi3 wheel beside the cp311 one); the zips never take the abi3 one.
 #   test-python  the Python API suite (tests/python) against each wheel installed into a venv of
 #                its CPython, without PYTHONPATH (what a pipeline TD's `pip install` gives): the
-#                cp311 wheel in 3.11, the cp312-abi3 wheel in 3.13 (and in sid's 3.14:
-#                tools/chroot.mk's test-python-abi3-sid), whose package tests/build finds byte for
-#                byte in the cp313 wheel (so that one is installed and imported only), and
-#                tests/build on the built modules (NDEBUG, the manylinux policy, the abi3 wheel's
-#                tag and its limited API imports).
+#                cp311 wheel in 3.11, the cp313 and the cp312-abi3 wheel in 3.13 (the abi3 one in
+#                sid's 3.14 too: tools/chroot.mk's test-python-abi3-sid), and tests/build on the
+#                built modules (NDEBUG, the manylinux policy, the abi3 wheel's tag, its limited
+#                API imports, the cp313 wheel's package the same bytes).
 #
 # Interpreters: $(PYTHON) for 3.11; 3.13 from tools/python313.sh (PYTHON313=... overrides; else
 # python3.13 on PATH; else one built once from Debian's source into $(ORIENTKIT_CACHE)). The
@@ -151,7 +150,7 @@ endef
 
 test-wheels: wheels build
 	$(call test_wheel,$(PY311_VENV),$(WHEEL_311))
-	$(call install_wheel,$(PY313_VENV),$(WHEEL_313))
+	$(call test_wheel,$(PY313_VENV),$(WHEEL_313))
 	$(call test_wheel,$(PY313_VENV),$(WHEEL_ABI3))
 	ORIENTKIT_WHEELS=$(WHEELS) ORIENTKIT_DEV_MODULE_DIR=$(BUILD)/python \
 	  ORIENTKIT_LIMITED_API_HEADERS=$(PY314_HEADERS)/include \

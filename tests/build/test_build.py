@@ -13,8 +13,7 @@ the development build in $ORIENTKIT_DEV_MODULE_DIR.
   logic in `packaging` reads it), and its module imports only CPython 3.12's limited API: every
   Python symbol it needs is declared by CPython's headers under Py_LIMITED_API 0x030C0000
   (the headers of $ORIENTKIT_LIMITED_API_HEADERS, 3.12 or newer, preprocessed by the C compiler).
-  The cp313 wheel holds that same package byte for byte (so tools/wheels.mk runs tests/python
-  against one of the two only).
+  The cp313 wheel holds that same package byte for byte.
 
 Run with .venv's python (pyelftools and auditwheel come with requirements.txt).
 """
