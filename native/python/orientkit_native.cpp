@@ -62,6 +62,14 @@ nb::handle dtype_of() {
   if constexpr (std::is_same_v<T, bool>) return numpy->bool_;
 }
 
+/// The dimensions of nanobind array view `view`.
+template <class View>
+Shape shape_of(const View& view) {
+  Shape shape(view.ndim());
+  for (size_t k = 0; k < view.ndim(); ++k) shape[k] = static_cast<Py_ssize_t>(view.shape(k));
+  return shape;
+}
+
 /// The data, shape and dimensions of numpy array `obj` (C-contiguous, of the element type the
 /// caller made it with); false, with no Python error set, if it exposes no buffer.
 bool view_of(nb::handle obj, void*& data, Shape& shape) {
@@ -71,8 +79,7 @@ bool view_of(nb::handle obj, void*& data, Shape& shape) {
     return false;
   }
   data = const_cast<void*>(view.data());
-  shape.resize(view.ndim());
-  for (size_t k = 0; k < view.ndim(); ++k) shape[k] = static_cast<Py_ssize_t>(view.shape(k));
+  shape = shape_of(view);
   return true;
 }
 
@@ -133,8 +140,7 @@ class NdArray {
     }
     a.obj_ = nb::borrow(obj);
     a.data_ = const_cast<T*>(view.data());
-    a.shape_.resize(view.ndim());
-    for (size_t k = 0; k < view.ndim(); ++k) a.shape_[k] = static_cast<Py_ssize_t>(view.shape(k));
+    a.shape_ = shape_of(view);
     return a;
   }
 
