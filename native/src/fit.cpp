@@ -27,6 +27,18 @@ double clamp_slope(double sl) {
   return std::isnan(sl) ? 0.0 : std::copysign(kMaxSlope, sl);
 }
 
+/// The time unit of the slopes for samples over `range` of time: the power of two at or above
+/// it (1 for none). Multiplying and dividing by a power of two is exact (within the doubles'
+/// normal range), so every slope, handle and bound comes out with the same bits as with a unit
+/// of 1: the fit of the samples between two consecutive required samples does not depend on how
+/// many samples lie before or after them.
+double slope_unit(double range) {
+  if (!(range > 0.0) || !std::isfinite(range)) return 1.0;
+  int exponent = 0;
+  const double mantissa = std::frexp(range, &exponent);  // range = mantissa 2^exponent
+  return std::ldexp(1.0, mantissa == 0.5 ? exponent - 1 : exponent);
+}
+
 /// The change from value va to vb over the time tb - ta, per `span` of time.
 double secant_slope(double va, double vb, double ta, double tb, double span) {
   const double dv = vb - va;
@@ -130,7 +142,7 @@ struct Fitter {
   std::size_t width;
   Representation rep;
   AxisOrder order;
-  double span;  // time unit of the slopes: t[m - 1] - t[0] (1 for a single sample)
+  double span;  // time unit of the slopes: slope_unit(t[m - 1] - t[0])
   /// segment_bound's points at the samples inside the segment, from its check pass, reused by
   /// its bound (the same values: computed once).
   mutable std::vector<Point> inside{};
@@ -465,6 +477,10 @@ bool unwrappable(const double* row, Representation rep) {
   return true;
 }
 
+/// Flags of the samples next to check steps that do not fit (and of inserted midpoints): the
+/// step on the sample's left, on its right, or both.
+constexpr uint8_t kFreshLeft = 1, kFreshRight = 2, kFreshBoth = 3;
+
 /// Index of the first required sample at or after each sample.
 std::vector<std::size_t> next_required(const Samples& s) {
   std::vector<std::size_t> next(s.size());
@@ -476,11 +492,12 @@ std::vector<std::size_t> next_required(const Samples& s) {
   return next;
 }
 
-/// Inserts a midpoint into every check interval next to a `fresh` sample (at first: the steps
-/// the fit could not fit) whose single Hermite step (the slopes the fit uses there) and whose
-/// straight step are both above the tolerance, again next to the new samples, until every such
-/// step fits or is at the minimum length: the midpoint is the slerp of the interval's ends,
-/// written continuous with the sample before it and, for quaternions, of the ends' average size.
+/// Inserts a midpoint into every check interval next to a `fresh` sample of its own required
+/// segment (at first: the ends of the steps the fit could not fit there) whose single Hermite step
+/// (the slopes the fit uses there) and whose straight step are both above the tolerance, again next
+/// to the new samples, until every such step fits or is at the minimum length: the midpoint is the
+/// slerp of the interval's ends, written continuous with the sample before it and, for quaternions,
+/// of the ends' average size.
 ///   `budget` caps the samples in `s` (fit_keys passes the same cap to every round, so the rounds
 /// together stay within kMaxInsertedPerSample per input sample).
 void refine(Samples& s, std::vector<uint8_t> fresh, const FitOptions& opt, std::size_t width,
@@ -509,9 +526,13 @@ void refine(Samples& s, std::vector<uint8_t> fresh, const FitOptions& opt, std::
       if (s.required[i]) lo = i;
       keep(i);
       const std::size_t hi = next[i + 1];
+      // Only the flags of this required segment [lo, hi] count: its ends count for the steps on
+      // their side inside it, so a segment is refined by what fails inside it alone.
       bool near_fresh = false;
-      for (std::size_t j = i > 0 ? i - 1 : 0; j <= std::min(i + 2, m - 1); ++j)
-        near_fresh = near_fresh || fresh[j];
+      for (std::size_t j = std::max(i > 0 ? i - 1 : 0, lo); j <= std::min(i + 2, hi); ++j) {
+        const uint8_t side = j == lo ? kFreshRight : j == hi ? kFreshLeft : kFreshBoth;
+        near_fresh = near_fresh || (fresh[j] & side) != 0;
+      }
       const double h = s.t[i + 1] - s.t[i];
       if (s.constant[lo] || !near_fresh || !(h >= 2.0 * shortest)) continue;
       if (m + out.size() - (i + 1) >= budget) continue;
@@ -541,7 +562,7 @@ void refine(Samples& s, std::vector<uint8_t> fresh, const FitOptions& opt, std::
       out.required.push_back(0);
       out.constant.push_back(0);
       out.candidate.push_back(0);
-      out_fresh.push_back(1);
+      out_fresh.push_back(kFreshBoth);
       inserted = true;
     }
     keep(m - 1);
@@ -714,7 +735,10 @@ FitResult fit_samples(const Samples& s, const FitOptions& opt, std::size_t width
             std::copy(lin.begin(), lin.end(), sb.begin());
           }
         }
-        if (hb > opt.tolerance) unfit[cur] = unfit[next] = 1;
+        if (hb > opt.tolerance) {
+          unfit[cur] |= kFreshRight;
+          unfit[next] |= kFreshLeft;
+        }
         max_error = std::max(max_error, hb);
         std::copy(sa.begin(), sa.end(), right_cur);
         std::copy(sb.begin(), sb.end(), left_next);
@@ -777,7 +801,7 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
     quat_of_values(values, opt.representation, opt.order, "values", i);
     check_storable("values", values + width * i, width, i);
   }
-  const double span = m > 1 ? times[m - 1] - times[0] : 1.0;
+  const double span = slope_unit(m > 1 ? times[m - 1] - times[0] : 0.0);
 
   Samples s;
   s.t.assign(times, times + m);
@@ -805,7 +829,8 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
   // all the rounds together.
   const std::size_t budget = m * (kMaxInsertedPerSample + 1);
   for (int round = 0; round < kMaxRefits; ++round) {
-    if (std::find(unfit.begin(), unfit.end(), 1) == unfit.end()) break;
+    if (std::find_if(unfit.begin(), unfit.end(), [](uint8_t u) { return u != 0; }) == unfit.end())
+      break;
     const std::size_t before = s.size();
     refine(s, std::move(unfit), opt, width, span, budget);
     unfit.assign(s.size(), 0);

@@ -54,9 +54,14 @@
 // samples are inserted at interval midpoints — the slerp of the interval's ends, written
 // continuous with the sample before — recursively down to a minimum interval of 1/16384 frame
 // (times exact in float32 below frame 1024); the fit then runs again and may key the inserted
-// times. Where even that does not fit, the bound of that step is reported as it is: above the
-// tolerance only where the path passes (all but) exactly through gimbal lock, where every Euler
-// curve must jump, or where float32 cannot store values or times finely enough.
+// times. Segments between consecutive required samples are fitted and refined each on its own:
+// the keys, slopes and bound of one depend on its own samples only (the slopes' time unit is a
+// power of two, which scales exactly), not on the samples before or after it, except where the
+// budget of inserted samples (kMaxInsertedPerSample per input sample over the whole curve) runs
+// out, which only a tolerance float32 cannot hold reaches. Where even that does not fit, the bound
+// of that step is reported as it is: above the tolerance only where the path passes (all but)
+// exactly through gimbal lock, where every Euler curve must jump, or where float32 cannot store
+// values or times finely enough.
 #pragma once
 
 #include <cstdint>
