@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "test_support.hpp"
@@ -250,6 +251,61 @@ TEST(FitKeys, TooFastForTheCheckTimesIsRefined) {
   EXPECT_GT(r.times.size(), t.size());
   EXPECT_NEAR(r.times.front(), 0.0, 0.0);
   EXPECT_NEAR(r.times.back(), 2.0, 0.0);
+}
+
+TEST(FitKeys, ASegmentBetweenRequiredSamplesIsFittedFromItsOwnSamples) {
+  // Fixed-angle samples every quarter frame over 240 frames, required every 12 frames, with
+  // stretches too fast for the check times (refined) and a tolerance that inserts keys: the
+  // fit of the samples from one required sample to another holds the keys, values and inner
+  // handles (bit for bit) of the fit of all of them between those two.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> speed(-0.12, 0.12);
+  std::vector<double> t, v;
+  std::vector<uint8_t> required;
+  double a[3] = {0.0, 0.3, 0.0}, w[3] = {0.0, 0.0, 0.0};
+  for (int i = 0; i <= 960; ++i) {
+    t.push_back(1.0 + i / 4.0);
+    if (i % 16 == 0) {
+      for (double& x : w) x = speed(rng);
+      if (i % 160 == 32) w[0] = 2.2;  // a turn too fast for the check times
+    }
+    for (int c = 0; c < 3; ++c) a[c] += w[c] * (c == 1 ? 0.2 : 1.0);
+    v.insert(v.end(), a, a + 3);
+    required.push_back(i % 48 == 0 ? 1 : 0);
+  }
+  FitOptions opt;
+  opt.representation = Representation::fixed;
+  opt.tolerance = 2e-3;
+  opt.min_spacing = 0.01;
+  const FitResult whole =
+      fit_keys(t.data(), v.data(), t.size(), required.data(), nullptr, nullptr, opt);
+  for (const auto& [lo, hi] : {std::pair{48, 336}, std::pair{144, 960}, std::pair{0, 192}}) {
+    const auto n = static_cast<std::size_t>(hi - lo + 1);
+    const FitResult part =
+        fit_keys(t.data() + lo, v.data() + 3 * lo, n, required.data() + lo, nullptr, nullptr, opt);
+    std::size_t first = 0;
+    while (whole.times[first] != t[lo]) ++first;
+    ASSERT_LT(first + part.times.size(), whole.times.size() + 1);
+    for (std::size_t k = 0; k < part.times.size(); ++k) {
+      const std::size_t j = first + k;
+      ASSERT_EQ(part.times[k], whole.times[j]) << lo << " " << k;
+      for (std::size_t c = 0; c < 3; ++c) {
+        EXPECT_EQ(part.values[3 * k + c], whole.values[3 * j + c]) << lo << " " << k;
+        for (int x = 0; x < 2; ++x) {
+          if (k > 0) {
+            EXPECT_EQ(part.handle_left[2 * (3 * k + c) + x],
+                      whole.handle_left[2 * (3 * j + c) + x]);
+          }
+          if (k + 1 < part.times.size()) {
+            EXPECT_EQ(part.handle_right[2 * (3 * k + c) + x],
+                      whole.handle_right[2 * (3 * j + c) + x]);
+          }
+        }
+      }
+    }
+    EXPECT_EQ(part.times.back(), t[static_cast<std::size_t>(hi)]);
+  }
+  EXPECT_GT(whole.times.size(), 21u);  // keys between the required ones
 }
 
 }  // namespace
