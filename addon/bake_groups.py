@@ -44,7 +44,7 @@ class BakeRead:
     owner: object
     channels: fcurves.RotationChannels
     curves: list
-    all_keys: list  # per F-curve: read_keys or None
+    all_keys: list  # per F-curve: read_keys or None (without the keys `left_out` masks)
     union: sampling.UnionKeys
     keyed: np.ndarray  # (m, C) the values at the union key frames
     start: float
@@ -59,6 +59,7 @@ class BakeRead:
     error: float = 0.0  # radians: the fitted keys' bound
     buffers: list = None  # the write buffers, where `group_buffers` made them
     removed: int = 0  # with buffers: the original keys they remove (sampling.removed_keys)
+    masked: bool = False  # `left_out` masked keys out of all_keys
 
 
 def read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None):
@@ -70,7 +71,8 @@ def read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None
     channels, curves = found
     all_keys = sampling.read_all(curves)
     masks = (left_out or {}).get(fcurves.owner_label(owner))
-    if masks is not None:
+    masked = masks is not None and any(m is not None and m.any() for m in masks)
+    if masked:
         all_keys = [
             k
             if k is None or mask is None or not mask.any()
@@ -91,7 +93,9 @@ def read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None
         label = fcurves.owner_label(owner)
         raise ValueError(f"{label}: frame_end {end} is before frame_start {start}")
     rep, order, _ = sampling.representation(channels.mode)
-    return BakeRead(owner, channels, curves, all_keys, union, keyed, start, end, rep, order)
+    read = BakeRead(owner, channels, curves, all_keys, union, keyed, start, end, rep, order)
+    read.masked = masked
+    return read
 
 
 def bake_group(group, method, step, keep_spins, timing):
@@ -284,10 +288,13 @@ def bake_plan(read, summary):
     if read.start <= frames[0] and frames[-1] <= read.end:  # no key outside the range
         merged = [(times, values[:, i], modes, h) for i, h in enumerate(handles)]
     else:
+        # The keys outside the range are the curves' own, those left out included: read again
+        # where all_keys lacks them.
+        known_keys = [None] * len(read.curves) if read.masked else read.all_keys
         merged = [
             _keep_outside(curve, read.start, read.end, times, values[:, i], modes, h, known)
             for i, (curve, known, h) in enumerate(
-                zip(read.curves, read.all_keys, handles, strict=True)
+                zip(read.curves, known_keys, handles, strict=True)
             )
         ]
     summary.keys_removed += sampling.removed_keys(read.union, times, read.start, read.end)
@@ -315,7 +322,8 @@ def bake_plan(read, summary):
 
 def _keep_outside(curve, start, end, frames, values, modes, handles=None, known=None):
     """Merges one channel's baked keys with its original keys outside [start, end] (with their
-    handles where the baked keys have explicit ones). known: the curve's read_keys, if read."""
+    handles where the baked keys have explicit ones), every key of the curve there. known: the
+    curve's read_keys (all of its keys), if read."""
     if curve is None:
         return frames, values, modes, handles
     known = known or keys.read_keys(curve)

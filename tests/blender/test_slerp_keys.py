@@ -314,6 +314,49 @@ class TestSlerpKeys(OperatorTestCase):
                         if point.type == kind:
                             fcurve.keyframe_points.remove(point)
 
+    def test_span_with_left_out_keys_keeps_every_key_outside(self):
+        """plan_slerp_keys over a span with left_out keys (Live's GENERATED ones, read as
+        absent): every key outside the span, GENERATED ones included, keeps co, handles and
+        type; inside it the animator's keys keep frame and value and play slerp."""
+        from mathutils import Euler
+
+        frames = [1.0, 13.0, 30.0, 41.0, 60.0]
+        euler = np.radians(
+            [[0, 80, 0], [90, 45, 90], [10, -60, 170], [-60, 20, 230], [20, 40, 150]]
+        )
+        cube = self.keyed_object("Cube", "XYZ", frames, euler)
+        tolerance = math.radians(0.5)
+        self.assertEqual(self.slerp_keys(tolerance=tolerance)[0], {"FINISHED"})
+        sk = suite.addon_module("slerp_keys")
+        kind = sk.GENERATED_TYPE
+        curves = rotation_fcurves(cube)
+        point = next(p for p in curves[0].keyframe_points if p.co[0] == 30.0)
+        point.co[1] += 0.3
+        euler[2, 0] = point.co[1]
+        masks = [np.array([p.type == kind for p in c.keyframe_points]) for c in curves]
+        before = curve_state(cube)
+        outside = [[k for k in keys if not 13.0 <= k[0][0] <= 41.0] for keys in before]
+        self.assertIn(kind, [k[-1] for k in outside[0]])
+        summary = sk.SlerpSummary()
+        label = suite.addon_module("fcurves").owner_label(cube)
+        plans = sk.plan_slerp_keys(
+            [cube], tolerance, summary, span=(13.0, 41.0), left_out={label: masks}
+        )
+        sk.write_slerp_keys(plans, summary)
+        after = curve_state(cube)
+        for c, keys in enumerate(after):
+            self.assertEqual([k for k in keys if not 13.0 <= k[0][0] <= 41.0], outside[c])
+            mine = [k for k in keys if 13.0 <= k[0][0] <= 41.0 and k[-1] != kind]
+            np.testing.assert_array_equal([k[0][0] for k in mine], [13.0, 30.0, 41.0])
+            values = np.array([k[0][1] for k in mine])
+            self.assertLessEqual(float(np.abs(values - euler[1:4, c]).max()), 1e-6)
+        times = probe_times(frames[1:4], np.random.default_rng(5))
+        played = [tuple(Euler(v, "XYZ").to_quaternion()) for v in self.evaluated(cube, times)]
+        keyed = np.array([tuple(Euler(v, "XYZ").to_quaternion()) for v in euler[1:4]])
+        oracle = slerp_oracle(frames[1:4], keyed, times)
+        worst = float(np.degrees(helpers.quat_angle(np.array(played), oracle)).max())
+        self.assertLessEqual(worst, 0.5 + SLACK)
+
     def test_euler_spins_keep_their_keyed_values(self):
         """Keys more than half a turn apart on one Euler axis (200 and 300 degrees): the keyed
         turn is what plays (the bake's Keep Spins), not the shorter one the other way round, at
