@@ -32,6 +32,7 @@ class Stats:
     def reset(self):
         self.calls = 0  # handler calls that touched an action
         self.refits = 0  # channel sets refitted and written
+        self.windowed = 0  # Euler and axis-angle sets planned over a window of their keys
         self.deferred = 0  # structural refits postponed while a modal operator ran
         self.skipped = 0  # channel sets left alone for bad input
 

@@ -167,6 +167,83 @@ class LiveFittedCase(LiveTestCase):
     def test_axis_angle_edits(self):
         self.edits("AXIS_ANGLE")
 
+    def test_windowed_refits_equal_whole_refits(self):
+        """Random edits (a value, a key moved, inserted or deleted, a GENERATED key edited or
+        deleted, a handle dragged) anywhere on a long random XYZ owner: each refit, planned over
+        a window of keys next to the change, holds the bits a whole refit of the same keys
+        writes (the cache dropped, the whole refit writes nothing), and most refits were
+        windowed."""
+        rng = np.random.default_rng(21)
+        frames = 1.0 + np.concatenate([[0], np.cumsum(rng.integers(3, 31, 44))]).astype(float)
+        values = np.column_stack(
+            [
+                np.cumsum(rng.uniform(-1.4, 1.4, len(frames))),
+                rng.uniform(-1.1, 1.1, len(frames)),
+                np.cumsum(rng.uniform(-1.4, 1.4, len(frames))),
+            ]
+        )
+        obj = self.keyed_object("Long", "XYZ", frames, values)
+        self.switch(obj, True)
+        cache = suite.addon_module("live_cache").CACHE
+        stats = self.live.STATS
+        windowed, edits = stats.windowed, 0
+        kinds = ("value", "move", "insert", "delete", "generated", "drop generated", "handle")
+        for step in range(36):
+            kind = kinds[step % len(kinds)]
+            curves = self.channels(obj)
+            points = curves[0].keyframe_points
+            mine = [p.co[0] for p in points if p.type != self.kind]
+            theirs = [p.co[0] for p in points if p.type == self.kind]
+            k = int(rng.integers(0, len(mine)))
+            if kind in ("generated", "drop generated"):
+                if not theirs:
+                    continue
+                frame = theirs[int(rng.integers(0, len(theirs)))]
+            else:
+                frame = mine[k]
+            if kind == "value":
+                curve = curves[int(rng.integers(0, 3))]
+                curve.keyframe_points[self.key_index(curve, frame)].co[1] += rng.uniform(-0.5, 0.5)
+            elif kind == "move":
+                if not 0 < k < len(mine) - 1 or mine[k + 1] - mine[k - 1] < 4:
+                    continue
+                offset = float(rng.integers(mine[k - 1] + 1, mine[k + 1])) - frame
+                for curve in curves:
+                    point = curve.keyframe_points[self.key_index(curve, frame)]
+                    for name in ("co", "handle_left", "handle_right"):
+                        getattr(point, name)[0] += offset
+                    curve.update()
+            elif kind == "insert":
+                frame = float(rng.integers(mine[0], mine[-1]))
+                if frame in mine:
+                    continue
+                value = self.evaluated(obj, [frame])[0] + rng.uniform(-0.3, 0.3, 3)
+                for c, curve in enumerate(curves):
+                    curve.keyframe_points.insert(frame, value[c])
+            elif kind in ("delete", "drop generated"):
+                if kind == "delete" and len(mine) < 4:
+                    continue
+                for curve in curves:
+                    curve.keyframe_points.remove(
+                        curve.keyframe_points[self.key_index(curve, frame)]
+                    )
+            elif kind == "generated":
+                for curve in curves:
+                    curve.keyframe_points[self.key_index(curve, frame)].co[1] += 0.05
+            else:  # a handle dragged
+                point = curves[1].keyframe_points[self.key_index(curves[1], frame)]
+                point.handle_right[1] += 0.3
+            label = f"edit {step}: {kind} at frame {frame}"
+            self.assertEqual(self.update(), 1, label)
+            edits += 1
+            fitted = curve_state(obj)
+            for key in [key for key in cache if key[2] == "rotation_euler"]:
+                del cache[key]
+            self.assertEqual(self.live.refit(), 0, label)  # whole: the same bits
+            self.assertEqual(curve_state(obj), fitted, label)
+        print(f"\nlive XYZ random edits: {stats.windowed - windowed} of {edits} refits windowed")
+        self.assertGreater(stats.windowed - windowed, edits // 2)
+
     def test_shift_of_every_key_keeps_generated_keys(self):
         """Every key of every channel moved by 3 frames (co and handles, as a Graph Editor
         G-drag of all keys writes them): the GENERATED keys moved with the animator's are not
