@@ -249,13 +249,14 @@ def _state_frames(state, c):
 def _changed_frames(old, new):
     """(first, last) frame of the keys (co, handles or interpolation) that differ between two
     live_cache states of one set, at their old and new frames; None where none differ or the
-    channels are not the same ones."""
+    channels keyed are not the same ones (a state lists absent channels with count -1)."""
     counts_old, counts_new = old[0], new[0]
-    if len(counts_old) != len(counts_new) or min(counts_old + counts_new) <= 0:
+    keyed = [n > 0 for n in counts_old]
+    if keyed != [n > 0 for n in counts_new] or not any(keyed):
         return None
     found = []
     for state_old, state_new in ((old, new), (new, old)):
-        for c in range(len(counts_old)):
+        for c in np.flatnonzero(keyed).tolist():
             rows, frames = _key_rows(state_old, c)
             others = {row.tobytes() for row in _key_rows(state_new, c)[0]}
             found.extend(

@@ -169,26 +169,25 @@ class LiveFittedCase(LiveTestCase):
 
     def test_windowed_refits_equal_whole_refits(self):
         """Random edits (a value, a key moved, inserted or deleted, a GENERATED key edited or
-        deleted, a handle dragged) anywhere on a long random XYZ owner: each refit, planned over
-        a window of keys next to the change, holds the bits a whole refit of the same keys
-        writes (the cache dropped, the whole refit writes nothing), and most refits were
-        windowed."""
-        rng = np.random.default_rng(21)
+        deleted, a handle dragged) anywhere on long random XYZ and ZXY owners: each refit,
+        planned over a window of keys next to the change, holds the bits a whole refit of the
+        same keys writes (the cache dropped, the whole refit writes nothing), and most refits
+        were windowed."""
+        for mode, seed in (("XYZ", 21), ("ZXY", 4)):
+            self.random_edits(mode, np.random.default_rng(seed), 63)
+
+    def random_edits(self, mode, rng, count):
         frames = 1.0 + np.concatenate([[0], np.cumsum(rng.integers(3, 31, 44))]).astype(float)
-        values = np.column_stack(
-            [
-                np.cumsum(rng.uniform(-1.4, 1.4, len(frames))),
-                rng.uniform(-1.1, 1.1, len(frames)),
-                np.cumsum(rng.uniform(-1.4, 1.4, len(frames))),
-            ]
-        )
-        obj = self.keyed_object("Long", "XYZ", frames, values)
+        values = np.cumsum(rng.uniform(-1.4, 1.4, (len(frames), 3)), axis=0)
+        middle = "XYZ".index(mode[1])  # away from its gimbal lock
+        values[:, middle] = rng.uniform(-1.1, 1.1, len(frames))
+        obj = self.keyed_object(f"Long {mode}", mode, frames, values)
         self.switch(obj, True)
         cache = suite.addon_module("live_cache").CACHE
         stats = self.live.STATS
         windowed, edits = stats.windowed, 0
         kinds = ("value", "move", "insert", "delete", "generated", "drop generated", "handle")
-        for step in range(36):
+        for step in range(count):
             kind = kinds[step % len(kinds)]
             curves = self.channels(obj)
             points = curves[0].keyframe_points
@@ -208,6 +207,8 @@ class LiveFittedCase(LiveTestCase):
                 if not 0 < k < len(mine) - 1 or mine[k + 1] - mine[k - 1] < 4:
                     continue
                 offset = float(rng.integers(mine[k - 1] + 1, mine[k + 1])) - frame
+                if offset == 0.0:
+                    continue
                 for curve in curves:
                     point = curve.keyframe_points[self.key_index(curve, frame)]
                     for name in ("co", "handle_left", "handle_right"):
@@ -233,7 +234,7 @@ class LiveFittedCase(LiveTestCase):
             else:  # a handle dragged
                 point = curves[1].keyframe_points[self.key_index(curves[1], frame)]
                 point.handle_right[1] += 0.3
-            label = f"edit {step}: {kind} at frame {frame}"
+            label = f"{mode} edit {step}: {kind} at frame {frame}"
             self.assertEqual(self.update(), 1, label)
             edits += 1
             fitted = curve_state(obj)
@@ -241,7 +242,7 @@ class LiveFittedCase(LiveTestCase):
                 del cache[key]
             self.assertEqual(self.live.refit(), 0, label)  # whole: the same bits
             self.assertEqual(curve_state(obj), fitted, label)
-        print(f"\nlive XYZ random edits: {stats.windowed - windowed} of {edits} refits windowed")
+        print(f"\nlive {mode} random edits: {stats.windowed - windowed} of {edits} refits windowed")
         self.assertGreater(stats.windowed - windowed, edits // 2)
 
     def test_shift_of_every_key_keeps_generated_keys(self):
