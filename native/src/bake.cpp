@@ -460,6 +460,18 @@ void sample_orientations(const double* key_times, const double* key_values, cons
   }
 }
 
+/// q, or -q (the same rotation) where its first non-zero coefficient is negative, for the
+/// representations whose values do not keep a quaternion's sign: their values then do not
+/// depend on which sign the keys' chain of signs gave the sample (angles from q and -q differ
+/// in rounding), so a bake of the keys from any key on writes the same bits from there.
+Q canonical_sign(const Q& q, Representation rep) {
+  if (rep == Representation::quaternion) return q;
+  for (int c = 0; c < 4; ++c) {
+    if (q[c] != 0.0) return q[c] < 0.0 ? Q(-q) : q;
+  }
+  return q;
+}
+
 /// Post-pass: the channel values of the samples [begin, end) of res (res.times set, res.values
 /// and res.constant sized; the rows before `begin` written): each row the equivalent of its
 /// orientation q (write_values) nearest the previous row, through keyed spins with the keyed
@@ -522,7 +534,7 @@ void write_samples(const double* key_times, const double* key_values, const Bake
     // Ties between Euler branches go to the keyed values the path is heading for.
     std::size_t heading = key_at < n_keys ? key_at : std::min(seg + 1, n_keys - 1);
     if (t <= key_times[0]) heading = 0;
-    write_values(Eigen::Map<const Q>(q + 4 * (si - begin)), rep, o, ref, row,
+    write_values(canonical_sign(Eigen::Map<const Q>(q + 4 * (si - begin)), rep), rep, o, ref, row,
                  key_values + width * heading);
     if (direct && in_segment && !constant) {
       // Direct interpolation of the owner's own angles: the interpolated values are the result.

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <random>
+#include <vector>
 
 #include "orientkit/fit.hpp"
 #include "test_support.hpp"
@@ -181,6 +183,42 @@ TEST(FitKeys, RefusesQuaternionChannelsFloat32CannotStore) {
   const double near_1e38[] = {1e38, 0, 0, 0, 1e38, 0, 0, 1e37, 0.9e38, 0, 0, 2e37};
   const FitResult res = fit_keys(times, near_1e38, 3, nullptr, nullptr, nullptr, opt);
   EXPECT_TRUE(std::isfinite(res.max_error) && res.max_error <= kPi<double>);
+}
+
+TEST(BakeRotation, AngleSamplesAfterAKeyDoNotDependOnTheKeysBeforeIt) {
+  // Fixed-angle keys of a random walk (turns of up to 2.6 rad, so the keys' chain of quaternion
+  // signs flips): the bake of the keys from key 6 on holds the bits of the whole bake at every
+  // sample from key 7 on (its first segment misses a neighbour for the spin rule).
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> step(-1.3, 1.3), middle(-1.1, 1.1);
+  std::vector<double> times, keys;
+  double a = 0.0, c = 0.0;
+  for (int k = 0; k < 30; ++k) {
+    times.push_back(1.0 + 9.0 * k + (k % 3));
+    a += step(rng);
+    c += step(rng);
+    keys.insert(keys.end(), {a, middle(rng), c});
+  }
+  BakeOptions opt;
+  opt.representation = Representation::fixed;
+  opt.step = 0.25;
+  opt.start = times.front();
+  opt.end = times.back();
+  const BakeResult whole = bake_rotation(times.data(), keys.data(), times.size(), nullptr, opt);
+  constexpr std::size_t from = 6;
+  BakeOptions part_opt = opt;
+  part_opt.start = times[from];
+  const BakeResult part = bake_rotation(times.data() + from, keys.data() + 3 * from,
+                                        times.size() - from, nullptr, part_opt);
+  std::size_t i = 0, j = 0;
+  while (whole.times[i] < times[from + 1]) ++i;
+  while (part.times[j] < times[from + 1]) ++j;
+  ASSERT_EQ(whole.times.size() - i, part.times.size() - j);
+  for (; i < whole.times.size(); ++i, ++j) {
+    ASSERT_EQ(whole.times[i], part.times[j]);
+    for (int ch = 0; ch < 3; ++ch)
+      EXPECT_EQ(whole.values[3 * i + ch], part.values[3 * j + ch]) << i;
+  }
 }
 
 }  // namespace
