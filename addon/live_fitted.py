@@ -21,13 +21,14 @@ the keys that changed (`_window`), glued to the keys it holds outside (`_glued`)
 bit, to the whole refit of the same keys. That rests on two facts. The native fit keeps every
 animator key and fits each segment between two of them from that segment's samples alone
 (fit.hpp). The bake samples a segment from its two keys, its keyed turn and whether it is a spin
-(is_wrap: the turns of the segments beside it), each row the equivalent nearest the row before:
-so a segment's fit depends on the keys one before to two after it, and on the row at its first
-key. The changed segments are then the segments next to a changed key and one more on either
-side; the window holds one segment more again on either side (its own first and last segment
-miss a neighbour), samples on the whole's grid (key frames on quarter frames), and is glued at
-keys where it wrote the value the curves hold (the row the chain of samples passes through is
-the same). Where any of that does not hold, the set is refitted whole.
+(is_wrap: the turns of the segments beside it), each row the equivalent nearest the row before
+(and not on the sign the keys' chain of quaternion signs gives a sample: canonical_sign in
+bake.cpp): so a segment's fit depends on the keys one before to two after it, and on the row at
+its first key. The changed segments are then the segments next to a changed key and one more on
+either side; the window holds one segment more again on either side (its own first and last
+segment miss a neighbour), samples on the whole's grid (key frames on quarter frames), and is
+glued at keys where it wrote the value the curves hold (the row the chain of samples passes
+through is the same). Where any of that does not hold, the set is refitted whole.
 
 A refit whose key frames are those the curves hold already writes in place (co, handles and
 interpolation by foreach_set, no key added or removed), so it may run while a transform is modal.

@@ -186,7 +186,7 @@ class LiveFittedCase(LiveTestCase):
         cache = suite.addon_module("live_cache").CACHE
         stats = self.live.STATS
         windowed, edits = stats.windowed, 0
-        kinds = ("value", "move", "insert", "delete", "generated", "drop generated", "handle")
+        kinds = ("value", "move", "insert", "delete", "generated", "drop", "handle", "spin")
         for step in range(count):
             kind = kinds[step % len(kinds)]
             curves = self.channels(obj)
@@ -194,15 +194,18 @@ class LiveFittedCase(LiveTestCase):
             mine = [p.co[0] for p in points if p.type != self.kind]
             theirs = [p.co[0] for p in points if p.type == self.kind]
             k = int(rng.integers(0, len(mine)))
-            if kind in ("generated", "drop generated"):
+            if kind in ("generated", "drop"):
                 if not theirs:
                     continue
                 frame = theirs[int(rng.integers(0, len(theirs)))]
             else:
                 frame = mine[k]
-            if kind == "value":
+            if kind in ("value", "spin"):
+                # A spin: more than half a turn to or from the key on one channel (the bake's
+                # Keep Spins, which looks at the segments beside it).
+                change = rng.uniform(-0.5, 0.5) if kind == "value" else rng.choice([-1, 1]) * 4.0
                 curve = curves[int(rng.integers(0, 3))]
-                curve.keyframe_points[self.key_index(curve, frame)].co[1] += rng.uniform(-0.5, 0.5)
+                curve.keyframe_points[self.key_index(curve, frame)].co[1] += change
             elif kind == "move":
                 if not 0 < k < len(mine) - 1 or mine[k + 1] - mine[k - 1] < 4:
                     continue
@@ -221,7 +224,7 @@ class LiveFittedCase(LiveTestCase):
                 value = self.evaluated(obj, [frame])[0] + rng.uniform(-0.3, 0.3, 3)
                 for c, curve in enumerate(curves):
                     curve.keyframe_points.insert(frame, value[c])
-            elif kind in ("delete", "drop generated"):
+            elif kind in ("delete", "drop"):
                 if kind == "delete" and len(mine) < 4:
                     continue
                 for curve in curves:
