@@ -83,11 +83,12 @@ def refit_fitted(items, modal, tol, schedule_retry):
 
 
 class _Read:
-    __slots__ = ("key", "owner", "state", "label", "curves", "masks", "promoted")
+    __slots__ = ("key", "owner", "state", "label", "curves", "masks", "promoted", "kept")
 
     def __init__(self, key, owner, state, label, curves, masks, promoted):
         self.key, self.owner, self.state, self.label = key, owner, state, label
         self.curves, self.masks, self.promoted = curves, masks, promoted
+        self.kept = False  # the refit kept every animator key's value (_keeps_values)
 
 
 def _read(key, owner, state):
@@ -150,6 +151,7 @@ def _refit(reads, modal, tol, schedule_retry, windowed=True):
                 continue
             plan = dataclasses.replace(plan, buffers=planned)
             STATS.windowed += 1
+        kept = _keeps_values(read.masks, planned, current)
         same_frames = all(
             len(p[0]) == len(c[0]) and (p[0][0::2] == c[0][0::2]).all()
             for p, c in zip(planned, current, strict=True)
@@ -157,16 +159,18 @@ def _refit(reads, modal, tol, schedule_retry, windowed=True):
         if same_frames:
             if not all(_same_bits(p, c) for p, c in zip(planned, current, strict=True)):
                 _write_in_place(read.curves, planned)
+                read.kept = kept
                 done.append(read)
             else:
                 PROBLEMS.pop(read.key, None)
                 CACHE[read.key] = read.state
-                FITTED[read.key] = (read.state, tol)
+                _mark_fitted(read.key, read.state, tol, kept)
         elif modal:
             STATS.deferred += 1
             schedule_retry()
         else:
             structural.setdefault(id(fit_plan), (fit_plan, []))[1].append((plan, read))
+        read.kept = kept
     for fit_plan, pairs in structural.values():
         subset = dataclasses.replace(fit_plan, plans=[plan for plan, _ in pairs])
         slerp_keys.write_slerp_keys([subset], fit)
@@ -178,7 +182,7 @@ def _refit(reads, modal, tol, schedule_retry, windowed=True):
         PROBLEMS.pop(read.key, None)
         state = read_state(find_curves(read.owner.id_data, read.key[2]))
         CACHE[read.key] = state
-        FITTED[read.key] = (state, tol)
+        _mark_fitted(read.key, state, tol, read.kept)
         STATS.refits += 1
         written += 1
     for action in actions.values():
@@ -186,6 +190,29 @@ def _refit(reads, modal, tol, schedule_retry, windowed=True):
     if again:
         written += _refit(again, modal, tol, schedule_retry, windowed=False)
     return written
+
+
+def _mark_fitted(key, state, tol, kept):
+    """The cached `state` is Live's fit at `tol` where the fit kept every animator key's value:
+    its animator keys are then the keys it was fitted from, so a refit of them writes it again
+    (a fit that moved a key's value by whole turns is followed by a whole refit)."""
+    if kept:
+        FITTED[key] = (state, tol)
+    else:
+        FITTED.pop(key, None)
+
+
+def _keeps_values(masks, planned, current):
+    """Every animator key of the current buffers (those `masks` does not flag) is a planned key
+    with the same value bits."""
+    for mask, (co, *_), (c_co, *_) in zip(masks, planned, current, strict=True):
+        frames, values = co[0::2], co[1::2].view(np.int32)
+        mine = ~mask
+        wanted, bits = c_co[0::2][mine], c_co[1::2].view(np.int32)[mine]
+        at = np.minimum(np.searchsorted(frames, wanted), len(frames) - 1)
+        if not ((frames[at] == wanted) & (values[at] == bits)).all():
+            return False
+    return True
 
 
 class _Window:

@@ -168,83 +168,86 @@ class LiveFittedCase(LiveTestCase):
         self.edits("AXIS_ANGLE")
 
     def test_windowed_refits_equal_whole_refits(self):
-        """Random edits (a value, a key moved, inserted or deleted, a GENERATED key edited or
-        deleted, a handle dragged) anywhere on long random XYZ and ZXY owners: each refit,
-        planned over a window of keys next to the change, holds the bits a whole refit of the
-        same keys writes (the cache dropped, the whole refit writes nothing), and most refits
-        were windowed."""
-        for mode, seed in (("XYZ", 21), ("ZXY", 4)):
-            self.random_edits(mode, np.random.default_rng(seed), 63)
+        """Random edits (a value, a spin, a key moved, inserted or deleted, a GENERATED key
+        edited or deleted, a handle dragged) anywhere on long random XYZ and ZXY owners, each
+        made on two twin owners, one refitted over windows of keys next to the change, the
+        other always whole: after every edit both hold the same bits (co, handles, handle
+        types, interpolation, key types), and most refits were windowed."""
+        fitted = suite.addon_module("live_fitted")
+        window = fitted._window
+        whole = set()
+        fitted._window = lambda read, tol: None if read.label in whole else window(read, tol)
+        try:
+            for mode, seed in (("XYZ", 21), ("ZXY", 4)):
+                self.random_edits(mode, np.random.default_rng(seed), 63, whole)
+        finally:
+            fitted._window = window
 
-    def random_edits(self, mode, rng, count):
+    def random_edits(self, mode, rng, count, whole):
         frames = 1.0 + np.concatenate([[0], np.cumsum(rng.integers(3, 31, 44))]).astype(float)
         values = np.cumsum(rng.uniform(-1.4, 1.4, (len(frames), 3)), axis=0)
         middle = "XYZ".index(mode[1])  # away from its gimbal lock
         values[:, middle] = rng.uniform(-1.1, 1.1, len(frames))
-        obj = self.keyed_object(f"Long {mode}", mode, frames, values)
-        self.switch(obj, True)
-        cache = suite.addon_module("live_cache").CACHE
+        obj = self.keyed_object(f"Window {mode}", mode, frames, values)
+        twin = self.keyed_object(f"Whole {mode}", mode, frames, values)
+        whole.add(suite.addon_module("fcurves").owner_label(twin))
+        for owner in (obj, twin):
+            self.switch(owner, True)
         stats = self.live.STATS
         windowed, edits = stats.windowed, 0
         kinds = ("value", "move", "insert", "delete", "generated", "drop", "handle", "spin")
         for step in range(count):
             kind = kinds[step % len(kinds)]
-            curves = self.channels(obj)
-            points = curves[0].keyframe_points
+            points = self.channels(obj)[0].keyframe_points
             mine = [p.co[0] for p in points if p.type != self.kind]
             theirs = [p.co[0] for p in points if p.type == self.kind]
             k = int(rng.integers(0, len(mine)))
+            frame = mine[k]
             if kind in ("generated", "drop"):
                 if not theirs:
                     continue
                 frame = theirs[int(rng.integers(0, len(theirs)))]
-            else:
-                frame = mine[k]
-            if kind in ("value", "spin"):
-                # A spin: more than half a turn to or from the key on one channel (the bake's
-                # Keep Spins, which looks at the segments beside it).
-                change = rng.uniform(-0.5, 0.5) if kind == "value" else rng.choice([-1, 1]) * 4.0
-                curve = curves[int(rng.integers(0, 3))]
-                curve.keyframe_points[self.key_index(curve, frame)].co[1] += change
-            elif kind == "move":
-                if not 0 < k < len(mine) - 1 or mine[k + 1] - mine[k - 1] < 4:
-                    continue
-                offset = float(rng.integers(mine[k - 1] + 1, mine[k + 1])) - frame
-                if offset == 0.0:
-                    continue
-                for curve in curves:
-                    point = curve.keyframe_points[self.key_index(curve, frame)]
-                    for name in ("co", "handle_left", "handle_right"):
-                        getattr(point, name)[0] += offset
-                    curve.update()
-            elif kind == "insert":
-                frame = float(rng.integers(mine[0], mine[-1]))
-                if frame in mine:
-                    continue
-                value = self.evaluated(obj, [frame])[0] + rng.uniform(-0.3, 0.3, 3)
-                for c, curve in enumerate(curves):
-                    curve.keyframe_points.insert(frame, value[c])
-            elif kind in ("delete", "drop"):
-                if kind == "delete" and len(mine) < 4:
-                    continue
-                for curve in curves:
-                    curve.keyframe_points.remove(
-                        curve.keyframe_points[self.key_index(curve, frame)]
-                    )
-            elif kind == "generated":
-                for curve in curves:
-                    curve.keyframe_points[self.key_index(curve, frame)].co[1] += 0.05
-            else:  # a handle dragged
-                point = curves[1].keyframe_points[self.key_index(curves[1], frame)]
-                point.handle_right[1] += 0.3
-            label = f"{mode} edit {step}: {kind} at frame {frame}"
-            self.assertEqual(self.update(), 1, label)
+            c = int(rng.integers(0, 3))
+            # A spin: more than half a turn to or from the key on one channel (the bake's Keep
+            # Spins, which looks at the segments beside it).
+            change = rng.uniform(-0.5, 0.5) if kind == "value" else rng.choice([-1, 1]) * 4.0
+            offset = float(rng.integers(mine[max(k - 1, 0)] + 1, max(mine[k], mine[k - 1] + 2)))
+            offset -= frame
+            at = float(rng.integers(mine[0], mine[-1]))
+            noise = rng.uniform(-0.3, 0.3, 3)
+            if kind == "move" and (not 0 < k < len(mine) - 1 or offset == 0.0):
+                continue
+            if (kind == "insert" and at in mine) or (kind == "delete" and len(mine) < 4):
+                continue
+            for owner in (obj, twin):
+                curves = self.channels(owner)
+                if kind in ("value", "spin"):
+                    curves[c].keyframe_points[self.key_index(curves[c], frame)].co[1] += change
+                elif kind == "move":
+                    for curve in curves:
+                        point = curve.keyframe_points[self.key_index(curve, frame)]
+                        for name in ("co", "handle_left", "handle_right"):
+                            getattr(point, name)[0] += offset
+                        curve.update()
+                elif kind == "insert":
+                    value = self.evaluated(owner, [at])[0] + noise
+                    for i, curve in enumerate(curves):
+                        curve.keyframe_points.insert(at, value[i])
+                elif kind in ("delete", "drop"):
+                    for curve in curves:
+                        curve.keyframe_points.remove(
+                            curve.keyframe_points[self.key_index(curve, frame)]
+                        )
+                elif kind == "generated":
+                    for curve in curves:
+                        curve.keyframe_points[self.key_index(curve, frame)].co[1] += 0.05
+                else:  # a handle dragged
+                    point = curves[1].keyframe_points[self.key_index(curves[1], frame)]
+                    point.handle_right[1] += 0.3
+            label = f"{mode} edit {step}: {kind} at frame {at if kind == 'insert' else frame}"
+            self.assertEqual(self.update(), 2, label)
             edits += 1
-            fitted = curve_state(obj)
-            for key in [key for key in cache if key[2] == "rotation_euler"]:
-                del cache[key]
-            self.assertEqual(self.live.refit(), 0, label)  # whole: the same bits
-            self.assertEqual(curve_state(obj), fitted, label)
+            self.assertEqual(curve_state(obj), curve_state(twin), label)
         print(f"\nlive {mode} random edits: {stats.windowed - windowed} of {edits} refits windowed")
         self.assertGreater(stats.windowed - windowed, edits // 2)
 
