@@ -178,13 +178,16 @@ class LiveFittedCase(LiveTestCase):
         whole = set()
         fitted._window = lambda read, tol: None if read.label in whole else window(read, tol)
         try:
-            for mode, seed in (("XYZ", 21), ("ZXY", 4)):
-                self.random_edits(mode, np.random.default_rng(seed), 63, whole)
+            # Uneven keys, and even ones (where whether a turn of more than half a turn is a
+            # spin depends on the segments beside it: bake.cpp's is_wrap).
+            for mode, seed, spacing in (("XYZ", 21, (3, 31)), ("ZXY", 4, (8, 12))):
+                self.random_edits(mode, np.random.default_rng(seed), spacing, 63, whole)
         finally:
             fitted._window = window
 
-    def random_edits(self, mode, rng, count, whole):
-        frames = 1.0 + np.concatenate([[0], np.cumsum(rng.integers(3, 31, 44))]).astype(float)
+    def random_edits(self, mode, rng, spacing, count, whole):
+        steps = rng.integers(*spacing, 44)
+        frames = 1.0 + np.concatenate([[0], np.cumsum(steps)]).astype(float)
         values = np.cumsum(rng.uniform(-1.4, 1.4, (len(frames), 3)), axis=0)
         middle = "XYZ".index(mode[1])  # away from its gimbal lock
         values[:, middle] = rng.uniform(-1.1, 1.1, len(frames))
