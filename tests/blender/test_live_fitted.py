@@ -173,17 +173,17 @@ class LiveFittedCase(LiveTestCase):
         made on two twin owners, one refitted over windows of keys next to the change, the
         other always whole: after every edit both hold the same bits (co, handles, handle
         types, interpolation, key types), and most refits were windowed."""
-        fitted = suite.addon_module("live_fitted")
-        window = fitted._window
+        module = suite.addon_module("live_window")
+        window = module.window
         whole = set()
-        fitted._window = lambda read, tol: None if read.label in whole else window(read, tol)
+        module.window = lambda read, tol: None if read.label in whole else window(read, tol)
         try:
             # Uneven keys, and even ones (where whether a turn of more than half a turn is a
             # spin depends on the segments beside it: bake.cpp's is_wrap).
             for mode, seed, spacing in (("XYZ", 21, (3, 31)), ("ZXY", 4, (8, 12))):
                 self.random_edits(mode, np.random.default_rng(seed), spacing, 63, whole)
         finally:
-            fitted._window = window
+            module.window = window
 
     def random_edits(self, mode, rng, spacing, count, whole):
         steps = rng.integers(*spacing, 44)
