@@ -14,7 +14,12 @@ its first key. The changed segments are then the segments next to a changed key 
 either side; the window holds one segment more again on either side (its own first and last
 segment miss a neighbour), samples on the whole's grid (key frames on quarter frames), and is
 glued at keys where it wrote the value the curves hold (the row the chain of samples passes
-through is the same). Where any of that does not hold, the set is refitted whole.
+through is the same). The cached state must be a fit that kept every animator key's value: a
+fit that writes a key's value at another turn (the chain of samples reaching it the other way
+round) holds keys it was not fitted from, and their refit may differ anywhere, so the refit
+after it is whole. Where any of that does not hold, the set is refitted whole. Not covered: the
+fit's budget of inserted samples is the whole curve's (fit.hpp), which only a tolerance float32
+cannot hold exhausts.
 """
 
 import numpy as np
