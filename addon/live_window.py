@@ -123,13 +123,21 @@ def _changed_frames(old, new):
     if keyed != [n > 0 for n in counts_new] or not any(keyed):
         return None
     found = []
-    for state_old, state_new in ((old, new), (new, old)):
-        for c in np.flatnonzero(keyed).tolist():
-            rows, frames = _key_rows(state_old, c)
-            others = {row.tobytes() for row in _key_rows(state_new, c)[0]}
-            found.extend(
-                f for row, f in zip(rows, frames, strict=True) if row.tobytes() not in others
-            )
+    for c in np.flatnonzero(keyed).tolist():
+        rows_old, frames_old = _key_rows(old, c)
+        rows_new, frames_new = _key_rows(new, c)
+        if len(rows_old) == len(rows_new):  # keys edited in place: compared by index
+            differs = np.flatnonzero((rows_old != rows_new).any(axis=1))
+            if len(differs):
+                found += [frames_old[differs[[0, -1]]].min(), frames_old[differs[[0, -1]]].max()]
+                found += [frames_new[differs[[0, -1]]].min(), frames_new[differs[[0, -1]]].max()]
+            continue
+        for rows, frames, others in (
+            (rows_old, frames_old, rows_new),
+            (rows_new, frames_new, rows_old),
+        ):
+            known = {row.tobytes() for row in others}
+            found += [f for row, f in zip(rows, frames, strict=True) if row.tobytes() not in known]
     if not found:
         return None
     return min(found), max(found)
@@ -143,7 +151,7 @@ def _key_rows(state, c):
     n = counts[c]
     block = floats[6 * at : 6 * at + 6 * n].view(np.int32).reshape(3, n, 2)
     rows = np.column_stack([block.transpose(1, 0, 2).reshape(n, 6), modes[at : at + n]])
-    return rows, _state_frames(state, c).tolist()
+    return rows, _state_frames(state, c)
 
 
 def glued(window, planned, current):
