@@ -32,7 +32,9 @@ A persistent `depsgraph_update_post` handler does the work:
   since Blender 3.4 ignores foreach_set on handle types. Other quaternion sets (missing
   channel keys, GENERATED keys to add, modifiers, locked or linked data, bad keys) go through
   slerp_keys' plan, which reports them;
-  Euler and axis-angle sets are refitted whole, in one plan (live_fitted);
+  Euler and axis-angle sets are refitted in one plan (live_fitted), each over a window of
+  keys next to its changes where its cache holds Live's fit of its keys (live_window), else
+  whole;
 - the cache then holds what was written (read back after a whole refit), so the update its
   own writes cause sees no change and writes nothing; a flag guards against re-entry besides;
 - a refit that adds keys (a missing channel key or a GENERATED key) waits while a modal
