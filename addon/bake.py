@@ -187,7 +187,7 @@ class BakeOptions:
         )
 
 
-def plan_bake(owners, options, summary=None, *, left_out=None):
+def plan_bake(owners, options, summary=None, *, left_out=None, wraps=True):
     """Compute the baked keys of every owner; returns (plans, summary). `options` is a
     BakeOptions (validated when it was built); raises ValueError on invalid keys, before
     anything is written. An owner whose ID has an earlier bake assigned is planned from that
@@ -200,8 +200,10 @@ def plan_bake(owners, options, summary=None, *, left_out=None):
     BEZIER keys whose curves, as Blender stores and evaluates them, stay within the tolerance
     of the exact motion (sampled every 1/sampling.SUBFRAMES frame, the slerp path between
     samples) at every time; `step` is then unused. Quaternion keys baked by slerp at uniform
-    speed over their own key range take the animator's keys with Slerp Keys' handles instead
-    where those need fewer keys (`bake_groups.slerp_handles`).
+    speed over their own key range take the animator's keys with Slerp Keys' handles instead:
+    unsampled where those alone stay within the tolerance and every key frame stays a key
+    (`bake_groups.keyed_slerp`), else where those with inserted keys need fewer keys than the
+    fit (`bake_groups.slerp_handles`).
 
     options.original_keys (fitted; see ORIGINAL_KEYS): which original key frames stay
     keys. Not fitted, every original key frame is always a key. The summary counts the original
@@ -212,12 +214,16 @@ def plan_bake(owners, options, summary=None, *, left_out=None):
     about bake_groups.BATCH_SAMPLES samples), then each owner's write buffers are built.
 
     left_out: {owner label: per channel a boolean mask over its keys} of keys the bake reads as
-    if they were not there (Live's GENERATED keys: its own earlier fit, not the animator's)."""
+    if they were not there (Live's GENERATED keys: its own earlier fit, not the animator's).
+
+    wraps: with Keep Spins, whether a keyed turn of more than half a turn may be a wrap of dense
+    samples, baked the shortest way (native bake_rotation's); off for keys whose angles must
+    stay as keyed (Slerp Keys)."""
     with rebake.reading_originals(owners):
-        return _plan_bake(owners, options, summary or BakeSummary(), left_out or {})
+        return _plan_bake(owners, options, summary or BakeSummary(), left_out or {}, wraps)
 
 
-def _plan_bake(owners, options, summary, left_out):
+def _plan_bake(owners, options, summary, left_out, wraps):
     if summary.keys_removed is None:
         summary.keys_removed = 0
     step = options.step
@@ -234,15 +240,25 @@ def _plan_bake(owners, options, summary, left_out):
     reads = [read for read in reads if read is not None]
     if reads:
         summary.baked_range = (min(r.start for r in reads), max(r.end for r in reads))
-    groups = {}
-    for read in reads:
-        groups.setdefault((read.rep, read.order), []).append(read)
     method = options.method.lower()
     uniform_slerp = method == "slerp" and options.timing == "UNIFORM"
+    pending = reads
+    if options.fitted and uniform_slerp:
+        # Keyed quaternion owners whose keys with slerp handles need no other key: no samples.
+        pending = []
+        for read in reads:
+            if bake_groups.keyed_slerp(read, options.original_keys, options.tolerance):
+                error = math.degrees(read.error)
+                summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
+            else:
+                pending.append(read)
+    groups = {}
+    for read in pending:
+        groups.setdefault((read.rep, read.order), []).append(read)
     for group in groups.values():
         for batch in bake_groups.batches(group, step):
             result = bake_groups.bake_group(
-                batch, method, float(step), options.keep_spins, options.timing
+                batch, method, float(step), options.keep_spins, options.timing, wraps
             )
             kept = bake_groups.keep_samples(batch, result)
             del result  # the samples live on in `kept` (views where every sample is kept)

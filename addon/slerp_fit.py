@@ -4,12 +4,13 @@ owner has kept as a key (frame, value, type), plus the fewest others within the 
 get the GENERATED key type (JITTER where Blender has no GENERATED key type).
 """
 
+import math
 from dataclasses import dataclass
 
 import bpy
 import numpy as np
 
-from . import bake, fcurves
+from . import bake, fcurves, keys
 from .fcurves import owner_label
 from .options import fitted
 
@@ -41,7 +42,7 @@ def plan_fit(owners, tolerance, summary, states, span=None, left_out=None, metho
                 f"{owner_label(owner)}: {what} needs a tolerance above 0 to be fitted"
             )
         return None
-    chosen, types = [], {}
+    chosen, types, kept = [], {}, {}
     for owner in owners:
         channels = fcurves.rotation_channels(owner)
         key = channels.id.name_full
@@ -55,9 +56,11 @@ def plan_fit(owners, tolerance, summary, states, span=None, left_out=None, metho
             summary.skipped.append(reason)
             continue
         chosen.append(owner)
-        types[owner_label(owner)] = [
+        label = owner_label(owner)
+        types[label] = [
             {} if c is None else {p.co[0]: p.type for p in c.keyframe_points} for c in curves
         ]
+        kept[label] = _kept_keys(curves, (left_out or {}).get(label))
     if not chosen:
         return None
     options = bake.BakeOptions(
@@ -71,10 +74,105 @@ def plan_fit(owners, tolerance, summary, states, span=None, left_out=None, metho
     )
     plans, bake_summary = bake.plan_bake(chosen, options, left_out=left_out)
     summary.skipped.extend(bake_summary.skipped)
+    path = method.lower()
+    plans, changed = _keeping_angles(plans, kept, path)
+    if changed:
+        # A keyed turn of more than half a turn taken for a wrap gives the keys after it other
+        # angles (whole turns away): those owners again with every such turn kept.
+        owners_again = [plan.owner for plan, _ in changed]
+        again, _ = bake.plan_bake(
+            owners_again, options, bake_summary, left_out=left_out, wraps=False
+        )
+        again, still = _keeping_angles(again, kept, path)
+        summary.skipped.extend(reason for _, reason in still)
+        order = {owner_label(owner): i for i, owner in enumerate(chosen)}
+        plans = sorted(plans + again, key=lambda plan: order[owner_label(plan.owner)])
+    if not plans:
+        return None
     if "max_error_deg" in bake_summary.measures:
         error = bake_summary.measures["max_error_deg"]
         summary.measures["max_error_deg"] = max(summary.measures.get("max_error_deg", 0.0), error)
     return FitPlan(plans, bake_summary, types)
+
+
+def _kept_keys(curves, masks):
+    """Per channel: (frames, values) of the keys the fit keeps (those `masks` leaves in)."""
+    out = []
+    for c, curve in enumerate(curves):
+        if curve is None:
+            out.append(None)
+            continue
+        found = keys.read_keys(curve)
+        mask = None if masks is None or c >= len(masks) else masks[c]
+        if mask is not None and mask.any():
+            out.append((found.frames[~mask], found.values[~mask]))
+        else:
+            out.append((found.frames, found.values))
+    return out
+
+
+def _keeping_angles(plans, kept, path):
+    """The plans whose kept keys keep their values, and (plan, reason) of the others (`path`
+    names the method)."""
+    keeping, changed = [], []
+    for plan in plans:
+        reason = _changed_key(plan, kept[owner_label(plan.owner)], path)
+        if reason is None:
+            keeping.append(plan)
+        else:
+            changed.append((plan, reason))
+    return keeping, changed
+
+
+# A kept key's written value within this (relative, at least absolute) is its keyed value:
+# float32 as Blender stores it.
+_SAME_VALUE = 1e-6
+
+
+def _changed_key(plan, kept, path):
+    """Why the plan cannot be written (a key it keeps would get other values than keyed), or
+    None; `path` names the method. Between two Euler or axis-angle keys whose rotations the
+    path joins along angles that end elsewhere than keyed (whole turns away, the other Euler
+    branch), no curve plays the path and keeps both keys' angles; a quaternion key may change
+    its sign (the same rotation, as Slerp Keys aligns keys)."""
+    quaternion = plan.channels.mode == "QUATERNION"
+    for c, ((frames, values), known) in enumerate(zip(keys.planned_keys(plan), kept, strict=True)):
+        if known is None or not len(known[0]):
+            continue
+        at = np.clip(np.searchsorted(frames, known[0]), 0, len(frames) - 1)
+        written = values[at]
+        keyed = known[1]
+        if quaternion:
+            written, keyed = np.abs(written), np.abs(keyed)
+        off = (frames[at] != known[0]) | (
+            np.abs(written - keyed) > _SAME_VALUE * np.maximum(1.0, np.abs(keyed))
+        )
+        if off.any():
+            i = int(np.argmax(off))
+            frame = float(known[0][i])
+            before = known[0][known[0] < frame]
+            start = f" from frame {float(before[-1]):g}" if len(before) else ""
+            mode = plan.channels.mode
+            name, written = _shown(mode, c, float(values[at[i]]))
+            _, wanted = _shown(mode, c, float(known[1][i]))
+            return (
+                f"{owner_label(plan.owner)}: the {path}{start} arrives at the key at frame "
+                f"{frame:g} with {name} = {written}, not the keyed {wanted} (the same rotation "
+                f"by other angles): no {path} keeps that key as keyed; key the turn in smaller "
+                "steps"
+            )
+    return None
+
+
+_CHANNEL_NAMES = {"QUATERNION": "W X Y Z", "AXIS_ANGLE": "angle axis-X axis-Y axis-Z"}
+
+
+def _shown(mode, c, value):
+    """Channel c's name and `value` as Blender's sidebar shows them (angles in degrees)."""
+    name = _CHANNEL_NAMES.get(mode, "X Y Z").split()[c]
+    if mode == "QUATERNION" or (mode == "AXIS_ANGLE" and c > 0):
+        return name, f"{value:.4g}"
+    return name, f"{math.degrees(value):.4g}°"
 
 
 def write_fit(fit, summary):
