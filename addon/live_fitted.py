@@ -129,6 +129,12 @@ def _refit(reads, modal, tol, schedule_retry, windowed=True):
         fit_plan, plan = found
         planned = _planned(plan)
         current = [_buffers(c) for c in read.curves]
+        # A fit with every keyed turn kept is the owner's choice as a whole (slerp_fit): never
+        # glued, and no window is glued to it.
+        every_spin = read.label in (fit_plan.every_spin or ())
+        if window is not None and every_spin:
+            again.append(read)
+            continue
         if window is not None:
             planned = live_window.glued(window, planned, current)
             if planned is None:
@@ -136,7 +142,7 @@ def _refit(reads, modal, tol, schedule_retry, windowed=True):
                 continue
             plan = dataclasses.replace(plan, buffers=planned)
             STATS.windowed += 1
-        kept = live_window.keeps_values(read.masks, planned, current)
+        kept = not every_spin and live_window.keeps_values(read.masks, planned, current)
         same_frames = all(
             len(p[0]) == len(c[0]) and (p[0][0::2] == c[0][0::2]).all()
             for p, c in zip(planned, current, strict=True)

@@ -27,6 +27,7 @@ class FitPlan:
     plans: list
     summary: object  # the bake's BakeSummary
     types: dict  # owner label -> per channel {frame: key type}
+    every_spin: set = None  # labels of the owners fitted again with every keyed turn kept
 
 
 def plan_fit(owners, tolerance, summary, states, span=None, left_out=None, method="SLERP"):
@@ -92,7 +93,8 @@ def plan_fit(owners, tolerance, summary, states, span=None, left_out=None, metho
     if "max_error_deg" in bake_summary.measures:
         error = bake_summary.measures["max_error_deg"]
         summary.measures["max_error_deg"] = max(summary.measures.get("max_error_deg", 0.0), error)
-    return FitPlan(plans, bake_summary, types)
+    every_spin = {owner_label(plan.owner) for plan, _ in changed}
+    return FitPlan(plans, bake_summary, types, every_spin)
 
 
 def _kept_keys(curves, masks):
