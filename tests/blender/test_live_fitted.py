@@ -253,6 +253,12 @@ class LiveFittedCase(LiveTestCase):
             self.assertIn(written, (0, 2), label)
             edits += written // 2
             self.assertEqual(curve_state(obj), curve_state(twin), label)
+            if not written and kind in ("value", "spin"):  # the edit taken back
+                for owner in (obj, twin):
+                    curve = self.channels(owner)[c]
+                    curve.keyframe_points[self.key_index(curve, frame)].co[1] -= change
+                self.assertIn(self.update(), (0, 2), label)
+                self.assertEqual(curve_state(obj), curve_state(twin), label)
         print(f"\nlive {mode} random edits: {stats.windowed - windowed} of {edits} refits windowed")
         self.assertGreater(stats.windowed - windowed, edits // 2)
 
