@@ -15,6 +15,10 @@ The keys of such an owner are of two kinds:
   was before the shift: moved with every other key, it stays GENERATED. A GENERATED key the
   animator deletes is simply gone; the fit adds what the tolerance needs.
 
+A set whose curves hold Live's fit of its keys is refitted over a window of its animator's keys
+around the keys that changed, glued to the keys it holds outside: bit for bit the whole refit of
+the same keys (live_window); elsewhere whole.
+
 A refit whose key frames are those the curves hold already writes in place (co, handles and
 interpolation by foreach_set, no key added or removed), so it may run while a transform is modal.
 One that adds or removes keys waits while a modal operator runs (`modal_running`) and is retried
@@ -26,7 +30,7 @@ import dataclasses
 
 import numpy as np
 
-from . import fcurves, keys, slerp_keys
+from . import fcurves, keys, live_window, slerp_keys
 from .fcurves import owner_label
 from .live_cache import ATTRS, CACHE, PROBLEMS, STATS, find_curves, problem, read_state
 from .slerp_keys import GENERATED_TYPE
@@ -58,16 +62,18 @@ def refit_fitted(items, modal, tol, schedule_retry):
             for point in read.promoted:  # nothing written for a set that failed
                 point.type = GENERATED_TYPE
             CACHE[read.key] = read.state  # printed once; a new edit is looked at again
+            live_window.FITTED.pop(read.key, None)
             problem(read.key, str(ex))
     return written
 
 
 class _Read:
-    __slots__ = ("key", "owner", "state", "label", "curves", "masks", "promoted")
+    __slots__ = ("key", "owner", "state", "label", "curves", "masks", "promoted", "kept")
 
     def __init__(self, key, owner, state, label, curves, masks, promoted):
         self.key, self.owner, self.state, self.label = key, owner, state, label
         self.curves, self.masks, self.promoted = curves, masks, promoted
+        self.kept = False  # the refit kept every animator key's value (_keeps_values)
 
 
 def _read(key, owner, state):
@@ -90,11 +96,16 @@ def _read(key, owner, state):
     return _Read(key, owner, state, label, curves, masks, promoted)
 
 
-def _refit(reads, modal, tol, schedule_retry):
-    """One plan of every read set, then per set: nothing (the fit is what it holds), an
-    in-place write (same key frames), a deferral (modal) or a structural write."""
+def _refit(reads, modal, tol, schedule_retry, windowed=True):
+    """One plan of every read set (over its window where it has one), then per set: nothing
+    (the fit is what it holds), an in-place write (same key frames), a deferral (modal) or a
+    structural write. Sets whose window cannot be glued are refitted whole after the others."""
     fit = slerp_keys.SlerpSummary()
-    left_out = {read.label: read.masks for read in reads}
+    windows = {read.label: live_window.window(read, tol) if windowed else None for read in reads}
+    left_out = {
+        read.label: read.masks if windows[read.label] is None else windows[read.label].masks
+        for read in reads
+    }
     plans = slerp_keys.plan_slerp_keys([read.owner for read in reads], tol, fit, left_out=left_out)
     by_owner = {}
     for fit_plan in plans:
@@ -103,15 +114,35 @@ def _refit(reads, modal, tol, schedule_retry):
     written = 0
     structural = {}
     done = []
+    again = []
     for read in reads:
         found = by_owner.get(read.label)
+        window = windows[read.label]
+        if found is None and window is not None:
+            again.append(read)
+            continue
         if found is None:
             CACHE[read.key] = read.state
+            live_window.FITTED.pop(read.key, None)
             problem(read.key, "; ".join(fit.skipped) or f"{read.label}: nothing to fit")
             continue
         fit_plan, plan = found
         planned = _planned(plan)
         current = [_buffers(c) for c in read.curves]
+        # A fit with every keyed turn kept is the owner's choice as a whole (slerp_fit): never
+        # glued, and no window is glued to it.
+        every_spin = read.label in (fit_plan.every_spin or ())
+        if window is not None and every_spin:
+            again.append(read)
+            continue
+        if window is not None:
+            planned = live_window.glued(window, planned, current)
+            if planned is None:
+                again.append(read)
+                continue
+            plan = dataclasses.replace(plan, buffers=planned)
+            STATS.windowed += 1
+        kept = not every_spin and live_window.keeps_values(read.masks, planned, current)
         same_frames = all(
             len(p[0]) == len(c[0]) and (p[0][0::2] == c[0][0::2]).all()
             for p, c in zip(planned, current, strict=True)
@@ -119,15 +150,18 @@ def _refit(reads, modal, tol, schedule_retry):
         if same_frames:
             if not all(_same_bits(p, c) for p, c in zip(planned, current, strict=True)):
                 _write_in_place(read.curves, planned)
+                read.kept = kept
                 done.append(read)
             else:
                 PROBLEMS.pop(read.key, None)
                 CACHE[read.key] = read.state
+                live_window.mark_fitted(read.key, read.state, tol, kept)
         elif modal:
             STATS.deferred += 1
             schedule_retry()
         else:
             structural.setdefault(id(fit_plan), (fit_plan, []))[1].append((plan, read))
+        read.kept = kept
     for fit_plan, pairs in structural.values():
         subset = dataclasses.replace(fit_plan, plans=[plan for plan, _ in pairs])
         slerp_keys.write_slerp_keys([subset], fit)
@@ -137,11 +171,15 @@ def _refit(reads, modal, tol, schedule_retry):
         action = read.owner.id_data.animation_data.action
         actions[action.name_full] = action
         PROBLEMS.pop(read.key, None)
-        CACHE[read.key] = read_state(find_curves(read.owner.id_data, read.key[2]))
+        state = read_state(find_curves(read.owner.id_data, read.key[2]))
+        CACHE[read.key] = state
+        live_window.mark_fitted(read.key, state, tol, read.kept)
         STATS.refits += 1
         written += 1
     for action in actions.values():
         action.update_tag()
+    if again:
+        written += _refit(again, modal, tol, schedule_retry, windowed=False)
     return written
 
 
