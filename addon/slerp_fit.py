@@ -85,15 +85,24 @@ def plan_fit(owners, tolerance, summary, states, span=None, left_out=None, metho
             owners_again, options, bake_summary, left_out=left_out, wraps=False
         )
         again, still = _keeping_angles(again, kept, path)
-        summary.skipped.extend(reason for _, reason in still)
+        # Changed either way (the path arrives by the other Euler branch, past gimbal lock): no
+        # curve plays the path and keeps those angles, so the bake's own plan is written, every
+        # key keeping its rotation, and the report says which key took other angles.
+        first = {owner_label(plan.owner): (plan, reason) for plan, reason in changed}
+        for plan, _ in still:
+            first_plan, reason = first[owner_label(plan.owner)]
+            plans.append(first_plan)
+            summary.warnings.append(reason)
         order = {owner_label(owner): i for i, owner in enumerate(chosen)}
         plans = sorted(plans + again, key=lambda plan: order[owner_label(plan.owner)])
+    else:
+        again = []
     if not plans:
         return None
     if "max_error_deg" in bake_summary.measures:
         error = bake_summary.measures["max_error_deg"]
         summary.measures["max_error_deg"] = max(summary.measures.get("max_error_deg", 0.0), error)
-    every_spin = {owner_label(plan.owner) for plan, _ in changed}
+    every_spin = {owner_label(plan.owner) for plan in again}
     return FitPlan(plans, bake_summary, types, every_spin)
 
 
@@ -132,8 +141,8 @@ _SAME_VALUE = 1e-6
 
 
 def _changed_key(plan, kept, path):
-    """Why the plan cannot be written (a key it keeps would get other values than keyed), or
-    None; `path` names the method. Between two Euler or axis-angle keys whose rotations the
+    """What the report says where a key the plan keeps gets other values than keyed, or None;
+    `path` names the method. Between two Euler or axis-angle keys whose rotations the
     path joins along angles that end elsewhere than keyed (whole turns away, the other Euler
     branch), no curve plays the path and keeps both keys' angles; a quaternion key may change
     its sign (the same rotation, as Slerp Keys aligns keys)."""
@@ -159,9 +168,9 @@ def _changed_key(plan, kept, path):
             _, wanted = _shown(mode, c, float(known[1][i]))
             return (
                 f"{owner_label(plan.owner)}: the {path}{start} arrives at the key at frame "
-                f"{frame:g} with {name} = {written}, not the keyed {wanted} (the same rotation "
-                f"by other angles): no {path} keeps that key as keyed; key the turn in smaller "
-                "steps"
+                f"{frame:g} by other angles for the same rotation ({name} {written} for the "
+                f"keyed {wanted}), which it and later keys now hold; smaller steps keep the "
+                "keyed angles"
             )
     return None
 

@@ -297,26 +297,27 @@ class LiveFittedCase(LiveTestCase):
         kept = {p.co[0]: p.type for p in fcurve.keyframe_points}
         self.assertEqual(kept[31.0], "BREAKDOWN")
 
-    def test_key_no_slerp_keeps_is_reported(self):
+    def test_key_no_slerp_keeps_takes_other_angles(self):
         """A key edited to angles that no slerp from the key before reaches (the same rotation
-        arrives at other angles, with or without the keyed turn kept): a problem naming the
-        owner and the frame, nothing written for it, while another owner edited in the same
-        update is refitted."""
+        arrives by other angles, with or without the keyed turn kept): the owner is refitted,
+        its keys keep their rotations (within 1e-6) and it plays their slerp, and a second
+        update writes nothing (the refit of the refit is itself)."""
         obj = self.fitted_object("E", "XYZ")
-        other = self.fitted_object("Other", "XYZ")
+        wanted = np.radians((158.0, 57.0, 1.0))
         for c, fcurve in enumerate(self.channels(obj)):
-            point = fcurve.keyframe_points[self.key_index(fcurve, 31.0)]
-            point.co[1] = math.radians((158.0, 57.0, 1.0)[c])
-        frames, keyed, _ = self.animator_keys(other)
-        for fcurve in self.channels(other):
-            fcurve.keyframe_points[self.key_index(fcurve, 31.0)].co[1] += 0.1
-        keyed[2] += 0.1
-        edited = curve_state(obj)
+            fcurve.keyframe_points[self.key_index(fcurve, 31.0)].co[1] = wanted[c]
+        keyed = EULER.copy()
+        keyed[2] = np.float32(wanted)
         self.assertEqual(self.update(), 1)
-        self.assertEqual(curve_state(obj), edited)
-        self.assertIn("E: the slerp from frame ", self.live.LAST_PROBLEM[0])
-        self.assertIn("no slerp keeps that key as keyed", self.live.LAST_PROBLEM[0])
-        self.assert_plays_slerp(other, frames, np.float32(keyed))
+        frames, have, _ = self.animator_keys(obj)
+        np.testing.assert_array_equal(frames, np.float32(FRAMES))
+        self.assertGreater(float(np.abs(have - np.float32(keyed)).max()), 1.0)  # other angles
+        turns = [
+            Euler(a, "XYZ").to_quaternion().rotation_difference(Euler(b, "XYZ").to_quaternion())
+            for a, b in zip(have, np.float32(keyed), strict=True)
+        ]
+        self.assertLessEqual(max(min(t.angle, 2 * math.pi - t.angle) for t in turns), 1e-6)
+        self.assert_plays_slerp(obj, frames, have)
         self.assertEqual(self.update(), 0)
 
     def test_structural_refit_waits_while_modal(self):

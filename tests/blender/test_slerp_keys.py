@@ -408,14 +408,14 @@ class TestSlerpKeys(OperatorTestCase):
             values = np.array([p.co[1] for p in mine])
             self.assertLessEqual(float(np.abs(values - euler[:, c]).max()), 1e-6)
 
-    def test_euler_keys_keep_their_angles_or_are_skipped(self):
+    def test_euler_keys_keep_their_angles_or_are_reported(self):
         """Random continuous Euler keys up to 170 degrees apart on each axis (inputs no fit was
-        written for): each owner is either fitted, every key keeping its frame and angles
-        (within 1e-6) and the owner playing slerp within the tolerance at unsampled times, or
-        skipped with a reason naming it and its curves untouched: where the slerp between two
-        keys arrives at other angles for the same rotation, no curve plays it and keeps both.
-        Keys keyed to turn more than half a turn play that turn (Keep Spins): the oracle is the
-        turn about the slerp axis, by the shortest angle or a whole turn more."""
+        written for): every owner plays slerp within the tolerance at unsampled times and every
+        key keeps its frame and rotation (within 1e-6); its angles too (within 1e-6), unless a
+        warning names the owner: where the slerp between two keys arrives by other angles for
+        the same rotation, no curve plays it and keeps that key's angles. Keys keyed to turn
+        more than half a turn play that turn (Keep Spins): the oracle is the turn about the
+        slerp axis, by the shortest angle or a whole turn more."""
         from mathutils import Euler
 
         rng = np.random.default_rng(11)
@@ -426,33 +426,36 @@ class TestSlerpKeys(OperatorTestCase):
             euler[:, 1] = np.clip(euler[:, 1], -80.0, 80.0)  # away from gimbal lock
             frames = np.cumsum(rng.uniform(6.0, 30.0, 6)).round()
             values = np.radians(euler)
-            owner = self.keyed_object(f"E{i:02d}", "XYZ", frames, values)
-            owners.append((owner, frames, values, curve_state(owner)))
+            owners.append((self.keyed_object(f"E{i:02d}", "XYZ", frames, values), frames, values))
         degrees = 0.5
         result, reports = self.slerp_keys(tolerance=math.radians(degrees))
         self.assertEqual(result, {"FINISHED"})
-        text = " ".join(message for _, message in reports)
+        warned = " ".join(message for level, message in reports if level == "WARNING")
         kind = suite.addon_module("slerp_keys").GENERATED_TYPE
-        fitted = skipped = 0
-        for owner, frames, values, before in owners:
-            if curve_state(owner) == before:
-                skipped += 1
-                self.assertIn(f"{owner.name}: the slerp from frame ", text)
-                continue
-            fitted += 1
-            for c, fcurve in enumerate(rotation_fcurves(owner)):
+        same = other = 0
+        for owner, frames, values in owners:
+            kept = []
+            for fcurve in rotation_fcurves(owner):
                 mine = [p for p in fcurve.keyframe_points if p.type != kind]
                 np.testing.assert_array_equal([p.co[0] for p in mine], np.float32(frames))
-                kept = np.array([p.co[1] for p in mine])
-                self.assertLessEqual(float(np.abs(kept - values[:, c]).max()), 1e-6, owner.name)
+                kept.append([p.co[1] for p in mine])
+            kept = np.array(kept).T
+            keyed = [Euler(v, "XYZ").to_quaternion() for v in values]
+            if float(np.abs(kept - values).max()) <= 1e-6:
+                same += 1
+            else:
+                other += 1
+                self.assertIn(f"{owner.name}: the slerp from frame ", warned)
+                for k, v in zip(keyed, kept, strict=True):
+                    turn = k.rotation_difference(Euler(v, "XYZ").to_quaternion()).angle
+                    self.assertLessEqual(min(turn, 2 * math.pi - turn), 1e-6, owner.name)
             times = probe_times(frames, np.random.default_rng(3))
             played = [Euler(v, "XYZ").to_quaternion() for v in self.evaluated(owner, times)]
-            keyed = [Euler(v, "XYZ").to_quaternion() for v in values]
             worst = spin_or_slerp_error(frames, keyed, times, played)
             self.assertLessEqual(worst, degrees + SLACK, owner.name)
-        print(f"\nslerp_keys random Euler keys: {fitted} fitted, {skipped} skipped")
-        self.assertGreater(fitted, 0)
-        self.assertGreater(skipped, 0)
+        print(f"\nslerp_keys random Euler keys: {same} keep their angles, {other} other angles")
+        self.assertGreater(same, 0)
+        self.assertGreater(other, 0)
 
     def test_squad_and_nlerp_fit_every_owner(self):
         """Method Squad or Nlerp: quaternion and Euler keys play orientkit's squad or nlerp
