@@ -116,8 +116,23 @@ struct Point {
   double u;
   double y[4];
   Q m, r;
-  /// axis_cosine(y[1]) once computed (angle representations), NaN before.
+  /// |m ∧ r|² and |m|², set with r (|m ∧ r| does not depend on r's sign, so they stay when r is
+  /// replaced by −r, as segment_bound does).
+  double w2 = 0.0, n2 = 0.0;
+  /// Computed once, NaN before: axis_cosine(y[1]) (angle representations), √w2, √n2 (= |m|)
+  /// and Fitter::end_angle. A point is an end of two pieces: each is computed for the first.
   mutable double s0 = std::numeric_limits<double>::quiet_NaN();
+  mutable double e = std::numeric_limits<double>::quiet_NaN();
+  mutable double norm = std::numeric_limits<double>::quiet_NaN();
+  mutable double end = std::numeric_limits<double>::quiet_NaN();
+  double off() const {
+    if (std::isnan(e)) e = std::sqrt(w2);
+    return e;
+  }
+  double size() const {
+    if (std::isnan(norm)) norm = std::sqrt(n2);
+    return norm;
+  }
 };
 
 /// Sub-checks halve a check interval at most this often (64 pieces) in the bound of a segment.
@@ -264,6 +279,8 @@ struct Fitter {
     for (std::size_t c = 0; c < width; ++c) p.y[c] = cv.y(c, u);
     p.m = model_quat(p.y);
     p.r = r;
+    p.w2 = wedge2(p.m, r);
+    p.n2 = p.m.squaredNorm();
     return p;
   }
 
@@ -301,7 +318,7 @@ struct Fitter {
     switch (rep) {
       case Representation::quaternion: {
         const double n1 = std::sqrt(d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2] + d1[3] * d1[3]);
-        const double least = (p0.m.norm() + p1.m.norm() - du * n1) / 2.0 - cv.shift * n1;
+        const double least = (p0.size() + p1.size() - du * n1) / 2.0 - cv.shift * n1;
         if (!(least > 0.0)) return pi;
         accel = std::sqrt(d2[0] * d2[0] + d2[1] * d2[1] + d2[2] * d2[2] + d2[3] * d2[3]);
         speed = 2.0 * n1 / least;
@@ -348,7 +365,7 @@ struct Fitter {
     const double ref_curve = std::abs(rho1 - rho0) * omega * delta / 8.0 +
                              std::max(rho0, rho1) * omega * omega * delta * delta / 32.0;
     const double c = du * du / 8.0 * accel + ref_curve;
-    const double e0 = std::sqrt(wedge2(p0.m, p0.r)), e1 = std::sqrt(wedge2(p1.m, p1.r));
+    const double e0 = p0.off(), e1 = p1.off();
     const double ratio = std::max((e0 + c) / rho0, (e1 + c) / rho1);
     if (!(ratio < 1.0)) return pi;
     const double bound = 2.0 * std::asin(ratio) + cv.shift * speed;
@@ -358,10 +375,11 @@ struct Fitter {
   /// A lower bound of the rotation angle between the model and the reference at a point:
   /// 2 asin(|m ∧ r| / |m|) is the angle itself, taken a little low against rounding.
   static double end_angle(const Point& p) {
-    const double n2 = p.m.squaredNorm();
-    if (!(n2 > 0.0)) return kPi<double>;
-    const double ratio = std::sqrt(wedge2(p.m, p.r) / n2);
-    return 2.0 * std::asin(std::min(1.0, ratio)) * (1.0 - 1e-9);
+    if (std::isnan(p.end)) {
+      p.end = p.n2 > 0.0 ? 2.0 * std::asin(std::min(1.0, std::sqrt(p.w2 / p.n2))) * (1.0 - 1e-9)
+                         : kPi<double>;
+    }
+    return p.end;
   }
 
   /// Bound over the piece, halving it (midpoint reference: the normalized sum of the ends, the
@@ -401,7 +419,7 @@ struct Fitter {
         const std::size_t k = a + 1 + j;
         Point& p = inside[j];
         p = point(cv, (s.t[k] - ta) / cv.len, s.q[k]);
-        return wedge2(p.m, s.q[k]) > s_limit * p.m.squaredNorm();
+        return p.w2 > s_limit * p.n2;
       };
       // Whether any check time is above does not depend on the order they are tried in: every
       // kCheckStride-th first (a segment that does not fit is mostly above over a stretch of
