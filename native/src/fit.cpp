@@ -76,16 +76,31 @@ struct Samples {
 /// y_c(u) = c0 + u (c1 + u (c2 + u c3)) for u = (time - t_a) / len in [0, 1].
 struct Curve {
   double c[4][4];
+  /// −c2 / (3 c3), where y_c' has its extremum (set by set_vertices; NaN where c3 = 0).
+  double vertex[4];
   double len = 0.0;
   double shift = 0.0;  // largest rounding of the segment's four stored times, in u
+
+  void set_vertices(std::size_t width) {
+    for (std::size_t ch = 0; ch < width; ++ch) {
+      vertex[ch] =
+          c[ch][3] != 0.0 ? -c[ch][2] / (3.0 * c[ch][3]) : std::numeric_limits<double>::quiet_NaN();
+    }
+  }
 
   double y(std::size_t ch, double u) const {
     const double* k = c[ch];
     return k[0] + u * (k[1] + u * (k[2] + u * k[3]));
   }
-  /// max |y'| over [u0, u1].
+  /// max |y'| over [u0, u1]: max_dy_sum(ch, ch, 0, u0, u1), the same arithmetic (c + 0 · c is
+  /// c for finite c), its vertex computed once per curve.
   double max_dy(std::size_t ch, double u0, double u1) const {
-    return max_dy_sum(ch, ch, 0.0, u0, u1);
+    const double k1 = c[ch][1], k2 = c[ch][2], k3 = c[ch][3];
+    auto d = [&](double u) { return k1 + u * (2.0 * k2 + 3.0 * u * k3); };
+    double m = std::max(std::abs(d(u0)), std::abs(d(u1)));
+    const double v = vertex[ch];  // NaN (k3 = 0): no vertex
+    if (v > u0 && v < u1) m = std::max(m, std::abs(d(v)));
+    return m;
   }
   /// max |y_a' + s y_b'| over [u0, u1] (a quadratic: its ends and its vertex).
   double max_dy_sum(std::size_t a, std::size_t b, double s, double u0, double u1) const {
@@ -93,8 +108,8 @@ struct Curve {
     auto d = [&](double u) { return k1 + u * (2.0 * k2 + 3.0 * u * k3); };
     double m = std::max(std::abs(d(u0)), std::abs(d(u1)));
     if (k3 != 0.0) {
-      const double vertex = -k2 / (3.0 * k3);
-      if (vertex > u0 && vertex < u1) m = std::max(m, std::abs(d(vertex)));
+      const double v = -k2 / (3.0 * k3);
+      if (v > u0 && v < u1) m = std::max(m, std::abs(d(v)));
     }
     return m;
   }
@@ -270,6 +285,7 @@ struct Fitter {
         if (!std::isfinite(k[j])) return false;
       }
     }
+    cv.set_vertices(width);
     return true;
   }
 
