@@ -197,6 +197,13 @@ struct Fitter {
   /// singular system. Any slopes give a valid curve: the bound is computed for the curve
   /// written, so these are only a choice of where to start, not part of the promise.
   bool fitted_slopes(std::size_t a, std::size_t b, double* sa, double* sb) const {
+    // The channel count as a constant: the sums stay in registers (each channel's arithmetic,
+    // and so every bit, the same for any width).
+    return width == 3 ? fitted_slopes_of<3>(a, b, sa, sb) : fitted_slopes_of<4>(a, b, sa, sb);
+  }
+
+  template <std::size_t W>
+  bool fitted_slopes_of(std::size_t a, std::size_t b, double* sa, double* sb) const {
     if (b < a + 3) return false;
     const double ta = s.t[a], len = s.t[b] - ta;
     // y(u) = h00 y0 + h01 y1 + h10 M0 + h11 M1, M the end derivatives per unit u.
@@ -210,8 +217,8 @@ struct Fitter {
       a00 += h10 * h10;
       a01 += h10 * h11;
       a11 += h11 * h11;
-      const double* v = row(i);
-      for (std::size_t c = 0; c < width; ++c) {
+      const double* v = s.v.data() + W * i;
+      for (std::size_t c = 0; c < W; ++c) {
         const double r = v[c] - h00 * y0[c] - h01 * y1[c];
         r0[c] += h10 * r;
         r1[c] += h11 * r;
@@ -220,7 +227,7 @@ struct Fitter {
     const double det = a00 * a11 - a01 * a01;
     if (!(det > 1e-12 * a00 * a11)) return false;
     const double per_span = span / len;
-    for (std::size_t c = 0; c < width; ++c) {
+    for (std::size_t c = 0; c < W; ++c) {
       const double m0 = (a11 * r0[c] - a01 * r1[c]) / det, m1 = (a00 * r1[c] - a01 * r0[c]) / det;
       sa[c] = clamp_slope(m0 * per_span);
       sb[c] = clamp_slope(m1 * per_span);
