@@ -88,16 +88,31 @@ struct Samples {
 /// y_c(u) = c0 + u (c1 + u (c2 + u c3)) for u = (time - t_a) / len in [0, 1].
 struct Curve {
   double c[4][4];
+  /// −c2 / (3 c3), where y_c' has its extremum (set by set_vertices; NaN where c3 = 0).
+  double vertex[4];
   double len = 0.0;
   double shift = 0.0;  // largest rounding of the segment's four stored times, in u
+
+  void set_vertices(std::size_t width) {
+    for (std::size_t ch = 0; ch < width; ++ch) {
+      vertex[ch] =
+          c[ch][3] != 0.0 ? -c[ch][2] / (3.0 * c[ch][3]) : std::numeric_limits<double>::quiet_NaN();
+    }
+  }
 
   double y(std::size_t ch, double u) const {
     const double* k = c[ch];
     return k[0] + u * (k[1] + u * (k[2] + u * k[3]));
   }
-  /// max |y'| over [u0, u1].
+  /// max |y'| over [u0, u1]: max_dy_sum(ch, ch, 0, u0, u1), the same arithmetic (c + 0 · c is
+  /// c for finite c), its vertex computed once per curve.
   double max_dy(std::size_t ch, double u0, double u1) const {
-    return max_dy_sum(ch, ch, 0.0, u0, u1);
+    const double k1 = c[ch][1], k2 = c[ch][2], k3 = c[ch][3];
+    auto d = [&](double u) { return k1 + u * (2.0 * k2 + 3.0 * u * k3); };
+    double m = std::max(std::abs(d(u0)), std::abs(d(u1)));
+    const double v = vertex[ch];  // NaN (k3 = 0): no vertex
+    if (v > u0 && v < u1) m = std::max(m, std::abs(d(v)));
+    return m;
   }
   /// max |y_a' + s y_b'| over [u0, u1] (a quadratic: its ends and its vertex).
   double max_dy_sum(std::size_t a, std::size_t b, double s, double u0, double u1) const {
@@ -105,8 +120,8 @@ struct Curve {
     auto d = [&](double u) { return k1 + u * (2.0 * k2 + 3.0 * u * k3); };
     double m = std::max(std::abs(d(u0)), std::abs(d(u1)));
     if (k3 != 0.0) {
-      const double vertex = -k2 / (3.0 * k3);
-      if (vertex > u0 && vertex < u1) m = std::max(m, std::abs(d(vertex)));
+      const double v = -k2 / (3.0 * k3);
+      if (v > u0 && v < u1) m = std::max(m, std::abs(d(v)));
     }
     return m;
   }
@@ -128,8 +143,23 @@ struct Point {
   double u;
   double y[4];
   Q m, r;
-  /// axis_cosine(y[1]) once computed (angle representations), NaN before.
+  /// |m ∧ r|² and |m|², set with r (|m ∧ r| does not depend on r's sign, so they stay when r is
+  /// replaced by −r, as segment_bound does).
+  double w2 = 0.0, n2 = 0.0;
+  /// Computed once, NaN before: axis_cosine(y[1]) (angle representations), √w2, √n2 (= |m|)
+  /// and Fitter::end_angle. A point is an end of two pieces: each is computed for the first.
   mutable double s0 = std::numeric_limits<double>::quiet_NaN();
+  mutable double e = std::numeric_limits<double>::quiet_NaN();
+  mutable double norm = std::numeric_limits<double>::quiet_NaN();
+  mutable double end = std::numeric_limits<double>::quiet_NaN();
+  double off() const {
+    if (std::isnan(e)) e = std::sqrt(w2);
+    return e;
+  }
+  double size() const {
+    if (std::isnan(norm)) norm = std::sqrt(n2);
+    return norm;
+  }
 };
 
 /// Sub-checks halve a check interval at most this often (64 pieces) in the bound of a segment.
@@ -179,6 +209,13 @@ struct Fitter {
   /// singular system. Any slopes give a valid curve: the bound is computed for the curve
   /// written, so these are only a choice of where to start, not part of the promise.
   bool fitted_slopes(std::size_t a, std::size_t b, double* sa, double* sb) const {
+    // The channel count as a constant: the sums stay in registers (each channel's arithmetic,
+    // and so every bit, the same for any width).
+    return width == 3 ? fitted_slopes_of<3>(a, b, sa, sb) : fitted_slopes_of<4>(a, b, sa, sb);
+  }
+
+  template <std::size_t W>
+  bool fitted_slopes_of(std::size_t a, std::size_t b, double* sa, double* sb) const {
     if (b < a + 3) return false;
     const double ta = s.t[a], len = s.t[b] - ta;
     // y(u) = h00 y0 + h01 y1 + h10 M0 + h11 M1, M the end derivatives per unit u.
@@ -192,8 +229,8 @@ struct Fitter {
       a00 += h10 * h10;
       a01 += h10 * h11;
       a11 += h11 * h11;
-      const double* v = row(i);
-      for (std::size_t c = 0; c < width; ++c) {
+      const double* v = s.v.data() + W * i;
+      for (std::size_t c = 0; c < W; ++c) {
         const double r = v[c] - h00 * y0[c] - h01 * y1[c];
         r0[c] += h10 * r;
         r1[c] += h11 * r;
@@ -202,7 +239,7 @@ struct Fitter {
     const double det = a00 * a11 - a01 * a01;
     if (!(det > 1e-12 * a00 * a11)) return false;
     const double per_span = span / len;
-    for (std::size_t c = 0; c < width; ++c) {
+    for (std::size_t c = 0; c < W; ++c) {
       const double m0 = (a11 * r0[c] - a01 * r1[c]) / det, m1 = (a00 * r1[c] - a01 * r0[c]) / det;
       sa[c] = clamp_slope(m0 * per_span);
       sb[c] = clamp_slope(m1 * per_span);
@@ -267,6 +304,7 @@ struct Fitter {
         if (!std::isfinite(k[j])) return false;
       }
     }
+    cv.set_vertices(width);
     return true;
   }
 
@@ -276,6 +314,8 @@ struct Fitter {
     for (std::size_t c = 0; c < width; ++c) p.y[c] = cv.y(c, u);
     p.m = model_quat(p.y);
     p.r = r;
+    p.w2 = wedge2(p.m, r);
+    p.n2 = p.m.squaredNorm();
     return p;
   }
 
@@ -313,7 +353,7 @@ struct Fitter {
     switch (rep) {
       case Representation::quaternion: {
         const double n1 = std::sqrt(d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2] + d1[3] * d1[3]);
-        const double least = (p0.m.norm() + p1.m.norm() - du * n1) / 2.0 - cv.shift * n1;
+        const double least = (p0.size() + p1.size() - du * n1) / 2.0 - cv.shift * n1;
         if (!(least > 0.0)) return pi;
         accel = std::sqrt(d2[0] * d2[0] + d2[1] * d2[1] + d2[2] * d2[2] + d2[3] * d2[3]);
         speed = 2.0 * n1 / least;
@@ -360,7 +400,7 @@ struct Fitter {
     const double ref_curve = std::abs(rho1 - rho0) * omega * delta / 8.0 +
                              std::max(rho0, rho1) * omega * omega * delta * delta / 32.0;
     const double c = du * du / 8.0 * accel + ref_curve;
-    const double e0 = std::sqrt(wedge2(p0.m, p0.r)), e1 = std::sqrt(wedge2(p1.m, p1.r));
+    const double e0 = p0.off(), e1 = p1.off();
     const double ratio = std::max((e0 + c) / rho0, (e1 + c) / rho1);
     if (!(ratio < 1.0)) return pi;
     const double bound = 2.0 * std::asin(ratio) + cv.shift * speed;
@@ -370,10 +410,11 @@ struct Fitter {
   /// A lower bound of the rotation angle between the model and the reference at a point:
   /// 2 asin(|m ∧ r| / |m|) is the angle itself, taken a little low against rounding.
   static double end_angle(const Point& p) {
-    const double n2 = p.m.squaredNorm();
-    if (!(n2 > 0.0)) return kPi<double>;
-    const double ratio = std::sqrt(wedge2(p.m, p.r) / n2);
-    return 2.0 * std::asin(std::min(1.0, ratio)) * (1.0 - 1e-9);
+    if (std::isnan(p.end)) {
+      p.end = p.n2 > 0.0 ? 2.0 * std::asin(std::min(1.0, std::sqrt(p.w2 / p.n2))) * (1.0 - 1e-9)
+                         : kPi<double>;
+    }
+    return p.end;
   }
 
   /// Bound over the piece, halving it (midpoint reference: the normalized sum of the ends, the
@@ -413,7 +454,7 @@ struct Fitter {
         const std::size_t k = a + 1 + j;
         Point& p = inside[j];
         p = point(cv, (s.t[k] - ta) / cv.len, s.q[k]);
-        return wedge2(p.m, s.q[k]) > s_limit * p.m.squaredNorm();
+        return p.w2 > s_limit * p.n2;
       };
       // Whether any check time is above does not depend on the order they are tried in: every
       // kCheckStride-th first (a segment that does not fit is mostly above over a stretch of
