@@ -2,6 +2,12 @@
 (slerp_keys.plan_slerp_keys hands them here): the bake's adaptive path in place, every key the
 owner has kept as a key (frame, value, type), plus the fewest others within the tolerance, which
 get the GENERATED key type (JITTER where Blender has no GENERATED key type).
+
+A kept key keeps its angles wherever a curve can play the path and keep them: an owner whose
+fit would give a kept key other angles for the same rotation (the bake's Keep Spins taking a
+keyed turn for a wrap) is fitted again with every keyed turn kept; where the path arrives at a
+key by other angles either way (the other Euler branch, past gimbal lock), no curve can, and the
+bake's own plan is written, every key keeping its rotation, with a warning naming the key.
 """
 
 import math
