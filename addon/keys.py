@@ -366,21 +366,6 @@ class Plan:
     buffers: list = None  # per channel: key_buffers or channel_buffers (then frames... are unused)
 
 
-def planned_keys(plan):
-    """Per channel of a Plan: (frames, values) of its keys, float64 (as written: float32
-    where the plan holds write buffers)."""
-    if plan.buffers is not None:
-        out = []
-        for buffers in plan.buffers:
-            co = np.asarray(buffers[0], dtype=np.float64)
-            out.append((co[0::2], co[1::2]))
-        return out
-    return [
-        (np.asarray(f, dtype=np.float64), np.asarray(v, dtype=np.float64))
-        for f, v in zip(plan.frames, plan.values, strict=True)
-    ]
-
-
 def write_plan(plan, curves):
     """Write one owner's planned keys into its F-curves `curves` (one per channel, see
     fcurves.ensure_fcurves); returns how many keys were written."""

@@ -153,7 +153,7 @@ def _changed_key(plan, kept, path):
     branch), no curve plays the path and keeps both keys' angles; a quaternion key may change
     its sign (the same rotation, as Slerp Keys aligns keys)."""
     quaternion = plan.channels.mode == "QUATERNION"
-    for c, ((frames, values), known) in enumerate(zip(keys.planned_keys(plan), kept, strict=True)):
+    for c, ((frames, values), known) in enumerate(zip(_planned_keys(plan), kept, strict=True)):
         if known is None or not len(known[0]):
             continue
         at = np.clip(np.searchsorted(frames, known[0]), 0, len(frames) - 1)
@@ -179,6 +179,21 @@ def _changed_key(plan, kept, path):
                 "keyed angles"
             )
     return None
+
+
+def _planned_keys(plan):
+    """Per channel of a keys.Plan: (frames, values) of its keys, float64 (as written: float32
+    where the plan holds write buffers)."""
+    if plan.buffers is not None:
+        out = []
+        for buffers in plan.buffers:
+            co = np.asarray(buffers[0], dtype=np.float64)
+            out.append((co[0::2], co[1::2]))
+        return out
+    return [
+        (np.asarray(f, dtype=np.float64), np.asarray(v, dtype=np.float64))
+        for f, v in zip(plan.frames, plan.values, strict=True)
+    ]
 
 
 _CHANNEL_NAMES = {"QUATERNION": "W X Y Z", "AXIS_ANGLE": "angle axis-X axis-Y axis-Z"}
