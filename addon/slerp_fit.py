@@ -90,15 +90,15 @@ def plan_fit(owners, tolerance, summary, states, span=None, left_out=None, metho
         again, _ = bake.plan_bake(
             owners_again, options, bake_summary, left_out=left_out, wraps=False
         )
-        again, still = _keeping_angles(again, kept, path)
+        again, _ = _keeping_angles(again, kept, path)
         # Changed either way (the path arrives by the other Euler branch, past gimbal lock): no
         # curve plays the path and keeps those angles, so the bake's own plan is written, every
         # key keeping its rotation, and the report says which key took other angles.
-        first = {owner_label(plan.owner): (plan, reason) for plan, reason in changed}
-        for plan, _ in still:
-            first_plan, reason = first[owner_label(plan.owner)]
-            plans.append(first_plan)
-            summary.warnings.append(reason)
+        kept_again = {owner_label(plan.owner) for plan in again}
+        for plan, reason in changed:
+            if owner_label(plan.owner) not in kept_again:
+                plans.append(plan)
+                summary.warnings.append(reason)
         order = {owner_label(owner): i for i, owner in enumerate(chosen)}
         plans = sorted(plans + again, key=lambda plan: order[owner_label(plan.owner)])
     else:
