@@ -58,6 +58,7 @@ class BakeRead:
     handles: tuple = None  # (left, right) of fitted keys, or None
     error: float = 0.0  # radians: the fitted keys' bound
     buffers: list = None  # the write buffers, where `group_buffers` made them
+    slerp: object = None  # keyed_slerp's native slerp_keys result where it was not taken
     removed: int = 0  # with buffers: the original keys they remove (sampling.removed_keys)
     masked: bool = False  # `left_out` masked keys out of all_keys
 
@@ -221,21 +222,31 @@ def keyed_slerp(read, original_keys, tolerance):
     baked keys (the fewest a fit that keeps every key frame can write), put into its BakeRead
     without sampling or fitting; returns whether they were."""
     frames = read.union.frames
-    if read.rep != "quaternion" or len(frames) < 2 or read.union.stepped.any():
-        return False
-    if read.start != frames[0] or read.end != frames[-1]:
+    if read.rep != "quaternion" or not _over_keys(read):
         return False
     if len(sampling.required_keys(read.union, original_keys)) != len(frames):
         return False
     result = _slerp_keys(read, tolerance)
     error = float(result.segment_error.max())
     if len(result.times) != len(frames) or error > tolerance - _STORAGE_SLACK:
+        read.slerp = result  # slerp_handles compares it with the fit
         return False
     _take_slerp_keys(read, result, error)
     return True
 
 
+def _over_keys(read):
+    """The owner is baked over its own key range, with at least two keys and no stepped
+    segment: what slerp keys with slerp handles can play."""
+    frames = read.union.frames
+    if len(frames) < 2 or read.union.stepped.any():
+        return False
+    return read.start == frames[0] and read.end == frames[-1]
+
+
 def _slerp_keys(read, tolerance):
+    if read.slerp is not None:
+        return read.slerp
     try:
         return orientkit_native.slerp_keys(
             read.union.frames, read.keyed, tolerance=tolerance, min_spacing=keys.KEY_MERGE_FRAMES
@@ -258,12 +269,9 @@ def slerp_handles(group, tolerance):
     the owner's baked keys, so that such a bake writes no more keys than the animator set
     wherever their steps allow it. Returns the group's largest error in degrees."""
     for read in group:
-        frames = read.union.frames
-        if len(frames) < 2 or read.union.stepped.any():
+        if not _over_keys(read):
             continue
-        if read.start != frames[0] or read.end != frames[-1]:
-            continue
-        if len(read.times) <= len(frames):
+        if len(read.times) <= len(read.union.frames):
             continue  # slerp_keys keeps every key frame: never fewer keys than this fit
         result = _slerp_keys(read, tolerance)
         error = float(result.segment_error.max())
