@@ -93,6 +93,11 @@ def parse_args(argv):
         help="only this scene (repeatable)",
     )
     parser.add_argument("--no-sweep", action="store_true", help="skip the frame-count sweep")
+    parser.add_argument(
+        "--profile",
+        action="store_true",
+        help="only the per-owner breakdown of the dense bake (profile_bake) of each scene",
+    )
     return parser.parse_args(argv)
 
 
@@ -313,6 +318,101 @@ def rounds(make_scene, contestants, repeat):
     return {name: (statistics.median(r), r) for name, r in runs.items()}
 
 
+# The spans of the dense bake's breakdown (`profile_bake`): (label, add-on module, attribute),
+# each the add-on function whose calls are timed (none nested in another); "Class.method" times
+# a method.
+PROFILE_SPANS = (
+    ("read: RNA lookups (channels, ID state, F-curves)", "sampling", "readable"),
+    ("read: foreach_get of the keys", "sampling", "read_all"),
+    ("native calls (with their argument arrays)", "bake_groups", "bake_group"),
+    ("action copy (keep original)", "rebake", "new_bake_action"),
+    ("undo state (Transaction)", "transaction", "Transaction.__enter__"),
+    ("undo state (Transaction)", "transaction", "Transaction.__exit__"),
+    ("write: F-curve lookups", "fcurves", "ensure_fcurves"),
+    ("write: F-curve lookups", "fcurves", "fcurve_container"),
+    ("write: foreach_set writes (clear, add, set, update)", "keys", "_write_buffers"),
+)
+# Enclosing calls the breakdown subtracts its spans from.
+PROFILE_OUTER = (("plan", "bake", "plan_bake"), ("execute", "operators", "_Job.execute"))
+PLAN_SPANS = PROFILE_SPANS[:3]
+
+
+def _timed_wrapper(function, totals, label):
+    def wrapper(*args, **kwargs):
+        start = time.perf_counter()
+        try:
+            return function(*args, **kwargs)
+        finally:
+            totals[label] = totals.get(label, 0.0) + time.perf_counter() - start
+
+    if function.__name__ != "execute":
+        return wrapper
+
+    # Blender passes an operator's execute as many arguments as its code names.
+    def execute(self, context):
+        return wrapper(self, context)
+
+    return execute
+
+
+def _profiled_call(body, scene, spans):
+    """body(scene) with every span's function wrapped: (seconds of the call, {label: seconds})."""
+    totals, saved = {}, []
+    for label, module_name, attribute in spans:
+        owner = orientkit_suite.addon_module(module_name)
+        *classes, name = attribute.split(".")
+        for class_name in classes:
+            owner = getattr(owner, class_name)
+        saved.append((owner, name, owner.__dict__[name] if classes else getattr(owner, name)))
+        setattr(owner, name, _timed_wrapper(saved[-1][2], totals, label))
+    try:
+        gc.collect()
+        start = time.perf_counter()
+        body(scene)
+        total = time.perf_counter() - start
+    finally:
+        for owner, name, function in reversed(saved):
+            setattr(owner, name, function)
+    return total, totals
+
+
+def profile_bake(make_scene, repeat, floor):
+    """The dense bake operator's time per owner (µs) in spans (PROFILE_SPANS; "planning" is the
+    rest of plan_bake, "operator call" what bpy.ops adds to execute: the undo push, the redo
+    registration, the depsgraph update), the median of `repeat` runs on fresh scenes, beside the
+    floor's per owner and per F-curve (`floor`: its seconds)."""
+    runs = []
+    for _ in range(repeat):
+        scene = make_scene()
+        total, spans = _profiled_call(run_bake, scene, PROFILE_SPANS + PROFILE_OUTER)
+        owners = len(scene.owners)
+        inner = sum(v for k, v in spans.items() if k not in ("plan", "execute"))
+        planned = sum(spans.get(label, 0.0) for label, _, _ in PLAN_SPANS)
+        row = {label: spans.get(label, 0.0) for label, _, _ in PROFILE_SPANS}
+        row["planning (Python, the rest of plan_bake)"] = spans["plan"] - planned
+        row["the rest of execute (reports, summary)"] = spans["execute"] - inner - (
+            spans["plan"] - planned
+        )
+        row["operator call (undo push, redo, depsgraph)"] = total - spans["execute"]
+        row["total (operator)"] = total
+        runs.append({k: v / owners * 1e6 for k, v in row.items()})
+    out = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+    curves = sum(len(fc.keyframe_points) > 0 for fc in _rotation_curves(scene.owners))
+    out["floor (foreach_set of precomputed values)"] = floor / owners * 1e6
+    out["floor per F-curve"] = floor / curves * 1e6
+    return out
+
+
+def _rotation_curves(owners):
+    fc = orientkit_suite.addon_module("fcurves")
+    return [
+        curve
+        for owner in owners
+        for curve in fc.find_fcurves(fc.rotation_channels(owner))
+        if curve is not None
+    ]
+
+
 def bench_scene(kind, owners, frames, key_step, repeat, insert_owners, insert_frames):
     def make():
         return Scene(kind, owners, frames, key_step)
@@ -349,6 +449,10 @@ def bench_scene(kind, owners, frames, key_step, repeat, insert_owners, insert_fr
     bake = rows["bake"]["per_owner_frame"]
     for row in rows.values():
         row["ratio_to_bake"] = row["per_owner_frame"] / bake
+    profile = profile_bake(make, max(1, min(repeat, 3)), rows["floor"]["seconds"])
+    print(f"{kind} {owners} x {frames + 1}: the bake per owner (us)", flush=True)
+    for label, us in profile.items():
+        print(f"  {label:52s} {us:9.1f}", flush=True)
     return {
         "kind": kind,
         "owners": owners,
@@ -356,6 +460,7 @@ def bench_scene(kind, owners, frames, key_step, repeat, insert_owners, insert_fr
         "key_step": key_step,
         "keys_written": 4 * owner_frames,
         "rows": rows,
+        "profile": profile,
     }
 
 
@@ -494,6 +599,21 @@ def main(argv):
     orientkit_suite.INSTALLED = suite_run.install(zip_path, args.dist)
     version = bpy.app.version_string
     print(f"orientkit bake benchmark: Blender {version}, {zip_path.name}", flush=True)
+    if args.profile:
+        for name in args.scene or SIZES:
+            kind, owners, frames, key_step = SIZES[name][:4]
+
+            def make(kind=kind, owners=owners, frames=frames, key_step=key_step):
+                return Scene(kind, owners, frames, key_step)
+
+            buffers = floor_buffers(make())
+            floor = statistics.median(
+                timed(make, lambda s: run_floor(s, buffers)) for _ in range(args.repeat)
+            )
+            print(f"{name}: the bake per owner (us), median of {args.repeat}", flush=True)
+            for label, us in profile_bake(make, args.repeat, floor).items():
+                print(f"  {label:52s} {us:9.1f}", flush=True)
+        return 0
     if args.quick:
         scenes = {
             "objects": bench_scene("objects", 5, 100, 50, 1, 2, 50),
