@@ -174,6 +174,10 @@ class BakeOptions:
         """The job edits the assigned actions (see transaction.Transaction)."""
         return not self.keep_original
 
+    # The job writes keys only, never an owner's own properties: its Transaction keeps the
+    # state of each ID, not of each owner (see transaction.Transaction's owner_state).
+    writes_owners = False
+
     def plan(self, owners, summary=None, span=None):
         """span: (first, last) frame baked instead of frame_start and frame_end (the selected
         keys in the animation editors); every key outside it is kept."""

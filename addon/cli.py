@@ -156,7 +156,8 @@ def process_file(bpy, args, path, target):
     try:
         options = job_options(_module("jobs"), args)
         owners = _owners(bpy, _module("keys"), args)
-        with _module("transaction").Transaction(owners, options.in_place):
+        owner_state = getattr(options, "writes_owners", True)
+        with _module("transaction").Transaction(owners, options.in_place, owner_state):
             summary = options.plan(owners).write()
         _module("rebake").remove_replaced_bakes(summary)
     except (LookupError, ValueError) as ex:

@@ -40,6 +40,9 @@ def _has_slotted_actions():
 
 SLOTTED_ACTIONS = _has_slotted_actions()
 
+# Looked up once: bpy.types resolves its attributes on every access (a cost per owner).
+_POSE_BONE = bpy.types.PoseBone
+
 # Blender's own channel groups for keyed transforms.
 OBJECT_GROUP = "Object Transforms"
 
@@ -88,7 +91,7 @@ def rotation_channels(owner, mode=None):
     """
     mode = owner.rotation_mode if mode is None else mode
     prop, count = rotation_property(mode)
-    if isinstance(owner, bpy.types.PoseBone):
+    if isinstance(owner, _POSE_BONE):
         name = bpy.utils.escape_identifier(owner.name)
         data_path = f'pose.bones["{name}"].{prop}'
         group = owner.name
@@ -357,6 +360,6 @@ def skip_reason(channels, curves=None, state=None):
 
 def owner_label(owner):
     """How reports name an owner: the object's name, or "<armature object>: <bone>"."""
-    if isinstance(owner, bpy.types.PoseBone):
+    if isinstance(owner, _POSE_BONE):
         return f"{owner.id_data.name}: {owner.name}"
     return owner.name

@@ -146,7 +146,8 @@ class _Job:
             update(n)
             self.show_plan(planned.summary)
             try:
-                with Transaction(owners, in_place=options.in_place):
+                owner_state = getattr(options, "writes_owners", True)
+                with Transaction(owners, in_place=options.in_place, owner_state=owner_state):
                     summary = planned.write(lambda written: update(n + written))
             except Exception as ex:  # noqa: BLE001 - any failure is reported, the scene restored
                 self.report({"ERROR"}, f"Writing failed ({ex}); nothing was changed")

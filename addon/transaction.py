@@ -1,9 +1,12 @@
 """All-or-nothing writes. A job plans first (nothing written), then writes inside a
 `Transaction`: if anything raises while writing, every ID it could have touched gets back its
 action, slot and fake-user flag, actions the job created are removed, actions it edited in place
-are replaced by the untouched copies taken before the first write, and every owner gets back its
-rotation mode, rotation values, location and scale, its parent inverse matrix and its matrix
-custom properties. The exception then propagates.
+are replaced by the untouched copies taken before the first write, and (unless the job writes
+keys only) every owner gets back its rotation mode, rotation values, location and scale, its
+parent inverse matrix and its matrix custom properties. The exception then propagates.
+
+The state is kept per ID (its action, slot and fake-user flag, read once however many of its
+owners the job writes) and, for jobs that set owners' properties, per owner.
 """
 
 import bpy
@@ -19,11 +22,15 @@ class Transaction:
 
     in_place: the job edits the assigned actions themselves (so copies are taken to restore
     them); without it, the job only assigns new actions, and restoring the assignment is enough.
+    owner_state: the job may set the owners' own properties (rotation mode and values, location,
+    scale, matrices), so each owner's are kept; without it (a job writing keys only) the state
+    kept is per ID.
     """
 
-    def __init__(self, owners, in_place):
+    def __init__(self, owners, in_place, owner_state=True):
         self.owners = list(owners)
         self.in_place = in_place
+        self.owner_state = owner_state
         self._ids = []
         self._backups = {}
         self._actions_before = set()
@@ -51,7 +58,9 @@ class Transaction:
                 backup.use_fake_user = False
                 self._backups[action.name_full] = (action, backup)
         self._actions_before = {action.name_full for action in bpy.data.actions}
-        self._owner_state = [(owner, _owner_state(owner)) for owner in self.owners]
+        self._owner_state = []
+        if self.owner_state:
+            self._owner_state = [(owner, _owner_state(owner)) for owner in self.owners]
         return self
 
     def __exit__(self, exc_type, exc, tb):

@@ -324,6 +324,7 @@ def rounds(make_scene, contestants, repeat):
 PROFILE_SPANS = (
     ("read: RNA lookups (channels, ID state, F-curves)", "sampling", "readable"),
     ("read: foreach_get of the keys", "sampling", "read_all"),
+    ("read: foreach_get of the keys", "bake_groups", "_read_block"),
     ("native calls (with their argument arrays)", "bake_groups", "bake_group"),
     ("action copy (keep original)", "rebake", "new_bake_action"),
     ("undo state (Transaction)", "transaction", "Transaction.__enter__"),
@@ -334,7 +335,7 @@ PROFILE_SPANS = (
 )
 # Enclosing calls the breakdown subtracts its spans from.
 PROFILE_OUTER = (("plan", "bake", "plan_bake"), ("execute", "operators", "_Job.execute"))
-PLAN_SPANS = PROFILE_SPANS[:3]
+PLAN_SPANS = PROFILE_SPANS[:4]
 
 
 def _timed_wrapper(function, totals, label):
@@ -376,41 +377,42 @@ def _profiled_call(body, scene, spans):
     return total, totals
 
 
-def profile_bake(make_scene, repeat, floor):
+def profile_bake(make_scene, repeat, buffers):
     """The dense bake operator's time per owner (µs) in spans (PROFILE_SPANS; "planning" is the
     rest of plan_bake, "operator call" what bpy.ops adds to execute: the undo push, the redo
     registration, the depsgraph update), the median of `repeat` runs on fresh scenes, beside the
-    floor's per owner and per F-curve (`floor`: its seconds)."""
+    floor's (its foreach_set `buffers` written, then its depsgraph update) per owner and per
+    F-curve, in runs of their own alternating with the bake's."""
     runs = []
     for _ in range(repeat):
         scene = make_scene()
         total, spans = _profiled_call(run_bake, scene, PROFILE_SPANS + PROFILE_OUTER)
         owners = len(scene.owners)
         inner = sum(v for k, v in spans.items() if k not in ("plan", "execute"))
-        planned = sum(spans.get(label, 0.0) for label, _, _ in PLAN_SPANS)
+        planned = sum(spans.get(label, 0.0) for label in {label for label, _, _ in PLAN_SPANS})
         row = {label: spans.get(label, 0.0) for label, _, _ in PROFILE_SPANS}
         row["planning (Python, the rest of plan_bake)"] = spans["plan"] - planned
-        row["the rest of execute (reports, summary)"] = spans["execute"] - inner - (
-            spans["plan"] - planned
+        row["the rest of execute (reports, summary)"] = (
+            spans["execute"] - inner - (spans["plan"] - planned)
         )
         row["operator call (undo push, redo, depsgraph)"] = total - spans["execute"]
         row["total (operator)"] = total
+        floor = make_scene()
+        curves = 0
+        gc.collect()
+        start = time.perf_counter()
+        for owner, b in zip(floor.owners, buffers, strict=True):
+            _write(owner, b)
+            curves += len(b)
+        written = time.perf_counter()
+        _evaluate()
+        end = time.perf_counter()
+        row["floor: foreach_set writes"] = written - start
+        row["floor: depsgraph update"] = end - written
+        row["floor (total)"] = end - start
         runs.append({k: v / owners * 1e6 for k, v in row.items()})
-    out = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
-    curves = sum(len(fc.keyframe_points) > 0 for fc in _rotation_curves(scene.owners))
-    out["floor (foreach_set of precomputed values)"] = floor / owners * 1e6
-    out["floor per F-curve"] = floor / curves * 1e6
-    return out
-
-
-def _rotation_curves(owners):
-    fc = orientkit_suite.addon_module("fcurves")
-    return [
-        curve
-        for owner in owners
-        for curve in fc.find_fcurves(fc.rotation_channels(owner))
-        if curve is not None
-    ]
+        runs[-1]["floor per F-curve"] = (end - start) / curves * 1e6
+    return {k: statistics.median(r[k] for r in runs) for k in runs[0]}
 
 
 def bench_scene(kind, owners, frames, key_step, repeat, insert_owners, insert_frames):
@@ -449,7 +451,7 @@ def bench_scene(kind, owners, frames, key_step, repeat, insert_owners, insert_fr
     bake = rows["bake"]["per_owner_frame"]
     for row in rows.values():
         row["ratio_to_bake"] = row["per_owner_frame"] / bake
-    profile = profile_bake(make, max(1, min(repeat, 3)), rows["floor"]["seconds"])
+    profile = profile_bake(make, max(1, min(repeat, 3)), buffers)
     print(f"{kind} {owners} x {frames + 1}: the bake per owner (us)", flush=True)
     for label, us in profile.items():
         print(f"  {label:52s} {us:9.1f}", flush=True)
@@ -607,11 +609,8 @@ def main(argv):
                 return Scene(kind, owners, frames, key_step)
 
             buffers = floor_buffers(make())
-            floor = statistics.median(
-                timed(make, lambda s: run_floor(s, buffers)) for _ in range(args.repeat)
-            )
             print(f"{name}: the bake per owner (us), median of {args.repeat}", flush=True)
-            for label, us in profile_bake(make, args.repeat, floor).items():
+            for label, us in profile_bake(make, args.repeat, buffers).items():
                 print(f"  {label:52s} {us:9.1f}", flush=True)
         return 0
     if args.quick:
