@@ -1,0 +1,133 @@
+"""The bake's reading of an owner's keys in one buffer per attribute (bake_groups._read_block),
+against sampling's own readers as the oracle, and the per-ID state of a bake's Transaction when
+a write fails (pose bones of one armature: one ID for all of them)."""
+
+import unittest
+
+import blender_helpers as base
+import bpy
+import numpy as np
+
+QUATS = [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0], [0.6, 0.8, 0.0, 0.0]]
+
+
+class TestBlockRead(base.OperatorTestCase):
+    def setUp(self):
+        super().setUp()
+        self.groups = base.suite.addon_module("bake_groups")
+        self.sampling = base.suite.addon_module("sampling")
+        self.summary = base.suite.addon_module("bake").BakeSummary()
+
+    def reads(self, owner):
+        """(the bake's BakeRead, the block read or None, the oracle's union and key values)."""
+        read = self.groups.read_bake(owner, self.summary, None, None)
+        curves = read.curves
+        oracle_keys = self.sampling.read_all(curves)
+        union = self.sampling.union_keys(oracle_keys)
+        values = self.sampling.keyed_values(
+            read.channels, curves, oracle_keys, union.frames, union.shared
+        )
+        return read, self.groups._read_block(curves), union, values
+
+    def assert_same(self, read, union, values):
+        np.testing.assert_array_equal(read.union.frames, union.frames)
+        np.testing.assert_array_equal(read.union.keyed, union.keyed)
+        np.testing.assert_array_equal(read.union.constant, union.constant)
+        np.testing.assert_array_equal(read.union.interpolation, union.interpolation)
+        self.assertEqual(read.union.shared, union.shared)
+        mode = read.channels.mode
+        np.testing.assert_array_equal(read.keyed, self.sampling.to_native(mode, values))
+
+    def test_rotation_keyed_as_a_whole_is_read_in_one_block(self):
+        obj = self.keyed_object(
+            "Q", "QUATERNION", [1, 7.5, 20], QUATS, ["BEZIER", "CONSTANT", "LINEAR"]
+        )
+        read, block, union, values = self.reads(obj)
+        self.assertIsNotNone(block)
+        self.assert_same(read, union, values)
+        np.testing.assert_array_equal(read.union.stepped, [False, True])
+        self.assertTrue(read.keyed.flags.c_contiguous)
+
+    def test_euler_keys_are_read_in_the_order_of_the_native_layout(self):
+        values = np.radians([[10.0, 20.0, 30.0], [40.0, -50.0, 60.0]])
+        obj = self.keyed_object("E", "ZXY", [1, 11], values)
+        read, block, union, expected = self.reads(obj)
+        self.assertIsNotNone(block)
+        self.assert_same(read, union, expected)
+        # ZXY: the native angles are (z, x, y).
+        np.testing.assert_allclose(read.keyed[1], values[1][[2, 0, 1]], rtol=0, atol=1e-6)
+
+    def test_channels_keyed_on_different_frames_fall_back_to_the_union(self):
+        obj = self.keyed_object("D", "QUATERNION", [1, 11], QUATS[:2])
+        curve = base.rotation_fcurves(obj)[2]
+        curve.keyframe_points.insert(5.0, 0.25)
+        read, block, union, values = self.reads(obj)
+        self.assertIsNone(block)
+        self.assert_same(read, union, values)
+        np.testing.assert_array_equal(read.union.frames, [1.0, 5.0, 11.0])
+
+    def test_a_missing_channel_or_a_modifier_falls_back(self):
+        obj = self.keyed_object("M", "QUATERNION", [1, 11], QUATS[:2])
+        curves = base.rotation_fcurves(obj)
+        curves[0].modifiers.new("CYCLES")
+        read, block, union, values = self.reads(obj)
+        self.assertIsNone(block)
+        self.assert_same(read, union, values)
+        curves[0].modifiers.remove(curves[0].modifiers[0])
+        base.suite.addon_module("fcurves").fcurve_collection(obj).remove(curves[3])
+        read, block, union, values = self.reads(obj)
+        self.assertIsNone(block)
+        self.assert_same(read, union, values)
+
+
+class TestBoneBakeFailure(base.OperatorTestCase):
+    """A write failing after the first of two bones of one armature: its one ID gets its
+    action back, the new action is gone, the keys are as before."""
+
+    def inject(self, after):
+        keys = base.suite.addon_module("keys")
+        real = keys.write_keys
+        calls = {"n": 0}
+
+        def failing(*args, **kwargs):
+            calls["n"] += 1
+            if calls["n"] > after:
+                raise RuntimeError("injected failure")
+            return real(*args, **kwargs)
+
+        keys.write_keys = failing
+        self.addCleanup(setattr, keys, "write_keys", real)
+
+    def check(self, keep_original):
+        rig = base.suite.new_armature("Rig", ["A", "B"])
+        for bone in rig.pose.bones:
+            bone.rotation_mode = "QUATERNION"
+            base.key_rotation(bone, [1, 11], QUATS[:2])
+        self.pose_mode(rig, ["A", "B"])
+        # In place, the edited action is replaced by its untouched copy under its name.
+        action = rig.animation_data.action.name
+        actions = sorted(a.name for a in bpy.data.actions)
+        before = base.scene_snapshot()
+        self.inject(after=5)  # the first bone's four F-curves and one of the second's
+        with self.assertRaises(RuntimeError):
+            with base.captured_reports() as reports:
+                bpy.ops.orientkit.bake_rotation(tolerance=0, keep_original=keep_original)
+        self.assert_report(reports, "ERROR", "injected failure", "nothing was changed")
+        self.assertEqual(rig.animation_data.action.name, action)
+        self.assertEqual(sorted(a.name for a in bpy.data.actions), actions)
+        self.assertEqual(base.scene_snapshot(), before)
+        # The same bake without the failure writes both bones (the check is not vacuous).
+        self.doCleanups()
+        result, _ = self.bake(tolerance=0, keep_original=keep_original)
+        self.assertEqual(result, {"FINISHED"})
+        self.assertNotEqual(base.scene_snapshot(), before)
+
+    def test_into_a_new_action(self):
+        self.check(keep_original=True)
+
+    def test_in_place(self):
+        self.check(keep_original=False)
+
+
+if __name__ == "__main__":
+    unittest.main()
