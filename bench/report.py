@@ -659,7 +659,35 @@ def blender_section(blender):
                     f"{r['maxrss_delta'] / 1e6:.1f} |"
                 )
             lines.append("")
+        lines += _bake_profile(run)
     return lines + _adaptive_section(blender)
+
+
+def _bake_profile(run):
+    """The per-owner breakdown of the dense bake operator in one Blender run (bake_bench.py's
+    profile_bake), one column per scene."""
+    scenes = {name: s["profile"] for name, s in run["scenes"].items() if s.get("profile")}
+    if not scenes:
+        return []
+    spans = list(next(iter(scenes.values())))
+    lines = [
+        f"### Blender {_label(run)}: where the dense bake's time goes, µs per owner",
+        "",
+        "The operator (tolerance 0) with the add-on's functions timed in spans that do not nest "
+        "(bake_bench.py's PROFILE_SPANS; planning is the rest of plan_bake, the operator call "
+        "what bpy.ops adds to execute: its depsgraph updates, undo push and redo "
+        "registration), then the floor's writes of the same keys and its depsgraph update, "
+        "each on a fresh scene: the median of 3 runs. The floor's rows are what Blender's API "
+        "costs at least for these keys; per F-curve: one keyframe_points.clear and add, two "
+        "foreach_set and update().",
+        "",
+        "| span | " + " | ".join(_scene_text(n, run["scenes"][n]) for n in scenes) + " |",
+        "|---|" + "---|" * len(scenes),
+    ]
+    for span in spans:
+        cells = " | ".join(f"{scenes[n].get(span, 0.0):.0f}" for n in scenes)
+        lines.append(f"| {span} | {cells} |")
+    return [*lines, ""]
 
 
 def sweep_section(blender):
