@@ -301,6 +301,28 @@ def _owner_costs(scene):
     return cost
 
 
+def _profile_why(scene):
+    """Where the bake's time above the floor goes, from its breakdown (`_bake_profile`), if
+    measured: the add-on's own Python and RNA work, the action copies, and what Blender adds
+    after the operator above the floor's own depsgraph update."""
+    p = scene.get("profile")
+    if not p:
+        return ""
+    own = sum(
+        v
+        for k, v in p.items()
+        if k.startswith(("read:", "native", "planning", "undo", "the rest", "write: F-curve"))
+    )
+    after = p["operator call (undo push, redo, depsgraph)"] - p["floor: depsgraph update"]
+    writes = p["write: foreach_set writes (clear, add, set, update)"]
+    return (
+        f" (breakdown per owner: the add-on's reads, planning and bookkeeping {own:.0f} µs, "
+        f"the action copy {p['action copy (keep original)']:.0f} µs, the operator call "
+        f"{after:+.0f} µs against the floor's depsgraph update, the same writes "
+        f"{writes - p['floor: foreach_set writes']:+.0f} µs against the floor's)"
+    )
+
+
 def _faster(factor):
     return f"{factor:g}× faster" if factor > 1 else "faster"
 
@@ -336,6 +358,7 @@ def bake_owner_targets(blender):
                 floor_why.append(
                     f"{case}: the bake costs {c['extra']:.0f} µs per owner above the floor's "
                     f"{c['floor']:.0f} µs; within {limit}× allows {allowed:.0f} µs"
+                    + _profile_why(scene)
                 )
             y = c["mathutils"] / c["bake"]
             script_parts.append(f"{case}: {y:.2f}×")
