@@ -664,6 +664,14 @@ def blender_section(blender):
         "",
     ]
     for run in blender:
+        if run.get("load_average"):
+            load = run["load_average"]
+            lines += [
+                f"Blender {_label(run)}: the machine's load average (1, 5, 15 min) "
+                f"{', '.join(f'{x:.2f}' for x in load['start'])} at the start of the run, "
+                f"{', '.join(f'{x:.2f}' for x in load['end'])} at its end.",
+                "",
+            ]
         for name, scene in run["scenes"].items():
             lines += [
                 f"### Blender {_label(run)}: {name}, {scene['owners']} owners × "

@@ -53,6 +53,7 @@ import argparse
 import gc
 import json
 import math
+import os
 import re
 import resource
 import statistics
@@ -600,7 +601,9 @@ def main(argv):
     zip_path = extension_zip if suite_run.has_extensions() else legacy_zip
     orientkit_suite.INSTALLED = suite_run.install(zip_path, args.dist)
     version = bpy.app.version_string
+    load_start = os.getloadavg()
     print(f"orientkit bake benchmark: Blender {version}, {zip_path.name}", flush=True)
+    print(f"load average at the start: {load_start}", flush=True)
     if args.profile:
         for name in args.scene or SIZES:
             kind, owners, frames, key_step = SIZES[name][:4]
@@ -637,7 +640,10 @@ def main(argv):
                 f"x{row['ratio_to_bake']:8.2f}  python peak {row['python_peak'] / 1e6:8.2f} MB",
                 flush=True,
             )
+    load_end = os.getloadavg()
+    print(f"load average at the end: {load_end}", flush=True)
     result = {
+        "load_average": {"start": load_start, "end": load_end},
         "blender": bpy.app.version_string,
         "binary": bool(bpy.app.binary_path),
         "python": sys.version.split()[0],
