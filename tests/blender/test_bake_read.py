@@ -1,11 +1,9 @@
 """The bake's reading of an owner's keys in one buffer per attribute (bake_groups._read_block),
-against sampling's own readers as the oracle, and the per-ID state of a bake's Transaction when
-a write fails (pose bones of one armature: one ID for all of them)."""
+against sampling's own readers as the oracle."""
 
 import unittest
 
 import blender_helpers as base
-import bpy
 import numpy as np
 
 QUATS = [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0], [0.6, 0.8, 0.0, 0.0]]
@@ -78,55 +76,6 @@ class TestBlockRead(base.OperatorTestCase):
         read, block, union, values = self.reads(obj)
         self.assertIsNone(block)
         self.assert_same(read, union, values)
-
-
-class TestBoneBakeFailure(base.OperatorTestCase):
-    """A write failing after the first of two bones of one armature: its one ID gets its
-    action back, the new action is gone, the keys are as before."""
-
-    def inject(self, after):
-        keys = base.suite.addon_module("keys")
-        real = keys.write_keys
-        calls = {"n": 0}
-
-        def failing(*args, **kwargs):
-            calls["n"] += 1
-            if calls["n"] > after:
-                raise RuntimeError("injected failure")
-            return real(*args, **kwargs)
-
-        keys.write_keys = failing
-        self.addCleanup(setattr, keys, "write_keys", real)
-
-    def check(self, keep_original):
-        rig = base.suite.new_armature("Rig", ["A", "B"])
-        for bone in rig.pose.bones:
-            bone.rotation_mode = "QUATERNION"
-            base.key_rotation(bone, [1, 11], QUATS[:2])
-        self.pose_mode(rig, ["A", "B"])
-        # In place, the edited action is replaced by its untouched copy under its name.
-        action = rig.animation_data.action.name
-        actions = sorted(a.name for a in bpy.data.actions)
-        before = base.scene_snapshot()
-        self.inject(after=5)  # the first bone's four F-curves and one of the second's
-        with self.assertRaises(RuntimeError):
-            with base.captured_reports() as reports:
-                bpy.ops.orientkit.bake_rotation(tolerance=0, keep_original=keep_original)
-        self.assert_report(reports, "ERROR", "injected failure", "nothing was changed")
-        self.assertEqual(rig.animation_data.action.name, action)
-        self.assertEqual(sorted(a.name for a in bpy.data.actions), actions)
-        self.assertEqual(base.scene_snapshot(), before)
-        # The same bake without the failure writes both bones (the check is not vacuous).
-        self.doCleanups()
-        result, _ = self.bake(tolerance=0, keep_original=keep_original)
-        self.assertEqual(result, {"FINISHED"})
-        self.assertNotEqual(base.scene_snapshot(), before)
-
-    def test_into_a_new_action(self):
-        self.check(keep_original=True)
-
-    def test_in_place(self):
-        self.check(keep_original=False)
 
 
 if __name__ == "__main__":

@@ -215,6 +215,38 @@ class TestFailureWhileWriting(base.OperatorTestCase):
     def test_bake_in_place(self):
         self.check(bpy.ops.orientkit.bake_rotation, keep_original=False)
 
+    def check_bones(self, keep_original):
+        """Two bones of one armature (one ID: a bake keeps its state per ID, not per owner),
+        the write failing in the second bone's F-curves."""
+        rig = base.suite.new_armature("Rig", ["A", "B"])
+        for bone in rig.pose.bones:
+            bone.rotation_mode = "QUATERNION"
+            base.key_rotation(bone, [1, 11], [[1.0, 0, 0, 0], [0.0, 0.0, 0.0, 1.0]])
+        self.pose_mode(rig, ["A", "B"])
+        # In place, the edited action is replaced by its untouched copy under its name.
+        action = rig.animation_data.action.name
+        actions = sorted(a.name for a in bpy.data.actions)
+        before = base.scene_snapshot()
+        self.inject(after=5)  # the first bone's four F-curves and one of the second's
+        with self.assertRaises(RuntimeError):
+            with base.captured_reports() as reports:
+                bpy.ops.orientkit.bake_rotation(tolerance=0, keep_original=keep_original)
+        self.assert_report(reports, "ERROR", "injected failure", "nothing was changed")
+        self.assertEqual(rig.animation_data.action.name, action)
+        self.assertEqual(sorted(a.name for a in bpy.data.actions), actions)
+        self.assertEqual(base.scene_snapshot(), before)
+        # The same bake without the failure writes both bones (the check is not vacuous).
+        self.doCleanups()
+        result, _ = self.bake(tolerance=0, keep_original=keep_original)
+        self.assertEqual(result, {"FINISHED"})
+        self.assertNotEqual(base.scene_snapshot(), before)
+
+    def test_bake_of_bones_in_place(self):
+        self.check_bones(keep_original=False)
+
+    def test_bake_of_bones_into_a_new_action(self):
+        self.check_bones(keep_original=True)
+
     def test_bake_into_new_actions(self):
         self.check(bpy.ops.orientkit.bake_rotation, keep_original=True)
 
