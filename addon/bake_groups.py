@@ -115,11 +115,14 @@ def _read_block(curves):
     n = len(points[0])
     if n == 0 or any(len(p) != n for p in points):
         return None
-    co = np.empty((len(curves), n, 2))
+    # float32 as Blender stores the keys: foreach_get copies them as they are (a float64
+    # buffer takes a conversion per key, several times slower), then one exact widening.
+    co = np.empty((len(curves), n, 2), dtype=np.float32)
     modes = np.empty((len(curves), n), dtype=np.int32)
     for p, co_row, modes_row in zip(points, co, modes, strict=True):
         p.foreach_get("co", co_row.ravel())
         p.foreach_get("interpolation", modes_row)
+    co = co.astype(np.float64)
     frames = co[0, :, 0].copy()
     if not ((co[:, :, 0] == frames).all() and (frames[1:] > frames[:-1]).all()):
         return None

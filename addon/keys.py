@@ -49,14 +49,14 @@ class Keys:
 
 
 def read_keys(fcurve):
-    """Read every key of `fcurve` in one `foreach_get` per attribute; returns Keys."""
+    """Every key of `fcurve` as Keys: one float32 foreach_get per attribute, widened exactly."""
     points = fcurve.keyframe_points
     n = len(points)
-    co = np.empty(2 * n, dtype=np.float64)
+    co = np.empty(2 * n, dtype=np.float32)
     points.foreach_get("co", co)
     interpolation = np.empty(n, dtype=np.int32)
     points.foreach_get("interpolation", interpolation)
-    co = co.reshape(n, 2)
+    co = co.astype(np.float64).reshape(n, 2)
     return Keys(co[:, 0].copy(), co[:, 1].copy(), interpolation)
 
 
