@@ -433,6 +433,44 @@ struct Fitter {
     return std::min(b, std::max(left, right));
   }
 
+  /// Whether the stored Hermite segment a -> b (end slopes sa, sb; its curve into `cv`) is
+  /// within `limit` of the samples' orientations at every sample strictly inside it (the angle
+  /// at the check times only, not between them); false where a stored value is not finite. Its
+  /// points at those samples are left in `inside` (all of them where it returns true).
+  bool within_at_samples(std::size_t a, std::size_t b, const double* sa, const double* sb,
+                         double limit, Curve& cv) const {
+    if (!make_curve(a, b, sa, sb, cv)) return false;
+    const double ta = s.t[a];
+    // Compares sin²(θ/2) = |m ∧ q|² / |m|²: no derivative terms, no arcsine.
+    const double s_limit = limit >= kPi<double> ? kInf : std::pow(std::sin(limit / 2.0), 2);
+    const std::size_t n = b - a - 1;
+    inside.resize(n);
+    // inside[k - a - 1]: the point at sample k (a < k < b).
+    auto above = [&](std::size_t j) {
+      const std::size_t k = a + 1 + j;
+      Point& p = inside[j];
+      p = point(cv, (s.t[k] - ta) / cv.len, s.q[k]);
+      return p.w2 > s_limit * p.n2;
+    };
+    // Whether any check time is above does not depend on the order they are tried in: every
+    // kCheckStride-th first (a segment that does not fit is mostly above over a stretch of
+    // samples), then the others.
+    for (std::size_t j = kCheckStride - 1; j < n; j += kCheckStride) {
+      if (above(j)) return false;
+    }
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j % kCheckStride != kCheckStride - 1 && above(j)) return false;
+    }
+    return true;
+  }
+
+  /// The same test for the segment a -> b with end slopes sa, sb, its curve not kept.
+  bool within_at_samples(std::size_t a, std::size_t b, const double* sa, const double* sb,
+                         double limit) const {
+    Curve cv;
+    return within_at_samples(a, b, sa, sb, limit, cv);
+  }
+
   /// Upper bound of the largest rotation angle, at any time in [t_a, t_b], between the stored
   /// Hermite segment (a -> b, end slopes sa, sb) and the reference (the slerp between
   /// consecutive samples); at most π. Without `full` it may stop at the first check interval
@@ -440,32 +478,12 @@ struct Fitter {
   double segment_bound(std::size_t a, std::size_t b, const double* sa, const double* sb,
                        double limit, bool full) const {
     Curve cv;
-    if (!make_curve(a, b, sa, sb, cv)) return kPi<double>;
-    const double ta = s.t[a];
-    // inside[k - a - 1]: the point at sample k (a < k < b), its reference set in the bound.
+    // Without `full`, a segment above the limit at a check time is above it: found by the
+    // check pass, whose points the bound then reuses.
     const bool checked = !full;
-    if (checked) {
-      // A segment above the limit at a check time is above it: found without the bound's
-      // derivative terms, comparing sin²(θ/2) = |m ∧ q|² / |m|².
-      const double s_limit = limit >= kPi<double> ? kInf : std::pow(std::sin(limit / 2.0), 2);
-      const std::size_t n = b - a - 1;
-      inside.resize(n);
-      auto above = [&](std::size_t j) {
-        const std::size_t k = a + 1 + j;
-        Point& p = inside[j];
-        p = point(cv, (s.t[k] - ta) / cv.len, s.q[k]);
-        return p.w2 > s_limit * p.n2;
-      };
-      // Whether any check time is above does not depend on the order they are tried in: every
-      // kCheckStride-th first (a segment that does not fit is mostly above over a stretch of
-      // samples), then the others.
-      for (std::size_t j = kCheckStride - 1; j < n; j += kCheckStride) {
-        if (above(j)) return kPi<double>;
-      }
-      for (std::size_t j = 0; j < n; ++j) {
-        if (j % kCheckStride != kCheckStride - 1 && above(j)) return kPi<double>;
-      }
-    }
+    if (checked ? !within_at_samples(a, b, sa, sb, limit, cv) : !make_curve(a, b, sa, sb, cv))
+      return kPi<double>;
+    const double ta = s.t[a];
     Point prev = point(cv, 0.0, s.q[a]);
     double worst = 0.0;
     for (std::size_t k = a; k < b; ++k) {
@@ -694,11 +712,20 @@ FitResult fit_samples(const Samples& s, const FitOptions& opt, std::size_t width
           b[c] = f.slope(end, c, seg_lo, seg_hi);
         }
       };
-      measured.clear();
       // Whether cur -> end fits with the least-squares slopes or, failing that, with the
       // finite-difference ones: each segment has its own slopes (FREE handles, the left and
-      // right one of a key apart).
-      auto fits = [&](std::size_t end) {
+      // right one of a key apart). `sampled`: whether it is within the tolerance at its check
+      // times (its bound, which costs most of a segment that fits, left out); otherwise its
+      // bound is.
+      auto fits = [&](std::size_t end, bool sampled) {
+        auto within = [&](double& e) {
+          if (sampled) {
+            e = f.within_at_samples(cur, end, sa.data(), sb.data(), opt.tolerance) ? 0.0 : kInf;
+          } else {
+            e = f.segment_bound(cur, end, sa.data(), sb.data(), opt.tolerance, false);
+          }
+          return e <= opt.tolerance;
+        };
         auto record = [&](double e) {
           Fitted fit{end, e, {0, 0, 0, 0}, {0, 0, 0, 0}};
           std::copy(sa.begin(), sa.end(), fit.sa);
@@ -706,30 +733,31 @@ FitResult fit_samples(const Samples& s, const FitOptions& opt, std::size_t width
           measured.push_back(fit);
           return true;
         };
-        if (f.fitted_slopes(cur, end, sa.data(), sb.data())) {
-          const double e = f.segment_bound(cur, end, sa.data(), sb.data(), opt.tolerance, false);
-          if (e <= opt.tolerance) return record(e);
-        }
+        double e = kInf;
+        if (f.fitted_slopes(cur, end, sa.data(), sb.data()) && within(e)) return record(e);
         difference_slopes(end, sa.data(), sb.data());
-        const double e = f.segment_bound(cur, end, sa.data(), sb.data(), opt.tolerance, false);
-        return e <= opt.tolerance && record(e);
+        return within(e) && record(e);
       };
-      // First candidate after cur; if even it fails, fall back to check times.
-      auto lo_idx = static_cast<std::size_t>(std::upper_bound(cands.begin(), cands.end(), cur) -
-                                             cands.begin());
-      while (!spaced(cur, cands[lo_idx])) ++lo_idx;  // the last, seg_hi, always is
-      std::size_t next;
-      if (!fits(cands[lo_idx])) {
-        next = cur + 1;
-        while (!spaced(cur, next)) ++next;
-        while (next < cands[lo_idx] && spaced(cur, next + 1) && fits(next + 1)) ++next;
-      } else {
+      // The farthest candidate that fits (first candidate after cur; if even it fails, check
+      // times), with `fits(·, sampled)`.
+      auto search = [&](bool sampled) {
+        measured.clear();
+        auto lo_idx = static_cast<std::size_t>(std::upper_bound(cands.begin(), cands.end(), cur) -
+                                               cands.begin());
+        while (!spaced(cur, cands[lo_idx])) ++lo_idx;  // the last, seg_hi, always is
+        std::size_t end;
+        if (!fits(cands[lo_idx], sampled)) {
+          end = cur + 1;
+          while (!spaced(cur, end)) ++end;
+          while (end < cands[lo_idx] && spaced(cur, end + 1) && fits(end + 1, sampled)) ++end;
+          return end;
+        }
         // Galloping, then bisection: the least-squares slopes cost the whole segment's samples
         // even where it fails, so candidates far beyond the reach are not tried.
         std::size_t lo = lo_idx, hi = cands.size() - 1;  // cands[lo] fits
         for (std::size_t step = 1; lo < hi; step *= 2) {
           const std::size_t probe = std::min(hi, lo_idx + step);
-          if (!fits(cands[probe])) {
+          if (!fits(cands[probe], sampled)) {
             hi = probe - 1;
             break;
           }
@@ -737,17 +765,32 @@ FitResult fit_samples(const Samples& s, const FitOptions& opt, std::size_t width
         }
         while (lo < hi) {
           const std::size_t mid = (lo + hi + 1) / 2;
-          if (fits(cands[mid])) {
+          if (fits(cands[mid], sampled)) {
             lo = mid;
           } else {
             hi = mid - 1;
           }
         }
-        next = cands[lo];
-      }
-      const Fitted* known = nullptr;
-      for (const Fitted& fit : measured) {
-        if (fit.end == next) known = &fit;
+        return cands[lo];
+      };
+      auto fitted_to = [&](std::size_t end) {
+        Fitted* known = nullptr;
+        for (Fitted& fit : measured) {
+          if (fit.end == end) known = &fit;
+        }
+        return known;
+      };
+      // The search at the check times, then the bound of the segment it ends on; where that is
+      // above the tolerance, the search again with the bound of every segment it tries. Either
+      // way a segment kept as fitting has its bound within the tolerance.
+      std::size_t next = search(true);
+      Fitted* known = fitted_to(next);
+      if (known != nullptr) {
+        known->bound = f.segment_bound(cur, next, known->sa, known->sb, opt.tolerance, false);
+        if (!(known->bound <= opt.tolerance)) {
+          next = search(false);
+          known = fitted_to(next);
+        }
       }
       const std::size_t at_cur = right.size() - width;  // add_key may move the vectors
       add_key(next);
