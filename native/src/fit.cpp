@@ -435,8 +435,10 @@ struct Fitter {
 
   /// Whether the stored Hermite segment a -> b (end slopes sa, sb; its curve into `cv`) is
   /// within `limit` of the samples' orientations at every sample strictly inside it (the angle
-  /// at the check times only, not between them); false where a stored value is not finite. Its
-  /// points at those samples are left in `inside` (all of them where it returns true).
+  /// at the check times only, not between them); false where a stored value is not finite.
+  /// With `Keep`, its points at those samples are left in `inside` (all of them where it returns
+  /// true); without, the same test, the points not stored.
+  template <bool Keep>
   bool within_at_samples(std::size_t a, std::size_t b, const double* sa, const double* sb,
                          double limit, Curve& cv) const {
     if (!make_curve(a, b, sa, sb, cv)) return false;
@@ -444,13 +446,21 @@ struct Fitter {
     // Compares sin²(θ/2) = |m ∧ q|² / |m|²: no derivative terms, no arcsine.
     const double s_limit = limit >= kPi<double> ? kInf : std::pow(std::sin(limit / 2.0), 2);
     const std::size_t n = b - a - 1;
-    inside.resize(n);
+    if (Keep) inside.resize(n);
     // inside[k - a - 1]: the point at sample k (a < k < b).
     auto above = [&](std::size_t j) {
       const std::size_t k = a + 1 + j;
-      Point& p = inside[j];
-      p = point(cv, (s.t[k] - ta) / cv.len, s.q[k]);
-      return p.w2 > s_limit * p.n2;
+      const double u = (s.t[k] - ta) / cv.len;
+      if constexpr (Keep) {
+        Point& p = inside[j];
+        p = point(cv, u, s.q[k]);
+        return p.w2 > s_limit * p.n2;
+      } else {  // point()'s arithmetic
+        double y[4];
+        for (std::size_t c = 0; c < width; ++c) y[c] = cv.y(c, u);
+        const Q m = model_quat(y);
+        return wedge2(m, s.q[k]) > s_limit * m.squaredNorm();
+      }
     };
     // Whether any check time is above does not depend on the order they are tried in: every
     // kCheckStride-th first (a segment that does not fit is mostly above over a stretch of
@@ -464,11 +474,12 @@ struct Fitter {
     return true;
   }
 
-  /// The same test for the segment a -> b with end slopes sa, sb, its curve not kept.
+  /// The same test for the segment a -> b with end slopes sa, sb, its curve and points not
+  /// kept.
   bool within_at_samples(std::size_t a, std::size_t b, const double* sa, const double* sb,
                          double limit) const {
     Curve cv;
-    return within_at_samples(a, b, sa, sb, limit, cv);
+    return within_at_samples<false>(a, b, sa, sb, limit, cv);
   }
 
   /// Upper bound of the largest rotation angle, at any time in [t_a, t_b], between the stored
@@ -481,7 +492,7 @@ struct Fitter {
     // Without `full`, a segment above the limit at a check time is above it: found by the
     // check pass, whose points the bound then reuses.
     const bool checked = !full;
-    if (checked ? !within_at_samples(a, b, sa, sb, limit, cv) : !make_curve(a, b, sa, sb, cv))
+    if (checked ? !within_at_samples<true>(a, b, sa, sb, limit, cv) : !make_curve(a, b, sa, sb, cv))
       return kPi<double>;
     const double ta = s.t[a];
     Point prev = point(cv, 0.0, s.q[a]);
