@@ -234,6 +234,28 @@ TEST(FitKeys, OtherEulerBranchIsTheSameOrientation) {
   }
 }
 
+TEST(FitKeys, ASegmentWithinTheToleranceAtTheCheckTimesOnlyIsNotKept) {
+  // Z(t) = (t - 2)² / 2 at quarter frames over 4 frames: the cubic through the range ends with
+  // least-squares slopes is the parabola, within float32's rounding of every sample, but the
+  // reference (the samples' polyline) leaves it by δ²/8 = 7.8e-3 rad between samples. The key
+  // search tries segments at the check times first: that segment passes there, and its bound,
+  // above 3e-3, must keep it out.
+  std::vector<double> t, v, z;
+  for (int i = 0; i <= 16; ++i) {
+    t.push_back(i / 4.0);
+    z.push_back((t.back() - 2.0) * (t.back() - 2.0) / 2.0);
+    v.insert(v.end(), {0.0, 0.0, z.back()});
+  }
+  FitOptions opt;
+  opt.representation = Representation::fixed;
+  opt.tolerance = 3e-3;
+  const FitResult r = fit_keys(t.data(), v.data(), t.size(), nullptr, nullptr, nullptr, opt);
+  EXPECT_GT(r.times.size(), 2u);
+  EXPECT_LE(r.max_error, opt.tolerance);
+  EXPECT_LE(measured_z(r, t, z), r.max_error + 1e-12);
+  EXPECT_LE(measured_z_random(r, t, z, 5000), r.max_error + 1e-12);
+}
+
 TEST(FitKeys, TooFastForTheCheckTimesIsRefined) {
   // Quaternion samples 2.6 rad of turn apart (about axes that change): a single check step's
   // cubic does not follow the slerp within 1e-4 rad, so midpoints are inserted and keyed.

@@ -35,16 +35,20 @@
 // |θ'| + 2|axis'|/min|axis|).
 //
 // Keys are chosen greedily: from each key, the farthest candidate time (integer frames by
-// default) whose segment's bound is within the tolerance, found by bisection; where even the
-// next candidate fails, the next check times are used. Required times (original keys, range
-// ends) are always keys. Samples marked constant start a stepped segment: its end is the next
-// key and nothing is fitted inside it. Key values are the samples'. Each segment has slopes of
-// its own at both ends (the handles are FREE: a key's left and right handle need not be
-// aligned): the least-squares fit of the segment's cubic to its samples (the key values fixed,
-// the two end slopes free, per channel), or where that is above the tolerance, or fewer than
-// two samples lie inside, finite differences of the check values, one-sided at required keys
-// (the curve may have a corner there) and central elsewhere. The slopes are a choice, not part
-// of the promise: the bound is that of the curve written, whatever its slopes.
+// default) whose segment's bound is within the tolerance, found by galloping and bisection;
+// where even the next candidate fails, the next check times are used. The search tries each
+// segment at the check times only; the segment it ends on is then bounded, and where that bound
+// is above the tolerance the search runs again with the bound of every segment it tries, so a
+// kept segment's bound is always within the tolerance (where one fits). Required times
+// (original keys, range ends) are always keys. Samples marked constant start a stepped segment:
+// its end is the next key and nothing is fitted inside it. Key values are the samples'. Each
+// segment has slopes of its own at both ends (the handles are FREE: a key's left and right
+// handle need not be aligned): the least-squares fit of the segment's cubic to its samples (the
+// key values fixed, the two end slopes free, per channel), or where that is above the
+// tolerance, or fewer than two samples lie inside, finite differences of the check values,
+// one-sided at required keys (the curve may have a corner there) and central elsewhere. The
+// slopes are a choice, not part of the promise: the bound is that of the curve written,
+// whatever its slopes.
 //
 // Continuity and refinement: the samples are first made continuous (each row the equivalent of
 // itself nearest the row before: quaternion sign; axis–angle axis not flipped, angle unwrapped;
