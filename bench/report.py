@@ -15,6 +15,9 @@ reported as missing. With `--only NAME` only NAME's inputs are read (convert: co
 blender: blender.json and bpy.json, and --plot redraws the frame-count plot): its sections of
 the markdown are replaced (or appended), its rows of the targets tables rewritten and its entry
 of results.json set; every other section and entry stays as it was.
+
+Sections of the markdown that no benchmark writes (measured once, by hand, e.g. the fit time
+against an older build) are kept by every run, each after the section it followed.
 """
 
 import argparse
@@ -872,6 +875,39 @@ def replace_target_rows(text, rows):
     return "\n".join(lines)
 
 
+def _sections(text):
+    """`text` (markdown) as (heading, lines) per "## " section; the lines before the first
+    have the heading None."""
+    sections = [(None, [])]
+    for line in text.rstrip("\n").split("\n"):
+        if line.startswith("## "):
+            sections.append((line, []))
+        sections[-1][1].append(line)
+    return sections
+
+
+def keep_hand_sections(old, new):
+    """`new` (markdown) with every "## " section of `old` that `new` has no heading of put back,
+    after the section it followed in `old` (or at the end)."""
+    ours = _sections(new)
+    headings = {heading for heading, _ in ours}
+    after = None
+    for heading, lines in _sections(old):
+        if heading is not None and heading not in headings:
+            at = next((i for i, (h, _) in enumerate(ours) if h == after), len(ours) - 1)
+            ours.insert(at + 1, (heading, [*lines]))
+            headings.add(heading)
+        after = heading
+    out = []
+    for _, lines in ours:
+        if out and lines:  # one blank line before each heading
+            while out and out[-1] == "":
+                out.pop()
+            out.append("")
+        out += lines
+    return "\n".join(out).rstrip("\n") + "\n"
+
+
 def replace_section(text, heading, section):
     """`text` (markdown) with the section under `heading` (up to the next "## " heading)
     replaced by the lines `section`, or with them appended where there is no such section."""
@@ -1474,7 +1510,8 @@ def main():
     results["targets"] = targets(cpp, py, blender, results["convert"])
     results["adaptive_targets"] = adaptive_targets(blender)
     args.results.write_text(json.dumps(results, indent=1))
-    args.markdown.write_text(markdown(results))
+    old = args.markdown.read_text() if args.markdown.is_file() else ""
+    args.markdown.write_text(keep_hand_sections(old, markdown(results)))
     plot(results, args.plot)
     for t in results["targets"] + results["adaptive_targets"]:
         print(f"{_mark(t['met']):14s} {t['measure']}: {t['measured']}")
