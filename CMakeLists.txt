@@ -69,7 +69,8 @@ add_library(orientkit STATIC native/src/batch.cpp native/src/bake.cpp native/src
                               native/src/owners.cpp native/src/slerp_keys.cpp
                               native/src/keyed_curves.cpp)
 target_include_directories(orientkit PUBLIC native/include)
-target_link_libraries(orientkit PUBLIC Eigen3::Eigen)
+find_package(Threads REQUIRED)
+target_link_libraries(orientkit PUBLIC Eigen3::Eigen Threads::Threads)
 target_compile_options(orientkit PRIVATE ${ORIENTKIT_STRICT_WARNINGS})
 # Off for toolchains whose runtime lacks the CPU model ifunc resolvers read (zig's, used for the
 # manylinux wheels): the slerp sampler is then built for the baseline x86-64 only.

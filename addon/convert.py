@@ -57,6 +57,7 @@ class _ConvertRead:
     samples_only: bool
     flips: bool  # quaternion keys checked for sign flips
     deviation: float = 0.0  # radians: bound of the played motion's angle to the check times' slerp
+    values: np.ndarray = None  # (S, C) native layout at `frames`, if the refinement evaluated them
 
 
 def _held(frames, union):
@@ -119,15 +120,16 @@ def _refine(reads, tolerance):
         ):
             by_source.setdefault(read.channels.mode, []).append(read)
     for source, group in by_source.items():
-        times, deviation = sampling.refine_samples(
+        times, deviation, values = sampling.refine_samples(
             source,
             [read.curves for read in group],
             [read.frames for read in group],
             [read.held for read in group],
             SOURCE_SHARE * tolerance,
         )
-        for read, frames, bound in zip(group, times, deviation, strict=True):
+        for read, frames, bound, at in zip(group, times, deviation, values, strict=True):
             read.frames, read.held, read.deviation = frames, _held(frames, read.union), float(bound)
+            read.values = at
 
 
 def plan_convert_rotation_mode(owners, options, summary=None):
@@ -164,13 +166,17 @@ def plan_convert_rotation_mode(owners, options, summary=None):
             _refine(reads, options.tolerance)
         except ValueError as ex:
             raise ValueError(sampling.owner_error(ex, reads)) from None
-    # The samples, and for quaternion keys their values at the key frames (the sign flips).
+    # The samples the refinement did not evaluate, and for quaternion keys their values at the
+    # key frames (the sign flips).
+    unsampled = [read for read in reads if read.values is None]
     checked = [read for read in reads if read.flips]
     sampled = sampling.sample_curves(
-        [read.curves for read in reads] + [read.curves for read in checked],
-        [read.frames for read in reads] + [read.union.frames for read in checked],
+        [read.curves for read in unsampled] + [read.curves for read in checked],
+        [read.frames for read in unsampled] + [read.union.frames for read in checked],
     )
-    for read, values in zip(checked, sampled[len(reads) :], strict=True):
+    for read, values in zip(unsampled, sampled, strict=False):
+        read.values = sampling.to_native(read.channels.mode, values)
+    for read, values in zip(checked, sampled[len(unsampled) :], strict=True):
         flips = sampling.sign_flips(values)
         if flips:
             summary.warnings.append(
@@ -189,7 +195,7 @@ def plan_convert_rotation_mode(owners, options, summary=None):
         offsets = sampling.row_offsets([len(read.frames) for read in group])
         try:
             out = orientkit_native.convert_rotation(
-                np.concatenate([sampling.to_native(source, sampled[j]) for j in members]),
+                np.concatenate([reads[j].values for j in members]),
                 src,
                 dst,
                 src_order,

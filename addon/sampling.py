@@ -167,8 +167,10 @@ def refine_samples(mode, owners_curves, owners_frames, owners_held, budget):
     every time (orientkit_native.refine_source_samples, one call): owners_curves[j] as
     sample_curves takes them (every curve CurveKeys.native), owners_frames[j] its sorted check
     times (every key frame among them), owners_held[j] its flags of the samples that start a
-    held segment (not refined). Returns per owner the refined times and the bound of the angle
-    between the motion Blender plays and the slerp of those times (radians)."""
+    held segment (not refined). Returns per owner the refined times, the bound of the angle
+    between the motion Blender plays and the slerp of those times (radians), and the channels'
+    values at those times in the native layout (to_native of what sample_curves gives there,
+    the same numbers: no second evaluation)."""
     columns = representation(mode)[2] or range(len(owners_curves[0]))
     curves = []
     for channels, frames in zip(owners_curves, owners_frames, strict=True):
@@ -191,7 +193,8 @@ def refine_samples(mode, owners_curves, owners_frames, owners_held, budget):
     )
     off = result.offsets
     times = [result.times[off[j] : off[j + 1]] for j in range(len(owners_frames))]
-    return times, result.deviation
+    values = [result.values[off[j] : off[j + 1]] for j in range(len(owners_frames))]
+    return times, result.deviation, values
 
 
 def owner_error(ex, reads):

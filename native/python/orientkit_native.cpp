@@ -198,6 +198,18 @@ struct ApiError {
   throw e;
 }
 
+/// The `threads` keyword of the batched calls run over owners (owners::thread_count).
+#define THREADS_DOC                                                                           \
+  "threads: the threads owners run on; 0 (default): the environment's ORIENTKIT_THREADS, "    \
+  "else the machine's hardware threads, at most one per 2048 rows and per owner. The result " \
+  "is the same, bit for bit, for every thread count."
+
+void check_threads(const char* fn, int threads) {
+  if (threads < 0) {
+    fail(fn, "threads must be >= 0 (0: the default), got " + std::to_string(threads), "threads");
+  }
+}
+
 /// orientkit_native.InputError, created when the module loads (kept for the process' life).
 PyObject* input_error_type = nullptr;
 
@@ -580,7 +592,7 @@ struct SampleTimesOutput {
 
 /// refine_source_samples' result.
 struct SourceSamplesOutput {
-  nb::object times, offsets, deviation;
+  nb::object times, offsets, deviation, values;
 };
 
 /// A result class: read-only fields `fields` (name, member) and a repr
@@ -872,10 +884,12 @@ NB_MODULE(_core, m) {
   result_class<SourceSamplesOutput>(
       m, "SourceSamples",
       "refine_source_samples' result: times (S,), offsets (O+1,) int64 (owner j's refined times "
-      "rows offsets[j]:offsets[j+1]), deviation (O,) radians.",
+      "rows offsets[j]:offsets[j+1]), deviation (O,) radians, values (S, C): the channels "
+      "at the times, exactly what evaluate_keyed_curves gives there.",
       {{"times", &SourceSamplesOutput::times},
        {"offsets", &SourceSamplesOutput::offsets},
-       {"deviation", &SourceSamplesOutput::deviation}});
+       {"deviation", &SourceSamplesOutput::deviation},
+       {"values", &SourceSamplesOutput::values}});
 
   m.def(
       "quat_multiply",
@@ -1271,8 +1285,9 @@ NB_MODULE(_core, m) {
       "refine_source_samples",
       [](nb::handle co, nb::handle handle_left, nb::handle handle_right, nb::handle interpolation,
          nb::handle offsets, nb::handle times, nb::handle time_offsets, nb::handle source,
-         nb::handle order, nb::handle held, double budget, double min_interval) {
+         nb::handle order, nb::handle held, double budget, double min_interval, int threads) {
         const char* fn = "refine_source_samples";
+        check_threads(fn, threads);
         const ok::Representation rep = representation_arg(fn, source, "source");
         const ok::AxisOrder o = order_arg(fn, order, "order");
         const KeyedCurvesArg keyed(fn, co, handle_left, handle_right, interpolation, offsets);
@@ -1285,18 +1300,20 @@ NB_MODULE(_core, m) {
         ok::SourceSamples out;
         run(fn, t.lead, [&] {
           out = ok::refine_source_samples(curves, rep, o, t.data(), per_owner, flags_or_null(flags),
-                                          budget, min_interval);
+                                          budget, min_interval, threads);
         });
         const auto s = static_cast<Py_ssize_t>(out.times.size());
         const auto owners = static_cast<Py_ssize_t>(out.deviation.size());
+        const auto width = static_cast<Py_ssize_t>(ok::channel_count(rep));
         return SourceSamplesOutput{adopt(std::move(out.times), {s}), offsets_array(out.offsets),
-                                   adopt(std::move(out.deviation), {owners})};
+                                   adopt(std::move(out.deviation), {owners}),
+                                   adopt(std::move(out.values), {s, width})};
       },
       nb::arg("co").none(), nb::arg("handle_left").none(), nb::arg("handle_right").none(),
       nb::arg("interpolation").none(), nb::arg("offsets").none(), nb::arg("times").none(),
       nb::arg("time_offsets").none(), nb::arg("source").none(), nb::arg("order").none() = "xyz",
       nb::arg("held").none() = nb::none(), nb::kw_only(), nb::arg("budget"),
-      nb::arg("min_interval"),
+      nb::arg("min_interval"), nb::arg("threads") = 0,
       "The sample times of many owners' keyed rotations refined until the rotation the curves "
       "play (as evaluate_keyed_curves evaluates them; quaternion channels and the axis-angle "
       "axis normalised, angles composed) stays within `budget` radians of the shortest slerp "
@@ -1304,14 +1321,16 @@ NB_MODULE(_core, m) {
       "(C channels of `source` in its native layout and `order`), its times (strictly "
       "increasing) rows time_offsets[j]:time_offsets[j+1]. Intervals starting at a `held` "
       "sample (S,) flags are kept as they are. Intervals are halved down to min_interval. "
-      "Returns SourceSamples(times, offsets (O+1,), deviation (O,)): deviation[j] a rigorous "
+      "Returns SourceSamples(times, offsets (O+1,), deviation (O,), values (S, C): the "
+      "channels at the times, as evaluate_keyed_curves gives them): deviation[j] a rigorous "
       "bound of the angle between owner j's played rotation and that slerp over all its "
-      "intervals not held, above budget only where min_interval could not reach it.");
+      "intervals not held, above budget only where min_interval could not reach it. " THREADS_DOC);
   m.def(
       "convert_rotation",
       [](nb::handle values, nb::handle source, nb::handle target, nb::handle source_order,
-         nb::handle target_order, nb::object offsets) {
+         nb::handle target_order, nb::object offsets, int threads) {
         const char* fn = "convert_rotation";
+        check_threads(fn, threads);
         const ok::Representation from = representation_arg(fn, source, "source");
         const ok::Representation to = representation_arg(fn, target, "target");
         const ok::AxisOrder fo = order_arg(fn, source_order, "source_order");
@@ -1324,24 +1343,26 @@ NB_MODULE(_core, m) {
           run(fn, v.lead, [&] { out = ok::convert_rotation(v.data(), n, from, fo, to, to_o); });
         } else {
           const std::vector<std::size_t> off = offsets_arg(fn, offsets, n, "values");
-          run(fn, v.lead,
-              [&] { out = ok::convert_rotation_owners(v.data(), off, from, fo, to, to_o); });
+          run(fn, v.lead, [&] {
+            out = ok::convert_rotation_owners(v.data(), off, from, fo, to, to_o, threads);
+          });
         }
         return adopt(std::move(out), {v.lead[0], static_cast<Py_ssize_t>(ok::channel_count(to))});
       },
       nb::arg("values").none(), nb::arg("source").none(), nb::arg("target").none(),
       nb::arg("source_order").none() = "xyz", nb::arg("target_order").none() = "xyz",
-      nb::arg("offsets").none() = nb::none(),
+      nb::arg("offsets").none() = nb::none(), nb::arg("threads") = 0,
       "Converts an (N, C) sequence between representations ('quaternion', 'axis_angle', "
       "'fixed', 'euler'), same orientations, values continuous along the sequence. offsets "
       "(O+1,): many owners in one call, owner j's rows offsets[j]:offsets[j+1], each continuous "
-      "along its own rows, exactly its one-owner call's.");
+      "along its own rows, exactly its one-owner call's. " THREADS_DOC);
   m.def(
       "fit_keys",
       [](nb::handle times, nb::handle values, nb::handle representation, nb::handle order,
          double tolerance, nb::handle required, nb::handle constant, nb::handle candidate,
-         double min_spacing, nb::object offsets) {
+         double min_spacing, nb::object offsets, int threads) {
         const char* fn = "fit_keys";
+        check_threads(fn, threads);
         if (!(min_spacing >= 0.0 && min_spacing <= 1e300)) {
           fail(fn, "min_spacing must be a finite time >= 0, got " + std::to_string(min_spacing),
                "min_spacing");
@@ -1367,7 +1388,7 @@ NB_MODULE(_core, m) {
         run(fn, t.lead, [&] {
           if (batched) {
             all = ok::owners::fit_keys(t.data(), v.data(), off, flags_or_null(req),
-                                       flags_or_null(con), flags_or_null(cand), opt);
+                                       flags_or_null(con), flags_or_null(cand), opt, threads);
             return;
           }
           static_cast<ok::FitResult&>(all) =
@@ -1391,7 +1412,7 @@ NB_MODULE(_core, m) {
       nb::arg("representation").none() = "quaternion", nb::arg("order").none() = "xyz",
       nb::arg("tolerance") = kDefaultTolerance, nb::arg("required").none() = nb::none(),
       nb::arg("constant").none() = nb::none(), nb::arg("candidate").none() = nb::none(),
-      nb::arg("min_spacing") = 0.0, nb::arg("offsets").none() = nb::none(),
+      nb::arg("min_spacing") = 0.0, nb::arg("offsets").none() = nb::none(), nb::arg("threads") = 0,
       "The fewest Bezier keys reproducing a densely sampled orientation curve (M,), (M, C) "
       "within `tolerance` radians at every time (default 0.5 degree, the add-on's): returns "
       "FitResult(times (N,), values (N, C), "
@@ -1405,7 +1426,7 @@ NB_MODULE(_core, m) {
       "values beyond float32's range are refused. offsets (O+1,): many curves in one call, "
       "curve j's samples rows offsets[j]:offsets[j+1] of every per-sample input; its keys are "
       "rows result.offsets[j]:result.offsets[j+1] and max_error is then (O,), each exactly the "
-      "one-curve fit.");
+      "one-curve fit. " THREADS_DOC);
   m.def(
       "slerp_keys",
       [](nb::handle key_times, nb::handle key_quats, nb::handle slerp, nb::handle keep_sign,

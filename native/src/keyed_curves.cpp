@@ -590,7 +590,8 @@ struct SegmentCursor {
 SourceSamples refine_source_samples(const KeyedCurves& curves, Representation source,
                                     AxisOrder order, const double* times,
                                     const std::vector<std::size_t>& time_offsets,
-                                    const uint8_t* held, double budget, double min_interval) {
+                                    const uint8_t* held, double budget, double min_interval,
+                                    int threads) {
   check_curves(curves);
   if (!(budget > 0.0) || !std::isfinite(budget)) {
     throw InputError("budget", "budget must be a finite angle > 0 (radians)");
@@ -606,23 +607,38 @@ SourceSamples refine_source_samples(const KeyedCurves& curves, Representation so
   }
   SourceSamples out;
   out.offsets.push_back(0);
-  std::vector<SegmentCursor> cursors(channels);
   out.deviation.assign(owners, 0.0);
-  owners::for_each_owner(
-      owners,
+  // Owner j's refined times and values, made alone (any thread), concatenated in owner order.
+  std::vector<std::vector<double>> refined(owners), refined_values(owners);
+  owners::for_each_owner_threaded(
+      owners, owners::thread_count(threads, owners, time_offsets.back()),
       [&](std::size_t j) {
+        std::vector<double>& out_times = refined[j];
+        std::vector<double>& out_values = refined_values[j];
+        std::vector<SegmentCursor> cursors(channels);
         const std::size_t begin = time_offsets[j], end = time_offsets[j + 1];
         const std::size_t* rows = curves.offsets.data() + j * channels;
-        const auto played = [&](double t, std::size_t row) {
+        // A time with the channels' values there and the rotation they play.
+        struct End {
+          double t;
+          Quat<double> q;
           double v[kMaxChannels];
+        };
+        const auto played = [&](double t, std::size_t row) {
+          End e;
+          e.t = t;
           for (std::size_t c = 0; c < channels; ++c) {
-            v[c] = evaluate_keyed_curve(curves, rows[c], rows[c + 1], t);
+            e.v[c] = evaluate_keyed_curve(curves, rows[c], rows[c + 1], t);
           }
-          const Quat<double> q = played_quat(source, order, v);
-          if (q.squaredNorm() == 0.0) {
+          e.q = played_quat(source, order, e.v);
+          if (e.q.squaredNorm() == 0.0) {
             throw InputError("times", row - begin, "the rotation played at this time is zero");
           }
-          return q;
+          return e;
+        };
+        const auto keep = [&](const End& e) {
+          out_times.push_back(e.t);
+          out_values.insert(out_values.end(), e.v, e.v + channels);
         };
         for (std::size_t i = begin; i < end; ++i) {
           if (!std::isfinite(times[i])) {
@@ -632,22 +648,20 @@ SourceSamples refine_source_samples(const KeyedCurves& curves, Representation so
             throw InputError("times", i - begin, "times must increase within an owner");
           }
         }
+        out_times.reserve(end - begin);
+        out_values.reserve((end - begin) * channels);
         double& deviation = out.deviation[j];
         ChannelPiece pieces[kMaxChannels];
         for (std::size_t c = 0; c < channels; ++c) cursors[c].reset(curves, rows[c], rows[c + 1]);
-        // Depth-first halving of one interval: (t, q) at its ends on a stack.
-        struct End {
-          double t;
-          Quat<double> q;
-        };
+        // Depth-first halving of one interval: its ends on a stack.
         std::vector<End> stack;
-        out.times.push_back(times[begin]);
-        Quat<double> q_prev = played(times[begin], begin);
+        End prev = played(times[begin], begin);
+        keep(prev);
         for (std::size_t i = begin; i + 1 < end; ++i) {
-          const Quat<double> q_next = played(times[i + 1], i + 1);
+          const End next = played(times[i + 1], i + 1);
           if (held != nullptr && held[i]) {
-            out.times.push_back(times[i + 1]);
-            q_prev = q_next;
+            keep(next);
+            prev = next;
             continue;
           }
           // Most intervals pass on their segments' bounds alone, without solving for them.
@@ -655,15 +669,15 @@ SourceSamples refine_source_samples(const KeyedCurves& curves, Representation so
             pieces[c] = cursors[c].at(curves, times[i], times[i + 1]);
           }
           const double cheap =
-              segment_bound(source, pieces, channels, q_prev, q_next, times[i + 1] - times[i]);
+              segment_bound(source, pieces, channels, prev.q, next.q, times[i + 1] - times[i]);
           if (cheap <= budget) {
             deviation = std::max(deviation, cheap);
-            out.times.push_back(times[i + 1]);
-            q_prev = q_next;
+            keep(next);
+            prev = next;
             continue;
           }
-          End left{times[i], q_prev};
-          stack.assign(1, End{times[i + 1], q_next});
+          End left = prev;
+          stack.assign(1, next);
           while (!stack.empty()) {
             const End right = stack.back();
             const double delta = right.t - left.t;
@@ -678,37 +692,47 @@ SourceSamples refine_source_samples(const KeyedCurves& curves, Representation so
                                     static_cast<float>(mid) < static_cast<float>(right.t);
             if (bound <= budget || !splittable) {
               deviation = std::max(deviation, bound);
-              out.times.push_back(right.t);
+              keep(right);
               left = right;
               stack.pop_back();
             } else {
-              stack.push_back(End{mid, played(mid, i)});
+              stack.push_back(played(mid, i));
             }
           }
-          q_prev = q_next;
+          prev = next;
         }
-        out.offsets.push_back(out.times.size());
       },
       [&](const std::string& argument, std::size_t j) -> std::optional<std::size_t> {
         if (argument == "times") return time_offsets[j];
         return std::nullopt;
       });
+  std::size_t total = 0;
+  for (const std::vector<double>& t : refined) total += t.size();
+  out.times.reserve(total);
+  out.values.reserve(total * channels);
+  for (std::size_t j = 0; j < owners; ++j) {
+    out.times.insert(out.times.end(), refined[j].begin(), refined[j].end());
+    out.values.insert(out.values.end(), refined_values[j].begin(), refined_values[j].end());
+    out.offsets.push_back(out.times.size());
+    std::vector<double>().swap(refined[j]);
+    std::vector<double>().swap(refined_values[j]);
+  }
   return out;
 }
 
 std::vector<double> convert_rotation_owners(const double* values,
                                             const std::vector<std::size_t>& offsets,
                                             Representation from, AxisOrder from_order,
-                                            Representation to, AxisOrder to_order) {
+                                            Representation to, AxisOrder to_order, int threads) {
   const std::size_t in = channel_count(from), width = channel_count(to);
-  std::vector<double> out;
-  out.reserve(offsets.back() * width);
-  owners::for_each_owner(
-      offsets.size() - 1,
+  const std::size_t owners = offsets.size() - 1;
+  std::vector<double> out(offsets.back() * width);
+  owners::for_each_owner_threaded(
+      owners, owners::thread_count(threads, owners, offsets.back()),
       [&](std::size_t j) {
         const std::vector<double> part = convert_rotation(
             values + offsets[j] * in, offsets[j + 1] - offsets[j], from, from_order, to, to_order);
-        out.insert(out.end(), part.begin(), part.end());
+        std::copy(part.begin(), part.end(), out.begin() + offsets[j] * width);
       },
       [&](const std::string& argument, std::size_t j) -> std::optional<std::size_t> {
         if (argument == "values") return offsets[j];

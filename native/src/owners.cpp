@@ -2,7 +2,9 @@
 #include "orientkit/owners.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
+#include <thread>
 #include <utility>
 
 namespace orientkit::owners {
@@ -49,6 +51,20 @@ std::optional<std::size_t> bake_row_base(const BakeOwners& o, const std::string&
 }
 
 }  // namespace
+
+unsigned thread_count(int requested, std::size_t owners, std::size_t rows) {
+  const std::size_t most = std::max<std::size_t>(owners, 1);
+  if (requested > 0) return static_cast<unsigned>(std::min<std::size_t>(requested, most));
+  std::size_t threads = 0;
+  if (const char* env = std::getenv("ORIENTKIT_THREADS")) {
+    char* end = nullptr;
+    const long value = std::strtol(env, &end, 10);
+    if (end != env && *end == '\0' && value > 0) threads = static_cast<std::size_t>(value);
+  }
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  threads = std::min({threads, most, std::max<std::size_t>(rows / kRowsPerThread, 1)});
+  return static_cast<unsigned>(threads);
+}
 
 InputError offsets_shape_error() {
   return InputError("offsets",
@@ -144,32 +160,21 @@ BakeResult bake_rotation(const double* key_times, const double* key_values,
 
 FitResult fit_keys(const double* times, const double* values,
                    const std::vector<std::size_t>& offsets, const uint8_t* required,
-                   const uint8_t* constant, const uint8_t* candidate, const FitOptions& options) {
+                   const uint8_t* constant, const uint8_t* candidate, const FitOptions& options,
+                   int threads) {
   if (offsets.size() < 2) throw std::invalid_argument("fit_keys: no curve");
   const std::size_t w = channel_count(options.representation);
+  const std::size_t curves = offsets.size() - 1;
   const auto flags_of = [&](const uint8_t* f, std::size_t j) {
     return f ? f + offsets[j] : nullptr;
   };
-  FitResult all;
-  all.offsets.assign(1, 0);
-  for_each_owner(
-      offsets.size() - 1,
+  std::vector<orientkit::FitResult> parts(curves);
+  for_each_owner_threaded(
+      curves, thread_count(threads, curves, offsets.back()),
       [&](std::size_t j) {
-        orientkit::FitResult r = orientkit::fit_keys(
-            times + offsets[j], values + offsets[j] * w, offsets[j + 1] - offsets[j],
-            flags_of(required, j), flags_of(constant, j), flags_of(candidate, j), options);
-        all.max_errors.push_back(r.max_error);
-        if (j == 0) {
-          static_cast<orientkit::FitResult&>(all) = std::move(r);
-        } else {
-          append(all.times, r.times);
-          append(all.values, r.values);
-          append(all.constant, r.constant);
-          append(all.handle_left, r.handle_left);
-          append(all.handle_right, r.handle_right);
-          all.max_error = std::max(all.max_error, r.max_error);
-        }
-        all.offsets.push_back(all.times.size());
+        parts[j] = orientkit::fit_keys(times + offsets[j], values + offsets[j] * w,
+                                       offsets[j + 1] - offsets[j], flags_of(required, j),
+                                       flags_of(constant, j), flags_of(candidate, j), options);
       },
       [&](const std::string& argument, std::size_t j) -> std::optional<std::size_t> {
         if (argument == "times" || argument == "values" || argument == "required" ||
@@ -178,6 +183,25 @@ FitResult fit_keys(const double* times, const double* values,
         }
         return std::nullopt;
       });
+  FitResult all;
+  all.offsets.assign(1, 0);
+  all.max_errors.reserve(curves);
+  for (std::size_t j = 0; j < curves; ++j) {
+    orientkit::FitResult& r = parts[j];
+    all.max_errors.push_back(r.max_error);
+    if (j == 0) {
+      static_cast<orientkit::FitResult&>(all) = std::move(r);
+    } else {
+      append(all.times, r.times);
+      append(all.values, r.values);
+      append(all.constant, r.constant);
+      append(all.handle_left, r.handle_left);
+      append(all.handle_right, r.handle_right);
+      all.max_error = std::max(all.max_error, r.max_error);
+    }
+    all.offsets.push_back(all.times.size());
+    r = orientkit::FitResult();
+  }
   return all;
 }
 

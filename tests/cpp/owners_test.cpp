@@ -134,6 +134,42 @@ TEST(OwnerError, ForEachOwnerStopsAtTheFirstOwnersError) {
   EXPECT_EQ(e->index(), 21u);
 }
 
+TEST(OwnerError, TheThreadedLoopRunsEveryOwnerOnceAndReportsTheLowestOwnersError) {
+  for (unsigned threads : {1u, 2u, 3u, 8u}) {
+    std::vector<int> runs(50, 0);
+    owners::for_each_owner_threaded(
+        runs.size(), threads, [&](std::size_t j) { ++runs[j]; },
+        [](const std::string&, std::size_t) -> std::optional<std::size_t> { return std::nullopt; });
+    EXPECT_EQ(runs, std::vector<int>(50, 1)) << threads << " threads";
+    // Owners 7 and 30 fail: owner 7's error, as the one-thread loop reports it.
+    std::vector<int> ran(50, 0);
+    const auto e = error_of([&] {
+      owners::for_each_owner_threaded(
+          ran.size(), threads,
+          [&](std::size_t j) {
+            ++ran[j];
+            if (j == 7 || j == 30) throw InputError("x", j, "bad");
+          },
+          [](const std::string& argument, std::size_t j) -> std::optional<std::size_t> {
+            if (argument == "x") return 100 * j;
+            return std::nullopt;
+          });
+    });
+    ASSERT_TRUE(e.has_value()) << threads << " threads";
+    EXPECT_EQ(e->owner(), 7u);
+    EXPECT_EQ(e->index(), 707u);
+    for (std::size_t j = 0; j <= 7; ++j) EXPECT_EQ(ran[j], 1) << "owner " << j;
+  }
+}
+
+TEST(OwnerError, ThreadCountIsTheRequestOrOnePerOwnerAndRowsAtMost) {
+  EXPECT_EQ(owners::thread_count(3, 10, 5), 3u);
+  EXPECT_EQ(owners::thread_count(8, 2, 1 << 20), 2u);
+  EXPECT_EQ(owners::thread_count(0, 1, 1 << 20), 1u);
+  EXPECT_EQ(owners::thread_count(0, 100, owners::kRowsPerThread - 1), 1u);
+  EXPECT_GE(owners::thread_count(0, 100, 1 << 20), 1u);
+}
+
 // --- bakes of many owners -----------------------------------------------------------------------
 
 /// Keys of `n` owners laid out back to back: 2 to 5 keys each at random increasing times (owners

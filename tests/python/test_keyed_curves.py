@@ -199,3 +199,107 @@ def test_refine_source_samples_errors_name_what_and_where():
             budget=1e-3,
             min_interval=0.01,
         )
+
+
+def random_batch(seed, owners):
+    """`owners` owners of random keyed quaternion curves (4 channels, 3 to 8 Bezier keys with
+    general handles each) and check times every quarter frame over each owner's keys."""
+    rng = np.random.default_rng(seed)
+    co, left, right, times, time_counts, curve_counts = [], [], [], [], [], []
+    for _ in range(owners):
+        n = int(rng.integers(3, 9))
+        frames = np.cumsum(rng.uniform(2.0, 12.0, n))
+        for _ in range(4):
+            values = rng.uniform(-1.0, 1.0, n)
+            lt, rt = rng.uniform(0.2, 0.9, n), rng.uniform(0.2, 0.9, n)
+            co.append(np.column_stack([frames, values]))
+            left.append(np.column_stack([frames - lt, values - rng.normal(size=n) * lt]))
+            right.append(np.column_stack([frames + rt, values + rng.normal(size=n) * rt]))
+            curve_counts.append(n)
+        t = np.arange(frames[0], frames[-1] + 0.125, 0.25)
+        times.append(t)
+        time_counts.append(len(t))
+    arrays = [np.concatenate(a).astype(np.float32) for a in (co, left, right)]
+    modes = np.full(len(arrays[0]), 2, dtype=np.int32)
+    curve_offsets = np.concatenate([[0], np.cumsum(curve_counts)])
+    time_offsets = np.concatenate([[0], np.cumsum(time_counts)])
+    return arrays, modes, curve_offsets, np.concatenate(times), time_offsets
+
+
+def played_quats(co, left, right, modes, curve_offsets, refined):
+    """The 4 curves of each owner (curves 4j..4j+3) at its refined times, as (S, 4) rows."""
+    per_owner = [
+        refined.times[refined.offsets[j] : refined.offsets[j + 1]]
+        for j in range(len(refined.offsets) - 1)
+    ]
+    times = np.concatenate([t for t in per_owner for _ in range(4)])
+    counts = [len(t) for t in per_owner for _ in range(4)]
+    values = ok.evaluate_keyed_curves(
+        co, left, right, modes, curve_offsets, times, np.concatenate([[0], np.cumsum(counts)])
+    )
+    rows, at = [], 0
+    for t in per_owner:
+        rows.append(values[at : at + 4 * len(t)].reshape(4, len(t)).T)
+        at += 4 * len(t)
+    return np.concatenate(rows)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_batched_calls_are_bit_identical_on_any_thread_count(seed):
+    """refine_source_samples, convert_rotation and fit_keys over many owners: every thread count
+    gives exactly the one-thread result (owner j's rows computed alone, concatenated in order);
+    the lowest failing owner's error whatever the thread count; a negative count refused."""
+    (co, left, right), modes, curve_offsets, times, time_offsets = random_batch(seed, 37)
+    results = {}
+    for threads in (1, 2, 3, 8, 0):
+        refined = ok.refine_source_samples(
+            co,
+            left,
+            right,
+            modes,
+            curve_offsets,
+            times,
+            time_offsets,
+            "quaternion",
+            budget=np.radians(0.02),
+            min_interval=1.0 / 4096,
+            threads=threads,
+        )
+        quats = played_quats(co, left, right, modes, curve_offsets, refined)
+        # The refinement's values are evaluate_keyed_curves' at its times, bit for bit.
+        assert refined.values.tobytes() == quats.tobytes()
+        euler = ok.convert_rotation(
+            quats, "quaternion", "fixed", "xyz", "zyx", offsets=refined.offsets, threads=threads
+        )
+        fit = ok.fit_keys(
+            refined.times,
+            euler,
+            "fixed",
+            "zyx",
+            np.radians(0.05),
+            min_spacing=0.01,
+            offsets=refined.offsets,
+            threads=threads,
+        )
+        results[threads] = (refined, euler, fit)
+    one = results[1]
+    for threads, (refined, euler, fit) in results.items():
+        for a, b in (
+            (refined.times, one[0].times),
+            (refined.offsets, one[0].offsets),
+            (refined.deviation, one[0].deviation),
+            (euler, one[1]),
+        ):
+            assert a.tobytes() == b.tobytes(), f"{threads} threads"
+        for field in ("times", "values", "constant", "handle_left", "handle_right", "max_error"):
+            a, b = np.asarray(getattr(fit, field)), np.asarray(getattr(one[2], field))
+            assert a.tobytes() == b.tobytes(), f"{field}, {threads} threads"
+    q = played_quats(co, left, right, modes, curve_offsets, one[0])
+    q[[one[0].offsets[5] + 3, one[0].offsets[20] + 1]] = 0.0  # owners 5 and 20: zero quaternions
+    for threads in (1, 2, 8):
+        with pytest.raises(ok.InputError) as info:
+            ok.convert_rotation(q, "quaternion", "fixed", offsets=one[0].offsets, threads=threads)
+        assert (info.value.owner, info.value.index) == (5, one[0].offsets[5] + 3)
+    with pytest.raises(ok.InputError) as info:
+        ok.fit_keys(one[0].times, one[1], "fixed", offsets=one[0].offsets, threads=-1)
+    assert info.value.argument == "threads"

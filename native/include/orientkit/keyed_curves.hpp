@@ -77,6 +77,8 @@ struct SourceSamples {
   std::vector<double> times;         // refined, strictly increasing per owner
   std::vector<std::size_t> offsets;  // O + 1
   std::vector<double> deviation;     // O: radians, <= π
+  // times × C: the channels' values at the times, exactly evaluate_keyed_curves' there
+  std::vector<double> values;
 };
 
 /// Throws InputError: as evaluate_keyed_curves for the curves; "offsets" when the curves are not
@@ -85,14 +87,16 @@ struct SourceSamples {
 SourceSamples refine_source_samples(const KeyedCurves& curves, Representation source,
                                     AxisOrder order, const double* times,
                                     const std::vector<std::size_t>& time_offsets,
-                                    const uint8_t* held, double budget, double min_interval);
+                                    const uint8_t* held, double budget, double min_interval,
+                                    int threads = 0);
 
 /// convert_rotation (values.hpp) of many owners: owner j's rows are offsets[j]:offsets[j+1] of
 /// `values` (O + 1 offsets, as owners::check_offsets returns them), each owner continuous along
 /// its own rows only, exactly its one-owner call's; concatenated. Throws owners::owner_error.
+/// Both run their owners on owners::thread_count(threads, ...) threads (owners.hpp).
 std::vector<double> convert_rotation_owners(const double* values,
                                             const std::vector<std::size_t>& offsets,
                                             Representation from, AxisOrder from_order,
-                                            Representation to, AxisOrder to_order);
+                                            Representation to, AxisOrder to_order, int threads = 0);
 
 }  // namespace orientkit

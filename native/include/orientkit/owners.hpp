@@ -11,13 +11,24 @@
 //
 // An owner's error is its one-owner call's InputError with the owner set and the index counted
 // in the argument's rows as the caller passed them (owner_error); an argument without rows (step,
-// tolerance) keeps no index. The loops run owner 0 first and stop at the first error.
+// tolerance) keeps no index. The loops run owner 0 first and stop at the first error; the
+// threaded loop (for_each_owner_threaded) reports the same error: that of the lowest owner.
+//
+// Threads: fit_keys, refine_source_samples and convert_rotation_owners run their owners on
+// thread_count threads, each owner computed alone into its own slot and the slots concatenated
+// in owner order, so the result is bit-identical to one thread's for any thread count.
 #pragma once
 
+#include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <exception>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <vector>
 
 #include "orientkit/bake.hpp"
@@ -53,6 +64,65 @@ void for_each_owner(std::size_t owners, Body&& body, RowBase&& row_base) {
       throw owner_error(e, j, row_base(e.argument(), j));
     }
   }
+}
+
+/// Rows (samples or keys) below which one more thread costs more than it saves: the default
+/// thread count gives each thread at least this many.
+constexpr std::size_t kRowsPerThread = 2048;
+
+/// The threads a many-owner call uses for `owners` owners of `rows` rows in all: `requested` if
+/// above 0 (never more than the owners); otherwise the environment's ORIENTKIT_THREADS if it is
+/// a positive integer, else the machine's hardware threads, at most one per kRowsPerThread rows
+/// and per owner, at least 1. ORIENTKIT_THREADS=1: every loop on the calling thread.
+unsigned thread_count(int requested, std::size_t owners, std::size_t rows);
+
+/// for_each_owner on `threads` threads (the calling thread one of them): body(j) runs once for
+/// every owner below the first that fails and must touch only owner j's own results. Of the
+/// owners that throw, the lowest's error is rethrown (InputError as owner_error with row_base,
+/// anything else as it was), as for_each_owner would.
+template <class Body, class RowBase>
+void for_each_owner_threaded(std::size_t owners, unsigned threads, Body&& body,
+                             RowBase&& row_base) {
+  if (threads <= 1 || owners <= 1) {
+    for_each_owner(owners, body, row_base);
+    return;
+  }
+  std::atomic<std::size_t> next{0}, failed{owners};
+  std::mutex lock;
+  std::exception_ptr error;
+  const auto record = [&](std::size_t j, std::exception_ptr e) {
+    const std::lock_guard<std::mutex> guard(lock);
+    if (j < failed.load()) {
+      failed.store(j);
+      error = std::move(e);
+    }
+  };
+  const auto work = [&] {
+    for (;;) {
+      const std::size_t j = next.fetch_add(1);
+      if (j >= owners || j > failed.load()) return;
+      try {
+        body(j);
+      } catch (const InputError& e) {
+        record(j, std::make_exception_ptr(owner_error(e, j, row_base(e.argument(), j))));
+      } catch (...) {
+        record(j, std::current_exception());
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  const std::size_t extra = std::min<std::size_t>(threads, owners) - 1;
+  pool.reserve(extra);
+  for (std::size_t t = 0; t < extra; ++t) {
+    try {
+      pool.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;  // fewer threads: the ones running (and this one) take every owner
+    }
+  }
+  work();
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
 }
 
 /// The owners of a bake of many owners: their key rows, ranges and stepped flags.
@@ -106,9 +176,11 @@ BakeResult bake_rotation(const double* key_times, const double* key_values,
 /// orientkit::fit_keys for each curve j, the rows offsets[j]:offsets[j+1] (check_offsets) of
 /// times, values and the flags (m flags each over all curves, or null). Throws owner_error at
 /// those rows.
+/// Runs on thread_count(threads, owners, rows) threads.
 FitResult fit_keys(const double* times, const double* values,
                    const std::vector<std::size_t>& offsets, const uint8_t* required,
-                   const uint8_t* constant, const uint8_t* candidate, const FitOptions& options);
+                   const uint8_t* constant, const uint8_t* candidate, const FitOptions& options,
+                   int threads = 0);
 
 /// slerp_keys of every owner: owner j's keys are rows offsets[j]:offsets[j+1] of the output
 /// rows (times, values, source, slerp, the handles and free flags), its flipped flags rows
