@@ -329,9 +329,10 @@ def convert_rotation(
     source_order: Order = "xyz",
     target_order: Order = "xyz",
     offsets: ArrayLike | None = None,
+    threads: int = 0,
 ) -> Array:
     """(N, C) values from one representation to another, continuous along the sequence (with
-    offsets=, along each owner's rows)."""
+    offsets=, along each owner's rows; the owners on `threads` threads, see fit_keys)."""
 
 def evaluate_keyed_curves(
     co: ArrayLike,
@@ -347,7 +348,8 @@ def evaluate_keyed_curves(
 
 class SourceSamples:
     """refine_source_samples' result: owner j's refined times are rows offsets[j]:offsets[j+1];
-    deviation (O,) radians."""
+    deviation (O,) radians; values (S, C) the channels at the times, exactly what
+    evaluate_keyed_curves gives there."""
 
     @property
     def times(self) -> Array: ...
@@ -355,6 +357,8 @@ class SourceSamples:
     def offsets(self) -> Array: ...
     @property
     def deviation(self) -> Array: ...
+    @property
+    def values(self) -> Array: ...
 
 def refine_source_samples(
     co: ArrayLike,
@@ -370,10 +374,11 @@ def refine_source_samples(
     *,
     budget: float,
     min_interval: float,
+    threads: int = 0,
 ) -> SourceSamples:
     """Owner j's sample times refined until the rotation its C curves play stays within
     `budget` radians of the slerp of consecutive samples at every time; deviation (O,) bounds
-    that angle per owner."""
+    that angle per owner (the owners on `threads` threads, see fit_keys)."""
 
 def fit_keys(
     times: ArrayLike,
@@ -386,6 +391,7 @@ def fit_keys(
     candidate: ArrayLike | None = None,
     min_spacing: float = 0.0,
     offsets: ArrayLike | None = None,
+    threads: int = 0,
 ) -> FitResult:
     """The fewest Bezier keys reproducing a densely sampled orientation curve (M,), (M, C)
     within `tolerance` radians at every time (default math.radians(0.5), the add-on's 0.5
@@ -413,6 +419,11 @@ def fit_keys(
     times, values, required, constant and candidate; all curves share tolerance and
     min_spacing. Curve j's keys are rows result.offsets[j]:offsets[j+1], exactly its one-curve
     fit, and max_error is (O,).
+
+    threads: the threads the curves run on (offsets= only); 0: the environment's
+    ORIENTKIT_THREADS, else the machine's hardware threads, at most one per 2048 samples and
+    per curve. Each curve is fitted alone and the results concatenated in order, so the result
+    is the same, bit for bit, for every count.
     """
 
 def slerp_keys(
