@@ -63,11 +63,25 @@ class _ConvertRead:
 def _held(frames, union):
     """Flags of the sample `frames` inside (or starting) a segment the keys hold: CONSTANT."""
     keyed, stepped = union.frames, union.stepped
+    if not stepped.any():
+        return np.zeros(len(frames), dtype=bool)
     segment = np.clip(np.searchsorted(keyed, frames, side="right") - 1, 0, len(keyed) - 1)
     held = np.zeros(len(frames), dtype=bool)
     if len(stepped):
         held = (segment < len(stepped)) & stepped[np.minimum(segment, len(stepped) - 1)]
     return held
+
+
+def _grid_with_keys(grid, keyed, spacing):
+    """The sorted union of the sample `grid` (steps of `spacing`, a power of two, from an
+    integer frame) and the key frames, less the grid times too close to a key to be keyed
+    (sampling.clear_of_keys). Key frames on the grid (what keyframe_insert at frames gives) are
+    the grid itself, without the union's sort."""
+    steps = (keyed - grid[0]) / spacing
+    if len(grid) and (steps == np.round(steps)).all() and steps[0] >= 0 and steps[-1] < len(grid):
+        return grid
+    frames = np.union1d(grid, keyed)
+    return frames[sampling.clear_of_keys(frames, keyed)]
 
 
 def _read_convert(owner, fitted, summary, states):
@@ -101,8 +115,7 @@ def _read_convert(owner, fitted, summary, states):
     else:
         spacing = 1.0 / sampling.SUBFRAMES if fitted else 1.0
         grid = np.arange(np.ceil(keyed[0]), np.floor(keyed[-1]) + spacing / 2, spacing)
-        frames = np.union1d(grid, keyed)
-        frames = frames[sampling.clear_of_keys(frames, keyed)]
+        frames = _grid_with_keys(grid, keyed, spacing)
     flips = channels.mode == "QUATERNION" and not samples_only
     held = _held(frames, union)
     return _ConvertRead(owner, channels, triples, union, frames, held, samples_only, flips)
@@ -285,13 +298,23 @@ def _target_plans(reads, converted, mode, dst, dst_order, options, summary):
 
 
 def write_conversions(plans, mode, summary):
-    """Switch each owner to `mode`, replacing its old rotation F-curves by the planned ones."""
+    """Switch each owner to `mode`, replacing its old rotation F-curves by the planned ones.
+    Each ID's F-curve container is looked up (or made) once for all its owners."""
+    containers = {}
     for plan in plans:
         old = fcurves.rotation_channels(plan.owner)
         if plan.frames or plan.buffers:
+            key = plan.channels.id.name_full
+            container = containers.get(key)
+            if container is None:
+                container = containers[key] = fcurves.fcurve_container(plan.channels.id, True)
             if old.prop != plan.channels.prop:
-                fcurves.remove_fcurves(old)
-            summary.keys_written += keys.write_plan(plan, fcurves.ensure_fcurves(plan.channels))
+                collection = container.fcurves
+                for fcurve in fcurves.find_fcurves(old, collection):
+                    if fcurve is not None:
+                        collection.remove(fcurve)
+            curves = fcurves.ensure_fcurves(plan.channels, container)
+            summary.keys_written += keys.write_plan(plan, curves)
         plan.owner.rotation_mode = mode
         summary.mark_done(plan.owner)
     return summary

@@ -54,7 +54,8 @@ std::optional<std::size_t> bake_row_base(const BakeOwners& o, const std::string&
 
 unsigned thread_count(int requested, std::size_t owners, std::size_t rows) {
   const std::size_t most = std::max<std::size_t>(owners, 1);
-  if (requested > 0) return static_cast<unsigned>(std::min<std::size_t>(requested, most));
+  if (requested > 0)
+    return static_cast<unsigned>(std::min(static_cast<std::size_t>(requested), most));
   std::size_t threads = 0;
   if (const char* env = std::getenv("ORIENTKIT_THREADS")) {
     char* end = nullptr;
