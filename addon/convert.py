@@ -179,18 +179,18 @@ def plan_convert_rotation_mode(owners, options, summary=None):
             _refine(reads, options.tolerance)
         except ValueError as ex:
             raise ValueError(sampling.owner_error(ex, reads)) from None
-    # The samples the refinement did not evaluate, and for quaternion keys their values at the
-    # key frames (the sign flips).
+    # The samples the refinement did not evaluate; for quaternion keys, the values at the key
+    # frames (among the samples) give the sign flips.
     unsampled = [read for read in reads if read.values is None]
-    checked = [read for read in reads if read.flips]
     sampled = sampling.sample_curves(
-        [read.curves for read in unsampled] + [read.curves for read in checked],
-        [read.frames for read in unsampled] + [read.union.frames for read in checked],
+        [read.curves for read in unsampled], [read.frames for read in unsampled]
     )
-    for read, values in zip(unsampled, sampled, strict=False):
+    for read, values in zip(unsampled, sampled, strict=True):
         read.values = sampling.to_native(read.channels.mode, values)
-    for read, values in zip(checked, sampled[len(unsampled) :], strict=True):
-        flips = sampling.sign_flips(values)
+    for read in reads:
+        if not read.flips:
+            continue
+        flips = sampling.sign_flips(read.values[sampling.at_times(read.frames, read.union.frames)])
         if flips:
             summary.warnings.append(
                 f"{flips} sign flips in the quaternion keys of "

@@ -732,7 +732,7 @@ std::vector<double> convert_rotation_owners(const double* values,
       [&](std::size_t j) {
         const std::vector<double> part = convert_rotation(
             values + offsets[j] * in, offsets[j + 1] - offsets[j], from, from_order, to, to_order);
-        std::copy(part.begin(), part.end(), out.begin() + offsets[j] * width);
+        std::copy(part.begin(), part.end(), out.data() + offsets[j] * width);
       },
       [&](const std::string& argument, std::size_t j) -> std::optional<std::size_t> {
         if (argument == "values") return offsets[j];
