@@ -382,6 +382,20 @@ CONVERT_TARGET_SMALL = 2.0
 CONVERT_TARGET_LARGE = 1.0
 
 
+def _one_thread(rows, convert):
+    """ ", on one thread: X× (ms)" where the run has orientkit_default_1thread: Blender's
+    conversion is single-threaded, orientkit_default uses the machine's threads."""
+    one = rows.get("orientkit_default_1thread")
+    if one is None:
+        return ""
+    threads = convert.get("hardware_threads") or "all"
+    x = one["seconds"] / rows["builtin_op_bake"]["seconds"]
+    return (
+        f" (on {threads} threads; on one thread, like Blender's: {x:.2f}×, "
+        f"{one['seconds'] * 1e3:.2f} ms)"
+    )
+
+
 def convert_targets(convert):
     """orientkit's convert_rotation_mode at its defaults against Blender's own
     anim.rotation_mode_convert(bake=True), on each target case of convert_bench.py: time (the
@@ -418,7 +432,7 @@ def convert_targets(convert):
             f"{name} (Blender {convert['blender']}, tolerance {tol:g}°): {x:.2f}× "
             f"({mine['seconds'] * 1e3:.2f} vs {theirs['seconds'] * 1e3:.2f} ms), "
             f"{mine['keys']} vs {theirs['keys']} keys, {_deg(mine['between_deg'])}° vs "
-            f"{_deg(theirs['between_deg'])}° off between frames"
+            f"{_deg(theirs['between_deg'])}° off between frames" + _one_thread(rows, convert)
         )
         owners = case["owners"]
         plan = rows.get("orientkit_default_plan", {}).get("seconds")
@@ -1068,6 +1082,8 @@ CONVERT_ROWS = {
     "builtin_op_bake": "Blender `anim.rotation_mode_convert(bake=True)`",
     "orientkit": "orientkit `convert_rotation_mode(tolerance=0)`",
     "orientkit_default": "orientkit `convert_rotation_mode()` (its defaults)",
+    "orientkit_default_1thread": "orientkit `convert_rotation_mode()`, one thread "
+    "(ORIENTKIT_THREADS=1)",
     "orientkit_0.01": "orientkit `convert_rotation_mode(tolerance=0.01)`",
     "orientkit_plan": "orientkit tolerance=0, its planning only",
     "orientkit_default_plan": "orientkit at its defaults, its planning only",
@@ -1133,7 +1149,13 @@ def convert_section(convert):
         f"{convert['repeat']} interleaved rounds, wall clock, each call ending with the "
         "depsgraph update; × = the ratio to Blender's function with bake off / on in the same "
         "run. The *planning only* rows time `convert.plan_convert_rotation_mode` alone "
-        "(reading the keys, sampling, converting, fitting; nothing written). Run on "
+        "(reading the keys, sampling, converting, fitting; nothing written). Threads: "
+        "Blender's conversion is single-threaded C; orientkit's native calls (the refinement, "
+        "the conversion and the fit) run their owners on the machine's hardware threads "
+        f"({convert.get('hardware_threads', '?')} here, at most one per 2048 samples; "
+        "ORIENTKIT_THREADS sets the count, bit-identical results for any), so the one-thread "
+        "row (ORIENTKIT_THREADS=1, what a farm running one Blender per core should set) is the "
+        "like-for-like comparison. Run on "
         f"{convert['date']}, load average {convert['load_average'][0]:.2f} at its start (other "
         "jobs share the machine). `make bench` writes this section with the others; `make "
         "bench-convert-report` runs only this benchmark and rewrites only this section.",

@@ -282,6 +282,25 @@ def operator_call(operator, **props):
     return body
 
 
+def one_thread(body):
+    """`body` with the native module's batched calls on the calling thread only
+    (ORIENTKIT_THREADS=1, read by each call): the like-for-like comparison with Blender's
+    single-threaded conversion."""
+
+    def call(owners):
+        saved = os.environ.get("ORIENTKIT_THREADS")
+        os.environ["ORIENTKIT_THREADS"] = "1"
+        try:
+            body(owners)
+        finally:
+            if saved is None:
+                del os.environ["ORIENTKIT_THREADS"]
+            else:
+                os.environ["ORIENTKIT_THREADS"] = saved
+
+    return call
+
+
 def contestants(target):
     return {
         "builtin": builtin_function(target, False),
@@ -294,6 +313,9 @@ def contestants(target):
             bpy.ops.orientkit.convert_rotation_mode, mode=target, tolerance=0.0
         ),
         "orientkit_default": operator_call(bpy.ops.orientkit.convert_rotation_mode, mode=target),
+        "orientkit_default_1thread": one_thread(
+            operator_call(bpy.ops.orientkit.convert_rotation_mode, mode=target)
+        ),
         "orientkit_0.01": operator_call(
             # The operator's tolerance is an angle property (radians); TOLERANCE_DEG is degrees.
             bpy.ops.orientkit.convert_rotation_mode,
@@ -532,6 +554,10 @@ def main(argv):
         "install": orientkit_suite.INSTALLED.method,
         "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
         "load_average": load_average,
+        # What the native module's batched calls run on by default (orientkit_default) and what
+        # ORIENTKIT_THREADS said for the whole run (None: not set).
+        "hardware_threads": os.cpu_count(),
+        "threads_env": os.environ.get("ORIENTKIT_THREADS"),
         "repeat": repeat,
         "key_frames": key_frames().tolist(),
         "tolerance_deg": TOLERANCE_DEG,
