@@ -7,6 +7,7 @@ sub-frame times per owner that no code samples on (the conversion checks quarter
 midpoints it inserts, all dyadic fractions of a frame)."""
 
 import math
+import os
 import re
 import unittest
 
@@ -150,6 +151,44 @@ class TestConvertBetweenFrames(base.OperatorTestCase):
         # Across a flip the channels pass near zero norm: Blender's normalised playback turns
         # about 360° within a few hundredths of a frame there.
         self.check(owners, "XYZ", flips=[(frames[at - 1], frames[at]) for at in (15, 31, 47)])
+
+    def test_the_thread_count_changes_no_key(self):
+        """ORIENTKIT_THREADS=1 and 8 write the same keys bit for bit (each owner's native rows are
+        computed alone), within the tolerance at the random times; half the owners keyed at
+        sub-frames (their samples are the union of the grid and the keys)."""
+        written = []
+        for threads in ("1", "8"):
+            base.suite.fresh_file()
+            rng = np.random.default_rng(7)
+            owners = {}
+            for j in range(6):
+                frames, values = animator_keys(rng, "QUATERNION", n_keys=40)
+                frames = frames + (0.375 if j % 2 else 0.0)
+                obj = self.keyed_object(f"T{j}", "QUATERNION", frames, values)
+                owners[obj.name] = (obj, "QUATERNION", frames[0], frames[-1])
+            saved = os.environ.get("ORIENTKIT_THREADS")
+            os.environ["ORIENTKIT_THREADS"] = threads
+            try:
+                angles, _ = self.convert_and_measure(owners, "XYZ", 0.1, rng)
+            finally:
+                if saved is None:
+                    del os.environ["ORIENTKIT_THREADS"]
+                else:
+                    os.environ["ORIENTKIT_THREADS"] = saved
+            worst = max(float(angle.max()) for _, angle in angles.values())
+            self.assertLessEqual(worst, 0.1 + FLOAT32_EVAL_DEG, threads)
+            keys = []
+            for obj, _, _, _ in owners.values():
+                for fcurve in sorted(
+                    base.action_fcurves(obj.animation_data.action), key=lambda f: f.array_index
+                ):
+                    for prop in ("co", "handle_left", "handle_right"):
+                        buffer = np.empty(2 * len(fcurve.keyframe_points), dtype=np.float32)
+                        fcurve.keyframe_points.foreach_get(prop, buffer)
+                        keys.append((fcurve.data_path, buffer.tobytes()))
+            written.append(keys)
+        self.assertTrue(written[0])
+        self.assertEqual(written[0], written[1])
 
 
 if __name__ == "__main__":
