@@ -465,7 +465,10 @@ def profiled_natives():
         def call(*args, **kwargs):
             return function(*args, **kwargs)
 
-        call.__name__ = call.__qualname__ = function.__name__
+        # cProfile names a function by its code object: the wrapper's takes the native's name.
+        name = function.__name__
+        call.__code__ = call.__code__.replace(co_name=name, co_qualname=name)
+        call.__name__ = call.__qualname__ = name
         return call
 
     try:
