@@ -301,6 +301,28 @@ def _owner_costs(scene):
     return cost
 
 
+def _profile_why(scene):
+    """Where the bake's time above the floor goes, from its breakdown (`_bake_profile`), if
+    measured: the add-on's own Python and RNA work, the action copies, and what Blender adds
+    after the operator above the floor's own depsgraph update."""
+    p = scene.get("profile")
+    if not p:
+        return ""
+    own = sum(
+        v
+        for k, v in p.items()
+        if k.startswith(("read:", "native", "planning", "undo", "the rest", "write: F-curve"))
+    )
+    after = p["operator call (undo push, redo, depsgraph)"] - p["floor: depsgraph update"]
+    writes = p["write: foreach_set writes (clear, add, set, update)"]
+    return (
+        f" (breakdown per owner: the add-on's reads, planning and bookkeeping {own:.0f} µs, "
+        f"the action copy {p['action copy (keep original)']:.0f} µs, the operator call "
+        f"{after:+.0f} µs against the floor's depsgraph update, the same writes "
+        f"{writes - p['floor: foreach_set writes']:+.0f} µs against the floor's)"
+    )
+
+
 def _faster(factor):
     return f"{factor:g}× faster" if factor > 1 else "faster"
 
@@ -336,6 +358,7 @@ def bake_owner_targets(blender):
                 floor_why.append(
                     f"{case}: the bake costs {c['extra']:.0f} µs per owner above the floor's "
                     f"{c['floor']:.0f} µs; within {limit}× allows {allowed:.0f} µs"
+                    + _profile_why(scene)
                 )
             y = c["mathutils"] / c["bake"]
             script_parts.append(f"{case}: {y:.2f}×")
@@ -655,6 +678,14 @@ def blender_section(blender):
         "",
     ]
     for run in blender:
+        if run.get("load_average"):
+            load = run["load_average"]
+            lines += [
+                f"Blender {_label(run)}: the machine's load average (1, 5, 15 min) "
+                f"{', '.join(f'{x:.2f}' for x in load['start'])} at the start of the run, "
+                f"{', '.join(f'{x:.2f}' for x in load['end'])} at its end.",
+                "",
+            ]
         for name, scene in run["scenes"].items():
             lines += [
                 f"### Blender {_label(run)}: {name}, {scene['owners']} owners × "
@@ -673,7 +704,35 @@ def blender_section(blender):
                     f"{r['maxrss_delta'] / 1e6:.1f} |"
                 )
             lines.append("")
+        lines += _bake_profile(run)
     return lines + _adaptive_section(blender)
+
+
+def _bake_profile(run):
+    """The per-owner breakdown of the dense bake operator in one Blender run (bake_bench.py's
+    profile_bake), one column per scene."""
+    scenes = {name: s["profile"] for name, s in run["scenes"].items() if s.get("profile")}
+    if not scenes:
+        return []
+    spans = list(next(iter(scenes.values())))
+    lines = [
+        f"### Blender {_label(run)}: where the dense bake's time goes, µs per owner",
+        "",
+        "The operator (tolerance 0) with the add-on's functions timed in spans that do not nest "
+        "(bake_bench.py's PROFILE_SPANS; planning is the rest of plan_bake, the operator call "
+        "what bpy.ops adds to execute: its depsgraph updates, undo push and redo "
+        "registration), then the floor's writes of the same keys and its depsgraph update, "
+        "each on a fresh scene: the median of 3 runs. The floor's rows are what Blender's API "
+        "costs at least for these keys; per F-curve: one keyframe_points.clear and add, two "
+        "foreach_set and update().",
+        "",
+        "| span | " + " | ".join(_scene_text(n, run["scenes"][n]) for n in scenes) + " |",
+        "|---|" + "---|" * len(scenes),
+    ]
+    for span in spans:
+        cells = " | ".join(f"{scenes[n].get(span, 0.0):.0f}" for n in scenes)
+        lines.append(f"| {span} | {cells} |")
+    return [*lines, ""]
 
 
 def sweep_section(blender):

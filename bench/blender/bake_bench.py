@@ -53,6 +53,7 @@ import argparse
 import gc
 import json
 import math
+import os
 import re
 import resource
 import statistics
@@ -93,6 +94,11 @@ def parse_args(argv):
         help="only this scene (repeatable)",
     )
     parser.add_argument("--no-sweep", action="store_true", help="skip the frame-count sweep")
+    parser.add_argument(
+        "--profile",
+        action="store_true",
+        help="only the per-owner breakdown of the dense bake (profile_bake) of each scene",
+    )
     return parser.parse_args(argv)
 
 
@@ -313,6 +319,103 @@ def rounds(make_scene, contestants, repeat):
     return {name: (statistics.median(r), r) for name, r in runs.items()}
 
 
+# The spans of the dense bake's breakdown (`profile_bake`): (label, add-on module, attribute),
+# each the add-on function whose calls are timed (none nested in another); "Class.method" times
+# a method.
+PROFILE_SPANS = (
+    ("read: RNA lookups (channels, ID state, F-curves)", "sampling", "readable"),
+    ("read: foreach_get of the keys", "sampling", "read_all"),
+    ("read: foreach_get of the keys", "bake_groups", "_read_block"),
+    ("native calls (with their argument arrays)", "bake_groups", "bake_group"),
+    ("action copy (keep original)", "rebake", "new_bake_action"),
+    ("undo state (Transaction)", "transaction", "Transaction.__enter__"),
+    ("undo state (Transaction)", "transaction", "Transaction.__exit__"),
+    ("write: F-curve lookups", "fcurves", "ensure_fcurves"),
+    ("write: F-curve lookups", "fcurves", "fcurve_container"),
+    ("write: foreach_set writes (clear, add, set, update)", "keys", "_write_buffers"),
+)
+# Enclosing calls the breakdown subtracts its spans from.
+PROFILE_OUTER = (("plan", "bake", "plan_bake"), ("execute", "operators", "_Job.execute"))
+PLAN_SPANS = PROFILE_SPANS[:4]
+
+
+def _timed_wrapper(function, totals, label):
+    def wrapper(*args, **kwargs):
+        start = time.perf_counter()
+        try:
+            return function(*args, **kwargs)
+        finally:
+            totals[label] = totals.get(label, 0.0) + time.perf_counter() - start
+
+    if function.__name__ != "execute":
+        return wrapper
+
+    # Blender passes an operator's execute as many arguments as its code names.
+    def execute(self, context):
+        return wrapper(self, context)
+
+    return execute
+
+
+def _profiled_call(body, scene, spans):
+    """body(scene) with every span's function wrapped: (seconds of the call, {label: seconds})."""
+    totals, saved = {}, []
+    for label, module_name, attribute in spans:
+        owner = orientkit_suite.addon_module(module_name)
+        *classes, name = attribute.split(".")
+        for class_name in classes:
+            owner = getattr(owner, class_name)
+        saved.append((owner, name, owner.__dict__[name] if classes else getattr(owner, name)))
+        setattr(owner, name, _timed_wrapper(saved[-1][2], totals, label))
+    try:
+        gc.collect()
+        start = time.perf_counter()
+        body(scene)
+        total = time.perf_counter() - start
+    finally:
+        for owner, name, function in reversed(saved):
+            setattr(owner, name, function)
+    return total, totals
+
+
+def profile_bake(make_scene, repeat, buffers):
+    """The dense bake operator's time per owner (µs) in spans (PROFILE_SPANS; "planning" is the
+    rest of plan_bake, "operator call" what bpy.ops adds to execute: the undo push, the redo
+    registration, the depsgraph update), the median of `repeat` runs on fresh scenes, beside the
+    floor's (its foreach_set `buffers` written, then its depsgraph update) per owner and per
+    F-curve, in runs of their own alternating with the bake's."""
+    runs = []
+    for _ in range(repeat):
+        scene = make_scene()
+        total, spans = _profiled_call(run_bake, scene, PROFILE_SPANS + PROFILE_OUTER)
+        owners = len(scene.owners)
+        inner = sum(v for k, v in spans.items() if k not in ("plan", "execute"))
+        planned = sum(spans.get(label, 0.0) for label in {label for label, _, _ in PLAN_SPANS})
+        row = {label: spans.get(label, 0.0) for label, _, _ in PROFILE_SPANS}
+        row["planning (Python, the rest of plan_bake)"] = spans["plan"] - planned
+        row["the rest of execute (reports, summary)"] = (
+            spans["execute"] - inner - (spans["plan"] - planned)
+        )
+        row["operator call (undo push, redo, depsgraph)"] = total - spans["execute"]
+        row["total (operator)"] = total
+        floor = make_scene()
+        curves = 0
+        gc.collect()
+        start = time.perf_counter()
+        for owner, b in zip(floor.owners, buffers, strict=True):
+            _write(owner, b)
+            curves += len(b)
+        written = time.perf_counter()
+        _evaluate()
+        end = time.perf_counter()
+        row["floor: foreach_set writes"] = written - start
+        row["floor: depsgraph update"] = end - written
+        row["floor (total)"] = end - start
+        runs.append({k: v / owners * 1e6 for k, v in row.items()})
+        runs[-1]["floor per F-curve"] = (end - start) / curves * 1e6
+    return {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+
+
 def bench_scene(kind, owners, frames, key_step, repeat, insert_owners, insert_frames):
     def make():
         return Scene(kind, owners, frames, key_step)
@@ -349,6 +452,10 @@ def bench_scene(kind, owners, frames, key_step, repeat, insert_owners, insert_fr
     bake = rows["bake"]["per_owner_frame"]
     for row in rows.values():
         row["ratio_to_bake"] = row["per_owner_frame"] / bake
+    profile = profile_bake(make, max(1, min(repeat, 3)), buffers)
+    print(f"{kind} {owners} x {frames + 1}: the bake per owner (us)", flush=True)
+    for label, us in profile.items():
+        print(f"  {label:52s} {us:9.1f}", flush=True)
     return {
         "kind": kind,
         "owners": owners,
@@ -356,6 +463,7 @@ def bench_scene(kind, owners, frames, key_step, repeat, insert_owners, insert_fr
         "key_step": key_step,
         "keys_written": 4 * owner_frames,
         "rows": rows,
+        "profile": profile,
     }
 
 
@@ -493,7 +601,21 @@ def main(argv):
     zip_path = extension_zip if suite_run.has_extensions() else legacy_zip
     orientkit_suite.INSTALLED = suite_run.install(zip_path, args.dist)
     version = bpy.app.version_string
+    load_start = os.getloadavg()
     print(f"orientkit bake benchmark: Blender {version}, {zip_path.name}", flush=True)
+    print(f"load average at the start: {load_start}", flush=True)
+    if args.profile:
+        for name in args.scene or SIZES:
+            kind, owners, frames, key_step = SIZES[name][:4]
+
+            def make(kind=kind, owners=owners, frames=frames, key_step=key_step):
+                return Scene(kind, owners, frames, key_step)
+
+            buffers = floor_buffers(make())
+            print(f"{name}: the bake per owner (us), median of {args.repeat}", flush=True)
+            for label, us in profile_bake(make, args.repeat, buffers).items():
+                print(f"  {label:52s} {us:9.1f}", flush=True)
+        return 0
     if args.quick:
         scenes = {
             "objects": bench_scene("objects", 5, 100, 50, 1, 2, 50),
@@ -518,7 +640,10 @@ def main(argv):
                 f"x{row['ratio_to_bake']:8.2f}  python peak {row['python_peak'] / 1e6:8.2f} MB",
                 flush=True,
             )
+    load_end = os.getloadavg()
+    print(f"load average at the end: {load_end}", flush=True)
     result = {
+        "load_average": {"start": load_start, "end": load_end},
         "blender": bpy.app.version_string,
         "binary": bool(bpy.app.binary_path),
         "python": sys.version.split()[0],
