@@ -57,16 +57,31 @@ class _ConvertRead:
     samples_only: bool
     flips: bool  # quaternion keys checked for sign flips
     deviation: float = 0.0  # radians: bound of the played motion's angle to the check times' slerp
+    values: np.ndarray = None  # (S, C) native layout at `frames`, if the refinement evaluated them
 
 
 def _held(frames, union):
     """Flags of the sample `frames` inside (or starting) a segment the keys hold: CONSTANT."""
     keyed, stepped = union.frames, union.stepped
+    if not stepped.any():
+        return np.zeros(len(frames), dtype=bool)
     segment = np.clip(np.searchsorted(keyed, frames, side="right") - 1, 0, len(keyed) - 1)
     held = np.zeros(len(frames), dtype=bool)
     if len(stepped):
         held = (segment < len(stepped)) & stepped[np.minimum(segment, len(stepped) - 1)]
     return held
+
+
+def _grid_with_keys(grid, keyed, spacing):
+    """The sorted union of the sample `grid` (steps of `spacing`, a power of two, from an
+    integer frame) and the key frames, less the grid times too close to a key to be keyed
+    (sampling.clear_of_keys). Key frames on the grid (what keyframe_insert at frames gives) are
+    the grid itself, without the union's sort."""
+    steps = (keyed - grid[0]) / spacing
+    if len(grid) and (steps == np.round(steps)).all() and steps[0] >= 0 and steps[-1] < len(grid):
+        return grid
+    frames = np.union1d(grid, keyed)
+    return frames[sampling.clear_of_keys(frames, keyed)]
 
 
 def _read_convert(owner, fitted, summary, states):
@@ -100,8 +115,7 @@ def _read_convert(owner, fitted, summary, states):
     else:
         spacing = 1.0 / sampling.SUBFRAMES if fitted else 1.0
         grid = np.arange(np.ceil(keyed[0]), np.floor(keyed[-1]) + spacing / 2, spacing)
-        frames = np.union1d(grid, keyed)
-        frames = frames[sampling.clear_of_keys(frames, keyed)]
+        frames = _grid_with_keys(grid, keyed, spacing)
     flips = channels.mode == "QUATERNION" and not samples_only
     held = _held(frames, union)
     return _ConvertRead(owner, channels, triples, union, frames, held, samples_only, flips)
@@ -119,15 +133,16 @@ def _refine(reads, tolerance):
         ):
             by_source.setdefault(read.channels.mode, []).append(read)
     for source, group in by_source.items():
-        times, deviation = sampling.refine_samples(
+        times, deviation, values = sampling.refine_samples(
             source,
             [read.curves for read in group],
             [read.frames for read in group],
             [read.held for read in group],
             SOURCE_SHARE * tolerance,
         )
-        for read, frames, bound in zip(group, times, deviation, strict=True):
+        for read, frames, bound, at in zip(group, times, deviation, values, strict=True):
             read.frames, read.held, read.deviation = frames, _held(frames, read.union), float(bound)
+            read.values = at
 
 
 def plan_convert_rotation_mode(owners, options, summary=None):
@@ -164,14 +179,18 @@ def plan_convert_rotation_mode(owners, options, summary=None):
             _refine(reads, options.tolerance)
         except ValueError as ex:
             raise ValueError(sampling.owner_error(ex, reads)) from None
-    # The samples, and for quaternion keys their values at the key frames (the sign flips).
-    checked = [read for read in reads if read.flips]
+    # The samples the refinement did not evaluate; for quaternion keys, the values at the key
+    # frames (among the samples) give the sign flips.
+    unsampled = [read for read in reads if read.values is None]
     sampled = sampling.sample_curves(
-        [read.curves for read in reads] + [read.curves for read in checked],
-        [read.frames for read in reads] + [read.union.frames for read in checked],
+        [read.curves for read in unsampled], [read.frames for read in unsampled]
     )
-    for read, values in zip(checked, sampled[len(reads) :], strict=True):
-        flips = sampling.sign_flips(values)
+    for read, values in zip(unsampled, sampled, strict=True):
+        read.values = sampling.to_native(read.channels.mode, values)
+    for read in reads:
+        if not read.flips:
+            continue
+        flips = sampling.sign_flips(read.values[sampling.at_times(read.frames, read.union.frames)])
         if flips:
             summary.warnings.append(
                 f"{flips} sign flips in the quaternion keys of "
@@ -189,7 +208,7 @@ def plan_convert_rotation_mode(owners, options, summary=None):
         offsets = sampling.row_offsets([len(read.frames) for read in group])
         try:
             out = orientkit_native.convert_rotation(
-                np.concatenate([sampling.to_native(source, sampled[j]) for j in members]),
+                np.concatenate([reads[j].values for j in members]),
                 src,
                 dst,
                 src_order,
@@ -279,13 +298,23 @@ def _target_plans(reads, converted, mode, dst, dst_order, options, summary):
 
 
 def write_conversions(plans, mode, summary):
-    """Switch each owner to `mode`, replacing its old rotation F-curves by the planned ones."""
+    """Switch each owner to `mode`, replacing its old rotation F-curves by the planned ones.
+    Each ID's F-curve container is looked up (or made) once for all its owners."""
+    containers = {}
     for plan in plans:
         old = fcurves.rotation_channels(plan.owner)
         if plan.frames or plan.buffers:
+            key = plan.channels.id.name_full
+            container = containers.get(key)
+            if container is None:
+                container = containers[key] = fcurves.fcurve_container(plan.channels.id, True)
             if old.prop != plan.channels.prop:
-                fcurves.remove_fcurves(old)
-            summary.keys_written += keys.write_plan(plan, fcurves.ensure_fcurves(plan.channels))
+                collection = container.fcurves
+                for fcurve in fcurves.find_fcurves(old, collection):
+                    if fcurve is not None:
+                        collection.remove(fcurve)
+            curves = fcurves.ensure_fcurves(plan.channels, container)
+            summary.keys_written += keys.write_plan(plan, curves)
         plan.owner.rotation_mode = mode
         summary.mark_done(plan.owner)
     return summary
