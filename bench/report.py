@@ -840,6 +840,22 @@ def fit_clip_rows(fit):
                 f" | {ratio:.2f}× |"
             )
         lines.append(row)
+    above = [
+        f"{name} ({r['max_error_deg']:.4f}°)"
+        for name, r in rows.items()
+        if r["max_error_deg"] > float(name.rsplit("@", 1)[1]) * (1 + 1e-3)
+    ]
+    if above:
+        lines += [
+            "",
+            "Bound above the tolerance: " + ", ".join(above) + ". The fit returns the bound of "
+            "the curve it writes, above the tolerance only where no curve it may write comes "
+            "within it: where the path passes (all but) exactly through gimbal lock, where every "
+            "Euler curve must jump (native/include/orientkit/fit.hpp); where the path turns "
+            "between two samples closer than the keys' minimum spacing (this bench keeps the "
+            "quarter-frame times next to a capture's sample times, which the add-on's bake "
+            "leaves out); or where float32 cannot store values or times finely enough.",
+        ]
     if ratios:
         lines += [
             "",
