@@ -70,8 +70,7 @@ def read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None
     if found is None:
         return None
     channels, curves = found
-    block = _read_block(curves)
-    all_keys = sampling.read_all(curves) if block is None else block[0]
+    all_keys = sampling.read_all(curves)
     masks = left_out.get(fcurves.owner_label(owner)) if left_out else None
     masked = masks is not None and any(m is not None and m.any() for m in masks)
     if masked:
@@ -84,11 +83,8 @@ def read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None
         if not any(k is not None and len(k.frames) for k in all_keys):
             summary.skipped.append(f"{fcurves.owner_label(owner)}: no rotation keys")
             return None
-    if block is not None and not masked:
-        union, values = block[1], block[2]
-    else:
-        union = sampling.union_keys(all_keys)
-        values = sampling.keyed_values(channels, curves, all_keys, union.frames, union.shared)
+    union = sampling.union_keys(all_keys)
+    values = sampling.keyed_values(channels, curves, all_keys, union.frames, union.shared)
     frames = union.frames
     keyed = np.ascontiguousarray(sampling.to_native(channels.mode, values))
     start = frames[0] if frame_start is None else float(frame_start)
@@ -100,38 +96,6 @@ def read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None
     read = BakeRead(owner, channels, curves, all_keys, union, keyed, start, end, rep, order)
     read.masked = masked
     return read
-
-
-def _read_block(curves):
-    """Where every channel has an F-curve without modifiers, all with the same number of keys
-    at the same strictly increasing frames (what keying the rotation as a whole gives): the
-    keys of all of them read into one preallocated buffer per attribute, per F-curve one
-    foreach_get of "co" and one of "interpolation" into its rows, as (all_keys, UnionKeys, the
-    (n, C) values at the key frames) with all_keys the keys.Keys of sampling.read_all (views
-    into the buffers). Else None (sampling's own readers then read them)."""
-    if any(curve is None or len(curve.modifiers) for curve in curves):
-        return None
-    points = [curve.keyframe_points for curve in curves]
-    n = len(points[0])
-    if n == 0 or any(len(p) != n for p in points):
-        return None
-    # float32 as Blender stores the keys: foreach_get copies them as they are (a float64
-    # buffer takes a conversion per key, several times slower), then one exact widening.
-    co = np.empty((len(curves), n, 2), dtype=np.float32)
-    modes = np.empty((len(curves), n), dtype=np.int32)
-    for p, co_row, modes_row in zip(points, co, modes, strict=True):
-        p.foreach_get("co", co_row.ravel())
-        p.foreach_get("interpolation", modes_row)
-    co = co.astype(np.float64)
-    frames = co[0, :, 0].copy()
-    if not ((co[:, :, 0] == frames).all() and (frames[1:] > frames[:-1]).all()):
-        return None
-    all_keys = [keys.Keys(row[:, 0], row[:, 1], m) for row, m in zip(co, modes, strict=True)]
-    constant = (modes == keys.INTERPOLATION["CONSTANT"]).sum(axis=0, dtype=int)
-    keyed = np.full(n, len(curves), dtype=int)
-    union = sampling.UnionKeys(frames, keyed, constant, modes[0], shared=True)
-    # Blender gives the keys' own values at their frames (CONSTANT, LINEAR and BEZIER keys).
-    return all_keys, union, co[:, :, 1].T
 
 
 def bake_group(group, method, step, keep_spins, timing, wraps):

@@ -1,5 +1,5 @@
-"""The bake's reading of an owner's keys in one buffer per attribute (bake_groups._read_block),
-against sampling's own readers as the oracle."""
+"""The bake's reading of an owner's keys (bake_groups.read_bake: its union of key frames and its
+key values in the native layout) against sampling's own readers as the oracle."""
 
 import unittest
 
@@ -17,7 +17,7 @@ class TestBlockRead(base.OperatorTestCase):
         self.summary = base.suite.addon_module("bake").BakeSummary()
 
     def reads(self, owner):
-        """(the bake's BakeRead, the block read or None, the oracle's union and key values)."""
+        """(the bake's BakeRead, the oracle's union and key values)."""
         read = self.groups.read_bake(owner, self.summary, None, None)
         curves = read.curves
         oracle_keys = self.sampling.read_all(curves)
@@ -25,7 +25,7 @@ class TestBlockRead(base.OperatorTestCase):
         values = self.sampling.keyed_values(
             read.channels, curves, oracle_keys, union.frames, union.shared
         )
-        return read, self.groups._read_block(curves), union, values
+        return read, union, values
 
     def assert_same(self, read, union, values):
         np.testing.assert_array_equal(read.union.frames, union.frames)
@@ -36,12 +36,11 @@ class TestBlockRead(base.OperatorTestCase):
         mode = read.channels.mode
         np.testing.assert_array_equal(read.keyed, self.sampling.to_native(mode, values))
 
-    def test_rotation_keyed_as_a_whole_is_read_in_one_block(self):
+    def test_rotation_keyed_as_a_whole_is_read_as_the_readers_read_it(self):
         obj = self.keyed_object(
             "Q", "QUATERNION", [1, 7.5, 20], QUATS, ["BEZIER", "CONSTANT", "LINEAR"]
         )
-        read, block, union, values = self.reads(obj)
-        self.assertIsNotNone(block)
+        read, union, values = self.reads(obj)
         self.assert_same(read, union, values)
         np.testing.assert_array_equal(read.union.stepped, [False, True])
         self.assertTrue(read.keyed.flags.c_contiguous)
@@ -49,8 +48,7 @@ class TestBlockRead(base.OperatorTestCase):
     def test_euler_keys_are_read_in_the_order_of_the_native_layout(self):
         values = np.radians([[10.0, 20.0, 30.0], [40.0, -50.0, 60.0]])
         obj = self.keyed_object("E", "ZXY", [1, 11], values)
-        read, block, union, expected = self.reads(obj)
-        self.assertIsNotNone(block)
+        read, union, expected = self.reads(obj)
         self.assert_same(read, union, expected)
         # ZXY: the native angles are (z, x, y).
         np.testing.assert_allclose(read.keyed[1], values[1][[2, 0, 1]], rtol=0, atol=1e-6)
@@ -59,8 +57,7 @@ class TestBlockRead(base.OperatorTestCase):
         obj = self.keyed_object("D", "QUATERNION", [1, 11], QUATS[:2])
         curve = base.rotation_fcurves(obj)[2]
         curve.keyframe_points.insert(5.0, 0.25)
-        read, block, union, values = self.reads(obj)
-        self.assertIsNone(block)
+        read, union, values = self.reads(obj)
         self.assert_same(read, union, values)
         np.testing.assert_array_equal(read.union.frames, [1.0, 5.0, 11.0])
 
@@ -68,13 +65,11 @@ class TestBlockRead(base.OperatorTestCase):
         obj = self.keyed_object("M", "QUATERNION", [1, 11], QUATS[:2])
         curves = base.rotation_fcurves(obj)
         curves[0].modifiers.new("CYCLES")
-        read, block, union, values = self.reads(obj)
-        self.assertIsNone(block)
+        read, union, values = self.reads(obj)
         self.assert_same(read, union, values)
         curves[0].modifiers.remove(curves[0].modifiers[0])
         base.suite.addon_module("fcurves").fcurve_collection(obj).remove(curves[3])
-        read, block, union, values = self.reads(obj)
-        self.assertIsNone(block)
+        read, union, values = self.reads(obj)
         self.assert_same(read, union, values)
 
 
