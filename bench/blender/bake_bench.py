@@ -325,7 +325,6 @@ def rounds(make_scene, contestants, repeat):
 PROFILE_SPANS = (
     ("read: RNA lookups (channels, ID state, F-curves)", "sampling", "readable"),
     ("read: foreach_get of the keys", "sampling", "read_all"),
-    ("read: foreach_get of the keys", "bake_groups", "_read_block"),
     ("native calls (with their argument arrays)", "bake_groups", "bake_group"),
     ("action copy (keep original)", "rebake", "new_bake_action"),
     ("undo state (Transaction)", "transaction", "Transaction.__enter__"),
@@ -336,7 +335,7 @@ PROFILE_SPANS = (
 )
 # Enclosing calls the breakdown subtracts its spans from.
 PROFILE_OUTER = (("plan", "bake", "plan_bake"), ("execute", "operators", "_Job.execute"))
-PLAN_SPANS = PROFILE_SPANS[:4]
+PLAN_SPANS = PROFILE_SPANS[:3]
 
 
 def _timed_wrapper(function, totals, label):
