@@ -304,25 +304,131 @@ def _owner_costs(scene):
     return cost
 
 
-def _profile_why(scene):
+# bake_bench.py's api_minimums rows.
+API_EMPTY = "API minimum: empty operator call (REGISTER, UNDO)"
+API_FLOOR_OP = "API minimum: the floor's writes in one operator call (total)"
+API_FLOOR_OP_CALL = "API minimum: that operator call around the writes"
+API_LOOKUPS = "API minimum: F-curve lookups (FCurves.find per channel)"
+API_FOREACH_GET = "API minimum: foreach_get of the keys (co, interpolation)"
+API_COPY = "API minimum: action.copy() alone"
+# Each span of the breakdown against the least Blender's API costs for it (None: nothing of
+# Blender's API, the add-on's own work).
+SPAN_MINIMUM = {
+    "read: RNA lookups (channels, ID state, F-curves)": API_LOOKUPS,
+    "read: foreach_get of the keys": API_FOREACH_GET,
+    "action copy (keep original)": API_COPY,
+    "write: F-curve lookups": API_LOOKUPS,
+    "write: foreach_set writes (clear, add, set, update)": "floor: foreach_set writes",
+    "operator call (undo push, redo, depsgraph)": API_FLOOR_OP_CALL,
+}
+OWN_SPANS = (
+    "native calls (with their argument arrays)",
+    "undo state (Transaction)",
+    "planning (Python, the rest of plan_bake)",
+    "the rest of execute (reports, summary)",
+)
+
+
+def _span_minimum(p, span):
+    """The least Blender's API costs for `span` of the breakdown `p` (µs per owner): 0 for the
+    add-on's own spans, their sum for the total, None where not measured."""
+    if span in OWN_SPANS:
+        return 0.0
+    if span == "total (operator)":
+        parts = [_span_minimum(p, k) for k in p if k in SPAN_MINIMUM or k in OWN_SPANS]
+        return None if None in parts else sum(parts)
+    key = SPAN_MINIMUM.get(span)
+    return p.get(key) if key else None
+
+
+def _api_split(p):
+    """(above, api, own) µs per owner of the breakdown `p`: the bake above the floor (its writes
+    and depsgraph update), of that the least Blender's API costs for what the bake does beyond
+    the floor's writes, and the add-on's own rest; None where the minimums were not measured."""
+    total_minimum = _span_minimum(p, "total (operator)")
+    if total_minimum is None:
+        return None
+    above = p["total (operator)"] - p["floor (total)"]
+    api = total_minimum - p["floor (total)"]
+    return above, api, above - api
+
+
+def _profile_why(scene, limit=None):
     """Where the bake's time above the floor goes, from its breakdown (`_bake_profile`), if
-    measured: the add-on's own Python and RNA work, the action copies, and what Blender adds
-    after the operator above the floor's own depsgraph update."""
+    measured: how much of it is Blender's API at its least (api_minimums) and how much the
+    add-on's own Python, native calls and the spans above their minimum; without the minimums,
+    the add-on's reads and bookkeeping, the action copy and the operator call."""
     p = scene.get("profile")
     if not p:
         return ""
-    own = sum(
-        v
-        for k, v in p.items()
-        if k.startswith(("read:", "native", "planning", "undo", "the rest", "write: F-curve"))
-    )
     after = p["operator call (undo push, redo, depsgraph)"] - p["floor: depsgraph update"]
     writes = p["write: foreach_set writes (clear, add, set, update)"]
+    split = _api_split(p)
+    if split is None:
+        own = sum(
+            v
+            for k, v in p.items()
+            if k.startswith(("read:", "native", "planning", "undo", "the rest", "write: F-curve"))
+        )
+        return (
+            f" (breakdown per owner: the add-on's reads, planning and bookkeeping {own:.0f} µs, "
+            f"the action copy {p['action copy (keep original)']:.0f} µs, the operator call "
+            f"{after:+.0f} µs against the floor's depsgraph update, the same writes "
+            f"{writes - p['floor: foreach_set writes']:+.0f} µs against the floor's)"
+        )
+    above, api, own = split
+    lookups, gets, copy = p[API_LOOKUPS], p[API_FOREACH_GET], p[API_COPY]
+    call = p[API_FLOOR_OP_CALL] - p["floor: depsgraph update"]
+    spans_above = sum(
+        p[k] - _span_minimum(p, k)
+        for k in SPAN_MINIMUM
+        if k in p
+        and k not in ("operator call (undo push, redo, depsgraph)",)
+        and not k.startswith("write: foreach_set")
+    )
+    text = (
+        f" (breakdown per owner, its own runs: the bake {above:.0f} µs above the floor's "
+        f"{p['floor (total)']:.0f} µs; of that {api:.0f} µs is the least Blender's API costs "
+        f"for what the bake does beyond the floor's writes (F-curve lookups to read and to "
+        f"write 2 × {lookups:.0f}, foreach_get {gets:.0f}, action.copy() {copy:.0f}, the undo "
+        f"push and redo of one operator call {call:+.0f} µs) and {own:.0f} µs the add-on's own "
+        f"(planning {p['planning (Python, the rest of plan_bake)']:.0f}, native calls "
+        f"{p['native calls (with their argument arrays)']:.0f}, the rest of execute "
+        f"{p['the rest of execute (reports, summary)']:.0f}, undo state "
+        f"{p['undo state (Transaction)']:.0f}, its reads, lookups and copy {spans_above:+.0f} "
+        f"above the API's least, its writes {writes - p['floor: foreach_set writes']:+.0f} "
+        "against the floor's, its operator call "
+        f"{p['operator call (undo push, redo, depsgraph)'] - p[API_FLOOR_OP_CALL]:+.0f} against "
+        "the floor's in one operator call"
+    )
+    if limit is not None:
+        least = (p["floor (total)"] + api) / p["floor (total)"]
+        if least > limit:
+            text += (
+                f"; with no work of its own the bake would still be {least:.2f}× the floor: "
+                f"no bake through Blender's API that keeps the original action can be within "
+                f"{limit:g}×"
+            )
+        else:
+            room = (limit - 1) * p["floor (total)"] - api
+            text += (
+                f"; Blender's API alone would be {least:.2f}× the floor, so within {limit:g}× "
+                f"leaves the add-on {room:.0f} µs of its own against the {own:.0f} µs it takes"
+            )
+    return text + ")"
+
+
+def _script_api_why(scene):
+    """What Blender's API alone costs the bake beyond the floor's writes (which the script does
+    not do: no action copy, no operator call, no reads), from the breakdown's minimums."""
+    split = _api_split(scene.get("profile") or {}) if scene.get("profile") else None
+    if split is None:
+        return ""
+    above, api, own = split
     return (
-        f" (breakdown per owner: the add-on's reads, planning and bookkeeping {own:.0f} µs, "
-        f"the action copy {p['action copy (keep original)']:.0f} µs, the operator call "
-        f"{after:+.0f} µs against the floor's depsgraph update, the same writes "
-        f"{writes - p['floor: foreach_set writes']:+.0f} µs against the floor's)"
+        f" (the breakdown: of the bake's {above:.0f} µs above the floor {api:.0f} µs is the "
+        "least Blender's API costs for its reads, F-curve lookups, action copy and operator "
+        f"call, which the script does without, and {own:.0f} µs the add-on's own)"
     )
 
 
@@ -361,7 +467,7 @@ def bake_owner_targets(blender):
                 floor_why.append(
                     f"{case}: the bake costs {c['extra']:.0f} µs per owner above the floor's "
                     f"{c['floor']:.0f} µs; within {limit}× allows {allowed:.0f} µs"
-                    + _profile_why(scene)
+                    + _profile_why(scene, limit)
                 )
             y = c["mathutils"] / c["bake"]
             script_parts.append(f"{case}: {y:.2f}×")
@@ -377,6 +483,7 @@ def bake_owner_targets(blender):
                         if allowed > 0
                         else f"{_faster(factor)} than the script is below the floor itself"
                     )
+                    + _script_api_why(scene)
                 )
         script_target = f"≥ {factor:g}× faster" if factor > 1 else "faster (> 1×)"
         for measure, target, parts, why in (
@@ -420,6 +527,46 @@ def _one_thread(rows, convert):
         f" (on {threads} threads; on one thread, like Blender's: {x:.2f}×, "
         f"{one['seconds'] * 1e3:.2f} ms)"
     )
+
+
+def _convert_floor_why(rows, bound, owners):
+    """The conversion's floor against Blender's operator (convert_bench.py's floor_write and
+    floor_read rows), if measured: how far below `bound` × Blender's time any conversion
+    through Blender's Python API writing orientkit_default's keys can get, and what orientkit
+    spends above the floor."""
+    write, read = rows.get("floor_write"), rows.get("floor_read")
+    if write is None or read is None:
+        return ""
+    theirs = rows["builtin_op_bake"]["seconds"]
+    mine = rows["orientkit_default"]["seconds"]
+    floor = write["seconds"] + read["seconds"]
+    x = floor / theirs
+    plan = rows.get("orientkit_default_plan", {}).get("seconds")
+    text = (
+        f"; the floor (these {write['keys']} keys written by Blender's API alone in one "
+        f"REGISTER|UNDO operator call, {write['seconds'] * 1e3:.2f} ms, and the source keys "
+        f"read by foreach_get alone, {read['seconds'] * 1e3:.2f} ms) is {floor * 1e3:.2f} ms, "
+        f"{x:.2f}× Blender's"
+    )
+    if x > bound:
+        text += (
+            f": no conversion through Blender's Python API that writes these keys can be "
+            f"within {bound:g}×"
+        )
+    else:
+        text += (
+            f": within {bound:g}× leaves {(bound * theirs - floor) / owners * 1e6:.0f} µs per "
+            f"owner above the floor, orientkit takes {(mine - floor) / owners * 1e6:.0f} µs"
+        )
+        if plan is not None:
+            rest = mine - plan - write["seconds"]
+            text += (
+                f" (its planning {(plan - read['seconds']) / owners * 1e6:.0f} µs above the "
+                "reads' floor, its writes, undo snapshot and operator call "
+                f"{rest / owners * 1e6:+.0f} µs against the floor's written in one operator "
+                "call)"
+            )
+    return text
 
 
 def convert_targets(convert):
@@ -474,7 +621,7 @@ def convert_targets(convert):
                     "keys, sampling, converting, fitting) and the rest writing, the snapshot "
                     "kept to undo a failed write and the operator call"
                 )
-            problems.append(text)
+            problems.append(text + _convert_floor_why(rows, bound, owners))
         if mine["keys"] > theirs["keys"]:
             problems.append(f"{mine['keys']} keys against {theirs['keys']}")
         if tol > 0.0 and mine["between_deg"] > tol:
@@ -713,11 +860,13 @@ def blender_section(blender):
 
 def _bake_profile(run):
     """The per-owner breakdown of the dense bake operator in one Blender run (bake_bench.py's
-    profile_bake), one column per scene."""
+    profile_bake), per scene its spans and, where measured, the least Blender's API costs for
+    each (api_minimums)."""
     scenes = {name: s["profile"] for name, s in run["scenes"].items() if s.get("profile")}
     if not scenes:
         return []
-    spans = list(next(iter(scenes.values())))
+    spans = [k for k in next(iter(scenes.values())) if not k.startswith("API minimum")]
+    minimums = any(API_COPY in p for p in scenes.values())
     lines = [
         f"### Blender {_label(run)}: where the dense bake's time goes, µs per owner",
         "",
@@ -729,12 +878,57 @@ def _bake_profile(run):
         "costs at least for these keys; per F-curve: one keyframe_points.clear and add, two "
         "foreach_set and update().",
         "",
-        "| span | " + " | ".join(_scene_text(n, run["scenes"][n]) for n in scenes) + " |",
-        "|---|" + "---|" * len(scenes),
     ]
+    if minimums:
+        lines += [
+            "*API minimum*: the least Blender's API costs for the span on the same scene, "
+            "measured in the same runs with Blender's API alone (bench/blender/api_floors.py; "
+            "what each call needs, F-curve references and buffers, made beforehand, untimed): "
+            "the lookups FCurves.find of every rotation channel, the bare foreach_get of "
+            '"co" and "interpolation" of every F-curve, action.copy() of each ID\'s action '
+            "(one per object, one for the armature's bones), the floor's writes, and against "
+            "the operator call what one bpy.ops call of a registered REGISTER|UNDO operator "
+            "adds around the floor's writes in its execute (the undo push, the redo "
+            "registration and the depsgraph update of those keys). 0: Blender's API needs "
+            "nothing for the span, it is the add-on's own work. The rows below the table's "
+            "line of totals are the measured minimums themselves (the empty operator: the "
+            "same call with nothing in execute).",
+            "",
+        ]
+    head = " | ".join(
+        _scene_text(n, run["scenes"][n]) + (" | API minimum" if minimums else "") for n in scenes
+    )
+    lines += [f"| span | {head} |", "|---|" + "---|" * (len(scenes) * (2 if minimums else 1))]
     for span in spans:
-        cells = " | ".join(f"{scenes[n].get(span, 0.0):.0f}" for n in scenes)
-        lines.append(f"| {span} | {cells} |")
+        cells = []
+        for n in scenes:
+            cells.append(f"{scenes[n].get(span, 0.0):.0f}")
+            if minimums:
+                least = _span_minimum(scenes[n], span)
+                cells.append("—" if least is None else f"{least:.0f}")
+        lines.append(f"| {span} | {' | '.join(cells)} |")
+    if minimums:
+        extra = [k for k in next(iter(scenes.values())) if k.startswith("API minimum")]
+        for span in extra:
+            cells = []
+            for n in scenes:
+                cells += [f"{scenes[n].get(span, 0.0):.0f}", ""]
+            lines.append(f"| {span} | {' | '.join(cells)} |")
+        lines += [
+            "",
+            "The bake above the floor, per owner (µs): Blender's API at its least "
+            "for what it does beyond the floor's writes, and the add-on's own.",
+            "",
+            "| scene | above the floor | Blender's API, least | the add-on's own |",
+            "|---|---|---|---|",
+        ]
+        for n in scenes:
+            split = _api_split(scenes[n])
+            if split is not None:
+                above, api, own = split
+                lines.append(
+                    f"| {_scene_text(n, run['scenes'][n])} | {above:.0f} | {api:.0f} | {own:.0f} |"
+                )
     return [*lines, ""]
 
 
@@ -1199,6 +1393,10 @@ CONVERT_ROWS = {
     "orientkit_plan": "orientkit tolerance=0, its planning only",
     "orientkit_default_plan": "orientkit at its defaults, its planning only",
     "orientkit_0.01_plan": "orientkit tolerance=0.01, its planning only",
+    "floor_write": "floor: orientkit_default's keys written by Blender's API alone (its F-curves "
+    "removed and made, keys, handles, rotation mode) in one REGISTER|UNDO operator call",
+    "floor_read": "floor: the source keys read, the foreach_get calls alone (co, handles, "
+    "interpolation)",
 }
 
 
@@ -1420,12 +1618,17 @@ def convert_losses(convert, tol):
             f"({_span(x_plain['orientkit_0.01'], '{:.0f}')}× bake=False; bake=False's "
             "milliseconds are the noisiest figure here). Its planning alone takes "
             f"{_span(share['orientkit'], '{:.0f}')}% of its time at tolerance 0 and "
-            f"{_span(share['orientkit_0.01'], '{:.0f}')}% at {tol}°: it evaluates the source "
-            "F-curves with one Python call per channel and sample (one sample per frame, "
-            f"{convert['sampled_per_frame']} at a tolerance), converts them natively and, at "
-            "a tolerance, fits the keys. The rest is writing the keys, the copy of every action "
-            "it takes to put everything back if writing fails, and the operator call. Blender's "
-            "conversion runs in C, without the sub-frame samples and without the fit."
+            f"{_span(share['orientkit_0.01'], '{:.0f}')}% at {tol}°: it reads each source "
+            "F-curve's keys with four foreach_get calls (co, both handles, interpolation"
+            + _read_floor_text(cases)
+            + "), samples Blender's curves from those keys natively, every owner in one call "
+            f"(one sample per frame, {convert['sampled_per_frame']} per frame and the "
+            "refinement's at a tolerance), converts them natively and, at a tolerance, fits "
+            "the keys natively. The rest is writing the keys, the copy of every action it "
+            "takes to put everything back if writing fails, and the operator call"
+            + _write_floor_text(cases)
+            + ". Blender's conversion runs in C, without the sub-frame samples and without the "
+            "fit."
         )
     wins = [
         n
@@ -1446,6 +1649,35 @@ def convert_losses(convert, tol):
             f"within {_deg(max(bake[n]['frames_deg'] for n in names))}°, it keys every frame)."
         )
     return out
+
+
+def _read_floor_text(cases):
+    """ ", those calls alone X–Y% of its planning at 0.01°" from the floor_read rows, if any."""
+    shares = [
+        100 * c["rows"]["floor_read"]["seconds"] / c["rows"]["orientkit_0.01_plan"]["seconds"]
+        for c in cases.values()
+        if "floor_read" in c["rows"]
+    ]
+    if not shares:
+        return ""
+    return f"; those calls alone are {_span(shares, '{:.1f}')}% of its planning at 0.01°"
+
+
+def _write_floor_text(cases):
+    """ " (the floor: ...)" from the floor_write rows, if any: the keys orientkit_default writes,
+    written by Blender's API alone in one operator call, against orientkit_default."""
+    x = [
+        c["rows"]["floor_write"]["seconds"] / c["rows"]["orientkit_default"]["seconds"]
+        for c in cases.values()
+        if "floor_write" in c["rows"]
+    ]
+    if not x:
+        return ""
+    return (
+        " (writing orientkit's default keys by Blender's API alone in one operator call, the "
+        f"floor_write row, takes {_span([100 * v for v in x], '{:.0f}')}% of the default's "
+        "time)"
+    )
 
 
 def plot(results, path):

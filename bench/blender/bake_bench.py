@@ -65,7 +65,9 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 sys.path.insert(0, str(ROOT / "tests" / "blender"))
+sys.path.insert(0, str(HERE))
 
+import api_floors  # noqa: E402  (Blender's API alone: the least each span can cost)
 import bpy  # noqa: E402
 import numpy as np  # noqa: E402
 import orientkit_suite  # noqa: E402
@@ -410,9 +412,53 @@ def profile_bake(make_scene, repeat, buffers):
         row["floor: foreach_set writes"] = written - start
         row["floor: depsgraph update"] = end - written
         row["floor (total)"] = end - start
+        row.update(api_minimums(make_scene, buffers))
         runs.append({k: v / owners * 1e6 for k, v in row.items()})
         runs[-1]["floor per F-curve"] = (end - start) / curves * 1e6
     return {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+
+
+# The rows of api_minimums, what the breakdown's spans cost at least through Blender's API.
+API_EMPTY = "API minimum: empty operator call (REGISTER, UNDO)"
+API_FLOOR_OP = "API minimum: the floor's writes in one operator call (total)"
+API_FLOOR_OP_CALL = "API minimum: that operator call around the writes"
+API_LOOKUPS = "API minimum: F-curve lookups (FCurves.find per channel)"
+API_FOREACH_GET = "API minimum: foreach_get of the keys (co, interpolation)"
+API_COPY = "API minimum: action.copy() alone"
+
+
+def api_minimums(make_scene, buffers):
+    """{API_*: seconds} on fresh scenes of `make_scene` (api_floors: Blender's API alone, what
+    each call needs made beforehand, untimed): the registered empty REGISTER|UNDO operator called
+    through bpy.ops, then the F-curve lookups the reader makes (FCurves.find of every rotation
+    channel), its foreach_get calls (read_keys: "co" and "interpolation" of every F-curve),
+    action.copy() of each owner's action (the distinct ones: one per ID); on another scene the
+    floor's writes (`buffers`) inside one call of that operator."""
+    fc = orientkit_suite.addon_module("fcurves")
+    scene = make_scene()
+    channels = [fc.rotation_channels(owner) for owner in scene.owners]
+    paths = [(fc.fcurve_collection(c.id), c.data_path) for c in channels]
+    actions = {}
+    for c in channels:
+        action = fc.assigned_action(c.id)
+        actions[action.name_full] = action
+    gc.collect()
+    out = {API_EMPTY: api_floors.operator_call()[0]}
+    out[API_LOOKUPS], curves = api_floors.lookups(paths, channels[0].count)
+    attributes = (("co", 2, np.float32), ("interpolation", 1, np.int32))
+    out[API_FOREACH_GET] = api_floors.foreach_gets(curves, attributes)
+    out[API_COPY] = api_floors.action_copies(actions.values())
+    floor = make_scene()
+
+    def writes():
+        for owner, b in zip(floor.owners, buffers, strict=True):
+            _write(owner, b)
+
+    gc.collect()
+    total, inner = api_floors.operator_call(writes)
+    out[API_FLOOR_OP] = total
+    out[API_FLOOR_OP_CALL] = total - inner
+    return out
 
 
 def bench_scene(kind, owners, frames, key_step, repeat, insert_owners, insert_frames):

@@ -67,7 +67,9 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 sys.path.insert(0, str(ROOT / "tests" / "blender"))
+sys.path.insert(0, str(HERE))
 
+import api_floors  # noqa: E402  (Blender's API alone: the floors)
 import blender_helpers as oracle  # noqa: E402  (numpy rotation maths and keying, no add-on code)
 import bpy  # noqa: E402
 import mathutils  # noqa: E402
@@ -348,6 +350,105 @@ def plans(target):
     }
 
 
+# --- the floors: Blender's API alone, for the keys orientkit_default writes --------------------
+
+# What read_curve reads of every source F-curve: (attribute, values per key, dtype).
+READ_ATTRIBUTES = (
+    ("co", 2, np.float32),
+    ("handle_left", 2, np.float32),
+    ("handle_right", 2, np.float32),
+    ("interpolation", 1, np.int32),
+)
+# What the floor writes of every new F-curve, in the add-on's order (keys._write_buffers).
+KEY_ATTRIBUTES = (
+    ("co", 2, np.float32),
+    ("interpolation", 1, np.int32),
+    ("handle_left_type", 1, np.int32),
+    ("handle_right_type", 1, np.int32),
+    ("handle_left", 2, np.float32),
+    ("handle_right", 2, np.float32),
+)
+
+
+def _key_buffers(fcurve):
+    points = fcurve.keyframe_points
+    out = {}
+    for name, width, dtype in KEY_ATTRIBUTES:
+        out[name] = np.empty(len(points) * width, dtype=dtype)
+        points.foreach_get(name, out[name])
+    return out
+
+
+def converted_keys(make, target):
+    """Per owner of a fresh scene of `make`, what orientkit_default's operator changes: the
+    (data_path, index) of the source F-curves it removes, per new F-curve (data_path, index,
+    group name, KEY_ATTRIBUTES buffers) and the rotation mode it sets; read from the scene
+    after one untimed call (Blender's API only)."""
+    owners = make()
+    removed = [[(f.data_path, f.array_index) for f in rotation_fcurves(o).values()] for o in owners]
+    contestants(target)["orientkit_default"](owners)
+    out = []
+    for owner, gone in zip(owners, removed, strict=True):
+        curves = [
+            (f.data_path, f.array_index, f.group.name if f.group else "", _key_buffers(f))
+            for f in rotation_fcurves(owner).values()
+        ]
+        out.append({"removed": gone, "curves": curves, "mode": owner.rotation_mode})
+    return out
+
+
+def write_converted(owners, planned):
+    """The keys of `planned` (converted_keys) written with the fewest bpy calls: per ID one
+    F-curve container; per owner FCurves.find and remove of each source F-curve, FCurves.new of
+    each new one, keyframe_points.add, one foreach_set per KEY_ATTRIBUTES (handle types key by
+    key where Blender ignores their foreach_set, as 3.4 does), update(), then the rotation mode."""
+    containers = {}
+    free = None
+    for owner, plan in zip(owners, planned, strict=True):
+        id_ = owner.id_data
+        container = containers.get(id_.name_full)
+        if container is None:
+            container = containers[id_.name_full] = api_floors.fcurve_container(id_)
+            keyword = api_floors.new_fcurve_keyword(container)
+        collection = container.fcurves
+        for path, index in plan["removed"]:
+            collection.remove(collection.find(path, index=index))
+        for path, index, group, buffers in plan["curves"]:
+            fcurve = collection.new(path, index=index, **({keyword: group} if keyword else {}))
+            points = fcurve.keyframe_points
+            points.add(len(buffers["interpolation"]))
+            for name, _, _ in KEY_ATTRIBUTES:
+                points.foreach_set(name, buffers[name])
+            if free is None:
+                free = len(points) == 0 or points[0].handle_left_type == "FREE"
+            if not free:
+                for point in points:
+                    point.handle_left_type = "FREE"
+                    point.handle_right_type = "FREE"
+                points.foreach_set("handle_left", buffers["handle_left"])
+                points.foreach_set("handle_right", buffers["handle_right"])
+            fcurve.update()
+        owner.rotation_mode = plan["mode"]
+
+
+def floors(make, target):
+    """The floor contestants of a case: floor_write writes converted_keys' keys in one call of
+    a registered REGISTER|UNDO operator (api_floors.operator_call) and ends with the depsgraph
+    update, like the operator contestants; floor_read (timing only) returns the seconds of the
+    bare foreach_get calls of READ_ATTRIBUTES on every source F-curve (found beforehand)."""
+    planned = converted_keys(make, target)
+
+    def write(owners):
+        api_floors.operator_call(lambda: write_converted(owners, planned))
+        _evaluate()
+
+    def read(owners):
+        curves = [f for owner in owners for f in rotation_fcurves(owner).values()]
+        return api_floors.foreach_gets(curves, READ_ATTRIBUTES)
+
+    return {"floor_write": write}, {"floor_read": read}
+
+
 # --- measuring --------------------------------------------------------------------------------
 
 
@@ -379,11 +480,13 @@ def accuracy(make, body, target, times):
 
 
 def timed(make, body):
+    """Seconds of body(owners) on a fresh scene, or what it returns if it times itself."""
     owners = make()
     gc.collect()
     start = time.perf_counter()
-    body(owners)
-    return time.perf_counter() - start
+    seconds = body(owners)
+    elapsed = time.perf_counter() - start
+    return seconds if isinstance(seconds, float) else elapsed
 
 
 def bench_case(name, case, seed, repeat, sampled_per_frame):
@@ -395,7 +498,9 @@ def bench_case(name, case, seed, repeat, sampled_per_frame):
 
     times = measuring_times(np.random.default_rng(seed + 1000), sampled_per_frame, count)
     bodies = contestants(target)
-    timed_bodies = {**bodies, **plans(target)}
+    written, read = floors(make, target)
+    bodies.update(written)
+    timed_bodies = {**bodies, **plans(target), **read}
     runs = {key: [] for key in timed_bodies}
     for _ in range(repeat):
         for key, body in timed_bodies.items():
