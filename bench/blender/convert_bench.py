@@ -29,12 +29,21 @@ Contestants, each on a freshly built scene:
                      (its default tolerance: the fewest BEZIER keys within it)
   orientkit_0.01     the same with tolerance=0.01 (degrees): the BEZIER keys (FREE handles) the
                      add-on fits, the key frames among them
+  floor_write        the floor: exactly the keys orientkit_default writes (read from a scene it
+                     converted, untimed: times, values, handles, interpolation, handle types,
+                     the F-curves it removes and makes, the rotation mode) written with the
+                     fewest bpy calls (write_converted) inside one bpy.ops call of a registered
+                     REGISTER|UNDO operator (bench/blender/api_floors.py), so that its undo push
+                     and redo registration count as they do for orientkit's operator
 Every contestant ends with the depsgraph update an operator call does, so that each leaves the
-scene evaluated. Three more rows are only timed: orientkit_plan, orientkit_default_plan and
-orientkit_0.01_plan, the add-on's planning alone (convert.plan_convert_rotation_mode: reading the
-keys, sampling, converting, fitting), to show where its time goes; the rest of its operator's
-time is writing the keys, the snapshot it takes to put everything back if writing fails, and
-the operator call.
+scene evaluated. floor_read, timing only: the bare foreach_get calls that read the source keys
+(co, both handles, interpolation of every source F-curve, as the add-on reads them), the
+F-curves found and the buffers made beforehand. Three more rows are only timed: orientkit_plan,
+orientkit_default_plan and orientkit_0.01_plan, the add-on's planning alone
+(convert.plan_convert_rotation_mode: reading the keys, sampling, converting, fitting), to show
+where its time goes; the rest of its operator's time is writing the keys, the snapshot it
+takes to put everything back if writing fails, and the operator call. --floors-only runs only
+FLOORS_ONLY on TARGET_CASES, in any Blender the add-on supports (Debian's 3.4 too).
 
 Measured here, independently of the add-on's own numbers. Before a conversion, the original
 motion: the source F-curves as Blender evaluates them (FCurve.evaluate), turned into unit
@@ -125,6 +134,12 @@ def parse_args(argv):
     parser.add_argument("--repeat", type=int, default=7)
     parser.add_argument("--quick", action="store_true", help="one case, one round (a smoke test)")
     parser.add_argument("--targets-only", action="store_true", help="only TARGET_CASES")
+    parser.add_argument(
+        "--floors-only",
+        action="store_true",
+        help="only TARGET_CASES, only orientkit_default, its planning and the floors (FLOORS_ONLY;"
+        " any Blender the add-on supports, Blender's own conversion not needed)",
+    )
     parser.add_argument(
         "--profile",
         action="store_true",
@@ -489,7 +504,11 @@ def timed(make, body):
     return seconds if isinstance(seconds, float) else elapsed
 
 
-def bench_case(name, case, seed, repeat, sampled_per_frame):
+# --floors-only: orientkit at its defaults and the floors, in any Blender the add-on supports.
+FLOORS_ONLY = ("orientkit_default", "floor_write", "orientkit_default_plan", "floor_read")
+
+
+def bench_case(name, case, seed, repeat, sampled_per_frame, only=None):
     kind, source, keys, target, *size = case
     owners_count, count = size or (OWNERS, KEYS)
 
@@ -501,6 +520,9 @@ def bench_case(name, case, seed, repeat, sampled_per_frame):
     written, read = floors(make, target)
     bodies.update(written)
     timed_bodies = {**bodies, **plans(target), **read}
+    if only is not None:
+        bodies = {k: v for k, v in bodies.items() if k in only}
+        timed_bodies = {k: v for k, v in timed_bodies.items() if k in only}
     runs = {key: [] for key in timed_bodies}
     for _ in range(repeat):
         for key, body in timed_bodies.items():
@@ -511,8 +533,10 @@ def bench_case(name, case, seed, repeat, sampled_per_frame):
         rows[key]["seconds"] = statistics.median(runs[key])
         rows[key]["runs"] = runs[key]
     for key, row in rows.items():
-        row["x_builtin"] = row["seconds"] / rows["builtin"]["seconds"]
-        row["x_builtin_bake"] = row["seconds"] / rows["builtin_bake"]["seconds"]
+        peer = rows.get("builtin", rows["orientkit_default"])
+        peer_bake = rows.get("builtin_bake", rows["orientkit_default"])
+        row["x_builtin"] = row["seconds"] / peer["seconds"]
+        row["x_builtin_bake"] = row["seconds"] / peer_bake["seconds"]
         measured = (
             f"keys {row['keys']:5d}  frames {row['frames_deg']:9.5f}°  "
             f"between {row['between_deg']:9.5f}°"
@@ -628,12 +652,13 @@ def profile_case(name, case, seed, repeat):
 def main(argv):
     args = parse_args(suite_run.script_args(argv))
     suite_run.check_isolated()
-    if "convert_rotation_mode" not in bpy.types.Object.bl_rna.functions:
+    if "convert_rotation_mode" not in bpy.types.Object.bl_rna.functions and not args.floors_only:
         raise SystemExit(
             f"convert_bench.py: Blender {bpy.app.version_string} has no "
-            "Object.convert_rotation_mode (Blender 5.3+)"
+            "Object.convert_rotation_mode (Blender 5.3+); --floors-only runs without it"
         )
-    zip_path = suite_run.zip_names(args.dist)[0]
+    extension_zip, legacy_zip = suite_run.zip_names(args.dist)
+    zip_path = extension_zip if suite_run.has_extensions() else legacy_zip
     orientkit_suite.INSTALLED = suite_run.install(zip_path, args.dist)
     # orientkit's fit checks the curves at SUBFRAMES times per frame; the measuring times avoid
     # them (and with them the frames, where Blender's bake keys).
@@ -653,9 +678,11 @@ def main(argv):
     cases = dict(list(CASES.items())[:1]) if args.quick else CASES
     repeat = 1 if args.quick else args.repeat
     results, targets = {}, {}
-    for out, chosen in ((results, {} if args.targets_only else cases), (targets, TARGET_CASES)):
+    only = FLOORS_ONLY if args.floors_only else None
+    skip = args.targets_only or args.floors_only
+    for out, chosen in ((results, {} if skip else cases), (targets, TARGET_CASES)):
         for name, case in chosen.items():
-            out[name] = bench_case(name, case, SEEDS[case[2]], repeat, sampled_per_frame)
+            out[name] = bench_case(name, case, SEEDS[case[2]], repeat, sampled_per_frame, only)
     out = {
         "blender": bpy.app.version_string,
         "python": sys.version.split()[0],
@@ -678,8 +705,11 @@ def main(argv):
         "sampled_per_frame": sampled_per_frame,
         "cases": results,
         "target_cases": targets,
+        "floors_only": args.floors_only,
         # One profiled round per target case: where orientkit_default's time goes, per owner.
-        "profile": {
+        "profile": {}
+        if args.floors_only
+        else {
             name: profile_case(name, case, SEEDS[case[2]], 1) for name, case in TARGET_CASES.items()
         },
     }
