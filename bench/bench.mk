@@ -19,7 +19,9 @@
 #   bench-convert  bench/blender/convert_bench.py: orientkit's convert_rotation_mode against
 #                  Blender 5.3's own conversion (Object/PoseBone.convert_rotation_mode and
 #                  anim.rotation_mode_convert, bake off and on), in the bpy 5.3 module (extension
-#                  zip), from an empty user directory -> convert.json
+#                  zip), from an empty user directory -> convert.json; then convert_bench.py
+#                  --floors-only in Debian's Blender 3.4 (legacy zip: orientkit at its defaults
+#                  against the floor of its keys on the target cases) -> convert-blender.json
 #   bench-live     bench/blender/live_bench.py: Live slerp keys on issue 21's shot (100 bones x 500
 #                  frames), the latency of each kind of edit and the refit of a file load, in
 #                  Debian's Blender 3.4 (legacy zip) and the bpy 5.3 module (extension zip), each
@@ -105,15 +107,21 @@ bench-blender-report: bench-blender venv
 	$(VPY) bench/report.py --dir $(BENCH_OUT) --results $(BENCH_OUT)/results.json \
 	  --markdown docs/performance.md --plot docs/performance.png --only blender
 
-bench-convert: package $(BPY_VENV_5.3)/.installed
+bench-convert: package blender-deps $(BPY_VENV_5.3)/.installed
 	mkdir -p $(BENCH_OUT)
 	rm -rf $(BLENDER_USER)/bench-convert
 	$(call blender_user_env,bench-convert) $(BPY_VENV_5.3)/bin/python \
 	  bench/blender/convert_bench.py --dist $(DIST) --out $(BENCH_OUT)/convert.json
+	rm -rf $(BLENDER_USER)/bench-convert-blender
+	$(call blender_user_env,bench-convert-blender) $(BLENDER) -b --factory-startup \
+	  --python-exit-code 1 --python bench/blender/convert_bench.py -- --dist $(DIST) \
+	  --out $(BENCH_OUT)/convert-blender.json --floors-only
 
 bench-convert-report: bench-convert venv
 	$(VPY) bench/report.py --dir $(BENCH_OUT) --results $(BENCH_OUT)/results.json \
 	  --markdown docs/performance.md --only convert
+	$(VPY) bench/report.py --dir $(BENCH_OUT) --results $(BENCH_OUT)/results.json \
+	  --markdown docs/performance.md --only convert-blender
 
 bench-live: package blender-deps $(BPY_VENV_5.3)/.installed
 	mkdir -p $(BENCH_OUT)

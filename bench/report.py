@@ -9,7 +9,9 @@ docs/performance.md (the targets, measured, and every row) and docs/performance.
 
 Inputs in --dir: cpp.json (Google Benchmark), python.json (bench/python/bench_native.py),
 fit.json (bench/python/bench_fit.py), blender.json and bpy.json (bench/blender/bake_bench.py),
-convert.json (bench/blender/convert_bench.py, its target cases included), live-blender.json and
+convert.json (bench/blender/convert_bench.py, its target cases included), convert-blender.json
+(convert_bench.py --floors-only in Debian's Blender 3.4, `--only convert-blender`),
+live-blender.json and
 live-bpy.json (bench/blender/live_bench.py, `--only live`); a missing one is
 reported as missing. With `--only NAME` only NAME's inputs are read (convert: convert.json;
 blender: blender.json and bpy.json, and --plot redraws the frame-count plot): its sections of
@@ -798,6 +800,7 @@ def markdown(results):
     lines += ["", *blender_section(results["blender"])]
     lines += ["", *sweep_section(results["blender"])]
     lines += ["", *convert_section(results.get("convert"))]
+    lines += ["", *convert_floors_section(results.get("convert-blender"))]
     lines += ["", *live_section(results.get("live"))]
     return "\n".join(lines).rstrip("\n") + "\n"
 
@@ -1379,6 +1382,7 @@ def _adaptive_section(blender):
 # --- Blender 5.3's own rotation-mode conversion ------------------------------------------------
 
 CONVERT_HEADING = "## Blender 5.3: rotation-mode conversion against Blender's own"
+CONVERT_FLOORS_HEADING = "## Blender 3.4: the conversion against its floor"
 
 CONVERT_ROWS = {
     "builtin": "Blender `convert_rotation_mode(bake=False)` (Object / PoseBone)",
@@ -1480,6 +1484,41 @@ def convert_section(convert):
     if convert["cases"]:
         lines += ["### Where orientkit loses, and why", ""]
         lines += [f"- {text}" for text in convert_losses(convert, tol)]
+    return [*lines, ""]
+
+
+def convert_floors_section(convert):
+    """convert_bench.py --floors-only in Debian's Blender (convert-blender.json): on the target
+    cases, orientkit_default against the floor of the same keys, where Blender has no
+    conversion of its own to compare with."""
+    lines = [CONVERT_FLOORS_HEADING, ""]
+    if convert is None:
+        return [*lines, "not measured (build/bench/convert-blender.json is missing)", ""]
+    lines += [
+        f"bench/blender/convert_bench.py --floors-only in Blender {convert['blender']} (Python "
+        f"{convert['python']}; it has no rotation-mode conversion of its own), the add-on "
+        "installed from its zip, the target cases of the section above: orientkit's "
+        "`convert_rotation_mode()` at its defaults, its planning alone, and the floor: the "
+        "keys it writes (read from a scene it converted) written by Blender's API alone in "
+        "one call of a REGISTER|UNDO operator, and the source keys read by foreach_get alone. "
+        f"Median of {convert['repeat']} interleaved rounds, each on a freshly built scene; "
+        f"load average {convert['load_average'][0]:.2f} at the start.",
+        "",
+        "| case | orientkit ms | its planning ms | floor: write ms | floor: read ms | "
+        "× the floor | µs per owner above the floor |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, case in (convert.get("target_cases") or {}).items():
+        rows = case["rows"]
+        mine = rows["orientkit_default"]["seconds"]
+        floor = rows["floor_write"]["seconds"] + rows["floor_read"]["seconds"]
+        lines.append(
+            f"| {name} ({rows['orientkit_default']['keys']} keys) | {mine * 1e3:.2f} | "
+            f"{rows['orientkit_default_plan']['seconds'] * 1e3:.2f} | "
+            f"{rows['floor_write']['seconds'] * 1e3:.2f} | "
+            f"{rows['floor_read']['seconds'] * 1e3:.2f} | {mine / floor:.2f} | "
+            f"{(mine - floor) / case['owners'] * 1e6:.0f} |"
+        )
     return [*lines, ""]
 
 
@@ -1719,6 +1758,7 @@ def plot(results, path):
 ONLY = {
     "blender": ((BLENDER_HEADING, blender_section), (SWEEP_HEADING, sweep_section)),
     "convert": ((CONVERT_HEADING, convert_section),),
+    "convert-blender": ((CONVERT_FLOORS_HEADING, convert_floors_section),),
     "fit": ((FIT_HEADING, fit_section),),
     "live": ((LIVE_HEADING, live_section),),
 }
@@ -1774,6 +1814,7 @@ def main():
         "python": py,
         "blender": blender,
         "convert": load(args.dir / "convert.json"),
+        "convert-blender": load(args.dir / "convert-blender.json"),
         "fit": load(args.dir / "fit.json"),
         "live": load_live(args.dir),
     }
