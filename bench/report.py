@@ -1399,6 +1399,7 @@ CONVERT_ROWS = {
     "orientkit_0.01_plan": "orientkit tolerance=0.01, its planning only",
     "floor_write": "floor: orientkit_default's keys written by Blender's API alone (its F-curves "
     "removed and made, keys, handles, rotation mode) in one REGISTER|UNDO operator call",
+    "floor_write_bare": "floor: the same writes without the operator call",
     "floor_read": "floor: the source keys read, the foreach_get calls alone (co, handles, "
     "interpolation)",
 }

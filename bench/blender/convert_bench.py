@@ -38,8 +38,9 @@ Contestants, each on a freshly built scene:
 Every contestant ends with the depsgraph update an operator call does, so that each leaves the
 scene evaluated. floor_read, timing only: the bare foreach_get calls that read the source keys
 (co, both handles, interpolation of every source F-curve, as the add-on reads them), the
-F-curves found and the buffers made beforehand. Three more rows are only timed: orientkit_plan,
-orientkit_default_plan and orientkit_0.01_plan, the add-on's planning alone
+F-curves found and the buffers made beforehand; floor_write_bare, timing only: floor_write's
+writes and depsgraph update without the operator call. Three more rows are only timed:
+orientkit_plan, orientkit_default_plan and orientkit_0.01_plan, the add-on's planning alone
 (convert.plan_convert_rotation_mode: reading the keys, sampling, converting, fitting), to show
 where its time goes; the rest of its operator's time is writing the keys, the snapshot it
 takes to put everything back if writing fails, and the operator call. --floors-only runs only
@@ -449,7 +450,8 @@ def write_converted(owners, planned):
 def floors(make, target):
     """The floor contestants of a case: floor_write writes converted_keys' keys in one call of
     a registered REGISTER|UNDO operator (api_floors.operator_call) and ends with the depsgraph
-    update, like the operator contestants; floor_read (timing only) returns the seconds of the
+    update, like the operator contestants; floor_write_bare (timing only) the same writes and
+    depsgraph update without the operator call; floor_read (timing only) returns the seconds of the
     bare foreach_get calls of READ_ATTRIBUTES on every source F-curve (found beforehand)."""
     planned = converted_keys(make, target)
 
@@ -457,11 +459,15 @@ def floors(make, target):
         api_floors.operator_call(lambda: write_converted(owners, planned))
         _evaluate()
 
+    def bare(owners):
+        write_converted(owners, planned)
+        _evaluate()
+
     def read(owners):
         curves = [f for owner in owners for f in rotation_fcurves(owner).values()]
         return api_floors.foreach_gets(curves, READ_ATTRIBUTES)
 
-    return {"floor_write": write}, {"floor_read": read}
+    return {"floor_write": write}, {"floor_write_bare": bare, "floor_read": read}
 
 
 # --- measuring --------------------------------------------------------------------------------
@@ -505,7 +511,13 @@ def timed(make, body):
 
 
 # --floors-only: orientkit at its defaults and the floors, in any Blender the add-on supports.
-FLOORS_ONLY = ("orientkit_default", "floor_write", "orientkit_default_plan", "floor_read")
+FLOORS_ONLY = (
+    "orientkit_default",
+    "floor_write",
+    "orientkit_default_plan",
+    "floor_write_bare",
+    "floor_read",
+)
 
 
 def bench_case(name, case, seed, repeat, sampled_per_frame, only=None):
