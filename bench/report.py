@@ -531,6 +531,15 @@ def _one_thread(rows, convert):
     )
 
 
+def _call_part(rows):
+    """ " (the operator call X ms of it)" from floor_write and floor_write_bare, if measured."""
+    bare = rows.get("floor_write_bare")
+    if bare is None:
+        return ""
+    call = rows["floor_write"]["seconds"] - bare["seconds"]
+    return f" (the operator call {call * 1e3:.2f} ms of it)"
+
+
 def _convert_floor_why(rows, bound, owners):
     """The conversion's floor against Blender's operator (convert_bench.py's floor_write and
     floor_read rows), if measured: how far below `bound` × Blender's time any conversion
@@ -546,7 +555,8 @@ def _convert_floor_why(rows, bound, owners):
     plan = rows.get("orientkit_default_plan", {}).get("seconds")
     text = (
         f"; the floor (these {write['keys']} keys written by Blender's API alone in one "
-        f"REGISTER|UNDO operator call, {write['seconds'] * 1e3:.2f} ms, and the source keys "
+        f"REGISTER|UNDO operator call, {write['seconds'] * 1e3:.2f} ms{_call_part(rows)}, and "
+        "the source keys "
         f"read by foreach_get alone, {read['seconds'] * 1e3:.2f} ms) is {floor * 1e3:.2f} ms, "
         f"{x:.2f}× Blender's"
     )
@@ -1505,9 +1515,9 @@ def convert_floors_section(convert):
         f"Median of {convert['repeat']} interleaved rounds, each on a freshly built scene; "
         f"load average {convert['load_average'][0]:.2f} at the start.",
         "",
-        "| case | orientkit ms | its planning ms | floor: write ms | floor: read ms | "
-        "× the floor | µs per owner above the floor |",
-        "|---|---|---|---|---|---|---|",
+        "| case | orientkit ms | its planning ms | floor: write ms | of it the operator call "
+        "ms | floor: read ms | × the floor | µs per owner above the floor |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for name, case in (convert.get("target_cases") or {}).items():
         rows = case["rows"]
@@ -1517,6 +1527,7 @@ def convert_floors_section(convert):
             f"| {name} ({rows['orientkit_default']['keys']} keys) | {mine * 1e3:.2f} | "
             f"{rows['orientkit_default_plan']['seconds'] * 1e3:.2f} | "
             f"{rows['floor_write']['seconds'] * 1e3:.2f} | "
+            f"{(rows['floor_write']['seconds'] - rows['floor_write_bare']['seconds']) * 1e3:.2f} | "
             f"{rows['floor_read']['seconds'] * 1e3:.2f} | {mine / floor:.2f} | "
             f"{(mine - floor) / case['owners'] * 1e6:.0f} |"
         )
