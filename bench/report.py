@@ -321,8 +321,9 @@ SPAN_MINIMUM = {
     "action copy (keep original)": API_COPY,
     "write: F-curve lookups": API_LOOKUPS,
     "write: foreach_set writes (clear, add, set, update)": "floor: foreach_set writes",
-    "operator call (undo push, redo, depsgraph)": API_FLOOR_OP_CALL,
+    "operator call (undo push, redo, depsgraph)": API_EMPTY,
 }
+OPERATOR_CALL = "operator call (undo push, redo, depsgraph)"
 OWN_SPANS = (
     "native calls (with their argument arrays)",
     "undo state (Transaction)",
@@ -340,6 +341,9 @@ def _span_minimum(p, span):
         parts = [_span_minimum(p, k) for k in p if k in SPAN_MINIMUM or k in OWN_SPANS]
         return None if None in parts else sum(parts)
     key = SPAN_MINIMUM.get(span)
+    if span == OPERATOR_CALL and key in p:
+        # The empty operator's call, then the depsgraph update of the new keys (the floor's).
+        return p[key] + p["floor: depsgraph update"]
     return p.get(key) if key else None
 
 
@@ -380,7 +384,7 @@ def _profile_why(scene, limit=None):
         )
     above, api, own = split
     lookups, gets, copy = p[API_LOOKUPS], p[API_FOREACH_GET], p[API_COPY]
-    call = p[API_FLOOR_OP_CALL] - p["floor: depsgraph update"]
+    call = p[API_EMPTY]
     spans_above = sum(
         p[k] - _span_minimum(p, k)
         for k in SPAN_MINIMUM
@@ -392,16 +396,16 @@ def _profile_why(scene, limit=None):
         f" (breakdown per owner, its own runs: the bake {above:.0f} µs above the floor's "
         f"{p['floor (total)']:.0f} µs; of that {api:.0f} µs is the least Blender's API costs "
         f"for what the bake does beyond the floor's writes (F-curve lookups to read and to "
-        f"write 2 × {lookups:.0f}, foreach_get {gets:.0f}, action.copy() {copy:.0f}, the undo "
-        f"push and redo of one operator call {call:+.0f} µs) and {own:.0f} µs the add-on's own "
+        f"write 2 × {lookups:.0f}, foreach_get {gets:.0f}, action.copy() {copy:.0f}, an empty "
+        f"REGISTER|UNDO operator's call {call:.0f} µs) and {own:.0f} µs the add-on's own "
         f"(planning {p['planning (Python, the rest of plan_bake)']:.0f}, native calls "
         f"{p['native calls (with their argument arrays)']:.0f}, the rest of execute "
         f"{p['the rest of execute (reports, summary)']:.0f}, undo state "
         f"{p['undo state (Transaction)']:.0f}, its reads, lookups and copy {spans_above:+.0f} "
         f"above the API's least, its writes {writes - p['floor: foreach_set writes']:+.0f} "
         "against the floor's, its operator call "
-        f"{p['operator call (undo push, redo, depsgraph)'] - p[API_FLOOR_OP_CALL]:+.0f} against "
-        "the floor's in one operator call"
+        f"{p[OPERATOR_CALL] - _span_minimum(p, OPERATOR_CALL):+.0f} against the empty "
+        "operator's and the floor's depsgraph update"
     )
     if limit is not None:
         least = (p["floor (total)"] + api) / p["floor (total)"]
@@ -900,12 +904,12 @@ def _bake_profile(run):
             "the lookups FCurves.find of every rotation channel, the bare foreach_get of "
             '"co" and "interpolation" of every F-curve, action.copy() of each ID\'s action '
             "(one per object, one for the armature's bones), the floor's writes, and against "
-            "the operator call what one bpy.ops call of a registered REGISTER|UNDO operator "
-            "adds around the floor's writes in its execute (the undo push, the redo "
-            "registration and the depsgraph update of those keys). 0: Blender's API needs "
-            "nothing for the span, it is the add-on's own work. The rows below the table's "
-            "line of totals are the measured minimums themselves (the empty operator: the "
-            "same call with nothing in execute).",
+            "the operator call one bpy.ops call of a registered empty REGISTER|UNDO operator "
+            "(its undo push and redo registration) and the floor's depsgraph update of the "
+            "same keys. 0: Blender's API needs nothing for the span, it is the add-on's own "
+            "work. The API rows below the floor's are the measured minimums themselves; the "
+            "floor's writes inside one call of that operator (and the call around them, total "
+            "less the writes) show what the undo push adds once the keys are written.",
             "",
         ]
     head = " | ".join(
