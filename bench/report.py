@@ -397,7 +397,7 @@ def _profile_why(scene, limit=None):
         f"{p['floor (total)']:.0f} µs; of that {api:.0f} µs is the least Blender's API costs "
         f"for what the bake does beyond the floor's writes (F-curve lookups to read and to "
         f"write 2 × {lookups:.0f}, foreach_get {gets:.0f}, action.copy() {copy:.0f}, an empty "
-        f"REGISTER|UNDO operator's call {call:.0f} µs) and {own:.0f} µs the add-on's own "
+        f"REGISTER + UNDO operator's call {call:.0f} µs) and {own:.0f} µs the add-on's own "
         f"(planning {p['planning (Python, the rest of plan_bake)']:.0f}, native calls "
         f"{p['native calls (with their argument arrays)']:.0f}, the rest of execute "
         f"{p['the rest of execute (reports, summary)']:.0f}, undo state "
@@ -540,8 +540,7 @@ def _call_part(rows):
     bare = rows.get("floor_write_bare")
     if bare is None:
         return ""
-    call = rows["floor_write"]["seconds"] - bare["seconds"]
-    return f" (the operator call {call * 1e3:.2f} ms of it)"
+    return f" (the same writes without the operator call: {bare['seconds'] * 1e3:.2f} ms)"
 
 
 def _convert_floor_why(rows, bound, owners):
@@ -559,7 +558,7 @@ def _convert_floor_why(rows, bound, owners):
     plan = rows.get("orientkit_default_plan", {}).get("seconds")
     text = (
         f"; the floor (these {write['keys']} keys written by Blender's API alone in one "
-        f"REGISTER|UNDO operator call, {write['seconds'] * 1e3:.2f} ms{_call_part(rows)}, and "
+        f"REGISTER + UNDO operator call, {write['seconds'] * 1e3:.2f} ms{_call_part(rows)}, and "
         "the source keys "
         f"read by foreach_get alone, {read['seconds'] * 1e3:.2f} ms) is {floor * 1e3:.2f} ms, "
         f"{x:.2f}× Blender's"
@@ -904,7 +903,7 @@ def _bake_profile(run):
             "the lookups FCurves.find of every rotation channel, the bare foreach_get of "
             '"co" and "interpolation" of every F-curve, action.copy() of each ID\'s action '
             "(one per object, one for the armature's bones), the floor's writes, and against "
-            "the operator call one bpy.ops call of a registered empty REGISTER|UNDO operator "
+            "the operator call one bpy.ops call of a registered empty REGISTER + UNDO operator "
             "(its undo push and redo registration) and the floor's depsgraph update of the "
             "same keys. 0: Blender's API needs nothing for the span, it is the add-on's own "
             "work. The API rows below the floor's are the measured minimums themselves; the "
@@ -1412,7 +1411,7 @@ CONVERT_ROWS = {
     "orientkit_default_plan": "orientkit at its defaults, its planning only",
     "orientkit_0.01_plan": "orientkit tolerance=0.01, its planning only",
     "floor_write": "floor: orientkit_default's keys written by Blender's API alone (its F-curves "
-    "removed and made, keys, handles, rotation mode) in one REGISTER|UNDO operator call",
+    "removed and made, keys, handles, rotation mode) in one REGISTER + UNDO operator call",
     "floor_write_bare": "floor: the same writes without the operator call",
     "floor_read": "floor: the source keys read, the foreach_get calls alone (co, handles, "
     "interpolation)",
@@ -1515,12 +1514,12 @@ def convert_floors_section(convert):
         "installed from its zip, the target cases of the section above: orientkit's "
         "`convert_rotation_mode()` at its defaults, its planning alone, and the floor: the "
         "keys it writes (read from a scene it converted) written by Blender's API alone in "
-        "one call of a REGISTER|UNDO operator, and the source keys read by foreach_get alone. "
+        "one call of a REGISTER + UNDO operator, and the source keys read by foreach_get alone. "
         f"Median of {convert['repeat']} interleaved rounds, each on a freshly built scene; "
         f"load average {convert['load_average'][0]:.2f} at the start.",
         "",
-        "| case | orientkit ms | its planning ms | floor: write ms | of it the operator call "
-        "ms | floor: read ms | × the floor | µs per owner above the floor |",
+        "| case | orientkit ms | its planning ms | floor: write ms | the same without the "
+        "operator call ms | floor: read ms | × the floor | µs per owner above the floor |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for name, case in (convert.get("target_cases") or {}).items():
@@ -1531,7 +1530,7 @@ def convert_floors_section(convert):
             f"| {name} ({rows['orientkit_default']['keys']} keys) | {mine * 1e3:.2f} | "
             f"{rows['orientkit_default_plan']['seconds'] * 1e3:.2f} | "
             f"{rows['floor_write']['seconds'] * 1e3:.2f} | "
-            f"{(rows['floor_write']['seconds'] - rows['floor_write_bare']['seconds']) * 1e3:.2f} | "
+            f"{rows['floor_write_bare']['seconds'] * 1e3:.2f} | "
             f"{rows['floor_read']['seconds'] * 1e3:.2f} | {mine / floor:.2f} | "
             f"{(mine - floor) / case['owners'] * 1e6:.0f} |"
         )
