@@ -1476,7 +1476,15 @@ def convert_section(convert):
         f"{convert['repeat']} interleaved rounds, wall clock, each call ending with the "
         "depsgraph update; × = the ratio to Blender's function with bake off / on in the same "
         "run. The *planning only* rows time `convert.plan_convert_rotation_mode` alone "
-        "(reading the keys, sampling, converting, fitting; nothing written). Threads: "
+        "(reading the keys, sampling, converting, fitting; nothing written). The *floor* "
+        "rows are what Blender's API costs at least for what orientkit's default writes and "
+        "reads: its very keys (read back from a scene it converted, untimed) written with the "
+        "fewest bpy calls (per ID one F-curve container; per owner FCurves.find and remove of "
+        "each source F-curve, FCurves.new of each new one, keyframe_points.add, one foreach_set "
+        "each of co, interpolation, both handle types and both handles, update(), the rotation "
+        "mode) inside one bpy.ops call of a registered REGISTER + UNDO operator, as orientkit's "
+        "own operator is called (bench/blender/api_floors.py), the same writes without the "
+        "operator, and the bare foreach_get calls that read the source keys. Threads: "
         "Blender's conversion is single-threaded C; orientkit's native calls (the refinement, "
         "the conversion and the fit) run their owners on the machine's hardware threads "
         f"({convert.get('hardware_threads', '?')} here, at most one per 2048 samples; "
@@ -1494,7 +1502,7 @@ def convert_section(convert):
         frames = ", ".join(f"{f:g}" for f in case["key_frames"])
         lines += _convert_table(f"Target case, {name}", case, f" at frames {frames}")
     if convert.get("profile"):
-        lines += _convert_profile(convert["profile"])
+        lines += _convert_profile(convert["profile"], convert.get("target_cases") or {})
     if convert["cases"]:
         lines += ["### Where orientkit loses, and why", ""]
         lines += [f"- {text}" for text in convert_losses(convert, tol)]
@@ -1537,10 +1545,22 @@ def convert_floors_section(convert):
     return [*lines, ""]
 
 
-def _convert_profile(profile):
+# The floor rows beside the conversion's breakdown: (label, row of the target case).
+CONVERT_PROFILE_FLOORS = (
+    ("API minimum of the keys read: foreach_get alone (floor_read)", "floor_read"),
+    (
+        "API minimum of the writes and the depsgraph update: floor_write_bare (no operator call)",
+        "floor_write_bare",
+    ),
+    ("API minimum of the writes in one operator call: floor_write", "floor_write"),
+)
+
+
+def _convert_profile(profile, cases=None):
     """The per-owner breakdown of orientkit_default on the target cases (convert_bench.py's
-    profile_case: cProfile's cumulative time of each span, one profiled round)."""
-    names = list(profile)
+    profile_case: cProfile's cumulative time of each span, one profiled round), then the
+    floors of those cases per owner (their rows of `cases`, the timed rounds), if measured."""
+    names = [n for n in profile if n != "load_average"]
     spans = list(profile[names[0]])
     lines = [
         "### Where orientkit_default's time goes, per owner (target cases)",
@@ -1555,6 +1575,14 @@ def _convert_profile(profile):
     for span in spans:
         cells = " | ".join(f"{profile[n][span] * 1e6:.0f}" for n in names)
         lines.append(f"| {span} | {cells} |")
+    for label, key in CONVERT_PROFILE_FLOORS:
+        rows = [(cases or {}).get(n, {}).get("rows", {}).get(key) for n in names]
+        if all(rows):
+            cells = " | ".join(
+                f"{r['seconds'] / cases[n]['owners'] * 1e6:.0f}"
+                for n, r in zip(names, rows, strict=True)
+            )
+            lines.append(f"| {label} | {cells} |")
     return [*lines, ""]
 
 
