@@ -384,7 +384,8 @@ def profile_bake(make_scene, repeat, buffers):
     rest of plan_bake, "operator call" what bpy.ops adds to execute: the undo push, the redo
     registration, the depsgraph update), the median of `repeat` runs on fresh scenes, beside the
     floor's (its foreach_set `buffers` written, then its depsgraph update) per owner and per
-    F-curve, in runs of their own alternating with the bake's."""
+    F-curve, in runs of their own alternating with the bake's, and the least Blender's API costs
+    for the spans (api_minimums, in the same runs)."""
     runs = []
     for _ in range(repeat):
         scene = make_scene()
