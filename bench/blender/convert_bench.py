@@ -29,12 +29,22 @@ Contestants, each on a freshly built scene:
                      (its default tolerance: the fewest BEZIER keys within it)
   orientkit_0.01     the same with tolerance=0.01 (degrees): the BEZIER keys (FREE handles) the
                      add-on fits, the key frames among them
+  floor_write        the floor: exactly the keys orientkit_default writes (read from a scene it
+                     converted, untimed: times, values, handles, interpolation, handle types,
+                     the F-curves it removes and makes, the rotation mode) written with the
+                     fewest bpy calls (write_converted) inside one bpy.ops call of a registered
+                     REGISTER|UNDO operator (bench/blender/api_floors.py), so that its undo push
+                     and redo registration count as they do for orientkit's operator
 Every contestant ends with the depsgraph update an operator call does, so that each leaves the
-scene evaluated. Three more rows are only timed: orientkit_plan, orientkit_default_plan and
-orientkit_0.01_plan, the add-on's planning alone (convert.plan_convert_rotation_mode: reading the
-keys, sampling, converting, fitting), to show where its time goes; the rest of its operator's
-time is writing the keys, the snapshot it takes to put everything back if writing fails, and
-the operator call.
+scene evaluated. floor_read, timing only: the bare foreach_get calls that read the source keys
+(co, both handles, interpolation of every source F-curve, as the add-on reads them), the
+F-curves found and the buffers made beforehand; floor_write_bare, timing only: floor_write's
+writes and depsgraph update without the operator call. Three more rows are only timed:
+orientkit_plan, orientkit_default_plan and orientkit_0.01_plan, the add-on's planning alone
+(convert.plan_convert_rotation_mode: reading the keys, sampling, converting, fitting), to show
+where its time goes; the rest of its operator's time is writing the keys, the snapshot it
+takes to put everything back if writing fails, and the operator call. --floors-only runs only
+FLOORS_ONLY on TARGET_CASES, in any Blender the add-on supports (Debian's 3.4 too).
 
 Measured here, independently of the add-on's own numbers. Before a conversion, the original
 motion: the source F-curves as Blender evaluates them (FCurve.evaluate), turned into unit
@@ -67,7 +77,9 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 sys.path.insert(0, str(ROOT / "tests" / "blender"))
+sys.path.insert(0, str(HERE))
 
+import api_floors  # noqa: E402  (Blender's API alone: the floors)
 import blender_helpers as oracle  # noqa: E402  (numpy rotation maths and keying, no add-on code)
 import bpy  # noqa: E402
 import mathutils  # noqa: E402
@@ -123,6 +135,12 @@ def parse_args(argv):
     parser.add_argument("--repeat", type=int, default=7)
     parser.add_argument("--quick", action="store_true", help="one case, one round (a smoke test)")
     parser.add_argument("--targets-only", action="store_true", help="only TARGET_CASES")
+    parser.add_argument(
+        "--floors-only",
+        action="store_true",
+        help="only TARGET_CASES, only orientkit_default, its planning and the floors (FLOORS_ONLY;"
+        " any Blender the add-on supports, Blender's own conversion not needed)",
+    )
     parser.add_argument(
         "--profile",
         action="store_true",
@@ -348,6 +366,110 @@ def plans(target):
     }
 
 
+# --- the floors: Blender's API alone, for the keys orientkit_default writes --------------------
+
+# What read_curve reads of every source F-curve: (attribute, values per key, dtype).
+READ_ATTRIBUTES = (
+    ("co", 2, np.float32),
+    ("handle_left", 2, np.float32),
+    ("handle_right", 2, np.float32),
+    ("interpolation", 1, np.int32),
+)
+# What the floor writes of every new F-curve, in the add-on's order (keys._write_buffers).
+KEY_ATTRIBUTES = (
+    ("co", 2, np.float32),
+    ("interpolation", 1, np.int32),
+    ("handle_left_type", 1, np.int32),
+    ("handle_right_type", 1, np.int32),
+    ("handle_left", 2, np.float32),
+    ("handle_right", 2, np.float32),
+)
+
+
+def _key_buffers(fcurve):
+    points = fcurve.keyframe_points
+    out = {}
+    for name, width, dtype in KEY_ATTRIBUTES:
+        out[name] = np.empty(len(points) * width, dtype=dtype)
+        points.foreach_get(name, out[name])
+    return out
+
+
+def converted_keys(make, target):
+    """Per owner of a fresh scene of `make`, what orientkit_default's operator changes: the
+    (data_path, index) of the source F-curves it removes, per new F-curve (data_path, index,
+    group name, KEY_ATTRIBUTES buffers) and the rotation mode it sets; read from the scene
+    after one untimed call (Blender's API only)."""
+    owners = make()
+    removed = [[(f.data_path, f.array_index) for f in rotation_fcurves(o).values()] for o in owners]
+    contestants(target)["orientkit_default"](owners)
+    out = []
+    for owner, gone in zip(owners, removed, strict=True):
+        curves = [
+            (f.data_path, f.array_index, f.group.name if f.group else "", _key_buffers(f))
+            for f in rotation_fcurves(owner).values()
+        ]
+        out.append({"removed": gone, "curves": curves, "mode": owner.rotation_mode})
+    return out
+
+
+def write_converted(owners, planned):
+    """The keys of `planned` (converted_keys) written with the fewest bpy calls: per ID one
+    F-curve container; per owner FCurves.find and remove of each source F-curve, FCurves.new of
+    each new one, keyframe_points.add, one foreach_set per KEY_ATTRIBUTES (handle types key by
+    key where Blender ignores their foreach_set, as 3.4 does), update(), then the rotation mode."""
+    containers = {}
+    free = None
+    for owner, plan in zip(owners, planned, strict=True):
+        id_ = owner.id_data
+        container = containers.get(id_.name_full)
+        if container is None:
+            container = containers[id_.name_full] = api_floors.fcurve_container(id_)
+            keyword = api_floors.new_fcurve_keyword(container)
+        collection = container.fcurves
+        for path, index in plan["removed"]:
+            collection.remove(collection.find(path, index=index))
+        for path, index, group, buffers in plan["curves"]:
+            fcurve = collection.new(path, index=index, **({keyword: group} if keyword else {}))
+            points = fcurve.keyframe_points
+            points.add(len(buffers["interpolation"]))
+            for name, _, _ in KEY_ATTRIBUTES:
+                points.foreach_set(name, buffers[name])
+            if free is None:
+                free = len(points) == 0 or points[0].handle_left_type == "FREE"
+            if not free:
+                for point in points:
+                    point.handle_left_type = "FREE"
+                    point.handle_right_type = "FREE"
+                points.foreach_set("handle_left", buffers["handle_left"])
+                points.foreach_set("handle_right", buffers["handle_right"])
+            fcurve.update()
+        owner.rotation_mode = plan["mode"]
+
+
+def floors(make, target):
+    """The floor contestants of a case: floor_write writes converted_keys' keys in one call of
+    a registered REGISTER|UNDO operator (api_floors.operator_call) and ends with the depsgraph
+    update, like the operator contestants; floor_write_bare (timing only) the same writes and
+    depsgraph update without the operator call; floor_read (timing only) returns the seconds of the
+    bare foreach_get calls of READ_ATTRIBUTES on every source F-curve (found beforehand)."""
+    planned = converted_keys(make, target)
+
+    def write(owners):
+        api_floors.operator_call(lambda: write_converted(owners, planned))
+        _evaluate()
+
+    def bare(owners):
+        write_converted(owners, planned)
+        _evaluate()
+
+    def read(owners):
+        curves = [f for owner in owners for f in rotation_fcurves(owner).values()]
+        return api_floors.foreach_gets(curves, READ_ATTRIBUTES)
+
+    return {"floor_write": write}, {"floor_write_bare": bare, "floor_read": read}
+
+
 # --- measuring --------------------------------------------------------------------------------
 
 
@@ -379,14 +501,26 @@ def accuracy(make, body, target, times):
 
 
 def timed(make, body):
+    """Seconds of body(owners) on a fresh scene, or what it returns if it times itself."""
     owners = make()
     gc.collect()
     start = time.perf_counter()
-    body(owners)
-    return time.perf_counter() - start
+    seconds = body(owners)
+    elapsed = time.perf_counter() - start
+    return seconds if isinstance(seconds, float) else elapsed
 
 
-def bench_case(name, case, seed, repeat, sampled_per_frame):
+# --floors-only: orientkit at its defaults and the floors, in any Blender the add-on supports.
+FLOORS_ONLY = (
+    "orientkit_default",
+    "floor_write",
+    "orientkit_default_plan",
+    "floor_write_bare",
+    "floor_read",
+)
+
+
+def bench_case(name, case, seed, repeat, sampled_per_frame, only=None):
     kind, source, keys, target, *size = case
     owners_count, count = size or (OWNERS, KEYS)
 
@@ -395,7 +529,12 @@ def bench_case(name, case, seed, repeat, sampled_per_frame):
 
     times = measuring_times(np.random.default_rng(seed + 1000), sampled_per_frame, count)
     bodies = contestants(target)
-    timed_bodies = {**bodies, **plans(target)}
+    written, read = floors(make, target)
+    bodies.update(written)
+    timed_bodies = {**bodies, **plans(target), **read}
+    if only is not None:
+        bodies = {k: v for k, v in bodies.items() if k in only}
+        timed_bodies = {k: v for k, v in timed_bodies.items() if k in only}
     runs = {key: [] for key in timed_bodies}
     for _ in range(repeat):
         for key, body in timed_bodies.items():
@@ -406,8 +545,10 @@ def bench_case(name, case, seed, repeat, sampled_per_frame):
         rows[key]["seconds"] = statistics.median(runs[key])
         rows[key]["runs"] = runs[key]
     for key, row in rows.items():
-        row["x_builtin"] = row["seconds"] / rows["builtin"]["seconds"]
-        row["x_builtin_bake"] = row["seconds"] / rows["builtin_bake"]["seconds"]
+        peer = rows.get("builtin", rows["orientkit_default"])
+        peer_bake = rows.get("builtin_bake", rows["orientkit_default"])
+        row["x_builtin"] = row["seconds"] / peer["seconds"]
+        row["x_builtin_bake"] = row["seconds"] / peer_bake["seconds"]
         measured = (
             f"keys {row['keys']:5d}  frames {row['frames_deg']:9.5f}°  "
             f"between {row['between_deg']:9.5f}°"
@@ -523,12 +664,13 @@ def profile_case(name, case, seed, repeat):
 def main(argv):
     args = parse_args(suite_run.script_args(argv))
     suite_run.check_isolated()
-    if "convert_rotation_mode" not in bpy.types.Object.bl_rna.functions:
+    if "convert_rotation_mode" not in bpy.types.Object.bl_rna.functions and not args.floors_only:
         raise SystemExit(
             f"convert_bench.py: Blender {bpy.app.version_string} has no "
-            "Object.convert_rotation_mode (Blender 5.3+)"
+            "Object.convert_rotation_mode (Blender 5.3+); --floors-only runs without it"
         )
-    zip_path = suite_run.zip_names(args.dist)[0]
+    extension_zip, legacy_zip = suite_run.zip_names(args.dist)
+    zip_path = extension_zip if suite_run.has_extensions() else legacy_zip
     orientkit_suite.INSTALLED = suite_run.install(zip_path, args.dist)
     # orientkit's fit checks the curves at SUBFRAMES times per frame; the measuring times avoid
     # them (and with them the frames, where Blender's bake keys).
@@ -548,9 +690,11 @@ def main(argv):
     cases = dict(list(CASES.items())[:1]) if args.quick else CASES
     repeat = 1 if args.quick else args.repeat
     results, targets = {}, {}
-    for out, chosen in ((results, {} if args.targets_only else cases), (targets, TARGET_CASES)):
+    only = FLOORS_ONLY if args.floors_only else None
+    skip = args.targets_only or args.floors_only
+    for out, chosen in ((results, {} if skip else cases), (targets, TARGET_CASES)):
         for name, case in chosen.items():
-            out[name] = bench_case(name, case, SEEDS[case[2]], repeat, sampled_per_frame)
+            out[name] = bench_case(name, case, SEEDS[case[2]], repeat, sampled_per_frame, only)
     out = {
         "blender": bpy.app.version_string,
         "python": sys.version.split()[0],
@@ -573,8 +717,11 @@ def main(argv):
         "sampled_per_frame": sampled_per_frame,
         "cases": results,
         "target_cases": targets,
+        "floors_only": args.floors_only,
         # One profiled round per target case: where orientkit_default's time goes, per owner.
-        "profile": {
+        "profile": {}
+        if args.floors_only
+        else {
             name: profile_case(name, case, SEEDS[case[2]], 1) for name, case in TARGET_CASES.items()
         },
     }
