@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 
@@ -69,10 +70,15 @@ struct Samples {
   std::vector<double> omega;  // angular speed of the reference on each interval (rad per time)
   std::size_t size() const { return t.size(); }
 
-  void orient(Representation rep, AxisOrder order) {
+  /// q and omega of the rows. `known`: rows whose quaternion is already in q (quat_of_values of
+  /// the row as it is now, so the same bits), or null for none.
+  void orient(Representation rep, AxisOrder order, const std::vector<uint8_t>* known = nullptr) {
     const std::size_t m = size();
     q.resize(m);
-    for (std::size_t i = 0; i < m; ++i) q[i] = quat_of_values(v.data(), rep, order, "values", i);
+    for (std::size_t i = 0; i < m; ++i) {
+      if (known == nullptr || !(*known)[i])
+        q[i] = quat_of_values(v.data(), rep, order, "values", i);
+    }
     omega.assign(m > 0 ? m - 1 : 0, 0.0);
     for (std::size_t k = 0; k + 1 < m; ++k) {
       const Q& a = q[k];
@@ -176,6 +182,16 @@ struct Fitter {
   /// segment_bound's points at the samples inside the segment, from its check pass, reused by
   /// its bound (the same values: computed once).
   mutable std::vector<Point> inside{};
+  /// The points of the last segment that passed try_at_samples (moved into `inside`), with what
+  /// they are the points of: segment_bound of that same segment (ends, slopes, limit, the
+  /// bits of each) takes them instead of computing them again.
+  mutable std::vector<Point> tried{};
+  mutable struct {
+    bool valid = false;
+    std::size_t a = 0, b = 0;
+    double sa[4] = {0, 0, 0, 0}, sb[4] = {0, 0, 0, 0};
+    double limit = 0.0;
+  } passed{};
 
   const double* row(std::size_t i) const { return s.v.data() + width * i; }
 
@@ -436,31 +452,21 @@ struct Fitter {
   /// Whether the stored Hermite segment a -> b (end slopes sa, sb; its curve into `cv`) is
   /// within `limit` of the samples' orientations at every sample strictly inside it (the angle
   /// at the check times only, not between them); false where a stored value is not finite.
-  /// With `Keep`, its points at those samples are left in `inside` (all of them where it returns
-  /// true); without, the same test, the points not stored.
-  template <bool Keep>
+  /// Its points at those samples are left in `points` (all of them where it returns true).
   bool within_at_samples(std::size_t a, std::size_t b, const double* sa, const double* sb,
-                         double limit, Curve& cv) const {
+                         double limit, Curve& cv, std::vector<Point>& points) const {
     if (!make_curve(a, b, sa, sb, cv)) return false;
     const double ta = s.t[a];
     // Compares sin²(θ/2) = |m ∧ q|² / |m|²: no derivative terms, no arcsine.
     const double s_limit = limit >= kPi<double> ? kInf : std::pow(std::sin(limit / 2.0), 2);
     const std::size_t n = b - a - 1;
-    if (Keep) inside.resize(n);
-    // inside[k - a - 1]: the point at sample k (a < k < b).
+    points.resize(n);
+    // points[k - a - 1]: the point at sample k (a < k < b).
     auto above = [&](std::size_t j) {
       const std::size_t k = a + 1 + j;
-      const double u = (s.t[k] - ta) / cv.len;
-      if constexpr (Keep) {
-        Point& p = inside[j];
-        p = point(cv, u, s.q[k]);
-        return p.w2 > s_limit * p.n2;
-      } else {  // point()'s arithmetic
-        double y[4];
-        for (std::size_t c = 0; c < width; ++c) y[c] = cv.y(c, u);
-        const Q m = model_quat(y);
-        return wedge2(m, s.q[k]) > s_limit * m.squaredNorm();
-      }
+      Point& p = points[j];
+      p = point(cv, (s.t[k] - ta) / cv.len, s.q[k]);
+      return p.w2 > s_limit * p.n2;
     };
     // Whether any check time is above does not depend on the order they are tried in: every
     // kCheckStride-th first (a segment that does not fit is mostly above over a stretch of
@@ -474,12 +480,29 @@ struct Fitter {
     return true;
   }
 
-  /// The same test for the segment a -> b with end slopes sa, sb, its curve and points not
-  /// kept.
-  bool within_at_samples(std::size_t a, std::size_t b, const double* sa, const double* sb,
-                         double limit) const {
+  /// within_at_samples, its points kept for segment_bound of the same segment where it passes.
+  bool try_at_samples(std::size_t a, std::size_t b, const double* sa, const double* sb,
+                      double limit) const {
     Curve cv;
-    return within_at_samples<false>(a, b, sa, sb, limit, cv);
+    if (!within_at_samples(a, b, sa, sb, limit, cv, tried)) return false;
+    std::swap(tried, inside);
+    passed.valid = true;
+    passed.a = a;
+    passed.b = b;
+    std::copy(sa, sa + width, passed.sa);
+    std::copy(sb, sb + width, passed.sb);
+    passed.limit = limit;
+    return true;
+  }
+
+  /// Whether `inside` holds the points of segment a -> b with slopes sa, sb at `limit` (the
+  /// same bits), from try_at_samples.
+  bool passed_at_samples(std::size_t a, std::size_t b, const double* sa, const double* sb,
+                         double limit) const {
+    return passed.valid && passed.a == a && passed.b == b &&
+           std::memcmp(passed.sa, sa, width * sizeof(double)) == 0 &&
+           std::memcmp(passed.sb, sb, width * sizeof(double)) == 0 &&
+           std::memcmp(&passed.limit, &limit, sizeof(double)) == 0;
   }
 
   /// Upper bound of the largest rotation angle, at any time in [t_a, t_b], between the stored
@@ -492,7 +515,13 @@ struct Fitter {
     // Without `full`, a segment above the limit at a check time is above it: found by the
     // check pass, whose points the bound then reuses.
     const bool checked = !full;
-    if (checked ? !within_at_samples<true>(a, b, sa, sb, limit, cv) : !make_curve(a, b, sa, sb, cv))
+    // A segment that passed try_at_samples passes its check pass again with the same points
+    // (the same arithmetic): only its curve is made again.
+    const bool known = checked && passed_at_samples(a, b, sa, sb, limit);
+    passed.valid = false;
+    if (known     ? !make_curve(a, b, sa, sb, cv)
+        : checked ? !within_at_samples(a, b, sa, sb, limit, cv, inside)
+                  : !make_curve(a, b, sa, sb, cv))
       return kPi<double>;
     const double ta = s.t[a];
     Point prev = point(cv, 0.0, s.q[a]);
@@ -527,11 +556,17 @@ constexpr int kMaxRefits = 4;
 
 /// Samples continuous along the sequence: each row the equivalent of itself nearest the previous
 /// row (continuity.hpp); continuous input stays exactly as it is.
-void make_continuous_rows(Samples& s, Representation rep, AxisOrder order, std::size_t width) {
+/// `unchanged`, if given, flags each row that kept its bits (the first row always does).
+void make_continuous_rows(Samples& s, Representation rep, AxisOrder order, std::size_t width,
+                          std::vector<uint8_t>* unchanged = nullptr) {
   double out[4];
+  if (unchanged != nullptr) unchanged->assign(s.size(), 1);
   for (std::size_t i = 1; i < s.size(); ++i) {
     double* row = s.v.data() + width * i;
     detail::nearest_equivalent(row, rep, order, row - width, out);
+    if (unchanged != nullptr && std::memcmp(out, row, width * sizeof(double)) != 0) {
+      (*unchanged)[i] = 0;
+    }
     std::copy(out, out + width, row);
   }
 }
@@ -731,7 +766,7 @@ FitResult fit_samples(const Samples& s, const FitOptions& opt, std::size_t width
       auto fits = [&](std::size_t end, bool sampled) {
         auto within = [&](double& e) {
           if (sampled) {
-            e = f.within_at_samples(cur, end, sa.data(), sb.data(), opt.tolerance) ? 0.0 : kInf;
+            e = f.try_at_samples(cur, end, sa.data(), sb.data(), opt.tolerance) ? 0.0 : kInf;
           } else {
             e = f.segment_bound(cur, end, sa.data(), sb.data(), opt.tolerance, false);
           }
@@ -892,13 +927,15 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
     throw InputError("tolerance", 0, "tolerance must be a positive finite angle");
   }
   const std::size_t width = channel_count(opt.representation);
+  Samples s;
+  // The rows' quaternions, checked here, are the samples' wherever continuity keeps the row.
+  s.q.resize(m);
   for (std::size_t i = 0; i < m; ++i) {
-    quat_of_values(values, opt.representation, opt.order, "values", i);
+    s.q[i] = quat_of_values(values, opt.representation, opt.order, "values", i);
     check_storable("values", values + width * i, width, i);
   }
   const double span = slope_unit(m > 1 ? times[m - 1] - times[0] : 0.0);
 
-  Samples s;
   s.t.assign(times, times + m);
   s.v.assign(values, values + m * width);
   s.required.resize(m);
@@ -911,8 +948,9 @@ FitResult fit_keys(const double* times, const double* values, std::size_t m,
         s.required[i] || (candidate != nullptr ? candidate[i] != 0
                                                : std::abs(times[i] - std::round(times[i])) < 1e-9);
   }
-  make_continuous_rows(s, opt.representation, opt.order, width);
-  s.orient(opt.representation, opt.order);
+  std::vector<uint8_t> unchanged;
+  make_continuous_rows(s, opt.representation, opt.order, width, &unchanged);
+  s.orient(opt.representation, opt.order, &unchanged);
   // Samples are inserted only next to the check steps that do not fit; then the fit runs again.
   std::vector<uint8_t> unfit(m, 0);
   // Each segment's slopes come from the samples inside it, so the samples inserted for one
