@@ -13,7 +13,9 @@ extremes, the neighbours' secant elsewhere, a third of the key interval long), t
 refine_source_samples (budget: convert.SOURCE_SHARE of the tolerance), convert_rotation with
 offsets= and fit_keys with offsets= (the tolerance less the deviation spent, the key frames
 required, min_spacing keys.KEY_MERGE_FRAMES). Each call's time is the median over --repeat runs
-of the same inputs. --dump writes every output array (to compare two builds' outputs byte for
+of the same inputs, in the calling thread's CPU time (the calls run on it alone for these
+sizes: owners.hpp's thread_count gives them one thread below 2048 samples per thread), so that
+other jobs on the machine take less of the comparison. --dump writes every output array (to compare two builds' outputs byte for
 byte).
 
 Speed is read as a ratio between builds run alternately on the same machine, never alone.
@@ -158,9 +160,9 @@ def measure(owners, keys, repeat):
     seconds = {name: [] for name in steps}
     for _ in range(repeat):
         for name, step in steps.items():
-            start = time.perf_counter()
+            start = time.thread_time()
             step()
-            seconds[name].append(time.perf_counter() - start)
+            seconds[name].append(time.thread_time() - start)
     row = {name: statistics.median(s) * 1e6 for name, s in seconds.items()}  # microseconds
     row["all"] = sum(row.values())
     r = out["refine"]

@@ -38,16 +38,20 @@ double nearest_turn(double a, double ref) { return a + kTwoPi * std::round((ref 
 /// Of the angle triples equal to `a` (the other branch of the middle angle, and whole turns of
 /// every angle), the one nearest `ref`.
 V nearest_angles(const V& a, const V& ref, AxisOrder o, const double* tie_ref) {
-  const bool proper = o.axis[0] == o.axis[2];
-  const V dual(a[0] + kPi<double>, proper ? -a[1] : kPi<double> - a[1], a[2] + kPi<double>);
   V cand[2];
   double dist[2];
-  int i = 0;
-  for (const V& c : {a, dual}) {
-    for (int k = 0; k < 3; ++k) cand[i][k] = nearest_turn(c[k], ref[k]);
-    dist[i] = (cand[i] - ref).norm();
-    ++i;
+  for (int k = 0; k < 3; ++k) cand[0][k] = nearest_turn(a[k], ref[k]);
+  dist[0] = (cand[0] - ref).norm();
+  // The other branch's outer angles are a half turn (mod 2π) from these, so each is at least
+  // π − 1 from ref where this branch is within 1 of it: it is then more than 1e-3 farther (no
+  // tie), whatever the rounding of angles this small, and this branch is the one.
+  if (dist[0] < 1.0 && a.cwiseAbs().maxCoeff() <= 1e6 && ref.cwiseAbs().maxCoeff() <= 1e6) {
+    return cand[0];
   }
+  const bool proper = o.axis[0] == o.axis[2];
+  const V dual(a[0] + kPi<double>, proper ? -a[1] : kPi<double> - a[1], a[2] + kPi<double>);
+  for (int k = 0; k < 3; ++k) cand[1][k] = nearest_turn(dual[k], ref[k]);
+  dist[1] = (cand[1] - ref).norm();
   // Next to gimbal lock both branches can be (nearly) as close to the reference; rounding
   // alone would then choose. `tie_ref` (where the path is heading) decides instead.
   if (tie_ref != nullptr && std::abs(dist[0] - dist[1]) < 1e-3) {

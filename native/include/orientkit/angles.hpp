@@ -38,7 +38,9 @@ namespace detail {
 template <class S>
 S wrap_angle(S a) {
   const S two_pi = S(2) * kPi<S>;
-  a = std::remainder(a, two_pi);  // [-π, π]
+  // [-π, π]; within it already, remainder gives a itself (the quotient rounds to 0, a tie to
+  // the even 0), so only angles outside it take the call.
+  if (!(std::abs(a) <= kPi<S>)) a = std::remainder(a, two_pi);
   if (a <= -kPi<S>) a += two_pi;
   return a;
 }
