@@ -504,9 +504,16 @@ std::vector<uint8_t> flags_arg(const char* fn, const char* name, nb::handle obj,
                                const std::string& shape) {
   std::vector<uint8_t> flags;
   if (obj.is_none()) return flags;
+  using Flags = NdArray<bool>;
+  // A C-contiguous bool array (what the add-on passes) is read as it is, without numpy's casts.
+  if (const Flags exact = Flags::exact(obj);
+      exact && exact.ndim() == 1 && static_cast<size_t>(exact.shape(0)) == m) {
+    const auto* bytes = reinterpret_cast<const uint8_t*>(exact.data());
+    flags.assign(bytes, bytes + m);
+    return flags;
+  }
   const std::string want = std::string(name) + " must be a boolean array of shape " + shape;
   const AnyArray a = AnyArray::ensure(obj);  // its own dtype; empty if unreadable
-  using Flags = NdArray<bool>;
   const bool numeric = a && is_real(a);
   if (numeric) {
     if (a.kind() == 'f') {
@@ -627,13 +634,18 @@ void result_class(nb::module_& m, const char* name, const char* doc,
 /// rows of `rows_name`. Owner j's rows are offsets[j]:offsets[j+1].
 std::vector<std::size_t> offsets_arg(const char* fn, nb::handle obj, std::size_t rows,
                                      const char* rows_name) {
+  using Int = NdArray<std::int64_t>;
+  // A C-contiguous int64 array (what the add-on passes) is read as it is.
+  if (const Int exact = Int::exact(obj); exact && exact.ndim() == 1) {
+    const auto n = static_cast<std::size_t>(exact.shape(0));
+    return parsed(fn, [&] { return ok::owners::check_offsets(exact.data(), n, rows, rows_name); });
+  }
   const AnyArray a = AnyArray::ensure(obj);
   const char kind = a ? a.kind() : '?';
   if (!a || (kind != 'i' && kind != 'u') || a.ndim() != 1) {
     PyErr_Clear();
     throw api_error(fn, ok::owners::offsets_shape_error(), Shape{});
   }
-  using Int = NdArray<std::int64_t>;
   const Int v = Int::ensure(a.obj);
   const auto n = static_cast<std::size_t>(v.shape(0));
   return parsed(fn, [&] { return ok::owners::check_offsets(v.data(), n, rows, rows_name); });

@@ -56,14 +56,21 @@ unsigned thread_count(int requested, std::size_t owners, std::size_t rows) {
   const std::size_t most = std::max<std::size_t>(owners, 1);
   if (requested > 0)
     return static_cast<unsigned>(std::min(static_cast<std::size_t>(requested), most));
+  // At most one thread per kRowsPerThread rows and per owner: for a small call that is one,
+  // found without asking the environment or the system (which reads a file for the count).
+  const std::size_t cap = std::min(most, std::max<std::size_t>(rows / kRowsPerThread, 1));
+  if (cap == 1) return 1;
   std::size_t threads = 0;
   if (const char* env = std::getenv("ORIENTKIT_THREADS")) {
     char* end = nullptr;
     const long value = std::strtol(env, &end, 10);
     if (end != env && *end == '\0' && value > 0) threads = static_cast<std::size_t>(value);
   }
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = std::min({threads, most, std::max<std::size_t>(rows / kRowsPerThread, 1)});
+  if (threads == 0) {
+    static const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
+    threads = hardware;
+  }
+  threads = std::min(threads, cap);
   return static_cast<unsigned>(threads);
 }
 

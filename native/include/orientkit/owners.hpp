@@ -72,8 +72,9 @@ constexpr std::size_t kRowsPerThread = 2048;
 
 /// The threads a many-owner call uses for `owners` owners of `rows` rows in all: `requested` if
 /// above 0 (never more than the owners); otherwise the environment's ORIENTKIT_THREADS if it is
-/// a positive integer, else the machine's hardware threads, at most one per kRowsPerThread rows
-/// and per owner, at least 1. ORIENTKIT_THREADS=1: every loop on the calling thread.
+/// a positive integer, else the machine's hardware threads (counted once per process), at most
+/// one per kRowsPerThread rows and per owner, at least 1. ORIENTKIT_THREADS=1: every loop on the
+/// calling thread.
 unsigned thread_count(int requested, std::size_t owners, std::size_t rows);
 
 /// for_each_owner on `threads` threads (the calling thread one of them): body(j) runs once for
