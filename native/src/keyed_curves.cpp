@@ -124,24 +124,48 @@ void shorten_handles(const float* v1, float v2[2], float v3[2], const float* v4)
   }
 }
 
-/// The value at `time` of the Bezier segment v1 (key), v2 (its right handle), v3 (the next
-/// key's left handle), v4 (the next key), each (time, value).
-float bezier_value(const float* v1, float v2[2], float v3[2], const float* v4, float time) {
-  if (flat_segment(v1, v2, v3, v4)) return v1[1];
-  shorten_handles(v1, v2, v3, v4);
+/// A Bezier segment (key k to key k + 1) as Blender evaluates it, prepared once for any number of
+/// times: its handles shortened (shorten_handles) and its time and value polynomials'
+/// coefficients in float32, as bezier_value and bezier_piece take them.
+struct BezierSegment {
+  bool flat = false;  // flat_segment: the key's value everywhere (nothing else is set)
+  float v1[2], v2[2], v3[2], v4[2];
+  double c1 = 0.0, c2 = 0.0, c3 = 0.0;  // the time polynomial's, c0 = v1[0] - time
+  float b0 = 0.0f, b1 = 0.0f, b2 = 0.0f, b3 = 0.0f;
+
+  BezierSegment() = default;
+  BezierSegment(const KeyedCurves& c, std::size_t k) {
+    std::copy(c.co + 2 * k, c.co + 2 * k + 2, v1);
+    std::copy(c.co + 2 * (k + 1), c.co + 2 * (k + 1) + 2, v4);
+    std::copy(c.handle_right + 2 * k, c.handle_right + 2 * k + 2, v2);
+    std::copy(c.handle_left + 2 * (k + 1), c.handle_left + 2 * (k + 1) + 2, v3);
+    flat = flat_segment(v1, v2, v3, v4);
+    if (flat) return;
+    shorten_handles(v1, v2, v3, v4);
+    c1 = static_cast<double>(3.0f * (v2[0] - v1[0]));
+    c2 = static_cast<double>(3.0f * (v1[0] - 2.0f * v2[0] + v3[0]));
+    c3 = static_cast<double>(v4[0] - v1[0] + 3.0f * (v2[0] - v3[0]));
+    b0 = v1[1];
+    b1 = 3.0f * (v2[1] - v1[1]);
+    b2 = 3.0f * (v1[1] - 2.0f * v2[1] + v3[1]);
+    b3 = v4[1] - v1[1] + 3.0f * (v2[1] - v3[1]);
+  }
+
+  /// The first root in [0, 1] of the time polynomial at `time` (float coefficients, double
+  /// solve) into `roots`; false where there is none.
+  bool parameter(float time, float roots[3]) const {
+    return solve_cubic(static_cast<double>(v1[0] - time), c1, c2, c3, roots) != 0;
+  }
+};
+
+/// The value of segment `seg` at `time`.
+float bezier_value(const BezierSegment& seg, float time) {
+  if (seg.flat) return seg.v1[1];
   // The parameter where the time polynomial reaches `time` (float coefficients, double solve).
   float roots[3];
-  const double c0 = static_cast<double>(v1[0] - time);
-  const double c1 = static_cast<double>(3.0f * (v2[0] - v1[0]));
-  const double c2 = static_cast<double>(3.0f * (v1[0] - 2.0f * v2[0] + v3[0]));
-  const double c3 = static_cast<double>(v4[0] - v1[0] + 3.0f * (v2[0] - v3[0]));
-  if (!solve_cubic(c0, c1, c2, c3, roots)) return 0.0f;
+  if (!seg.parameter(time, roots)) return 0.0f;
   const float t = roots[0];
-  const float b0 = v1[1];
-  const float b1 = 3.0f * (v2[1] - v1[1]);
-  const float b2 = 3.0f * (v1[1] - 2.0f * v2[1] + v3[1]);
-  const float b3 = v4[1] - v1[1] + 3.0f * (v2[1] - v3[1]);
-  return b0 + t * b1 + t * t * b2 + t * t * t * b3;
+  return seg.b0 + t * seg.b1 + t * t * seg.b2 + t * t * t * seg.b3;
 }
 
 /// The key index Blender's binary search returns for `frame` among keys first..first+n-1 (the
@@ -204,9 +228,10 @@ void check_curves(const KeyedCurves& c) {
   }
 }
 
-}  // namespace
-
-float evaluate_keyed_curve(const KeyedCurves& c, std::size_t first, std::size_t last, double time) {
+/// evaluate_keyed_curve with the curve's Bezier segments prepared (segments[k]: keys first + k and
+/// first + k + 1), or null to prepare the one it needs.
+float evaluate_curve(const KeyedCurves& c, std::size_t first, std::size_t last, double time,
+                     const BezierSegment* segments) {
   const float frame = static_cast<float>(time);
   const std::size_t n = last - first;
   const float* co = c.co;
@@ -226,9 +251,14 @@ float evaluate_keyed_curve(const KeyedCurves& c, std::size_t first, std::size_t 
   const int32_t mode = c.interpolation[prev];
   if (mode == 0 || duration == 0.0f) return begin;
   if (mode == 1) return change * since / duration + begin;
-  float v2[2] = {c.handle_right[2 * prev], c.handle_right[2 * prev + 1]};
-  float v3[2] = {c.handle_left[2 * next], c.handle_left[2 * next + 1]};
-  return bezier_value(co + 2 * prev, v2, v3, co + 2 * next, frame);
+  if (segments != nullptr) return bezier_value(segments[prev - first], frame);
+  return bezier_value(BezierSegment(c, prev), frame);
+}
+
+}  // namespace
+
+float evaluate_keyed_curve(const KeyedCurves& c, std::size_t first, std::size_t last, double time) {
+  return evaluate_curve(c, first, last, time, nullptr);
 }
 
 std::vector<double> evaluate_keyed_curves(const KeyedCurves& curves, const double* times,
@@ -282,29 +312,17 @@ void quadratic_range(double A, double B, double C, double u0, double u1, double&
   }
 }
 
-/// The Bezier segment from key k to key k + 1 on [t0, t1], with its handles corrected and its
-/// coefficients rounded as bezier_value takes them.
-ChannelPiece bezier_piece(const KeyedCurves& c, std::size_t k, float f0, float f1) {
-  const float* v1 = c.co + 2 * k;
-  const float* v4 = c.co + 2 * (k + 1);
-  float v2[2] = {c.handle_right[2 * k], c.handle_right[2 * k + 1]};
-  float v3[2] = {c.handle_left[2 * (k + 1)], c.handle_left[2 * (k + 1) + 1]};
-  if (flat_segment(v1, v2, v3, v4)) return constant_piece(v1[1]);
-  shorten_handles(v1, v2, v3, v4);
-  const double c1 = static_cast<double>(3.0f * (v2[0] - v1[0]));
-  const double c2 = static_cast<double>(3.0f * (v1[0] - 2.0f * v2[0] + v3[0]));
-  const double c3 = static_cast<double>(v4[0] - v1[0] + 3.0f * (v2[0] - v3[0]));
+/// Bezier segment `seg` on [t0, t1] (f0, f1), its coefficients as bezier_value takes them.
+ChannelPiece bezier_piece(const BezierSegment& seg, float f0, float f1) {
+  if (seg.flat) return constant_piece(seg.v1[1]);
+  const double c1 = seg.c1, c2 = seg.c2, c3 = seg.c3;
   float r0[3], r1[3];
   ChannelPiece p;
-  if (!solve_cubic(static_cast<double>(v1[0] - f0), c1, c2, c3, r0) ||
-      !solve_cubic(static_cast<double>(v1[0] - f1), c1, c2, c3, r1)) {
+  if (!seg.parameter(f0, r0) || !seg.parameter(f1, r1)) {
     p.bounded = false;
     return p;
   }
-  const double b0 = v1[1];
-  const double b1 = static_cast<double>(3.0f * (v2[1] - v1[1]));
-  const double b2 = static_cast<double>(3.0f * (v1[1] - 2.0f * v2[1] + v3[1]));
-  const double b3 = static_cast<double>(v4[1] - v1[1] + 3.0f * (v2[1] - v3[1]));
+  const double b0 = seg.b0, b1 = seg.b1, b2 = seg.b2, b3 = seg.b3;
   const auto y = [&](double u) { return b0 + u * (b1 + u * (b2 + u * b3)); };
   // The parameters of t0 and t1 are float32 roots: widened by more than their rounding.
   const double ua = std::max(0.0, std::min<double>(r0[0], r1[0]) - 1e-6);
@@ -350,9 +368,10 @@ ChannelPiece bezier_piece(const KeyedCurves& c, std::size_t k, float f0, float f
   return p;
 }
 
-/// What curve rows first..last-1 play on [t0, t1] (t0 < t1).
+/// What curve rows first..last-1 play on [t0, t1] (t0 < t1); `segments` as evaluate_curve takes
+/// them.
 ChannelPiece channel_piece(const KeyedCurves& c, std::size_t first, std::size_t last, double t0,
-                           double t1) {
+                           double t1, const BezierSegment* segments) {
   const float* co = c.co;
   const float f0 = static_cast<float>(t0), f1 = static_cast<float>(t1);
   if (f1 <= co[2 * first]) return constant_piece(co[2 * first + 1]);
@@ -385,7 +404,8 @@ ChannelPiece channel_piece(const KeyedCurves& c, std::size_t first, std::size_t 
     p.d1 = std::fabs(static_cast<double>(change) / duration);
     return p;
   }
-  return bezier_piece(c, k, f0, f1);
+  if (segments != nullptr) return bezier_piece(segments[k - first], f0, f1);
+  return bezier_piece(BezierSegment(c, k), f0, f1);
 }
 
 /// The rotation channel values `v` (native layout) play, as Blender turns them into a rotation;
@@ -550,7 +570,8 @@ double segment_bound(Representation r, const ChannelPiece* p, std::size_t channe
 /// One channel's pieces over each of its whole segments, and a cursor to the segment of an
 /// interval (intervals visited in increasing time).
 struct SegmentCursor {
-  std::vector<ChannelPiece> pieces;  // segment k: keys first + k, first + k + 1
+  std::vector<ChannelPiece> pieces;     // segment k: keys first + k, first + k + 1
+  std::vector<BezierSegment> segments;  // the same segments prepared, for evaluate_curve
   std::size_t first = 0, last = 0, k = 0;
 
   void reset(const KeyedCurves& c, std::size_t first_row, std::size_t last_row) {
@@ -558,9 +579,11 @@ struct SegmentCursor {
     last = last_row;
     k = 0;
     pieces.clear();
+    segments.clear();
+    for (std::size_t i = first; i + 1 < last; ++i) segments.emplace_back(c, i);
     for (std::size_t i = first; i + 1 < last; ++i) {
       const double t0 = c.co[2 * i], t1 = c.co[2 * (i + 1)];
-      pieces.push_back(t1 > t0 ? channel_piece(c, first, last, t0, t1)
+      pieces.push_back(t1 > t0 ? channel_piece(c, first, last, t0, t1, segments.data())
                                : constant_piece(c.co[2 * i + 1]));
     }
   }
@@ -628,7 +651,7 @@ SourceSamples refine_source_samples(const KeyedCurves& curves, Representation so
           End e;
           e.t = t;
           for (std::size_t c = 0; c < channels; ++c) {
-            e.v[c] = evaluate_keyed_curve(curves, rows[c], rows[c + 1], t);
+            e.v[c] = evaluate_curve(curves, rows[c], rows[c + 1], t, cursors[c].segments.data());
           }
           e.q = played_quat(source, order, e.v);
           if (e.q.squaredNorm() == 0.0) {
@@ -682,7 +705,8 @@ SourceSamples refine_source_samples(const KeyedCurves& curves, Representation so
             const End right = stack.back();
             const double delta = right.t - left.t;
             for (std::size_t c = 0; c < channels; ++c) {
-              pieces[c] = channel_piece(curves, rows[c], rows[c + 1], left.t, right.t);
+              pieces[c] = channel_piece(curves, rows[c], rows[c + 1], left.t, right.t,
+                                        cursors[c].segments.data());
             }
             const double bound =
                 interval_bound(source, order, pieces, channels, left.q, right.q, delta);
