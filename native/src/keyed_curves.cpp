@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -149,22 +150,60 @@ struct BezierSegment {
     b1 = 3.0f * (v2[1] - v1[1]);
     b2 = 3.0f * (v1[1] - 2.0f * v2[1] + v3[1]);
     b3 = v4[1] - v1[1] + 3.0f * (v2[1] - v3[1]);
+    // The roots of y_u = b1 + 2 b2 u + 3 b3 u² (the value polynomial in double).
+    const double qa = 3.0 * static_cast<double>(b3), qb = 2.0 * static_cast<double>(b2),
+                 qc = static_cast<double>(b1);
+    if (qa != 0.0) {
+      const double disc = qb * qb - 4.0 * qa * qc;
+      if (disc >= 0.0) {
+        const double sq = std::sqrt(disc);
+        extremes[extreme_count++] = (-qb - sq) / (2.0 * qa);
+        extremes[extreme_count++] = (-qb + sq) / (2.0 * qa);
+      }
+    } else if (qb != 0.0) {
+      extremes[extreme_count++] = -qc / qb;
+    }
   }
 
   /// The first root in [0, 1] of the time polynomial at `time` (float coefficients, double
-  /// solve) into `roots`; false where there is none.
-  bool parameter(float time, float roots[3]) const {
-    return solve_cubic(static_cast<double>(v1[0] - time), c1, c2, c3, roots) != 0;
+  /// solve) into `root`; false where there is none. The last few are kept (a pure function of
+  /// `time`'s bits: the same root), since refine_source_samples asks for each time up to
+  /// three times (its evaluation, the pieces before and after it).
+  bool parameter(float time, float& root) const {
+    for (const Solved& k : solved) {
+      if (k.valid && std::memcmp(&k.time, &time, sizeof(float)) == 0) {
+        root = k.root;
+        return k.found;
+      }
+    }
+    float roots[3];
+    const bool found = solve_cubic(static_cast<double>(v1[0] - time), c1, c2, c3, roots) != 0;
+    root = found ? roots[0] : 0.0f;
+    solved[next_solved] = Solved{true, found, time, root};
+    next_solved = (next_solved + 1) % kSolved;
+    return found;
   }
+
+  /// The roots of the value's derivative in u (0, 1 or 2 of them, where it has any).
+  double extremes[2] = {0.0, 0.0};
+  int extreme_count = 0;
+
+ private:
+  struct Solved {
+    bool valid = false, found = false;
+    float time = 0.0f, root = 0.0f;
+  };
+  static constexpr int kSolved = 4;
+  mutable Solved solved[kSolved];
+  mutable int next_solved = 0;
 };
 
 /// The value of segment `seg` at `time`.
 float bezier_value(const BezierSegment& seg, float time) {
   if (seg.flat) return seg.v1[1];
   // The parameter where the time polynomial reaches `time` (float coefficients, double solve).
-  float roots[3];
-  if (!seg.parameter(time, roots)) return 0.0f;
-  const float t = roots[0];
+  float t = 0.0f;
+  if (!seg.parameter(time, t)) return 0.0f;
   return seg.b0 + t * seg.b1 + t * t * seg.b2 + t * t * t * seg.b3;
 }
 
@@ -316,9 +355,9 @@ void quadratic_range(double A, double B, double C, double u0, double u1, double&
 ChannelPiece bezier_piece(const BezierSegment& seg, float f0, float f1) {
   if (seg.flat) return constant_piece(seg.v1[1]);
   const double c1 = seg.c1, c2 = seg.c2, c3 = seg.c3;
-  float r0[3], r1[3];
+  float r0[1], r1[1];
   ChannelPiece p;
-  if (!seg.parameter(f0, r0) || !seg.parameter(f1, r1)) {
+  if (!seg.parameter(f0, r0[0]) || !seg.parameter(f1, r1[0])) {
     p.bounded = false;
     return p;
   }
@@ -331,24 +370,12 @@ ChannelPiece bezier_piece(const BezierSegment& seg, float f0, float f1) {
   p.b = y(r1[0]);
   p.lo = std::min(y(ua), y(ub));
   p.hi = std::max(y(ua), y(ub));
-  // Extremes of the value inside: the roots of y_u = b1 + 2 b2 u + 3 b3 u².
-  const double qa = 3.0 * b3, qb = 2.0 * b2, qc = b1;
-  double roots[2];
-  int n = 0;
-  if (qa != 0.0) {
-    const double disc = qb * qb - 4.0 * qa * qc;
-    if (disc >= 0.0) {
-      const double s = std::sqrt(disc);
-      roots[n++] = (-qb - s) / (2.0 * qa);
-      roots[n++] = (-qb + s) / (2.0 * qa);
-    }
-  } else if (qb != 0.0) {
-    roots[n++] = -qc / qb;
-  }
-  for (int i = 0; i < n; ++i) {
-    if (roots[i] > ua && roots[i] < ub) {
-      p.lo = std::min(p.lo, y(roots[i]));
-      p.hi = std::max(p.hi, y(roots[i]));
+  // Extremes of the value inside: the roots of y_u (BezierSegment::extremes).
+  for (int i = 0; i < seg.extreme_count; ++i) {
+    const double root = seg.extremes[i];
+    if (root > ua && root < ub) {
+      p.lo = std::min(p.lo, y(root));
+      p.hi = std::max(p.hi, y(root));
     }
   }
   double xu_lo, xu_hi, yu_lo, yu_hi;
