@@ -4,19 +4,20 @@ target cases: 10 owners keyed at frames 1, 13, 25 (97 check times each) and 100 
 every 12 frames over 997 frames.
 
     PYTHONPATH=build/python python bench/python/bench_short.py [--repeat N] [--out FILE]
-        [--dump FILE.npz]
+        [--dump FILE.npz] [--small] [--clock thread|wall]
 
 The inputs are built the way the add-on builds them (addon/convert.py): each owner's four
-quaternion F-curves (BEZIER keys with Blender's auto-clamped handles: flat at the ends and at
-extremes, the neighbours' secant elsewhere, a third of the key interval long), the
-1/sampling.SUBFRAMES-frame grid of its key range, then the three calls in the conversion's order:
-refine_source_samples (budget: convert.SOURCE_SHARE of the tolerance), convert_rotation with
-offsets= and fit_keys with offsets= (the tolerance less the deviation spent, the key frames
-required, min_spacing keys.KEY_MERGE_FRAMES). Each call's time is the median over --repeat runs
-of the same inputs, in the calling thread's CPU time (the calls run on it alone for these
-sizes: owners.hpp's thread_count gives them one thread below 2048 samples per thread), so that
-other jobs on the machine take less of the comparison. --dump writes every output array (to compare two builds' outputs byte for
-byte).
+quaternion F-curves (BEZIER keys with handles like Blender's auto-clamped ones: a third of the
+key interval long, flat at the first and last key and at extremes, along the neighbours'
+secant elsewhere), the 1/sampling.SUBFRAMES-frame grid of its key range, then the three calls in
+the conversion's order: refine_source_samples (budget: convert.SOURCE_SHARE of the tolerance),
+convert_rotation with offsets= and fit_keys with offsets= (the tolerance less the deviation
+spent, the key frames required, min_spacing keys.KEY_MERGE_FRAMES). Each call's time is the
+median over --repeat runs of the same inputs, in the calling thread's CPU time (--clock thread,
+the default: the calls run on it alone for these sizes, owners.hpp's thread_count giving them
+one thread below 2048 samples per thread, and other jobs on the machine take less of the
+comparison) or wall time (--clock wall; with ORIENTKIT_THREADS=1 the large case runs on one
+thread too). --dump writes every output array, to compare two builds' outputs byte for byte.
 
 Speed is read as a ratio between builds run alternately on the same machine, never alone.
 """
@@ -59,9 +60,9 @@ def walk(rng, n, step):
 
 
 def auto_clamped(frames, values):
-    """Handles (K, 2) left and right of a curve's BEZIER keys, as Blender's auto-clamped ones
-    are for evenly spaced keys: a third of the interval long, flat at the first and last key
-    and at extremes, else along the secant of the neighbours."""
+    """Handles (K, 2) left and right of a curve's BEZIER keys, like Blender's auto-clamped ones
+    for evenly spaced keys: a third of the interval long, flat at the first and last key and at
+    extremes, else along the secant of the neighbours."""
     k = len(frames)
     slope = np.zeros(k)
     inner = np.arange(1, k - 1)
@@ -155,14 +156,14 @@ def calls(inputs):
     return {"refine_source_samples": refine, "convert_rotation": convert, "fit_keys": fit}, out
 
 
-def measure(owners, keys, repeat):
+def measure(owners, keys, repeat, clock):
     steps, out = calls(case_inputs(owners, keys))
     seconds = {name: [] for name in steps}
     for _ in range(repeat):
         for name, step in steps.items():
-            start = time.thread_time()
+            start = clock()
             step()
-            seconds[name].append(time.thread_time() - start)
+            seconds[name].append(clock() - start)
     row = {name: statistics.median(s) * 1e6 for name, s in seconds.items()}  # microseconds
     row["all"] = sum(row.values())
     r = out["refine"]
@@ -189,6 +190,12 @@ def main(argv):
     parser.add_argument("--out", help="JSON of the rows")
     parser.add_argument("--dump", help="npz of every output")
     parser.add_argument("--small", action="store_true", help="only the 10-owner case")
+    parser.add_argument(
+        "--clock",
+        choices=("thread", "wall"),
+        default="thread",
+        help="the calling thread's CPU time (default) or wall time",
+    )
     args = parser.parse_args(argv)
     print(f"orientkit_native: {ok.__file__}; load average {os.getloadavg()}")
     rows, outputs = {}, {}
@@ -196,7 +203,8 @@ def main(argv):
         if args.small and owners > 10:
             continue
         repeat = args.repeat if owners <= 10 else max(3, args.repeat // 20)
-        row, sizes, outputs[case] = measure(owners, keys, repeat)
+        clock = time.thread_time if args.clock == "thread" else time.perf_counter
+        row, sizes, outputs[case] = measure(owners, keys, repeat, clock)
         rows[case] = {"us": row, "owners": owners, **sizes}
         per_owner = ", ".join(f"{k} {v:.1f} ({v / owners:.2f}/owner)" for k, v in row.items())
         print(f"{case}: {sizes} us: {per_owner}")
