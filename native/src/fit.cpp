@@ -452,7 +452,9 @@ struct Fitter {
   /// Whether the stored Hermite segment a -> b (end slopes sa, sb; its curve into `cv`) is
   /// within `limit` of the samples' orientations at every sample strictly inside it (the angle
   /// at the check times only, not between them); false where a stored value is not finite.
-  /// Its points at those samples are left in `points` (all of them where it returns true).
+  /// With `Keep`, its points at those samples are left in `points` (all of them where it
+  /// returns true); without, the same test, the points not stored.
+  template <bool Keep>
   bool within_at_samples(std::size_t a, std::size_t b, const double* sa, const double* sb,
                          double limit, Curve& cv, std::vector<Point>& points) const {
     if (!make_curve(a, b, sa, sb, cv)) return false;
@@ -460,13 +462,21 @@ struct Fitter {
     // Compares sin²(θ/2) = |m ∧ q|² / |m|²: no derivative terms, no arcsine.
     const double s_limit = limit >= kPi<double> ? kInf : std::pow(std::sin(limit / 2.0), 2);
     const std::size_t n = b - a - 1;
-    points.resize(n);
+    if (Keep) points.resize(n);
     // points[k - a - 1]: the point at sample k (a < k < b).
     auto above = [&](std::size_t j) {
       const std::size_t k = a + 1 + j;
-      Point& p = points[j];
-      p = point(cv, (s.t[k] - ta) / cv.len, s.q[k]);
-      return p.w2 > s_limit * p.n2;
+      const double u = (s.t[k] - ta) / cv.len;
+      if constexpr (Keep) {
+        Point& p = points[j];
+        p = point(cv, u, s.q[k]);
+        return p.w2 > s_limit * p.n2;
+      } else {  // point()'s arithmetic
+        double y[4];
+        for (std::size_t c = 0; c < width; ++c) y[c] = cv.y(c, u);
+        const Q m = model_quat(y);
+        return wedge2(m, s.q[k]) > s_limit * m.squaredNorm();
+      }
     };
     // Whether any check time is above does not depend on the order they are tried in: every
     // kCheckStride-th first (a segment that does not fit is mostly above over a stretch of
@@ -480,11 +490,15 @@ struct Fitter {
     return true;
   }
 
-  /// within_at_samples, its points kept for segment_bound of the same segment where it passes.
+  /// within_at_samples, its points kept for segment_bound of the same segment where it passes,
+  /// except for quaternion channels, whose points cost less to make again than to keep.
   bool try_at_samples(std::size_t a, std::size_t b, const double* sa, const double* sb,
                       double limit) const {
     Curve cv;
-    if (!within_at_samples(a, b, sa, sb, limit, cv, tried)) return false;
+    if (rep == Representation::quaternion) {
+      return within_at_samples<false>(a, b, sa, sb, limit, cv, tried);
+    }
+    if (!within_at_samples<true>(a, b, sa, sb, limit, cv, tried)) return false;
     std::swap(tried, inside);
     passed.valid = true;
     passed.a = a;
@@ -520,7 +534,7 @@ struct Fitter {
     const bool known = checked && passed_at_samples(a, b, sa, sb, limit);
     passed.valid = false;
     if (known     ? !make_curve(a, b, sa, sb, cv)
-        : checked ? !within_at_samples(a, b, sa, sb, limit, cv, inside)
+        : checked ? !within_at_samples<true>(a, b, sa, sb, limit, cv, inside)
                   : !make_curve(a, b, sa, sb, cv))
       return kPi<double>;
     const double ta = s.t[a];
