@@ -41,7 +41,7 @@ def _has_slotted_actions():
 SLOTTED_ACTIONS = _has_slotted_actions()
 
 # Looked up once: bpy.types resolves its attributes on every access (a cost per owner).
-_POSE_BONE = bpy.types.PoseBone
+POSE_BONE = bpy.types.PoseBone
 
 # Blender's own channel groups for keyed transforms.
 OBJECT_GROUP = "Object Transforms"
@@ -91,7 +91,7 @@ def rotation_channels(owner, mode=None):
     """
     mode = owner.rotation_mode if mode is None else mode
     prop, count = rotation_property(mode)
-    if isinstance(owner, _POSE_BONE):
+    if isinstance(owner, POSE_BONE):
         name = bpy.utils.escape_identifier(owner.name)
         data_path = f'pose.bones["{name}"].{prop}'
         group = owner.name
@@ -184,6 +184,11 @@ def find_fcurves(channels, collection=_UNREAD):
     return [collection.find(channels.data_path, index=i) for i in range(channels.count)]
 
 
+# The group keyword of `fcurves.new` (see _new_fcurve), read from RNA at the first F-curve made:
+# every container is an action below 4.4 and a channelbag with slotted actions, so there is one.
+_GROUP_KEYWORD = [_UNREAD]
+
+
 def _new_fcurve(container, data_path, index, group):
     """A new F-curve in `container` filed under the channel group `group`.
 
@@ -192,10 +197,13 @@ def _new_fcurve(container, data_path, index, group):
     `groups.new` and assigned to the new F-curve (`FCurve.group` is writable there).
     """
     collection = container.fcurves
-    parameters = collection.bl_rna.functions["new"].parameters
-    for keyword in ("group_name", "action_group"):
-        if keyword in parameters:
-            return collection.new(data_path, index=index, **{keyword: group})
+    keyword = _GROUP_KEYWORD[0]
+    if keyword is _UNREAD:
+        parameters = collection.bl_rna.functions["new"].parameters
+        found = [k for k in ("group_name", "action_group") if k in parameters]
+        keyword = _GROUP_KEYWORD[0] = found[0] if found else None
+    if keyword is not None:
+        return collection.new(data_path, index=index, **{keyword: group})
     fcurve = collection.new(data_path, index=index)
     existing = container.groups.get(group)
     fcurve.group = existing if existing is not None else container.groups.new(group)
@@ -360,6 +368,6 @@ def skip_reason(channels, curves=None, state=None):
 
 def owner_label(owner):
     """How reports name an owner: the object's name, or "<armature object>: <bone>"."""
-    if isinstance(owner, _POSE_BONE):
+    if isinstance(owner, POSE_BONE):
         return f"{owner.id_data.name}: {owner.name}"
     return owner.name

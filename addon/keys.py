@@ -389,6 +389,7 @@ def write_plans(plans, summary, progress=None, first_of_id=None):
     actions written into). first_of_id(id_): called before the first plan of each ID is written
     (a bake makes the ID's new action there). progress(n) is called after each owner written."""
     seen = set()
+    actions = set(summary.actions)
     # The F-curve container of the ID of the plans just written: consecutive plans of one ID
     # (the pose bones of an armature) find it once, after the ID's action is made.
     last_key = container = None
@@ -401,8 +402,10 @@ def write_plans(plans, summary, progress=None, first_of_id=None):
             last_key = None
         if key != last_key:
             action = fcurves.assigned_action(id_)
-            if action is not None and action.name not in summary.actions:
-                summary.actions.append(action.name)
+            name = action.name if action is not None else None
+            if name is not None and name not in actions:
+                actions.add(name)
+                summary.actions.append(name)
             container = fcurves.fcurve_container(id_, create=True)
             last_key = key if action is not None else None
         curves = fcurves.ensure_fcurves(plan.channels, container)

@@ -72,15 +72,30 @@ def job_owners(context, armature_bones=False, keep_unanimated=False, summary=Non
     return owners, None, None
 
 
+# The most steps the progress bar shows: an update that moves it less than 1/PROGRESS_STEPS of
+# its length is not passed on to the window manager (one call per step, not per owner).
+PROGRESS_STEPS = 100
+
+
 @contextlib.contextmanager
 def progress(wm, total):
     """The window's progress bar from 0 to `total` (at least 1) while the block runs, ended
     however the block ends; yields update(done). A job's bar runs over its planning (reading,
     sampling, fitting: the first half, done when the plan is made) and its writing (the second
-    half, one step per owner written)."""
-    wm.progress_begin(0, max(total, 1))
+    half, one step per owner written). The bar moves at most PROGRESS_STEPS times, and always
+    to `total`."""
+    total = max(total, 1)
+    stride = total / PROGRESS_STEPS
+    shown = [0]
+
+    def update(done):
+        if done >= total or done - shown[0] >= stride:
+            shown[0] = done
+            wm.progress_update(done)
+
+    wm.progress_begin(0, total)
     try:
-        yield wm.progress_update
+        yield update
     finally:
         wm.progress_end()
 

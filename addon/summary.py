@@ -9,8 +9,6 @@ owners skipped with their reasons.
 
 from dataclasses import dataclass, field
 
-import bpy
-
 from . import fcurves
 
 
@@ -28,17 +26,25 @@ class Summary:
     notes: list = field(default_factory=list)  # owners chosen on the user's behalf
     kinds: dict = field(default_factory=dict)  # "object"/"bone": how many of `done` are which
     actions: list = field(default_factory=list)  # names of the actions the keys went into
+    # The labels of `done` as a set, for mark_done's membership test (rebuilt when `done` was
+    # changed without mark_done).
+    _done_labels: set = field(default_factory=set, repr=False, compare=False)
 
     # The report's first sentence when no owner changed.
     nothing = "Nothing changed"
 
     def mark_done(self, owner):
         """Count an owner (Object or PoseBone) as changed, once however many parts of it a job
-        writes."""
+        writes. O(1) per owner: the labels counted are a set beside `done`."""
+        labels = self._done_labels
+        if len(labels) != len(self.done):
+            labels.clear()
+            labels.update(self.done)
         label = fcurves.owner_label(owner)
-        if label not in self.done:
+        if label not in labels:
+            labels.add(label)
             self.done.append(label)
-            kind = "bone" if isinstance(owner, bpy.types.PoseBone) else "object"
+            kind = "bone" if isinstance(owner, fcurves.POSE_BONE) else "object"
             self.kinds[kind] = self.kinds.get(kind, 0) + 1
 
     def headline(self, owners):
