@@ -69,7 +69,7 @@ def read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None
     found = sampling.readable(owner, summary, states)
     if found is None:
         return None
-    channels, curves = found
+    channels, curves, modified = found
     all_keys = sampling.read_all(curves)
     masks = left_out.get(fcurves.owner_label(owner)) if left_out else None
     masked = masks is not None and any(m is not None and m.any() for m in masks)
@@ -84,7 +84,7 @@ def read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None
             summary.skipped.append(f"{fcurves.owner_label(owner)}: no rotation keys")
             return None
     union = sampling.union_keys(all_keys)
-    values = sampling.keyed_values(channels, curves, all_keys, union.frames, union.shared)
+    values = sampling.keyed_values(channels, curves, all_keys, union.frames, union.shared, modified)
     frames = union.frames
     keyed = np.ascontiguousarray(sampling.to_native(channels.mode, values))
     start = frames[0] if frame_start is None else float(frame_start)

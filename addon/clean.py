@@ -44,7 +44,7 @@ def plan_clean_quaternions(owners, summary=None, continuous=True):
         found = sampling.readable(owner, summary)
         if found is None:
             continue
-        channels, curves = found
+        channels, curves, _ = found
         union = sampling.union_keys(sampling.read_all(curves))
         frames = union.frames
         values = keys.evaluate_channels(channels, frames)

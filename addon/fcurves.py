@@ -134,18 +134,24 @@ def _channelbag(action, slot, create):
     return strip.channelbag(slot, ensure=True)
 
 
-def _fcurve_container(id_, create=False):
+_UNREAD = object()
+
+
+def _fcurve_container(id_, create=False, action=_UNREAD, anim_data=None):
     """The action (below 4.4) or channelbag (slotted actions) holding the F-curves of `id_`, or
     None; both have `.fcurves` and `.groups`. With `create=True` a missing action (see
-    `new_action`), slot or channelbag is created and assigned, so the result is never None."""
-    action = assigned_action(id_)
+    `new_action`), slot or channelbag is created and assigned, so the result is never None.
+    action, anim_data: the ID's assigned action and animation data, if read already."""
+    if action is _UNREAD:
+        anim_data = id_.animation_data
+        action = anim_data.action if anim_data is not None else None
     if action is None:
         if not create:
             return None
         action = new_action(id_)
+        anim_data = id_.animation_data
     if not SLOTTED_ACTIONS:
         return action
-    anim_data = id_.animation_data
     slot = anim_data.action_slot
     if slot is None:
         if not create:
@@ -169,9 +175,6 @@ def fcurve_collection(id_, create=False):
     """
     container = _fcurve_container(id_, create)
     return container.fcurves if container is not None else None
-
-
-_UNREAD = object()
 
 
 def find_fcurves(channels, collection=_UNREAD):
@@ -279,10 +282,24 @@ def new_action(id_, name=None, copy=False):
 
 
 def locked_fcurves(fcurves):
-    """The F-curves (None skipped) that are locked, directly or through their channel group."""
-    return [
-        f for f in fcurves if f is not None and (f.lock or (f.group is not None and f.group.lock))
-    ]
+    """The F-curves (None skipped) that are locked, directly or through their channel group
+    (each group's lock read once)."""
+    locked, groups = [], {}
+    for f in fcurves:
+        if f is None:
+            continue
+        if f.lock:
+            locked.append(f)
+            continue
+        group = f.group
+        if group is None:
+            continue
+        lock = groups.get(group)
+        if lock is None:
+            lock = groups[group] = group.lock
+        if lock:
+            locked.append(f)
+    return locked
 
 
 def driven_indices(channels):
@@ -337,7 +354,8 @@ class IdState:
         in_tweak = anim_data is not None and anim_data.use_tweak_mode
         self.tweak = in_tweak and not _TWEAK_EDITABLE[0]
         self.drivers = anim_data.drivers if anim_data is not None else None
-        self.collection = fcurve_collection(id_)
+        container = _fcurve_container(id_, action=self.action, anim_data=anim_data)
+        self.collection = container.fcurves if container is not None else None
 
 
 def skip_reason(channels, curves=None, state=None):

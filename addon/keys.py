@@ -66,7 +66,8 @@ class CurveKeys:
     (orientkit_native.evaluate_keyed_curves): co, handle_left, handle_right float32 (n, 2) of
     (frame, value), interpolation int32 (n,). native: the sampler gives what fcurve.evaluate
     gives (no modifiers, constant extrapolation, CONSTANT, LINEAR or BEZIER keys only); other
-    curves are evaluated by Blender."""
+    curves are evaluated by Blender. A curve without a BEZIER segment may hold its co as its
+    handles (sampling.read_curves: no evaluation reads them there)."""
 
     co: np.ndarray
     handle_left: np.ndarray
@@ -85,26 +86,16 @@ _NATIVE_CODES = (INTERPOLATION["CONSTANT"], INTERPOLATION["LINEAR"], INTERPOLATI
 _NATIVE_SAMPLER = _NATIVE_CODES == (0, 1, 2)
 
 
-def read_curve(fcurve):
-    """CurveKeys of `fcurve`: four foreach_get calls, float32 as Blender stores the keys."""
-    points = fcurve.keyframe_points
-    n = len(points)
-    co = np.empty((n, 2), dtype=np.float32)
-    left = np.empty((n, 2), dtype=np.float32)
-    right = np.empty((n, 2), dtype=np.float32)
-    interpolation = np.empty(n, dtype=np.int32)
-    points.foreach_get("co", co.ravel())
-    points.foreach_get("handle_left", left.ravel())
-    points.foreach_get("handle_right", right.ravel())
-    points.foreach_get("interpolation", interpolation)
-    native = (
+def natively_sampled(fcurve, interpolation):
+    """Whether the native sampler gives what fcurve.evaluate gives for the F-curve, whose keys'
+    interpolation codes are `interpolation` (CurveKeys.native)."""
+    return (
         _NATIVE_SAMPLER
-        and n > 0
+        and len(interpolation) > 0
         and fcurve.extrapolation == "CONSTANT"
         and not len(fcurve.modifiers)
         and bool(((interpolation >= 0) & (interpolation <= 2)).all())
     )
-    return CurveKeys(co, left, right, interpolation, native)
 
 
 def read_handles(fcurve):
@@ -421,6 +412,9 @@ def has_rotation_keys(owner):
     return any(c is not None for c in fcurves.find_fcurves(fcurves.rotation_channels(owner)))
 
 
+_OBJECT = bpy.types.Object  # looked up once (bpy.types resolves it on every access)
+
+
 def armature_owners(owners, summary, keep_unanimated=False):
     """`owners` with each armature object that has no object-level rotation keys replaced by
     its pose bones that have rotation keys (a note in the summary says so): what a bake of an
@@ -429,13 +423,13 @@ def armature_owners(owners, summary, keep_unanimated=False):
     chosen, seen = [], set()
 
     def add(owner):
-        key = (owner.id_data.name_full, owner.name if owner is not owner.id_data else None)
-        if key not in seen:
-            seen.add(key)
+        # Blender's structs hash and compare by the data they wrap: one key per owner.
+        if owner not in seen:
+            seen.add(owner)
             chosen.append(owner)
 
     for owner in owners:
-        is_rig = isinstance(owner, bpy.types.Object) and owner.type == "ARMATURE"
+        is_rig = isinstance(owner, _OBJECT) and owner.type == "ARMATURE"
         if not is_rig or owner.pose is None or has_rotation_keys(owner):
             add(owner)
             continue

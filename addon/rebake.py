@@ -74,11 +74,14 @@ def remove_replaced_bakes(summary):
     (bake.BakeSummary) has bakes it replaced."""
     if not getattr(summary, "replaced", None):
         return
+    renamed = {}  # the new bakes' names as written -> their names now
     for old, old_name, new in summary.replaced:
         if old.users > 0:
             continue
         bpy.data.actions.remove(old)
         written = new.name
         new.name = old_name
-        summary.actions = [new.name if name == written else name for name in summary.actions]
+        renamed[written] = new.name
+    if renamed:
+        summary.actions = [renamed.get(name, name) for name in summary.actions]
     summary.replaced = []

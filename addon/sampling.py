@@ -81,9 +81,10 @@ def from_native(mode, values):
 
 
 def readable(owner, summary, states=None):
-    """The owner's rotation channels and F-curves, or None (and a skip reason) when the owner
-    cannot be read or written. states: a dict of fcurves.IdState by ID name, filled as IDs are
-    read, shared by the owners of one plan (which reads every owner before writing any)."""
+    """(the owner's rotation channels, its F-curves, per F-curve whether it has modifiers: only
+    Cycles ones), or None (and a skip reason) when the owner cannot be read or written.
+    states: a dict of fcurves.IdState by ID name, filled as IDs are read, shared by the owners
+    of one plan (which reads every owner before writing any)."""
     channels = fcurves.rotation_channels(owner)
     if states is None:
         state = fcurves.IdState(channels.id)
@@ -103,16 +104,18 @@ def readable(owner, summary, states=None):
     # Blender evaluates keys through their modifiers. Cycles only repeats the keyed range, which
     # the bake rewrites, so it stays; any other modifier (Noise, Generator, ...) would be baked
     # into the keys and then applied again.
-    modifiers = sorted(
-        {m.type for curve in curves if curve is not None for m in curve.modifiers} - {"CYCLES"}
-    )
+    stacks = [() if curve is None else curve.modifiers for curve in curves]
+    modified = [bool(len(stack)) for stack in stacks]
+    modifiers = ()
+    if any(modified):
+        modifiers = sorted({m.type for stack in stacks for m in stack} - {"CYCLES"})
     if modifiers:
         summary.skipped.append(
             f"{fcurves.owner_label(owner)}: {channels.prop} has F-curve modifiers "
             f"({', '.join(modifiers)}) that a bake would apply twice; apply or remove them first"
         )
         return None
-    return channels, curves
+    return channels, curves, modified
 
 
 def sample_curves(owners_curves, owners_frames):
@@ -206,21 +209,75 @@ def owner_error(ex, reads):
     return f"{fcurves.owner_label(reads[owner].owner)}: {ex}"
 
 
+def _read_block(curves):
+    """The keys of every F-curve (None skipped) read into one float32 buffer for all of them:
+    one foreach_get of "co" and one of "interpolation" per F-curve, into views. Returns
+    (keyframe_points per F-curve or None, row offsets: F-curve i's keys are rows
+    rows[i]:rows[i + 1], co (n, 2) float32, interpolation (n,) int32, frames and values (n,)
+    float64, widened once)."""
+    points = [None if curve is None else curve.keyframe_points for curve in curves]
+    rows = [0]
+    for p in points:
+        rows.append(rows[-1] + (0 if p is None else len(p)))
+    co = np.empty((rows[-1], 2), dtype=np.float32)
+    modes = np.empty(rows[-1], dtype=np.int32)
+    for p, start, end in zip(points, rows[:-1], rows[1:], strict=True):
+        if p is not None:
+            p.foreach_get("co", co[start:end].ravel())
+            p.foreach_get("interpolation", modes[start:end])
+    frames, values = co.T.astype(np.float64, order="C")
+    return points, rows, co, modes, frames, values
+
+
 def read_all(curves):
-    """read_keys of every F-curve (None stays None): one read per F-curve for the whole plan."""
-    return [None if curve is None else keys.read_keys(curve) for curve in curves]
+    """keys.read_keys of every F-curve (None stays None), the same numbers, read in one block
+    (a few numpy calls per call, not per F-curve); each F-curve's Keys are views of it."""
+    points, rows, _, modes, frames, values = _read_block(curves)
+    return [
+        None if p is None else keys.Keys(frames[start:end], values[start:end], modes[start:end])
+        for p, start, end in zip(points, rows[:-1], rows[1:], strict=True)
+    ]
 
 
-def keyed_values(channels, curves, all_keys, frames, shared=False):
+_BEZIER = keys.INTERPOLATION["BEZIER"]
+
+
+def read_curves(curves):
+    """keys.CurveKeys of every F-curve (None stays None), as the native sampler takes them, and
+    their keys.Keys (read_all's): co and interpolation read in one block as read_all reads
+    them, the handles (one foreach_get per side) only of the F-curves with a BEZIER segment,
+    the only ones whose evaluation reads handles (elsewhere the keys' co stand in for them).
+    Returns (CurveKeys list, Keys list)."""
+    points, rows, co, modes, frames, values = _read_block(curves)
+    read, all_keys = [], []
+    for curve, p, start, end in zip(curves, points, rows[:-1], rows[1:], strict=True):
+        if p is None:
+            read.append(None)
+            all_keys.append(None)
+            continue
+        own, interpolation = co[start:end], modes[start:end]
+        left = right = own
+        if (interpolation[:-1] == _BEZIER).any():
+            left, right = np.empty_like(own), np.empty_like(own)
+            p.foreach_get("handle_left", left.ravel())
+            p.foreach_get("handle_right", right.ravel())
+        native = keys.natively_sampled(curve, interpolation)
+        read.append(keys.CurveKeys(own, left, right, interpolation, native))
+        all_keys.append(keys.Keys(frames[start:end], values[start:end], interpolation))
+    return read, all_keys
+
+
+def keyed_values(channels, curves, all_keys, frames, shared=False, modified=None):
     """evaluate_channels at the union key frames, without evaluating the F-curves of channels
     keyed at every one of them: there Blender gives the keys' own values (CONSTANT, LINEAR and
     BEZIER keys, in 3.4 and 5.0). Channels with modifiers are evaluated. shared: every F-curve
-    read keys exactly `frames` (`UnionKeys.shared`), so their frames need no comparison."""
+    read keys exactly `frames` (`UnionKeys.shared`), so their frames need no comparison.
+    modified: per F-curve whether it has modifiers (readable's), if read already."""
+    if modified is None:
+        modified = [curve is not None and bool(len(curve.modifiers)) for curve in curves]
     direct = [
-        read is not None
-        and not len(curve.modifiers)
-        and (shared or np.array_equal(read.frames, frames))
-        for curve, read in zip(curves, all_keys, strict=True)
+        read is not None and not mod and (shared or np.array_equal(read.frames, frames))
+        for mod, read in zip(modified, all_keys, strict=True)
     ]
     if not all(direct):
         values = keys.evaluate_channels(channels, frames)
