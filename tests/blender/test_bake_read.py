@@ -73,5 +73,81 @@ class TestBlockRead(base.OperatorTestCase):
         self.assert_same(read, union, values)
 
 
+class TestOwnerBlockRead(base.OperatorTestCase):
+    """sampling.read_all and read_curves (every F-curve of a call read into one buffer) against
+    each F-curve read on its own: keys.read_keys and the per-attribute foreach_get reads."""
+
+    def setUp(self):
+        super().setUp()
+        self.keys = base.suite.addon_module("keys")
+        self.sampling = base.suite.addon_module("sampling")
+
+    def curves(self):
+        """An empty F-curve, None (a channel without one), one of three BEZIER keys and one of
+        two LINEAR keys beside a CONSTANT one, at frames of their own."""
+        obj = self.keyed_object(
+            "B", "QUATERNION", [1, 7.25, 20], QUATS, ["BEZIER", "CONSTANT", "LINEAR"]
+        )
+        curves = base.rotation_fcurves(obj)
+        for point in curves[1].keyframe_points:
+            point.interpolation = "LINEAR"
+        curves[1].keyframe_points.insert(30.5, -0.75).interpolation = "CONSTANT"
+        curves[2].keyframe_points.clear()
+        for curve in curves:
+            curve.update()
+        return [curves[0], None, curves[1], curves[2], curves[3]]
+
+    @staticmethod
+    def attribute(curve, name, width, dtype=np.float32):
+        points = curve.keyframe_points
+        out = np.empty(len(points) * width, dtype=dtype)
+        points.foreach_get(name, out)
+        return out.reshape(len(points), width) if width > 1 else out
+
+    def test_read_all_gives_read_keys_of_each_curve(self):
+        curves = self.curves()
+        for curve, read in zip(curves, self.sampling.read_all(curves), strict=True):
+            if curve is None:
+                self.assertIsNone(read)
+                continue
+            alone = self.keys.read_keys(curve)
+            for name in ("frames", "values", "interpolation"):
+                got, expected = getattr(read, name), getattr(alone, name)
+                self.assertEqual(got.dtype, expected.dtype)
+                np.testing.assert_array_equal(got, expected)
+                self.assertTrue(got.flags.c_contiguous)
+
+    def test_read_curves_reads_handles_where_a_segment_is_bezier(self):
+        curves = self.curves()
+        reads, all_keys = self.sampling.read_curves(curves)
+        for curve, read, keyed in zip(curves, reads, all_keys, strict=True):
+            if curve is None:
+                self.assertIsNone(read)
+                self.assertIsNone(keyed)
+                continue
+            co = self.attribute(curve, "co", 2)
+            np.testing.assert_array_equal(read.co, co)
+            modes = self.attribute(curve, "interpolation", 1, np.int32)
+            np.testing.assert_array_equal(read.interpolation, modes)
+            bezier = (modes[:-1] == self.keys.INTERPOLATION["BEZIER"]).any()
+            for side in ("handle_left", "handle_right"):
+                # The handles where an evaluation reads them; elsewhere the keys stand in.
+                expected = self.attribute(curve, side, 2) if bezier else co
+                np.testing.assert_array_equal(getattr(read, side), expected)
+            self.assertEqual(bool(bezier), curve is curves[0] or curve is curves[4])
+            self.assertEqual(read.native, len(co) > 0)
+            alone = self.keys.read_keys(curve)
+            np.testing.assert_array_equal(keyed.frames, alone.frames)
+            np.testing.assert_array_equal(keyed.values, alone.values)
+
+    def test_linear_curves_sample_as_blender_evaluates_them(self):
+        curve = self.curves()[2]  # LINEAR and CONSTANT keys: no handles read
+        reads, _ = self.sampling.read_curves([curve])
+        times = np.linspace(0.0, 32.0, 301)
+        got = self.sampling.sample_curves([[(curve, reads[0], None)]], [times])[0][:, 0]
+        expected = np.array([curve.evaluate(t) for t in times])
+        np.testing.assert_allclose(got, expected, rtol=0, atol=4e-6)
+
+
 if __name__ == "__main__":
     unittest.main()

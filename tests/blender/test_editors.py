@@ -341,6 +341,38 @@ class TestMenusAndProgress(EditorTestCase):
         self.assertEqual(events[2], ("update", 3))  # planned: half the bar
         self.assertEqual(events[-2:], [("update", 6), ("end",)])
 
+    def test_progress_moves_the_bar_at_most_its_steps_and_always_to_the_end(self):
+        operators = suite.addon_module("operators")
+
+        class Recorder:  # the window manager's progress calls, recorded
+            def __init__(self):
+                self.calls = []
+
+            def progress_begin(self, low, high):
+                self.calls.append(("begin", low, high))
+
+            def progress_update(self, done):
+                self.calls.append(("update", done))
+
+            def progress_end(self):
+                self.calls.append(("end",))
+
+        for total in (1, 7, 100, 2 * 200, 2 * 5000):
+            wm = Recorder()
+            with operators.progress(wm, total) as update:
+                for done in range(1, total + 1):
+                    update(done)
+            calls = wm.calls
+            shown = [call[1] for call in calls if call[0] == "update"]
+            self.assertEqual(calls[0], ("begin", 0, total))
+            self.assertEqual(calls[-1], ("end",))
+            self.assertLessEqual(len(shown), operators.PROGRESS_STEPS + 1)
+            self.assertEqual(shown[-1], total)
+            # No step larger than a step of the bar (and one more update).
+            steps = np.diff([0, *shown])
+            self.assertLessEqual(steps.max(), max(1, -(-total // operators.PROGRESS_STEPS)) + 1)
+            self.assertTrue((steps > 0).all())
+
     def test_progress_ends_when_planning_fails(self):
         zero = [[1, 0, 0, 0], [0, 0, 0, 0], [0, 1, 0, 0]]
         self.keyed_object("Zero", "QUATERNION", [1, 5, 10], zero)

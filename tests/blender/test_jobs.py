@@ -546,6 +546,31 @@ class TestCommandLineIsTheOperator(unittest.TestCase):
         self.assertLessEqual(summary["max_error_deg"], 0.1)
 
 
+class TestSummaryCounts(unittest.TestCase):
+    """Summary.mark_done counts each owner once, in the order first marked, by kind, however
+    often a job marks it and whatever `done` held before."""
+
+    def tearDown(self):
+        suite.fresh_file()
+
+    def test_each_owner_once(self):
+        suite.fresh_file()
+        a, b = suite.new_object("A"), suite.new_object("B")
+        rig = suite.new_armature("Rig", ["root", "arm"])
+        root, arm = rig.pose.bones
+        summary_module = suite.addon_module("summary")
+        summary = summary_module.Summary("keys")
+        for owner in (a, root, a, b, arm, root, rig.pose.bones["arm"]):
+            summary.mark_done(owner)
+        self.assertEqual(summary.done, ["A", "Rig: root", "B", "Rig: arm"])
+        self.assertEqual(summary.kinds, {"object": 2, "bone": 2})
+        given = summary_module.Summary("keys", done=["B"], kinds={"object": 1})
+        for owner in (a, b, a):
+            given.mark_done(owner)
+        self.assertEqual(given.done, ["B", "A"])
+        self.assertEqual(given.kinds, {"object": 2})
+
+
 class TestOnePass(unittest.TestCase):
     """Owners of several rotation modes (objects and the pose bones of one armature) planned in
     one pass: each owner's keys are exactly those of a bake of that owner alone, and each ID
