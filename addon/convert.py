@@ -10,6 +10,7 @@ from . import fcurves, keys, sampling
 from .native import orientkit_native
 from .options import TOLERANCE, Plan, check, fitted, option
 from .summary import Summary, plural
+from .transaction import ROTATION_STATE
 
 
 def mode_name(mode):
@@ -237,22 +238,19 @@ def _target_plans(reads, converted, mode, dst, dst_order, options, summary):
         return []
     if not options.fitted:
         codes = keys.INTERPOLATION
-        return [
-            keys.Plan(
-                read.owner,
-                target,
-                [],
-                [],
-                [],
-                buffers=keys.channel_buffers(
-                    read.frames,
-                    sampling.from_native(mode, out),
-                    np.where(read.held, codes["CONSTANT"], codes["LINEAR"]).astype(np.int32),
-                    f"{label}: {target.data_path}",
-                ),
-            )
-            for read, out, target, label in zip(reads, converted, targets, labels, strict=True)
+        modes = [
+            np.where(read.held, codes["CONSTANT"], codes["LINEAR"]).astype(np.int32)
+            for read in reads
         ]
+        return _plans(
+            reads,
+            targets,
+            labels,
+            [read.frames for read in reads],
+            [sampling.from_native(mode, out) for out in converted],
+            modes,
+            sampling.row_offsets([len(read.frames) for read in reads]),
+        )
     required, constant = [], []
     for read in reads:
         on_key = sampling.at_times(read.frames, read.union.frames)
@@ -280,20 +278,41 @@ def _target_plans(reads, converted, mode, dst, dst_order, options, summary):
         raise ValueError(sampling.owner_error(ex, reads)) from None
     error = float(np.degrees(np.max(fit.max_error + deviation)))
     summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
+    handles = (
+        sampling.from_native(mode, fit.handle_left),
+        sampling.from_native(mode, fit.handle_right),
+    )
     values = sampling.from_native(mode, fit.values)
-    left = sampling.from_native(mode, fit.handle_left)
-    right = sampling.from_native(mode, fit.handle_right)
+    return _plans(
+        reads, targets, labels, fit.times, values, modes.astype(np.int32), fit.offsets, handles
+    )
+
+
+def _plans(reads, targets, labels, times, values, modes, offsets, handles=None):
+    """The keys.Plan of each owner's keys: owner j's are rows offsets[j]:offsets[j + 1] of
+    times, values (Blender's layout), modes and handles (None, or (left, right), (N, C, 2) each),
+    or its own arrays where `times`, `values` and `modes` are lists. The write buffers of all
+    owners are made at once (keys.owner_buffers); where a check fails, each owner's own
+    keys.channel_buffers names the failing owner."""
+    if isinstance(times, list):
+        times, values, modes = (np.concatenate(parts) for parts in (times, values, modes))
+    buffers = None
+    if np.diff(offsets).all():
+        buffers = keys.owner_buffers(times, values, modes, offsets, handles=handles)
     plans = []
     for j, (read, target, label) in enumerate(zip(reads, targets, labels, strict=True)):
-        rows = slice(fit.offsets[j], fit.offsets[j + 1])
-        buffers = keys.channel_buffers(
-            fit.times[rows],
-            values[rows],
-            modes[rows].astype(np.int32),
-            f"{label}: {target.data_path}",
-            (left[rows], right[rows]),
-        )
-        plans.append(keys.Plan(read.owner, target, [], [], [], buffers=buffers))
+        if buffers is not None:
+            owner = buffers[j]
+        else:
+            rows = slice(offsets[j], offsets[j + 1])
+            owner = keys.channel_buffers(
+                times[rows],
+                values[rows],
+                modes[rows],
+                f"{label}: {target.data_path}",
+                None if handles is None else (handles[0][rows], handles[1][rows]),
+            )
+        plans.append(keys.Plan(read.owner, target, [], [], [], buffers=owner))
     return plans
 
 
@@ -344,6 +363,9 @@ class ConvertOptions:
     summary_class = ConvertSummary
     sidebar, sidebar_prefix = None, "convert_"
     in_place = True
+    # The job sets the owners' rotation modes only (write_conversions), so its Transaction
+    # keeps their rotation modes and values, not their other properties.
+    writes_owners = ROTATION_STATE
 
     mode: str = option(
         "QUATERNION",

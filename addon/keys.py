@@ -212,18 +212,27 @@ def channel_buffers(frames, values, interpolation="LINEAR", label="keys", handle
     ]
 
 
-def owner_buffers(frames, values, modes, offsets, columns=None):
-    """`channel_buffers` of many owners' keys at once, without handles: owner j's keys are rows
+def owner_buffers(frames, values, modes, offsets, columns=None, handles=None):
+    """`channel_buffers` of many owners' keys at once: owner j's keys are rows
     offsets[j]:offsets[j+1] of frames (N,), values (N, C) and the int32 interpolation codes
     `modes` (N,). Per owner its C (co, interpolation) tuples, the same float32 numbers
     `channel_buffers` makes of that owner alone, its checks done on all owners at once; None
     where a check fails, so that each owner's own `channel_buffers` raises its error.
-    columns: value column k is channel columns[k] (None: channel k), without a copy of values."""
+    columns: value column k is channel columns[k] (None: channel k), without a copy of values.
+    handles: None, or (left, right), each (N, C, 2) of (frame, value) by channel: the tuples
+    then also hold the channel's "handle_left" and "handle_right" buffers."""
     if _keys_problem(frames, values, offsets) is not None:
         return None
     co = _co_rows(frames, values, columns)
+    # Per channel one contiguous float32 (N, 2) block of each side, as channel_buffers makes.
+    sides = [np.asarray(h, dtype=np.float32).transpose(1, 0, 2).copy() for h in handles or ()]
+    if not all(np.isfinite(side).all() for side in sides):
+        return None
     return [
-        [(channel[start:end].ravel(), modes[start:end]) for channel in co]
+        [
+            (co[c, start:end].ravel(), modes[start:end], *(s[c, start:end].ravel() for s in sides))
+            for c in range(len(co))
+        ]
         for start, end in zip(offsets[:-1], offsets[1:], strict=True)
     ]
 

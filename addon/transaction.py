@@ -3,7 +3,8 @@
 action, slot and fake-user flag, actions the job created are removed, actions it edited in place
 are replaced by the untouched copies taken before the first write, and (unless the job writes
 keys only) every owner gets back its rotation mode, rotation values, location and scale, its
-parent inverse matrix and its matrix custom properties. The exception then propagates.
+parent inverse matrix and its matrix custom properties (a job that sets only rotation modes:
+its rotation mode and values). The exception then propagates.
 
 The state is kept per ID (its action, slot and fake-user flag, read once however many of its
 owners the job writes) and, for jobs that set owners' properties, per owner.
@@ -16,6 +17,9 @@ from .repair import matrix_property
 
 _ROTATION_PROPS = ("rotation_quaternion", "rotation_axis_angle", "rotation_euler")
 
+# Transaction's owner_state of a job that sets only the owners' rotation modes (convert).
+ROTATION_STATE = "rotation"
+
 
 class Transaction:
     """`with Transaction(owners, in_place=True): write...`
@@ -23,8 +27,9 @@ class Transaction:
     in_place: the job edits the assigned actions themselves (so copies are taken to restore
     them); without it, the job only assigns new actions, and restoring the assignment is enough.
     owner_state: the job may set the owners' own properties (rotation mode and values, location,
-    scale, matrices), so each owner's are kept; without it (a job writing keys only) the state
-    kept is per ID.
+    scale, matrices), so each owner's are kept; ROTATION_STATE: the job sets only their rotation
+    mode (which converts their rotation values), so only those are kept; False (a job writing
+    keys only): the state kept is per ID.
     """
 
     def __init__(self, owners, in_place, owner_state=True):
@@ -60,7 +65,10 @@ class Transaction:
         self._actions_before = {action.name_full for action in bpy.data.actions}
         self._owner_state = []
         if self.owner_state:
-            self._owner_state = [(owner, _owner_state(owner)) for owner in self.owners]
+            rotation_only = self.owner_state == ROTATION_STATE
+            self._owner_state = [
+                (owner, _owner_state(owner, rotation_only)) for owner in self.owners
+            ]
         return self
 
     def __exit__(self, exc_type, exc, tb):
@@ -113,10 +121,12 @@ def _replace_action(old, new):
                     strip.action = new
 
 
-def _owner_state(owner):
+def _owner_state(owner, rotation_only=False):
     state = {"rotation_mode": owner.rotation_mode}
-    for prop in (*_ROTATION_PROPS, "location", "scale"):
+    for prop in _ROTATION_PROPS if rotation_only else (*_ROTATION_PROPS, "location", "scale"):
         state[prop] = tuple(getattr(owner, prop))
+    if rotation_only:
+        return state
     if isinstance(owner, bpy.types.Object):
         state["matrix_parent_inverse"] = owner.matrix_parent_inverse.copy()
     # The custom properties orthonormalize may repair, as the plain lists they were assigned.
@@ -140,8 +150,9 @@ def _restore_owner(owner, state):
     # Setting rotation_mode converts the current value, so the values are set after it.
     owner.rotation_mode = state["rotation_mode"]
     for prop in (*_ROTATION_PROPS, "location", "scale"):
-        setattr(owner, prop, state[prop])
+        if prop in state:
+            setattr(owner, prop, state[prop])
     if "matrix_parent_inverse" in state:
         owner.matrix_parent_inverse = state["matrix_parent_inverse"]
-    for name, value in state["custom"].items():
+    for name, value in state.get("custom", {}).items():
         owner[name] = value
