@@ -149,5 +149,35 @@ class TestOwnerBlockRead(base.OperatorTestCase):
         np.testing.assert_allclose(got, expected, rtol=0, atol=4e-6)
 
 
+class TestOwnerBuffers(base.OperatorTestCase):
+    """keys.owner_buffers (every owner's write buffers made at once) against keys.channel_buffers
+    of each owner alone: the same float32 and int32 numbers, with and without handles."""
+
+    def test_same_buffers_as_each_owner_alone(self):
+        keys = base.suite.addon_module("keys")
+        rng = np.random.default_rng(3)
+        counts = [3, 1, 5]
+        frames = np.concatenate([np.sort(rng.uniform(0, 50, n)) for n in counts])
+        values = rng.normal(size=(len(frames), 4))
+        modes = rng.integers(0, 3, len(frames)).astype(np.int32)
+        left, right = (rng.normal(size=(len(frames), 4, 2)) for _ in range(2))
+        offsets = np.concatenate([[0], np.cumsum(counts)])
+        for handles in (None, (left, right)):
+            together = keys.owner_buffers(frames, values, modes, offsets, handles=handles)
+            for j, owner in enumerate(together):
+                rows = slice(offsets[j], offsets[j + 1])
+                own = None if handles is None else (left[rows], right[rows])
+                alone = keys.channel_buffers(frames[rows], values[rows], modes[rows], "o", own)
+                self.assertEqual(len(owner), len(alone))
+                for got, expected in zip(owner, alone, strict=True):
+                    self.assertEqual(len(got), 2 if handles is None else 4)
+                    for a, b in zip(got, expected, strict=True):
+                        self.assertEqual(a.dtype, b.dtype)
+                        np.testing.assert_array_equal(a, b)
+        bad = left.copy()
+        bad[4, 2, 1] = np.nan
+        self.assertIsNone(keys.owner_buffers(frames, values, modes, offsets, handles=(bad, right)))
+
+
 if __name__ == "__main__":
     unittest.main()
