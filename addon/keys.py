@@ -81,23 +81,6 @@ class CurveKeys:
         return Keys(co[:, 0], co[:, 1], self.interpolation)
 
 
-# The interpolation codes the native sampler evaluates as Blender does (its 0, 1, 2).
-_NATIVE_CODES = (INTERPOLATION["CONSTANT"], INTERPOLATION["LINEAR"], INTERPOLATION["BEZIER"])
-_NATIVE_SAMPLER = _NATIVE_CODES == (0, 1, 2)
-
-
-def natively_sampled(fcurve, interpolation):
-    """Whether the native sampler gives what fcurve.evaluate gives for the F-curve, whose keys'
-    interpolation codes are `interpolation` (CurveKeys.native)."""
-    return (
-        _NATIVE_SAMPLER
-        and len(interpolation) > 0
-        and fcurve.extrapolation == "CONSTANT"
-        and not len(fcurve.modifiers)
-        and bool(((interpolation >= 0) & (interpolation <= 2)).all())
-    )
-
-
 def read_handles(fcurve):
     """(left, right) handle positions of every key, (n, 2) float64 arrays of (frame, value)."""
     points = fcurve.keyframe_points

@@ -240,6 +240,21 @@ def read_all(curves):
 
 
 _BEZIER = keys.INTERPOLATION["BEZIER"]
+# The interpolation codes the native sampler evaluates as Blender does (its 0, 1, 2).
+_NATIVE_CODES = tuple(keys.INTERPOLATION[name] for name in ("CONSTANT", "LINEAR", "BEZIER"))
+_NATIVE_SAMPLER = _NATIVE_CODES == (0, 1, 2)
+
+
+def natively_sampled(fcurve, interpolation):
+    """Whether the native sampler gives what fcurve.evaluate gives for the F-curve, whose keys'
+    interpolation codes are `interpolation` (keys.CurveKeys.native)."""
+    return (
+        _NATIVE_SAMPLER
+        and len(interpolation) > 0
+        and fcurve.extrapolation == "CONSTANT"
+        and not len(fcurve.modifiers)
+        and bool(((interpolation >= 0) & (interpolation <= 2)).all())
+    )
 
 
 def read_curves(curves):
@@ -261,7 +276,7 @@ def read_curves(curves):
             left, right = np.empty_like(own), np.empty_like(own)
             p.foreach_get("handle_left", left.ravel())
             p.foreach_get("handle_right", right.ravel())
-        native = keys.natively_sampled(curve, interpolation)
+        native = natively_sampled(curve, interpolation)
         read.append(keys.CurveKeys(own, left, right, interpolation, native))
         all_keys.append(keys.Keys(frames[start:end], values[start:end], interpolation))
     return read, all_keys
