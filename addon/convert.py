@@ -233,22 +233,17 @@ def _target_plans(reads, converted, mode, dst, dst_order, options, summary):
     options.fitted, else the fewest BEZIER keys within options.tolerance (one fit_keys call for
     all owners)."""
     targets = [fcurves.rotation_channels(read.owner, mode) for read in reads]
-    labels = [fcurves.owner_label(read.owner) for read in reads]
     if not reads:
         return []
     if not options.fitted:
         codes = keys.INTERPOLATION
-        modes = [
-            np.where(read.held, codes["CONSTANT"], codes["LINEAR"]).astype(np.int32)
-            for read in reads
-        ]
+        held = np.concatenate([read.held for read in reads])
         return _plans(
             reads,
             targets,
-            labels,
-            [read.frames for read in reads],
-            [sampling.from_native(mode, out) for out in converted],
-            modes,
+            np.concatenate([read.frames for read in reads]),
+            sampling.from_native(mode, np.concatenate(converted)),
+            np.where(held, codes["CONSTANT"], codes["LINEAR"]).astype(np.int32),
             sampling.row_offsets([len(read.frames) for read in reads]),
         )
     required, constant = [], []
@@ -283,24 +278,19 @@ def _target_plans(reads, converted, mode, dst, dst_order, options, summary):
         sampling.from_native(mode, fit.handle_right),
     )
     values = sampling.from_native(mode, fit.values)
-    return _plans(
-        reads, targets, labels, fit.times, values, modes.astype(np.int32), fit.offsets, handles
-    )
+    return _plans(reads, targets, fit.times, values, modes.astype(np.int32), fit.offsets, handles)
 
 
-def _plans(reads, targets, labels, times, values, modes, offsets, handles=None):
+def _plans(reads, targets, times, values, modes, offsets, handles=None):
     """The keys.Plan of each owner's keys: owner j's are rows offsets[j]:offsets[j + 1] of
-    times, values (Blender's layout), modes and handles (None, or (left, right), (N, C, 2) each),
-    or its own arrays where `times`, `values` and `modes` are lists. The write buffers of all
-    owners are made at once (keys.owner_buffers); where a check fails, each owner's own
-    keys.channel_buffers names the failing owner."""
-    if isinstance(times, list):
-        times, values, modes = (np.concatenate(parts) for parts in (times, values, modes))
+    times, values (Blender's layout), modes and handles (None, or (left, right), (N, C, 2)
+    each). The write buffers of all owners are made at once (keys.owner_buffers); where a check
+    fails, each owner's own keys.channel_buffers names the failing owner."""
     buffers = None
     if np.diff(offsets).all():
         buffers = keys.owner_buffers(times, values, modes, offsets, handles=handles)
     plans = []
-    for j, (read, target, label) in enumerate(zip(reads, targets, labels, strict=True)):
+    for j, (read, target) in enumerate(zip(reads, targets, strict=True)):
         if buffers is not None:
             owner = buffers[j]
         else:
@@ -309,7 +299,7 @@ def _plans(reads, targets, labels, times, values, modes, offsets, handles=None):
                 times[rows],
                 values[rows],
                 modes[rows],
-                f"{label}: {target.data_path}",
+                f"{fcurves.owner_label(read.owner)}: {target.data_path}",
                 None if handles is None else (handles[0][rows], handles[1][rows]),
             )
         plans.append(keys.Plan(read.owner, target, [], [], [], buffers=owner))

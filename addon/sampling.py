@@ -245,15 +245,15 @@ _NATIVE_CODES = tuple(keys.INTERPOLATION[name] for name in ("CONSTANT", "LINEAR"
 _NATIVE_SAMPLER = _NATIVE_CODES == (0, 1, 2)
 
 
-def natively_sampled(fcurve, interpolation):
-    """Whether the native sampler gives what fcurve.evaluate gives for the F-curve, whose keys'
-    interpolation codes are `interpolation` (keys.CurveKeys.native)."""
+def natively_sampled(fcurve, n, codes_sampled):
+    """Whether the native sampler gives what fcurve.evaluate gives for the F-curve of `n` keys
+    (keys.CurveKeys.native); codes_sampled: every key's interpolation is one it samples."""
     return (
         _NATIVE_SAMPLER
-        and len(interpolation) > 0
+        and n > 0
+        and codes_sampled
         and fcurve.extrapolation == "CONSTANT"
         and not len(fcurve.modifiers)
-        and bool(((interpolation >= 0) & (interpolation <= 2)).all())
     )
 
 
@@ -264,6 +264,10 @@ def read_curves(curves):
     the only ones whose evaluation reads handles (elsewhere the keys' co stand in for them).
     Returns (CurveKeys list, Keys list)."""
     points, rows, co, modes, frames, values = _read_block(curves)
+    # Counted over the block once (running sums), not per F-curve: keys of codes the sampler
+    # does not take, and BEZIER keys.
+    other = np.concatenate([[0], np.cumsum((modes < 0) | (modes > 2))]).tolist()
+    bezier = np.concatenate([[0], np.cumsum(modes == _BEZIER)]).tolist()
     read, all_keys = [], []
     for curve, p, start, end in zip(curves, points, rows[:-1], rows[1:], strict=True):
         if p is None:
@@ -272,11 +276,11 @@ def read_curves(curves):
             continue
         own, interpolation = co[start:end], modes[start:end]
         left = right = own
-        if (interpolation[:-1] == _BEZIER).any():
+        if end - start > 1 and bezier[end - 1] > bezier[start]:  # a BEZIER segment
             left, right = np.empty_like(own), np.empty_like(own)
             p.foreach_get("handle_left", left.ravel())
             p.foreach_get("handle_right", right.ravel())
-        native = natively_sampled(curve, interpolation)
+        native = natively_sampled(curve, end - start, other[end] == other[start])
         read.append(keys.CurveKeys(own, left, right, interpolation, native))
         all_keys.append(keys.Keys(frames[start:end], values[start:end], interpolation))
     return read, all_keys
