@@ -100,7 +100,7 @@ def _read_convert(owner, fitted, summary, states):
     if reason is not None:
         summary.skipped.append(reason)
         return None
-    reads, all_keys = sampling.read_curves(curves)
+    reads = [None if curve is None else sampling.read_curve(curve) for curve in curves]
     current = None
     if any(read is None for read in reads):
         current = np.asarray(getattr(owner, channels.prop), dtype=np.float64)
@@ -108,7 +108,7 @@ def _read_convert(owner, fitted, summary, states):
         (curve, read, None if read is not None else current[i])
         for i, (curve, read) in enumerate(zip(curves, reads, strict=True))
     ]
-    union = sampling.union_keys(all_keys)
+    union = sampling.union_keys([None if read is None else read.keys() for read in reads])
     keyed = union.frames
     samples_only = fitted and sampling.dense_keys(keyed)
     if samples_only:

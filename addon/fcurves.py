@@ -42,6 +42,7 @@ SLOTTED_ACTIONS = _has_slotted_actions()
 
 # Looked up once: bpy.types resolves its attributes on every access (a cost per owner).
 POSE_BONE = bpy.types.PoseBone
+OBJECT = bpy.types.Object
 
 # Blender's own channel groups for keyed transforms.
 OBJECT_GROUP = "Object Transforms"

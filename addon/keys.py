@@ -66,8 +66,8 @@ class CurveKeys:
     (orientkit_native.evaluate_keyed_curves): co, handle_left, handle_right float32 (n, 2) of
     (frame, value), interpolation int32 (n,). native: the sampler gives what fcurve.evaluate
     gives (no modifiers, constant extrapolation, CONSTANT, LINEAR or BEZIER keys only); other
-    curves are evaluated by Blender. A curve without a BEZIER segment may hold its co as its
-    handles (sampling.read_curves: no evaluation reads them there)."""
+    curves are evaluated by Blender. Without a BEZIER segment the handles may be co itself
+    (sampling.read_curve: no evaluation reads them)."""
 
     co: np.ndarray
     handle_left: np.ndarray
@@ -385,10 +385,9 @@ def write_plans(plans, summary, progress=None, first_of_id=None):
             last_key = None
         if key != last_key:
             action = fcurves.assigned_action(id_)
-            name = action.name if action is not None else None
-            if name is not None and name not in actions:
-                actions.add(name)
-                summary.actions.append(name)
+            if action is not None and action.name not in actions:
+                actions.add(action.name)
+                summary.actions.append(action.name)
             container = fcurves.fcurve_container(id_, create=True)
             last_key = key if action is not None else None
         curves = fcurves.ensure_fcurves(plan.channels, container)
@@ -402,9 +401,6 @@ def write_plans(plans, summary, progress=None, first_of_id=None):
 def has_rotation_keys(owner):
     """True if the owner has at least one F-curve of its current rotation property."""
     return any(c is not None for c in fcurves.find_fcurves(fcurves.rotation_channels(owner)))
-
-
-_OBJECT = bpy.types.Object  # looked up once (bpy.types resolves it on every access)
 
 
 def armature_owners(owners, summary, keep_unanimated=False):
@@ -421,7 +417,7 @@ def armature_owners(owners, summary, keep_unanimated=False):
             chosen.append(owner)
 
     for owner in owners:
-        is_rig = isinstance(owner, _OBJECT) and owner.type == "ARMATURE"
+        is_rig = isinstance(owner, fcurves.OBJECT) and owner.type == "ARMATURE"
         if not is_rig or owner.pose is None or has_rotation_keys(owner):
             add(owner)
             continue

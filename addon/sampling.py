@@ -118,6 +118,35 @@ def readable(owner, summary, states=None):
     return channels, curves, modified
 
 
+# The interpolation codes the native sampler evaluates as Blender does (its 0, 1, 2).
+_NATIVE_CODES = tuple(keys.INTERPOLATION[name] for name in ("CONSTANT", "LINEAR", "BEZIER"))
+_NATIVE_SAMPLER = _NATIVE_CODES == (0, 1, 2)
+
+
+def read_curve(fcurve):
+    """keys.CurveKeys of `fcurve`, float32 as Blender stores the keys: foreach_get of co and
+    interpolation, and of the handles only where a segment is BEZIER (keys.CurveKeys)."""
+    points = fcurve.keyframe_points
+    n = len(points)
+    co = np.empty((n, 2), dtype=np.float32)
+    interpolation = np.empty(n, dtype=np.int32)
+    points.foreach_get("co", co.ravel())
+    points.foreach_get("interpolation", interpolation)
+    left = right = co
+    if (interpolation[:-1] == _NATIVE_CODES[2]).any():
+        left, right = (np.empty((n, 2), dtype=np.float32) for _ in range(2))
+        points.foreach_get("handle_left", left.ravel())
+        points.foreach_get("handle_right", right.ravel())
+    native = (
+        _NATIVE_SAMPLER
+        and n > 0
+        and fcurve.extrapolation == "CONSTANT"
+        and not len(fcurve.modifiers)
+        and bool(((interpolation >= 0) & (interpolation <= 2)).all())
+    )
+    return keys.CurveKeys(co, left, right, interpolation, native)
+
+
 def sample_curves(owners_curves, owners_frames):
     """What Blender's F-curves give at each owner's frames, for many owners at once: owner j's
     channels (`owners_curves[j]`, per channel a triple (FCurve-or-None, its keys.CurveKeys, the
@@ -237,53 +266,6 @@ def read_all(curves):
         None if p is None else keys.Keys(frames[start:end], values[start:end], modes[start:end])
         for p, start, end in zip(points, rows[:-1], rows[1:], strict=True)
     ]
-
-
-_BEZIER = keys.INTERPOLATION["BEZIER"]
-# The interpolation codes the native sampler evaluates as Blender does (its 0, 1, 2).
-_NATIVE_CODES = tuple(keys.INTERPOLATION[name] for name in ("CONSTANT", "LINEAR", "BEZIER"))
-_NATIVE_SAMPLER = _NATIVE_CODES == (0, 1, 2)
-
-
-def natively_sampled(fcurve, n, codes_sampled):
-    """Whether the native sampler gives what fcurve.evaluate gives for the F-curve of `n` keys
-    (keys.CurveKeys.native); codes_sampled: every key's interpolation is one it samples."""
-    return (
-        _NATIVE_SAMPLER
-        and n > 0
-        and codes_sampled
-        and fcurve.extrapolation == "CONSTANT"
-        and not len(fcurve.modifiers)
-    )
-
-
-def read_curves(curves):
-    """keys.CurveKeys of every F-curve (None stays None), as the native sampler takes them, and
-    their keys.Keys (read_all's): co and interpolation read in one block as read_all reads
-    them, the handles (one foreach_get per side) only of the F-curves with a BEZIER segment,
-    the only ones whose evaluation reads handles (elsewhere the keys' co stand in for them).
-    Returns (CurveKeys list, Keys list)."""
-    points, rows, co, modes, frames, values = _read_block(curves)
-    # Counted over the block once (running sums), not per F-curve: keys of codes the sampler
-    # does not take, and BEZIER keys.
-    other = np.concatenate([[0], np.cumsum((modes < 0) | (modes > 2))]).tolist()
-    bezier = np.concatenate([[0], np.cumsum(modes == _BEZIER)]).tolist()
-    read, all_keys = [], []
-    for curve, p, start, end in zip(curves, points, rows[:-1], rows[1:], strict=True):
-        if p is None:
-            read.append(None)
-            all_keys.append(None)
-            continue
-        own, interpolation = co[start:end], modes[start:end]
-        left = right = own
-        if end - start > 1 and bezier[end - 1] > bezier[start]:  # a BEZIER segment
-            left, right = np.empty_like(own), np.empty_like(own)
-            p.foreach_get("handle_left", left.ravel())
-            p.foreach_get("handle_right", right.ravel())
-        native = natively_sampled(curve, end - start, other[end] == other[start])
-        read.append(keys.CurveKeys(own, left, right, interpolation, native))
-        all_keys.append(keys.Keys(frames[start:end], values[start:end], interpolation))
-    return read, all_keys
 
 
 def keyed_values(channels, curves, all_keys, frames, shared=False, modified=None):

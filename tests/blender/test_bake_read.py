@@ -74,8 +74,9 @@ class TestBlockRead(base.OperatorTestCase):
 
 
 class TestOwnerBlockRead(base.OperatorTestCase):
-    """sampling.read_all and read_curves (every F-curve of a call read into one buffer) against
-    each F-curve read on its own: keys.read_keys and the per-attribute foreach_get reads."""
+    """sampling.read_all (every F-curve of a call read into one buffer) against each F-curve
+    read on its own (keys.read_keys), and sampling.read_curve (handles read only where a segment is
+    BEZIER) against the per-attribute foreach_get reads."""
 
     def setUp(self):
         super().setUp()
@@ -117,14 +118,12 @@ class TestOwnerBlockRead(base.OperatorTestCase):
                 np.testing.assert_array_equal(got, expected)
                 self.assertTrue(got.flags.c_contiguous)
 
-    def test_read_curves_reads_handles_where_a_segment_is_bezier(self):
+    def test_read_curve_reads_handles_where_a_segment_is_bezier(self):
         curves = self.curves()
-        reads, all_keys = self.sampling.read_curves(curves)
-        for curve, read, keyed in zip(curves, reads, all_keys, strict=True):
+        for curve in curves:
             if curve is None:
-                self.assertIsNone(read)
-                self.assertIsNone(keyed)
                 continue
+            read = self.sampling.read_curve(curve)
             co = self.attribute(curve, "co", 2)
             np.testing.assert_array_equal(read.co, co)
             modes = self.attribute(curve, "interpolation", 1, np.int32)
@@ -137,14 +136,14 @@ class TestOwnerBlockRead(base.OperatorTestCase):
             self.assertEqual(bool(bezier), curve is curves[0] or curve is curves[4])
             self.assertEqual(read.native, len(co) > 0)
             alone = self.keys.read_keys(curve)
-            np.testing.assert_array_equal(keyed.frames, alone.frames)
-            np.testing.assert_array_equal(keyed.values, alone.values)
+            np.testing.assert_array_equal(read.keys().frames, alone.frames)
+            np.testing.assert_array_equal(read.keys().values, alone.values)
 
     def test_linear_curves_sample_as_blender_evaluates_them(self):
         curve = self.curves()[2]  # LINEAR and CONSTANT keys: no handles read
-        reads, _ = self.sampling.read_curves([curve])
+        read = self.sampling.read_curve(curve)
         times = np.linspace(0.0, 32.0, 301)
-        got = self.sampling.sample_curves([[(curve, reads[0], None)]], [times])[0][:, 0]
+        got = self.sampling.sample_curves([[(curve, read, None)]], [times])[0][:, 0]
         expected = np.array([curve.evaluate(t) for t in times])
         np.testing.assert_allclose(got, expected, rtol=0, atol=4e-6)
 

@@ -297,7 +297,7 @@ class TestWriteRead(FCurveTestCase):
 
 
 class TestNativeSampler(FCurveTestCase):
-    """sampling.read_curves and sampling.sample_curves (the native evaluate_keyed_curves) against
+    """sampling.read_curve and sample_curves (the native evaluate_keyed_curves) against
     this Blender's own FCurve.evaluate, at sub-frames, at and next to the keys, and outside
     them: every handle type, handles longer than their segment, overshooting handles, every
     interpolation the sampler takes, and the curves it leaves to Blender."""
@@ -328,11 +328,11 @@ class TestNativeSampler(FCurveTestCase):
         return np.sort(np.concatenate([grid, near]))
 
     def assert_matches_blender(self, fcurves, native):
-        sampling = suite.addon_module("sampling")
-        reads = sampling.read_curves(fcurves)[0]
+        reads = [suite.addon_module("sampling").read_curve(fcurve) for fcurve in fcurves]
         self.assertEqual([read.native for read in reads], [native] * len(fcurves))
         frames = reads[0].keys().frames
         times = self.times(frames)
+        sampling = suite.addon_module("sampling")
         got = sampling.sample_curves(
             [[(fcurve, read, None) for fcurve, read in zip(fcurves, reads, strict=True)]], [times]
         )[0]
