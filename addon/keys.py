@@ -66,8 +66,7 @@ class CurveKeys:
     (orientkit_native.evaluate_keyed_curves): co, handle_left, handle_right float32 (n, 2) of
     (frame, value), interpolation int32 (n,). native: the sampler gives what fcurve.evaluate
     gives (no modifiers, constant extrapolation, CONSTANT, LINEAR or BEZIER keys only); other
-    curves are evaluated by Blender. Without a BEZIER segment the handles may be co itself
-    (sampling.read_curve: no evaluation reads them)."""
+    curves are evaluated by Blender (sampling.read_curve reads them)."""
 
     co: np.ndarray
     handle_left: np.ndarray

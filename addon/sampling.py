@@ -124,19 +124,18 @@ _NATIVE_SAMPLER = _NATIVE_CODES == (0, 1, 2)
 
 
 def read_curve(fcurve):
-    """keys.CurveKeys of `fcurve`, float32 as Blender stores the keys: foreach_get of co and
-    interpolation, and of the handles only where a segment is BEZIER (keys.CurveKeys)."""
+    """keys.CurveKeys of `fcurve`: four foreach_get calls, float32 as Blender stores the keys
+    (the handles of every F-curve: a BEZIER check per F-curve costs about what it would save)."""
     points = fcurve.keyframe_points
     n = len(points)
     co = np.empty((n, 2), dtype=np.float32)
+    left = np.empty((n, 2), dtype=np.float32)
+    right = np.empty((n, 2), dtype=np.float32)
     interpolation = np.empty(n, dtype=np.int32)
     points.foreach_get("co", co.ravel())
+    points.foreach_get("handle_left", left.ravel())
+    points.foreach_get("handle_right", right.ravel())
     points.foreach_get("interpolation", interpolation)
-    left = right = co
-    if (interpolation[:-1] == _NATIVE_CODES[2]).any():
-        left, right = (np.empty((n, 2), dtype=np.float32) for _ in range(2))
-        points.foreach_get("handle_left", left.ravel())
-        points.foreach_get("handle_right", right.ravel())
     native = (
         _NATIVE_SAMPLER
         and n > 0

@@ -75,8 +75,8 @@ class TestBlockRead(base.OperatorTestCase):
 
 class TestOwnerBlockRead(base.OperatorTestCase):
     """sampling.read_all (every F-curve of a call read into one buffer) against each F-curve
-    read on its own (keys.read_keys), and sampling.read_curve (handles read only where a segment is
-    BEZIER) against the per-attribute foreach_get reads."""
+    read on its own (keys.read_keys), and sampling.read_curve against the per-attribute
+    foreach_get reads."""
 
     def setUp(self):
         super().setUp()
@@ -118,29 +118,22 @@ class TestOwnerBlockRead(base.OperatorTestCase):
                 np.testing.assert_array_equal(got, expected)
                 self.assertTrue(got.flags.c_contiguous)
 
-    def test_read_curve_reads_handles_where_a_segment_is_bezier(self):
-        curves = self.curves()
-        for curve in curves:
+    def test_read_curve_gives_every_attribute_as_blender_stores_it(self):
+        for curve in self.curves():
             if curve is None:
                 continue
             read = self.sampling.read_curve(curve)
-            co = self.attribute(curve, "co", 2)
-            np.testing.assert_array_equal(read.co, co)
+            for side in ("co", "handle_left", "handle_right"):
+                np.testing.assert_array_equal(getattr(read, side), self.attribute(curve, side, 2))
             modes = self.attribute(curve, "interpolation", 1, np.int32)
             np.testing.assert_array_equal(read.interpolation, modes)
-            bezier = (modes[:-1] == self.keys.INTERPOLATION["BEZIER"]).any()
-            for side in ("handle_left", "handle_right"):
-                # The handles where an evaluation reads them; elsewhere the keys stand in.
-                expected = self.attribute(curve, side, 2) if bezier else co
-                np.testing.assert_array_equal(getattr(read, side), expected)
-            self.assertEqual(bool(bezier), curve is curves[0] or curve is curves[4])
-            self.assertEqual(read.native, len(co) > 0)
+            self.assertEqual(read.native, len(modes) > 0)
             alone = self.keys.read_keys(curve)
             np.testing.assert_array_equal(read.keys().frames, alone.frames)
             np.testing.assert_array_equal(read.keys().values, alone.values)
 
     def test_linear_curves_sample_as_blender_evaluates_them(self):
-        curve = self.curves()[2]  # LINEAR and CONSTANT keys: no handles read
+        curve = self.curves()[2]  # LINEAR and CONSTANT keys
         read = self.sampling.read_curve(curve)
         times = np.linspace(0.0, 32.0, 301)
         got = self.sampling.sample_curves([[(curve, read, None)]], [times])[0][:, 0]
