@@ -237,34 +237,9 @@ def owner_error(ex, reads):
     return f"{fcurves.owner_label(reads[owner].owner)}: {ex}"
 
 
-def _read_block(curves):
-    """The keys of every F-curve (None skipped) read into one float32 buffer for all of them:
-    one foreach_get of "co" and one of "interpolation" per F-curve, into views. Returns
-    (keyframe_points per F-curve or None, row offsets: F-curve i's keys are rows
-    rows[i]:rows[i + 1], co (n, 2) float32, interpolation (n,) int32, frames and values (n,)
-    float64, widened once)."""
-    points = [None if curve is None else curve.keyframe_points for curve in curves]
-    rows = [0]
-    for p in points:
-        rows.append(rows[-1] + (0 if p is None else len(p)))
-    co = np.empty((rows[-1], 2), dtype=np.float32)
-    modes = np.empty(rows[-1], dtype=np.int32)
-    for p, start, end in zip(points, rows[:-1], rows[1:], strict=True):
-        if p is not None:
-            p.foreach_get("co", co[start:end].ravel())
-            p.foreach_get("interpolation", modes[start:end])
-    frames, values = co.T.astype(np.float64, order="C")
-    return points, rows, co, modes, frames, values
-
-
 def read_all(curves):
-    """keys.read_keys of every F-curve (None stays None), the same numbers, read in one block
-    (a few numpy calls per call, not per F-curve); each F-curve's Keys are views of it."""
-    points, rows, _, modes, frames, values = _read_block(curves)
-    return [
-        None if p is None else keys.Keys(frames[start:end], values[start:end], modes[start:end])
-        for p, start, end in zip(points, rows[:-1], rows[1:], strict=True)
-    ]
+    """read_keys of every F-curve (None stays None): one read per F-curve for the whole plan."""
+    return [None if curve is None else keys.read_keys(curve) for curve in curves]
 
 
 def keyed_values(channels, curves, all_keys, frames, shared=False, modified=None):

@@ -74,9 +74,9 @@ class TestBlockRead(base.OperatorTestCase):
 
 
 class TestOwnerBlockRead(base.OperatorTestCase):
-    """sampling.read_all (every F-curve of a call read into one buffer) against each F-curve
-    read on its own (keys.read_keys), and sampling.read_curve against the per-attribute
-    foreach_get reads."""
+    """sampling.read_all against each F-curve read on its own (keys.read_keys), and
+    sampling.read_curve against the per-attribute foreach_get reads, on curves of other lengths,
+    an empty one and a missing one."""
 
     def setUp(self):
         super().setUp()
