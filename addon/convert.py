@@ -10,6 +10,7 @@ from . import fcurves, keys, sampling
 from .native import orientkit_native
 from .options import TOLERANCE, Plan, check, fitted, option
 from .summary import Summary, plural
+from .transaction import ROTATION_STATE
 
 
 def mode_name(mode):
@@ -99,7 +100,7 @@ def _read_convert(owner, fitted, summary, states):
     if reason is not None:
         summary.skipped.append(reason)
         return None
-    reads = [None if curve is None else keys.read_curve(curve) for curve in curves]
+    reads = [None if curve is None else sampling.read_curve(curve) for curve in curves]
     current = None
     if any(read is None for read in reads):
         current = np.asarray(getattr(owner, channels.prop), dtype=np.float64)
@@ -232,27 +233,19 @@ def _target_plans(reads, converted, mode, dst, dst_order, options, summary):
     options.fitted, else the fewest BEZIER keys within options.tolerance (one fit_keys call for
     all owners)."""
     targets = [fcurves.rotation_channels(read.owner, mode) for read in reads]
-    labels = [fcurves.owner_label(read.owner) for read in reads]
     if not reads:
         return []
     if not options.fitted:
         codes = keys.INTERPOLATION
-        return [
-            keys.Plan(
-                read.owner,
-                target,
-                [],
-                [],
-                [],
-                buffers=keys.channel_buffers(
-                    read.frames,
-                    sampling.from_native(mode, out),
-                    np.where(read.held, codes["CONSTANT"], codes["LINEAR"]).astype(np.int32),
-                    f"{label}: {target.data_path}",
-                ),
-            )
-            for read, out, target, label in zip(reads, converted, targets, labels, strict=True)
-        ]
+        held = np.concatenate([read.held for read in reads])
+        return _plans(
+            reads,
+            targets,
+            np.concatenate([read.frames for read in reads]),
+            sampling.from_native(mode, np.concatenate(converted)),
+            np.where(held, codes["CONSTANT"], codes["LINEAR"]).astype(np.int32),
+            sampling.row_offsets([len(read.frames) for read in reads]),
+        )
     required, constant = [], []
     for read in reads:
         on_key = sampling.at_times(read.frames, read.union.frames)
@@ -280,20 +273,36 @@ def _target_plans(reads, converted, mode, dst, dst_order, options, summary):
         raise ValueError(sampling.owner_error(ex, reads)) from None
     error = float(np.degrees(np.max(fit.max_error + deviation)))
     summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
+    handles = (
+        sampling.from_native(mode, fit.handle_left),
+        sampling.from_native(mode, fit.handle_right),
+    )
     values = sampling.from_native(mode, fit.values)
-    left = sampling.from_native(mode, fit.handle_left)
-    right = sampling.from_native(mode, fit.handle_right)
+    return _plans(reads, targets, fit.times, values, modes.astype(np.int32), fit.offsets, handles)
+
+
+def _plans(reads, targets, times, values, modes, offsets, handles=None):
+    """The keys.Plan of each owner's keys: owner j's are rows offsets[j]:offsets[j + 1] of
+    times, values (Blender's layout), modes and handles (None, or (left, right), (N, C, 2)
+    each). The write buffers of all owners are made at once (keys.owner_buffers); where a check
+    fails, each owner's own keys.channel_buffers names the failing owner."""
+    buffers = None
+    if np.diff(offsets).all():
+        buffers = keys.owner_buffers(times, values, modes, offsets, handles=handles)
     plans = []
-    for j, (read, target, label) in enumerate(zip(reads, targets, labels, strict=True)):
-        rows = slice(fit.offsets[j], fit.offsets[j + 1])
-        buffers = keys.channel_buffers(
-            fit.times[rows],
-            values[rows],
-            modes[rows].astype(np.int32),
-            f"{label}: {target.data_path}",
-            (left[rows], right[rows]),
-        )
-        plans.append(keys.Plan(read.owner, target, [], [], [], buffers=buffers))
+    for j, (read, target) in enumerate(zip(reads, targets, strict=True)):
+        if buffers is not None:
+            owner = buffers[j]
+        else:
+            rows = slice(offsets[j], offsets[j + 1])
+            owner = keys.channel_buffers(
+                times[rows],
+                values[rows],
+                modes[rows],
+                f"{fcurves.owner_label(read.owner)}: {target.data_path}",
+                None if handles is None else (handles[0][rows], handles[1][rows]),
+            )
+        plans.append(keys.Plan(read.owner, target, [], [], [], buffers=owner))
     return plans
 
 
@@ -344,6 +353,9 @@ class ConvertOptions:
     summary_class = ConvertSummary
     sidebar, sidebar_prefix = None, "convert_"
     in_place = True
+    # The job sets the owners' rotation modes only (write_conversions), so its Transaction
+    # keeps their rotation modes and values, not their other properties.
+    writes_owners = ROTATION_STATE
 
     mode: str = option(
         "QUATERNION",

@@ -41,7 +41,8 @@ def _has_slotted_actions():
 SLOTTED_ACTIONS = _has_slotted_actions()
 
 # Looked up once: bpy.types resolves its attributes on every access (a cost per owner).
-_POSE_BONE = bpy.types.PoseBone
+POSE_BONE = bpy.types.PoseBone
+OBJECT = bpy.types.Object
 
 # Blender's own channel groups for keyed transforms.
 OBJECT_GROUP = "Object Transforms"
@@ -91,7 +92,7 @@ def rotation_channels(owner, mode=None):
     """
     mode = owner.rotation_mode if mode is None else mode
     prop, count = rotation_property(mode)
-    if isinstance(owner, _POSE_BONE):
+    if isinstance(owner, POSE_BONE):
         name = bpy.utils.escape_identifier(owner.name)
         data_path = f'pose.bones["{name}"].{prop}'
         group = owner.name
@@ -134,18 +135,24 @@ def _channelbag(action, slot, create):
     return strip.channelbag(slot, ensure=True)
 
 
-def _fcurve_container(id_, create=False):
+_UNREAD = object()
+
+
+def _fcurve_container(id_, create=False, action=_UNREAD, anim_data=None):
     """The action (below 4.4) or channelbag (slotted actions) holding the F-curves of `id_`, or
     None; both have `.fcurves` and `.groups`. With `create=True` a missing action (see
-    `new_action`), slot or channelbag is created and assigned, so the result is never None."""
-    action = assigned_action(id_)
+    `new_action`), slot or channelbag is created and assigned, so the result is never None.
+    action, anim_data: the ID's assigned action and animation data, if read already."""
+    if action is _UNREAD:
+        anim_data = id_.animation_data
+        action = anim_data.action if anim_data is not None else None
     if action is None:
         if not create:
             return None
         action = new_action(id_)
+        anim_data = id_.animation_data
     if not SLOTTED_ACTIONS:
         return action
-    anim_data = id_.animation_data
     slot = anim_data.action_slot
     if slot is None:
         if not create:
@@ -171,9 +178,6 @@ def fcurve_collection(id_, create=False):
     return container.fcurves if container is not None else None
 
 
-_UNREAD = object()
-
-
 def find_fcurves(channels, collection=_UNREAD):
     """The owner's rotation F-curves: a list of `channels.count` FCurve-or-None, by array index.
     collection: `fcurve_collection(channels.id)` (may be None), if read already."""
@@ -184,6 +188,11 @@ def find_fcurves(channels, collection=_UNREAD):
     return [collection.find(channels.data_path, index=i) for i in range(channels.count)]
 
 
+# The group keyword of `fcurves.new` (see _new_fcurve), read from RNA at the first F-curve made:
+# every container is an action below 4.4 and a channelbag with slotted actions, so there is one.
+_GROUP_KEYWORD = [_UNREAD]
+
+
 def _new_fcurve(container, data_path, index, group):
     """A new F-curve in `container` filed under the channel group `group`.
 
@@ -192,10 +201,13 @@ def _new_fcurve(container, data_path, index, group):
     `groups.new` and assigned to the new F-curve (`FCurve.group` is writable there).
     """
     collection = container.fcurves
-    parameters = collection.bl_rna.functions["new"].parameters
-    for keyword in ("group_name", "action_group"):
-        if keyword in parameters:
-            return collection.new(data_path, index=index, **{keyword: group})
+    keyword = _GROUP_KEYWORD[0]
+    if keyword is _UNREAD:
+        parameters = collection.bl_rna.functions["new"].parameters
+        found = [k for k in ("group_name", "action_group") if k in parameters]
+        keyword = _GROUP_KEYWORD[0] = found[0] if found else None
+    if keyword is not None:
+        return collection.new(data_path, index=index, **{keyword: group})
     fcurve = collection.new(data_path, index=index)
     existing = container.groups.get(group)
     fcurve.group = existing if existing is not None else container.groups.new(group)
@@ -271,10 +283,24 @@ def new_action(id_, name=None, copy=False):
 
 
 def locked_fcurves(fcurves):
-    """The F-curves (None skipped) that are locked, directly or through their channel group."""
-    return [
-        f for f in fcurves if f is not None and (f.lock or (f.group is not None and f.group.lock))
-    ]
+    """The F-curves (None skipped) that are locked, directly or through their channel group
+    (each group's lock read once)."""
+    locked, groups = [], {}
+    for f in fcurves:
+        if f is None:
+            continue
+        if f.lock:
+            locked.append(f)
+            continue
+        group = f.group
+        if group is None:
+            continue
+        lock = groups.get(group)
+        if lock is None:
+            lock = groups[group] = group.lock
+        if lock:
+            locked.append(f)
+    return locked
 
 
 def driven_indices(channels):
@@ -329,7 +355,8 @@ class IdState:
         in_tweak = anim_data is not None and anim_data.use_tweak_mode
         self.tweak = in_tweak and not _TWEAK_EDITABLE[0]
         self.drivers = anim_data.drivers if anim_data is not None else None
-        self.collection = fcurve_collection(id_)
+        container = _fcurve_container(id_, action=self.action, anim_data=anim_data)
+        self.collection = container.fcurves if container is not None else None
 
 
 def skip_reason(channels, curves=None, state=None):
@@ -360,6 +387,6 @@ def skip_reason(channels, curves=None, state=None):
 
 def owner_label(owner):
     """How reports name an owner: the object's name, or "<armature object>: <bone>"."""
-    if isinstance(owner, _POSE_BONE):
+    if isinstance(owner, POSE_BONE):
         return f"{owner.id_data.name}: {owner.name}"
     return owner.name

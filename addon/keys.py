@@ -66,7 +66,7 @@ class CurveKeys:
     (orientkit_native.evaluate_keyed_curves): co, handle_left, handle_right float32 (n, 2) of
     (frame, value), interpolation int32 (n,). native: the sampler gives what fcurve.evaluate
     gives (no modifiers, constant extrapolation, CONSTANT, LINEAR or BEZIER keys only); other
-    curves are evaluated by Blender."""
+    curves are evaluated by Blender (sampling.read_curve reads them)."""
 
     co: np.ndarray
     handle_left: np.ndarray
@@ -78,33 +78,6 @@ class CurveKeys:
         """The same keys as read_keys gives them (float64 frames and values)."""
         co = self.co.astype(np.float64)
         return Keys(co[:, 0], co[:, 1], self.interpolation)
-
-
-# The interpolation codes the native sampler evaluates as Blender does (its 0, 1, 2).
-_NATIVE_CODES = (INTERPOLATION["CONSTANT"], INTERPOLATION["LINEAR"], INTERPOLATION["BEZIER"])
-_NATIVE_SAMPLER = _NATIVE_CODES == (0, 1, 2)
-
-
-def read_curve(fcurve):
-    """CurveKeys of `fcurve`: four foreach_get calls, float32 as Blender stores the keys."""
-    points = fcurve.keyframe_points
-    n = len(points)
-    co = np.empty((n, 2), dtype=np.float32)
-    left = np.empty((n, 2), dtype=np.float32)
-    right = np.empty((n, 2), dtype=np.float32)
-    interpolation = np.empty(n, dtype=np.int32)
-    points.foreach_get("co", co.ravel())
-    points.foreach_get("handle_left", left.ravel())
-    points.foreach_get("handle_right", right.ravel())
-    points.foreach_get("interpolation", interpolation)
-    native = (
-        _NATIVE_SAMPLER
-        and n > 0
-        and fcurve.extrapolation == "CONSTANT"
-        and not len(fcurve.modifiers)
-        and bool(((interpolation >= 0) & (interpolation <= 2)).all())
-    )
-    return CurveKeys(co, left, right, interpolation, native)
 
 
 def read_handles(fcurve):
@@ -221,18 +194,27 @@ def channel_buffers(frames, values, interpolation="LINEAR", label="keys", handle
     ]
 
 
-def owner_buffers(frames, values, modes, offsets, columns=None):
-    """`channel_buffers` of many owners' keys at once, without handles: owner j's keys are rows
+def owner_buffers(frames, values, modes, offsets, columns=None, handles=None):
+    """`channel_buffers` of many owners' keys at once: owner j's keys are rows
     offsets[j]:offsets[j+1] of frames (N,), values (N, C) and the int32 interpolation codes
     `modes` (N,). Per owner its C (co, interpolation) tuples, the same float32 numbers
     `channel_buffers` makes of that owner alone, its checks done on all owners at once; None
     where a check fails, so that each owner's own `channel_buffers` raises its error.
-    columns: value column k is channel columns[k] (None: channel k), without a copy of values."""
+    columns: value column k is channel columns[k] (None: channel k), without a copy of values.
+    handles: None, or (left, right), each (N, C, 2) of (frame, value) by channel: the tuples
+    then also hold the channel's "handle_left" and "handle_right" buffers."""
     if _keys_problem(frames, values, offsets) is not None:
         return None
     co = _co_rows(frames, values, columns)
+    # Per channel one contiguous float32 (N, 2) block of each side, as channel_buffers makes.
+    sides = [np.asarray(h, dtype=np.float32).transpose(1, 0, 2).copy() for h in handles or ()]
+    if not all(np.isfinite(side).all() for side in sides):
+        return None
     return [
-        [(channel[start:end].ravel(), modes[start:end]) for channel in co]
+        [
+            (co[c, start:end].ravel(), modes[start:end], *(s[c, start:end].ravel() for s in sides))
+            for c in range(len(co))
+        ]
         for start, end in zip(offsets[:-1], offsets[1:], strict=True)
     ]
 
@@ -389,6 +371,7 @@ def write_plans(plans, summary, progress=None, first_of_id=None):
     actions written into). first_of_id(id_): called before the first plan of each ID is written
     (a bake makes the ID's new action there). progress(n) is called after each owner written."""
     seen = set()
+    actions = set(summary.actions)
     # The F-curve container of the ID of the plans just written: consecutive plans of one ID
     # (the pose bones of an armature) find it once, after the ID's action is made.
     last_key = container = None
@@ -401,7 +384,8 @@ def write_plans(plans, summary, progress=None, first_of_id=None):
             last_key = None
         if key != last_key:
             action = fcurves.assigned_action(id_)
-            if action is not None and action.name not in summary.actions:
+            if action is not None and action.name not in actions:
+                actions.add(action.name)
                 summary.actions.append(action.name)
             container = fcurves.fcurve_container(id_, create=True)
             last_key = key if action is not None else None
@@ -426,13 +410,13 @@ def armature_owners(owners, summary, keep_unanimated=False):
     chosen, seen = [], set()
 
     def add(owner):
-        key = (owner.id_data.name_full, owner.name if owner is not owner.id_data else None)
-        if key not in seen:
-            seen.add(key)
+        # Blender's structs hash and compare by the data they wrap: one key per owner.
+        if owner not in seen:
+            seen.add(owner)
             chosen.append(owner)
 
     for owner in owners:
-        is_rig = isinstance(owner, bpy.types.Object) and owner.type == "ARMATURE"
+        is_rig = isinstance(owner, fcurves.OBJECT) and owner.type == "ARMATURE"
         if not is_rig or owner.pose is None or has_rotation_keys(owner):
             add(owner)
             continue

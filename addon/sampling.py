@@ -81,9 +81,10 @@ def from_native(mode, values):
 
 
 def readable(owner, summary, states=None):
-    """The owner's rotation channels and F-curves, or None (and a skip reason) when the owner
-    cannot be read or written. states: a dict of fcurves.IdState by ID name, filled as IDs are
-    read, shared by the owners of one plan (which reads every owner before writing any)."""
+    """(the owner's rotation channels, its F-curves, per F-curve whether it has modifiers: only
+    Cycles ones), or None (and a skip reason) when the owner cannot be read or written.
+    states: a dict of fcurves.IdState by ID name, filled as IDs are read, shared by the owners
+    of one plan (which reads every owner before writing any)."""
     channels = fcurves.rotation_channels(owner)
     if states is None:
         state = fcurves.IdState(channels.id)
@@ -103,16 +104,46 @@ def readable(owner, summary, states=None):
     # Blender evaluates keys through their modifiers. Cycles only repeats the keyed range, which
     # the bake rewrites, so it stays; any other modifier (Noise, Generator, ...) would be baked
     # into the keys and then applied again.
-    modifiers = sorted(
-        {m.type for curve in curves if curve is not None for m in curve.modifiers} - {"CYCLES"}
-    )
+    stacks = [() if curve is None else curve.modifiers for curve in curves]
+    modified = [bool(len(stack)) for stack in stacks]
+    modifiers = ()
+    if any(modified):
+        modifiers = sorted({m.type for stack in stacks for m in stack} - {"CYCLES"})
     if modifiers:
         summary.skipped.append(
             f"{fcurves.owner_label(owner)}: {channels.prop} has F-curve modifiers "
             f"({', '.join(modifiers)}) that a bake would apply twice; apply or remove them first"
         )
         return None
-    return channels, curves
+    return channels, curves, modified
+
+
+# The interpolation codes the native sampler evaluates as Blender does (its 0, 1, 2).
+_NATIVE_CODES = tuple(keys.INTERPOLATION[name] for name in ("CONSTANT", "LINEAR", "BEZIER"))
+_NATIVE_SAMPLER = _NATIVE_CODES == (0, 1, 2)
+
+
+def read_curve(fcurve):
+    """keys.CurveKeys of `fcurve`: four foreach_get calls, float32 as Blender stores the keys
+    (the handles of every F-curve: a BEZIER check per F-curve costs about what it would save)."""
+    points = fcurve.keyframe_points
+    n = len(points)
+    co = np.empty((n, 2), dtype=np.float32)
+    left = np.empty((n, 2), dtype=np.float32)
+    right = np.empty((n, 2), dtype=np.float32)
+    interpolation = np.empty(n, dtype=np.int32)
+    points.foreach_get("co", co.ravel())
+    points.foreach_get("handle_left", left.ravel())
+    points.foreach_get("handle_right", right.ravel())
+    points.foreach_get("interpolation", interpolation)
+    native = (
+        _NATIVE_SAMPLER
+        and n > 0
+        and fcurve.extrapolation == "CONSTANT"
+        and not len(fcurve.modifiers)
+        and bool(((interpolation >= 0) & (interpolation <= 2)).all())
+    )
+    return keys.CurveKeys(co, left, right, interpolation, native)
 
 
 def sample_curves(owners_curves, owners_frames):
@@ -211,16 +242,17 @@ def read_all(curves):
     return [None if curve is None else keys.read_keys(curve) for curve in curves]
 
 
-def keyed_values(channels, curves, all_keys, frames, shared=False):
+def keyed_values(channels, curves, all_keys, frames, shared=False, modified=None):
     """evaluate_channels at the union key frames, without evaluating the F-curves of channels
     keyed at every one of them: there Blender gives the keys' own values (CONSTANT, LINEAR and
     BEZIER keys, in 3.4 and 5.0). Channels with modifiers are evaluated. shared: every F-curve
-    read keys exactly `frames` (`UnionKeys.shared`), so their frames need no comparison."""
+    read keys exactly `frames` (`UnionKeys.shared`), so their frames need no comparison.
+    modified: per F-curve whether it has modifiers (readable's), if read already."""
+    if modified is None:
+        modified = [curve is not None and bool(len(curve.modifiers)) for curve in curves]
     direct = [
-        read is not None
-        and not len(curve.modifiers)
-        and (shared or np.array_equal(read.frames, frames))
-        for curve, read in zip(curves, all_keys, strict=True)
+        read is not None and not mod and (shared or np.array_equal(read.frames, frames))
+        for mod, read in zip(modified, all_keys, strict=True)
     ]
     if not all(direct):
         values = keys.evaluate_channels(channels, frames)

@@ -73,5 +73,103 @@ class TestBlockRead(base.OperatorTestCase):
         self.assert_same(read, union, values)
 
 
+class TestOwnerBlockRead(base.OperatorTestCase):
+    """sampling.read_all against each F-curve read on its own (keys.read_keys), and
+    sampling.read_curve against the per-attribute foreach_get reads, on curves of other lengths,
+    an empty one and a missing one."""
+
+    def setUp(self):
+        super().setUp()
+        self.keys = base.suite.addon_module("keys")
+        self.sampling = base.suite.addon_module("sampling")
+
+    def curves(self):
+        """An empty F-curve, None (a channel without one), one of three BEZIER keys and one of
+        two LINEAR keys beside a CONSTANT one, at frames of their own."""
+        obj = self.keyed_object(
+            "B", "QUATERNION", [1, 7.25, 20], QUATS, ["BEZIER", "CONSTANT", "LINEAR"]
+        )
+        curves = base.rotation_fcurves(obj)
+        for point in curves[1].keyframe_points:
+            point.interpolation = "LINEAR"
+        curves[1].keyframe_points.insert(30.5, -0.75).interpolation = "CONSTANT"
+        curves[2].keyframe_points.clear()
+        for curve in curves:
+            curve.update()
+        return [curves[0], None, curves[1], curves[2], curves[3]]
+
+    @staticmethod
+    def attribute(curve, name, width, dtype=np.float32):
+        points = curve.keyframe_points
+        out = np.empty(len(points) * width, dtype=dtype)
+        points.foreach_get(name, out)
+        return out.reshape(len(points), width) if width > 1 else out
+
+    def test_read_all_gives_read_keys_of_each_curve(self):
+        curves = self.curves()
+        for curve, read in zip(curves, self.sampling.read_all(curves), strict=True):
+            if curve is None:
+                self.assertIsNone(read)
+                continue
+            alone = self.keys.read_keys(curve)
+            for name in ("frames", "values", "interpolation"):
+                got, expected = getattr(read, name), getattr(alone, name)
+                self.assertEqual(got.dtype, expected.dtype)
+                np.testing.assert_array_equal(got, expected)
+                self.assertTrue(got.flags.c_contiguous)
+
+    def test_read_curve_gives_every_attribute_as_blender_stores_it(self):
+        for curve in self.curves():
+            if curve is None:
+                continue
+            read = self.sampling.read_curve(curve)
+            for side in ("co", "handle_left", "handle_right"):
+                np.testing.assert_array_equal(getattr(read, side), self.attribute(curve, side, 2))
+            modes = self.attribute(curve, "interpolation", 1, np.int32)
+            np.testing.assert_array_equal(read.interpolation, modes)
+            self.assertEqual(read.native, len(modes) > 0)
+            alone = self.keys.read_keys(curve)
+            np.testing.assert_array_equal(read.keys().frames, alone.frames)
+            np.testing.assert_array_equal(read.keys().values, alone.values)
+
+    def test_linear_curves_sample_as_blender_evaluates_them(self):
+        curve = self.curves()[2]  # LINEAR and CONSTANT keys
+        read = self.sampling.read_curve(curve)
+        times = np.linspace(0.0, 32.0, 301)
+        got = self.sampling.sample_curves([[(curve, read, None)]], [times])[0][:, 0]
+        expected = np.array([curve.evaluate(t) for t in times])
+        np.testing.assert_allclose(got, expected, rtol=0, atol=4e-6)
+
+
+class TestOwnerBuffers(base.OperatorTestCase):
+    """keys.owner_buffers (every owner's write buffers made at once) against keys.channel_buffers
+    of each owner alone: the same float32 and int32 numbers, with and without handles."""
+
+    def test_same_buffers_as_each_owner_alone(self):
+        keys = base.suite.addon_module("keys")
+        rng = np.random.default_rng(3)
+        counts = [3, 1, 5]
+        frames = np.concatenate([np.sort(rng.uniform(0, 50, n)) for n in counts])
+        values = rng.normal(size=(len(frames), 4))
+        modes = rng.integers(0, 3, len(frames)).astype(np.int32)
+        left, right = (rng.normal(size=(len(frames), 4, 2)) for _ in range(2))
+        offsets = np.concatenate([[0], np.cumsum(counts)])
+        for handles in (None, (left, right)):
+            together = keys.owner_buffers(frames, values, modes, offsets, handles=handles)
+            for j, owner in enumerate(together):
+                rows = slice(offsets[j], offsets[j + 1])
+                own = None if handles is None else (left[rows], right[rows])
+                alone = keys.channel_buffers(frames[rows], values[rows], modes[rows], "o", own)
+                self.assertEqual(len(owner), len(alone))
+                for got, expected in zip(owner, alone, strict=True):
+                    self.assertEqual(len(got), 2 if handles is None else 4)
+                    for a, b in zip(got, expected, strict=True):
+                        self.assertEqual(a.dtype, b.dtype)
+                        np.testing.assert_array_equal(a, b)
+        bad = left.copy()
+        bad[4, 2, 1] = np.nan
+        self.assertIsNone(keys.owner_buffers(frames, values, modes, offsets, handles=(bad, right)))
+
+
 if __name__ == "__main__":
     unittest.main()
