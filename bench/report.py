@@ -30,12 +30,22 @@ import os
 import platform
 import re
 import statistics
+import sys
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+# bench/blender/api_rows.py: the API-minimum rows bake_bench.py measures (no bpy there).
+sys.path.insert(0, str(Path(__file__).resolve().parent / "blender"))
+from api_rows import (  # noqa: E402
+    API_COPY,
+    API_EMPTY,
+    API_FOREACH_GET,
+    API_LOOKUPS,
+)
 
 CPP_ROWS = {
     "slerp_uniform": "slerp sampling, 1000 key pairs × 1000 uniformly spaced samples",
@@ -306,13 +316,6 @@ def _owner_costs(scene):
     return cost
 
 
-# bake_bench.py's api_minimums rows.
-API_EMPTY = "API minimum: empty operator call (REGISTER, UNDO)"
-API_FLOOR_OP = "API minimum: the floor's writes in one operator call (total)"
-API_FLOOR_OP_CALL = "API minimum: that operator call around the writes"
-API_LOOKUPS = "API minimum: F-curve lookups (FCurves.find per channel)"
-API_FOREACH_GET = "API minimum: foreach_get of the keys (co, interpolation)"
-API_COPY = "API minimum: action.copy() alone"
 # Each span of the breakdown against the least Blender's API costs for it (None: nothing of
 # Blender's API, the add-on's own work).
 SPAN_MINIMUM = {

@@ -72,6 +72,14 @@ import bpy  # noqa: E402
 import numpy as np  # noqa: E402
 import orientkit_suite  # noqa: E402
 import run as suite_run  # noqa: E402  (tests/blender/run.py: install helpers)
+from api_rows import (  # noqa: E402
+    API_COPY,
+    API_EMPTY,
+    API_FLOOR_OP,
+    API_FLOOR_OP_CALL,
+    API_FOREACH_GET,
+    API_LOOKUPS,
+)
 from mathutils import Quaternion  # noqa: E402
 
 # scene: (kind, owners, last frame, key step, keyframe_insert owners, keyframe_insert frames)
@@ -417,15 +425,6 @@ def profile_bake(make_scene, repeat, buffers):
         runs.append({k: v / owners * 1e6 for k, v in row.items()})
         runs[-1]["floor per F-curve"] = (end - start) / curves * 1e6
     return {k: statistics.median(r[k] for r in runs) for k in runs[0]}
-
-
-# The rows of api_minimums, what the breakdown's spans cost at least through Blender's API.
-API_EMPTY = "API minimum: empty operator call (REGISTER, UNDO)"
-API_FLOOR_OP = "API minimum: the floor's writes in one operator call (total)"
-API_FLOOR_OP_CALL = "API minimum: that operator call around the writes"
-API_LOOKUPS = "API minimum: F-curve lookups (FCurves.find per channel)"
-API_FOREACH_GET = "API minimum: foreach_get of the keys (co, interpolation)"
-API_COPY = "API minimum: action.copy() alone"
 
 
 def api_minimums(make_scene, buffers):

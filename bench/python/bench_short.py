@@ -103,16 +103,6 @@ def case_inputs(owners, keys, seed=1):
     }
 
 
-def at_times(times, wanted):
-    """addon/sampling.py's at_times."""
-    flags = np.zeros(len(times), dtype=bool)
-    at = np.searchsorted(times, wanted)
-    inside = at < len(times)
-    at, wanted = at[inside], np.asarray(wanted)[inside]
-    flags[at[times[at] == wanted]] = True
-    return flags
-
-
 def calls(inputs):
     """The three calls of one conversion as closures, each run after the one before (its
     inputs the outputs before it), and their outputs."""
@@ -132,7 +122,7 @@ def calls(inputs):
         r = out["refine"]
         out["offsets"] = r.offsets
         rows = zip(r.offsets[:-1], r.offsets[1:], strict=True)
-        out["required"] = np.concatenate([at_times(r.times[a:e], inputs["keys"]) for a, e in rows])
+        out["required"] = np.concatenate([np.isin(r.times[a:e], inputs["keys"]) for a, e in rows])
 
     def convert():
         out["convert"] = ok.convert_rotation(
