@@ -36,6 +36,15 @@ if runs "$prefix/bin/python3.13"; then
   echo "$prefix/bin/python3.13"
   exit 0
 fi
+# One build at a time per cache (two make runs sharing it would remove each other's sources); a
+# run that waited takes the interpreter the other one built.
+mkdir -p "$cache"
+exec 9>"$cache/python-3.13.lock"
+flock 9
+if runs "$prefix/bin/python3.13"; then
+  echo "$prefix/bin/python3.13"
+  exit 0
+fi
 
 echo "no CPython 3.13 found: building one into $prefix (about 6 minutes)" >&2
 # The -dev packages of the standard library's C modules pip and Blender's bpy import (ssl, zlib,
