@@ -44,6 +44,8 @@ from api_rows import (  # noqa: E402
     API_COPY,
     API_EMPTY,
     API_FOREACH_GET,
+    API_KEEP,
+    API_KEEP_OP_CALL,
     API_LOOKUPS,
 )
 
@@ -327,6 +329,7 @@ SPAN_MINIMUM = {
     "operator call (undo push, redo, depsgraph)": API_EMPTY,
 }
 OPERATOR_CALL = "operator call (undo push, redo, depsgraph)"
+COPY_SPAN = "action copy (keep original)"
 OWN_SPANS = (
     "native calls (with their argument arrays)",
     "undo state (Transaction)",
@@ -344,6 +347,13 @@ def _span_minimum(p, span):
         parts = [_span_minimum(p, k) for k in p if k in SPAN_MINIMUM or k in OWN_SPANS]
         return None if None in parts else sum(parts)
     key = SPAN_MINIMUM.get(span)
+    if span == COPY_SPAN and API_KEEP in p:
+        # The copy as the bake must make it: named, its fake users set, assigned.
+        return p[API_KEEP]
+    if span == OPERATOR_CALL and API_KEEP_OP_CALL in p:
+        # The call around the kept copies and the floor's writes into them: its undo push,
+        # redo registration and the depsgraph update of the new actions and keys.
+        return p[API_KEEP_OP_CALL]
     if span == OPERATOR_CALL and key in p:
         # The empty operator's call, then the depsgraph update of the new keys (the floor's).
         return p[key] + p["floor: depsgraph update"]
@@ -386,8 +396,17 @@ def _profile_why(scene, limit=None):
             f"{writes - p['floor: foreach_set writes']:+.0f} µs against the floor's)"
         )
     above, api, own = split
-    lookups, gets, copy = p[API_LOOKUPS], p[API_FOREACH_GET], p[API_COPY]
-    call = p[API_EMPTY]
+    lookups, gets = p[API_LOOKUPS], p[API_FOREACH_GET]
+    copy, call = _span_minimum(p, COPY_SPAN), _span_minimum(p, OPERATOR_CALL)
+    if API_KEEP in p:
+        copy_text = f"the action copy, named and assigned {copy:.0f}"
+        call_text = (
+            f"the REGISTER + UNDO operator's call around those copies and the floor's writes "
+            f"{call:.0f} µs (its depsgraph update of the new actions included)"
+        )
+    else:
+        copy_text = f"action.copy() {copy:.0f}"
+        call_text = f"an empty REGISTER + UNDO operator's call {p[API_EMPTY]:.0f} µs"
     spans_above = sum(
         p[k] - _span_minimum(p, k)
         for k in SPAN_MINIMUM
@@ -399,16 +418,20 @@ def _profile_why(scene, limit=None):
         f" (breakdown per owner, its own runs: the bake {above:.0f} µs above the floor's "
         f"{p['floor (total)']:.0f} µs; of that {api:.0f} µs is the least Blender's API costs "
         f"for what the bake does beyond the floor's writes (F-curve lookups to read and to "
-        f"write 2 × {lookups:.0f}, foreach_get {gets:.0f}, action.copy() {copy:.0f}, an empty "
-        f"REGISTER + UNDO operator's call {call:.0f} µs) and {own:.0f} µs the add-on's own "
+        f"write 2 × {lookups:.0f}, foreach_get {gets:.0f}, {copy_text}, {call_text}) and "
+        f"{own:.0f} µs the add-on's own "
         f"(planning {p['planning (Python, the rest of plan_bake)']:.0f}, native calls "
         f"{p['native calls (with their argument arrays)']:.0f}, the rest of execute "
         f"{p['the rest of execute (reports, summary)']:.0f}, undo state "
         f"{p['undo state (Transaction)']:.0f}, its reads, lookups and copy {spans_above:+.0f} "
         f"above the API's least, its writes {writes - p['floor: foreach_set writes']:+.0f} "
         "against the floor's, its operator call "
-        f"{p[OPERATOR_CALL] - _span_minimum(p, OPERATOR_CALL):+.0f} against the empty "
-        "operator's and the floor's depsgraph update"
+        f"{p[OPERATOR_CALL] - call:+.0f} against "
+        + (
+            "that call"
+            if API_KEEP in p
+            else "the empty operator's and the floor's depsgraph update"
+        )
     )
     if limit is not None:
         least = (p["floor (total)"] + api) / p["floor (total)"]
@@ -908,8 +931,13 @@ def _bake_profile(run):
             "(one per object, one for the armature's bones), the floor's writes, and against "
             "the operator call one bpy.ops call of a registered empty REGISTER + UNDO operator "
             "(its undo push and redo registration) and the floor's depsgraph update of the "
-            "same keys. 0: Blender's API needs nothing for the span, it is the add-on's own "
-            "work. The API rows below the floor's are the measured minimums themselves; the "
+            "same keys; where measured, against the action copy and the operator call what "
+            "keeping the original asks of Blender (api_floors.keep_originals: each ID's action "
+            "copied, named, its fake users set, assigned, holding the original in an ID "
+            "property) and the call of that operator around those copies and the floor's writes "
+            "into them (its undo push, redo registration and depsgraph update, which evaluates "
+            "the new actions). 0: Blender's API needs nothing for the span, it is the add-on's "
+            "own work. The API rows below the floor's are the measured minimums themselves; the "
             "floor's writes inside one call of that operator (and the call around them, total "
             "less the writes) show what the undo push adds once the keys are written.",
             "",

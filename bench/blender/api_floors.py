@@ -12,6 +12,9 @@ whatever they need (F-curve references, buffers, data paths) is made beforehand,
   foreach_gets()       the bare foreach_get calls of the given attributes into preallocated
                        buffers
   action_copies()      Action.copy() of every distinct action, nothing else
+  keep_originals()     what a bake that keeps the original action asks of Blender per ID: the
+                       action copied, named, its fake users set, assigned (with its slot where
+                       actions have slots) and pointing at the original by an ID property
 """
 
 import time
@@ -97,6 +100,33 @@ def action_copies(actions):
     start = time.perf_counter()
     for action in actions:
         action.copy()
+    return time.perf_counter() - start
+
+
+def keep_originals(ids, suffix, original_property):
+    """Seconds of each ID's action copied as a bake keeps its original (the add-on's contract,
+    rebake.py): the copy named "<action><suffix>", without a fake user, the original with one,
+    the copy assigned (the copy's slot of the previously assigned slot's identifier, where
+    actions have slots: assigning the action picks it) and holding the original in the ID
+    property `original_property`."""
+    start = time.perf_counter()
+    for id_ in ids:
+        anim = id_.animation_data
+        action = anim.action
+        copy = action.copy()
+        copy.name = action.name + suffix
+        if copy.use_fake_user:
+            copy.use_fake_user = False
+        if not action.use_fake_user:
+            action.use_fake_user = True
+        slot = getattr(anim, "action_slot", None)
+        identifier = slot.identifier if slot is not None else None
+        anim.action = copy
+        if identifier is not None:
+            picked = anim.action_slot
+            if picked is None or picked.identifier != identifier:
+                anim.action_slot = copy.slots.get(identifier)
+        copy[original_property] = action
     return time.perf_counter() - start
 
 

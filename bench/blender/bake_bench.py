@@ -78,6 +78,9 @@ from api_rows import (  # noqa: E402
     API_FLOOR_OP,
     API_FLOOR_OP_CALL,
     API_FOREACH_GET,
+    API_KEEP,
+    API_KEEP_OP,
+    API_KEEP_OP_CALL,
     API_LOOKUPS,
 )
 from mathutils import Quaternion  # noqa: E402
@@ -433,8 +436,11 @@ def api_minimums(make_scene, buffers):
     through bpy.ops, then the F-curve lookups the reader makes (FCurves.find of every rotation
     channel), its foreach_get calls (read_keys: "co" and "interpolation" of every F-curve),
     action.copy() of each owner's action (the distinct ones: one per ID); on another scene the
-    floor's writes (`buffers`) inside one call of that operator."""
+    floor's writes (`buffers`) inside one call of that operator; on a third, in one such call,
+    each ID's action kept as the bake keeps it (api_floors.keep_originals: copied, named and
+    assigned) and the floor's writes into the copies."""
     fc = orientkit_suite.addon_module("fcurves")
+    rebake = orientkit_suite.addon_module("rebake")
     scene = make_scene()
     channels = [fc.rotation_channels(owner) for owner in scene.owners]
     paths = [(fc.fcurve_collection(c.id), c.data_path) for c in channels]
@@ -458,6 +464,23 @@ def api_minimums(make_scene, buffers):
     total, inner = api_floors.operator_call(writes)
     out[API_FLOOR_OP] = total
     out[API_FLOOR_OP_CALL] = total - inner
+    # What the bake's keep_original adds: each ID's action copied, named and assigned, then the
+    # floor's writes into the copies, in one operator call (whose depsgraph update then
+    # evaluates the new actions).
+    kept = make_scene()
+    ids = list({owner.id_data.name_full: owner.id_data for owner in kept.owners}.values())
+    keep = [0.0]
+
+    def keep_and_write():
+        keep[0] = api_floors.keep_originals(ids, fc.ACTION_SUFFIX, rebake.ORIGINAL_PROPERTY)
+        for owner, b in zip(kept.owners, buffers, strict=True):
+            _write(owner, b)
+
+    gc.collect()
+    total, inner = api_floors.operator_call(keep_and_write)
+    out[API_KEEP] = keep[0]
+    out[API_KEEP_OP] = total
+    out[API_KEEP_OP_CALL] = total - inner
     return out
 
 
