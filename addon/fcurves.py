@@ -25,6 +25,7 @@ import contextlib
 from dataclasses import dataclass
 
 import bpy
+import numpy as np
 
 
 def _has_slotted_actions():
@@ -93,13 +94,27 @@ def rotation_channels(owner, mode=None):
     mode = owner.rotation_mode if mode is None else mode
     prop, count = rotation_property(mode)
     if isinstance(owner, POSE_BONE):
-        name = bpy.utils.escape_identifier(owner.name)
-        data_path = f'pose.bones["{name}"].{prop}'
         group = owner.name
+        data_path = f'pose.bones["{_escape(group)}"].{prop}'
     else:
         data_path = prop
         group = OBJECT_GROUP
-    return RotationChannels(owner, owner.id_data, mode, prop, data_path, count, group)
+    # The frozen dataclass's fields set without its __init__ (one object.__setattr__ per field:
+    # a cost per owner); the same instance RotationChannels(...) makes.
+    channels = _new(RotationChannels)
+    fields = channels.__dict__
+    fields["owner"] = owner
+    fields["id"] = owner.id_data
+    fields["mode"] = mode
+    fields["prop"] = prop
+    fields["data_path"] = data_path
+    fields["count"] = count
+    fields["group"] = group
+    return channels
+
+
+_new = object.__new__
+_escape = bpy.utils.escape_identifier
 
 
 def assigned_action(id_):
@@ -256,30 +271,48 @@ def new_action(id_, name=None, copy=False):
     previously assigned slot is assigned), so channels the caller does not rewrite keep their
     animation. name: the new action's name (default: "<previous or ID name> (orientkit)").
     """
-    anim_data = id_.animation_data or id_.animation_data_create()
+    return new_action_container(id_, name, copy)[0]
+
+
+def new_action_container(id_, name=None, copy=False, anim_data=None):
+    """`new_action`, and the container of the ID's F-curves in the new action (what
+    `fcurve_container(id_, create=True)` returns then). anim_data: `id_.animation_data`, if
+    read already (not None)."""
+    if anim_data is None:
+        anim_data = id_.animation_data or id_.animation_data_create()
     old = anim_data.action
     base = old.name if old is not None else f"{id_.name}Action"
     if copy and old is not None:
         action = old.copy()
         action.name = name or base + ACTION_SUFFIX
-        action.use_fake_user = False
+        # Read before set: setting an ID property runs its RNA update even where it changes
+        # nothing.
+        if action.use_fake_user:
+            action.use_fake_user = False
     else:
         action = bpy.data.actions.new(name or base + ACTION_SUFFIX)
-    if old is not None:
+    if old is not None and not old.use_fake_user:
         old.use_fake_user = True
 
     if not SLOTTED_ACTIONS:
         anim_data.action = action
-        return action
+        return action, action
     old_slot = anim_data.action_slot
     if copy and old is not None and old_slot is not None:
-        slot = action.slots.get(old_slot.identifier)
-    else:
-        slot = action.slots.new(id_type=id_.id_type, name=id_.name)
-        _channelbag(action, slot, create=True)
+        identifier = old_slot.identifier
+        anim_data.action = action
+        # Assigning an action assigns the slot of the identifier last assigned where it has
+        # one, as the copy has; the slot is set only where that did not happen.
+        slot = anim_data.action_slot
+        if slot is None or slot.identifier != identifier:
+            slot = action.slots.get(identifier)
+            anim_data.action_slot = slot
+        return action, _channelbag(action, slot, create=True) if slot is not None else None
+    slot = action.slots.new(id_type=id_.id_type, name=id_.name)
+    bag = _channelbag(action, slot, create=True)
     anim_data.action = action
     anim_data.action_slot = slot
-    return action
+    return action, bag
 
 
 def locked_fcurves(fcurves):
@@ -345,7 +378,7 @@ class IdState:
     while nothing changes the ID's data, its action or its animation data (a plan reads every
     owner before anything is written)."""
 
-    __slots__ = ("linked", "action", "action_linked", "tweak", "drivers", "collection")
+    __slots__ = ("linked", "action", "action_linked", "tweak", "drivers", "collection", "locks")
 
     def __init__(self, id_):
         self.linked = is_linked_or_override(id_)
@@ -354,9 +387,26 @@ class IdState:
         self.action_linked = self.action is not None and is_linked_or_override(self.action)
         in_tweak = anim_data is not None and anim_data.use_tweak_mode
         self.tweak = in_tweak and not _TWEAK_EDITABLE[0]
-        self.drivers = anim_data.drivers if anim_data is not None else None
+        # The ID's drivers, None where it has none.
+        drivers = anim_data.drivers if anim_data is not None else None
+        self.drivers = drivers if drivers is not None and len(drivers) else None
         container = _fcurve_container(id_, action=self.action, anim_data=anim_data)
         self.collection = container.fcurves if container is not None else None
+        # Whether any F-curve or channel group of the ID's container is locked: where none is,
+        # no owner's F-curve is (an F-curve's group is one of its container's groups).
+        self.locks = container is not None and (
+            _any_locked(self.collection) or _any_locked(container.groups)
+        )
+
+
+def _any_locked(collection):
+    """True if an item of `collection` (F-curves or channel groups) is locked: one foreach_get."""
+    n = len(collection)
+    if not n:
+        return False
+    flags = np.zeros(n, dtype=bool)
+    collection.foreach_get("lock", flags)
+    return bool(flags.any())
 
 
 def skip_reason(channels, curves=None, state=None):
@@ -377,6 +427,8 @@ def skip_reason(channels, curves=None, state=None):
         return f"{owner_label(channels.owner)}: the NLA is in tweak mode"
     if state.drivers is not None and (driven := _driven(channels, state.drivers)):
         return f"{owner_label(channels.owner)}: {channels.prop} {driven} is driven by drivers"
+    if not state.locks:
+        return None
     if curves is None:
         curves = find_fcurves(channels, state.collection)
     if locked := locked_fcurves(curves):

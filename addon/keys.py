@@ -49,15 +49,25 @@ class Keys:
 
 
 def read_keys(fcurve):
-    """Every key of `fcurve` as Keys: one float32 foreach_get per attribute, widened exactly."""
+    """Every key of `fcurve` as Keys: one float32 foreach_get per attribute, widened exactly
+    (frames and values: one contiguous float64 copy each of a column of the pairs read)."""
     points = fcurve.keyframe_points
     n = len(points)
     co = np.empty(2 * n, dtype=np.float32)
     points.foreach_get("co", co)
     interpolation = np.empty(n, dtype=np.int32)
     points.foreach_get("interpolation", interpolation)
-    co = co.astype(np.float64).reshape(n, 2)
-    return Keys(co[:, 0].copy(), co[:, 1].copy(), interpolation)
+    # The frozen dataclass's fields set without its __init__ (one object.__setattr__ per field:
+    # a cost per F-curve); the same instance Keys(...) makes.
+    read = _new(Keys)
+    fields = read.__dict__
+    fields["frames"] = co[0::2].astype(np.float64)
+    fields["values"] = co[1::2].astype(np.float64)
+    fields["interpolation"] = interpolation
+    return read
+
+
+_new = object.__new__
 
 
 @dataclass(frozen=True)
@@ -369,26 +379,33 @@ def write_plan(plan, curves):
 def write_plans(plans, summary, progress=None, first_of_id=None):
     """Write planned keys, counting them and the owners in `summary` (with the names of the
     actions written into). first_of_id(id_): called before the first plan of each ID is written
-    (a bake makes the ID's new action there). progress(n) is called after each owner written."""
-    seen = set()
+    (a bake makes the ID's new action there); it may return (the ID's action, the container of
+    its F-curves: what fcurves.fcurve_container(id_, create=True) returns then), which are then
+    not looked up again. progress(n) is called after each owner written."""
+    seen = set()  # the IDs (Blender's structs hash and compare by the data they wrap)
     actions = set(summary.actions)
     # The F-curve container of the ID of the plans just written: consecutive plans of one ID
     # (the pose bones of an armature) find it once, after the ID's action is made.
-    last_key = container = None
+    last = container = None
     for n, plan in enumerate(plans):
         id_ = plan.channels.id
-        key = id_.name_full
-        if first_of_id is not None and key not in seen:
-            first_of_id(id_)
-            seen.add(key)
-            last_key = None
-        if key != last_key:
+        made = None
+        if first_of_id is not None and id_ not in seen:
+            made = first_of_id(id_)
+            seen.add(id_)
+            last = None
+        if made is not None and made[1] is not None:
+            action, container = made
+            last = id_
+        elif id_ != last:
             action = fcurves.assigned_action(id_)
-            if action is not None and action.name not in actions:
-                actions.add(action.name)
-                summary.actions.append(action.name)
             container = fcurves.fcurve_container(id_, create=True)
-            last_key = key if action is not None else None
+            last = id_ if action is not None else None
+        else:
+            action = None
+        if action is not None and (name := action.name) not in actions:
+            actions.add(name)
+            summary.actions.append(name)
         curves = fcurves.ensure_fcurves(plan.channels, container)
         summary.keys_written += write_plan(plan, curves)
         summary.mark_done(plan.owner)

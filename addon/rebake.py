@@ -53,18 +53,21 @@ def new_bake_action(id_, summary):
     """Assign the ID a new action to bake into, "<original> (orientkit)", a copy of its original
     action (which keeps a fake user); where the assigned action is an earlier bake, the copy is
     made from that bake's original and replaces the earlier bake (`summary.replaced`, see
-    `remove_replaced_bakes`)."""
-    current = fcurves.assigned_action(id_)
+    `remove_replaced_bakes`). Returns (the new action, the container of the ID's F-curves in
+    it: fcurves.new_action_container's)."""
+    anim_data = id_.animation_data
+    current = anim_data.action if anim_data is not None else None
     original = bake_original(current)
     earlier = None
     if original is not None:
         earlier = (current, current.name)  # the new bake's name may take its name
-        fcurves.assign_action(id_.animation_data, original)
+        fcurves.assign_action(anim_data, original)
         current = original
-    bake = fcurves.new_action(id_, copy=True)
+    bake, container = fcurves.new_action_container(id_, copy=True, anim_data=anim_data)
     bake[ORIGINAL_PROPERTY] = current
     if earlier is not None:
         summary.replaced.append((*earlier, bake))
+    return bake, container
 
 
 def remove_replaced_bakes(summary):

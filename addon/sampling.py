@@ -83,16 +83,17 @@ def from_native(mode, values):
 def readable(owner, summary, states=None):
     """(the owner's rotation channels, its F-curves, per F-curve whether it has modifiers: only
     Cycles ones), or None (and a skip reason) when the owner cannot be read or written.
-    states: a dict of fcurves.IdState by ID name, filled as IDs are read, shared by the owners
-    of one plan (which reads every owner before writing any)."""
+    states: a dict of fcurves.IdState by ID (Blender's structs hash and compare by the data
+    they wrap), filled as IDs are read, shared by the owners of one plan (which reads every
+    owner before writing any)."""
     channels = fcurves.rotation_channels(owner)
+    id_ = channels.id
     if states is None:
-        state = fcurves.IdState(channels.id)
+        state = fcurves.IdState(id_)
     else:
-        key = channels.id.name_full
-        state = states.get(key)
+        state = states.get(id_)
         if state is None:
-            state = states[key] = fcurves.IdState(channels.id)
+            state = states[id_] = fcurves.IdState(id_)
     curves = fcurves.find_fcurves(channels, state.collection)
     reason = fcurves.skip_reason(channels, curves, state)
     if reason is not None:
@@ -107,7 +108,7 @@ def readable(owner, summary, states=None):
     stacks = [() if curve is None else curve.modifiers for curve in curves]
     modified = [bool(len(stack)) for stack in stacks]
     modifiers = ()
-    if any(modified):
+    if True in modified:
         modifiers = sorted({m.type for stack in stacks for m in stack} - {"CYCLES"})
     if modifiers:
         summary.skipped.append(
