@@ -378,7 +378,16 @@ class IdState:
     while nothing changes the ID's data, its action or its animation data (a plan reads every
     owner before anything is written)."""
 
-    __slots__ = ("linked", "action", "action_linked", "tweak", "drivers", "collection", "locks")
+    __slots__ = (
+        "linked",
+        "action",
+        "action_linked",
+        "tweak",
+        "drivers",
+        "container",
+        "collection",
+        "locks",
+    )
 
     def __init__(self, id_):
         self.linked = is_linked_or_override(id_)
@@ -390,13 +399,17 @@ class IdState:
         # The ID's drivers, None where it has none.
         drivers = anim_data.drivers if anim_data is not None else None
         self.drivers = drivers if drivers is not None and len(drivers) else None
-        container = _fcurve_container(id_, action=self.action, anim_data=anim_data)
-        self.collection = container.fcurves if container is not None else None
-        # Whether any F-curve or channel group of the ID's container is locked: where none is,
-        # no owner's F-curve is (an F-curve's group is one of its container's groups).
-        self.locks = container is not None and (
-            _any_locked(self.collection) or _any_locked(container.groups)
-        )
+        self.container = _fcurve_container(id_, action=self.action, anim_data=anim_data)
+        self.collection = self.container.fcurves if self.container is not None else None
+        # Whether any F-curve or channel group of the container is locked (where none is, no
+        # owner's F-curve is: an F-curve's group is one of its container's groups), read by
+        # `skip_reason` for the ID's second owner (_SECOND until then): one foreach_get for all
+        # the F-curves of an armature's bones, where each F-curve's own lock and group would
+        # be read; an ID of one owner (an object) reads that owner's F-curves only.
+        self.locks = _FIRST
+
+
+_FIRST, _SECOND = object(), object()
 
 
 def _any_locked(collection):
@@ -407,6 +420,20 @@ def _any_locked(collection):
     flags = np.zeros(n, dtype=bool)
     collection.foreach_get("lock", flags)
     return bool(flags.any())
+
+
+def _locks(state):
+    """False where no F-curve of the ID's owners can be locked (IdState.locks), else True."""
+    locks = state.locks
+    if locks is _FIRST:
+        state.locks = _SECOND
+        return True
+    if locks is _SECOND:
+        container = state.container
+        locks = state.locks = container is not None and (
+            _any_locked(container.fcurves) or _any_locked(container.groups)
+        )
+    return locks
 
 
 def skip_reason(channels, curves=None, state=None):
@@ -427,7 +454,7 @@ def skip_reason(channels, curves=None, state=None):
         return f"{owner_label(channels.owner)}: the NLA is in tweak mode"
     if state.drivers is not None and (driven := _driven(channels, state.drivers)):
         return f"{owner_label(channels.owner)}: {channels.prop} {driven} is driven by drivers"
-    if not state.locks:
+    if not _locks(state):
         return None
     if curves is None:
         curves = find_fcurves(channels, state.collection)

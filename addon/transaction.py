@@ -41,27 +41,31 @@ class Transaction:
         self._actions_before = set()
 
     def __enter__(self):
-        seen = set()
+        seen = set()  # the IDs (Blender's structs hash and compare by the data they wrap)
         for owner in self.owners:
             id_ = owner.id_data
-            if id_.name_full in seen:
+            if id_ in seen:
                 continue
-            seen.add(id_.name_full)
+            seen.add(id_)
             anim_data = id_.animation_data
             action = anim_data.action if anim_data is not None else None
-            slot = getattr(anim_data, "action_slot", None) if anim_data is not None else None
+            # The slot matters only with slotted actions (see _rollback).
+            slot = None
+            if fcurves.SLOTTED_ACTIONS and anim_data is not None:
+                slot = anim_data.action_slot
+            name = action.name_full if action is not None else None
             self._ids.append(
                 (
                     id_,
-                    action.name_full if action is not None else None,
+                    name,
                     slot.identifier if slot is not None else None,
                     action.use_fake_user if action is not None else False,
                 )
             )
-            if self.in_place and action is not None and action.name_full not in self._backups:
+            if self.in_place and action is not None and name not in self._backups:
                 backup = action.copy()
                 backup.use_fake_user = False
-                self._backups[action.name_full] = (action, backup)
+                self._backups[name] = (action, backup)
         self._actions_before = {action.name_full for action in bpy.data.actions}
         self._owner_state = []
         if self.owner_state:
