@@ -364,7 +364,7 @@ def write_plan(plan, curves):
     written = 0
     if plan.buffers is not None:
         for curve, buffers in zip(curves, plan.buffers, strict=True):
-            _write_buffers(curve, *buffers)  # what write_keys(curve, buffers=...) does
+            write_keys(curve, buffers=buffers)
             written += len(buffers[1])
         return written
     handles = plan.handles or [None] * len(curves)
