@@ -205,7 +205,30 @@ def fit_group(group, original_keys, tolerance, times, values, constant, offsets)
         read.times, read.values, read.modes = fit.times[rows], fit.values[rows], codes[rows]
         read.handles = (fit.handle_left[rows], fit.handle_right[rows])
         read.error = float(np.atleast_1d(fit.max_error)[j])
+    _fitted_buffers(
+        group, fit.times, fit.values, codes, fit.offsets, (fit.handle_left, fit.handle_right)
+    )
     return float(np.degrees(np.max(fit.max_error)))
+
+
+def _fitted_buffers(group, times, values, modes, offsets, handles):
+    """The write buffers (`read.buffers`, and the original keys they remove) of every owner of
+    `group` with no original key outside its range, made of its fitted keys in one pass over the
+    group's (times, values, interpolation codes `modes`, handles (left, right), in the native
+    layout; owner j's rows offsets[j]:offsets[j+1]): the float32 numbers bake_plan's
+    keys.channel_buffers makes of each owner alone (keys.owner_buffers). Where a check fails no
+    owner gets them, so that bake_plan's channel_buffers call raises its error."""
+    mode = group[0].channels.mode
+    columns = sampling.representation(mode)[2]
+    sides = tuple(sampling.from_native(mode, h) for h in handles)
+    modes = np.asarray(modes, dtype=np.int32)
+    buffers = keys.owner_buffers(times, values, modes, offsets, columns, sides)
+    for read, owner_buffers in zip(group, buffers or [None] * len(group), strict=True):
+        frames = read.union.frames
+        inside = read.start <= frames[0] and frames[-1] <= read.end  # no key outside the range
+        read.buffers = owner_buffers if inside else None
+        if read.buffers is not None:
+            read.removed = sampling.removed_keys(read.union, read.times, read.start, read.end)
 
 
 # What Blender's float32 storage of keys and handles may add to slerp_keys' error (radians; the
@@ -255,9 +278,12 @@ def _slerp_keys(read, tolerance):
 
 
 def _take_slerp_keys(read, result, error):
+    """The slerp keys `result` (of an owner baked over its own key range, _over_keys) as the
+    owner's baked keys, with their write buffers (_fitted_buffers)."""
     read.times, read.values, read.error = result.times, result.values, error
     read.modes = np.full(len(result.times), keys.INTERPOLATION["BEZIER"], dtype=np.int32)
     read.handles = (result.handle_left, result.handle_right)
+    _fitted_buffers([read], read.times, read.values, read.modes, result.offsets, read.handles)
 
 
 def slerp_handles(group, tolerance):

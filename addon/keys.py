@@ -306,16 +306,31 @@ def _write_buffers(fcurve, co, modes, left=None, right=None):
 _HANDLE_FREE = bpy.types.Keyframe.bl_rna.properties["handle_left_type"].enum_items["FREE"].value
 
 
+# Whether foreach_set on handle types sets them (5.0) or is silently ignored (3.4): found by the
+# first call of _set_free_handles on keys (None before), which reads the type back once.
+_FOREACH_HANDLE_TYPES = None
+
+
 def _set_free_handles(points):
-    """FREE handle types on every key: one foreach_set each where Blender honours it (5.0);
-    Blender 3.4 silently ignores foreach_set on handle types, so there it is set key by key."""
-    free = np.full(len(points), _HANDLE_FREE, dtype=np.int32)
-    points.foreach_set("handle_left_type", free)
-    points.foreach_set("handle_right_type", free)
-    if len(points) and points[0].handle_left_type != "FREE":
-        for point in points:
-            point.handle_left_type = "FREE"
-            point.handle_right_type = "FREE"
+    """FREE handle types on every key (of keys just added: none FREE yet): one foreach_set each
+    where Blender honours it (5.0); Blender 3.4 silently ignores foreach_set on handle types, so
+    there it is set key by key. The first call with keys tries foreach_set and reads one key's
+    type back; later calls take the way it found."""
+    global _FOREACH_HANDLE_TYPES
+    if not len(points):
+        return
+    if _FOREACH_HANDLE_TYPES is not False:
+        free = np.full(len(points), _HANDLE_FREE, dtype=np.int32)
+        points.foreach_set("handle_left_type", free)
+        points.foreach_set("handle_right_type", free)
+        if _FOREACH_HANDLE_TYPES:
+            return
+        _FOREACH_HANDLE_TYPES = points[0].handle_left_type == "FREE"
+        if _FOREACH_HANDLE_TYPES:
+            return
+    for point in points:
+        point.handle_left_type = "FREE"
+        point.handle_right_type = "FREE"
 
 
 def evaluate_channels(channels, frames):
