@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <initializer_list>
 #include <optional>
 #include <sstream>
@@ -315,13 +316,25 @@ Array make(const Shape& lead, const Shape& tail) {
   return Array(s);
 }
 
-/// A writable numpy array of `shape` over `v`'s buffer, taken over without a copy (the vector
-/// lives on the heap until the array is collected): results of many samples skip a copy and
-/// the page faults of a second buffer. uint8_t vectors become bool arrays.
+/// Results of at most this many bytes are copied into a new numpy array rather than adopted:
+/// handing numpy a vector's buffer takes a capsule, an exporter object and numpy's import of it
+/// through the buffer protocol, which costs more than numpy.empty and a copy of a few KiB (a
+/// call of few owners returns many such small results).
+constexpr std::size_t kCopyResultBytes = 16384;
+
+/// A writable numpy array of `shape` holding `v`: above kCopyResultBytes over `v`'s buffer,
+/// taken over without a copy (the vector lives on the heap until the array is collected), so
+/// that results of many samples skip a copy and the page faults of a second buffer. uint8_t
+/// vectors become bool arrays.
 template <class T>
 nb::object adopt(std::vector<T>&& v, const Shape& shape) {
   using Elem = std::conditional_t<std::is_same_v<T, uint8_t>, bool, T>;
   static_assert(sizeof(Elem) == sizeof(T));
+  if (v.size() * sizeof(T) <= kCopyResultBytes) {
+    NdArray<Elem> out(shape);
+    if (!v.empty()) std::memcpy(out.mutable_data(), v.data(), v.size() * sizeof(T));
+    return out.object();
+  }
   auto* owner = new std::vector<T>(std::move(v));
   nb::capsule release(owner, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
   std::vector<size_t> dims(shape.begin(), shape.end());
