@@ -206,16 +206,29 @@ def owner_buffers(frames, values, modes, offsets, columns=None, handles=None):
     if _keys_problem(frames, values, offsets) is not None:
         return None
     co = _co_rows(frames, values, columns)
-    # Per channel one contiguous float32 (N, 2) block of each side, as channel_buffers makes.
-    sides = [np.asarray(h, dtype=np.float32).transpose(1, 0, 2).copy() for h in handles or ()]
-    if not all(np.isfinite(side).all() for side in sides):
-        return None
+    # Per channel one contiguous float32 (N, 2) block of each side, as channel_buffers makes,
+    # both sides in one block (one check of all handles).
+    sides = ()
+    if handles:
+        sides = np.empty((len(handles), len(co), len(frames), 2), dtype=np.float32)
+        for side, h in zip(sides, handles, strict=True):
+            side[...] = np.asarray(h).transpose(1, 0, 2)
+        if not np.isfinite(sides).all():
+            return None
+    # Per channel its buffers as rows (C, 2N) of (frame, value) pairs: owner j's are the
+    # contiguous row slices 2 offsets[j]:2 offsets[j+1].
+    rows = [block.reshape(len(co), -1) for block in (co, *sides)]
+    bounds = [int(x) for x in offsets]
     return [
         [
-            (co[c, start:end].ravel(), modes[start:end], *(s[c, start:end].ravel() for s in sides))
+            (
+                rows[0][c, 2 * start : 2 * end],
+                modes[start:end],
+                *(side[c, 2 * start : 2 * end] for side in rows[1:]),
+            )
             for c in range(len(co))
         ]
-        for start, end in zip(offsets[:-1], offsets[1:], strict=True)
+        for start, end in zip(bounds[:-1], bounds[1:], strict=True)
     ]
 
 
@@ -225,7 +238,7 @@ def _keys_problem(frames, values, offsets=None):
     if not (np.isfinite(frames).all() and np.isfinite(values).all()):
         return "frames and values must be finite"
     increasing = np.diff(frames) > 0
-    if offsets is not None:
+    if offsets is not None and len(offsets) > 2:
         increasing[offsets[1:-1] - 1] = True  # the steps from one owner to the next
     if not increasing.all():
         return "frames must strictly increase"
