@@ -319,28 +319,48 @@ def _write_buffers(fcurve, co, modes, left=None, right=None):
 _HANDLE_FREE = bpy.types.Keyframe.bl_rna.properties["handle_left_type"].enum_items["FREE"].value
 
 
-# Whether foreach_set on handle types sets them (5.0) or is silently ignored (3.4): found by the
-# first call of _set_free_handles on keys (None before), which reads the type back once.
-_FOREACH_HANDLE_TYPES = None
+# How foreach_set sets handle types, found by the first _set_free_handles call on keys (None
+# before): the dtype of the buffer it takes, uint8 first (Blender's own storage of a handle type,
+# copied as it is where Blender allows it, about nine times faster than the per-key conversion
+# an int32 buffer goes through in 5.x), or False where foreach_set on handle types is silently
+# ignored (3.4).
+_HANDLE_TYPE_DTYPE = None
+# FREE handle types, grown as needed: a call writes a view of its first n.
+_FREE_TYPES = {}
+
+
+def _foreach_free(points, dtype):
+    n = len(points)
+    free = _FREE_TYPES.get(dtype)
+    if free is None or len(free) < n:
+        free = _FREE_TYPES[dtype] = np.full(max(n, 64), _HANDLE_FREE, dtype=dtype)
+    points.foreach_set("handle_left_type", free[:n])
+    points.foreach_set("handle_right_type", free[:n])
 
 
 def _set_free_handles(points):
     """FREE handle types on every key (of keys just added: none FREE yet): one foreach_set each
     where Blender honours it (5.0); Blender 3.4 silently ignores foreach_set on handle types, so
-    there it is set key by key. The first call with keys tries foreach_set and reads one key's
-    type back; later calls take the way it found."""
-    global _FOREACH_HANDLE_TYPES
+    there it is set key by key. The first call with keys tries foreach_set with each buffer type
+    in turn (_HANDLE_TYPE_DTYPE) and reads one key's types back; later calls take the way it
+    found."""
+    global _HANDLE_TYPE_DTYPE
     if not len(points):
         return
-    if _FOREACH_HANDLE_TYPES is not False:
-        free = np.full(len(points), _HANDLE_FREE, dtype=np.int32)
-        points.foreach_set("handle_left_type", free)
-        points.foreach_set("handle_right_type", free)
-        if _FOREACH_HANDLE_TYPES:
-            return
-        _FOREACH_HANDLE_TYPES = points[0].handle_left_type == "FREE"
-        if _FOREACH_HANDLE_TYPES:
-            return
+    if _HANDLE_TYPE_DTYPE is None:
+        for dtype in (np.uint8, np.int32):
+            try:
+                _foreach_free(points, dtype)
+            except (TypeError, ValueError, RuntimeError):
+                continue  # a buffer type this Blender refuses: the next one
+            point = points[0]
+            if point.handle_left_type == "FREE" and point.handle_right_type == "FREE":
+                _HANDLE_TYPE_DTYPE = dtype
+                return
+        _HANDLE_TYPE_DTYPE = False
+    elif _HANDLE_TYPE_DTYPE is not False:
+        _foreach_free(points, _HANDLE_TYPE_DTYPE)
+        return
     for point in points:
         point.handle_left_type = "FREE"
         point.handle_right_type = "FREE"
