@@ -211,13 +211,14 @@ def fit_group(group, original_keys, tolerance, times, values, constant, offsets)
     return float(np.degrees(np.max(fit.max_error)))
 
 
-def _fitted_buffers(group, times, values, modes, offsets, handles):
+def _fitted_buffers(group, times, values, modes, offsets, handles, every_key=False):
     """The write buffers (`read.buffers`, and the original keys they remove) of every owner of
     `group` with no original key outside its range, made of its fitted keys in one pass over the
     group's (times, values, interpolation codes `modes`, handles (left, right), in the native
     layout; owner j's rows offsets[j]:offsets[j+1]): the float32 numbers bake_plan's
     keys.channel_buffers makes of each owner alone (keys.owner_buffers). Where a check fails no
-    owner gets them, so that bake_plan's channel_buffers call raises its error."""
+    owner gets them, so that bake_plan's channel_buffers call raises its error. every_key: the
+    keys are at every union key frame, all inside the range (slerp keys), so they remove none."""
     mode = group[0].channels.mode
     columns = sampling.representation(mode)[2]
     sides = tuple(sampling.from_native(mode, h) for h in handles)
@@ -227,7 +228,7 @@ def _fitted_buffers(group, times, values, modes, offsets, handles):
         frames = read.union.frames
         inside = read.start <= frames[0] and frames[-1] <= read.end  # no key outside the range
         read.buffers = owner_buffers if inside else None
-        if read.buffers is not None:
+        if read.buffers is not None and not every_key:
             read.removed = sampling.removed_keys(read.union, read.times, read.start, read.end)
 
 
@@ -279,11 +280,15 @@ def _slerp_keys(read, tolerance):
 
 def _take_slerp_keys(read, result, error):
     """The slerp keys `result` (of an owner baked over its own key range, _over_keys) as the
-    owner's baked keys, with their write buffers (_fitted_buffers)."""
+    owner's baked keys, with their write buffers (_fitted_buffers). slerp_keys keeps every key
+    frame, at its own time: these keys remove no original key."""
     read.times, read.values, read.error = result.times, result.values, error
     read.modes = np.full(len(result.times), keys.INTERPOLATION["BEZIER"], dtype=np.int32)
     read.handles = (result.handle_left, result.handle_right)
-    _fitted_buffers([read], read.times, read.values, read.modes, result.offsets, read.handles)
+    read.removed = 0
+    _fitted_buffers(
+        [read], read.times, read.values, read.modes, result.offsets, read.handles, every_key=True
+    )
 
 
 def slerp_handles(group, tolerance):
