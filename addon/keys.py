@@ -216,16 +216,29 @@ def owner_buffers(frames, values, modes, offsets, columns=None, handles=None):
     if _keys_problem(frames, values, offsets) is not None:
         return None
     co = _co_rows(frames, values, columns)
-    # Per channel one contiguous float32 (N, 2) block of each side, as channel_buffers makes.
-    sides = [np.asarray(h, dtype=np.float32).transpose(1, 0, 2).copy() for h in handles or ()]
-    if not all(np.isfinite(side).all() for side in sides):
-        return None
+    # Per channel one contiguous float32 (N, 2) block of each side, as channel_buffers makes,
+    # both sides in one block (one check of all handles).
+    sides = ()
+    if handles:
+        sides = np.empty((len(handles), len(co), len(frames), 2), dtype=np.float32)
+        for side, h in zip(sides, handles, strict=True):
+            side[...] = np.asarray(h).transpose(1, 0, 2)
+        if not np.isfinite(sides).all():
+            return None
+    # Per channel its buffers as rows (C, 2N) of (frame, value) pairs: owner j's are the
+    # contiguous row slices 2 offsets[j]:2 offsets[j+1].
+    rows = [block.reshape(len(co), -1) for block in (co, *sides)]
+    bounds = [int(x) for x in offsets]
     return [
         [
-            (co[c, start:end].ravel(), modes[start:end], *(s[c, start:end].ravel() for s in sides))
+            (
+                rows[0][c, 2 * start : 2 * end],
+                modes[start:end],
+                *(side[c, 2 * start : 2 * end] for side in rows[1:]),
+            )
             for c in range(len(co))
         ]
-        for start, end in zip(offsets[:-1], offsets[1:], strict=True)
+        for start, end in zip(bounds[:-1], bounds[1:], strict=True)
     ]
 
 
@@ -235,7 +248,7 @@ def _keys_problem(frames, values, offsets=None):
     if not (np.isfinite(frames).all() and np.isfinite(values).all()):
         return "frames and values must be finite"
     increasing = np.diff(frames) > 0
-    if offsets is not None:
+    if offsets is not None and len(offsets) > 2:
         increasing[offsets[1:-1] - 1] = True  # the steps from one owner to the next
     if not increasing.all():
         return "frames must strictly increase"
@@ -316,16 +329,51 @@ def _write_buffers(fcurve, co, modes, left=None, right=None):
 _HANDLE_FREE = bpy.types.Keyframe.bl_rna.properties["handle_left_type"].enum_items["FREE"].value
 
 
+# How foreach_set sets handle types, found by the first _set_free_handles call on keys (None
+# before): the dtype of the buffer it takes, uint8 first (Blender's own storage of a handle type,
+# copied as it is where Blender allows it, about nine times faster than the per-key conversion
+# an int32 buffer goes through in 5.x), or False where foreach_set on handle types is silently
+# ignored (3.4).
+_HANDLE_TYPE_DTYPE = None
+# FREE handle types, grown as needed: a call writes a view of its first n.
+_FREE_TYPES = {}
+
+
+def _foreach_free(points, dtype):
+    n = len(points)
+    free = _FREE_TYPES.get(dtype)
+    if free is None or len(free) < n:
+        free = _FREE_TYPES[dtype] = np.full(max(n, 64), _HANDLE_FREE, dtype=dtype)
+    points.foreach_set("handle_left_type", free[:n])
+    points.foreach_set("handle_right_type", free[:n])
+
+
 def _set_free_handles(points):
-    """FREE handle types on every key: one foreach_set each where Blender honours it (5.0);
-    Blender 3.4 silently ignores foreach_set on handle types, so there it is set key by key."""
-    free = np.full(len(points), _HANDLE_FREE, dtype=np.int32)
-    points.foreach_set("handle_left_type", free)
-    points.foreach_set("handle_right_type", free)
-    if len(points) and points[0].handle_left_type != "FREE":
-        for point in points:
-            point.handle_left_type = "FREE"
-            point.handle_right_type = "FREE"
+    """FREE handle types on every key (of keys just added: none FREE yet): one foreach_set each
+    where Blender honours it (5.0); Blender 3.4 silently ignores foreach_set on handle types, so
+    there it is set key by key. The first call with keys tries foreach_set with each buffer type
+    in turn (_HANDLE_TYPE_DTYPE) and reads one key's types back; later calls take the way it
+    found."""
+    global _HANDLE_TYPE_DTYPE
+    if not len(points):
+        return
+    if _HANDLE_TYPE_DTYPE is None:
+        for dtype in (np.uint8, np.int32):
+            try:
+                _foreach_free(points, dtype)
+            except (TypeError, ValueError, RuntimeError):
+                continue  # a buffer type this Blender refuses: the next one
+            point = points[0]
+            if point.handle_left_type == "FREE" and point.handle_right_type == "FREE":
+                _HANDLE_TYPE_DTYPE = dtype
+                return
+        _HANDLE_TYPE_DTYPE = False
+    elif _HANDLE_TYPE_DTYPE is not False:
+        _foreach_free(points, _HANDLE_TYPE_DTYPE)
+        return
+    for point in points:
+        point.handle_left_type = "FREE"
+        point.handle_right_type = "FREE"
 
 
 def evaluate_channels(channels, frames):
