@@ -235,13 +235,10 @@ def _plan_bake(owners, options, summary, left_out, wraps):
         step = 1.0 / sampling.SUBFRAMES
         summary.measures.setdefault("max_error_deg", 0.0)
     states = {}
-    reads = [
-        bake_groups.read_bake(
-            owner, summary, options.frame_start, options.frame_end, states, left_out
-        )
-        for owner in owners
-    ]
-    reads = [read for read in reads if read is not None]
+    found = [bake_groups.read_owner(owner, summary, states, left_out) for owner in owners]
+    reads = bake_groups.read_bakes(
+        [item for item in found if item is not None], options.frame_start, options.frame_end
+    )
     if reads:
         summary.baked_range = (min(r.start for r in reads), max(r.end for r in reads))
     method = options.method.lower()

@@ -24,9 +24,15 @@ BATCH_SAMPLES = 1 << 13
 def batches(group, step):
     """The owners of `group` in consecutive batches of about BATCH_SAMPLES samples (at least
     one owner each): an owner samples its range every `step` frames plus its key frames."""
+    block = _block_of(group)
+    if block is not None:
+        a, b = group[0].index, group[-1].index + 1
+        counts = (block.end[a:b] - block.start[a:b]) / step + np.diff(block.offsets[a : b + 1])
+        counts = counts.tolist()
+    else:
+        counts = [(read.end - read.start) / step + len(read.union.frames) for read in group]
     batch, samples = [], 0.0
-    for read in group:
-        count = (read.end - read.start) / step + len(read.union.frames)
+    for read, count in zip(group, counts, strict=True):
         if batch and samples + count > BATCH_SAMPLES:
             yield batch
             batch, samples = [], 0.0
@@ -36,7 +42,21 @@ def batches(group, step):
         yield batch
 
 
-@dataclass
+@dataclass(slots=True)
+class KeyBlock:
+    """The keys of the owners of one representation and axis order as one bake reads them, one
+    owner's rows after another (their BakeReads' union and keyed values are views of these)."""
+
+    frames: np.ndarray  # (N,) every owner's union key frames
+    offsets: np.ndarray  # (O+1,) int64: owner j's rows offsets[j]:offsets[j+1]
+    counts: np.ndarray  # (N,) how many F-curves key each frame (UnionKeys.keyed)
+    keyed: np.ndarray  # (N, C) the values at the union key frames, native layout
+    stepped: np.ndarray  # (N - O,) every owner's UnionKeys.stepped
+    start: np.ndarray  # (O,) the range baked
+    end: np.ndarray  # (O,)
+
+
+@dataclass(slots=True)
 class BakeRead:
     """One owner's keys as a bake reads them, then (filled by the native pass) its samples and,
     with a tolerance, its fitted keys, in the native representation's layout."""
@@ -51,6 +71,9 @@ class BakeRead:
     end: float
     rep: str
     order: str
+    masked: bool = False  # `left_out` masked keys out of all_keys
+    block: KeyBlock = None  # the keys of the owners read with it (`read_bakes`)
+    index: int = 0  # the owner's rows in `block`
     times: np.ndarray = None  # the bake's samples (then its fitted keys)
     values: np.ndarray = None
     constant: np.ndarray = None
@@ -60,12 +83,12 @@ class BakeRead:
     buffers: list = None  # the write buffers, where `group_buffers` made them
     slerp: object = None  # keyed_slerp's native slerp_keys result where it was not taken
     removed: int = 0  # with buffers: the original keys they remove (sampling.removed_keys)
-    masked: bool = False  # `left_out` masked keys out of all_keys
 
 
-def read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None):
-    """A BakeRead of the owner (RNA work only), or None (and a skip reason); the keys that
-    `left_out` (see plan_bake) masks for the owner are not read."""
+def read_owner(owner, summary, states=None, left_out=None):
+    """The RNA work of reading one owner for a bake: (owner, channels, curves, all_keys,
+    modified, masked), or None (and a skip reason); the keys that `left_out` (see plan_bake)
+    masks for the owner are not read. read_bakes makes the owners' BakeReads of them."""
     found = sampling.readable(owner, summary, states)
     if found is None:
         return None
@@ -83,30 +106,239 @@ def read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None
         if not any(k is not None and len(k.frames) for k in all_keys):
             summary.skipped.append(f"{fcurves.owner_label(owner)}: no rotation keys")
             return None
-    union = sampling.union_keys(all_keys)
-    values = sampling.keyed_values(channels, curves, all_keys, union.frames, union.shared, modified)
-    frames = union.frames
-    keyed = np.ascontiguousarray(sampling.to_native(channels.mode, values))
-    start = frames[0] if frame_start is None else float(frame_start)
-    end = frames[-1] if frame_end is None else float(frame_end)
-    if end < start:
-        label = fcurves.owner_label(owner)
-        raise ValueError(f"{label}: frame_end {end} is before frame_start {start}")
-    rep, order, _ = sampling.representation(channels.mode)
-    read = BakeRead(owner, channels, curves, all_keys, union, keyed, start, end, rep, order)
-    read.masked = masked
-    return read
+    return owner, channels, curves, all_keys, modified, masked
+
+
+def read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None):
+    """A BakeRead of the owner (RNA work only), or None (and a skip reason); the keys that
+    `left_out` (see plan_bake) masks for the owner are not read."""
+    found = read_owner(owner, summary, states, left_out)
+    return None if found is None else read_bakes([found], frame_start, frame_end)[0]
+
+
+def read_bakes(found, frame_start, frame_end):
+    """The BakeReads of owners `read_owner` read (in their order), made in one pass over the
+    owners of each representation and axis order (a KeyBlock each): their union key frames,
+    stepped segments, values at the key frames (native layout) and ranges. Raises ValueError
+    for the first owner whose range ends before it starts."""
+    groups = {}
+    for j, item in enumerate(found):
+        groups.setdefault(item[1].mode, []).append(j)
+    reads = [None] * len(found)
+    bad = False
+    for mode, members in groups.items():
+        made = _read_block(mode, [found[j] for j in members], frame_start, frame_end)
+        block = made[0].block
+        if block is None:
+            bad = bad or any(read.end < read.start for read in made)
+        else:
+            bad = bad or bool((block.end < block.start).any())
+        for j, read in zip(members, made, strict=True):
+            reads[j] = read
+    if bad:
+        for read in reads:
+            if read.end < read.start:
+                label = fcurves.owner_label(read.owner)
+                raise ValueError(
+                    f"{label}: frame_end {read.end} is before frame_start {read.start}"
+                )
+    return reads
+
+
+def _shared_owners(found, count):
+    """Which owners of `found` have an F-curve read for each of their `count` channels, none
+    with modifiers, all of them keys at the same frames (at least one): their keys' own values
+    are their values at the union key frames (sampling.keyed_values with shared)."""
+    chosen = []
+    for item in found:
+        all_keys = item[3]
+        ok = not any(item[4]) and all(k is not None for k in all_keys)
+        if ok:
+            n = len(all_keys[0].frames)
+            ok = n > 0 and all(len(k.frames) == n for k in all_keys)
+        chosen.append(ok)
+    return chosen
+
+
+def _read_block(mode, found, frame_start, frame_end):
+    """The KeyBlock and BakeReads of owners of one rotation mode: one vectorised pass over the
+    owners whose F-curves all key the same frames (the common case), UnionKeys.shared, and
+    sampling.union_keys and keyed_values of each of the others."""
+    rep, order, columns = sampling.representation(mode)
+    count = found[0][1].count
+    chosen = _shared_owners(found, count)
+    code = keys.INTERPOLATION["CONSTANT"]
+    shared = None
+    while any(chosen):
+        members = [item[3] for item, ok in zip(found, chosen, strict=True) if ok]
+        lengths = [len(k[0].frames) for k in members]
+        offsets = sampling.row_offsets(lengths)
+        frames = [np.concatenate([k[c].frames for k in members]) for c in range(count)]
+        same = np.ones(len(frames[0]), dtype=bool)
+        same[1:] = frames[0][1:] > frames[0][:-1]
+        same[offsets[:-1]] = True  # each owner's first row: no previous row of its own
+        for other in frames[1:]:
+            same &= other == frames[0]
+        if same.all():
+            shared = members, offsets, frames[0]
+            break
+        # Owners whose F-curves key different frames (or not increasing): the union of each.
+        wrong = set((np.searchsorted(offsets, np.flatnonzero(~same), side="right") - 1).tolist())
+        position = 0
+        for j, ok in enumerate(chosen):
+            if ok:
+                chosen[j] = position not in wrong
+                position += 1
+    if shared is not None:
+        members, offsets, frames = shared
+        modes = [np.concatenate([k[c].interpolation for k in members]) for c in range(count)]
+        constant = np.zeros(len(frames), dtype=int)
+        for m in modes:
+            constant += m == code
+        keyed = np.empty((len(frames), count))
+        for k, c in enumerate(range(count) if columns is None else columns):
+            keyed[:, k] = np.concatenate([keys_[c].values for keys_ in members])
+        shared = frames, offsets, np.full(len(frames), count, dtype=int), constant, modes[0], keyed
+    if all(chosen):
+        frames, offsets, keyed_count, constant, interpolation, keyed = shared
+        same = chosen
+    else:
+        frames, offsets, keyed_count, constant, interpolation, keyed, same = _mixed_block(
+            found, chosen, shared, mode, frame_start, frame_end
+        )
+    lengths = np.diff(offsets)
+    stepped = (keyed_count > 0) & (keyed_count == constant)
+    last = np.zeros(len(frames), dtype=bool)
+    last[offsets[1:][lengths > 0] - 1] = True
+    stepped = stepped[~last]
+    bounds = offsets.tolist()
+    if frame_start is None:
+        start = frames[offsets[:-1]]
+        starts = [frames[i] for i in bounds[:-1]]
+    else:
+        starts = [float(frame_start)] * len(found)
+        start = np.array(starts)
+    if frame_end is None:
+        end = frames[offsets[1:] - 1]
+        ends = [frames[i - 1] for i in bounds[1:]]
+    else:
+        ends = [float(frame_end)] * len(found)
+        end = np.array(ends)
+    block = KeyBlock(frames, offsets, keyed_count, keyed, stepped, start, end)
+    if not lengths.all():
+        block = None  # an owner without keys: each owner's own arrays (its bake fails)
+    reads = []
+    for j, (item, ok) in enumerate(zip(found, same, strict=True)):
+        rows = slice(bounds[j], bounds[j + 1])
+        union = sampling.UnionKeys(
+            frames[rows], keyed_count[rows], constant[rows], interpolation[rows], ok
+        )
+        owner, channels, curves, all_keys, _, masked = item
+        reads.append(
+            BakeRead(
+                owner,
+                channels,
+                curves,
+                all_keys,
+                union,
+                keyed[rows],
+                starts[j],
+                ends[j],
+                rep,
+                order,
+                masked,
+                block,
+                j,
+            )
+        )
+    return reads
+
+
+def _mixed_block(found, chosen, shared, mode, frame_start, frame_end):
+    """The block's arrays where some owners are not shared: each of those read as
+    sampling.union_keys and keyed_values read it, the others' rows taken from `shared`; and
+    per owner its UnionKeys.shared."""
+    parts, same = [], []
+    position = 0
+    for item, ok in zip(found, chosen, strict=True):
+        if ok:
+            frames, offsets, keyed_count, constant, interpolation, keyed = shared
+            rows = slice(offsets[position], offsets[position + 1])
+            position += 1
+            parts.append(
+                (frames[rows], keyed_count[rows], constant[rows], interpolation[rows], keyed[rows])
+            )
+            same.append(True)
+            continue
+        _, channels, curves, all_keys, modified, _ = item
+        union = sampling.union_keys(all_keys)
+        values = sampling.keyed_values(
+            channels, curves, all_keys, union.frames, union.shared, modified
+        )
+        if not len(union.frames) and (frame_start is None or frame_end is None):
+            raise IndexError(f"{fcurves.owner_label(item[0])}: no keys to bake")
+        parts.append(
+            (
+                union.frames,
+                union.keyed,
+                union.constant,
+                union.interpolation,
+                sampling.to_native(mode, values),
+            )
+        )
+        same.append(union.shared)
+    frames, keyed_count, constant, interpolation, keyed = (
+        np.concatenate([part[i] for part in parts]) for i in range(5)
+    )
+    offsets = sampling.row_offsets([len(part[0]) for part in parts])
+    keyed = np.ascontiguousarray(keyed)
+    return frames, offsets, keyed_count, constant, interpolation, keyed, same
+
+
+def _block_of(group):
+    """The KeyBlock whose consecutive owners `group` is, or None."""
+    block = group[0].block
+    if block is None or group[-1].block is not block:
+        return None
+    if group[-1].index - group[0].index != len(group) - 1:
+        return None
+    return block
+
+
+def _group_keys(group):
+    """(key_times, stepped, keyed, start, end, key offsets, counts: UnionKeys.keyed) of the
+    owners of `group`, one
+    owner's rows after another: views of their KeyBlock where they are consecutive owners of
+    one, else concatenated."""
+    block = _block_of(group)
+    if block is not None:
+        a, b = group[0].index, group[-1].index + 1
+        first, last = block.offsets[a], block.offsets[b]
+        return (
+            block.frames[first:last],
+            block.stepped[first - a : last - b],
+            block.keyed[first:last],
+            block.start[a:b],
+            block.end[a:b],
+            block.offsets[a : b + 1] - first,
+            block.counts[first:last],
+        )
+    return (
+        np.concatenate([read.union.frames for read in group]),
+        np.concatenate([read.union.stepped for read in group]),
+        np.concatenate([read.keyed for read in group]),
+        np.array([read.start for read in group]),
+        np.array([read.end for read in group]),
+        sampling.row_offsets([len(read.union.frames) for read in group]),
+        np.concatenate([read.union.keyed for read in group]),
+    )
 
 
 def bake_group(group, method, step, keep_spins, timing, wraps):
     """The bake samples of every owner of `group` (one representation and order) into their
     BakeRead, in one native call. With timing KEYS the original curves are evaluated where
     the bake samples them: their easing sets the pace. wraps: as bake.plan_bake's."""
-    offsets = sampling.row_offsets([len(read.union.frames) for read in group])
-    key_times = np.concatenate([read.union.frames for read in group])
-    stepped = np.concatenate([read.union.stepped for read in group])
-    start = np.array([read.start for read in group])
-    end = np.array([read.end for read in group])
+    key_times, stepped, keyed, start, end, offsets, _ = _group_keys(group)
     try:
         curve_values = None
         if timing == "KEYS":
@@ -126,7 +358,7 @@ def bake_group(group, method, step, keep_spins, timing, wraps):
             )
         result = orientkit_native.bake_rotation(
             key_times,
-            np.concatenate([read.keyed for read in group]),
+            keyed,
             representation=group[0].rep,
             order=group[0].order,
             method=method,
@@ -145,31 +377,41 @@ def bake_group(group, method, step, keep_spins, timing, wraps):
 
 
 def keep_samples(group, result):
-    """The samples of the batched bake `result` each owner of `group` keeps, as views into
-    its BakeRead: the CONSTANT ones, the range ends and those sampling.clear_of_keys of the
-    owner's union key frames, in one pass over all owners' samples. Returns the group's kept
-    (times, values, constant, offsets), of which the owners' rows are views."""
+    """The samples of the batched bake `result` each owner of `group` keeps: the CONSTANT ones,
+    the range ends and those sampling.clear_of_keys of the owner's union key frames, in one
+    pass over all owners' samples. Returns the group's kept (times, values, constant, offsets),
+    the owners' rows one after another (the native result itself where every sample is kept);
+    `own_samples` gives each owner its rows."""
     times, offsets = result.times, result.offsets
-    owner_of = np.repeat(np.arange(len(group)), np.diff(offsets))
-    clear = sampling.clear_of_keys(
-        times,
-        np.concatenate([read.union.frames for read in group]),
-        offsets,
-        sampling.row_offsets([len(read.union.frames) for read in group]),
-    )
-    start = np.array([read.start for read in group])[owner_of]
-    end = np.array([read.end for read in group])[owner_of]
-    keep = result.constant | (times == start) | (times == end) | clear
+    key_times, _, _, start, end, key_offsets, _ = _group_keys(group)
+    keep = sampling.clear_of_keys(times, key_times, offsets, key_offsets)
+    keep |= result.constant
+    counts = np.diff(offsets)
+    if counts.all():
+        # The native samples of an owner lie in its range, sorted: only its first can be its
+        # start and only its last its end.
+        first, last = offsets[:-1], offsets[1:] - 1
+        keep[first] |= times[first] == start
+        keep[last] |= times[last] == end
+    else:
+        owner_of = np.repeat(np.arange(len(group)), counts)
+        keep |= (times == start[owner_of]) | (times == end[owner_of])
     values, constant = result.values, result.constant
     if keep.all():  # no copies: the owners' rows are views of the native result
         kept = offsets
     else:
         kept = np.concatenate([[0], np.cumsum(keep)])[offsets]
         times, values, constant = times[keep], values[keep], constant[keep]
-    for j, read in enumerate(group):
-        rows = slice(kept[j], kept[j + 1])
-        read.times, read.values, read.constant = times[rows], values[rows], constant[rows]
     return times, values, constant, kept
+
+
+def own_samples(group, times, values, constant, offsets):
+    """Each owner of `group` its rows of the group's samples (as keep_samples returns them):
+    views, into its BakeRead."""
+    bounds = offsets.tolist()
+    for j, read in enumerate(group):
+        rows = slice(bounds[j], bounds[j + 1])
+        read.times, read.values, read.constant = times[rows], values[rows], constant[rows]
 
 
 def fit_group(group, original_keys, tolerance, times, values, constant, offsets):
@@ -178,6 +420,7 @@ def fit_group(group, original_keys, tolerance, times, values, constant, offsets)
     constant, offsets, as `keep_samples` returns them: the owners' rows one after another, no
     copy made); returns the largest error in degrees. The original key frames `original_keys`
     keeps and the range ends stay keys."""
+    own_samples(group, times, values, constant, offsets)
     required = [
         sampling.at_times(
             read.times,
@@ -283,25 +526,38 @@ def slerp_handles(group, tolerance):
 def group_buffers(group, times, values, constant, offsets):
     """The LINEAR/CONSTANT samples of every owner of `group` with no original key outside its
     range as write buffers (`read.buffers`), made in one pass over the group's kept samples
-    (times, values, constant, offsets, as `keep_samples` returns them; keys.owner_buffers).
-    Where a check fails no owner gets them, so that each owner's own keys.channel_buffers call
-    raises its error. An owner with buffers lets go of its samples and of the keys it read
-    (the plan needs only the buffers and the count of original keys they remove)."""
-    if not np.diff(offsets).all():
-        return
-    modes = np.full(len(times), keys.INTERPOLATION["LINEAR"], dtype=np.int32)
-    modes[constant] = keys.INTERPOLATION["CONSTANT"]
-    columns = sampling.representation(group[0].channels.mode)[2]
-    buffers = keys.owner_buffers(times, values, modes, offsets, columns)
+    (times, values, constant, offsets, as `keep_samples` returns them; keys.owner_buffers),
+    with the counts of original keys they remove (sampling.owners_removed_keys). Where a check
+    fails no owner gets them, so that each owner's own keys.channel_buffers call raises its
+    error. An owner with buffers holds no samples, and lets go of the keys it read (the plan
+    needs only the buffers and the count of original keys they remove); the others get their
+    rows of the samples (own_samples)."""
+    buffers = None
+    if np.diff(offsets).all():
+        modes = np.full(len(times), keys.INTERPOLATION["LINEAR"], dtype=np.int32)
+        modes[constant] = keys.INTERPOLATION["CONSTANT"]
+        columns = sampling.representation(group[0].channels.mode)[2]
+        buffers = keys.owner_buffers(times, values, modes, offsets, columns)
     if buffers is None:
+        own_samples(group, times, values, constant, offsets)
         return
-    for read, owner_buffers in zip(group, buffers, strict=True):
-        frames = read.union.frames
-        if read.start <= frames[0] and frames[-1] <= read.end:  # no key outside the range
+    key_times, _, _, start, end, key_offsets, keyed = _group_keys(group)
+    # No original key outside the range: the owner's first and last key frames inside it.
+    inside = (start <= key_times[key_offsets[:-1]]) & (key_times[key_offsets[1:] - 1] <= end)
+    removed = sampling.owners_removed_keys(
+        key_times, keyed, key_offsets, times, offsets, start, end
+    ).tolist()
+    bounds = offsets.tolist()
+    for j, (read, owner_buffers, whole) in enumerate(
+        zip(group, buffers, inside.tolist(), strict=True)
+    ):
+        if whole:
             read.buffers = owner_buffers
-            read.removed = sampling.removed_keys(read.union, read.times, read.start, read.end)
-            read.times = read.values = read.constant = None
+            read.removed = removed[j]
             read.all_keys = read.union = read.keyed = None
+        else:
+            rows = slice(bounds[j], bounds[j + 1])
+            read.times, read.values, read.constant = times[rows], values[rows], constant[rows]
 
 
 def bake_plan(read, summary):

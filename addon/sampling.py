@@ -53,6 +53,57 @@ def removed_keys(union, times, start, end):
     return int(union.keyed[~kept].sum())
 
 
+def owners_removed_keys(frames, keyed, key_offsets, times, offsets, start, end):
+    """removed_keys of many owners at once: owner j's union key frames are rows
+    key_offsets[j]:key_offsets[j+1] of `frames` with `keyed` F-curves keying each, its written
+    times (sorted) rows offsets[j]:offsets[j+1] of `times`, its range start[j], end[j].
+    Returns the (O,) int64 counts."""
+    owner_of = np.repeat(np.arange(len(start)), np.diff(key_offsets))
+    inside = (frames >= start[owner_of]) & (frames <= end[owner_of])
+    at = owners_searchsorted(times, offsets, frames, key_offsets) + offsets[:-1][owner_of]
+    written = at < offsets[1:][owner_of]
+    written[written] = times[at[written]] == frames[written]
+    removed = np.concatenate([[0], np.cumsum(np.where(inside & ~written, keyed, 0))])
+    return np.diff(removed[key_offsets])
+
+
+def owners_searchsorted(sorted_rows, offsets, wanted, wanted_offsets):
+    """np.searchsorted (side left) of many owners at once: owner j's `wanted` rows
+    wanted_offsets[j]:wanted_offsets[j+1] searched in its sorted rows offsets[j]:offsets[j+1]
+    of `sorted_rows`; returns each wanted row's index within its owner's rows (int64).
+
+    One search over all owners, each owner's rows moved past the previous owner's by a
+    multiple of the span of all rows; the rounding of that move can only merge rows equal to
+    within an ulp of the moved values, and every index it could make wrong is checked against
+    the rows themselves: an owner with one searched again on its own."""
+    owners = len(offsets) - 1
+    counts, wanted_counts = np.diff(offsets), np.diff(wanted_offsets)
+    if owners == 1 or not len(wanted):
+        return np.searchsorted(sorted_rows, wanted).astype(np.int64)
+    owner_of = np.repeat(np.arange(owners), wanted_counts)
+    first = offsets[:-1][owner_of]
+    if len(sorted_rows):
+        low = min(sorted_rows.min(), wanted.min())
+        width = max(sorted_rows.max(), wanted.max()) - low + 1.0
+    else:
+        low, width = 0.0, 1.0
+    shift = np.arange(owners) * width - low
+    at = np.searchsorted(sorted_rows + np.repeat(shift, counts), wanted + shift[owner_of]) - first
+    # The index is right where the row before it is below the wanted time and the row at it is
+    # not (within the owner's rows).
+    count = counts[owner_of]
+    right = (at >= 0) & (at <= count)
+    check = right & (at > 0)
+    right[check] = sorted_rows[(first + at - 1)[check]] < wanted[check]
+    check = right & (at < count)
+    right[check] = wanted[check] <= sorted_rows[(first + at)[check]]
+    if not right.all():  # rows the move merged (or not finite): those owners on their own
+        for j in np.unique(owner_of[~right]):
+            rows = slice(wanted_offsets[j], wanted_offsets[j + 1])
+            at[rows] = np.searchsorted(sorted_rows[offsets[j] : offsets[j + 1]], wanted[rows])
+    return at.astype(np.int64, copy=False)
+
+
 def representation(mode):
     """The native representation and axis order of a Blender rotation_mode, and the columns
     that take Blender's by-axis Euler storage (x, y, z) to the order's sequence."""
@@ -330,20 +381,43 @@ def clear_of_keys(times, keys_at, offsets=None, key_offsets=None):
     and the next sample anyway).
 
     Many owners in one pass: owner j's times are rows offsets[j]:offsets[j+1] of `times`, its
-    key frames rows key_offsets[j]:key_offsets[j+1] of `keys_at` (default: one owner)."""
+    key frames rows key_offsets[j]:key_offsets[j+1] of `keys_at` (default: one owner). Only the
+    times within twice that distance of a key frame are compared with the key frames (found by
+    a search of the key frames among the times: as many rows as keys), where every time and key
+    frame is finite and below 2**40 frames (a float64 ulp there is far below the margin)."""
     if offsets is None:
         offsets, key_offsets = row_offsets([len(times)]), row_offsets([len(keys_at)])
-    counts = np.diff(offsets)
+    rows = None  # every row compared
+    if len(times) and len(keys_at):
+        largest = max(np.abs(times).max(), np.abs(keys_at).max())
+        if largest < 2.0**40:  # False for NaN and inf
+            near = 2.0 * keys.KEY_MERGE_FRAMES
+            lo = owners_searchsorted(times, offsets, keys_at - near, key_offsets)
+            hi = owners_searchsorted(times, offsets, keys_at + near, key_offsets)
+            lengths = hi - lo
+            total = int(lengths.sum())
+            first = lo + np.repeat(offsets[:-1], np.diff(key_offsets))
+            rows = np.arange(total) + np.repeat(first - (np.cumsum(lengths) - lengths), lengths)
+            rows = np.unique(rows)
+    flags = np.ones(len(times), dtype=bool)
+    if rows is None:
+        at_rows, row_offsets_ = times, offsets
+    else:
+        at_rows, row_offsets_ = times[rows], np.searchsorted(rows, offsets)
+    if not len(at_rows):
+        return flags
+    counts = np.diff(row_offsets_)
     owner_of = np.repeat(np.arange(len(counts)), counts)
-    at = np.empty(len(times), dtype=np.int64)
-    for j in range(len(counts)):
-        rows = slice(offsets[j], offsets[j + 1])
-        at[rows] = np.searchsorted(keys_at[key_offsets[j] : key_offsets[j + 1]], times[rows])
+    at = owners_searchsorted(keys_at, key_offsets, at_rows, row_offsets_)
     m = np.diff(key_offsets)[owner_of]
     at = np.minimum(np.maximum(at, 1), np.maximum(m - 1, 1)) + key_offsets[:-1][owner_of]
     at = np.minimum(at, len(keys_at) - 1)  # owners of one key: any valid row, flagged below
-    gap = np.minimum(np.abs(times - keys_at[at - 1]), np.abs(times - keys_at[at]))
-    return (gap == 0.0) | (gap >= keys.KEY_MERGE_FRAMES) | (m < 2)
+    gap = np.minimum(np.abs(at_rows - keys_at[at - 1]), np.abs(at_rows - keys_at[at]))
+    clear = (gap == 0.0) | (gap >= keys.KEY_MERGE_FRAMES) | (m < 2)
+    if rows is None:
+        return clear
+    flags[rows] = clear
+    return flags
 
 
 def row_offsets(counts):
