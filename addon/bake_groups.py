@@ -50,23 +50,40 @@ class KeyBlock:
     frames: np.ndarray  # (N,) every owner's union key frames
     offsets: np.ndarray  # (O+1,) int64: owner j's rows offsets[j]:offsets[j+1]
     counts: np.ndarray  # (N,) how many F-curves key each frame (UnionKeys.keyed)
+    constant: np.ndarray  # (N,) how many of those keys are CONSTANT
+    interpolation: np.ndarray  # (N,) UnionKeys.interpolation
     keyed: np.ndarray  # (N, C) the values at the union key frames, native layout
     stepped: np.ndarray  # (N - O,) every owner's UnionKeys.stepped
     start: np.ndarray  # (O,) the range baked
     end: np.ndarray  # (O,)
+    shared: list  # per owner UnionKeys.shared
+    bounds: list  # offsets as Python ints
+
+    def rows(self, j):
+        return slice(self.bounds[j], self.bounds[j + 1])
+
+    def union(self, j):
+        """Owner j's UnionKeys: views of its rows."""
+        rows = self.rows(j)
+        return sampling.UnionKeys(
+            self.frames[rows],
+            self.counts[rows],
+            self.constant[rows],
+            self.interpolation[rows],
+            self.shared[j],
+        )
 
 
 @dataclass(slots=True)
 class BakeRead:
     """One owner's keys as a bake reads them, then (filled by the native pass) its samples and,
-    with a tolerance, its fitted keys, in the native representation's layout."""
+    with a tolerance, its fitted keys, in the native representation's layout. Its union and
+    keyed values are views of its KeyBlock's rows, made where they are asked for."""
 
     owner: object
     channels: fcurves.RotationChannels
     curves: list
     all_keys: list  # per F-curve: read_keys or None (without the keys `left_out` masks)
-    union: sampling.UnionKeys
-    keyed: np.ndarray  # (m, C) the values at the union key frames
     start: float
     end: float
     rep: str
@@ -83,6 +100,22 @@ class BakeRead:
     buffers: list = None  # the write buffers, where `group_buffers` made them
     slerp: object = None  # keyed_slerp's native slerp_keys result where it was not taken
     removed: int = 0  # with buffers: the original keys they remove (sampling.removed_keys)
+    _union: sampling.UnionKeys = None
+    _keyed: np.ndarray = None
+
+    @property
+    def union(self):
+        """The sampling.UnionKeys of the owner's F-curves."""
+        if self._union is None:
+            self._union = self.block.union(self.index)
+        return self._union
+
+    @property
+    def keyed(self):
+        """(m, C) the values at the union key frames, native layout."""
+        if self._keyed is None:
+            self._keyed = self.block.keyed[self.block.rows(self.index)]
+        return self._keyed
 
 
 def read_owner(owner, summary, states=None, left_out=None):
@@ -145,18 +178,20 @@ def read_bakes(found, frame_start, frame_end):
     return reads
 
 
-def _shared_owners(found, count):
-    """Which owners of `found` have an F-curve read for each of their `count` channels, none
-    with modifiers, all of them keys at the same frames (at least one): their keys' own values
-    are their values at the union key frames (sampling.keyed_values with shared)."""
+def _shared_owners(found):
+    """Which owners of `found` have an F-curve read for each channel, none with modifiers,
+    all of them keys at as many frames (at least one): candidates for UnionKeys.shared, whose
+    keys' own values are their values at the union key frames (sampling.keyed_values)."""
     chosen = []
     for item in found:
-        all_keys = item[3]
-        ok = not any(item[4]) and all(k is not None for k in all_keys)
-        if ok:
-            n = len(all_keys[0].frames)
-            ok = n > 0 and all(len(k.frames) == n for k in all_keys)
-        chosen.append(ok)
+        try:
+            lengths = [len(k.frames) for k in item[3]]
+        except AttributeError:  # a channel without an F-curve
+            chosen.append(False)
+            continue
+        chosen.append(lengths[0] > 0 and lengths.count(lengths[0]) == len(lengths))
+        if chosen[-1] and any(item[4]):
+            chosen[-1] = False
     return chosen
 
 
@@ -166,7 +201,7 @@ def _read_block(mode, found, frame_start, frame_end):
     sampling.union_keys and keyed_values of each of the others."""
     rep, order, columns = sampling.representation(mode)
     count = found[0][1].count
-    chosen = _shared_owners(found, count)
+    chosen = _shared_owners(found)
     code = keys.INTERPOLATION["CONSTANT"]
     shared = None
     while any(chosen):
@@ -211,46 +246,42 @@ def _read_block(mode, found, frame_start, frame_end):
     last = np.zeros(len(frames), dtype=bool)
     last[offsets[1:][lengths > 0] - 1] = True
     stepped = stepped[~last]
-    bounds = offsets.tolist()
     if frame_start is None:
         start = frames[offsets[:-1]]
-        starts = [frames[i] for i in bounds[:-1]]
+        starts = list(start)  # numpy scalars, as the owner's own frames give them
     else:
         starts = [float(frame_start)] * len(found)
         start = np.array(starts)
     if frame_end is None:
         end = frames[offsets[1:] - 1]
-        ends = [frames[i - 1] for i in bounds[1:]]
+        ends = list(end)
     else:
         ends = [float(frame_end)] * len(found)
         end = np.array(ends)
-    block = KeyBlock(frames, offsets, keyed_count, keyed, stepped, start, end)
+    block = KeyBlock(
+        frames,
+        offsets,
+        keyed_count,
+        constant,
+        interpolation,
+        keyed,
+        stepped,
+        start,
+        end,
+        same,
+        offsets.tolist(),
+    )
+    reads = [
+        BakeRead(
+            owner, channels, curves, all_keys, starts[j], ends[j], rep, order, masked, block, j
+        )
+        for j, (owner, channels, curves, all_keys, _, masked) in enumerate(found)
+    ]
     if not lengths.all():
-        block = None  # an owner without keys: each owner's own arrays (its bake fails)
-    reads = []
-    for j, (item, ok) in enumerate(zip(found, same, strict=True)):
-        rows = slice(bounds[j], bounds[j + 1])
-        union = sampling.UnionKeys(
-            frames[rows], keyed_count[rows], constant[rows], interpolation[rows], ok
-        )
-        owner, channels, curves, all_keys, _, masked = item
-        reads.append(
-            BakeRead(
-                owner,
-                channels,
-                curves,
-                all_keys,
-                union,
-                keyed[rows],
-                starts[j],
-                ends[j],
-                rep,
-                order,
-                masked,
-                block,
-                j,
-            )
-        )
+        # An owner without keys (its bake fails): every owner its own arrays.
+        for read in reads:
+            read._union, read._keyed = read.union, read.keyed
+            read.block = None
     return reads
 
 
@@ -554,7 +585,7 @@ def group_buffers(group, times, values, constant, offsets):
         if whole:
             read.buffers = owner_buffers
             read.removed = removed[j]
-            read.all_keys = read.union = read.keyed = None
+            read.all_keys = None
         else:
             rows = slice(bounds[j], bounds[j + 1])
             read.times, read.values, read.constant = times[rows], values[rows], constant[rows]

@@ -205,18 +205,31 @@ def owner_buffers(frames, values, modes, offsets, columns=None, handles=None):
     then also hold the channel's "handle_left" and "handle_right" buffers."""
     if _keys_problem(frames, values, offsets) is not None:
         return None
-    co = _co_rows(frames, values, columns)
-    # Per channel one contiguous float32 (N, 2) block of each side, as channel_buffers makes.
-    sides = [np.asarray(h, dtype=np.float32).transpose(1, 0, 2).copy() for h in handles or ()]
+    # Per channel one contiguous float32 (N * 2,) row of (frame, value) pairs, and of each side
+    # of the handles, as channel_buffers makes: each owner's buffers are slices of those rows.
+    co = _co_rows(frames, values, columns).reshape(values.shape[1], -1)
+    sides = [
+        np.asarray(h, dtype=np.float32).transpose(1, 0, 2).reshape(len(co), -1)
+        for h in handles or ()
+    ]
     if not all(np.isfinite(side).all() for side in sides):
         return None
-    return [
-        [
-            (co[c, start:end].ravel(), modes[start:end], *(s[c, start:end].ravel() for s in sides))
-            for c in range(len(co))
-        ]
-        for start, end in zip(offsets[:-1], offsets[1:], strict=True)
-    ]
+    bounds = offsets.tolist()
+    rows = list(co)
+    owners = []
+    for start, end in zip(bounds[:-1], bounds[1:], strict=True):
+        owner_modes = modes[start:end]
+        pairs = slice(2 * start, 2 * end)
+        if sides:
+            owners.append(
+                [
+                    (row[pairs], owner_modes, *(side[c, pairs] for side in sides))
+                    for c, row in enumerate(rows)
+                ]
+            )
+        else:
+            owners.append([(row[pairs], owner_modes) for row in rows])
+    return owners
 
 
 def _keys_problem(frames, values, offsets=None):

@@ -58,7 +58,7 @@ def owners_removed_keys(frames, keyed, key_offsets, times, offsets, start, end):
     key_offsets[j]:key_offsets[j+1] of `frames` with `keyed` F-curves keying each, its written
     times (sorted) rows offsets[j]:offsets[j+1] of `times`, its range start[j], end[j].
     Returns the (O,) int64 counts."""
-    owner_of = np.repeat(np.arange(len(start)), np.diff(key_offsets))
+    owner_of = owner_rows(key_offsets)
     inside = (frames >= start[owner_of]) & (frames <= end[owner_of])
     at = owners_searchsorted(times, offsets, frames, key_offsets) + offsets[:-1][owner_of]
     written = at < offsets[1:][owner_of]
@@ -67,41 +67,57 @@ def owners_removed_keys(frames, keyed, key_offsets, times, offsets, start, end):
     return np.diff(removed[key_offsets])
 
 
+# Up to this many owners owners_searchsorted searches each owner's rows on its own: a search
+# costs less than the one pass's fixed cost (its moved copy of the rows and its checks) there.
+_SEARCH_OWNERS = 32
+
+
 def owners_searchsorted(sorted_rows, offsets, wanted, wanted_offsets):
     """np.searchsorted (side left) of many owners at once: owner j's `wanted` rows
     wanted_offsets[j]:wanted_offsets[j+1] searched in its sorted rows offsets[j]:offsets[j+1]
     of `sorted_rows`; returns each wanted row's index within its owner's rows (int64).
 
-    One search over all owners, each owner's rows moved past the previous owner's by a
-    multiple of the span of all rows; the rounding of that move can only merge rows equal to
-    within an ulp of the moved values, and every index it could make wrong is checked against
-    the rows themselves: an owner with one searched again on its own."""
+    Beyond _SEARCH_OWNERS owners one search over all owners, each owner's rows moved past the
+    previous owner's by a multiple of the span of all rows; the rounding of that move can only
+    merge rows equal to within an ulp of the moved values, and every index it could make wrong
+    is checked against the rows themselves: an owner with one searched again on its own."""
     owners = len(offsets) - 1
-    counts, wanted_counts = np.diff(offsets), np.diff(wanted_offsets)
     if owners == 1 or not len(wanted):
         return np.searchsorted(sorted_rows, wanted).astype(np.int64)
-    owner_of = np.repeat(np.arange(owners), wanted_counts)
+    if owners <= _SEARCH_OWNERS:
+        at = np.empty(len(wanted), dtype=np.int64)
+        rows, wanted_rows = offsets.tolist(), wanted_offsets.tolist()
+        for j in range(owners):
+            start, end = wanted_rows[j], wanted_rows[j + 1]
+            if start < end:
+                at[start:end] = np.searchsorted(
+                    sorted_rows[rows[j] : rows[j + 1]], wanted[start:end]
+                )
+        return at
+    counts = np.diff(offsets)
+    owner_of = owner_rows(wanted_offsets)
     first = offsets[:-1][owner_of]
-    if len(sorted_rows):
-        low = min(sorted_rows.min(), wanted.min())
-        width = max(sorted_rows.max(), wanted.max()) - low + 1.0
-    else:
-        low, width = 0.0, 1.0
-    shift = np.arange(owners) * width - low
-    at = np.searchsorted(sorted_rows + np.repeat(shift, counts), wanted + shift[owner_of]) - first
-    # The index is right where the row before it is below the wanted time and the row at it is
-    # not (within the owner's rows).
     count = counts[owner_of]
-    right = (at >= 0) & (at <= count)
-    check = right & (at > 0)
-    right[check] = sorted_rows[(first + at - 1)[check]] < wanted[check]
-    check = right & (at < count)
-    right[check] = wanted[check] <= sorted_rows[(first + at)[check]]
+    low, high = wanted.min(), wanted.max()
+    if len(sorted_rows):  # sorted: each owner's least and greatest rows are its first and last
+        some = counts > 0
+        low = min(low, sorted_rows[offsets[:-1][some]].min())
+        high = max(high, sorted_rows[offsets[1:][some] - 1].max())
+    shift = np.arange(owners) * (high - low + 1.0) - low
+    at = np.searchsorted(sorted_rows + shift[owner_rows(offsets)], wanted + shift[owner_of])
+    # The index is right where the row before it is below the wanted time and the row at it is
+    # not, both the owner's own.
+    last = max(len(sorted_rows) - 1, 0)
+    local = at - first
+    right = (local >= 0) & (local <= count)
+    if len(sorted_rows):
+        right &= (local == 0) | (sorted_rows[np.minimum(np.maximum(at - 1, 0), last)] < wanted)
+        right &= (local == count) | (wanted <= sorted_rows[np.minimum(at, last)])
     if not right.all():  # rows the move merged (or not finite): those owners on their own
-        for j in np.unique(owner_of[~right]):
+        for j in np.unique(owner_of[~right]).tolist():
             rows = slice(wanted_offsets[j], wanted_offsets[j + 1])
-            at[rows] = np.searchsorted(sorted_rows[offsets[j] : offsets[j + 1]], wanted[rows])
-    return at.astype(np.int64, copy=False)
+            local[rows] = np.searchsorted(sorted_rows[offsets[j] : offsets[j + 1]], wanted[rows])
+    return local.astype(np.int64, copy=False)
 
 
 def representation(mode):
@@ -381,12 +397,17 @@ def clear_of_keys(times, keys_at, offsets=None, key_offsets=None):
     and the next sample anyway).
 
     Many owners in one pass: owner j's times are rows offsets[j]:offsets[j+1] of `times`, its
-    key frames rows key_offsets[j]:key_offsets[j+1] of `keys_at` (default: one owner). Only the
-    times within twice that distance of a key frame are compared with the key frames (found by
-    a search of the key frames among the times: as many rows as keys), where every time and key
-    frame is finite and below 2**40 frames (a float64 ulp there is far below the margin)."""
+    key frames rows key_offsets[j]:key_offsets[j+1] of `keys_at` (default: one owner). Where
+    every time and key frame is on the quarter-frame grid (a bake's samples of keys on frames
+    or quarter frames) all of them are clear; else only the times within twice that
+    distance of a key frame are compared with the key frames (found by a search of the key
+    frames among the times: as many rows as keys), where every time and key frame is finite
+    and below 2**40 frames (a float64 ulp there is far below the margin)."""
     if offsets is None:
         offsets, key_offsets = row_offsets([len(times)]), row_offsets([len(keys_at)])
+    flags = np.ones(len(times), dtype=bool)
+    if len(times) and len(keys_at) and _on_quarter_frames(keys_at) and _on_quarter_frames(times):
+        return flags  # two quarter frames are equal or a quarter frame apart
     rows = None  # every row compared
     if len(times) and len(keys_at):
         largest = max(np.abs(times).max(), np.abs(keys_at).max())
@@ -396,18 +417,16 @@ def clear_of_keys(times, keys_at, offsets=None, key_offsets=None):
             hi = owners_searchsorted(times, offsets, keys_at + near, key_offsets)
             lengths = hi - lo
             total = int(lengths.sum())
-            first = lo + np.repeat(offsets[:-1], np.diff(key_offsets))
+            first = lo + offsets[:-1][owner_rows(key_offsets)]
             rows = np.arange(total) + np.repeat(first - (np.cumsum(lengths) - lengths), lengths)
             rows = np.unique(rows)
-    flags = np.ones(len(times), dtype=bool)
     if rows is None:
         at_rows, row_offsets_ = times, offsets
     else:
         at_rows, row_offsets_ = times[rows], np.searchsorted(rows, offsets)
     if not len(at_rows):
         return flags
-    counts = np.diff(row_offsets_)
-    owner_of = np.repeat(np.arange(len(counts)), counts)
+    owner_of = owner_rows(row_offsets_)
     at = owners_searchsorted(keys_at, key_offsets, at_rows, row_offsets_)
     m = np.diff(key_offsets)[owner_of]
     at = np.minimum(np.maximum(at, 1), np.maximum(m - 1, 1)) + key_offsets[:-1][owner_of]
@@ -418,6 +437,23 @@ def clear_of_keys(times, keys_at, offsets=None, key_offsets=None):
         return clear
     flags[rows] = clear
     return flags
+
+
+def _on_quarter_frames(values):
+    """Every value is a multiple of a quarter frame, below 2**40 frames in magnitude (finite):
+    the difference of two such values is exact, 0 or at least a quarter frame, which is more
+    than keys.KEY_MERGE_FRAMES."""
+    if not (-(2.0**40) < values.min() and values.max() < 2.0**40):
+        return False
+    scaled = values * 4.0
+    return bool((np.floor(scaled) == scaled).all())
+
+
+def owner_rows(offsets):
+    """(N,) int64: the owner of each row, owner j's rows offsets[j]:offsets[j+1] (what
+    np.repeat(np.arange(O), np.diff(offsets)) gives, without its copy per row)."""
+    rows = int(offsets[-1])
+    return np.cumsum(np.bincount(offsets[1:-1], minlength=rows + 1)[:rows])
 
 
 def row_offsets(counts):
