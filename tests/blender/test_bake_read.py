@@ -73,6 +73,131 @@ class TestBlockRead(base.OperatorTestCase):
         self.assert_same(read, union, values)
 
 
+class TestReadBakes(base.OperatorTestCase):
+    """bake_groups.read_bakes (the owners of each rotation mode read in one pass) against
+    read_bake of each owner alone, on owners of several modes, some whose F-curves key
+    different frames, miss a channel or have a modifier."""
+
+    def setUp(self):
+        super().setUp()
+        self.groups = base.suite.addon_module("bake_groups")
+        self.summary = base.suite.addon_module("bake").BakeSummary()
+
+    def owners(self):
+        rng = np.random.default_rng(5)
+        owners = []
+        for i, mode in enumerate(["QUATERNION", "ZXY", "QUATERNION", "XYZ", "QUATERNION", "ZXY"]):
+            frames = np.sort(rng.choice(40, size=3 + i, replace=False)).astype(float) + 0.5 * (
+                i == 3
+            )
+            count = 4 if mode == "QUATERNION" else 3
+            interpolation = ["BEZIER", "CONSTANT", "LINEAR"] * 3
+            obj = self.keyed_object(
+                f"R{i}",
+                mode,
+                frames,
+                rng.normal(size=(len(frames), count)),
+                interpolation[: len(frames)],
+            )
+            owners.append(obj)
+        curves = base.rotation_fcurves(owners[2])
+        curves[1].keyframe_points.insert(2.25, 0.5)  # keys another frame too
+        base.rotation_fcurves(owners[4])[0].modifiers.new("CYCLES")
+        fcurves = base.suite.addon_module("fcurves")
+        fcurves.fcurve_collection(owners[5]).remove(base.rotation_fcurves(owners[5])[1])
+        return owners
+
+    def test_same_reads_as_each_owner_alone(self):
+        owners = self.owners()
+        for frame_start, frame_end in ((None, None), (3, None), (None, 30), (2, 35)):
+            found = [self.groups.read_owner(o, self.summary) for o in owners]
+            together = self.groups.read_bakes(found, frame_start, frame_end)
+            for owner, read in zip(owners, together, strict=True):
+                alone = self.groups.read_bake(owner, self.summary, frame_start, frame_end)
+                for name in ("frames", "keyed", "constant", "interpolation", "stepped"):
+                    got, expected = getattr(read.union, name), getattr(alone.union, name)
+                    self.assertEqual(got.dtype, expected.dtype)
+                    np.testing.assert_array_equal(got, expected)
+                self.assertEqual(read.union.shared, alone.union.shared)
+                np.testing.assert_array_equal(read.keyed, alone.keyed)
+                self.assertEqual((read.start, read.end), (alone.start, alone.end))
+                self.assertEqual(type(read.start), type(alone.start))
+        self.assertEqual([r.union.shared for r in together], [True, True, False, True, True, True])
+
+    def test_a_range_ending_before_it_starts_names_the_first_such_owner(self):
+        owners = self.owners()
+        found = [self.groups.read_owner(o, self.summary) for o in owners]
+        with self.assertRaisesRegex(ValueError, "^R0: frame_end .* is before frame_start 60.0"):
+            self.groups.read_bakes(found, 60, None)
+
+
+class TestOwnerSearches(base.OperatorTestCase):
+    """sampling's passes over many owners at once (owners_searchsorted, clear_of_keys,
+    owners_removed_keys) against numpy and removed_keys on each owner alone, on rows that lie
+    within an ulp of each other, on the quarter-frame grid and off it, and not finite."""
+
+    def setUp(self):
+        super().setUp()
+        self.sampling = base.suite.addon_module("sampling")
+
+    def owners(self, rng, count):
+        rows, wanted = [], []
+        for _ in range(count):
+            base_frame = rng.choice([0.0, -5.0, 1e6, 3e12])
+            keys_at = np.unique(
+                np.round(rng.uniform(0, 20, rng.integers(1, 8)), rng.integers(0, 4))
+            )
+            keys_at = keys_at + base_frame
+            grid = np.arange(base_frame, base_frame + 20, rng.choice([1.0, 0.25, 0.005]))
+            near = rng.choice([0.009, 0.0101, 0.01, 1e-7, 0.02])
+            times = np.unique(np.concatenate([grid, keys_at, keys_at + near, keys_at - 0.01]))
+            times = np.concatenate([times, np.nextafter(keys_at, np.inf)])
+            rows.append(np.unique(times))
+            wanted.append(keys_at)
+        return rows, wanted
+
+    def test_many_owners_as_each_alone(self):
+        sampling = self.sampling
+        rng = np.random.default_rng(11)
+        for trial in range(300):
+            times, keys_at = self.owners(rng, [1, 3, 40][trial % 3])
+            if trial % 37 == 5:
+                times[0][len(times[0]) // 2] = np.nan
+            offsets = sampling.row_offsets([len(t) for t in times])
+            key_offsets = sampling.row_offsets([len(k) for k in keys_at])
+            all_times, all_keys = np.concatenate(times), np.concatenate(keys_at)
+            at = sampling.owners_searchsorted(all_times, offsets, all_keys, key_offsets)
+            expected = np.concatenate(
+                [np.searchsorted(t, k) for t, k in zip(times, keys_at, strict=True)]
+            )
+            np.testing.assert_array_equal(at, expected)
+            clear = sampling.clear_of_keys(all_times, all_keys, offsets, key_offsets)
+            for j, (t, k) in enumerate(zip(times, keys_at, strict=True)):
+                gap = np.abs(t[:, None] - k[None, :]).min(axis=1)
+                alone = (gap == 0.0) | (gap >= 0.01) | (len(k) < 2)
+                np.testing.assert_array_equal(clear[offsets[j] : offsets[j + 1]], alone)
+            if trial % 37 == 5:
+                continue
+            keyed = rng.integers(1, 5, len(all_keys))
+            start = np.array([k[0] for k in keys_at]) + rng.uniform(-1, 3, len(keys_at))
+            end = start + rng.uniform(0, 15, len(keys_at))
+            written = [t[rng.random(len(t)) < 0.7] for t in times]
+            removed = sampling.owners_removed_keys(
+                all_keys,
+                keyed,
+                key_offsets,
+                np.concatenate(written),
+                sampling.row_offsets([len(t) for t in written]),
+                start,
+                end,
+            )
+            for j, (k, t) in enumerate(zip(keys_at, written, strict=True)):
+                union = sampling.UnionKeys(
+                    k, keyed[key_offsets[j] : key_offsets[j + 1]], None, None
+                )
+                self.assertEqual(removed[j], sampling.removed_keys(union, t, start[j], end[j]))
+
+
 class TestOwnerBlockRead(base.OperatorTestCase):
     """sampling.read_all against each F-curve read on its own (keys.read_keys), and
     sampling.read_curve against the per-attribute foreach_get reads, on curves of other lengths,
