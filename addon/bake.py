@@ -236,9 +236,10 @@ def _plan_bake(owners, options, summary, left_out, wraps):
         summary.measures.setdefault("max_error_deg", 0.0)
     states = {}
     found = [bake_groups.read_owner(owner, summary, states, left_out) for owner in owners]
-    reads = bake_groups.read_bakes(
-        [item for item in found if item is not None], options.frame_start, options.frame_end
-    )
+    found = [item for item in found if item is not None]
+    reads = bake_groups.read_bakes(found, options.frame_start, options.frame_end)
+    # The reads alone hold the keys read now: each lets go of them once its buffers are made.
+    del found
     if reads:
         summary.baked_range = (min(r.start for r in reads), max(r.end for r in reads))
     method = options.method.lower()
