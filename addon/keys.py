@@ -215,31 +215,34 @@ def owner_buffers(frames, values, modes, offsets, columns=None, handles=None):
     then also hold the channel's "handle_left" and "handle_right" buffers."""
     if _keys_problem(frames, values, offsets) is not None:
         return None
-    co = _co_rows(frames, values, columns)
-    # Per channel one contiguous float32 (N, 2) block of each side, as channel_buffers makes,
-    # both sides in one block (one check of all handles).
+    # Per channel one contiguous float32 (N * 2,) row of (frame, value) pairs, and of each side
+    # of the handles (both sides in one block: one check of all handles), as channel_buffers
+    # makes: each owner's buffers are slices of those rows.
+    co = _co_rows(frames, values, columns).reshape(values.shape[1], -1)
     sides = ()
     if handles:
-        sides = np.empty((len(handles), len(co), len(frames), 2), dtype=np.float32)
-        for side, h in zip(sides, handles, strict=True):
+        block = np.empty((len(handles), len(co), len(frames), 2), dtype=np.float32)
+        for side, h in zip(block, handles, strict=True):
             side[...] = np.asarray(h).transpose(1, 0, 2)
-        if not np.isfinite(sides).all():
+        if not np.isfinite(block).all():
             return None
-    # Per channel its buffers as rows (C, 2N) of (frame, value) pairs: owner j's are the
-    # contiguous row slices 2 offsets[j]:2 offsets[j+1].
-    rows = [block.reshape(len(co), -1) for block in (co, *sides)]
-    bounds = [int(x) for x in offsets]
-    return [
-        [
-            (
-                rows[0][c, 2 * start : 2 * end],
-                modes[start:end],
-                *(side[c, 2 * start : 2 * end] for side in rows[1:]),
+        sides = [side.reshape(len(co), -1) for side in block]
+    bounds = np.asarray(offsets).tolist()
+    rows = list(co)
+    owners = []
+    for start, end in zip(bounds[:-1], bounds[1:], strict=True):
+        owner_modes = modes[start:end]
+        pairs = slice(2 * start, 2 * end)
+        if sides:
+            owners.append(
+                [
+                    (row[pairs], owner_modes, *(side[c, pairs] for side in sides))
+                    for c, row in enumerate(rows)
+                ]
             )
-            for c in range(len(co))
-        ]
-        for start, end in zip(bounds[:-1], bounds[1:], strict=True)
-    ]
+        else:
+            owners.append([(row[pairs], owner_modes) for row in rows])
+    return owners
 
 
 def _keys_problem(frames, values, offsets=None):
