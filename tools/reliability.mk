@@ -37,9 +37,12 @@ SANITIZE_ENV := ASAN_OPTIONS=$(ASAN_OPTS) UBSAN_OPTIONS=halt_on_error=1:print_st
 FUZZ_TEST_SECONDS ?= 45
 FUZZ_SECONDS      ?= 600
 FUZZ_EXAMPLES     ?= 2000
-# -timeout: an input running longer is a hang and fails the run; -rss_limit_mb and
-# -malloc_limit_mb: a runaway allocation is reported instead of swapping the shared machine.
-FUZZ_FLAGS := -timeout=5 -rss_limit_mb=2048 -malloc_limit_mb=1024 -print_final_stats=1 \
+# -timeout: an input running longer is a hang and fails the run (30 s: fit_keys of 9 samples at
+# frames near 1e8, where float32 keys are 8 frames apart and no key spacing reaches the
+# tolerance, inserts about 300 keys in 0.3 s, 7 to 20 s under the sanitizers on a busy
+# machine); -rss_limit_mb and -malloc_limit_mb: a runaway allocation is reported instead of
+# swapping the shared machine.
+FUZZ_FLAGS := -timeout=30 -rss_limit_mb=2048 -malloc_limit_mb=1024 -print_final_stats=1 \
   -artifact_prefix=$(FUZZ_BUILD)/artifacts/
 
 .PHONY: test-sanitize fuzz-build test-fuzz fuzz
