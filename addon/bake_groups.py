@@ -425,7 +425,7 @@ def keep_samples(group, result):
         keep[first] |= times[first] == start
         keep[last] |= times[last] == end
     else:
-        owner_of = np.repeat(np.arange(len(group)), counts)
+        owner_of = sampling.owner_rows(offsets)
         keep |= (times == start[owner_of]) | (times == end[owner_of])
     values, constant = result.values, result.constant
     if keep.all():  # no copies: the owners' rows are views of the native result
