@@ -429,22 +429,26 @@ def write_plan(plan, curves):
 
 def write_plans(plans, summary, progress=None, first_of_id=None):
     """Write planned keys, counting them and the owners in `summary` (with the names of the
-    actions written into). first_of_id(id_): called before the first plan of each ID is written
-    (a bake makes the ID's new action there); it may return (the ID's action, the container of
-    its F-curves: what fcurves.fcurve_container(id_, create=True) returns then), which are then
-    not looked up again. progress(n) is called after each owner written."""
-    seen = set()  # the IDs (Blender's structs hash and compare by the data they wrap)
+    actions written into). first_of_id(id_): called once for each ID of the plans, for all of
+    them before any key is written (a bake makes the IDs' new actions there: Blender copies an
+    action made between writes of keys at 2 to 3 times the cost of one made beside the others);
+    it may return (the ID's action, the container of its F-curves: what
+    fcurves.fcurve_container(id_, create=True) returns then), which are then not looked up
+    again. progress(n) is called after each owner written."""
+    # By ID (Blender's structs hash and compare by the data they wrap): first_of_id's result.
+    made_for = {}
+    if first_of_id is not None:
+        for plan in plans:
+            id_ = plan.channels.id
+            if id_ not in made_for:
+                made_for[id_] = first_of_id(id_)
     actions = set(summary.actions)
     # The F-curve container of the ID of the plans just written: consecutive plans of one ID
-    # (the pose bones of an armature) find it once, after the ID's action is made.
+    # (the pose bones of an armature) find it once.
     last = container = None
     for n, plan in enumerate(plans):
         id_ = plan.channels.id
-        made = None
-        if first_of_id is not None and id_ not in seen:
-            made = first_of_id(id_)
-            seen.add(id_)
-            last = None
+        made = made_for.pop(id_, None) if made_for else None
         if made is not None and made[1] is not None:
             action, container = made
             last = id_
