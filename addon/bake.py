@@ -247,13 +247,9 @@ def _plan_bake(owners, options, summary, left_out, wraps):
     pending = reads
     if options.fitted and uniform_slerp:
         # Keyed quaternion owners whose keys with slerp handles need no other key: no samples.
-        pending = []
-        for read in reads:
-            if bake_groups.keyed_slerp(read, options.original_keys, options.tolerance):
-                error = math.degrees(read.error)
-                summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
-            else:
-                pending.append(read)
+        pending, error = bake_groups.keyed_slerp(reads, options.original_keys, options.tolerance)
+        error = math.degrees(error)
+        summary.measures["max_error_deg"] = max(summary.measures["max_error_deg"], error)
     groups = {}
     for read in pending:
         groups.setdefault((read.rep, read.order), []).append(read)

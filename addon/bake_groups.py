@@ -98,7 +98,7 @@ class BakeRead:
     handles: tuple = None  # (left, right) of fitted keys, or None
     error: float = 0.0  # radians: the fitted keys' bound
     buffers: list = None  # the write buffers, where `group_buffers` made them
-    slerp: object = None  # keyed_slerp's native slerp_keys result where it was not taken
+    slerp: object = None  # keyed_slerp's _OwnerSlerp where it did not take the owner
     removed: int = 0  # with buffers: the original keys they remove (sampling.removed_keys)
     _union: sampling.UnionKeys = None
     _keyed: np.ndarray = None
@@ -512,24 +512,73 @@ def _fitted_buffers(group, times, values, modes, offsets, handles, every_key=Fal
 _STORAGE_SLACK = math.radians(2e-4)
 
 
-def keyed_slerp(read, original_keys, tolerance):
-    """A quaternion owner baked by slerp at uniform speed over its own key range (no stepped
-    segment) whose every key frame stays a key (`original_keys`): where its keys with Slerp
-    Keys' geodesic handles alone stay within `tolerance`, no key inserted, they are the owner's
-    baked keys (the fewest a fit that keeps every key frame can write), put into its BakeRead
-    without sampling or fitting; returns whether they were."""
-    frames = read.union.frames
-    if read.rep != "quaternion" or not _over_keys(read):
-        return False
-    if len(sampling.required_keys(read.union, original_keys)) != len(frames):
-        return False
-    result = _slerp_keys(read, tolerance)
-    error = float(result.segment_error.max())
-    if len(result.times) != len(frames) or error > tolerance - _STORAGE_SLACK:
-        read.slerp = result  # slerp_handles compares it with the fit
-        return False
-    _take_slerp_keys(read, result, error)
-    return True
+def keyed_slerp(reads, original_keys, tolerance):
+    """The quaternion owners of `reads` baked by slerp at uniform speed over their own key
+    range (no stepped segment) whose every key frame stays a key (`original_keys`): where an
+    owner's keys with Slerp Keys' geodesic handles alone stay within `tolerance`, no key
+    inserted, they are its baked keys (the fewest a fit that keeps every key frame can write),
+    put into its BakeRead without sampling or fitting. One native slerp_keys call for all of
+    them (each owner's keys exactly its one-owner call's) and one pass making the write buffers
+    of the owners taken. Returns (the reads not taken, in order; the largest error of those
+    taken, radians, 0.0 where none was)."""
+    chosen = [
+        read
+        for read in reads
+        if read.rep == "quaternion"
+        and _over_keys(read)
+        and len(sampling.required_keys(read.union, original_keys)) == len(read.union.frames)
+    ]
+    if not chosen:
+        return list(reads), 0.0
+    frames = [read.union.frames for read in chosen]
+    in_offsets = sampling.row_offsets([len(f) for f in frames])
+    try:
+        result = orientkit_native.slerp_keys(
+            np.concatenate(frames),
+            np.concatenate([read.keyed for read in chosen]),
+            tolerance=tolerance,
+            min_spacing=keys.KEY_MERGE_FRAMES,
+            offsets=in_offsets,
+        )
+    except ValueError as ex:
+        raise ValueError(sampling.owner_error(ex, chosen)) from None
+    out_offsets = np.asarray(result.offsets)
+    # Owner j's segment errors: rows in_offsets[j] - j : in_offsets[j + 1] - j - 1 (two keys or
+    # more each: at least one segment).
+    errors = np.maximum.reduceat(result.segment_error, in_offsets[:-1] - np.arange(len(chosen)))
+    taken = (np.diff(out_offsets) == np.diff(in_offsets)) & (errors <= tolerance - _STORAGE_SLACK)
+    bounds = out_offsets.tolist()
+    fields = (result.times, result.values, result.handle_left, result.handle_right)
+    for j in np.flatnonzero(~taken).tolist():
+        rows = slice(bounds[j], bounds[j + 1])
+        # slerp_handles compares it with the fit.
+        chosen[j].slerp = _OwnerSlerp(*(f[rows] for f in fields), float(errors[j]))
+    group = [read for read, ok in zip(chosen, taken.tolist(), strict=True) if ok]
+    if not group:
+        return list(reads), 0.0
+    counts = np.diff(out_offsets)
+    rows = None if taken.all() else np.repeat(taken, counts)
+    _take_slerp_keys(
+        group,
+        *(f if rows is None else f[rows] for f in fields),
+        sampling.row_offsets(counts[taken]),
+        errors[taken],
+    )
+    taken_reads = {id(read) for read in group}
+    pending = [read for read in reads if id(read) not in taken_reads]
+    return pending, float(errors[taken].max())
+
+
+@dataclass(slots=True)
+class _OwnerSlerp:
+    """One owner's rows of a many-owner slerp_keys result (the fields _take_slerp_keys takes)
+    and its largest segment error (radians)."""
+
+    times: np.ndarray
+    values: np.ndarray
+    handle_left: np.ndarray
+    handle_right: np.ndarray
+    error: float
 
 
 def _over_keys(read):
@@ -542,27 +591,39 @@ def _over_keys(read):
 
 
 def _slerp_keys(read, tolerance):
+    """The owner's _OwnerSlerp: keyed_slerp's where it made one, else its own slerp_keys call."""
     if read.slerp is not None:
         return read.slerp
     try:
-        return orientkit_native.slerp_keys(
+        result = orientkit_native.slerp_keys(
             read.union.frames, read.keyed, tolerance=tolerance, min_spacing=keys.KEY_MERGE_FRAMES
         )
     except ValueError as ex:
         raise ValueError(f"{fcurves.owner_label(read.owner)}: {ex}") from None
-
-
-def _take_slerp_keys(read, result, error):
-    """The slerp keys `result` (of an owner baked over its own key range, _over_keys) as the
-    owner's baked keys, with their write buffers (_fitted_buffers). slerp_keys keeps every key
-    frame, at its own time: these keys remove no original key."""
-    read.times, read.values, read.error = result.times, result.values, error
-    read.modes = np.full(len(result.times), keys.INTERPOLATION["BEZIER"], dtype=np.int32)
-    read.handles = (result.handle_left, result.handle_right)
-    read.removed = 0
-    _fitted_buffers(
-        [read], read.times, read.values, read.modes, result.offsets, read.handles, every_key=True
+    return _OwnerSlerp(
+        result.times,
+        result.values,
+        result.handle_left,
+        result.handle_right,
+        float(result.segment_error.max()),
     )
+
+
+def _take_slerp_keys(group, times, values, left, right, offsets, errors):
+    """Slerp keys (of owners baked over their own key range, _over_keys) as the baked keys of
+    the owners of `group`: owner j's rows offsets[j]:offsets[j+1] of times, values and the
+    handles (left, right), its largest error errors[j]; with their write buffers
+    (_fitted_buffers) made in one pass. slerp_keys keeps every key frame, at its own time:
+    these keys remove no original key."""
+    modes = np.full(len(times), keys.INTERPOLATION["BEZIER"], dtype=np.int32)
+    bounds = np.asarray(offsets).tolist()
+    for j, read in enumerate(group):
+        rows = slice(bounds[j], bounds[j + 1])
+        read.times, read.values, read.modes = times[rows], values[rows], modes[rows]
+        read.handles = (left[rows], right[rows])
+        read.error = float(errors[j])
+        read.removed = 0
+    _fitted_buffers(group, times, values, modes, offsets, (left, right), every_key=True)
 
 
 def slerp_handles(group, tolerance):
@@ -578,10 +639,18 @@ def slerp_handles(group, tolerance):
         if len(read.times) <= len(read.union.frames):
             continue  # slerp_keys keeps every key frame: never fewer keys than this fit
         result = _slerp_keys(read, tolerance)
-        error = float(result.segment_error.max())
-        if len(result.times) >= len(read.times) or error > tolerance - _STORAGE_SLACK:
+        if len(result.times) >= len(read.times) or result.error > tolerance - _STORAGE_SLACK:
             continue
-        _take_slerp_keys(read, result, error)
+        n = len(result.times)
+        _take_slerp_keys(
+            [read],
+            result.times,
+            result.values,
+            result.handle_left,
+            result.handle_right,
+            np.array([0, n]),
+            [result.error],
+        )
     return math.degrees(max(read.error for read in group))
 
 

@@ -1,9 +1,12 @@
 """The bake's reading of an owner's keys (bake_groups.read_bake: its union of key frames and its
-key values in the native layout) against sampling's own readers as the oracle."""
+key values in the native layout) against sampling's own readers as the oracle, and the bake's
+passes over many owners at once against each owner alone."""
 
+import math
 import unittest
 
 import blender_helpers as base
+import bpy
 import numpy as np
 
 QUATS = [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0], [0.6, 0.8, 0.0, 0.0]]
@@ -294,6 +297,68 @@ class TestOwnerBuffers(base.OperatorTestCase):
         bad = left.copy()
         bad[4, 2, 1] = np.nan
         self.assertIsNone(keys.owner_buffers(frames, values, modes, offsets, handles=(bad, right)))
+
+
+class TestKeyedSlerpTogether(base.OperatorTestCase):
+    """A fitted slerp bake takes the animator's quaternion keys with slerp handles for all
+    owners in one native call (bake_groups.keyed_slerp): every owner gets, bit for bit, the
+    keys and handles it gets baked alone, whether its keys were taken (small turns within the
+    tolerance) or not (turns of over 90 degrees, a stepped segment, an Euler owner)."""
+
+    TOLERANCE = math.radians(0.01)
+
+    def owners(self):
+        rng = np.random.default_rng(11)
+        owners = []
+        for i, step in enumerate([0.3, 2.6, 0.2, 2.9, 0.4, None, 0.3]):
+            frames = np.sort(rng.choice(np.arange(1, 60), size=3 + i % 3, replace=False))
+            if step is None:  # an Euler owner
+                values = rng.normal(size=(len(frames), 3))
+                owners.append(self.keyed_object(f"K{i}", "XYZ", frames, values, select=False))
+                continue
+            interpolation = ["BEZIER"] * len(frames)
+            if i == 6:
+                interpolation[1] = "CONSTANT"  # a stepped segment: not slerp keys
+            values = base.random_quats(rng, len(frames), step)
+            owners.append(
+                self.keyed_object(f"K{i}", "QUATERNION", frames, values, interpolation, False)
+            )
+        return owners
+
+    def written(self, owner):
+        """Every attribute the bake writes of each rotation key, as Blender stores it."""
+        out = []
+        for fcurve in base.rotation_fcurves(owner):
+            points = fcurve.keyframe_points
+            for name in ("co", "handle_left", "handle_right"):
+                buffer = np.empty(2 * len(points), dtype=np.float32)
+                points.foreach_get(name, buffer)
+                out.append(buffer.tobytes())
+            out.append([(p.interpolation, p.handle_left_type, p.handle_right_type) for p in points])
+        return out
+
+    def bake_selected(self, owners):
+        for obj in bpy.data.objects:
+            obj.select_set(obj in owners)
+        bpy.context.view_layer.objects.active = owners[0]
+        result, _ = self.bake(method="SLERP", tolerance=self.TOLERANCE)
+        self.assertEqual(result, {"FINISHED"})
+
+    def test_each_owner_gets_the_keys_it_gets_alone(self):
+        owners = self.owners()
+        keyed = [len(base.rotation_fcurves(o)[0].keyframe_points) for o in owners]
+        self.bake_selected(owners)
+        together = [self.written(o) for o in owners]
+        baked = [len(base.rotation_fcurves(o)[0].keyframe_points) for o in owners]
+        # Some owners' keys were taken as they are, some were not (the check is not vacuous).
+        taken = [b == k for b, k in zip(baked, keyed, strict=True)]
+        self.assertTrue(taken[0] and taken[2] and taken[4], (keyed, baked))
+        self.assertFalse(taken[1], (keyed, baked))
+        for j in range(len(owners)):
+            base.suite.fresh_file()
+            owners = self.owners()
+            self.bake_selected([owners[j]])
+            self.assertEqual(self.written(owners[j]), together[j], owners[j].name)
 
 
 if __name__ == "__main__":
