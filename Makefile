@@ -40,9 +40,20 @@ VPY    := $(VENV)/bin/python
 BUILD  := build
 JOBS   ?= 2
 
+# The host compiles (the development, sanitizer, fuzzer and ASan module builds) go through
+# ccache, its cache in ~/.cache/orientkit/ccache: a clean clone, what CI builds, compiles only
+# what no earlier build of any clone compiled. Paths inside the checkout are hashed relative to
+# it and the build directory is not hashed, so every clone shares one cache. The zig builds
+# (wheels, cross) do without: their target is in the environment, which ccache does not hash.
+CCACHE_LAUNCHER := -DCMAKE_CXX_COMPILER_LAUNCHER=ccache
+export CCACHE_DIR = $(ORIENTKIT_CACHE)/ccache
+export CCACHE_BASEDIR := $(abspath .)
+export CCACHE_NOHASHDIR := 1
+
 # Debian packages of the development build (python3-dev: the headers CMake's FindPython needs
 # for the module; python3-venv: .venv), then those the tests add (the included files append).
-BUILD_APT_PACKAGES := g++ make cmake libeigen3-dev libgtest-dev python3 python3-dev python3-venv
+BUILD_APT_PACKAGES := g++ make cmake ccache libeigen3-dev libgtest-dev python3 python3-dev \
+  python3-venv
 APT_PACKAGES := $(BUILD_APT_PACKAGES) clang-format
 
 # Installs those of the Debian packages $(1) that are not installed yet (one apt-get call for all
@@ -99,7 +110,7 @@ $(VENV)/.installed: requirements.txt $(VENV)/.demo-installed | deps
 venv: $(VENV)/.installed
 
 $(BUILD)/CMakeCache.txt: | build-deps $(VENV)/.demo-installed
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release \
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CCACHE_LAUNCHER) \
 	  -DPython_EXECUTABLE=$(abspath $(VPY)) \
 	  -Dnanobind_DIR="$$($(VPY) -m nanobind --cmake_dir)"
 

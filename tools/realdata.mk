@@ -53,6 +53,7 @@ ASAN_BLENDER_OPTS := halt_on_error=1:abort_on_error=1:detect_leaks=0:detect_stac
 
 $(ASAN_PY_BUILD)/CMakeCache.txt: | deps venv
 	cmake -S . -B $(ASAN_PY_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DORIENTKIT_BUILD_TESTS=OFF \
+	  $(CCACHE_LAUNCHER) \
 	  -DCMAKE_CXX_FLAGS="-fsanitize=address -fno-omit-frame-pointer -Wno-maybe-uninitialized" \
 	  -DCMAKE_MODULE_LINKER_FLAGS="-fsanitize=address" \
 	  -DPython_EXECUTABLE=$(abspath $(VPY)) -Dnanobind_DIR="$$($(VPY) -m nanobind --cmake_dir)"

@@ -50,6 +50,7 @@ FUZZ_FLAGS := -timeout=30 -rss_limit_mb=2048 -malloc_limit_mb=1024 -print_final_
 # Debug: Eigen's asserts stay on; -O1 keeps the sanitized tests fast.
 $(SANITIZE_BUILD)/CMakeCache.txt: | deps
 	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=Debug -DORIENTKIT_BUILD_PYTHON=OFF \
+	  $(CCACHE_LAUNCHER) \
 	  -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=$(SANITIZERS)"
 
 test-sanitize: $(SANITIZE_BUILD)/CMakeCache.txt
@@ -57,7 +58,7 @@ test-sanitize: $(SANITIZE_BUILD)/CMakeCache.txt
 	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure
 
 $(FUZZ_BUILD)/CMakeCache.txt: fuzz/CMakeLists.txt | deps
-	cmake -S fuzz -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++
+	cmake -S fuzz -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ $(CCACHE_LAUNCHER)
 
 fuzz-build: $(FUZZ_BUILD)/CMakeCache.txt
 	cmake --build $(FUZZ_BUILD) -j $(JOBS)
