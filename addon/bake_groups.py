@@ -474,15 +474,31 @@ def fit_group(group, original_keys, tolerance, times, values, constant, offsets)
         )
     except ValueError as ex:
         raise ValueError(sampling.owner_error(ex, group)) from None
-    for j, read in enumerate(group):
-        rows = slice(fit.offsets[j], fit.offsets[j + 1])
-        read.times, read.values, read.modes = fit.times[rows], fit.values[rows], codes[rows]
-        read.handles = (fit.handle_left[rows], fit.handle_right[rows])
-        read.error = float(np.atleast_1d(fit.max_error)[j])
-    _fitted_buffers(
-        group, fit.times, fit.values, codes, fit.offsets, (fit.handle_left, fit.handle_right)
+    _take_keys(
+        group,
+        fit.times,
+        fit.values,
+        codes,
+        fit.offsets,
+        (fit.handle_left, fit.handle_right),
+        np.atleast_1d(fit.max_error),
     )
     return float(np.degrees(np.max(fit.max_error)))
+
+
+def _take_keys(group, times, values, modes, offsets, handles, errors, every_key=False):
+    """The baked keys of the owners of `group`, into their BakeReads: owner j's rows
+    offsets[j]:offsets[j+1] of times, values, the interpolation codes `modes` and the handles
+    (left, right), its bound errors[j] (radians); then their write buffers in one pass
+    (_fitted_buffers, which `every_key` is passed to)."""
+    bounds = np.asarray(offsets).tolist()
+    left, right = handles
+    for j, read in enumerate(group):
+        rows = slice(bounds[j], bounds[j + 1])
+        read.times, read.values, read.modes = times[rows], values[rows], modes[rows]
+        read.handles = (left[rows], right[rows])
+        read.error = float(errors[j])
+    _fitted_buffers(group, times, values, modes, offsets, handles, every_key)
 
 
 def _fitted_buffers(group, times, values, modes, offsets, handles, every_key=False):
@@ -543,10 +559,11 @@ def keyed_slerp(reads, original_keys, tolerance):
     except ValueError as ex:
         raise ValueError(sampling.owner_error(ex, chosen)) from None
     out_offsets = np.asarray(result.offsets)
+    counts = np.diff(out_offsets)
     # Owner j's segment errors: rows in_offsets[j] - j : in_offsets[j + 1] - j - 1 (two keys or
     # more each: at least one segment).
     errors = np.maximum.reduceat(result.segment_error, in_offsets[:-1] - np.arange(len(chosen)))
-    taken = (np.diff(out_offsets) == np.diff(in_offsets)) & (errors <= tolerance - _STORAGE_SLACK)
+    taken = (counts == np.diff(in_offsets)) & (errors <= tolerance - _STORAGE_SLACK)
     bounds = out_offsets.tolist()
     fields = (result.times, result.values, result.handle_left, result.handle_right)
     for j in np.flatnonzero(~taken).tolist():
@@ -556,7 +573,6 @@ def keyed_slerp(reads, original_keys, tolerance):
     group = [read for read, ok in zip(chosen, taken.tolist(), strict=True) if ok]
     if not group:
         return list(reads), 0.0
-    counts = np.diff(out_offsets)
     rows = None if taken.all() else np.repeat(taken, counts)
     _take_slerp_keys(
         group,
@@ -615,15 +631,10 @@ def _take_slerp_keys(group, times, values, left, right, offsets, errors):
     handles (left, right), its largest error errors[j]; with their write buffers
     (_fitted_buffers) made in one pass. slerp_keys keeps every key frame, at its own time:
     these keys remove no original key."""
-    modes = np.full(len(times), keys.INTERPOLATION["BEZIER"], dtype=np.int32)
-    bounds = np.asarray(offsets).tolist()
-    for j, read in enumerate(group):
-        rows = slice(bounds[j], bounds[j + 1])
-        read.times, read.values, read.modes = times[rows], values[rows], modes[rows]
-        read.handles = (left[rows], right[rows])
-        read.error = float(errors[j])
+    for read in group:
         read.removed = 0
-    _fitted_buffers(group, times, values, modes, offsets, (left, right), every_key=True)
+    modes = np.full(len(times), keys.INTERPOLATION["BEZIER"], dtype=np.int32)
+    _take_keys(group, times, values, modes, offsets, (left, right), errors, every_key=True)
 
 
 def slerp_handles(group, tolerance):
