@@ -91,28 +91,68 @@ struct PlaneCurve {
   }
 };
 
-/// The largest plane error in [a, b] around a sampled bump: golden-section search (to 1e-7 of t:
-/// the error is flat at its maximum, so far below its float32 storage).
-double bump_maximum(const PlaneCurve& curve, double a, double b, double sampled) {
-  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
-  double x1 = b - g * (b - a), x2 = a + g * (b - a);
-  double e1 = curve.error(x1), e2 = curve.error(x2);
-  for (int it = 0; it < 28; ++it) {
-    if (e1 > e2) {
-      b = x2;
-      x2 = x1;
-      e2 = e1;
-      x1 = b - g * (b - a);
-      e1 = curve.error(x1);
+/// The largest plane error in [a, b] around the sampled bump at x (error ex; ea and eb at a and
+/// b, both lower): Brent's search, parabolic steps through the three best points with golden
+/// sections where those would not shrink the bracket, to 1e-7 of t (the error is flat at its
+/// maximum, so far below its float32 storage). Seeded with the samples themselves, it takes
+/// about a fifth of the evaluations a golden-section search to the same width takes.
+double bump_maximum(const PlaneCurve& curve, double a, double x, double b, double ea, double ex,
+                    double eb) {
+  constexpr double kGolden = 0.3819660112501051;  // (3 − √5) / 2
+  constexpr double kTol = 1e-7;
+  // w the second best point so far, v the third: the parabola's other two points.
+  double w = a, ew = ea, v = b, ev = eb;
+  double step = b - a, before = b - a;  // the last step and the one before it
+  for (int it = 0; it < 64; ++it) {
+    const double mid = 0.5 * (a + b);
+    if (std::abs(x - mid) <= 2.0 * kTol - 0.5 * (b - a)) break;
+    bool golden = true;
+    if (std::abs(before) > kTol) {
+      // The vertex of the parabola through (x, ex), (w, ew), (v, ev): x + p / q.
+      const double r = (x - w) * (ex - ev);
+      double q = (x - v) * (ex - ew);
+      double p = (x - v) * q - (x - w) * r;
+      q = 2.0 * (q - r);
+      if (q > 0.0) p = -p;
+      q = std::abs(q);
+      const double older = before;
+      before = step;
+      // Accepted where it lies inside the bracket and moves less than half the step before last.
+      if (std::abs(p) < std::abs(0.5 * q * older) && p > q * (a - x) && p < q * (b - x)) {
+        step = p / q;
+        const double u = x + step;
+        if (u - a < 2.0 * kTol || b - u < 2.0 * kTol) step = std::copysign(kTol, mid - x);
+        golden = false;
+      }
+    }
+    if (golden) {
+      before = x >= mid ? a - x : b - x;
+      step = kGolden * before;
+    }
+    const double u = std::abs(step) >= kTol ? x + step : x + std::copysign(kTol, step);
+    const double eu = curve.error(u);
+    if (eu >= ex) {
+      (u >= x ? a : b) = x;
+      v = w;
+      ev = ew;
+      w = x;
+      ew = ex;
+      x = u;
+      ex = eu;
     } else {
-      a = x1;
-      x1 = x2;
-      e1 = e2;
-      x2 = a + g * (b - a);
-      e2 = curve.error(x2);
+      (u < x ? a : b) = u;
+      if (eu >= ew || w == x) {
+        v = w;
+        ev = ew;
+        w = u;
+        ew = eu;
+      } else if (eu >= ev || v == x || v == w) {
+        v = u;
+        ev = eu;
+      }
     }
   }
-  return std::max({sampled, e1, e2});
+  return ex;
 }
 
 /// max over t in [0, 1] of the plane error: 32 samples, then each sampled bump within 10 % of the
@@ -134,8 +174,9 @@ double max_plane_error(double theta, double s0, double s1) {
   for (int i = 1; i < kSamples; ++i) {
     const bool bump = sampled[i] >= sampled[i - 1] && sampled[i] >= sampled[i + 1];
     if (bump && sampled[i] >= 0.9 * best) {
-      result = std::max(result, bump_maximum(curve, double(i - 1) / kSamples,
-                                             double(i + 1) / kSamples, sampled[i]));
+      result = std::max(result, bump_maximum(curve, double(i - 1) / kSamples, double(i) / kSamples,
+                                             double(i + 1) / kSamples, sampled[i - 1], sampled[i],
+                                             sampled[i + 1]));
     }
   }
   return result;

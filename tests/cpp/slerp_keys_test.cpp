@@ -120,6 +120,37 @@ TEST(SlerpKeys, RandomPairs) {
   }
 }
 
+// The stated error is the curve's largest, not a sample of it: against the Bezier curve and
+// Eigen's slerp at 20 000 times of the segment (which find the maximum to about 2e-7 of
+// itself; its rounding about 1e-16 rad), for random pairs of any angle and keys of other
+// lengths, no less than the oracle's and
+// no more than the oracle's bound above it.
+TEST(SlerpKeys, StatedErrorIsTheMaximum) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1, 1), step(0.5, 179.9), scale(0.8, 1.2);
+  for (int n = 0; n < 120; ++n) {
+    SCOPED_TRACE(n);
+    const bool unit_keys = n % 3 != 0;
+    const Q q0 =
+        Q(unit(rng), unit(rng), unit(rng), unit(rng)).normalized() * (unit_keys ? 1.0 : scale(rng));
+    const Q q1 = turned(q0.normalized(), Eigen::Vector3d(unit(rng), unit(rng), unit(rng)),
+                        step(rng) * kDeg) *
+                 (unit_keys ? 1.0 : scale(rng));
+    const double times[] = {0.0, 7.0};
+    const double quats[] = {q0[0], q0[1], q0[2], q0[3], q1[0], q1[1], q1[2], q1[3]};
+    const SlerpKeysResult r = slerp_keys(times, quats, 2, nullptr, nullptr, {});
+    const Q u0 = value(r, 0).normalized(), u1 = value(r, 1).normalized();
+    double oracle = 0.0;
+    for (int s = 1; s < 20000; ++s) {
+      const double u = s / 20000.0;
+      const Q p = bezier(r, 0, u).normalized();
+      oracle = std::max(oracle, eigen(u0).slerp(u, eigen(u1)).angularDistance(eigen(p)));
+    }
+    EXPECT_GE(r.segment_error[0], oracle * (1 - 1e-9) - 1e-15);  // the oracle's own rounding
+    EXPECT_LE(r.segment_error[0], oracle * (1 + 1e-6) + 1e-15);
+  }
+}
+
 // Handle times at thirds, free sides, mirrored ends; stepped and linear segments left alone and
 // the linear one's keys keep their relative sign.
 TEST(SlerpKeys, SegmentsAndSigns) {

@@ -22,7 +22,7 @@
 //
 // The error of a segment is measured in the plane of u0, u1 (exact there): the angle φ(t) of the
 // Hermite curve from u0 against slerp's t θ, the rotation error being 2 |φ(t) − t θ|; its
-// maximum over t in [0, 1] is found by 32 samples and a golden-section refinement around each
+// maximum over t in [0, 1] is found by 32 samples and a parabolic (Brent) refinement around each
 // sampled bump within 10 % of the largest (the error is a smooth function with at most four
 // bumps). Blender's float32 storage of keys and
 // handles adds about 1e-5° to what Blender plays, outside this figure.
