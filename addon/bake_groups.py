@@ -111,6 +111,14 @@ class BakeRead:
         return self._union
 
     @property
+    def stepped(self):
+        """The owner's UnionKeys.stepped: a view of its KeyBlock's rows where it has one."""
+        if self.block is None:
+            return self.union.stepped
+        bounds, j = self.block.bounds, self.index
+        return self.block.stepped[bounds[j] - j : bounds[j + 1] - j - 1]
+
+    @property
     def keyed(self):
         """(m, C) the values at the union key frames, native layout."""
         if self._keyed is None:
@@ -559,30 +567,31 @@ def keyed_slerp(reads, original_keys, tolerance):
     except ValueError as ex:
         raise ValueError(sampling.owner_error(ex, chosen)) from None
     out_offsets = np.asarray(result.offsets)
-    counts = np.diff(out_offsets)
+    counts = out_offsets[1:] - out_offsets[:-1]
     # Owner j's segment errors: rows in_offsets[j] - j : in_offsets[j + 1] - j - 1 (two keys or
     # more each: at least one segment).
     errors = np.maximum.reduceat(result.segment_error, in_offsets[:-1] - np.arange(len(chosen)))
-    taken = (counts == np.diff(in_offsets)) & (errors <= tolerance - _STORAGE_SLACK)
-    bounds = out_offsets.tolist()
+    taken = (counts == in_offsets[1:] - in_offsets[:-1]) & (errors <= tolerance - _STORAGE_SLACK)
     fields = (result.times, result.values, result.handle_left, result.handle_right)
-    for j in np.flatnonzero(~taken).tolist():
-        rows = slice(bounds[j], bounds[j + 1])
-        # slerp_handles compares it with the fit.
-        chosen[j].slerp = _OwnerSlerp(*(f[rows] for f in fields), float(errors[j]))
-    group = [read for read, ok in zip(chosen, taken.tolist(), strict=True) if ok]
-    if not group:
-        return list(reads), 0.0
-    rows = None if taken.all() else np.repeat(taken, counts)
-    _take_slerp_keys(
-        group,
-        *(f if rows is None else f[rows] for f in fields),
-        sampling.row_offsets(counts[taken]),
-        errors[taken],
-    )
+    if taken.all():  # no key inserted anywhere: the result is the group's keys as it is
+        group = chosen
+    else:
+        bounds = out_offsets.tolist()
+        for j in np.flatnonzero(~taken).tolist():
+            rows = slice(bounds[j], bounds[j + 1])
+            # slerp_handles compares it with the fit.
+            chosen[j].slerp = _OwnerSlerp(*(f[rows] for f in fields), float(errors[j]))
+        group = [read for read, ok in zip(chosen, taken.tolist(), strict=True) if ok]
+        if not group:
+            return list(reads), 0.0
+        rows = np.repeat(taken, counts)
+        fields = tuple(f[rows] for f in fields)
+        out_offsets = sampling.row_offsets(counts[taken])
+        errors = errors[taken]
+    _take_slerp_keys(group, *fields, out_offsets, errors)
     taken_reads = {id(read) for read in group}
     pending = [read for read in reads if id(read) not in taken_reads]
-    return pending, float(errors[taken].max())
+    return pending, float(errors.max())
 
 
 @dataclass(slots=True)
@@ -601,7 +610,7 @@ def _over_keys(read):
     """The owner is baked over its own key range, with at least two keys and no stepped
     segment: what slerp keys with slerp handles can play."""
     frames = read.union.frames
-    if len(frames) < 2 or read.union.stepped.any():
+    if len(frames) < 2 or read.stepped.any():
         return False
     return read.start == frames[0] and read.end == frames[-1]
 

@@ -228,20 +228,17 @@ def owner_buffers(frames, values, modes, offsets, columns=None, handles=None):
             return None
         sides = [side.reshape(len(co), -1) for side in block]
     bounds = np.asarray(offsets).tolist()
-    rows = list(co)
+    channels = list(zip(co, *sides, strict=True))  # per channel: its co row, each side's row
     owners = []
     for start, end in zip(bounds[:-1], bounds[1:], strict=True):
         owner_modes = modes[start:end]
         pairs = slice(2 * start, 2 * end)
         if sides:
             owners.append(
-                [
-                    (row[pairs], owner_modes, *(side[c, pairs] for side in sides))
-                    for c, row in enumerate(rows)
-                ]
+                [(c[pairs], owner_modes, left[pairs], right[pairs]) for c, left, right in channels]
             )
         else:
-            owners.append([(row[pairs], owner_modes) for row in rows])
+            owners.append([(c[pairs], owner_modes) for (c,) in channels])
     return owners
 
 
@@ -250,7 +247,7 @@ def _keys_problem(frames, values, offsets=None):
     owner j's frames (rows offsets[j]:offsets[j+1]) increase, whatever the next owner's are."""
     if not (np.isfinite(frames).all() and np.isfinite(values).all()):
         return "frames and values must be finite"
-    increasing = np.diff(frames) > 0
+    increasing = frames[1:] > frames[:-1]
     if offsets is not None and len(offsets) > 2:
         increasing[offsets[1:-1] - 1] = True  # the steps from one owner to the next
     if not increasing.all():

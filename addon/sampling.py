@@ -459,7 +459,9 @@ def owner_rows(offsets):
 
 def row_offsets(counts):
     """(O+1,) int64 row offsets of owners with `counts` rows each (the native `offsets=`)."""
-    return np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    offsets = np.zeros(len(counts) + 1, dtype=np.int64)
+    np.cumsum(counts, out=offsets[1:])
+    return offsets
 
 
 def fit(times, values, rep, order, tolerance, required, constant, offsets=None):
