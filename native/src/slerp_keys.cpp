@@ -91,11 +91,11 @@ struct PlaneCurve {
   }
 };
 
-/// The largest plane error in [a, b] around the sampled bump at x (error ex; ea and eb at a and
-/// b, both lower): Brent's search, parabolic steps through the three best points with golden
-/// sections where those would not shrink the bracket, to 1e-7 of t (the error is flat at its
-/// maximum, so far below its float32 storage). Seeded with the samples themselves, it takes
-/// about a fifth of the evaluations a golden-section search to the same width takes.
+/// The largest plane error in [a, b] around the sampled bump at x (error ex; ea at a and eb at b,
+/// neither above ex): Brent's search, seeded with those three samples, of parabolic steps
+/// through the three best points so far and golden sections where a parabolic step would not
+/// shrink the bracket, to 1e-7 of t (the error is flat at its maximum, so far below its float32
+/// storage).
 double bump_maximum(const PlaneCurve& curve, double a, double x, double b, double ea, double ex,
                     double eb) {
   constexpr double kGolden = 0.3819660112501051;  // (3 − √5) / 2

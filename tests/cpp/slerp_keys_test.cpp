@@ -120,11 +120,10 @@ TEST(SlerpKeys, RandomPairs) {
   }
 }
 
-// The stated error is the curve's largest, not a sample of it: against the Bezier curve and
-// Eigen's slerp at 20 000 times of the segment (which find the maximum to about 2e-7 of
-// itself; its rounding about 1e-16 rad), for random pairs of any angle and keys of other
-// lengths, no less than the oracle's and
-// no more than the oracle's bound above it.
+// The stated error is the curve's largest, not a sample's: for random pairs of any angle, and
+// keys of other lengths, within [1 - 1e-9, 1 + 1e-6] of the largest angle between the Bezier
+// curve and Eigen's slerp at 20 000 times of the segment (an oracle that finds the maximum to
+// about 2e-7 of itself, and rounds to about 1e-16 rad).
 TEST(SlerpKeys, StatedErrorIsTheMaximum) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> unit(-1, 1), step(0.5, 179.9), scale(0.8, 1.2);
