@@ -62,6 +62,10 @@ class KeyBlock:
     def rows(self, j):
         return slice(self.bounds[j], self.bounds[j + 1])
 
+    def segments(self, a, b):
+        """The rows of `stepped` of owners a to b - 1 (each owner one segment fewer than keys)."""
+        return slice(self.bounds[a] - a, self.bounds[b] - b)
+
     def union(self, j):
         """Owner j's UnionKeys: views of its rows."""
         rows = self.rows(j)
@@ -115,8 +119,7 @@ class BakeRead:
         """The owner's UnionKeys.stepped: a view of its KeyBlock's rows where it has one."""
         if self.block is None:
             return self.union.stepped
-        bounds, j = self.block.bounds, self.index
-        return self.block.stepped[bounds[j] - j : bounds[j + 1] - j - 1]
+        return self.block.stepped[self.block.segments(self.index, self.index + 1)]
 
     @property
     def keyed(self):
@@ -355,7 +358,7 @@ def _group_keys(group):
         first, last = block.offsets[a], block.offsets[b]
         return (
             block.frames[first:last],
-            block.stepped[first - a : last - b],
+            block.stepped[block.segments(a, b)],
             block.keyed[first:last],
             block.start[a:b],
             block.end[a:b],
@@ -439,7 +442,7 @@ def keep_samples(group, result):
     if keep.all():  # no copies: the owners' rows are views of the native result
         kept = offsets
     else:
-        kept = np.concatenate([[0], np.cumsum(keep)])[offsets]
+        kept = sampling.row_offsets(keep)[offsets]
         times, values, constant = times[keep], values[keep], constant[keep]
     return times, values, constant, kept
 

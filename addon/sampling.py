@@ -63,7 +63,7 @@ def owners_removed_keys(frames, keyed, key_offsets, times, offsets, start, end):
     at = owners_searchsorted(times, offsets, frames, key_offsets) + offsets[:-1][owner_of]
     written = at < offsets[1:][owner_of]
     written[written] = times[at[written]] == frames[written]
-    removed = np.concatenate([[0], np.cumsum(np.where(inside & ~written, keyed, 0))])
+    removed = row_offsets(np.where(inside & ~written, keyed, 0))
     return np.diff(removed[key_offsets])
 
 
