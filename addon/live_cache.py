@@ -58,10 +58,9 @@ def read_state(curves):
     curve read by foreach_get into its own slices (curve c's block of 6 n floats holds its co,
     then handle_left, then handle_right, each n (frame, value) pairs)."""
     points = _points([curves])
-    counts = _counts(points)
-    layout = _Layout(counts, [len(curves)])
-    _read(points, layout)
-    return counts, layout.floats, layout.modes
+    buffers = _SetBuffers(_counts(points))
+    _read(points, buffers.views)
+    return buffers.counts, buffers.floats, buffers.modes
 
 
 def _points(curve_sets):
@@ -72,9 +71,9 @@ def _counts(points):
     return tuple([-1 if p is None else len(p) for p in points])
 
 
-def _read(points, layout):
+def _read(points, views):
     """foreach_get of co, handles and interpolation of every curve's points into its views."""
-    for p, view in zip(points, layout.views, strict=True):
+    for p, view in zip(points, views, strict=True):
         if view is not None:
             get = p.foreach_get
             get("co", view[0])
@@ -83,43 +82,61 @@ def _read(points, layout):
             get("interpolation", view[3])
 
 
-class _Layout:
-    """The buffers sets of F-curves are read into, and their per-curve views, for one tuple of
-    key counts: one set's (read_state), or a table's (an action's slot, read_changed: kept
-    between updates so that a read allocates and slices nothing while the counts stay)."""
+class _SetBuffers:
+    """The buffers one set of F-curves with key counts `counts` is read into (read_state's
+    layout) and per curve its views: co, handle_left, handle_right, interpolation (None for a
+    missing curve)."""
 
-    __slots__ = ("counts", "floats", "modes", "views", "spans")
+    __slots__ = ("counts", "floats", "modes", "views")
 
-    def __init__(self, counts, per_set):
+    def __init__(self, counts):
         self.counts = counts
         total = sum(n for n in counts if n > 0)
         self.floats = np.empty(6 * total, dtype=np.float32)
         self.modes = np.empty(total, dtype=np.int8)
         self.views = []
-        self.spans = []  # per set: (its counts, start and end in floats, in modes)
         at = 0
-        c = 0
-        for size in per_set:
-            start = at
-            for n in counts[c : c + size]:
-                if n <= 0:
-                    self.views.append(None)
-                    continue
-                base, two = 6 * at, 2 * n
-                self.views.append(
-                    (
-                        self.floats[base : base + two],
-                        self.floats[base + two : base + 2 * two],
-                        self.floats[base + 2 * two : base + 3 * two],
-                        self.modes[at : at + n],
-                    )
+        for n in counts:
+            if n <= 0:
+                self.views.append(None)
+                continue
+            base, two = 6 * at, 2 * n
+            self.views.append(
+                (
+                    self.floats[base : base + two],
+                    self.floats[base + two : base + 2 * two],
+                    self.floats[base + 2 * two : base + 3 * two],
+                    self.modes[at : at + n],
                 )
-                at += n
-            self.spans.append((counts[c : c + size], 6 * start, 6 * at, start, at))
-            c += size
+            )
+            at += n
 
 
-# (action name, slot) -> the _Layout its sets were last read into.
+class _Table:
+    """The buffers of the sets of one action's slot (read_changed), kept between updates so that
+    a read allocates and slices nothing while the key counts stay: per set its _SetBuffers, and
+    every curve's views in the order of the sets. Where counts change (a key inserted or
+    deleted), only the sets whose own counts are not those of the set at their place in `old`
+    (the table before) get new buffers: a read writes every byte of its buffers."""
+
+    __slots__ = ("counts", "sets", "views")
+
+    def __init__(self, counts, sizes, old):
+        self.counts = counts
+        before = [] if old is None else old.sets
+        self.sets = []
+        at = 0
+        for j, size in enumerate(sizes):
+            set_counts = counts[at : at + size]
+            at += size
+            buffers = before[j] if j < len(before) else None
+            if buffers is None or buffers.counts != set_counts:
+                buffers = _SetBuffers(set_counts)
+            self.sets.append(buffers)
+        self.views = [view for buffers in self.sets for view in buffers.views]
+
+
+# (action name, slot) -> the _Table its sets were last read into.
 LAYOUTS = {}
 
 
@@ -132,21 +149,21 @@ def read_changed(table, curve_sets, cached):
     counts = _counts(points)
     layout = LAYOUTS.get(table)
     if layout is None or layout.counts != counts:
-        layout = LAYOUTS[table] = _Layout(counts, [len(curves) for curves in curve_sets])
-    _read(points, layout)
-    floats, modes = layout.floats, layout.modes
+        sizes = [len(curves) for curves in curve_sets]
+        layout = LAYOUTS[table] = _Table(counts, sizes, layout)
+    _read(points, layout.views)
     out = []
-    for (set_counts, fa, fb, ma, mb), old in zip(layout.spans, cached, strict=True):
-        f, m = floats[fa:fb], modes[ma:mb]
+    for buffers, old in zip(layout.sets, cached, strict=True):
+        f, m = buffers.floats, buffers.modes
         if (
             old is not None
-            and old[0] == set_counts
+            and old[0] == buffers.counts
             and old[1].tobytes() == f.tobytes()
             and old[2].tobytes() == m.tobytes()
         ):
             out.append(None)
         else:
-            out.append((set_counts, f.copy(), m.copy()))
+            out.append((buffers.counts, f.copy(), m.copy()))
     return out
 
 
