@@ -70,6 +70,7 @@ from .live_cache import (
     modal_running,
     tolerance,
 )
+from .live_fitted import fits_of_keys
 from .live_refit import refit
 from .live_switch import (
     PROPERTY,
@@ -87,6 +88,7 @@ __all__ = [
     "PROPERTY",
     "STATS",
     "entries",
+    "fits_of_keys",
     "is_live",
     "modal_running",
     "on_depsgraph_update",

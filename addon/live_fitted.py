@@ -30,7 +30,7 @@ import dataclasses
 
 import numpy as np
 
-from . import fcurves, keys, live_window, slerp_keys
+from . import fcurves, keys, live_window, slerp_fit, slerp_keys
 from .fcurves import owner_label
 from .live_cache import ATTRS, CACHE, PROBLEMS, STATS, find_curves, problem, read_state
 from .slerp_keys import GENERATED_TYPE
@@ -65,6 +65,32 @@ def refit_fitted(items, modal, tol, schedule_retry):
             live_window.FITTED.pop(read.key, None)
             problem(read.key, str(ex))
     return written
+
+
+def fits_of_keys(plans):
+    """The labels of the Euler and axis-angle owners of Slerp Keys' `plans` (made at Live's
+    tolerance, not written yet) whose write is Live's fit of their animator keys, the curves a
+    refit of those keys writes again, and keeps every key's value (live_window's windows are
+    glued to such curves only): no GENERATED key is read (a refit reads those as absent), every
+    key's value bits are planned at its frame (keeps_values), and the fit did not keep every
+    keyed turn (slerp_fit's every_spin: always refitted whole)."""
+    labels = set()
+    for fit_plan in plans:
+        if not isinstance(fit_plan, slerp_fit.FitPlan):
+            continue
+        for plan in fit_plan.plans:
+            label = owner_label(plan.owner)
+            if label in (fit_plan.every_spin or ()):
+                continue
+            if any(GENERATED_TYPE in kinds.values() for kinds in fit_plan.types[label]):
+                continue
+            curves = fcurves.find_fcurves(plan.channels)
+            if not all(c is not None and len(c.keyframe_points) for c in curves):
+                continue
+            masks = [np.zeros(len(c.keyframe_points), dtype=bool) for c in curves]
+            if live_window.keeps_values(masks, _planned(plan), [_buffers(c) for c in curves]):
+                labels.add(label)
+    return labels
 
 
 class _Read:

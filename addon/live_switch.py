@@ -3,7 +3,7 @@ plays them (see live.py for the whole design)."""
 
 import bpy
 
-from . import fcurves
+from . import fcurves, live_window
 from .live_cache import CACHE, PLAYERS, find_curves, read_state
 
 PROPERTY = "orientkit_live"
@@ -64,8 +64,10 @@ def is_live(owner):
     return any(p == path and matches(s, slot) for s, p in entries(action))
 
 
-def set_live(owner, on):
-    """Switch the owner on or off (the switch only: turning on does not fit)."""
+def set_live(owner, on, fitted_at=None):
+    """Switch the owner on or off (the switch only: turning on does not fit). fitted_at: the
+    tolerance at which the owner's curves were just written as Live's fit of its keys
+    (live_fitted.fits_of_keys), or None."""
     entry = owner_entry(owner)
     if entry is None:
         return False
@@ -77,7 +79,7 @@ def set_live(owner, on):
     for key in [k for k in CACHE if k[0] == action.name_full and k[2] == path]:
         del CACHE[key]
     if on:
-        remember(owner)
+        remember(owner, fitted_at)
     return True
 
 
@@ -152,9 +154,15 @@ def _strip_actions():
     return names
 
 
-def remember(owner):
-    """Cache the owner's current curves as fitted (what the operator just wrote)."""
+def remember(owner, fitted_at=None):
+    """Cache the owner's current curves as fitted (what the operator just wrote). fitted_at: as
+    set_live's; the cached state is then marked Live's fit at that tolerance
+    (live_window.mark_fitted), so the owner's first refit is over a window of its keys like
+    any later one."""
     entry = owner_entry(owner)
     if entry is not None:
         action, slot, path = entry
-        CACHE[(action.name_full, slot, path)] = read_state(find_curves(owner.id_data, path))
+        key = (action.name_full, slot, path)
+        CACHE[key] = read_state(find_curves(owner.id_data, path))
+        if fitted_at is not None:
+            live_window.mark_fitted(key, CACHE[key], fitted_at, True)

@@ -18,6 +18,7 @@ import bpy
 from bpy.props import BoolProperty
 
 from . import channels, jobs, keys, live, native, props, rebake, slerp_keys, ui
+from .fcurves import owner_label
 from .summary import count_owners
 from .transaction import Transaction
 
@@ -302,18 +303,26 @@ class ORIENTKIT_OT_slerp_live(bpy.types.Operator):
             )
             return {"FINISHED"} if stopped else {"CANCELLED"}
         fit = slerp_keys.SlerpSummary(skipped=list(summary.skipped))
+        tolerance = live.tolerance(context.scene)
         try:
-            plans = slerp_keys.plan_slerp_keys(owners, live.tolerance(context.scene), fit)
+            plans = slerp_keys.plan_slerp_keys(owners, tolerance, fit)
         except ValueError as ex:
             self.report({"ERROR"}, f"{ex}; nothing was changed")
             return {"CANCELLED"}
+        fits = live.fits_of_keys(plans)
         try:
             with Transaction(slerp_keys.planned_owners(plans), in_place=True):
                 slerp_keys.write_slerp_keys(plans, fit)
         except Exception as ex:  # noqa: BLE001 - any failure is reported, the scene restored
             self.report({"ERROR"}, f"Writing failed ({ex}); nothing was changed")
             return {"CANCELLED"}
-        started = [o for o in slerp_keys.planned_owners(plans) if live.set_live(o, True)]
+        started = [
+            o
+            for o in slerp_keys.planned_owners(plans)
+            if live.set_live(o, True, tolerance if owner_label(o) in fits else None)
+        ]
+        for warning in fit.warnings:
+            self.report({"WARNING"}, warning)
         text = f"Live on for {_owner_count(started)}"
         if fit.skipped:
             text += f"; {len(fit.skipped)} skipped: " + "; ".join(fit.skipped)

@@ -185,6 +185,40 @@ class LiveFittedCase(LiveTestCase):
         finally:
             module.window = window
 
+    def test_first_refit_after_switching_on_is_windowed(self):
+        """Live's switch writes Live's fit of the keys, so the first edit after it is refitted
+        over a window of keys next to it, with the same bits as a whole refit of a twin; a
+        refit of every set (what a file load runs) then writes nothing."""
+        module = suite.addon_module("live_window")
+        window = module.window
+        whole = set()
+        module.window = lambda read, tol: None if read.label in whole else window(read, tol)
+        try:
+            rng = np.random.default_rng(5)
+            frames = 1.0 + np.arange(16) * 12.0
+            values = np.cumsum(rng.uniform(-1.2, 1.2, (len(frames), 3)), axis=0)
+            values[:, 1] = rng.uniform(-1.1, 1.1, len(frames))
+            obj = self.keyed_object("Window", "XYZ", frames, values)
+            twin = self.keyed_object("Whole", "XYZ", frames, values)
+            whole.add(suite.addon_module("fcurves").owner_label(twin))
+            for owner in (obj, twin):
+                self.switch(owner, True)
+            self.assertGreater(len(self.generated(obj)), 0)
+            windowed = self.live.STATS.windowed
+            for owner in (obj, twin):
+                curve = self.channels(owner)[0]
+                curve.keyframe_points[self.key_index(curve, frames[8])].co[1] += 0.3
+            self.assertEqual(self.update(), 2)
+            self.assertEqual(self.live.STATS.windowed - windowed, 1)
+            self.assertEqual(curve_state(obj), curve_state(twin))
+            state = curve_state(obj)
+            refits = self.live.STATS.refits
+            self.refit_module.refit(force=True)
+            self.assertEqual(self.live.STATS.refits, refits)
+            self.assertEqual(curve_state(obj), state)
+        finally:
+            module.window = window
+
     def random_edits(self, mode, rng, spacing, count, whole):
         steps = rng.integers(*spacing, 44)
         frames = 1.0 + np.concatenate([[0], np.cumsum(steps)]).astype(float)
@@ -319,6 +353,25 @@ class LiveFittedCase(LiveTestCase):
         self.assertLessEqual(max(min(t.angle, 2 * math.pi - t.angle) for t in turns), 1e-6)
         self.assert_plays_slerp(obj, frames, have)
         self.assertEqual(self.update(), 0)
+
+    def test_switching_on_reports_keys_given_other_angles(self):
+        """Live's switch on keys where the slerp reaches a key by other angles than keyed (one
+        key edited to angles far from its neighbours'): the switch writes the fit (the keys
+        keep their rotations, the first such key and those after it by other angles) and
+        reports the first such key, as Slerp Keys does."""
+        values = EULER.copy()
+        values[2] = np.radians((158.0, 57.0, 1.0))
+        obj = self.fitted_object("E", "XYZ", values, on=False)
+        obj.select_set(True)
+        bpy.context.view_layer.objects.active = obj
+        with helpers.captured_reports() as reports:
+            self.assertEqual(bpy.ops.orientkit.slerp_live(enable=True), {"FINISHED"})
+        warnings = [m for level, m in reports if level == "WARNING" and "other angles" in m]
+        self.assertEqual(len(warnings), 1, reports)
+        frames, have, _ = self.animator_keys(obj)
+        moved = np.flatnonzero(np.abs(have - np.float32(values)).max(axis=1) > 1.0)
+        self.assertGreater(len(moved), 0)
+        self.assertIn(f"arrives at the key at frame {frames[moved[0]]:g} ", warnings[0])
 
     def test_structural_refit_waits_while_modal(self):
         obj = self.fitted_object("E", "XYZ")
