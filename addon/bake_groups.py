@@ -523,7 +523,7 @@ def _fitted_buffers(group, times, values, modes, offsets, handles, every_key=Fal
     mode = group[0].channels.mode
     columns = sampling.representation(mode)[2]
     sides = tuple(sampling.from_native(mode, h) for h in handles)
-    modes = np.asarray(modes, dtype=np.int32)
+    modes = np.asarray(modes, dtype=keys.INTERPOLATION_DTYPE)
     buffers = keys.owner_buffers(times, values, modes, offsets, columns, sides)
     for read, owner_buffers in zip(group, buffers or [None] * len(group), strict=True):
         frames = read.union.frames
@@ -645,7 +645,7 @@ def _take_slerp_keys(group, times, values, left, right, offsets, errors):
     these keys remove no original key."""
     for read in group:
         read.removed = 0
-    modes = np.full(len(times), keys.INTERPOLATION["BEZIER"], dtype=np.int32)
+    modes = np.full(len(times), keys.INTERPOLATION["BEZIER"], dtype=keys.INTERPOLATION_DTYPE)
     _take_keys(group, times, values, modes, offsets, (left, right), errors, every_key=True)
 
 
@@ -688,7 +688,7 @@ def group_buffers(group, times, values, constant, offsets):
     rows of the samples (own_samples)."""
     buffers = None
     if np.diff(offsets).all():
-        modes = np.full(len(times), keys.INTERPOLATION["LINEAR"], dtype=np.int32)
+        modes = np.full(len(times), keys.INTERPOLATION["LINEAR"], dtype=keys.INTERPOLATION_DTYPE)
         modes[constant] = keys.INTERPOLATION["CONSTANT"]
         columns = sampling.representation(group[0].channels.mode)[2]
         buffers = keys.owner_buffers(times, values, modes, offsets, columns)
@@ -727,7 +727,7 @@ def bake_plan(read, summary):
         left, right = (sampling.from_native(channels.mode, h) for h in read.handles)
         modes = read.modes
     else:
-        modes = np.full(len(times), keys.INTERPOLATION["LINEAR"], dtype=np.int32)
+        modes = np.full(len(times), keys.INTERPOLATION["LINEAR"], dtype=keys.INTERPOLATION_DTYPE)
         modes[read.constant] = keys.INTERPOLATION["CONSTANT"]
     frames = read.union.frames
     plan = keys.Plan(read.owner, channels, [], [], [], [])

@@ -30,6 +30,12 @@ _VALID_CODE = np.zeros(max(INTERPOLATION.values()) + 1, dtype=bool)
 _VALID_CODE[list(INTERPOLATION.values())] = True
 _ALL_VALID = bool(_VALID_CODE.all())
 
+# The dtype of every interpolation buffer read or written: Blender stores a key's interpolation
+# in one byte, and Blender 3.4 copies a buffer of that type as it is (foreach_set of 1000 keys:
+# 5.5 us against 87 us for int32, foreach_get 6.3 against 67 us), where 4.2 and later convert
+# any buffer key by key. The codes fit (0 to 12 in 3.4 and 5.x).
+INTERPOLATION_DTYPE = np.int8
+
 # Keys closer than this (frames) are merged into one when Blender updates an F-curve
 # (BEZT_BINARYSEARCH_THRESH): planned keys keep at least this far apart.
 KEY_MERGE_FRAMES = 0.01
@@ -55,7 +61,7 @@ def read_keys(fcurve):
     n = len(points)
     co = np.empty(2 * n, dtype=np.float32)
     points.foreach_get("co", co)
-    interpolation = np.empty(n, dtype=np.int32)
+    interpolation = np.empty(n, dtype=INTERPOLATION_DTYPE)
     points.foreach_get("interpolation", interpolation)
     # The frozen dataclass's fields set without its __init__ (one object.__setattr__ per field:
     # a cost per F-curve); the same instance Keys(...) makes.
@@ -74,9 +80,9 @@ _new = object.__new__
 class CurveKeys:
     """All keys of one F-curve as Blender stores them, for the native sampler
     (orientkit_native.evaluate_keyed_curves): co, handle_left, handle_right float32 (n, 2) of
-    (frame, value), interpolation int32 (n,). native: the sampler gives what fcurve.evaluate
-    gives (no modifiers, constant extrapolation, CONSTANT, LINEAR or BEZIER keys only); other
-    curves are evaluated by Blender (sampling.read_curve reads them)."""
+    (frame, value), interpolation INTERPOLATION_DTYPE (n,). native: the sampler gives what
+    fcurve.evaluate gives (no modifiers, constant extrapolation, CONSTANT, LINEAR or BEZIER keys
+    only); other curves are evaluated by Blender (sampling.read_curve reads them)."""
 
     co: np.ndarray
     handle_left: np.ndarray
@@ -160,8 +166,8 @@ def write_channels(channels, frames, values, interpolation="LINEAR"):
 
 def key_buffers(frames, values, interpolation="LINEAR", label="keys"):
     """The checked foreach_set buffers of keys, for `write_keys(fcurve, buffers=...)`: float32
-    (n*2,) "co" and int32 (n,) "interpolation". Arguments and errors as in `write_keys` (no
-    handles); `label` names the keys in error messages."""
+    (n*2,) "co" and INTERPOLATION_DTYPE (n,) "interpolation". Arguments and errors as in
+    `write_keys` (no handles); `label` names the keys in error messages."""
     return _key_buffers(frames, values, interpolation, label)
 
 
@@ -206,15 +212,17 @@ def channel_buffers(frames, values, interpolation="LINEAR", label="keys", handle
 
 def owner_buffers(frames, values, modes, offsets, columns=None, handles=None):
     """`channel_buffers` of many owners' keys at once: owner j's keys are rows
-    offsets[j]:offsets[j+1] of frames (N,), values (N, C) and the int32 interpolation codes
-    `modes` (N,). Per owner its C (co, interpolation) tuples, the same float32 numbers
-    `channel_buffers` makes of that owner alone, its checks done on all owners at once; None
-    where a check fails, so that each owner's own `channel_buffers` raises its error.
+    offsets[j]:offsets[j+1] of frames (N,), values (N, C) and the interpolation codes `modes`
+    (N,), valid INTERPOLATION values of any integer dtype. Per owner its C (co, interpolation)
+    tuples, the same numbers `channel_buffers` makes of that owner alone (float32, and
+    INTERPOLATION_DTYPE), its checks done on all owners at once; None where a check fails, so
+    that each owner's own `channel_buffers` raises its error.
     columns: value column k is channel columns[k] (None: channel k), without a copy of values.
     handles: None, or (left, right), each (N, C, 2) of (frame, value) by channel: the tuples
     then also hold the channel's "handle_left" and "handle_right" buffers."""
     if _keys_problem(frames, values, offsets) is not None:
         return None
+    modes = np.asarray(modes, dtype=INTERPOLATION_DTYPE)
     # Per channel one contiguous float32 (N * 2,) row of (frame, value) pairs, and of each side
     # of the handles (both sides in one block: one check of all handles), as channel_buffers
     # makes: each owner's buffers are slices of those rows.
@@ -269,7 +277,8 @@ def _co_rows(frames, values, columns=None):
 
 
 def _key_buffers(frames, values, interpolation, label, handles=None):
-    """Validate keys; return the float32 (n*2,) "co" and int32 (n,) "interpolation" buffers,
+    """Validate keys; return the float32 (n*2,) "co" and INTERPOLATION_DTYPE (n,)
+    "interpolation" buffers,
     and with handles ((n, 2) each) the "handle_left" and "handle_right" ones."""
     frames = np.asarray(frames, dtype=np.float64)
     values = np.asarray(values, dtype=np.float64)
@@ -285,12 +294,13 @@ def _key_buffers(frames, values, interpolation, label, handles=None):
 
 
 def _interpolation_codes(interpolation, n, label):
-    """The int32 (n,) "interpolation" buffer of one identifier, or of n identifiers or integers
-    (an integer array is checked in one pass, without a Python loop over the keys)."""
+    """The INTERPOLATION_DTYPE (n,) "interpolation" buffer of one identifier, or of n
+    identifiers or integers (an integer array is checked in one pass, without a Python loop over
+    the keys)."""
     if isinstance(interpolation, str):
         if interpolation not in INTERPOLATION:
             raise ValueError(f"{label}: unknown interpolation {interpolation!r}")
-        return np.full(n, INTERPOLATION[interpolation], dtype=np.int32)
+        return np.full(n, INTERPOLATION[interpolation], dtype=INTERPOLATION_DTYPE)
     if len(interpolation) != n:
         raise ValueError(f"{label}: interpolation needs {n} entries, got {len(interpolation)}")
     codes = np.asarray(interpolation)
@@ -302,7 +312,7 @@ def _interpolation_codes(interpolation, n, label):
             inside = (codes >= 0) & (codes < len(_VALID_CODE))
             bad = np.flatnonzero(~inside | ~_VALID_CODE[np.where(inside, codes, 0)])[0]
             raise ValueError(f"{label}: unknown interpolation {interpolation[bad]!r}")
-        return codes.astype(np.int32, copy=False)
+        return codes.astype(INTERPOLATION_DTYPE, copy=False)
     valid = set(INTERPOLATION.values())
     modes = []
     for mode in interpolation:
@@ -310,15 +320,17 @@ def _interpolation_codes(interpolation, n, label):
         if value not in valid:
             raise ValueError(f"{label}: unknown interpolation {mode!r}")
         modes.append(value)
-    return np.asarray(modes, dtype=np.int32)
+    return np.asarray(modes, dtype=INTERPOLATION_DTYPE)
 
 
 def _write_buffers(fcurve, co, modes, left=None, right=None):
+    """modes: valid INTERPOLATION codes (checked by their maker), written as
+    INTERPOLATION_DTYPE."""
     points = fcurve.keyframe_points
     points.clear()
     points.add(len(modes))
     points.foreach_set("co", co)
-    points.foreach_set("interpolation", modes)
+    points.foreach_set("interpolation", np.asarray(modes, dtype=INTERPOLATION_DTYPE))
     if left is not None:
         _set_free_handles(points)
         points.foreach_set("handle_left", left)

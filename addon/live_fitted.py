@@ -265,8 +265,8 @@ def _same_key(written, value):
 
 
 def _planned(plan):
-    """Per channel of a keys.Plan: float32 co, int32 interpolation, float32 handle_left and
-    handle_right buffers (every fitted plan has explicit handles)."""
+    """Per channel of a keys.Plan: float32 co, keys.INTERPOLATION_DTYPE interpolation, float32
+    handle_left and handle_right buffers (every fitted plan has explicit handles)."""
     if plan.buffers is not None:
         return [tuple(np.asarray(b) for b in buffers) for buffers in plan.buffers]
     label = f"{owner_label(plan.owner)}: {plan.channels.data_path}"
@@ -287,7 +287,7 @@ def _buffers(curve):
         buffer = np.empty(2 * n, dtype=np.float32)
         points.foreach_get(name, buffer)
         out.append(buffer)
-    modes = np.empty(n, dtype=np.int32)
+    modes = np.empty(n, dtype=keys.INTERPOLATION_DTYPE)
     points.foreach_get("interpolation", modes)
     return out[0], modes, out[1], out[2]
 
@@ -310,7 +310,9 @@ def _write_in_place(curves, planned):
             if point.handle_right_type != "FREE":
                 point.handle_right_type = "FREE"
         points.foreach_set("co", np.ascontiguousarray(co, dtype=np.float32))
-        points.foreach_set("interpolation", np.ascontiguousarray(modes, dtype=np.int32))
+        points.foreach_set(
+            "interpolation", np.ascontiguousarray(modes, dtype=keys.INTERPOLATION_DTYPE)
+        )
         points.foreach_set("handle_left", np.ascontiguousarray(left, dtype=np.float32))
         points.foreach_set("handle_right", np.ascontiguousarray(right, dtype=np.float32))
         curve.update()

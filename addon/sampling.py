@@ -199,7 +199,7 @@ def read_curve(fcurve):
     co = np.empty((n, 2), dtype=np.float32)
     left = np.empty((n, 2), dtype=np.float32)
     right = np.empty((n, 2), dtype=np.float32)
-    interpolation = np.empty(n, dtype=np.int32)
+    interpolation = np.empty(n, dtype=keys.INTERPOLATION_DTYPE)
     points.foreach_get("co", co.ravel())
     points.foreach_get("handle_left", left.ravel())
     points.foreach_get("handle_right", right.ravel())
@@ -339,7 +339,7 @@ class UnionKeys:
     frames: np.ndarray  # (m,) the union key frames
     keyed: np.ndarray  # (m,) how many F-curves key each frame
     constant: np.ndarray  # (m,) how many of those keys are CONSTANT
-    interpolation: np.ndarray  # (m,) int32: the interpolation of the first F-curve keying it
+    interpolation: np.ndarray  # (m,) keys.INTERPOLATION_DTYPE: of the first F-curve keying it
     shared: bool = False  # every F-curve read keys exactly `frames`
 
     @property
@@ -370,7 +370,7 @@ def union_keys(all_keys):
     frames = np.unique(np.concatenate([k.frames for k in present])) if present else first
     keyed = np.zeros(len(frames), dtype=int)
     constant = np.zeros(len(frames), dtype=int)
-    interpolation = np.full(len(frames), -1, dtype=np.int32)
+    interpolation = np.full(len(frames), -1, dtype=keys.INTERPOLATION_DTYPE)
     for read in present:
         at = np.searchsorted(frames, read.frames)
         keyed[at] += 1

@@ -131,7 +131,7 @@ def _plan_owner(owner, curves, tolerance, summary, span=None):
     frames = np.unique(np.concatenate([k.frames for k in read]))
     m = len(frames)
     values = np.empty((m, 4))
-    modes = np.empty((m, 4), dtype=np.int32)
+    modes = np.empty((m, 4), dtype=keys.INTERPOLATION_DTYPE)
     at = []
     missing = 0
     for c, (curve, k) in enumerate(zip(curves, read, strict=True)):
@@ -182,7 +182,7 @@ def _plan_owner(owner, curves, tolerance, summary, span=None):
     union_out = np.flatnonzero(result.source >= 0)
     # Inserted keys are BEZIER; a channel's own keys keep their interpolation (the last one's
     # too, which no segment uses).
-    out_modes = np.full((len(result.times), 4), _BEZIER, dtype=np.int32)
+    out_modes = np.full((len(result.times), 4), _BEZIER, dtype=keys.INTERPOLATION_DTYPE)
     out_modes[union_out] = modes
     for c, (pos, k) in enumerate(zip(at, read, strict=True)):
         out_modes[union_out[pos], c] = k.interpolation

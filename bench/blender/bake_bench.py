@@ -191,11 +191,12 @@ def _segments(key_frames, frames):
 
 
 def _buffers(frames, values):
-    """Per channel, the float32 "co" buffer [frame, value, ...] of LINEAR keys, and the int32
-    "interpolation" buffer they share."""
+    """Per channel, the float32 "co" buffer [frame, value, ...] of LINEAR keys, and the
+    "interpolation" buffer they share, of Blender's own one-byte type (keys.INTERPOLATION_DTYPE:
+    the fastest foreach_set there is, as the add-on writes it)."""
     keys = orientkit_suite.addon_module("keys")
     n = len(frames)
-    modes = np.full(n, keys.INTERPOLATION["LINEAR"], dtype=np.int32)
+    modes = np.full(n, keys.INTERPOLATION["LINEAR"], dtype=keys.INTERPOLATION_DTYPE)
     out = []
     for i in range(values.shape[1]):
         co = np.empty((n, 2), dtype=np.float32)
@@ -451,7 +452,7 @@ def api_minimums(make_scene, buffers):
     gc.collect()
     out = {API_EMPTY: api_floors.operator_call()[0]}
     out[API_LOOKUPS], curves = api_floors.lookups(paths, channels[0].count)
-    attributes = (("co", 2, np.float32), ("interpolation", 1, np.int32))
+    attributes = (("co", 2, np.float32), ("interpolation", 1, np.int8))  # as read_keys reads
     out[API_FOREACH_GET] = api_floors.foreach_gets(curves, attributes)
     out[API_COPY] = api_floors.action_copies(actions.values())
     floor = make_scene()

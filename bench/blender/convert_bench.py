@@ -373,14 +373,16 @@ READ_ATTRIBUTES = (
     ("co", 2, np.float32),
     ("handle_left", 2, np.float32),
     ("handle_right", 2, np.float32),
-    ("interpolation", 1, np.int32),
+    ("interpolation", 1, np.int8),
 )
-# What the floor writes of every new F-curve, in the add-on's order (keys._write_buffers).
+# What the floor writes of every new F-curve, in the add-on's order (keys._write_buffers), in
+# the buffer types the add-on writes (Blender's own one-byte storage of interpolation and of
+# handle types: the fastest foreach_set there is).
 KEY_ATTRIBUTES = (
     ("co", 2, np.float32),
-    ("interpolation", 1, np.int32),
-    ("handle_left_type", 1, np.int32),
-    ("handle_right_type", 1, np.int32),
+    ("interpolation", 1, np.int8),
+    ("handle_left_type", 1, np.uint8),
+    ("handle_right_type", 1, np.uint8),
     ("handle_left", 2, np.float32),
     ("handle_right", 2, np.float32),
 )

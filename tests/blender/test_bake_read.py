@@ -271,7 +271,7 @@ class TestOwnerBlockRead(base.OperatorTestCase):
 
 class TestOwnerBuffers(base.OperatorTestCase):
     """keys.owner_buffers (every owner's write buffers made at once) against keys.channel_buffers
-    of each owner alone: the same float32 and int32 numbers, with and without handles."""
+    of each owner alone: the same numbers and dtypes, with and without handles."""
 
     def test_same_buffers_as_each_owner_alone(self):
         keys = base.suite.addon_module("keys")

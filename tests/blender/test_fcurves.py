@@ -228,6 +228,25 @@ class TestWriteRead(FCurveTestCase):
         self.assert_keys(fcurves[2], values[:, 2], ["CONSTANT"] * len(FRAMES))
         self.assertEqual(fcurves[2].evaluate(9.9), np.float32(values[1, 2]))
 
+    def test_every_interpolation_in_one_byte_buffers(self):
+        """Every Keyframe.interpolation identifier of this Blender, written by one foreach_set of
+        an INTERPOLATION_DTYPE buffer (Blender 3.4 copies its bytes as they are), is what each
+        key holds read through RNA key by key, and read_keys gives its code back."""
+        obj, _ = self.owners("XYZ")
+        channels = self.fc.rotation_channels(obj)
+        names = list(self.keys.INTERPOLATION)
+        frames = np.arange(len(names), dtype=float)
+        self.assertLessEqual(max(self.keys.INTERPOLATION.values()), 127)
+        values = np.zeros((len(names), 3))
+        fcurves = self.keys.write_channels(channels, frames, values, names)
+        for fcurve in fcurves:
+            self.assertEqual([k.interpolation for k in fcurve.keyframe_points], names)
+            read = self.keys.read_keys(fcurve)
+            self.assertEqual(read.interpolation.dtype, self.keys.INTERPOLATION_DTYPE)
+            self.assertEqual(
+                read.interpolation.tolist(), [self.keys.INTERPOLATION[n] for n in names]
+            )
+
     def test_bad_input_raises_and_leaves_keys(self):
         obj, _ = self.owners("XYZ")
         channels = self.fc.rotation_channels(obj)
