@@ -278,8 +278,8 @@ def _co_rows(frames, values, columns=None):
 
 def _key_buffers(frames, values, interpolation, label, handles=None):
     """Validate keys; return the float32 (n*2,) "co" and INTERPOLATION_DTYPE (n,)
-    "interpolation" buffers,
-    and with handles ((n, 2) each) the "handle_left" and "handle_right" ones."""
+    "interpolation" buffers, and with handles ((n, 2) each) the "handle_left" and "handle_right"
+    ones."""
     frames = np.asarray(frames, dtype=np.float64)
     values = np.asarray(values, dtype=np.float64)
     n = len(frames) if frames.ndim == 1 else 0
