@@ -735,6 +735,20 @@ def _adaptive_time(scene):
         "more foreach_set calls for the FREE handles and their types) outweighs the keys it "
         "saves"
     )
+    # Where this Blender sets handle types key by key (bake_bench._key_by_key_handles).
+    handles = scene["rows"]["adaptive"].get("handle_types_key_by_key") or {}
+    if handles.get("keys") and handles["seconds"] > 0:
+        share = handles["handle_seconds"] / handles["seconds"]
+        without = adaptive * (1.0 - share)
+        per_key = handles["handle_seconds"] / handles["keys"] * 1e6
+        key_by_key = (
+            "this Blender ignores foreach_set on handle types, so the fitted keys' FREE handle "
+            f"types are set key by key: {handles['handle_seconds'] * 1e3:.0f} ms of a "
+            f"{handles['seconds'] * 1e3:.0f} ms run ({handles['keys']} keys, {per_key:.1f} µs "
+            f"a key); without them the adaptive bake would take about {without * 1e3:.0f} ms "
+            f"against the dense {dense * 1e3:.0f} ms"
+        )
+        reason = key_by_key if without < dense else f"{reason}; {key_by_key}"
     return f"{x:.2f}× ({dense * 1e3:.1f} vs {adaptive * 1e3:.1f} ms)", x > 1, reason
 
 

@@ -632,6 +632,30 @@ def _fit_error(make_scene, tolerance):
     return options.plan(make_scene().owners).summary.measures["max_error_deg"]
 
 
+def _key_by_key_handles(make_scene, body):
+    """One more run of `body` on a fresh scene (not one of the row's rounds): its seconds, and of
+    those the seconds keys._set_free_handles took where this Blender sets handle types key by
+    key (3.4 ignores foreach_set on them; nothing is counted where it honours it), and the keys
+    it set so."""
+    keys = orientkit_suite.addon_module("keys")
+    original = keys._set_free_handles
+    out = {"seconds": 0.0, "handle_seconds": 0.0, "keys": 0}
+
+    def counted(points):
+        start = time.perf_counter()
+        original(points)
+        if keys._HANDLE_TYPE_DTYPE is False:
+            out["handle_seconds"] += time.perf_counter() - start
+            out["keys"] += len(points)
+
+    keys._set_free_handles = counted
+    try:
+        out["seconds"] = timed(make_scene, body)
+    finally:
+        keys._set_free_handles = original
+    return out
+
+
 def bench_adaptive(repeat, quick=False):
     """Dense and adaptive bakes of the rig and the demo scene: seconds, keys, error."""
     rig_size = (6, 200) if quick else (60, 10000)
@@ -648,6 +672,9 @@ def bench_adaptive(repeat, quick=False):
             contestants[key](scene)
             rows[key] = {"seconds": seconds, "runs": runs, "keys": rotation_keys(scene.owners)}
         rows["adaptive"]["max_error_deg"] = _fit_error(make, TOLERANCE_DEG)
+        rows["adaptive"]["handle_types_key_by_key"] = _key_by_key_handles(
+            make, contestants["adaptive"]
+        )
         rows["adaptive"]["tolerance_deg"] = TOLERANCE_DEG
         keyed = make()
         out[name] = {"owners": len(keyed.owners), "keys_keyed": rotation_keys(keyed.owners)}
