@@ -725,6 +725,12 @@ def _adaptive_keys(scene):
     return text, x >= 10, reason
 
 
+def _ms(seconds):
+    """Milliseconds to three significant figures or whole (at least 100 ms)."""
+    ms = seconds * 1e3
+    return f"{ms:.0f}" if ms >= 100 else f"{ms:.3g}"
+
+
 def _adaptive_time(scene):
     dense, adaptive = scene["rows"]["dense"]["seconds"], scene["rows"]["adaptive"]["seconds"]
     x = dense / adaptive
@@ -743,10 +749,10 @@ def _adaptive_time(scene):
         per_key = handles["handle_seconds"] / handles["keys"] * 1e6
         key_by_key = (
             "this Blender ignores foreach_set on handle types, so the fitted keys' FREE handle "
-            f"types are set key by key: {handles['handle_seconds'] * 1e3:.0f} ms of a "
-            f"{handles['seconds'] * 1e3:.0f} ms run ({handles['keys']} keys, {per_key:.1f} µs "
-            f"a key); without them the adaptive bake would take about {without * 1e3:.0f} ms "
-            f"against the dense {dense * 1e3:.0f} ms"
+            f"types are set key by key: {_ms(handles['handle_seconds'])} ms of a "
+            f"{_ms(handles['seconds'])} ms run ({handles['keys']} keys, {per_key:.1f} µs "
+            f"a key); without them the adaptive bake would take about {_ms(without)} ms "
+            f"against the dense {_ms(dense)} ms"
         )
         reason = key_by_key if without < dense else f"{reason}; {key_by_key}"
     return f"{x:.2f}× ({dense * 1e3:.1f} vs {adaptive * 1e3:.1f} ms)", x > 1, reason
