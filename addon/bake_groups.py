@@ -523,7 +523,6 @@ def _fitted_buffers(group, times, values, modes, offsets, handles, every_key=Fal
     mode = group[0].channels.mode
     columns = sampling.representation(mode)[2]
     sides = tuple(sampling.from_native(mode, h) for h in handles)
-    modes = np.asarray(modes, dtype=keys.INTERPOLATION_DTYPE)
     buffers = keys.owner_buffers(times, values, modes, offsets, columns, sides)
     for read, owner_buffers in zip(group, buffers or [None] * len(group), strict=True):
         frames = read.union.frames

@@ -243,7 +243,7 @@ def _target_plans(reads, converted, mode, dst, dst_order, options, summary):
             targets,
             np.concatenate([read.frames for read in reads]),
             sampling.from_native(mode, np.concatenate(converted)),
-            np.where(held, codes["CONSTANT"], codes["LINEAR"]).astype(keys.INTERPOLATION_DTYPE),
+            np.where(held, codes["CONSTANT"], codes["LINEAR"]),
             sampling.row_offsets([len(read.frames) for read in reads]),
         )
     required, constant = [], []
@@ -278,15 +278,7 @@ def _target_plans(reads, converted, mode, dst, dst_order, options, summary):
         sampling.from_native(mode, fit.handle_right),
     )
     values = sampling.from_native(mode, fit.values)
-    return _plans(
-        reads,
-        targets,
-        fit.times,
-        values,
-        modes.astype(keys.INTERPOLATION_DTYPE),
-        fit.offsets,
-        handles,
-    )
+    return _plans(reads, targets, fit.times, values, modes, fit.offsets, handles)
 
 
 def _plans(reads, targets, times, values, modes, offsets, handles=None):

@@ -452,7 +452,9 @@ def api_minimums(make_scene, buffers):
     gc.collect()
     out = {API_EMPTY: api_floors.operator_call()[0]}
     out[API_LOOKUPS], curves = api_floors.lookups(paths, channels[0].count)
-    attributes = (("co", 2, np.float32), ("interpolation", 1, np.int8))  # as read_keys reads
+    keys = orientkit_suite.addon_module("keys")
+    # What read_keys reads, in its buffer types.
+    attributes = (("co", 2, np.float32), ("interpolation", 1, keys.INTERPOLATION_DTYPE))
     out[API_FOREACH_GET] = api_floors.foreach_gets(curves, attributes)
     out[API_COPY] = api_floors.action_copies(actions.values())
     floor = make_scene()
