@@ -275,6 +275,72 @@ TEST(FitKeys, TooFastForTheCheckTimesIsRefined) {
   EXPECT_NEAR(r.times.back(), 2.0, 0.0);
 }
 
+TEST(FitKeys, InsertedKeysAreAtTimesFloat32Stores) {
+  // The samples of TooFastForTheCheckTimesIsRefined a million frames later, where float32 key
+  // times are 1/16 frame apart, and a fuzzer's nine samples near frame 1.08e16, 4 frames apart in
+  // double (none of their midpoints is a float32 time): every key is at a time Blender stores as
+  // it is, and the keys' times increase.
+  std::vector<double> t, v;
+  for (int i = 0; i <= 8; ++i) {
+    t.push_back(1e6 + i / 4.0);
+    const double half = 1.3 * i, tilt = 0.4 * std::sin(i);
+    v.insert(v.end(), {std::cos(half), std::sin(half) * std::cos(tilt),
+                       std::sin(half) * std::sin(tilt), 0.0});
+  }
+  FitOptions opt;
+  opt.tolerance = 1e-4;
+  const FitResult r = fit_keys(t.data(), v.data(), t.size(), nullptr, nullptr, nullptr, opt);
+  EXPECT_GT(r.times.size(), t.size());
+  for (std::size_t k = 0; k < r.times.size(); ++k) {
+    EXPECT_EQ(stored(r.times[k]), r.times[k]) << "key " << k;
+    if (k > 0) {
+      EXPECT_GT(r.times[k], r.times[k - 1]) << "key " << k;
+    }
+  }
+  EXPECT_TRUE(std::isfinite(r.max_error));
+
+  std::vector<double> far;
+  for (int i = 0; i < 9; ++i) far.push_back(10843961455707648.0 + 4.0 * i + (i >= 5 ? 2.0 : 0.0));
+  const std::vector<double> angles = {17.672417223453522,
+                                      17.672417223453522,
+                                      17.672417223453522,
+                                      17.672417223453522,
+                                      0,
+                                      0,
+                                      0,
+                                      0,
+                                      0,
+                                      0,
+                                      0,
+                                      0,
+                                      1.05096435546875,
+                                      0,
+                                      2.1019287109375,
+                                      2.1019287109375,
+                                      2.1269526053465664e-320,
+                                      0,
+                                      0,
+                                      0,
+                                      0,
+                                      8.40771484375,
+                                      5.25482177734375,
+                                      0,
+                                      10.5096435546875,
+                                      6.3057861328125,
+                                      0};
+  const std::vector<uint8_t> required = {0, 1, 1, 1, 1, 1, 1, 0, 0},
+                             constant = {0, 1, 1, 1, 1, 0, 1, 1, 1},
+                             candidate = {0, 1, 1, 1, 1, 1, 0, 0, 0};
+  FitOptions fixed;
+  fixed.representation = Representation::fixed;
+  fixed.tolerance = 1e-3;
+  const FitResult f = fit_keys(far.data(), angles.data(), far.size(), required.data(),
+                               constant.data(), candidate.data(), fixed);
+  for (std::size_t k = 1; k < f.times.size(); ++k) EXPECT_GT(f.times[k], f.times[k - 1]);
+  EXPECT_TRUE(std::isfinite(f.max_error));
+  EXPECT_LE(f.max_error, kPi<double>);
+}
+
 TEST(FitKeys, ASegmentBetweenRequiredSamplesIsFittedFromItsOwnSamples) {
   // Fixed-angle samples every quarter frame over 240 frames, required every 12 frames, with
   // stretches too fast for the check times (refined) and a tolerance that inserts keys: the
