@@ -256,41 +256,38 @@ TEST(FitKeys, ASegmentWithinTheToleranceAtTheCheckTimesOnlyIsNotKept) {
   EXPECT_LE(measured_z_random(r, t, z, 5000), r.max_error + 1e-12);
 }
 
-TEST(FitKeys, TooFastForTheCheckTimesIsRefined) {
-  // Quaternion samples 2.6 rad of turn apart (about axes that change): a single check step's
-  // cubic does not follow the slerp within 1e-4 rad, so midpoints are inserted and keyed.
+/// fit_keys at 1e-4 rad of nine quaternion samples a quarter frame apart from `start`, 2.6 rad of
+/// turn apart about axes that change.
+FitResult fast_turn_fit(double start) {
   std::vector<double> t, v;
   for (int i = 0; i <= 8; ++i) {
-    t.push_back(i / 4.0);
+    t.push_back(start + i / 4.0);
     const double half = 1.3 * i, tilt = 0.4 * std::sin(i);
     v.insert(v.end(), {std::cos(half), std::sin(half) * std::cos(tilt),
                        std::sin(half) * std::sin(tilt), 0.0});
   }
   FitOptions opt;
   opt.tolerance = 1e-4;
-  const FitResult r = fit_keys(t.data(), v.data(), t.size(), nullptr, nullptr, nullptr, opt);
-  EXPECT_LE(r.max_error, opt.tolerance);
-  EXPECT_GT(r.times.size(), t.size());
+  return fit_keys(t.data(), v.data(), t.size(), nullptr, nullptr, nullptr, opt);
+}
+
+TEST(FitKeys, TooFastForTheCheckTimesIsRefined) {
+  // fast_turn_fit: a single check step's cubic does not follow the slerp within 1e-4 rad, so
+  // midpoints are inserted and keyed.
+  const FitResult r = fast_turn_fit(0.0);
+  EXPECT_LE(r.max_error, 1e-4);
+  EXPECT_GT(r.times.size(), 9u);
   EXPECT_NEAR(r.times.front(), 0.0, 0.0);
   EXPECT_NEAR(r.times.back(), 2.0, 0.0);
 }
 
 TEST(FitKeys, InsertedKeysAreAtTimesFloat32Stores) {
-  // The samples of TooFastForTheCheckTimesIsRefined a million frames later, where float32 key
+  // The fit of TooFastForTheCheckTimesIsRefined a million frames later, where float32 key
   // times are 1/16 frame apart, and a fuzzer's nine samples near frame 1.08e16, 4 frames apart in
   // double (none of their midpoints is a float32 time): every key is at a time Blender stores as
   // it is, and the keys' times increase.
-  std::vector<double> t, v;
-  for (int i = 0; i <= 8; ++i) {
-    t.push_back(1e6 + i / 4.0);
-    const double half = 1.3 * i, tilt = 0.4 * std::sin(i);
-    v.insert(v.end(), {std::cos(half), std::sin(half) * std::cos(tilt),
-                       std::sin(half) * std::sin(tilt), 0.0});
-  }
-  FitOptions opt;
-  opt.tolerance = 1e-4;
-  const FitResult r = fit_keys(t.data(), v.data(), t.size(), nullptr, nullptr, nullptr, opt);
-  EXPECT_GT(r.times.size(), t.size());
+  const FitResult r = fast_turn_fit(1e6);
+  EXPECT_GT(r.times.size(), 9u);
   for (std::size_t k = 0; k < r.times.size(); ++k) {
     EXPECT_EQ(stored(r.times[k]), r.times[k]) << "key " << k;
     if (k > 0) {
