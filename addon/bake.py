@@ -235,7 +235,7 @@ def _plan_bake(owners, options, summary, left_out, wraps):
         step = 1.0 / sampling.SUBFRAMES
         summary.measures.setdefault("max_error_deg", 0.0)
     states = {}
-    found = [bake_groups.read_owner(owner, summary, states, left_out) for owner in owners]
+    found = bake_groups.read_owners(owners, summary, states, left_out)
     found = [item for item in found if item is not None]
     reads = bake_groups.read_bakes(found, options.frame_start, options.frame_end)
     # The reads alone hold the keys read now: each lets go of them once its buffers are made.

@@ -133,24 +133,42 @@ def read_owner(owner, summary, states=None, left_out=None):
     """The RNA work of reading one owner for a bake: (owner, channels, curves, all_keys,
     modified, masked), or None (and a skip reason); the keys that `left_out` (see plan_bake)
     masks for the owner are not read. read_bakes makes the owners' BakeReads of them."""
-    found = sampling.readable(owner, summary, states)
-    if found is None:
-        return None
-    channels, curves, modified = found
-    all_keys = sampling.read_all(curves)
-    masks = left_out.get(fcurves.owner_label(owner)) if left_out else None
-    masked = masks is not None and any(m is not None and m.any() for m in masks)
-    if masked:
-        all_keys = [
-            k
-            if k is None or mask is None or not mask.any()
-            else keys.Keys(k.frames[~mask], k.values[~mask], k.interpolation[~mask])
-            for k, mask in zip(all_keys, masks, strict=True)
-        ]
-        if not any(k is not None and len(k.frames) for k in all_keys):
-            summary.skipped.append(f"{fcurves.owner_label(owner)}: no rotation keys")
-            return None
-    return owner, channels, curves, all_keys, modified, masked
+    return read_owners([owner], summary, states, left_out)[0]
+
+
+def read_owners(owners, summary, states=None, left_out=None):
+    """read_owner of each owner, in order, with the keys of every owner's F-curves read in one
+    sampling.read_all; the skip reasons in the owners' order."""
+    found = []
+    marks = []  # len(summary.skipped) after each owner's own reasons
+    for owner in owners:
+        found.append(sampling.readable(owner, summary, states))
+        marks.append(len(summary.skipped))
+    read = iter(sampling.read_all([c for item in found if item is not None for c in item[1]]))
+    added = 0
+    for j, (owner, item) in enumerate(zip(owners, found, strict=True)):
+        if item is None:
+            continue
+        channels, curves, modified = item
+        all_keys = [next(read) for _ in curves]
+        masks = left_out.get(fcurves.owner_label(owner)) if left_out else None
+        masked = masks is not None and any(m is not None and m.any() for m in masks)
+        if masked:
+            all_keys = [
+                k
+                if k is None or mask is None or not mask.any()
+                else keys.Keys(k.frames[~mask], k.values[~mask], k.interpolation[~mask])
+                for k, mask in zip(all_keys, masks, strict=True)
+            ]
+            if not any(k is not None and len(k.frames) for k in all_keys):
+                summary.skipped.insert(
+                    marks[j] + added, f"{fcurves.owner_label(owner)}: no rotation keys"
+                )
+                added += 1
+                found[j] = None
+                continue
+        found[j] = owner, channels, curves, all_keys, modified, masked
+    return found
 
 
 def read_bake(owner, summary, frame_start, frame_end, states=None, left_out=None):

@@ -12,6 +12,7 @@ garbage), while `interpolation` works in both.
 """
 
 from dataclasses import dataclass
+from itertools import accumulate
 
 import bpy
 import numpy as np
@@ -74,6 +75,58 @@ def read_keys(fcurve):
 
 
 _new = object.__new__
+
+
+# read_many's buffers hold about this many keys each (an F-curve with more has its own): the
+# keys a bake lets go of owner by owner stay that close to one owner's.
+READ_CHUNK_KEYS = 4096
+
+
+def read_many(fcurves):
+    """read_keys of each F-curve (None stays None): consecutive F-curves of up to
+    READ_CHUNK_KEYS keys together read into one float32 buffer of co and one interpolation
+    buffer, widened in one contiguous float64 copy each of frames and values, whose slices are
+    their Keys' arrays (read_keys' numbers, no buffers per F-curve)."""
+    points = [None if fcurve is None else fcurve.keyframe_points for fcurve in fcurves]
+    counts = [0 if p is None else len(p) for p in points]
+    reads = []
+    first = 0
+    while first < len(points):
+        last, total = first + 1, counts[first]
+        while last < len(points) and total + counts[last] <= READ_CHUNK_KEYS:
+            total += counts[last]
+            last += 1
+        reads += _read_chunk(points[first:last], counts[first:last], total)
+        first = last
+    return reads
+
+
+def _read_chunk(points, counts, total):
+    co = np.empty(2 * total, dtype=np.float32)
+    interpolation = np.empty(total, dtype=INTERPOLATION_DTYPE)
+    ends = list(accumulate(counts))
+    start = 0
+    for p, end in zip(points, ends, strict=True):
+        if p is not None:
+            p.foreach_get("co", co[2 * start : 2 * end])
+            p.foreach_get("interpolation", interpolation[start:end])
+        start = end
+    frames = co[0::2].astype(np.float64)
+    values = co[1::2].astype(np.float64)
+    reads = []
+    start = 0
+    for p, end in zip(points, ends, strict=True):
+        if p is None:
+            reads.append(None)
+        else:
+            read = _new(Keys)
+            fields = read.__dict__
+            fields["frames"] = frames[start:end]
+            fields["values"] = values[start:end]
+            fields["interpolation"] = interpolation[start:end]
+            reads.append(read)
+        start = end
+    return reads
 
 
 @dataclass(frozen=True)

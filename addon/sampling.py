@@ -306,8 +306,9 @@ def owner_error(ex, reads):
 
 
 def read_all(curves):
-    """read_keys of every F-curve (None stays None): one read per F-curve for the whole plan."""
-    return [None if curve is None else keys.read_keys(curve) for curve in curves]
+    """read_keys of every F-curve (None stays None): one read per F-curve for the whole plan,
+    all of them into the same buffers (keys.read_many)."""
+    return keys.read_many(curves)
 
 
 def keyed_values(channels, curves, all_keys, frames, shared=False, modified=None):
