@@ -614,10 +614,10 @@ std::vector<std::size_t> next_required(const Samples& s) {
 /// Inserts a midpoint into every check interval next to a `fresh` sample of its own required
 /// segment (at first: the ends of the steps the fit could not fit there) whose single Hermite step
 /// (the slopes the fit uses there) and whose straight step are both above the tolerance, again next
-/// to the new samples, until every such step fits, is at the minimum length or has no midpoint
-/// float32 stores (Blender's key times) strictly inside it: the midpoint is the slerp of the
-/// interval's ends, written continuous with the sample before it and, for quaternions,
-/// of the ends' average size.
+/// to the new samples, until every such step fits, is at the minimum length or has a midpoint
+/// that float32 (Blender's key times) does not store strictly between its ends: the midpoint is
+/// the slerp of the interval's ends, written continuous with the sample before it and, for
+/// quaternions, of the ends' average size.
 ///   `budget` caps the samples in `s` (fit_keys passes the same cap to every round, so the rounds
 /// together stay within kMaxInsertedPerSample per input sample).
 void refine(Samples& s, std::vector<uint8_t> fresh, const FitOptions& opt, std::size_t width,
@@ -655,9 +655,9 @@ void refine(Samples& s, std::vector<uint8_t> fresh, const FitOptions& opt, std::
       }
       const double h = s.t[i + 1] - s.t[i];
       if (s.constant[lo] || !near_fresh || !(h >= 2.0 * shortest)) continue;
-      // A midpoint is a key time Blender stores as it is (float32), strictly between its ends.
+      // A midpoint's key time, as Blender stores it (float32), is strictly between its ends'.
       const double t_mid = s.t[i] + h / 2.0;
-      if (stored(t_mid) != t_mid || !(t_mid > s.t[i] && t_mid < s.t[i + 1])) continue;
+      if (!(stored(t_mid) > stored(s.t[i]) && stored(t_mid) < stored(s.t[i + 1]))) continue;
       if (m + out.size() - (i + 1) >= budget) continue;
       if (!unwrappable(f.row(i), opt.representation) ||
           !unwrappable(f.row(i + 1), opt.representation))

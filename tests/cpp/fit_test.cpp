@@ -3,6 +3,7 @@
 // angle and the model's angle to it is the difference of the channel from that line.
 #include "orientkit/fit.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <utility>
@@ -281,18 +282,15 @@ TEST(FitKeys, TooFastForTheCheckTimesIsRefined) {
   EXPECT_NEAR(r.times.back(), 2.0, 0.0);
 }
 
-TEST(FitKeys, InsertedKeysAreAtTimesFloat32Stores) {
-  // The fit of TooFastForTheCheckTimesIsRefined a million frames later, where float32 key
-  // times are 1/16 frame apart, and a fuzzer's nine samples near frame 1.08e16, 4 frames apart in
-  // double (none of their midpoints is a float32 time): every key is at a time Blender stores as
-  // it is, and the keys' times increase.
+TEST(FitKeys, InsertedKeysAreAtTimesFloat32TellsApart) {
+  // The fit of TooFastForTheCheckTimesIsRefined a million frames later, where float32 key times
+  // are 1/16 frame apart, and a fuzzer's nine samples near frame 1.08e16, 4 frames apart in
+  // double (float32 stores them all as one time): the keys' times as Blender stores them
+  // increase, and the far samples get no key between them.
   const FitResult r = fast_turn_fit(1e6);
   EXPECT_GT(r.times.size(), 9u);
-  for (std::size_t k = 0; k < r.times.size(); ++k) {
-    EXPECT_EQ(stored(r.times[k]), r.times[k]) << "key " << k;
-    if (k > 0) {
-      EXPECT_GT(r.times[k], r.times[k - 1]) << "key " << k;
-    }
+  for (std::size_t k = 1; k < r.times.size(); ++k) {
+    EXPECT_GT(stored(r.times[k]), stored(r.times[k - 1])) << "key " << k;
   }
   EXPECT_TRUE(std::isfinite(r.max_error));
 
@@ -333,7 +331,12 @@ TEST(FitKeys, InsertedKeysAreAtTimesFloat32Stores) {
   fixed.tolerance = 1e-3;
   const FitResult f = fit_keys(far.data(), angles.data(), far.size(), required.data(),
                                constant.data(), candidate.data(), fixed);
-  for (std::size_t k = 1; k < f.times.size(); ++k) EXPECT_GT(f.times[k], f.times[k - 1]);
+  for (std::size_t k = 0; k < f.times.size(); ++k) {
+    EXPECT_TRUE(std::binary_search(far.begin(), far.end(), f.times[k])) << "key " << k;
+    if (k > 0) {
+      EXPECT_GT(f.times[k], f.times[k - 1]) << "key " << k;
+    }
+  }
   EXPECT_TRUE(std::isfinite(f.max_error));
   EXPECT_LE(f.max_error, kPi<double>);
 }
