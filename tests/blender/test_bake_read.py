@@ -233,9 +233,12 @@ class TestOwnerBlockRead(base.OperatorTestCase):
         points.foreach_get(name, out)
         return out.reshape(len(points), width) if width > 1 else out
 
-    def test_read_all_gives_read_keys_of_each_curve(self):
-        curves = self.curves()
-        for curve, read in zip(curves, self.sampling.read_all(curves), strict=True):
+    def assert_read_keys(self, curves):
+        """sampling.read_all(curves) is keys.read_keys of each F-curve (None stays None): the
+        same dtypes and numbers, in contiguous arrays."""
+        reads = self.sampling.read_all(curves)
+        self.assertEqual(len(reads), len(curves))
+        for curve, read in zip(curves, reads, strict=True):
             if curve is None:
                 self.assertIsNone(read)
                 continue
@@ -245,6 +248,31 @@ class TestOwnerBlockRead(base.OperatorTestCase):
                 self.assertEqual(got.dtype, expected.dtype)
                 np.testing.assert_array_equal(got, expected)
                 self.assertTrue(got.flags.c_contiguous)
+
+    def test_read_all_gives_read_keys_of_each_curve(self):
+        self.assert_read_keys(self.curves())
+
+    def test_read_all_gives_read_keys_across_its_buffers(self):
+        """F-curves whose keys fill several of keys.read_many's shared buffers: one past
+        READ_CHUNK_KEYS alone, two together, an empty one, a missing one."""
+        chunk = self.keys.READ_CHUNK_KEYS
+        names = list(self.keys.INTERPOLATION)
+        rng = np.random.default_rng(7)
+        curves = []
+        for i, count in enumerate((3, chunk + 5, chunk // 2, 0, chunk // 2 + 1, 1)):
+            channels = self.fc.rotation_channels(base.suite.new_object(f"R{i}", "XYZ"))
+            if count == 0:
+                curve = self.keys.write_channels(channels, [1.0], np.zeros((1, 3)))[0]
+                curve.keyframe_points.clear()
+            else:
+                frames = np.cumsum(rng.uniform(0.5, 2.0, count))
+                values = rng.uniform(-3.0, 3.0, (count, 3)) + 1e-9
+                modes = [names[j % len(names)] for j in range(i, i + count)]
+                curve = self.keys.write_channels(channels, frames, values, modes)[1]
+            self.assertEqual(len(curve.keyframe_points), count)
+            curves.append(curve)
+        curves.insert(2, None)
+        self.assert_read_keys(curves)
 
     def test_read_curve_gives_every_attribute_as_blender_stores_it(self):
         for curve in self.curves():

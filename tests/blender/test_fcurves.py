@@ -247,40 +247,6 @@ class TestWriteRead(FCurveTestCase):
                 read.interpolation.tolist(), [self.keys.INTERPOLATION[n] for n in names]
             )
 
-    def test_read_many_gives_read_keys_across_its_buffers(self):
-        """read_many over F-curves whose keys fill several of its shared buffers (one F-curve
-        past READ_CHUNK_KEYS alone, two together, an empty one, a missing one) gives each
-        F-curve read_keys' numbers bit for bit."""
-        chunk = self.keys.READ_CHUNK_KEYS
-        counts = (3, chunk + 5, chunk // 2, 0, chunk // 2 + 1, 1)
-        fcurves = []
-        rng = np.random.default_rng(7)
-        names = list(self.keys.INTERPOLATION)
-        for i, count in enumerate(counts):
-            obj, _ = self.owners("XYZ")
-            channels = self.fc.rotation_channels(obj)
-            if count == 0:
-                fcurve = self.keys.write_channels(channels, [1.0], np.zeros((1, 3)))[0]
-                fcurve.keyframe_points.clear()
-            else:
-                frames = np.cumsum(rng.uniform(0.5, 2.0, count))
-                values = rng.uniform(-3.0, 3.0, (count, 3)) + 1e-9
-                modes = [names[j % len(names)] for j in range(i, i + count)]
-                fcurve = self.keys.write_channels(channels, frames, values, modes)[1]
-            fcurves.append(fcurve)
-        fcurves.insert(2, None)
-        reads = self.keys.read_many(fcurves)
-        self.assertEqual(len(reads), len(fcurves))
-        for fcurve, read in zip(fcurves, reads, strict=True):
-            if fcurve is None:
-                self.assertIsNone(read)
-                continue
-            want = self.keys.read_keys(fcurve)
-            self.assertEqual(len(read.frames), len(fcurve.keyframe_points))
-            for name in ("frames", "values", "interpolation"):
-                self.assertEqual(getattr(read, name).dtype, getattr(want, name).dtype)
-                np.testing.assert_array_equal(getattr(read, name), getattr(want, name))
-
     def test_bad_input_raises_and_leaves_keys(self):
         obj, _ = self.owners("XYZ")
         channels = self.fc.rotation_channels(obj)
