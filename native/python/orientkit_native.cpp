@@ -1191,8 +1191,10 @@ NB_MODULE(_core, m) {
       "bake_rotation",
       [](nb::handle key_times, nb::handle key_values, nb::handle representation, nb::handle order,
          nb::handle method, double step, nb::object start, nb::object end, nb::object stepped,
-         nb::handle keep_spins, nb::handle wraps, nb::object curve_values, nb::object offsets) {
+         nb::handle keep_spins, nb::handle wraps, nb::object curve_values, nb::object offsets,
+         int threads) {
         const char* fn = "bake_rotation";
+        check_threads(fn, threads);
         ok::BakeOptions opt;
         opt.representation = representation_arg(fn, representation);
         opt.order = order_arg(fn, order);
@@ -1223,7 +1225,7 @@ NB_MODULE(_core, m) {
         run(fn, times.lead, [&] {
           if (o.batched) {
             all = ok::owners::bake_rotation(times.data(), values.data(), o.owners, opt, curve,
-                                            curve ? sample_offsets.data() : nullptr);
+                                            curve ? sample_offsets.data() : nullptr, threads);
             return;
           }
           static_cast<ok::BakeResult&>(all) =
@@ -1242,7 +1244,7 @@ NB_MODULE(_core, m) {
       nb::arg("start").none() = nb::none(), nb::arg("end").none() = nb::none(),
       nb::arg("stepped").none() = nb::none(), nb::arg("keep_spins").none() = true,
       nb::arg("wraps").none() = true, nb::arg("curve_values").none() = nb::none(),
-      nb::arg("offsets").none() = nb::none(),
+      nb::arg("offsets").none() = nb::none(), nb::arg("threads") = 0,
       "Bakes keys (K,), (K, C) in a representation ('quaternion' [w,x,y,z], 'axis_angle' "
       "[angle,x,y,z], 'fixed' or 'euler' angles in `order`) into samples every `step` over "
       "[start, end] plus every key: returns BakeResult(times (S,), values (S, C), constant (S,) "
@@ -1254,7 +1256,8 @@ NB_MODULE(_core, m) {
       "progress follow their easing (timing 'keys'). offsets (O+1,): many owners in one call, "
       "owner j's keys rows offsets[j]:offsets[j+1]; start/end a number or (O,), stepped (K-O,) "
       "(each owner's K_j-1 flags), curve_values the owners' samples concatenated; owner j's "
-      "samples are rows result.offsets[j]:result.offsets[j+1], exactly its one-owner bake.");
+      "samples are rows result.offsets[j]:result.offsets[j+1], exactly its one-owner "
+      "bake. " THREADS_DOC);
   m.def(
       "bake_sample_times",
       [](nb::handle key_times, double step, nb::object start, nb::object end, nb::object stepped,

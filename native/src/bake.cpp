@@ -175,29 +175,36 @@ std::vector<double> bake_sample_times(const double* key_times, std::size_t n_key
   check_key_times(key_times, n_keys);
   check_range(opt);
   // The step grid over [start, end], the end itself, and every key in the range; none strictly
-  // inside a stepped segment.
-  std::vector<double> times;
+  // inside a stepped segment. The grid (with the end) and the keys in the range are both sorted:
+  // they are merged as they are made, a grid time before a key time equal to it.
   const auto n_grid = static_cast<std::size_t>(std::floor(step_count(opt) + 1e-9)) + 1;
-  times.reserve(n_grid + n_keys + 1);
-  for (std::size_t i = 0; i < n_grid; ++i) {
+  const auto grid_time = [&](std::size_t i) {
+    if (i == n_grid) return opt.end;
     const double x = static_cast<double>(i);
-    double t = opt.start + x * opt.step;
+    const double t = opt.start + x * opt.step;
     // The last grid time may round past the end (it then merges into it); i step itself may
     // overflow in a range across most of the doubles, where fma does not.
-    if (!(t <= opt.end)) t = std::min(std::fma(x, opt.step, opt.start), opt.end);
-    times.push_back(t);
-  }
-  times.push_back(opt.end);
-  // The grid is sorted, and so are the keys in the range: one merge, no sort.
+    return t <= opt.end ? t : std::min(std::fma(x, opt.step, opt.start), opt.end);
+  };
   const double* k_lo = std::lower_bound(key_times, key_times + n_keys, opt.start);
-  const double* k_hi = std::upper_bound(k_lo, key_times + n_keys, opt.end);
-  const auto grid_end = static_cast<std::ptrdiff_t>(times.size());
-  times.insert(times.end(), k_lo, k_hi);
-  std::inplace_merge(times.begin(), times.begin() + grid_end, times.end());
+  const double* const k_hi = std::upper_bound(k_lo, key_times + n_keys, opt.end);
+  // Only a stepped segment drops times: with none, no time needs its segment found.
+  if (stepped != nullptr &&
+      std::none_of(stepped, stepped + (n_keys - 1), [](uint8_t s) { return s != 0; })) {
+    stepped = nullptr;
+  }
   std::vector<double> kept;
-  kept.reserve(times.size());
-  std::size_t seg = 0;
-  for (double t : times) {
+  kept.reserve(n_grid + 1 + static_cast<std::size_t>(k_hi - k_lo));
+  std::size_t seg = 0, i = 0;
+  double next_grid = grid_time(0);
+  while (i <= n_grid || k_lo != k_hi) {
+    double t;
+    if (k_lo != k_hi && (i > n_grid || *k_lo < next_grid)) {
+      t = *k_lo++;
+    } else {
+      t = next_grid;
+      if (++i <= n_grid) next_grid = grid_time(i);
+    }
     // Equal times merge also where 1e-6 step underflows to 0 (a denormal step).
     if (!kept.empty() && (t - kept.back() < 1e-6 * opt.step || t == kept.back())) {
       // A key time wins over a grid time it nearly coincides with.
@@ -388,8 +395,8 @@ struct Place {
 
 /// Places of the samples [begin, end) into `places`; `seg` carries the segment found last from
 /// one block to the next (0 before the first).
-void locate(const double* key_times, std::size_t n_keys, const std::vector<double>& times,
-            std::size_t begin, std::size_t end, std::size_t& seg, Place* places) {
+void locate(const double* key_times, std::size_t n_keys, const double* times, std::size_t begin,
+            std::size_t end, std::size_t& seg, Place* places) {
   for (std::size_t si = begin; si < end; ++si) {
     const double t = times[si];
     std::size_t key = n_keys;
@@ -421,10 +428,9 @@ constexpr std::size_t kBlock = 512;
 /// the comparison scheme. With curve values a segment's parameter is its keyed progress instead
 /// of the fraction of its time.
 void sample_orientations(const double* key_times, const double* key_values, const BakeKeys& keys,
-                         const BakeOptions& opt, const std::vector<double>& times,
-                         std::size_t begin, std::size_t end, const Place* places,
-                         const SegmentPath* path, const ComparisonPath& scheme,
-                         const double* curve_values, double* q) {
+                         const BakeOptions& opt, const double* times, std::size_t begin,
+                         std::size_t end, const Place* places, const SegmentPath* path,
+                         const ComparisonPath& scheme, const double* curve_values, double* q) {
   const std::size_t n_keys = keys.q.size(), n = end - begin;
   const std::size_t width = channel_count(opt.representation);
   double progress[kBlock];
@@ -437,9 +443,8 @@ void sample_orientations(const double* key_times, const double* key_values, cons
                                  segment_fraction(times[si], key_times[k], key_times[k + 1]));
   }
   if (path != nullptr) {
-    sample_path(*path, key_times, times.data() + begin, n,
-                curve_values != nullptr ? progress : nullptr, false, batch::default_slerp_lanes(),
-                q);
+    sample_path(*path, key_times, times + begin, n, curve_values != nullptr ? progress : nullptr,
+                false, batch::default_slerp_lanes(), q);
     return;
   }
   for (std::size_t i = 0; i < n; ++i) {
@@ -473,20 +478,27 @@ Q canonical_sign(const Q& q, Representation rep) {
   return q;
 }
 
-/// Post-pass: the channel values of the samples [begin, end) of res (res.times set, res.values
-/// and res.constant sized; the rows before `begin` written): each row the equivalent of its
-/// orientation q (write_values) nearest the previous row, through keyed spins with the keyed
-/// values' pace as the reference; at key times the keyed values as their equivalent nearest
-/// the path (nearest_equivalent); method euler on the owner's own angles: the interpolated
-/// angles as they are.
+/// The rows of a bake's samples: times (n), values (n × channel_count), constant (n).
+struct SampleRows {
+  const double* times;
+  double* values;
+  uint8_t* constant;
+  std::size_t n;
+};
+
+/// Post-pass: the channel values of the samples [begin, end) of res (the rows before `begin`
+/// written): each row the equivalent of its orientation q (write_values) nearest the previous
+/// row, through keyed spins with the keyed values' pace as the reference; at key times the keyed
+/// values as their equivalent nearest the path (nearest_equivalent); method euler on the owner's
+/// own angles: the interpolated angles as they are.
 void write_samples(const double* key_times, const double* key_values, const BakeKeys& keys,
                    const BakeOptions& opt, std::size_t begin, std::size_t end, const Place* places,
-                   const ComparisonPath& scheme, const double* q, BakeResult& res) {
+                   const ComparisonPath& scheme, const double* q, const SampleRows& res) {
   const Representation rep = opt.representation;
   const AxisOrder o = opt.order;
   const std::size_t width = channel_count(rep), n_keys = keys.q.size(), n_seg = n_keys - 1;
   const bool direct = scheme.direct();
-  const std::vector<double>& times = res.times;
+  const double* times = res.times;
   double first_ref[4];
   std::copy(key_values, key_values + width, first_ref);
   if (rep == Representation::quaternion) {
@@ -495,18 +507,30 @@ void write_samples(const double* key_times, const double* key_values, const Bake
         Eigen::Map<const Q>(key_values).dot(keys.q[0]) < 0.0 ? Q(-keys.q[0]) : keys.q[0];
     std::copy(first.data(), first.data() + 4, first_ref);
   }
+  // Whether the sample starts a stepped segment.
+  const auto starts_hold = [&](double t, std::size_t seg) {
+    if (t <= key_times[0]) return n_seg > 0 && t == key_times[0] && keys.hold[0];
+    // bake_sample_times keeps no time strictly inside a stepped segment: t is its key.
+    return t < key_times[n_keys - 1] && keys.hold[seg] != 0;
+  };
+  if (rep == Representation::quaternion) {
+    // A quaternion row is its sample's q or -q (write_values' rule), with no spins and the keys
+    // as sampled: the previous row is carried from one sample to the next, not loaded back.
+    Q last = Eigen::Map<const Q>(begin == 0 ? first_ref : &res.values[4 * (begin - 1)]);
+    for (std::size_t si = begin; si < end; ++si) {
+      const Eigen::Map<const Q> sample(q + 4 * (si - begin));
+      last = sample.dot(last) < 0.0 ? Q(-sample) : Q(sample);
+      Eigen::Map<Q>(&res.values[4 * si]) = last;
+      res.constant[si] = starts_hold(res.times[si], places[si - begin].seg) ? 1 : 0;
+    }
+    return;
+  }
   for (std::size_t si = begin; si < end; ++si) {
     const double t = times[si];
     const Place& place = places[si - begin];
     const std::size_t seg = place.seg, key_at = place.key;
     const bool in_segment = inside(place, t, key_times, n_keys);
-    bool constant = false;
-    if (t <= key_times[0]) {
-      constant = n_seg > 0 && t == key_times[0] && keys.hold[0];
-    } else if (t < key_times[n_keys - 1]) {
-      // bake_sample_times keeps no time strictly inside a stepped segment: t is its key.
-      constant = keys.hold[seg] != 0;
-    }
+    const bool constant = starts_hold(t, seg);
     const double* ref = si == 0 ? first_ref : &res.values[width * (si - 1)];
     double spin_ref[4];
     // Which keyed spin segment t is in (or ends), if any.
@@ -560,27 +584,25 @@ void write_samples(const double* key_times, const double* key_values, const Bake
 
 /// Post-pass over the whole result: angle rows continued through gimbal lock, axis–angle rows
 /// at the identity given the first turned axis.
-void finish_rows(const BakeOptions& opt, bool direct, BakeResult& res) {
+void finish_rows(const BakeOptions& opt, bool direct, const SampleRows& res) {
   const Representation rep = opt.representation;
-  if (rep == Representation::axis_angle) leading_identity_axes(res.values.data(), res.times.size());
+  if (rep == Representation::axis_angle) leading_identity_axes(res.values, res.n);
   if (is_angles(rep) && !direct) {
-    continue_through_gimbal_lock(res.values.data(), res.times.size(), opt.order, kind_of(rep));
+    continue_through_gimbal_lock(res.values, res.n, opt.order, kind_of(rep));
   }
 }
 
 }  // namespace
 
-BakeResult bake_rotation(const double* key_times, const double* key_values, std::size_t n_keys,
-                         const uint8_t* stepped, const BakeOptions& opt,
-                         const double* curve_values) {
-  // Prepare: keys, spins, the sample times, the path between the keys.
-  check_key_times(key_times, n_keys);
-  check_range(opt);
+void bake_rotation_into(const double* key_times, const double* key_values, std::size_t n_keys,
+                        const uint8_t* stepped, const BakeOptions& opt, const double* curve_values,
+                        const double* times, std::size_t n_times, double* values,
+                        uint8_t* constant) {
+  // Prepare: keys, spins, the path between the keys.
   const BakeKeys keys = prepare_keys(key_times, key_values, n_keys, stepped, opt);
-  std::vector<double> times = bake_sample_times(key_times, n_keys, stepped, opt);
   if (curve_values != nullptr) {
     const std::size_t width = channel_count(opt.representation);
-    for (std::size_t si = 0; si < times.size(); ++si)
+    for (std::size_t si = 0; si < n_times; ++si)
       require_finite("curve_values", curve_values, width, si);
   }
   const ComparisonPath scheme(keys.q, key_values, opt);
@@ -591,21 +613,30 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
   }
   // Sample, then the rows of the samples (post-pass), a block at a time; then the passes over
   // the whole result.
-  BakeResult res;
-  res.values.resize(times.size() * channel_count(opt.representation));
-  res.constant.resize(times.size());
-  res.times = std::move(times);
+  const SampleRows res{times, values, constant, n_times};
   Place places[kBlock];
   double q[4 * kBlock];
   std::size_t seg = 0;
-  for (std::size_t begin = 0; begin < res.times.size(); begin += kBlock) {
-    const std::size_t end = std::min(begin + kBlock, res.times.size());
-    locate(key_times, n_keys, res.times, begin, end, seg, places);
-    sample_orientations(key_times, key_values, keys, opt, res.times, begin, end, places,
+  for (std::size_t begin = 0; begin < n_times; begin += kBlock) {
+    const std::size_t end = std::min(begin + kBlock, n_times);
+    locate(key_times, n_keys, times, begin, end, seg, places);
+    sample_orientations(key_times, key_values, keys, opt, times, begin, end, places,
                         path ? &*path : nullptr, scheme, curve_values, q);
     write_samples(key_times, key_values, keys, opt, begin, end, places, scheme, q, res);
   }
   finish_rows(opt, scheme.direct(), res);
+}
+
+BakeResult bake_rotation(const double* key_times, const double* key_values, std::size_t n_keys,
+                         const uint8_t* stepped, const BakeOptions& opt,
+                         const double* curve_values) {
+  BakeResult res;
+  res.times = bake_sample_times(key_times, n_keys, stepped, opt);
+  const std::size_t n = res.times.size();
+  res.values.resize(n * channel_count(opt.representation));
+  res.constant.resize(n);
+  bake_rotation_into(key_times, key_values, n_keys, stepped, opt, curve_values, res.times.data(), n,
+                     res.values.data(), res.constant.data());
   return res;
 }
 

@@ -136,33 +136,52 @@ SampleTimes bake_sample_times(const double* key_times, const BakeOwners& owners,
 
 BakeResult bake_rotation(const double* key_times, const double* key_values,
                          const BakeOwners& owners, const BakeOptions& options,
-                         const double* curve_values, const std::size_t* curve_offsets) {
+                         const double* curve_values, const std::size_t* curve_offsets,
+                         int threads) {
   check_layout(owners);
   if (curve_values && !curve_offsets) {
     throw std::invalid_argument("bake_rotation: curve_values without curve_offsets");
   }
-  const std::size_t w = channel_count(options.representation);
+  const std::size_t w = channel_count(options.representation), n = owners.count();
+  const auto row_base = [&](const std::string& argument, std::size_t j) {
+    return bake_row_base(owners, argument, j, curve_values ? curve_offsets : nullptr);
+  };
+  const auto curve_of = [&](std::size_t j) {
+    return curve_values ? curve_values + curve_offsets[j] * w : nullptr;
+  };
+  // First every owner's sample times: they size the result, and each owner's bake writes its
+  // own rows of it.
   BakeResult all;
-  all.offsets.assign(1, 0);
-  for_each_owner(
-      owners.count(),
+  try {
+    SampleTimes times = bake_sample_times(key_times, owners, options);
+    all.times = std::move(times.times);
+    all.offsets = std::move(times.offsets);
+  } catch (const InputError& e) {
+    // The owners run in order: a lower owner's failing bake is the error raised.
+    for_each_owner(
+        e.owner(),
+        [&](std::size_t j) {
+          orientkit::bake_rotation(
+              key_times + owners.offsets[j], key_values + owners.offsets[j] * w, keys_of(owners, j),
+              stepped_of(owners, j), options_of(owners, key_times, j, options), curve_of(j));
+        },
+        row_base);
+    throw;
+  }
+  const std::size_t s = all.times.size();
+  all.values.resize(s * w);
+  all.constant.resize(s);
+  for_each_owner_threaded(
+      n, thread_count(threads, n, s),
       [&](std::size_t j) {
-        const double* curve = curve_values ? curve_values + curve_offsets[j] * w : nullptr;
-        orientkit::BakeResult r = orientkit::bake_rotation(
+        const std::size_t first = all.offsets[j];
+        orientkit::bake_rotation_into(
             key_times + owners.offsets[j], key_values + owners.offsets[j] * w, keys_of(owners, j),
-            stepped_of(owners, j), options_of(owners, key_times, j, options), curve);
-        if (j == 0) {
-          static_cast<orientkit::BakeResult&>(all) = std::move(r);
-        } else {
-          append(all.times, r.times);
-          append(all.values, r.values);
-          append(all.constant, r.constant);
-        }
-        all.offsets.push_back(all.times.size());
+            stepped_of(owners, j), options_of(owners, key_times, j, options), curve_of(j),
+            &all.times[first], all.offsets[j + 1] - first, &all.values[first * w],
+            &all.constant[first]);
       },
-      [&](const std::string& argument, std::size_t j) {
-        return bake_row_base(owners, argument, j, curve_values ? curve_offsets : nullptr);
-      });
+      row_base);
   return all;
 }
 

@@ -329,6 +329,48 @@ def test_batched_bake_is_each_owners_bake(representation, method, options):
     assert_same_arrays(sampled.offsets, result.offsets)
 
 
+@pytest.mark.parametrize(("representation", "method"), BATCH_CASES[::2])
+def test_batched_bake_is_bit_identical_on_any_thread_count(representation, method):
+    """Every thread count bakes each owner's rows exactly as one thread does, stepped segments
+    and per-owner ranges included; the lowest failing owner's error whatever the thread count,
+    also where a higher owner's range fails before any owner is baked."""
+    rng = np.random.default_rng(abs(hash((representation, method, "threads"))) % 2**32)
+    n = 40
+    times, values, offsets = owners_keys(rng, representation, n)
+    kwargs = dict(
+        representation=representation,
+        order="yzx",
+        method=method,
+        step=0.25,
+        stepped=np.concatenate([rng.random(len(t) - 1) < 0.3 for t in times]),
+        start=np.array([t[0] - rng.uniform(0, 2) for t in times]),
+        end=np.array([t[-1] + rng.uniform(0, 2) for t in times]),
+        offsets=offsets,
+    )
+    key_times, key_values = np.concatenate(times), np.concatenate(values)
+    one = ok.bake_rotation(key_times, key_values, threads=1, **kwargs)
+    for threads in (2, 3, 8, 0):
+        got = ok.bake_rotation(key_times, key_values, threads=threads, **kwargs)
+        for field in ("times", "values", "constant", "offsets"):
+            a, b = getattr(got, field), getattr(one, field)
+            assert a.dtype == b.dtype and a.tobytes() == b.tobytes(), f"{field}, {threads}"
+    bad = key_values.copy()
+    bad[offsets[10] - 1] = np.nan  # owner 9's last key
+    bad[offsets[30]] = np.nan  # owner 30's first key
+    late_end = kwargs["end"].copy()
+    late_end[20] = kwargs["start"][20] - 1.0  # owner 20's range is empty
+    for threads in (1, 2, 8):
+        for end in (kwargs["end"], late_end):
+            case = dict(kwargs, end=end, threads=threads)
+            e = raised(lambda case=case: ok.bake_rotation(key_times, bad, **case))
+            assert attributes(e) == ("bake_rotation", "key_values", offsets[10] - 1, 9)
+        case = dict(kwargs, end=late_end, threads=threads)
+        e = raised(lambda case=case: ok.bake_rotation(key_times, key_values, **case))
+        assert attributes(e) == ("bake_rotation", "end", 20, 20)
+    e = raised(lambda: ok.bake_rotation(key_times, key_values, threads=-1, **kwargs))
+    assert attributes(e)[:2] == ("bake_rotation", "threads")
+
+
 def test_batched_start_and_end_numbers_apply_to_every_owner():
     rng = np.random.default_rng(4)
     times, values, offsets = owners_keys(rng, "quaternion", 4)

@@ -90,4 +90,13 @@ BakeResult bake_rotation(const double* key_times, const double* key_values, std:
                          const uint8_t* stepped, const BakeOptions& options,
                          const double* curve_values = nullptr);
 
+/// bake_rotation into rows the caller holds: `times` must be the n_times bake_sample_times of
+/// these keys and options (they are not checked again); values (n_times × channel_count) and
+/// constant (n_times) receive the result's rows, the same numbers bake_rotation returns. Throws
+/// InputError as bake_rotation does for the keys and curve_values; the rows are then undefined.
+void bake_rotation_into(const double* key_times, const double* key_values, std::size_t n_keys,
+                        const uint8_t* stepped, const BakeOptions& options,
+                        const double* curve_values, const double* times, std::size_t n_times,
+                        double* values, uint8_t* constant);
+
 }  // namespace orientkit

@@ -14,9 +14,10 @@
 // tolerance) keeps no index. The loops run owner 0 first and stop at the first error; the
 // threaded loop (for_each_owner_threaded) reports the same error: that of the lowest owner.
 //
-// Threads: fit_keys, refine_source_samples and convert_rotation_owners run their owners on
-// thread_count threads, each owner computed alone into its own slot and the slots concatenated
-// in owner order, so the result is bit-identical to one thread's for any thread count.
+// Threads: bake_rotation, fit_keys, refine_source_samples and convert_rotation_owners run their
+// owners on thread_count threads, each owner computed alone into its own slot and the slots
+// concatenated in owner order, so the result is bit-identical to one thread's for any thread
+// count.
 #pragma once
 
 #include <algorithm>
@@ -169,10 +170,11 @@ SampleTimes bake_sample_times(const double* key_times, const BakeOwners& owners,
 /// are the owners' curves at their bake_sample_times concatenated (SampleTimes::times.size() ×
 /// channel_count rows), owner j's from row curve_offsets[j] (the O + 1 SampleTimes::offsets;
 /// curve_values' errors are at those rows).
+/// Runs on thread_count(threads, owners, rows) threads, rows the owners' keys and step grids.
 BakeResult bake_rotation(const double* key_times, const double* key_values,
                          const BakeOwners& owners, const BakeOptions& options,
                          const double* curve_values = nullptr,
-                         const std::size_t* curve_offsets = nullptr);
+                         const std::size_t* curve_offsets = nullptr, int threads = 0);
 
 /// orientkit::fit_keys for each curve j, the rows offsets[j]:offsets[j+1] (check_offsets) of
 /// times, values and the flags (m flags each over all curves, or null). Throws owner_error at

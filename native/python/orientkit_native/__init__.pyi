@@ -297,6 +297,7 @@ def bake_rotation(
     wraps: bool = True,
     curve_values: ArrayLike | None = None,
     offsets: ArrayLike | None = None,
+    threads: int = 0,
 ) -> BakeResult:
     """Bakes keys (K,), (K, C) into BakeResult(times (S,), values (S, C), constant (S,),
     offsets (O+1,)).
@@ -319,7 +320,7 @@ def bake_rotation(
     own key range), stepped is (K - O,) (each owner's K_j - 1 flags in turn), curve_values the
     owners' bake_sample_times rows in turn. Owner j's samples are rows
     result.offsets[j]:offsets[j+1], exactly its one-owner bake. An error's index is the row over
-    all owners, owner its owner.
+    all owners, owner its owner. The owners run on `threads` threads (see fit_keys).
     """
 
 def convert_rotation(
