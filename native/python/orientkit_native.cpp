@@ -1256,8 +1256,10 @@ NB_MODULE(_core, m) {
       "progress follow their easing (timing 'keys'). offsets (O+1,): many owners in one call, "
       "owner j's keys rows offsets[j]:offsets[j+1]; start/end a number or (O,), stepped (K-O,) "
       "(each owner's K_j-1 flags), curve_values the owners' samples concatenated; owner j's "
-      "samples are rows result.offsets[j]:result.offsets[j+1], exactly its one-owner "
-      "bake. " THREADS_DOC);
+      "samples are rows result.offsets[j]:result.offsets[j+1], exactly its one-owner bake. "
+      "threads: the threads owners run on; 0 (default): the environment's ORIENTKIT_THREADS, "
+      "else the machine's hardware threads, at most one per 16384 samples and per owner. The "
+      "result is the same, bit for bit, for every thread count.");
   m.def(
       "bake_sample_times",
       [](nb::handle key_times, double step, nb::object start, nb::object end, nb::object stepped,

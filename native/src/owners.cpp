@@ -52,13 +52,14 @@ std::optional<std::size_t> bake_row_base(const BakeOwners& o, const std::string&
 
 }  // namespace
 
-unsigned thread_count(int requested, std::size_t owners, std::size_t rows) {
+unsigned thread_count(int requested, std::size_t owners, std::size_t rows,
+                      std::size_t rows_per_thread) {
   const std::size_t most = std::max<std::size_t>(owners, 1);
   if (requested > 0)
     return static_cast<unsigned>(std::min(static_cast<std::size_t>(requested), most));
-  // At most one thread per kRowsPerThread rows and per owner: for a small call that is one,
+  // At most one thread per rows_per_thread rows and per owner: for a small call that is one,
   // found without asking the environment or the system (which reads a file for the count).
-  const std::size_t cap = std::min(most, std::max<std::size_t>(rows / kRowsPerThread, 1));
+  const std::size_t cap = std::min(most, std::max<std::size_t>(rows / rows_per_thread, 1));
   if (cap == 1) return 1;
   std::size_t threads = 0;
   if (const char* env = std::getenv("ORIENTKIT_THREADS")) {
@@ -172,7 +173,7 @@ BakeResult bake_rotation(const double* key_times, const double* key_values,
   all.values.resize(s * w);
   all.constant.resize(s);
   for_each_owner_threaded(
-      n, thread_count(threads, n, s),
+      n, thread_count(threads, n, s, kBakeSamplesPerThread),
       [&](std::size_t j) {
         const std::size_t first = all.offsets[j];
         orientkit::bake_rotation_into(

@@ -167,6 +167,9 @@ TEST(OwnerError, ThreadCountIsTheRequestOrOnePerOwnerAndRowsAtMost) {
   EXPECT_EQ(owners::thread_count(8, 2, 1 << 20), 2u);
   EXPECT_EQ(owners::thread_count(0, 1, 1 << 20), 1u);
   EXPECT_EQ(owners::thread_count(0, 100, owners::kRowsPerThread - 1), 1u);
+  EXPECT_EQ(owners::thread_count(0, 100, owners::kBakeSamplesPerThread - 1,
+                                 owners::kBakeSamplesPerThread),
+            1u);
   EXPECT_GE(owners::thread_count(0, 100, 1 << 20), 1u);
 }
 

@@ -70,13 +70,17 @@ void for_each_owner(std::size_t owners, Body&& body, RowBase&& row_base) {
 /// Rows (samples or keys) below which one more thread costs more than it saves: the default
 /// thread count gives each thread at least this many.
 constexpr std::size_t kRowsPerThread = 2048;
+/// The same for bake_rotation, whose samples cost a few tens of nanoseconds each: below this
+/// many per thread, starting a thread costs more than the samples it takes.
+constexpr std::size_t kBakeSamplesPerThread = 16384;
 
 /// The threads a many-owner call uses for `owners` owners of `rows` rows in all: `requested` if
 /// above 0 (never more than the owners); otherwise the environment's ORIENTKIT_THREADS if it is
 /// a positive integer, else the machine's hardware threads (counted once per process), at most
-/// one per kRowsPerThread rows and per owner, at least 1. ORIENTKIT_THREADS=1: every loop on the
-/// calling thread.
-unsigned thread_count(int requested, std::size_t owners, std::size_t rows);
+/// one per `rows_per_thread` rows and per owner, at least 1. ORIENTKIT_THREADS=1: every loop on
+/// the calling thread.
+unsigned thread_count(int requested, std::size_t owners, std::size_t rows,
+                      std::size_t rows_per_thread = kRowsPerThread);
 
 /// for_each_owner on `threads` threads (the calling thread one of them): body(j) runs once for
 /// every owner below the first that fails and must touch only owner j's own results. Of the
@@ -170,7 +174,7 @@ SampleTimes bake_sample_times(const double* key_times, const BakeOwners& owners,
 /// are the owners' curves at their bake_sample_times concatenated (SampleTimes::times.size() ×
 /// channel_count rows), owner j's from row curve_offsets[j] (the O + 1 SampleTimes::offsets;
 /// curve_values' errors are at those rows).
-/// Runs on thread_count(threads, owners, rows) threads, rows the owners' keys and step grids.
+/// Runs on thread_count(threads, owners, samples, kBakeSamplesPerThread) threads.
 BakeResult bake_rotation(const double* key_times, const double* key_values,
                          const BakeOwners& owners, const BakeOptions& options,
                          const double* curve_values = nullptr,

@@ -320,7 +320,8 @@ def bake_rotation(
     own key range), stepped is (K - O,) (each owner's K_j - 1 flags in turn), curve_values the
     owners' bake_sample_times rows in turn. Owner j's samples are rows
     result.offsets[j]:offsets[j+1], exactly its one-owner bake. An error's index is the row over
-    all owners, owner its owner. The owners run on `threads` threads (see fit_keys).
+    all owners, owner its owner. The owners run on `threads` threads (see fit_keys; by default
+    at most one per 16384 samples).
     """
 
 def convert_rotation(
