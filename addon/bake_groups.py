@@ -138,36 +138,37 @@ def read_owner(owner, summary, states=None, left_out=None):
 
 def read_owners(owners, summary, states=None, left_out=None):
     """read_owner of each owner, in order, with the keys of every owner's F-curves read in one
-    sampling.read_all; the skip reasons in the owners' order."""
+    keys.read_many; the skip reasons in the owners' order."""
     found = []
-    marks = []  # len(summary.skipped) after each owner's own reasons
     for owner in owners:
-        found.append(sampling.readable(owner, summary, states))
-        marks.append(len(summary.skipped))
-    read = iter(sampling.read_all([c for item in found if item is not None for c in item[1]]))
-    added = 0
-    for j, (owner, item) in enumerate(zip(owners, found, strict=True)):
+        item = sampling.readable(owner, summary, states)
+        masks = None
+        if item is not None and left_out:
+            masks = left_out.get(fcurves.owner_label(owner))
+            if masks is not None and not any(m is not None and m.any() for m in masks):
+                masks = None
+        # An owner whose every key is left out has none to read.
+        if masks is not None and all(
+            curve is None or not len(curve.keyframe_points) or (mask is not None and mask.all())
+            for curve, mask in zip(item[1], masks, strict=True)
+        ):
+            summary.skipped.append(f"{fcurves.owner_label(owner)}: no rotation keys")
+            item = None
+        found.append(None if item is None else (owner, *item, masks))
+    read = iter(keys.read_many([c for item in found if item is not None for c in item[2]]))
+    for j, item in enumerate(found):
         if item is None:
             continue
-        channels, curves, modified = item
+        owner, channels, curves, modified, masks = item
         all_keys = [next(read) for _ in curves]
-        masks = left_out.get(fcurves.owner_label(owner)) if left_out else None
-        masked = masks is not None and any(m is not None and m.any() for m in masks)
-        if masked:
+        if masks is not None:
             all_keys = [
                 k
                 if k is None or mask is None or not mask.any()
                 else keys.Keys(k.frames[~mask], k.values[~mask], k.interpolation[~mask])
                 for k, mask in zip(all_keys, masks, strict=True)
             ]
-            if not any(k is not None and len(k.frames) for k in all_keys):
-                summary.skipped.insert(
-                    marks[j] + added, f"{fcurves.owner_label(owner)}: no rotation keys"
-                )
-                added += 1
-                found[j] = None
-                continue
-        found[j] = owner, channels, curves, all_keys, modified, masked
+        found[j] = owner, channels, curves, all_keys, modified, masks is not None
     return found
 
 

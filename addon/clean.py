@@ -45,7 +45,7 @@ def plan_clean_quaternions(owners, summary=None, continuous=True):
         if found is None:
             continue
         channels, curves, _ = found
-        union = sampling.union_keys(sampling.read_all(curves))
+        union = sampling.union_keys(keys.read_many(curves))
         frames = union.frames
         values = keys.evaluate_channels(channels, frames)
         try:

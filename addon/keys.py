@@ -64,17 +64,21 @@ def read_keys(fcurve):
     points.foreach_get("co", co)
     interpolation = np.empty(n, dtype=INTERPOLATION_DTYPE)
     points.foreach_get("interpolation", interpolation)
-    # The frozen dataclass's fields set without its __init__ (one object.__setattr__ per field:
-    # a cost per F-curve); the same instance Keys(...) makes.
-    read = _new(Keys)
-    fields = read.__dict__
-    fields["frames"] = co[0::2].astype(np.float64)
-    fields["values"] = co[1::2].astype(np.float64)
-    fields["interpolation"] = interpolation
-    return read
+    return _keys(co[0::2].astype(np.float64), co[1::2].astype(np.float64), interpolation)
 
 
 _new = object.__new__
+
+
+def _keys(frames, values, interpolation):
+    """Keys(frames, values, interpolation), its frozen fields set without its __init__ (one
+    object.__setattr__ per field: a cost per F-curve); the same instance Keys(...) makes."""
+    read = _new(Keys)
+    fields = read.__dict__
+    fields["frames"] = frames
+    fields["values"] = values
+    fields["interpolation"] = interpolation
+    return read
 
 
 # read_many's buffers hold about this many keys each (an F-curve with more has its own): the
@@ -116,15 +120,8 @@ def _read_chunk(points, counts, total):
     reads = []
     start = 0
     for p, end in zip(points, ends, strict=True):
-        if p is None:
-            reads.append(None)
-        else:
-            read = _new(Keys)
-            fields = read.__dict__
-            fields["frames"] = frames[start:end]
-            fields["values"] = values[start:end]
-            fields["interpolation"] = interpolation[start:end]
-            reads.append(read)
+        rows = slice(start, end)
+        reads.append(None if p is None else _keys(frames[rows], values[rows], interpolation[rows]))
         start = end
     return reads
 

@@ -305,12 +305,6 @@ def owner_error(ex, reads):
     return f"{fcurves.owner_label(reads[owner].owner)}: {ex}"
 
 
-def read_all(curves):
-    """read_keys of every F-curve (None stays None): one read per F-curve for the whole plan,
-    all of them into the same buffers (keys.read_many)."""
-    return keys.read_many(curves)
-
-
 def keyed_values(channels, curves, all_keys, frames, shared=False, modified=None):
     """evaluate_channels at the union key frames, without evaluating the F-curves of channels
     keyed at every one of them: there Blender gives the keys' own values (CONSTANT, LINEAR and
@@ -351,7 +345,7 @@ class UnionKeys:
 
 
 def union_keys(all_keys):
-    """UnionKeys of the curves' `read_all` (None skipped): every F-curve's keys are read once,
+    """UnionKeys of the curves' `keys.read_many` (None skipped): every F-curve's keys are read once,
     for the union frames, the stepped segments and the union interpolation alike."""
     present = [read for read in all_keys if read is not None]
     code = keys.INTERPOLATION["CONSTANT"]

@@ -338,7 +338,7 @@ def rounds(make_scene, contestants, repeat):
 # a method.
 PROFILE_SPANS = (
     ("read: RNA lookups (channels, ID state, F-curves)", "sampling", "readable"),
-    ("read: foreach_get of the keys", "sampling", "read_all"),
+    ("read: foreach_get of the keys", "keys", "read_many"),
     ("native calls (with their argument arrays)", "bake_groups", "bake_group"),
     ("action copy (keep original)", "rebake", "new_bake_action"),
     ("undo state (Transaction)", "transaction", "Transaction.__enter__"),

@@ -16,6 +16,7 @@ class TestBlockRead(base.OperatorTestCase):
     def setUp(self):
         super().setUp()
         self.groups = base.suite.addon_module("bake_groups")
+        self.keys = base.suite.addon_module("keys")
         self.sampling = base.suite.addon_module("sampling")
         self.summary = base.suite.addon_module("bake").BakeSummary()
 
@@ -23,7 +24,7 @@ class TestBlockRead(base.OperatorTestCase):
         """(the bake's BakeRead, the oracle's union and key values)."""
         read = self.groups.read_bake(owner, self.summary, None, None)
         curves = read.curves
-        oracle_keys = self.sampling.read_all(curves)
+        oracle_keys = self.keys.read_many(curves)
         union = self.sampling.union_keys(oracle_keys)
         values = self.sampling.keyed_values(
             read.channels, curves, oracle_keys, union.frames, union.shared
@@ -202,7 +203,7 @@ class TestOwnerSearches(base.OperatorTestCase):
 
 
 class TestOwnerBlockRead(base.OperatorTestCase):
-    """sampling.read_all against each F-curve read on its own (keys.read_keys), and
+    """keys.read_many against each F-curve read on its own (keys.read_keys), and
     sampling.read_curve against the per-attribute foreach_get reads, on curves of other lengths,
     an empty one and a missing one."""
 
@@ -234,9 +235,9 @@ class TestOwnerBlockRead(base.OperatorTestCase):
         return out.reshape(len(points), width) if width > 1 else out
 
     def assert_read_keys(self, curves):
-        """sampling.read_all(curves) is keys.read_keys of each F-curve (None stays None): the
+        """keys.read_many(curves) is keys.read_keys of each F-curve (None stays None): the
         same dtypes and numbers, in contiguous arrays."""
-        reads = self.sampling.read_all(curves)
+        reads = self.keys.read_many(curves)
         self.assertEqual(len(reads), len(curves))
         for curve, read in zip(curves, reads, strict=True):
             if curve is None:
@@ -249,10 +250,10 @@ class TestOwnerBlockRead(base.OperatorTestCase):
                 np.testing.assert_array_equal(got, expected)
                 self.assertTrue(got.flags.c_contiguous)
 
-    def test_read_all_gives_read_keys_of_each_curve(self):
+    def test_read_many_gives_read_keys_of_each_curve(self):
         self.assert_read_keys(self.curves())
 
-    def test_read_all_gives_read_keys_across_its_buffers(self):
+    def test_read_many_gives_read_keys_across_its_buffers(self):
         """F-curves whose keys fill several of keys.read_many's shared buffers: one past
         READ_CHUNK_KEYS alone, two together, an empty one, a missing one."""
         chunk = self.keys.READ_CHUNK_KEYS
