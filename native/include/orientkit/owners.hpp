@@ -15,9 +15,9 @@
 // threaded loop (for_each_owner_threaded) reports the same error: that of the lowest owner.
 //
 // Threads: bake_rotation, fit_keys, refine_source_samples and convert_rotation_owners run their
-// owners on thread_count threads, each owner computed alone into its own slot and the slots
-// concatenated in owner order, so the result is bit-identical to one thread's for any thread
-// count.
+// owners on thread_count threads, each owner computed alone into its own slot (bake_rotation: its
+// own rows of the result) and the slots concatenated in owner order, so the result is
+// bit-identical to one thread's for any thread count.
 #pragma once
 
 #include <algorithm>
