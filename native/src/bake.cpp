@@ -514,14 +514,15 @@ void write_samples(const double* key_times, const double* key_values, const Bake
     return t < key_times[n_keys - 1] && keys.hold[seg] != 0;
   };
   if (rep == Representation::quaternion) {
-    // A quaternion row is its sample's q or -q (write_values' rule), with no spins and the keys
-    // as sampled: the previous row is carried from one sample to the next, not loaded back.
+    // A quaternion row is its sample's q or -q, the sign nearest the previous row (write_values'
+    // rule): no spin reference and no keyed row put back at a key (angle and axis-angle rows
+    // only). The previous row is carried from one sample to the next, not loaded back.
     Q last = Eigen::Map<const Q>(begin == 0 ? first_ref : &res.values[4 * (begin - 1)]);
     for (std::size_t si = begin; si < end; ++si) {
       const Eigen::Map<const Q> sample(q + 4 * (si - begin));
       last = sample.dot(last) < 0.0 ? Q(-sample) : Q(sample);
       Eigen::Map<Q>(&res.values[4 * si]) = last;
-      res.constant[si] = starts_hold(res.times[si], places[si - begin].seg) ? 1 : 0;
+      res.constant[si] = starts_hold(times[si], places[si - begin].seg) ? 1 : 0;
     }
     return;
   }
