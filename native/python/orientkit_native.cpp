@@ -199,11 +199,13 @@ struct ApiError {
   throw e;
 }
 
-/// The `threads` keyword of the batched calls run over owners (owners::thread_count).
-#define THREADS_DOC                                                                           \
-  "threads: the threads owners run on; 0 (default): the environment's ORIENTKIT_THREADS, "    \
-  "else the machine's hardware threads, at most one per 2048 rows and per owner. The result " \
-  "is the same, bit for bit, for every thread count."
+/// The `threads` keyword of the batched calls run over owners (owners::thread_count), at most
+/// one thread per `rows` (a string literal: owners::kRowsPerThread's, or the call's own).
+#define THREADS_DOC_PER(rows)                                                              \
+  "threads: the threads owners run on; 0 (default): the environment's ORIENTKIT_THREADS, " \
+  "else the machine's hardware threads, at most one per " rows                             \
+  " and per owner. The result is the same, bit for bit, for every thread count."
+#define THREADS_DOC THREADS_DOC_PER("2048 rows")
 
 void check_threads(const char* fn, int threads) {
   if (threads < 0) {
@@ -1256,10 +1258,8 @@ NB_MODULE(_core, m) {
       "progress follow their easing (timing 'keys'). offsets (O+1,): many owners in one call, "
       "owner j's keys rows offsets[j]:offsets[j+1]; start/end a number or (O,), stepped (K-O,) "
       "(each owner's K_j-1 flags), curve_values the owners' samples concatenated; owner j's "
-      "samples are rows result.offsets[j]:result.offsets[j+1], exactly its one-owner bake. "
-      "threads: the threads owners run on; 0 (default): the environment's ORIENTKIT_THREADS, "
-      "else the machine's hardware threads, at most one per 16384 samples and per owner. The "
-      "result is the same, bit for bit, for every thread count.");
+      "samples are rows result.offsets[j]:result.offsets[j+1], exactly its one-owner "
+      "bake. " THREADS_DOC_PER("16384 samples"));
   m.def(
       "bake_sample_times",
       [](nb::handle key_times, double step, nb::object start, nb::object end, nb::object stepped,
